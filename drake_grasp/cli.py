@@ -1,0 +1,68 @@
+"""The ``drake-grasp`` command line.
+
+Every subcommand lives in a module of :mod:`drake_grasp.commands` that exposes
+``register(subparsers)``; the module adds its parser and sets ``handler`` to a
+function ``handler(args) -> int``. Heavy imports (pydrake, matplotlib) happen
+inside the handlers so that ``drake-grasp --help`` stays fast.
+
+Bad input never produces a traceback: a :class:`ValueError` (or ``OSError``
+on an unwritable output) raised by a handler is printed as one line on stderr
+and the process exits with status 2, as does any argument-parsing error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+#: Modules that provide subcommands, in the order ``--help`` lists them.
+SUBCOMMAND_MODULES = (
+    "drake_grasp.commands.estimate",
+    "drake_grasp.commands.objects",
+)
+
+EXIT_USAGE = 2
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are a single line on stderr."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineArgumentParser(
+        prog="drake-grasp",
+        description=(
+            "On-line grasp estimator (Grupen & Coelho): force-closure and "
+            "moment-closure behaviours composed by Luce's rule, run as Drake "
+            "systems."
+        ),
+    )
+    subparsers = parser.add_subparsers(
+        dest="command", metavar="COMMAND", parser_class=OneLineArgumentParser
+    )
+    subparsers.required = True
+    for module_name in SUBCOMMAND_MODULES:
+        importlib.import_module(module_name).register(subparsers)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except (ValueError, OSError) as error:
+        message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        print(f"drake-grasp {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"drake-grasp {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
