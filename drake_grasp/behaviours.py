@@ -1,0 +1,352 @@
+"""The wrench-closure behaviours (paper Table 2): force closure, moment closure,
+their composition by Luce's rule and the controller (Eq 17–37, Appendix B, D).
+
+Each behaviour evaluates its own model of the object, its error and, per
+contact coordinate, a *quadratic regulator* (Appendix B): a convex quadratic
+along that coordinate with the same current value and the same minimum as the
+behaviour's metric, whose slope is the gradient the controller descends.
+
+Corrections to the printed equations (each also noted where it is used):
+
+* Eq 20: the amplitude is ``(A^2 + B^2)^(1/2)`` (printed so) and the phase is
+  ``psi_k = atan2(A, B)``; with ``tan^-1(A/B)`` the quadrant is lost.
+* Eq 21: ``theta_k* = -atan2(A, B)``. The printed ``-tan^-1(A/B)`` is the
+  *maximum* whenever ``B < 0`` (condition (B) fails there).
+* Eq 22 / 24 / 28 / 31: the floor of the denominator must keep the sign,
+  ``sign(d) max(eps, |d|)``, and ``d = theta_k - theta_k*`` is wrapped to
+  (-pi, pi]; the printed ``max(eps, theta_k - theta_k*)`` turns every
+  negative difference into ``+eps`` and reverses the descent.
+* Eq 23: the amplitude is ``(A^2 + B^2)^(1/2)``, not ``A^2 + B^2``;
+  ``A_phi = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)`` (printed with
+  ``t_mz`` and without the ``1/n``) and ``B_phi = -(2/n)(t_fx cos theta_k +
+  t_fy sin theta_k + (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``
+  (printed ``t_fx + t_fy`` and without the ``1/n``).
+* Eq 27: ``theta_k*`` is measured from the face perpendicular: the absolute
+  angle is ``theta0 + atan(r*/r0)``.
+* Eq 51: the quadratic is ``a (theta - theta_k*)^2 + eps*``; the printed form
+  drops the square (its slope, Eq 22, is right).
+* App D: ``|grad A0| = A0 A1 (K0^2 + K1^2)^(1/2)`` and
+  ``sigma = (K0^2 + K1^2)^(1/2) / 4`` are non-negative (printed with a minus
+  sign, and Eq 58 as ``sigma^2 = |grad A0|``); the final ``b0 = -2 r sigma``,
+  ``K0 = 4 sigma cos(theta)``, ``K1 = -4 sigma sin(theta)`` are right and are
+  what :class:`LuceParameters` uses.
+
+Every function is scalar-generic; the regulators' sinusoidal and quadratic
+structure is derived from the generic gradient and Hessian of Eq 11–15.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scalar import dot_last, logistic, signed_floor
+from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+from .wrench import facet_surface_coordinate, facet_wrench, first_harmonic_wrench
+
+#: Default floor of the regulator denominator (rad), Eq 22.
+DEFAULT_DENOMINATOR_FLOOR = 1e-6
+
+
+@dataclass
+class RegulatorOutput:
+    """One behaviour evaluated at a contact configuration.
+
+    Attributes:
+        error: (...) the behaviour's sufficiency metric (Eq 17 or Eq 26).
+        gradient: (..., n, d) the quadratic regulator's slope at each
+            coordinate (Eq 22, 24, 28, 31).
+        target: (..., n, d) the minimizer ``psi_k*`` of the metric along each
+            coordinate, others fixed (Eq 21, 27, 30).
+        delta: (..., n, d) ``psi_k - psi_k*`` wrapped to (-pi, pi].
+        excess: (..., n, d) ``epsilon - epsilon_k*`` (>= 0).
+    """
+
+    error: np.ndarray
+    gradient: np.ndarray
+    target: np.ndarray
+    delta: np.ndarray
+    excess: np.ndarray
+
+    @property
+    def minimum(self):
+        """``epsilon_k*``: the metric at each coordinate's minimizer."""
+        return np.asarray(self.error)[..., None, None] - self.excess
+
+
+def quadratic_regulator_gradient(excess, delta, floor: float = DEFAULT_DENOMINATOR_FLOOR):
+    """Appendix B, Eq 22: slope ``2 (eps - eps*) / (psi_k - psi_k*)`` of the quadratic regulator.
+
+    The quadratic ``a (psi - psi*)^2 + eps*`` with ``a = (eps - eps*)/(psi_k - psi*)^2``
+    (Eq 48–50; Eq 51 drops the square) has this slope at ``psi_k``. The
+    denominator is floored with its sign kept (see :func:`~drake_grasp.scalar.signed_floor`).
+    """
+    return 2.0 * excess / signed_floor(delta, floor)
+
+
+def force_closure(psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR) -> RegulatorOutput:
+    """The force-closure behaviour (Eq 16–24, Appendix B).
+
+    The first-harmonic model (Eq 16) makes the metric (Eq 17) a sinusoid of
+    each coordinate with the others fixed: along ``theta_k``,
+    ``d eps / d theta_k = A cos theta_k + B sin theta_k = R sin(theta_k - theta_k*)``
+    (Eq 20) and ``d2 eps / d theta_k2 = R cos(theta_k - theta_k*)``, so the
+    generic gradient (Eq 11) and Hessian diagonal (Eq 14) give, without
+    branches, ``theta_k - theta_k* = atan2(slope, curvature)`` (the minimum,
+    Eq 21 with the correct quadrant), ``R = (A^2 + B^2)^(1/2)`` and
+    ``eps - eps* = R (1 - cos(theta_k - theta_k*))``. The same holds along
+    ``phi_k`` (Eq 23–24, corrected, see the module docstring).
+
+    Args:
+        psi: (..., n, d) contact coordinates, rad.
+        task_wrench: (m,) or (..., m) task bias ``t`` (m = 3 planar, 6 spatial).
+        floor: denominator floor of Eq 22 / 24, rad.
+    """
+    model = first_harmonic_wrench(psi)
+    rho = residual(model.w, task_wrench)
+    error = dot_last(rho, rho)  # Eq 17
+    slope = sufficiency_gradient(model.G, rho)  # Eq 20 / 23
+    curvature = sufficiency_hessian_diagonal(model.G, model.H, rho)
+    delta = np.arctan2(slope, curvature)  # psi_k - psi_k*, Eq 21
+    amplitude = np.sqrt(slope * slope + curvature * curvature)
+    half = np.sin(0.5 * delta)
+    excess = 2.0 * amplitude * half * half
+    gradient = quadratic_regulator_gradient(excess, delta, floor)  # Eq 22 / 24
+    return RegulatorOutput(error, gradient, np.asarray(psi) - delta, delta, excess)
+
+
+def force_closure_coefficients(psi, task_wrench):
+    """Eq 20's ``(A_theta_k, B_theta_k)`` from the generic slope and curvature.
+
+    ``slope = A cos theta + B sin theta`` and ``curvature = B cos theta - A sin theta``,
+    hence ``A = slope cos theta - curvature sin theta`` and
+    ``B = slope sin theta + curvature cos theta``. Returns two (..., n) arrays.
+    """
+    model = first_harmonic_wrench(psi)
+    rho = residual(model.w, task_wrench)
+    slope = sufficiency_gradient(model.G, rho)[..., 0]
+    curvature = sufficiency_hessian_diagonal(model.G, model.H, rho)[..., 0]
+    theta = np.asarray(psi)[..., 0]
+    c, s = np.cos(theta), np.sin(theta)
+    return slope * c - curvature * s, slope * s + curvature * c
+
+
+def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                   reference=None) -> RegulatorOutput:
+    """The moment-closure behaviour (Eq 25–28) in the plane.
+
+    Each contact is modelled by the facet it is on (Eq 25): constant force,
+    moment linear in the surface coordinate ``r_theta``. The metric (Eq 26) is
+    a convex quadratic in ``r_theta`` (Hessian ``G^T G``, Eq 15 with no second
+    term), minimized along contact ``k`` at
+    ``r_k* = r_k - (d eps/d r_k) / (d2 eps / d r_k2)``, which is Eq 27's
+    ``r_bar`` in closed form; then ``theta_k* = theta0 + atan(r_k*/r0)``
+    (Eq 27, measured from +x), ``eps - eps* = (d eps/d r_k)^2 / (2 d2eps/dr_k2)``
+    and the regulator slope is Eq 28.
+
+    Args:
+        obj: planar object; faces chosen on the float values of ``theta``.
+        psi: (..., n, 1) contact coordinates, rad.
+        task_wrench: (3,) or (..., 3) task bias.
+        floor: denominator floor of Eq 28, rad.
+        reference: optional float (..., n) angles on which the faces are
+            chosen instead (needed for symbolic ``psi``).
+    """
+    psi = np.asarray(psi)
+    if psi.shape[-1] != 1:
+        raise ValueError("moment_closure here is planar; psi must have shape (..., n, 1)")
+    theta = psi[..., 0]
+    _, theta0, r0 = obj.faces_and_perpendiculars(theta, reference)
+    r, _, _ = facet_surface_coordinate(theta, theta0, r0)
+    w, G_r = facet_wrench(theta0, r, obj.moment_arm)  # Eq 25
+    rho = residual(w, task_wrench)
+    error = dot_last(rho, rho)  # Eq 26
+    slope = sufficiency_gradient(G_r, rho)[..., 0]  # d eps / d r_k
+    curvature = sufficiency_hessian_diagonal(G_r, None, rho)[..., 0]  # (2/n^2) G^T G
+    r_star = r - slope / curvature  # Eq 27 (r_bar)
+    excess = slope * slope / (2.0 * curvature)
+    a, b = r / r0, r_star / r0
+    delta = np.arctan2(a - b, 1.0 + a * b)  # atan(r/r0) - atan(r*/r0), no wrap needed
+    target = theta0 + np.arctan(b)  # Eq 27
+    gradient = quadratic_regulator_gradient(excess, delta, floor)  # Eq 28
+    return RegulatorOutput(error, gradient[..., None], target[..., None], delta[..., None],
+                           excess[..., None])
+
+
+# ----------------------------------------------------------------------------
+# Composition (Eq 32–36, Appendix D) and the controller (Eq 37).
+
+
+@dataclass(frozen=True)
+class LuceParameters:
+    """The switching surface of two behaviours in the error plane (§3.1.4, App D).
+
+    Attributes:
+        r: length of the perpendicular constructor of the switching line.
+        theta: orientation of the perpendicular constructor, rad.
+        sigma: gradient magnitude of the activation at the switching line.
+
+    The published values are ``r = 0.01, theta = 0, sigma = 500``.
+    """
+
+    r: float = 0.01
+    theta: float = 0.0
+    sigma: float = 500.0
+
+    def __post_init__(self):
+        for name in ("r", "theta", "sigma"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"Luce parameter {name} must be a finite number, got {value!r}")
+        if self.sigma <= 0:
+            raise ValueError(f"Luce parameter sigma must be positive, got {self.sigma}")
+        if self.r < 0:
+            raise ValueError(f"Luce parameter r must be non-negative, got {self.r}")
+
+    def coefficients(self):
+        """``(K0, K1, b0, b1)`` of ``gamma_0 = K0 eps_0 + b0``, ``gamma_1 = K1 eps_1 + b1`` (App D).
+
+        ``b0 = -2 r sigma``, ``b1 = -b0``, ``K0 = 4 sigma cos(theta)``,
+        ``K1 = -4 sigma sin(theta)``: the line ``A0 = A1 = 1/2`` is
+        ``cos(theta) eps_0 + sin(theta) eps_1 = r`` and ``|grad A0| = sigma`` on it.
+        """
+        b0 = -2.0 * self.r * self.sigma
+        return 4.0 * self.sigma * math.cos(self.theta), -4.0 * self.sigma * math.sin(self.theta), b0, -b0
+
+
+def luce_rule(gammas):
+    """Eq 32: ``A_i = exp(gamma_i) / sum_j exp(gamma_j)`` over the last axis (float arrays)."""
+    gammas = np.asarray(gammas, dtype=float)
+    shifted = np.exp(gammas - gammas.max(axis=-1, keepdims=True))
+    return shifted / shifted.sum(axis=-1, keepdims=True)
+
+
+class LuceComposition:
+    """The published composition: Luce's rule on the error plane (Eq 32–35, App D).
+
+    ``gamma_FC = K0 eps_FC + b0``, ``gamma_MC = K1 eps_MC + b1`` and
+    ``A_FC = e^(gamma_FC - gamma_MC) / (1 + e^(gamma_FC - gamma_MC))``
+    (Eq 34, evaluated without overflow), ``A_MC = 1 - A_FC`` (Eq 35).
+    """
+
+    name = "published"
+
+    def __init__(self, parameters: LuceParameters = LuceParameters()):
+        self.parameters = parameters
+        self._k0, self._k1, self._b0, self._b1 = parameters.coefficients()
+
+    def switching_value(self, error_fc, error_mc):
+        """``gamma_FC - gamma_MC``: positive where force closure dominates."""
+        return (self._k0 * error_fc + self._b0) - (self._k1 * error_mc + self._b1)
+
+    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None):
+        """``(A_FC, A_MC)``, each with the shape of the errors (Eq 34–35)."""
+        a_fc = logistic(self.switching_value(error_fc, error_mc))
+        return a_fc, 1.0 - a_fc
+
+    def to_dict(self) -> dict:
+        return {"variant": self.name, "r": self.parameters.r, "theta": self.parameters.theta,
+                "sigma": self.parameters.sigma}
+
+
+class GradientWeightedLuceComposition(LuceComposition):
+    """An improved composition (not in the paper; opt-in as ``"improved"``).
+
+    Luce's rule with each behaviour's strength weighted by the magnitude of
+    its regulator gradient, ``A_i ∝ |g_i| e^(gamma_i)``: the paper's §1.1
+    weighs "the local gradient of the performance indices, and the ability of
+    the robot to address each gradient", and a behaviour with nothing left to
+    correct should not hold the activation. With the published surface, a
+    contact configuration in which force closure is switched off while the
+    moment-closure model has no gradient (the circle: every tangent-line
+    moment is zero) stalls at ``eps_FC ~ r``; weighted, force closure keeps
+    the activation there and converges. Where both gradients vanish the
+    published activation is used.
+    """
+
+    name = "improved"
+
+    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None):
+        if gradient_fc is None or gradient_mc is None:
+            raise ValueError("the gradient-weighted composition needs both behaviours' gradients")
+        switching = self.switching_value(error_fc, error_mc)
+        norm_fc = np.sqrt(_sum_squares(gradient_fc))
+        norm_mc = np.sqrt(_sum_squares(gradient_mc))
+        # A_FC = logistic(switching + log(|g_FC| / |g_MC|)), written without logs.
+        weighted_fc = norm_fc * logistic(switching)
+        weighted_mc = norm_mc * (1.0 - logistic(switching))
+        total = weighted_fc + weighted_mc
+        published = logistic(switching)
+        if np.asarray(total).dtype != object:
+            total = np.asarray(total, dtype=float)
+            safe = np.where(total > 0.0, total, 1.0)
+            a_fc = np.where(total > 0.0, weighted_fc / safe, published)
+        else:
+            a_fc = weighted_fc / total
+        return a_fc, 1.0 - a_fc
+
+
+def _sum_squares(gradient):
+    g = np.asarray(gradient)
+    g = g.reshape(g.shape[:-2] + (-1,))
+    return dot_last(g, g)
+
+
+COMPOSITIONS = {"published": LuceComposition, "improved": GradientWeightedLuceComposition}
+
+
+def make_composition(variant: str = "published", parameters: LuceParameters = LuceParameters()):
+    """The composition called ``variant`` (``"published"`` or ``"improved"``)."""
+    try:
+        return COMPOSITIONS[variant](parameters)
+    except KeyError:
+        raise ValueError(f"unknown composition variant {variant!r}; choose from "
+                         f"{', '.join(COMPOSITIONS)}") from None
+
+
+def composite_gradient(activation_fc, gradient_fc, gradient_mc):
+    """Eq 36: ``A_FC d eps_FC/d psi_k + A_MC d eps_MC/d psi_k`` with ``A_MC = 1 - A_FC``."""
+    a = np.asarray(activation_fc)[..., None, None]
+    return a * gradient_fc + (1.0 - a) * gradient_mc
+
+
+def control_step(gradient, gain: float):
+    """Eq 37: ``Delta psi_k = -K_WC d eps / d psi_k``."""
+    return -gain * np.asarray(gradient)
+
+
+@dataclass
+class WrenchClosureStep:
+    """Everything one control step computes (Eq 17–37)."""
+
+    force_closure: RegulatorOutput
+    moment_closure: RegulatorOutput
+    activation_fc: np.ndarray
+    gradient: np.ndarray
+    step: np.ndarray
+
+    @property
+    def activation_mc(self):
+        return 1.0 - self.activation_fc
+
+
+def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
+                        floor: float = DEFAULT_DENOMINATOR_FLOOR, reference=None) -> WrenchClosureStep:
+    """One control step of the wrench-closure composition: all n contacts once (Eq 37).
+
+    Args:
+        obj: the object (its facets feed moment closure).
+        psi: (..., n, d) contact coordinates.
+        task_wrench: task bias ``t``.
+        gain: ``K_WC`` (> 0).
+        composition: a :class:`LuceComposition` (or the improved variant).
+        floor: denominator floor of the regulators.
+        reference: optional float angles for the moment-closure face choice.
+    """
+    fc = force_closure(psi, task_wrench, floor)
+    mc = moment_closure(obj, psi, task_wrench, floor, reference)
+    a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient)
+    gradient = composite_gradient(a_fc, fc.gradient, mc.gradient)
+    return WrenchClosureStep(fc, mc, a_fc, gradient, control_step(gradient, gain))

@@ -1,0 +1,185 @@
+"""Builders of the grasp-estimator Diagram (Fig 14, the wrench-closure branch).
+
+``build_estimator_diagram`` wires the force-closure and moment-closure
+behaviours, the Luce composition and the contact-configuration integrator,
+with loggers of psi, epsilon_FC, epsilon_MC and the activations at every
+control step; ``simulate_estimator`` runs it with Drake's ``Simulator``
+until the integrator reports convergence.
+
+``add_wrench_closure`` adds the behaviours and the composition to any
+builder (e.g. the hand/arm Diagram) and returns their ports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from .estimator import EstimateResult, EstimatorParameters, Trajectory, contact_configuration
+from .sufficiency import sufficiency
+from .systems import (
+    ContactConfigurationIntegrator,
+    ForceClosureBehaviour,
+    LuceCompositionSystem,
+    MomentClosureBehaviour,
+)
+from .wrench import exact_wrench
+
+
+@dataclass
+class WrenchClosureSystems:
+    """The behaviour systems added by :func:`add_wrench_closure`."""
+
+    force_closure: object
+    moment_closure: object
+    composition: object
+    task_wrench: object
+
+    @property
+    def psi_inputs(self):
+        """The two ``psi`` input ports to connect (force and moment closure)."""
+        return (self.force_closure.GetInputPort("psi"), self.moment_closure.GetInputPort("psi"))
+
+    @property
+    def gradient_output(self):
+        return self.composition.GetOutputPort("gradient")
+
+
+def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int,
+                       parameters: EstimatorParameters, reference=None) -> WrenchClosureSystems:
+    """Add FC, MC, the composition and a task-wrench source to ``builder``.
+
+    The caller connects a contact configuration to ``psi_inputs`` and uses
+    ``gradient_output``.
+    """
+    d, m = obj.coordinate_dim, obj.wrench_dim
+    task = builder.AddNamedSystem("task_wrench", ConstantVectorSource(parameters.task_wrench_for(obj)))
+    fc = builder.AddNamedSystem("force_closure", ForceClosureBehaviour(num_contacts, d, m, parameters.floor))
+    mc = builder.AddNamedSystem("moment_closure",
+                                MomentClosureBehaviour(obj, num_contacts, parameters.floor, reference))
+    composition = builder.AddNamedSystem(
+        "wrench_closure_composition",
+        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce))
+    for behaviour, suffix in ((fc, "fc"), (mc, "mc")):
+        builder.Connect(task.get_output_port(), behaviour.GetInputPort("task_wrench"))
+        builder.Connect(behaviour.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{suffix}"))
+        builder.Connect(behaviour.GetOutputPort("error"), composition.GetInputPort(f"error_{suffix}"))
+    return WrenchClosureSystems(fc, mc, composition, task)
+
+
+@dataclass
+class EstimatorDiagram:
+    """The estimator Diagram and the handles a caller needs."""
+
+    diagram: object
+    systems: WrenchClosureSystems
+    integrator: object
+    loggers: dict
+    object: object
+    parameters: EstimatorParameters
+    period: float
+
+    def logs(self, root_context) -> dict:
+        """``{name: (times, data)}`` of every logger for this context."""
+        return {name: (log.FindLog(root_context).sample_times(), log.FindLog(root_context).data())
+                for name, log in self.loggers.items()}
+
+
+def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None = None,
+                            period: float = 1.0, reference=None, with_loggers: bool = True
+                            ) -> EstimatorDiagram:
+    """Build the estimator Diagram for ``obj`` starting from ``theta0``.
+
+    Args:
+        obj: the object.
+        theta0: initial contact angles, (n,) (solids: (n, 2)).
+        parameters: estimator parameters.
+        period: time between control steps (one periodic update each), s.
+        reference: optional fixed float angles for the moment-closure face choice.
+        with_loggers: log psi, errors and activations every step.
+    """
+    parameters = parameters or EstimatorParameters()
+    psi0 = contact_configuration(obj, theta0)
+    if psi0.ndim != 2:
+        raise ValueError("the Diagram runs one trial: theta0 must be (n,) angles")
+    n, d = psi0.shape
+    builder = DiagramBuilder()
+    systems = add_wrench_closure(builder, obj, n, parameters, reference)
+    integrator = builder.AddNamedSystem(
+        "contact_configuration",
+        ContactConfigurationIntegrator(n, d, parameters.gain, parameters.tolerance,
+                                       parameters.max_steps, period, psi0.reshape(-1)))
+    for port in systems.psi_inputs:
+        builder.Connect(integrator.GetOutputPort("psi"), port)
+    builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
+    loggers = {}
+    if with_loggers:
+        sources = {
+            "psi": integrator.GetOutputPort("psi"),
+            "error_fc": systems.force_closure.GetOutputPort("error"),
+            "error_mc": systems.moment_closure.GetOutputPort("error"),
+            "activations": systems.composition.GetOutputPort("activations"),
+        }
+        for name, port in sources.items():
+            logger = LogVectorOutput(port, builder, publish_period=period)
+            logger.set_name(f"log_{name}")
+            loggers[name] = logger
+    diagram = builder.Build()
+    diagram.set_name("grasp_estimator")
+    return EstimatorDiagram(diagram, systems, integrator, loggers, obj, parameters, period)
+
+
+def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = None,
+                       period: float = 1.0) -> EstimateResult:
+    """Run the estimator Diagram with ``Simulator`` until convergence or the step cap.
+
+    Returns the same :class:`~drake_grasp.estimator.EstimateResult` as
+    :func:`drake_grasp.estimator.estimate`, with the logged trajectory.
+    """
+    parameters = parameters or EstimatorParameters()
+    handles = build_estimator_diagram(obj, theta0, parameters, period)
+    diagram, integrator = handles.diagram, handles.integrator
+    simulator = Simulator(diagram)
+    root = simulator.get_mutable_context()
+    integrator_context = integrator.GetMyContextFromRoot(root)
+    status_port = integrator.GetOutputPort("status")
+
+    def monitor(root_context):
+        steps, converged = status_port.Eval(integrator.GetMyContextFromRoot(root_context))
+        if converged > 0.5 or steps >= parameters.max_steps:
+            return EventStatus.ReachedTermination(integrator, "converged")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    simulator.Initialize()
+    simulator.AdvanceTo(period * (parameters.max_steps + 1))
+    steps, converged = status_port.Eval(integrator_context)
+    n, d = handles.systems.force_closure.num_contacts, obj.coordinate_dim
+    psi_final = integrator.GetOutputPort("psi").Eval(integrator_context).reshape(n, d)
+    logs = handles.logs(root)
+    fc_context = handles.systems.force_closure.GetMyContextFromRoot(root)
+    mc_context = handles.systems.moment_closure.GetMyContextFromRoot(root)
+    composition_context = handles.systems.composition.GetMyContextFromRoot(root)
+    task = handles.parameters.task_wrench_for(obj)
+    psi_log = logs["psi"][1].T.reshape(-1, n, d)
+    trajectory = Trajectory(psi_log, logs["error_fc"][1][0], logs["error_mc"][1][0],
+                            logs["activations"][1][0])
+    return EstimateResult(
+        object_name=obj.name,
+        psi_initial=contact_configuration(obj, theta0),
+        psi_final=psi_final,
+        steps=np.asarray(int(steps)),
+        converged=np.asarray(bool(converged > 0.5)),
+        epsilon=np.asarray(sufficiency(exact_wrench(obj, psi_final[None]).w, task)[0]),
+        epsilon_fc=np.asarray(handles.systems.force_closure.GetOutputPort("error").Eval(fc_context)[0]),
+        epsilon_mc=np.asarray(handles.systems.moment_closure.GetOutputPort("error").Eval(mc_context)[0]),
+        activation_fc=np.asarray(
+            handles.systems.composition.GetOutputPort("activations").Eval(composition_context)[0]),
+        faces=obj.face_index(psi_final[..., 0]) if obj.is_planar else obj.face_index(psi_final),
+        parameters=parameters,
+        trajectory=trajectory,
+    )

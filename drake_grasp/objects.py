@@ -1,0 +1,450 @@
+"""Convex planar objects and the catalog of the paper's ten objects (Fig 8).
+
+Contact coordinate (DESIGN.md): ``theta`` is the polar angle about the
+object's **area centroid**, measured from the object frame's +x axis, in
+radians. The ray at ``theta`` meets the boundary at the contact point. The
+faces of a polygon are numbered in counter-clockwise order, face ``j`` running
+from vertex ``j`` to vertex ``j + 1``; a vertex belongs to the face that
+starts there.
+
+Each face is described by its *perpendicular* (paper §3.1.3, Fig 5): the
+angle ``theta0`` of its outward normal and its distance ``r0`` from the
+centroid. A circle has one face whose perpendicular is the radius through the
+contact (the tangent line is the "local planar facet" of the moment-closure
+model).
+
+The choice of face is discrete and is made on float values; everything else
+(contact point, normal) is smooth within a face and scalar-generic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scalar import TWO_PI, float_values
+
+#: Relative tolerance of the geometric validation and symmetry tests.
+GEOMETRY_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Symmetry:
+    """The symmetries of an object that map it onto itself.
+
+    Attributes:
+        rotation_order: number of rotations about the centroid (identity
+            included) that map the object onto itself; 0 for a circle
+            (continuous symmetry).
+        has_reflection: whether some reflection maps the object onto itself.
+        face_permutations: for each symmetry (rotations first, identity
+            first, then reflections), the tuple ``p`` with ``p[j]`` the face
+            that face ``j`` is mapped to.
+    """
+
+    rotation_order: int
+    has_reflection: bool
+    face_permutations: tuple
+
+
+class PlanarObject:
+    """Interface shared by :class:`ConvexPolygon` and :class:`Circle`."""
+
+    name: str
+    display_name: str
+    #: Contact coordinates per contact (theta only in the plane).
+    coordinate_dim = 1
+    #: Planar wrench ``w = (f_x, f_y, m_z)`` (Eq 6 restricted to the plane).
+    wrench_dim = 3
+    is_planar = True
+    centroid: np.ndarray
+    #: Largest moment arm ``L = max |r x n|`` over the boundary: moments are
+    #: divided by it so every wrench element lies in [-1, 1] (DESIGN.md).
+    moment_arm: float
+    symmetry: Symmetry
+    num_faces: int
+    #: Which wrench model is exact for this object (Eq 6): ``"facet"`` for
+    #: polygons (Eq 25 on the contact's face), ``"first_harmonic"`` for the
+    #: circle (Eq 16 with no moment).
+    exact_model = "facet"
+
+    def face_index(self, theta) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def face_perpendiculars(self, faces, theta_values):  # pragma: no cover
+        """``(theta0, r0)`` of the faces (float ``theta_values`` locate the circle's tangent)."""
+        raise NotImplementedError
+
+    def faces_and_perpendiculars(self, theta, reference=None):
+        """Faces and their perpendiculars ``(faces, theta0, r0)`` for contacts at ``theta``.
+
+        The face is a discrete choice made on float angles: ``reference``
+        (float, shape of ``theta``) when given, otherwise the float values of
+        ``theta``. A symbolic ``theta`` with free variables needs ``reference``.
+        """
+        choice = float_values(theta) if reference is None else np.broadcast_to(
+            np.asarray(reference, dtype=float), np.shape(theta))
+        faces = self.face_index(choice)
+        theta0, r0 = self.face_perpendiculars(faces, choice)
+        return faces, theta0, r0
+
+    def contact_point(self, theta, reference=None):
+        """Contact point in the object frame for each ``theta`` (shape ``theta.shape + (2,)``).
+
+        The ray from the centroid at ``theta`` meets the face line at distance
+        ``r0 / cos(theta - theta0)``. Scalar-generic.
+        """
+        theta = np.asarray(theta)
+        _, theta0, r0 = self.faces_and_perpendiculars(theta, reference)
+        radius = r0 / np.cos(theta - theta0)
+        x = self.centroid[0] + radius * np.cos(theta)
+        y = self.centroid[1] + radius * np.sin(theta)
+        return np.stack([x, y], axis=-1)
+
+    def inward_normal(self, theta, reference=None):
+        """Unit inward normal at the contact (shape ``theta.shape + (2,)``)."""
+        theta = np.asarray(theta)
+        _, theta0, _ = self.faces_and_perpendiculars(theta, reference)
+        return np.stack([-np.cos(theta0), -np.sin(theta0)], axis=-1)
+
+    def outline(self, samples: int = 256) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+    def to_dict(self) -> dict:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+class ConvexPolygon(PlanarObject):
+    """A strictly convex polygon given by its vertices (any orientation).
+
+    Args:
+        vertices: (m, 2) array-like of vertex coordinates in the object frame,
+            metres; m >= 3, no repeated or collinear consecutive vertices,
+            strictly convex and simple. Clockwise input is reversed so that
+            faces are numbered counter-clockwise.
+        name: identifier (used in results and on the command line).
+        display_name: human-readable name (tables, figures).
+
+    Raises:
+        ValueError: naming the first problem found with the vertices.
+    """
+
+    def __init__(self, vertices, name: str = "polygon", display_name: str | None = None):
+        vertices = _validated_vertices(vertices)
+        self.name = name
+        self.display_name = display_name or name.replace("_", " ").title()
+        self.vertices = vertices
+        area2 = np.sum(_cross(vertices, np.roll(vertices, -1, axis=0)))
+        cross_terms = _cross(vertices, np.roll(vertices, -1, axis=0))
+        nxt = np.roll(vertices, -1, axis=0)
+        self.area = 0.5 * area2
+        self.centroid = ((vertices + nxt) * cross_terms[:, None]).sum(axis=0) / (3.0 * area2)
+        q = vertices - self.centroid
+        self._centered = q
+        edges = np.roll(q, -1, axis=0) - q
+        lengths = np.linalg.norm(edges, axis=1)
+        tangents = edges / lengths[:, None]
+        outward = np.stack([tangents[:, 1], -tangents[:, 0]], axis=1)
+        self.face_lengths = lengths
+        #: Angle of the outward normal of each face (the perpendicular's theta0).
+        self.face_normal_angles = np.arctan2(outward[:, 1], outward[:, 0])
+        #: Distance of each face from the centroid (the perpendicular's r0).
+        self.face_distances = np.einsum("ij,ij->i", outward, q)
+        self.num_faces = len(q)
+        self.vertex_angles = np.arctan2(q[:, 1], q[:, 0])
+        self._angle_origin = self.vertex_angles[0]
+        self._cumulative_angles = np.mod(self.vertex_angles - self._angle_origin, TWO_PI)
+        self._cumulative_angles[0] = 0.0
+        arms_start = np.abs(np.einsum("ij,ij->i", tangents, q))
+        arms_end = np.abs(np.einsum("ij,ij->i", tangents, np.roll(q, -1, axis=0)))
+        self.moment_arm = float(max(arms_start.max(), arms_end.max()))
+        self.symmetry = _polygon_symmetry(q)
+
+    def face_index(self, theta) -> np.ndarray:
+        """Index of the face each float ``theta`` lies on (vertex -> face starting there)."""
+        u = np.mod(np.asarray(theta, dtype=float) - self._angle_origin, TWO_PI)
+        u = np.where(u >= TWO_PI, 0.0, u)
+        return np.searchsorted(self._cumulative_angles, u, side="right") - 1
+
+    def face_perpendiculars(self, faces, theta_values=None):
+        faces = np.asarray(faces, dtype=int)
+        return self.face_normal_angles[faces], self.face_distances[faces]
+
+    def face_angle_range(self, face: int):
+        """``(start, end)`` polar angles of the face (end > start, within 2 pi)."""
+        start = self.vertex_angles[face]
+        end = self.vertex_angles[(face + 1) % self.num_faces]
+        if end <= start:
+            end += TWO_PI
+        return float(start), float(end)
+
+    def outline(self, samples: int = 256) -> np.ndarray:
+        return np.vstack([self.vertices, self.vertices[:1]])
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "display_name": self.display_name,
+            "kind": "polygon",
+            "vertices": self.vertices.tolist(),
+            "centroid": self.centroid.tolist(),
+            "moment_arm": self.moment_arm,
+            "rotation_order": self.symmetry.rotation_order,
+            "has_reflection": self.symmetry.has_reflection,
+        }
+
+    def __repr__(self):
+        return f"ConvexPolygon(name={self.name!r}, faces={self.num_faces})"
+
+
+class Circle(PlanarObject):
+    """A circle of the given radius centred at ``center``.
+
+    Its exact wrench has no moment (m_z = 0): every normal passes through the
+    centre. The moment normalization ``L`` is the radius, so the local planar
+    (tangent line) model of the moment-closure behaviour has unit-bounded
+    moments near the contact.
+    """
+
+    exact_model = "first_harmonic"
+
+    def __init__(self, radius: float = 0.04, name: str = "circle", display_name: str | None = None,
+                 center=(0.0, 0.0)):
+        radius = float(radius)
+        if not math.isfinite(radius) or radius <= 0.0:
+            raise ValueError(f"circle radius must be a positive number, got {radius}")
+        center = np.asarray(center, dtype=float).reshape(2)
+        if not np.all(np.isfinite(center)):
+            raise ValueError("circle center must be finite")
+        self.name = name
+        self.display_name = display_name or name.replace("_", " ").title()
+        self.radius = radius
+        self.centroid = center
+        self.area = math.pi * radius**2
+        self.moment_arm = radius
+        self.num_faces = 1
+        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+
+    def face_index(self, theta) -> np.ndarray:
+        return np.zeros(np.shape(theta), dtype=int)
+
+    def face_perpendiculars(self, faces, theta_values):
+        """The tangent line at the contact: perpendicular along the contact's radius.
+
+        ``theta_values`` are float angles (the facet is a discrete choice).
+        """
+        theta0 = np.asarray(theta_values, dtype=float)
+        return theta0, np.full(np.shape(theta0), self.radius)
+
+    def outline(self, samples: int = 256) -> np.ndarray:
+        t = np.linspace(0.0, TWO_PI, samples)
+        return self.centroid + self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "display_name": self.display_name,
+            "kind": "circle",
+            "radius": self.radius,
+            "centroid": self.centroid.tolist(),
+            "moment_arm": self.moment_arm,
+            "rotation_order": 0,
+            "has_reflection": True,
+        }
+
+    def __repr__(self):
+        return f"Circle(name={self.name!r}, radius={self.radius})"
+
+
+# ----------------------------------------------------------------------------
+# Validation and symmetry.
+
+
+def _validated_vertices(vertices) -> np.ndarray:
+    try:
+        array = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("vertices must be numbers given as (x, y) pairs") from None
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise ValueError(f"vertices must be (x, y) pairs, got an array of shape {array.shape}")
+    m = len(array)
+    if m < 3:
+        raise ValueError(f"a polygon needs at least 3 vertices, got {m}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError("vertices must be finite numbers (no NaN or infinity)")
+    scale = float(np.max(np.abs(array - array.mean(axis=0))))
+    if scale == 0.0:
+        raise ValueError("vertices are all the same point")
+    tolerance = GEOMETRY_TOLERANCE * scale
+    nxt = np.roll(array, -1, axis=0)
+    edge_lengths = np.linalg.norm(nxt - array, axis=1)
+    for j in range(m):
+        if edge_lengths[j] <= tolerance:
+            raise ValueError(f"vertices {j} and {(j + 1) % m} are repeated")
+    edges = nxt - array
+    turns = _cross(edges, np.roll(edges, -1, axis=0))  # turn at vertex j+1
+    for j in range(m):
+        if abs(turns[j]) <= tolerance * max(edge_lengths[j], edge_lengths[(j + 1) % m]):
+            raise ValueError(
+                f"vertices {j}, {(j + 1) % m} and {(j + 2) % m} are collinear"
+            )
+    if not (np.all(turns > 0) or np.all(turns < 0)):
+        bad = int(np.argmin(turns * np.sign(np.sum(turns)))) + 1
+        raise ValueError(f"polygon is not convex (it turns the other way at vertex {bad % m})")
+    headings = np.arctan2(edges[:, 1], edges[:, 0])
+    exterior = np.angle(np.exp(1j * (np.roll(headings, -1) - headings)))
+    winding = abs(np.sum(exterior)) / TWO_PI
+    if abs(winding - 1.0) > 1e-6:
+        raise ValueError(f"polygon is not simple (its boundary winds {winding:.0f} times)")
+    if np.sum(turns) < 0:
+        array = array[::-1].copy()
+    return array
+
+
+def _same_point_set(points, reference, tolerance) -> np.ndarray | None:
+    """Index map ``sigma`` with ``points[j] ~ reference[sigma[j]]``, or None."""
+    distances = np.linalg.norm(points[:, None, :] - reference[None, :, :], axis=2)
+    sigma = np.argmin(distances, axis=1)
+    if np.all(distances[np.arange(len(points)), sigma] <= tolerance) and len(set(sigma)) == len(points):
+        return sigma
+    return None
+
+
+def _face_permutation(sigma, m) -> tuple:
+    faces = {}
+    for j in range(m):
+        faces[frozenset((j, (j + 1) % m))] = j
+    return tuple(faces[frozenset((int(sigma[j]), int(sigma[(j + 1) % m])))] for j in range(m))
+
+
+def _polygon_symmetry(q: np.ndarray) -> Symmetry:
+    m = len(q)
+    scale = float(np.max(np.linalg.norm(q, axis=1)))
+    tolerance = 1e-7 * scale
+    angles = np.arctan2(q[:, 1], q[:, 0])
+    rotations, reflections = [], []
+    for j in range(m):
+        rotation = angles[j] - angles[0]
+        c, s = math.cos(rotation), math.sin(rotation)
+        rotated = q @ np.array([[c, s], [-s, c]])
+        sigma = _same_point_set(rotated, q, tolerance)
+        if sigma is not None:
+            rotations.append(_face_permutation(sigma, m))
+        axis = 0.5 * (angles[j] + angles[0])
+        c2, s2 = math.cos(2 * axis), math.sin(2 * axis)
+        reflected = q @ np.array([[c2, s2], [s2, -c2]])
+        sigma = _same_point_set(reflected, q, tolerance)
+        if sigma is not None:
+            permutation = _face_permutation(sigma, m)
+            if permutation not in reflections:
+                reflections.append(permutation)
+        # Axes through edge midpoints map vertex 0 to vertex j as well, but
+        # with the other bisector (axis + pi/2).
+        c3, s3 = math.cos(2 * axis + math.pi), math.sin(2 * axis + math.pi)
+        reflected = q @ np.array([[c3, s3], [s3, -c3]])
+        sigma = _same_point_set(reflected, q, tolerance)
+        if sigma is not None:
+            permutation = _face_permutation(sigma, m)
+            if permutation not in reflections:
+                reflections.append(permutation)
+    identity = tuple(range(m))
+    rotations.sort(key=lambda p: p != identity)
+    return Symmetry(
+        rotation_order=len(rotations),
+        has_reflection=bool(reflections),
+        face_permutations=tuple(rotations) + tuple(reflections),
+    )
+
+
+# ----------------------------------------------------------------------------
+# The catalog (Fig 8). Dimensions in metres; the paper gives none: regular
+# shapes are sized to a human grasp, irregular shapes are fixed, clearly
+# irregular choices (no rotational or reflective symmetry).
+
+
+def _regular(sides: int, circumradius: float, first_angle: float):
+    k = np.arange(sides)
+    angles = first_angle + TWO_PI * k / sides
+    return np.stack([circumradius * np.cos(angles), circumradius * np.sin(angles)], axis=1)
+
+
+def _rectangle(width, height):
+    a, b = width / 2, height / 2
+    return [(a, -b), (a, b), (-a, b), (-a, -b)]
+
+
+_CATALOG = {
+    "circle": ("Circle", lambda: Circle(radius=0.04, name="circle", display_name="Circle")),
+    "regular_triangle": ("Triangle", lambda: _regular(3, 0.05, -math.pi / 6)),
+    "irregular_triangle": ("Irregular Triangle", lambda: [(-0.045, -0.03), (0.05, -0.03), (-0.012, 0.05)]),
+    "square": ("Square", lambda: _rectangle(0.08, 0.08)),
+    "rectangle": ("Rectangle", lambda: _rectangle(0.10, 0.06)),
+    "trapezoid": ("Trapezoid", lambda: [(0.05, -0.03), (0.025, 0.03), (-0.025, 0.03), (-0.05, -0.03)]),
+    "regular_pentagon": ("Pentagon", lambda: _regular(5, 0.045, 0.0)),
+    "irregular_pentagon": ("Irregular Pentagon", lambda: [
+        (0.05, -0.005), (0.02, 0.045), (-0.035, 0.04), (-0.05, -0.02), (0.005, -0.05)]),
+    "regular_hexagon": ("Hexagon", lambda: _regular(6, 0.045, 0.0)),
+    "irregular_hexagon": ("Irregular Hexagon", lambda: [
+        (0.055, 0.0), (0.03, 0.04), (-0.02, 0.045), (-0.05, 0.01), (-0.035, -0.035), (0.02, -0.048)]),
+}
+
+#: Other accepted spellings of the catalog names.
+_ALIASES = {"triangle": "regular_triangle", "pentagon": "regular_pentagon", "hexagon": "regular_hexagon"}
+
+
+def catalog_names() -> list[str]:
+    """The names of the paper's ten objects (Fig 8), in the paper's order."""
+    return list(_CATALOG)
+
+
+def _canonical_name(name: str) -> str:
+    key = str(name).strip().lower().replace("-", "_").replace(" ", "_")
+    return _ALIASES.get(key, key)
+
+
+def get_object(name: str) -> PlanarObject:
+    """The catalog object called ``name`` (case, '-', '_' and ' ' ignored).
+
+    Raises:
+        ValueError: for an unknown name, listing the known ones.
+    """
+    key = _canonical_name(name)
+    if key not in _CATALOG:
+        raise ValueError(f"unknown object {name!r}; known objects: {', '.join(catalog_names())}")
+    display, factory = _CATALOG[key]
+    made = factory()
+    if isinstance(made, PlanarObject):
+        return made
+    return ConvexPolygon(made, name=key, display_name=display)
+
+
+def catalog() -> list[PlanarObject]:
+    """All ten catalog objects."""
+    return [get_object(name) for name in catalog_names()]
+
+
+def parse_vertices(text: str) -> np.ndarray:
+    """Parse ``"x,y x,y ..."`` into an (m, 2) array.
+
+    Raises:
+        ValueError: when a pair is not two numbers.
+    """
+    pairs = str(text).replace(";", " ").split()
+    if not pairs:
+        raise ValueError("no vertices given; expected \"x,y x,y x,y ...\"")
+    points = []
+    for pair in pairs:
+        parts = pair.split(",")
+        if len(parts) != 2:
+            raise ValueError(f"vertex {pair!r} is not an x,y pair")
+        try:
+            points.append((float(parts[0]), float(parts[1])))
+        except ValueError:
+            raise ValueError(f"vertex {pair!r} is not two numbers") from None
+    return np.asarray(points, dtype=float)
