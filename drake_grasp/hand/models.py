@@ -1,0 +1,554 @@
+"""The model files of ``models/``: generated from the parameters, loaded
+through a package.
+
+Every number in the model files comes from
+:mod:`drake_grasp.hand.parameters`; :func:`generated_model_files` writes the
+text of every file and a test checks that the committed files equal it.
+Regenerate them with ``python -m drake_grasp.hand.models``.
+
+Files (``package://drake_grasp/...``):
+
+- ``hand/utah_mit_hand.sdf`` -- palm, three fingers, opposed thumb (16 joints).
+- ``arm/arm.sdf`` -- the four-joint arm (waist, shoulder, elbow, wrist).
+- ``table/table.sdf`` -- a table top.
+- ``objects/<name>.sdf`` (+ ``.obj``) -- the catalog objects as prisms.
+- ``scenes/hand_arm.dmd.yaml`` -- model directives: arm on the world, hand on
+  the arm's wrist (20 joints).
+- ``scenes/table.dmd.yaml`` -- the table welded to the world.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Dict, Optional
+
+import numpy as np
+
+from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+
+__all__ = [
+    "PACKAGE_NAME",
+    "models_directory",
+    "package_xml_path",
+    "generated_model_files",
+    "write_model_files",
+    "configure_parser",
+    "prism_inertia",
+    "object_model_url",
+    "HAND_ARM_DIRECTIVES_URL",
+    "TABLE_DIRECTIVES_URL",
+]
+
+#: Name of the package declared by ``models/package.xml``.
+PACKAGE_NAME = "drake_grasp"
+HAND_ARM_DIRECTIVES_URL = f"package://{PACKAGE_NAME}/scenes/hand_arm.dmd.yaml"
+TABLE_DIRECTIVES_URL = f"package://{PACKAGE_NAME}/scenes/table.dmd.yaml"
+
+#: Rotation from the palm frame H to a finger base frame F before the mount
+#: angle (columns: x_F, y_F, z_F in H): y_F = x_H, z_F = -z_H (curls to the
+#: thumb).
+R_HF = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+#: Rotation from H to the thumb base frame T: z_T = x_H, y_T = z_H.
+R_HT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+# --------------------------------------------------------------------------
+# Locating the package
+
+
+def models_directory() -> Path:
+    """The directory holding ``package.xml``: installed or source tree."""
+    try:
+        from importlib.resources import files
+
+        candidate = Path(str(files("drake_grasp.models")))
+        if (candidate / "package.xml").is_file():
+            return candidate
+    except (ModuleNotFoundError, TypeError):  # pragma: no cover - depends on install
+        pass
+    import drake_grasp
+
+    return Path(drake_grasp.__file__).resolve().parents[1] / "models"
+
+
+def package_xml_path() -> Path:
+    path = models_directory() / "package.xml"
+    if not path.is_file():  # pragma: no cover - broken install
+        raise OSError(f"the model package is missing: {path}")
+    return path
+
+
+def configure_parser(parser):
+    """Register the ``drake_grasp`` package with a ``pydrake`` ``Parser``.
+
+    Args:
+        parser: ``pydrake.multibody.parsing.Parser``.
+
+    Returns:
+        the same parser, so ``configure_parser(Parser(plant))`` reads well.
+    """
+    package_map = parser.package_map()
+    if not package_map.Contains(PACKAGE_NAME):
+        package_map.AddPackageXml(str(package_xml_path()))
+    return parser
+
+
+def object_model_url(name: str) -> str:
+    return f"package://{PACKAGE_NAME}/objects/{name}.sdf"
+
+
+# --------------------------------------------------------------------------
+# Small SDFormat writers
+
+
+def _fmt(value: float) -> str:
+    text = f"{float(value):.9g}"
+    return "0" if text in ("-0", "0") else text
+
+
+def _vec(values) -> str:
+    return " ".join(_fmt(v) for v in values)
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw (SDFormat's extrinsic x-y-z) of a rotation matrix."""
+    rotation = np.asarray(rotation, dtype=float)
+    pitch = -math.asin(max(-1.0, min(1.0, rotation[2, 0])))
+    roll = math.atan2(rotation[2, 1], rotation[2, 2])
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def _pose(xyz, rpy=(0.0, 0.0, 0.0), relative_to: Optional[str] = None) -> str:
+    attribute = f' relative_to="{relative_to}"' if relative_to else ""
+    return f"<pose{attribute}>{_vec(xyz)} {_vec(rpy)}</pose>"
+
+
+def _cylinder_inertia(mass: float, radius: float, length: float):
+    """(I_perpendicular, I_axial) of a solid cylinder about its centre."""
+    return mass * (3 * radius**2 + length**2) / 12.0, mass * radius**2 / 2.0
+
+
+def _inertial(mass, xyz, rpy, ixx, iyy, izz, ixy=0.0, ixz=0.0, iyz=0.0) -> str:
+    return (
+        f"<inertial>{_pose(xyz, rpy)}<mass>{_fmt(mass)}</mass>"
+        f"<inertia><ixx>{_fmt(ixx)}</ixx><ixy>{_fmt(ixy)}</ixy><ixz>{_fmt(ixz)}</ixz>"
+        f"<iyy>{_fmt(iyy)}</iyy><iyz>{_fmt(iyz)}</iyz><izz>{_fmt(izz)}</izz></inertia></inertial>"
+    )
+
+
+def _material(rgba) -> str:
+    return f"<material><diffuse>{_vec(rgba)}</diffuse></material>"
+
+
+def _capsule_link_body(name: str, mass: float, radius: float, start, end, rgba) -> str:
+    """Inertial and visual of a capsule from ``start`` to ``end`` (link frame)."""
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    direction = axis / length
+    # A rotation taking +z to ``direction`` (about x, since every digit link
+    # lies in the y-z plane of its frame).
+    rpy = (math.atan2(-direction[1], direction[2]), 0.0, 0.0)
+    center = (start + end) / 2
+    perpendicular, axial = _cylinder_inertia(mass, radius, length)
+    return (
+        _inertial(mass, center, rpy, perpendicular, perpendicular, axial)
+        + f'<visual name="{name}_visual">{_pose(center, rpy)}'
+        f"<geometry><capsule><radius>{_fmt(radius)}</radius><length>{_fmt(length)}</length></capsule></geometry>"
+        f"{_material(rgba)}</visual>"
+    )
+
+
+def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) -> str:
+    return (
+        f'<joint name="{name}" type="revolute"><parent>{parent}</parent><child>{child}</child>'
+        f"<axis><xyz>{_vec(axis)}</xyz><limit><lower>{_fmt(lower)}</lower><upper>{_fmt(upper)}</upper>"
+        f"<effort>{_fmt(effort)}</effort></limit><dynamics><damping>{_fmt(damping)}</damping></dynamics></axis></joint>"
+    )
+
+
+def _proximity(mu: float) -> str:
+    return (
+        "<drake:proximity_properties>"
+        f"<drake:mu_dynamic>{_fmt(mu)}</drake:mu_dynamic><drake:mu_static>{_fmt(mu)}</drake:mu_static>"
+        "</drake:proximity_properties>"
+    )
+
+
+def _sdf(model_name: str, body: str) -> str:
+    return (
+        '<?xml version="1.0"?>\n'
+        "<!-- Generated by drake_grasp.hand.models from drake_grasp/hand/parameters.py; do not edit. -->\n"
+        '<sdf version="1.9" xmlns:drake="http://drake.mit.edu">\n'
+        f'<model name="{model_name}">\n'
+        + body.replace("><link", ">\n<link").replace("><joint", ">\n<joint").replace("><frame", ">\n<frame")
+        + "\n</model>\n</sdf>\n"
+    )
+
+
+# --------------------------------------------------------------------------
+# The hand
+
+
+#: Effort limits (N m) and joint damping (N m s) of the digits and the arm.
+DIGIT_EFFORT_LIMIT = 5.0
+DIGIT_DAMPING = 0.002
+ARM_EFFORT_LIMIT = 400.0
+ARM_DAMPING = 0.5
+
+_FINGER_RGBA = (0.80, 0.80, 0.85, 1.0)
+_THUMB_RGBA = (0.85, 0.75, 0.70, 1.0)
+_TIP_RGBA = (0.90, 0.30, 0.20, 1.0)
+
+
+def _turn_about_y_towards_z(angle: float) -> np.ndarray:
+    """Rotation about y_H taking x_H towards +z_H by ``angle``."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+def digit_base_pose(parameters: HandArmParameters, digit: str):
+    """(p_HF (3,), R_HF (3, 3)) of a digit's base frame in the palm frame."""
+    hand = parameters.hand
+    front = hand.palm_size[0]
+    if digit == "thumb":
+        return (np.array([front, 0.0, hand.thumb_base_height]),
+                _turn_about_y_towards_z(hand.thumb_mount_angle) @ R_HT)
+    index = FINGER_NAMES.index(digit)
+    return (np.array([front, hand.finger_lateral_offsets[index], hand.finger_base_height]),
+            _turn_about_y_towards_z(hand.finger_mount_angle) @ R_HF)
+
+
+def _digit_sdf(parameters: HandArmParameters, digit: str) -> str:
+    hand = parameters.hand
+    is_thumb = digit == "thumb"
+    spec = hand.thumb if is_thumb else hand.finger
+    l0, l1, l2, l3 = spec.link_lengths
+    radius = spec.link_radius
+    rgba = _THUMB_RGBA if is_thumb else _FINGER_RGBA
+    p_HF, R = digit_base_pose(parameters, digit)
+    base = f"{digit}_base"
+    parts = [f'<frame name="{base}" attached_to="palm">{_pose(p_HF, _rpy(R), "palm")}</frame>']
+    if is_thumb:
+        along = np.array([0.0, 0.0, 1.0])  # links run along z_T (Eq 54)
+        knuckle_end = l0 * along
+        proximal_rpy = (0.0, 0.0, 0.0)
+        flexion_axis = (-1.0, 0.0, 0.0)  # flexion turns z_T towards +y_T
+    else:
+        along = np.array([0.0, 1.0, 0.0])  # links run along y_F (Eq 52)
+        phi = spec.phi
+        knuckle_end = l0 * np.array([0.0, math.cos(phi), math.sin(phi)])
+        proximal_rpy = (phi, 0.0, 0.0)
+        flexion_axis = (1.0, 0.0, 0.0)  # flexion turns y_F towards +z_F
+    names = ["knuckle", "proximal", "middle", "distal"]
+    lengths = [l0, l1, l2, l3]
+    masses = spec.link_masses
+    joint_names = ["abduction", "flexion_1", "flexion_2", "flexion_3"]
+    for index, link in enumerate(names):
+        link_name = f"{digit}_{link}"
+        if index == 0:
+            pose = _pose((0, 0, 0), (0, 0, 0), base)
+            start, end = np.zeros(3), knuckle_end
+            parent = "palm"
+            axis = (0.0, 1.0, 0.0)  # abduction about y_F
+        else:
+            parent = f"{digit}_{names[index - 1]}"
+            if index == 1:
+                pose = _pose(knuckle_end, proximal_rpy, parent)
+            else:
+                pose = _pose(lengths[index - 1] * along, (0, 0, 0), parent)
+            start, end = np.zeros(3), lengths[index] * along
+            axis = flexion_axis
+        body = _capsule_link_body(link_name, masses[index], radius, start, end, rgba)
+        if index == 3:
+            tip = end
+            body += (
+                f'<visual name="{digit}_tip_visual">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
+                f"</radius></sphere></geometry>{_material(_TIP_RGBA)}</visual>"
+                f'<collision name="{digit}_tip_collision">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
+                f"</radius></sphere></geometry>{_proximity(parameters.contact.friction)}</collision>"
+            )
+        parts.append(f'<link name="{link_name}">{pose}{body}</link>')
+        parts.append(
+            _revolute_joint(f"{digit}_{joint_names[index]}", parent, link_name, axis,
+                            spec.lower_limits[index], spec.upper_limits[index],
+                            DIGIT_EFFORT_LIMIT, DIGIT_DAMPING)
+        )
+    parts.append(f'<frame name="{digit}_tip" attached_to="{digit}_distal">{_pose(l3 * along, (0, 0, 0), f"{digit}_distal")}</frame>')
+    return "".join(parts)
+
+
+def hand_sdf(parameters: HandArmParameters) -> str:
+    hand = parameters.hand
+    sx, sy, sz = hand.palm_size
+    center = (sx / 2, 0.0, 0.0)
+    mass = hand.palm_mass
+    palm = (
+        '<link name="palm">'
+        + _inertial(mass, center, (0, 0, 0), mass * (sy**2 + sz**2) / 12, mass * (sx**2 + sz**2) / 12,
+                    mass * (sx**2 + sy**2) / 12)
+        + f'<visual name="palm_visual">{_pose(center)}<geometry><box><size>{_vec(hand.palm_size)}</size></box>'
+        f"</geometry>{_material((0.45, 0.45, 0.50, 1.0))}</visual>"
+        + f'<collision name="palm_collision">{_pose(center)}<geometry><box><size>{_vec(hand.palm_size)}</size>'
+        f"</box></geometry>{_proximity(parameters.contact.friction)}</collision>"
+        "</link>"
+    )
+    digits = "".join(_digit_sdf(parameters, digit) for digit in FINGER_NAMES)
+    return _sdf("utah_mit_hand", palm + digits)
+
+
+# --------------------------------------------------------------------------
+# The arm
+
+
+def arm_sdf(parameters: HandArmParameters) -> str:
+    arm = parameters.arm
+    radius = arm.link_radius
+    m_column, m_upper, m_fore, m_wrist = arm.link_masses
+    grey = (0.95, 0.60, 0.10, 1.0)
+    x_axis_rpy = (0.0, math.pi / 2, 0.0)  # capsule (z) along +x
+    parts = []
+    parts.append(
+        '<link name="arm_base">'
+        + _inertial(10.0, (0, 0, 0.025), (0, 0, 0), 0.05, 0.05, 0.05)
+        + f'<visual name="arm_base_visual">{_pose((0, 0, 0.025))}<geometry><cylinder><radius>{_fmt(2 * radius)}'
+        f"</radius><length>0.05</length></cylinder></geometry>{_material((0.3, 0.3, 0.3, 1))}</visual></link>"
+    )
+    h = arm.shoulder_height
+    perpendicular, axial = _cylinder_inertia(m_column, radius, h)
+    parts.append(
+        f'<link name="arm_column">{_pose((0, 0, 0), (0, 0, 0), "arm_base")}'
+        + _inertial(m_column, (0, 0, h / 2), (0, 0, 0), perpendicular, perpendicular, axial)
+        + f'<visual name="arm_column_visual">{_pose((0, 0, h / 2))}<geometry><cylinder><radius>{_fmt(radius)}'
+        f"</radius><length>{_fmt(h)}</length></cylinder></geometry>{_material(grey)}</visual></link>"
+    )
+    parts.append(_revolute_joint("arm_waist", "arm_base", "arm_column", (0, 0, 1), arm.lower_limits[0],
+                                 arm.upper_limits[0], ARM_EFFORT_LIMIT, ARM_DAMPING))
+    chain = [
+        ("arm_upper_arm", "arm_column", (0, 0, h), arm.upper_arm_length, m_upper, "arm_shoulder"),
+        ("arm_forearm", "arm_upper_arm", (arm.upper_arm_length, 0, 0), arm.forearm_length, m_fore, "arm_elbow"),
+        ("arm_wrist", "arm_forearm", (arm.forearm_length, 0, 0), arm.wrist_length, m_wrist, "arm_wrist_pitch"),
+    ]
+    for index, (name, parent, offset, length, mass, joint) in enumerate(chain):
+        perpendicular, axial = _cylinder_inertia(mass, radius * 0.8, length)
+        parts.append(
+            f'<link name="{name}">{_pose(offset, (0, 0, 0), parent)}'
+            + _inertial(mass, (length / 2, 0, 0), x_axis_rpy, perpendicular, perpendicular, axial)
+            + f'<visual name="{name}_visual">{_pose((length / 2, 0, 0), x_axis_rpy)}<geometry><capsule><radius>'
+            f"{_fmt(radius * 0.8)}</radius><length>{_fmt(length)}</length></capsule></geometry>"
+            f"{_material(grey)}</visual></link>"
+        )
+        parts.append(_revolute_joint(joint, parent, name, (0, 1, 0), arm.lower_limits[index + 1],
+                                     arm.upper_limits[index + 1], ARM_EFFORT_LIMIT, ARM_DAMPING))
+    parts.append(f'<frame name="palm_mount" attached_to="arm_wrist">{_pose((arm.wrist_length, 0, 0), (0, 0, 0), "arm_wrist")}</frame>')
+    return _sdf("arm", "".join(parts))
+
+
+# --------------------------------------------------------------------------
+# Table and objects
+
+
+def table_sdf(parameters: HandArmParameters) -> str:
+    table = parameters.table
+    size = table.size
+    center = (0.0, 0.0, -size[2] / 2)
+    body = (
+        '<link name="table_top">'
+        + _inertial(20.0, center, (0, 0, 0), 1.0, 1.0, 1.0)
+        + f'<visual name="table_visual">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box></geometry>'
+        f"{_material((0.55, 0.40, 0.25, 1.0))}</visual>"
+        + f'<collision name="table_collision">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box>'
+        f"</geometry>{_proximity(parameters.contact.friction)}</collision></link>"
+    )
+    return _sdf("table", body)
+
+
+def _polygon_moments(vertices: np.ndarray):
+    """Area, centroid and second moments (∫x², ∫y², ∫xy dA about the origin)."""
+    x, y = vertices[:, 0], vertices[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2
+    centroid = np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6 * area)
+    ixx = ((x**2 + x * xn + xn**2) * cross).sum() / 12  # ∫ x² dA
+    iyy = ((y**2 + y * yn + yn**2) * cross).sum() / 12  # ∫ y² dA
+    ixy = ((x * yn + 2 * x * y + 2 * xn * yn + xn * y) * cross).sum() / 24  # ∫ xy dA
+    return area, centroid, ixx, iyy, ixy
+
+
+def prism_inertia(planar_object, parameters: HandArmParameters):
+    """Mass (kg), centre of mass (3,) and rotational inertia about it (3, 3)
+    of a catalog object extruded by ``parameters.prism.height`` (z centred)."""
+    height, density = parameters.prism.height, parameters.prism.density
+    if hasattr(planar_object, "vertices"):
+        area, centroid, sxx, syy, sxy = _polygon_moments(np.asarray(planar_object.vertices, float))
+        mass = density * area * height
+        # Second moments about the centroid (parallel axis theorem).
+        sxx_c = sxx - area * centroid[0] ** 2
+        syy_c = syy - area * centroid[1] ** 2
+        sxy_c = sxy - area * centroid[0] * centroid[1]
+        rho = density * height
+        inertia = np.array([
+            [rho * syy_c + mass * height**2 / 12, -rho * sxy_c, 0.0],
+            [-rho * sxy_c, rho * sxx_c + mass * height**2 / 12, 0.0],
+            [0.0, 0.0, rho * (sxx_c + syy_c)],
+        ])
+        return mass, np.array([centroid[0], centroid[1], 0.0]), inertia
+    radius = float(planar_object.radius)
+    mass = density * math.pi * radius**2 * height
+    perpendicular, axial = _cylinder_inertia(mass, radius, height)
+    centroid = np.asarray(getattr(planar_object, "centroid", np.zeros(2)), float)
+    return mass, np.array([centroid[0], centroid[1], 0.0]), np.diag([perpendicular, perpendicular, axial])
+
+
+def prism_obj(vertices: np.ndarray, height: float) -> str:
+    """Wavefront OBJ of a convex polygon (counter-clockwise) extruded along z."""
+    vertices = np.asarray(vertices, float)
+    m = len(vertices)
+    lines = ["# Generated by drake_grasp.hand.models; do not edit."]
+    for z in (-height / 2, height / 2):
+        lines += [f"v {_fmt(x)} {_fmt(y)} {_fmt(z)}" for x, y in vertices]
+    lines.append("f " + " ".join(str(m + i + 1) for i in range(m)))  # top, CCW from +z
+    lines.append("f " + " ".join(str(i + 1) for i in reversed(range(m))))  # bottom
+    for i in range(m):
+        j = (i + 1) % m
+        lines.append(f"f {i + 1} {j + 1} {m + j + 1} {m + i + 1}")
+    return "\n".join(lines) + "\n"
+
+
+def object_sdf(planar_object, parameters: HandArmParameters) -> str:
+    mass, com, inertia = prism_inertia(planar_object, parameters)
+    name = planar_object.name
+    height = parameters.prism.height
+    inertial = _inertial(mass, com, (0, 0, 0), inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                         inertia[0, 1], inertia[0, 2], inertia[1, 2])
+    if hasattr(planar_object, "vertices"):
+        geometry = f"<geometry><mesh><uri>{name}.obj</uri><drake:declare_convex/></mesh></geometry>"
+    else:
+        center = np.asarray(getattr(planar_object, "centroid", np.zeros(2)), float)
+        geometry = f"<geometry><cylinder><radius>{_fmt(planar_object.radius)}</radius><length>{_fmt(height)}</length></cylinder></geometry>"
+        if np.any(center != 0):  # pragma: no cover - the catalog circle is centred
+            raise ValueError("a circle must be centred on its frame's origin")
+    body = (
+        f'<link name="{name}">{inertial}'
+        f'<visual name="{name}_visual">{geometry}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
+        f'<collision name="{name}_collision">{geometry}{_proximity(parameters.contact.friction)}</collision></link>'
+    )
+    return _sdf(name, body)
+
+
+# --------------------------------------------------------------------------
+# Scenes and the package
+
+
+def hand_arm_directives(parameters: HandArmParameters) -> str:
+    x, y, z = parameters.arm.base_position
+    return (
+        "# Generated by drake_grasp.hand.models; do not edit.\n"
+        "# The hand/arm: 4 arm joints + 16 hand joints = 20 degrees of freedom.\n"
+        "directives:\n"
+        "- add_model:\n"
+        "    name: arm\n"
+        f"    file: package://{PACKAGE_NAME}/arm/arm.sdf\n"
+        "- add_weld:\n"
+        "    parent: world\n"
+        "    child: arm::arm_base\n"
+        "    X_PC:\n"
+        f"      translation: [{_fmt(x)}, {_fmt(y)}, {_fmt(z)}]\n"
+        "- add_model:\n"
+        "    name: hand\n"
+        f"    file: package://{PACKAGE_NAME}/hand/utah_mit_hand.sdf\n"
+        "- add_weld:\n"
+        "    parent: arm::palm_mount\n"
+        "    child: hand::palm\n"
+    )
+
+
+def table_directives(parameters: HandArmParameters) -> str:
+    x, y, z = parameters.table.top_center
+    return (
+        "# Generated by drake_grasp.hand.models; do not edit.\n"
+        "directives:\n"
+        "- add_model:\n"
+        "    name: table\n"
+        f"    file: package://{PACKAGE_NAME}/table/table.sdf\n"
+        "- add_weld:\n"
+        "    parent: world\n"
+        "    child: table::table_top\n"
+        "    X_PC:\n"
+        f"      translation: [{_fmt(x)}, {_fmt(y)}, {_fmt(z)}]\n"
+    )
+
+
+PACKAGE_XML = f"""<?xml version="1.0"?>
+<package format="2">
+  <name>{PACKAGE_NAME}</name>
+  <version>0.1.0</version>
+  <description>Models of drake_grasp: the Utah/MIT hand, a four-joint arm, a table and the catalog objects as prisms.</description>
+  <maintainer email="drake_grasp@localhost">drake_grasp</maintainer>
+  <license>BSD-3-Clause</license>
+</package>
+"""
+
+
+def generated_model_files(parameters: Optional[HandArmParameters] = None, objects=None) -> Dict[str, str]:
+    """Text of every generated model file, keyed by path relative to ``models/``.
+
+    Args:
+        parameters: defaults to :func:`default_parameters`.
+        objects: planar objects to extrude; defaults to the catalog of
+            :mod:`drake_grasp.objects` when it can be imported.
+    """
+    parameters = parameters or default_parameters()
+    files = {
+        "package.xml": PACKAGE_XML,
+        "hand/utah_mit_hand.sdf": hand_sdf(parameters),
+        "arm/arm.sdf": arm_sdf(parameters),
+        "table/table.sdf": table_sdf(parameters),
+        "scenes/hand_arm.dmd.yaml": hand_arm_directives(parameters),
+        "scenes/table.dmd.yaml": table_directives(parameters),
+    }
+    if objects is None:
+        objects = catalog_objects()
+    for planar_object in objects:
+        files[f"objects/{planar_object.name}.sdf"] = object_sdf(planar_object, parameters)
+        if hasattr(planar_object, "vertices"):
+            files[f"objects/{planar_object.name}.obj"] = prism_obj(planar_object.vertices, parameters.prism.height)
+    return files
+
+
+def catalog_objects():
+    """The catalog of :mod:`drake_grasp.objects` (empty if it is not there)."""
+    try:
+        from drake_grasp.objects import catalog_names, get_object
+    except ImportError:  # pragma: no cover - during development of objects.py
+        return []
+    return [get_object(name) for name in catalog_names()]
+
+
+def write_model_files(directory: Optional[Path] = None, parameters: Optional[HandArmParameters] = None) -> list:
+    """Write :func:`generated_model_files` under ``directory`` (``models/``)."""
+    directory = Path(directory) if directory else Path(__file__).resolve().parents[2] / "models"
+    written = []
+    for relative, text in generated_model_files(parameters).items():
+        path = directory / relative
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        written.append(path)
+    return written
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="Regenerate the model files of models/ from the parameters.")
+    parser.add_argument("--directory", type=Path, default=None, help="output directory (default: models/)")
+    args = parser.parse_args(argv)
+    for path in write_model_files(args.directory):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,145 @@
+"""The hand/arm in a ``MultibodyPlant``: loading, handles and the kinematic
+queries the reflex needs (fingertip positions, finger frames, arm Jacobians).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+from .kinematics import DigitKinematics
+from .models import HAND_ARM_DIRECTIVES_URL, configure_parser
+from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+
+__all__ = ["HandArm", "add_hand_arm", "make_hand_arm_plant", "ARM_JOINT_NAMES", "DIGIT_JOINT_SUFFIXES"]
+
+ARM_JOINT_NAMES = ("arm_waist", "arm_shoulder", "arm_elbow", "arm_wrist_pitch")
+DIGIT_JOINT_SUFFIXES = ("abduction", "flexion_1", "flexion_2", "flexion_3")
+
+
+@dataclass
+class HandArm:
+    """Handles of the hand/arm in a finalized plant.
+
+    Attributes:
+        plant: the ``MultibodyPlant`` (float).
+        arm_instance, hand_instance: model instances.
+        arm_position_indices: (4,) indices of the arm joints in q.
+        digit_position_indices: digit name -> (4,) indices in q.
+        digits: digit name -> :class:`DigitKinematics` (Appendix C).
+        parameters: the parameters the models were generated from.
+    """
+
+    plant: object
+    arm_instance: object
+    hand_instance: object
+    parameters: HandArmParameters
+    arm_position_indices: np.ndarray = field(init=False)
+    digit_position_indices: Dict[str, np.ndarray] = field(init=False)
+    digits: Dict[str, DigitKinematics] = field(init=False)
+
+    def __post_init__(self):
+        plant = self.plant
+        self.arm_position_indices = np.array(
+            [plant.GetJointByName(name, self.arm_instance).position_start() for name in ARM_JOINT_NAMES]
+        )
+        self.digit_position_indices = {
+            digit: np.array([
+                plant.GetJointByName(f"{digit}_{suffix}", self.hand_instance).position_start()
+                for suffix in DIGIT_JOINT_SUFFIXES
+            ])
+            for digit in FINGER_NAMES
+        }
+        hand = self.parameters.hand
+        self.digits = {
+            digit: (DigitKinematics.from_thumb_parameters(hand.thumb) if digit == "thumb"
+                    else DigitKinematics.from_finger_parameters(hand.finger))
+            for digit in FINGER_NAMES
+        }
+
+    # Frames ---------------------------------------------------------------
+    def base_frame(self, digit: str):
+        return self.plant.GetFrameByName(f"{digit}_base", self.hand_instance)
+
+    def tip_frame(self, digit: str):
+        return self.plant.GetFrameByName(f"{digit}_tip", self.hand_instance)
+
+    def palm_frame(self):
+        return self.plant.GetFrameByName("palm", self.hand_instance)
+
+    @property
+    def hand_arm_position_indices(self) -> np.ndarray:
+        """(20,) indices: arm joints, then the digits in FINGER_NAMES order."""
+        return np.concatenate([self.arm_position_indices] + [self.digit_position_indices[d] for d in FINGER_NAMES])
+
+    # Kinematic queries (float) -------------------------------------------
+    def fingertip_positions(self, context, digits: Sequence[str]) -> np.ndarray:
+        """(n, 3) fingertip positions p_WT in the world."""
+        world = self.plant.world_frame()
+        return np.array([
+            self.plant.CalcPointsPositions(context, self.tip_frame(d), np.zeros(3), world).ravel() for d in digits
+        ])
+
+    def base_pose(self, context, digit: str):
+        """X_WF, the pose of a digit's base frame in the world."""
+        return self.plant.CalcRelativeTransform(context, self.plant.world_frame(), self.base_frame(digit))
+
+    def points_in_digit_frame(self, context, digit: str, p_W) -> np.ndarray:
+        """p_F = X_FW p_W for (3,) or (k, 3) world points."""
+        X_WF = self.base_pose(context, digit)
+        p_W = np.asarray(p_W, float)
+        return (X_WF.inverse().multiply(p_W.T)).T if p_W.ndim == 2 else X_WF.inverse().multiply(p_W)
+
+    def held_point_arm_jacobian(self, context, digit: str, p_W) -> np.ndarray:
+        """d p_F / d q_arm for a world point p_W held fixed (3, 4).
+
+        The finger frame F moves with the arm; a point fixed in the world
+        moves in F by  d p_F = R_FW ( p_WP x w_WF ... ):
+
+            d p_F / d q_arm = R_FW ( [r]x J_w - J_v ),   r = p_W - p_WFo,
+
+        where (J_w; J_v) is the spatial-velocity Jacobian of F (about its
+        origin, in W) with respect to the arm joints. The translational part
+        is the arm Jacobian of Eq 41; the rotational part is what the printed
+        Eq 41 leaves out (``f_i R_w dX_i/d theta`` moves the finger origin
+        only and has the opposite sign, since the fingertip is held and the
+        finger frame moves).
+        """
+        from pydrake.multibody.tree import JacobianWrtVariable
+
+        plant = self.plant
+        world = plant.world_frame()
+        J_V_WF = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kQDot, self.base_frame(digit), np.zeros(3), world, world
+        )[:, self.arm_position_indices]
+        J_w, J_v = J_V_WF[:3], J_V_WF[3:]
+        X_WF = self.base_pose(context, digit)
+        r = np.asarray(p_W, float) - X_WF.translation()
+        r_cross = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        return X_WF.rotation().matrix().T @ (r_cross @ J_w - J_v)
+
+
+def add_hand_arm(plant, parser=None, parameters: Optional[HandArmParameters] = None):
+    """Load the hand/arm directives into ``plant`` (not finalized).
+
+    Returns:
+        (arm_instance, hand_instance)
+    """
+    from pydrake.multibody.parsing import Parser
+
+    parser = configure_parser(parser or Parser(plant))
+    parser.AddModels(url=HAND_ARM_DIRECTIVES_URL)
+    return plant.GetModelInstanceByName("arm"), plant.GetModelInstanceByName("hand")
+
+
+def make_hand_arm_plant(parameters: Optional[HandArmParameters] = None, time_step: float = 0.0) -> HandArm:
+    """A finalized plant with only the hand/arm (for kinematics)."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    parameters = parameters or default_parameters()
+    plant = MultibodyPlant(time_step)
+    arm, hand = add_hand_arm(plant, parameters=parameters)
+    plant.Finalize()
+    return HandArm(plant, arm, hand, parameters)

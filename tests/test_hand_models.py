@@ -1,0 +1,91 @@
+"""The hand/arm, table and object models: generated from the parameters,
+committed, loaded through the package, 20 joints for the hand plus arm."""
+
+import numpy as np
+import pytest
+
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+
+from drake_grasp.hand import models
+from drake_grasp.hand.parameters import (
+    ArmParameters, FingerParameters, HandParameters, default_parameters)
+from drake_grasp.hand.plant import make_hand_arm_plant
+
+
+def test_committed_model_files_equal_the_generator():
+    directory = models.models_directory()
+    for relative, text in models.generated_model_files().items():
+        path = directory / relative
+        assert path.is_file(), f"{relative} is missing: run python -m drake_grasp.hand.models"
+        assert path.read_text() == text, f"{relative} differs from the parameters: regenerate it"
+
+
+def test_hand_and_arm_have_twenty_joints():
+    hand_arm = make_hand_arm_plant()
+    plant = hand_arm.plant
+    assert plant.num_positions() == 20
+    assert plant.num_actuators() == 20
+    assert len(set(hand_arm.hand_arm_position_indices)) == 20
+
+
+@pytest.mark.parametrize("relative", sorted(
+    path for path in models.generated_model_files() if path.endswith(".sdf") or path.endswith(".yaml")))
+def test_every_model_file_loads(relative):
+    plant = MultibodyPlant(0.001)
+    parser = models.configure_parser(Parser(plant))
+    if relative.startswith("hand/"):
+        # The hand alone is a floating body.
+        parser.AddModels(url=f"package://{models.PACKAGE_NAME}/{relative}")
+    else:
+        parser.AddModels(url=f"package://{models.PACKAGE_NAME}/{relative}")
+    plant.Finalize()
+    assert plant.num_bodies() > 1
+
+
+def test_digit_base_frames_match_the_generator():
+    hand_arm = make_hand_arm_plant()
+    context = hand_arm.plant.CreateDefaultContext()
+    for digit in ("finger_1", "finger_2", "finger_3", "thumb"):
+        X_HF = hand_arm.plant.CalcRelativeTransform(context, hand_arm.palm_frame(), hand_arm.base_frame(digit))
+        p_HF, R_HF = models.digit_base_pose(default_parameters(), digit)
+        np.testing.assert_allclose(X_HF.translation(), p_HF, atol=1e-9)
+        np.testing.assert_allclose(X_HF.rotation().matrix(), R_HF, atol=1e-8)
+
+
+def test_prism_inertia_of_a_square_matches_the_box_formula():
+    class Square:
+        name = "square_test"
+        vertices = np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]) + [0.01, 0.02]
+        centroid = np.array([0.01, 0.02])
+
+    parameters = default_parameters()
+    mass, com, inertia = models.prism_inertia(Square(), parameters)
+    h, a = parameters.prism.height, 0.06
+    assert mass == pytest.approx(parameters.prism.density * a * a * h)
+    np.testing.assert_allclose(com, [0.01, 0.02, 0.0], atol=1e-12)
+    np.testing.assert_allclose(np.diag(inertia), [mass * (a**2 + h**2) / 12] * 2 + [mass * a**2 / 6], rtol=1e-9)
+    assert abs(inertia[0, 1]) < 1e-15
+
+
+def test_prism_obj_is_a_closed_extrusion():
+    text = models.prism_obj(np.array([[0, 0], [1, 0], [0, 1.0]]), 0.5)
+    vertices = [line for line in text.splitlines() if line.startswith("v ")]
+    faces = [line for line in text.splitlines() if line.startswith("f ")]
+    assert len(vertices) == 6 and len(faces) == 5
+
+
+@pytest.mark.parametrize("make", [
+    lambda: FingerParameters(link_lengths=(0.01, -0.04, 0.03, 0.02)),
+    lambda: FingerParameters(lower_limits=(0, 1, 0, 0), upper_limits=(1, 0.5, 1, 1)),
+    lambda: FingerParameters(phi=2.0),
+    lambda: HandParameters(finger_base_height=-0.01),
+    lambda: ArmParameters(forearm_length=float("nan")),
+])
+def test_invalid_parameters_are_rejected(make):
+    with pytest.raises(ValueError):
+        make()
+
+
+def test_models_directory_holds_the_package():
+    assert (models.models_directory() / "package.xml").is_file()
