@@ -74,7 +74,7 @@ def manipulability_index(J):
     if det.dtype != object:
         det = np.maximum(det, 0.0)  # round-off below zero at singularities
     result = np.sqrt(det)
-    return result[()] if result.ndim == 0 else result
+    return result[()] if isinstance(result, np.ndarray) and result.ndim == 0 else result
 
 
 def _bspline_basis(t):
