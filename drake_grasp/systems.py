@@ -216,14 +216,14 @@ def ContactConfigurationIntegrator_(T):
             self.DeclareStateOutputPort("status", self._status_state)
 
         def _update(self, context, discrete_state):
-            status = context.get_discrete_state(self._status_state).value()
+            status = context.get_discrete_state(self._status_state).CopyToVector()
             status_values = try_float_values(status)
             if status_values is not None and (status_values[1] > 0.5 or status_values[0] >= self.max_steps):
                 return
             if self._measured_port.HasValue(context):
                 base = self._measured_port.Eval(context)
             else:
-                base = context.get_discrete_state(self._psi_state).value()
+                base = context.get_discrete_state(self._psi_state).CopyToVector()
             step = control_step(self._gradient_port.Eval(context), self.gain)
             discrete_state.get_mutable_vector(self._psi_state).SetFromVector(base + step)
             step_values = try_float_values(step)

@@ -1,0 +1,113 @@
+"""``drake-grasp estimate``: run the grasp-estimator Diagram once."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from .common import (
+    add_estimator_arguments,
+    add_object_arguments,
+    estimator_parameters,
+    number_list,
+    positive_int,
+    resolve_object,
+)
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "estimate",
+        help="estimate a grasp on one object (runs the estimator Diagram)",
+        description="Run the grasp estimator (force closure + moment closure composed by Luce's "
+                    "rule) as a Drake Diagram from an initial contact configuration to convergence.",
+    )
+    add_object_arguments(parser)
+    parser.add_argument("--contacts", type=positive_int, default=None,
+                        help="number of contacts (default 2, or the count of --theta0)")
+    parser.add_argument("--theta0", default=None, metavar="a,b,...",
+                        help="initial contact angles, rad (default: uniformly random from --seed)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial angles")
+    add_estimator_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="write estimate.json and a figure of the run into DIR")
+    parser.set_defaults(handler=run)
+
+
+def _initial_angles(args, obj):
+    import numpy as np
+
+    from ..estimator import random_contact_configuration
+
+    if args.theta0 is not None:
+        theta0 = number_list(args.theta0, "--theta0")
+        if args.contacts is not None and args.contacts != len(theta0):
+            raise ValueError(f"--contacts is {args.contacts} but --theta0 gives {len(theta0)} angles")
+        return np.asarray(theta0)
+    contacts = args.contacts or 2
+    psi = random_contact_configuration(obj, contacts, np.random.default_rng(args.seed))
+    return psi[:, 0] if obj.coordinate_dim == 1 else psi
+
+
+def summary(obj, result, parameters) -> str:
+    import numpy as np
+
+    degrees = lambda a: ", ".join(f"{math.degrees(x):6.1f}" for x in np.ravel(a))
+    record = result.record()
+    lines = [
+        f"Grasp estimate on {obj.display_name} with {record['contacts']} contacts "
+        f"({parameters.variant} composition, K_WC = {parameters.gain:g}, "
+        f"Luce r = {parameters.luce.r:g}, theta = {parameters.luce.theta:g}, sigma = {parameters.luce.sigma:g})",
+        f"  initial theta (deg): {degrees(record['theta_initial'])}",
+        f"  final theta (deg):   {degrees(record['theta_final'])}   faces {record['faces']}",
+        f"  steps: {record['steps']} ({'converged' if record['converged'] else 'NOT converged'}: "
+        f"max |delta theta| < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
+        f"  exact epsilon_S = {record['epsilon']:.3e}   epsilon_FC = {record['epsilon_fc']:.3e}   "
+        f"epsilon_MC = {record['epsilon_mc']:.3e}   A_FC = {record['activation_fc']:.3f}",
+    ]
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    obj = resolve_object(args)
+    parameters = estimator_parameters(args)
+    parameters.task_wrench_for(obj)
+    theta0 = _initial_angles(args, obj)
+    out_dir = None
+    if args.out is not None:
+        from ..io import ensure_directory
+
+        out_dir = ensure_directory(args.out)
+
+    from ..diagrams import simulate_estimator
+
+    result = simulate_estimator(obj, theta0, parameters)
+    record = result.record()
+    record["composition"] = parameters.composition().to_dict()
+    record["gain"] = parameters.gain
+    record["tolerance"] = parameters.tolerance
+    if obj.name == "custom":
+        record["vertices"] = obj.vertices.tolist()
+    if out_dir is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from ..figures import estimate_figure
+        from ..io import atomic_save_figure, atomic_write_json
+
+        figure = estimate_figure(obj, result)
+        figure_path = out_dir / f"estimate_{obj.name}_{record['contacts']}.png"
+        atomic_save_figure(figure, figure_path, dpi=110)
+        plt.close(figure)
+        record["figure"] = str(figure_path)
+        atomic_write_json(out_dir / "estimate.json", record)
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(summary(obj, result, parameters))
+        if out_dir is not None:
+            print(f"  figure: {record['figure']}\n  result: {out_dir / 'estimate.json'}")
+    return 0

@@ -1,0 +1,32 @@
+"""``drake-grasp objects``: list the catalog (the paper's Fig 8)."""
+
+from __future__ import annotations
+
+import json
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("objects", help="list the catalog objects",
+                                   description="List the catalog objects of the paper's Fig 8.")
+    parser.add_argument("--json", action="store_true", help="print a JSON list")
+    parser.add_argument("--out", default=None, metavar="DIR", help="also write objects.json into DIR")
+    parser.set_defaults(handler=run)
+
+
+def run(args) -> int:
+    from ..objects import catalog
+
+    objects = [obj.to_dict() | {"faces": obj.num_faces} for obj in catalog()]
+    if args.out is not None:
+        from ..io import atomic_write_json, ensure_directory
+
+        atomic_write_json(ensure_directory(args.out) / "objects.json", objects)
+    if args.json:
+        print(json.dumps(objects))
+        return 0
+    print(f"{'name':20s} {'faces':>5s} {'rotations':>9s} {'mirror':>6s} {'L (m)':>8s}")
+    for item in objects:
+        rotations = "inf" if item["rotation_order"] == 0 else str(item["rotation_order"])
+        print(f"{item['name']:20s} {item['faces']:5d} {rotations:>9s} "
+              f"{'yes' if item['has_reflection'] else 'no':>6s} {item['moment_arm']:8.4f}")
+    return 0

@@ -1,0 +1,100 @@
+"""Figures of a single estimate: the grasp on the object, the contact trajectory
+and the activation profile (in the manner of the paper's Fig 4 and Fig 7)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .wrench import exact_wrench
+
+
+def plot_grasp(ax, obj, theta, arrow_scale: float | None = None, color="C3", label=None,
+               show_outline: bool = True, marker="o"):
+    """Draw ``obj`` with contacts at ``theta`` and their (inward) contact forces.
+
+    Args:
+        ax: a matplotlib Axes.
+        obj: planar object.
+        theta: (n,) contact angles, rad.
+        arrow_scale: length of the force arrows (default: a third of the size).
+    """
+    theta = np.asarray(theta, dtype=float)
+    outline = obj.outline()
+    size = float(np.ptp(outline, axis=0).max())
+    arrow_scale = arrow_scale or size / 3.0
+    if show_outline:
+        ax.fill(outline[:, 0], outline[:, 1], color="0.92", edgecolor="0.3", linewidth=1.2, zorder=1)
+    points = obj.contact_point(theta)
+    normals = obj.inward_normal(theta)
+    ax.plot(points[:, 0], points[:, 1], marker, color=color, markersize=7, zorder=4, label=label,
+            markeredgecolor="k")
+    for p, f in zip(points, normals):
+        ax.annotate("", xy=p + arrow_scale * f, xytext=p,
+                    arrowprops=dict(arrowstyle="->", color=color, linewidth=1.5), zorder=3)
+    ax.plot(*obj.centroid, "+", color="0.3", markersize=8)
+    ax.set_aspect("equal")
+    margin = 0.15 * size
+    ax.set_xlim(outline[:, 0].min() - margin, outline[:, 0].max() + margin)
+    ax.set_ylim(outline[:, 1].min() - margin, outline[:, 1].max() + margin)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return points
+
+
+def estimate_figure(obj, result, title: str | None = None):
+    """A figure of one estimate with a recorded trajectory (``result.trajectory``).
+
+    Panels: (a) initial (hollow) and final (filled) contacts with their forces
+    and the contact paths; (b) the contact angles over the steps; (c) the
+    activation A_FC (Eq 34) and (d) epsilon_FC, epsilon_MC (Eq 17, 26) and the
+    exact epsilon_S (Eq 10) over the steps.
+    """
+    import matplotlib.pyplot as plt
+
+    trajectory = result.trajectory
+    if trajectory is None:
+        raise ValueError("the estimate has no recorded trajectory")
+    theta_path = trajectory.psi[..., 0]  # (steps + 1, n)
+    steps = np.arange(len(theta_path))
+    figure, axes = plt.subplots(2, 2, figsize=(10, 8))
+    ax = axes[0, 0]
+    plot_grasp(ax, obj, theta_path[0], color="0.55", label="initial", marker="o")
+    plot_grasp(ax, obj, theta_path[-1], color="C3", label="final", show_outline=False)
+    for k in range(theta_path.shape[1]):
+        path = obj.contact_point(theta_path[:, k])
+        ax.plot(path[:, 0], path[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.7, zorder=2)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("(a) contacts: initial, final and paths")
+    ax = axes[0, 1]
+    for k in range(theta_path.shape[1]):
+        ax.plot(steps, np.degrees(np.mod(theta_path[:, k], 2 * np.pi)), color=f"C{k}", label=f"contact {k}")
+    ax.set_xlabel("control step")
+    ax.set_ylabel(r"$\theta_k$ (deg)")
+    ax.legend(fontsize=8)
+    ax.set_title("(b) contact coordinates")
+    ax = axes[1, 0]
+    ax.plot(steps, trajectory.activation_fc, color="C0", label=r"$A_{FC}$")
+    ax.plot(steps, 1 - trajectory.activation_fc, color="C1", label=r"$A_{MC}$")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel("control step")
+    ax.set_ylabel("activation")
+    ax.legend(fontsize=8)
+    ax.set_title("(c) activation profile (Luce's rule)")
+    ax = axes[1, 1]
+    exact = exact_wrench(obj, trajectory.psi).w
+    from .sufficiency import sufficiency
+
+    task = result.parameters.task_wrench_for(obj)
+    floor = 1e-18
+    ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), color="C0", label=r"$\epsilon_{FC}$")
+    ax.semilogy(steps, np.maximum(trajectory.error_mc, floor), color="C1", label=r"$\epsilon_{MC}$")
+    ax.semilogy(steps, np.maximum(sufficiency(exact, task), floor), "k--", linewidth=1,
+                label=r"$\epsilon_S$ (exact)")
+    ax.set_xlabel("control step")
+    ax.set_ylabel("sufficiency error")
+    ax.legend(fontsize=8)
+    ax.set_title("(d) force- and moment-closure errors")
+    figure.suptitle(title or f"{obj.display_name}: {theta_path.shape[1]} contacts, "
+                    f"{int(result.steps)} steps, exact $\\epsilon_S$ = {float(result.epsilon):.2e}")
+    figure.tight_layout()
+    return figure

@@ -1,0 +1,157 @@
+"""Drake systems and the estimator Diagram: scalar conversion, ports, trajectory equality."""
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.symbolic import Expression, Variable
+
+from drake_grasp.behaviours import force_closure, moment_closure, wrench_closure_step
+from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
+from drake_grasp.estimator import EstimatorParameters, estimate
+from drake_grasp.objects import get_object
+from drake_grasp.systems import (
+    ContactConfigurationIntegrator_,
+    ForceClosureBehaviour_,
+    LuceCompositionSystem_,
+    MomentClosureBehaviour_,
+)
+from scalar_helpers import autodiff_array, derivatives
+
+SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+
+
+def _evaluate(system, inputs):
+    context = system.CreateDefaultContext()
+    for name, value in inputs.items():
+        system.GetInputPort(name).FixValue(context, value)
+    return context
+
+
+@pytest.mark.parametrize("T", [float, AutoDiffXd, Expression])
+def test_behaviour_systems_exist_for_every_scalar_type(T):
+    obj = get_object("square")
+    for system in (ForceClosureBehaviour_[T](2), MomentClosureBehaviour_[T](obj, 2, reference=[0.1, 3.0]),
+                   LuceCompositionSystem_[T](2), ContactConfigurationIntegrator_[T](2)):
+        assert system.num_input_ports() >= 1 and system.num_output_ports() >= 1
+
+
+def test_behaviour_system_outputs_equal_the_math_core(rng):
+    obj = get_object("irregular_pentagon")
+    psi = rng.uniform(0, 2 * np.pi, (3, 1))
+    task = np.array([0.05, -0.02, 0.01])
+    for system, core in ((ForceClosureBehaviour_[None](3), force_closure(psi, task)),
+                         (MomentClosureBehaviour_[None](obj, 3), moment_closure(obj, psi, task))):
+        context = _evaluate(system, {"psi": psi.ravel(), "task_wrench": task})
+        np.testing.assert_array_equal(system.GetOutputPort("gradient").Eval(context), core.gradient.ravel())
+        np.testing.assert_array_equal(system.GetOutputPort("error").Eval(context), [core.error])
+        np.testing.assert_array_equal(system.GetOutputPort("target").Eval(context), core.target.ravel())
+
+
+def test_fc_system_converted_to_autodiff_gives_the_regulator_jacobian(rng):
+    system = ForceClosureBehaviour_[None](3).ToAutoDiffXd()
+    psi = rng.uniform(0, 2 * np.pi, 3)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("psi").FixValue(context, autodiff_array(psi))
+    system.GetInputPort("task_wrench").FixValue(context, np.array([AutoDiffXd(0.0)] * 3))
+    gradient = system.GetOutputPort("gradient").Eval(context)
+    jacobian = derivatives(gradient, 3)
+    # Finite differences of the float regulator.
+    h = 1e-7
+    numeric = np.zeros((3, 3))
+    for j in range(3):
+        step = np.zeros(3)
+        step[j] = h
+        numeric[:, j] = (force_closure((psi + step)[:, None], np.zeros(3)).gradient.ravel()
+                         - force_closure((psi - step)[:, None], np.zeros(3)).gradient.ravel()) / (2 * h)
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+
+
+def test_diagram_trajectory_equals_the_math_core_to_1e_12():
+    for name, theta0 in (("square", [0.1, 3.0]), ("irregular_hexagon", [0.3, 2.0, 4.4]),
+                         ("circle", [0.2, 1.0, 2.0, 5.0])):
+        obj = get_object(name)
+        diagram_run = simulate_estimator(obj, theta0)
+        direct = estimate(obj, theta0, record_trajectory=True)
+        assert int(diagram_run.steps) == int(direct.steps)
+        assert diagram_run.trajectory.psi.shape == direct.trajectory.psi.shape
+        np.testing.assert_allclose(diagram_run.trajectory.psi, direct.trajectory.psi, atol=1e-12, rtol=0)
+        np.testing.assert_allclose(diagram_run.trajectory.error_fc, direct.trajectory.error_fc, atol=1e-12)
+        np.testing.assert_allclose(diagram_run.trajectory.error_mc, direct.trajectory.error_mc, atol=1e-12)
+        np.testing.assert_allclose(diagram_run.trajectory.activation_fc, direct.trajectory.activation_fc,
+                                   atol=1e-12)
+        assert diagram_run.record() == direct.record()
+
+
+def _one_step_jacobian(diagram, integrator, psi):
+    context = diagram.CreateDefaultContext()
+    integrator_context = integrator.GetMyContextFromRoot(context)
+    integrator_context.SetDiscreteState(0, psi)
+    update = diagram.EvalUniquePeriodicDiscreteUpdate(context)
+    index = 0  # the integrator is the only system with discrete state: psi is group 0
+    return update.get_vector(index).CopyToVector()
+
+
+def test_diagram_converts_to_autodiff_and_symbolic_and_evaluates_one_step(rng):
+    obj = get_object("square")
+    theta = np.array([0.2, 2.9])
+    handles = build_estimator_diagram(obj, theta, reference=theta, with_loggers=False)
+    float_step = wrench_closure_step(obj, theta[:, None], np.zeros(3), 0.1,
+                                     EstimatorParameters().composition())
+    expected = theta + float_step.step.ravel()
+
+    diagram_ad = handles.diagram.ToAutoDiffXd()
+    integrator_ad = diagram_ad.GetSubsystemByName("contact_configuration")
+    new_psi = _one_step_jacobian(diagram_ad, integrator_ad, autodiff_array(theta))
+    np.testing.assert_allclose([x.value() for x in new_psi], expected, atol=1e-15)
+    jacobian = derivatives(new_psi, 2)
+    h = 1e-7
+    numeric = np.zeros((2, 2))
+    for j in range(2):
+        e = np.zeros(2)
+        e[j] = h
+        plus = wrench_closure_step(obj, (theta + e)[:, None], np.zeros(3), 0.1,
+                                   EstimatorParameters().composition()).step.ravel() + theta + e
+        minus = wrench_closure_step(obj, (theta - e)[:, None], np.zeros(3), 0.1,
+                                    EstimatorParameters().composition()).step.ravel() + theta - e
+        numeric[:, j] = (plus - minus) / (2 * h)
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+
+
+@SYMBOLIC_FLAG_NOISE
+def test_diagram_converts_to_symbolic_and_evaluates_one_step():
+    obj = get_object("square")
+    theta = np.array([0.2, 2.9])
+    handles = build_estimator_diagram(obj, theta, reference=theta, with_loggers=False)
+    diagram_sym = handles.diagram.ToSymbolic()
+    integrator_sym = diagram_sym.GetSubsystemByName("contact_configuration")
+    variables = [Variable("theta0"), Variable("theta1")]
+    new_psi = _one_step_jacobian(diagram_sym, integrator_sym, np.array([Expression(v) for v in variables]))
+    env = dict(zip(variables, theta))
+    float_step = wrench_closure_step(obj, theta[:, None], np.zeros(3), 0.1,
+                                     EstimatorParameters().composition())
+    np.testing.assert_allclose([e.Evaluate(env) for e in new_psi], theta + float_step.step.ravel(),
+                               atol=1e-14)
+    assert all(len(e.GetVariables()) > 0 for e in new_psi)
+
+
+def test_integrator_starts_from_the_measured_configuration_when_connected():
+    integrator = ContactConfigurationIntegrator_[None](2, gain=0.5, psi0=[0.0, 0.0])
+    context = integrator.CreateDefaultContext()
+    integrator.GetInputPort("gradient").FixValue(context, [1.0, -2.0])
+    update = integrator.EvalUniquePeriodicDiscreteUpdate(context)
+    np.testing.assert_allclose(update.get_vector(0).value(), [-0.5, 1.0])
+    integrator.GetInputPort("psi_measured").FixValue(context, [1.0, 1.0])
+    update = integrator.EvalUniquePeriodicDiscreteUpdate(context)
+    np.testing.assert_allclose(update.get_vector(0).value(), [0.5, 2.0])
+    np.testing.assert_allclose(update.get_vector(1).value(), [1.0, 0.0])  # one step, not converged
+
+
+def test_integrator_holds_after_convergence():
+    integrator = ContactConfigurationIntegrator_[None](1, gain=1.0, tolerance=1e-3, psi0=[0.3])
+    context = integrator.CreateDefaultContext()
+    integrator.GetInputPort("gradient").FixValue(context, [1e-4])
+    update = integrator.EvalUniquePeriodicDiscreteUpdate(context)
+    np.testing.assert_allclose(update.get_vector(1).value(), [1.0, 1.0])
+    context.SetDiscreteState(1, [1.0, 1.0])
+    update = integrator.EvalUniquePeriodicDiscreteUpdate(context)
+    np.testing.assert_allclose(update.get_vector(0).value(), [0.3])
