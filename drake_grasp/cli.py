@@ -20,6 +20,7 @@ import sys
 SUBCOMMAND_MODULES = (
     "drake_grasp.commands.estimate",
     "drake_grasp.commands.objects",
+    "drake_grasp.commands.reflex",
 )
 
 EXIT_USAGE = 2

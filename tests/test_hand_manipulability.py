@@ -112,7 +112,7 @@ def test_smoothed_field_follows_the_tabulated_maximum(models):
 def test_spatial_gradient_equals_finite_differences(models, digits):
     model = models["finger"]
     digit = digits["finger"]
-    p = digit.forward_kinematics(np.array([0.2, 0.3, 0.8, 0.5]))
+    p = digit.forward_kinematics(np.array([0.3, 0.3, 0.8, 0.5]))  # in the abduction taper
     m, gradient = model.spatial_value_and_gradient(p)
     h = 1e-7
     numeric = [(model.spatial_value_and_gradient(p + h * e)[0] - model.spatial_value_and_gradient(p - h * e)[0])

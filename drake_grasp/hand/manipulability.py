@@ -50,7 +50,7 @@ __all__ = [
 ]
 
 #: Bump when the model's format or algorithm changes (part of the cache key).
-MODEL_FORMAT_VERSION = 1
+MODEL_FORMAT_VERSION = 2
 
 
 def manipulability_index(J):
@@ -106,6 +106,8 @@ class MaxManipulabilityModel:
         configuration: (ny, nr, 3) theta1..theta3 (rad) of that maximum.
         control: (ny + 4, nr + 4) smoothed B-spline control grid (2 cells
             of zero padding on every side).
+        abduction_limits: (2,) theta0 range, rad.
+        abduction_margin: rad, width of the taper at each abduction limit.
         build_seconds: how long the enumeration took.
     """
 
@@ -115,6 +117,8 @@ class MaxManipulabilityModel:
     index: np.ndarray
     configuration: np.ndarray
     control: np.ndarray
+    abduction_limits: np.ndarray = None
+    abduction_margin: float = 0.1
     build_seconds: float = 0.0
 
     # Grid ------------------------------------------------------------------
@@ -216,11 +220,32 @@ class MaxManipulabilityModel:
             (m (...,), dm/dp (..., 3)).
         """
         p_F = np.asarray(p_F, float)
-        _, y, rho = medial_plane_coordinates(p_F)
+        theta0, y, rho = medial_plane_coordinates(p_F)
         m, dm_dy, dm_drho = self.value_and_gradient(y, rho)
+        window, dwindow = self.abduction_window(theta0)
         safe = np.where(np.abs(rho) > 1e-12, rho, 1.0)
-        gradient = np.stack([dm_drho * p_F[..., 0] / safe, dm_dy, dm_drho * p_F[..., 2] / safe], axis=-1)
-        return m, gradient
+        # d rho/dp = (x, 0, z)/rho; d theta0/dp = (z, 0, -x)/rho^2.
+        dm_dx = window * dm_drho * p_F[..., 0] / safe + m * dwindow * p_F[..., 2] / safe**2
+        dm_dz = window * dm_drho * p_F[..., 2] / safe - m * dwindow * p_F[..., 0] / safe**2
+        gradient = np.stack([dm_dx, window * dm_dy, dm_dz], axis=-1)
+        return m * window, gradient
+
+    def abduction_window(self, theta0):
+        """Smooth taper (C1 smoothstep) of the model at the abduction limits,
+        and its derivative: 1 inside, 0 beyond a limit."""
+        theta0 = np.asarray(theta0, float)
+        if self.abduction_limits is None:
+            return np.ones_like(theta0), np.zeros_like(theta0)
+        low, high = self.abduction_limits
+        margin = self.abduction_margin
+
+        def step(u):
+            u = np.clip(u, 0.0, 1.0)
+            return u * u * (3 - 2 * u), 6 * u * (1 - u)
+
+        a, da = step((theta0 - low) / margin)
+        b, db = step((high - theta0) / margin)
+        return a * b, (da * b - a * db) / margin
 
     # Storage ------------------------------------------------------------------
     def save(self, path: Path) -> None:
@@ -228,14 +253,17 @@ class MaxManipulabilityModel:
         path.parent.mkdir(parents=True, exist_ok=True)
         temporary = path.with_suffix(".tmp.npz")
         np.savez(temporary, kind=self.kind, origin=self.origin, cell_size=self.cell_size, index=self.index,
-                 configuration=self.configuration, control=self.control, build_seconds=self.build_seconds)
+                 configuration=self.configuration, control=self.control,
+                 abduction_limits=self.abduction_limits, abduction_margin=self.abduction_margin,
+                 build_seconds=self.build_seconds)
         os.replace(temporary, path)
 
     @classmethod
     def load(cls, path: Path) -> "MaxManipulabilityModel":
         with np.load(path, allow_pickle=False) as data:
             return cls(str(data["kind"]), data["origin"], float(data["cell_size"]), data["index"],
-                       data["configuration"], data["control"], float(data["build_seconds"]))
+                       data["configuration"], data["control"], data["abduction_limits"],
+                       float(data["abduction_margin"]), float(data["build_seconds"]))
 
 
 def _enumeration_grid(digit: DigitKinematics, step: float):
@@ -295,7 +323,8 @@ def build_max_manipulability_model(digit: DigitKinematics,
     smoothed = gaussian_filter(filled, parameters.smoothing_cells, mode="constant") if parameters.smoothing_cells > 0 else filled
     control = np.pad(smoothed, 2)
     return MaxManipulabilityModel(digit.kind, origin, h, index, best_configuration.reshape(count, count, 3), control,
-                                  time.perf_counter() - start)
+                                  np.array([digit.lower_limits[0], digit.upper_limits[0]], float),
+                                  parameters.abduction_margin, time.perf_counter() - start)
 
 
 def model_key(digit: DigitKinematics, parameters: ManipulabilityModelParameters) -> str:

@@ -107,7 +107,7 @@ class ThumbParameters:
     """
 
     link_lengths: Tuple[float, float, float, float] = (0.015, 0.045, 0.032, 0.027)
-    lower_limits: Tuple[float, float, float, float] = (-math.pi / 4.0, -math.pi / 6.0, 0.0, 0.0)
+    lower_limits: Tuple[float, float, float, float] = (-math.pi / 4.0, -math.pi / 3.0, 0.0, 0.0)
     upper_limits: Tuple[float, float, float, float] = (math.pi / 4.0, math.pi / 2.0, math.pi / 2.0, math.pi / 2.0)
     link_radius: float = 0.009
     link_masses: Tuple[float, float, float, float] = (0.02, 0.06, 0.04, 0.025)
@@ -250,15 +250,21 @@ class ManipulabilityModelParameters:
         smoothing_cells: standard deviation, in cells, of the Gaussian that
             smooths the tabulated maximum before the B-spline of the
             gradient is built.
+        abduction_margin: rad. The index does not depend on the abduction
+            theta0, but the workspace ends at its limits: in space the
+            model is tapered smoothly to zero over this last part of the
+            abduction range (so the reflex cannot ascend past a limit the
+            medial-plane model does not see).
     """
 
     cell_size: float = 0.002
     angle_step: float = math.radians(1.0)
     smoothing_cells: float = 1.5
+    abduction_margin: float = 0.1
 
     def __post_init__(self):
         _check_positive("ManipulabilityModelParameters", cell_size=self.cell_size,
-                        angle_step=self.angle_step)
+                        angle_step=self.angle_step, abduction_margin=self.abduction_margin)
         if not (math.isfinite(self.smoothing_cells) and self.smoothing_cells >= 0):
             raise ValueError("ManipulabilityModelParameters.smoothing_cells must be >= 0")
 

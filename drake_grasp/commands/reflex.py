@@ -1,0 +1,88 @@
+"""``drake-grasp reflex``: the manipulability reflex on an inclined plane
+(Fig 12-13, Eq 40-42)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+
+def register(subparsers):
+    parser = subparsers.add_parser(
+        "reflex",
+        help="manipulability reflex: the hand meets a plane inclined at 45 deg (Fig 12-13)",
+        description=(
+            "The hand moves along x expecting a plane parallel to the y-z plane and meets a plane "
+            "inclined at --angle degrees; all four fingertips touch it and the manipulability reflex "
+            "(Eq 40-42) re-postures the arm with the fingertips held where they touch."
+        ),
+    )
+    parser.add_argument("--angle", type=float, default=45.0, help="inclination of the plane, degrees (default 45)")
+    parser.add_argument("--duration", type=float, default=60.0,
+                        help="simulated seconds at most (one reflex step every 0.02 s; default 60)")
+    parser.add_argument("--all-arm-joints", action="store_true",
+                        help="let the reflex move the waist too (default: shoulder, elbow and wrist)")
+    parser.add_argument("--out", type=Path, default=None, help="directory for the figures (Fig 11, 12, 13)")
+    parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
+    parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
+    parser.set_defaults(handler=run)
+
+
+def _check(args):
+    if not (math.isfinite(args.angle) and 0.0 <= args.angle < 80.0):
+        raise ValueError(f"--angle must lie in [0, 80) degrees, got {args.angle}")
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise ValueError(f"--duration must be positive, got {args.duration}")
+
+
+def run(args) -> int:
+    _check(args)
+    from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
+    from drake_grasp.hand.systems import ReflexParameters
+
+    meshcat = None
+    if args.meshcat or args.html:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+        if args.meshcat:
+            print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    reflex = ReflexParameters() if args.all_arm_joints else INCLINED_PLANE_REFLEX
+    result = run_inclined_plane(math.radians(args.angle), reflex=reflex, max_duration=args.duration,
+                                meshcat=meshcat, record_html=args.html is not None)
+    report = result.to_dict()
+    if args.html:
+        args.html.parent.mkdir(parents=True, exist_ok=True)
+        args.html.write_text(result.html)
+        report["html"] = str(args.html)
+    if args.out:
+        from drake_grasp.hand.figures import (
+            figure_fingertip_trajectories, figure_max_manipulability, figure_postures, save)
+        from drake_grasp.hand.systems import load_models
+
+        models = load_models(result.hand_arm)
+        written = [
+            save(figure_max_manipulability({"finger": models["finger_1"], "thumb": models["thumb"]}),
+                 args.out / "fig11_max_manipulability.png"),
+            save(figure_fingertip_trajectories(result), args.out / "fig12_fingertip_trajectories.png"),
+            save(figure_postures(result.hand_arm, [result.postures[0], result.postures[-1]], result.digits,
+                                 plane=(result.plane_point, result.plane_normal)),
+                 args.out / "fig13_postures.png"),
+        ]
+        report["figures"] = [str(path) for path in written]
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(f"reflex on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
+              f"({'settled' if report['settled'] else 'step budget reached'})")
+        print(f"  fingertip drift          {report['fingertip_drift_mm']:.3g} mm")
+        print(f"  M_sys                    {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}")
+        print(f"  palm-plane angle         {report['palm_plane_angle_before_deg']:.2f} deg -> "
+              f"{report['palm_plane_angle_after_deg']:.2f} deg")
+        for path in report.get("figures", []):
+            print(f"  wrote {path}")
+        if args.html:
+            print(f"  wrote {args.html}")
+    return 0

@@ -1,0 +1,134 @@
+"""Figures of the hand/arm: the max-manipulability models (Fig 11), the
+fingertip trajectories relative to the hand (Fig 12), the hand/arm postures
+before and after the reflex (Fig 13) and the grasp in the loop (Fig 15).
+
+Figures are built on ``matplotlib.figure.Figure`` (no pyplot), so they work
+headless whatever the backend.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Dict, Sequence
+
+import numpy as np
+
+__all__ = [
+    "figure_max_manipulability",
+    "figure_fingertip_trajectories",
+    "figure_postures",
+    "hand_arm_skeleton",
+    "save",
+]
+
+
+def save(figure, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=120, bbox_inches="tight")
+    return path
+
+
+def figure_max_manipulability(models: Dict[str, object]):
+    """Fig 11: the max-manipulability index over the medial plane."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(5.0 * len(models), 4.4))
+    for k, (name, model) in enumerate(models.items()):
+        axes = figure.add_subplot(1, len(models), k + 1)
+        ys, rhos = model.cell_centers()
+        h = model.cell_size
+        extent = [ys[0] - h / 2, ys[-1] + h / 2, rhos[0] - h / 2, rhos[-1] + h / 2]
+        image = axes.imshow(np.ma.masked_invalid(model.index).T * 1e6, origin="lower", extent=extent,
+                            cmap="viridis", aspect="equal")
+        figure.colorbar(image, ax=axes, label="index sqrt(det J J^T) [cm^3]")
+        axes.plot(0, 0, "r+", markersize=10)
+        axes.set_xlabel("y [m]")
+        axes.set_ylabel("z (rho) [m]")
+        axes.set_title(f"max-manipulability model: {name} ({h * 1000:.0f} mm cells)")
+    return figure
+
+
+def figure_fingertip_trajectories(result):
+    """Fig 12: fingertip contacts relative to the hand during the reflex
+    (palm frame; x_H the approach axis, z_H towards the fingers)."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(6.0, 5.0))
+    axes = figure.add_subplot(1, 1, 1)
+    for k, digit in enumerate(result.digits):
+        path = result.fingertips_in_hand[:, k, :]
+        line, = axes.plot(path[:, 0], path[:, 2], label=digit)
+        axes.plot(path[0, 0], path[0, 2], "o", color=line.get_color(), fillstyle="none")
+        axes.plot(path[-1, 0], path[-1, 2], "o", color=line.get_color())
+    axes.set_xlabel("x_H (approach) [m]")
+    axes.set_ylabel("z_H [m]")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.set_title("Fingertip trajectories relative to the hand (o start, ● end)")
+    axes.legend(loc="best", fontsize=8)
+    return figure
+
+
+def hand_arm_skeleton(hand_arm, context, digits: Sequence[str]):
+    """World points of the arm chain and of each digit chain (for drawing)."""
+    plant = hand_arm.plant
+    world = plant.world_frame()
+
+    def origin(body_name, instance):
+        return plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(body_name, instance)).translation()
+
+    arm = [origin(name, hand_arm.arm_instance) for name in ("arm_base", "arm_upper_arm", "arm_forearm", "arm_wrist")]
+    arm.append(plant.CalcPointsPositions(context, hand_arm.palm_frame(), np.zeros(3), world).ravel())
+    chains = {}
+    for digit in digits:
+        points = [plant.CalcPointsPositions(context, hand_arm.base_frame(digit), np.zeros(3), world).ravel()]
+        for link in ("proximal", "middle", "distal"):
+            points.append(origin(f"{digit}_{link}", hand_arm.hand_instance))
+        points.append(plant.CalcPointsPositions(context, hand_arm.tip_frame(digit), np.zeros(3), world).ravel())
+        chains[digit] = np.array(points)
+    return np.array(arm), chains
+
+
+def figure_postures(hand_arm, postures, digits: Sequence[str], plane=None, labels=("initial", "final"),
+                    title="Reflexive adjustment of the arm posture", projection=(0, 2), extra=None):
+    """Fig 13 (and Fig 15 A): hand/arm postures, the first dotted, the last
+    solid, projected on a world plane (default x-z).
+
+    Args:
+        hand_arm: :class:`~drake_grasp.hand.plant.HandArm`.
+        postures: sequence of q (20,).
+        digits: digits to draw.
+        plane: optional (point, normal) of a plane to draw as a line.
+        extra: optional callable(axes) drawing more (e.g. the object).
+    """
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(7.0, 5.5))
+    axes = figure.add_subplot(1, 1, 1)
+    context = hand_arm.plant.CreateDefaultContext()
+    a, b = projection
+    styles = [":"] * (len(postures) - 1) + ["-"]
+    for index, q in enumerate(postures):
+        hand_arm.plant.SetPositions(context, q)
+        arm, chains = hand_arm_skeleton(hand_arm, context, digits)
+        label = labels[0] if index == 0 else (labels[1] if index == len(postures) - 1 else None)
+        axes.plot(arm[:, a], arm[:, b], styles[index], color="tab:orange", linewidth=3, marker="o", label=label)
+        for digit, chain in chains.items():
+            color = "tab:red" if digit == "thumb" else "tab:blue"
+            axes.plot(chain[:, a], chain[:, b], styles[index], color=color, linewidth=1.5)
+            axes.plot(chain[-1, a], chain[-1, b], ".", color=color)
+    if plane is not None:
+        point, normal = plane
+        direction = np.cross(normal, [0.0, 1.0, 0.0]) if a == 0 and b == 2 else np.cross(normal, [0, 0, 1.0])
+        direction = direction / np.linalg.norm(direction)
+        segment = np.array([point - 0.12 * direction, point + 0.12 * direction])
+        axes.plot(segment[:, a], segment[:, b], "k-", linewidth=2, label="plane")
+    if extra is not None:
+        extra(axes)
+    names = "xyz"
+    axes.set_xlabel(f"{names[a]} [m]")
+    axes.set_ylabel(f"{names[b]} [m]")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.set_title(title)
+    axes.legend(loc="best", fontsize=8)
+    return figure

@@ -1,0 +1,179 @@
+"""The manipulability reflex (Eq 40-42): gradient through the plant against
+finite differences, the fingertip inverse kinematics, the LeafSystem and the
+inclined-plane scenario of Fig 12-13 (short budget)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from drake_grasp.cli import main
+from drake_grasp.hand.parameters import FINGER_NAMES
+from drake_grasp.hand.plant import make_hand_arm_plant
+from drake_grasp.hand.scenarios import DEFAULT_ARM_POSTURE, run_inclined_plane
+from drake_grasp.hand.systems import (
+    ManipulabilityReflex, ReflexParameters, _ReflexCore, arm_posture_step, digit_inverse_kinematics,
+    load_models, system_manipulability)
+
+
+@pytest.fixture(scope="module")
+def hand_arm():
+    return make_hand_arm_plant()
+
+
+@pytest.fixture(scope="module")
+def models(hand_arm):
+    return load_models(hand_arm)
+
+
+def _posture_and_targets(hand_arm, models, rng):
+    q = np.zeros(hand_arm.plant.num_positions())
+    q[hand_arm.arm_position_indices] = np.array(DEFAULT_ARM_POSTURE) + rng.normal(0, 0.1, 4)
+    for digit in FINGER_NAMES:
+        theta = np.array([rng.uniform(-0.15, 0.15), 0.3, 0.7, 0.5]) + rng.normal(0, 0.05, 4)
+        q[hand_arm.digit_position_indices[digit]] = hand_arm.digits[digit].clip(theta)
+    context = hand_arm.plant.CreateDefaultContext()
+    hand_arm.plant.SetPositions(context, q)
+    return q, context, hand_arm.fingertip_positions(context, FINGER_NAMES)
+
+
+def _m_sys_with_tips_held(hand_arm, models, q, targets):
+    context = hand_arm.plant.CreateDefaultContext()
+    hand_arm.plant.SetPositions(context, q)
+    return system_manipulability(hand_arm, context, models, FINGER_NAMES, targets).total
+
+
+def test_arm_gradient_with_fingertips_held_equals_finite_differences(hand_arm, models):
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q, context, targets = _posture_and_targets(hand_arm, models, rng)
+        value = system_manipulability(hand_arm, context, models, FINGER_NAMES, targets)
+        assert value.total == pytest.approx(value.per_digit.sum())
+        numeric = []
+        for j in hand_arm.arm_position_indices:
+            h = 1e-6
+            up, down = q.copy(), q.copy()
+            up[j] += h
+            down[j] -= h
+            numeric.append((_m_sys_with_tips_held(hand_arm, models, up, targets)
+                            - _m_sys_with_tips_held(hand_arm, models, down, targets)) / (2 * h))
+        np.testing.assert_allclose(value.arm_gradient, numeric, rtol=1e-5, atol=1e-10)
+
+
+def test_printed_eq41_without_the_frame_rotation_misses_the_gradient(hand_arm, models):
+    # f_i R_w dX_i/dtheta alone (the finger origin's motion) is not the
+    # gradient with the fingertips held: the finger frame also turns.
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    rng = np.random.default_rng(12)
+    q, context, targets = _posture_and_targets(hand_arm, models, rng)
+    plant = hand_arm.plant
+    full = system_manipulability(hand_arm, context, models, FINGER_NAMES, targets).arm_gradient
+    printed = np.zeros(4)
+    for k, digit in enumerate(FINGER_NAMES):
+        x = hand_arm.points_in_digit_frame(context, digit, targets[k])
+        _, dm_dx = models[digit].spatial_value_and_gradient(x)
+        J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kQDot, hand_arm.base_frame(digit),
+                                                    np.zeros(3), plant.world_frame(), plant.world_frame())
+        R_FW = hand_arm.base_pose(context, digit).rotation().matrix().T
+        printed += dm_dx @ (R_FW @ J[:, hand_arm.arm_position_indices])
+    assert np.linalg.norm(printed - full) > 0.1 * np.linalg.norm(full)
+
+
+def test_normalized_gain_gives_a_step_of_the_chosen_length():
+    step = arm_posture_step([3e-6, -4e-6, 0, 0], 0.01)
+    assert np.linalg.norm(step) == pytest.approx(0.01)
+    assert step[0] > 0 and step[1] < 0
+    assert np.all(arm_posture_step(np.zeros(4), 0.01) == 0)
+
+
+@pytest.mark.parametrize("digit", ["finger_2", "thumb"])
+def test_inverse_kinematics_reaches_and_prefers_the_stored_configuration(hand_arm, models, digit):
+    kinematics = hand_arm.digits[digit]
+    model = models[digit]
+    rng = np.random.default_rng(13)
+    reachable = np.argwhere(np.isfinite(model.index))
+    for i, j in reachable[rng.choice(len(reachable), 30, replace=False)]:
+        theta_stored = np.array([rng.uniform(-0.2, 0.2), *model.configuration[i, j]])
+        target = kinematics.forward_kinematics(theta_stored) + rng.uniform(-0.0005, 0.0005, 3)
+        theta, residual = digit_inverse_kinematics(kinematics, model, target)
+        if residual < 1e-9:
+            np.testing.assert_allclose(kinematics.forward_kinematics(theta), target, atol=1e-9)
+            assert np.all(theta >= np.array(kinematics.lower_limits) - 1e-12)
+            assert np.all(theta <= np.array(kinematics.upper_limits) + 1e-12)
+    # A target at a stored configuration's own point returns that configuration.
+    i, j = reachable[len(reachable) // 2]
+    theta_stored = np.array([0.1, *model.configuration[i, j]])
+    theta, residual = digit_inverse_kinematics(kinematics, model, kinematics.forward_kinematics(theta_stored))
+    assert residual < 1e-10
+    np.testing.assert_allclose(theta, theta_stored, atol=1e-6)
+
+
+def test_reflex_system_raises_m_sys_and_holds_the_fingertips(hand_arm, models):
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    rng = np.random.default_rng(14)
+    q, context, targets = _posture_and_targets(hand_arm, models, rng)
+    core = _ReflexCore(hand_arm, models, FINGER_NAMES, ReflexParameters())
+    q_initial, residual = core.solve_fingers(q, targets)
+    assert residual < 1e-8
+    builder = DiagramBuilder()
+    reflex = builder.AddSystem(ManipulabilityReflex(hand_arm, models, FINGER_NAMES, q_initial))
+    source = builder.AddSystem(ConstantVectorSource(targets.reshape(-1)))
+    builder.Connect(source.get_output_port(), reflex.GetInputPort("fingertip_targets"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    root = simulator.get_mutable_context()
+    reflex_context = reflex.GetMyContextFromRoot(root)
+    before = reflex.GetOutputPort("manipulability").Eval(reflex_context)[0]
+    simulator.AdvanceTo(1.0)
+    after = reflex.GetOutputPort("manipulability").Eval(reflex_context)[0]
+    steps = reflex.GetOutputPort("status").Eval(reflex_context)[0]
+    assert steps >= 40
+    assert after > before
+    q_final = reflex.GetOutputPort("posture").Eval(reflex_context)
+    check = hand_arm.plant.CreateDefaultContext()
+    hand_arm.plant.SetPositions(check, q_final)
+    assert np.max(np.linalg.norm(hand_arm.fingertip_positions(check, FINGER_NAMES) - targets, axis=1)) < 1e-6
+    assert np.linalg.norm(q_final[hand_arm.arm_position_indices] - q_initial[hand_arm.arm_position_indices]) > 1e-3
+
+
+def test_inclined_plane_scenario_short_run():
+    result = run_inclined_plane(max_duration=4.0)
+    assert result.palm_plane_angle_before == pytest.approx(math.radians(45.0), abs=1e-6)
+    assert result.fingertip_drift < 1e-3
+    assert result.m_sys_after > result.m_sys_before
+    assert result.palm_plane_angle_after < result.palm_plane_angle_before - math.radians(2.0)
+    # The waist is held in this scenario.
+    assert result.postures[-1][0] == pytest.approx(result.postures[0][0])
+    assert result.fingertips_in_hand.shape == (len(result.postures), 4, 3)
+    report = result.to_dict()
+    assert report["steps"] == result.steps and report["fingertip_drift_mm"] < 1.0
+
+
+def test_reflex_command_json_and_figures(tmp_path, capsys):
+    assert main(["reflex", "--duration", "1", "--json", "--out", str(tmp_path)]) == 0
+    report = json.loads(capsys.readouterr().out)
+    for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps",
+                "palm_plane_angle_before_deg", "palm_plane_angle_after_deg"):
+        assert key in report
+    assert report["m_sys_after"] > report["m_sys_before"]
+    for name in ("fig11_max_manipulability.png", "fig12_fingertip_trajectories.png", "fig13_postures.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_reflex_command_html_recording(tmp_path, capsys):
+    html = tmp_path / "reflex.html"
+    assert main(["reflex", "--duration", "0.2", "--html", str(html)]) == 0
+    text = html.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:500].lower()
+    assert "meshcat" in text.lower()
+
+
+def test_reflex_command_rejects_bad_input(capsys):
+    assert main(["reflex", "--angle", "nan"]) == 2
+    assert "error" in capsys.readouterr().err
+    assert main(["reflex", "--duration", "-1"]) == 2
