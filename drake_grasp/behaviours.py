@@ -42,9 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scalar import dot_last, logistic, signed_floor
-from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
-from .wrench import facet_surface_coordinate, facet_wrench, first_harmonic_wrench
+from .scalar import dot_last, hypot, logistic, signed_floor, sum_contacts
 
 #: Default floor of the regulator denominator (rad), Eq 22.
 DEFAULT_DENOMINATOR_FLOOR = 1e-6
@@ -86,65 +84,122 @@ def quadratic_regulator_gradient(excess, delta, floor: float = DEFAULT_DENOMINAT
     return 2.0 * excess / signed_floor(delta, floor)
 
 
+def sinusoid_regulator(a, b, cos_angle, sin_angle, angle, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                       amplitude=None):
+    """The quadratic regulator of a coordinate along which the metric is a sinusoid.
+
+    With the other coordinates fixed, ``d eps / d x = A cos x + B sin x =
+    R sin(x - x*)`` (Eq 20, 23) and ``d2 eps / dx2 = B cos x - A sin x =
+    R cos(x - x*)``, ``R = (A^2 + B^2)^(1/2)``. Hence, without branches,
+    ``x - x* = atan2(slope, curvature)`` is the difference to the *minimum*
+    (Eq 21 with the correct quadrant: condition (B) holds at ``x*``),
+    ``eps - eps* = R (1 - cos(x - x*)) = 2 R sin^2((x - x*)/2)`` and the
+    regulator slope is Eq 22 / 24. ``amplitude`` may pass ``R`` if known.
+
+    Returns:
+        ``(gradient, target, delta, excess)``, each with the shape of ``angle``.
+    """
+    slope = a * cos_angle + b * sin_angle
+    curvature = b * cos_angle - a * sin_angle
+    delta = np.arctan2(slope, curvature)
+    half = np.sin(0.5 * delta)
+    amplitude = hypot(a, b) if amplitude is None else amplitude
+    excess = (2.0 * amplitude) * (half * half)
+    return quadratic_regulator_gradient(excess, delta, floor), angle - delta, delta, excess
+
+
+def _bias_rows(task_wrench, rows):
+    t = np.asarray(task_wrench)
+    return [t[..., r:r + 1] for r in rows]
+
+
+def _force_closure_parts(psi, task_wrench):
+    """Eq 16–17 and Eq 20 / 23's coefficients.
+
+    Returns ``(error, coordinates)`` with, per coordinate, ``(A, B, cos x,
+    sin x, x, R)`` of :func:`sinusoid_regulator`.
+    """
+    psi = np.asarray(psi)
+    n, d = psi.shape[-2], psi.shape[-1]
+    theta = psi[..., 0]
+    ct, st = np.cos(theta), np.sin(theta)
+    scale = 2.0 / n
+    if d == 1:
+        t_x, t_y, t_m = _bias_rows(task_wrench, (0, 1, 2))
+        # Residual (Eq 17): rho = t - (1/n) sum w_i = t + (1/n) sum u_i with
+        # u = -w = (cos theta, sin theta) the negated first-harmonic wrench (Eq 16).
+        rho_x = t_x + sum_contacts(ct) / n
+        rho_y = t_y + sum_contacts(st) / n
+        error = (rho_x * rho_x + rho_y * rho_y + t_m * t_m)[..., 0]  # the model has no moment
+        # The residual without contact k, rho^(k) = rho - u_k / n; Eq 20.
+        px, py = rho_x - ct / n, rho_y - st / n
+        amplitude = scale * hypot(px, py)
+        return error, [(scale * py, -scale * px, ct, st, theta, amplitude)]
+    phi = psi[..., 1]
+    cp, sp = np.cos(phi), np.sin(phi)
+    ux, uy, uz = ct * cp, st * cp, sp
+    t_x, t_y, t_z, t_mx, t_my, t_mz = _bias_rows(task_wrench, range(6))
+    rho_x = t_x + sum_contacts(ux) / n
+    rho_y = t_y + sum_contacts(uy) / n
+    rho_z = t_z + sum_contacts(uz) / n
+    error = (rho_x * rho_x + rho_y * rho_y + rho_z * rho_z
+             + t_mx * t_mx + t_my * t_my + t_mz * t_mz)[..., 0]
+    px, py, pz = rho_x - ux / n, rho_y - uy / n, rho_z - uz / n
+    coordinates = [
+        (scale * py * cp, -scale * px * cp, ct, st, theta, None),  # Eq 20 (theta)
+        (scale * pz, -scale * (px * ct + py * st), cp, sp, phi, None),  # Eq 23, corrected (phi)
+    ]
+    return error, coordinates
+
+
 def force_closure(psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR) -> RegulatorOutput:
     """The force-closure behaviour (Eq 16–24, Appendix B).
 
     The first-harmonic model (Eq 16) makes the metric (Eq 17) a sinusoid of
-    each coordinate with the others fixed: along ``theta_k``,
-    ``d eps / d theta_k = A cos theta_k + B sin theta_k = R sin(theta_k - theta_k*)``
-    (Eq 20) and ``d2 eps / d theta_k2 = R cos(theta_k - theta_k*)``, so the
-    generic gradient (Eq 11) and Hessian diagonal (Eq 14) give, without
-    branches, ``theta_k - theta_k* = atan2(slope, curvature)`` (the minimum,
-    Eq 21 with the correct quadrant), ``R = (A^2 + B^2)^(1/2)`` and
-    ``eps - eps* = R (1 - cos(theta_k - theta_k*))``. The same holds along
-    ``phi_k`` (Eq 23–24, corrected, see the module docstring).
+    each coordinate with the others fixed. Along ``theta_k`` (Eq 20):
+    ``A = (2/n)(t_fy + (1/n) sum_{i!=k} sin theta_i cos phi_i) cos phi_k``,
+    ``B = -(2/n)(t_fx + (1/n) sum_{i!=k} cos theta_i cos phi_i) cos phi_k``;
+    along ``phi_k`` (Eq 23, corrected: see the module docstring)
+    ``A = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)``,
+    ``B = -(2/n)(t_fx cos theta_k + t_fy sin theta_k + (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``.
+    :func:`sinusoid_regulator` gives the minimizer (Eq 21), ``eps*`` and the
+    regulator slope (Eq 22, 24). In the plane (``d = 1``) ``phi = 0``.
 
     Args:
         psi: (..., n, d) contact coordinates, rad.
         task_wrench: (m,) or (..., m) task bias ``t`` (m = 3 planar, 6 spatial).
         floor: denominator floor of Eq 22 / 24, rad.
     """
-    model = first_harmonic_wrench(psi)
-    rho = residual(model.w, task_wrench)
-    error = dot_last(rho, rho)  # Eq 17
-    slope = sufficiency_gradient(model.G, rho)  # Eq 20 / 23
-    curvature = sufficiency_hessian_diagonal(model.G, model.H, rho)
-    delta = np.arctan2(slope, curvature)  # psi_k - psi_k*, Eq 21
-    amplitude = np.sqrt(slope * slope + curvature * curvature)
-    half = np.sin(0.5 * delta)
-    excess = 2.0 * amplitude * half * half
-    gradient = quadratic_regulator_gradient(excess, delta, floor)  # Eq 22 / 24
-    return RegulatorOutput(error, gradient, np.asarray(psi) - delta, delta, excess)
+    error, coordinates = _force_closure_parts(psi, task_wrench)
+    parts = [sinusoid_regulator(a, b, c, s, x, floor, amplitude) for a, b, c, s, x, amplitude in coordinates]
+    if len(parts) == 1:
+        gradient, target, delta, excess = (p[..., None] for p in parts[0])
+    else:
+        gradient, target, delta, excess = (np.stack([p[i] for p in parts], axis=-1) for i in range(4))
+    return RegulatorOutput(error, gradient, target, delta, excess)
 
 
 def force_closure_coefficients(psi, task_wrench):
-    """Eq 20's ``(A_theta_k, B_theta_k)`` from the generic slope and curvature.
-
-    ``slope = A cos theta + B sin theta`` and ``curvature = B cos theta - A sin theta``,
-    hence ``A = slope cos theta - curvature sin theta`` and
-    ``B = slope sin theta + curvature cos theta``. Returns two (..., n) arrays.
-    """
-    model = first_harmonic_wrench(psi)
-    rho = residual(model.w, task_wrench)
-    slope = sufficiency_gradient(model.G, rho)[..., 0]
-    curvature = sufficiency_hessian_diagonal(model.G, model.H, rho)[..., 0]
-    theta = np.asarray(psi)[..., 0]
-    c, s = np.cos(theta), np.sin(theta)
-    return slope * c - curvature * s, slope * s + curvature * c
+    """Eq 20's ``(A_theta_k, B_theta_k)``, two (..., n) arrays."""
+    _, coordinates = _force_closure_parts(psi, task_wrench)
+    return coordinates[0][0], coordinates[0][1]
 
 
 def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
                    reference=None) -> RegulatorOutput:
     """The moment-closure behaviour (Eq 25–28) in the plane.
 
-    Each contact is modelled by the facet it is on (Eq 25): constant force,
-    moment linear in the surface coordinate ``r_theta``. The metric (Eq 26) is
-    a convex quadratic in ``r_theta`` (Hessian ``G^T G``, Eq 15 with no second
-    term), minimized along contact ``k`` at
-    ``r_k* = r_k - (d eps/d r_k) / (d2 eps / d r_k2)``, which is Eq 27's
-    ``r_bar`` in closed form; then ``theta_k* = theta0 + atan(r_k*/r0)``
-    (Eq 27, measured from +x), ``eps - eps* = (d eps/d r_k)^2 / (2 d2eps/dr_k2)``
-    and the regulator slope is Eq 28.
+    Each contact is modelled by the facet it is on (Eq 25 with ``phi0 = 0``):
+    the constant force ``-(cos theta0, sin theta0)`` and the moment
+    ``m = r_theta / L``, ``r_theta = r0 tan(theta - theta0)``. The metric
+    (Eq 26) is a convex quadratic in ``r_theta`` (Hessian ``G^T G``, Eq 15
+    with no second term); along contact ``k``, with ``rho_m`` the moment
+    residual, Eq 27's minimizer is ``r_k* = n L (t_mz - (1/n) sum_{i!=k} m_i)
+    = r_k + n L rho_m``, the excess is ``eps - eps* = rho_m^2`` and
+    ``theta_k* = theta0 + atan(r_k*/r0)`` (Eq 27, measured from +x). The
+    regulator slope is Eq 28 with ``theta_k - theta_k* = atan(r_k/r0) -
+    atan(r_k*/r0)`` (no wrapping needed: both lie within the face's
+    half-plane).
 
     Args:
         obj: planar object; faces chosen on the float values of ``theta``.
@@ -157,20 +212,22 @@ def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLO
     psi = np.asarray(psi)
     if psi.shape[-1] != 1:
         raise ValueError("moment_closure here is planar; psi must have shape (..., n, 1)")
+    n = psi.shape[-2]
+    t_x, t_y, t_m = _bias_rows(task_wrench, (0, 1, 2))
     theta = psi[..., 0]
-    _, theta0, r0 = obj.faces_and_perpendiculars(theta, reference)
-    r, _, _ = facet_surface_coordinate(theta, theta0, r0)
-    w, G_r = facet_wrench(theta0, r, obj.moment_arm)  # Eq 25
-    rho = residual(w, task_wrench)
-    error = dot_last(rho, rho)  # Eq 26
-    slope = sufficiency_gradient(G_r, rho)[..., 0]  # d eps / d r_k
-    curvature = sufficiency_hessian_diagonal(G_r, None, rho)[..., 0]  # (2/n^2) G^T G
-    r_star = r - slope / curvature  # Eq 27 (r_bar)
-    excess = slope * slope / (2.0 * curvature)
-    a, b = r / r0, r_star / r0
-    delta = np.arctan2(a - b, 1.0 + a * b)  # atan(r/r0) - atan(r*/r0), no wrap needed
-    target = theta0 + np.arctan(b)  # Eq 27
+    facets = obj.facets(theta, reference)
+    arm = obj.moment_arm
+    a = np.tan(theta - facets.theta0)  # r_theta / r0
+    # Force rows of the residual: -f = (cos theta0, sin theta0).
+    rho_x = t_x + sum_contacts(facets.cos0) / n
+    rho_y = t_y + sum_contacts(facets.sin0) / n
+    rho_m = t_m - sum_contacts(facets.r0 * a) / (n * arm)  # Eq 25: m = r_theta / L
+    error = (rho_x * rho_x + rho_y * rho_y + rho_m * rho_m)[..., 0]  # Eq 26
+    b = a + ((n * arm) * rho_m) / facets.r0  # r_k* / r0, Eq 27
+    excess = rho_m * rho_m + 0.0 * a
+    delta = np.arctan2(a - b, 1.0 + a * b)
     gradient = quadratic_regulator_gradient(excess, delta, floor)  # Eq 28
+    target = facets.theta0 + np.arctan(b)
     return RegulatorOutput(error, gradient[..., None], target[..., None], delta[..., None],
                            excess[..., None])
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,6 +48,21 @@ class Symmetry:
     rotation_order: int
     has_reflection: bool
     face_permutations: tuple
+
+
+class Facets(NamedTuple):
+    """The facet (face) of each contact and its perpendicular (§3.1.3, Fig 5).
+
+    Each field has the shape of the contact angles: ``index`` the face,
+    ``theta0`` the angle of its outward normal, ``r0`` its distance from the
+    centroid, ``cos0``/``sin0`` the cosine and sine of ``theta0``.
+    """
+
+    index: np.ndarray
+    theta0: np.ndarray
+    r0: np.ndarray
+    cos0: np.ndarray
+    sin0: np.ndarray
 
 
 class PlanarObject:
@@ -84,11 +100,18 @@ class PlanarObject:
         (float, shape of ``theta``) when given, otherwise the float values of
         ``theta``. A symbolic ``theta`` with free variables needs ``reference``.
         """
+        facets = self.facets(theta, reference)
+        return facets.index, facets.theta0, facets.r0
+
+    def facets(self, theta, reference=None) -> Facets:
+        """The :class:`Facets` of contacts at ``theta`` (choice as in :meth:`faces_and_perpendiculars`)."""
         choice = float_values(theta) if reference is None else np.broadcast_to(
             np.asarray(reference, dtype=float), np.shape(theta))
         faces = self.face_index(choice)
-        theta0, r0 = self.face_perpendiculars(faces, choice)
-        return faces, theta0, r0
+        return self._facets(faces, choice)
+
+    def _facets(self, faces, choice) -> Facets:  # pragma: no cover - interface
+        raise NotImplementedError
 
     def contact_point(self, theta, reference=None):
         """Contact point in the object frame for each ``theta`` (shape ``theta.shape + (2,)``).
@@ -156,6 +179,8 @@ class ConvexPolygon(PlanarObject):
         self.face_normal_angles = np.arctan2(outward[:, 1], outward[:, 0])
         #: Distance of each face from the centroid (the perpendicular's r0).
         self.face_distances = np.einsum("ij,ij->i", outward, q)
+        self._facet_table = np.stack([self.face_normal_angles, self.face_distances,
+                                      outward[:, 0], outward[:, 1]])
         self.num_faces = len(q)
         self.vertex_angles = np.arctan2(q[:, 1], q[:, 0])
         self._angle_origin = self.vertex_angles[0]
@@ -168,13 +193,19 @@ class ConvexPolygon(PlanarObject):
 
     def face_index(self, theta) -> np.ndarray:
         """Index of the face each float ``theta`` lies on (vertex -> face starting there)."""
+        # np.mod may round a tiny negative offset up to exactly 2 pi: searchsorted
+        # then returns m and the face is m - 1, the face that ends at vertex 0,
+        # which is the correct face for an angle just below vertex 0.
         u = np.mod(np.asarray(theta, dtype=float) - self._angle_origin, TWO_PI)
-        u = np.where(u >= TWO_PI, 0.0, u)
-        return np.searchsorted(self._cumulative_angles, u, side="right") - 1
+        return self._cumulative_angles.searchsorted(u, side="right") - 1
 
     def face_perpendiculars(self, faces, theta_values=None):
         faces = np.asarray(faces, dtype=int)
         return self.face_normal_angles[faces], self.face_distances[faces]
+
+    def _facets(self, faces, choice) -> Facets:
+        columns = self._facet_table[:, faces]
+        return Facets(faces, columns[0], columns[1], columns[2], columns[3])
 
     def face_angle_range(self, face: int):
         """``(start, end)`` polar angles of the face (end > start, within 2 pi)."""
@@ -241,6 +272,10 @@ class Circle(PlanarObject):
         """
         theta0 = np.asarray(theta_values, dtype=float)
         return theta0, np.full(np.shape(theta0), self.radius)
+
+    def _facets(self, faces, choice) -> Facets:
+        theta0 = np.asarray(choice, dtype=float)
+        return Facets(faces, theta0, np.full(theta0.shape, self.radius), np.cos(theta0), np.sin(theta0))
 
     def outline(self, samples: int = 256) -> np.ndarray:
         t = np.linspace(0.0, TWO_PI, samples)

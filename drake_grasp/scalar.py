@@ -85,10 +85,9 @@ def signed_floor(delta, floor: float):
     the float value; a floored denominator is a constant, so its derivative
     is zero. Symbolic expressions with free variables are left unfloored.
     """
-    if is_float_array(delta):
-        delta = np.asarray(delta, dtype=float)
-        return np.where(np.abs(delta) < floor, np.copysign(floor, delta), delta)
-    array = np.asarray(delta, dtype=object)
+    array = np.asarray(delta)
+    if array.dtype != object:
+        return np.copysign(np.maximum(np.abs(array), floor), array)
     values = try_float_values(array)
     if values is None:
         return array
@@ -96,6 +95,24 @@ def signed_floor(delta, floor: float):
     small = np.abs(values) < floor
     out[small] = np.copysign(floor, values[small])
     return out
+
+
+def hypot(a, b):
+    """``sqrt(a^2 + b^2)`` for any scalar type."""
+    if np.asarray(a).dtype != object and np.asarray(b).dtype != object:
+        return np.hypot(a, b)
+    return np.sqrt(a * a + b * b)
+
+
+def sum_contacts(x: np.ndarray):
+    """Sum over the last axis (the contacts) of an array, keeping it (length 1); any scalar type.
+
+    For float batches a product with a vector of ones is much faster than a
+    reduction over a short last axis.
+    """
+    if x.ndim >= 2 and x.shape[0] > 8 and x.dtype != object:
+        return (x @ np.ones(x.shape[-1]))[..., None]
+    return x.sum(axis=-1, keepdims=True)
 
 
 def logistic(x):
