@@ -240,3 +240,49 @@ def test_gradient_weighted_composition_keeps_force_closure_where_moment_closure_
     assert step_published.activation_fc < 0.2
     assert step_improved.activation_fc == pytest.approx(1.0)
     assert np.abs(step_improved.step).max() > 5 * np.abs(step_published.step).max()
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_closed_form_coefficients_equal_the_generic_gradient_and_hessian_diagonal(d, rng):
+    """Eq 20 / 23's sinusoid equals Eq 11 (slope) and Eq 14's diagonal (curvature)."""
+    from drake_grasp.behaviours import _force_closure_parts
+    from drake_grasp.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+
+    n = 4
+    m = 3 if d == 1 else 6
+    t = np.zeros(m)
+    t[:3] = rng.uniform(-0.3, 0.3, 3)
+    psi = rng.uniform(0, 2 * np.pi, (n, d))
+    if d == 2:
+        psi[:, 1] = rng.uniform(-1.2, 1.2, n)
+    model = first_harmonic_wrench(psi)
+    rho = residual(model.w, t)
+    slope = sufficiency_gradient(model.G, rho)
+    curvature = sufficiency_hessian_diagonal(model.G, model.H, rho)
+    error, coordinates = _force_closure_parts(psi, t)
+    assert error == pytest.approx(float(rho @ rho))
+    for a, (A, B, c, s, x, _) in enumerate(coordinates):
+        np.testing.assert_allclose(A * c + B * s, slope[:, a], atol=1e-14)
+        np.testing.assert_allclose(B * c - A * s, curvature[:, a], atol=1e-14)
+    out = force_closure(psi, t)
+    np.testing.assert_allclose(out.delta, np.arctan2(slope, curvature), atol=1e-14)
+
+
+def test_moment_closure_closed_form_equals_the_generic_facet_metric(rng):
+    from drake_grasp.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+    from drake_grasp.wrench import facet_surface_coordinate, facet_wrench
+
+    obj = get_object("irregular_triangle")
+    t = np.array([0.05, -0.1, 0.02])
+    theta = interior_angles(obj, rng, 3, margin=0.1)
+    faces, theta0, r0 = obj.faces_and_perpendiculars(theta)
+    r, _, _ = facet_surface_coordinate(theta, theta0, r0)
+    w, G_r = facet_wrench(theta0, r, obj.moment_arm)
+    rho = residual(w, t)
+    slope = sufficiency_gradient(G_r, rho)[:, 0]
+    curvature = sufficiency_hessian_diagonal(G_r, None, rho)[:, 0]
+    r_star = r - slope / curvature
+    out = moment_closure(obj, theta[:, None], t)
+    assert out.error == pytest.approx(float(rho @ rho))
+    np.testing.assert_allclose(out.target[:, 0], theta0 + np.arctan(r_star / r0), atol=1e-13)
+    np.testing.assert_allclose(out.excess[:, 0], slope**2 / (2 * curvature), atol=1e-15)
