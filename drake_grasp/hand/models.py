@@ -170,11 +170,30 @@ def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) ->
     )
 
 
-def _proximity(mu: float) -> str:
+#: Hydroelastic modulus (Pa) and mesh resolution (m) of the compliant
+#: fingertip pads: soft-finger contacts, whose pressure patches carry the
+#: torsional friction a two-finger pinch needs about its grasp axis.
+FINGERTIP_HYDROELASTIC_MODULUS = 2.0e5
+FINGERTIP_RESOLUTION_HINT = 0.005
+
+
+def _proximity(mu: float, hydroelastic: str = "") -> str:
+    """Proximity properties: Coulomb friction ``mu`` and, optionally,
+    ``hydroelastic`` = "rigid" or "compliant" (fingertip pads)."""
+    extra = ""
+    if hydroelastic == "rigid":
+        extra = "<drake:rigid_hydroelastic/>"
+    elif hydroelastic == "compliant":
+        extra = (
+            "<drake:compliant_hydroelastic/>"
+            f"<drake:hydroelastic_modulus>{_fmt(FINGERTIP_HYDROELASTIC_MODULUS)}</drake:hydroelastic_modulus>"
+            f"<drake:mesh_resolution_hint>{_fmt(FINGERTIP_RESOLUTION_HINT)}</drake:mesh_resolution_hint>"
+            "<drake:hunt_crossley_dissipation>5</drake:hunt_crossley_dissipation>"
+        )
     return (
         "<drake:proximity_properties>"
         f"<drake:mu_dynamic>{_fmt(mu)}</drake:mu_dynamic><drake:mu_static>{_fmt(mu)}</drake:mu_static>"
-        "</drake:proximity_properties>"
+        f"{extra}</drake:proximity_properties>"
     )
 
 
@@ -269,7 +288,7 @@ def _digit_sdf(parameters: HandArmParameters, digit: str) -> str:
                 f'<visual name="{digit}_tip_visual">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
                 f"</radius></sphere></geometry>{_material(_TIP_RGBA)}</visual>"
                 f'<collision name="{digit}_tip_collision">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
-                f"</radius></sphere></geometry>{_proximity(parameters.contact.friction)}</collision>"
+                f"</radius></sphere></geometry>{_proximity(parameters.contact.friction, 'compliant')}</collision>"
             )
         parts.append(f'<link name="{link_name}">{pose}{body}</link>')
         parts.append(
@@ -361,7 +380,7 @@ def table_sdf(parameters: HandArmParameters) -> str:
         + f'<visual name="table_visual">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box></geometry>'
         f"{_material((0.55, 0.40, 0.25, 1.0))}</visual>"
         + f'<collision name="table_collision">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box>'
-        f"</geometry>{_proximity(parameters.contact.friction)}</collision></link>"
+        f"</geometry>{_proximity(parameters.contact.friction, 'rigid')}</collision></link>"
     )
     return _sdf("table", body)
 
@@ -435,7 +454,7 @@ def object_sdf(planar_object, parameters: HandArmParameters) -> str:
     body = (
         f'<link name="{name}">{inertial}'
         f'<visual name="{name}_visual">{geometry}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
-        f'<collision name="{name}_collision">{geometry}{_proximity(parameters.contact.friction)}</collision></link>'
+        f'<collision name="{name}_collision">{geometry}{_proximity(parameters.contact.friction, "rigid")}</collision></link>'
     )
     return _sdf(name, body)
 
