@@ -21,6 +21,7 @@ SUBCOMMAND_MODULES = (
     "drake_grasp.commands.estimate",
     "drake_grasp.commands.objects",
     "drake_grasp.commands.reflex",
+    "drake_grasp.commands.simulate",
 )
 
 EXIT_USAGE = 2

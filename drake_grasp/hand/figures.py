@@ -17,6 +17,7 @@ __all__ = [
     "figure_max_manipulability",
     "figure_fingertip_trajectories",
     "figure_postures",
+    "figure_grasp",
     "hand_arm_skeleton",
     "save",
 ]
@@ -131,4 +132,89 @@ def figure_postures(hand_arm, postures, digits: Sequence[str], plane=None, label
     axes.set_aspect("equal", adjustable="datalim")
     axes.set_title(title)
     axes.legend(loc="best", fontsize=8)
+    return figure
+
+
+def _object_outline_world(planar_object, X_WO, samples: int = 256):
+    outline = np.asarray(planar_object.outline(samples), float)
+    points = np.column_stack([outline, np.zeros(len(outline))])
+    return X_WO.multiply(points.T).T
+
+
+def figure_grasp(result):
+    """Fig 15: (A) the hand-arm-object solution, (B) a detail of the grasp,
+    (C) the arm angles during grasp formation."""
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
+    from pydrake.common.eigen_geometry import Quaternion
+    from pydrake.math import RigidTransform
+
+    handles = result.handles
+    times, states = result.logs["plant_state"]
+    hand_arm = handles.hand_arm
+    plant = handles.plant
+    object_start = plant.GetBodyByName(handles.planar_object.name).floating_positions_start()
+    until = np.searchsorted(times, result.convergence_time, side="right") - 1
+    until = max(0, min(until, len(times) - 1))
+
+    def X_WO_at(k):
+        pose = states[object_start:object_start + 7, k]
+        return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+
+    figure = Figure(figsize=(15.0, 4.8))
+    # (A) hand/arm/object, side view (x-z) at the start and at convergence.
+    axes_a = figure.add_subplot(1, 3, 1)
+    context = hand_arm.plant.CreateDefaultContext()
+    for k, style in ((0, ":"), (until, "-")):
+        q = states[:20, k]
+        hand_arm.plant.SetPositions(context, q)
+        arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
+        axes_a.plot(arm[:, 0], arm[:, 2], style, color="tab:orange", linewidth=3, marker="o")
+        for digit, chain in chains.items():
+            axes_a.plot(chain[:, 0], chain[:, 2], style, color="tab:red" if digit == "thumb" else "tab:blue")
+    outline = _object_outline_world(handles.planar_object, X_WO_at(until))
+    height = hand_arm.parameters.prism.height
+    z = outline[:, 2].mean()
+    axes_a.fill_between([outline[:, 0].min(), outline[:, 0].max()], z - height / 2, z + height / 2,
+                        color="tab:green", alpha=0.5)
+    axes_a.set_aspect("equal", adjustable="datalim")
+    axes_a.set_xlabel("x [m]")
+    axes_a.set_ylabel("z [m]")
+    axes_a.set_title(f"(A) hand-arm-object solution ({result.object_name}, {result.num_contacts} fingers)")
+    # (B) detail: the object (top view) with the contacts of the estimator
+    # and the measured fingertips.
+    axes_b = figure.add_subplot(1, 3, 2)
+    X_WO = X_WO_at(until)
+    axes_b.fill(outline[:, 0], outline[:, 1], color="tab:green", alpha=0.4)
+    _, psi = result.logs["psi"]
+    psi_final = psi[:, until]
+    contacts = handles.planar_object.contact_point(psi_final)
+    normals = handles.planar_object.inward_normal(psi_final)
+    contacts_W = X_WO.multiply(np.column_stack([contacts, np.zeros(len(contacts))]).T).T
+    normals_W = X_WO.rotation().multiply(np.column_stack([normals, np.zeros(len(normals))]).T).T
+    axes_b.plot(contacts_W[:, 0], contacts_W[:, 1], "ko", label="contacts (estimator)")
+    axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], normals_W[:, 0], normals_W[:, 1], scale=15, width=0.006)
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_context, states[:, until])
+    tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
+                                               plant.world_frame()).ravel() for d in handles.digits])
+    radius = hand_arm.parameters.hand.finger.link_radius
+    for tip, digit in zip(tips, handles.digits):
+        axes_b.add_patch(Circle(tip[:2], radius, fill=False, color="tab:red" if digit == "thumb" else "tab:blue"))
+        axes_b.annotate(digit, tip[:2], fontsize=7)
+    axes_b.set_aspect("equal", adjustable="datalim")
+    axes_b.set_xlabel("x [m]")
+    axes_b.set_ylabel("y [m]")
+    axes_b.set_title(f"(B) detail of the grasp, eps_S = {result.epsilon:.3g}")
+    axes_b.legend(loc="best", fontsize=7)
+    # (C) arm angles over time.
+    axes_c = figure.add_subplot(1, 3, 3)
+    names = ("waist", "shoulder", "elbow", "wrist")
+    for j, name in enumerate(names):
+        axes_c.plot(times, states[hand_arm.arm_position_indices[j]], label=name)
+    axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="converged")
+    axes_c.set_xlabel("t [s]")
+    axes_c.set_ylabel("arm joint [rad]")
+    axes_c.set_title("(C) arm angles during grasp formation")
+    axes_c.legend(loc="best", fontsize=7)
     return figure

@@ -175,6 +175,9 @@ def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) ->
 #: torsional friction a two-finger pinch needs about its grasp axis.
 FINGERTIP_HYDROELASTIC_MODULUS = 2.0e5
 FINGERTIP_RESOLUTION_HINT = 0.005
+#: Resolution of rigid hydroelastic shapes that need one (the circle's
+#: cylinder), m.
+RIGID_RESOLUTION_HINT = 0.005
 
 
 def _proximity(mu: float, hydroelastic: str = "") -> str:
@@ -182,7 +185,8 @@ def _proximity(mu: float, hydroelastic: str = "") -> str:
     ``hydroelastic`` = "rigid" or "compliant" (fingertip pads)."""
     extra = ""
     if hydroelastic == "rigid":
-        extra = "<drake:rigid_hydroelastic/>"
+        extra = ("<drake:rigid_hydroelastic/>"
+                 f"<drake:mesh_resolution_hint>{_fmt(RIGID_RESOLUTION_HINT)}</drake:mesh_resolution_hint>")
     elif hydroelastic == "compliant":
         extra = (
             "<drake:compliant_hydroelastic/>"
