@@ -42,7 +42,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scalar import dot_last, hypot, logistic, signed_floor, sum_contacts
+from .scalar import dot_last, float_values, hypot, logistic, norm_floor, signed_floor, stack_last, sum_contacts
+from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+from .wrench import facet_frame, facet_surface_coordinates, facet_wrench
 
 #: Default floor of the regulator denominator (rad), Eq 22.
 DEFAULT_DENOMINATOR_FLOOR = 1e-6
@@ -208,7 +210,12 @@ def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLO
         floor: denominator floor of Eq 28, rad.
         reference: optional float (..., n) angles on which the faces are
             chosen instead (needed for symbolic ``psi``).
+
+    Solids (``obj.is_planar`` false, ``psi`` (..., n, 2)) are handled by
+    :func:`spatial_moment_closure` (Eq 25–31).
     """
+    if not obj.is_planar:
+        return spatial_moment_closure(obj, psi, task_wrench, floor, reference)
     psi = np.asarray(psi)
     if psi.shape[-1] != 1:
         raise ValueError("moment_closure here is planar; psi must have shape (..., n, 1)")
@@ -230,6 +237,151 @@ def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLO
     target = facets.theta0 + np.arctan(b)
     return RegulatorOutput(error, gradient[..., None], target[..., None], delta[..., None],
                            excess[..., None])
+
+
+def facet_minimizers(r, G_r, rho):
+    """Eq 27 and Eq 30: the surface coordinates that minimize the facet metric (Eq 26).
+
+    Along contact ``k``'s surface coordinate ``r_c`` (the others fixed) the
+    metric is the quadratic ``eps + s (r - r_c) + (h/2)(r - r_c)^2`` with
+    ``s = d eps / d r_c = -(2/n) G_rc^T rho`` (Eq 11) and
+    ``h = (2/n^2) |G_rc|^2`` (Eq 15, no second term: Eq 25 is linear in
+    ``r``), minimized at ``r_c* = r_c - s / h``, ``eps - eps_c* = s^2 / (2 h)``.
+    Expanded with Eq 25 this is Eq 27's ``r_bar_theta`` (as printed) and
+    Eq 30's ``r*_phi``, whose printed ``-sin(theta0)`` on the ``m_x`` term is
+    wrong: differentiating Eq 26 gives
+    ``r*_phi = sin(theta0)_k [n t_mx + sum_{i!=k} (r_theta sin phi0 cos theta0 - r_phi sin theta0)]
+    - cos(theta0)_k [n t_my + sum_{i!=k} (r_theta sin phi0 sin theta0 + r_phi cos theta0)]``
+    (with ``L = 1``), consistent with Eq 25 and the corrected Eq 29.
+
+    On a facet ``G_r_theta = (theta_hat x f)/L`` and ``G_r_phi = (phi_hat x f)/L``
+    are orthogonal with equal norms, so the metric is isotropic in
+    ``(r_theta, r_phi)``: the two one-coordinate minimizers together are the
+    joint minimizer and the excesses add.
+
+    Args:
+        r: (..., n, d) surface coordinates.
+        G_r: (..., n, m, d) their wrench Jacobians (Eq 25, 29).
+        rho: (..., m) residual (Eq 10).
+
+    Returns:
+        ``(r_star, excess)``: (..., n, d) minimizers and (..., n, d)
+        ``eps - eps_c*`` along each coordinate.
+    """
+    slope = sufficiency_gradient(G_r, rho)
+    curvature = sufficiency_hessian_diagonal(G_r, None, rho)
+    return r - slope / curvature, slope * slope / (2.0 * curvature)
+
+
+def _wrapped(angle):
+    return np.arctan2(np.sin(angle), np.cos(angle))
+
+
+def metric_quadratic_regulator_gradient(excess, delta, metric, floor: float = DEFAULT_DENOMINATOR_FLOOR):
+    """Appendix B in several coordinates: the slope of ``eps* + a (psi - psi*)^T M (psi - psi*)``.
+
+    The three conditions of Appendix B (the value ``eps`` at ``psi_k``, the
+    value ``eps*`` at ``psi_k*``, zero slope there) fix
+    ``a = (eps - eps*) / (Delta^T M Delta)`` for a quadratic of shape ``M``;
+    its slope at ``psi_k`` is ``2 (eps - eps*) M Delta / (Delta^T M Delta)``
+    (Eq 28 and 31 together). With one coordinate this is Eq 22 / 28
+    exactly. ``Delta`` is floored in norm (:func:`~drake_grasp.scalar.norm_floor`);
+    where ``Delta^T M Delta`` vanishes the slope is zero.
+
+    Args:
+        excess: (..., n) ``eps - eps*``.
+        delta: (..., n, d) ``psi_k - psi_k*``.
+        metric: (..., n, d, d) symmetric positive semi-definite ``M``.
+    """
+    delta = norm_floor(delta, floor)
+    d = delta.shape[-1]
+    m_delta = stack_last([sum(metric[..., a, b] * delta[..., b] for b in range(d)) for a in range(d)])
+    quadratic = sum(delta[..., a] * m_delta[..., a] for a in range(d))
+    scale = 2.0 * excess
+    if np.asarray(quadratic).dtype != object:
+        positive = quadratic > 0.0
+        scale = np.where(positive, scale, 0.0) / np.where(positive, quadratic, 1.0)
+    else:
+        scale = scale / quadratic
+    return np.asarray(scale)[..., None] * m_delta
+
+
+def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                           reference=None) -> RegulatorOutput:
+    """The moment-closure behaviour on a solid (Eq 25–31), ``psi = (theta, phi)``.
+
+    Model and metric. Each contact is modelled by its facet (Eq 25; a curved
+    surface by its tangent plane at the float contact) with perpendicular
+    ``(r0, theta0, phi0)`` and frame ``(n_hat, theta_hat, phi_hat)`` (Fig 5);
+    its surface coordinates ``(r_theta, r_phi)`` are those of the ray-cast
+    point (:func:`~drake_grasp.wrench.facet_surface_coordinates`). The metric
+    (Eq 26) is a convex quadratic in them, minimized at ``(r_theta*, r_phi*)``
+    (:func:`facet_minimizers`: Eq 27, and Eq 30 with its sign corrected).
+
+    Targets. The printed ``theta_k* = tan^-1(r_theta*/r0)`` (Eq 27) and
+    ``phi_k* = tan^-1(r_phi*/r0)`` (Eq 30) mix surface and polar coordinates:
+    even measured from the perpendicular (``theta0 + ...``, ``phi0 + ...``)
+    they are the direction of the minimizing point only on a vertical facet
+    (``phi0 = 0``, for theta) or on the facet's meridian (``r_theta = 0``, for
+    phi); on a tilted facet they do not separate. The code uses the direction
+    angles of the minimizing surface point itself,
+    ``p* = r0 n_hat + r_theta* theta_hat + r_phi* phi_hat`` seen from the
+    centroid: ``theta_k* = atan2(p*_y, p*_x)``,
+    ``phi_k* = atan2(p*_z, (p*_x^2 + p*_y^2)^(1/2))``, i.e. in closed form
+    ``theta_k* = theta0 + atan2(r_theta*, r0 cos phi0 - r_phi* sin phi0)``
+    and ``phi_k* = atan2(r0 sin phi0 + r_phi* cos phi0,
+    ((r0 cos phi0 - r_phi* sin phi0)^2 + r_theta*^2)^(1/2))``, written on the
+    branch of the current coordinate (``(theta + pi, pi - phi)`` when
+    ``cos phi < 0``); ``Delta = psi_k - psi_k*`` is wrapped to (-pi, pi].
+
+    Regulator (Eq 28, 31). The excess ``eps - eps*`` is that of the joint
+    minimizer (the sum of the two one-coordinate excesses, the metric being
+    isotropic). One slope per coordinate, ``2 (eps - eps*) / (psi - psi*)``,
+    cannot be used as printed: on a facet crossed by the z axis (around a
+    pole) a coordinate's difference can vanish while the excess does not, and
+    the slope diverges. The slope used is the 2-D Appendix B regulator
+    (:func:`metric_quadratic_regulator_gradient`) with the shape
+    ``M = J^T J`` of the facet metric pulled back to ``psi``
+    (``J = d(r_theta, r_phi)/d(theta, phi)``): near the target it equals the
+    true gradient of Eq 26, it vanishes only at the target, and at
+    ``phi = phi0 = 0`` it is the planar Eq 28 (``M`` diagonal).
+
+    Args:
+        obj: a solid (:mod:`drake_grasp.solids`).
+        psi: (..., n, 2) contact coordinates, rad.
+        task_wrench: (6,) or (..., 6) task bias.
+        floor: floor of ``|Delta|``, rad.
+        reference: optional float (..., n, 2) coordinates on which the
+            facets (and the branch) are chosen (needed for symbolic ``psi``).
+
+    Returns:
+        :class:`RegulatorOutput` with ``target`` the direction angles of
+        ``p*``, ``delta`` the wrapped differences and ``excess`` the joint
+        excess in both coordinates.
+    """
+    psi = np.asarray(psi)
+    if psi.ndim < 2 or psi.shape[-1] != 2:
+        raise ValueError("spatial moment closure needs psi of shape (..., n, 2)")
+    _, theta0, phi0, r0 = obj.faces_and_perpendiculars(psi, reference)
+    r, J, _ = facet_surface_coordinates(psi, theta0, phi0, r0)
+    w, G_r = facet_wrench(theta0, r[..., 0], obj.moment_arm, phi0, r[..., 1])  # Eq 25
+    rho = residual(w, task_wrench)
+    error = dot_last(rho, rho)  # Eq 26
+    r_star, excesses = facet_minimizers(r, G_r, rho)  # Eq 27, 30
+    excess = excesses[..., 0] + excesses[..., 1]
+    normal, theta_hat, phi_hat = facet_frame(theta0, phi0)
+    p = [r0 * normal[i] + r_star[..., 0] * theta_hat[i] + r_star[..., 1] * phi_hat[i] for i in range(3)]
+    choice = float_values(psi) if reference is None else np.broadcast_to(
+        np.asarray(reference, dtype=float), psi.shape)
+    branch = np.where(np.cos(choice[..., 1]) < 0.0, -1.0, 1.0)
+    theta_star = np.arctan2(branch * p[1], branch * p[0])
+    phi_star = np.arctan2(p[2], branch * np.sqrt(p[0] * p[0] + p[1] * p[1]))
+    delta = stack_last([_wrapped(psi[..., 0] - theta_star), _wrapped(psi[..., 1] - phi_star)])
+    metric = np.stack([np.stack([(J[..., :, a] * J[..., :, b]).sum(axis=-1) for b in range(2)], axis=-1)
+                       for a in range(2)], axis=-2)
+    gradient = metric_quadratic_regulator_gradient(excess, delta, metric, floor)  # Eq 28, 31
+    excess_both = stack_last([excess, excess])
+    return RegulatorOutput(error, gradient, stack_last([theta_star, phi_star]), delta, excess_both)
 
 
 # ----------------------------------------------------------------------------
@@ -309,7 +461,7 @@ class LuceComposition:
 
 
 class GradientWeightedLuceComposition(LuceComposition):
-    """An improved composition (not in the paper; opt-in as ``"improved"``).
+    """A gradient-weighted composition (not in the paper; opt-in as ``"gradient_weighted"``).
 
     Luce's rule with each behaviour's strength weighted by the magnitude of
     its regulator gradient, ``A_i ∝ |g_i| e^(gamma_i)``: the paper's §1.1
@@ -320,10 +472,14 @@ class GradientWeightedLuceComposition(LuceComposition):
     moment-closure model has no gradient (the circle: every tangent-line
     moment is zero) stalls at ``eps_FC ~ r``; weighted, force closure keeps
     the activation there and converges. Where both gradients vanish the
-    published activation is used.
+    published activation is used. Near a moment-closure minimum ``|g_MC|``
+    vanishes while ``|g_FC|`` does not, so force closure takes the
+    activation back and the two behaviours negotiate: on the catalog this
+    takes 2 to 4 times the published number of steps. The improved variant
+    is :class:`ExactSlopeLuceComposition`.
     """
 
-    name = "improved"
+    name = "gradient_weighted"
 
     def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None):
         if gradient_fc is None or gradient_mc is None:
@@ -351,11 +507,106 @@ def _sum_squares(gradient):
     return dot_last(g, g)
 
 
-COMPOSITIONS = {"published": LuceComposition, "improved": GradientWeightedLuceComposition}
+def unmodelled_slope_share(obj, psi, task_wrench, reference=None):
+    """The share of the exact metric's slope that the moment-closure model cannot see.
+
+    With ``g_S`` the gradient of the exact ``epsilon_S`` (Eq 10-12 with the
+    exact wrench, Eq 6) and ``g_MC`` the gradient of the moment-closure
+    metric (Eq 26, each contact on its facet, Eq 25), ``u = g_S - g_MC`` is
+    the part of the real slope the local planar model misses -- the facet
+    model holds the contact force constant, so on a curved surface it
+    misses the change of the normal -- and
+    ``share = |u|^2 / (|u|^2 + |g_MC|^2)`` (0 where both vanish), shape (...).
+
+    On a polygon the facet model *is* the exact wrench of a contact on its
+    face, so ``u = 0`` and the share is 0 (returned without evaluating the
+    models). On the circle every tangent-line moment is zero, so
+    ``g_MC = 0`` while ``g_S`` is the first-harmonic gradient (Eq 18): the
+    share is 1 wherever the real surface still slopes.
+
+    Args:
+        obj: the object.
+        psi: (..., n, 1) contact coordinates (planar).
+        task_wrench: the task bias ``t``.
+        reference: optional float angles for the choice of facets.
+    """
+    from .sufficiency import residual as _residual, sufficiency_gradient as _gradient
+    from .scalar import try_float_values
+    from .wrench import exact_wrench, facet_model_wrench
+
+    psi = np.asarray(psi)
+    shape = psi.shape[:-2]
+    if obj.exact_model == "facet":
+        return np.zeros(shape)
+    if not obj.is_planar:
+        raise ValueError("the unmodelled slope share is defined with the planar facet model")
+    exact = exact_wrench(obj, psi, reference)
+    facet = facet_model_wrench(obj, psi, reference)
+    g_exact = _gradient(exact.G, _residual(exact.w, task_wrench))
+    g_facet = _gradient(facet.G, _residual(facet.w, task_wrench))
+    unseen = _sum_squares(g_exact - g_facet)
+    seen = _sum_squares(g_facet)
+    total = unseen + seen
+    if np.asarray(total).dtype != object:
+        total = np.asarray(total, dtype=float)
+        return np.where(total > 0.0, unseen / np.where(total > 0.0, total, 1.0), 0.0)
+    values = try_float_values(total)
+    if values is None or np.all(values > 0.0):
+        return unseen / total
+    if np.all(values == 0.0):
+        return np.zeros(shape)
+    out = np.asarray(unseen / np.where(values > 0.0, total, 1.0), dtype=object)
+    out[values == 0.0] = 0.0
+    return out
+
+
+class ExactSlopeLuceComposition(LuceComposition):
+    """The improved composition (not in the paper; opt-in as ``"improved"``).
+
+    Luce's rule as published (Eq 34-35) decides between the behaviours; the
+    moment-closure share is then handed back to force closure in proportion
+    to the part of the exact metric's slope that the moment-closure model
+    cannot see (:func:`unmodelled_slope_share`):
+    ``A_FC = A_FC^pub + (1 - A_FC^pub) share``, ``A_MC = 1 - A_FC``.
+
+    Why. Moment closure refines a grasp on the contacts' *facets* (§3.1.3).
+    On a curved surface its tangent-line model holds the contact force
+    constant, so once the published surface switches force closure off
+    (``eps_FC`` below ``r``) nothing removes the remaining force error: on
+    the circle every trial stalls at ``eps_S`` of about 0.007. The slope
+    that the exact wrench shows there (the contact normal and its rate of
+    change, both local) and the facet model does not is what force
+    closure's model describes. On every polygon the share is 0 and this
+    composition *is* the published one: same activations, same
+    trajectories. Unlike :class:`GradientWeightedLuceComposition` it never
+    hands the activation back near a moment-closure minimum of a polygon,
+    so the behaviours do not negotiate.
+
+    It needs the contact configuration, ``configuration=(obj, psi, task,
+    reference)``, which :func:`wrench_closure_step` and the composition
+    system pass when ``needs_configuration`` is set.
+    """
+
+    name = "improved"
+    needs_configuration = True
+
+    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None, configuration=None):
+        if configuration is None:
+            raise ValueError("the exact-slope composition needs the contact configuration "
+                             "(obj, psi, task, reference)")
+        published = logistic(self.switching_value(error_fc, error_mc))
+        share = unmodelled_slope_share(*configuration)
+        a_fc = published + (1.0 - published) * share
+        return a_fc, 1.0 - a_fc
+
+
+COMPOSITIONS = {"published": LuceComposition, "improved": ExactSlopeLuceComposition,
+                "gradient_weighted": GradientWeightedLuceComposition}
 
 
 def make_composition(variant: str = "published", parameters: LuceParameters = LuceParameters()):
-    """The composition called ``variant`` (``"published"`` or ``"improved"``)."""
+    """The composition called ``variant``: ``"published"`` (Eq 32-35), ``"improved"``
+    (:class:`ExactSlopeLuceComposition`) or ``"gradient_weighted"``."""
     try:
         return COMPOSITIONS[variant](parameters)
     except KeyError:
@@ -404,6 +655,10 @@ def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
     """
     fc = force_closure(psi, task_wrench, floor)
     mc = moment_closure(obj, psi, task_wrench, floor, reference)
-    a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient)
+    if getattr(composition, "needs_configuration", False):
+        a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient,
+                                          configuration=(obj, psi, task_wrench, reference))
+    else:
+        a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient)
     gradient = composite_gradient(a_fc, fc.gradient, mc.gradient)
     return WrenchClosureStep(fc, mc, a_fc, gradient, control_step(gradient, gain))

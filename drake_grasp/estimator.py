@@ -165,7 +165,10 @@ class EstimateResult:
     """The outcome of the estimator for one trial or a batch (leading axes).
 
     Angles in ``psi_final`` are the integrated coordinates (unwrapped);
-    :attr:`theta_final` wraps them to [0, 2 pi).
+    :attr:`theta_final` wraps them to [0, 2 pi). On a solid, a coordinate
+    integrated past a pole names the direction of ``(theta + pi, pi - phi)``:
+    :attr:`theta_final` / :attr:`phi_final` give the same direction with
+    ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.solids.canonical_coordinates`).
     """
 
     object_name: str
@@ -185,13 +188,31 @@ class EstimateResult:
     def num_contacts(self) -> int:
         return self.psi_final.shape[-2]
 
+    @staticmethod
+    def _directions(psi):
+        if psi.shape[-1] == 2:
+            from .solids import canonical_coordinates
+
+            return canonical_coordinates(psi)
+        return np.mod(psi, TWO_PI)
+
     @property
     def theta_initial(self):
-        return np.mod(self.psi_initial[..., 0], TWO_PI)
+        return self._directions(self.psi_initial)[..., 0]
 
     @property
     def theta_final(self):
-        return np.mod(self.psi_final[..., 0], TWO_PI)
+        return self._directions(self.psi_final)[..., 0]
+
+    @property
+    def phi_initial(self):
+        """Initial elevations (solids), in [-pi/2, pi/2]."""
+        return self._directions(self.psi_initial)[..., 1]
+
+    @property
+    def phi_final(self):
+        """Final elevations (solids), in [-pi/2, pi/2]."""
+        return self._directions(self.psi_final)[..., 1]
 
     def record(self, index=None) -> dict:
         """A JSON-ready dict of one trial (``index`` into the batch; None when unbatched)."""
@@ -210,8 +231,8 @@ class EstimateResult:
             "faces": [int(f) for f in pick(self.faces)],
         }
         if self.psi_final.shape[-1] == 2:
-            data["phi_initial"] = pick(self.psi_initial[..., 1]).tolist()
-            data["phi_final"] = pick(self.psi_final[..., 1]).tolist()
+            data["phi_initial"] = pick(self.phi_initial).tolist()
+            data["phi_final"] = pick(self.phi_final).tolist()
         return data
 
 

@@ -446,12 +446,21 @@ def _canonical_name(name: str) -> str:
 def get_object(name: str) -> PlanarObject:
     """The catalog object called ``name`` (case, '-', '_' and ' ' ignored).
 
+    Names that are not in the planar catalog are looked up among the solids
+    (:func:`drake_grasp.solids.get_solid`), so every command accepts both.
+
     Raises:
         ValueError: for an unknown name, listing the known ones.
     """
     key = _canonical_name(name)
     if key not in _CATALOG:
-        raise ValueError(f"unknown object {name!r}; known objects: {', '.join(catalog_names())}")
+        from .solids import get_solid, solid_names
+
+        try:
+            return get_solid(key)
+        except ValueError:
+            raise ValueError(f"unknown object {name!r}; known objects: {', '.join(catalog_names())}; "
+                             f"solids: {', '.join(solid_names())}") from None
     display, factory = _CATALOG[key]
     made = factory()
     if isinstance(made, PlanarObject):

@@ -147,3 +147,32 @@ def dot_last(a, b):
         a, b = np.broadcast_arrays(a, b)
         return np.einsum("...i,...i->...", a, b)
     return (a * b).sum(axis=-1)
+
+
+def norm_floor(delta, floor: float):
+    """Floor the Euclidean norm of vectors (last axis) at ``floor``, keeping their direction.
+
+    The vector form of :func:`signed_floor` (which it equals for one
+    component): a vector shorter than ``floor`` is replaced by the constant
+    float vector of length ``floor`` along it (along the first axis for a
+    zero vector), so its derivative is zero. The choice is made on float
+    values; symbolic expressions with free variables are left unfloored.
+    """
+    array = np.asarray(delta)
+    values = array.astype(float) if array.dtype != object else try_float_values(array)
+    if values is None:
+        return array
+    norms = np.sqrt((values * values).sum(axis=-1, keepdims=True))
+    small = norms < floor
+    if not np.any(small):
+        return array
+    unit = np.zeros_like(values)
+    unit[..., :1] = 1.0
+    unit = np.where(norms > 0.0, values / np.where(norms > 0.0, norms, 1.0), unit)
+    floored = floor * unit
+    if array.dtype != object:
+        return np.where(small, floored, array)
+    out = array.copy()
+    mask = np.broadcast_to(small, array.shape)
+    out[mask] = floored[mask]
+    return out

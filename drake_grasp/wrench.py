@@ -140,6 +140,92 @@ def facet_surface_coordinate(theta, theta0, r0):
     return r0 * tangent, r0 * secant2, 2.0 * r0 * secant2 * tangent
 
 
+
+def contact_direction(theta, phi):
+    """The unit direction ``u = (cos theta cos phi, sin theta cos phi, sin phi)`` of a
+    spatial contact coordinate (azimuth ``theta``, elevation ``phi``), a list of
+    its three components (scalar-generic). The first-harmonic force is ``-u`` (Eq 16).
+    """
+    cp = np.cos(phi)
+    return [np.cos(theta) * cp, np.sin(theta) * cp, np.sin(phi)]
+
+
+def facet_frame(theta0, phi0):
+    """The frame of a facet with perpendicular angles ``(theta0, phi0)`` (Fig 5).
+
+    Returns ``(n_hat, theta_hat, phi_hat)``, each a list of three components:
+    the outward normal ``n_hat = -f_hat``, ``theta_hat = (-sin theta0, cos theta0, 0)``
+    and ``phi_hat = (-sin phi0 cos theta0, -sin phi0 sin theta0, cos phi0)``
+    (Fig 5's caption). They are orthonormal for every ``(theta0, phi0)``.
+    """
+    c0, s0 = np.cos(theta0), np.sin(theta0)
+    cp, sp = np.cos(phi0), np.sin(phi0)
+    zero = zeros_like(c0 * cp)
+    return ([c0 * cp, s0 * cp, sp + zero], [-s0 + zero, c0 + zero, zero], [-sp * c0, -sp * s0, cp + zero])
+
+
+def _dot3(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def facet_surface_coordinates(psi, theta0, phi0, r0):
+    """Surface coordinates ``(r_theta, r_phi)`` where the ray at ``psi`` meets a facet plane.
+
+    The ray from the centroid along ``u(theta, phi)`` meets the plane
+    ``x . n_hat = r0`` at ``p = r0 u / (u . n_hat)``; its surface coordinates
+    (Eq 25, Fig 5) are ``r_theta = p . theta_hat`` and ``r_phi = p . phi_hat``,
+    so that ``p = r0 n_hat + r_theta theta_hat + r_phi phi_hat``. With
+    ``phi = phi0 = 0`` this is the planar ``r_theta = r0 tan(theta - theta0)``
+    (:func:`facet_surface_coordinate`) and ``r_phi = 0``.
+
+    Each coordinate is ``r0 q`` with ``q = a / c``, ``a = u . e``, ``c = u . n_hat``;
+    ``q_x = (a_x - q c_x) / c`` and
+    ``q_xy = (a_xy - q_x c_y - q_y c_x - q c_xy) / c`` give the derivatives in
+    closed form (``u_phiphi = -u``).
+
+    Args:
+        psi: (..., n, 2) contact coordinates ``(theta, phi)``, rad.
+        theta0, phi0, r0: (..., n) the facet perpendicular of each contact.
+
+    Returns:
+        ``(r, J, K)``: ``r`` (..., n, 2) the surface coordinates,
+        ``J[..., c, a] = d r_c / d psi_a`` (..., n, 2, 2) and
+        ``K[..., c, a, b] = d2 r_c / d psi_a d psi_b`` (..., n, 2, 2, 2).
+    """
+    psi = np.asarray(psi)
+    theta, phi = psi[..., 0], psi[..., 1]
+    ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    zero = zeros_like(ct * cp)
+    u = [ct * cp, st * cp, sp]
+    u_t = [-st * cp, ct * cp, zero]
+    u_p = [-ct * sp, -st * sp, cp]
+    u_tt = [-ct * cp, -st * cp, zero]
+    u_tp = [st * sp, -ct * sp, zero]
+    u_pp = [-u[0], -u[1], -u[2]]
+    derivatives = ((u_t, u_p), (u_tt, u_tp, u_pp))
+    normal, theta_hat, phi_hat = facet_frame(theta0, phi0)
+
+    def projections(e):
+        first = [_dot3(d, e) for d in derivatives[0]]
+        tt, tp, pp = (_dot3(d, e) for d in derivatives[1])
+        return _dot3(u, e), first, [[tt, tp], [tp, pp]]
+
+    c, c_first, c_second = projections(normal)
+    inv_c = 1.0 / c
+    coordinates, jacobians, hessians = [], [], []
+    for e in (theta_hat, phi_hat):
+        a, a_first, a_second = projections(e)
+        q = a * inv_c
+        q_first = [(a_first[x] - q * c_first[x]) * inv_c for x in range(2)]
+        q_second = [[(a_second[x][y] - q_first[x] * c_first[y] - q_first[y] * c_first[x]
+                      - q * c_second[x][y]) * inv_c for y in range(2)] for x in range(2)]
+        coordinates.append(r0 * q)
+        jacobians.append(stack_last([r0 * q_first[0], r0 * q_first[1]]))
+        hessians.append(np.stack([stack_last([r0 * q_second[x][0], r0 * q_second[x][1]])
+                                  for x in range(2)], axis=-2))
+    return stack_last(coordinates), np.stack(jacobians, axis=-2), np.stack(hessians, axis=-3)
+
+
 def facet_model_wrench(obj, psi, reference=None) -> WrenchModel:
     """The facet model (Eq 25) of every contact on its face, as a function of ``psi``.
 
@@ -148,14 +234,30 @@ def facet_model_wrench(obj, psi, reference=None) -> WrenchModel:
     polygon this *is* the exact wrench of the contact (Eq 6) as long as the
     contacts stay on their faces.
 
+    Solids (``d = 2``): the facet of each contact (a polyhedron face, or the
+    tangent plane of a curved surface at the float contact) has perpendicular
+    ``(r0, theta0, phi0)``; the wrench is Eq 25 at the ray-cast surface
+    coordinates (:func:`facet_surface_coordinates`), so ``G = G_r J`` and
+    ``H = G_r K`` (Eq 25 is linear in ``(r_theta, r_phi)``). For a polyhedron
+    this is the exact wrench (Eq 6).
+
     Args:
-        obj: a planar object (:mod:`drake_grasp.objects`).
-        psi: (..., n, 1) contact coordinates.
-        reference: optional float (..., n) angles for the choice of faces.
+        obj: a planar object (:mod:`drake_grasp.objects`) or a solid
+            (:mod:`drake_grasp.solids`).
+        psi: (..., n, d) contact coordinates.
+        reference: optional float angles for the choice of faces, (..., n)
+            in the plane, (..., n, 2) for solids.
     """
     psi, d = _coordinates(psi)
-    if d != 1 or not obj.is_planar:
-        raise ValueError("facet_model_wrench is planar; spatial objects provide their own")
+    if d != obj.coordinate_dim:
+        raise ValueError(f"{obj.name} has {obj.coordinate_dim} coordinate(s) per contact, psi has {d}")
+    if d == 2:
+        _, theta0, phi0, r0 = obj.faces_and_perpendiculars(psi, reference)
+        r, J, K = facet_surface_coordinates(psi, theta0, phi0, r0)
+        w, G_r = facet_wrench(theta0, r[..., 0], obj.moment_arm, phi0, r[..., 1])
+        G = (G_r[..., :, :, None] * J[..., None, :, :]).sum(axis=-2)
+        H = (G_r[..., :, :, None, None] * K[..., None, :, :, :]).sum(axis=-3)
+        return WrenchModel(w, G, H)
     theta = psi[..., 0]
     _, theta0, r0 = obj.faces_and_perpendiculars(theta, reference)
     r, dr, d2r = facet_surface_coordinate(theta, theta0, r0)
@@ -171,7 +273,9 @@ def exact_wrench(obj, psi, reference=None) -> WrenchModel:
     Polygon: the facet of the contact's face (:func:`facet_model_wrench`),
     which equals :func:`contact_wrench` at the ray-cast point and normal.
     Circle: the normal is ``-(cos theta, sin theta)`` and the moment is zero,
-    which is exactly the first-harmonic model (Eq 16).
+    which is exactly the first-harmonic model (Eq 16). Sphere: the 6-D
+    first-harmonic model. Other solids (``exact_model = "custom"``) provide
+    ``obj.exact_wrench(psi, reference)``.
     """
     if obj.exact_model == "first_harmonic":
         return first_harmonic_wrench(psi)

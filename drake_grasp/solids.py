@@ -1,0 +1,633 @@
+"""Convex solids: a sphere, a cylinder, convex polyhedra from vertices, and their catalog.
+
+Spatial contact coordinate (DESIGN.md): ``psi = (theta, phi)``, the azimuth
+``theta`` (from the object frame's +x axis, about +z) and the elevation
+``phi`` (from the xy-plane towards +z) of the direction ``u(theta, phi) =
+(cos theta cos phi, sin theta cos phi, sin phi)`` seen from the solid's
+**volume centroid**, in radians. The ray from the centroid along ``u`` meets
+the surface at the contact point. Any real ``(theta, phi)`` is accepted: an
+elevation past a pole (``cos phi < 0``) names the direction of
+``(theta + pi, pi - phi)``, so the coordinates integrated by the estimator
+never need wrapping.
+
+Each facet is described by its *perpendicular* ``(r0, theta0, phi0)`` (paper
+§3.1.3, Fig 5): the direction angles of its outward normal and its distance
+from the centroid. The facet of a contact is the plane the ray meets first
+(largest ``(u . n_j) / r0_j``); on an edge or a vertex, where several tie, the
+facet with the lowest index is chosen. A curved surface (sphere, the side of
+a cylinder) has one facet whose perpendicular passes through the contact: its
+tangent plane, the "local planar facet" of the moment-closure model (Eq 25).
+
+Wrenches are 6-D, ``w = (f_x, f_y, f_z, m_x, m_y, m_z)``: the force is the
+unit inward normal and the moment ``(r x f) / L``, ``L`` the largest moment
+arm ``max |r x n|`` over the surface, so every element lies in [-1, 1]
+(DESIGN.md, §3.1.1). The face choice is discrete and made on float values
+(or on ``reference`` angles); everything else is scalar-generic.
+
+The catalog: ``cube``, ``box``, ``regular_tetrahedron``, ``octahedron``,
+``sphere`` and the ten planar objects of Fig 8 extruded along z into prisms,
+``prism_<planar name>`` (``prism_circle`` is a cylinder), with the height of
+the prism models in ``models/objects`` (0.04 m) and the planar outline (so
+the contact coordinate at ``phi = 0`` is the planar ``theta``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from .objects import GEOMETRY_TOLERANCE, ConvexPolygon, Symmetry, _canonical_name
+from .objects import get_object as get_planar_object
+from .objects import catalog_names as planar_catalog_names
+from .scalar import TWO_PI, float_values, stack_last
+from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
+
+#: Height of the catalog prisms (m), as the prism models of ``models/objects``.
+PRISM_HEIGHT = 0.04
+
+
+def direction_angles(x, y, z):
+    """``(theta, phi)`` of the direction ``(x, y, z)`` (float arrays), ``phi`` in [-pi/2, pi/2]."""
+    x, y, z = (np.asarray(a, dtype=float) for a in (x, y, z))
+    return np.arctan2(y, x), np.arctan2(z, np.hypot(x, y))
+
+
+def canonical_coordinates(psi) -> np.ndarray:
+    """Float ``(theta, phi)`` naming the same directions with ``theta`` in [0, 2 pi)
+    and ``phi`` in [-pi/2, pi/2] (coordinates past a pole are folded back)."""
+    psi = np.asarray(psi, dtype=float)
+    u = contact_direction(psi[..., 0], psi[..., 1])
+    theta, phi = direction_angles(*u)
+    return np.stack([np.mod(theta, TWO_PI), phi], axis=-1)
+
+
+class SpatialObject:
+    """Interface shared by the solids (:class:`Sphere`, :class:`Cylinder`,
+    :class:`ConvexPolyhedron`), the spatial counterpart of
+    :class:`drake_grasp.objects.PlanarObject`."""
+
+    name: str
+    display_name: str
+    #: Contact coordinates per contact: ``(theta, phi)``.
+    coordinate_dim = 2
+    #: Spatial wrench ``(f_x, f_y, f_z, m_x, m_y, m_z)`` (Eq 6).
+    wrench_dim = 6
+    is_planar = False
+    #: ``"custom"``: :meth:`exact_wrench` gives the exact model (Eq 6).
+    exact_model = "custom"
+    centroid: np.ndarray
+    moment_arm: float
+    symmetry: Symmetry
+    num_faces: int
+
+    # -- facets -------------------------------------------------------------
+
+    def face_index(self, psi_values) -> np.ndarray:  # pragma: no cover - interface
+        """Facet of each float contact coordinate, ``(..., 2) -> (...)``."""
+        raise NotImplementedError
+
+    def face_perpendiculars(self, faces, psi_values):  # pragma: no cover - interface
+        """``(theta0, phi0, r0)`` of the facets (float ``psi_values`` locate tangent planes)."""
+        raise NotImplementedError
+
+    def _choice(self, psi, reference):
+        psi = np.asarray(psi)
+        if reference is None:
+            return float_values(psi)
+        return np.broadcast_to(np.asarray(reference, dtype=float), psi.shape)
+
+    def faces_and_perpendiculars(self, psi, reference=None):
+        """Facets and their perpendiculars ``(faces, theta0, phi0, r0)`` for contacts at ``psi``.
+
+        Args:
+            psi: (..., 2) contact coordinates (any scalar type).
+            reference: optional float (..., 2) coordinates on which the facets
+                are chosen (needed for symbolic ``psi``); default: the float
+                values of ``psi``.
+
+        Returns:
+            four float arrays of shape ``psi.shape[:-1]``.
+        """
+        choice = self._choice(psi, reference)
+        faces = self.face_index(choice)
+        theta0, phi0, r0 = self.face_perpendiculars(faces, choice)
+        return faces, theta0, phi0, r0
+
+    # -- contact geometry (scalar-generic) ----------------------------------
+
+    def contact_point(self, psi, reference=None):
+        """Contact point in the object frame, shape ``psi.shape[:-1] + (3,)``.
+
+        The ray along ``u`` meets the facet plane at distance ``r0 / (u . n_hat)``.
+        """
+        psi = np.asarray(psi)
+        _, theta0, phi0, r0 = self.faces_and_perpendiculars(psi, reference)
+        u = contact_direction(psi[..., 0], psi[..., 1])
+        normal, _, _ = facet_frame(theta0, phi0)
+        radius = r0 / (u[0] * normal[0] + u[1] * normal[1] + u[2] * normal[2])
+        return stack_last([self.centroid[i] + radius * u[i] for i in range(3)])
+
+    def inward_normal(self, psi, reference=None):
+        """Unit inward normal at the contact, shape ``psi.shape[:-1] + (3,)``."""
+        _, theta0, phi0, _ = self.faces_and_perpendiculars(psi, reference)
+        normal, _, _ = facet_frame(theta0, phi0)
+        return stack_last([-normal[0], -normal[1], -normal[2]])
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The exact wrench (Eq 6) of contacts at ``psi`` (..., n, 2) with its derivatives."""
+        return facet_model_wrench(self, psi, reference)
+
+    def canonical_faces(self, faces) -> tuple:
+        """The smallest sorted face tuple among the images of ``faces`` under the symmetries."""
+        faces = [int(f) for f in faces]
+        return min(tuple(sorted(p[f] for f in faces)) for p in self.symmetry.face_permutations)
+
+    def to_dict(self) -> dict:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+# ----------------------------------------------------------------------------
+# Sphere and cylinder.
+
+
+class Sphere(SpatialObject):
+    """A sphere of the given radius centred at ``center``.
+
+    Its exact wrench has no moment: every normal passes through the centre,
+    and it is exactly the 6-D first-harmonic model (Eq 16). ``L`` is the
+    radius (as for the circle), so the tangent-plane model of moment closure
+    has unit-bounded moments near the contact.
+    """
+
+    exact_model = "first_harmonic"
+
+    def __init__(self, radius: float = 0.04, name: str = "sphere", display_name: str | None = None,
+                 center=(0.0, 0.0, 0.0)):
+        radius = float(radius)
+        if not math.isfinite(radius) or radius <= 0.0:
+            raise ValueError(f"sphere radius must be a positive number, got {radius}")
+        center = np.asarray(center, dtype=float).reshape(3)
+        if not np.all(np.isfinite(center)):
+            raise ValueError("sphere center must be finite")
+        self.name = name
+        self.display_name = display_name or name.replace("_", " ").title()
+        self.radius = radius
+        self.centroid = center
+        self.volume = 4.0 / 3.0 * math.pi * radius**3
+        self.moment_arm = radius
+        self.num_faces = 1
+        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+
+    def face_index(self, psi_values) -> np.ndarray:
+        return np.zeros(np.shape(psi_values)[:-1], dtype=int)
+
+    def face_perpendiculars(self, faces, psi_values):
+        """The tangent plane at the contact: its perpendicular is the contact's radius."""
+        psi_values = np.asarray(psi_values, dtype=float)
+        return psi_values[..., 0], psi_values[..., 1], np.full(psi_values.shape[:-1], self.radius)
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        from .wrench import first_harmonic_wrench
+
+        return first_harmonic_wrench(psi)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "display_name": self.display_name, "kind": "sphere",
+                "radius": self.radius, "centroid": self.centroid.tolist(),
+                "moment_arm": self.moment_arm, "rotation_order": 0, "has_reflection": True,
+                "faces": self.num_faces}
+
+    def __repr__(self):
+        return f"Sphere(name={self.name!r}, radius={self.radius})"
+
+
+class Cylinder(SpatialObject):
+    """A circular cylinder (the circle of Fig 8 extruded along z), centroid at ``center``.
+
+    Facets: 0 the curved side (its tangent plane at the contact, perpendicular
+    ``(radius, theta, 0)``), 1 the bottom cap (``phi0 = -pi/2``), 2 the top
+    cap. On the side the exact wrench is ``f = -(cos theta, sin theta, 0)``,
+    ``m = (z sin theta, -z cos theta, 0) / L`` with ``z = radius tan phi``
+    (for ``cos phi > 0``); on
+    a cap it is the facet model (Eq 25). ``L = max(radius, height / 2)``.
+    """
+
+    def __init__(self, radius: float = 0.04, height: float = PRISM_HEIGHT, name: str = "cylinder",
+                 display_name: str | None = None, center=(0.0, 0.0, 0.0)):
+        radius, height = float(radius), float(height)
+        for label, value in (("radius", radius), ("height", height)):
+            if not math.isfinite(value) or value <= 0.0:
+                raise ValueError(f"cylinder {label} must be a positive number, got {value}")
+        center = np.asarray(center, dtype=float).reshape(3)
+        if not np.all(np.isfinite(center)):
+            raise ValueError("cylinder center must be finite")
+        self.name = name
+        self.display_name = display_name or name.replace("_", " ").title()
+        self.radius, self.height = radius, height
+        self.centroid = center
+        self.volume = math.pi * radius**2 * height
+        self.moment_arm = max(radius, 0.5 * height)
+        self.num_faces = 3
+        self._slope = 0.5 * height / radius  # |tan phi| below which the ray meets the side
+        self.symmetry = Symmetry(rotation_order=0, has_reflection=True,
+                                 face_permutations=((0, 1, 2), (0, 2, 1)))
+
+    def face_index(self, psi_values) -> np.ndarray:
+        psi_values = np.asarray(psi_values, dtype=float)
+        phi = psi_values[..., 1]
+        c, s = np.cos(phi), np.sin(phi)
+        side = np.abs(s) <= self._slope * np.abs(c)
+        return np.where(side, 0, np.where(s < 0, 1, 2))
+
+    def face_perpendiculars(self, faces, psi_values):
+        psi_values = np.asarray(psi_values, dtype=float)
+        faces = np.asarray(faces)
+        theta = psi_values[..., 0]
+        # A side contact with cos(phi) < 0 lies at azimuth theta + pi.
+        theta_side = np.where(np.cos(psi_values[..., 1]) < 0, theta + math.pi, theta)
+        theta0 = np.where(faces == 0, theta_side, 0.0)
+        phi0 = np.where(faces == 0, 0.0, np.where(faces == 1, -0.5 * math.pi, 0.5 * math.pi))
+        r0 = np.where(faces == 0, self.radius, 0.5 * self.height)
+        return theta0, phi0, r0
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """Side contacts: the closed form of the class docstring; caps: Eq 25."""
+        psi = np.asarray(psi)
+        faces = self.face_index(self._choice(psi, reference))
+        model = facet_model_wrench(self, psi, reference)
+        side = faces == 0
+        if not np.any(side):
+            return model
+        theta, phi = psi[..., 0], psi[..., 1]
+        # Past a pole (cos phi < 0) the contact lies at azimuth theta + pi: the
+        # force changes sign, the moment (with z = s radius tan phi) does not.
+        s = np.where(np.cos(self._choice(psi, reference)[..., 1]) < 0.0, -1.0, 1.0)
+        ct, st = np.cos(theta) * s, np.sin(theta) * s
+        tangent = np.tan(phi) * s
+        secant2 = 1.0 + tangent * tangent
+        inv_arm = 1.0 / self.moment_arm
+        z, dz, d2z = self.radius * tangent, self.radius * secant2 * s, 2.0 * self.radius * secant2 * tangent
+        zero = 0.0 * ct
+        w = stack_last([-ct, -st, zero, z * st * inv_arm, -z * ct * inv_arm, zero])
+        g_t = stack_last([st, -ct, zero, z * ct * inv_arm, z * st * inv_arm, zero])
+        g_p = stack_last([zero, zero, zero, dz * st * inv_arm, -dz * ct * inv_arm, zero])
+        h_tt = stack_last([ct, st, zero, -z * st * inv_arm, z * ct * inv_arm, zero])
+        h_tp = stack_last([zero, zero, zero, dz * ct * inv_arm, dz * st * inv_arm, zero])
+        h_pp = stack_last([zero, zero, zero, d2z * st * inv_arm, -d2z * ct * inv_arm, zero])
+        G = np.stack([g_t, g_p], axis=-1)
+        H = np.stack([np.stack([h_tt, h_tp], axis=-1), np.stack([h_tp, h_pp], axis=-1)], axis=-1)
+        pick = lambda a, b, extra: np.where(side.reshape(side.shape + (1,) * extra), a, b)
+        return WrenchModel(pick(w, model.w, 1), pick(G, model.G, 2), pick(H, model.H, 3))
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "display_name": self.display_name, "kind": "cylinder",
+                "radius": self.radius, "height": self.height, "centroid": self.centroid.tolist(),
+                "moment_arm": self.moment_arm, "rotation_order": 0, "has_reflection": True,
+                "faces": self.num_faces}
+
+    def __repr__(self):
+        return f"Cylinder(name={self.name!r}, radius={self.radius}, height={self.height})"
+
+
+# ----------------------------------------------------------------------------
+# Convex polyhedra.
+
+
+class ConvexPolyhedron(SpatialObject):
+    """A convex polyhedron given by its vertices (the convex hull, qhull via scipy).
+
+    Args:
+        vertices: (k, 3) array-like of vertex coordinates in the object
+            frame, metres; k >= 4, full-dimensional, no repeated points, and
+            every point a vertex of the convex hull (no point inside the hull
+            or on a face or an edge).
+        name: identifier (results, command line).
+        display_name: human-readable name.
+
+    Facets are the hull's planes (coplanar triangles merged), numbered by
+    increasing elevation ``phi0`` of their normal, then increasing azimuth
+    ``theta0`` in [0, 2 pi) (subclasses may renumber them).
+
+    Raises:
+        ValueError: naming the first problem found with the vertices.
+    """
+
+    def __init__(self, vertices, name: str = "polyhedron", display_name: str | None = None):
+        points, hull = _validated_hull(vertices)
+        self.name = name
+        self.display_name = display_name or name.replace("_", " ").title()
+        self.vertices = points
+        self.volume, self.centroid = _volume_and_centroid(points, hull)
+        normals, offsets, facet_vertices = _merged_facets(points, hull)
+        r0 = offsets - normals @ self.centroid
+        theta0, phi0 = direction_angles(normals[:, 0], normals[:, 1], normals[:, 2])
+        theta0 = np.where(np.abs(np.abs(phi0) - 0.5 * math.pi) < 1e-12, 0.0, theta0)
+        order = np.lexsort((np.round(np.mod(theta0, TWO_PI), 9), np.round(phi0, 9)))
+        self._set_facets(normals[order], r0[order], theta0[order], phi0[order],
+                         [facet_vertices[i] for i in order])
+
+    def _set_facets(self, normals, r0, theta0, phi0, facet_vertices):
+        self.face_normals = np.asarray(normals, dtype=float)
+        #: Distance of each facet from the volume centroid (the perpendicular's r0).
+        self.face_distances = np.asarray(r0, dtype=float)
+        #: Direction angles of the outward normals (the perpendicular's theta0, phi0).
+        self.face_normal_angles = np.stack([theta0, phi0], axis=-1)
+        #: Vertex indices of each facet, counter-clockwise seen from outside.
+        self.face_vertices = [tuple(int(v) for v in f) for f in facet_vertices]
+        self.num_faces = len(self.face_normals)
+        self._scores = self.face_normals / self.face_distances[:, None]
+        arms = []
+        for j, indices in enumerate(self.face_vertices):
+            q = self.vertices[list(indices)] - self.centroid
+            tangential = q - np.outer(q @ self.face_normals[j], self.face_normals[j])
+            arms.append(np.linalg.norm(tangential, axis=1).max())
+        self.moment_arm = float(max(arms))
+        self.symmetry = _polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
+
+    def face_index(self, psi_values) -> np.ndarray:
+        psi_values = np.asarray(psi_values, dtype=float)
+        u = np.stack(contact_direction(psi_values[..., 0], psi_values[..., 1]), axis=-1)
+        return np.argmax(u @ self._scores.T, axis=-1)
+
+    def face_perpendiculars(self, faces, psi_values=None):
+        faces = np.asarray(faces, dtype=int)
+        angles = self.face_normal_angles[faces]
+        return angles[..., 0], angles[..., 1], self.face_distances[faces]
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "display_name": self.display_name, "kind": "polyhedron",
+                "vertices": self.vertices.tolist(), "centroid": self.centroid.tolist(),
+                "moment_arm": self.moment_arm, "rotation_order": self.symmetry.rotation_order,
+                "has_reflection": self.symmetry.has_reflection, "faces": self.num_faces}
+
+    def __repr__(self):
+        return f"ConvexPolyhedron(name={self.name!r}, faces={self.num_faces})"
+
+
+class Prism(ConvexPolyhedron):
+    """A convex polygon (:class:`~drake_grasp.objects.ConvexPolygon`) extruded along z.
+
+    The prism spans ``z`` in [-height/2, height/2], so its volume centroid is
+    the polygon's area centroid and the contact coordinate ``(theta, 0)`` is
+    the planar ``theta``. Side facet ``j`` is the polygon's face ``j``; facet
+    ``m`` is the bottom and ``m + 1`` the top.
+    """
+
+    def __init__(self, polygon: ConvexPolygon, height: float = PRISM_HEIGHT, name: str | None = None,
+                 display_name: str | None = None):
+        height = float(height)
+        if not math.isfinite(height) or height <= 0.0:
+            raise ValueError(f"prism height must be a positive number, got {height}")
+        self.base = polygon
+        self.height = height
+        m = len(polygon.vertices)
+        vertices = np.vstack([np.column_stack([polygon.vertices, np.full(m, -0.5 * height)]),
+                              np.column_stack([polygon.vertices, np.full(m, 0.5 * height)])])
+        super().__init__(vertices, name=name or f"prism_{polygon.name}",
+                         display_name=display_name or f"{polygon.display_name} prism")
+        side = np.abs(self.face_normal_angles[:, 1]) < 1e-9
+        order = []
+        for j in range(m):
+            gaps = np.abs(np.angle(np.exp(1j * (self.face_normal_angles[:, 0] - polygon.face_normal_angles[j]))))
+            order.append(int(np.argmin(np.where(side, gaps, np.inf))))
+        order += [int(np.argmin(self.face_normal_angles[:, 1])), int(np.argmax(self.face_normal_angles[:, 1]))]
+        if sorted(order) != list(range(self.num_faces)):  # pragma: no cover - defensive
+            raise ValueError("prism facets do not match the polygon's faces")
+        # Side facets take the polygon's exact perpendiculars (same floats as the plane).
+        angles = self.face_normal_angles[order].copy()
+        angles[:m, 0] = polygon.face_normal_angles
+        angles[:m, 1] = 0.0
+        normals = self.face_normals[order].copy()
+        normals[:m] = np.column_stack([np.cos(polygon.face_normal_angles),
+                                       np.sin(polygon.face_normal_angles), np.zeros(m)])
+        r0 = self.face_distances[order].copy()
+        r0[:m] = polygon.face_distances
+        self._set_facets(normals, r0, angles[:, 0], angles[:, 1], [self.face_vertices[i] for i in order])
+
+    def to_dict(self) -> dict:
+        return super().to_dict() | {"kind": "prism", "height": self.height, "base": self.base.name}
+
+
+# ----------------------------------------------------------------------------
+# Validation, facets, symmetry.
+
+
+def _validated_hull(vertices):
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        points = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("vertices must be numbers given as (x, y, z) triples") from None
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"vertices must be (x, y, z) triples, got an array of shape {points.shape}")
+    k = len(points)
+    if k < 4:
+        raise ValueError(f"a polyhedron needs at least 4 vertices, got {k}")
+    if not np.all(np.isfinite(points)):
+        raise ValueError("vertices must be finite numbers (no NaN or infinity)")
+    centered = points - points.mean(axis=0)
+    scale = float(np.max(np.linalg.norm(centered, axis=1)))
+    if scale == 0.0:
+        raise ValueError("vertices are all the same point")
+    tolerance = GEOMETRY_TOLERANCE * scale
+    distances = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    for i, j in zip(*np.nonzero(np.triu(distances <= tolerance, 1))):
+        raise ValueError(f"vertices {i} and {j} are repeated")
+    singular = np.linalg.svd(centered, compute_uv=False)
+    if singular[-1] <= 1e-7 * singular[0]:
+        kind = "collinear" if singular[1] <= 1e-7 * singular[0] else "coplanar"
+        raise ValueError(f"vertices are {kind}: the solid is not full-dimensional")
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        raise ValueError("vertices are degenerate: qhull cannot build a full-dimensional hull") from None
+    on_hull = set(int(v) for v in hull.vertices)
+    for j in range(k):
+        if j not in on_hull:
+            raise ValueError(f"vertex {j} is not a vertex of the convex hull "
+                             "(it lies inside the solid or on a face or an edge)")
+    # Points that qhull kept as vertices but that lie on a merged face or edge.
+    normals, offsets, facet_vertices = _merged_facets(points, hull)
+    for j in range(k):
+        planes = np.abs(normals @ points[j] - offsets) <= 1e-7 * scale
+        if np.count_nonzero(planes) < 3:
+            raise ValueError(f"vertex {j} is not a vertex of the convex hull "
+                             "(it lies on a face or an edge)")
+    return points, hull
+
+
+def _merged_facets(points, hull):
+    """Unit outward normals, offsets and vertex lists of the hull's planes (coplanar triangles merged)."""
+    scale = float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
+    normals, offsets, members = [], [], []
+    for equation, simplex in zip(hull.equations, hull.simplices):
+        normal, offset = equation[:3], -equation[3]
+        for index, (other, other_offset) in enumerate(zip(normals, offsets)):
+            if np.linalg.norm(other - normal) < 1e-7 and abs(other_offset - offset) < 1e-7 * scale:
+                members[index].update(int(v) for v in simplex)
+                break
+        else:
+            normals.append(np.asarray(normal, dtype=float))
+            offsets.append(float(offset))
+            members.append(set(int(v) for v in simplex))
+    # Also attach any point lying on a plane (a vertex in a face shared by several triangles).
+    normals, offsets = np.array(normals), np.array(offsets)
+    facet_vertices = []
+    for normal, offset, indices in zip(normals, offsets, members):
+        on_plane = np.nonzero(np.abs(points @ normal - offset) <= 1e-7 * scale)[0]
+        indices = sorted(set(indices) | set(int(v) for v in on_plane))
+        q = points[indices]
+        center = q.mean(axis=0)
+        a = q[0] - center
+        a = a - normal * (a @ normal)
+        a = a / np.linalg.norm(a)
+        b = np.cross(normal, a)
+        angles = np.arctan2((q - center) @ b, (q - center) @ a)
+        facet_vertices.append([indices[i] for i in np.argsort(angles)])
+    return normals, offsets, facet_vertices
+
+
+def _volume_and_centroid(points, hull):
+    interior = points[hull.vertices].mean(axis=0)
+    volume, moment = 0.0, np.zeros(3)
+    for simplex in hull.simplices:
+        a, b, c = points[simplex]
+        v = abs(np.linalg.det(np.stack([a - interior, b - interior, c - interior]))) / 6.0
+        volume += v
+        moment += v * (a + b + c + interior) / 4.0
+    return volume, moment / volume
+
+
+def _rotation_between(a, b, a2, b2, handedness):
+    """The orthogonal map sending the frame of (a, b) to that of (a2, b2) (reflected if -1)."""
+    def frame(x, y, sign):
+        e1 = x / np.linalg.norm(x)
+        e2 = y - e1 * (e1 @ y)
+        e2 = e2 / np.linalg.norm(e2)
+        return np.column_stack([e1, e2, sign * np.cross(e1, e2)])
+
+    return frame(a2, b2, handedness) @ frame(a, b, 1.0).T
+
+
+def _polyhedron_symmetry(q, normals) -> Symmetry:
+    """Rotations (and reflections) about the centroid mapping the vertex set onto itself."""
+    scale = float(np.max(np.linalg.norm(q, axis=1)))
+    tolerance = 1e-7 * scale
+    norms = np.linalg.norm(q, axis=1)
+    a_index = int(np.argmax(norms))
+    a = q[a_index]
+    cross = np.linalg.norm(np.cross(q, a), axis=1)
+    b_index = int(np.argmax(cross))
+    b = q[b_index]
+    rotations, reflections = [], []
+    for i, j in itertools.product(range(len(q)), repeat=2):
+        if i == j or abs(norms[i] - norms[a_index]) > tolerance or abs(norms[j] - norms[b_index]) > tolerance:
+            continue
+        if abs(q[i] @ q[j] - a @ b) > tolerance * scale:
+            continue
+        for handedness in (1.0, -1.0):
+            R = _rotation_between(a, b, q[i], q[j], handedness)
+            mapped = q @ R.T
+            distances = np.linalg.norm(mapped[:, None, :] - q[None, :, :], axis=2)
+            if not np.all(distances.min(axis=1) <= tolerance):
+                continue
+            image = normals @ R.T
+            permutation = tuple(int(np.argmin(np.linalg.norm(normals - n, axis=1))) for n in image)
+            if sorted(permutation) != list(range(len(normals))):
+                continue
+            target = rotations if handedness > 0 else reflections
+            if permutation not in target:
+                target.append(permutation)
+    identity = tuple(range(len(normals)))
+    rotations.sort(key=lambda p: p != identity)
+    return Symmetry(rotation_order=len(rotations), has_reflection=bool(reflections),
+                    face_permutations=tuple(rotations) + tuple(reflections))
+
+
+# ----------------------------------------------------------------------------
+# The catalog. Dimensions in metres (the paper gives none): sized like the
+# planar catalog (a human grasp).
+
+
+def _box(a, b, c):
+    return [(x, y, z) for x in (-a / 2, a / 2) for y in (-b / 2, b / 2) for z in (-c / 2, c / 2)]
+
+
+def _tetrahedron(circumradius):
+    corners = np.array([(1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)], dtype=float)
+    return corners * circumradius / math.sqrt(3.0)
+
+
+def _octahedron(circumradius):
+    r = circumradius
+    return [(r, 0, 0), (-r, 0, 0), (0, r, 0), (0, -r, 0), (0, 0, r), (0, 0, -r)]
+
+
+_SOLIDS = {
+    "cube": ("Cube", lambda: ConvexPolyhedron(_box(0.08, 0.08, 0.08), "cube", "Cube")),
+    "box": ("Box", lambda: ConvexPolyhedron(_box(0.10, 0.06, 0.04), "box", "Box")),
+    "regular_tetrahedron": ("Tetrahedron", lambda: ConvexPolyhedron(
+        _tetrahedron(0.06), "regular_tetrahedron", "Tetrahedron")),
+    "octahedron": ("Octahedron", lambda: ConvexPolyhedron(_octahedron(0.05), "octahedron", "Octahedron")),
+    "sphere": ("Sphere", lambda: Sphere(0.04, "sphere", "Sphere")),
+}
+
+_SOLID_ALIASES = {"tetrahedron": "regular_tetrahedron", "cylinder": "prism_circle"}
+
+
+def solid_names() -> list[str]:
+    """Names of the catalog solids: the five solids, then the ten prisms (Fig 8's order)."""
+    return list(_SOLIDS) + [f"prism_{name}" for name in planar_catalog_names()]
+
+
+def get_solid(name: str) -> SpatialObject:
+    """The catalog solid called ``name`` (case, '-', '_' and ' ' ignored).
+
+    Raises:
+        ValueError: for an unknown name, listing the known ones.
+    """
+    key = _canonical_name(name)
+    key = _SOLID_ALIASES.get(key, key)
+    if key in _SOLIDS:
+        return _SOLIDS[key][1]()
+    if key.startswith("prism_"):
+        base_key = _canonical_name(key[len("prism_"):])
+        base_key = {"triangle": "regular_triangle", "pentagon": "regular_pentagon",
+                    "hexagon": "regular_hexagon"}.get(base_key, base_key)
+        if base_key in planar_catalog_names():
+            base = get_planar_object(base_key)
+            if isinstance(base, ConvexPolygon):
+                return Prism(base, PRISM_HEIGHT)
+            return Cylinder(base.radius, PRISM_HEIGHT, name=f"prism_{base.name}",
+                            display_name=f"{base.display_name} prism (cylinder)",
+                            center=(*base.centroid, 0.0))
+    raise ValueError(f"unknown object {name!r}; known solids: {', '.join(solid_names())}")
+
+
+def solids_catalog() -> list[SpatialObject]:
+    """All catalog solids."""
+    return [get_solid(name) for name in solid_names()]
+
+
+def parse_vertices_3d(text: str) -> np.ndarray:
+    """Parse ``"x,y,z x,y,z ..."`` into a (k, 3) array.
+
+    Raises:
+        ValueError: when a triple is not three numbers.
+    """
+    triples = str(text).replace(";", " ").split()
+    if not triples:
+        raise ValueError("no vertices given; expected \"x,y,z x,y,z ...\"")
+    points = []
+    for triple in triples:
+        parts = triple.split(",")
+        if len(parts) != 3:
+            raise ValueError(f"vertex {triple!r} is not an x,y,z triple")
+        try:
+            points.append(tuple(float(p) for p in parts))
+        except ValueError:
+            raise ValueError(f"vertex {triple!r} is not three numbers") from None
+    return np.asarray(points, dtype=float)
