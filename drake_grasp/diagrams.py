@@ -41,8 +41,12 @@ class WrenchClosureSystems:
 
     @property
     def psi_inputs(self):
-        """The two ``psi`` input ports to connect (force and moment closure)."""
-        return (self.force_closure.GetInputPort("psi"), self.moment_closure.GetInputPort("psi"))
+        """The ``psi`` input ports to connect: force and moment closure, and the
+        composition's when it needs the configuration (the improved variant)."""
+        ports = (self.force_closure.GetInputPort("psi"), self.moment_closure.GetInputPort("psi"))
+        if self.composition.HasInputPort("psi"):
+            ports += (self.composition.GetInputPort("psi"),)
+        return ports
 
     @property
     def gradient_output(self):
@@ -63,7 +67,9 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int,
                                 MomentClosureBehaviour(obj, num_contacts, parameters.floor, reference))
     composition = builder.AddNamedSystem(
         "wrench_closure_composition",
-        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce))
+        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference))
+    if composition.HasInputPort("task_wrench"):
+        builder.Connect(task.get_output_port(), composition.GetInputPort("task_wrench"))
     for behaviour, suffix in ((fc, "fc"), (mc, "mc")):
         builder.Connect(task.get_output_port(), behaviour.GetInputPort("task_wrench"))
         builder.Connect(behaviour.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{suffix}"))

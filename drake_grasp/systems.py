@@ -136,15 +136,23 @@ MomentClosureBehaviour = MomentClosureBehaviour_[None]
 @TemplateSystem.define("LuceCompositionSystem_")
 def LuceCompositionSystem_(T):
     class Impl(LeafSystem_[T]):
-        """The wrench-closure composition by Luce's rule (Eq 32–36, App D)."""
+        """The wrench-closure composition by Luce's rule (Eq 32–36, App D).
+
+        A composition that needs the contact configuration (the improved
+        variant, ``needs_configuration``) also has the inputs ``psi`` (n d)
+        and ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
+        facet ``reference`` angles).
+        """
 
         def _construct(self, num_contacts, coordinate_dim=1, variant="published",
-                       luce=LuceParameters(), converter=None):
+                       luce=LuceParameters(), obj=None, reference=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
             self.variant = variant
             self.luce = luce
+            self.object = obj
+            self.reference = None if reference is None else np.asarray(reference, dtype=float)
             self.composition = make_composition(variant, luce)
             size = self.num_contacts * self.coordinate_dim
             self._shape = (self.num_contacts, self.coordinate_dim)
@@ -152,11 +160,18 @@ def LuceCompositionSystem_(T):
             self._error_mc = self.DeclareVectorInputPort("error_mc", 1)
             self._gradient_fc = self.DeclareVectorInputPort("gradient_fc", size)
             self._gradient_mc = self.DeclareVectorInputPort("gradient_mc", size)
+            inputs = [self._error_fc, self._error_mc, self._gradient_fc, self._gradient_mc]
+            self._psi = self._task = None
+            if getattr(self.composition, "needs_configuration", False):
+                if obj is None:
+                    raise ValueError(f"the {variant} composition needs the object")
+                self._psi = self.DeclareVectorInputPort("psi", size)
+                self._task = self.DeclareVectorInputPort("task_wrench", obj.wrench_dim)
+                inputs += [self._psi, self._task]
             self._evaluation = self.DeclareCacheEntry(
                 "composition",
                 ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc),
-                {port.ticket() for port in (self._error_fc, self._error_mc, self._gradient_fc,
-                                            self._gradient_mc)},
+                {port.ticket() for port in inputs},
             )
             tickets = {self._evaluation.ticket()}
             self.DeclareVectorOutputPort(
@@ -169,14 +184,18 @@ def LuceCompositionSystem_(T):
         def _calc(self, context, value):
             g_fc = self._gradient_fc.Eval(context).reshape(self._shape)
             g_mc = self._gradient_mc.Eval(context).reshape(self._shape)
+            extra = {}
+            if self._psi is not None:
+                extra["configuration"] = (self.object, self._psi.Eval(context).reshape(self._shape),
+                                          self._task.Eval(context), self.reference)
             a_fc, a_mc = self.composition.activations(
-                self._error_fc.Eval(context)[0], self._error_mc.Eval(context)[0], g_fc, g_mc)
+                self._error_fc.Eval(context)[0], self._error_mc.Eval(context)[0], g_fc, g_mc, **extra)
             gradient = composite_gradient(a_fc, g_fc, g_mc).reshape(-1)
             value.set_value((np.array([a_fc, a_mc]), gradient))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.variant,
-                            other.luce, converter=converter)
+                            other.luce, other.object, other.reference, converter=converter)
 
     return Impl
 
