@@ -38,7 +38,8 @@ def add_object_arguments(parser) -> None:
     group.add_argument("--object", default=None, metavar="NAME",
                        help="catalog object (see 'drake-grasp objects'); default: square")
     group.add_argument("--vertices", default=None, metavar='"x,y x,y ..."',
-                       help="a convex polygon given by its vertices (metres, any orientation)")
+                       help="a convex polygon given by its vertices (metres, any orientation), "
+                            "or a convex polyhedron given by x,y,z triples")
 
 
 def resolve_object(args):
@@ -46,6 +47,12 @@ def resolve_object(args):
     from ..objects import ConvexPolygon, get_object, parse_vertices
 
     if args.vertices is not None:
+        tokens = str(args.vertices).replace(";", " ").split()
+        if tokens and all(token.count(",") == 2 for token in tokens):
+            from ..solids import ConvexPolyhedron, parse_vertices_3d
+
+            return ConvexPolyhedron(parse_vertices_3d(args.vertices), name="custom",
+                                    display_name="Custom polyhedron")
         return ConvexPolygon(parse_vertices(args.vertices), name="custom", display_name="Custom polygon")
     return get_object(args.object or "square")
 
@@ -56,7 +63,8 @@ def add_estimator_arguments(parser) -> None:
                         help="convergence: max |delta theta| below this, rad (default 1e-4)")
     parser.add_argument("--max-steps", type=int, default=None, help="step cap (default 2000)")
     parser.add_argument("--bias", default=None, metavar="tfx,tfy,tmz",
-                        help="task wrench bias t of Eq 10 (normalized, in [-1, 1])")
+                        help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
+                             "solids: tfx,tfy,tfz,tmx,tmy,tmz")
     parser.add_argument("--luce-r", type=float, default=None, help="switching line distance r (0.01)")
     parser.add_argument("--luce-theta", type=float, default=None,
                         help="switching line orientation theta, rad (0)")

@@ -27,6 +27,8 @@ def register(subparsers) -> None:
                         help="number of contacts (default 2, or the count of --theta0)")
     parser.add_argument("--theta0", default=None, metavar="a,b,...",
                         help="initial contact angles, rad (default: uniformly random from --seed)")
+    parser.add_argument("--phi0", default=None, metavar="a,b,...",
+                        help="solids: initial elevations, rad, one per --theta0 angle (default 0)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random initial angles")
     add_estimator_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -40,11 +42,21 @@ def _initial_angles(args, obj):
 
     from ..estimator import random_contact_configuration
 
+    if args.phi0 is not None:
+        if obj.coordinate_dim == 1:
+            raise ValueError(f"--phi0 is for solids; {obj.name} is planar (its contacts have theta only)")
+        if args.theta0 is None:
+            raise ValueError("--phi0 needs --theta0 (one azimuth per elevation)")
     if args.theta0 is not None:
         theta0 = number_list(args.theta0, "--theta0")
         if args.contacts is not None and args.contacts != len(theta0):
             raise ValueError(f"--contacts is {args.contacts} but --theta0 gives {len(theta0)} angles")
-        return np.asarray(theta0)
+        if obj.coordinate_dim == 1:
+            return np.asarray(theta0)
+        phi0 = [0.0] * len(theta0) if args.phi0 is None else number_list(args.phi0, "--phi0")
+        if len(phi0) != len(theta0):
+            raise ValueError(f"--theta0 gives {len(theta0)} angles but --phi0 gives {len(phi0)}")
+        return np.stack([np.asarray(theta0), np.asarray(phi0)], axis=-1)
     contacts = args.contacts or 2
     psi = random_contact_configuration(obj, contacts, np.random.default_rng(args.seed))
     return psi[:, 0] if obj.coordinate_dim == 1 else psi
@@ -61,6 +73,11 @@ def summary(obj, result, parameters) -> str:
         f"Luce r = {parameters.luce.r:g}, theta = {parameters.luce.theta:g}, sigma = {parameters.luce.sigma:g})",
         f"  initial theta (deg): {degrees(record['theta_initial'])}",
         f"  final theta (deg):   {degrees(record['theta_final'])}   faces {record['faces']}",
+    ]
+    if "phi_final" in record:
+        lines += [f"  initial phi (deg):   {degrees(record['phi_initial'])}",
+                  f"  final phi (deg):     {degrees(record['phi_final'])}"]
+    lines += [
         f"  steps: {record['steps']} ({'converged' if record['converged'] else 'NOT converged'}: "
         f"max |delta theta| < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
         f"  exact epsilon_S = {record['epsilon']:.3e}   epsilon_FC = {record['epsilon_fc']:.3e}   "
@@ -98,7 +115,12 @@ def run(args) -> int:
         from ..figures import estimate_figure
         from ..io import atomic_save_figure, atomic_write_json
 
-        figure = estimate_figure(obj, result)
+        if obj.is_planar:
+            figure = estimate_figure(obj, result)
+        else:
+            from ..spatial.figures import spatial_estimate_figure
+
+            figure = spatial_estimate_figure(obj, result)
         figure_path = out_dir / f"estimate_{obj.name}_{record['contacts']}.png"
         atomic_save_figure(figure, figure_path, dpi=110)
         plt.close(figure)
