@@ -526,7 +526,10 @@ def unmodelled_slope_share(obj, psi, task_wrench, reference=None):
 
     Args:
         obj: the object.
-        psi: (..., n, 1) contact coordinates (planar).
+        psi: (..., n, d) contact coordinates (solids: the facet model of
+            :func:`~drake_grasp.wrench.facet_model_wrench` in space; on a
+            polyhedron ``u = 0`` and the share is 0, on the sphere it is 1
+            wherever the real surface still slopes, as on the circle).
         task_wrench: the task bias ``t``.
         reference: optional float angles for the choice of facets.
     """
@@ -538,8 +541,6 @@ def unmodelled_slope_share(obj, psi, task_wrench, reference=None):
     shape = psi.shape[:-2]
     if obj.exact_model == "facet":
         return np.zeros(shape)
-    if not obj.is_planar:
-        raise ValueError("the unmodelled slope share is defined with the planar facet model")
     exact = exact_wrench(obj, psi, reference)
     facet = facet_model_wrench(obj, psi, reference)
     g_exact = _gradient(exact.G, _residual(exact.w, task_wrench))

@@ -395,3 +395,22 @@ def test_a_whole_estimate_at_zero_elevation_on_a_prism_is_the_planar_one(name, t
     np.testing.assert_allclose(spatial.trajectory.error_mc, planar.trajectory.error_mc, atol=1e-12)
     np.testing.assert_allclose(spatial.epsilon, planar.epsilon, atol=1e-12)
     np.testing.assert_array_equal(spatial.faces, planar.faces)
+
+
+# ----------------------------------------------------------------------------
+# The compositions on solids.
+
+
+def test_improved_composition_on_solids_is_published_on_polyhedra_and_ends_the_sphere_stall():
+    psi0 = np.array([[0.3, 0.2], [2.8, -0.4], [1.7, 1.1]])
+    cube = get_solid("cube")
+    published = estimate(cube, psi0, EstimatorParameters(variant="published"), record_trajectory=True)
+    improved = estimate(cube, psi0, EstimatorParameters(variant="improved"), record_trajectory=True)
+    np.testing.assert_array_equal(improved.trajectory.psi, published.trajectory.psi)
+    sphere = get_solid("sphere")
+    published = estimate(sphere, psi0, EstimatorParameters(variant="published"))
+    improved = estimate(sphere, psi0, EstimatorParameters(variant="improved"))
+    # Published: force closure switches off near eps_FC ~ r and the tangent-plane model has
+    # no slope left (every moment is zero), as on the circle.
+    assert published.converged and published.epsilon > 1e-3
+    assert improved.converged and improved.epsilon < 1e-4

@@ -89,3 +89,13 @@ def test_spatial_diagram_converts_to_symbolic_and_evaluates_one_step():
     np.testing.assert_allclose([e.Evaluate(env) for e in new_psi], (psi + _float_step(solid, psi)).ravel(),
                                atol=1e-13)
     assert all(len(e.GetVariables()) > 0 for e in new_psi)
+
+
+def test_improved_composition_diagram_on_the_sphere_equals_the_loop():
+    solid = get_solid("sphere")
+    psi0 = [[0.3, 0.2], [2.8, -0.4], [1.7, 1.1]]
+    parameters = EstimatorParameters(variant="improved", max_steps=500)
+    diagram_run = simulate_estimator(solid, psi0, parameters)
+    direct = estimate(solid, psi0, parameters, record_trajectory=True)
+    assert int(diagram_run.steps) == int(direct.steps)
+    np.testing.assert_allclose(diagram_run.trajectory.psi, direct.trajectory.psi, atol=1e-12, rtol=0)
