@@ -23,6 +23,17 @@ Corrections to the printed equations (each also noted where it is used):
   (printed ``t_fx + t_fy`` and without the ``1/n``).
 * Eq 27: ``theta_k*`` is measured from the face perpendicular: the absolute
   angle is ``theta0 + atan(r*/r0)``.
+* Eq 30: in ``r*_phi`` the ``m_x`` term carries ``+sin(theta0)_k``, not the
+  printed ``-sin(theta0)_k`` (the derivative of Eq 26 with Eq 25; the
+  printed sign matches neither Eq 25 nor Eq 29).
+* Eq 27, 30 in space: ``tan^-1(r*_theta/r0)`` and ``tan^-1(r*_phi/r0)`` mix
+  surface and polar coordinates, which do not separate on a tilted facet;
+  the targets are the direction angles of the minimizing surface point
+  ``r0 n_hat + r*_theta theta_hat + r*_phi phi_hat`` (:func:`spatial_moment_closure`).
+* Eq 28, 31 in space: one slope ``2 (eps - eps*)/(psi - psi*)`` per
+  coordinate diverges where a coordinate's difference vanishes but the
+  excess does not (facets around a pole); the slope is the 2-D Appendix B
+  regulator :func:`metric_quadratic_regulator_gradient` (Eq 28 in the plane).
 * Eq 51: the quadratic is ``a (theta - theta_k*)^2 + eps*``; the printed form
   drops the square (its slope, Eq 22, is right).
 * App D: ``|grad A0| = A0 A1 (K0^2 + K1^2)^(1/2)`` and
