@@ -65,3 +65,12 @@ def test_bad_solid_input_is_one_line_on_stderr_with_status_2(arguments, fragment
     assert len(lines) == 1, completed.stderr
     assert fragment in lines[0]
     assert "Traceback" not in completed.stderr
+
+
+def test_objects_lists_the_solids(capsys):
+    assert main(["objects", "--solids", "--json"]) == 0
+    solids = json.loads(capsys.readouterr().out)
+    names = [s["name"] for s in solids]
+    assert names[:5] == ["cube", "box", "regular_tetrahedron", "octahedron", "sphere"]
+    assert len(names) == 15 and "prism_irregular_hexagon" in names
+    assert {s["name"]: s["rotation_order"] for s in solids}["cube"] == 24

@@ -10,13 +10,20 @@ def register(subparsers) -> None:
                                    description="List the catalog objects of the paper's Fig 8.")
     parser.add_argument("--json", action="store_true", help="print a JSON list")
     parser.add_argument("--out", default=None, metavar="DIR", help="also write objects.json into DIR")
+    parser.add_argument("--solids", action="store_true",
+                        help="list the solids instead (cube, box, tetrahedron, octahedron, sphere, prisms)")
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
     from ..objects import catalog
 
-    objects = [obj.to_dict() | {"faces": obj.num_faces} for obj in catalog()]
+    if getattr(args, "solids", False):
+        from ..solids import solids_catalog
+
+        objects = [obj.to_dict() for obj in solids_catalog()]
+    else:
+        objects = [obj.to_dict() | {"faces": obj.num_faces} for obj in catalog()]
     if args.out is not None:
         from ..io import atomic_write_json, ensure_directory
 
@@ -24,9 +31,10 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(objects))
         return 0
-    print(f"{'name':20s} {'faces':>5s} {'rotations':>9s} {'mirror':>6s} {'L (m)':>8s}")
+    width = max([20] + [len(item["name"]) for item in objects])
+    print(f"{'name':{width}s} {'faces':>5s} {'rotations':>9s} {'mirror':>6s} {'L (m)':>8s}")
     for item in objects:
         rotations = "inf" if item["rotation_order"] == 0 else str(item["rotation_order"])
-        print(f"{item['name']:20s} {item['faces']:5d} {rotations:>9s} "
+        print(f"{item['name']:{width}s} {item['faces']:5d} {rotations:>9s} "
               f"{'yes' if item['has_reflection'] else 'no':>6s} {item['moment_arm']:8.4f}")
     return 0
