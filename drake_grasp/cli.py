@@ -22,6 +22,9 @@ SUBCOMMAND_MODULES = (
     "drake_grasp.commands.objects",
     "drake_grasp.commands.reflex",
     "drake_grasp.commands.simulate",
+    "drake_grasp.commands.experiment",
+    "drake_grasp.commands.sweep",
+    "drake_grasp.commands.figures",
 )
 
 EXIT_USAGE = 2

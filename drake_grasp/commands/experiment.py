@@ -1,0 +1,179 @@
+"""``drake-grasp experiment``: the paper's batch experiment (Table 1, Fig 9, Fig 10),
+judged by standard grasp measures and set beside local-optimization baselines."""
+
+from __future__ import annotations
+
+import json
+import time
+
+
+def add_run_arguments(parser, trials_default: int) -> None:
+    """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
+    parser.add_argument("--objects", nargs="+", default=None, metavar="NAME",
+                        help="catalog objects (default: the ten of Fig 8)")
+    parser.add_argument("--contacts", nargs="+", type=int, default=[2, 3, 4], metavar="N",
+                        help="numbers of contacts (default: 2 3 4)")
+    parser.add_argument("--trials", type=int, default=trials_default,
+                        help=f"trials per object and number of contacts (default {trials_default})")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial configurations")
+    parser.add_argument("--gain", type=float, default=0.1, help="K_WC of Eq 37 (default 0.1)")
+    parser.add_argument("--tolerance", type=float, default=1e-4,
+                        help="convergence: max |delta theta| below this, rad (default 1e-4)")
+    parser.add_argument("--max-steps", type=int, default=2000, help="step cap (default 2000)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: the cores available, at most 2)")
+    parser.add_argument("--out", default=None, metavar="DIR", help="output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "experiment",
+        help="reproduce Table 1, Fig 9 and Fig 10 and judge the grasps (measures, baselines)",
+        description="Run the grasp estimator from seeded random initial configurations on every "
+                    "catalog object with 2, 3 and 4 contacts (the paper's §3.1.4), judge every final "
+                    "grasp with standard measures and compare with local optimization of the exact "
+                    "metric. Writes results.json, table1.csv, table1.md, measures.csv/.md, "
+                    "grasp_types.csv/.md and the figures into --out; resumes an interrupted run.",
+    )
+    add_run_arguments(parser, trials_default=100)
+    parser.add_argument("--variant", nargs="+", default=["published", "improved"],
+                        metavar="VARIANT",
+                        help="compositions to run: published, improved, gradient_weighted "
+                             "(default: published improved)")
+    parser.add_argument("--luce-r", type=float, default=None, help="switching line distance r (0.01)")
+    parser.add_argument("--luce-theta", type=float, default=None, help="switching line orientation, rad (0)")
+    parser.add_argument("--luce-sigma", type=float, default=None, help="switching steepness sigma (500)")
+    parser.add_argument("--friction", type=float, default=0.5,
+                        help="Coulomb coefficient of the force-closure measure (default 0.5)")
+    parser.add_argument("--skip-measures", action="store_true",
+                        help="run the estimator alone (no measures, no baselines)")
+    parser.add_argument("--skip-figures", action="store_true", help="write no figures")
+    parser.set_defaults(handler=run, out_default="experiment-results")
+
+
+def experiment_config(args):
+    from ..behaviours import LuceParameters
+    from ..experiments.runner import ExperimentConfig
+    from ..objects import catalog_names
+
+    defaults = LuceParameters()
+    luce = LuceParameters(
+        r=defaults.r if args.luce_r is None else args.luce_r,
+        theta=defaults.theta if args.luce_theta is None else args.luce_theta,
+        sigma=defaults.sigma if args.luce_sigma is None else args.luce_sigma,
+    )
+    return ExperimentConfig(
+        objects=tuple(args.objects) if args.objects else tuple(catalog_names()),
+        contacts=tuple(args.contacts),
+        trials=args.trials,
+        seed=args.seed,
+        variants=tuple(args.variant),
+        gain=args.gain,
+        tolerance=args.tolerance,
+        max_steps=args.max_steps,
+        luce=luce,
+        measures=not args.skip_measures,
+        friction=args.friction,
+    )
+
+
+def _remove_stale_results(out_dir, config) -> None:
+    """A results.json of other settings must not sit beside an unfinished run."""
+    path = out_dir / "results.json"
+    if not path.exists():
+        return
+    try:
+        previous = json.loads(path.read_text()).get("config")
+    except (OSError, ValueError):
+        previous = None
+    if previous != config.to_dict():
+        path.unlink()
+
+
+def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) -> dict:
+    """Write results.json, the tables and (optionally) the figures; returns ``{name: path}``."""
+    from ..experiments.tables import (
+        grasp_types_csv,
+        grasp_types_markdown,
+        measures_csv,
+        measures_markdown,
+        table1_csv,
+        table1_markdown,
+    )
+    from ..io import atomic_write_json, atomic_write_text
+
+    paths = {}
+    for name, text in (("table1.csv", table1_csv(results)), ("table1.md", table1_markdown(results)),
+                       ("grasp_types.csv", grasp_types_csv(results)),
+                       ("grasp_types.md", grasp_types_markdown(results))):
+        paths[name] = str(atomic_write_text(out_dir / name, text))
+    if results["config"]["measures"]:
+        paths["measures.csv"] = str(atomic_write_text(out_dir / "measures.csv", measures_csv(results)))
+        paths["measures.md"] = str(atomic_write_text(out_dir / "measures.md", measures_markdown(results)))
+    if figures:
+        from ..experiments.figures import model_figures, result_figures, write_figures
+        from ..experiments.progress import progress_bar
+
+        makers = {**model_figures(), **result_figures(results)}
+        with progress_bar(len(makers), "figures", quiet) as bar:
+            written = write_figures(makers, out_dir, progress=lambda name: bar.update())
+        paths.update({f"{name}.png": path for name, path in written.items()})
+    # Last: the complete results file, so that it never precedes its tables.
+    paths["results.json"] = str(atomic_write_json(out_dir / "results.json", results))
+    return paths
+
+
+def _jobs(args) -> int:
+    from ..experiments.runner import default_jobs
+
+    if args.jobs is None:
+        return default_jobs()
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    return args.jobs
+
+
+def run(args) -> int:
+    from ..experiments.progress import progress_bar
+    from ..experiments.runner import run_experiment
+    from ..experiments.tables import overall_rates, table1_markdown, table1_rows
+    from ..io import ensure_directory
+
+    config = experiment_config(args)
+    out_dir = ensure_directory(args.out or args.out_default)
+    _remove_stale_results(out_dir, config)
+    started = time.perf_counter()
+    total = len(config.objects) * len(config.contacts)
+    with progress_bar(total, "experiment", args.quiet) as bar:
+        def advance(label):
+            bar.set_postfix_str(label)
+            bar.update()
+
+        results = run_experiment(config, out_dir, progress=advance, jobs=_jobs(args))
+    run_seconds = time.perf_counter() - started
+    results["seconds"] = run_seconds
+    paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
+    rates = overall_rates(results)
+    if args.json:
+        print(json.dumps({
+            "complete": True,
+            "out": str(out_dir),
+            "files": paths,
+            "seconds": run_seconds,
+            "resumed_chunks": results["resumed_chunks"],
+            "trials": len(results["trials"]),
+            "rates": rates,
+            "table1": table1_rows(results),
+        }))
+        return 0
+    print(f"{len(results['trials'])} trials ({', '.join(config.variants)}) on {len(config.objects)} objects, "
+          f"n = {' '.join(map(str, config.contacts))}, in {run_seconds:.1f} s "
+          f"({results['resumed_chunks']} of {total} chunks resumed)\n")
+    print(table1_markdown(results))
+    for name, entry in rates.items():
+        parts = [f"{key.replace('_', ' ')} {value:.3g}" for key, value in entry.items() if value is not None]
+        print(f"  {name}: " + ", ".join(parts))
+    print(f"\nresults: {paths['results.json']}")
+    return 0

@@ -1,0 +1,108 @@
+"""``drake-grasp sweep``: the Luce parameter sweep of §3.1.4 (worst-case and average scores)."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+from .experiment import add_run_arguments
+
+
+def _angles(text: str) -> float:
+    """A float, or an expression of pi such as ``-pi/4`` (argparse type)."""
+    import argparse
+
+    cleaned = str(text).strip().lower().replace("π", "pi")
+    try:
+        if "pi" in cleaned:
+            factor, _, divisor = cleaned.replace("*", "").partition("/")
+            factor = factor.replace("pi", "")
+            value = (-1.0 if factor == "-" else float(factor or 1.0)) * math.pi
+            return value / float(divisor) if divisor else value
+        return float(cleaned)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an angle (a number or e.g. -pi/4)") from None
+
+
+def register(subparsers) -> None:
+    from ..experiments.sweep import DEFAULT_R, DEFAULT_SIGMA
+
+    parser = subparsers.add_parser(
+        "sweep",
+        help="sweep the Luce switching surface (r, theta, sigma) over the catalog",
+        description="Run the estimator for every (r, theta, sigma) of a grid on every catalog object "
+                    "and score each point by the fraction of trials that reach the best residual "
+                    "(worst case over objects and average). Writes sweep.json, sweep.csv and "
+                    "luce_sweep.png into --out; resumes an interrupted sweep.",
+    )
+    add_run_arguments(parser, trials_default=20)
+    parser.add_argument("--variant", default="published", help="composition (default published)")
+    parser.add_argument("--r", nargs="+", type=float, default=list(DEFAULT_R), metavar="R",
+                        help=f"switching distances (default {' '.join(f'{v:g}' for v in DEFAULT_R)})")
+    parser.add_argument("--theta", nargs="+", type=_angles, default=None, metavar="THETA",
+                        help="orientations, rad or multiples of pi such as pi/8 (a leading minus needs "
+                             "a number: -0.785398; default -pi/4 -pi/8 0 pi/8 pi/4)")
+    parser.add_argument("--sigma", nargs="+", type=float, default=list(DEFAULT_SIGMA), metavar="S",
+                        help=f"steepness values (default {' '.join(f'{v:g}' for v in DEFAULT_SIGMA)})")
+    parser.add_argument("--skip-figures", action="store_true", help="write no figure")
+    parser.set_defaults(handler=run, out_default="sweep-results")
+
+
+def run(args) -> int:
+    from ..experiments.progress import progress_bar
+    from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
+    from ..io import atomic_write_json, atomic_write_text, ensure_directory
+    from ..objects import catalog_names
+
+    config = SweepConfig(
+        r_values=tuple(args.r),
+        theta_values=tuple(args.theta) if args.theta else DEFAULT_THETA,
+        sigma_values=tuple(args.sigma),
+        objects=tuple(args.objects) if args.objects else tuple(catalog_names()),
+        contacts=tuple(args.contacts),
+        trials=args.trials,
+        seed=args.seed,
+        variant=args.variant,
+        gain=args.gain,
+        tolerance=args.tolerance,
+        max_steps=args.max_steps,
+    )
+    out_dir = ensure_directory(args.out or args.out_default)
+    started = time.perf_counter()
+    with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
+        def advance(point):
+            bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
+            bar.update()
+
+        sweep = run_sweep(config, out_dir, progress=advance)
+    sweep["seconds"] = time.perf_counter() - started
+    files = {"sweep.csv": str(atomic_write_text(out_dir / "sweep.csv", sweep_csv(sweep)))}
+    if not args.skip_figures:
+        from ..experiments.figures import figure_sweep, write_figures
+
+        files.update({f"{k}.png": v for k, v in
+                      write_figures({"luce_sweep": lambda: figure_sweep(sweep)}, out_dir).items()})
+    files["sweep.json"] = str(atomic_write_json(out_dir / "sweep.json", sweep))
+    if args.json:
+        print(json.dumps({"complete": True, "files": files, "best": sweep["best"],
+                          "best_by_average": sweep["best_by_average"], "published": sweep["published"],
+                          "published_rank": sweep["published_rank"], "points": len(sweep["points"]),
+                          "seconds": sweep["seconds"]}))
+        return 0
+    best = sweep["best"]
+    print(f"{len(sweep['points'])} grid points x {len(config.objects)} objects x n = "
+          f"{' '.join(map(str, config.contacts))} x {config.trials} trials in {sweep['seconds']:.1f} s")
+    print(f"best (worst case, then average): r = {best['r']:g}, theta = {best['theta']:.4f}, "
+          f"sigma = {best['sigma']:g}: worst {best['worst_score']:.2f} ({best['worst_object']}), "
+          f"average {best['average_score']:.2f}, {best['steps_mean']:.0f} steps")
+    by_average = sweep["best_by_average"]
+    print(f"best by average: r = {by_average['r']:g}, theta = {by_average['theta']:.4f}, "
+          f"sigma = {by_average['sigma']:g}: average {by_average['average_score']:.2f}, "
+          f"worst {by_average['worst_score']:.2f}")
+    published = sweep["published"]
+    if published is not None:
+        print(f"published (0.01, 0, 500): worst {published['worst_score']:.2f} ({published['worst_object']}), "
+              f"average {published['average_score']:.2f}, rank {sweep['published_rank']} of {len(sweep['points'])}")
+    print(f"results: {files['sweep.json']}")
+    return 0

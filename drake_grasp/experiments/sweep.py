@@ -1,0 +1,220 @@
+"""The Luce parameter sweep (§3.1.4): "experimenting within a range of values
+for each parameter over a set of 10 objects ... Overall worst-case and
+average scores were computed".
+
+For every grid point ``(r, theta, sigma)`` of the switching surface (App D)
+the estimator runs the same seeded trials on every (object, n). The *score*
+of an object is the fraction of its trials (over all n) that end within
+:data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE` of the best residual
+that object and n admit (the exhaustive search of
+:func:`~drake_grasp.evaluation.best_residual`): the paper does not say what
+its score was, and reaching the best achievable grasp is what its Fig 9
+reports. The best point maximizes the worst-case score, then the average
+score, then the fewest mean steps.
+
+Every finished grid point is written atomically to
+``OUT/sweep_points/<key>/<r>_<theta>_<sigma>.json`` so an interrupted sweep
+resumes; ``sweep.json`` is written when all points are done.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..behaviours import COMPOSITIONS, LuceParameters
+from ..estimator import EstimatorParameters, estimate
+from ..objects import catalog_names, get_object
+from .runner import initial_configurations
+
+SWEEP_FORMAT = "drake_grasp.sweep/1"
+
+DEFAULT_R = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1)
+DEFAULT_THETA = (-math.pi / 4, -math.pi / 8, 0.0, math.pi / 8, math.pi / 4)
+DEFAULT_SIGMA = (5.0, 50.0, 500.0, 5000.0)
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """Settings of a Luce parameter sweep (grid values and the trials run at each)."""
+
+    r_values: tuple = DEFAULT_R
+    theta_values: tuple = DEFAULT_THETA
+    sigma_values: tuple = DEFAULT_SIGMA
+    objects: tuple = tuple(catalog_names())
+    contacts: tuple = (2, 3, 4)
+    trials: int = 20
+    seed: int = 0
+    variant: str = "published"
+    gain: float = 0.1
+    tolerance: float = 1e-4
+    max_steps: int = 2000
+
+    def __post_init__(self):
+        names = []
+        for name in self.objects:
+            obj = get_object(name)
+            if obj.name not in names:
+                names.append(obj.name)
+        if not names:
+            raise ValueError("no objects given")
+        object.__setattr__(self, "objects", tuple(names))
+        for n in self.contacts:
+            if isinstance(n, bool) or int(n) != n or int(n) < 1:
+                raise ValueError(f"the number of contacts must be an integer of at least 1, got {n}")
+        object.__setattr__(self, "contacts", tuple(dict.fromkeys(int(n) for n in self.contacts)))
+        if isinstance(self.trials, bool) or int(self.trials) != self.trials or int(self.trials) < 1:
+            raise ValueError(f"the number of trials must be an integer of at least 1, got {self.trials}")
+        if self.variant not in COMPOSITIONS:
+            raise ValueError(f"unknown composition variant {self.variant!r}; choose from {', '.join(COMPOSITIONS)}")
+        for name in ("r_values", "theta_values", "sigma_values"):
+            values = tuple(float(v) for v in getattr(self, name))
+            if not values:
+                raise ValueError(f"the sweep needs at least one value of {name[:-7]}")
+            object.__setattr__(self, name, tuple(dict.fromkeys(values)))
+        self.points()  # LuceParameters validates every value
+        EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps)
+
+    def points(self) -> list:
+        return [LuceParameters(r=r, theta=t, sigma=s)
+                for s in self.sigma_values for t in self.theta_values for r in self.r_values]
+
+    def to_dict(self) -> dict:
+        data = asdict(self)
+        for key, value in data.items():
+            if isinstance(value, tuple):
+                data[key] = list(value)
+        return data
+
+    def key(self) -> str:
+        data = self.to_dict()
+        for name in ("r_values", "theta_values", "sigma_values"):
+            data.pop(name)
+        data["format"] = SWEEP_FORMAT
+        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _point_name(parameters: LuceParameters) -> str:
+    return f"{parameters.r!r}_{parameters.theta!r}_{parameters.sigma!r}".replace("/", "_")
+
+
+def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict) -> dict:
+    """Scores of one grid point: per object, average and worst case, mean steps."""
+    from ..evaluation import RESIDUAL_TOLERANCE
+
+    estimator = EstimatorParameters(gain=config.gain, tolerance=config.tolerance, max_steps=config.max_steps,
+                                    luce=parameters, variant=config.variant)
+    per_object = {}
+    steps = []
+    converged = []
+    for name in config.objects:
+        obj = get_object(name)
+        hits = []
+        for n in config.contacts:
+            theta0, best = cases[(name, n)]
+            result = estimate(obj, theta0, estimator)
+            hits.append(np.asarray(result.epsilon) <= best + RESIDUAL_TOLERANCE)
+            steps.append(np.asarray(result.steps, dtype=float))
+            converged.append(np.asarray(result.converged))
+        per_object[name] = float(np.mean(np.concatenate(hits)))
+    scores = np.array(list(per_object.values()))
+    return {
+        "r": parameters.r,
+        "theta": parameters.theta,
+        "sigma": parameters.sigma,
+        "scores": per_object,
+        "average_score": float(scores.mean()),
+        "worst_score": float(scores.min()),
+        "worst_object": min(per_object, key=per_object.get),
+        "steps_mean": float(np.mean(np.concatenate(steps))),
+        "converged": float(np.mean(np.concatenate(converged))),
+    }
+
+
+def sweep_cases(config: SweepConfig) -> dict:
+    """``{(object, n): (theta0, best residual)}``: the trials every grid point runs."""
+    from ..evaluation import best_residual
+
+    cases = {}
+    for name in config.objects:
+        obj = get_object(name)
+        for n in config.contacts:
+            cases[(name, n)] = (initial_configurations(obj, n, config.trials, config.seed),
+                                best_residual(obj, n).residual)
+    return cases
+
+
+def rank_key(point: dict):
+    """Sort key of the ranking: worst-case score, then average, then fewer steps."""
+    return (-point["worst_score"], -point["average_score"], point["steps_mean"])
+
+
+def run_sweep(config: SweepConfig, out_dir=None, progress=None) -> dict:
+    """Evaluate every grid point (resuming finished points from ``out_dir``)."""
+    from ..io import atomic_write_json, ensure_directory
+
+    cases = None
+    points = []
+    resumed = 0
+    folder = Path(out_dir) / "sweep_points" / config.key() if out_dir is not None else None
+    for parameters in config.points():
+        point = None
+        path = folder / f"{_point_name(parameters)}.json" if folder is not None else None
+        if path is not None and path.exists():
+            try:
+                data = json.loads(path.read_text())
+                if data.get("key") == config.key():
+                    point = data["point"]
+                    resumed += 1
+            except (OSError, ValueError, KeyError):
+                point = None
+        if point is None:
+            if cases is None:
+                cases = sweep_cases(config)
+            point = evaluate_point(config, parameters, cases)
+            if path is not None:
+                ensure_directory(folder)
+                atomic_write_json(path, {"key": config.key(), "point": point})
+        points.append(point)
+        if progress is not None:
+            progress(point)
+    ranked = sorted(points, key=rank_key)
+    published = LuceParameters()
+    published_point = next((p for p in points if (p["r"], p["theta"], p["sigma"])
+                            == (published.r, published.theta, published.sigma)), None)
+    best = ranked[0]
+    return {
+        "format": SWEEP_FORMAT,
+        "complete": True,
+        "config": config.to_dict(),
+        "points": points,
+        "best": {k: best[k] for k in ("r", "theta", "sigma", "average_score", "worst_score", "worst_object",
+                                      "steps_mean")},
+        "best_by_average": {k: max(points, key=lambda p: (p["average_score"], p["worst_score"]))[k]
+                            for k in ("r", "theta", "sigma", "average_score", "worst_score", "steps_mean")},
+        "published": published_point,
+        "published_rank": (ranked.index(published_point) + 1) if published_point is not None else None,
+        "top": ranked[:10],
+        "resumed_points": resumed,
+    }
+
+
+def sweep_csv(sweep: dict) -> str:
+    import csv
+    import io
+
+    objects = sweep["config"]["objects"]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["r", "theta", "sigma", "average_score", "worst_score", "worst_object", "steps_mean",
+                     "converged"] + objects)
+    for p in sorted(sweep["points"], key=rank_key):
+        writer.writerow([f"{p['r']:g}", f"{p['theta']:.6g}", f"{p['sigma']:g}", f"{p['average_score']:.4f}",
+                         f"{p['worst_score']:.4f}", p["worst_object"], f"{p['steps_mean']:.1f}",
+                         f"{p['converged']:.3f}"] + [f"{p['scores'][o]:.3f}" for o in objects])
+    return buffer.getvalue()
