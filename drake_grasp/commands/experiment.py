@@ -10,7 +10,7 @@ import time
 def add_run_arguments(parser, trials_default: int) -> None:
     """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
     parser.add_argument("--objects", nargs="+", default=None, metavar="NAME",
-                        help="catalog objects (default: the ten of Fig 8)")
+                        help="catalog objects (default: the ten of Fig 8), or solids")
     parser.add_argument("--contacts", nargs="+", type=int, default=[2, 3, 4], metavar="N",
                         help="numbers of contacts (default: 2 3 4)")
     parser.add_argument("--trials", type=int, default=trials_default,
@@ -141,6 +141,11 @@ def run(args) -> int:
     from ..experiments.tables import overall_rates, table1_markdown, table1_rows
     from ..io import ensure_directory
 
+    from ..spatial.experiments import run_solids_command, split_object_names
+
+    planar, solids = split_object_names(args.objects)
+    if solids:  # solids (drake-grasp objects --solids): the 3-D experiment
+        return run_solids_command(args, solids, planar)
     config = experiment_config(args)
     out_dir = ensure_directory(args.out or args.out_default)
     _remove_stale_results(out_dir, config)
