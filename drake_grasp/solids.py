@@ -139,11 +139,6 @@ class SpatialObject:
         """The exact wrench (Eq 6) of contacts at ``psi`` (..., n, 2) with its derivatives."""
         return facet_model_wrench(self, psi, reference)
 
-    def canonical_faces(self, faces) -> tuple:
-        """The smallest sorted face tuple among the images of ``faces`` under the symmetries."""
-        faces = [int(f) for f in faces]
-        return min(tuple(sorted(p[f] for f in faces)) for p in self.symmetry.face_permutations)
-
     def to_dict(self) -> dict:  # pragma: no cover - interface
         raise NotImplementedError
 

@@ -166,6 +166,7 @@ def test_config_validation_and_object_split():
         SpatialExperimentConfig(friction=-1.0)
     assert split_object_names(["cube,square", "octahedron"]) == (["square"], ["cube", "octahedron"])
     assert split_object_names(None) == ([], [])
+    assert tuple(split_object_names(["solids"])[1]) == SpatialExperimentConfig().objects
 
 
 def test_experiment_command_runs_solids_and_resumes(tmp_path, capsys):

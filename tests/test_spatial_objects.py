@@ -132,11 +132,13 @@ def test_catalog_symmetries():
         assert solid.symmetry.face_permutations[0] == tuple(range(solid.num_faces))
         for permutation in solid.symmetry.face_permutations:
             np.testing.assert_allclose(solid.face_distances[list(permutation)], solid.face_distances)
-    # Canonical face sets: the six ways of taking two opposite cube faces are one type.
+    # Grasp types up to symmetry: the three ways of taking two opposite cube faces are one type.
+    from drake_grasp.experiments.grasp_types import canonical_grasp_type
+
     cube = get_solid("cube")
-    opposite = {cube.canonical_faces(pair) for pair in ((0, 5), (1, 3), (2, 4))}
+    opposite = {canonical_grasp_type(cube, pair) for pair in ((0, 5), (1, 3), (2, 4))}
     assert len(opposite) == 1
-    assert cube.canonical_faces((0, 1)) != cube.canonical_faces((0, 5))
+    assert canonical_grasp_type(cube, (0, 1)) != canonical_grasp_type(cube, (0, 5))
 
 
 def test_prism_side_facets_are_the_polygons_faces(rng):

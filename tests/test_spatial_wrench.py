@@ -170,3 +170,23 @@ def test_exact_and_facet_models_at_zero_elevation_are_the_planar_ones(name, rng)
         np.testing.assert_allclose(spatial.w[..., [2, 3, 4]], 0, atol=1e-15)
         np.testing.assert_allclose(spatial.G[..., ROWS, 0], planar.G[..., 0], rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(spatial.H[..., ROWS, 0, 0], planar.H[..., 0, 0], rtol=1e-12, atol=1e-14)
+
+
+@SYMBOLIC_FLAG_NOISE
+@pytest.mark.parametrize("name, psi", [("prism_circle", [[0.4, 0.2], [2.0, -1.2]]),
+                                       ("sphere", [[0.4, 0.2], [2.0, -1.2]])])
+def test_exact_wrench_of_curved_solids_equals_the_symbolic_derivatives(name, psi):
+    solid = get_solid(name)
+    psi = np.array(psi)
+    psi_sym, variables = symbolic_array("psi", (2, 2))
+    env = dict(zip(variables, psi.ravel()))
+    evaluate = np.vectorize(lambda e: e.Evaluate(env) if hasattr(e, "Evaluate") else float(e))
+    model_sym = exact_wrench(solid, psi_sym, reference=psi)
+    model = exact_wrench(solid, psi)
+    np.testing.assert_allclose(evaluate(model_sym.w), model.w, atol=1e-14)
+    for i in range(2):
+        own = variables[2 * i:2 * i + 2]
+        np.testing.assert_allclose(evaluate(Jacobian(model_sym.w[i], own)), model.G[i], atol=1e-12)
+        for a in range(2):
+            np.testing.assert_allclose(evaluate(Jacobian(model_sym.G[i, :, a], own)), model.H[i, :, a, :],
+                                       atol=1e-11)

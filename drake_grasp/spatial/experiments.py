@@ -393,7 +393,11 @@ def _pct(value):
 
 
 def _short(value):
-    return "–" if value is None else (f"{value:.2f}" if value >= 0.01 else f"{value:.0e}")
+    if value is None:
+        return "–"
+    if value < 1e-12:  # rounding of an exact zero
+        return "0"
+    return f"{value:.2f}" if value >= 0.01 else f"{value:.0e}"
 
 
 TABLE_COLUMNS = ("solid", "n", "variant", "steps", "converged", "eps_median", "sufficient",
@@ -428,6 +432,24 @@ def table_markdown(results) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in results["summary"]:
         lines.append("| " + " | ".join(str(v) for v in _table_values(row, display)) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def compact_table_markdown(results, variant: str = "published") -> str:
+    """The 3-D table of one variant with the columns that vary (frictionless force
+    closure, always 0 for n <= 6, is left out)."""
+    display = {o["name"]: o["display_name"] for o in results["objects"]}
+    friction = results["config"]["friction"]
+    header = ["Solid", "n", "steps", "conv.", "ε_S ≤ 1e-4", "bound", "at bound", "types",
+              "top type (share, mean ε_S)", "equil.", f"FC μ={friction:g}", "F–C", "descent: ε_S ≤ 1e-4",
+              "at bound", f"FC μ={friction:g}"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in results["summary"]:
+        if row["variant"] != variant:
+            continue
+        v = _table_values(row, display)
+        lines.append("| " + " | ".join(str(x) for x in (v[0], v[1], v[3], v[4], v[6], v[7], v[8], v[9], v[10],
+                                                          v[11], v[12], v[13], v[16], v[17], v[18])) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -534,13 +556,17 @@ def write_spatial_outputs(results, out_dir) -> dict:
 
 
 def split_object_names(names):
-    """``(planar, solids)`` names among ``names`` (commas also separate names); None -> ([], [])."""
-    from ..objects import catalog_names, get_object
+    """``(planar, solids)`` names among ``names`` (commas also separate names; ``solids``
+    stands for the whole solids catalog); None -> ([], [])."""
+    from ..objects import get_object
 
     planar, solids = [], []
     for item in names or ():
         for name in str(item).split(","):
             if not name.strip():
+                continue
+            if name.strip().lower() == "solids":
+                solids.extend(n for n in solid_names() if n not in solids)
                 continue
             obj = get_object(name)  # ValueError naming an unknown object
             (planar if obj.is_planar else solids).append(obj.name)
