@@ -178,6 +178,9 @@ def test_experiment_command_runs_solids_and_resumes(tmp_path, capsys):
     first = json.loads(capsys.readouterr().out)
     assert first["complete"] and first["trials"] == 4 and first["resumed_chunks"] == 0
     assert (tmp_path / "spatial_table.md").read_text().count("| published |") == 2
+    figure = tmp_path / "spatial_grasp_types_published_n3.png"
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 10_000
+    assert first["files"][figure.name] == str(figure)
     assert main(arguments) == 0
     second = json.loads(capsys.readouterr().out)
     assert second["resumed_chunks"] == 2

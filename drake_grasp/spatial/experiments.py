@@ -25,7 +25,8 @@ closure with friction (point contacts with friction, "3 or more").
 Files (under ``OUT``): every chunk is written atomically to
 ``spatial-chunks/<key>/<solid>-<n>.json`` and reused by a run with the same settings
 (resume); ``spatial_results.json`` is written last, with ``"complete": true``, beside
-``spatial_table.md`` / ``.csv`` and ``spatial_grasp_types.md``.
+``spatial_table.md`` / ``.csv``, ``spatial_grasp_types.md`` and the figures of the most
+frequent grasp type per solid (``spatial_grasp_types_<variant>_n<n>.png``).
 """
 
 from __future__ import annotations
@@ -538,15 +539,31 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
     }
 
 
-def write_spatial_outputs(results, out_dir) -> dict:
-    """Write the tables, then ``spatial_results.json`` (last); returns ``{name: path}``."""
-    from ..io import atomic_write_json, atomic_write_text
+def write_spatial_outputs(results, out_dir, figures: bool = False) -> dict:
+    """Write the tables (and, with ``figures``, ``spatial_grasp_types_<variant>_n<n>.png``),
+    then ``spatial_results.json`` (last); returns ``{name: path}``."""
+    from ..io import atomic_save_figure, atomic_write_json, atomic_write_text
 
     out_dir = Path(out_dir)
     paths = {}
     for name, text in (("spatial_table.md", table_markdown(results)), ("spatial_table.csv", table_csv(results)),
                        ("spatial_grasp_types.md", grasp_types_markdown(results))):
         paths[name] = str(atomic_write_text(out_dir / name, text))
+    if figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .figures import spatial_grasp_types_figure
+
+        for variant in results["config"]["variants"]:
+            for n in results["config"]["contacts"]:
+                name = f"spatial_grasp_types_{variant}_n{n}.png"
+                figure = spatial_grasp_types_figure(results, n, variant)
+                with np.errstate(over="ignore", invalid="ignore"):  # mplot3d's projection of far points
+                    paths[name] = str(atomic_save_figure(figure, out_dir / name, dpi=100))
+                plt.close(figure)
     paths["spatial_results.json"] = str(atomic_write_json(out_dir / "spatial_results.json", results))
     return paths
 
@@ -618,7 +635,7 @@ def run_solids_command(args, solids, planar=()) -> int:
 
         results = run_spatial_experiment(config, out_dir, progress=advance)
     results["seconds"] = time.perf_counter() - started
-    paths = write_spatial_outputs(results, out_dir)
+    paths = write_spatial_outputs(results, out_dir, figures=not getattr(args, "skip_figures", False))
     if getattr(args, "json", False):
         print(json.dumps({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
                           "resumed_chunks": results["resumed_chunks"], "trials": len(results["trials"]),

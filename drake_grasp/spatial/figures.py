@@ -102,3 +102,39 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
                           f"exact $\\epsilon_S$ = {float(result.epsilon):.2e}")
     figure.tight_layout()
     return figure
+
+
+def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "published", columns: int = 5):
+    """The most frequent grasp type of every solid with ``num_contacts`` contacts (the spatial
+    counterpart of Fig 9): one final grasp of that type, its share of the trials and residual.
+
+    Args:
+        results: the dictionary of :func:`drake_grasp.spatial.experiments.run_spatial_experiment`.
+        num_contacts: n.
+        variant: the composition whose trials are shown.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..solids import get_solid
+
+    rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
+    if not rows:
+        raise ValueError(f"no results for n = {num_contacts} and the {variant} composition")
+    count = len(rows)
+    grid_rows = (count + columns - 1) // columns
+    figure = plt.figure(figsize=(3.2 * min(columns, count), 3.3 * grid_rows))
+    for index, row in enumerate(rows):
+        solid = get_solid(row["object"])
+        top = row["grasp_types"][0]
+        trial = next(t for t in results["trials"] if t["object"] == row["object"] and t["contacts"] == num_contacts
+                     and t["variant"] == variant and t["grasp_type"] == top["type"])
+        psi = np.stack([trial["theta_final"], trial["phi_final"]], axis=-1)
+        ax = figure.add_subplot(grid_rows, min(columns, count), index + 1, projection="3d")
+        plot_solid(ax, solid)
+        plot_spatial_grasp(ax, solid, psi)
+        ax.set_axis_off()
+        ax.set_title(f"{solid.display_name}\n{top['type']}: {100 * top['fraction']:.0f}%, "
+                     f"$\\epsilon_S$ {top['epsilon_mean']:.1e}", fontsize=8)
+    figure.suptitle(f"Most frequent grasp type per solid, n = {num_contacts} ({variant} composition)")
+    figure.tight_layout()
+    return figure
