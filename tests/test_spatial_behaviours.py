@@ -414,3 +414,26 @@ def test_improved_composition_on_solids_is_published_on_polyhedra_and_ends_the_s
     # no slope left (every moment is zero), as on the circle.
     assert published.converged and published.epsilon > 1e-3
     assert improved.converged and improved.epsilon < 1e-4
+
+
+def test_per_coordinate_eq_31_diverges_on_a_cap_where_the_2d_regulator_does_not():
+    # One contact on the cube's top facet at surface coordinates (r_theta, r_phi) = (0.01, -0.01);
+    # a task moment puts the facet metric's minimum at (0.01, +0.01): the same elevation, seen
+    # across the pole. Along phi the printed regulator then divides a finite excess by zero.
+    cube = get_solid("cube")
+    top = int(np.argmax(cube.face_normal_angles[:, 1]))
+    theta0, phi0 = cube.face_normal_angles[top]
+    normal, theta_hat, phi_hat = (np.array(v, dtype=float) for v in facet_frame(theta0, phi0))
+    r0, arm = cube.face_distances[top], cube.moment_arm
+    point = r0 * normal + 0.01 * theta_hat - 0.01 * phi_hat
+    psi = np.array([[math.atan2(point[1], point[0]), math.atan2(point[2], math.hypot(point[0], point[1]))]])
+    f = -normal
+    target_moment = np.cross(0.01 * theta_hat + 0.01 * phi_hat, f) / arm  # the facet moment at r*
+    task = np.concatenate([f, target_moment])  # n = 1: the minimizer makes rho = 0
+    out = spatial_moment_closure(cube, psi, task)
+    assert out.excess[0, 0] > 1e-2
+    assert abs(out.delta[0, 1]) < 1e-12  # no change of elevation to the target ...
+    assert abs(out.delta[0, 0]) > 1.0  # ... it lies across the pole in azimuth
+    assert np.all(np.isfinite(out.gradient)) and np.linalg.norm(out.gradient) < 10.0
+    printed_phi_slope = quadratic_regulator_gradient(out.excess[0, 1], out.delta[0, 1])  # Eq 31 as printed
+    assert abs(printed_phi_slope) > 1e3
