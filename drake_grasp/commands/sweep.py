@@ -50,6 +50,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from .experiment import _jobs
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
     from ..io import atomic_write_json, atomic_write_text, ensure_directory
@@ -75,7 +76,7 @@ def run(args) -> int:
             bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
             bar.update()
 
-        sweep = run_sweep(config, out_dir, progress=advance)
+        sweep = run_sweep(config, out_dir, progress=advance, jobs=_jobs(args))
     sweep["seconds"] = time.perf_counter() - started
     files = {"sweep.csv": str(atomic_write_text(out_dir / "sweep.csv", sweep_csv(sweep)))}
     if not args.skip_figures:

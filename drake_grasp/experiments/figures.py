@@ -412,7 +412,8 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
     (object outline, contacts at the type's best trial, inward force arrows),
     labelled with the faces, the fraction and the mean epsilon_S; types
     beyond those are summed in the last panel's label. Green labels mark the
-    types that reach the object's best residual.
+    types whose mean residual is the object's best (exhaustive search, within
+    :data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE`).
     """
     plt = _plt()
     from ..figures import plot_grasp
@@ -443,7 +444,7 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
                     others = sum(t["fraction"] for t in types[per_cell:])
                     rest = f"\n+{len(types) - per_cell} more ({others:.0%})"
                 ax.set_title(f"{kind['fraction']:.0%}  ε={kind['epsilon_mean']:.1e}{rest}", fontsize=6.5,
-                             color="C2" if kind["is_best"] else "k", pad=2)
+                             color="C2" if kind.get("reaches_best") else "k", pad=2)
             axes[row, block * per_cell].text(-0.08, 0.5, f"n={n}", transform=axes[row, block * per_cell].transAxes,
                                              rotation=90, va="center", ha="right", fontsize=7)
         axes[row, 0].text(-0.35, 0.5, obj.display_name, transform=axes[row, 0].transAxes, rotation=90,
@@ -461,7 +462,8 @@ def figure_sweep(sweep: dict):
     rs = sorted({p["r"] for p in points})
     thetas = sorted({p["theta"] for p in points})
     sigmas = sorted({p["sigma"] for p in points})
-    figure, axes = plt.subplots(2, len(sigmas), figsize=(3.6 * len(sigmas) + 1, 6.6), squeeze=False)
+    figure, axes = plt.subplots(2, len(sigmas), figsize=(3.4 * len(sigmas) + 1.5, 7.0), squeeze=False,
+                                layout="constrained")
     best = sweep["best"]
     published = LuceParameters()
     for column, sigma in enumerate(sigmas):
@@ -480,15 +482,18 @@ def figure_sweep(sweep: dict):
             ax.set_xticks(range(len(rs)))
             ax.set_xticklabels([f"{r:g}" for r in rs], fontsize=7)
             ax.set_yticks(range(len(thetas)))
-            ax.set_yticklabels([f"{t / math.pi:+.2f}π" for t in thetas], fontsize=7)
+            if column == 0:
+                ax.set_yticklabels([f"{t / math.pi:+.3g}π" for t in thetas], fontsize=7)
+                ax.set_ylabel("θ")
+            else:
+                ax.set_yticklabels([])
             ax.set_xlabel("r")
-            ax.set_ylabel("θ")
             ax.set_title(f"{'average' if row == 0 else 'worst-case'} score, σ = {sigma:g}", fontsize=9)
             for marker, params, color in (("*", best, "r"), ("s", published.__dict__, "w")):
                 if params["sigma"] == sigma and params["r"] in rs and params["theta"] in thetas:
                     ax.plot(rs.index(params["r"]), thetas.index(params["theta"]), marker, color=color,
                             markersize=13, markerfacecolor="none", markeredgewidth=2)
-    figure.colorbar(image, ax=axes, shrink=0.7, label="fraction of trials reaching the best residual")
+    figure.colorbar(image, ax=axes, shrink=0.6, label="fraction of trials reaching the best residual")
     figure.suptitle(f"Luce parameter sweep ({sweep['config']['variant']}, {sweep['config']['trials']} trials "
                     f"per object and n): red star = best (r={best['r']:g}, θ={best['theta']:.3f}, "
                     f"σ={best['sigma']:g}); white square = published (0.01, 0, 500)", fontsize=10)

@@ -197,6 +197,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     best = best_for(obj, num_contacts) if config.measures else None
     trials = []
     timings = {}
+    measured = {}  # final angles -> measures: variants that end alike are judged once
     for variant in config.variants:
         clock = time.perf_counter()
         result = estimate(obj, theta0, config.estimator_parameters(variant))
@@ -208,7 +209,12 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
             record["trial"] = index
             record["grasp_type"] = grasp_type_label(types[index])
             if best is not None:
-                record.update(_grasp_measures(obj, record["theta_final"], config.friction))
+                key = tuple(record["theta_final"])
+                if key not in measured:
+                    clock = time.perf_counter()
+                    measured[key] = _grasp_measures(obj, record["theta_final"], config.friction)
+                    timings["measures"] = timings.get("measures", 0.0) + time.perf_counter() - clock
+                record.update(measured[key])
                 record.update(_best_flags(record["epsilon"], types[index], best))
             trials.append(record)
     baselines = []

@@ -154,35 +154,54 @@ def rank_key(point: dict):
     return (-point["worst_score"], -point["average_score"], point["steps_mean"])
 
 
-def run_sweep(config: SweepConfig, out_dir=None, progress=None) -> dict:
-    """Evaluate every grid point (resuming finished points from ``out_dir``)."""
+def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
+    """Evaluate every grid point (resuming finished points from ``out_dir``).
+
+    Points are independent; with ``jobs > 1`` they run in worker processes
+    (the results do not depend on ``jobs``).
+    """
     from ..io import atomic_write_json, ensure_directory
 
-    cases = None
-    points = []
-    resumed = 0
     folder = Path(out_dir) / "sweep_points" / config.key() if out_dir is not None else None
-    for parameters in config.points():
-        point = None
+    grid = config.points()
+    found = {}
+    for index, parameters in enumerate(grid):
         path = folder / f"{_point_name(parameters)}.json" if folder is not None else None
         if path is not None and path.exists():
             try:
                 data = json.loads(path.read_text())
                 if data.get("key") == config.key():
-                    point = data["point"]
-                    resumed += 1
+                    found[index] = data["point"]
+                    if progress is not None:
+                        progress(found[index])
             except (OSError, ValueError, KeyError):
-                point = None
-        if point is None:
-            if cases is None:
-                cases = sweep_cases(config)
-            point = evaluate_point(config, parameters, cases)
-            if path is not None:
-                ensure_directory(folder)
-                atomic_write_json(path, {"key": config.key(), "point": point})
-        points.append(point)
+                pass
+    resumed = len(found)
+
+    def finish(index, point):
+        if folder is not None:
+            ensure_directory(folder)
+            atomic_write_json(folder / f"{_point_name(grid[index])}.json", {"key": config.key(), "point": point})
+        found[index] = point
         if progress is not None:
             progress(point)
+
+    pending = [index for index in range(len(grid)) if index not in found]
+    if pending:
+        cases = sweep_cases(config)
+        if jobs > 1 and len(pending) > 1:
+            from concurrent.futures import as_completed
+
+            from .runner import _pool
+
+            with _pool(min(jobs, len(pending))) as pool:
+                futures = {pool.submit(evaluate_point, config, grid[index], cases): index for index in pending}
+                for future in as_completed(futures):
+                    finish(futures[future], future.result())
+        else:
+            for index in pending:
+                finish(index, evaluate_point(config, grid[index], cases))
+    points = [found[index] for index in range(len(grid))]
     ranked = sorted(points, key=rank_key)
     published = LuceParameters()
     published_point = next((p for p in points if (p["r"], p["theta"], p["sigma"])

@@ -58,6 +58,11 @@ def summarize(results: dict) -> dict:
         entry["ferrari_canny_mean"] = float(np.mean(qualities)) if qualities else None
         best_types = set(best.get(name, {}).get(str(n), {}).get("types", []))
         entry["grasp_types"] = grasp_type_summary(records, best_types)
+        best_value = best.get(name, {}).get(str(n), {}).get("residual")
+        if best_value is None:  # estimator-only runs: the exhaustive search is cheap
+            best_value = _best_value(name, n)
+        for kind in entry["grasp_types"]:
+            kind["reaches_best"] = bool(kind["epsilon_mean"] <= best_value + _residual_tolerance())
         estimator.append(entry)
     baselines = []
     for (method, name, n), records in _group(results.get("baselines", []), ("method", "object", "contacts")).items():
@@ -82,6 +87,24 @@ def summarize(results: dict) -> dict:
         }
         baselines.append(entry)
     return {"estimator": estimator, "baselines": baselines}
+
+
+def _residual_tolerance():
+    from ..evaluation import RESIDUAL_TOLERANCE
+
+    return RESIDUAL_TOLERANCE
+
+
+_BEST_CACHE = {}
+
+
+def _best_value(name, n):
+    if (name, n) not in _BEST_CACHE:
+        from ..evaluation import best_residual
+        from ..objects import get_object
+
+        _BEST_CACHE[(name, n)] = best_residual(get_object(name), n).residual
+    return _BEST_CACHE[(name, n)]
 
 
 def grasp_type_summary(records, best_types=()) -> list:
@@ -308,6 +331,16 @@ def measures_markdown(results) -> str:
                       _f(row.get(f"{method}_evaluations_mean"), 0),
                       "–" if reached is None else ("yes" if reached else "no")]
         out.append("| " + " | ".join(cells) + " |")
+    out.append("")
+    out.append("| over all (object, n) | reach best ε_S (mean) | worst (object, n) | equilibrium | "
+               "FC with friction | mean ε_S | evaluations per trial | evaluations per best |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    for name, entry in overall_rates(results).items():
+        cost = entry.get("steps_mean", entry.get("evaluations_mean"))
+        out.append(f"| {METHOD_NAMES.get(name, name)} | {_pct(entry['best_residual'])} | "
+                   f"{_pct(entry['worst_best_residual'])} | {_pct(entry.get('equilibrium'))} | "
+                   f"{_pct(entry.get('force_closure'))} | {_e(entry['epsilon_mean'])} | {_f(cost, 0)} | "
+                   f"{_f(entry['evaluations_per_best'], 0)} |")
     return "\n".join(out) + "\n"
 
 
@@ -321,13 +354,26 @@ def overall_rates(results) -> dict:
                         ("best_residual", "best_type", "equilibrium", "force_closure", "converged",
                          "steps_mean", "epsilon_mean")}
         out[variant]["worst_best_residual"] = _min_of(entries, "best_residual")
-    for method in {b["method"] for b in summary["baselines"]}:
+        out[variant]["evaluations_per_best"] = _per_success(entries, "steps_mean")
+    for method in sorted({b["method"] for b in summary["baselines"]}, key=_method_order):
         entries = [e for e in summary["baselines"] if e["method"] == method]
         out[method] = {key: _mean_of(entries, key) for key in
                        ("best_residual", "best_type", "converged", "evaluations_mean", "epsilon_mean")}
         out[method]["worst_best_residual"] = _min_of(entries, "best_residual")
         out[method]["multistart_reached_best"] = _mean_of(entries, "multistart_reached_best")
+        out[method]["evaluations_per_best"] = _per_success(entries, "evaluations_mean")
     return out
+
+
+def _per_success(entries, cost_key):
+    """Evaluations spent per trial that reached the best residual, over all entries
+    (the expected cost of restarting from random configurations until one does;
+    an estimator step evaluates each behaviour's model once and counts as one)."""
+    if not entries or any(e.get("best_residual") is None for e in entries):
+        return None
+    cost = sum(e[cost_key] * e["trials"] for e in entries)
+    successes = sum(e["best_residual"] * e["trials"] for e in entries)
+    return float(cost / successes) if successes else None
 
 
 def _mean_of(entries, key):
@@ -343,8 +389,8 @@ def _min_of(entries, key):
 def grasp_types_markdown(results) -> str:
     """The distinct grasp types per (variant, object, n) with fractions and residuals (Fig 9)."""
     names = _display_names(results)
-    lines = ["| variant | Object | n | type (faces) | fraction | ε_S mean | ε_S range | best |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| variant | Object | n | type (faces) | fraction | ε_S mean | ε_S range | best faces | best ε_S |",
+             "|---|---|---|---|---|---|---|---|---|"]
     order = {key: i for i, key in enumerate(_row_order(results))}
     entries = sorted(results["summary"]["estimator"],
                      key=lambda e: (results["config"]["variants"].index(e["variant"]),
@@ -354,7 +400,7 @@ def grasp_types_markdown(results) -> str:
             lines.append(f"| {entry['variant']} | {names.get(entry['object'], entry['object'])} | "
                          f"{entry['contacts']} | {kind['type']} | {_pct(kind['fraction'])} | "
                          f"{_e(kind['epsilon_mean'])} | {_e(kind['epsilon_min'])}–{_e(kind['epsilon_max'])} | "
-                         f"{'yes' if kind['is_best'] else ''} |")
+                         f"{'yes' if kind['is_best'] else ''} | {'yes' if kind.get('reaches_best') else ''} |")
     return "\n".join(lines) + "\n"
 
 
@@ -363,8 +409,8 @@ def grasp_types_csv(results) -> str:
     for entry in results["summary"]["estimator"]:
         for kind in entry["grasp_types"]:
             rows.append({"variant": entry["variant"], "object": entry["object"], "contacts": entry["contacts"],
-                         **{k: kind[k] for k in ("type", "count", "fraction", "epsilon_mean", "epsilon_min",
-                                                 "epsilon_max", "is_best")}})
+                         **{k: kind.get(k) for k in ("type", "count", "fraction", "epsilon_mean", "epsilon_min",
+                                                     "epsilon_max", "is_best", "reaches_best")}})
     columns = ["variant", "object", "contacts", "type", "count", "fraction", "epsilon_mean", "epsilon_min",
-               "epsilon_max", "is_best"]
+               "epsilon_max", "is_best", "reaches_best"]
     return _csv(rows, columns)

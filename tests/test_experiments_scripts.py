@@ -1,0 +1,27 @@
+"""The analysis scripts run (tiny budgets) and print their figures."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _script(name, *args):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    done = subprocess.run([sys.executable, str(ROOT / "analysis" / name), *args], capture_output=True, text=True,
+                          env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_bench_experiment_prints_the_time_per_trial_step():
+    out = _script("bench_experiment.py", "--trials", "2", "--repeat", "1", "--skip-measures")
+    assert "us per trial-step" in out and "paper: 1.8 ms" in out and "peak memory" in out
+
+
+def test_convergence_sensitivity_prints_a_row_per_setting():
+    out = _script("convergence_sensitivity.py", "--trials", "2", "--gains", "0.1", "0.2", "--tolerances", "1e-3")
+    rows = [line for line in out.splitlines() if line.startswith("| 0.")]
+    assert len(rows) == 2
