@@ -87,20 +87,19 @@ def run(args) -> int:
     files["sweep.json"] = str(atomic_write_json(out_dir / "sweep.json", sweep))
     if args.json:
         print(json.dumps({"complete": True, "files": files, "best": sweep["best"],
-                          "best_by_average": sweep["best_by_average"], "published": sweep["published"],
+                          "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],
                           "published_rank": sweep["published_rank"], "points": len(sweep["points"]),
                           "seconds": sweep["seconds"]}))
         return 0
     best = sweep["best"]
     print(f"{len(sweep['points'])} grid points x {len(config.objects)} objects x n = "
-          f"{' '.join(map(str, config.contacts))} x {config.trials} trials in {sweep['seconds']:.1f} s")
-    print(f"best (worst case, then average): r = {best['r']:g}, theta = {best['theta']:.4f}, "
-          f"sigma = {best['sigma']:g}: worst {best['worst_score']:.2f} ({best['worst_object']}), "
-          f"average {best['average_score']:.2f}, {best['steps_mean']:.0f} steps")
-    by_average = sweep["best_by_average"]
-    print(f"best by average: r = {by_average['r']:g}, theta = {by_average['theta']:.4f}, "
-          f"sigma = {by_average['sigma']:g}: average {by_average['average_score']:.2f}, "
-          f"worst {by_average['worst_score']:.2f}")
+          f"{' '.join(map(str, config.contacts))} x {config.trials} trials in {sweep['seconds']:.1f} s "
+          f"({sweep['resumed_points']} points resumed)")
+    for label, point in (("best (average, then worst case)", best),
+                         ("best by worst case", sweep["best_by_worst_case"])):
+        print(f"{label}: r = {point['r']:g}, theta = {point['theta']:.4f}, sigma = {point['sigma']:g}: "
+              f"average {point['average_score']:.2f}, worst {point['worst_score']:.2f} "
+              f"({point['worst_object']}), {point['steps_mean']:.0f} steps")
     published = sweep["published"]
     if published is not None:
         print(f"published (0.01, 0, 500): worst {published['worst_score']:.2f} ({published['worst_object']}), "

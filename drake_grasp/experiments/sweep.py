@@ -9,8 +9,11 @@ of an object is the fraction of its trials (over all n) that end within
 that object and n admit (the exhaustive search of
 :func:`~drake_grasp.evaluation.best_residual`): the paper does not say what
 its score was, and reaching the best achievable grasp is what its Fig 9
-reports. The best point maximizes the worst-case score, then the average
-score, then the fewest mean steps.
+reports. The best point maximizes the average score, then the worst-case
+score, then takes the fewest mean steps; the best by worst-case score is
+reported beside it. (Over most of the grid the worst case is the irregular
+pentagon at 0.17-0.19, which moves by a trial or two and cannot tell the
+points apart.)
 
 Every finished grid point is written atomically to
 ``OUT/sweep_points/<key>/<r>_<theta>_<sigma>.json`` so an interrupted sweep
@@ -150,7 +153,12 @@ def sweep_cases(config: SweepConfig) -> dict:
 
 
 def rank_key(point: dict):
-    """Sort key of the ranking: worst-case score, then average, then fewer steps."""
+    """Sort key of the ranking: average score, then worst case, then fewer steps."""
+    return (-point["average_score"], -point["worst_score"], point["steps_mean"])
+
+
+def worst_case_key(point: dict):
+    """Sort key by worst-case score, then average, then fewer steps."""
     return (-point["worst_score"], -point["average_score"], point["steps_mean"])
 
 
@@ -214,8 +222,9 @@ def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1) -
         "points": points,
         "best": {k: best[k] for k in ("r", "theta", "sigma", "average_score", "worst_score", "worst_object",
                                       "steps_mean")},
-        "best_by_average": {k: max(points, key=lambda p: (p["average_score"], p["worst_score"]))[k]
-                            for k in ("r", "theta", "sigma", "average_score", "worst_score", "steps_mean")},
+        "best_by_worst_case": {k: min(points, key=worst_case_key)[k]
+                               for k in ("r", "theta", "sigma", "average_score", "worst_score", "worst_object",
+                                         "steps_mean")},
         "published": published_point,
         "published_rank": (ranked.index(published_point) + 1) if published_point is not None else None,
         "top": ranked[:10],
