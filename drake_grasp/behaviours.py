@@ -35,7 +35,7 @@ Corrections to the printed equations (each also noted where it is used):
   excess does not (facets around a pole); the slope is the 2-D Appendix B
   regulator :func:`metric_quadratic_regulator_gradient` (Eq 28 in the plane).
 * Eq 51: the quadratic is ``a (theta - theta_k*)^2 + eps*``; the printed form
-  drops the square (its slope, Eq 22, is right).
+  drops the square (its slope, Eq 22, is right); :func:`quadratic_regulator_value`.
 * App D: ``|grad A0| = A0 A1 (K0^2 + K1^2)^(1/2)`` and
   ``sigma = (K0^2 + K1^2)^(1/2) / 4`` are non-negative (printed with a minus
   sign, and Eq 58 as ``sigma^2 = |grad A0|``); the final ``b0 = -2 r sigma``,
@@ -95,6 +95,25 @@ def quadratic_regulator_gradient(excess, delta, floor: float = DEFAULT_DENOMINAT
     denominator is floored with its sign kept (see :func:`~drake_grasp.scalar.signed_floor`).
     """
     return 2.0 * excess / signed_floor(delta, floor)
+
+
+def quadratic_regulator_value(offset, excess, delta, minimum, floor: float = DEFAULT_DENOMINATOR_FLOOR):
+    """Appendix B, Eq 51 (corrected): the quadratic regulator's value at ``psi``.
+
+    ``f(psi) = a (psi - psi_k*)^2 + eps*`` with Eq 48's ``a = (eps - eps*)/(psi_k - psi_k*)^2``,
+    i.e. ``eps* + (eps - eps*) ((psi - psi_k*)/(psi_k - psi_k*))^2``. The printed
+    Eq 51, ``a (psi - psi_k*) + eps*``, drops the square: it is not the quadratic
+    of Eq 48–50 and has no minimum at ``psi_k*``. The slope of this ``f`` at
+    ``psi_k`` is Eq 22 (:func:`quadratic_regulator_gradient`).
+
+    Args:
+        offset: ``psi - psi_k*`` (any shape and scalar type).
+        excess: ``eps - eps*`` at the current ``psi_k``.
+        delta: ``psi_k - psi_k*`` (floored with its sign, as in Eq 22).
+        minimum: ``eps*``.
+    """
+    ratio = offset / signed_floor(delta, floor)
+    return minimum + excess * ratio * ratio
 
 
 def sinusoid_regulator(a, b, cos_angle, sin_angle, angle, floor: float = DEFAULT_DENOMINATOR_FLOOR,
