@@ -1,0 +1,137 @@
+"""Claims, verdicts and findings: the data model of the claims registry.
+
+A :class:`Claim` is one statement of the paper: an id, the section and
+equation numbers, the statement *as printed*, the printed formula or
+predicate encoded as a function (``printed``), the method of the check and
+the check itself. ``claim.run()`` applies the check to the printed encoding
+and returns a :class:`Finding` with one of five verdicts:
+
+* ``holds`` — the printed statement is right;
+* ``holds_with_correction`` — right after a correction, given in
+  ``correction``, with ``used_in`` naming where the code uses the corrected
+  form (``module.function``);
+* ``holds_on_region`` — right on the region given in ``region``, certified
+  there (a sum-of-squares certificate or dense sampling, said in the evidence);
+* ``fails`` — wrong, with a concrete ``counterexample``;
+* ``unverified`` — not checked, with the ``reason``.
+
+``claim.run(printed=other)`` runs the same check on another encoding: a
+deliberately wrong statement must come out ``fails`` or
+``holds_with_correction`` (the tests do this for every kind of check).
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+HOLDS = "holds"
+HOLDS_WITH_CORRECTION = "holds_with_correction"
+HOLDS_ON_REGION = "holds_on_region"
+FAILS = "fails"
+UNVERIFIED = "unverified"
+
+#: The verdicts, in the order reports list them.
+VERDICTS = (HOLDS, HOLDS_WITH_CORRECTION, HOLDS_ON_REGION, FAILS, UNVERIFIED)
+
+
+@dataclass
+class Finding:
+    """The outcome of a check (see the module docstring for the fields each verdict needs).
+
+    Attributes:
+        verdict: one of :data:`VERDICTS`.
+        evidence: one line saying what was shown and how.
+        correction: the corrected statement (``holds_with_correction``; may
+            also accompany ``fails``).
+        used_in: where the code uses the corrected form, ``module.function``.
+        region: the certified region (``holds_on_region``).
+        counterexample: a concrete point where the printed statement is
+            wrong (``fails``; also given for the printed form of a
+            ``holds_with_correction``).
+        reason: why the claim is ``unverified``.
+        details: further JSON-ready numbers (rounded; reports are deterministic).
+    """
+
+    verdict: str
+    evidence: str
+    correction: str | None = None
+    used_in: tuple = ()
+    region: str | None = None
+    counterexample: dict | None = None
+    reason: str | None = None
+    details: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"unknown verdict {self.verdict!r}; choose from {', '.join(VERDICTS)}")
+        if "\n" in self.evidence:
+            raise ValueError("evidence is one line")
+        if self.verdict == HOLDS_WITH_CORRECTION and not (self.correction and self.used_in):
+            raise ValueError("holds_with_correction needs the correction and where the code uses it")
+        if self.verdict == HOLDS_ON_REGION and not self.region:
+            raise ValueError("holds_on_region needs the certified region")
+        if self.verdict == FAILS and not self.counterexample:
+            raise ValueError("fails needs a counterexample")
+        if self.verdict == UNVERIFIED and not self.reason:
+            raise ValueError("unverified needs the reason")
+        self.used_in = tuple(self.used_in)
+
+    def to_dict(self) -> dict:
+        data = {"verdict": self.verdict, "evidence": self.evidence}
+        for name in ("correction", "region", "counterexample", "reason"):
+            value = getattr(self, name)
+            if value is not None:
+                data[name] = value
+        if self.used_in:
+            data["used_in"] = list(self.used_in)
+        if self.details:
+            data["details"] = self.details
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Finding":
+        return cls(verdict=data["verdict"], evidence=data["evidence"], correction=data.get("correction"),
+                   used_in=tuple(data.get("used_in", ())), region=data.get("region"),
+                   counterexample=data.get("counterexample"), reason=data.get("reason"),
+                   details=data.get("details", {}))
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper.
+
+    Attributes:
+        id: short stable identifier (``eq20-phase``).
+        section: the paper's section or appendix (``§3.1.2``, ``App A.2``).
+        equations: the paper's equation numbers as strings, or names
+            (``"Fig 3"``, ``"Theorem A.1"``).
+        statement: the statement as printed (plain text with the paper's symbols).
+        method: how it is checked (symbolic proof, SOS certificate, AutoDiffXd, sampling).
+        printed: the printed formula or predicate, encoded.
+        check: ``check(printed) -> Finding``.
+    """
+
+    id: str
+    section: str
+    equations: tuple
+    statement: str
+    method: str
+    printed: Callable
+    check: Callable
+
+    def run(self, printed: Callable | None = None) -> Finding:
+        """Check the printed statement (or ``printed``, another encoding of it)."""
+        return self.check(self.printed if printed is None else printed)
+
+    def header(self) -> dict:
+        return {"id": self.id, "section": self.section, "equations": list(self.equations),
+                "statement": self.statement, "method": self.method}
+
+
+def seeded_rng(name: str) -> np.random.Generator:
+    """A generator seeded from ``name`` (the same numbers on every run)."""
+    return np.random.default_rng(zlib.crc32(name.encode("utf-8")))

@@ -1,0 +1,173 @@
+"""The paper's models as the claims analysis sees them: symbols, core calls, derivatives.
+
+Every metric here is the math core's (``drake_grasp.wrench``,
+``drake_grasp.sufficiency``, ``drake_grasp.behaviours``); nothing is
+re-derived. What this module adds is the plumbing of a check: the symbols of
+a model (:class:`~drake_grasp.claims.symbolic.Symbols`), and derivatives that
+work on both paths — symbolic ``Jacobian`` when the arguments are
+``Expression`` arrays, ``AutoDiffXd`` (gradients) or a symbolic derivative
+evaluated at the point (second derivatives) when they are floats.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..sufficiency import residual, sufficiency
+from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
+from .symbolic import Symbols, evaluate, expression_array, jacobian
+
+#: Task-bias sampling half-width (normalized wrenches lie in [-1, 1]).
+BIAS = 0.4
+
+
+def is_symbolic(x) -> bool:
+    array = np.asarray(x)
+    if array.dtype != object or array.size == 0:
+        return False
+    from pydrake.symbolic import Expression
+
+    return isinstance(array.flat[0], Expression)
+
+
+def variables_of(x) -> list:
+    """The variables of an array whose elements are single-variable expressions."""
+    out = []
+    for item in np.ravel(x):
+        variables = list(item.GetVariables())
+        if len(variables) != 1:
+            raise ValueError("derivatives need an array of plain variables")
+        out.append(variables[0])
+    return out
+
+
+def gradient_of(function, x):
+    """``d function(x) / d x`` (shape of ``function(x)`` + shape of ``x``).
+
+    Symbolic ``x`` (an array of variables): ``Jacobian``. Float ``x``:
+    ``AutoDiffXd`` seeded with the identity.
+    """
+    x = np.asarray(x)
+    if is_symbolic(x):
+        value = np.asarray(function(x), dtype=object)
+        return jacobian(value, variables_of(x)).reshape(value.shape + x.shape)
+    from pydrake.autodiffutils import InitializeAutoDiff
+
+    seeded = InitializeAutoDiff(np.asarray(x, dtype=float).reshape(-1)).reshape(x.shape)
+    value = np.asarray(function(seeded), dtype=object)
+    out = np.zeros(value.shape + (x.size,))
+    for index, item in np.ndenumerate(value):
+        derivatives = item.derivatives() if hasattr(item, "derivatives") else np.zeros(0)
+        if len(derivatives):
+            out[index] = derivatives
+    return out.reshape(value.shape + x.shape)
+
+
+def hessian_of(function, x):
+    """Second derivatives of a scalar ``function(x, reference=...)``, shape ``x.shape * 2``.
+
+    Symbolic ``x``: ``Jacobian`` twice. Float ``x``: the same symbolic
+    derivatives (with the discrete choices made at ``reference = x``)
+    evaluated at ``x``.
+    """
+    x = np.asarray(x)
+    if is_symbolic(x):
+        variables = variables_of(x)
+        value = expression_array([function(x, reference=None)])
+        first = jacobian(value, variables)[0]
+        return jacobian(first, variables).reshape(x.shape + x.shape)
+    from pydrake.symbolic import Variable
+
+    variables = [Variable(f"x{i}") for i in range(x.size)]
+    symbols = expression_array(variables).reshape(x.shape)
+    value = expression_array([function(symbols, reference=np.asarray(x, dtype=float))])
+    first = jacobian(value, variables)[0]
+    second = jacobian(first, variables)
+    env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
+    return evaluate(second, env).reshape(x.shape + x.shape)
+
+
+# ----------------------------------------------------------------------------
+# Models.
+
+
+def planar_symbols(n: int) -> Symbols:
+    """Planar contact angles ``theta`` (n,) and a task bias ``t`` (3,)."""
+    return Symbols(angles={"theta": (n,)}, reals={"t": ((3,), -BIAS, BIAS)})
+
+
+def spatial_symbols(n: int) -> Symbols:
+    """Spatial contact angles ``theta``, ``phi`` (n,) and a task bias ``t`` (6,)."""
+    return Symbols(angles={"theta": (n,), "phi": (n,)}, reals={"t": ((6,), -BIAS, BIAS)})
+
+
+def facet_symbols(n: int) -> Symbols:
+    """Facet perpendicular angles ``theta0``, ``phi0`` (n,), surface coordinates
+    ``r_theta``, ``r_phi`` (n,) and a task bias ``t`` (6,) (Eq 25–31)."""
+    return Symbols(angles={"theta0": (n,), "phi0": (n,)},
+                   reals={"r_theta": ((n,), -1.0, 1.0), "r_phi": ((n,), -1.0, 1.0),
+                          "t": ((6,), -BIAS, BIAS)})
+
+
+def promote_like(x, like):
+    """``x`` as an object array of the scalar type of ``like``'s elements (floats promoted)."""
+    x = np.asarray(x)
+    like = np.asarray(like)
+    if like.dtype != object or x.dtype == object:
+        return x
+    sample = like.flat[0]
+    out = np.empty(x.shape, dtype=object)
+    for index, value in np.ndenumerate(x):
+        out[index] = float(value) + 0.0 * sample
+    return out
+
+
+def spatial_psi(theta, phi):
+    """``psi`` (n, 2) from the angle arrays (any scalar type; floats promoted to the other's type)."""
+    theta, phi = np.asarray(theta), np.asarray(phi)
+    theta, phi = promote_like(theta, phi), promote_like(phi, theta)
+    dtype = object if object in (theta.dtype, phi.dtype) else float
+    psi = np.empty(theta.shape + (2,), dtype=dtype)
+    psi[..., 0], psi[..., 1] = theta, phi
+    return psi
+
+
+def force_closure_metric(theta, t, phi=None, reference=None):
+    """Eq 10 with the first-harmonic model (Eq 16): ``epsilon_S^FC`` (Eq 17), from the core."""
+    psi = np.asarray(theta)[..., None] if phi is None else spatial_psi(theta, phi)
+    return sufficiency(first_harmonic_wrench(psi).w, t)
+
+
+def facet_metric(theta0, r_theta, t, phi0=None, r_phi=None, moment_arm=1.0):
+    """Eq 10 with the facet model (Eq 25): ``epsilon_S^MC`` (Eq 26), from the core.
+
+    ``moment_arm = 1`` is the paper's unnormalized moment ``r x f``.
+    """
+    w, _ = facet_wrench(theta0, r_theta, moment_arm, phi0, r_phi)
+    return sufficiency(w, t)
+
+
+def exact_metric(obj, theta, t, reference=None):
+    """Eq 10 with the exact wrench (Eq 6) of a catalog object, from the core."""
+    return sufficiency(exact_wrench(obj, np.asarray(theta)[..., None], reference).w, t)
+
+
+def interior_angles(obj, rng, count: int, margin: float = 0.05) -> np.ndarray:
+    """Random contact angles at least ``margin`` rad from every vertex (smooth there)."""
+    vertex_angles = getattr(obj, "vertex_angles", None)
+    out = []
+    while len(out) < count:
+        theta = rng.uniform(0.0, 2.0 * math.pi)
+        if vertex_angles is not None:
+            gaps = np.angle(np.exp(1j * (theta - vertex_angles)))
+            if np.min(np.abs(gaps)) < margin:
+                continue
+        out.append(theta)
+    return np.asarray(out)
+
+
+def model_residual(w, t):
+    """The residual of Eq 10 (core)."""
+    return residual(w, t)
