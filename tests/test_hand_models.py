@@ -34,11 +34,7 @@ def test_hand_and_arm_have_twenty_joints():
 def test_every_model_file_loads(relative):
     plant = MultibodyPlant(0.001)
     parser = models.configure_parser(Parser(plant))
-    if relative.startswith("hand/"):
-        # The hand alone is a floating body.
-        parser.AddModels(url=f"package://{models.PACKAGE_NAME}/{relative}")
-    else:
-        parser.AddModels(url=f"package://{models.PACKAGE_NAME}/{relative}")
+    parser.AddModels(url=f"package://{models.PACKAGE_NAME}/{relative}")
     plant.Finalize()
     assert plant.num_bodies() > 1
 
@@ -85,6 +81,25 @@ def test_prism_obj_is_a_closed_extrusion():
 def test_invalid_parameters_are_rejected(make):
     with pytest.raises(ValueError):
         make()
+
+
+def test_other_parameters_load_their_own_generated_models(tmp_path, monkeypatch):
+    import dataclasses
+
+    monkeypatch.setenv("DRAKE_GRASP_CACHE", str(tmp_path))
+    longer = dataclasses.replace(default_parameters(), arm=ArmParameters(forearm_length=0.35))
+    assert models.generated_models_directory(longer) != models.models_directory()
+    standard, stretched = make_hand_arm_plant(), make_hand_arm_plant(longer)
+    reach = []
+    for hand_arm in (standard, stretched):
+        context = hand_arm.plant.CreateDefaultContext()  # arm straight out along x
+        reach.append(hand_arm.plant.CalcRelativeTransform(
+            context, hand_arm.plant.world_frame(), hand_arm.palm_frame()).translation()[0])
+    assert reach[1] - reach[0] == pytest.approx(0.35 - 0.27, abs=1e-9)
+    # A parser already holding the default models refuses other parameters.
+    parser = models.configure_parser(Parser(MultibodyPlant(0.0)))
+    with pytest.raises(ValueError):
+        models.configure_parser(parser, longer)
 
 
 def test_models_directory_holds_the_package():

@@ -73,25 +73,65 @@ def models_directory() -> Path:
     return Path(drake_grasp.__file__).resolve().parents[1] / "models"
 
 
-def package_xml_path() -> Path:
-    path = models_directory() / "package.xml"
+def generated_models_directory(parameters: Optional[HandArmParameters] = None) -> Path:
+    """The package directory for ``parameters``: ``models/`` for the defaults
+    (the committed files), otherwise the files :func:`generated_model_files`
+    writes for them, in the cache (``$DRAKE_GRASP_CACHE`` or
+    ``~/.cache/drake_grasp``) under a hash of the parameters."""
+    import hashlib
+    import json
+    from dataclasses import asdict
+
+    if parameters is None or parameters == default_parameters():
+        return models_directory()
+    from .manipulability import cache_directory
+
+    key = hashlib.sha256(json.dumps(asdict(parameters), sort_keys=True, default=float).encode()).hexdigest()[:20]
+    directory = cache_directory() / "models" / key
+    if not (directory / "package.xml").is_file():
+        files = generated_model_files(parameters)
+        for relative, text in files.items():
+            if relative != "package.xml":
+                _write_atomically(directory / relative, text)
+        _write_atomically(directory / "package.xml", files["package.xml"])  # last: marks the set complete
+    return directory
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(text)
+    temporary.replace(path)
+
+
+def package_xml_path(parameters: Optional[HandArmParameters] = None) -> Path:
+    path = generated_models_directory(parameters) / "package.xml"
     if not path.is_file():  # pragma: no cover - broken install
         raise OSError(f"the model package is missing: {path}")
     return path
 
 
-def configure_parser(parser):
+def configure_parser(parser, parameters: Optional[HandArmParameters] = None):
     """Register the ``drake_grasp`` package with a ``pydrake`` ``Parser``.
 
     Args:
         parser: ``pydrake.multibody.parsing.Parser``.
+        parameters: the models' parameters; None or the defaults load the
+            committed ``models/``, others the files generated for them
+            (:func:`generated_models_directory`).
 
     Returns:
         the same parser, so ``configure_parser(Parser(plant))`` reads well.
+
+    Raises:
+        ValueError: the parser already maps the package to other models.
     """
     package_map = parser.package_map()
+    path = package_xml_path(parameters)
     if not package_map.Contains(PACKAGE_NAME):
-        package_map.AddPackageXml(str(package_xml_path()))
+        package_map.AddPackageXml(str(path))
+    elif Path(package_map.GetPath(PACKAGE_NAME)).resolve() != path.parent.resolve():
+        raise ValueError("this parser already loads the drake_grasp models of other parameters")
     return parser
 
 
@@ -170,29 +210,32 @@ def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) ->
     )
 
 
-#: Hydroelastic modulus (Pa) and mesh resolution (m) of the compliant
-#: fingertip pads: soft-finger contacts, whose pressure patches carry the
-#: torsional friction a two-finger pinch needs about its grasp axis.
-FINGERTIP_HYDROELASTIC_MODULUS = 2.0e5
-FINGERTIP_RESOLUTION_HINT = 0.005
-#: Resolution of rigid hydroelastic shapes that need one (the circle's
-#: cylinder), m.
-RIGID_RESOLUTION_HINT = 0.005
-
-
-def _proximity(mu: float, hydroelastic: str = "") -> str:
-    """Proximity properties: Coulomb friction ``mu`` and, optionally,
-    ``hydroelastic`` = "rigid" or "compliant" (fingertip pads)."""
+def _proximity(contact, hydroelastic: str = "") -> str:
+    """Proximity properties: Coulomb friction ``contact.friction`` and,
+    optionally, ``hydroelastic`` = "rigid" (with the point-contact stiffness
+    used between two rigid shapes), "compliant" (the fingertip pads) or
+    "table" (a compliant table top, so that a prism standing on it has a
+    pressure patch, not the single point of a rigid-rigid contact, on which
+    it rocks and sinks), with the moduli and resolutions of
+    ``contact`` (:class:`~drake_grasp.hand.parameters.ContactParameters`)."""
+    mu = contact.friction
     extra = ""
     if hydroelastic == "rigid":
         extra = ("<drake:rigid_hydroelastic/>"
-                 f"<drake:mesh_resolution_hint>{_fmt(RIGID_RESOLUTION_HINT)}</drake:mesh_resolution_hint>")
+                 f"<drake:mesh_resolution_hint>{_fmt(contact.rigid_resolution)}</drake:mesh_resolution_hint>"
+                 f"<drake:point_contact_stiffness>{_fmt(contact.rigid_point_stiffness)}</drake:point_contact_stiffness>")
     elif hydroelastic == "compliant":
         extra = (
             "<drake:compliant_hydroelastic/>"
-            f"<drake:hydroelastic_modulus>{_fmt(FINGERTIP_HYDROELASTIC_MODULUS)}</drake:hydroelastic_modulus>"
-            f"<drake:mesh_resolution_hint>{_fmt(FINGERTIP_RESOLUTION_HINT)}</drake:mesh_resolution_hint>"
-            "<drake:hunt_crossley_dissipation>5</drake:hunt_crossley_dissipation>"
+            f"<drake:hydroelastic_modulus>{_fmt(contact.pad_modulus)}</drake:hydroelastic_modulus>"
+            f"<drake:mesh_resolution_hint>{_fmt(contact.pad_resolution)}</drake:mesh_resolution_hint>"
+            f"<drake:hunt_crossley_dissipation>{_fmt(contact.pad_dissipation)}</drake:hunt_crossley_dissipation>"
+        )
+    elif hydroelastic == "table":
+        extra = (
+            "<drake:compliant_hydroelastic/>"
+            f"<drake:hydroelastic_modulus>{_fmt(contact.table_modulus)}</drake:hydroelastic_modulus>"
+            f"<drake:hunt_crossley_dissipation>{_fmt(contact.pad_dissipation)}</drake:hunt_crossley_dissipation>"
         )
     return (
         "<drake:proximity_properties>"
@@ -292,7 +335,7 @@ def _digit_sdf(parameters: HandArmParameters, digit: str) -> str:
                 f'<visual name="{digit}_tip_visual">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
                 f"</radius></sphere></geometry>{_material(_TIP_RGBA)}</visual>"
                 f'<collision name="{digit}_tip_collision">{_pose(tip)}<geometry><sphere><radius>{_fmt(radius)}'
-                f"</radius></sphere></geometry>{_proximity(parameters.contact.friction, 'compliant')}</collision>"
+                f"</radius></sphere></geometry>{_proximity(parameters.contact, 'compliant')}</collision>"
             )
         parts.append(f'<link name="{link_name}">{pose}{body}</link>')
         parts.append(
@@ -316,7 +359,7 @@ def hand_sdf(parameters: HandArmParameters) -> str:
         + f'<visual name="palm_visual">{_pose(center)}<geometry><box><size>{_vec(hand.palm_size)}</size></box>'
         f"</geometry>{_material((0.45, 0.45, 0.50, 1.0))}</visual>"
         + f'<collision name="palm_collision">{_pose(center)}<geometry><box><size>{_vec(hand.palm_size)}</size>'
-        f"</box></geometry>{_proximity(parameters.contact.friction)}</collision>"
+        f"</box></geometry>{_proximity(parameters.contact)}</collision>"
         "</link>"
     )
     digits = "".join(_digit_sdf(parameters, digit) for digit in FINGER_NAMES)
@@ -384,7 +427,7 @@ def table_sdf(parameters: HandArmParameters) -> str:
         + f'<visual name="table_visual">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box></geometry>'
         f"{_material((0.55, 0.40, 0.25, 1.0))}</visual>"
         + f'<collision name="table_collision">{_pose(center)}<geometry><box><size>{_vec(size)}</size></box>'
-        f"</geometry>{_proximity(parameters.contact.friction, 'rigid')}</collision></link>"
+        f"</geometry>{_proximity(parameters.contact, 'table')}</collision></link>"
     )
     return _sdf("table", body)
 
@@ -458,7 +501,7 @@ def object_sdf(planar_object, parameters: HandArmParameters) -> str:
     body = (
         f'<link name="{name}">{inertial}'
         f'<visual name="{name}_visual">{geometry}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
-        f'<collision name="{name}_collision">{geometry}{_proximity(parameters.contact.friction, "rigid")}</collision></link>'
+        f'<collision name="{name}_collision">{geometry}{_proximity(parameters.contact, "rigid")}</collision></link>'
     )
     return _sdf(name, body)
 

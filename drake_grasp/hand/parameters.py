@@ -61,6 +61,15 @@ def _check_limits(owner: str, lower: Tuple[float, ...], upper: Tuple[float, ...]
             raise ValueError(f"{owner}: joint {index} limits must satisfy lower < upper, got ({low}, {high})")
 
 
+def _check_digit(owner: str, digit) -> None:
+    """Four positive link lengths and masses, a positive radius, 4 joint limits."""
+    if len(digit.link_lengths) != 4 or len(digit.link_masses) != 4:
+        raise ValueError(f"{owner}: four link lengths and four link masses are needed")
+    _check_positive(owner, **{f"l{i}": v for i, v in enumerate(digit.link_lengths)})
+    _check_positive(owner, link_radius=digit.link_radius, **{f"mass{i}": v for i, v in enumerate(digit.link_masses)})
+    _check_limits(owner, digit.lower_limits, digit.upper_limits, 4)
+
+
 @dataclass(frozen=True)
 class FingerParameters:
     """A Utah/MIT finger, Appendix C, Fig 16, Eq 52.
@@ -84,14 +93,9 @@ class FingerParameters:
     link_masses: Tuple[float, float, float, float] = (0.02, 0.05, 0.03, 0.02)
 
     def __post_init__(self):
-        if len(self.link_lengths) != 4 or len(self.link_masses) != 4:
-            raise ValueError("FingerParameters: four link lengths and four link masses are needed")
-        _check_positive("FingerParameters", **{f"l{i}": v for i, v in enumerate(self.link_lengths)})
-        _check_positive("FingerParameters", link_radius=self.link_radius,
-                        **{f"mass{i}": v for i, v in enumerate(self.link_masses)})
+        _check_digit("FingerParameters", self)
         if not (math.isfinite(self.phi) and -math.pi / 2 < self.phi < math.pi / 2):
             raise ValueError(f"FingerParameters.phi must lie in (-pi/2, pi/2), got {self.phi!r}")
-        _check_limits("FingerParameters", self.lower_limits, self.upper_limits, 4)
 
 
 @dataclass(frozen=True)
@@ -113,12 +117,7 @@ class ThumbParameters:
     link_masses: Tuple[float, float, float, float] = (0.02, 0.06, 0.04, 0.025)
 
     def __post_init__(self):
-        if len(self.link_lengths) != 4 or len(self.link_masses) != 4:
-            raise ValueError("ThumbParameters: four link lengths and four link masses are needed")
-        _check_positive("ThumbParameters", **{f"l{i}": v for i, v in enumerate(self.link_lengths)})
-        _check_positive("ThumbParameters", link_radius=self.link_radius,
-                        **{f"mass{i}": v for i, v in enumerate(self.link_masses)})
-        _check_limits("ThumbParameters", self.lower_limits, self.upper_limits, 4)
+        _check_digit("ThumbParameters", self)
 
 
 @dataclass(frozen=True)
@@ -274,17 +273,42 @@ class ContactParameters:
     """Contact between fingertips and objects.
 
     Attributes:
-        friction: Coulomb friction coefficient mu (static = dynamic).
+        friction: Coulomb friction coefficient mu (static = dynamic) of every
+            contact surface (a rubber-like pad on a rigid object).
         squeeze_depth: m, how far past the contact point each fingertip
-            target is pushed along the inward normal once the grasp has
-            converged (the squeeze of item 7).
+            target is pushed once the grasp has converged (the squeeze of
+            item 7): with the digits' PD gains it makes a grip of about 2 N
+            per fingertip, 2.5-4 times the weight of the catalog prisms
+            (40-90 g).
+        pad_modulus: Pa, hydroelastic modulus of the compliant fingertip pads
+            (soft-finger contacts, whose pressure patches carry the
+            torsional friction a two-finger pinch needs about its grasp axis).
+        pad_resolution: m, resolution hint of the pads' tetrahedral mesh (one
+            fingertip radius and more: a coarse mesh keeps the contact
+            patches cheap to compute).
+        pad_dissipation: s/m, Hunt-Crossley dissipation of the pads.
+        rigid_resolution: m, resolution hint of rigid hydroelastic shapes that
+            need one (the circle's cylinder).
+        rigid_point_stiffness: N/m, point-contact stiffness of the rigid
+            shapes (objects): where two rigid shapes meet (an object and the
+            palm) the contact is a point contact.
+        table_modulus: Pa, hydroelastic modulus of the compliant table top.
     """
 
     friction: float = 0.8
-    squeeze_depth: float = 0.004
+    squeeze_depth: float = 0.008
+    pad_modulus: float = 2.0e5
+    pad_resolution: float = 0.01
+    pad_dissipation: float = 5.0
+    rigid_resolution: float = 0.005
+    rigid_point_stiffness: float = 1.0e5
+    table_modulus: float = 1.0e7
 
     def __post_init__(self):
-        _check_positive("ContactParameters", friction=self.friction, squeeze_depth=self.squeeze_depth)
+        _check_positive("ContactParameters", friction=self.friction, squeeze_depth=self.squeeze_depth,
+                        pad_modulus=self.pad_modulus, pad_resolution=self.pad_resolution,
+                        pad_dissipation=self.pad_dissipation, rigid_resolution=self.rigid_resolution,
+                        rigid_point_stiffness=self.rigid_point_stiffness, table_modulus=self.table_modulus)
 
 
 @dataclass(frozen=True)

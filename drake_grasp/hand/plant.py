@@ -122,14 +122,15 @@ class HandArm:
 
 
 def add_hand_arm(plant, parser=None, parameters: Optional[HandArmParameters] = None):
-    """Load the hand/arm directives into ``plant`` (not finalized).
+    """Load the hand/arm directives into ``plant`` (not finalized), from the
+    models of ``parameters`` (default: the committed ``models/``).
 
     Returns:
         (arm_instance, hand_instance)
     """
     from pydrake.multibody.parsing import Parser
 
-    parser = configure_parser(parser or Parser(plant))
+    parser = configure_parser(parser or Parser(plant), parameters)
     parser.AddModels(url=HAND_ARM_DIRECTIVES_URL)
     return plant.GetModelInstanceByName("arm"), plant.GetModelInstanceByName("hand")
 
