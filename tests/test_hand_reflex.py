@@ -2,6 +2,7 @@
 finite differences, the fingertip inverse kinematics, the LeafSystem and the
 inclined-plane scenario of Fig 12-13 (short budget)."""
 
+import dataclasses
 import json
 import math
 
@@ -11,10 +12,10 @@ import pytest
 from drake_grasp.cli import main
 from drake_grasp.hand.parameters import FINGER_NAMES
 from drake_grasp.hand.plant import make_hand_arm_plant
-from drake_grasp.hand.scenarios import DEFAULT_ARM_POSTURE, run_inclined_plane
+from drake_grasp.hand.scenarios import DEFAULT_ARM_POSTURE, INCLINED_PLANE_REFLEX, run_inclined_plane
 from drake_grasp.hand.systems import (
-    ManipulabilityReflex, ReflexParameters, _ReflexCore, arm_posture_step, digit_inverse_kinematics,
-    load_models, system_manipulability)
+    ManipulabilityReflex, ReflexParameters, _ReflexCore, arm_posture_step, curvature_normalized_step,
+    digit_inverse_kinematics, load_models, system_manipulability)
 
 
 @pytest.fixture(scope="module")
@@ -88,6 +89,27 @@ def test_normalized_gain_gives_a_step_of_the_chosen_length():
     assert np.all(arm_posture_step(np.zeros(4), 0.01) == 0)
 
 
+def test_curvature_normalized_step():
+    # A concave quadratic M = g.x + x.H.x / 2: the Newton step lands on its
+    # maximum -H^-1 g when that lies within the radius.
+    rng = np.random.default_rng(21)
+    A = rng.normal(size=(3, 3))
+    H = -(A @ A.T + 0.1 * np.eye(3))
+    g = rng.normal(size=3)
+    maximum = -np.linalg.solve(H, g)
+    np.testing.assert_allclose(curvature_normalized_step(g, H, 10 * np.linalg.norm(maximum), 1e-12), maximum,
+                               rtol=1e-9)
+    # Cut to the radius, still an ascent direction.
+    short = curvature_normalized_step(g, H, 0.1 * np.linalg.norm(maximum))
+    assert np.linalg.norm(short) == pytest.approx(0.1 * np.linalg.norm(maximum))
+    assert short @ g > 0
+    # An indefinite Hessian (a saddle): a step of the full radius uphill.
+    saddle = curvature_normalized_step(np.array([1e-3, 1e-3]), np.diag([-1.0, 2.0]), 0.05)
+    assert np.linalg.norm(saddle) == pytest.approx(0.05)
+    assert saddle @ np.array([1e-3, 1e-3]) > 0
+    assert np.all(curvature_normalized_step(np.zeros(2), np.eye(2), 0.05) == 0)
+
+
 @pytest.mark.parametrize("digit", ["finger_2", "thumb"])
 def test_inverse_kinematics_reaches_and_prefers_the_stored_configuration(hand_arm, models, digit):
     kinematics = hand_arm.digits[digit]
@@ -131,32 +153,85 @@ def test_reflex_system_raises_m_sys_and_holds_the_fingertips(hand_arm, models):
     before = reflex.GetOutputPort("manipulability").Eval(reflex_context)[0]
     simulator.AdvanceTo(1.0)
     after = reflex.GetOutputPort("manipulability").Eval(reflex_context)[0]
-    steps = reflex.GetOutputPort("status").Eval(reflex_context)[0]
-    assert steps >= 40
+    steps, settled = reflex.GetOutputPort("status").Eval(reflex_context)
+    # One update per period until the reflex settles.
+    assert steps == 51 or (settled and 1 <= steps < 51)
     assert after > before
     q_final = reflex.GetOutputPort("posture").Eval(reflex_context)
     check = hand_arm.plant.CreateDefaultContext()
     hand_arm.plant.SetPositions(check, q_final)
     assert np.max(np.linalg.norm(hand_arm.fingertip_positions(check, FINGER_NAMES) - targets, axis=1)) < 1e-6
     assert np.linalg.norm(q_final[hand_arm.arm_position_indices] - q_initial[hand_arm.arm_position_indices]) > 1e-3
+    if settled:
+        # Settled, it follows small moves of the targets with the fingers
+        # only, and wakes up (steps again) when they move further.
+        source_context = source.GetMyMutableContextFromRoot(root)
+        nudged = targets + np.array([0.0, 0.0, 0.5 * ReflexParameters().wake_distance])
+        source.get_mutable_source_value(source_context).set_value(nudged.reshape(-1))
+        simulator.AdvanceTo(1.2)
+        assert reflex.GetOutputPort("status").Eval(reflex_context)[0] == steps
+        moved = targets + np.array([0.0, 0.0, 3.0 * ReflexParameters().wake_distance])
+        source.get_mutable_source_value(source_context).set_value(moved.reshape(-1))
+        simulator.AdvanceTo(1.4)
+        assert reflex.GetOutputPort("status").Eval(reflex_context)[0] > steps
+    # hold_posture freezes the arm for good.
+    reflex.hold_posture(reflex.GetMyMutableContextFromRoot(root))
+    arm_now = reflex.GetOutputPort("posture").Eval(reflex_context)[hand_arm.arm_position_indices].copy()
+    source.get_mutable_source_value(source.GetMyMutableContextFromRoot(root)).set_value(
+        (targets + np.array([0.002, 0.0, 0.0])).reshape(-1))
+    simulator.AdvanceTo(simulator.get_context().get_time() + 0.3)
+    np.testing.assert_array_equal(reflex.GetOutputPort("posture").Eval(reflex_context)[hand_arm.arm_position_indices],
+                                  arm_now)
 
 
-def test_inclined_plane_scenario_short_run():
-    result = run_inclined_plane(max_duration=4.0)
+@pytest.fixture(scope="module")
+def inclined_plane():
+    return run_inclined_plane(max_duration=10.0)
+
+
+def test_inclined_plane_scenario(inclined_plane, hand_arm, models):
+    result = inclined_plane
     assert result.palm_plane_angle_before == pytest.approx(math.radians(45.0), abs=1e-6)
     assert result.fingertip_drift < 1e-3
+    assert result.settled and result.steps < 500
     assert result.m_sys_after > result.m_sys_before
-    assert result.palm_plane_angle_after < result.palm_plane_angle_before - math.radians(2.0)
+    # The observed plane is brought towards registration with the model
+    # plane: the palm-plane angle falls to less than half.
+    assert result.palm_plane_angle_after < 0.5 * result.palm_plane_angle_before
     # The waist is held in this scenario.
     assert result.postures[-1][0] == pytest.approx(result.postures[0][0])
     assert result.fingertips_in_hand.shape == (len(result.postures), 4, 3)
+    # The reflex settles at a local maximum of M_sys: no small change of the
+    # moving arm joints (fingers re-solved onto the contacts) raises it.
+    core = _ReflexCore(hand_arm, models, FINGER_NAMES, INCLINED_PLANE_REFLEX)
+    final = result.postures[-1]
+    best = core.evaluate(final, result.targets).total
+    assert best == pytest.approx(result.m_sys_after, rel=1e-9)
+    rng = np.random.default_rng(15)
+    for _ in range(12):
+        trial = final.copy()
+        trial[hand_arm.arm_position_indices[1:]] += rng.normal(0.0, 2e-3, 3)
+        trial, residual = core.solve_fingers(trial, result.targets)
+        if residual < 1e-6:
+            assert core.evaluate(trial, result.targets).total <= best * (1 + 1e-7)
     report = result.to_dict()
     assert report["steps"] == result.steps and report["fingertip_drift_mm"] < 1.0
+
+
+def test_the_curvature_normalized_gain_climbs_the_ridge_the_scalar_gain_crawls_along(inclined_plane):
+    # The same budget of reflex steps as the Newton ascent needed to settle.
+    budget = inclined_plane.times[-1]
+    gradient = run_inclined_plane(reflex=dataclasses.replace(INCLINED_PLANE_REFLEX, ascent="gradient"),
+                                  max_duration=budget)
+    assert not gradient.settled
+    assert gradient.m_sys_after < inclined_plane.m_sys_after
+    assert gradient.palm_plane_angle_after > inclined_plane.palm_plane_angle_after + math.radians(5.0)
 
 
 def test_reflex_command_json_and_figures(tmp_path, capsys):
     assert main(["reflex", "--duration", "1", "--json", "--out", str(tmp_path)]) == 0
     report = json.loads(capsys.readouterr().out)
+    assert report["ascent"] == "newton"
     for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps",
                 "palm_plane_angle_before_deg", "palm_plane_angle_after_deg"):
         assert key in report

@@ -23,6 +23,9 @@ def register(subparsers):
                         help="simulated seconds at most (one reflex step every 0.02 s; default 60)")
     parser.add_argument("--all-arm-joints", action="store_true",
                         help="let the reflex move the waist too (default: shoulder, elbow and wrist)")
+    parser.add_argument("--ascent", choices=("newton", "gradient"), default="newton",
+                        help="gain of Eq 42: curvature-normalized (newton, default) or the scalar "
+                             "normalized gradient")
     parser.add_argument("--out", type=Path, default=None, help="directory for the figures (Fig 11, 12, 13)")
     parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
@@ -39,6 +42,9 @@ def _check(args):
 
 def run(args) -> int:
     _check(args)
+    import dataclasses
+
+    from drake_grasp.io import atomic_write_text, ensure_directory
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
     from drake_grasp.hand.systems import ReflexParameters
 
@@ -49,13 +55,15 @@ def run(args) -> int:
         meshcat = Meshcat()
         if args.meshcat:
             print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    reflex = ReflexParameters() if args.all_arm_joints else INCLINED_PLANE_REFLEX
+    reflex = dataclasses.replace(ReflexParameters() if args.all_arm_joints else INCLINED_PLANE_REFLEX,
+                                 ascent=args.ascent)
     result = run_inclined_plane(math.radians(args.angle), reflex=reflex, max_duration=args.duration,
                                 meshcat=meshcat, record_html=args.html is not None)
     report = result.to_dict()
+    report["ascent"] = args.ascent
     if args.html:
-        args.html.parent.mkdir(parents=True, exist_ok=True)
-        args.html.write_text(result.html)
+        ensure_directory(args.html.parent)
+        atomic_write_text(args.html, result.html)
         report["html"] = str(args.html)
     if args.out:
         from drake_grasp.hand.figures import (
@@ -75,7 +83,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        print(f"reflex on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
+        print(f"reflex ({args.ascent}) on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
               f"({'settled' if report['settled'] else 'step budget reached'})")
         print(f"  fingertip drift          {report['fingertip_drift_mm']:.3g} mm")
         print(f"  M_sys                    {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}")

@@ -16,12 +16,27 @@ The reflex re-postures the arm while the fingertips stay where they touch:
   has the sign of the origin's motion rather than of the fingertip's motion
   relative to the frame. Both are corrected here and checked against finite
   differences;
-* the step is Eq 42, ``Delta theta = K_m dM_sys/d theta``, with the
-  normalized gain ``K_m = alpha / |dM_sys/d theta|`` (a step of length
-  alpha whatever the gradient's size, "normalized gain to improve
-  performance where the gradient gets shallow"); alpha grows after a step
-  that raised M_sys and is halved after one that would not have (the step
-  is then not taken), so the reflex settles;
+* the step is Eq 42, ``Delta theta = K_m dM_sys/d theta``, with one of two
+  normalized gains (``ReflexParameters.ascent``):
+
+  - "gradient": the scalar ``K_m = alpha / |dM_sys/d theta|`` (a step of
+    length alpha whatever the gradient's size, "normalized gain to improve
+    performance where the gradient gets shallow");
+  - "newton" (default): the matrix ``K_m = (-H + lambda I)^-1``, H the
+    Hessian of M_sys in the arm joints (forward differences of the analytic
+    gradient) and lambda the smallest shift that makes ``-H + lambda I``
+    positive definite (Levenberg-Marquardt), the step cut to length alpha.
+    The gradient is normalized by the curvature, not only by its length:
+    M_sys with the fingertips held has a long, narrow ridge in the arm's
+    joint space (on the inclined plane of Fig 12-13 it runs towards the
+    stretched elbow, where the hand's reach ends), on which the scalar gain
+    zig-zags and crawls (45 deg -> 21 deg of palm-plane angle in 3000 steps)
+    while the curvature-normalized step follows it to the maximum in about
+    50 steps;
+
+  alpha (a trust radius) grows after a step that raised M_sys and is halved
+  after one that would not have (the step is then not taken); the reflex
+  settles when alpha, or the Newton step itself, falls below ``min_step``;
 * the finger joints follow from inverse kinematics that keeps each fingertip
   on its target while preferring the max-manipulability configuration: the
   stored configuration of the model's cell, refined by Newton steps with the
@@ -49,6 +64,8 @@ __all__ = [
     "SystemManipulability",
     "system_manipulability",
     "arm_posture_step",
+    "curvature_normalized_step",
+    "ASCENTS",
     "ManipulabilityReflex",
     "load_models",
 ]
@@ -108,6 +125,10 @@ def digit_inverse_kinematics(digit: DigitKinematics, model: Optional[MaxManipula
     return theta, float(np.linalg.norm(error))
 
 
+#: The gains of Eq 42 the reflex can use (see the module docstring).
+ASCENTS = ("newton", "gradient")
+
+
 @dataclass(frozen=True)
 class ReflexParameters:
     """Gains of the manipulability reflex (Eq 42).
@@ -115,13 +136,21 @@ class ReflexParameters:
     Attributes:
         step: initial step length alpha of the normalized gain, rad.
         max_step: largest alpha, rad.
-        min_step: the reflex holds once alpha falls below this, rad.
+        min_step: the reflex holds once alpha (or the Newton step) falls
+            below this, rad.
         growth: factor on alpha after a successful step.
         ik_tolerance: m, a step whose fingertip inverse kinematics misses a
             target by more than this is not taken.
         period: s, time between two reflex steps (one discrete update).
         active_arm_joints: which arm joints (waist, shoulder, elbow, wrist)
             the reflex moves; the others are held.
+        ascent: "newton" (curvature-normalized gain) or "gradient" (the
+            scalar normalized gain), :data:`ASCENTS`.
+        wake_distance: m, a settled reflex steps again once a fingertip
+            target has moved this far from where it settled.
+        hessian_step: rad, the forward-difference step of the Hessian.
+        regularization: the Levenberg-Marquardt shift beyond positive
+            definiteness, relative to the largest curvature.
     """
 
     step: float = 0.01
@@ -131,9 +160,16 @@ class ReflexParameters:
     ik_tolerance: float = 1e-6
     period: float = 0.02
     active_arm_joints: Tuple[bool, bool, bool, bool] = (True, True, True, True)
+    ascent: str = "newton"
+    hessian_step: float = 1e-6
+    regularization: float = 1e-9
+    wake_distance: float = 0.001
 
     def __post_init__(self):
-        for name in ("step", "max_step", "min_step", "ik_tolerance", "period"):
+        if self.ascent not in ASCENTS:
+            raise ValueError(f"ReflexParameters.ascent must be one of {ASCENTS}, got {self.ascent!r}")
+        for name in ("step", "max_step", "min_step", "ik_tolerance", "period", "hessian_step", "regularization",
+                     "wake_distance"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"ReflexParameters.{name} must be positive, got {value!r}")
@@ -188,6 +224,36 @@ def arm_posture_step(gradient, step: float):
     return (step / norm) * gradient
 
 
+def curvature_normalized_step(gradient, hessian, radius: float, regularization: float = 1e-9):
+    """Eq 42 with a curvature-normalized gain: ``Delta theta = (-H + lambda
+    I)^-1 dM_sys/d theta``, cut to length ``radius``.
+
+    lambda is the smallest shift that makes ``-H + lambda I`` positive
+    definite, plus ``regularization`` times the largest curvature
+    (Levenberg-Marquardt): on a concave M_sys this is the Newton step, and
+    along a direction of positive curvature it is a step of length ``radius``.
+
+    Args:
+        gradient: (k,) dM_sys/d theta.
+        hessian: (k, k) d^2 M_sys / d theta^2 (symmetrized here).
+        radius: largest step length, rad.
+        regularization: relative shift (> 0).
+
+    Returns:
+        (k,) step, rad; zero for a zero gradient.
+    """
+    gradient = np.asarray(gradient, float)
+    if not np.any(gradient):
+        return np.zeros_like(gradient)
+    negative = -0.5 * (np.asarray(hessian, float) + np.asarray(hessian, float).T)
+    curvatures = np.linalg.eigvalsh(negative)
+    scale = max(float(np.max(np.abs(curvatures))), np.finfo(float).tiny)
+    shift = max(0.0, -float(curvatures[0])) + regularization * scale
+    step = np.linalg.solve(negative + shift * np.eye(len(gradient)), gradient)
+    length = float(np.linalg.norm(step))
+    return step * (radius / length) if length > radius else step
+
+
 class _ReflexCore:
     """The float computations of the reflex, shared by the system and scripts."""
 
@@ -225,18 +291,43 @@ class _ReflexCore:
         self.hand_arm.plant.SetPositions(self.context, q)
         return q, worst
 
+    def arm_hessian(self, q, targets, gradient):
+        """(k, k) Hessian of M_sys in the active arm joints (fingertips held):
+        forward differences of the analytic gradient ``gradient`` at q."""
+        arm = self.hand_arm.arm_position_indices
+        active = np.flatnonzero(self.parameters.active_arm_joints)
+        h = self.parameters.hessian_step
+        hessian = np.zeros((len(active), len(active)))
+        for column, j in enumerate(active):
+            shifted = np.array(q, float)
+            shifted[arm[j]] += h
+            hessian[:, column] = (self.evaluate(shifted, targets).arm_gradient[active] - gradient[active]) / h
+        return hessian
+
+    def direction(self, q, alpha, targets, current):
+        """The arm step of Eq 42 with the chosen gain, (4,) rad."""
+        mask = np.asarray(self.parameters.active_arm_joints, bool)
+        if self.parameters.ascent == "gradient":
+            return arm_posture_step(current.arm_gradient * mask, alpha)
+        step = np.zeros(len(mask))
+        step[mask] = curvature_normalized_step(current.arm_gradient[mask],
+                                               self.arm_hessian(q, targets, current.arm_gradient),
+                                               alpha, self.parameters.regularization)
+        return step
+
     def step(self, q, alpha, targets):
-        """One reflex step: (q_new, alpha_new, accepted, M_sys before)."""
+        """One reflex step: (q_new, alpha_new, accepted, M_sys before, step length)."""
         current = self.evaluate(q, targets)
         arm = self.hand_arm.arm_position_indices
         trial = np.array(q, float)
-        gradient = current.arm_gradient * np.asarray(self.parameters.active_arm_joints, float)
-        trial[arm] = np.clip(q[arm] + arm_posture_step(gradient, alpha), self.lower[arm], self.upper[arm])
+        step = self.direction(q, alpha, targets, current)
+        trial[arm] = np.clip(q[arm] + step, self.lower[arm], self.upper[arm])
         trial, residual = self.solve_fingers(trial, targets)
         after = self.evaluate(trial, targets)
+        length = float(np.linalg.norm(step))
         if after.total > current.total and residual <= self.parameters.ik_tolerance:
-            return trial, min(alpha * self.parameters.growth, self.parameters.max_step), True, current
-        return np.array(q, float), alpha / 2, False, current
+            return trial, min(alpha * self.parameters.growth, self.parameters.max_step), True, current, length
+        return np.array(q, float), alpha / 2, False, current, length
 
 
 def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], digits: Sequence[str],
@@ -252,8 +343,14 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
         output ``arm_gradient`` (4): dM_sys/dq_arm (Eq 41, corrected).
         output ``status`` (2): steps taken, settled flag.
 
-    State: the posture (discrete), the step length alpha and the status.
-    One periodic update (``parameters.period``) is one reflex step.
+    State: the posture (discrete), the step length alpha, the status, the
+    targets at which the reflex settled and a hold flag. One periodic update
+    (``parameters.period``) is one reflex step. A settled reflex keeps the
+    fingertips on their targets and wakes up (alpha reset) when the targets
+    have moved more than ``parameters.wake_distance`` from where it settled:
+    it runs concurrently with whatever moves the contacts (the grasp
+    estimator, Fig 14). :meth:`hold_posture` stops it for good: the arm is
+    held, the fingers still follow their targets.
     """
     from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -261,6 +358,8 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
     core = _ReflexCore(hand_arm, models, digits, parameters)
     n = len(core.digits)
     num_q = hand_arm.plant.num_positions()
+    if len(np.asarray(q_initial)) != num_q:
+        raise ValueError(f"q_initial needs the plant's {num_q} positions")
 
     class _ManipulabilityReflex(LeafSystem):
         def __init__(self):
@@ -270,6 +369,8 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
             self._posture = self.DeclareDiscreteState(np.asarray(q_initial, float))
             self._alpha = self.DeclareDiscreteState(np.array([parameters.step]))
             self._status = self.DeclareDiscreteState(np.zeros(2))
+            self._anchor = self.DeclareDiscreteState(np.zeros(3 * n))
+            self._held = self.DeclareDiscreteState(np.zeros(1))
             self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._update)
             self.DeclareStateOutputPort("posture", self._posture)
             self.DeclareStateOutputPort("status", self._status)
@@ -277,6 +378,15 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
                                          {self.xd_ticket(), self._targets_port.ticket()})
             self.DeclareVectorOutputPort("arm_gradient", len(hand_arm.arm_position_indices),
                                          self._calc_gradient, {self.xd_ticket(), self._targets_port.ticket()})
+
+        def hold_posture(self, context):
+            """Stop the ascent for good in ``context`` (the reflex's own,
+            mutable): the arm posture is held, the fingers keep their
+            fingertips on the (possibly moving) targets."""
+            context.SetDiscreteState(self._held, np.ones(1))
+            status = context.get_discrete_state(self._status).value().copy()
+            status[1] = 1.0
+            context.SetDiscreteState(self._status, status)
 
         def _targets(self, context):
             return self._targets_port.Eval(context).reshape(n, 3)
@@ -297,21 +407,26 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
             alpha = context.get_discrete_state(self._alpha).value()[0]
             q = context.get_discrete_state(self._posture).value()
             targets = self._targets(context)
+            held = context.get_discrete_state(self._held).value()[0] > 0.5
             if status[1] > 0.5:
-                # Settled: keep the fingertips on their (possibly moving) targets.
-                q_new, _ = core.solve_fingers(q, targets)
-                discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
-                return
-            q_new, alpha_new, _, _ = core.step(q, alpha, targets)
+                anchor = context.get_discrete_state(self._anchor).value().reshape(n, 3)
+                moved = float(np.max(np.linalg.norm(targets - anchor, axis=1)))
+                if held or moved <= parameters.wake_distance:
+                    # Settled: keep the fingertips on their targets.
+                    q_new, _ = core.solve_fingers(q, targets)
+                    discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
+                    return
+                status[1], alpha = 0.0, parameters.step  # the contacts moved: wake up
+            q_new, alpha_new, _, _, length = core.step(q, alpha, targets)
             q_new, _ = core.solve_fingers(q_new, targets)
             status[0] += 1
-            if alpha_new < parameters.min_step:
+            if alpha_new < parameters.min_step or length < parameters.min_step:
                 status[1] = 1.0
+                discrete_state.get_mutable_vector(self._anchor).SetFromVector(targets.reshape(-1))
             discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
             discrete_state.get_mutable_vector(self._alpha).SetFromVector([alpha_new])
             discrete_state.get_mutable_vector(self._status).SetFromVector(status)
 
     system = _ManipulabilityReflex()
     system.set_name("manipulability_reflex")
-    assert num_q == len(np.asarray(q_initial))
     return system
