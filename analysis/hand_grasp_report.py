@@ -1,13 +1,27 @@
 """Does the grasp hold? Every catalog object with 2, 3 and 4 fingers
-(item 7): prints one line per run and writes a JSON list under --out.
+(item 7), for each squeeze direction: prints one line per run and writes a
+JSON list under --out (rewritten after every run, so a long report can be
+resumed with --resume).
+
+Columns: estimator convergence (by its own criterion, in the loop) and
+steps; exact epsilon_S of the measured contacts; the reflex's M_sys at the
+start, when the grasp is formed, and for the formed contacts with the arm
+where it started; the friction numbers (largest angle between a contact
+normal and the internal squeeze line, against atan(mu); the Ferrari-Canny
+quality of the measured contacts with friction mu); the fingertips' normal
+forces and the largest share of the Coulomb cone used during the
+perturbations; held, displacement and rotation; the real-time factor (CPU).
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
+        [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--resume]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from pathlib import Path
 
@@ -17,28 +31,59 @@ except ImportError:  # pragma: no cover
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
+def _line(row: dict) -> str:
+    cone = row["friction_cone_angle_deg"]
+    return (f"{row['object']:19s} {row['fingers']} {row['squeeze_direction']:8s} "
+            f"{'T' if row['converged'] else 'F'} {row['steps']:4d} {row['epsilon_measured']:8.2e} "
+            f"{row['m_sys_before'] * 1e4:6.3f} {row['m_sys_after'] * 1e4:6.3f} {row['m_sys_without_reflex'] * 1e4:6.3f} "
+            f"{max(row['grasp_line_angles_deg']):5.1f}/{cone:4.1f} {row['force_closure_quality']:5.3f} "
+            f"{min(row['normal_forces_N']):4.2f} {row['friction_use_perturbations']:5.2f} "
+            f"{str(row['held']):5s} {row['displacement_mm']:8.3g} {row['rotation_deg']:7.3g} "
+            f"{row['cpu_real_time_factor']:5.2f}")
+
+
+HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* line/cone  FCq   "
+          "Nmin  use  held  disp[mm] rot[deg]  RTF")
+
+
 def main() -> None:
-    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS, GraspParameters, run_grasp
     from drake_grasp.objects import catalog_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))
     parser.add_argument("--objects", nargs="+", default=None)
     parser.add_argument("--fingers", nargs="+", type=int, default=[2, 3, 4])
+    parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
+    parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     args = parser.parse_args()
-    rows = []
-    print(f"{'object':20s} n conv steps  eps_S    held  disp[mm] rot[deg] track[mm] RTF")
-    for name in args.objects or catalog_names():
-        for n in args.fingers:
-            result = run_grasp(name, n)
-            row = result.to_dict()
-            rows.append(row)
-            print(f"{name:20s} {n} {str(row['converged'])[0]:4s} {row['steps']:5d} {row['epsilon']:8.2e} "
-                  f"{str(row['held']):5s} {row['displacement_mm']:8.3g} {row['rotation_deg']:8.3g} "
-                  f"{row['fingertip_drift_mm']:8.3g} {row['real_time_factor']:5.2f}", flush=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(rows, indent=2))
-    print(f"wrote {args.out}")
+    rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
+    done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
+    print(HEADER)
+    for row in rows:
+        print(_line(row))
+    for squeeze in args.squeeze:
+        for name in args.objects or catalog_names():
+            for n in args.fingers:
+                if (name, n, squeeze) in done:
+                    continue
+                row = run_grasp(name, n, grasp=GraspParameters(squeeze_direction=squeeze)).to_dict()
+                rows.append(row)
+                print(_line(row), flush=True)
+                args.out.parent.mkdir(parents=True, exist_ok=True)
+                temporary = args.out.with_name(args.out.name + ".tmp")
+                temporary.write_text(json.dumps(rows, indent=1))
+                os.replace(temporary, args.out)
+    for squeeze in args.squeeze:
+        mine = [r for r in rows if r["squeeze_direction"] == squeeze]
+        held = sum(r["held"] for r in mine)
+        converged = sum(r["converged"] for r in mine)
+        print(f"squeeze {squeeze}: held {held}/{len(mine)}, estimator converged {converged}/{len(mine)}, "
+              f"real-time factor (CPU) min {min(r['cpu_real_time_factor'] for r in mine):.2f} "
+              f"median {sorted(r['cpu_real_time_factor'] for r in mine)[len(mine) // 2]:.2f}"
+              if mine else f"squeeze {squeeze}: no runs")
+    print(f"wrote {args.out}; friction cone half-angle atan(mu) = "
+          f"{math.degrees(math.atan(rows[0]['friction'])) if rows else float('nan'):.1f} deg")
 
 
 if __name__ == "__main__":

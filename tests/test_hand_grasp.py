@@ -6,9 +6,13 @@ import math
 import numpy as np
 import pytest
 
+from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
+from drake_grasp.estimator import EstimatorParameters
 from drake_grasp.hand.grasp import (
-    ENGAGED_DIGITS, GraspParameters, build_grasp_diagram, project_on_boundary, run_grasp)
+    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, GraspParameters, build_grasp_diagram,
+    fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
+    rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
 from drake_grasp.objects import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
@@ -41,20 +45,114 @@ def test_the_same_diagram_serves_three_and_four_fingers(fingers):
 
     handles = build_grasp_diagram("square", fingers)
     assert handles.digits == ENGAGED_DIGITS[fingers]
-    assert handles.integrator.GetInputPort("psi_measured").size() == fingers
+    assert handles.measurement.GetOutputPort("psi_measured").size() == fingers
     assert handles.reflex.GetInputPort("fingertip_targets").size() == 3 * fingers
-    # Every input of the Diagram is connected inside it.
+    # No input of the Diagram is left for a caller.
     assert handles.diagram.num_input_ports() == 0
     simulator = Simulator(handles.diagram)
     root = simulator.get_mutable_context()
-    plant_context = handles.plant.GetMyMutableContextFromRoot(root)
-    q = handles.q_initial
-    handles.plant.SetPositions(plant_context, handles.plant.GetModelInstanceByName("arm"), q[:4])
-    handles.plant.SetPositions(plant_context, handles.plant.GetModelInstanceByName("hand"), q[4:20])
-    handles.plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
+    set_initial_state(handles, root)
     measured = handles.measurement.GetOutputPort("psi_measured").Eval(handles.measurement.GetMyContextFromRoot(root))
     # The fingertips start on their targets: measured = initial configuration.
     np.testing.assert_allclose(np.angle(np.exp(1j * (measured - handles.psi0))), 0.0, atol=0.02)
+    # The behaviours read the configuration measured in the plant, not the
+    # integrator's own state.
+    force_closure = handles.wrench_closure.force_closure
+    seen = force_closure.GetInputPort("psi").Eval(force_closure.GetMyContextFromRoot(root))
+    np.testing.assert_array_equal(seen, measured)
+    assert not handles.integrator.GetInputPort("psi_measured").HasValue(handles.integrator.GetMyContextFromRoot(root))
+
+
+def test_initial_contacts_leave_the_vertices():
+    hexagon = get_object("regular_hexagon")
+    # (pi, 0) lies on two vertices of the hexagon: each contact moves into the
+    # face that starts at its vertex (the face the vertex belongs to).
+    theta = initial_contact_angles(hexagon, 2)
+    np.testing.assert_allclose(theta, [math.pi + VERTEX_CLEARANCE, VERTEX_CLEARANCE])
+    assert list(hexagon.face_index(theta)) == [3, 0]
+    distance = np.abs(np.angle(np.exp(1j * (theta[:, None] - hexagon.vertex_angles[None, :]))))
+    assert distance.min() >= VERTEX_CLEARANCE - 1e-12
+    # Angles away from the vertices, and the circle, are left as they are.
+    np.testing.assert_array_equal(initial_contact_angles(get_object("square"), 2), [math.pi, 0.0])
+    np.testing.assert_array_equal(initial_contact_angles(get_object("circle"), 4), INITIAL_CONTACT_ANGLES[4])
+
+
+def test_squeeze_directions():
+    square = get_object("square")
+    theta = np.array([math.pi, 0.3, -0.4])
+    points, normals = square.contact_point(theta), square.inward_normal(theta)
+    normal = squeeze_displacements(points, normals, 0.008, "normal")
+    np.testing.assert_allclose(normal, 0.008 * normals)
+    internal = squeeze_displacements(points, normals, 0.008, "internal")
+    # An internal force: the displacements sum to zero, point towards the
+    # contacts' centroid and have mean length squeeze_depth.
+    np.testing.assert_allclose(internal.sum(axis=0), 0.0, atol=1e-15)
+    towards = points.mean(axis=0) - points
+    assert np.all(np.einsum("ij,ij->i", internal, towards) > 0)
+    assert np.mean(np.linalg.norm(internal, axis=1)) == pytest.approx(0.008)
+    # Two contacts: along the line joining them.
+    two = squeeze_displacements(points[:2], normals[:2], 0.008, "internal")
+    line = (points[1] - points[0]) / np.linalg.norm(points[1] - points[0])
+    np.testing.assert_allclose(two[0], 0.008 * line, atol=1e-15)
+    with pytest.raises(ValueError):
+        squeeze_displacements(points, normals, 0.008, "sideways")
+    with pytest.raises(ValueError):
+        GraspParameters(squeeze_direction="sideways")
+
+
+def test_fingertip_centres_touch_the_surface():
+    # Contacts further than VERTEX_ROUNDING from the vertices.
+    pentagon = get_object("square")
+    theta = np.array([math.pi - 0.2, 0.1])
+    radii = np.array([0.009, 0.008])
+    centres = fingertip_centres(pentagon, theta, radii, 0.004)
+    points, normals = pentagon.contact_point(theta), pentagon.inward_normal(theta)
+    np.testing.assert_allclose(centres, points - (radii + 0.004)[:, None] * normals)
+    # The centre projects back onto its contact point and coordinate.
+    closest, measured = project_on_boundary(pentagon, centres)
+    np.testing.assert_allclose(closest, points, atol=1e-12)
+    np.testing.assert_allclose(measured, np.angle(np.exp(1j * theta)), atol=1e-12)
+    squeezed = fingertip_centres(pentagon, theta, radii, 0.0, 0.008, "internal")
+    np.testing.assert_allclose(squeezed, points - radii[:, None] * normals
+                               + squeeze_displacements(points, normals, 0.008, "internal"))
+
+
+@pytest.mark.parametrize("name", ["regular_triangle", "irregular_triangle", "square", "trapezoid", "circle"])
+def test_fingertip_targets_go_round_the_corners(name):
+    # The fingertip (radius 9 mm, 4 mm off the surface) moving in straight
+    # lines between the targets of contact steps of 0.05 rad never reaches
+    # into the object, also where a contact crosses a vertex (on a triangle
+    # the inward normal turns by 120 deg there).
+    planar_object = get_object(name)
+    radius = 0.009
+    theta = np.arange(0.0, 2 * math.pi + 0.05, 0.05)
+    centres = fingertip_centres(planar_object, theta, radius, 0.004)
+    path = np.concatenate([np.linspace(a, b, 40) for a, b in zip(centres[:-1], centres[1:])])
+    closest, _ = project_on_boundary(planar_object, path)
+    assert np.min(np.linalg.norm(path - closest, axis=1)) > radius
+    # Away from the vertices the targets sit on the faces' normals.
+    normals = rounded_normals(planar_object, theta)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+    if hasattr(planar_object, "vertices"):
+        points = planar_object.contact_point(theta)
+        far = np.min(np.linalg.norm(points[:, None, :] - planar_object.vertices[None], axis=-1), axis=1) > 0.0151
+        np.testing.assert_allclose(normals[far], planar_object.inward_normal(theta)[far], atol=1e-12)
+        assert not np.all(far)
+
+
+def test_grasp_line_angles_and_friction_use():
+    # Opposite faces: the normals lie on the grasp line; two faces of the
+    # regular triangle: 30 deg off it (inside a cone of atan(0.8) = 38.7 deg).
+    np.testing.assert_allclose(grasp_line_angles(get_object("square"), np.array([math.pi, 0.0])), 0.0, atol=1e-12)
+    np.testing.assert_allclose(grasp_line_angles(get_object("regular_triangle"), np.array([math.pi, 0.0])),
+                               math.radians(30.0), atol=1e-9)
+    normals = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
+    forces = np.array([[2.0, 0, 0], [0.8, 1.0, 0], [0, 0, -1.0]])
+    normal, angle, use = friction_use(forces, normals, 0.8)
+    np.testing.assert_allclose(normal, [2.0, 1.0, -1.0])
+    np.testing.assert_allclose(angle[:2], [0.0, math.atan(0.8)])
+    np.testing.assert_allclose(use[:2], [0.0, 1.0])
+    assert use[2] == math.inf  # pulling, not pushing
 
 
 @pytest.fixture(scope="module")
@@ -64,49 +162,97 @@ def pentagon_two_fingers():
 
 def test_two_fingered_grasp_of_the_irregular_pentagon(pentagon_two_fingers):
     result = pentagon_two_fingers
+    # The estimator converges by its own criterion (default tolerance) on
+    # the contacts read back from the plant.
     assert result.converged and result.steps > 5
-    # The estimator used the plant's contact configuration: it ends near it.
-    gap = np.angle(np.exp(1j * (result.psi_final - result.logs["psi_measured"][1][:, 0])))
-    assert np.all(np.isfinite(gap))
+    handles = result.handles
+    integrator = handles.integrator
+    assert integrator.tolerance == EstimatorParameters().tolerance
+    # The behaviours evaluate the measured configuration.
+    assert result.estimator_loop == "gradient_at_measured"
+    times, measured_log = result.logs["psi_measured"]
     _, psi_log = result.logs["psi"]
-    _, measured_log = result.logs["psi_measured"]
-    k = np.searchsorted(result.logs["psi"][0], result.convergence_time) - 1
+    k = np.searchsorted(times, result.convergence_time) - 1
     assert np.max(np.abs(np.angle(np.exp(1j * (psi_log[:, k] - measured_log[:, k]))))) < 0.05
-    # Exact eps_S of the final configuration is what the result reports.
-    expected = float(np.asarray(sufficiency(exact_wrench(get_object("irregular_pentagon"),
-                                                         result.psi_final.reshape(1, -1, 1)).w,
-                                            np.zeros(3))).ravel()[0])
-    assert result.epsilon == pytest.approx(expected)
+    # At convergence the gradient of the measured contacts is below the
+    # tolerance over the gain (one step smaller than the tolerance).
+    pentagon = get_object("irregular_pentagon")
+    step = wrench_closure_step(pentagon, result.psi_measured_final.reshape(-1, 1), np.zeros(3), 0.1,
+                               EstimatorParameters().composition(), EstimatorParameters().floor)
+    assert np.max(np.abs(step.step)) < 5 * EstimatorParameters().tolerance
+    # Exact eps_S of the final configurations are what the result reports.
+    for theta, value in ((result.psi_final, result.epsilon), (result.psi_measured_final, result.epsilon_measured)):
+        expected = float(np.asarray(sufficiency(exact_wrench(pentagon, theta.reshape(1, -1, 1)).w,
+                                                np.zeros(3))).ravel()[0])
+        assert value == pytest.approx(expected)
     assert result.fingertip_drift < 0.01
-    # Item 7: the object stays in the hand under gravity and perturbations.
+    # The arm is held once the grasp is formed: the palm does not move in
+    # the world during the hold and the perturbations.
+    plant_times, states = result.logs["plant_state"]
+    after = plant_times > result.formation_time + 0.05
+    arm = handles.hand_arm.arm_position_indices
+    assert np.ptp(states[arm][:, after], axis=1).max() < 2e-3
+    # Item 7: the object stays in the hand under gravity and perturbations,
+    # with the fingertips pressing (positive normal forces) inside their
+    # friction cones.
     assert result.held
     assert result.max_displacement <= 0.005 and result.max_rotation <= math.radians(3.0)
+    assert np.all(result.normal_forces > 0.1)
+    assert result.friction_use_hold < 1.0
     report = result.to_dict()
-    for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps", "epsilon", "held", "displacement_mm"):
+    for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps", "epsilon", "held", "displacement_mm",
+                "grasp_line_angles_deg", "friction_cone_angle_deg", "normal_forces_N"):
         assert key in report
+    assert report["friction_cone_angle_deg"] == pytest.approx(math.degrees(math.atan(result.friction)))
 
 
 def test_grasp_figure(pentagon_two_fingers, tmp_path):
     from drake_grasp.hand.figures import figure_grasp, save
 
-    path = save(figure_grasp(pentagon_two_fingers), tmp_path / "fig15.png")
+    figure = figure_grasp(pentagon_two_fingers)
+    assert len(figure.axes) == 3
+    # (C): one line per arm joint over the logged times.
+    lines = figure.axes[2].get_lines()
+    assert len(lines) >= 4 and len(lines[0].get_xdata()) == len(pentagon_two_fingers.logs["plant_state"][0])
+    path = save(figure, tmp_path / "fig15.png")
     assert path.stat().st_size > 5000
 
 
-def test_a_grasp_with_point_contacts_and_no_squeeze_is_not_held():
-    # Without the hold the result says nothing about holding.
-    result = run_grasp("square", 2, grasp=GraspParameters(max_estimation_time=0.4), test_hold=False)
-    assert not result.held and math.isnan(result.max_displacement)
+def test_without_a_squeeze_the_object_falls():
+    # The hold test can fail: fingertips that only touch (a squeeze of a
+    # micrometre) do not hold the prism once the table is taken away.
+    import dataclasses
+
+    from drake_grasp.hand.parameters import ContactParameters, default_parameters
+
+    parameters = dataclasses.replace(default_parameters(), contact=ContactParameters(squeeze_depth=1e-6))
+    grasp = GraspParameters(max_estimation_time=0.2, squeeze_time=0.1, hold_time=0.4, perturbation_duration=0.02)
+    result = run_grasp("square", 2, parameters=parameters, grasp=grasp)
+    assert not result.held
+    assert result.hold_displacement > 0.005
 
 
 def test_simulate_command(capsys, tmp_path):
-    assert main(["simulate", "--object", "irregular_pentagon", "--fingers", "2", "--no-hold", "--json",
-                 "--out", str(tmp_path)]) == 0
-    report = json.loads(capsys.readouterr().out)
+    assert main(["simulate", "--object", "irregular_pentagon", "--fingers", "2", "--no-hold", "--squeeze", "internal",
+                 "--json", "--out", str(tmp_path)]) == 0
+
+    def no_constants(name):
+        raise AssertionError(f"not strict JSON: {name}")
+
+    report = json.loads(capsys.readouterr().out, parse_constant=no_constants)
     assert report["object"] == "irregular_pentagon" and report["fingers"] == 2
+    assert report["squeeze_direction"] == "internal"
     for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps", "epsilon", "held", "displacement_mm"):
         assert key in report
+    # Without the hold test nothing is said about holding.
+    assert report["held"] is False and report["displacement_mm"] is None
+    pentagon = get_object("irregular_pentagon")
+    theta = np.array(report["theta_final"]).reshape(1, -1, 1)
+    assert report["epsilon"] == pytest.approx(float(np.asarray(sufficiency(exact_wrench(pentagon, theta).w,
+                                                                            np.zeros(3))).ravel()[0]))
     assert (tmp_path / "fig15_irregular_pentagon_2.png").is_file()
+    saved = json.loads((tmp_path / "simulate_irregular_pentagon_2.json").read_text())
+    assert saved["steps"] == report["steps"]
 
 
 def test_simulate_command_rejects_bad_input(capsys):

@@ -23,28 +23,64 @@ def register(subparsers):
     parser.add_argument("--seed", type=int, default=None,
                         help="perturb the initial contact angles by N(0, 0.2 rad) with this seed "
                              "(default: the nominal initial contacts)")
+    parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
+                        help="squeeze along the contact normals (default) or along the grasp's internal "
+                             "force (towards the contacts' centroid)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
     parser.add_argument("--out", type=Path, default=None, help="directory for Fig 15 and the JSON result")
     parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
+
+
+def _progress(args):
+    """A tqdm bar over the grasp-formation budget on stderr (terminal only,
+    off with --quiet) and the callable run_grasp reports simulated time to."""
+    from drake_grasp.experiments.progress import progress_bar
+    from drake_grasp.hand.grasp import GraspParameters
+
+    bar = progress_bar(GraspParameters().max_estimation_time, "grasp formation [simulated s]", args.quiet)
+    done = [0.0]
+
+    def report(t):
+        bar.update(max(0.0, t - done[0]))
+        done[0] = max(done[0], t)
+
+    return bar, report
+
+
+def json_ready(value):
+    """``value`` with every non-finite float replaced by None (strict JSON)."""
+    import math
+
+    if isinstance(value, dict):
+        return {key: json_ready(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def run(args) -> int:
     import numpy as np
 
+    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
     from drake_grasp.objects import catalog_names, get_object
 
     try:
         get_object(args.object)
     except (KeyError, ValueError):
         raise ValueError(f"unknown object {args.object!r}; choose one of: {', '.join(catalog_names())}")
-    from drake_grasp.hand.grasp import INITIAL_CONTACT_ANGLES, run_grasp
+    from drake_grasp.hand.grasp import GraspParameters, initial_contact_angles, run_grasp
 
-    theta0 = np.array(INITIAL_CONTACT_ANGLES[args.fingers])
+    planar_object = get_object(args.object)
+    theta0 = initial_contact_angles(planar_object, args.fingers)
     if args.seed is not None:
-        theta0 = theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape)
+        theta0 = initial_contact_angles(
+            planar_object, args.fingers, theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
     meshcat = None
     if args.meshcat or args.html:
         from pydrake.geometry import Meshcat
@@ -52,31 +88,41 @@ def run(args) -> int:
         meshcat = Meshcat()
         if args.meshcat:
             print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    result = run_grasp(args.object, args.fingers, theta0=theta0, meshcat=meshcat,
-                       record_html=args.html is not None, test_hold=not args.no_hold)
-    report = result.to_dict()
+    bar, report_time = _progress(args)
+    try:
+        result = run_grasp(args.object, args.fingers, grasp=GraspParameters(squeeze_direction=args.squeeze),
+                           theta0=theta0, meshcat=meshcat, record_html=args.html is not None,
+                           test_hold=not args.no_hold, progress=report_time)
+    finally:
+        bar.close()
+    report = json_ready(result.to_dict())
     report["seed"] = args.seed
     if args.html:
-        args.html.parent.mkdir(parents=True, exist_ok=True)
-        args.html.write_text(result.html)
+        ensure_directory(args.html.parent)
+        atomic_write_text(args.html, result.html)
         report["html"] = str(args.html)
     if args.out:
         from drake_grasp.hand.figures import figure_grasp, save
 
         path = save(figure_grasp(result), args.out / f"fig15_{args.object}_{args.fingers}.png")
         report["figures"] = [str(path)]
-        (args.out / f"simulate_{args.object}_{args.fingers}.json").write_text(json.dumps(report, indent=2))
+        atomic_write_json(args.out / f"simulate_{args.object}_{args.fingers}.json", report)
     if args.json:
         print(json.dumps(report, indent=2))
     else:
         print(f"{args.object}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
               f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
+        print(f"  exact eps_S (measured) {report['epsilon_measured']:.3g}")
         print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
-        print(f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}")
+        unmoved = report["m_sys_without_reflex"]
+        print(f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g} "
+              f"(same contacts, arm unmoved: {'out of reach' if unmoved is None else f'{unmoved:.6g}'})")
+        print(f"  grasp-line angles      {', '.join(f'{a:.1f}' for a in report['grasp_line_angles_deg'])} deg "
+              f"(friction cone {report['friction_cone_angle_deg']:.1f} deg)")
         if not args.no_hold:
             print(f"  held                   {report['held']} (displacement {report['displacement_mm']:.3g} mm, "
-                  f"rotation {report['rotation_deg']:.3g} deg)")
-        print(f"  real-time factor       {report['real_time_factor']:.2f}")
+                  f"rotation {report['rotation_deg']:.3g} deg; squeeze {args.squeeze})")
+        print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")
     return 0

@@ -24,10 +24,12 @@ __all__ = [
 
 
 def save(figure, path) -> Path:
+    """Write ``figure`` to ``path`` (PNG, atomically; the folder is created)."""
+    from drake_grasp.io import atomic_save_figure, ensure_directory
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=120, bbox_inches="tight")
-    return path
+    ensure_directory(path.parent)
+    return atomic_save_figure(figure, path, dpi=120, bbox_inches="tight")
 
 
 def figure_max_manipulability(models: Dict[str, object]):
@@ -154,7 +156,7 @@ def figure_grasp(result):
     hand_arm = handles.hand_arm
     plant = handles.plant
     object_start = plant.GetBodyByName(handles.planar_object.name).floating_positions_start()
-    until = np.searchsorted(times, result.convergence_time, side="right") - 1
+    until = np.searchsorted(times, result.formation_time, side="right") - 1
     until = max(0, min(until, len(times) - 1))
 
     def X_WO_at(k):
@@ -212,7 +214,9 @@ def figure_grasp(result):
     names = ("waist", "shoulder", "elbow", "wrist")
     for j, name in enumerate(names):
         axes_c.plot(times, states[hand_arm.arm_position_indices[j]], label=name)
-    axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="converged")
+    axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
+    if result.formation_time > result.convergence_time:
+        axes_c.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
     axes_c.set_xlabel("t [s]")
     axes_c.set_ylabel("arm joint [rad]")
     axes_c.set_title("(C) arm angles during grasp formation")

@@ -6,27 +6,39 @@ One Diagram (:func:`build_grasp_diagram`):
   the Luce composition (:func:`drake_grasp.diagrams.add_wrench_closure`) and
   the contact-configuration integrator (Eq 37) of
   :mod:`drake_grasp.systems` -- for the contacts of the engaged digits;
-- :class:`ContactMeasurement`: the contact configuration the estimator steps
-  from, read back from the plant: each engaged fingertip's position,
-  projected on the object (its polar angle about the area centroid in the
-  object's plane), into the integrator's ``psi_measured`` port;
-- :class:`FingertipTargets`: fingertip targets from the contact
-  configuration on the object (contact point and inward normal of
-  :mod:`drake_grasp.objects`, the fingertip sphere's centre off the surface
-  by its radius plus a stand-off while the estimator runs, pressed in by
-  ``squeeze_depth`` once it has converged);
+- :func:`ContactMeasurement`: the contact configuration read back from the
+  plant: each engaged fingertip's centre projected on the object (the
+  closest boundary point in the object's plane and its polar angle about
+  the area centroid). By default (:data:`ESTIMATOR_LOOPS`) the behaviours
+  evaluate this measured configuration and the integrator accumulates the
+  commanded one, so the estimator's own convergence test (max |Delta psi|
+  below the default tolerance, 1e-4 rad) holds in the loop whatever the
+  fingers' tracking error;
+- :func:`FingertipTargets`: fingertip targets from the commanded contact
+  configuration (:func:`fingertip_centres`: the fingertip sphere's centre
+  off the contact point by its radius plus a stand-off while the estimator
+  runs, along normals that turn round the vertices so that a contact
+  crossing a corner does not drag the fingertip through it; squeezed by
+  ``squeeze_depth`` once the grasp is formed, along the contact normals or
+  along the grasp's internal force, :data:`SQUEEZE_DIRECTIONS`);
 - the manipulability reflex (:mod:`drake_grasp.hand.systems`) running
-  concurrently, re-posturing the arm and solving the finger joints;
+  concurrently, re-posturing the arm and solving the finger joints (it
+  settles when M_sys stops rising and wakes up when the contacts move);
 - a discrete ``MultibodyPlant`` with ``SceneGraph``: the hand/arm driven by
   position-controlled (PD) actuators, the table, the object as a free prism
-  with gravity and Coulomb friction.
+  with gravity and Coulomb friction; hydroelastic contact (compliant
+  fingertip pads and table top, rigid objects), SAP, 2 ms steps.
 
 The hand/arm is gravity-compensated (gravity is disabled for its model
 instances, as a gravity-compensating controller would do), the object is
-not. After convergence and the squeeze, the table is taken away (its
-contact with the object is filtered out in the SceneGraph context) and the
-object must stay in the hand for 2 s and under a set of perturbation
-wrenches (:data:`PERTURBATIONS`).
+not. The initial contacts avoid the vertices (:func:`initial_contact_angles`).
+Once the estimator has converged and the reflex has settled the grasp is
+formed: the arm posture is held, the fingers squeeze, the table is taken
+away (its contact with the object is filtered out in the SceneGraph
+context) and the object must stay in the hand -- displacement and rotation
+relative to the palm within 5 mm and 3 deg -- for 2 s and under a set of
+perturbation wrenches (:data:`PERTURBATIONS`). The result reports the
+friction numbers that decide it (:class:`GraspResult`).
 """
 
 from __future__ import annotations
@@ -43,13 +55,27 @@ from .systems import ReflexParameters, _ReflexCore, ManipulabilityReflex, load_m
 
 __all__ = [
     "ENGAGED_DIGITS",
+    "ESTIMATOR_LOOPS",
     "INITIAL_CONTACT_ANGLES",
     "PERTURBATIONS",
+    "SQUEEZE_DIRECTIONS",
+    "VERTEX_CLEARANCE",
+    "VERTEX_ROUNDING",
     "GraspParameters",
     "GraspResult",
     "build_grasp_diagram",
+    "fingertip_centres",
+    "fingertip_contact_forces",
+    "friction_use",
+    "grasp_line_angles",
+    "initial_contact_angles",
+    "project_on_boundary",
+    "rounded_normals",
     "run_grasp",
+    "set_initial_state",
     "solve_arm_for_palm",
+    "squeeze_displacements",
+    "tip_radii",
 ]
 
 #: Which digits hold the n contacts (contact k <-> digit k).
@@ -81,10 +107,68 @@ PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float
 )
 
 
-#: Convergence tolerance of the estimator in the loop, rad: it steps from
-#: the measured contact configuration, which carries the fingers' tracking
-#: error, so the free-running default (1e-4) is loosened.
-LOOP_TOLERANCE = 5e-4
+#: rad: a nominal initial contact angle closer than this to a vertex of a
+#: polygon (its polar angle about the area centroid) is moved this far into
+#: the face that starts at the vertex (counter-clockwise, the face the vertex
+#: belongs to, DESIGN.md). A contact on a vertex is a degenerate start: on
+#: the regular hexagon (pi, 0) puts both contacts on vertices, the measured
+#: angle 0 reads as -1e-17 (the face before), the two faces' normals are
+#: 120 deg apart with the moments balanced, both behaviours have a zero
+#: gradient there and the estimator stops at epsilon_S = 0.25 beside the
+#: parallel faces (epsilon_S = 0).
+VERTEX_CLEARANCE = 0.15
+
+#: How the fingers squeeze once the estimator has converged (item 7):
+#: "normal" -- each fingertip is pressed ``squeeze_depth`` along its inward
+#: contact normal (the issue's squeeze); "internal" -- along the grasp's
+#: internal force: towards the centroid of the contact points, displacements
+#: ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|``, which sum to zero
+#: (for two contacts, along the line joining them). On faces that are not
+#: parallel the normal squeeze has a net force that friction or the object's
+#: motion must take up; the internal squeeze has none.
+SQUEEZE_DIRECTIONS = ("normal", "internal")
+
+#: m: over this distance on either side of a vertex the fingertip targets
+#: turn round the corner (:func:`rounded_normals`).
+VERTEX_ROUNDING = 0.015
+
+#: How the contact configuration read back from the plant enters the
+#: estimator. "gradient_at_measured": the force-closure, moment-closure and
+#: composition systems evaluate the measured configuration (faces, errors and
+#: gradients of the contacts the hand has), and the integrator accumulates
+#: the commanded configuration, psi <- psi - K_WC grad(psi_measured) (Eq 37);
+#: its fixed points are configurations whose *measured* gradient vanishes,
+#: whatever the fingers' tracking error, and its convergence test is the
+#: estimator's own (max |Delta psi| < tolerance). "step_from_measured": the
+#: gradient at the estimate, the step from the measured configuration,
+#: psi <- psi_measured - K_WC grad(psi); with a tracking error e its fixed
+#: point has a step of size e, so it converges only when e < tolerance.
+ESTIMATOR_LOOPS = ("gradient_at_measured", "step_from_measured")
+
+
+def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearance: float = VERTEX_CLEARANCE):
+    """Initial contact angles for the grasp in the loop, none on a vertex.
+
+    Args:
+        planar_object: a :mod:`drake_grasp.objects` polygon or circle.
+        num_contacts: 2, 3 or 4.
+        theta: (n,) nominal angles, rad (default :data:`INITIAL_CONTACT_ANGLES`).
+        clearance: rad, see :data:`VERTEX_CLEARANCE`.
+
+    Returns:
+        (n,) angles, rad: ``theta`` with every angle within ``clearance`` of a
+        vertex moved to ``vertex + clearance``.
+    """
+    theta = np.array(INITIAL_CONTACT_ANGLES[num_contacts] if theta is None else theta, dtype=float)
+    vertices = getattr(planar_object, "vertex_angles", None)
+    if vertices is None:
+        return theta
+    for k in range(len(theta)):
+        gap = np.angle(np.exp(1j * (theta[k] - np.asarray(vertices, float))))
+        nearest = int(np.argmin(np.abs(gap)))
+        if abs(gap[nearest]) < clearance:
+            theta[k] = theta[k] - gap[nearest] + clearance
+    return theta
 
 
 @dataclass(frozen=True)
@@ -100,15 +184,23 @@ class GraspParameters:
         hold_time: s, of the gravity hold test (the issue asks 2 s).
         perturbation_duration: s, of each perturbation and of each rest.
         finger_gains, arm_gains: (p N m/rad, d N m s/rad) of the PD actuators.
-        max_estimation_time: s, the estimator's budget.
+        max_estimation_time: s, the budget of grasp formation (the
+            estimator converging and the reflex settling).
         object_position: (x, y) of the object's area centroid on the table, m.
         displacement_limit: m; rotation_limit: rad (held if both hold).
         contact_model: Drake's contact model: compliant hydroelastic
             fingertip pads on rigid objects (soft-finger contacts) by
             default, "point" for point contacts.
+        discrete_contact_approximation: Drake's discrete contact solver
+            ("sap", "lagged", "similar", "tamsi").
+        squeeze_direction: "normal" or "internal" (:data:`SQUEEZE_DIRECTIONS`).
+        estimator_loop: how the measured configuration enters the estimator
+            (:data:`ESTIMATOR_LOOPS`).
+        reflex_max_step: rad, the largest arm step of the reflex per control
+            period (0.01 rad per 0.02 s: 0.5 rad/s).
     """
 
-    time_step: float = 0.001
+    time_step: float = 0.002
     control_period: float = 0.02
     standoff: float = 0.004
     squeeze_time: float = 0.5
@@ -116,20 +208,40 @@ class GraspParameters:
     perturbation_duration: float = 0.25
     finger_gains: Tuple[float, float] = (4.0, 0.04)
     arm_gains: Tuple[float, float] = (4000.0, 80.0)
-    max_estimation_time: float = 6.0
+    max_estimation_time: float = 12.0
     object_position: Tuple[float, float] = (0.45, 0.0)
     displacement_limit: float = 0.005
     rotation_limit: float = math.radians(3.0)
     contact_model: str = "hydroelastic_with_fallback"
+    discrete_contact_approximation: str = "sap"
+    squeeze_direction: str = "normal"
+    estimator_loop: str = "gradient_at_measured"
+    reflex_max_step: float = 0.01
 
     def __post_init__(self):
+        if self.estimator_loop not in ESTIMATOR_LOOPS:
+            raise ValueError(f"GraspParameters.estimator_loop must be one of {ESTIMATOR_LOOPS}, "
+                             f"got {self.estimator_loop!r}")
+        if self.squeeze_direction not in SQUEEZE_DIRECTIONS:
+            raise ValueError(f"GraspParameters.squeeze_direction must be one of {SQUEEZE_DIRECTIONS}, "
+                             f"got {self.squeeze_direction!r}")
         for name in ("time_step", "control_period", "standoff", "squeeze_time", "hold_time",
-                     "perturbation_duration", "max_estimation_time", "displacement_limit", "rotation_limit"):
+                     "perturbation_duration", "max_estimation_time", "displacement_limit", "rotation_limit",
+                     "reflex_max_step"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"GraspParameters.{name} must be positive, got {value!r}")
         if self.control_period < self.time_step:
             raise ValueError("GraspParameters.control_period must be at least the plant time step")
+
+
+def grasp_reflex_parameters(grasp: "GraspParameters") -> ReflexParameters:
+    """The manipulability reflex of the grasp in the loop: one step per
+    control period, every arm joint free, steps of at most
+    ``grasp.reflex_max_step`` (the arm moves the hand near the object; faster
+    re-posturing shows as fingertip tracking error)."""
+    return ReflexParameters(period=grasp.control_period, step=grasp.reflex_max_step,
+                            max_step=grasp.reflex_max_step)
 
 
 def solve_arm_for_palm(hand_arm, context, p_WH, R_WH, q_guess):
@@ -188,7 +300,7 @@ def project_on_boundary(planar_object, points):
     return closest, np.arctan2(offset[:, 1], offset[:, 0])
 
 
-def ContactMeasurement(plant, object_body, planar_object, tip_frames, contact_height):
+def ContactMeasurement(plant, object_body, planar_object, tip_frames):
     """The contact configuration read back from the plant: each engaged
     fingertip (the centre of its sphere), projected on the object (the
     closest boundary point in the object's plane, and its polar angle about
@@ -224,20 +336,129 @@ def ContactMeasurement(plant, object_body, planar_object, tip_frames, contact_he
     return system
 
 
-def FingertipTargets(plant, object_body, object_instance, planar_object, tip_radius, standoff, squeeze_depth,
-                     contact_height, period):
+def squeeze_displacements(points, normals, squeeze_depth: float, direction: str = "normal"):
+    """Displacements of the fingertip targets that make the squeeze (item 7).
+
+    Args:
+        points: (n, 2) contact points c_k (object frame), m.
+        normals: (n, 2) unit inward normals n_k.
+        squeeze_depth: m.
+        direction: "normal": ``squeeze_depth n_k``; "internal":
+            ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|`` with c_bar
+            the centroid of the contact points -- they sum to zero (an
+            internal force of the grasp; for two contacts, along the line
+            joining them).
+
+    Returns:
+        (n, 2) displacements, m.
+    """
+    points = np.asarray(points, float)
+    normals = np.asarray(normals, float)
+    if direction == "normal":
+        return squeeze_depth * normals
+    if direction != "internal":
+        raise ValueError(f"the squeeze direction is one of {SQUEEZE_DIRECTIONS}, not {direction!r}")
+    towards = points.mean(axis=0) - points
+    scale = float(np.mean(np.linalg.norm(towards, axis=1)))
+    if scale <= 0.0:
+        raise ValueError("the contact points coincide: no internal squeeze direction")
+    return squeeze_depth * towards / scale
+
+
+def tip_radii(parameters: HandArmParameters, digits: Sequence[str]) -> np.ndarray:
+    """(n,) radii of the fingertip spheres of ``digits``, m."""
+    hand = parameters.hand
+    return np.array([hand.thumb.link_radius if d == "thumb" else hand.finger.link_radius for d in digits])
+
+
+def rounded_normals(planar_object, theta, width: float = VERTEX_ROUNDING):
+    """Inward normals turned smoothly around the polygon's vertices.
+
+    Within ``width`` (m, along the boundary) of a vertex the normal turns
+    from the normal of the face before the vertex to that of the face after
+    it, its angle blended by the C1 ramp ``lambda = 1/2 + u (3 - u^2) / 4``,
+    ``u = e / width`` in [-1, 1], e the signed distance of the contact point
+    from the vertex; elsewhere, and on a circle, it is the inward normal of
+    :mod:`drake_grasp.objects`. Offsetting the contact point along these
+    normals gives fingertip targets that go round a corner as the contact
+    crosses it, instead of jumping across it (the inward normal turns by the
+    corner's exterior angle there, 120 deg on a triangle, and the fingertip
+    would cut through the corner on its way between the two targets).
+
+    Args:
+        planar_object: polygon or circle.
+        theta: (n,) float contact angles, rad.
+        width: m (> 0).
+
+    Returns:
+        (n, 2) unit inward normals.
+    """
+    theta = np.asarray(theta, float)
+    normals = planar_object.inward_normal(theta)
+    if not hasattr(planar_object, "vertices"):
+        return normals
+    vertices = np.asarray(planar_object.vertices, float)
+    m = len(vertices)
+    faces = planar_object.face_index(theta)
+    points = planar_object.contact_point(theta)
+    to_start = np.linalg.norm(points - vertices[faces], axis=-1)
+    to_end = np.linalg.norm(points - vertices[(faces + 1) % m], axis=-1)
+    near_end = to_end < to_start
+    signed = np.where(near_end, -to_end, to_start)  # < 0 before the vertex
+    before = np.where(near_end, faces, (faces - 1) % m)
+    after = np.where(near_end, (faces + 1) % m, faces)
+    u = np.clip(signed / width, -1.0, 1.0)
+    blend = 0.5 + 0.25 * u * (3.0 - u * u)
+    angle_before = planar_object.face_normal_angles[before]
+    turn = np.angle(np.exp(1j * (planar_object.face_normal_angles[after] - angle_before)))
+    angle = angle_before + blend * turn  # outward normal angle
+    rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    return np.where((np.abs(signed) < width)[..., None], rounded, normals)
+
+
+def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeeze_depth: float = 0.0,
+                      direction: str = "normal"):
+    """Where the centre of each fingertip sphere goes for the contacts theta
+    (object frame, the object's plane).
+
+    ``c_k - (tip_radius + clearance) n_k`` -- the sphere touching the surface
+    at the contact point c_k with a gap ``clearance``, n_k the inward normal
+    turned round the vertices (:func:`rounded_normals`) -- moved by
+    :func:`squeeze_displacements` (with the faces' inward normals).
+
+    Args:
+        planar_object: polygon or circle.
+        theta: (n,) contact angles, rad.
+        tip_radius: m, scalar or (n,) (one per fingertip).
+        clearance, squeeze_depth: m.
+        direction: see :func:`squeeze_displacements`.
+
+    Returns:
+        (n, 2) centres, m.
+    """
+    theta = np.asarray(theta, float)
+    points = planar_object.contact_point(theta)
+    normals = planar_object.inward_normal(theta)
+    offset = np.broadcast_to(np.asarray(tip_radius, float) + clearance, theta.shape)
+    centres = points - offset[:, None] * rounded_normals(planar_object, theta)
+    if squeeze_depth:
+        centres = centres + squeeze_displacements(points, normals, squeeze_depth, direction)
+    return centres
+
+
+def FingertipTargets(plant, object_instance, planar_object, tip_radius, standoff, squeeze_depth,
+                     contact_height, period, direction="normal"):
     """Fingertip targets from the contact configuration on the object.
 
     Inputs ``psi`` (n, from the integrator), ``plant_state`` and ``squeeze``
     (1: 0 while estimating, 1 once converged). Output ``fingertip_targets``
-    (3 n, world): the fingertip sphere's centre at
-    ``c_k - (radius + standoff) n_k`` while estimating and
-    ``c_k - (radius - squeeze_depth) n_k`` when squeezing, c_k the contact
-    point and n_k the inward normal at theta_k (:mod:`drake_grasp.objects`),
-    placed by the object's pose. The pose is sampled from the plant every
-    ``period`` while estimating (discrete state) and held once the squeeze
-    starts, so the squeeze presses towards fixed points instead of chasing
-    the object.
+    (3 n, world): :func:`fingertip_centres` -- with the gap ``standoff``
+    while estimating, in contact and squeezed by ``squeeze_depth`` along
+    ``direction`` once converged -- at the height ``contact_height`` of the
+    object frame, placed by the object's pose. The pose is sampled from the
+    plant every ``period`` while estimating (discrete state) and held once
+    the squeeze starts, so the squeeze presses towards fixed points instead
+    of chasing the object.
     """
     from pydrake.systems.framework import LeafSystem
 
@@ -269,14 +490,13 @@ def FingertipTargets(plant, object_body, object_instance, planar_object, tip_rad
             from pydrake.math import RigidTransform
 
             pose = context.get_discrete_state(self._pose).value()
-            quaternion = pose[:4] / np.linalg.norm(pose[:4])
-            X_WO = RigidTransform(Quaternion(quaternion), pose[4:])
+            X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
             theta = self._psi.Eval(context)
-            squeeze = float(self._squeeze.Eval(context)[0])
-            offset = (1 - squeeze) * (tip_radius + standoff) + squeeze * (tip_radius - squeeze_depth)
-            points = planar_object.contact_point(theta)
-            normals = planar_object.inward_normal(theta)
-            p_O = np.column_stack([points - offset * normals, np.full(self.n, contact_height)])
+            if float(self._squeeze.Eval(context)[0]) > 0.5:
+                centres = fingertip_centres(planar_object, theta, tip_radius, 0.0, squeeze_depth, direction)
+            else:
+                centres = fingertip_centres(planar_object, theta, tip_radius, standoff)
+            p_O = np.column_stack([centres, np.full(self.n, contact_height)])
             output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
 
     return _FingertipTargets
@@ -348,6 +568,73 @@ def PerturbationSchedule(object_body, start_time_holder, perturbations, duration
     return system
 
 
+def fingertip_contact_forces(plant, plant_context, object_body, tip_bodies) -> np.ndarray:
+    """The contact force each fingertip applies on the object, (n, 3) world
+    frame, N (zero for a fingertip not in contact), from the plant's
+    ``ContactResults`` (hydroelastic patches and point pairs)."""
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    inspector = None
+    forces = np.zeros((len(tip_bodies), 3))
+    row_of = {body.index(): k for k, body in enumerate(tip_bodies)}
+    target = object_body.index()
+    for i in range(results.num_hydroelastic_contacts()):
+        info = results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        if inspector is None:
+            query = plant.get_geometry_query_input_port().Eval(plant_context)
+            inspector = query.inspector()
+        body_m = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_M())).index()
+        body_n = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_N())).index()
+        force_on_m = info.F_Ac_W().translational()
+        if body_m == target and body_n in row_of:
+            forces[row_of[body_n]] += force_on_m
+        elif body_n == target and body_m in row_of:
+            forces[row_of[body_m]] -= force_on_m
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        a, b = info.bodyA_index(), info.bodyB_index()
+        force_on_b = info.contact_force()
+        if b == target and a in row_of:
+            forces[row_of[a]] += force_on_b
+        elif a == target and b in row_of:
+            forces[row_of[b]] -= force_on_b
+    return forces
+
+
+def friction_use(forces_W, normals_W, friction: float):
+    """How much of each contact's Coulomb cone a force uses.
+
+    Args:
+        forces_W: (n, 3) forces on the object, N.
+        normals_W: (n, 3) unit inward normals of the object at the contacts.
+        friction: mu.
+
+    Returns:
+        (normal force (n,) N, angle from the normal (n,) rad, |f_t| / (mu f_n) (n,)).
+    """
+    forces_W = np.asarray(forces_W, float)
+    normals_W = np.asarray(normals_W, float)
+    normal = np.einsum("ij,ij->i", forces_W, normals_W)
+    tangential = np.linalg.norm(forces_W - normal[:, None] * normals_W, axis=1)
+    angle = np.arctan2(tangential, normal)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        use = np.where(normal > 0, tangential / (friction * normal), np.inf)
+    return normal, angle, use
+
+
+def grasp_line_angles(planar_object, theta) -> np.ndarray:
+    """(n,) rad: the angle between each contact's inward normal and the
+    direction from its contact point to the centroid of the contact points
+    (for two contacts, the line joining them). A squeeze along that line
+    (the internal force) is held by Coulomb friction only if the angle is
+    below atan(mu) at every contact."""
+    points = planar_object.contact_point(np.asarray(theta, float))
+    normals = planar_object.inward_normal(np.asarray(theta, float))
+    towards = points.mean(axis=0) - points
+    towards = towards / np.linalg.norm(towards, axis=1, keepdims=True)
+    return np.arccos(np.clip(np.einsum("ij,ij->i", towards, normals), -1.0, 1.0))
+
+
 # ----------------------------------------------------------------------------
 # The Diagram
 
@@ -404,19 +691,20 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
         raise ValueError(f"the hand grasps with 2, 3 or 4 fingers, not {num_contacts}")
     parameters = parameters or default_parameters()
     grasp = grasp or GraspParameters()
-    estimator = estimator or EstimatorParameters(tolerance=LOOP_TOLERANCE)
-    reflex = reflex or ReflexParameters(period=grasp.control_period)
+    estimator = estimator or EstimatorParameters()
+    reflex = reflex or grasp_reflex_parameters(grasp)
     planar_object = get_object(object_name)
     digits = ENGAGED_DIGITS[num_contacts]
-    theta0 = INITIAL_CONTACT_ANGLES[num_contacts] if theta0 is None else theta0
+    if theta0 is None:
+        theta0 = initial_contact_angles(planar_object, num_contacts)
     psi0 = contact_configuration(planar_object, theta0, num_contacts).reshape(-1)
 
     builder = DiagramBuilder()
     config = MultibodyPlantConfig(time_step=grasp.time_step, contact_model=grasp.contact_model,
-                                  discrete_contact_approximation="sap")
+                                  discrete_contact_approximation=grasp.discrete_contact_approximation)
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    parser = configure_parser(Parser(plant))
-    arm_instance, hand_instance = add_hand_arm(plant, parser)
+    parser = configure_parser(Parser(plant), parameters)
+    arm_instance, hand_instance = add_hand_arm(plant, parser, parameters)
     parser.AddModels(url=TABLE_DIRECTIVES_URL)
     (object_instance,) = parser.AddModels(url=object_model_url(planar_object.name))
     plant.set_gravity_enabled(arm_instance, False)
@@ -461,11 +749,10 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     q = solve_arm_for_palm(probe, core.context, p_WH, R_WH.matrix(), q)
 
     # Initial targets with the stand-off.
-    points = planar_object.contact_point(psi0)
-    normals = planar_object.inward_normal(psi0)
-    offset = parameters.hand.finger.link_radius + grasp.standoff
+    tip_radius = tip_radii(parameters, digits)
     targets0 = X_WO.multiply(np.column_stack(
-        [points - offset * normals, np.full(num_contacts, contact_height)]).T).T
+        [fingertip_centres(planar_object, psi0, tip_radius, grasp.standoff),
+         np.full(num_contacts, contact_height)]).T).T
     q_initial, _ = core.solve_fingers(q, targets0)
 
     wrench_closure = add_wrench_closure(builder, planar_object, num_contacts, estimator)
@@ -473,20 +760,28 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
         "contact_configuration",
         ContactConfigurationIntegrator(num_contacts, 1, estimator.gain, estimator.tolerance, estimator.max_steps,
                                        grasp.control_period, psi0))
-    for port in wrench_closure.psi_inputs:
-        builder.Connect(integrator.GetOutputPort("psi"), port)
     builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
 
     tip_frames = [plant.GetFrameByName(f"{digit}_tip", hand_instance) for digit in digits]
-    measurement = builder.AddSystem(ContactMeasurement(plant, object_body, planar_object, tip_frames, contact_height))
+    measurement = builder.AddSystem(ContactMeasurement(plant, object_body, planar_object, tip_frames))
     builder.Connect(plant.get_state_output_port(), measurement.GetInputPort("plant_state"))
-    builder.Connect(measurement.GetOutputPort("psi_measured"), integrator.GetInputPort("psi_measured"))
+    if grasp.estimator_loop == "gradient_at_measured":
+        # The behaviours evaluate the contacts the hand has; the integrator
+        # accumulates the commanded configuration (Eq 37).
+        for port in wrench_closure.psi_inputs:
+            builder.Connect(measurement.GetOutputPort("psi_measured"), port)
+    else:
+        # The step is taken from the measured configuration (the
+        # integrator's psi_measured port) with the gradient at the estimate.
+        for port in wrench_closure.psi_inputs:
+            builder.Connect(integrator.GetOutputPort("psi"), port)
+        builder.Connect(measurement.GetOutputPort("psi_measured"), integrator.GetInputPort("psi_measured"))
 
-    tip_radius = parameters.hand.finger.link_radius
     targets = builder.AddNamedSystem(
         "fingertip_targets",
-        FingertipTargets(plant, object_body, object_instance, planar_object, tip_radius, grasp.standoff,
-                         parameters.contact.squeeze_depth, contact_height, grasp.control_period)(num_contacts))
+        FingertipTargets(plant, object_instance, planar_object, tip_radius, grasp.standoff,
+                         parameters.contact.squeeze_depth, contact_height, grasp.control_period,
+                         grasp.squeeze_direction)(num_contacts))
     squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
     builder.Connect(integrator.GetOutputPort("psi"), targets.GetInputPort("psi"))
     builder.Connect(plant.get_state_output_port(), targets.GetInputPort("plant_state"))
@@ -533,7 +828,25 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
 
 @dataclass
 class GraspResult:
-    """What one grasp in the loop measured."""
+    """What one grasp in the loop measured.
+
+    Angles are rad, lengths m, forces N; :meth:`to_dict` reports degrees and
+    millimetres. ``m_sys_before`` is M_sys at the start, ``m_sys_after``
+    when the grasp is formed and ``m_sys_without_reflex`` that of the formed
+    grasp's contacts with the arm where it started (the reflex's share of
+    the difference). ``epsilon`` is the exact epsilon_S (Eq 10 with the exact
+    wrench, Eq 6) of the estimator's configuration at the end of the
+    estimation, ``epsilon_measured`` that of the configuration read back
+    from the plant. ``grasp_line_angles`` are :func:`grasp_line_angles` of
+    the measured configuration, to compare with ``atan(friction)``;
+    ``force_closure_quality`` is the Ferrari--Canny quality of the measured
+    contacts with Coulomb friction ``friction``
+    (:func:`drake_grasp.evaluation.force_closure_quality`, 0 when they are
+    not in force closure). ``normal_forces`` are the fingertips' normal
+    forces at the start of the hold; ``friction_use_hold`` and
+    ``friction_use_perturbations`` the largest ``|f_t| / (mu f_n)`` over each
+    phase (1: at the edge of the Coulomb cone).
+    """
 
     object_name: str
     num_contacts: int
@@ -541,15 +854,20 @@ class GraspResult:
     converged: bool
     steps: int
     convergence_time: float
+    formation_time: float
+    reflex_steps: int
+    reflex_settled: bool
     psi_initial: np.ndarray
     psi_final: np.ndarray
     psi_measured_final: np.ndarray
     epsilon: float
+    epsilon_measured: float
     epsilon_fc: float
     epsilon_mc: float
     fingertip_drift: float
     m_sys_before: float
     m_sys_after: float
+    m_sys_without_reflex: float
     held: bool
     hold_displacement: float
     hold_rotation: float
@@ -559,15 +877,35 @@ class GraspResult:
     max_rotation: float
     simulated_time: float
     wall_time: float
+    cpu_time: float
+    squeeze_direction: str = "normal"
+    estimator_loop: str = "gradient_at_measured"
+    reflex_max_step: float = 0.01
+    friction: float = math.nan
+    grasp_line_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    force_closure_quality: float = math.nan
+    normal_forces: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    friction_use_hold: float = math.nan
+    friction_use_perturbations: float = math.nan
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
 
     @property
     def real_time_factor(self) -> float:
+        """Simulated time over wall-clock time."""
         return self.simulated_time / self.wall_time if self.wall_time > 0 else math.inf
 
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """Simulated time over the process's CPU time (one core; not slowed
+        by other processes on the machine)."""
+        return self.simulated_time / self.cpu_time if self.cpu_time > 0 else math.inf
+
     def to_dict(self) -> dict:
+        def degrees(values):
+            return [math.degrees(float(v)) for v in np.ravel(values)]
+
         return {
             "object": self.object_name,
             "fingers": self.num_contacts,
@@ -575,15 +913,29 @@ class GraspResult:
             "converged": self.converged,
             "steps": self.steps,
             "convergence_time": self.convergence_time,
+            "formation_time": self.formation_time,
+            "reflex_steps": self.reflex_steps,
+            "reflex_settled": self.reflex_settled,
+            "estimator_loop": self.estimator_loop,
             "theta_initial": self.psi_initial.tolist(),
             "theta_final": self.psi_final.tolist(),
             "theta_measured_final": self.psi_measured_final.tolist(),
             "epsilon": self.epsilon,
+            "epsilon_measured": self.epsilon_measured,
             "epsilon_fc": self.epsilon_fc,
             "epsilon_mc": self.epsilon_mc,
             "fingertip_drift_mm": 1000 * self.fingertip_drift,
             "m_sys_before": self.m_sys_before,
             "m_sys_after": self.m_sys_after,
+            "m_sys_without_reflex": self.m_sys_without_reflex,
+            "squeeze_direction": self.squeeze_direction,
+            "friction": self.friction,
+            "friction_cone_angle_deg": math.degrees(math.atan(self.friction)),
+            "grasp_line_angles_deg": degrees(self.grasp_line_angles),
+            "force_closure_quality": self.force_closure_quality,
+            "normal_forces_N": [float(f) for f in np.ravel(self.normal_forces)],
+            "friction_use_hold": self.friction_use_hold,
+            "friction_use_perturbations": self.friction_use_perturbations,
             "held": self.held,
             "displacement_mm": 1000 * self.max_displacement,
             "rotation_deg": math.degrees(self.max_rotation),
@@ -594,7 +946,9 @@ class GraspResult:
             "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in PERTURBATIONS],
             "simulated_time": self.simulated_time,
             "wall_time": self.wall_time,
+            "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
+            "cpu_real_time_factor": self.cpu_real_time_factor,
         }
 
 
@@ -605,65 +959,134 @@ def _relative_pose_change(X_HO_reference, X_HO):
     return displacement, rotation
 
 
+def set_initial_state(handles: GraspDiagram, root_context) -> None:
+    """Put the hand/arm at ``q_initial``, the object on the table and the
+    fingertip targets' object pose in a root context of the Diagram."""
+    plant = handles.plant
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    probe = handles.hand_arm
+    q = handles.q_initial
+    plant.SetPositions(plant_context, plant.GetModelInstanceByName("arm"), q[probe.arm_position_indices])
+    hand_indices = np.concatenate([probe.digit_position_indices[d] for d in FINGER_NAMES])
+    plant.SetPositions(plant_context, plant.GetModelInstanceByName("hand"), q[np.sort(hand_indices)])
+    plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
+    targets_context = handles.targets.GetMyMutableContextFromRoot(root_context)
+    targets_context.SetDiscreteState(handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))
+
+
 def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmParameters] = None,
               grasp: Optional[GraspParameters] = None, estimator=None, reflex: Optional[ReflexParameters] = None,
               theta0=None, meshcat=None, record_html: bool = False, test_hold: bool = True,
               progress=None) -> GraspResult:
     """Run the grasp in the loop: estimate with the reflex concurrently, then
-    squeeze, take the table away, hold 2 s and apply the perturbations."""
+    squeeze, take the table away, hold 2 s and apply the perturbations.
+
+    Args:
+        object_name: catalog object.
+        num_contacts: 2, 3 or 4 engaged digits.
+        parameters, grasp, estimator, reflex: defaults when None.
+        theta0: (n,) initial contact angles (default
+            :func:`initial_contact_angles`).
+        meshcat, record_html: draw in Meshcat; keep ``StaticHtml()``.
+        test_hold: run the squeeze, hold and perturbation phases' test.
+        progress: optional callable(simulated time) after each chunk.
+    """
     from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
     from pydrake.systems.analysis import Simulator
 
+    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.evaluation import force_closure_quality
     from drake_grasp.sufficiency import sufficiency
     from drake_grasp.wrench import exact_wrench
 
+    parameters = parameters or default_parameters()
     grasp = grasp or GraspParameters()
     handles = build_grasp_diagram(object_name, num_contacts, parameters, grasp, estimator, reflex, theta0, meshcat)
     diagram, plant = handles.diagram, handles.plant
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(root)
-    arm_instance = plant.GetModelInstanceByName("arm")
-    hand_instance = plant.GetModelInstanceByName("hand")
-    probe = handles.hand_arm
-    q = handles.q_initial
-    plant.SetPositions(plant_context, arm_instance, q[probe.arm_position_indices])
-    hand_indices = np.concatenate([probe.digit_position_indices[d] for d in FINGER_NAMES])
-    plant.SetPositions(plant_context, hand_instance, q[np.sort(hand_indices)])
-    plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
-    targets_context = handles.targets.GetMyMutableContextFromRoot(root)
-    targets_context.SetDiscreteState(handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))
+    set_initial_state(handles, root)
+    planar_object = handles.planar_object
+    friction = parameters.contact.friction
 
     integrator_context = handles.integrator.GetMyContextFromRoot(root)
+    measurement_context = handles.measurement.GetMyContextFromRoot(root)
     status_port = handles.integrator.GetOutputPort("status")
     if handles.visualizer is not None and record_html:
         handles.visualizer.StartRecording()
     simulator.Initialize()
     wall_start = time.perf_counter()
+    cpu_start = time.process_time()
     t = 0.0
     converged = False
+    reflex_status = handles.reflex.GetOutputPort("status")
+    reflex_context = handles.reflex.GetMyContextFromRoot(root)
+    convergence_time = math.nan
+    # Grasp formation: until the estimator has converged and the reflex has
+    # settled (or the budget is spent).
     while t < grasp.max_estimation_time - 1e-12:
         t = min(t + 0.1, grasp.max_estimation_time)
         simulator.AdvanceTo(t)
         if progress is not None:
             progress(t)
-        if status_port.Eval(integrator_context)[1] > 0.5:
+        status = status_port.Eval(integrator_context)
+        if status[1] > 0.5 and not converged:
             converged = True
+            # The step that met the tolerance was taken at this period.
+            convergence_time = float(status[0]) * grasp.control_period
+        if converged and reflex_status.Eval(reflex_context)[1] > 0.5:
             break
-    convergence_time = float(root.get_time())
+    formation_time = float(root.get_time())
+    if not converged:
+        convergence_time = formation_time
     steps = int(status_port.Eval(integrator_context)[0])
+    reflex_steps, reflex_settled = reflex_status.Eval(reflex_context)
+    # What the reflex contributed: M_sys of the formed grasp's contacts with
+    # the arm as it started (fingers solved onto the contacts), when they
+    # are within reach of it.
+    core = handles.reflex.core
+    targets_formed = handles.reflex.GetInputPort("fingertip_targets").Eval(reflex_context).reshape(-1, 3)
+    q_unmoved, residual = core.solve_fingers(handles.q_initial, targets_formed)
+    m_sys_without_reflex = (core.evaluate(q_unmoved, targets_formed).total
+                            if residual <= core.parameters.ik_tolerance else math.nan)
+    psi_final = handles.integrator.GetOutputPort("psi").Eval(integrator_context).copy()
+    psi_measured = handles.measurement.GetOutputPort("psi_measured").Eval(measurement_context).copy()
+    fc_context = handles.wrench_closure.force_closure.GetMyContextFromRoot(root)
+    mc_context = handles.wrench_closure.moment_closure.GetMyContextFromRoot(root)
+    epsilon_fc = float(handles.wrench_closure.force_closure.GetOutputPort("error").Eval(fc_context)[0])
+    epsilon_mc = float(handles.wrench_closure.moment_closure.GetOutputPort("error").Eval(mc_context)[0])
 
-    # Squeeze along the contact normals.
+    # The grasp is formed: the reflex holds the arm posture (the fingers
+    # still follow their targets), then the fingers squeeze (along the
+    # contact normals, or the internal force).
+    handles.reflex.hold_posture(handles.reflex.GetMyMutableContextFromRoot(root))
     handles.squeeze_source.get_mutable_source_value(
         handles.squeeze_source.GetMyMutableContextFromRoot(root)).set_value(np.ones(1))
-    simulator.AdvanceTo(convergence_time + grasp.squeeze_time)
+    simulator.AdvanceTo(formation_time + grasp.squeeze_time)
+
+    palm_body = plant.GetBodyByName("palm", plant.GetModelInstanceByName("hand"))
+    tip_bodies = [plant.GetFrameByName(f"{d}_tip").body() for d in handles.digits]
 
     def palm_object_pose():
-        X_WH = plant.EvalBodyPoseInWorld(plant_context, plant.GetBodyByName("palm", hand_instance))
+        X_WH = plant.EvalBodyPoseInWorld(plant_context, palm_body)
         X_WO = plant.EvalBodyPoseInWorld(plant_context, handles.object_body)
         return X_WH.inverse().multiply(X_WO)
 
-    hold_displacement = hold_rotation = perturbation_displacement = perturbation_rotation = math.nan
+    def contact_state():
+        """(normal forces (n,), friction use (n,)) at the measured contacts."""
+        theta = handles.measurement.GetOutputPort("psi_measured").Eval(measurement_context)
+        normals_O = planar_object.inward_normal(theta)
+        R_WO = plant.EvalBodyPoseInWorld(plant_context, handles.object_body).rotation().matrix()
+        normals_W = np.column_stack([normals_O, np.zeros(len(theta))]) @ R_WO.T
+        forces = fingertip_contact_forces(plant, plant_context, handles.object_body, tip_bodies)
+        normal, _, use = friction_use(forces, normals_W, friction)
+        return normal, use
+
+    nan = math.nan
+    hold_displacement = hold_rotation = perturbation_displacement = perturbation_rotation = nan
+    use_hold = use_perturbations = nan
+    normal_forces = np.full(num_contacts, nan)
     held = False
     if test_hold:
         # Take the table away: no contact between it and the object.
@@ -674,28 +1097,30 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
         handles.scene_graph.collision_filter_manager(scene_context).Apply(
             CollisionFilterDeclaration().ExcludeBetween(table_set, object_set))
         reference = palm_object_pose()
-        hold_start = float(root.get_time())
-        worst = (0.0, 0.0)
+        normal_forces = contact_state()[0]
         sample = 0.02
-        time_now = hold_start
-        while time_now < hold_start + grasp.hold_time - 1e-12:
-            time_now = min(time_now + sample, hold_start + grasp.hold_time)
-            simulator.AdvanceTo(time_now)
-            change = _relative_pose_change(reference, palm_object_pose())
-            worst = (max(worst[0], change[0]), max(worst[1], change[1]))
-        hold_displacement, hold_rotation = worst
+
+        def watch(until, worst, worst_use):
+            now = float(root.get_time())
+            while now < until - 1e-12:
+                now = min(now + sample, until)
+                simulator.AdvanceTo(now)
+                change = _relative_pose_change(reference, palm_object_pose())
+                use = contact_state()[1]
+                worst = (max(worst[0], change[0]), max(worst[1], change[1]))
+                worst_use = max(worst_use, float(np.max(use)) if np.all(np.isfinite(use)) else math.inf)
+            return worst, worst_use
+
+        (hold_displacement, hold_rotation), use_hold = watch(float(root.get_time()) + grasp.hold_time,
+                                                              (0.0, 0.0), 0.0)
         handles.perturbation_start[0] = float(root.get_time())
         end = handles.perturbation_start[0] + 2 * grasp.perturbation_duration * len(PERTURBATIONS)
-        worst_p = worst
-        while time_now < end - 1e-12:
-            time_now = min(time_now + sample, end)
-            simulator.AdvanceTo(time_now)
-            change = _relative_pose_change(reference, palm_object_pose())
-            worst_p = (max(worst_p[0], change[0]), max(worst_p[1], change[1]))
-        perturbation_displacement, perturbation_rotation = worst_p
+        (perturbation_displacement, perturbation_rotation), use_perturbations = watch(
+            end, (hold_displacement, hold_rotation), 0.0)
         held = bool(max(hold_displacement, perturbation_displacement) <= grasp.displacement_limit
                     and max(hold_rotation, perturbation_rotation) <= grasp.rotation_limit)
     wall_time = time.perf_counter() - wall_start
+    cpu_time = time.process_time() - cpu_start
     html = None
     if handles.visualizer is not None and record_html:
         handles.visualizer.StopRecording()
@@ -703,35 +1128,35 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
         html = meshcat.StaticHtml()
 
     logs = {name: (log.FindLog(root).sample_times(), log.FindLog(root).data()) for name, log in handles.loggers.items()}
-    psi_final = handles.integrator.GetOutputPort("psi").Eval(integrator_context)
-    psi_measured = handles.measurement.GetOutputPort("psi_measured").Eval(
-        handles.measurement.GetMyContextFromRoot(root))
-    planar_object = handles.planar_object
-    from drake_grasp.estimator import EstimatorParameters
-
     task = (estimator or EstimatorParameters()).task_wrench_for(planar_object)
-    psi2 = psi_final.reshape(-1, 1)
-    epsilon = float(np.asarray(sufficiency(exact_wrench(planar_object, psi2[None]).w, task)).ravel()[0])
-    fc_context = handles.wrench_closure.force_closure.GetMyContextFromRoot(root)
-    mc_context = handles.wrench_closure.moment_closure.GetMyContextFromRoot(root)
 
-    # Fingertip drift: commanded posture's fingertips against the targets
-    # during estimation (the reflex's IK), and the plant's fingertips
-    # against the contacts the estimator uses.
-    times, manipulability = logs["manipulability"]
+    def exact_epsilon(theta):
+        return float(np.asarray(sufficiency(exact_wrench(planar_object, theta.reshape(1, -1, 1)).w, task)).ravel()[0])
+
+    quality = force_closure_quality(planar_object.contact_point(psi_measured), planar_object.inward_normal(psi_measured),
+                                    planar_object.centroid, planar_object.moment_arm, friction).quality
+    manipulability_times, manipulability = logs["manipulability"]
+    # M_sys when the grasp is formed (before the squeeze moves the targets).
+    formed = max(0, int(np.searchsorted(manipulability_times, formation_time, side="right")) - 1)
     return GraspResult(
         object_name=planar_object.name, num_contacts=num_contacts, digits=handles.digits, converged=converged,
-        steps=steps, convergence_time=convergence_time, psi_initial=handles.psi0, psi_final=psi_final,
-        psi_measured_final=psi_measured, epsilon=epsilon,
-        epsilon_fc=float(handles.wrench_closure.force_closure.GetOutputPort("error").Eval(fc_context)[0]),
-        epsilon_mc=float(handles.wrench_closure.moment_closure.GetOutputPort("error").Eval(mc_context)[0]),
-        fingertip_drift=_fingertip_drift(handles, logs, convergence_time),
-        m_sys_before=float(manipulability[0, 0]), m_sys_after=float(manipulability[0, -1]),
+        steps=steps, convergence_time=convergence_time, formation_time=formation_time,
+        reflex_steps=int(reflex_steps), reflex_settled=bool(reflex_settled > 0.5),
+        psi_initial=handles.psi0, psi_final=psi_final,
+        psi_measured_final=psi_measured, epsilon=exact_epsilon(psi_final),
+        epsilon_measured=exact_epsilon(psi_measured), epsilon_fc=epsilon_fc, epsilon_mc=epsilon_mc,
+        fingertip_drift=_fingertip_drift(handles, logs, formation_time),
+        m_sys_before=float(manipulability[0, 0]), m_sys_after=float(manipulability[0, formed]),
+        m_sys_without_reflex=float(m_sys_without_reflex),
         held=held, hold_displacement=hold_displacement, hold_rotation=hold_rotation,
         perturbation_displacement=perturbation_displacement, perturbation_rotation=perturbation_rotation,
-        max_displacement=max(hold_displacement, perturbation_displacement) if test_hold else math.nan,
-        max_rotation=max(hold_rotation, perturbation_rotation) if test_hold else math.nan,
-        simulated_time=float(root.get_time()), wall_time=wall_time, logs=logs, handles=handles, html=html)
+        max_displacement=max(hold_displacement, perturbation_displacement) if test_hold else nan,
+        max_rotation=max(hold_rotation, perturbation_rotation) if test_hold else nan,
+        simulated_time=float(root.get_time()), wall_time=wall_time, cpu_time=cpu_time,
+        squeeze_direction=grasp.squeeze_direction, estimator_loop=grasp.estimator_loop, friction=friction,
+        grasp_line_angles=grasp_line_angles(planar_object, psi_measured), force_closure_quality=quality,
+        normal_forces=normal_forces, friction_use_hold=use_hold, friction_use_perturbations=use_perturbations,
+        logs=logs, handles=handles, html=html)
 
 
 def _fingertip_drift(handles, logs, until: float) -> float:
