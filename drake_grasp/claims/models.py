@@ -89,6 +89,31 @@ def hessian_of(function, x):
     return evaluate(second, env).reshape(x.shape + x.shape)
 
 
+def second_derivatives_of(function, x):
+    """``d2 function(x) / dx dx`` for an array-valued ``function`` (shape ``f.shape + x.shape * 2``).
+
+    Symbolic ``x``: ``Jacobian`` twice. Float ``x``: the same symbolic derivatives evaluated at ``x``.
+    """
+    x = np.asarray(x)
+    if is_symbolic(x):
+        return _second_symbolic(function, x)
+    from pydrake.symbolic import Variable
+
+    variables = [Variable(f"x{i}") for i in range(x.size)]
+    symbols = expression_array(variables).reshape(x.shape)
+    second = _second_symbolic(function, symbols)
+    env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
+    return evaluate(second, env)
+
+
+def _second_symbolic(function, x):
+    variables = variables_of(x)
+    value = np.asarray(function(x), dtype=object)
+    first = jacobian(value, variables)  # value.shape + (k,)
+    second = jacobian(first, variables)
+    return second.reshape(value.shape + x.shape + x.shape)
+
+
 # ----------------------------------------------------------------------------
 # Models.
 

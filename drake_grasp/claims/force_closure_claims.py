@@ -1,0 +1,753 @@
+"""Claims of §3.1.2 and Appendix B: the force-closure model, metric and regulator (Eq 16–24, 48–51).
+
+Derivations are the core's: ``first_harmonic_wrench`` (Eq 16), the metric
+``sufficiency`` of it (Eq 10 → Eq 17), its symbolic or ``AutoDiffXd``
+derivatives, and the behaviour ``force_closure`` (targets, regulator
+slopes) and ``force_closure_coefficients`` (Eq 20's A, B) as the code runs
+them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
+from ..objects import catalog
+from ..scalar import signed_floor
+from ..sufficiency import residual, sufficiency, sufficiency_gradient
+from ..wrench import exact_wrench, first_harmonic_wrench
+from .compare import combined_finding, compare, quiet
+from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Claim, Finding, seeded_rng
+from .models import force_closure_metric, gradient_of, planar_symbols, spatial_psi, spatial_symbols
+from .symbolic import Symbols, jacobian, prove_identity, rounded
+
+BEHAVIOURS = "drake_grasp.behaviours"
+
+
+def _others_sum(x):
+    """``sum_{i != k} x_i`` for every k, (..., n) (any scalar type)."""
+    x = np.asarray(x)
+    return x.sum(axis=-1, keepdims=True) - x
+
+
+def _angles(theta, phi):
+    theta = np.asarray(theta)
+    if phi is None:
+        phi = np.zeros(theta.shape)
+    return theta, np.asarray(phi)
+
+
+# ----------------------------------------------------------------------------
+# Eq 16: the first-harmonic projection of the exact wrench.
+
+
+def printed_eq16(theta):
+    """Eq 16 in the plane: ``(f_x, f_y, m_z) = (-cos theta, -sin theta, 0)``, the first-harmonic
+    projection of the object's force and moment diagrams (cosine and sine coefficients)."""
+    theta = np.asarray(theta)
+    return np.stack([-np.cos(theta), -np.sin(theta), 0.0 * theta], axis=-1)
+
+
+def _first_harmonic(values, grid):
+    """Cosine and sine coefficients ``(a, b)`` of ``values(grid)`` over one period, per column."""
+    c, s = np.cos(grid), np.sin(grid)
+    return 2.0 * (values * c[:, None]).mean(axis=0), 2.0 * (values * s[:, None]).mean(axis=0)
+
+
+def check_eq16(printed, objects=None) -> Finding:
+    """First-harmonic projection (7200-point quadrature) of the core's exact wrench of the
+    symmetric catalog objects (rotation order != 1; or ``objects``) against the printed Eq 16."""
+    grid = (np.arange(7200) + 0.5) * (2.0 * math.pi / 7200)
+    model_a, model_b = _first_harmonic(printed(grid), grid)  # per row: cos and sin coefficients
+    objects = objects if objects is not None else [o for o in catalog() if o.symmetry.rotation_order != 1]
+    rows, worst, worst_moment, proportional = {}, None, 0.0, True
+    largest = -1.0
+    for obj in objects:
+        exact = exact_wrench(obj, grid[:, None, None]).w[:, 0, :]  # (samples, 3)
+        a, b = _first_harmonic(exact, grid)
+        rows[obj.name] = {"rotation_order": obj.symmetry.rotation_order,
+                          "f_x_cos": rounded(a[0], 4), "f_x_sin": rounded(b[0], 4),
+                          "f_y_cos": rounded(a[1], 4), "f_y_sin": rounded(b[1], 4),
+                          "m_z_first_harmonic": rounded(math.hypot(a[2], b[2]), 4)}
+        worst_moment = max(worst_moment, math.hypot(a[2], b[2]))
+        difference = float(max(np.max(np.abs(a - model_a)), np.max(np.abs(b - model_b))))
+        # Same phase, positive amplitude: each row of the projection is a positive multiple of the printed one.
+        for row in range(2):
+            p = np.array([model_a[row], model_b[row]])
+            q = np.array([a[row], b[row]])
+            if np.linalg.norm(p) < 1e-9 or abs(p[0] * q[1] - p[1] * q[0]) > 1e-6 or p @ q <= 0:
+                proportional = False
+        if difference > largest:
+            largest = difference
+            worst = {"object": obj.name, "printed": {"f_x_cos": rounded(model_a[0], 4), "f_y_sin": rounded(model_b[1], 4)},
+                     "projected": rows[obj.name]}
+    details = {"projections": rows}
+    moments_vanish = worst_moment < 1e-9 and abs(model_a[2]) < 1e-9 and abs(model_b[2]) < 1e-9
+    if largest <= 1e-3 and moments_vanish:
+        return Finding(HOLDS, f"the first-harmonic projection of the core's exact wrench of {len(objects)} symmetric "
+                       "object(s) is the printed model, with no moment", details=details)
+    if moments_vanish and proportional:
+        square = rows.get("square", next(iter(rows.values())))
+        rectangle = rows.get("rectangle")
+        extra = (f"; rectangle {-rectangle['f_x_cos']:.4f} in x, {-rectangle['f_y_sin']:.4f} in y" if rectangle else "")
+        return Finding(
+            HOLDS_WITH_CORRECTION,
+            "projection of the core's exact wrench (7200-point quadrature): m_z's first harmonic vanishes for every "
+            f"symmetric object (<= {max(worst_moment, 1e-12):.0e}) and the forces have Eq 16's phase, but not its "
+            f"amplitude (square {-square['f_x_cos']:.4f} = 2 sqrt(2)/pi{extra})",
+            correction="the projection is (-a_x cos theta, -a_y sin theta, 0) with object-dependent a_x, a_y <= 1 "
+                       "(a_x = a_y for rotation order >= 3; circle a = 1); Eq 16 is it rescaled to unit amplitude, "
+                       "which moves no minimizer of Eq 17 when t = 0",
+            used_in=("drake_grasp.wrench.first_harmonic_wrench",), counterexample=worst, details=details)
+    return Finding(FAILS, "the projection is not the printed model (phase or moment)", counterexample=worst,
+                   details=details)
+
+
+# ----------------------------------------------------------------------------
+# Eq 17–19.
+
+
+def printed_eq17(theta, phi, t):
+    """Eq 17, second line: ``[t_fx + (1/n) sum cos theta_i cos phi_i]^2 +
+    [t_fy + (1/n) sum sin theta_i cos phi_i]^2 + [t_fz + (1/n) sum sin phi_i]^2``."""
+    theta, phi = np.asarray(theta), np.asarray(phi)
+    n = theta.shape[-1]
+    t = np.asarray(t)
+    x = t[0] + (np.cos(theta) * np.cos(phi)).sum(axis=-1) / n
+    y = t[1] + (np.sin(theta) * np.cos(phi)).sum(axis=-1) / n
+    z = t[2] + np.sin(phi).sum(axis=-1) / n
+    return x * x + y * y + z * z
+
+
+def check_eq17(printed) -> Finding:
+    rng = seeded_rng("eq17-fc-metric")
+    symbols = spatial_symbols(3)
+
+    def metric(theta, phi, t):  # Eq 10 applied to Eq 16 (core)
+        return sufficiency(first_harmonic_wrench(spatial_psi(theta, phi)).w, t)
+
+    def behaviour(theta, phi, t):  # the error the code's force-closure behaviour reports
+        return force_closure(spatial_psi(theta, phi), t).error
+
+    def corrected(theta, phi, t):
+        t = np.asarray(t)
+        return printed(theta, phi, t) + t[3] * t[3] + t[4] * t[4] + t[5] * t[5]
+
+    results = [("Eq 10 of the FC model, n=3", compare(printed, metric, symbols, rng)),
+               ("force_closure().error, n=3", compare(printed, behaviour, symbols, rng))]
+    correction_results = [("Eq 10 of the FC model, n=3", compare(corrected, metric, symbols, rng)),
+                          ("force_closure().error, n=3", compare(corrected, behaviour, symbols, rng))]
+    return combined_finding(
+        "Eq 17's expansion", results,
+        correction="eps_FC = [t_fx + (1/n) sum cos theta_i cos phi_i]^2 + [t_fy + ...]^2 + [t_fz + ...]^2 "
+                   "+ t_mx^2 + t_my^2 + t_mz^2 (the first line of Eq 17: the model has no moment, the bias' moments "
+                   "stay in the residual as a constant)",
+        correction_results=correction_results, used_in=(f"{BEHAVIOURS}.force_closure",))
+
+
+def printed_eq18_19(theta, phi):
+    """Eq 18 and Eq 19: rows ``G_theta,i^T`` and ``G_phi,i^T``, (n, 6) each."""
+    theta, phi = np.asarray(theta), np.asarray(phi)
+    ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    z = 0.0 * theta
+    g_theta = np.stack([st * cp, -ct * cp, z, z, z, z], axis=-1)
+    g_phi = np.stack([ct * sp, st * sp, -cp, z, z, z], axis=-1)
+    return g_theta, g_phi
+
+
+def check_eq18_19(printed) -> Finding:
+    rng = seeded_rng("eq18-19-jacobians")
+    symbols = Symbols(angles={"theta": (3,), "phi": (3,)})
+
+    def printed_flat(theta, phi):
+        g_theta, g_phi = printed(theta, phi)
+        return np.concatenate([np.ravel(g_theta), np.ravel(g_phi)])
+
+    def derived(theta, phi):  # d w_i / d theta_i, d w_i / d phi_i of the core's Eq 16
+        psi = spatial_psi(theta, phi)
+        full = gradient_of(lambda x: first_harmonic_wrench(x).w, psi)  # (n, 6, n, 2)
+        n = psi.shape[0]
+        g_theta = np.array([full[i, :, i, 0] for i in range(n)])
+        g_phi = np.array([full[i, :, i, 1] for i in range(n)])
+        return np.concatenate([np.ravel(g_theta), np.ravel(g_phi)])
+
+    def core_model(theta, phi):
+        G = first_harmonic_wrench(spatial_psi(theta, phi)).G  # (n, 6, 2)
+        return np.concatenate([np.ravel(G[..., 0]), np.ravel(G[..., 1])])
+
+    results = [("Jacobian of the core's Eq 16, n=3", compare(printed_flat, derived, symbols, rng)),
+               ("the core's G, n=3", compare(printed_flat, core_model, symbols, rng))]
+    return combined_finding("Eq 18-19", results)
+
+
+# ----------------------------------------------------------------------------
+# Eq 20–21: the gradient along theta_k, its sinusoidal form and the minimizer.
+
+
+def printed_eq20_lines(theta, phi, t):
+    """Eq 20's first three lines and the printed ``(A_theta_k, B_theta_k)``, each (n,).
+
+    Line 1: ``-(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/dtheta_k - (2/n)(t_fy - ...) df_y,k/dtheta_k``
+    with ``f`` from Eq 16 and its derivatives from Eq 18; line 2 the same in
+    sines and cosines; line 3 ``A cos theta_k + B sin theta_k``.
+    """
+    theta, phi = np.asarray(theta), np.asarray(phi)
+    t = np.asarray(t)
+    n = theta.shape[-1]
+    ct, st, cp = np.cos(theta), np.sin(theta), np.cos(phi)
+    f_x, f_y = -ct * cp, -st * cp  # Eq 16
+    df_x, df_y = st * cp, -ct * cp  # Eq 18
+    line1 = (-2.0 / n) * (t[0] - _others_sum(f_x) / n) * df_x - (2.0 / n) * (t[1] - _others_sum(f_y) / n) * df_y
+    line2 = ((2.0 / n) * (t[1] + _others_sum(st * cp) / n) * (ct * cp)
+             - (2.0 / n) * (t[0] + _others_sum(ct * cp) / n) * (st * cp))
+    A = (2.0 / n) * (t[1] + _others_sum(st * cp) / n) * cp
+    B = -(2.0 / n) * (t[0] + _others_sum(ct * cp) / n) * cp
+    line3 = A * ct + B * st
+    return line1, line2, line3, A, B
+
+
+def check_eq20_gradient(printed) -> Finding:
+    rng = seeded_rng("eq20-gradient")
+    results = []
+
+    def true_gradient(theta, phi, t):
+        return gradient_of(lambda x: sufficiency(first_harmonic_wrench(spatial_psi(x, phi)).w, t), theta)
+
+    symbols = spatial_symbols(3)
+    for index, label in ((0, "line 1"), (1, "line 2"), (2, "line 3 (A cos + B sin)")):
+        results.append((f"{label}, space n=3",
+                        compare(lambda theta, phi, t, i=index: printed(theta, phi, t)[i], true_gradient,
+                                symbols, rng)))
+
+    def core_coefficients(theta, phi, t):
+        A, B = force_closure_coefficients(spatial_psi(theta, phi), t)
+        return np.concatenate([np.ravel(A), np.ravel(B)])
+
+    results.append(("printed A, B = force_closure_coefficients(), space n=3",
+                    compare(lambda theta, phi, t: np.concatenate([np.ravel(printed(theta, phi, t)[3]),
+                                                                  np.ravel(printed(theta, phi, t)[4])]),
+                            core_coefficients, symbols, rng)))
+    return combined_finding("Eq 20 lines 1-3 and A_theta, B_theta against the core's derivative", results)
+
+
+def printed_eq20_phase(A, B, theta):
+    """Eq 20, last line: ``(A^2 + B^2)^(1/2) sin(theta_k + psi_k)``, ``psi_k = tan^-1(A/B)``."""
+    return np.sqrt(A * A + B * B) * np.sin(theta + np.arctan(A / B))
+
+
+def corrected_eq20_phase(A, B, theta):
+    """Eq 20 corrected: ``psi_k = atan2(A, B)``."""
+    return np.sqrt(A * A + B * B) * np.sin(theta + np.arctan2(A, B))
+
+
+def check_eq20_phase(printed) -> Finding:
+    rng = seeded_rng("eq20-phase")
+    symbols = planar_symbols(3)
+
+    def using(form):
+        def value(theta, t):
+            A, B = force_closure_coefficients(np.asarray(theta)[..., None], t)
+            return form(A, B, np.asarray(theta))
+        return value
+
+    def true_gradient(theta, t):
+        return gradient_of(lambda x: force_closure_metric(x, t), theta)
+
+    return combined_finding(
+        "Eq 20's amplitude-phase form", [("plane n=3", compare(using(printed), true_gradient, symbols, rng, 200))],
+        correction="psi_k = atan2(A_theta_k, B_theta_k) (the quadrant of (B, A)); with tan^-1(A/B) the sign of "
+                   "the whole gradient flips wherever B_theta_k < 0",
+        correction_results=[("plane n=3", compare(using(corrected_eq20_phase), true_gradient, symbols, rng, 200))],
+        used_in=(f"{BEHAVIOURS}.force_closure", f"{BEHAVIOURS}.sinusoid_regulator"))
+
+
+def printed_unimodal(scan):
+    """§3.1.2: the force-closure metric is a *unimodal* error function of each ``theta_k``:
+    exactly one local minimum per period of a periodic scan (1-D array)."""
+    scan = np.asarray(scan)
+    left, right = np.roll(scan, 1), np.roll(scan, -1)
+    return int(np.sum((scan < left) & (scan <= right))) == 1
+
+
+def check_unimodal(printed, metric=None, label="the core's FC metric") -> Finding:
+    """Symbolic proof that ``d3 eps / d x3 + d eps / d x == 0`` along every coordinate x of the
+    core's FC metric (so the metric is ``c + R cos(x - x*)`` along x), and the printed
+    predicate on dense scans along random coordinates.
+
+    ``metric(psi, t)`` defaults to the core's FC metric; another metric (the exact square)
+    must make the check fail.
+    """
+    rng = seeded_rng("eq20-unimodal")
+    metric = metric or (lambda psi, t: sufficiency(first_harmonic_wrench(psi).w, t))
+    proof = None
+    spatial = True
+    try:
+        symbols = spatial_symbols(3)
+        with quiet():
+            values = symbols.symbolic()
+            psi = spatial_psi(values["theta"], values["phi"])
+            from .models import variables_of
+
+            variables = variables_of(psi)
+            eps = metric(psi, values["t"])
+            first = jacobian([eps], variables)[0]
+            second = np.array([jacobian([first[i]], [variables[i]])[0, 0] for i in range(len(variables))])
+            third = np.array([jacobian([second[i]], [variables[i]])[0, 0] for i in range(len(variables))])
+            proof = prove_identity(third + first, np.zeros(len(variables)), symbols.ring)
+    except (ValueError, TypeError):
+        proof = None
+        spatial = False
+    failures = None
+    lines = 0
+    grid = np.linspace(0.0, 2.0 * math.pi, 4001)[:-1]
+    for _ in range(60):
+        n = int(rng.integers(2, 5))
+        psi = np.stack([rng.uniform(0, 2 * math.pi, n), rng.uniform(-1.2, 1.2, n)], axis=-1) if spatial \
+            else rng.uniform(0, 2 * math.pi, (n, 1))
+        t = rng.uniform(-0.3, 0.3, 6 if spatial else 3)
+        k, a = int(rng.integers(n)), int(rng.integers(psi.shape[-1]))
+        batch = np.repeat(psi[None], grid.size, axis=0)
+        batch[:, k, a] = grid
+        scan = metric(batch, t)
+        lines += 1
+        if not printed(scan):
+            left, right = np.roll(scan, 1), np.roll(scan, -1)
+            minima = np.where((scan < left) & (scan <= right))[0]
+            failures = {"psi": rounded(psi, 4), "t": rounded(t, 4), "contact": k, "coordinate": a,
+                        "local_minima_at": rounded(grid[minima], 4)}
+            break
+    proved = proof is not None and proof.holds
+    if failures is None and proved:
+        return Finding(HOLDS, f"{label}: d3eps/dx3 + deps/dx = 0 proved symbolically for every theta_k and phi_k "
+                       "(n=3, any t), so eps = c + R cos(x - x*) along each coordinate: one minimum per period "
+                       f"(none if R = 0); {lines} dense scans agree", details={"scans": lines})
+    if failures is None:
+        failures = {"note": "the sinusoid identity d3eps/dx3 + deps/dx = 0 does not hold"}
+    return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures)
+
+
+def printed_eq21(A, B):
+    """Eq 21: ``theta_k* = -tan^-1(A_theta_k / B_theta_k)``."""
+    return -np.arctan(A / B)
+
+
+def check_eq21(printed) -> Finding:
+    """Dense scans along theta_k of the core's FC metric against the printed and the corrected minimizer."""
+    rng = seeded_rng("eq21-minimizer")
+    grid = np.linspace(0.0, 2.0 * math.pi, 2001)[:-1]
+    worst_printed, worst_corrected, worst_code = None, 0.0, 0.0
+    largest = -1.0
+    for _ in range(60):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        t = rng.uniform(-0.3, 0.3, 3)
+        A, B = force_closure_coefficients(theta[:, None], t)
+        code_target = force_closure(theta[:, None], t).target[:, 0]
+        for k in range(n):
+            batch = np.repeat(theta[None], grid.size, axis=0)
+            batch[:, k] = grid
+            scan = force_closure_metric(batch, t)
+            best = float(scan.min())
+
+            def at(angle):
+                point = theta.copy()
+                point[k] = angle
+                return float(force_closure_metric(point, t))
+
+            excess_printed = at(float(printed(A[k], B[k]))) - best
+            excess_corrected = at(float(-np.arctan2(A[k], B[k]))) - best
+            excess_code = at(float(code_target[k])) - best
+            worst_corrected = max(worst_corrected, excess_corrected)
+            worst_code = max(worst_code, excess_code)
+            if excess_printed > largest:
+                largest = excess_printed
+                worst_printed = {"theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
+                                 "A": rounded(A[k], 6), "B": rounded(B[k], 6),
+                                 "printed_theta_star": rounded(printed(A[k], B[k]), 4),
+                                 "metric_at_printed": rounded(at(float(printed(A[k], B[k]))), 6),
+                                 "minimum_on_scan": rounded(best, 6)}
+    details = {"corrected_excess_above_scan_minimum": rounded(max(worst_corrected, 0.0), 9),
+               "code_excess_above_scan_minimum": rounded(max(worst_code, 0.0), 9)}
+    tolerance = 1e-9  # a minimizer is at or below the scan's minimum
+    if largest <= tolerance:
+        return Finding(HOLDS, "Eq 21 is the minimum on every dense scan", details=details)
+    if worst_corrected <= tolerance and worst_code <= tolerance:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       f"scans (2000 points) of the core's FC metric along theta_k, 60 grasps: the printed "
+                       f"theta_k* is up to {largest:.3f} above the scan's minimum (the maximum when B < 0); "
+                       "-atan2(A, B) and the code's target are at or below it on every scan",
+                       correction="theta_k* = -atan2(A_theta_k, B_theta_k): conditions (A) and (B) hold there",
+                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
+    return Finding(FAILS, "neither the printed nor the corrected minimizer is the minimum",
+                   counterexample=worst_printed, details=details)
+
+
+# ----------------------------------------------------------------------------
+# Eq 22 and the floor of its denominator; Appendix B (Eq 48–51).
+
+
+def printed_eq22(excess, delta):
+    """Eq 22: ``2 (eps - eps*) / (theta_k - theta_k*)``."""
+    return 2.0 * excess / delta
+
+
+def corrected_eq51(theta, theta_k, theta_star, error, minimum):
+    """The quadratic regulator of Appendix B with Eq 48 substituted: ``a (theta - theta*)^2 + eps*``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a * (theta - theta_star) * (theta - theta_star) + minimum
+
+
+def _sign_agreement(gradient_fn, rng, count=300):
+    """Largest violation of ``sign(regulator slope) == sign(true gradient)`` over sampled grasps."""
+    worst = None
+    for _ in range(count):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        t = rng.uniform(-0.3, 0.3, 3)
+        model = first_harmonic_wrench(theta[:, None])
+        true = sufficiency_gradient(model.G, residual(model.w, t))[:, 0]
+        slope = gradient_fn(theta, t)
+        bad = np.where((np.sign(slope) != np.sign(true)) & (np.abs(true) > 1e-9))[0]
+        if bad.size and worst is None:
+            k = int(bad[0])
+            worst = {"theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
+                     "regulator_slope": rounded(slope[k], 6), "true_gradient": rounded(true[k], 6)}
+    return worst
+
+
+def check_eq22(printed) -> Finding:
+    """Eq 22 is the slope at theta_k of the Appendix B quadratic (rational identity evaluated at
+    random points, against the AutoDiffXd slope of the corrected Eq 51), the code's regulator is
+    Eq 22, and it descends where the metric descends (signs agree at sampled grasps)."""
+    rng = seeded_rng("eq22-regulator")
+    symbols = Symbols(reals={"theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+
+    def printed_slope(theta_k, theta_star, error, minimum):
+        return printed(error - minimum, theta_k - theta_star)
+
+    def quadratic_slope(theta_k, theta_star, error, minimum):
+        return gradient_of(lambda x: corrected_eq51(x, theta_k, theta_star, error, minimum), theta_k)
+
+    slope = compare(printed_slope, quadratic_slope, symbols, rng, 200, symbolic=False)
+    worst = _sign_agreement(lambda theta, t: force_closure(theta[:, None], t).gradient[:, 0], rng)
+    code_equals_printed = True
+    for _ in range(50):
+        n = int(rng.integers(2, 5))
+        out = force_closure(rng.uniform(0, 2 * math.pi, (n, 1)), rng.uniform(-0.3, 0.3, 3))
+        big = np.abs(out.delta) > 1e-3
+        if not np.allclose(out.gradient[big], printed(out.excess, out.delta)[big], rtol=1e-12, atol=1e-15):
+            code_equals_printed = False
+    details = {"slope_agrees": bool(slope.identical), "code_is_eq22": code_equals_printed}
+    if slope.identical and worst is None and code_equals_printed:
+        return Finding(HOLDS, "Eq 22 equals the AutoDiffXd slope at theta_k of the Appendix B quadratic at 200 random "
+                       "points (a rational identity, sampled); the code's regulator is Eq 22 and has the sign of the "
+                       "true gradient at 300 sampled grasps, so it descends to the same minima", details=details)
+    counterexample = worst or slope.worst or {"note": "the code's regulator is not Eq 22"}
+    return Finding(FAILS, "Eq 22 is not the slope of the quadratic, or descends the wrong way",
+                   counterexample=counterexample, details=details)
+
+
+def printed_floor(delta, floor):
+    """§3.1.2 after Eq 22: the denominator ``max(eps, theta_k - theta_k*)``."""
+    return np.maximum(floor, delta)
+
+
+def check_floor(printed) -> Finding:
+    rng = seeded_rng("eq22-floor")
+    floor = 1e-6
+
+    def slope_with(denominator):
+        def slope(theta, t):
+            out = force_closure(theta[:, None], t)
+            return 2.0 * out.excess[:, 0] / denominator(out.delta[:, 0], floor)
+        return slope
+
+    worst_printed = _sign_agreement(slope_with(printed), rng)
+    worst_corrected = _sign_agreement(slope_with(signed_floor), seeded_rng("eq22-floor-corrected"))
+    code_uses = bool(np.allclose(quadratic_regulator_gradient(np.array([0.3]), np.array([-0.2]), floor),
+                                 2 * 0.3 / signed_floor(np.array([-0.2]), floor)))
+    details = {"code_uses_signed_floor": code_uses}
+    if worst_printed is None:
+        return Finding(HOLDS, "the printed floor keeps the descent direction at every sampled grasp", details=details)
+    if worst_corrected is None and code_uses:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       "with max(eps, theta_k - theta_k*) the regulator slope has the wrong sign for every "
+                       "theta_k < theta_k* (found at a sampled grasp); sign(d) max(eps, |d|) agrees with the true "
+                       "gradient's sign at 300 sampled grasps",
+                       correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
+                       used_in=("drake_grasp.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
+                       counterexample=worst_printed, details=details)
+    return Finding(FAILS, "the floored regulator descends the wrong way", counterexample=worst_printed,
+                   details=details)
+
+
+def printed_eq48_50(theta_k, theta_star, error, minimum):
+    """Eq 48–50: ``a = (eps - eps*)/(theta_k - theta_k*)^2``, ``b = -2 a theta_k*``, ``c = eps* + a theta_k*^2``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a, -2.0 * a * theta_star, minimum + a * theta_star * theta_star
+
+
+def check_eq48_50(printed) -> Finding:
+    """The three conditions of Appendix B with Eq 48–50 substituted, at random points (rational
+    identities; a non-identity would show at random points)."""
+    rng = seeded_rng("eq48-50")
+    worst, point = 0.0, None
+    for _ in range(200):
+        tk, ts = rng.uniform(-3, 3, 2)
+        if abs(tk - ts) < 1e-2:
+            continue
+        e_star = rng.uniform(0, 1)
+        e = e_star + rng.uniform(0, 1)
+        a, b, c = (float(x) for x in printed(tk, ts, e, e_star))
+        residuals = [a * tk**2 + b * tk + c - e, a * ts**2 + b * ts + c - e_star, 2 * a * ts + b]
+        size = max(abs(r) for r in residuals) / (1.0 + abs(a) * (tk * tk + ts * ts))
+        if size > worst:
+            worst, point = size, {"theta_k": rounded(tk, 4), "theta_star": rounded(ts, 4), "eps": rounded(e, 4),
+                                  "eps_star": rounded(e_star, 4), "residuals": rounded(residuals, 9)}
+    if worst < 1e-12:
+        return Finding(HOLDS, "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50 at 200 random "
+                       "points (relative residual <= 1e-12; rational identities, sampled)")
+    return Finding(FAILS, "Eq 48-50 violate a condition of Appendix B", counterexample=point)
+
+
+def printed_eq51(theta, theta_k, theta_star, error, minimum):
+    """Eq 51: ``f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps*``."""
+    return (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star)) * (theta - theta_star) + minimum
+
+
+def check_eq51(printed) -> Finding:
+    rng = seeded_rng("eq51-quadratic")
+    symbols = Symbols(reals={"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+
+    def from_coefficients(theta, theta_k, theta_star, error, minimum):  # a theta^2 + b theta + c, Eq 48-50
+        a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
+        return a * theta * theta + b * theta + c
+
+    from ..behaviours import quadratic_regulator_value
+
+    def code(theta, theta_k, theta_star, error, minimum):
+        return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
+
+    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng, symbolic=False))]
+    correction_results = [
+        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng, symbolic=False)),
+        ("the code's quadratic_regulator_value", compare(corrected_eq51, code, symbols, rng, symbolic=False)),
+    ]
+    return combined_finding("Eq 51", results,
+                            correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",
+                            correction_results=correction_results,
+                            used_in=(f"{BEHAVIOURS}.quadratic_regulator_value",
+                                     f"{BEHAVIOURS}.quadratic_regulator_gradient"))
+
+
+# ----------------------------------------------------------------------------
+# Eq 23–24: the phi direction.
+
+
+def printed_eq23(theta, phi, t):
+    """Eq 23 as printed, (n,): ``(A^2 + B^2) sin(phi_k + tan^-1(A/B))`` with
+    ``A = (2/n)(t_mz + sum_{i!=k} sin phi_i)``,
+    ``B = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``."""
+    A, B = printed_eq23_coefficients(theta, phi, t)
+    return (A * A + B * B) * np.sin(np.asarray(phi) + np.arctan(A / B))
+
+
+def printed_eq23_coefficients(theta, phi, t):
+    theta, phi, t = np.asarray(theta), np.asarray(phi), np.asarray(t)
+    n = theta.shape[-1]
+    A = (2.0 / n) * (t[5] + _others_sum(np.sin(phi)))
+    coupling = np.cos(theta[None, :] - theta[:, None]) * np.cos(phi)[None, :]  # [k, i]
+    others = coupling.sum(axis=-1) - np.cos(phi)  # drop i = k
+    B = -(2.0 / n) * (t[0] + t[1] + others)
+    return A, B
+
+
+def corrected_eq23_coefficients(theta, phi, t):
+    """``A_phi = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)``,
+    ``B_phi = -(2/n)(t_fx cos theta_k + t_fy sin theta_k + (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``."""
+    theta, phi, t = np.asarray(theta), np.asarray(phi), np.asarray(t)
+    n = theta.shape[-1]
+    A = (2.0 / n) * (t[2] + _others_sum(np.sin(phi)) / n)
+    coupling = np.cos(theta[None, :] - theta[:, None]) * np.cos(phi)[None, :]
+    others = coupling.sum(axis=-1) - np.cos(phi)
+    B = -(2.0 / n) * (t[0] * np.cos(theta) + t[1] * np.sin(theta) + others / n)
+    return A, B
+
+
+def check_eq23(printed) -> Finding:
+    rng = seeded_rng("eq23-phi-gradient")
+    symbols = spatial_symbols(3)
+
+    def true_gradient(theta, phi, t):
+        return gradient_of(lambda x: sufficiency(first_harmonic_wrench(spatial_psi(theta, x)).w, t), phi)
+
+    def corrected_sinusoid(theta, phi, t):
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        return A * np.cos(phi) + B * np.sin(phi)
+
+    def corrected_amplitude_phase(theta, phi, t):
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        return np.sqrt(A * A + B * B) * np.sin(np.asarray(phi) + np.arctan2(A, B))
+
+    def printed_coefficients_sinusoid(theta, phi, t):
+        A, B = printed_eq23_coefficients(theta, phi, t)
+        return A * np.cos(phi) + B * np.sin(phi)
+
+    def code_target_offset(theta, phi, t):  # the code's phi target against -atan2(A, B), wrapped
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        target = force_closure(spatial_psi(theta, phi), t).target[:, 1]
+        return np.angle(np.exp(1j * (target + np.arctan2(A, B))))
+
+    def zero(theta, phi, t):
+        return np.zeros(np.shape(theta))
+
+    results = [("space n=3", compare(printed, true_gradient, symbols, rng, 200))]
+    defects = {
+        "printed_A_B_in_A cos + B sin": compare(printed_coefficients_sinusoid, true_gradient, symbols, rng).identical,
+    }
+    correction_results = [
+        ("A cos phi + B sin phi, space n=3", compare(corrected_sinusoid, true_gradient, symbols, rng)),
+        ("amplitude-phase form, space n=3", compare(corrected_amplitude_phase, true_gradient, symbols, rng, 200)),
+        ("the code's phi target = -atan2(A, B), space n=3",
+         compare(code_target_offset, zero, symbols, rng, symbolic=False)),
+    ]
+    return combined_finding(
+        "Eq 23", results,
+        correction="d eps/d phi_k = A cos phi_k + B sin phi_k = (A^2 + B^2)^(1/2) sin(phi_k + atan2(A, B)), "
+                   "A = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i), B = -(2/n)(t_fx cos theta_k + t_fy sin theta_k "
+                   "+ (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
+        correction_results=correction_results, used_in=(f"{BEHAVIOURS}.force_closure",),
+        details={"printed_coefficients_correct": defects["printed_A_B_in_A cos + B sin"]})
+
+
+def printed_eq24(A, B):
+    """Eq 23–24's minimizer: ``phi_k* = -tan^-1(A_phi / B_phi)`` (Eq 24 is then Eq 22's form in phi)."""
+    return -np.arctan(A / B)
+
+
+def check_eq24(printed) -> Finding:
+    """Dense scans along phi_k of the core's spatial FC metric: printed vs corrected minimizer and the
+    code's phi target; Eq 24's slope has the sign of the true gradient."""
+    rng = seeded_rng("eq24-phi-regulator")
+    grid = np.linspace(-math.pi, math.pi, 2001)[:-1]
+    largest, worst_printed = -1.0, None
+    worst_corrected = worst_code = 0.0
+    sign_violation = None
+    for _ in range(40):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        phi = rng.uniform(-1.2, 1.2, n)
+        t = np.concatenate([rng.uniform(-0.3, 0.3, 3), np.zeros(3)])
+        psi = spatial_psi(theta, phi)
+        out = force_closure(psi, t)
+        A_printed, B_printed = printed_eq23_coefficients(theta, phi, t)
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        model = first_harmonic_wrench(psi)
+        true = sufficiency_gradient(model.G, residual(model.w, t))[:, 1]
+        bad = np.where((np.sign(out.gradient[:, 1]) != np.sign(true)) & (np.abs(true) > 1e-9))[0]
+        if bad.size and sign_violation is None:
+            sign_violation = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "contact": int(bad[0])}
+        for k in range(n):
+            batch = np.repeat(psi[None], grid.size, axis=0)
+            batch[:, k, 1] = grid
+            scan = sufficiency(first_harmonic_wrench(batch).w, t)
+            best = float(scan.min())
+
+            def at(angle):
+                point = psi.copy()
+                point[k, 1] = angle
+                return float(sufficiency(first_harmonic_wrench(point).w, t))
+
+            excess = at(float(printed(A_printed[k], B_printed[k]))) - best
+            worst_corrected = max(worst_corrected, at(float(-np.arctan2(A[k], B[k]))) - best)
+            worst_code = max(worst_code, at(float(out.target[k, 1])) - best)
+            if excess > largest:
+                largest = excess
+                worst_printed = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "t": rounded(t, 4),
+                                 "contact": k, "printed_phi_star": rounded(printed(A_printed[k], B_printed[k]), 4),
+                                 "metric_at_printed": rounded(at(float(printed(A_printed[k], B_printed[k]))), 6),
+                                 "minimum_on_scan": rounded(best, 6)}
+    tolerance = 1e-9
+    details = {"corrected_excess": rounded(max(worst_corrected, 0.0), 9), "code_excess": rounded(max(worst_code, 0.0), 9)}
+    if largest <= tolerance:
+        return Finding(HOLDS, "the printed phi_k* is the minimum on every scan", details=details)
+    if worst_corrected <= tolerance and worst_code <= tolerance and sign_violation is None:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       f"scans (2000 points) along phi_k, 40 grasps: the printed phi_k* is up to {largest:.3f} above "
+                       "the scan's minimum; -atan2(A, B) with the corrected A, B and the code's target are at or below "
+                       "it, and "
+                       "the code's Eq 24 slope has the sign of the true gradient",
+                       correction="phi_k* = -atan2(A_phi, B_phi) with Eq 23's corrected A_phi, B_phi; Eq 24 is then "
+                                  "2 (eps - eps*)/(phi_k - phi_k*) with the signed floor",
+                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
+    return Finding(FAILS, "phi regulator: minimizer or descent direction wrong",
+                   counterexample=worst_printed or sign_violation, details=details)
+
+
+def claims() -> list[Claim]:
+    return [
+        Claim("eq16-first-harmonic", "§3.1.2", ("16",),
+              "the force and moment diagrams of n-fold symmetric objects projected onto the 1st harmonic basis "
+              "yield f_x = -cos theta cos phi, f_y = -sin theta cos phi, f_z = -sin phi, m = 0 (moment diagrams "
+              "have n cycles / 2 pi and are ignored)",
+              "first-harmonic Fourier projection (7200-point quadrature) of the core's exact wrench of the 10 "
+              "catalog objects", printed_eq16, check_eq16),
+        Claim("eq17-fc-metric", "§3.1.2", ("17",),
+              "eps_S^FC = [t_fx + (1/n) sum cos theta_i cos phi_i]^2 + [t_fy + (1/n) sum sin theta_i cos phi_i]^2 "
+              "+ [t_fz + (1/n) sum sin phi_i]^2",
+              "symbolic identity (sin/cos reduction) with Eq 10 of the core's Eq 16 and with the error of the "
+              "core's force_closure, t in R^6", printed_eq17, check_eq17),
+        Claim("eq18-19-jacobians", "§3.1.2", ("18", "19"),
+              "G_theta,i^T = [sin theta_i cos phi_i, -cos theta_i cos phi_i, 0, 0, 0, 0]; "
+              "G_phi,i^T = [cos theta_i sin phi_i, sin theta_i sin phi_i, -cos phi_i, 0, 0, 0]",
+              "symbolic Jacobian of the core's Eq 16 and the core's G", printed_eq18_19, check_eq18_19),
+        Claim("eq20-gradient", "§3.1.2", ("20",),
+              "d eps_FC/d theta_k = -(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/d theta_k - (2/n)(t_fy - ...) "
+              "df_y,k/d theta_k = ... = A_theta_k cos theta_k + B_theta_k sin theta_k, A = (2/n)(t_fy + (1/n) "
+              "sum_{i!=k} sin theta_i cos phi_i) cos phi_k, B = -(2/n)(t_fx + (1/n) sum_{i!=k} cos theta_i cos phi_i) "
+              "cos phi_k",
+              "symbolic derivative of the core's eps_FC (sin/cos reduction), n = 3 in space, any t; the core's "
+              "force_closure_coefficients compared", printed_eq20_lines, check_eq20_gradient),
+        Claim("eq20-phase", "§3.1.2", ("20",),
+              "A_theta_k cos theta_k + B_theta_k sin theta_k = (A^2 + B^2)^(1/2) sin(theta_k + psi_k), "
+              "psi_k = tan^-1(A_theta_k / B_theta_k)",
+              "evaluation at 200 random grasps against the AutoDiffXd gradient of the core's eps_FC",
+              printed_eq20_phase, check_eq20_phase),
+        Claim("eq20-unimodal", "§3.1.2", ("20",),
+              "the sufficiency metric employing the force closure model generates a unimodal error function",
+              "symbolic proof of d3eps/dx3 + deps/dx = 0 along every coordinate of the core's eps_FC; dense scans",
+              printed_unimodal, check_unimodal),
+        Claim("eq21-minimizer", "§3.1.2", ("21",),
+              "(A) d eps/d theta_k ~ sin(theta_k + psi_k) = 0, (B) d2 eps/d theta_k2 ~ cos(theta_k + psi_k) > 0; "
+              "the solution of (A) satisfying (B) is theta_k* = -tan^-1(A_theta_k / B_theta_k)",
+              "scans (2000 points) of the core's eps_FC along theta_k at 60 random grasps",
+              printed_eq21, check_eq21),
+        Claim("eq22-regulator", "§3.1.2, App B", ("22",),
+              "d eps_S/d theta |_{theta_k}^{FC} = 2 (eps_S^FC - eps_S*) / (theta_k - theta_k*), a convex (quadratic) "
+              "controller with the same stable minima",
+              "symbolic slope of the Appendix B quadratic; signs of the code's regulator against the true gradient "
+              "at 300 grasps", printed_eq22, check_eq22),
+        Claim("eq22-floor", "§3.1.2", ("22",),
+              "stability is enhanced in the vicinity of the equilibrium if max(eps, (theta_k - theta_k*)) is used in "
+              "the denominator of Equation 22",
+              "signs of the floored regulator against the true gradient at 300 grasps", printed_floor, check_floor),
+        Claim("eq23-phi-gradient", "§3.1.2", ("23",),
+              "d eps_FC/d phi_k = (A_phi^2 + B_phi^2) sin(phi_k + tan^-1(A_phi/B_phi)), A_phi = (2/n)(t_mz + "
+              "sum_{i!=k} sin phi_i), B_phi = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
+              "evaluation at 200 random grasps (and symbolic proof of the correction) against the derivative of "
+              "the core's eps_FC", printed_eq23, check_eq23),
+        Claim("eq24-phi-regulator", "§3.1.2", ("23", "24"),
+              "phi_k* = -tan^-1(A_phi / B_phi); d eps_S/d phi |_{phi_k}^{FC} = 2 (eps_S^FC - eps_S*)/(phi_k - phi_k*)",
+              "scans (2000 points) along phi_k of the core's spatial eps_FC at 40 grasps; signs of the code's phi regulator",
+              printed_eq24, check_eq24),
+        Claim("eq48-50-coefficients", "App B", ("48", "49", "50"),
+              "a = (eps_S - eps_S*)/(theta_k - theta_k*)^2, b = -2 a theta_k*, c = eps_S* + a theta_k*^2",
+              "the three conditions of Appendix B at 200 random points", printed_eq48_50, check_eq48_50),
+        Claim("eq51-quadratic", "App B", ("51",),
+              "f(theta) = (eps_S - eps_S*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps_S*",
+              "comparison with a theta^2 + b theta + c of Eq 48-50 at random points", printed_eq51, check_eq51),
+    ]

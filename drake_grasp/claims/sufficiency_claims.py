@@ -1,0 +1,337 @@
+"""Claims of §3.1.1: the sufficiency metric's gradient and Hessian (Eq 11–15, Fig 2).
+
+The derivation is always the math core's metric (``sufficiency`` of a core
+wrench model) differentiated by ``pydrake.symbolic.Jacobian`` (proofs) or
+``AutoDiffXd`` (sampled, for the exact polygon model whose face choice is
+discrete); the printed formulas are encoded below from the core's model
+quantities ``G`` (Eq 11) and ``H = dG/dtheta``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..objects import get_object
+from ..sufficiency import residual, sufficiency, sufficiency_hessian
+from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
+from .compare import combined_finding, compare, quiet
+from .findings import FAILS, HOLDS, Claim, Finding, seeded_rng
+from .models import (
+    exact_metric,
+    facet_metric,
+    facet_symbols,
+    force_closure_metric,
+    gradient_of,
+    hessian_of,
+    planar_symbols,
+    spatial_psi,
+    spatial_symbols,
+)
+from .sos import order_of_magnitude
+from .symbolic import rounded
+
+#: Polygons of the catalog on which the exact-model checks are sampled.
+SAMPLED_POLYGONS = ("square", "irregular_pentagon", "trapezoid")
+
+
+# ----------------------------------------------------------------------------
+# The printed formulas.
+
+
+def printed_eq11(G, rho):
+    """Eq 11–12 as printed: ``d eps / d theta_i = -(2/n) G_i^T rho`` (G: (n, m, d), rho: (m,))."""
+    G = np.asarray(G)
+    n = G.shape[-3]
+    return (-2.0 / n) * (G * np.asarray(rho)[..., None, :, None]).sum(axis=-2)
+
+
+def printed_eq14(G, dG, rho, drho):
+    """Eq 14 as printed (planar, one theta per contact), an (n, n) matrix.
+
+    Diagonal, first line: ``-(2/n) [dG_i^T/dtheta_i rho + G_i^T drho/dtheta_i]``;
+    off-diagonal: ``(2/n^2) G_i^T G_j``.
+
+    Args:
+        G, dG: (n, m) the contact wrench Jacobians and their derivatives.
+        rho: (m,) residual; drho: (m, n) its derivatives ``d rho / d theta_i``.
+    """
+    G, dG, drho = np.asarray(G), np.asarray(dG), np.asarray(drho)
+    n = G.shape[0]
+    out = np.empty((n, n), dtype=np.result_type(G, dG, drho, object if G.dtype == object else float))
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                out[i, i] = (-2.0 / n) * ((dG[i] * rho).sum() + (G[i] * drho[:, i]).sum())
+            else:
+                out[i, j] = (2.0 / n**2) * (G[i] * G[j]).sum()
+    return out
+
+
+def printed_eq14_second_line(G, dG, rho):
+    """Eq 14's diagonal, second line: ``(2/n) [G_i^T G_i / n - dG_i^T/dtheta_i rho]``, (n,)."""
+    G, dG = np.asarray(G), np.asarray(dG)
+    n = G.shape[0]
+    return np.array([(2.0 / n) * ((G[i] * G[i]).sum() / n - (dG[i] * rho).sum()) for i in range(n)],
+                    dtype=object if G.dtype == object else float)
+
+
+def printed_eq15(G, dG, rho):
+    """Eq 15 as printed: ``(2/n^2) G^T G - (2/n) diag(dG_i^T/dtheta_i rho)``, (n, n)."""
+    G, dG = np.asarray(G), np.asarray(dG)
+    n = G.shape[0]
+    gram = np.array([[(G[i] * G[j]).sum() for j in range(n)] for i in range(n)])
+    diagonal = np.array([(dG[i] * rho).sum() for i in range(n)])
+    return (2.0 / n**2) * gram - (2.0 / n) * np.diag(diagonal)
+
+
+def printed_gram_is_psd(G):
+    """Eq 15, first term: ``G^T G`` "is positive (semi)definite": its smallest eigenvalue >= 0."""
+    G = np.asarray(G, dtype=float)
+    return float(np.linalg.eigvalsh(G.T @ G).min())
+
+
+# ----------------------------------------------------------------------------
+# Checks.
+
+
+def _planar_model_parts(model, t):
+    """(G, dG, rho) of a planar wrench model: (n, m), (n, m), (m,)."""
+    return model.G[..., 0], model.H[..., 0, 0], residual(model.w, t)
+
+
+def check_gradient(printed) -> Finding:
+    rng = seeded_rng("eq11-12-gradient")
+    results = []
+
+    def fc_printed(theta, t):
+        model = first_harmonic_wrench(np.asarray(theta)[..., None])
+        return printed(model.G, residual(model.w, t))[..., 0]
+
+    def fc_derived(theta, t):
+        return gradient_of(lambda x: force_closure_metric(x, t), theta)
+
+    results.append(("FC model plane n=3",
+                    compare(fc_printed, fc_derived, planar_symbols(3), rng)))
+
+    def spatial_printed(theta, phi, t):
+        model = first_harmonic_wrench(spatial_psi(theta, phi))
+        return printed(model.G, residual(model.w, t))
+
+    def spatial_derived(theta, phi, t):
+        return gradient_of(lambda x: sufficiency(first_harmonic_wrench(x).w, t), spatial_psi(theta, phi))
+
+    results.append(("FC model space n=2",
+                    compare(spatial_printed, spatial_derived, spatial_symbols(2), rng)))
+
+    def facet_printed(theta0, phi0, r_theta, r_phi, t):
+        w, G = facet_wrench(theta0, r_theta, 1.0, phi0, r_phi)
+        return printed(G, residual(w, t))
+
+    def facet_derived(theta0, phi0, r_theta, r_phi, t):
+        r = spatial_psi(r_theta, r_phi)
+        return gradient_of(lambda x: facet_metric(theta0, x[..., 0], t, phi0, x[..., 1]), r)
+
+    results.append(("facet model (r_theta, r_phi) n=2",
+                    compare(facet_printed, facet_derived, facet_symbols(2), rng)))
+
+    for name in SAMPLED_POLYGONS:
+        obj = get_object(name)
+
+        def exact_printed(theta, t, obj=obj):
+            model = exact_wrench(obj, np.asarray(theta)[..., None])
+            return printed(model.G, residual(model.w, t))[..., 0]
+
+        def exact_derived(theta, t, obj=obj):
+            return gradient_of(lambda x: exact_metric(obj, x, t), theta)
+
+        results.append((f"exact {name.replace('_', ' ')} n=3 (AutoDiffXd)",
+                        compare(exact_printed, exact_derived, planar_symbols(3), rng, symbolic=False)))
+    return combined_finding("Eq 11-12 against the derivative of the core's epsilon_S", results)
+
+
+def _hessian_results(printed_matrix, rng):
+    """Printed Hessian forms against the second derivatives of the core metric (planar).
+
+    ``printed_matrix(model, t, drho)`` gets the core's wrench model, the bias and
+    ``d rho / d theta`` (m, n), the derivative of the core's residual.
+    """
+    results = []
+
+    def fc_printed(theta, t):
+        model = first_harmonic_wrench(np.asarray(theta)[..., None])
+        drho = gradient_of(lambda x: residual(first_harmonic_wrench(x[..., None]).w, t), theta)
+        return printed_matrix(model, t, drho)
+
+    def fc_derived(theta, t):
+        return hessian_of(lambda x, reference=None: force_closure_metric(x, t), theta)
+
+    results.append(("FC model plane n=3", compare(fc_printed, fc_derived, planar_symbols(3), rng)))
+    for name in SAMPLED_POLYGONS:
+        obj = get_object(name)
+
+        def exact_printed(theta, t, obj=obj):
+            model = exact_wrench(obj, np.asarray(theta)[..., None])
+            drho = gradient_of(lambda x: residual(exact_wrench(obj, x[..., None]).w, t), theta)
+            return printed_matrix(model, t, drho)
+
+        def exact_derived(theta, t, obj=obj):
+            return hessian_of(lambda x, reference=None: exact_metric(obj, x, t, reference), theta)
+
+        results.append((f"exact {name.replace('_', ' ')} n=3",
+                        compare(exact_printed, exact_derived, planar_symbols(3), rng, samples=16,
+                                symbolic=False)))
+    return results
+
+
+def check_hessian_entries(printed) -> Finding:
+    rng = seeded_rng("eq13-14-hessian-entries")
+    first_line, second_line = printed
+
+    def matrix(model, t, drho):
+        G, dG, rho = _planar_model_parts(model, t)
+        return first_line(G, dG, rho, drho)
+
+    def second(model, t, drho):
+        G, dG, rho = _planar_model_parts(model, t)
+        out = np.array(first_line(G, dG, rho, drho), dtype=object)
+        diagonal = second_line(G, dG, rho)
+        for i in range(len(diagonal)):
+            out[i, i] = diagonal[i]
+        return out
+
+    results = _hessian_results(matrix, rng)
+    second_results = _hessian_results(second, rng)
+    if all(c.identical for _, c in results + second_results):
+        return combined_finding("Eq 13-14 (both lines of the diagonal, off-diagonal) against the second "
+                                "derivatives of the core's epsilon_S", results)
+    results += [(label + ", diagonal second line", c) for label, c in second_results]
+    return combined_finding("Eq 13-14 entries against the second derivatives of the core's epsilon_S",
+                            results)
+
+
+def check_eq15(printed) -> Finding:
+    rng = seeded_rng("eq15-split")
+
+    def matrix(model, t, drho):
+        G, dG, rho = _planar_model_parts(model, t)
+        return printed(G, dG, rho)
+
+    results = _hessian_results(matrix, rng)
+    finding = combined_finding("Eq 15 against the second derivatives of the core's epsilon_S", results)
+    if finding.verdict == HOLDS:
+        # The core's sufficiency_hessian is this split; confirm it on the same models.
+        symbols = planar_symbols(3)
+        with quiet():
+            values = symbols.symbolic()
+            model = first_harmonic_wrench(values["theta"][:, None])
+            rho = residual(model.w, values["t"])
+            core = sufficiency_hessian(model.G, model.H, rho)[:, 0, :, 0]
+            G, dG, _ = _planar_model_parts(model, values["t"])
+            from .symbolic import prove_identity
+
+            proof = prove_identity(core, printed(G, dG, rho), symbols.ring)
+        finding.details["core_sufficiency_hessian_is_eq15"] = bool(proof.holds)
+    return finding
+
+
+def check_gram_psd(printed) -> Finding:
+    """G^T G >= 0: the quadratic form x^T G^T G x - |G x|^2 vanishes identically, and the
+    printed predicate (smallest eigenvalue >= 0) holds at samples of every catalog object."""
+    rng = seeded_rng("eq15-gram-psd")
+    from pydrake.symbolic import Variable
+
+    from .symbolic import expression_array, prove_identity
+
+    symbols = planar_symbols(3)
+    x = [Variable(f"x{i}") for i in range(3)]
+    with quiet():
+        values = symbols.symbolic()
+        model = first_harmonic_wrench(values["theta"][:, None])
+        rho = residual(model.w, values["t"])
+        # The Gram term of the core's Hessian: (2/n^2) G^T G (no curvature term), times n^2/2.
+        gram = (9.0 / 2.0) * sufficiency_hessian(model.G, np.zeros(model.H.shape), rho)[:, 0, :, 0]
+        xv = expression_array(x)
+        quadratic = xv @ gram @ xv
+        Gx = (model.G[:, :, 0].T * xv).sum(axis=-1)
+        proof = prove_identity([quadratic], [Gx @ Gx], symbols.ring)
+    worst = None
+    smallest = math.inf
+    for name in ("square", "irregular_pentagon", "trapezoid", "regular_hexagon", "circle"):
+        obj = get_object(name)
+        for n in (2, 3, 4):
+            for _ in range(20):
+                theta = rng.uniform(0.0, 2.0 * math.pi, n)
+                G = exact_wrench(obj, theta[:, None]).G[:, :, 0].T  # (m, n)
+                value = printed(G)
+                if value < smallest:
+                    smallest = value
+                    worst = {"object": name, "theta": rounded(theta, 4), "smallest_eigenvalue": rounded(value, 6)}
+    details = {"smallest_eigenvalue_above": -order_of_magnitude(smallest), "gram_identity_proved": bool(proof.holds)}
+    tolerance = 1e-12
+    if smallest >= -tolerance and proof.holds:
+        return Finding(HOLDS, "x^T (G^T G) x = |G x|^2 proved symbolically (the core's Gram term of Eq 15); "
+                       f"smallest eigenvalue over 300 sampled grasps of 5 objects >= -{order_of_magnitude(smallest):.0e}; "
+                       "singular when n d > m",
+                       details=details)
+    return Finding(FAILS, "a Gram matrix with a negative eigenvalue was found", counterexample=worst,
+                   details=details)
+
+
+def printed_fig2_attractors():
+    """Fig 2: with one contact fixed at theta = 0 on the square (t = 0), the metric of the
+    other has four separate attractors, and only the global minimum is sufficient."""
+    return {"attractors": 4, "sufficient": 1}
+
+
+def check_fig2(printed) -> Finding:
+    """Dense scan of the exact metric (core, Eq 6) of the second contact; its local minima."""
+    expected = printed()
+    square = get_object("square")
+    grid = np.linspace(0.0, 2.0 * math.pi, 36001)[:-1]
+    theta = np.stack([np.zeros_like(grid), grid], axis=-1)
+    eps = sufficiency(exact_wrench(square, theta[..., None]).w, np.zeros(3))
+    left, right = np.roll(eps, 1), np.roll(eps, -1)
+    minima = np.where((eps < left) & (eps <= right))[0]
+    values = eps[minima]
+    sufficient = int(np.sum(values < 1e-9))
+    details = {"minima_theta": rounded(grid[minima], 4), "minima_epsilon": rounded(values, 6)}
+    found = {"attractors": int(len(minima)), "sufficient": sufficient}
+    if found == expected:
+        return Finding(HOLDS, f"dense scan (36000 points) of the core's exact square metric: {len(minima)} local "
+                       f"minima, at theta = {', '.join(f'{v:.4f}' for v in grid[minima])}, epsilon = "
+                       f"{', '.join(f'{v:.3g}' for v in rounded(values, 9))}; only one is zero", details=details)
+    return Finding(FAILS, f"dense scan finds {found['attractors']} local minima, {sufficient} sufficient",
+                   counterexample={"printed": expected, "found": found}, details=details)
+
+
+def claims() -> list[Claim]:
+    return [
+        Claim("eq11-12-gradient", "§3.1.1", ("11", "12"),
+              "d eps_S / d theta_i = -(2/n) (t - (1/n) sum w_i)^T d w_i/d theta_i = -(2/n) G_i^T rho; "
+              "d eps_S / d theta = -(2/n) G^T rho",
+              "symbolic Jacobian of the core's epsilon_S (first-harmonic and facet models) with sin/cos "
+              "reduction; AutoDiffXd on the exact polygon model",
+              printed_eq11, check_gradient),
+        Claim("eq13-14-hessian-entries", "§3.1.1", ("13", "14"),
+              "d2 eps/d theta_i2 = -(2/n)[dG_i^T/d theta_i rho + G_i^T d rho/d theta_i] "
+              "= (2/n)[G_i^T G_i / n - dG_i^T/d theta_i rho]; d2 eps/d theta_i d theta_j = (2/n^2) G_i^T G_j",
+              "symbolic second derivatives of the core's epsilon_S (proof for the first-harmonic model, "
+              "evaluated at samples for the exact polygon model)",
+              (printed_eq14, printed_eq14_second_line), check_hessian_entries),
+        Claim("eq15-split", "§3.1.1", ("15",),
+              "d2 eps / d theta2 = (2/n^2) [G_i^T G_j] - (2/n) diag(dG_i^T/d theta_i rho)",
+              "symbolic second derivatives of the core's epsilon_S; the core's sufficiency_hessian compared",
+              printed_eq15, check_eq15),
+        Claim("eq15-gram-psd", "§3.1.1", ("15",),
+              "The first term in Equation 15 is the product of two matrices, G^T G, and is therefore "
+              "positive (semi)definite",
+              "symbolic identity x^T G^T G x = |G x|^2; eigenvalues at 300 sampled grasps of 5 objects",
+              printed_gram_is_psd, check_gram_psd),
+        Claim("fig2-square-attractors", "§3.1.1", ("10", "Fig 2"),
+              "a contact at theta = 0 on the square: the moving contact migrates toward one of four "
+              "separate attractors; only the global minimum is sufficient",
+              "dense scan of the core's exact metric (Eq 6, 10) along the second contact",
+              printed_fig2_attractors, check_fig2),
+    ]
