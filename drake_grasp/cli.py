@@ -25,6 +25,7 @@ SUBCOMMAND_MODULES = (
     "drake_grasp.commands.experiment",
     "drake_grasp.commands.sweep",
     "drake_grasp.commands.figures",
+    "drake_grasp.commands.convexity",
 )
 
 EXIT_USAGE = 2

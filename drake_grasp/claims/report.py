@@ -1,0 +1,239 @@
+"""Running the claims analysis and writing its report (Markdown) and results (JSON).
+
+:func:`run_analysis` checks every registered claim and the closed loop;
+with a ``checkpoint`` folder it saves each finished claim atomically and,
+run again with unchanged sources, resumes from there. The report and the
+JSON are deterministic (fixed seeds, rounded numbers, no dates or timings),
+so the committed ``analysis/claims_report.md`` can be regenerated and
+compared.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .findings import VERDICTS, HOLDS
+
+REPORT_NAME = "claims_report.md"
+JSON_NAME = "claims.json"
+CHECKPOINT_NAME = ".claims_checkpoint.json"
+CLOSED_LOOP_CLAIM = "sec314-continuum"
+
+
+def source_fingerprint() -> str:
+    """A hash of every Python source of the package (a checkpoint is reused only if it matches)."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:24]
+
+
+@dataclass
+class ClaimsAnalysis:
+    """The outcome of :func:`run_analysis`.
+
+    Attributes:
+        entries: one JSON-ready dict per claim: ``id``, ``section``,
+            ``equations``, ``statement``, ``method``, ``verdict``, ``evidence``
+            and, as the verdict needs, ``correction``, ``used_in``, ``region``,
+            ``counterexample``, ``reason``, ``details``.
+        closed_loop: one row per (object, contacts) of the closed-loop analysis.
+    """
+
+    entries: list
+    closed_loop: list
+
+    def counts(self) -> dict:
+        return {v: sum(1 for e in self.entries if e["verdict"] == v) for v in VERDICTS}
+
+    def to_json(self) -> list:
+        """The JSON list (the closed-loop rows are the details of the closed-loop claim)."""
+        out = []
+        for entry in self.entries:
+            entry = dict(entry)
+            if entry["id"] == CLOSED_LOOP_CLAIM and self.closed_loop:
+                entry["details"] = {**entry.get("details", {}), "closed_loop": self.closed_loop}
+            out.append(entry)
+        return out
+
+
+def _load_checkpoint(path: Path, fingerprint: str) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    if data.get("fingerprint") != fingerprint:
+        return {}
+    return data
+
+
+def _save_checkpoint(path: Path, data: dict) -> None:
+    from ..io import atomic_write_json
+
+    atomic_write_json(path, data)
+
+
+def run_analysis(claim_ids=None, progress: bool = False, checkpoint=None, fresh: bool = False) -> ClaimsAnalysis:
+    """Check the claims (all, or those in ``claim_ids``) and analyze the closed loop.
+
+    Args:
+        claim_ids: ids to check (default: every registered claim).
+        progress: show a tqdm progress bar on stderr.
+        checkpoint: folder for the resumable checkpoint (none when None).
+        fresh: ignore an existing checkpoint.
+    """
+    from tqdm import tqdm
+
+    from .continuum_claims import closed_loop_rows
+    from .registry import all_claims, get_claim
+
+    claims = all_claims() if claim_ids is None else [get_claim(i) for i in claim_ids]
+    fingerprint = source_fingerprint()
+    path = None if checkpoint is None else Path(checkpoint) / CHECKPOINT_NAME
+    state = {} if (path is None or fresh) else _load_checkpoint(path, fingerprint)
+    done = dict(state.get("claims", {}))
+    closed_loop = state.get("closed_loop")
+    want_closed_loop = any(c.id == CLOSED_LOOP_CLAIM for c in claims)
+    bar = tqdm(total=len(claims) + (1 if want_closed_loop else 0), disable=not progress, file=sys.stderr,
+               desc="claims", unit="check")
+    try:
+        if want_closed_loop:
+            if closed_loop is None:
+                bar.set_postfix_str("closed loop")
+                closed_loop = closed_loop_rows()
+                if path is not None:
+                    _save_checkpoint(path, {"fingerprint": fingerprint, "claims": done, "closed_loop": closed_loop})
+            bar.update(1)
+        entries = []
+        for claim in claims:
+            bar.set_postfix_str(claim.id)
+            if claim.id not in done:
+                finding = claim.run()
+                done[claim.id] = {**claim.header(), **finding.to_dict()}
+                if path is not None:
+                    _save_checkpoint(path, {"fingerprint": fingerprint, "claims": done, "closed_loop": closed_loop})
+            entries.append(done[claim.id])
+            bar.update(1)
+    finally:
+        bar.close()
+    return ClaimsAnalysis(entries, closed_loop or [])
+
+
+# ----------------------------------------------------------------------------
+# Writers.
+
+
+def _cell(text) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _equations(entry) -> str:
+    return ", ".join(entry["equations"])
+
+
+def summary_table(analysis: ClaimsAnalysis) -> str:
+    """A plain-text table: claim, equations, verdict, evidence (one line each)."""
+    rows = [("claim", "equations", "verdict", "evidence")]
+    rows += [(e["id"], _equations(e), e["verdict"], e["evidence"]) for e in analysis.entries]
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    lines = []
+    for index, row in enumerate(rows):
+        lines.append("  ".join(row[i].ljust(widths[i]) for i in range(3)) + "  " + row[3])
+        if index == 0:
+            lines.append("  ".join("-" * w for w in widths) + "  " + "-" * 8)
+    counts = analysis.counts()
+    lines.append("")
+    lines.append("verdicts: " + ", ".join(f"{v} {counts[v]}" for v in VERDICTS))
+    return "\n".join(lines)
+
+
+def _json_inline(value) -> str:
+    return "`" + json.dumps(value, sort_keys=True).replace("`", "'") + "`"
+
+
+def markdown_report(analysis: ClaimsAnalysis) -> str:
+    """The Markdown report (deterministic)."""
+    counts = analysis.counts()
+    out = ["# Claims of the paper, checked", "",
+           "Generated by `drake-grasp convexity --out analysis` (do not edit by hand; a test regenerates it). Each "
+           "claim of *On-Line Grasp Estimator* about its error surfaces is encoded as printed and checked against the "
+           "package's math core: symbolic proofs with `pydrake.symbolic` (sin/cos replaced by `SinCos` pairs and "
+           "reduced modulo s^2 + c^2 = 1), `AutoDiffXd` derivatives, sum-of-squares certificates (Drake "
+           "`MathematicalProgram`, Clarabel) on intervals, and dense sampling where marked (weaker evidence).", "",
+           "Verdicts: `holds`; `holds_with_correction` (the corrected statement and where the code uses it); "
+           "`holds_on_region` (the certified region); `fails` (a counterexample); `unverified` (why).", "",
+           "## Summary", "",
+           "| verdict | claims |", "|---|---|"]
+    out += [f"| `{v}` | {counts[v]} |" for v in VERDICTS]
+    out += ["", "## Claims", "", "| claim | section | equations | verdict | evidence |", "|---|---|---|---|---|"]
+    for e in analysis.entries:
+        out.append(f"| `{e['id']}` | {_cell(e['section'])} | {_cell(_equations(e))} | `{e['verdict']}` | "
+                   f"{_cell(e['evidence'])} |")
+    out += ["", "## Verdicts other than `holds`", ""]
+    for e in analysis.entries:
+        if e["verdict"] == HOLDS:
+            continue
+        line = f"- **`{e['id']}`** (Eq {_equations(e)}): `{e['verdict']}`."
+        if "correction" in e:
+            line += f" Corrected: {e['correction']}."
+        if "region" in e:
+            line += f" Region: {e['region']}."
+        if e.get("used_in"):
+            line += " Used in: " + ", ".join(f"`{u}`" for u in e["used_in"]) + "."
+        if "reason" in e:
+            line += f" Why: {e['reason']}."
+        out.append(line)
+    out += ["", "## Closed loop", "",
+            "Jacobian of one control step of the estimator Diagram (`ToAutoDiffXd()`, the integrator's state seeded "
+            "with the identity at the converged grasp of a seeded random start; `ToSymbolic()` agrees where "
+            "applicable) for every catalog object and n = 2, 3, 4 contacts, published composition. `creep` is "
+            "|F(psi) - psi| at the converged grasp; `slow` counts eigenvalues within 1e-3 of 1; `continuum` is the "
+            "dimension of the moment-closure equilibrium set (sum r_i constant; the circle: common rotations) and "
+            "`aligned` the part of the leading eigenvector in its tangent space.", "",
+            "| object | n | eps | A_FC | creep | spectral radius | slow | continuum | aligned | class | symbolic |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in analysis.closed_loop:
+        symbolic = "n/a" if row["symbolic_difference"] is None else f"{row['symbolic_difference']:.0e}"
+        out.append(f"| {row['object']} | {row['contacts']} | {row['epsilon']:.6f} | {row['activation_fc']:.4f} | "
+                   f"{row['creep']:.1e} | {row['spectral_radius']:.9f} | {row['slow_modes']} | "
+                   f"{row['continuum_dimension']} | {row['continuum_alignment']:.4f} | {row['classification']} | "
+                   f"{symbolic} |")
+    if analysis.closed_loop:
+        classes = {}
+        for row in analysis.closed_loop:
+            classes[row["classification"]] = classes.get(row["classification"], 0) + 1
+        out += ["", "Classes: " + ", ".join(f"{k} {v}" for k, v in sorted(classes.items())) + "."]
+    out += ["", "## Details", ""]
+    for e in analysis.entries:
+        out += [f"### `{e['id']}` — {e['section']}, Eq {_equations(e)}", "",
+                f"- Statement as printed: {e['statement']}",
+                f"- Method: {e['method']}",
+                f"- Verdict: `{e['verdict']}`",
+                f"- Evidence: {e['evidence']}"]
+        for key, label in (("correction", "Correction"), ("region", "Region"), ("reason", "Why unverified")):
+            if key in e:
+                out.append(f"- {label}: {e[key]}")
+        if e.get("used_in"):
+            out.append("- Used in: " + ", ".join(f"`{u}`" for u in e["used_in"]))
+        if "counterexample" in e:
+            out.append(f"- Counterexample: {_json_inline(e['counterexample'])}")
+        if e.get("details"):
+            out.append(f"- Details: {_json_inline(e['details'])}")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def write_results(analysis: ClaimsAnalysis, directory) -> dict:
+    """Write the report and the JSON into ``directory`` atomically; returns their paths."""
+    from ..io import atomic_write_json, atomic_write_text, ensure_directory
+
+    directory = ensure_directory(directory)
+    report = atomic_write_text(directory / REPORT_NAME, markdown_report(analysis))
+    results = atomic_write_json(directory / JSON_NAME, analysis.to_json())
+    return {"report": report, "json": results}
