@@ -155,3 +155,14 @@ def test_findings_refuse_a_verdict_without_its_evidence():
         Finding(UNVERIFIED, "no reason")
     with pytest.raises(ValueError):
         Finding("maybe", "not a verdict")
+
+
+def test_benchmark_script_runs_with_a_tiny_budget(capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_claims", ROOT / "analysis" / "bench_claims.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    result = bench.main(["--claims", "eq45-hessian", "--top", "1"])
+    assert set(result["timings"]) == {"eq45-hessian"}
+    assert "whole claims analysis" in capsys.readouterr().out

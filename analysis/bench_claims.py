@@ -1,0 +1,67 @@
+"""Benchmark: the wall-clock time of the whole claims analysis (``drake-grasp convexity``).
+
+Runs every registered claim and the closed-loop analysis in a fresh Python
+process (imports of pydrake included), as ``drake-grasp convexity`` does, and
+prints the total, the import time and the slowest checks. Target: the whole
+analysis in at most 60 s on this machine (2 cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TARGET_SECONDS = 60.0
+
+_CHILD = r"""
+import json, sys, time
+start = time.perf_counter()
+from drake_grasp.claims.continuum_claims import closed_loop_rows
+from drake_grasp.claims.registry import all_claims, get_claim
+import pydrake.all  # noqa: F401 (the import cost the command pays)
+imported = time.perf_counter()
+ids = json.loads(sys.argv[1])
+claims = all_claims() if ids is None else [get_claim(i) for i in ids]
+timings = {}
+if ids is None or "sec314-continuum" in ids:
+    t0 = time.perf_counter(); closed_loop_rows(); timings["closed loop (30 grasps)"] = time.perf_counter() - t0
+for claim in claims:
+    t0 = time.perf_counter(); claim.run(); timings[claim.id] = time.perf_counter() - t0
+print(json.dumps({"imports": imported - start, "total": time.perf_counter() - start, "timings": timings}))
+"""
+
+
+def measure(claim_ids=None) -> dict:
+    """Run the analysis in a fresh interpreter; returns the seconds it took (and per check)."""
+    start = time.perf_counter()
+    output = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(claim_ids)], check=True,
+                            capture_output=True, text=True, cwd=ROOT).stdout
+    result = json.loads(output.strip().splitlines()[-1])
+    result["wall"] = time.perf_counter() - start
+    return result
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--claims", default=None, metavar="ID,ID,...", help="time only these claims")
+    parser.add_argument("--top", type=int, default=8, help="how many of the slowest checks to list")
+    args = parser.parse_args(argv)
+    ids = None if args.claims is None else [c.strip() for c in args.claims.split(",") if c.strip()]
+    result = measure(ids)
+    print(f"whole claims analysis: {result['wall']:.1f} s wall clock in a fresh process "
+          f"(imports {result['imports']:.1f} s, checks {result['total'] - result['imports']:.1f} s; "
+          f"{len(result['timings'])} checks)")
+    for name, seconds in sorted(result["timings"].items(), key=lambda item: -item[1])[: args.top]:
+        print(f"  {seconds:6.2f} s  {name}")
+    print(f"target: <= {TARGET_SECONDS:.0f} s")
+    return result
+
+
+if __name__ == "__main__":
+    main()
