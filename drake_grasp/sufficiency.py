@@ -43,7 +43,12 @@ def sufficiency_hessian(G, H, rho):
 
     ``d2 eps / dpsi_ia dpsi_jb = (2/n^2) G_ia^T G_jb - delta_ij (2/n) H_iab^T rho``:
     the Gram matrix ``G^T G`` scaled by ``2/n^2`` minus a block-diagonal term
-    (Eq 15; diagonal in the plane). Eq 14–15 are correct as printed.
+    (Eq 15; diagonal in the plane). Eq 14–15 are correct as printed. Their
+    Appendix A.2 instances are not: for two contacts with ``t = 0`` this gives
+    ``(1/2) [[-cos d, cos d], [cos d, -cos d]]``, ``d = theta_1 - theta_2`` (Eq 45
+    drops the factor 1/2; the determinant is 0, so condition 47 never holds);
+    for the moment-closure model in ``r`` it is ``(2/n^2) G^T G`` (printed "just
+    ``G^T G``"), only positive semi-definite.
     """
     G = np.asarray(G)
     H = np.asarray(H)
@@ -62,7 +67,10 @@ def sufficiency_hessian_diagonal(G, H, rho):
 
     Along one coordinate of one contact, with the others fixed, this is the
     second derivative the regulators of Eq 20–21 and 27 use. ``H=None``
-    stands for a model linear in its coordinates (``H = 0``, Eq 25).
+    stands for a model linear in its coordinates (``H = 0``, Eq 25). For the
+    planar first-harmonic model it is ``2/n^2 - (2/n)(rho_x cos theta_k +
+    rho_y sin theta_k)``; Appendix A.2 prints ``1/n - rho_x cos theta_k -
+    rho_y sin theta_k``, which is this only for n = 2.
     """
     G = np.asarray(G)
     n = G.shape[-3]

@@ -21,10 +21,10 @@ import numpy as np
 from ..sufficiency import residual, sufficiency_hessian
 from ..wrench import first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, HOLDS_ON_REGION, Claim, Finding, seeded_rng
 from .models import facet_metric, force_closure_metric, hessian_of, planar_symbols
-from .sos import certify_nonnegative, order_of_magnitude
-from .symbolic import Symbols, TrigonometricRing, evaluate, expression_array, prove_identity, rounded
+from .sos import certify_nonnegative
+from .symbolic import Symbols, evaluate, expression_array, prove_identity, rounded
 
 PI = math.pi
 #: The interval of A.2 and Fig 3 for theta_1 - theta_2 (and for the moving contact of Fig 3).
@@ -416,7 +416,7 @@ def printed_psd_on_interval(hessian):
     return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) >= -1e-12
 
 
-def _psd_interval_certificate(n=2):
+def _psd_interval_certificate():
     from pydrake.symbolic import Variable
 
     hessian, symbols = _relative_hessian(2)
@@ -441,7 +441,6 @@ def check_psd_interval(printed) -> Finding:
                        "[pi/2, 3 pi/2]; outside the interval H has the eigenvalue -cos(d) < 0 (3600-point scan), so "
                        "the interval is exact. Sylvester's strict criterion cannot give this (det = 0): the conclusion "
                        "holds by the eigenvalues", details=details)
-    point = outside[0] if outside else (None, None)
     return Finding(FAILS, "the Hessian is not PSD on the interval",
                    counterexample={"sos": certificate.describe()}, details=details)
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding
-from .symbolic import IDENTITY_TOLERANCE, NotPolynomial, Symbols, prove_identity, rounded
+from .symbolic import NotPolynomial, Symbols, prove_identity, rounded
 
 #: Sampled comparisons: differences below this (relative to the values' size) agree.
 SAMPLE_TOLERANCE = 1e-9

@@ -9,8 +9,6 @@ used for the symbolic checks.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .compare import quiet

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..sufficiency import residual, sufficiency
+from ..sufficiency import sufficiency
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
 from .symbolic import Symbols, evaluate, expression_array, jacobian
 
@@ -191,8 +191,3 @@ def interior_angles(obj, rng, count: int, margin: float = 0.05) -> np.ndarray:
                 continue
         out.append(theta)
     return np.asarray(out)
-
-
-def model_residual(w, t):
-    """The residual of Eq 10 (core)."""
-    return residual(w, t)

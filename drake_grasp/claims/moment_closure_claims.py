@@ -27,7 +27,7 @@ from .models import (
     second_derivatives_of,
     spatial_psi,
 )
-from .symbolic import Symbols, evaluate, jacobian, prove_identity, rounded
+from .symbolic import jacobian, prove_identity, rounded
 
 BEHAVIOURS = "drake_grasp.behaviours"
 
