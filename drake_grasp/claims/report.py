@@ -16,7 +16,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .findings import VERDICTS, HOLDS
+from .findings import FAILS, HOLDS, VERDICTS
 
 REPORT_NAME = "claims_report.md"
 JSON_NAME = "claims.json"
@@ -180,6 +180,8 @@ def markdown_report(analysis: ClaimsAnalysis) -> str:
         if e["verdict"] == HOLDS:
             continue
         line = f"- **`{e['id']}`** (Eq {_equations(e)}): `{e['verdict']}`."
+        if e["verdict"] == FAILS:
+            line += f" Evidence: {e['evidence']}."
         if "correction" in e:
             line += f" Corrected: {e['correction']}."
         if "region" in e:
