@@ -1,17 +1,22 @@
 """Benchmarks of the hand/arm: the max-manipulability model (build and
-cache-load times) and the closed-loop simulation (real-time factor).
+cache-load times), the inclined-plane reflex (Fig 12-13) and the closed-loop
+simulation of the grasp in the loop (real-time factor).
 
-Prints figures; asserts nothing (speed goals are not tests).
+The real-time factor is simulated time over the time the run took, both
+wall-clock and the process's CPU time (one core; the CPU figure does not
+count time the process spent waiting for other processes on a busy
+machine). Prints figures; asserts nothing (speed goals are not tests).
 
-    python analysis/bench_hand.py [--objects irregular_pentagon square] [--fingers 2 4]
+    python analysis/bench_hand.py [--objects irregular_pentagon square] [--fingers 2 3 4] [--skip-loop]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
 import tempfile
 import time
-import sys
 from pathlib import Path
 
 try:  # the package installed, or this source tree
@@ -41,18 +46,35 @@ def bench_models() -> None:
                   f"load from cache {loaded * 1000:6.1f} ms (goal <= 1 s), {cells} cells reached")
 
 
-def bench_loop(objects, fingers) -> None:
-    from drake_grasp.hand.grasp import run_grasp
+def bench_reflex() -> None:
+    from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
 
+    for ascent in ("newton", "gradient"):
+        start, cpu = time.perf_counter(), time.process_time()
+        result = run_inclined_plane(reflex=dataclasses.replace(INCLINED_PLANE_REFLEX, ascent=ascent),
+                                    max_duration=60.0)
+        report = result.to_dict()
+        print(f"inclined plane, {ascent:8s} ascent: {report['steps']:4d} steps "
+              f"({'settled' if report['settled'] else 'budget spent'}) in {time.perf_counter() - start:5.2f} s "
+              f"(CPU {time.process_time() - cpu:5.2f} s); palm-plane angle {report['palm_plane_angle_before_deg']:.1f} "
+              f"-> {report['palm_plane_angle_after_deg']:.2f} deg, M_sys {report['m_sys_before']:.4e} -> "
+              f"{report['m_sys_after']:.4e}, drift {report['fingertip_drift_mm']:.1e} mm")
+
+
+def bench_loop(objects, fingers) -> None:
+    from drake_grasp.hand.grasp import GraspParameters, run_grasp
+
+    grasp = GraspParameters()
+    print(f"closed loop: plant time step {grasp.time_step * 1000:g} ms, {grasp.contact_model}, "
+          f"{grasp.discrete_contact_approximation}; estimator and reflex every {grasp.control_period * 1000:g} ms")
     for name in objects:
         for n in fingers:
-            start = time.perf_counter()
-            estimation = run_grasp(name, n, test_hold=False)
+            formation = run_grasp(name, n, test_hold=False)
             full = run_grasp(name, n, test_hold=True)
-            print(f"closed loop {name:20s} {n} fingers: estimation phase {estimation.simulated_time:5.2f} s "
-                  f"simulated in {estimation.wall_time:5.2f} s -> real-time factor {estimation.real_time_factor:5.2f}; "
-                  f"with squeeze, hold and perturbations {full.simulated_time:5.2f} s in {full.wall_time:5.2f} s "
-                  f"-> {full.real_time_factor:5.2f} (goal >= 1); total {time.perf_counter() - start:5.1f} s")
+            print(f"  {name:20s} {n} fingers: formation {formation.simulated_time:5.2f} s simulated, real-time "
+                  f"factor {formation.real_time_factor:5.2f} (CPU {formation.cpu_real_time_factor:5.2f}); with squeeze, "
+                  f"hold and perturbations {full.simulated_time:5.2f} s, {full.real_time_factor:5.2f} "
+                  f"(CPU {full.cpu_real_time_factor:5.2f}) (goal >= 1)", flush=True)
 
 
 def main() -> None:
@@ -60,8 +82,11 @@ def main() -> None:
     parser.add_argument("--objects", nargs="+", default=["irregular_pentagon", "square"])
     parser.add_argument("--fingers", nargs="+", type=int, default=[2, 3, 4])
     parser.add_argument("--skip-loop", action="store_true")
+    parser.add_argument("--skip-reflex", action="store_true")
     args = parser.parse_args()
     bench_models()
+    if not args.skip_reflex:
+        bench_reflex()
     if not args.skip_loop:
         bench_loop(args.objects, args.fingers)
 

@@ -211,9 +211,11 @@ def test_grasp_figure(pentagon_two_fingers, tmp_path):
 
     figure = figure_grasp(pentagon_two_fingers)
     assert len(figure.axes) == 3
-    # (C): one line per arm joint over the logged times.
+    # (C): one line per arm joint over grasp formation (and half a second).
     lines = figure.axes[2].get_lines()
-    assert len(lines) >= 4 and len(lines[0].get_xdata()) == len(pentagon_two_fingers.logs["plant_state"][0])
+    times = pentagon_two_fingers.logs["plant_state"][0]
+    assert len(lines) >= 4
+    assert len(lines[0].get_xdata()) == np.count_nonzero(times <= pentagon_two_fingers.formation_time + 0.5)
     path = save(figure, tmp_path / "fig15.png")
     assert path.stat().st_size > 5000
 

@@ -163,7 +163,7 @@ def figure_grasp(result):
         pose = states[object_start:object_start + 7, k]
         return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
 
-    figure = Figure(figsize=(15.0, 4.8))
+    figure = Figure(figsize=(15.0, 5.0), layout="constrained")
     # (A) hand/arm/object, side view (x-z) at the start and at convergence.
     axes_a = figure.add_subplot(1, 3, 1)
     context = hand_arm.plant.CreateDefaultContext()
@@ -182,11 +182,19 @@ def figure_grasp(result):
     axes_a.set_aspect("equal", adjustable="datalim")
     axes_a.set_xlabel("x [m]")
     axes_a.set_ylabel("z [m]")
-    axes_a.set_title(f"(A) hand-arm-object solution ({result.object_name}, {result.num_contacts} fingers)")
+    axes_a.set_title("(A) hand-arm-object solution")
+    figure.suptitle(f"{handles.planar_object.display_name}, {result.num_contacts} fingers "
+                    f"({', '.join(result.digits)})")
     # (B) detail: the object (top view) with the contacts of the estimator
     # and the measured fingertips.
     axes_b = figure.add_subplot(1, 3, 2)
-    X_WO = X_WO_at(until)
+    # The grasp as it holds the object (the end of the gravity hold, before
+    # the perturbations), or as formed when the hold was not run.
+    held = until
+    if np.isfinite(handles.perturbation_start[0]):
+        held = max(until, int(np.searchsorted(times, handles.perturbation_start[0], side="left")) - 1)
+    X_WO = X_WO_at(held)
+    outline = _object_outline_world(handles.planar_object, X_WO)
     axes_b.fill(outline[:, 0], outline[:, 1], color="tab:green", alpha=0.4)
     _, psi = result.logs["psi"]
     psi_final = psi[:, until]
@@ -197,7 +205,7 @@ def figure_grasp(result):
     axes_b.plot(contacts_W[:, 0], contacts_W[:, 1], "ko", label="contacts (estimator)")
     axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], normals_W[:, 0], normals_W[:, 1], scale=15, width=0.006)
     plant_context = plant.CreateDefaultContext()
-    plant.SetPositionsAndVelocities(plant_context, states[:, until])
+    plant.SetPositionsAndVelocities(plant_context, states[:, held])
     tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
                                                plant.world_frame()).ravel() for d in handles.digits])
     radius = hand_arm.parameters.hand.finger.link_radius
@@ -207,13 +215,15 @@ def figure_grasp(result):
     axes_b.set_aspect("equal", adjustable="datalim")
     axes_b.set_xlabel("x [m]")
     axes_b.set_ylabel("y [m]")
-    axes_b.set_title(f"(B) detail of the grasp, eps_S = {result.epsilon:.3g}")
+    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}, eps_S = {result.epsilon:.3g}")
     axes_b.legend(loc="best", fontsize=7)
     # (C) arm angles over time.
     axes_c = figure.add_subplot(1, 3, 3)
     names = ("waist", "shoulder", "elbow", "wrist")
+    # Grasp formation and a little of what follows.
+    shown = times <= result.formation_time + 0.5
     for j, name in enumerate(names):
-        axes_c.plot(times, states[hand_arm.arm_position_indices[j]], label=name)
+        axes_c.plot(times[shown], states[hand_arm.arm_position_indices[j]][shown], label=name)
     axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
     if result.formation_time > result.convergence_time:
         axes_c.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")

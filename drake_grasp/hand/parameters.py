@@ -278,8 +278,8 @@ class ContactParameters:
         squeeze_depth: m, how far past the contact point each fingertip
             target is pushed once the grasp has converged (the squeeze of
             item 7): with the digits' PD gains it makes a grip of about 2 N
-            per fingertip, 2.5-4 times the weight of the catalog prisms
-            (40-90 g).
+            per fingertip (1.4-2.6 N measured), 2.5-5 times the weight of the
+            catalog prisms (39-81 g).
         pad_modulus: Pa, hydroelastic modulus of the compliant fingertip pads
             (soft-finger contacts, whose pressure patches carry the
             torsional friction a two-finger pinch needs about its grasp axis).
