@@ -236,6 +236,43 @@ class EstimateResult:
         return data
 
 
+def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
+    """The batched loop of steps and its stopping rule (Eq 37's loop; every descent's).
+
+    Each pass applies ``psi[active] += step(psi[active], active)`` to the trials
+    still running. A trial stops at the first step whose largest coordinate
+    change is below ``tolerance`` (``max_k |Delta psi_k| < tolerance``; it is
+    then converged, and that step is applied and counted) or after
+    ``max_steps`` steps.
+
+    Args:
+        psi: (trials, n, d) float array, updated in place.
+        step: ``step(current, active) -> Delta psi``, (len(active), n, d), for
+            ``current = psi[active]``; ``active`` holds the indices of the
+            running trials.
+        tolerance: threshold on ``max_k |Delta psi_k|``, rad.
+        max_steps: cap on the number of steps.
+
+    Returns:
+        ``(steps, converged)``: (trials,) int and bool arrays.
+    """
+    trials = psi.shape[0]
+    steps = np.zeros(trials, dtype=int)
+    converged = np.zeros(trials, dtype=bool)
+    active = np.arange(trials)
+    for _ in range(max_steps):
+        current = psi[active]
+        delta = step(current, active)
+        psi[active] = current + delta
+        steps[active] += 1
+        small = np.abs(delta).reshape(len(active), -1).max(axis=1) < tolerance
+        converged[active[small]] = True
+        active = active[~small]
+        if active.size == 0:
+            break
+    return steps, converged
+
+
 def _evaluate_final(obj, psi, parameters, task):
     composition = parameters.composition()
     step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
@@ -262,22 +299,15 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
     batch_shape = psi0.shape[:-2]
     psi = psi0.reshape((-1,) + psi0.shape[-2:]).copy()
     trials = psi.shape[0]
-    steps = np.zeros(trials, dtype=int)
-    converged = np.zeros(trials, dtype=bool)
     history = []
-    active = np.arange(trials)
-    for _ in range(parameters.max_steps):
-        current = psi[active]
+
+    def control(current, active):
         result = wrench_closure_step(obj, current, task, parameters.gain, composition, parameters.floor)
         if record_trajectory:
             history.append((psi.copy(), active, result))
-        psi[active] = current + result.step
-        steps[active] += 1
-        small = np.abs(result.step).reshape(len(active), -1).max(axis=1) < parameters.tolerance
-        converged[active[small]] = True
-        active = active[~small]
-        if active.size == 0:
-            break
+        return result.step
+
+    steps, converged = iterate_until_converged(psi, control, parameters.tolerance, parameters.max_steps)
     final, epsilon, faces = _evaluate_final(obj, psi, parameters, task)
     trajectory = None
     if record_trajectory:

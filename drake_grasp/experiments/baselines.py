@@ -4,7 +4,8 @@ error surface of Fig 2) from the estimator's initial configurations.
 * :func:`gradient_descent` -- ``Delta psi = -K grad epsilon_S`` with the exact
   wrench model (Eq 6, 10, 11--12: ``sufficiency_gradient`` of
   ``exact_wrench``), batched over trials, with the estimator's stopping rule
-  (``max_k |Delta psi_k| < tolerance``) and step cap.
+  (``max_k |Delta psi_k| < tolerance``) and step cap: the planar face of
+  :func:`exact_metric_descent`, which the experiments on solids run too.
 * :func:`scipy_local_search` -- ``scipy.optimize.minimize`` from each initial
   configuration (a multistart over the trials): Nelder--Mead (values only)
   or BFGS (values and the analytic gradient of Eq 12).
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..estimator import EstimatorParameters, iterate_until_converged
 from ..scalar import TWO_PI
 from ..sufficiency import residual, sufficiency_gradient
 from ..wrench import exact_wrench
@@ -29,6 +31,9 @@ from ..wrench import exact_wrench
 GRADIENT_DESCENT_GAIN = 0.5
 
 BASELINE_METHODS = ("gradient_descent", "nelder_mead", "bfgs")
+
+#: The estimator's defaults: the stopping rule the baselines share.
+_DEFAULTS = EstimatorParameters()
 
 
 @dataclass
@@ -50,6 +55,11 @@ class BaselineResult:
     converged: np.ndarray
 
 
+def _task_wrench(obj, task):
+    """The (m,) task bias, zeros when None."""
+    return np.zeros(obj.wrench_dim) if task is None else np.asarray(task, dtype=float)
+
+
 def exact_metric_and_gradient(obj, psi, task):
     """Exact ``epsilon_S`` (Eq 10) and its gradient (Eq 12) at ``psi`` (..., n, 1)."""
     model = exact_wrench(obj, psi)
@@ -57,9 +67,47 @@ def exact_metric_and_gradient(obj, psi, task):
     return (rho * rho).sum(axis=-1), sufficiency_gradient(model.G, rho)
 
 
+@dataclass
+class DescentResult:
+    """Gradient descent on the exact metric over a batch of trials."""
+
+    psi_final: np.ndarray  # (trials, n, d)
+    epsilon: np.ndarray
+    steps: np.ndarray
+    converged: np.ndarray
+
+
+def exact_metric_descent(obj, psi0, gain: float = GRADIENT_DESCENT_GAIN, tolerance: float = _DEFAULTS.tolerance,
+                         max_steps: int = _DEFAULTS.max_steps, task=None) -> DescentResult:
+    """``Delta psi = -K d epsilon_S / d psi`` with the exact wrench (Eq 6, 10, 11--12), batched.
+
+    Same loop and stopping rule as the estimator
+    (:func:`~drake_grasp.estimator.iterate_until_converged`:
+    ``max |Delta psi| < tolerance`` or ``max_steps``), on planar objects and solids.
+
+    Args:
+        obj: the object.
+        psi0: (trials, n, d) initial contact coordinates, rad.
+        gain, tolerance, max_steps: as for the estimator.
+        task: (m,) task bias (default zero).
+    """
+    psi = np.array(psi0, dtype=float)
+    if psi.ndim != 3 or psi.shape[-1] != obj.coordinate_dim:
+        raise ValueError(f"psi0 must be (trials, n, {obj.coordinate_dim})")
+    task = _task_wrench(obj, task)
+
+    def descent(current, active):
+        _, gradient = exact_metric_and_gradient(obj, current, task)
+        return -gain * gradient
+
+    steps, converged = iterate_until_converged(psi, descent, tolerance, max_steps)
+    epsilon, _ = exact_metric_and_gradient(obj, psi, task)
+    return DescentResult(psi, epsilon, steps, converged)
+
+
 def gradient_descent(obj, theta0, task=None, gain: float = GRADIENT_DESCENT_GAIN,
-                     tolerance: float = 1e-4, max_steps: int = 2000) -> BaselineResult:
-    """Gradient descent on the exact metric, batched over trials.
+                     tolerance: float = _DEFAULTS.tolerance, max_steps: int = _DEFAULTS.max_steps) -> BaselineResult:
+    """Gradient descent on the exact metric, batched over trials (:func:`exact_metric_descent`).
 
     The gain is larger than the estimator's ``K_WC`` because the exact
     gradient ``(2/n) G^T rho`` is small near a minimum where the regulators'
@@ -76,28 +124,12 @@ def gradient_descent(obj, theta0, task=None, gain: float = GRADIENT_DESCENT_GAIN
     psi = np.array(theta0, dtype=float)[..., None]
     if psi.ndim != 3:
         raise ValueError("theta0 must be a (trials, n) array")
-    task = np.zeros(obj.wrench_dim) if task is None else np.asarray(task, dtype=float)
-    trials = psi.shape[0]
-    evaluations = np.zeros(trials, dtype=int)
-    converged = np.zeros(trials, dtype=bool)
-    active = np.arange(trials)
-    for _ in range(max_steps):
-        current = psi[active]
-        _, gradient = exact_metric_and_gradient(obj, current, task)
-        step = -gain * gradient
-        psi[active] = current + step
-        evaluations[active] += 1
-        small = np.abs(step).reshape(len(active), -1).max(axis=1) < tolerance
-        converged[active[small]] = True
-        active = active[~small]
-        if active.size == 0:
-            break
-    epsilon, _ = exact_metric_and_gradient(obj, psi, task)
-    return BaselineResult("gradient_descent", np.mod(psi[..., 0], TWO_PI), epsilon, evaluations + 1,
-                          converged)
+    outcome = exact_metric_descent(obj, psi, gain, tolerance, max_steps, task)
+    return BaselineResult("gradient_descent", np.mod(outcome.psi_final[..., 0], TWO_PI), outcome.epsilon,
+                          outcome.steps + 1, outcome.converged)
 
 
-def scipy_local_search(obj, theta0, method: str, task=None, tolerance: float = 1e-4,
+def scipy_local_search(obj, theta0, method: str, task=None, tolerance: float = _DEFAULTS.tolerance,
                        max_evaluations: int = 4000) -> BaselineResult:
     """``scipy.optimize.minimize`` of the exact metric from each initial configuration.
 
@@ -117,7 +149,7 @@ def scipy_local_search(obj, theta0, method: str, task=None, tolerance: float = 1
         raise ValueError("theta0 must be a (trials, n) array")
     if method not in ("nelder_mead", "bfgs"):
         raise ValueError(f"unknown local search {method!r}; choose nelder_mead or bfgs")
-    task = np.zeros(obj.wrench_dim) if task is None else np.asarray(task, dtype=float)
+    task = _task_wrench(obj, task)
     trials, n = theta0.shape
     count = [0]
 
@@ -152,8 +184,8 @@ def scipy_local_search(obj, theta0, method: str, task=None, tolerance: float = 1
     return BaselineResult(method, theta_final, epsilon, evaluations, converged)
 
 
-def run_baseline(obj, theta0, method: str, task=None, tolerance: float = 1e-4,
-                 max_steps: int = 2000) -> BaselineResult:
+def run_baseline(obj, theta0, method: str, task=None, tolerance: float = _DEFAULTS.tolerance,
+                 max_steps: int = _DEFAULTS.max_steps) -> BaselineResult:
     """Run one of :data:`BASELINE_METHODS` from ``theta0`` (trials, n)."""
     if method == "gradient_descent":
         return gradient_descent(obj, theta0, task, tolerance=tolerance, max_steps=max_steps)

@@ -44,8 +44,8 @@ import numpy as np
 
 from ..behaviours import COMPOSITIONS, LuceParameters
 from ..estimator import EstimatorParameters, estimate, random_contact_configuration
+from ..experiments.baselines import GRADIENT_DESCENT_GAIN, DescentResult, exact_metric_descent  # noqa: F401
 from ..solids import ConvexPolyhedron, canonical_coordinates, get_solid, solid_names
-from ..sufficiency import residual, sufficiency_gradient
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 
 RESULTS_FORMAT = "drake_grasp.spatial_experiment/1"
@@ -54,8 +54,8 @@ RESULTS_FORMAT = "drake_grasp.spatial_experiment/1"
 SUFFICIENT_RESIDUAL = 1e-4
 
 #: Gain of gradient descent on the exact metric: the exact gradient ``(2/n) G^T rho``
-#: is small near a minimum where the regulators' slopes are not.
-DESCENT_GAIN = 0.5
+#: is small near a minimum where the regulators' slopes are not (the planar baseline's).
+DESCENT_GAIN = GRADIENT_DESCENT_GAIN
 
 
 @dataclass(frozen=True)
@@ -158,7 +158,7 @@ def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np
 
 
 # ----------------------------------------------------------------------------
-# The force bound and the exact-metric descent.
+# The force bound.
 
 
 def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
@@ -185,45 +185,6 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
         elif value <= best + tolerance:
             reached.append(multiset)
     return best, reached
-
-
-@dataclass
-class DescentResult:
-    """Gradient descent on the exact metric over a batch of trials."""
-
-    psi_final: np.ndarray  # (trials, n, 2)
-    epsilon: np.ndarray
-    steps: np.ndarray
-    converged: np.ndarray
-
-
-def exact_metric_descent(obj, psi0, gain: float = DESCENT_GAIN, tolerance: float = 1e-4,
-                         max_steps: int = 2000, task=None) -> DescentResult:
-    """``Delta psi = -K d epsilon_S / d psi`` with the exact wrench (Eq 6, 10, 11--12), batched.
-
-    Same stopping rule as the estimator (``max |Delta psi| < tolerance`` or ``max_steps``).
-    """
-    psi = np.array(psi0, dtype=float)
-    if psi.ndim != 3 or psi.shape[-1] != obj.coordinate_dim:
-        raise ValueError(f"psi0 must be (trials, n, {obj.coordinate_dim})")
-    task = np.zeros(obj.wrench_dim) if task is None else np.asarray(task, dtype=float)
-    trials = len(psi)
-    steps = np.zeros(trials, dtype=int)
-    converged = np.zeros(trials, dtype=bool)
-    active = np.arange(trials)
-    for _ in range(max_steps):
-        current = psi[active]
-        model = exact_wrench(obj, current)
-        step = -gain * sufficiency_gradient(model.G, residual(model.w, task))
-        psi[active] = current + step
-        steps[active] += 1
-        small = np.abs(step).reshape(len(active), -1).max(axis=1) < tolerance
-        converged[active[small]] = True
-        active = active[~small]
-        if active.size == 0:
-            break
-    rho = residual(exact_wrench(obj, psi).w, task)
-    return DescentResult(psi, (rho * rho).sum(axis=-1), steps, converged)
 
 
 # ----------------------------------------------------------------------------
