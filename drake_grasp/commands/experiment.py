@@ -79,19 +79,6 @@ def experiment_config(args):
     )
 
 
-def _remove_stale_results(out_dir, config) -> None:
-    """A results.json of other settings must not sit beside an unfinished run."""
-    path = out_dir / "results.json"
-    if not path.exists():
-        return
-    try:
-        previous = json.loads(path.read_text()).get("config")
-    except (OSError, ValueError):
-        previous = None
-    if previous != config.to_dict():
-        path.unlink()
-
-
 def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) -> dict:
     """Write results.json, the tables and (optionally) the figures; returns ``{name: path}``."""
     from ..experiments.tables import (
@@ -136,6 +123,7 @@ def _jobs(args) -> int:
 
 
 def run(args) -> int:
+    from ..experiments.batch import remove_stale_results
     from ..experiments.progress import progress_bar
     from ..experiments.runner import run_experiment
     from ..experiments.tables import overall_rates, table1_markdown, table1_rows
@@ -148,7 +136,7 @@ def run(args) -> int:
         return run_solids_command(args, solids, planar)
     config = experiment_config(args)
     out_dir = ensure_directory(args.out or args.out_default)
-    _remove_stale_results(out_dir, config)
+    remove_stale_results(out_dir / "results.json", config)
     started = time.perf_counter()
     total = len(config.objects) * len(config.contacts)
     with progress_bar(total, "experiment", args.quiet) as bar:

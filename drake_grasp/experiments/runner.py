@@ -22,19 +22,22 @@ done, and says so (``"complete": true``).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import time
-import zlib
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import COMPOSITIONS, LuceParameters
-from ..estimator import EstimatorParameters, estimate, random_contact_configuration
+from ..estimator import estimate
 from ..objects import catalog_names, get_object
+from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
+    BatchExperimentConfig,
+    chunk_path,
+    default_jobs,
+    initial_contact_configurations,
+    run_chunks,
+)
 from .grasp_types import canonical_grasp_type, canonical_grasp_types, grasp_type_label
 
 RESULTS_FORMAT = "drake_grasp.experiment/1"
@@ -44,8 +47,8 @@ MEASURES = ("equilibrium", "force_closure", "best_residual", "best_type")
 
 
 @dataclass(frozen=True)
-class ExperimentConfig:
-    """Settings of a batch experiment.
+class ExperimentConfig(BatchExperimentConfig):
+    """Settings of a batch experiment on the planar catalog.
 
     Attributes:
         objects: catalog names (the paper's ten by default).
@@ -53,96 +56,23 @@ class ExperimentConfig:
         trials: trials per (object, n).
         seed: seed of the initial configurations.
         variants: compositions to run (``"published"``, ``"improved"``, ...).
-        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping).
+        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
+            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
         luce: the switching surface (r, theta, sigma), App D.
         measures: judge the grasps (item 5) and run the baselines (item 6).
         friction: Coulomb coefficient of the force-closure measure.
     """
 
+    RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
+    CHUNK_FOLDER: ClassVar[str] = "chunks"
+    get_object = staticmethod(get_object)
+
     objects: tuple = tuple(catalog_names())
-    contacts: tuple = (2, 3, 4)
-    trials: int = 100
-    seed: int = 0
-    variants: tuple = ("published", "improved")
-    gain: float = 0.1
-    tolerance: float = 1e-4
-    max_steps: int = 2000
-    luce: LuceParameters = field(default_factory=LuceParameters)
-    measures: bool = True
-    friction: float = 0.5
-
-    def __post_init__(self):
-        names = []
-        for name in self.objects:
-            obj = get_object(name)  # ValueError naming the unknown object
-            if obj.name not in names:
-                names.append(obj.name)
-        if not names:
-            raise ValueError("no objects given")
-        object.__setattr__(self, "objects", tuple(names))
-        contacts = []
-        for n in self.contacts:
-            if isinstance(n, bool) or int(n) != n or int(n) < 1:
-                raise ValueError(f"the number of contacts must be an integer of at least 1, got {n}")
-            if int(n) not in contacts:
-                contacts.append(int(n))
-        if not contacts:
-            raise ValueError("no numbers of contacts given")
-        object.__setattr__(self, "contacts", tuple(contacts))
-        if isinstance(self.trials, bool) or int(self.trials) != self.trials or int(self.trials) < 1:
-            raise ValueError(f"the number of trials must be an integer of at least 1, got {self.trials}")
-        object.__setattr__(self, "trials", int(self.trials))
-        variants = tuple(dict.fromkeys(self.variants))
-        for variant in variants:
-            if variant not in COMPOSITIONS:
-                raise ValueError(f"unknown composition variant {variant!r}; choose from "
-                                 f"{', '.join(COMPOSITIONS)}")
-        if not variants:
-            raise ValueError("no composition variants given")
-        object.__setattr__(self, "variants", variants)
-        if not math.isfinite(self.friction) or self.friction < 0:
-            raise ValueError(f"the friction coefficient must be a non-negative number, got {self.friction}")
-        for variant in variants:
-            self.estimator_parameters(variant)  # validates gain, tolerance, max_steps
-
-    def estimator_parameters(self, variant: str) -> EstimatorParameters:
-        return EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps,
-                                   luce=self.luce, variant=variant)
-
-    def to_dict(self) -> dict:
-        data = asdict(self)
-        data["objects"] = list(self.objects)
-        data["contacts"] = list(self.contacts)
-        data["variants"] = list(self.variants)
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "ExperimentConfig":
-        data = dict(data)
-        if isinstance(data.get("luce"), dict):
-            data["luce"] = LuceParameters(**data["luce"])
-        for key in ("objects", "contacts", "variants"):
-            if key in data:
-                data[key] = tuple(data[key])
-        return cls(**data)
-
-    def chunk_key(self) -> str:
-        """A hash of every setting that changes a chunk's results (not the object list)."""
-        data = self.to_dict()
-        data.pop("objects")
-        data.pop("contacts")
-        data["format"] = RESULTS_FORMAT
-        text = json.dumps(data, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np.ndarray:
     """The (trials, n) uniformly random initial angles of one chunk (deterministic)."""
-    sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
-                                       int(num_contacts)])
-    rng = np.random.default_rng(sequence)
-    psi = random_contact_configuration(obj, num_contacts, rng, batch=trials)
-    return psi[..., 0]
+    return initial_contact_configurations(obj, num_contacts, trials, seed)[..., 0]
 
 
 # ----------------------------------------------------------------------------
@@ -255,45 +185,9 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
 # The whole run, with resume.
 
 
-def chunk_path(out_dir, config: ExperimentConfig, object_name: str, num_contacts: int) -> Path:
-    return Path(out_dir) / "chunks" / config.chunk_key() / f"{object_name}-{num_contacts}.json"
-
-
-def _load_chunk(path: Path, config: ExperimentConfig):
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    if data.get("key") != config.chunk_key() or data.get("trials_per_chunk") != config.trials:
-        return None
-    return data.get("chunk")
-
-
 def object_record(obj) -> dict:
     """What anyone needs to rebuild the object: name and vertices (or radius) and more."""
     return obj.to_dict()
-
-
-def default_jobs() -> int:
-    """Worker processes used by default: the cores available, at most 2."""
-    import os
-
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        cores = os.cpu_count() or 1
-    return max(1, min(2, cores))
-
-
-def _pool(jobs: int):
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    try:
-        context = multiprocessing.get_context("fork")
-    except ValueError:  # pragma: no cover - no fork on this platform
-        context = None
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=context)
 
 
 def run_experiment(config: ExperimentConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
@@ -312,44 +206,8 @@ def run_experiment(config: ExperimentConfig, out_dir=None, progress=None, jobs: 
     Returns:
         The results dictionary (see :func:`assemble_results`).
     """
-    from ..io import atomic_write_json, ensure_directory
-
-    keys = [(name, n) for name in config.objects for n in config.contacts]
-    chunks = {}
-    resumed = 0
-    if out_dir is not None:
-        for key in keys:
-            path = chunk_path(out_dir, config, *key)
-            if path.exists():
-                chunk = _load_chunk(path, config)
-                if chunk is not None:
-                    chunks[key] = chunk
-                    resumed += 1
-                    if progress is not None:
-                        progress(f"{key[0]} n={key[1]} (resumed)")
-
-    def finish(key, chunk):
-        if out_dir is not None:
-            path = chunk_path(out_dir, config, *key)
-            ensure_directory(path.parent)
-            atomic_write_json(path, {"key": config.chunk_key(), "trials_per_chunk": config.trials,
-                                     "config": config.to_dict(), "chunk": chunk})
-        chunks[key] = chunk
-        if progress is not None:
-            progress(f"{key[0]} n={key[1]}")
-
-    pending = [key for key in keys if key not in chunks]
-    if jobs > 1 and len(pending) > 1:
-        from concurrent.futures import as_completed
-
-        with _pool(min(jobs, len(pending))) as pool:
-            futures = {pool.submit(run_chunk, config, *key): key for key in pending}
-            for future in as_completed(futures):
-                finish(futures[future], future.result())
-    else:
-        for key in pending:
-            finish(key, run_chunk(config, *key))
-    results = assemble_results(config, [chunks[key] for key in keys])
+    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs)
+    results = assemble_results(config, chunks)
     results["resumed_chunks"] = resumed
     return results
 
@@ -369,9 +227,7 @@ def assemble_results(config: ExperimentConfig, chunks) -> dict:
         "format": RESULTS_FORMAT,
         "complete": True,
         "config": config.to_dict(),
-        "parameters": {variant: {**config.estimator_parameters(variant).to_dict(),
-                                 "composition": config.estimator_parameters(variant).composition().to_dict()}
-                       for variant in config.variants},
+        "parameters": config.parameters_record(),
         "seed": config.seed,
         "objects": objects,
         "best": best,

@@ -22,7 +22,6 @@ resumes; ``sweep.json`` is written when all points are done.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from dataclasses import asdict, dataclass
@@ -30,9 +29,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..behaviours import COMPOSITIONS, LuceParameters
+from ..behaviours import LuceParameters
 from ..estimator import EstimatorParameters, estimate
 from ..objects import catalog_names, get_object
+from .batch import (
+    ESTIMATOR_DEFAULTS,
+    check_variant,
+    contact_numbers,
+    object_names,
+    settings_key,
+    trial_count,
+    worker_pool,
+)
 from .runner import initial_configurations
 
 SWEEP_FORMAT = "drake_grasp.sweep/1"
@@ -54,27 +62,15 @@ class SweepConfig:
     trials: int = 20
     seed: int = 0
     variant: str = "published"
-    gain: float = 0.1
-    tolerance: float = 1e-4
-    max_steps: int = 2000
+    gain: float = ESTIMATOR_DEFAULTS.gain
+    tolerance: float = ESTIMATOR_DEFAULTS.tolerance
+    max_steps: int = ESTIMATOR_DEFAULTS.max_steps
 
     def __post_init__(self):
-        names = []
-        for name in self.objects:
-            obj = get_object(name)
-            if obj.name not in names:
-                names.append(obj.name)
-        if not names:
-            raise ValueError("no objects given")
-        object.__setattr__(self, "objects", tuple(names))
-        for n in self.contacts:
-            if isinstance(n, bool) or int(n) != n or int(n) < 1:
-                raise ValueError(f"the number of contacts must be an integer of at least 1, got {n}")
-        object.__setattr__(self, "contacts", tuple(dict.fromkeys(int(n) for n in self.contacts)))
-        if isinstance(self.trials, bool) or int(self.trials) != self.trials or int(self.trials) < 1:
-            raise ValueError(f"the number of trials must be an integer of at least 1, got {self.trials}")
-        if self.variant not in COMPOSITIONS:
-            raise ValueError(f"unknown composition variant {self.variant!r}; choose from {', '.join(COMPOSITIONS)}")
+        object.__setattr__(self, "objects", object_names(self.objects, get_object))
+        object.__setattr__(self, "contacts", contact_numbers(self.contacts))
+        object.__setattr__(self, "trials", trial_count(self.trials))
+        check_variant(self.variant)
         for name in ("r_values", "theta_values", "sigma_values"):
             values = tuple(float(v) for v in getattr(self, name))
             if not values:
@@ -95,11 +91,11 @@ class SweepConfig:
         return data
 
     def key(self) -> str:
+        """A hash of every setting that changes a grid point's scores (not the grid values)."""
         data = self.to_dict()
         for name in ("r_values", "theta_values", "sigma_values"):
             data.pop(name)
-        data["format"] = SWEEP_FORMAT
-        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+        return settings_key(data, SWEEP_FORMAT)
 
 
 def _point_name(parameters: LuceParameters) -> str:
@@ -200,9 +196,7 @@ def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1) -
         if jobs > 1 and len(pending) > 1:
             from concurrent.futures import as_completed
 
-            from .runner import _pool
-
-            with _pool(min(jobs, len(pending))) as pool:
+            with worker_pool(min(jobs, len(pending))) as pool:
                 futures = {pool.submit(evaluate_point, config, grid[index], cases): index for index in pending}
                 for future in as_completed(futures):
                     finish(futures[future], future.result())

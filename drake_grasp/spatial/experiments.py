@@ -31,20 +31,26 @@ frequent grasp type per solid (``spatial_grasp_types_<variant>_n<n>.png``).
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 import math
 import time
-import zlib
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import COMPOSITIONS, LuceParameters
-from ..estimator import EstimatorParameters, estimate, random_contact_configuration
+from ..behaviours import LuceParameters
+from ..estimator import estimate
 from ..experiments.baselines import GRADIENT_DESCENT_GAIN, DescentResult, exact_metric_descent  # noqa: F401
+from ..experiments.batch import (  # noqa: F401 - chunk_path: part of this module's interface
+    BatchExperimentConfig,
+    chunk_path,
+    initial_contact_configurations,
+    remove_stale_results,
+    run_chunks,
+)
 from ..solids import ConvexPolyhedron, canonical_coordinates, get_solid, solid_names
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 
@@ -59,7 +65,7 @@ DESCENT_GAIN = GRADIENT_DESCENT_GAIN
 
 
 @dataclass(frozen=True)
-class SpatialExperimentConfig:
+class SpatialExperimentConfig(BatchExperimentConfig):
     """Settings of a batch experiment on solids.
 
     Attributes:
@@ -68,81 +74,28 @@ class SpatialExperimentConfig:
         trials: trials per (solid, n).
         seed: seed of the initial configurations.
         variants: compositions (``"published"``, ``"improved"``, ...).
-        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping).
+        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
+            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
         luce: the switching surface (App D).
         measures: judge the grasps and run the exact-metric descent.
         friction: Coulomb coefficient of the force-closure measure.
         descent_gain: gain of the exact-metric descent.
     """
 
+    RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
+    CHUNK_FOLDER: ClassVar[str] = "spatial-chunks"
+    OBJECT_KIND: ClassVar[str] = "solids"
+    get_object = staticmethod(get_solid)
+
     objects: tuple = tuple(solid_names())
     contacts: tuple = (3, 4)
-    trials: int = 100
-    seed: int = 0
     variants: tuple = ("published",)
-    gain: float = 0.1
-    tolerance: float = 1e-4
-    max_steps: int = 2000
-    luce: LuceParameters = field(default_factory=LuceParameters)
-    measures: bool = True
-    friction: float = 0.5
     descent_gain: float = DESCENT_GAIN
 
-    def __post_init__(self):
-        names = []
-        for name in self.objects:
-            solid = get_solid(name)  # ValueError naming the unknown solid
-            if solid.name not in names:
-                names.append(solid.name)
-        if not names:
-            raise ValueError("no solids given")
-        object.__setattr__(self, "objects", tuple(names))
-        contacts = []
-        for n in self.contacts:
-            if isinstance(n, bool) or int(n) != n or int(n) < 1:
-                raise ValueError(f"the number of contacts must be an integer of at least 1, got {n}")
-            if int(n) not in contacts:
-                contacts.append(int(n))
-        if not contacts:
-            raise ValueError("no numbers of contacts given")
-        object.__setattr__(self, "contacts", tuple(contacts))
-        if isinstance(self.trials, bool) or int(self.trials) != self.trials or int(self.trials) < 1:
-            raise ValueError(f"the number of trials must be an integer of at least 1, got {self.trials}")
-        object.__setattr__(self, "trials", int(self.trials))
-        variants = tuple(dict.fromkeys(self.variants))
-        if not variants:
-            raise ValueError("no composition variants given")
-        for variant in variants:
-            if variant not in COMPOSITIONS:
-                raise ValueError(f"unknown composition variant {variant!r}; choose from "
-                                 f"{', '.join(COMPOSITIONS)}")
-        object.__setattr__(self, "variants", variants)
-        for name in ("friction", "descent_gain"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0 \
-                    or (name == "descent_gain" and value == 0):
-                raise ValueError(f"{name.replace('_', ' ')} must be a "
-                                 f"{'non-negative' if name == 'friction' else 'positive'} number, got {value!r}")
-        for variant in variants:
-            self.estimator_parameters(variant)  # validates gain, tolerance, max_steps
-
-    def estimator_parameters(self, variant: str) -> EstimatorParameters:
-        return EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps,
-                                   luce=self.luce, variant=variant)
-
-    def to_dict(self) -> dict:
-        data = asdict(self)
-        for key in ("objects", "contacts", "variants"):
-            data[key] = list(getattr(self, key))
-        return data
-
-    def chunk_key(self) -> str:
-        """A hash of every setting that changes a chunk (not the lists of solids and n)."""
-        data = self.to_dict()
-        data.pop("objects")
-        data.pop("contacts")
-        data["format"] = RESULTS_FORMAT
-        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+    def check(self) -> None:
+        value = self.descent_gain
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ValueError(f"descent gain must be a positive number, got {value!r}")
 
 
 def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np.ndarray:
@@ -150,11 +103,9 @@ def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np
 
     Directions uniform on the sphere (:func:`~drake_grasp.estimator.random_contact_configuration`),
     seeded by ``(seed, crc32(name), n)`` so that a run over any subset of the solids, in
-    any order, has the same trials.
+    any order, has the same trials (:func:`~drake_grasp.experiments.batch.initial_contact_configurations`).
     """
-    sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
-                                       int(num_contacts)])
-    return random_contact_configuration(obj, num_contacts, np.random.default_rng(sequence), batch=trials)
+    return initial_contact_configurations(obj, num_contacts, trials, seed)
 
 
 # ----------------------------------------------------------------------------
@@ -440,56 +391,22 @@ def grasp_types_markdown(results) -> str:
 # The whole run, with resume.
 
 
-def chunk_path(out_dir, config: SpatialExperimentConfig, object_name: str, num_contacts: int) -> Path:
-    return Path(out_dir) / "spatial-chunks" / config.chunk_key() / f"{object_name}-{num_contacts}.json"
-
-
-def _load_chunk(path: Path, config: SpatialExperimentConfig):
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    if data.get("key") != config.chunk_key() or data.get("trials_per_chunk") != config.trials:
-        return None
-    return data.get("chunk")
-
-
-def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progress=None) -> dict:
+def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
     """Run (or resume from ``out_dir``) every (solid, n) chunk; returns the results dictionary.
 
     Args:
         config: the settings.
         out_dir: folder of the chunk files (None: in memory only).
         progress: optional callable ``progress(label)`` after each chunk.
+        jobs: worker processes (1: run in this process; the results do not depend on it).
     """
-    from ..io import atomic_write_json, ensure_directory
-
-    chunks, resumed = [], 0
-    for object_name in config.objects:
-        for n in config.contacts:
-            chunk, path = None, None
-            if out_dir is not None:
-                path = chunk_path(out_dir, config, object_name, n)
-                if path.exists():
-                    chunk = _load_chunk(path, config)
-                    resumed += chunk is not None
-            if chunk is None:
-                chunk = run_chunk(config, object_name, n)
-                if path is not None:
-                    ensure_directory(path.parent)
-                    atomic_write_json(path, {"key": config.chunk_key(), "trials_per_chunk": config.trials,
-                                             "config": config.to_dict(), "chunk": chunk})
-            chunks.append(chunk)
-            if progress is not None:
-                progress(f"{object_name} n={n}")
+    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs)
     summary = [summarize_chunk(chunk, variant) for chunk in chunks for variant in config.variants]
     return {
         "format": RESULTS_FORMAT,
         "complete": True,
         "config": config.to_dict(),
-        "parameters": {variant: {**config.estimator_parameters(variant).to_dict(),
-                                 "composition": config.estimator_parameters(variant).composition().to_dict()}
-                       for variant in config.variants},
+        "parameters": config.parameters_record(),
         "objects": [get_solid(name).to_dict() for name in config.objects],
         "force_bounds": {f"{c['object']}-{c['contacts']}": c["force_bound"] for c in chunks},
         "timings": {f"{c['object']}-{c['contacts']}": c["timings"] for c in chunks},
@@ -579,14 +496,7 @@ def run_solids_command(args, solids, planar=()) -> int:
     config = config_from_arguments(args, solids)
     out_dir = ensure_directory(getattr(args, "out", None) or getattr(args, "out_default", None)
                                or "experiment-results")
-    stale = out_dir / "spatial_results.json"
-    if stale.exists():
-        try:
-            previous = json.loads(stale.read_text()).get("config")
-        except (OSError, ValueError):
-            previous = None
-        if previous != config.to_dict():
-            stale.unlink()
+    remove_stale_results(out_dir / "spatial_results.json", config)
     started = time.perf_counter()
     total = len(config.objects) * len(config.contacts)
     with progress_bar(total, "experiment (solids)", getattr(args, "quiet", False)) as bar:

@@ -1,0 +1,318 @@
+"""What the batch experiments share: their settings and how they are checked, the
+seeded initial configurations, the chunk files and the resumable run over chunks.
+
+A batch experiment (:mod:`drake_grasp.experiments.runner` on the planar catalog,
+:mod:`drake_grasp.spatial.experiments` on the solids) runs the estimator from
+seeded random initial configurations on every (object, n) *chunk*; the Luce sweep
+(:mod:`drake_grasp.experiments.sweep`) runs the same trials at every grid point.
+
+* Defaults of the estimator's settings (``gain`` = ``K_WC`` of Eq 37,
+  ``tolerance``, ``max_steps``) are :class:`~drake_grasp.estimator.EstimatorParameters`'
+  (:data:`ESTIMATOR_DEFAULTS`).
+* Determinism: a chunk's initial configurations depend only on the seed, the
+  object's name and n (``numpy.random.SeedSequence``), so a run over a subset of the
+  objects, in any order, gives the same trials.
+* Files: a finished chunk is written atomically to
+  ``OUT/<chunk folder>/<key>/<object>-<n>.json`` (``key`` hashes every setting that
+  changes results); a run with the same settings resumes from those files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import zlib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+
+from ..behaviours import COMPOSITIONS, LuceParameters
+from ..estimator import EstimatorParameters, random_contact_configuration
+
+#: The estimator's default settings: the defaults of every experiment.
+ESTIMATOR_DEFAULTS = EstimatorParameters()
+
+
+# ----------------------------------------------------------------------------
+# Checks of the settings (ValueError naming the problem).
+
+
+def object_names(names, lookup, kind: str = "objects") -> tuple:
+    """The canonical names of ``names`` (``lookup(name)`` raises for an unknown one), once each."""
+    out = []
+    for name in names:
+        obj = lookup(name)  # ValueError naming the unknown object
+        if obj.name not in out:
+            out.append(obj.name)
+    if not out:
+        raise ValueError(f"no {kind} given")
+    return tuple(out)
+
+
+def contact_numbers(values) -> tuple:
+    """The numbers of contacts as integers of at least 1, once each, in their order."""
+    for n in values:
+        if isinstance(n, bool) or int(n) != n or int(n) < 1:
+            raise ValueError(f"the number of contacts must be an integer of at least 1, got {n}")
+    out = tuple(dict.fromkeys(int(n) for n in values))
+    if not out:
+        raise ValueError("no numbers of contacts given")
+    return out
+
+
+def trial_count(value) -> int:
+    """The number of trials per chunk, an integer of at least 1."""
+    if isinstance(value, bool) or int(value) != value or int(value) < 1:
+        raise ValueError(f"the number of trials must be an integer of at least 1, got {value}")
+    return int(value)
+
+
+def check_variant(variant: str) -> str:
+    """``variant`` if it names a composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`)."""
+    if variant not in COMPOSITIONS:
+        raise ValueError(f"unknown composition variant {variant!r}; choose from {', '.join(COMPOSITIONS)}")
+    return variant
+
+
+def composition_variants(variants) -> tuple:
+    """The composition variants, once each, in their order."""
+    out = tuple(check_variant(variant) for variant in dict.fromkeys(variants))
+    if not out:
+        raise ValueError("no composition variants given")
+    return out
+
+
+def settings_key(data: dict, results_format: str) -> str:
+    """A 16-hex-digit hash of the settings ``data`` and the results format."""
+    data = dict(data, format=results_format)
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# ----------------------------------------------------------------------------
+# The settings of a batch experiment.
+
+
+@dataclass(frozen=True)
+class BatchExperimentConfig:
+    """Settings of a batch experiment (the planar and the spatial one extend it).
+
+    Attributes:
+        objects: object names.
+        contacts: numbers of contacts.
+        trials: trials per (object, n).
+        seed: seed of the initial configurations.
+        variants: compositions to run (``"published"``, ``"improved"``, ...).
+        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
+            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
+        luce: the switching surface (r, theta, sigma), App D.
+        measures: judge the grasps (and run the baselines).
+        friction: Coulomb coefficient of the force-closure measure.
+    """
+
+    #: Version of the results (part of the chunk key).
+    RESULTS_FORMAT: ClassVar[str] = "drake_grasp.batch/1"
+    #: Folder of the chunk files under ``OUT``.
+    CHUNK_FOLDER: ClassVar[str] = "chunks"
+    #: What the objects are called in messages.
+    OBJECT_KIND: ClassVar[str] = "objects"
+
+    objects: tuple = ()
+    contacts: tuple = (2, 3, 4)
+    trials: int = 100
+    seed: int = 0
+    variants: tuple = ("published", "improved")
+    gain: float = ESTIMATOR_DEFAULTS.gain
+    tolerance: float = ESTIMATOR_DEFAULTS.tolerance
+    max_steps: int = ESTIMATOR_DEFAULTS.max_steps
+    luce: LuceParameters = field(default_factory=LuceParameters)
+    measures: bool = True
+    friction: float = 0.5
+
+    @staticmethod
+    def get_object(name):
+        """The object called ``name`` (ValueError for an unknown one)."""
+        raise NotImplementedError
+
+    def __post_init__(self):
+        object.__setattr__(self, "objects", object_names(self.objects, self.get_object, self.OBJECT_KIND))
+        object.__setattr__(self, "contacts", contact_numbers(self.contacts))
+        object.__setattr__(self, "trials", trial_count(self.trials))
+        object.__setattr__(self, "variants", composition_variants(self.variants))
+        friction = self.friction
+        if not isinstance(friction, (int, float)) or not math.isfinite(friction) or friction < 0:
+            raise ValueError(f"the friction coefficient must be a non-negative number, got {friction!r}")
+        self.check()
+        for variant in self.variants:
+            self.estimator_parameters(variant)  # validates gain, tolerance, max_steps
+
+    def check(self) -> None:
+        """Further checks of an experiment's own settings (ValueError)."""
+
+    def estimator_parameters(self, variant: str) -> EstimatorParameters:
+        return EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps,
+                                   luce=self.luce, variant=variant)
+
+    def parameters_record(self) -> dict:
+        """``{variant: estimator parameters and composition}`` for the results."""
+        out = {}
+        for variant in self.variants:
+            parameters = self.estimator_parameters(variant)
+            out[variant] = {**parameters.to_dict(), "composition": parameters.composition().to_dict()}
+        return out
+
+    def to_dict(self) -> dict:
+        data = asdict(self)
+        for key in ("objects", "contacts", "variants"):
+            data[key] = list(getattr(self, key))
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict):
+        data = dict(data)
+        if isinstance(data.get("luce"), dict):
+            data["luce"] = LuceParameters(**data["luce"])
+        for key in ("objects", "contacts", "variants"):
+            if key in data:
+                data[key] = tuple(data[key])
+        return cls(**data)
+
+    def chunk_key(self) -> str:
+        """A hash of every setting that changes a chunk's results (not the lists of objects and n)."""
+        data = self.to_dict()
+        data.pop("objects")
+        data.pop("contacts")
+        return settings_key(data, self.RESULTS_FORMAT)
+
+
+# ----------------------------------------------------------------------------
+# Initial configurations.
+
+
+def initial_contact_configurations(obj, num_contacts: int, trials: int, seed: int) -> np.ndarray:
+    """The (trials, n, d) uniformly random initial contact coordinates of one chunk (deterministic).
+
+    :func:`~drake_grasp.estimator.random_contact_configuration` seeded by
+    ``(seed, crc32(name), n)``.
+    """
+    sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
+                                       int(num_contacts)])
+    return random_contact_configuration(obj, num_contacts, np.random.default_rng(sequence), batch=trials)
+
+
+# ----------------------------------------------------------------------------
+# Chunk files and the resumable run.
+
+
+def chunk_path(out_dir, config: BatchExperimentConfig, object_name: str, num_contacts: int) -> Path:
+    return Path(out_dir) / config.CHUNK_FOLDER / config.chunk_key() / f"{object_name}-{num_contacts}.json"
+
+
+def load_chunk(path: Path, config: BatchExperimentConfig):
+    """The chunk stored at ``path`` for these settings, or None (missing, torn or other settings)."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if data.get("key") != config.chunk_key() or data.get("trials_per_chunk") != config.trials:
+        return None
+    return data.get("chunk")
+
+
+def store_chunk(path: Path, config: BatchExperimentConfig, chunk: dict) -> None:
+    """Write a finished chunk atomically, with the settings that made it."""
+    from ..io import atomic_write_json, ensure_directory
+
+    ensure_directory(path.parent)
+    atomic_write_json(path, {"key": config.chunk_key(), "trials_per_chunk": config.trials,
+                             "config": config.to_dict(), "chunk": chunk})
+
+
+def default_jobs() -> int:
+    """Worker processes used by default: the cores available, at most 2."""
+    import os
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(2, cores))
+
+
+def worker_pool(jobs: int):
+    """A pool of ``jobs`` worker processes (forked where the platform allows)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    try:
+        context = multiprocessing.get_context("fork")
+    except ValueError:  # pragma: no cover - no fork on this platform
+        context = None
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+
+
+def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=None, jobs: int = 1):
+    """Run ``run_chunk(config, object_name, n)`` for every (object, n), resuming finished chunks.
+
+    Chunks are independent (each seeds its own trials), so they may run in ``jobs``
+    worker processes; the results do not depend on ``jobs``. A chunk's file is
+    written (atomically) as soon as it is finished.
+
+    Args:
+        config: the settings.
+        run_chunk: the experiment's chunk function.
+        out_dir: folder for chunk files (None: keep everything in memory).
+        progress: optional callable ``progress(label)`` after each chunk.
+        jobs: worker processes (1: run in this process).
+
+    Returns:
+        ``(chunks, resumed)``: the chunks in the order of ``config.objects`` then
+        ``config.contacts``, and how many were read back from files.
+    """
+    keys = [(name, n) for name in config.objects for n in config.contacts]
+    chunks = {}
+    if out_dir is not None:
+        for key in keys:
+            path = chunk_path(out_dir, config, *key)
+            if path.exists():
+                chunk = load_chunk(path, config)
+                if chunk is not None:
+                    chunks[key] = chunk
+                    if progress is not None:
+                        progress(f"{key[0]} n={key[1]} (resumed)")
+    resumed = len(chunks)
+
+    def finish(key, chunk):
+        if out_dir is not None:
+            store_chunk(chunk_path(out_dir, config, *key), config, chunk)
+        chunks[key] = chunk
+        if progress is not None:
+            progress(f"{key[0]} n={key[1]}")
+
+    pending = [key for key in keys if key not in chunks]
+    if jobs > 1 and len(pending) > 1:
+        from concurrent.futures import as_completed
+
+        with worker_pool(min(jobs, len(pending))) as pool:
+            futures = {pool.submit(run_chunk, config, *key): key for key in pending}
+            for future in as_completed(futures):
+                finish(futures[future], future.result())
+    else:
+        for key in pending:
+            finish(key, run_chunk(config, *key))
+    return [chunks[key] for key in keys], resumed
+
+
+def remove_stale_results(path: Path, config) -> None:
+    """A results file of other settings must not sit beside an unfinished run: remove it."""
+    path = Path(path)
+    if not path.exists():
+        return
+    try:
+        previous = json.loads(path.read_text()).get("config")
+    except (OSError, ValueError):
+        previous = None
+    if previous != config.to_dict():
+        path.unlink()

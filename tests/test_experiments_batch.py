@@ -1,0 +1,129 @@
+"""What the batch experiments share: the loop of steps and its stopping rule, the checks of
+the settings, the defaults taken from the estimator, seeding, chunk files and the run."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from drake_grasp.estimator import EstimatorParameters, iterate_until_converged
+from drake_grasp.experiments.batch import (
+    chunk_path,
+    contact_numbers,
+    initial_contact_configurations,
+    object_names,
+    remove_stale_results,
+    run_chunks,
+    trial_count,
+)
+from drake_grasp.experiments.runner import ExperimentConfig, initial_configurations
+from drake_grasp.experiments.sweep import SweepConfig
+from drake_grasp.objects import get_object
+from drake_grasp.spatial.experiments import SpatialExperimentConfig
+
+
+def test_the_loop_stops_each_trial_at_its_first_small_step():
+    # Halving the distance to 0: step k moves by d0 / 2^k, so a trial stops at the
+    # first k with |d0| / 2^k < tolerance, having applied that step.
+    start = np.array([1.0, 0.3, -4e-4, 2.0])
+    psi = start.reshape(-1, 1, 1).copy()
+    seen = []
+
+    def halve(current, active):
+        seen.append(active.copy())
+        return -0.5 * current
+
+    steps, converged = iterate_until_converged(psi, halve, tolerance=1e-3, max_steps=100)
+    expected = [next(k for k in range(1, 100) if abs(d) / 2**k < 1e-3) for d in start]
+    assert steps.tolist() == expected and converged.all()
+    np.testing.assert_allclose(psi[:, 0, 0], start / 2.0 ** np.array(expected))
+    # A trial leaves the running set right after its last step.
+    assert [len(a) for a in seen] == [sum(k > j for k in expected) for j in range(max(expected))]
+
+
+def test_the_loop_cap_leaves_trials_unconverged():
+    psi = np.array([[[1.0]], [[1e-9]]])
+    steps, converged = iterate_until_converged(psi, lambda current, active: -0.01 * current, 1e-6, 5)
+    assert steps.tolist() == [5, 1] and converged.tolist() == [False, True]
+
+
+def test_experiment_defaults_are_the_estimators():
+    estimator = EstimatorParameters()
+    for config in (ExperimentConfig(), SpatialExperimentConfig(), SweepConfig()):
+        assert (config.gain, config.tolerance, config.max_steps) == \
+            (estimator.gain, estimator.tolerance, estimator.max_steps)
+
+
+def test_setting_checks_name_the_problem():
+    assert object_names(["Square", "square", "circle"], get_object) == ("square", "circle")
+    with pytest.raises(ValueError, match="no solids given"):
+        object_names([], get_object, "solids")
+    assert contact_numbers([3, 2.0, 3]) == (3, 2)
+    for bad in ([0], [2.5], [True], []):
+        with pytest.raises(ValueError, match="contacts"):
+            contact_numbers(bad)
+    assert trial_count(5.0) == 5 and isinstance(trial_count(5.0), int)
+    with pytest.raises(ValueError, match="trials"):
+        trial_count(0)
+    # The sweep checks its settings as the experiments do.
+    assert SweepConfig(objects=("square",), trials=4.0).trials == 4
+    with pytest.raises(ValueError, match="no numbers of contacts"):
+        SweepConfig(contacts=())
+    with pytest.raises(ValueError, match="variant"):
+        SweepConfig(variant="bogus")
+    with pytest.raises(ValueError, match="descent gain"):
+        SpatialExperimentConfig(descent_gain=0.0)
+
+
+def test_planar_initial_configurations_are_the_angles_of_the_shared_ones():
+    square = get_object("square")
+    psi = initial_contact_configurations(square, 3, 7, seed=9)
+    assert psi.shape == (7, 3, 1)
+    np.testing.assert_array_equal(initial_configurations(square, 3, 7, seed=9), psi[..., 0])
+    assert np.all((psi >= 0) & (psi < 2 * math.pi))
+
+
+def _fake_chunk(config, name, n):
+    rng = np.random.default_rng([config.seed, n, len(name)])
+    return {"object": name, "contacts": n, "value": float(rng.uniform())}
+
+
+def test_run_chunks_keeps_the_order_resumes_and_does_not_depend_on_jobs(tmp_path):
+    config = ExperimentConfig(objects=("square", "circle"), contacts=(3, 2), trials=2, measures=False)
+    labels = []
+    chunks, resumed = run_chunks(config, _fake_chunk, tmp_path, progress=labels.append)
+    assert [(c["object"], c["contacts"]) for c in chunks] == [("square", 3), ("square", 2), ("circle", 3),
+                                                              ("circle", 2)]
+    assert resumed == 0 and len(labels) == 4
+    parallel, _ = run_chunks(config, _fake_chunk, None, jobs=2)
+    assert parallel == chunks
+    chunk_path(tmp_path, config, "circle", 3).unlink()
+    calls = []
+
+    def counting(cfg, name, n):
+        calls.append((name, n))
+        return _fake_chunk(cfg, name, n)
+
+    again, resumed = run_chunks(config, counting, tmp_path)
+    assert again == chunks and resumed == 3 and calls == [("circle", 3)]
+    # Other settings (another key, another folder) reuse nothing.
+    other = SpatialExperimentConfig(objects=("cube",), contacts=(3,), trials=2)
+    assert chunk_path(tmp_path, other, "cube", 3).parts[-3] == "spatial-chunks"
+    assert config.chunk_key() != ExperimentConfig(objects=("square",), trials=3).chunk_key()
+    assert config.chunk_key() == ExperimentConfig(objects=("rectangle",), contacts=(4,), trials=2,
+                                                  measures=False).chunk_key()
+
+
+def test_stale_results_of_other_settings_are_removed(tmp_path):
+    config = ExperimentConfig(objects=("square",), trials=2)
+    path = tmp_path / "results.json"
+    remove_stale_results(path, config)  # nothing there: nothing to do
+    path.write_text(json.dumps({"config": config.to_dict()}))
+    remove_stale_results(path, config)
+    assert path.exists()
+    remove_stale_results(path, ExperimentConfig(objects=("square",), trials=3))
+    assert not path.exists()
+    path.write_text("{ torn")
+    remove_stale_results(path, config)
+    assert not path.exists()
