@@ -38,7 +38,11 @@ from .behaviours import (
     make_composition,
     moment_closure,
 )
+from .estimator import EstimatorParameters
 from .scalar import try_float_values
+
+#: Defaults of the integrator's gain and stopping rule: the estimator's.
+_ESTIMATOR_DEFAULTS = EstimatorParameters()
 
 
 def _declare_behaviour_ports(system, num_contacts, coordinate_dim, wrench_dim, evaluate):
@@ -212,11 +216,14 @@ def ContactConfigurationIntegrator_(T):
         The second state group is ``(steps, converged)``: after a step with
         ``max |Delta psi| < tolerance`` (decided on float values) or after
         ``max_steps`` steps the state holds. If ``psi_measured`` is connected
-        the step is taken from the measured configuration.
+        the step is taken from the measured configuration. ``gain``,
+        ``tolerance`` and ``max_steps`` default to
+        :class:`~drake_grasp.estimator.EstimatorParameters`' values.
         """
 
-        def _construct(self, num_contacts, coordinate_dim=1, gain=0.1, tolerance=1e-4,
-                       max_steps=2000, period=1.0, psi0=None, converter=None):
+        def _construct(self, num_contacts, coordinate_dim=1, gain=_ESTIMATOR_DEFAULTS.gain,
+                       tolerance=_ESTIMATOR_DEFAULTS.tolerance, max_steps=_ESTIMATOR_DEFAULTS.max_steps,
+                       period=1.0, psi0=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from drake_grasp.behaviours import LuceParameters
 from drake_grasp.estimator import EstimatorParameters, iterate_until_converged
 from drake_grasp.experiments.batch import (
     chunk_path,
@@ -48,11 +49,24 @@ def test_the_loop_cap_leaves_trials_unconverged():
     assert steps.tolist() == [5, 1] and converged.tolist() == [False, True]
 
 
-def test_experiment_defaults_are_the_estimators():
+def test_experiment_system_and_command_defaults_are_the_estimators():
+    from drake_grasp.cli import build_parser
+    from drake_grasp.commands.common import luce_parameters, stopping_settings
+    from drake_grasp.systems import ContactConfigurationIntegrator
+
     estimator = EstimatorParameters()
-    for config in (ExperimentConfig(), SpatialExperimentConfig(), SweepConfig()):
-        assert (config.gain, config.tolerance, config.max_steps) == \
-            (estimator.gain, estimator.tolerance, estimator.max_steps)
+    expected = (estimator.gain, estimator.tolerance, estimator.max_steps)
+    integrator = ContactConfigurationIntegrator(2)
+    settings = [(c.gain, c.tolerance, c.max_steps) for c in (ExperimentConfig(), SpatialExperimentConfig(),
+                                                               SweepConfig(), integrator)]
+    assert settings == [expected] * 4
+    parser = build_parser()
+    for command in (["estimate"], ["experiment"], ["sweep"]):
+        args = parser.parse_args(command)
+        assert tuple(stopping_settings(args).values()) == expected
+        assert luce_parameters(args) == LuceParameters()
+    args = parser.parse_args(["experiment", "--gain", "0.3", "--luce-sigma", "50"])
+    assert stopping_settings(args)["gain"] == 0.3 and luce_parameters(args).sigma == 50.0
 
 
 def test_setting_checks_name_the_problem():

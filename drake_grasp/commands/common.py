@@ -57,40 +57,95 @@ def resolve_object(args):
     return get_object(args.object or "square")
 
 
-def add_estimator_arguments(parser) -> None:
-    parser.add_argument("--gain", type=float, default=None, help="K_WC of Eq 37 (default 0.1)")
+def add_stopping_arguments(parser) -> None:
+    """``--gain``, ``--tolerance``, ``--max-steps``; not given: the estimator's defaults
+    (:func:`stopping_settings`)."""
+    from ..estimator import EstimatorParameters
+
+    defaults = EstimatorParameters()
+    parser.add_argument("--gain", type=float, default=None, help=f"K_WC of Eq 37 (default {defaults.gain:g})")
     parser.add_argument("--tolerance", type=float, default=None,
-                        help="convergence: max |delta theta| below this, rad (default 1e-4)")
-    parser.add_argument("--max-steps", type=int, default=None, help="step cap (default 2000)")
+                        help=f"convergence: max |delta theta| below this, rad (default {defaults.tolerance:g})")
+    parser.add_argument("--max-steps", type=int, default=None, help=f"step cap (default {defaults.max_steps})")
+
+
+def stopping_settings(args) -> dict:
+    """``gain``, ``tolerance`` and ``max_steps`` from the options; the estimator's defaults
+    for those not given."""
+    from ..estimator import EstimatorParameters
+
+    defaults = EstimatorParameters()
+    return {name: getattr(defaults, name) if getattr(args, name, None) is None else getattr(args, name)
+            for name in ("gain", "tolerance", "max_steps")}
+
+
+def add_luce_arguments(parser) -> None:
+    """``--luce-r``, ``--luce-theta``, ``--luce-sigma``: the switching surface (App D);
+    not given: the published values (:func:`luce_parameters`)."""
+    from ..behaviours import LuceParameters
+
+    defaults = LuceParameters()
+    parser.add_argument("--luce-r", type=float, default=None, help=f"switching line distance r ({defaults.r:g})")
+    parser.add_argument("--luce-theta", type=float, default=None,
+                        help=f"switching line orientation theta, rad ({defaults.theta:g})")
+    parser.add_argument("--luce-sigma", type=float, default=None,
+                        help=f"switching steepness sigma ({defaults.sigma:g})")
+
+
+def luce_parameters(args):
+    """The switching surface from the options; the published values for those not given."""
+    from ..behaviours import LuceParameters
+
+    defaults = LuceParameters()
+    return LuceParameters(**{name: getattr(defaults, name) if getattr(args, f"luce_{name}", None) is None
+                             else getattr(args, f"luce_{name}") for name in ("r", "theta", "sigma")})
+
+
+def add_estimator_arguments(parser) -> None:
+    add_stopping_arguments(parser)
     parser.add_argument("--bias", default=None, metavar="tfx,tfy,tmz",
                         help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
                              "solids: tfx,tfy,tfz,tmx,tmy,tmz")
-    parser.add_argument("--luce-r", type=float, default=None, help="switching line distance r (0.01)")
-    parser.add_argument("--luce-theta", type=float, default=None,
-                        help="switching line orientation theta, rad (0)")
-    parser.add_argument("--luce-sigma", type=float, default=None,
-                        help="switching steepness sigma (500)")
+    add_luce_arguments(parser)
     parser.add_argument("--variant", choices=("published", "improved"), default="published",
                         help="composition: the paper's Luce rule or the gradient-weighted one")
 
 
 def estimator_parameters(args):
     """EstimatorParameters from the parsed options (ValueError on bad values)."""
-    from ..behaviours import LuceParameters
     from ..estimator import EstimatorParameters
 
-    defaults = EstimatorParameters()
-    luce_defaults = LuceParameters()
-    luce = LuceParameters(
-        r=luce_defaults.r if args.luce_r is None else args.luce_r,
-        theta=luce_defaults.theta if args.luce_theta is None else args.luce_theta,
-        sigma=luce_defaults.sigma if args.luce_sigma is None else args.luce_sigma,
-    )
     return EstimatorParameters(
-        gain=defaults.gain if args.gain is None else args.gain,
-        tolerance=defaults.tolerance if args.tolerance is None else args.tolerance,
-        max_steps=defaults.max_steps if args.max_steps is None else args.max_steps,
-        luce=luce,
+        **stopping_settings(args),
+        luce=luce_parameters(args),
         variant=args.variant,
         task_wrench=tuple(number_list(args.bias, "--bias")) if args.bias else (),
     )
+
+
+def add_run_arguments(parser, trials_default: int) -> None:
+    """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
+    parser.add_argument("--objects", nargs="+", default=None, metavar="NAME",
+                        help="catalog objects (default: the ten of Fig 8), or solids")
+    parser.add_argument("--contacts", nargs="+", type=int, default=[2, 3, 4], metavar="N",
+                        help="numbers of contacts (default: 2 3 4)")
+    parser.add_argument("--trials", type=int, default=trials_default,
+                        help=f"trials per object and number of contacts (default {trials_default})")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial configurations")
+    add_stopping_arguments(parser)
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: the cores available, at most 2)")
+    parser.add_argument("--out", default=None, metavar="DIR", help="output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def worker_processes(args) -> int:
+    """``--jobs``, or the default number of worker processes (ValueError below 1)."""
+    from ..experiments.batch import default_jobs
+
+    if args.jobs is None:
+        return default_jobs()
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    return args.jobs

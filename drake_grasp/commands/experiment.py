@@ -6,25 +6,7 @@ from __future__ import annotations
 import json
 import time
 
-
-def add_run_arguments(parser, trials_default: int) -> None:
-    """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
-    parser.add_argument("--objects", nargs="+", default=None, metavar="NAME",
-                        help="catalog objects (default: the ten of Fig 8), or solids")
-    parser.add_argument("--contacts", nargs="+", type=int, default=[2, 3, 4], metavar="N",
-                        help="numbers of contacts (default: 2 3 4)")
-    parser.add_argument("--trials", type=int, default=trials_default,
-                        help=f"trials per object and number of contacts (default {trials_default})")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial configurations")
-    parser.add_argument("--gain", type=float, default=0.1, help="K_WC of Eq 37 (default 0.1)")
-    parser.add_argument("--tolerance", type=float, default=1e-4,
-                        help="convergence: max |delta theta| below this, rad (default 1e-4)")
-    parser.add_argument("--max-steps", type=int, default=2000, help="step cap (default 2000)")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes (default: the cores available, at most 2)")
-    parser.add_argument("--out", default=None, metavar="DIR", help="output folder")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+from .common import add_luce_arguments, add_run_arguments, luce_parameters, stopping_settings, worker_processes
 
 
 def register(subparsers) -> None:
@@ -42,9 +24,7 @@ def register(subparsers) -> None:
                         metavar="VARIANT",
                         help="compositions to run: published, improved, gradient_weighted "
                              "(default: published improved)")
-    parser.add_argument("--luce-r", type=float, default=None, help="switching line distance r (0.01)")
-    parser.add_argument("--luce-theta", type=float, default=None, help="switching line orientation, rad (0)")
-    parser.add_argument("--luce-sigma", type=float, default=None, help="switching steepness sigma (500)")
+    add_luce_arguments(parser)
     parser.add_argument("--friction", type=float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",
@@ -54,26 +34,17 @@ def register(subparsers) -> None:
 
 
 def experiment_config(args):
-    from ..behaviours import LuceParameters
     from ..experiments.runner import ExperimentConfig
     from ..objects import catalog_names
 
-    defaults = LuceParameters()
-    luce = LuceParameters(
-        r=defaults.r if args.luce_r is None else args.luce_r,
-        theta=defaults.theta if args.luce_theta is None else args.luce_theta,
-        sigma=defaults.sigma if args.luce_sigma is None else args.luce_sigma,
-    )
     return ExperimentConfig(
         objects=tuple(args.objects) if args.objects else tuple(catalog_names()),
         contacts=tuple(args.contacts),
         trials=args.trials,
         seed=args.seed,
         variants=tuple(args.variant),
-        gain=args.gain,
-        tolerance=args.tolerance,
-        max_steps=args.max_steps,
-        luce=luce,
+        **stopping_settings(args),
+        luce=luce_parameters(args),
         measures=not args.skip_measures,
         friction=args.friction,
     )
@@ -112,16 +83,6 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) ->
     return paths
 
 
-def _jobs(args) -> int:
-    from ..experiments.runner import default_jobs
-
-    if args.jobs is None:
-        return default_jobs()
-    if args.jobs < 1:
-        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
-    return args.jobs
-
-
 def run(args) -> int:
     from ..experiments.batch import remove_stale_results
     from ..experiments.progress import progress_bar
@@ -144,7 +105,7 @@ def run(args) -> int:
             bar.set_postfix_str(label)
             bar.update()
 
-        results = run_experiment(config, out_dir, progress=advance, jobs=_jobs(args))
+        results = run_experiment(config, out_dir, progress=advance, jobs=worker_processes(args))
     run_seconds = time.perf_counter() - started
     results["seconds"] = run_seconds
     paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)

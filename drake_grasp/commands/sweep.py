@@ -6,7 +6,7 @@ import json
 import math
 import time
 
-from .experiment import add_run_arguments
+from .common import add_run_arguments, stopping_settings, worker_processes
 
 
 def _angles(text: str) -> float:
@@ -50,7 +50,6 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from .experiment import _jobs
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
     from ..io import atomic_write_json, atomic_write_text, ensure_directory
@@ -65,9 +64,7 @@ def run(args) -> int:
         trials=args.trials,
         seed=args.seed,
         variant=args.variant,
-        gain=args.gain,
-        tolerance=args.tolerance,
-        max_steps=args.max_steps,
+        **stopping_settings(args),
     )
     out_dir = ensure_directory(args.out or args.out_default)
     started = time.perf_counter()
@@ -76,7 +73,7 @@ def run(args) -> int:
             bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
             bar.update()
 
-        sweep = run_sweep(config, out_dir, progress=advance, jobs=_jobs(args))
+        sweep = run_sweep(config, out_dir, progress=advance, jobs=worker_processes(args))
     sweep["seconds"] = time.perf_counter() - started
     files = {"sweep.csv": str(atomic_write_text(out_dir / "sweep.csv", sweep_csv(sweep)))}
     if not args.skip_figures:

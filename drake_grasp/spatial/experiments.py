@@ -41,7 +41,6 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import LuceParameters
 from ..estimator import estimate
 from ..experiments.baselines import GRADIENT_DESCENT_GAIN, DescentResult, exact_metric_descent  # noqa: F401
 from ..experiments.batch import (  # noqa: F401 - chunk_path: part of this module's interface
@@ -470,18 +469,16 @@ def split_object_names(names):
 
 def config_from_arguments(args, solids) -> SpatialExperimentConfig:
     """Settings from the ``experiment`` command's options (missing options take the defaults)."""
+    from ..commands.common import luce_parameters, stopping_settings
+
     defaults = SpatialExperimentConfig(objects=tuple(solids))
-    luce_defaults = LuceParameters()
     get = lambda name, default: default if getattr(args, name, None) is None else getattr(args, name)
-    luce = LuceParameters(r=get("luce_r", luce_defaults.r), theta=get("luce_theta", luce_defaults.theta),
-                          sigma=get("luce_sigma", luce_defaults.sigma))
     variants = get("variant", list(defaults.variants))
     return SpatialExperimentConfig(
         objects=tuple(solids), contacts=tuple(get("contacts", defaults.contacts)),
         trials=get("trials", defaults.trials), seed=get("seed", defaults.seed),
         variants=tuple([variants] if isinstance(variants, str) else variants),
-        gain=get("gain", defaults.gain), tolerance=get("tolerance", defaults.tolerance),
-        max_steps=get("max_steps", defaults.max_steps), luce=luce,
+        **stopping_settings(args), luce=luce_parameters(args),
         measures=not getattr(args, "skip_measures", False), friction=get("friction", defaults.friction))
 
 
