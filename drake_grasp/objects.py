@@ -247,12 +247,8 @@ class Circle(PlanarObject):
 
     def __init__(self, radius: float = 0.04, name: str = "circle", display_name: str | None = None,
                  center=(0.0, 0.0)):
-        radius = float(radius)
-        if not math.isfinite(radius) or radius <= 0.0:
-            raise ValueError(f"circle radius must be a positive number, got {radius}")
-        center = np.asarray(center, dtype=float).reshape(2)
-        if not np.all(np.isfinite(center)):
-            raise ValueError("circle center must be finite")
+        radius = positive_size("circle radius", radius)
+        center = finite_center("circle", center, 2)
         self.name = name
         self.display_name = display_name or name.replace("_", " ").title()
         self.radius = radius
@@ -301,18 +297,46 @@ class Circle(PlanarObject):
 # Validation and symmetry.
 
 
-def _validated_vertices(vertices) -> np.ndarray:
+def positive_size(what: str, value) -> float:
+    """``value`` as a float, if it is a positive number (``ValueError`` naming ``what`` otherwise)."""
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{what} must be a positive number, got {value}")
+    return value
+
+
+def finite_center(kind: str, center, dim: int) -> np.ndarray:
+    """``center`` as a (dim,) float array, if it is finite (``ValueError`` naming ``kind`` otherwise)."""
+    center = np.asarray(center, dtype=float).reshape(dim)
+    if not np.all(np.isfinite(center)):
+        raise ValueError(f"{kind} center must be finite")
+    return center
+
+
+#: Per dimension: how vertices are written, the shape they make and its fewest vertices.
+_VERTEX_FORMS = {2: ("(x, y) pairs", "polygon", 3), 3: ("(x, y, z) triples", "polyhedron", 4)}
+
+
+def vertex_array(vertices, dim: int) -> np.ndarray:
+    """The (k, dim) float array of a polygon's (dim 2) or a polyhedron's (dim 3) vertices:
+    numbers, enough of them, all finite (``ValueError`` naming the problem otherwise)."""
+    form, shape, fewest = _VERTEX_FORMS[dim]
     try:
         array = np.asarray(vertices, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError("vertices must be numbers given as (x, y) pairs") from None
-    if array.ndim != 2 or array.shape[1] != 2:
-        raise ValueError(f"vertices must be (x, y) pairs, got an array of shape {array.shape}")
-    m = len(array)
-    if m < 3:
-        raise ValueError(f"a polygon needs at least 3 vertices, got {m}")
+        raise ValueError(f"vertices must be numbers given as {form}") from None
+    if array.ndim != 2 or array.shape[1] != dim:
+        raise ValueError(f"vertices must be {form}, got an array of shape {array.shape}")
+    if len(array) < fewest:
+        raise ValueError(f"a {shape} needs at least {fewest} vertices, got {len(array)}")
     if not np.all(np.isfinite(array)):
         raise ValueError("vertices must be finite numbers (no NaN or infinity)")
+    return array
+
+
+def _validated_vertices(vertices) -> np.ndarray:
+    array = vertex_array(vertices, 2)
+    m = len(array)
     scale = float(np.max(np.abs(array - array.mean(axis=0))))
     if scale == 0.0:
         raise ValueError("vertices are all the same point")
@@ -372,22 +396,17 @@ def _polygon_symmetry(q: np.ndarray) -> Symmetry:
         if sigma is not None:
             rotations.append(_face_permutation(sigma, m))
         axis = 0.5 * (angles[j] + angles[0])
-        c2, s2 = math.cos(2 * axis), math.sin(2 * axis)
-        reflected = q @ np.array([[c2, s2], [s2, -c2]])
-        sigma = _same_point_set(reflected, q, tolerance)
-        if sigma is not None:
-            permutation = _face_permutation(sigma, m)
-            if permutation not in reflections:
-                reflections.append(permutation)
-        # Axes through edge midpoints map vertex 0 to vertex j as well, but
-        # with the other bisector (axis + pi/2).
-        c3, s3 = math.cos(2 * axis + math.pi), math.sin(2 * axis + math.pi)
-        reflected = q @ np.array([[c3, s3], [s3, -c3]])
-        sigma = _same_point_set(reflected, q, tolerance)
-        if sigma is not None:
-            permutation = _face_permutation(sigma, m)
-            if permutation not in reflections:
-                reflections.append(permutation)
+        # The reflection about the bisector of vertices 0 and j maps vertex 0 to
+        # vertex j; so does the one about the other bisector (axis + pi/2),
+        # through edge midpoints.
+        for double_axis in (2 * axis, 2 * axis + math.pi):
+            c2, s2 = math.cos(double_axis), math.sin(double_axis)
+            reflected = q @ np.array([[c2, s2], [s2, -c2]])
+            sigma = _same_point_set(reflected, q, tolerance)
+            if sigma is not None:
+                permutation = _face_permutation(sigma, m)
+                if permutation not in reflections:
+                    reflections.append(permutation)
     identity = tuple(range(m))
     rotations.sort(key=lambda p: p != identity)
     return Symmetry(
@@ -473,22 +492,37 @@ def catalog() -> list[PlanarObject]:
     return [get_object(name) for name in catalog_names()]
 
 
+#: Per dimension: how a vertex is written, what it is called and how many numbers it has.
+_VERTEX_TEXT = {2: ("x,y x,y x,y ...", "an x,y pair", "two"), 3: ("x,y,z x,y,z ...", "an x,y,z triple", "three")}
+
+
+def parse_points(text: str, dim: int) -> np.ndarray:
+    """Parse ``"x,y x,y ..."`` (dim 2) or ``"x,y,z x,y,z ..."`` (dim 3; ``;`` also
+    separates vertices) into a (k, dim) array.
+
+    Raises:
+        ValueError: when a vertex is not ``dim`` numbers.
+    """
+    expected, called, count = _VERTEX_TEXT[dim]
+    items = str(text).replace(";", " ").split()
+    if not items:
+        raise ValueError(f"no vertices given; expected \"{expected}\"")
+    points = []
+    for item in items:
+        parts = item.split(",")
+        if len(parts) != dim:
+            raise ValueError(f"vertex {item!r} is not {called}")
+        try:
+            points.append(tuple(float(part) for part in parts))
+        except ValueError:
+            raise ValueError(f"vertex {item!r} is not {count} numbers") from None
+    return np.asarray(points, dtype=float)
+
+
 def parse_vertices(text: str) -> np.ndarray:
     """Parse ``"x,y x,y ..."`` into an (m, 2) array.
 
     Raises:
         ValueError: when a pair is not two numbers.
     """
-    pairs = str(text).replace(";", " ").split()
-    if not pairs:
-        raise ValueError("no vertices given; expected \"x,y x,y x,y ...\"")
-    points = []
-    for pair in pairs:
-        parts = pair.split(",")
-        if len(parts) != 2:
-            raise ValueError(f"vertex {pair!r} is not an x,y pair")
-        try:
-            points.append((float(parts[0]), float(parts[1])))
-        except ValueError:
-            raise ValueError(f"vertex {pair!r} is not two numbers") from None
-    return np.asarray(points, dtype=float)
+    return parse_points(text, 2)

@@ -38,7 +38,16 @@ import math
 
 import numpy as np
 
-from .objects import GEOMETRY_TOLERANCE, ConvexPolygon, Symmetry, _canonical_name
+from .objects import (
+    GEOMETRY_TOLERANCE,
+    ConvexPolygon,
+    Symmetry,
+    _canonical_name,
+    finite_center,
+    parse_points,
+    positive_size,
+    vertex_array,
+)
 from .objects import get_object as get_planar_object
 from .objects import catalog_names as planar_catalog_names
 from .scalar import TWO_PI, float_values, stack_last
@@ -160,12 +169,8 @@ class Sphere(SpatialObject):
 
     def __init__(self, radius: float = 0.04, name: str = "sphere", display_name: str | None = None,
                  center=(0.0, 0.0, 0.0)):
-        radius = float(radius)
-        if not math.isfinite(radius) or radius <= 0.0:
-            raise ValueError(f"sphere radius must be a positive number, got {radius}")
-        center = np.asarray(center, dtype=float).reshape(3)
-        if not np.all(np.isfinite(center)):
-            raise ValueError("sphere center must be finite")
+        radius = positive_size("sphere radius", radius)
+        center = finite_center("sphere", center, 3)
         self.name = name
         self.display_name = display_name or name.replace("_", " ").title()
         self.radius = radius
@@ -211,13 +216,8 @@ class Cylinder(SpatialObject):
 
     def __init__(self, radius: float = 0.04, height: float = PRISM_HEIGHT, name: str = "cylinder",
                  display_name: str | None = None, center=(0.0, 0.0, 0.0)):
-        radius, height = float(radius), float(height)
-        for label, value in (("radius", radius), ("height", height)):
-            if not math.isfinite(value) or value <= 0.0:
-                raise ValueError(f"cylinder {label} must be a positive number, got {value}")
-        center = np.asarray(center, dtype=float).reshape(3)
-        if not np.all(np.isfinite(center)):
-            raise ValueError("cylinder center must be finite")
+        radius, height = positive_size("cylinder radius", radius), positive_size("cylinder height", height)
+        center = finite_center("cylinder", center, 3)
         self.name = name
         self.display_name = display_name or name.replace("_", " ").title()
         self.radius, self.height = radius, height
@@ -372,9 +372,7 @@ class Prism(ConvexPolyhedron):
 
     def __init__(self, polygon: ConvexPolygon, height: float = PRISM_HEIGHT, name: str | None = None,
                  display_name: str | None = None):
-        height = float(height)
-        if not math.isfinite(height) or height <= 0.0:
-            raise ValueError(f"prism height must be a positive number, got {height}")
+        height = positive_size("prism height", height)
         self.base = polygon
         self.height = height
         m = len(polygon.vertices)
@@ -412,17 +410,8 @@ class Prism(ConvexPolyhedron):
 def _validated_hull(vertices):
     from scipy.spatial import ConvexHull, QhullError
 
-    try:
-        points = np.asarray(vertices, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("vertices must be numbers given as (x, y, z) triples") from None
-    if points.ndim != 2 or points.shape[1] != 3:
-        raise ValueError(f"vertices must be (x, y, z) triples, got an array of shape {points.shape}")
+    points = vertex_array(vertices, 3)
     k = len(points)
-    if k < 4:
-        raise ValueError(f"a polyhedron needs at least 4 vertices, got {k}")
-    if not np.all(np.isfinite(points)):
-        raise ValueError("vertices must be finite numbers (no NaN or infinity)")
     centered = points - points.mean(axis=0)
     scale = float(np.max(np.linalg.norm(centered, axis=1)))
     if scale == 0.0:
@@ -562,12 +551,11 @@ def _octahedron(circumradius):
 
 
 _SOLIDS = {
-    "cube": ("Cube", lambda: ConvexPolyhedron(_box(0.08, 0.08, 0.08), "cube", "Cube")),
-    "box": ("Box", lambda: ConvexPolyhedron(_box(0.10, 0.06, 0.04), "box", "Box")),
-    "regular_tetrahedron": ("Tetrahedron", lambda: ConvexPolyhedron(
-        _tetrahedron(0.06), "regular_tetrahedron", "Tetrahedron")),
-    "octahedron": ("Octahedron", lambda: ConvexPolyhedron(_octahedron(0.05), "octahedron", "Octahedron")),
-    "sphere": ("Sphere", lambda: Sphere(0.04, "sphere", "Sphere")),
+    "cube": lambda: ConvexPolyhedron(_box(0.08, 0.08, 0.08), "cube", "Cube"),
+    "box": lambda: ConvexPolyhedron(_box(0.10, 0.06, 0.04), "box", "Box"),
+    "regular_tetrahedron": lambda: ConvexPolyhedron(_tetrahedron(0.06), "regular_tetrahedron", "Tetrahedron"),
+    "octahedron": lambda: ConvexPolyhedron(_octahedron(0.05), "octahedron", "Octahedron"),
+    "sphere": lambda: Sphere(0.04, "sphere", "Sphere"),
 }
 
 _SOLID_ALIASES = {"tetrahedron": "regular_tetrahedron", "cylinder": "prism_circle"}
@@ -587,11 +575,9 @@ def get_solid(name: str) -> SpatialObject:
     key = _canonical_name(name)
     key = _SOLID_ALIASES.get(key, key)
     if key in _SOLIDS:
-        return _SOLIDS[key][1]()
+        return _SOLIDS[key]()
     if key.startswith("prism_"):
-        base_key = _canonical_name(key[len("prism_"):])
-        base_key = {"triangle": "regular_triangle", "pentagon": "regular_pentagon",
-                    "hexagon": "regular_hexagon"}.get(base_key, base_key)
+        base_key = _canonical_name(key[len("prism_"):])  # the planar catalog's aliases too
         if base_key in planar_catalog_names():
             base = get_planar_object(base_key)
             if isinstance(base, ConvexPolygon):
@@ -613,16 +599,4 @@ def parse_vertices_3d(text: str) -> np.ndarray:
     Raises:
         ValueError: when a triple is not three numbers.
     """
-    triples = str(text).replace(";", " ").split()
-    if not triples:
-        raise ValueError("no vertices given; expected \"x,y,z x,y,z ...\"")
-    points = []
-    for triple in triples:
-        parts = triple.split(",")
-        if len(parts) != 3:
-            raise ValueError(f"vertex {triple!r} is not an x,y,z triple")
-        try:
-            points.append(tuple(float(p) for p in parts))
-        except ValueError:
-            raise ValueError(f"vertex {triple!r} is not three numbers") from None
-    return np.asarray(points, dtype=float)
+    return parse_points(text, 3)
