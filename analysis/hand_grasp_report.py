@@ -13,12 +13,13 @@ forces and the largest share of the Coulomb cone used during the
 perturbations; held, displacement and rotation; the real-time factor (CPU).
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
-        [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--resume]
+        [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S] [--resume]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -56,6 +57,7 @@ def main() -> None:
     parser.add_argument("--fingers", nargs="+", type=int, default=[2, 3, 4])
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
+    parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
     args = parser.parse_args()
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
@@ -67,7 +69,11 @@ def main() -> None:
             for n in args.fingers:
                 if (name, n, squeeze) in done:
                     continue
-                row = run_grasp(name, n, grasp=GraspParameters(squeeze_direction=squeeze)).to_dict()
+                grasp = GraspParameters(squeeze_direction=squeeze)
+                if args.time_step is not None:
+                    grasp = dataclasses.replace(grasp, time_step=args.time_step)
+                row = run_grasp(name, n, grasp=grasp).to_dict()
+                row["time_step"] = grasp.time_step
                 rows.append(row)
                 print(_line(row), flush=True)
                 args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,8 @@ from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
 from drake_grasp.estimator import EstimatorParameters
 from drake_grasp.hand.grasp import (
-    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, GraspParameters, build_grasp_diagram,
+    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, PERTURBATIONS, VERTEX_CLEARANCE, GraspParameters, PerturbationSchedule,
+    build_grasp_diagram, desired_state_selector,
     fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
     rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
 from drake_grasp.objects import get_object
@@ -155,6 +156,18 @@ def test_grasp_line_angles_and_friction_use():
     assert use[2] == math.inf  # pulling, not pushing
 
 
+def test_perturbation_schedule_and_desired_state_selector():
+    schedule = PerturbationSchedule(None, PERTURBATIONS, 0.25)
+    start = 3.0
+    assert schedule.active(math.inf, 5.0) == -1 and schedule.active(start, 2.9) == -1
+    assert schedule.active(start, 3.0) == 0 and schedule.active(start, 3.2) == 0
+    assert schedule.active(start, 3.3) == -1  # the rest after the first
+    assert schedule.active(start, 3.5) == 1 and schedule.active(start, 3.0 + 7 * 0.5 + 0.1) == 7
+    assert schedule.active(start, 3.0 + 8 * 0.5 + 0.1) == -1  # all done
+    selector = desired_state_selector([5, 2], 7)
+    np.testing.assert_array_equal(selector @ np.arange(7.0), [5.0, 2.0, 0.0, 0.0])
+
+
 @pytest.fixture(scope="module")
 def pentagon_two_fingers():
     return run_grasp("irregular_pentagon", 2)
@@ -195,7 +208,7 @@ def test_two_fingered_grasp_of_the_irregular_pentagon(pentagon_two_fingers):
     # Item 7: the object stays in the hand under gravity and perturbations,
     # with the fingertips pressing (positive normal forces) inside their
     # friction cones.
-    assert result.held
+    assert result.held and math.isfinite(result.perturbation_start_time)
     assert result.max_displacement <= 0.005 and result.max_rotation <= math.radians(3.0)
     assert np.all(result.normal_forces > 0.1)
     assert result.friction_use_hold < 1.0

@@ -15,7 +15,11 @@ Modules:
   as a Drake ``LeafSystem`` and the fingertip inverse kinematics.
 - :mod:`~drake_grasp.hand.scenarios` -- the inclined-plane scenario of
   Fig 12-13.
-- :mod:`~drake_grasp.hand.figures` -- matplotlib figures (Fig 11-13).
+- :mod:`~drake_grasp.hand.grasp` -- the grasp estimator in the loop with the
+  hand, the arm and the object (Fig 14-15) and the hold test.
+- :mod:`~drake_grasp.hand.plant` -- the hand/arm in a ``MultibodyPlant`` and
+  the kinematic queries of the reflex.
+- :mod:`~drake_grasp.hand.figures` -- matplotlib figures (Fig 11-13, 15).
 
 Importing this package does not import pydrake; the modules that need it do.
 """

@@ -191,8 +191,8 @@ def figure_grasp(result):
     # The grasp as it holds the object (the end of the gravity hold, before
     # the perturbations), or as formed when the hold was not run.
     held = until
-    if np.isfinite(handles.perturbation_start[0]):
-        held = max(until, int(np.searchsorted(times, handles.perturbation_start[0], side="left")) - 1)
+    if np.isfinite(result.perturbation_start_time):
+        held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
     X_WO = X_WO_at(held)
     outline = _object_outline_world(handles.planar_object, X_WO)
     axes_b.fill(outline[:, 0], outline[:, 1], color="tab:green", alpha=0.4)

@@ -63,11 +63,16 @@ __all__ = [
     "VERTEX_ROUNDING",
     "GraspParameters",
     "GraspResult",
+    "ContactMeasurement",
+    "FingertipTargets",
+    "PerturbationSchedule",
     "build_grasp_diagram",
+    "desired_state_selector",
     "fingertip_centres",
     "fingertip_contact_forces",
     "friction_use",
     "grasp_line_angles",
+    "grasp_reflex_parameters",
     "initial_contact_angles",
     "project_on_boundary",
     "rounded_normals",
@@ -502,61 +507,67 @@ def FingertipTargets(plant, object_instance, planar_object, tip_radius, standoff
     return _FingertipTargets
 
 
-def PostureToDesiredState(num_arm, num_hand, arm_indices, hand_indices):
-    """Split the reflex's posture (20) into the desired states (q, v = 0) of
-    the arm and the hand model instances."""
-    from pydrake.systems.framework import LeafSystem
-
-    class _PostureToDesiredState(LeafSystem):
-        def __init__(self):
-            super().__init__()
-            self._posture = self.DeclareVectorInputPort("posture", num_arm + num_hand)
-            self.DeclareVectorOutputPort(
-                "arm_desired_state", 2 * num_arm,
-                lambda context, out: out.SetFromVector(np.concatenate(
-                    [self._posture.Eval(context)[arm_indices], np.zeros(num_arm)])))
-            self.DeclareVectorOutputPort(
-                "hand_desired_state", 2 * num_hand,
-                lambda context, out: out.SetFromVector(np.concatenate(
-                    [self._posture.Eval(context)[hand_indices], np.zeros(num_hand)])))
-
-    system = _PostureToDesiredState()
-    system.set_name("posture_to_desired_state")
-    return system
+def desired_state_selector(indices, size: int):
+    """The (2 k, size) matrix that takes a posture q (size,) to the desired
+    state (q[indices], v = 0) of a model instance's k joints (for Drake's
+    ``MatrixGain``: the split runs in C++, not in Python at every step)."""
+    indices = np.asarray(indices, int)
+    matrix = np.zeros((2 * len(indices), size))
+    matrix[np.arange(len(indices)), indices] = 1.0
+    return matrix
 
 
-def PerturbationSchedule(object_body, start_time_holder, perturbations, duration):
+def PerturbationSchedule(object_body, perturbations, duration, period=None):
     """Externally applied spatial forces on the object: each perturbation of
-    :data:`PERTURBATIONS` for ``duration`` seconds, then a rest, from the time
-    in ``start_time_holder[0]`` (inf: none)."""
+    :data:`PERTURBATIONS` for ``duration`` seconds, then as long a rest, from
+    the time set by :meth:`start` (none before).
+
+    State: (start time, index of the active perturbation or -1), the index
+    updated every ``period`` (default ``duration / 25``), so the output is
+    computed once per change, not at every plant step.
+    """
     from pydrake.common.value import AbstractValue
     from pydrake.multibody.math import SpatialForce
     from pydrake.multibody.plant import ExternallyAppliedSpatialForce
     from pydrake.systems.framework import LeafSystem
 
+    period = duration / 25.0 if period is None else period
+
     class _PerturbationSchedule(LeafSystem):
         def __init__(self):
             super().__init__()
+            self._schedule = self.DeclareDiscreteState(np.array([math.inf, -1.0]))
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
             self.DeclareAbstractOutputPort(
                 "applied_spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-                self._calc)
+                self._calc, {self.xd_ticket()})
 
-        def active(self, t):
-            start = start_time_holder[0]
-            if not math.isfinite(start) or t < start:
-                return None
-            k, phase = divmod(t - start, 2 * duration)
-            k = int(k)
-            if k >= len(perturbations) or phase >= duration:
-                return None
-            return k
+        def start(self, context, time: float) -> None:
+            """Start the schedule at ``time`` (in this system's mutable context)."""
+            context.SetDiscreteState(self._schedule, np.array([float(time), -1.0]))
+
+        def start_time(self, context) -> float:
+            """When the schedule started (inf: not started)."""
+            return float(context.get_discrete_state(self._schedule).value()[0])
+
+        def active(self, start: float, t: float) -> int:
+            """Index of the perturbation applied at time t, -1 for none."""
+            if not math.isfinite(start) or t < start - 1e-9:
+                return -1
+            k, phase = divmod(t - start + 1e-9, 2 * duration)
+            return int(k) if int(k) < len(perturbations) and phase < duration else -1
+
+        def _update(self, context, discrete_state):
+            start = self.start_time(context)
+            discrete_state.get_mutable_vector(self._schedule).SetFromVector(
+                [start, float(self.active(start, context.get_time()))])
 
         def _calc(self, context, output):
             force = ExternallyAppliedSpatialForce()
             force.body_index = object_body.index()
             force.p_BoBq_B = object_body.default_com()
-            k = self.active(context.get_time())
-            if k is None:
+            k = int(context.get_discrete_state(self._schedule).value()[1])
+            if k < 0:
                 force.F_Bq_W = SpatialForce(np.zeros(3), np.zeros(3))
             else:
                 f, tau = perturbations[k]
@@ -661,7 +672,7 @@ class GraspDiagram:
     q_initial: np.ndarray
     psi0: np.ndarray
     X_WO_initial: object
-    perturbation_start: list
+    perturbations: object
     visualizer: object = None
 
 
@@ -676,7 +687,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
 
     from drake_grasp.diagrams import add_wrench_closure
     from drake_grasp.estimator import EstimatorParameters, contact_configuration
@@ -793,14 +804,14 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     # instance's desired state lists its joints in increasing q index.
     arm_plant_indices = np.sort(probe.arm_position_indices)
     hand_plant_indices = np.sort(np.concatenate([probe.digit_position_indices[dg] for dg in FINGER_NAMES]))
-    splitter = builder.AddSystem(PostureToDesiredState(4, 16, arm_plant_indices, hand_plant_indices))
-    builder.Connect(reflex_system.GetOutputPort("posture"), splitter.GetInputPort("posture"))
-    builder.Connect(splitter.GetOutputPort("arm_desired_state"), plant.get_desired_state_input_port(arm_instance))
-    builder.Connect(splitter.GetOutputPort("hand_desired_state"), plant.get_desired_state_input_port(hand_instance))
+    num_q = probe.plant.num_positions()
+    for instance, indices, name in ((arm_instance, arm_plant_indices, "arm_desired_state"),
+                                    (hand_instance, hand_plant_indices, "hand_desired_state")):
+        selector = builder.AddNamedSystem(name, MatrixGain(desired_state_selector(indices, num_q)))
+        builder.Connect(reflex_system.GetOutputPort("posture"), selector.get_input_port())
+        builder.Connect(selector.get_output_port(), plant.get_desired_state_input_port(instance))
 
-    perturbation_start = [math.inf]
-    perturbations = builder.AddSystem(
-        PerturbationSchedule(object_body, perturbation_start, PERTURBATIONS, grasp.perturbation_duration))
+    perturbations = builder.AddSystem(PerturbationSchedule(object_body, PERTURBATIONS, grasp.perturbation_duration))
     builder.Connect(perturbations.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     period = grasp.control_period
@@ -819,7 +830,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     diagram.set_name(f"grasp_in_the_loop_{planar_object.name}_{num_contacts}")
     return GraspDiagram(diagram, plant, scene_graph, object_body, integrator, reflex_system, measurement, targets,
                         squeeze_source, wrench_closure, loggers, digits, planar_object, probe, models, q_initial,
-                        psi0, X_WO, perturbation_start, visualizer)
+                        psi0, X_WO, perturbations, visualizer)
 
 
 # ----------------------------------------------------------------------------
@@ -887,6 +898,7 @@ class GraspResult:
     normal_forces: np.ndarray = field(default_factory=lambda: np.zeros(0))
     friction_use_hold: float = math.nan
     friction_use_perturbations: float = math.nan
+    perturbation_start_time: float = math.inf
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
@@ -936,6 +948,7 @@ class GraspResult:
             "normal_forces_N": [float(f) for f in np.ravel(self.normal_forces)],
             "friction_use_hold": self.friction_use_hold,
             "friction_use_perturbations": self.friction_use_perturbations,
+            "perturbation_start_time": self.perturbation_start_time,
             "held": self.held,
             "displacement_mm": 1000 * self.max_displacement,
             "rotation_deg": math.degrees(self.max_rotation),
@@ -1086,6 +1099,7 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
     nan = math.nan
     hold_displacement = hold_rotation = perturbation_displacement = perturbation_rotation = nan
     use_hold = use_perturbations = nan
+    perturbation_start = math.inf
     normal_forces = np.full(num_contacts, nan)
     held = False
     if test_hold:
@@ -1113,8 +1127,9 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
 
         (hold_displacement, hold_rotation), use_hold = watch(float(root.get_time()) + grasp.hold_time,
                                                               (0.0, 0.0), 0.0)
-        handles.perturbation_start[0] = float(root.get_time())
-        end = handles.perturbation_start[0] + 2 * grasp.perturbation_duration * len(PERTURBATIONS)
+        perturbation_start = float(root.get_time())
+        handles.perturbations.start(handles.perturbations.GetMyMutableContextFromRoot(root), perturbation_start)
+        end = perturbation_start + 2 * grasp.perturbation_duration * len(PERTURBATIONS)
         (perturbation_displacement, perturbation_rotation), use_perturbations = watch(
             end, (hold_displacement, hold_rotation), 0.0)
         held = bool(max(hold_displacement, perturbation_displacement) <= grasp.displacement_limit
@@ -1156,6 +1171,7 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
         squeeze_direction=grasp.squeeze_direction, estimator_loop=grasp.estimator_loop, friction=friction,
         grasp_line_angles=grasp_line_angles(planar_object, psi_measured), force_closure_quality=quality,
         normal_forces=normal_forces, friction_use_hold=use_hold, friction_use_perturbations=use_perturbations,
+        perturbation_start_time=perturbation_start,
         logs=logs, handles=handles, html=html)
 
 

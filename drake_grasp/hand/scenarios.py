@@ -34,9 +34,10 @@ DEFAULT_ARM_POSTURE = (0.0, -0.5, 1.0, -0.5)
 #: The reflex of the inclined-plane scenario. The scene is symmetric about
 #: the arm's vertical plane and the plane is inclined about the world y
 #: axis, as in the (planar) Fig 13: the waist is held. With the waist free
-#: the ascent breaks the symmetry and spends itself sliding the hand
-#: sideways (abducting every finger, which lengthens the abduction lever rho
-#: of Eq 52 and so raises the index) -- ``--all-arm-joints`` shows it.
+#: (``--all-arm-joints``) the maximum breaks the symmetry a little (waist
+#: +-0.03 rad, M_sys 0.07 % higher, the palm-plane angle 7.9 instead of 7.7
+#: deg); the scalar normalized gain then stalls on the sideways ridge at
+#: 39 deg, the curvature-normalized one does not.
 INCLINED_PLANE_REFLEX = ReflexParameters(active_arm_joints=(False, True, True, True))
 
 

@@ -371,6 +371,7 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
             self._status = self.DeclareDiscreteState(np.zeros(2))
             self._anchor = self.DeclareDiscreteState(np.zeros(3 * n))
             self._held = self.DeclareDiscreteState(np.zeros(1))
+            self._solved = self.DeclareDiscreteState(np.full(3 * n, np.nan))  # targets of the last finger IK
             self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._update)
             self.DeclareStateOutputPort("posture", self._posture)
             self.DeclareStateOutputPort("status", self._status)
@@ -412,9 +413,13 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
                 anchor = context.get_discrete_state(self._anchor).value().reshape(n, 3)
                 moved = float(np.max(np.linalg.norm(targets - anchor, axis=1)))
                 if held or moved <= parameters.wake_distance:
-                    # Settled: keep the fingertips on their targets.
-                    q_new, _ = core.solve_fingers(q, targets)
-                    discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
+                    # Settled: keep the fingertips on their targets (the
+                    # posture stands while they stand still).
+                    solved = context.get_discrete_state(self._solved).value()
+                    if not np.array_equal(solved, targets.reshape(-1)):
+                        q_new, _ = core.solve_fingers(q, targets)
+                        discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
+                        discrete_state.get_mutable_vector(self._solved).SetFromVector(targets.reshape(-1))
                     return
                 status[1], alpha = 0.0, parameters.step  # the contacts moved: wake up
             q_new, alpha_new, _, _, length = core.step(q, alpha, targets)
@@ -426,6 +431,7 @@ def ManipulabilityReflex(hand_arm, models: Dict[str, MaxManipulabilityModel], di
             discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
             discrete_state.get_mutable_vector(self._alpha).SetFromVector([alpha_new])
             discrete_state.get_mutable_vector(self._status).SetFromVector(status)
+            discrete_state.get_mutable_vector(self._solved).SetFromVector(targets.reshape(-1))
 
     system = _ManipulabilityReflex()
     system.set_name("manipulability_reflex")
