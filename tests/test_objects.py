@@ -131,3 +131,27 @@ def test_moment_arm_is_the_largest_moment_arm_on_the_boundary(rng):
                            obj.moment_arm)
         assert np.max(np.abs(w[:, 2])) == pytest.approx(1.0, abs=1e-12)
         assert np.max(np.abs(w)) <= 1.0 + 1e-12
+
+
+def test_shared_checks_of_sizes_centres_and_vertices():
+    from drake_grasp.objects import finite_center, parse_points, positive_size, vertex_array
+
+    assert positive_size("circle radius", 2) == 2.0
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="cylinder height must be a positive number"):
+            positive_size("cylinder height", bad)
+    np.testing.assert_array_equal(finite_center("sphere", (1, 2, 3), 3), [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="sphere center must be finite"):
+        finite_center("sphere", (0.0, float("nan"), 0.0), 3)
+    with pytest.raises(ValueError, match=r"a polygon needs at least 3 vertices, got 2"):
+        vertex_array([(0, 0), (1, 0)], 2)
+    with pytest.raises(ValueError, match=r"a polyhedron needs at least 4 vertices, got 3"):
+        vertex_array([(0, 0, 0), (1, 0, 0), (0, 1, 0)], 3)
+    with pytest.raises(ValueError, match=r"\(x, y, z\) triples, got an array of shape \(4, 2\)"):
+        vertex_array(np.zeros((4, 2)), 3)
+    # One parser for both: a pair is not a triple, and the other way round.
+    np.testing.assert_array_equal(parse_points("1,2;3,4", 2), [[1, 2], [3, 4]])
+    with pytest.raises(ValueError, match="not an x,y,z triple"):
+        parse_points("1,2 3,4", 3)
+    with pytest.raises(ValueError, match="not an x,y pair"):
+        parse_points("1,2,3", 2)
