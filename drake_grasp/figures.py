@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .sufficiency import sufficiency
 from .wrench import exact_wrench
 
 
@@ -72,29 +73,38 @@ def estimate_figure(obj, result, title: str | None = None):
     ax.set_ylabel(r"$\theta_k$ (deg)")
     ax.legend(fontsize=8)
     ax.set_title("(b) contact coordinates")
-    ax = axes[1, 0]
-    ax.plot(steps, trajectory.activation_fc, color="C0", label=r"$A_{FC}$")
-    ax.plot(steps, 1 - trajectory.activation_fc, color="C1", label=r"$A_{MC}$")
+    plot_activation_profile(axes[1, 0], steps, trajectory.activation_fc)
+    task = result.parameters.task_wrench_for(obj)
+    plot_closure_errors(axes[1, 1], steps, trajectory, sufficiency(exact_wrench(obj, trajectory.psi).w, task))
+    figure.suptitle(title or estimate_title(obj, theta_path.shape[1], result))
+    figure.tight_layout()
+    return figure
+
+
+def plot_activation_profile(ax, steps, activation_fc):
+    """Panel (c) of an estimate: the activations A_FC (Eq 34) and A_MC = 1 - A_FC (Eq 35) over the steps."""
+    ax.plot(steps, activation_fc, color="C0", label=r"$A_{FC}$")
+    ax.plot(steps, 1 - activation_fc, color="C1", label=r"$A_{MC}$")
     ax.set_ylim(-0.05, 1.05)
     ax.set_xlabel("control step")
     ax.set_ylabel("activation")
     ax.legend(fontsize=8)
     ax.set_title("(c) activation profile (Luce's rule)")
-    ax = axes[1, 1]
-    exact = exact_wrench(obj, trajectory.psi).w
-    from .sufficiency import sufficiency
 
-    task = result.parameters.task_wrench_for(obj)
-    floor = 1e-18
+
+def plot_closure_errors(ax, steps, trajectory, epsilon_exact, floor: float = 1e-18):
+    """Panel (d) of an estimate: epsilon_FC, epsilon_MC (Eq 17, 26) of the trajectory and the
+    exact epsilon_S (Eq 10) over the steps (log scale, values below ``floor`` drawn at it)."""
     ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), color="C0", label=r"$\epsilon_{FC}$")
     ax.semilogy(steps, np.maximum(trajectory.error_mc, floor), color="C1", label=r"$\epsilon_{MC}$")
-    ax.semilogy(steps, np.maximum(sufficiency(exact, task), floor), "k--", linewidth=1,
-                label=r"$\epsilon_S$ (exact)")
+    ax.semilogy(steps, np.maximum(epsilon_exact, floor), "k--", linewidth=1, label=r"$\epsilon_S$ (exact)")
     ax.set_xlabel("control step")
     ax.set_ylabel("sufficiency error")
     ax.legend(fontsize=8)
     ax.set_title("(d) force- and moment-closure errors")
-    figure.suptitle(title or f"{obj.display_name}: {theta_path.shape[1]} contacts, "
-                    f"{int(result.steps)} steps, exact $\\epsilon_S$ = {float(result.epsilon):.2e}")
-    figure.tight_layout()
-    return figure
+
+
+def estimate_title(obj, num_contacts: int, result) -> str:
+    """The title of an estimate's figure: object, contacts, steps and the exact epsilon_S."""
+    return (f"{obj.display_name}: {num_contacts} contacts, {int(result.steps)} steps, "
+            f"exact $\\epsilon_S$ = {float(result.epsilon):.2e}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..figures import estimate_title, plot_activation_profile, plot_closure_errors
 from ..solids import ConvexPolyhedron, canonical_coordinates
 from ..sufficiency import sufficiency
 from ..wrench import exact_wrench
@@ -79,27 +80,11 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
     ax.set_ylabel("deg")
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(r"(b) contact coordinates ($\theta$ solid, $\phi$ dashed)")
-    ax = figure.add_subplot(2, 2, 3)
-    ax.plot(steps, trajectory.activation_fc, color="C0", label=r"$A_{FC}$")
-    ax.plot(steps, 1 - trajectory.activation_fc, color="C1", label=r"$A_{MC}$")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("control step")
-    ax.set_ylabel("activation")
-    ax.legend(fontsize=8)
-    ax.set_title("(c) activation profile (Luce's rule)")
-    ax = figure.add_subplot(2, 2, 4)
+    plot_activation_profile(figure.add_subplot(2, 2, 3), steps, trajectory.activation_fc)
     task = result.parameters.task_wrench_for(obj)
-    exact = sufficiency(exact_wrench(obj, psi_path).w, task)
-    floor = 1e-18
-    ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), color="C0", label=r"$\epsilon_{FC}$")
-    ax.semilogy(steps, np.maximum(trajectory.error_mc, floor), color="C1", label=r"$\epsilon_{MC}$")
-    ax.semilogy(steps, np.maximum(exact, floor), "k--", linewidth=1, label=r"$\epsilon_S$ (exact)")
-    ax.set_xlabel("control step")
-    ax.set_ylabel("sufficiency error")
-    ax.legend(fontsize=8)
-    ax.set_title("(d) force- and moment-closure errors")
-    figure.suptitle(title or f"{obj.display_name}: {n} contacts, {int(result.steps)} steps, "
-                          f"exact $\\epsilon_S$ = {float(result.epsilon):.2e}")
+    plot_closure_errors(figure.add_subplot(2, 2, 4), steps, trajectory,
+                        sufficiency(exact_wrench(obj, psi_path).w, task))
+    figure.suptitle(title or estimate_title(obj, n, result))
     figure.tight_layout()
     return figure
 
