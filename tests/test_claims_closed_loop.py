@@ -10,6 +10,7 @@ from drake_grasp.claims import closed_loop as cl
 from drake_grasp.estimator import EstimatorParameters, estimate
 from drake_grasp.objects import get_object
 from claims_helpers import full_analysis
+from scalar_helpers import central_differences
 
 pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 
@@ -36,9 +37,8 @@ def test_autodiff_jacobian_equals_finite_differences_and_the_symbolic_jacobian(s
     square, psi = square_grasp
     step = cl.ClosedLoopMap(square, psi, EstimatorParameters(floor=1e-12))
     _, jacobian = step.jacobian(psi)
-    h = 1e-6
-    columns = [(step(psi + h * e)[0] - step(psi - h * e)[0]) / (2 * h) for e in np.eye(psi.size)]
-    np.testing.assert_allclose(jacobian, np.array(columns).T, atol=1e-6)
+    numeric = central_differences(lambda x: step(x)[0], psi, h=1e-6)
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
     np.testing.assert_allclose(step.symbolic_jacobian(psi), jacobian, atol=1e-10)
 
 

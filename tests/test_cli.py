@@ -1,12 +1,10 @@
 """The drake-grasp command line: estimate, objects, and one-line errors."""
 
 import json
-import subprocess
-import sys
-
 import pytest
 
 from drake_grasp.cli import main
+from scalar_helpers import assert_one_line_error
 
 
 def test_estimate_json_on_the_square(capsys):
@@ -67,10 +65,4 @@ def test_objects_lists_the_catalog(capsys):
     (["--out", "/proc/forbidden/x"], "output folder"),
 ])
 def test_bad_input_is_one_line_on_stderr_with_status_2(arguments, fragment):
-    completed = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "estimate", *arguments],
-                               capture_output=True, text=True)
-    assert completed.returncode == 2
-    lines = completed.stderr.strip().splitlines()
-    assert len(lines) == 1, completed.stderr
-    assert fragment in lines[0]
-    assert "Traceback" not in completed.stderr
+    assert_one_line_error(["estimate", *arguments], fragment)

@@ -11,20 +11,16 @@ from drake_grasp.experiments.baselines import (
     scipy_local_search,
 )
 from drake_grasp.objects import get_object
+from scalar_helpers import central_differences
 
 
 def test_gradient_descent_follows_the_exact_gradient():
     obj = get_object("irregular_hexagon")
     psi = np.array([[[0.3], [2.9], [4.4]]])
     _, gradient = exact_metric_and_gradient(obj, psi, np.zeros(3))
+    numeric = central_differences(lambda x: exact_metric_and_gradient(obj, x, np.zeros(3))[0], psi, h=1e-6)
     for k in range(3):
-        h = 1e-6
-        plus, minus = psi.copy(), psi.copy()
-        plus[0, k, 0] += h
-        minus[0, k, 0] -= h
-        numeric = (exact_metric_and_gradient(obj, plus, np.zeros(3))[0]
-                   - exact_metric_and_gradient(obj, minus, np.zeros(3))[0]) / (2 * h)
-        assert gradient[0, k, 0] == pytest.approx(numeric[0], rel=1e-5, abs=1e-10)
+        assert gradient[0, k, 0] == pytest.approx(numeric[0, k], rel=1e-5, abs=1e-10)
 
 
 def test_descent_on_the_real_surface_stops_in_the_local_minima_of_fig_2():

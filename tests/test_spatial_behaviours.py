@@ -19,36 +19,37 @@ from drake_grasp.behaviours import (
     wrench_closure_step,
 )
 from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.objects import ConvexPolygon, get_object
+from drake_grasp.objects import get_object
 from drake_grasp.solids import get_solid
 from drake_grasp.sufficiency import residual, sufficiency
 from drake_grasp.wrench import (
     PLANAR_WRENCH_ROWS,
     exact_wrench,
-    facet_frame,
     facet_model_wrench,
     facet_surface_coordinates,
     facet_wrench,
     first_harmonic_wrench,
 )
-from scalar_helpers import autodiff_array, derivatives, symbolic_array, values
+from scalar_helpers import (
+    autodiff_array,
+    central_differences,
+    derivatives,
+    planar_twin,
+    random_spatial_psi,
+    symbolic_array,
+    values,
+)
 
 SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 ROWS = list(PLANAR_WRENCH_ROWS)
 
 
 def _random_psi(rng, n, elevation=0.9):
-    return np.stack([rng.uniform(0, 2 * np.pi, n), np.arcsin(rng.uniform(-elevation, elevation, n))], axis=-1)
+    return random_spatial_psi(rng, n, elevation)
 
 
 def _wrap(x):
     return np.angle(np.exp(1j * np.asarray(x)))
-
-
-def planar_twin(prism):
-    twin = ConvexPolygon(prism.base.vertices, name=prism.base.name)
-    twin.moment_arm = prism.moment_arm
-    return twin
 
 
 # ----------------------------------------------------------------------------
@@ -312,12 +313,7 @@ def test_spatial_regulators_under_autodiff_equal_finite_differences(rng):
         ad = behaviour(autodiff_array(psi), psi)
         np.testing.assert_allclose(values(ad), behaviour(psi, psi), atol=1e-15)
         jacobian = derivatives(ad, 6).reshape(6, 6)
-        h = 1e-6
-        numeric = np.zeros((6, 6))
-        for j in range(6):
-            e = np.zeros(6)
-            e[j] = h
-            numeric[:, j] = (behaviour(psi + e.reshape(3, 2), psi) - behaviour(psi - e.reshape(3, 2), psi)).ravel() / (2 * h)
+        numeric = central_differences(lambda x: behaviour(x, psi), psi, h=1e-6)
         np.testing.assert_allclose(jacobian, numeric, atol=1e-5 * max(1.0, np.abs(numeric).max()))
 
 
@@ -420,16 +416,10 @@ def test_per_coordinate_eq_31_diverges_on_a_cap_where_the_2d_regulator_does_not(
     # One contact on the cube's top facet at surface coordinates (r_theta, r_phi) = (0.01, -0.01);
     # a task moment puts the facet metric's minimum at (0.01, +0.01): the same elevation, seen
     # across the pole. Along phi the printed regulator then divides a finite excess by zero.
-    cube = get_solid("cube")
-    top = int(np.argmax(cube.face_normal_angles[:, 1]))
-    theta0, phi0 = cube.face_normal_angles[top]
-    normal, theta_hat, phi_hat = (np.array(v, dtype=float) for v in facet_frame(theta0, phi0))
-    r0, arm = cube.face_distances[top], cube.moment_arm
-    point = r0 * normal + 0.01 * theta_hat - 0.01 * phi_hat
-    psi = np.array([[math.atan2(point[1], point[0]), math.atan2(point[2], math.hypot(point[0], point[1]))]])
-    f = -normal
-    target_moment = np.cross(0.01 * theta_hat + 0.01 * phi_hat, f) / arm  # the facet moment at r*
-    task = np.concatenate([f, target_moment])  # n = 1: the minimizer makes rho = 0
+    # The task is the facet wrench at the target (n = 1: the minimizer makes rho = 0).
+    from drake_grasp.claims.moment_closure_claims import cap_configuration
+
+    cube, psi, task = cap_configuration()
     out = spatial_moment_closure(cube, psi, task)
     assert out.excess[0, 0] > 1e-2
     assert abs(out.delta[0, 1]) < 1e-12  # no change of elevation to the target ...

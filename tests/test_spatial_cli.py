@@ -2,12 +2,10 @@
 
 import json
 import math
-import subprocess
-import sys
-
 import pytest
 
 from drake_grasp.cli import main
+from scalar_helpers import assert_one_line_error
 
 
 def test_estimate_json_on_the_cube(capsys):
@@ -58,13 +56,7 @@ def test_estimate_on_a_custom_polyhedron_writes_a_figure(tmp_path, capsys):
     (["--object", "dodecahedron"], "unknown object"),
 ])
 def test_bad_solid_input_is_one_line_on_stderr_with_status_2(arguments, fragment):
-    completed = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "estimate", *arguments],
-                               capture_output=True, text=True)
-    assert completed.returncode == 2
-    lines = completed.stderr.strip().splitlines()
-    assert len(lines) == 1, completed.stderr
-    assert fragment in lines[0]
-    assert "Traceback" not in completed.stderr
+    assert_one_line_error(["estimate", *arguments], fragment)
 
 
 def test_objects_lists_the_solids(capsys):

@@ -22,6 +22,7 @@ from drake_grasp.spatial.experiments import (
 )
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
+from scalar_helpers import assert_one_line_error
 
 
 def test_force_bound_of_the_platonic_solids():
@@ -193,11 +194,4 @@ def test_experiment_command_runs_solids_and_resumes(tmp_path, capsys):
     (["--objects", "cube", "--trials", "0"], "trials"),
 ])
 def test_experiment_command_on_solids_rejects_bad_input_in_one_line(arguments, fragment, tmp_path):
-    import subprocess
-    import sys
-
-    completed = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "experiment", *arguments,
-                                "--out", str(tmp_path), "--quiet"], capture_output=True, text=True)
-    assert completed.returncode == 2
-    lines = completed.stderr.strip().splitlines()
-    assert len(lines) == 1 and fragment in lines[0] and "Traceback" not in completed.stderr
+    assert_one_line_error(["experiment", *arguments, "--out", str(tmp_path), "--quiet"], fragment)

@@ -18,15 +18,11 @@ from drake_grasp.solids import (
     solids_catalog,
 )
 from drake_grasp.wrench import contact_direction
+from scalar_helpers import random_spatial_psi
 
 
 def _random_psi(rng, shape, past_poles=False):
-    theta = rng.uniform(0, 2 * np.pi, shape)
-    phi = np.arcsin(rng.uniform(-1, 1, shape))
-    if past_poles:  # the same directions written past the pole
-        flip = rng.uniform(size=shape) < 0.5
-        theta, phi = np.where(flip, theta + np.pi, theta), np.where(flip, np.pi - phi, phi)
-    return np.stack([theta, phi], axis=-1)
+    return random_spatial_psi(rng, shape, past_poles=past_poles)
 
 
 CUBE = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]

@@ -10,7 +10,7 @@ from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
 from drake_grasp.estimator import EstimatorParameters, estimate
 from drake_grasp.solids import get_solid
 from drake_grasp.systems import ForceClosureBehaviour_, MomentClosureBehaviour_
-from scalar_helpers import autodiff_array, derivatives
+from scalar_helpers import autodiff_array, central_differences, derivatives, one_control_step
 
 SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 
@@ -49,13 +49,6 @@ def test_diagram_trajectory_equals_the_loop_on_solids(name, psi0):
     assert len(record["phi_initial"]) == len(record["phi_final"]) == len(psi0)
 
 
-def _one_step(diagram, psi):
-    context = diagram.CreateDefaultContext()
-    integrator = diagram.GetSubsystemByName("contact_configuration")
-    integrator.GetMyContextFromRoot(context).SetDiscreteState(0, psi)
-    return diagram.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).CopyToVector()
-
-
 def _float_step(solid, psi):
     return wrench_closure_step(solid, psi, np.zeros(6), 0.1, EstimatorParameters().composition()).step
 
@@ -64,27 +57,20 @@ def test_spatial_diagram_converts_to_autodiff_and_gives_the_step_jacobian():
     solid = get_solid("cube")
     psi = np.array([[0.3, 0.2], [2.8, -0.4], [1.7, 1.1]])
     handles = build_estimator_diagram(solid, psi, reference=psi, with_loggers=False)
-    new_psi = _one_step(handles.diagram.ToAutoDiffXd(), autodiff_array(psi.ravel()))
+    new_psi = one_control_step(handles.diagram.ToAutoDiffXd(), autodiff_array(psi.ravel()))
     np.testing.assert_allclose([x.value() for x in new_psi], (psi + _float_step(solid, psi)).ravel(), atol=1e-15)
     jacobian = derivatives(new_psi, 6)
-    h = 1e-7
-    numeric = np.zeros((6, 6))
-    for j in range(6):
-        e = np.zeros(6)
-        e[j] = h
-        plus = (psi + e.reshape(3, 2)) + _float_step(solid, psi + e.reshape(3, 2))
-        minus = (psi - e.reshape(3, 2)) + _float_step(solid, psi - e.reshape(3, 2))
-        numeric[:, j] = (plus - minus).ravel() / (2 * h)
+    numeric = central_differences(lambda x: x + _float_step(solid, x), psi)
     np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
 
 
 @SYMBOLIC_FLAG_NOISE
-def test_spatial_diagram_converts_to_symbolic_and_evaluates_one_step():
+def test_spatial_diagram_converts_to_symbolic_and_evaluatesone_control_step():
     solid = get_solid("octahedron")
     psi = np.array([[0.2, 0.5], [3.0, -0.3]])
     handles = build_estimator_diagram(solid, psi, reference=psi, with_loggers=False)
     variables = [Variable(f"psi{i}") for i in range(4)]
-    new_psi = _one_step(handles.diagram.ToSymbolic(), np.array([Expression(v) for v in variables]))
+    new_psi = one_control_step(handles.diagram.ToSymbolic(), np.array([Expression(v) for v in variables]))
     env = dict(zip(variables, psi.ravel()))
     np.testing.assert_allclose([e.Evaluate(env) for e in new_psi], (psi + _float_step(solid, psi)).ravel(),
                                atol=1e-13)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Jacobian
 
-from drake_grasp.objects import ConvexPolygon, get_object
+from drake_grasp.objects import get_object
 from drake_grasp.solids import get_solid, solid_names
 from drake_grasp.wrench import (
     PLANAR_WRENCH_ROWS,
@@ -18,21 +18,21 @@ from drake_grasp.wrench import (
     facet_wrench,
     first_harmonic_wrench,
 )
-from scalar_helpers import autodiff_array, derivatives, symbolic_array, values
+from scalar_helpers import (
+    autodiff_array,
+    derivatives,
+    planar_twin,
+    random_spatial_psi,
+    symbolic_array,
+    values,
+)
 
 SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 ROWS = list(PLANAR_WRENCH_ROWS)
 
 
 def _random_psi(rng, n):
-    return np.stack([rng.uniform(0, 2 * np.pi, n), np.arcsin(rng.uniform(-0.95, 0.95, n))], axis=-1)
-
-
-def planar_twin(prism):
-    """The prism's base polygon with the prism's moment normalization L."""
-    twin = ConvexPolygon(prism.base.vertices, name=prism.base.name)
-    twin.moment_arm = prism.moment_arm
-    return twin
+    return random_spatial_psi(rng, n, elevation=0.95)
 
 
 @pytest.mark.parametrize("name", solid_names())

@@ -15,7 +15,7 @@ from drake_grasp.systems import (
     LuceCompositionSystem_,
     MomentClosureBehaviour_,
 )
-from scalar_helpers import autodiff_array, derivatives
+from scalar_helpers import autodiff_array, central_differences, derivatives, one_control_step
 
 SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 
@@ -56,13 +56,7 @@ def test_fc_system_converted_to_autodiff_gives_the_regulator_jacobian(rng):
     gradient = system.GetOutputPort("gradient").Eval(context)
     jacobian = derivatives(gradient, 3)
     # Finite differences of the float regulator.
-    h = 1e-7
-    numeric = np.zeros((3, 3))
-    for j in range(3):
-        step = np.zeros(3)
-        step[j] = h
-        numeric[:, j] = (force_closure((psi + step)[:, None], np.zeros(3)).gradient.ravel()
-                         - force_closure((psi - step)[:, None], np.zeros(3)).gradient.ravel()) / (2 * h)
+    numeric = central_differences(lambda x: force_closure(x[:, None], np.zeros(3)).gradient, psi)
     np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
 
 
@@ -82,15 +76,6 @@ def test_diagram_trajectory_equals_the_math_core_to_1e_12():
         assert diagram_run.record() == direct.record()
 
 
-def _one_step_jacobian(diagram, integrator, psi):
-    context = diagram.CreateDefaultContext()
-    integrator_context = integrator.GetMyContextFromRoot(context)
-    integrator_context.SetDiscreteState(0, psi)
-    update = diagram.EvalUniquePeriodicDiscreteUpdate(context)
-    index = 0  # the integrator is the only system with discrete state: psi is group 0
-    return update.get_vector(index).CopyToVector()
-
-
 def test_diagram_converts_to_autodiff_and_symbolic_and_evaluates_one_step(rng):
     obj = get_object("square")
     theta = np.array([0.2, 2.9])
@@ -99,21 +84,11 @@ def test_diagram_converts_to_autodiff_and_symbolic_and_evaluates_one_step(rng):
                                      EstimatorParameters().composition())
     expected = theta + float_step.step.ravel()
 
-    diagram_ad = handles.diagram.ToAutoDiffXd()
-    integrator_ad = diagram_ad.GetSubsystemByName("contact_configuration")
-    new_psi = _one_step_jacobian(diagram_ad, integrator_ad, autodiff_array(theta))
+    new_psi = one_control_step(handles.diagram.ToAutoDiffXd(), autodiff_array(theta))
     np.testing.assert_allclose([x.value() for x in new_psi], expected, atol=1e-15)
     jacobian = derivatives(new_psi, 2)
-    h = 1e-7
-    numeric = np.zeros((2, 2))
-    for j in range(2):
-        e = np.zeros(2)
-        e[j] = h
-        plus = wrench_closure_step(obj, (theta + e)[:, None], np.zeros(3), 0.1,
-                                   EstimatorParameters().composition()).step.ravel() + theta + e
-        minus = wrench_closure_step(obj, (theta - e)[:, None], np.zeros(3), 0.1,
-                                    EstimatorParameters().composition()).step.ravel() + theta - e
-        numeric[:, j] = (plus - minus) / (2 * h)
+    numeric = central_differences(lambda x: x + wrench_closure_step(
+        obj, x[:, None], np.zeros(3), 0.1, EstimatorParameters().composition()).step.ravel(), theta)
     np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
 
 
@@ -122,10 +97,8 @@ def test_diagram_converts_to_symbolic_and_evaluates_one_step():
     obj = get_object("square")
     theta = np.array([0.2, 2.9])
     handles = build_estimator_diagram(obj, theta, reference=theta, with_loggers=False)
-    diagram_sym = handles.diagram.ToSymbolic()
-    integrator_sym = diagram_sym.GetSubsystemByName("contact_configuration")
     variables = [Variable("theta0"), Variable("theta1")]
-    new_psi = _one_step_jacobian(diagram_sym, integrator_sym, np.array([Expression(v) for v in variables]))
+    new_psi = one_control_step(handles.diagram.ToSymbolic(), np.array([Expression(v) for v in variables]))
     env = dict(zip(variables, theta))
     float_step = wrench_closure_step(obj, theta[:, None], np.zeros(3), 0.1,
                                      EstimatorParameters().composition())

@@ -590,7 +590,7 @@ def printed_eq31(excess, delta):
     return 2.0 * excess / delta
 
 
-def _cap_configuration():
+def cap_configuration():
     """One contact on the cube's top facet at (r_theta, r_phi) = (0.01, -0.01) with a task wrench whose
     facet minimizer is (0.01, +0.01): the same elevation, across the pole in azimuth."""
     from ..solids import get_solid
@@ -645,7 +645,7 @@ def check_eq31(printed) -> Finding:
                         if far_example is None:
                             far_example = {"psi": rounded(point, 4), "t": rounded(t, 4), "contact": k,
                                            "delta": rounded(out.delta[k], 4), "inner_product": rounded(inner, 6)}
-    cube, psi, task = _cap_configuration()
+    cube, psi, task = cap_configuration()
     out = behaviours.spatial_moment_closure(cube, psi, task)
     excess, delta = float(out.excess[0, 1]), float(out.delta[0, 1])
     code_slope = float(np.linalg.norm(out.gradient))
