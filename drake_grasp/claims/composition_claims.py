@@ -40,6 +40,14 @@ def _boundary_point(parameters: LuceParameters, s: float):
     return parameters.r * c - s * sn, parameters.r * sn + s * c
 
 
+def _worst_case_finding(worst: float, bound: float, holds: str, fails: str, key: str = "largest_error") -> Finding:
+    """``holds`` when the largest sampled difference ``worst`` is below ``bound``; otherwise ``fails``
+    with that difference (rounded to the bound's digits) as the counterexample."""
+    if worst < bound:
+        return Finding(HOLDS, holds)
+    return Finding(FAILS, fails, counterexample={key: rounded(worst, round(-math.log10(bound)))})
+
+
 def printed_eq32_35(gamma_fc, gamma_mc):
     """Eq 32 (two behaviours), Eq 34 and Eq 35: ``(A_FC, A_MC)``."""
     general = np.exp(gamma_fc) / (np.exp(gamma_fc) + np.exp(gamma_mc))  # Eq 32
@@ -62,10 +70,9 @@ def check_eq32_35(printed) -> Finding:
         rule = luce_rule(np.array([g0, g1]))
         worst = max(worst, abs(general - core_fc), abs(a_fc - core_fc), abs(a_mc - core_mc), abs(rule[0] - a_fc))
         count += 1
-    if worst < 1e-12:
-        return Finding(HOLDS, f"Eq 32 (two behaviours), Eq 34 and Eq 35 equal the core's luce_rule and "
-                       f"LuceComposition.activations at {count} random points (sampled, difference <= 1e-12)")
-    return Finding(FAILS, "Eq 32-35 disagree with the core", counterexample={"largest_difference": rounded(worst, 12)})
+    return _worst_case_finding(worst, 1e-12, f"Eq 32 (two behaviours), Eq 34 and Eq 35 equal the core's luce_rule and "
+                               f"LuceComposition.activations at {count} random points (sampled, difference <= 1e-12)",
+                               "Eq 32-35 disagree with the core", "largest_difference")
 
 
 def printed_boundary(k0, k1, b0, b1, e1):
@@ -89,10 +96,9 @@ def check_boundary(printed) -> Finding:
         back = (k0 / k1) * e0 + (b0 - b1) / k1 if abs(k1) > 1e-3 else e1
         worst = max(worst, abs(a0 - 0.5), abs(a1 - 0.5), abs(back - e1))
         count += 1
-    if worst < 1e-9:
-        return Finding(HOLDS, f"points of the printed line have A_0 = A_1 = 1/2 under the core's composition, and the two "
-                       f"slope/intercept forms agree, at {count} random surfaces (sampled)")
-    return Finding(FAILS, "the printed boundary is not where A_0 = A_1", counterexample={"largest_error": rounded(worst, 9)})
+    return _worst_case_finding(worst, 1e-9, f"points of the printed line have A_0 = A_1 = 1/2 under the core's "
+                               f"composition, and the two slope/intercept forms agree, at {count} random surfaces "
+                               "(sampled)", "the printed boundary is not where A_0 = A_1")
 
 
 def printed_eq56_57(k0, k1, b0, b1, r):
@@ -121,10 +127,9 @@ def check_eq56_57(printed) -> Finding:
         errors.append(a0 - 0.5)
         worst = max(worst, max(abs(e) for e in errors))
         count += 1
-    if worst < 1e-9:
-        return Finding(HOLDS, f"with the core's coefficients (b1 = -b0) Eq 56-57 and tan(theta) = -K1/K0 hold at {count} "
-                       "random surfaces, and r (cos theta, sin theta) lies on the boundary (sampled)")
-    return Finding(FAILS, "Eq 56-57 disagree with the core's surface", counterexample={"largest_error": rounded(worst, 9)})
+    return _worst_case_finding(worst, 1e-9, f"with the core's coefficients (b1 = -b0) Eq 56-57 and tan(theta) = -K1/K0 "
+                               f"hold at {count} random surfaces, and r (cos theta, sin theta) lies on the boundary "
+                               "(sampled)", "Eq 56-57 disagree with the core's surface")
 
 
 def printed_eq58(gradient):
@@ -185,10 +190,8 @@ def check_eq59_63(printed) -> Finding:
         worst = max(worst, abs(p[0] - a0), abs(p[1] - gradient[0]) / scale, abs(p[2] - gradient[0]) / scale,
                     abs(p[3] - gradient[1]) / scale, abs(p[4] - gradient[1]) / scale)
         count += 1
-    if worst < 1e-9:
-        return Finding(HOLDS, f"Eq 59 equals the core's A_0 and Eq 60-63 its AutoDiffXd derivatives at {count} random "
-                       "points (sampled)")
-    return Finding(FAILS, "Eq 59-63 disagree with the core's derivatives", counterexample={"largest_error": rounded(worst, 9)})
+    return _worst_case_finding(worst, 1e-9, f"Eq 59 equals the core's A_0 and Eq 60-63 its AutoDiffXd derivatives at "
+                               f"{count} random points (sampled)", "Eq 59-63 disagree with the core's derivatives")
 
 
 def printed_gradient_norm(a0, a1, k0, k1):

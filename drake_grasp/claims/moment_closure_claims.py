@@ -332,8 +332,10 @@ def check_not_convex_in_theta(printed) -> Finding:
 # The minimizers: Eq 27 (r_bar_theta, theta*) and Eq 30 (r*_phi, phi*).
 
 
-def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
-    """Eq 27's ``r_bar_theta,k`` as printed (unnormalized moments, L = 1)."""
+def _printed_brackets(theta0, phi0, r_theta, r_phi, t, k):
+    """The brackets of Eq 27 and Eq 30 as printed (L = 1), ``[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0
+    - r_phi sin theta0)]``, ``[n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)]`` and
+    ``[n t_mz - sum_{i!=k} r_theta cos phi0]``, with ``(cos theta0, sin theta0, cos phi0, sin phi0)_k``."""
     theta0, phi0, r_theta, r_phi = (np.asarray(x) for x in (theta0, phi0, r_theta, r_phi))
     n = theta0.shape[-1]
     t = np.asarray(t)
@@ -342,31 +344,25 @@ def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
     bracket_x = n * t[3] + sum(r_theta[i] * sp[i] * c0[i] - r_phi[i] * s0[i] for i in others)
     bracket_y = n * t[4] + sum(r_theta[i] * sp[i] * s0[i] + r_phi[i] * c0[i] for i in others)
     bracket_z = n * t[5] - sum(r_theta[i] * cp[i] for i in others)
-    return -bracket_x * (sp[k] * c0[k]) - bracket_y * (sp[k] * s0[k]) + bracket_z * cp[k]
+    return bracket_x, bracket_y, bracket_z, (c0[k], s0[k], cp[k], sp[k])
+
+
+def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
+    """Eq 27's ``r_bar_theta,k`` as printed (unnormalized moments, L = 1)."""
+    bracket_x, bracket_y, bracket_z, (c0, s0, cp, sp) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return -bracket_x * (sp * c0) - bracket_y * (sp * s0) + bracket_z * cp
 
 
 def printed_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
     """The printed ``r*_phi,k`` (after Eq 29; L = 1)."""
-    theta0, phi0, r_theta, r_phi = (np.asarray(x) for x in (theta0, phi0, r_theta, r_phi))
-    n = theta0.shape[-1]
-    t = np.asarray(t)
-    c0, s0, sp = np.cos(theta0), np.sin(theta0), np.sin(phi0)
-    others = [i for i in range(n) if i != k]
-    bracket_x = n * t[3] + sum(r_theta[i] * sp[i] * c0[i] - r_phi[i] * s0[i] for i in others)
-    bracket_y = n * t[4] + sum(r_theta[i] * sp[i] * s0[i] + r_phi[i] * c0[i] for i in others)
-    return -bracket_x * s0[k] - bracket_y * c0[k]
+    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return -bracket_x * s0 - bracket_y * c0
 
 
 def corrected_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
     """``r*_phi,k = sin(theta0)_k [n t_mx + ...] - cos(theta0)_k [n t_my + ...]``."""
-    theta0, phi0, r_theta, r_phi = (np.asarray(x) for x in (theta0, phi0, r_theta, r_phi))
-    n = theta0.shape[-1]
-    t = np.asarray(t)
-    c0, s0, sp = np.cos(theta0), np.sin(theta0), np.sin(phi0)
-    others = [i for i in range(n) if i != k]
-    bracket_x = n * t[3] + sum(r_theta[i] * sp[i] * c0[i] - r_phi[i] * s0[i] for i in others)
-    bracket_y = n * t[4] + sum(r_theta[i] * sp[i] * s0[i] + r_phi[i] * c0[i] for i in others)
-    return bracket_x * s0[k] - bracket_y * c0[k]
+    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return bracket_x * s0 - bracket_y * c0
 
 
 def _slope_at(theta0, phi0, r_theta, r_phi, t, k, coordinate):
