@@ -66,3 +66,19 @@ def test_objects_lists_the_catalog(capsys):
 ])
 def test_bad_input_is_one_line_on_stderr_with_status_2(arguments, fragment):
     assert_one_line_error(["estimate", *arguments], fragment)
+
+
+def test_result_files_are_written_atomically_with_ordinary_permissions(tmp_path):
+    import os
+    import stat
+
+    from drake_grasp.io import atomic_write_json
+
+    target = tmp_path / "r.json"
+    atomic_write_json(target, {"a": 1})
+    atomic_write_json(target, {"a": 2})
+    assert json.loads(target.read_text()) == {"a": 2}
+    assert [p.name for p in tmp_path.iterdir()] == ["r.json"]  # no temporary file left
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(target.stat().st_mode) == 0o666 & ~umask
