@@ -53,6 +53,13 @@ DEFAULT_CONE_EDGES = 8
 RESIDUAL_TOLERANCE = 1e-4
 
 
+def reaches_best_residual(epsilon, best):
+    """Whether ``epsilon_S`` (Eq 10; a float or an array) lies within :data:`RESIDUAL_TOLERANCE` of the
+    best residual ``best`` (:func:`best_residual`): a bool, or a bool array of ``epsilon``'s shape."""
+    reached = np.asarray(epsilon) <= best + RESIDUAL_TOLERANCE
+    return bool(reached) if reached.ndim == 0 else reached
+
+
 # ----------------------------------------------------------------------------
 # Frictionless equilibrium.
 

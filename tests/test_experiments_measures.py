@@ -235,3 +235,13 @@ def test_exhaustive_search_covers_every_multiset():
     obj = get_object("regular_pentagon")
     best = best_residual(obj, 3)
     assert len(best.by_assignment) == len(list(itertools.combinations_with_replacement(range(5), 3)))
+
+
+def test_reaching_the_best_residual_is_within_the_residual_tolerance():
+    from drake_grasp.evaluation import RESIDUAL_TOLERANCE, reaches_best_residual
+
+    best = 0.25
+    assert reaches_best_residual(best + 0.5 * RESIDUAL_TOLERANCE, best) is True
+    assert reaches_best_residual(best + 2.0 * RESIDUAL_TOLERANCE, best) is False
+    flags = reaches_best_residual(np.array([0.0, best, best + 2.0 * RESIDUAL_TOLERANCE]), best)
+    assert flags.dtype == bool and flags.tolist() == [True, True, False]

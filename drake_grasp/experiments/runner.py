@@ -98,10 +98,10 @@ def _grasp_measures(obj, theta, friction):
 
 
 def _best_flags(epsilon, grasp_type, best):
-    from ..evaluation import RESIDUAL_TOLERANCE
+    from ..evaluation import reaches_best_residual
 
-    reached = bool(epsilon <= best["residual"] + RESIDUAL_TOLERANCE)
-    return {"best_residual": reached, "best_type": grasp_type_label(grasp_type) in best["types"]}
+    return {"best_residual": reaches_best_residual(epsilon, best["residual"]),
+            "best_type": grasp_type_label(grasp_type) in best["types"]}
 
 
 def best_for(obj, num_contacts: int) -> dict:

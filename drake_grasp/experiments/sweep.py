@@ -104,7 +104,7 @@ def _point_name(parameters: LuceParameters) -> str:
 
 def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict) -> dict:
     """Scores of one grid point: per object, average and worst case, mean steps."""
-    from ..evaluation import RESIDUAL_TOLERANCE
+    from ..evaluation import reaches_best_residual
 
     estimator = EstimatorParameters(gain=config.gain, tolerance=config.tolerance, max_steps=config.max_steps,
                                     luce=parameters, variant=config.variant)
@@ -117,7 +117,7 @@ def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict)
         for n in config.contacts:
             theta0, best = cases[(name, n)]
             result = estimate(obj, theta0, estimator)
-            hits.append(np.asarray(result.epsilon) <= best + RESIDUAL_TOLERANCE)
+            hits.append(reaches_best_residual(result.epsilon, best))
             steps.append(np.asarray(result.steps, dtype=float))
             converged.append(np.asarray(result.converged))
         per_object[name] = float(np.mean(np.concatenate(hits)))

@@ -16,6 +16,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from ..evaluation import reaches_best_residual
 from .published import published_lookup
 
 
@@ -62,7 +63,7 @@ def summarize(results: dict) -> dict:
         if best_value is None:  # estimator-only runs: the exhaustive search is cheap
             best_value = _best_value(name, n)
         for kind in entry["grasp_types"]:
-            kind["reaches_best"] = bool(kind["epsilon_mean"] <= best_value + _residual_tolerance())
+            kind["reaches_best"] = reaches_best_residual(kind["epsilon_mean"], best_value)
         estimator.append(entry)
     baselines = []
     for (method, name, n), records in _group(results.get("baselines", []), ("method", "object", "contacts")).items():
@@ -83,16 +84,10 @@ def summarize(results: dict) -> dict:
             "evaluations_total": int(evaluations.sum()),
             "multistart_best_epsilon": float(epsilon.min()),
             "multistart_reached_best": (None if reference is None
-                                        else bool(epsilon.min() <= reference["residual"] + 1e-4)),
+                                        else reaches_best_residual(epsilon.min(), reference["residual"])),
         }
         baselines.append(entry)
     return {"estimator": estimator, "baselines": baselines}
-
-
-def _residual_tolerance():
-    from ..evaluation import RESIDUAL_TOLERANCE
-
-    return RESIDUAL_TOLERANCE
 
 
 _BEST_CACHE = {}
