@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import time
 import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -200,6 +201,19 @@ def initial_contact_configurations(obj, num_contacts: int, trials: int, seed: in
     sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
                                        int(num_contacts)])
     return random_contact_configuration(obj, num_contacts, np.random.default_rng(sequence), batch=trials)
+
+
+def estimate_variants(config: BatchExperimentConfig, obj, psi0, timings: dict):
+    """The estimator from ``psi0`` with each of ``config.variants``: yields ``(variant, result,
+    canonical grasp types of the final faces)`` and records each run's seconds in ``timings[variant]``."""
+    from ..estimator import estimate
+    from .grasp_types import canonical_grasp_types
+
+    for variant in config.variants:
+        clock = time.perf_counter()
+        result = estimate(obj, psi0, config.estimator_parameters(variant))
+        timings[variant] = time.perf_counter() - clock
+        yield variant, result, canonical_grasp_types(obj, result.faces)
 
 
 # ----------------------------------------------------------------------------

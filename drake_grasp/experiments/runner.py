@@ -29,12 +29,12 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..estimator import estimate
 from ..objects import catalog_names, get_object
 from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
     BatchExperimentConfig,
     chunk_path,
     default_jobs,
+    estimate_variants,
     initial_contact_configurations,
     run_chunks,
 )
@@ -48,19 +48,10 @@ MEASURES = ("equilibrium", "force_closure", "best_residual", "best_type")
 
 @dataclass(frozen=True)
 class ExperimentConfig(BatchExperimentConfig):
-    """Settings of a batch experiment on the planar catalog.
-
-    Attributes:
-        objects: catalog names (the paper's ten by default).
-        contacts: numbers of contacts.
-        trials: trials per (object, n).
-        seed: seed of the initial configurations.
-        variants: compositions to run (``"published"``, ``"improved"``, ...).
-        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
-            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
-        luce: the switching surface (r, theta, sigma), App D.
-        measures: judge the grasps (item 5) and run the baselines (item 6).
-        friction: Coulomb coefficient of the force-closure measure.
+    """Settings of a batch experiment on the planar catalog: the attributes of
+    :class:`~drake_grasp.experiments.batch.BatchExperimentConfig`, with ``objects``
+    the paper's ten by default; ``measures`` judges the grasps (item 5) and runs the
+    baselines (item 6).
     """
 
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
@@ -128,11 +119,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     trials = []
     timings = {}
     measured = {}  # final angles -> measures: variants that end alike are judged once
-    for variant in config.variants:
-        clock = time.perf_counter()
-        result = estimate(obj, theta0, config.estimator_parameters(variant))
-        timings[variant] = time.perf_counter() - clock
-        types = canonical_grasp_types(obj, result.faces)
+    for variant, result, types in estimate_variants(config, obj, theta0, timings):
         for index in range(config.trials):
             record = result.record(index)
             record["variant"] = variant

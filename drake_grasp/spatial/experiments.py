@@ -41,11 +41,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..estimator import estimate
 from ..experiments.baselines import GRADIENT_DESCENT_GAIN, DescentResult, exact_metric_descent  # noqa: F401
 from ..experiments.batch import (  # noqa: F401 - chunk_path: part of this module's interface
     BatchExperimentConfig,
     chunk_path,
+    estimate_variants,
     initial_contact_configurations,
     remove_stale_results,
     run_chunks,
@@ -65,20 +65,11 @@ DESCENT_GAIN = GRADIENT_DESCENT_GAIN
 
 @dataclass(frozen=True)
 class SpatialExperimentConfig(BatchExperimentConfig):
-    """Settings of a batch experiment on solids.
-
-    Attributes:
-        objects: solid names (default: the whole solids catalog).
-        contacts: numbers of contacts (default 3 and 4).
-        trials: trials per (solid, n).
-        seed: seed of the initial configurations.
-        variants: compositions (``"published"``, ``"improved"``, ...).
-        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
-            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
-        luce: the switching surface (App D).
-        measures: judge the grasps and run the exact-metric descent.
-        friction: Coulomb coefficient of the force-closure measure.
-        descent_gain: gain of the exact-metric descent.
+    """Settings of a batch experiment on solids: the attributes of
+    :class:`~drake_grasp.experiments.batch.BatchExperimentConfig` (by default the
+    whole solids catalog, 3 and 4 contacts, the published composition), and
+    ``descent_gain``, the gain of the exact-metric descent that ``measures`` runs
+    beside the measures of the grasps.
     """
 
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
@@ -195,11 +186,7 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
         if bound_sets else []
     started = time.perf_counter()
     trials, timings = [], {}
-    for variant in config.variants:
-        clock = time.perf_counter()
-        result = estimate(obj, psi0, config.estimator_parameters(variant))
-        timings[variant] = time.perf_counter() - clock
-        types = canonical_grasp_types(obj, result.faces)
+    for variant, result, types in estimate_variants(config, obj, psi0, timings):
         for index in range(config.trials):
             record = _trial_record(obj, num_contacts, index, psi0[index], result.psi_final[index],
                                    result.epsilon[index], result.faces[index], types[index], bound,
