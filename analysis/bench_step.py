@@ -40,11 +40,11 @@ def diagram_step_times(obj, theta0, steps):
     return times
 
 
-def direct_step_times(obj, theta0, steps):
+def core_step_times(obj, psi, steps):
+    """Times of ``steps`` successive control steps of the math core from ``psi`` ((n, 1) or (batch, n, 1))."""
     parameters = EstimatorParameters()
     composition = parameters.composition()
     task = parameters.task_wrench_for(obj)
-    psi = np.asarray(theta0, dtype=float)[:, None]
     times = []
     for _ in range(steps):
         start = time.perf_counter()
@@ -54,18 +54,13 @@ def direct_step_times(obj, theta0, steps):
     return times
 
 
+def direct_step_times(obj, theta0, steps):
+    return core_step_times(obj, np.asarray(theta0, dtype=float)[:, None], steps)
+
+
 def batched_time_per_configuration(obj, n, batch, repeats, rng):
-    parameters = EstimatorParameters()
-    composition = parameters.composition()
-    task = parameters.task_wrench_for(obj)
     psi = random_contact_configuration(obj, n, rng, batch)
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
-        psi = psi + result.step
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) / batch
+    return statistics.median(core_step_times(obj, psi, repeats)) / batch
 
 
 def main(argv=None):
