@@ -25,11 +25,6 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 
 
-def is_float_array(x) -> bool:
-    """True when ``x`` holds plain numbers (not AutoDiffXd / Expression)."""
-    return np.asarray(x).dtype != object
-
-
 def _scalar_value(item):
     if isinstance(item, (float, int, np.floating, np.integer)):
         return float(item)
@@ -66,13 +61,6 @@ def try_float_values(x):
         return float_values(x)
     except ValueError:
         return None
-
-
-def wrap_angle(angle) -> np.ndarray:
-    """Wrap float angles to (-pi, pi]."""
-    angle = np.asarray(angle, dtype=float)
-    wrapped = np.mod(angle + math.pi, TWO_PI) - math.pi
-    return np.where(wrapped <= -math.pi, wrapped + TWO_PI, wrapped)
 
 
 def signed_floor(delta, floor: float):

@@ -189,25 +189,3 @@ def certify_nonnegative(expression, ring: TrigonometricRing, arcs: dict, quadrat
     certified = residual <= RESIDUAL_TOLERANCE and smallest >= -GRAM_TOLERANCE
     status = "verified" if certified else "solution failed verification"
     return SosCertificate(certified, name, status, residual, smallest)
-
-
-def sample_minimum(function, arcs: dict, count: int = 4001):
-    """Dense sampling of ``function(angles)`` over a grid of the arcs (one or two angles).
-
-    Args:
-        function: maps a dict ``{index: float array}`` to float values of the same shape.
-        arcs: ``{angle index: (low, high)}``.
-
-    Returns:
-        ``(minimum, {index: angle at the minimum})``.
-    """
-    indices = list(arcs)
-    if len(indices) == 1:
-        grids = [np.linspace(*arcs[indices[0]], count)]
-    else:
-        side = int(round(count ** (1.0 / len(indices)))) + 1
-        axes = [np.linspace(*arcs[i], side) for i in indices]
-        grids = [g.ravel() for g in np.meshgrid(*axes, indexing="ij")]
-    values = np.asarray(function(dict(zip(indices, grids))), dtype=float)
-    k = int(np.argmin(values))
-    return float(values[k]), {i: float(g[k]) for i, g in zip(indices, grids)}
