@@ -19,7 +19,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from .estimator import EstimateResult, EstimatorParameters, Trajectory, contact_configuration
+from .estimator import EstimateResult, EstimatorParameters, Trajectory, contact_configuration, contact_faces
 from .sufficiency import sufficiency
 from .systems import (
     ContactConfigurationIntegrator,
@@ -185,7 +185,7 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
         epsilon_mc=np.asarray(handles.systems.moment_closure.GetOutputPort("error").Eval(mc_context)[0]),
         activation_fc=np.asarray(
             handles.systems.composition.GetOutputPort("activations").Eval(composition_context)[0]),
-        faces=obj.face_index(psi_final[..., 0]) if obj.is_planar else obj.face_index(psi_final),
+        faces=contact_faces(obj, psi_final),
         parameters=parameters,
         trajectory=trajectory,
     )

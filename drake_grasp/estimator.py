@@ -273,12 +273,16 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
     return steps, converged
 
 
-def _evaluate_final(obj, psi, parameters, task):
-    composition = parameters.composition()
+def _evaluate_final(obj, psi, parameters, task, composition):
     step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
     epsilon = sufficiency(exact_wrench(obj, psi).w, task)
-    faces = obj.face_index(psi[..., 0]) if obj.is_planar else obj.face_index(psi)
-    return step, epsilon, faces
+    return step, epsilon, contact_faces(obj, psi)
+
+
+def contact_faces(obj, psi) -> np.ndarray:
+    """The face of every contact of the float configuration ``psi`` (..., n, d): (..., n) ints
+    (the planar face index takes theta alone)."""
+    return obj.face_index(psi[..., 0]) if obj.is_planar else obj.face_index(psi)
 
 
 def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
@@ -308,7 +312,7 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
         return result.step
 
     steps, converged = iterate_until_converged(psi, control, parameters.tolerance, parameters.max_steps)
-    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task)
+    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task, composition)
     trajectory = None
     if record_trajectory:
         trajectory = _trajectory_from_history(history, psi, final, trials)

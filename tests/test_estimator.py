@@ -97,3 +97,16 @@ def test_improved_variant_converges_on_the_circle_where_the_published_one_stalls
     improved = estimate(circle, [0.1, 2.0], EstimatorParameters(variant="improved"))
     assert float(published.epsilon) > 1e-3  # stalls near the switching line eps_FC ~ r
     assert float(improved.epsilon) < 1e-6
+
+
+def test_contact_faces_of_planar_and_spatial_configurations():
+    from drake_grasp.estimator import contact_faces
+    from drake_grasp.solids import get_solid
+
+    square = get_object("square")  # faces: 0 (+x), 1 (+y), 2 (-x), 3 (-y)
+    psi = np.array([[[0.1], [1.6]], [[3.2], [4.7]]])
+    assert contact_faces(square, psi).tolist() == [[0, 1], [2, 3]]
+    cube = get_solid("cube")
+    psi = np.array([[0.0, 0.0], [0.0, 1.5]])  # the +x face centre and the top
+    np.testing.assert_array_equal(contact_faces(cube, psi), cube.face_index(psi))
+    assert len(set(contact_faces(cube, psi).tolist())) == 2
