@@ -6,6 +6,11 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
+
+#: Drake's Expression arithmetic raises the floating-point "invalid" flag that numpy reports
+#: after object-array operations; the values are unaffected.
+SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 
 
 def autodiff_array(values):

@@ -23,9 +23,14 @@ from drake_grasp.objects import get_object
 from drake_grasp.scalar import signed_floor
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench, facet_model_wrench, first_harmonic_wrench
-from scalar_helpers import autodiff_array, derivatives, interior_angles, symbolic_array, values
-
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+from scalar_helpers import (
+    SYMBOLIC_FLAG_NOISE,
+    autodiff_array,
+    derivatives,
+    interior_angles,
+    symbolic_array,
+    values,
+)
 
 
 def _scan(metric, psi, k, a=0, samples=20001, half_width=math.pi):

@@ -9,8 +9,9 @@ from drake_grasp.claims import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECT
 from drake_grasp.claims import admissibility_claims as ad
 from drake_grasp.claims import manipulability_claims as ma
 from drake_grasp.claims.registry import get_claim
+from scalar_helpers import SYMBOLIC_FLAG_NOISE
 
-pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+pytestmark = SYMBOLIC_FLAG_NOISE
 
 
 def test_sylvester_with_non_strict_minors_fails():

@@ -10,9 +10,9 @@ from drake_grasp.claims import closed_loop as cl
 from drake_grasp.estimator import EstimatorParameters, estimate
 from drake_grasp.objects import get_object
 from claims_helpers import full_analysis
-from scalar_helpers import central_differences
+from scalar_helpers import SYMBOLIC_FLAG_NOISE, central_differences
 
-pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+pytestmark = SYMBOLIC_FLAG_NOISE
 
 
 @pytest.fixture(scope="module")

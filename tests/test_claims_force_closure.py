@@ -13,9 +13,9 @@ from drake_grasp.claims.registry import get_claim
 from drake_grasp.objects import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
-from scalar_helpers import autodiff_array
+from scalar_helpers import SYMBOLIC_FLAG_NOISE, autodiff_array
 
-pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+pytestmark = SYMBOLIC_FLAG_NOISE
 
 
 def test_quadratic_regulator_value_is_the_corrected_eq_51():

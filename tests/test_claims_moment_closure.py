@@ -1,13 +1,13 @@
 """Moment-closure claims (§3.1.3, Eq 25–31): right forms pass, printed errors are caught."""
 
 import numpy as np
-import pytest
 
 from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import moment_closure_claims as mc
 from drake_grasp.claims.registry import get_claim
+from scalar_helpers import SYMBOLIC_FLAG_NOISE
 
-pytestmark = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+pytestmark = SYMBOLIC_FLAG_NOISE
 
 
 def test_eq25_with_a_wrong_moment_sign_fails():

@@ -10,8 +10,7 @@ from drake_grasp.claims.compare import compare
 from drake_grasp.claims.models import gradient_of, hessian_of
 from drake_grasp.claims.sos import certify_nonnegative, order_of_magnitude
 from drake_grasp.claims.symbolic import NotPolynomial, Symbols, TrigonometricRing, prove_identity
-
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+from scalar_helpers import SYMBOLIC_FLAG_NOISE
 
 
 def test_identities_that_need_the_circle_relation_are_proved():

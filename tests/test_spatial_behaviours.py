@@ -31,6 +31,7 @@ from drake_grasp.wrench import (
     first_harmonic_wrench,
 )
 from scalar_helpers import (
+    SYMBOLIC_FLAG_NOISE,
     autodiff_array,
     central_differences,
     derivatives,
@@ -40,7 +41,6 @@ from scalar_helpers import (
     values,
 )
 
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 ROWS = list(PLANAR_WRENCH_ROWS)
 
 

@@ -10,9 +10,13 @@ from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
 from drake_grasp.estimator import EstimatorParameters, estimate
 from drake_grasp.solids import get_solid
 from drake_grasp.systems import ForceClosureBehaviour_, MomentClosureBehaviour_
-from scalar_helpers import autodiff_array, central_differences, derivatives, one_control_step
-
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+from scalar_helpers import (
+    SYMBOLIC_FLAG_NOISE,
+    autodiff_array,
+    central_differences,
+    derivatives,
+    one_control_step,
+)
 
 
 def test_spatial_behaviour_systems_equal_the_math_core(rng):

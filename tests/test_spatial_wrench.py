@@ -19,6 +19,7 @@ from drake_grasp.wrench import (
     first_harmonic_wrench,
 )
 from scalar_helpers import (
+    SYMBOLIC_FLAG_NOISE,
     autodiff_array,
     derivatives,
     planar_twin,
@@ -27,7 +28,6 @@ from scalar_helpers import (
     values,
 )
 
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 ROWS = list(PLANAR_WRENCH_ROWS)
 
 

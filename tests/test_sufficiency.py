@@ -13,7 +13,7 @@ from drake_grasp.sufficiency import (
     sufficiency_hessian_diagonal,
 )
 from drake_grasp.wrench import exact_wrench, first_harmonic_wrench
-from scalar_helpers import autodiff_array, derivatives, interior_angles, symbolic_array
+from scalar_helpers import SYMBOLIC_FLAG_NOISE, autodiff_array, derivatives, interior_angles, symbolic_array
 
 OBJECTS = ["square", "regular_triangle", "irregular_hexagon", "trapezoid", "circle"]
 
@@ -47,11 +47,6 @@ def test_gradient_equals_the_autodiff_derivative(name, n, rng):
         gradient = sufficiency_gradient(model.G, residual(model.w, t))[:, 0]
         eps_ad = sufficiency(exact_wrench(obj, autodiff_array(theta[:, None])).w, t)
         np.testing.assert_allclose(gradient, eps_ad.derivatives(), atol=1e-12)
-
-
-# Drake's Expression arithmetic raises the floating-point "invalid" flag that
-# numpy reports after object-array operations; the values are unaffected.
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 
 
 @SYMBOLIC_FLAG_NOISE

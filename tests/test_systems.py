@@ -15,9 +15,13 @@ from drake_grasp.systems import (
     LuceCompositionSystem_,
     MomentClosureBehaviour_,
 )
-from scalar_helpers import autodiff_array, central_differences, derivatives, one_control_step
-
-SYMBOLIC_FLAG_NOISE = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+from scalar_helpers import (
+    SYMBOLIC_FLAG_NOISE,
+    autodiff_array,
+    central_differences,
+    derivatives,
+    one_control_step,
+)
 
 
 def _evaluate(system, inputs):
