@@ -43,8 +43,10 @@ class EstimatorParameters:
         tolerance: convergence threshold on ``max_k |Delta psi_k|``, rad (> 0).
         max_steps: cap on the number of control steps (>= 1).
         luce: the switching surface ``(r, theta, sigma)`` (App D).
-        variant: ``"published"`` (Eq 32–35) or ``"improved"`` (gradient-weighted
-            Luce composition, see :class:`~drake_grasp.behaviours.GradientWeightedLuceComposition`).
+        variant: the composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`):
+            ``"published"`` (Eq 32–35), ``"improved"`` (the exact-slope rule,
+            :class:`~drake_grasp.behaviours.ExactSlopeLuceComposition`) or
+            ``"gradient_weighted"`` (:class:`~drake_grasp.behaviours.GradientWeightedLuceComposition`).
         floor: denominator floor of the regulators (Eq 22), rad (> 0).
         task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
             means zero.

@@ -107,8 +107,11 @@ def add_estimator_arguments(parser) -> None:
                         help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
                              "solids: tfx,tfy,tfz,tmx,tmy,tmz")
     add_luce_arguments(parser)
-    parser.add_argument("--variant", choices=("published", "improved"), default="published",
-                        help="composition: the paper's Luce rule or the gradient-weighted one")
+    parser.add_argument("--variant", choices=("published", "improved", "gradient_weighted"),
+                        default="published",
+                        help="composition: the paper's Luce rule (published), the exact-slope rule "
+                             "that hands curved-surface slopes back to force closure (improved), or "
+                             "Luce weighted by gradient magnitudes (gradient_weighted)")
 
 
 def estimator_parameters(args):
