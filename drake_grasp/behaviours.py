@@ -127,6 +127,9 @@ def sinusoid_regulator(a, b, cos_angle, sin_angle, angle, floor: float = DEFAULT
     (Eq 21 with the correct quadrant: condition (B) holds at ``x*``),
     ``eps - eps* = R (1 - cos(x - x*)) = 2 R sin^2((x - x*)/2)`` and the
     regulator slope is Eq 22 / 24. ``amplitude`` may pass ``R`` if known.
+    (The half-angle form is exactly zero at the minimum, so the step
+    vanishes at an equilibrium; ``R - curvature`` would leave a rounding
+    residue of about 1e-16 R there.)
 
     Returns:
         ``(gradient, target, delta, excess)``, each with the shape of ``angle``.

@@ -193,10 +193,12 @@ class ConvexPolygon(PlanarObject):
 
     def face_index(self, theta) -> np.ndarray:
         """Index of the face each float ``theta`` lies on (vertex -> face starting there)."""
-        # np.mod may round a tiny negative offset up to exactly 2 pi: searchsorted
-        # then returns m and the face is m - 1, the face that ends at vertex 0,
-        # which is the correct face for an angle just below vertex 0.
-        u = np.mod(np.asarray(theta, dtype=float) - self._angle_origin, TWO_PI)
+        # u in [0, 2 pi) by floor (np.mod is several times slower on batches).
+        # A tiny negative offset may round up to exactly 2 pi: searchsorted then
+        # returns m and the face is m - 1, the face that ends at vertex 0, which
+        # is the correct face for an angle just below vertex 0.
+        u = np.asarray(theta, dtype=float) - self._angle_origin
+        u = u - TWO_PI * np.floor(u * (1.0 / TWO_PI))
         return self._cumulative_angles.searchsorted(u, side="right") - 1
 
     def face_perpendiculars(self, faces, theta_values=None):

@@ -86,9 +86,12 @@ def signed_floor(delta, floor: float):
 
 
 def hypot(a, b):
-    """``sqrt(a^2 + b^2)`` for any scalar type."""
-    if np.asarray(a).dtype != object and np.asarray(b).dtype != object:
-        return np.hypot(a, b)
+    """``sqrt(a^2 + b^2)`` for any scalar type.
+
+    Written out rather than ``np.hypot`` (three times slower on float
+    batches, and missing for object arrays); the arguments here are
+    normalized wrench quantities, far from overflow.
+    """
     return np.sqrt(a * a + b * b)
 
 

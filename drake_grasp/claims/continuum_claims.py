@@ -13,6 +13,9 @@ from .findings import FAILS, HOLDS, Claim, Finding
 from .models import gradient_of
 from .symbolic import Symbols, prove_identity, rounded
 
+#: Symbolic and AutoDiffXd Jacobians closer than this are reported as agreeing to it.
+SYMBOLIC_AGREEMENT_BOUND = 1e-12
+
 
 @functools.lru_cache(maxsize=1)
 def closed_loop_results() -> tuple:
@@ -29,8 +32,10 @@ def closed_loop_rows(results=None) -> list[dict]:
         row["spectral_radius"] = round(e.spectral_radius, 9)
         row["creep"] = float(f"{e.creep:.1e}")
         row["continuum_alignment"] = round(e.continuum_alignment, 4)
+        # Agreement at rounding level is recorded as the bound 1e-12: the exact
+        # rounding residue differs between builds and would make the report unstable.
         row["symbolic_difference"] = None if e.symbolic_difference is None else float(
-            f"{max(e.symbolic_difference, 1e-16):.0e}")
+            f"{max(e.symbolic_difference, SYMBOLIC_AGREEMENT_BOUND):.0e}")
         row["explanation"] = describe(e)
         rows.append(row)
     return rows

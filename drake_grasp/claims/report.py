@@ -16,6 +16,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from .continuum_claims import SYMBOLIC_AGREEMENT_BOUND
 from .findings import FAILS, HOLDS, VERDICTS
 
 REPORT_NAME = "claims_report.md"
@@ -201,7 +202,10 @@ def markdown_report(analysis: ClaimsAnalysis) -> str:
             "| object | n | eps | A_FC | creep | spectral radius | slow | continuum | aligned | class | symbolic |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in analysis.closed_loop:
-        symbolic = "n/a" if row["symbolic_difference"] is None else f"{row['symbolic_difference']:.0e}"
+        difference = row["symbolic_difference"]
+        symbolic = "n/a" if difference is None else (
+            f"≤ {SYMBOLIC_AGREEMENT_BOUND:.0e}" if difference <= SYMBOLIC_AGREEMENT_BOUND
+            else f"{difference:.0e}")
         out.append(f"| {row['object']} | {row['contacts']} | {row['epsilon']:.6f} | {row['activation_fc']:.4f} | "
                    f"{row['creep']:.1e} | {row['spectral_radius']:.9f} | {row['slow_modes']} | "
                    f"{row['continuum_dimension']} | {row['continuum_alignment']:.4f} | {row['classification']} | "
