@@ -1,5 +1,5 @@
-"""Does the grasp hold? Every catalog object with 2, 3 and 4 fingers
-(item 7), for each squeeze direction: prints one line per run and writes a
+"""Does the grasp hold? Every catalog object with 2, 3 and 4 fingers,
+for each squeeze direction: prints one line per run and writes a
 JSON list under --out (rewritten after every run, so a long report can be
 resumed with --resume).
 

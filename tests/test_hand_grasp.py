@@ -1,4 +1,4 @@
-"""The grasp in the loop (Fig 14-15) and the hold test (item 7)."""
+"""The grasp in the loop (Fig 14-15) and the hold test."""
 
 import json
 import math

@@ -50,8 +50,8 @@ MEASURES = ("equilibrium", "force_closure", "best_residual", "best_type")
 class ExperimentConfig(BatchExperimentConfig):
     """Settings of a batch experiment on the planar catalog: the attributes of
     :class:`~drake_grasp.experiments.batch.BatchExperimentConfig`, with ``objects``
-    the paper's ten by default; ``measures`` judges the grasps (item 5) and runs the
-    baselines (item 6).
+    the paper's ten by default; ``measures`` judges the grasps with the standard measures and runs the
+    baselines.
     """
 
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT

@@ -288,8 +288,8 @@ METHOD_NAMES = {"gradient_descent": "GD", "nelder_mead": "NM", "bfgs": "BFGS"}
 
 
 def measures_markdown(results) -> str:
-    """Two Markdown tables: the measures of the estimator's grasps (item 5) and
-    the estimator against the baselines (items 6-7)."""
+    """Two Markdown tables: the standard measures of the estimator's grasps and
+    the estimator against the baselines, for each composition."""
     rows = measures_rows(results)
     variants = results["config"]["variants"]
     methods = sorted({b["method"] for b in results["summary"]["baselines"]}, key=_method_order)

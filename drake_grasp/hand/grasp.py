@@ -1,4 +1,4 @@
-"""The grasp in the loop (Fig 14, Fig 15) and whether it holds (item 7).
+"""The grasp in the loop (Fig 14, Fig 15) and whether it holds.
 
 One Diagram (:func:`build_grasp_diagram`):
 
@@ -123,9 +123,9 @@ PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float
 #: parallel faces (epsilon_S = 0).
 VERTEX_CLEARANCE = 0.15
 
-#: How the fingers squeeze once the estimator has converged (item 7):
+#: How the fingers squeeze once the estimator has converged:
 #: "normal" -- each fingertip is pressed ``squeeze_depth`` along its inward
-#: contact normal (the issue's squeeze); "internal" -- along the grasp's
+#: contact normal (the default); "internal" -- along the grasp's
 #: internal force: towards the centroid of the contact points, displacements
 #: ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|``, which sum to zero
 #: (for two contacts, along the line joining them). On faces that are not
@@ -186,7 +186,7 @@ class GraspParameters:
         standoff: m, fingertip clearance from the surface while the
             estimator runs.
         squeeze_time: s, from convergence to the hold test.
-        hold_time: s, of the gravity hold test (the issue asks 2 s).
+        hold_time: s, of the gravity hold test (2 s by default).
         perturbation_duration: s, of each perturbation and of each rest.
         finger_gains, arm_gains: (p N m/rad, d N m s/rad) of the PD actuators.
         max_estimation_time: s, the budget of grasp formation (the
@@ -342,7 +342,7 @@ def ContactMeasurement(plant, object_body, planar_object, tip_frames):
 
 
 def squeeze_displacements(points, normals, squeeze_depth: float, direction: str = "normal"):
-    """Displacements of the fingertip targets that make the squeeze (item 7).
+    """Displacements of the fingertip targets that make the squeeze of the hold test.
 
     Args:
         points: (n, 2) contact points c_k (object frame), m.

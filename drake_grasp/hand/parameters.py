@@ -277,7 +277,7 @@ class ContactParameters:
             contact surface (a rubber-like pad on a rigid object).
         squeeze_depth: m, how far past the contact point each fingertip
             target is pushed once the grasp has converged (the squeeze of
-            item 7): with the digits' PD gains it makes a grip of about 2 N
+            the hold test): with the digits' PD gains it makes a grip of about 2 N
             per fingertip (1.4-2.6 N measured), 2.5-5 times the weight of the
             catalog prisms (39-81 g).
         pad_modulus: Pa, hydroelastic modulus of the compliant fingertip pads
