@@ -104,3 +104,20 @@ def test_other_parameters_load_their_own_generated_models(tmp_path, monkeypatch)
 
 def test_models_directory_holds_the_package():
     assert (models.models_directory() / "package.xml").is_file()
+
+
+def test_models_are_found_in_an_installed_layout(tmp_path, monkeypatch):
+    """Installed, ``models/`` lives inside the package (``drake_grasp/models``)."""
+    import drake_grasp
+    from drake_grasp.hand.models import models_directory
+
+    site = tmp_path / "site-packages"
+    (site / "drake_grasp" / "models").mkdir(parents=True)
+    (site / "drake_grasp" / "__init__.py").write_text("")
+    (site / "drake_grasp" / "models" / "package.xml").write_text("<package/>")
+    monkeypatch.setattr(drake_grasp, "__file__", str(site / "drake_grasp" / "__init__.py"))
+    assert models_directory() == (site / "drake_grasp" / "models").resolve()
+    # A source tree keeps models/ beside the package and takes precedence.
+    (site / "models").mkdir()
+    (site / "models" / "package.xml").write_text("<package/>")
+    assert models_directory() == (site / "models").resolve()

@@ -59,8 +59,16 @@ R_HT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
 def models_directory() -> Path:
-    """The directory holding ``package.xml``: installed or source tree."""
-    try:
+    """The directory holding ``package.xml``: the source tree's ``models/`` or,
+    when installed, the package ``drake_grasp.models`` (``models/`` is
+    installed there, see ``pyproject.toml``)."""
+    import drake_grasp
+
+    package = Path(drake_grasp.__file__).resolve().parent
+    for candidate in (package.parent / "models", package / "models"):
+        if (candidate / "package.xml").is_file():
+            return candidate
+    try:  # any other layout importlib knows about
         from importlib.resources import files
 
         candidate = Path(str(files("drake_grasp.models")))
@@ -68,9 +76,7 @@ def models_directory() -> Path:
             return candidate
     except (ModuleNotFoundError, TypeError):  # pragma: no cover - depends on install
         pass
-    import drake_grasp
-
-    return Path(drake_grasp.__file__).resolve().parents[1] / "models"
+    return package.parent / "models"
 
 
 def generated_models_directory(parameters: Optional[HandArmParameters] = None) -> Path:
