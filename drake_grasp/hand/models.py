@@ -603,7 +603,7 @@ def catalog_objects():
 
 def write_model_files(directory: Optional[Path] = None, parameters: Optional[HandArmParameters] = None) -> list:
     """Write :func:`generated_model_files` under ``directory`` (``models/``)."""
-    directory = Path(directory) if directory else Path(__file__).resolve().parents[2] / "models"
+    directory = Path(directory) if directory else models_directory()
     written = []
     for relative, text in generated_model_files(parameters).items():
         path = directory / relative
