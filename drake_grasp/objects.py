@@ -89,10 +89,6 @@ class PlanarObject:
     def face_index(self, theta) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def face_perpendiculars(self, faces, theta_values):  # pragma: no cover
-        """``(theta0, r0)`` of the faces (float ``theta_values`` locate the circle's tangent)."""
-        raise NotImplementedError
-
     def faces_and_perpendiculars(self, theta, reference=None):
         """Faces and their perpendiculars ``(faces, theta0, r0)`` for contacts at ``theta``.
 
@@ -201,10 +197,6 @@ class ConvexPolygon(PlanarObject):
         u = u - TWO_PI * np.floor(u * (1.0 / TWO_PI))
         return self._cumulative_angles.searchsorted(u, side="right") - 1
 
-    def face_perpendiculars(self, faces, theta_values=None):
-        faces = np.asarray(faces, dtype=int)
-        return self.face_normal_angles[faces], self.face_distances[faces]
-
     def _facets(self, faces, choice) -> Facets:
         columns = self._facet_table[:, faces]
         return Facets(faces, columns[0], columns[1], columns[2], columns[3])
@@ -263,15 +255,11 @@ class Circle(PlanarObject):
     def face_index(self, theta) -> np.ndarray:
         return np.zeros(np.shape(theta), dtype=int)
 
-    def face_perpendiculars(self, faces, theta_values):
+    def _facets(self, faces, choice) -> Facets:
         """The tangent line at the contact: perpendicular along the contact's radius.
 
-        ``theta_values`` are float angles (the facet is a discrete choice).
+        ``choice`` are float angles (the facet is a discrete choice).
         """
-        theta0 = np.asarray(theta_values, dtype=float)
-        return theta0, np.full(np.shape(theta0), self.radius)
-
-    def _facets(self, faces, choice) -> Facets:
         theta0 = np.asarray(choice, dtype=float)
         return Facets(faces, theta0, np.full(theta0.shape, self.radius), np.cos(theta0), np.sin(theta0))
 
