@@ -46,7 +46,7 @@ def time_single_step(repeat: int = 2000) -> float:
     import numpy as np
 
     from drake_grasp.behaviours import make_composition, wrench_closure_step
-    from drake_grasp.objects import get_object
+    from drake_grasp.catalog import get_object
 
     obj = get_object("irregular_pentagon")
     psi = np.array([[[0.3], [1.9], [3.4], [5.0]]])

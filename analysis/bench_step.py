@@ -19,7 +19,7 @@ import numpy as np
 from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.diagrams import build_estimator_diagram
 from drake_grasp.estimator import EstimatorParameters, random_contact_configuration
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 
 PAPER_MS_PER_4_CONTACT_STEP = 1.8
 

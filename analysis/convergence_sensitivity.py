@@ -34,7 +34,7 @@ def main():
     from drake_grasp.evaluation import RESIDUAL_TOLERANCE, best_residual
     from drake_grasp.experiments.published import load_published_table1
     from drake_grasp.experiments.runner import initial_configurations
-    from drake_grasp.objects import get_object
+    from drake_grasp.catalog import get_object
 
     rows = load_published_table1()
     cases = []

@@ -49,7 +49,7 @@ HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* li
 
 def main() -> None:
     from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS, GraspParameters, run_grasp
-    from drake_grasp.objects import catalog_names
+    from drake_grasp.catalog import catalog_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))

@@ -244,10 +244,10 @@ def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLO
         reference: optional float (..., n) angles on which the faces are
             chosen instead (needed for symbolic ``psi``).
 
-    Solids (``obj.is_planar`` false, ``psi`` (..., n, 2)) are handled by
+    Solids (``obj.coordinate_dim == 2``, ``psi`` (..., n, 2)) are handled by
     :func:`spatial_moment_closure` (Eq 25–31).
     """
-    if not obj.is_planar:
+    if obj.coordinate_dim == 2:
         return spatial_moment_closure(obj, psi, task_wrench, floor, reference)
     psi = np.asarray(psi)
     if psi.shape[-1] != 1:
@@ -395,7 +395,7 @@ def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMIN
     psi = np.asarray(psi)
     if psi.ndim < 2 or psi.shape[-1] != 2:
         raise ValueError("spatial moment closure needs psi of shape (..., n, 2)")
-    _, theta0, phi0, r0 = obj.faces_and_perpendiculars(psi, reference)
+    _, theta0, phi0, r0 = obj.facets(psi, reference)
     r, J, _ = facet_surface_coordinates(psi, theta0, phi0, r0)
     w, G_r = facet_wrench(theta0, r[..., 0], obj.moment_arm, phi0, r[..., 1])  # Eq 25
     rho = residual(w, task_wrench)
@@ -572,7 +572,7 @@ def unmodelled_slope_share(obj, psi, task_wrench, reference=None):
 
     psi = np.asarray(psi)
     shape = psi.shape[:-2]
-    if obj.exact_model == "facet":
+    if obj.facet_model_is_exact:
         return np.zeros(shape)
     exact = exact_wrench(obj, psi, reference)
     facet = facet_model_wrench(obj, psi, reference)

@@ -16,7 +16,7 @@ paper's sufficiency metric (math core; float arrays; any wrench dimension).
   over the surface coordinates within the face extents
   (``scipy.optimize.lsq_linear``).
 
-Wrenches are the normalized wrenches of the rest of the package (DESIGN.md):
+Wrenches are the normalized wrenches of the rest of the package (docs/design.md):
 forces are unit inward normals, moments ``(r x f) / L``; a wrench is a row of
 ``m`` elements (``m = 3``: ``f_x, f_y, m_z``; ``m = 6``: ``f, m``). Nothing
 here is specific to the plane except :func:`best_residual`, which enumerates
@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .convex_object import RoundObject
 from .wrench import contact_wrench, facet_surface_coordinate, facet_wrench
 
 #: Largest element of the net wrench ``sum_i lambda_i w_i`` (weights summing
@@ -234,7 +235,7 @@ def force_closure_quality(points, normals, centroid, moment_arm, friction: float
         points: (n, k) contact points (k = 2 plane, 3 space), object frame.
         normals: (n, k) unit inward normals.
         centroid: (k,) origin of the moments (the area / volume centroid).
-        moment_arm: moment normalization ``L`` (DESIGN.md).
+        moment_arm: moment normalization ``L`` (docs/design.md).
         friction: Coulomb coefficient (default 0.5).
         edges: edges of each spatial cone.
     """
@@ -345,15 +346,17 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     if n < 1:
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
     t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
-    if not obj.is_planar:
+    if obj.coordinate_dim != 1:
         raise ValueError("best_residual enumerates the faces of a planar object")
-    if not hasattr(obj, "face_angle_range"):  # the circle
+    if isinstance(obj, RoundObject):  # the circle: its exact wrench is the first-harmonic model
         force = float(np.hypot(t[0], t[1]))
         gap = abs(force - 1.0) if n == 1 else max(0.0, force - 1.0)
         value = gap * gap + float(t[2] * t[2])
         # With no force bias the regular configuration reaches it (n >= 2).
         theta = 2.0 * math.pi * np.arange(n) / n if force == 0.0 else None
         return BestResidual(value, ((0,) * n,), {(0,) * n: value}, theta)
+    if not obj.facet_model_is_exact:
+        raise ValueError(f"best_residual needs a polygon (facets) or a circle, not {obj.name}")
     faces_count = obj.num_faces
     L = obj.moment_arm
     extents = [face_surface_extent(obj, j) for j in range(faces_count)]

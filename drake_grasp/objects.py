@@ -1,6 +1,7 @@
-"""Convex planar objects and the catalog of the paper's ten objects (Fig 8).
+"""Convex planar objects: the convex polygon and the circle (the catalog of Fig 8 is
+:mod:`drake_grasp.catalog`).
 
-Contact coordinate (DESIGN.md): ``theta`` is the polar angle about the
+Contact coordinate (docs/design.md): ``theta`` is the polar angle about the
 object's **area centroid**, measured from the object frame's +x axis, in
 radians. The ray at ``theta`` meets the boundary at the contact point. The
 faces of a polygon are numbered in counter-clockwise order, face ``j`` running
@@ -19,35 +20,27 @@ The choice of face is discrete and is made on float values; everything else
 
 from __future__ import annotations
 
+import abc
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from .convex_object import (
+    ConvexObject,
+    PlantGeometry,
+    RoundObject,
+    Symmetry,
+    cylinder_geometry,
+    display_name_of,
+    extruded_polygon_geometry,
+    positive_size,
+)
 from .scalar import TWO_PI, float_values
+from .wrench import WrenchModel, facet_model_wrench
 
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
-
-
-@dataclass(frozen=True)
-class Symmetry:
-    """The symmetries of an object that map it onto itself.
-
-    Attributes:
-        rotation_order: number of rotations about the centroid (identity
-            included) that map the object onto itself; 0 for a circle
-            (continuous symmetry).
-        has_reflection: whether some reflection maps the object onto itself.
-        face_permutations: for each symmetry (rotations first, identity
-            first, then reflections), the tuple ``p`` with ``p[j]`` the face
-            that face ``j`` is mapped to.
-    """
-
-    rotation_order: int
-    has_reflection: bool
-    face_permutations: tuple
 
 
 class Facets(NamedTuple):
@@ -65,29 +58,34 @@ class Facets(NamedTuple):
     sin0: np.ndarray
 
 
-class PlanarObject:
-    """Interface shared by :class:`ConvexPolygon` and :class:`Circle`."""
+class PlanarObject(ConvexObject):
+    """A planar object (:class:`ConvexPolygon`, :class:`Circle`): contacts have one coordinate,
+    ``theta``, and wrenches are ``(f_x, f_y, m_z)`` (Eq 6 restricted to the plane).
 
-    name: str
-    display_name: str
-    #: Contact coordinates per contact (theta only in the plane).
+    The per-contact coordinates are the angles ``theta`` (shape ``(...)``); a
+    configuration is ``theta[..., None]``.
+    """
+
     coordinate_dim = 1
-    #: Planar wrench ``w = (f_x, f_y, m_z)`` (Eq 6 restricted to the plane).
     wrench_dim = 3
-    is_planar = True
-    centroid: np.ndarray
-    #: Largest moment arm ``L = max |r x n|`` over the boundary: moments are
-    #: divided by it so every wrench element lies in [-1, 1] (DESIGN.md).
-    moment_arm: float
-    symmetry: Symmetry
-    num_faces: int
-    #: Which wrench model is exact for this object (Eq 6): ``"facet"`` for
-    #: polygons (Eq 25 on the contact's face), ``"first_harmonic"`` for the
-    #: circle (Eq 16 with no moment).
-    exact_model = "facet"
 
-    def face_index(self, theta) -> np.ndarray:  # pragma: no cover - interface
-        raise NotImplementedError
+    def coordinates(self, psi):
+        return np.asarray(psi)[..., 0]
+
+    def configuration(self, coordinates):
+        return np.asarray(coordinates)[..., None]
+
+    def direction_coordinates(self, offsets) -> np.ndarray:
+        offsets = np.asarray(offsets, dtype=float)
+        return np.arctan2(offsets[..., 1], offsets[..., 0])
+
+    def random_coordinates(self, rng, shape) -> np.ndarray:
+        return rng.uniform(0.0, TWO_PI, size=shape)[..., None]
+
+    def _extrusion_height(self, height):
+        if height is None:
+            raise ValueError(f"{self.name} is planar: its plant body is an extrusion, give its height")
+        return positive_size("extrusion height", height)
 
     def faces_and_perpendiculars(self, theta, reference=None):
         """Faces and their perpendiculars ``(faces, theta0, r0)`` for contacts at ``theta``.
@@ -106,8 +104,9 @@ class PlanarObject:
         faces = self.face_index(choice)
         return self._facets(faces, choice)
 
-    def _facets(self, faces, choice) -> Facets:  # pragma: no cover - interface
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _facets(self, faces, choice) -> Facets:
+        """The :class:`Facets` of the float ``faces`` chosen on the float angles ``choice``."""
 
     def contact_point(self, theta, reference=None):
         """Contact point in the object frame for each ``theta`` (shape ``theta.shape + (2,)``).
@@ -128,11 +127,9 @@ class PlanarObject:
         _, theta0, _ = self.faces_and_perpendiculars(theta, reference)
         return np.stack([-np.cos(theta0), -np.sin(theta0)], axis=-1)
 
-    def outline(self, samples: int = 256) -> np.ndarray:  # pragma: no cover
-        raise NotImplementedError
-
-    def to_dict(self) -> dict:  # pragma: no cover - interface
-        raise NotImplementedError
+    @abc.abstractmethod
+    def outline(self, samples: int = 256) -> np.ndarray:
+        """Points along the boundary, closed (the first point repeated last), (k, 2)."""
 
 
 def _cross(a, b):
@@ -157,7 +154,7 @@ class ConvexPolygon(PlanarObject):
     def __init__(self, vertices, name: str = "polygon", display_name: str | None = None):
         vertices = _validated_vertices(vertices)
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.vertices = vertices
         area2 = np.sum(_cross(vertices, np.roll(vertices, -1, axis=0)))
         cross_terms = _cross(vertices, np.roll(vertices, -1, axis=0))
@@ -201,6 +198,68 @@ class ConvexPolygon(PlanarObject):
         columns = self._facet_table[:, faces]
         return Facets(faces, columns[0], columns[1], columns[2], columns[3])
 
+    #: On its face a contact's wrench is the facet model (Eq 25) exactly.
+    facet_model_is_exact = True
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The facet model (Eq 25) of each contact's face: the exact wrench (Eq 6) of a polygon
+        (it equals :func:`~drake_grasp.wrench.contact_wrench` at the ray-cast point and normal)."""
+        return facet_model_wrench(self, psi, reference)
+
+    def nearest_surface_point(self, points):
+        """The nearest boundary points to planar ``points`` (..., 2) and their angles ``theta`` (...):
+        each point projected on every edge (clamped to the segment), the nearest kept."""
+        points = np.asarray(points, dtype=float)
+        flat = points.reshape(-1, 2)
+        start = self.vertices
+        edge = np.roll(start, -1, axis=0) - start  # (m, 2)
+        relative = flat[:, None, :] - start[None, :, :]  # (k, m, 2)
+        t = np.clip((relative * edge).sum(-1) / (edge * edge).sum(-1), 0.0, 1.0)
+        candidates = start[None] + t[..., None] * edge[None]
+        distance = np.linalg.norm(flat[:, None, :] - candidates, axis=-1)
+        closest = candidates[np.arange(len(flat)), np.argmin(distance, axis=1)].reshape(points.shape)
+        return closest, self.direction_coordinates(closest - self.centroid)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """Inward normals turned smoothly around the vertices.
+
+        Within ``width`` (m, along the boundary) of a vertex the normal turns
+        from the normal of the face before the vertex to that of the face after
+        it, its angle blended by the C1 ramp ``lambda = 1/2 + u (3 - u^2) / 4``,
+        ``u = e / width`` in [-1, 1], ``e`` the signed distance of the contact
+        point from the vertex; elsewhere it is :meth:`inward_normal`.
+
+        Args:
+            coordinates: (...) float contact angles ``theta``, rad.
+            width: m (> 0).
+
+        Returns:
+            (..., 2) unit inward normals.
+        """
+        width = positive_size("rounding width", width)
+        theta = np.asarray(coordinates, dtype=float)
+        normals = self.inward_normal(theta)
+        m = self.num_faces
+        faces = self.face_index(theta)
+        points = self.contact_point(theta)
+        to_start = np.linalg.norm(points - self.vertices[faces], axis=-1)
+        to_end = np.linalg.norm(points - self.vertices[(faces + 1) % m], axis=-1)
+        near_end = to_end < to_start
+        signed = np.where(near_end, -to_end, to_start)  # < 0 before the vertex
+        before = np.where(near_end, faces, (faces - 1) % m)
+        after = np.where(near_end, (faces + 1) % m, faces)
+        u = np.clip(signed / width, -1.0, 1.0)
+        blend = 0.5 + 0.25 * u * (3.0 - u * u)
+        angle_before = self.face_normal_angles[before]
+        turn = np.angle(np.exp(1j * (self.face_normal_angles[after] - angle_before)))
+        angle = angle_before + blend * turn  # outward normal angle
+        rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        return np.where((np.abs(signed) < width)[..., None], rounded, normals)
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The polygon extruded along z by ``height`` (m), a convex mesh."""
+        return extruded_polygon_geometry(self.vertices, self._extrusion_height(height))
+
     def face_angle_range(self, face: int):
         """``(start, end)`` polar angles of the face (end > start, within 2 pi)."""
         start = self.vertex_angles[face]
@@ -228,29 +287,22 @@ class ConvexPolygon(PlanarObject):
         return f"ConvexPolygon(name={self.name!r}, faces={self.num_faces})"
 
 
-class Circle(PlanarObject):
-    """A circle of the given radius centred at ``center``.
+class Circle(RoundObject, PlanarObject):
+    """A circle of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
 
     Its exact wrench has no moment (m_z = 0): every normal passes through the
     centre. The moment normalization ``L`` is the radius, so the local planar
     (tangent line) model of the moment-closure behaviour has unit-bounded
     moments near the contact.
+
+    Args:
+        radius: m (> 0); name, display_name: as :class:`ConvexPolygon`'s;
+        center: (2,) the centre, m (default the origin).
     """
 
-    exact_model = "first_harmonic"
-
-    def __init__(self, radius: float = 0.04, name: str = "circle", display_name: str | None = None,
-                 center=(0.0, 0.0)):
-        radius = positive_size("circle radius", radius)
-        center = finite_center("circle", center, 2)
-        self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
-        self.radius = radius
-        self.centroid = center
-        self.area = math.pi * radius**2
-        self.moment_arm = radius
-        self.num_faces = 1
-        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+    @property
+    def area(self) -> float:
+        return math.pi * self.radius**2
 
     def face_index(self, theta) -> np.ndarray:
         return np.zeros(np.shape(theta), dtype=int)
@@ -267,6 +319,10 @@ class Circle(PlanarObject):
         t = np.linspace(0.0, TWO_PI, samples)
         return self.centroid + self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
 
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The circle extruded along z by ``height`` (m): a cylinder."""
+        return cylinder_geometry(self.radius, self._extrusion_height(height), (*self.centroid, 0.0))
+
     def to_dict(self) -> dict:
         return {
             "name": self.name,
@@ -279,28 +335,9 @@ class Circle(PlanarObject):
             "has_reflection": True,
         }
 
-    def __repr__(self):
-        return f"Circle(name={self.name!r}, radius={self.radius})"
-
 
 # ----------------------------------------------------------------------------
 # Validation and symmetry.
-
-
-def positive_size(what: str, value) -> float:
-    """``value`` as a float, if it is a positive number (``ValueError`` naming ``what`` otherwise)."""
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{what} must be a positive number, got {value}")
-    return value
-
-
-def finite_center(kind: str, center, dim: int) -> np.ndarray:
-    """``center`` as a (dim,) float array, if it is finite (``ValueError`` naming ``kind`` otherwise)."""
-    center = np.asarray(center, dtype=float).reshape(dim)
-    if not np.all(np.isfinite(center)):
-        raise ValueError(f"{kind} center must be finite")
-    return center
 
 
 #: Per dimension: how vertices are written, the shape they make and its fewest vertices.
@@ -404,82 +441,6 @@ def _polygon_symmetry(q: np.ndarray) -> Symmetry:
         has_reflection=bool(reflections),
         face_permutations=tuple(rotations) + tuple(reflections),
     )
-
-
-# ----------------------------------------------------------------------------
-# The catalog (Fig 8). Dimensions in metres; the paper gives none: regular
-# shapes are sized to a human grasp, irregular shapes are fixed, clearly
-# irregular choices (no rotational or reflective symmetry).
-
-
-def _regular(sides: int, circumradius: float, first_angle: float):
-    k = np.arange(sides)
-    angles = first_angle + TWO_PI * k / sides
-    return np.stack([circumradius * np.cos(angles), circumradius * np.sin(angles)], axis=1)
-
-
-def _rectangle(width, height):
-    a, b = width / 2, height / 2
-    return [(a, -b), (a, b), (-a, b), (-a, -b)]
-
-
-_CATALOG = {
-    "circle": ("Circle", lambda: Circle(radius=0.04, name="circle", display_name="Circle")),
-    "regular_triangle": ("Triangle", lambda: _regular(3, 0.05, -math.pi / 6)),
-    "irregular_triangle": ("Irregular Triangle", lambda: [(-0.045, -0.03), (0.05, -0.03), (-0.012, 0.05)]),
-    "square": ("Square", lambda: _rectangle(0.08, 0.08)),
-    "rectangle": ("Rectangle", lambda: _rectangle(0.10, 0.06)),
-    "trapezoid": ("Trapezoid", lambda: [(0.05, -0.03), (0.025, 0.03), (-0.025, 0.03), (-0.05, -0.03)]),
-    "regular_pentagon": ("Pentagon", lambda: _regular(5, 0.045, 0.0)),
-    "irregular_pentagon": ("Irregular Pentagon", lambda: [
-        (0.05, -0.005), (0.02, 0.045), (-0.035, 0.04), (-0.05, -0.02), (0.005, -0.05)]),
-    "regular_hexagon": ("Hexagon", lambda: _regular(6, 0.045, 0.0)),
-    "irregular_hexagon": ("Irregular Hexagon", lambda: [
-        (0.055, 0.0), (0.03, 0.04), (-0.02, 0.045), (-0.05, 0.01), (-0.035, -0.035), (0.02, -0.048)]),
-}
-
-#: Other accepted spellings of the catalog names.
-_ALIASES = {"triangle": "regular_triangle", "pentagon": "regular_pentagon", "hexagon": "regular_hexagon"}
-
-
-def catalog_names() -> list[str]:
-    """The names of the paper's ten objects (Fig 8), in the paper's order."""
-    return list(_CATALOG)
-
-
-def _canonical_name(name: str) -> str:
-    key = str(name).strip().lower().replace("-", "_").replace(" ", "_")
-    return _ALIASES.get(key, key)
-
-
-def get_object(name: str) -> PlanarObject:
-    """The catalog object called ``name`` (case, '-', '_' and ' ' ignored).
-
-    Names that are not in the planar catalog are looked up among the solids
-    (:func:`drake_grasp.solids.get_solid`), so every command accepts both.
-
-    Raises:
-        ValueError: for an unknown name, listing the known ones.
-    """
-    key = _canonical_name(name)
-    if key not in _CATALOG:
-        from .solids import get_solid, solid_names
-
-        try:
-            return get_solid(key)
-        except ValueError:
-            raise ValueError(f"unknown object {name!r}; known objects: {', '.join(catalog_names())}; "
-                             f"solids: {', '.join(solid_names())}") from None
-    display, factory = _CATALOG[key]
-    made = factory()
-    if isinstance(made, PlanarObject):
-        return made
-    return ConvexPolygon(made, name=key, display_name=display)
-
-
-def catalog() -> list[PlanarObject]:
-    """All ten catalog objects."""
-    return [get_object(name) for name in catalog_names()]
 
 
 #: Per dimension: how a vertex is written, what it is called and how many numbers it has.

@@ -1,6 +1,6 @@
 """Convex solids: a sphere, a cylinder, convex polyhedra from vertices, and their catalog.
 
-Spatial contact coordinate (DESIGN.md): ``psi = (theta, phi)``, the azimuth
+Spatial contact coordinate (docs/design.md): ``psi = (theta, phi)``, the azimuth
 ``theta`` (from the object frame's +x axis, about +z) and the elevation
 ``phi`` (from the xy-plane towards +z) of the direction ``u(theta, phi) =
 (cos theta cos phi, sin theta cos phi, sin phi)`` seen from the solid's
@@ -21,35 +21,39 @@ tangent plane, the "local planar facet" of the moment-closure model (Eq 25).
 Wrenches are 6-D, ``w = (f_x, f_y, f_z, m_x, m_y, m_z)``: the force is the
 unit inward normal and the moment ``(r x f) / L``, ``L`` the largest moment
 arm ``max |r x n|`` over the surface, so every element lies in [-1, 1]
-(DESIGN.md, §3.1.1). The face choice is discrete and made on float values
+(docs/design.md, §3.1.1). The face choice is discrete and made on float values
 (or on ``reference`` angles); everything else is scalar-generic.
 
-The catalog: ``cube``, ``box``, ``regular_tetrahedron``, ``octahedron``,
-``sphere`` and the ten planar objects of Fig 8 extruded along z into prisms,
-``prism_<planar name>`` (``prism_circle`` is a cylinder), with the height of
-the prism models in ``models/objects`` (0.04 m) and the planar outline (so
-the contact coordinate at ``phi = 0`` is the planar ``theta``).
+The catalog of solids (:mod:`drake_grasp.catalog`) holds ``cube``, ``box``,
+``regular_tetrahedron``, ``octahedron``, ``sphere`` and the ten planar objects
+of Fig 8 extruded along z into prisms of height :data:`PRISM_HEIGHT` (as the
+prism models in ``models/objects``), so the contact coordinate at ``phi = 0``
+of a prism is the planar ``theta``.
 """
 
 from __future__ import annotations
 
+import abc
 import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from .objects import (
-    GEOMETRY_TOLERANCE,
-    ConvexPolygon,
+from .convex_object import (
+    ConvexObject,
+    PlantGeometry,
+    RoundObject,
     Symmetry,
-    _canonical_name,
+    convex_mesh_geometry,
+    cylinder_geometry,
+    display_name_of,
+    extruded_polygon_geometry,
     finite_center,
-    parse_points,
     positive_size,
-    vertex_array,
+    sphere_geometry,
 )
-from .objects import get_object as get_planar_object
-from .objects import catalog_names as planar_catalog_names
+from .objects import GEOMETRY_TOLERANCE, ConvexPolygon, parse_points, vertex_array
 from .scalar import TWO_PI, float_values, stack_last
 from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
 
@@ -72,34 +76,51 @@ def canonical_coordinates(psi) -> np.ndarray:
     return np.stack([np.mod(theta, TWO_PI), phi], axis=-1)
 
 
-class SpatialObject:
-    """Interface shared by the solids (:class:`Sphere`, :class:`Cylinder`,
-    :class:`ConvexPolyhedron`), the spatial counterpart of
-    :class:`drake_grasp.objects.PlanarObject`."""
+class SpatialFacets(NamedTuple):
+    """The facet of each spatial contact and its perpendicular ``(r0, theta0, phi0)`` (§3.1.3, Fig 5).
 
-    name: str
-    display_name: str
-    #: Contact coordinates per contact: ``(theta, phi)``.
+    Each field has the shape of the contacts (``psi.shape[:-1]``): ``index``
+    the facet, ``theta0``/``phi0`` the direction angles of its outward normal,
+    ``r0`` its distance from the volume centroid.
+    """
+
+    index: np.ndarray
+    theta0: np.ndarray
+    phi0: np.ndarray
+    r0: np.ndarray
+
+
+class SpatialObject(ConvexObject):
+    """A solid (:class:`Sphere`, :class:`Cylinder`, :class:`ConvexPolyhedron`): contacts have the
+    coordinates ``(theta, phi)`` and wrenches are ``(f_x, f_y, f_z, m_x, m_y, m_z)`` (Eq 6).
+
+    The per-contact coordinates and the configuration are both ``psi`` (..., 2).
+    """
+
     coordinate_dim = 2
-    #: Spatial wrench ``(f_x, f_y, f_z, m_x, m_y, m_z)`` (Eq 6).
     wrench_dim = 6
-    is_planar = False
-    #: ``"custom"``: :meth:`exact_wrench` gives the exact model (Eq 6).
-    exact_model = "custom"
-    centroid: np.ndarray
-    moment_arm: float
-    symmetry: Symmetry
-    num_faces: int
+
+    def coordinates(self, psi):
+        return np.asarray(psi)
+
+    def configuration(self, coordinates):
+        return np.asarray(coordinates)
+
+    def direction_coordinates(self, offsets) -> np.ndarray:
+        offsets = np.asarray(offsets, dtype=float)
+        return np.stack(direction_angles(offsets[..., 0], offsets[..., 1], offsets[..., 2]), axis=-1)
+
+    def random_coordinates(self, rng, shape) -> np.ndarray:
+        """``theta`` uniform in [0, 2 pi), ``phi = asin(s)`` with ``s`` uniform in [-1, 1]."""
+        theta = rng.uniform(0.0, TWO_PI, size=shape)
+        phi = np.arcsin(rng.uniform(-1.0, 1.0, size=shape))
+        return np.stack([theta, phi], axis=-1)
 
     # -- facets -------------------------------------------------------------
 
-    def face_index(self, psi_values) -> np.ndarray:  # pragma: no cover - interface
-        """Facet of each float contact coordinate, ``(..., 2) -> (...)``."""
-        raise NotImplementedError
-
-    def face_perpendiculars(self, faces, psi_values):  # pragma: no cover - interface
+    @abc.abstractmethod
+    def face_perpendiculars(self, faces, psi_values):
         """``(theta0, phi0, r0)`` of the facets (float ``psi_values`` locate tangent planes)."""
-        raise NotImplementedError
 
     def _choice(self, psi, reference):
         psi = np.asarray(psi)
@@ -107,22 +128,24 @@ class SpatialObject:
             return float_values(psi)
         return np.broadcast_to(np.asarray(reference, dtype=float), psi.shape)
 
-    def faces_and_perpendiculars(self, psi, reference=None):
-        """Facets and their perpendiculars ``(faces, theta0, phi0, r0)`` for contacts at ``psi``.
+    def facets(self, psi, reference=None) -> SpatialFacets:
+        """The :class:`SpatialFacets` of contacts at ``psi``.
 
         Args:
             psi: (..., 2) contact coordinates (any scalar type).
             reference: optional float (..., 2) coordinates on which the facets
                 are chosen (needed for symbolic ``psi``); default: the float
                 values of ``psi``.
-
-        Returns:
-            four float arrays of shape ``psi.shape[:-1]``.
         """
         choice = self._choice(psi, reference)
         faces = self.face_index(choice)
         theta0, phi0, r0 = self.face_perpendiculars(faces, choice)
-        return faces, theta0, phi0, r0
+        return SpatialFacets(faces, theta0, phi0, r0)
+
+    def faces_and_perpendiculars(self, psi, reference=None):
+        """The facets and their perpendiculars ``(faces, theta0, phi0, r0)`` (:meth:`facets` as a
+        tuple): four float arrays of shape ``psi.shape[:-1]``."""
+        return tuple(self.facets(psi, reference))
 
     # -- contact geometry (scalar-generic) ----------------------------------
 
@@ -144,41 +167,28 @@ class SpatialObject:
         normal, _, _ = facet_frame(theta0, phi0)
         return stack_last([-normal[0], -normal[1], -normal[2]])
 
-    def exact_wrench(self, psi, reference=None) -> WrenchModel:
-        """The exact wrench (Eq 6) of contacts at ``psi`` (..., n, 2) with its derivatives."""
-        return facet_model_wrench(self, psi, reference)
-
-    def to_dict(self) -> dict:  # pragma: no cover - interface
-        raise NotImplementedError
 
 
 # ----------------------------------------------------------------------------
 # Sphere and cylinder.
 
 
-class Sphere(SpatialObject):
-    """A sphere of the given radius centred at ``center``.
+class Sphere(RoundObject, SpatialObject):
+    """A sphere of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
 
     Its exact wrench has no moment: every normal passes through the centre,
     and it is exactly the 6-D first-harmonic model (Eq 16). ``L`` is the
     radius (as for the circle), so the tangent-plane model of moment closure
     has unit-bounded moments near the contact.
+
+    Args:
+        radius: m (> 0); name, display_name: as :class:`ConvexPolyhedron`'s;
+        center: (3,) the centre, m (default the origin).
     """
 
-    exact_model = "first_harmonic"
-
-    def __init__(self, radius: float = 0.04, name: str = "sphere", display_name: str | None = None,
-                 center=(0.0, 0.0, 0.0)):
-        radius = positive_size("sphere radius", radius)
-        center = finite_center("sphere", center, 3)
-        self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
-        self.radius = radius
-        self.centroid = center
-        self.volume = 4.0 / 3.0 * math.pi * radius**3
-        self.moment_arm = radius
-        self.num_faces = 1
-        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+    @property
+    def volume(self) -> float:
+        return 4.0 / 3.0 * math.pi * self.radius**3
 
     def face_index(self, psi_values) -> np.ndarray:
         return np.zeros(np.shape(psi_values)[:-1], dtype=int)
@@ -188,19 +198,15 @@ class Sphere(SpatialObject):
         psi_values = np.asarray(psi_values, dtype=float)
         return psi_values[..., 0], psi_values[..., 1], np.full(psi_values.shape[:-1], self.radius)
 
-    def exact_wrench(self, psi, reference=None) -> WrenchModel:
-        from .wrench import first_harmonic_wrench
-
-        return first_harmonic_wrench(psi)
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        _no_height(self, height)
+        return sphere_geometry(self.radius, self.centroid)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "sphere",
                 "radius": self.radius, "centroid": self.centroid.tolist(),
                 "moment_arm": self.moment_arm, "rotation_order": 0, "has_reflection": True,
                 "faces": self.num_faces}
-
-    def __repr__(self):
-        return f"Sphere(name={self.name!r}, radius={self.radius})"
 
 
 class Cylinder(SpatialObject):
@@ -219,7 +225,7 @@ class Cylinder(SpatialObject):
         radius, height = positive_size("cylinder radius", radius), positive_size("cylinder height", height)
         center = finite_center("cylinder", center, 3)
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.radius, self.height = radius, height
         self.centroid = center
         self.volume = math.pi * radius**2 * height
@@ -246,6 +252,9 @@ class Cylinder(SpatialObject):
         phi0 = np.where(faces == 0, 0.0, np.where(faces == 1, -0.5 * math.pi, 0.5 * math.pi))
         r0 = np.where(faces == 0, self.radius, 0.5 * self.height)
         return theta0, phi0, r0
+
+    #: On the curved side the facet (tangent-plane) model is not the exact wrench.
+    facet_model_is_exact = False
 
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """Side contacts: the closed form of the class docstring; caps: Eq 25."""
@@ -275,6 +284,52 @@ class Cylinder(SpatialObject):
         H = np.stack([np.stack([h_tt, h_tp], axis=-1), np.stack([h_tp, h_pp], axis=-1)], axis=-1)
         pick = lambda a, b, extra: np.where(side.reshape(side.shape + (1,) * extra), a, b)
         return WrenchModel(pick(w, model.w, 1), pick(G, model.G, 2), pick(H, model.H, 3))
+
+    def _nearest_on_solid(self, points, radius, half_height):
+        """The nearest point of the cylinder of ``radius`` and ``half_height`` (same axis and centre)
+        to each point: the point itself when inside."""
+        offsets = np.asarray(points, dtype=float) - self.centroid
+        radial = np.hypot(offsets[..., 0], offsets[..., 1])
+        scale = np.minimum(radial, radius) / np.where(radial > 0.0, radial, 1.0)
+        return self.centroid + np.stack([offsets[..., 0] * scale, offsets[..., 1] * scale,
+                                         np.clip(offsets[..., 2], -half_height, half_height)], axis=-1)
+
+    def nearest_surface_point(self, points):
+        """The nearest of three surface candidates: on the side (height clamped to the caps) and on
+        each cap (radius clamped to the rim); along +x from points on the axis."""
+        points = np.asarray(points, dtype=float)
+        offsets = points - self.centroid
+        radial = np.hypot(offsets[..., 0], offsets[..., 1])
+        safe = np.where(radial > 0.0, radial, 1.0)
+        cos_t = np.where(radial > 0.0, offsets[..., 0] / safe, 1.0)
+        sin_t = np.where(radial > 0.0, offsets[..., 1] / safe, 0.0)
+        half = 0.5 * self.height
+        rim = np.minimum(radial, self.radius)
+        candidates = np.stack([
+            np.stack([self.radius * cos_t, self.radius * sin_t, np.clip(offsets[..., 2], -half, half)], -1),
+            np.stack([rim * cos_t, rim * sin_t, np.full(radial.shape, -half)], -1),
+            np.stack([rim * cos_t, rim * sin_t, np.full(radial.shape, half)], -1),
+        ], axis=-2)
+        distance = np.linalg.norm(offsets[..., None, :] - candidates, axis=-1)
+        nearest = np.take_along_axis(candidates, np.argmin(distance, axis=-1)[..., None, None], axis=-2)[..., 0, :]
+        return self.centroid + nearest, self.direction_coordinates(nearest)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """The inward normals of the cylinder with its rims rounded by ``width``: at the contact
+        point ``p``, ``(q - p) / |q - p|`` with ``q`` the nearest point of the cylinder shrunk by
+        ``width`` (radius and half height); it turns smoothly across the rims and is the facet
+        normal farther than ``width`` from them."""
+        width = positive_size("rounding width", width)
+        if width >= min(self.radius, 0.5 * self.height):
+            raise ValueError(f"rounding width must be below {min(self.radius, 0.5 * self.height):g} m "
+                             f"(the cylinder's radius and half height), got {width:g}")
+        points = self.contact_point(np.asarray(coordinates, dtype=float))
+        inward = self._nearest_on_solid(points, self.radius - width, 0.5 * self.height - width) - points
+        return inward / np.linalg.norm(inward, axis=-1, keepdims=True)
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        _no_height(self, height)
+        return cylinder_geometry(self.radius, self.height, self.centroid)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "cylinder",
@@ -312,7 +367,7 @@ class ConvexPolyhedron(SpatialObject):
     def __init__(self, vertices, name: str = "polyhedron", display_name: str | None = None):
         points, hull = _validated_hull(vertices)
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.vertices = points
         self.volume, self.centroid = _volume_and_centroid(points, hull)
         normals, offsets, facet_vertices = _merged_facets(points, hull)
@@ -340,6 +395,7 @@ class ConvexPolyhedron(SpatialObject):
             arms.append(np.linalg.norm(tangential, axis=1).max())
         self.moment_arm = float(max(arms))
         self.symmetry = _polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
+        self._eroded = {}  # width -> the polytope shrunk by it (rounded normals)
 
     def face_index(self, psi_values) -> np.ndarray:
         psi_values = np.asarray(psi_values, dtype=float)
@@ -350,6 +406,80 @@ class ConvexPolyhedron(SpatialObject):
         faces = np.asarray(faces, dtype=int)
         angles = self.face_normal_angles[faces]
         return angles[..., 0], angles[..., 1], self.face_distances[faces]
+
+    #: On its facet a contact's wrench is the facet model (Eq 25) exactly.
+    facet_model_is_exact = True
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The facet model (Eq 25) of each contact's facet: the exact wrench (Eq 6) of a polyhedron."""
+        return facet_model_wrench(self, psi, reference)
+
+    def _polytope(self):
+        """``(vertices, outward normals, plane offsets, facet vertex loops)`` in the object frame."""
+        offsets = self.face_distances + self.face_normals @ self.centroid
+        return self.vertices, self.face_normals, offsets, self.face_vertices
+
+    def nearest_surface_point(self, points):
+        """The nearest surface points to ``points`` (..., 3) and the ``(theta, phi)`` of the rays from
+        the volume centroid through them: each point is projected on every facet plane (kept
+        where the projection lies on the facet) and on every edge (clamped to the segment),
+        and the nearest candidate is kept."""
+        closest = _nearest_on_polytope(points, *self._polytope())
+        return closest, self.direction_coordinates(closest - self.centroid)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """The inward normals of the polyhedron with its edges and vertices rounded by ``width``.
+
+        The rounded solid is the polyhedron shrunk by ``width`` (every facet
+        moved inwards by it) and grown back by a ball of radius ``width``: at
+        the contact point ``p`` its inward normal is ``(q - p) / |q - p|``, ``q``
+        the nearest point of the shrunk polyhedron. It is continuous in ``p``
+        (``|q - p| >= width`` on the surface, and the nearest point of a convex
+        set moves no faster than ``p``) and it is the facet normal wherever
+        ``p - width n`` lies in the shrunk polyhedron, i.e. wherever the
+        distance from ``p`` to every other facet plane ``k`` is at least
+        ``width (1 - n . n_k)``.
+
+        Args:
+            coordinates: (..., 2) float contact coordinates.
+            width: m, below the distance of every facet from the centroid.
+
+        Returns:
+            (..., 3) unit inward normals.
+        """
+        width = positive_size("rounding width", width)
+        points = self.contact_point(np.asarray(coordinates, dtype=float))
+        inward = _nearest_on_polytope(points, *self._shrunk(width)) - points
+        return inward / np.linalg.norm(inward, axis=-1, keepdims=True)
+
+    def _shrunk(self, width: float):
+        """The polytope of :meth:`_polytope` with every facet moved inwards by ``width`` (cached)."""
+        if width not in self._eroded:
+            from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+            if width >= float(self.face_distances.min()):
+                raise ValueError(f"rounding width must be below {self.face_distances.min():g} m "
+                                 f"(the nearest facet's distance from the centroid), got {width:g}")
+            halfspaces = np.column_stack([self.face_normals, width - self.face_distances])
+            try:
+                corners = HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
+                scale = float(np.max(np.linalg.norm(corners, axis=1)))
+                kept = []
+                for corner in corners:  # several planes may meet at a corner: one point each
+                    if all(np.linalg.norm(corner - other) > 1e-9 * scale for other in kept):
+                        kept.append(corner)
+                corners = np.asarray(kept) + self.centroid
+                hull = ConvexHull(corners)
+            except QhullError:
+                raise ValueError(f"rounding width {width:g} m leaves no solid to round") from None
+            normals, offsets, loops = _merged_facets(corners, hull)
+            self._eroded[width] = (corners, normals, offsets, loops)
+        return self._eroded[width]
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The convex mesh of the facets."""
+        _no_height(self, height)
+        return convex_mesh_geometry(self.vertices, self.face_vertices)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "polyhedron",
@@ -399,12 +529,49 @@ class Prism(ConvexPolyhedron):
         r0[:m] = polygon.face_distances
         self._set_facets(normals, r0, angles[:, 0], angles[:, 1], [self.face_vertices[i] for i in order])
 
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The base polygon extruded along z by the prism's height."""
+        _no_height(self, height)
+        return extruded_polygon_geometry(self.base.vertices, self.height)
+
     def to_dict(self) -> dict:
         return super().to_dict() | {"kind": "prism", "height": self.height, "base": self.base.name}
 
 
 # ----------------------------------------------------------------------------
 # Validation, facets, symmetry.
+
+
+def _no_height(solid, height):
+    if height is not None:
+        raise ValueError(f"{solid.name} is a solid: its plant body takes no extrusion height")
+
+
+def _nearest_on_polytope(points, vertices, normals, offsets, loops):
+    """The nearest surface point of a convex polytope to each of ``points`` (..., 3).
+
+    Candidates: the projection on every facet plane (kept where it lies in the
+    polytope, i.e. on that facet) and the nearest point of every edge segment
+    (the vertices included); the nearest candidate is the answer, for points
+    inside the polytope as well as outside.
+    """
+    points = np.asarray(points, dtype=float)
+    flat = points.reshape(-1, 3)
+    scale = float(np.max(np.linalg.norm(vertices - vertices.mean(axis=0), axis=1)))
+    heights = flat @ normals.T - offsets  # (k, F)
+    projections = flat[:, None, :] - heights[..., None] * normals[None]  # (k, F, 3)
+    on_facet = np.all(projections @ normals.T - offsets <= 1e-9 * scale, axis=-1)
+    edges = sorted({tuple(sorted((loop[i], loop[(i + 1) % len(loop)]))) for loop in loops
+                    for i in range(len(loop))})
+    start, end = vertices[[a for a, _ in edges]], vertices[[b for _, b in edges]]
+    along = end - start
+    t = np.clip(np.einsum("kej,ej->ke", flat[:, None, :] - start[None], along) / (along * along).sum(-1),
+                0.0, 1.0)
+    candidates = np.concatenate([projections, start[None] + t[..., None] * along[None]], axis=1)
+    distance = np.linalg.norm(flat[:, None, :] - candidates, axis=-1)
+    distance[:, :len(normals)][~on_facet] = np.inf
+    closest = candidates[np.arange(len(flat)), np.argmin(distance, axis=1)]
+    return closest.reshape(points.shape)
 
 
 def _validated_hull(vertices):
@@ -529,68 +696,6 @@ def _polyhedron_symmetry(q, normals) -> Symmetry:
     rotations.sort(key=lambda p: p != identity)
     return Symmetry(rotation_order=len(rotations), has_reflection=bool(reflections),
                     face_permutations=tuple(rotations) + tuple(reflections))
-
-
-# ----------------------------------------------------------------------------
-# The catalog. Dimensions in metres (the paper gives none): sized like the
-# planar catalog (a human grasp).
-
-
-def _box(a, b, c):
-    return [(x, y, z) for x in (-a / 2, a / 2) for y in (-b / 2, b / 2) for z in (-c / 2, c / 2)]
-
-
-def _tetrahedron(circumradius):
-    corners = np.array([(1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)], dtype=float)
-    return corners * circumradius / math.sqrt(3.0)
-
-
-def _octahedron(circumradius):
-    r = circumradius
-    return [(r, 0, 0), (-r, 0, 0), (0, r, 0), (0, -r, 0), (0, 0, r), (0, 0, -r)]
-
-
-_SOLIDS = {
-    "cube": lambda: ConvexPolyhedron(_box(0.08, 0.08, 0.08), "cube", "Cube"),
-    "box": lambda: ConvexPolyhedron(_box(0.10, 0.06, 0.04), "box", "Box"),
-    "regular_tetrahedron": lambda: ConvexPolyhedron(_tetrahedron(0.06), "regular_tetrahedron", "Tetrahedron"),
-    "octahedron": lambda: ConvexPolyhedron(_octahedron(0.05), "octahedron", "Octahedron"),
-    "sphere": lambda: Sphere(0.04, "sphere", "Sphere"),
-}
-
-_SOLID_ALIASES = {"tetrahedron": "regular_tetrahedron", "cylinder": "prism_circle"}
-
-
-def solid_names() -> list[str]:
-    """Names of the catalog solids: the five solids, then the ten prisms (Fig 8's order)."""
-    return list(_SOLIDS) + [f"prism_{name}" for name in planar_catalog_names()]
-
-
-def get_solid(name: str) -> SpatialObject:
-    """The catalog solid called ``name`` (case, '-', '_' and ' ' ignored).
-
-    Raises:
-        ValueError: for an unknown name, listing the known ones.
-    """
-    key = _canonical_name(name)
-    key = _SOLID_ALIASES.get(key, key)
-    if key in _SOLIDS:
-        return _SOLIDS[key]()
-    if key.startswith("prism_"):
-        base_key = _canonical_name(key[len("prism_"):])  # the planar catalog's aliases too
-        if base_key in planar_catalog_names():
-            base = get_planar_object(base_key)
-            if isinstance(base, ConvexPolygon):
-                return Prism(base, PRISM_HEIGHT)
-            return Cylinder(base.radius, PRISM_HEIGHT, name=f"prism_{base.name}",
-                            display_name=f"{base.display_name} prism (cylinder)",
-                            center=(*base.centroid, 0.0))
-    raise ValueError(f"unknown object {name!r}; known solids: {', '.join(solid_names())}")
-
-
-def solids_catalog() -> list[SpatialObject]:
-    """All catalog solids."""
-    return [get_solid(name) for name in solid_names()]
 
 
 def parse_vertices_3d(text: str) -> np.ndarray:

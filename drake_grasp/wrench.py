@@ -15,7 +15,7 @@ wrench model returns, per contact,
 The planar wrench rows are rows 0, 1 and 5 of the spatial wrench, and the
 planar coordinate is ``theta`` with ``phi = 0``.
 
-Normalization (DESIGN.md, paper §3.1.1): forces are unit inward normals and
+Normalization (docs/design.md, paper §3.1.1): forces are unit inward normals and
 moments are ``(r x f) / L`` with ``L`` the object's largest moment arm, so
 every element lies in [-1, 1].
 
@@ -270,17 +270,13 @@ def facet_model_wrench(obj, psi, reference=None) -> WrenchModel:
 def exact_wrench(obj, psi, reference=None) -> WrenchModel:
     """The exact wrench model (Eq 6, planar ``w = (f_x, f_y, m_z)``) of every contact.
 
-    Polygon: the facet of the contact's face (:func:`facet_model_wrench`),
-    which equals :func:`contact_wrench` at the ray-cast point and normal.
-    Circle: the normal is ``-(cos theta, sin theta)`` and the moment is zero,
-    which is exactly the first-harmonic model (Eq 16). Sphere: the 6-D
-    first-harmonic model. Other solids (``exact_model = "custom"``) provide
-    ``obj.exact_wrench(psi, reference)``.
+    The object's own model (:meth:`~drake_grasp.convex_object.ConvexObject.exact_wrench`):
+    on a polygon or a polyhedron the facet of the contact's face
+    (:func:`facet_model_wrench`), which equals :func:`contact_wrench` at the
+    ray-cast point and normal; on a circle or a sphere the normal is
+    ``-u(psi)`` and the moment is zero, which is exactly the first-harmonic
+    model (Eq 16); on a cylinder the closed form of its curved side.
     """
-    if obj.exact_model == "first_harmonic":
-        return first_harmonic_wrench(psi)
-    if obj.exact_model == "facet":
-        return facet_model_wrench(obj, psi, reference)
     return obj.exact_wrench(psi, reference)
 
 

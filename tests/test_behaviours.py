@@ -19,7 +19,7 @@ from drake_grasp.behaviours import (
     quadratic_regulator_gradient,
     wrench_closure_step,
 )
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.scalar import signed_floor
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench, facet_model_wrench, first_harmonic_wrench

@@ -10,7 +10,7 @@ from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import force_closure_claims as fc
 from drake_grasp.claims import sufficiency_claims as su
 from drake_grasp.claims.registry import get_claim
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 from scalar_helpers import SYMBOLIC_FLAG_NOISE, autodiff_array

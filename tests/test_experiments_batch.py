@@ -20,7 +20,7 @@ from drake_grasp.experiments.batch import (
 )
 from drake_grasp.experiments.runner import ExperimentConfig, initial_configurations
 from drake_grasp.experiments.sweep import SweepConfig
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.spatial.experiments import SpatialExperimentConfig
 
 

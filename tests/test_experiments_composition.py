@@ -15,7 +15,7 @@ from drake_grasp.behaviours import (
     wrench_closure_step,
 )
 from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.objects import catalog, get_object
+from drake_grasp.catalog import catalog, get_object
 from scalar_helpers import autodiff_array, derivatives, values
 
 

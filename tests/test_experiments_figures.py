@@ -15,7 +15,7 @@ from drake_grasp.experiments.figures import (
     zonotope,
 )
 from drake_grasp.experiments.runner import ExperimentConfig, run_experiment
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.wrench import exact_wrench, first_harmonic_wrench
 
 

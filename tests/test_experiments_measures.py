@@ -16,7 +16,7 @@ from drake_grasp.evaluation import (
     frictionless_equilibrium,
     primitive_contact_wrenches,
 )
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 

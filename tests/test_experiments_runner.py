@@ -24,7 +24,7 @@ from drake_grasp.experiments.tables import (
     table1_markdown,
     table1_rows,
 )
-from drake_grasp.objects import catalog_names, get_object
+from drake_grasp.catalog import catalog_names, get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 

@@ -14,7 +14,7 @@ from drake_grasp.hand.grasp import (
     build_grasp_diagram, desired_state_selector,
     fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
     rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 

@@ -5,14 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.objects import (
-    Circle,
-    ConvexPolygon,
-    catalog,
-    catalog_names,
-    get_object,
-    parse_vertices,
-)
+from drake_grasp.catalog import catalog, catalog_names, get_object
+from drake_grasp.objects import Circle, ConvexPolygon, parse_vertices
 
 
 @pytest.mark.parametrize(
@@ -134,7 +128,8 @@ def test_moment_arm_is_the_largest_moment_arm_on_the_boundary(rng):
 
 
 def test_shared_checks_of_sizes_centres_and_vertices():
-    from drake_grasp.objects import finite_center, parse_points, positive_size, vertex_array
+    from drake_grasp.convex_object import finite_center, positive_size
+    from drake_grasp.objects import parse_points, vertex_array
 
     assert positive_size("circle radius", 2) == 2.0
     for bad in (0.0, -1.0, float("nan"), float("inf")):

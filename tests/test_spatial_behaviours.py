@@ -19,8 +19,7 @@ from drake_grasp.behaviours import (
     wrench_closure_step,
 )
 from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.objects import get_object
-from drake_grasp.solids import get_solid
+from drake_grasp.catalog import get_object, get_solid
 from drake_grasp.sufficiency import residual, sufficiency
 from drake_grasp.wrench import (
     PLANAR_WRENCH_ROWS,

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.solids import get_solid
+from drake_grasp.catalog import get_solid
 from drake_grasp.spatial.experiments import (
     SpatialExperimentConfig,
     exact_metric_descent,

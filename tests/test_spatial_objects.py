@@ -5,17 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object, get_solid, solid_names, solids_catalog
 from drake_grasp.solids import (
     ConvexPolyhedron,
     Cylinder,
     Prism,
     Sphere,
     canonical_coordinates,
-    get_solid,
     parse_vertices_3d,
-    solid_names,
-    solids_catalog,
 )
 from drake_grasp.wrench import contact_direction
 from scalar_helpers import random_spatial_psi

@@ -8,7 +8,7 @@ from pydrake.symbolic import Expression, Variable
 from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
 from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.solids import get_solid
+from drake_grasp.catalog import get_solid
 from drake_grasp.systems import ForceClosureBehaviour_, MomentClosureBehaviour_
 from scalar_helpers import (
     SYMBOLIC_FLAG_NOISE,

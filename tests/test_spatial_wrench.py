@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Jacobian
 
-from drake_grasp.objects import get_object
-from drake_grasp.solids import get_solid, solid_names
+from drake_grasp.catalog import get_object, get_solid, solid_names
 from drake_grasp.wrench import (
     PLANAR_WRENCH_ROWS,
     contact_wrench,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Jacobian
 
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import (
     residual,
     sufficiency,

@@ -8,7 +8,7 @@ from pydrake.symbolic import Expression, Variable
 from drake_grasp.behaviours import force_closure, moment_closure, wrench_closure_step
 from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
 from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.objects import get_object
+from drake_grasp.catalog import get_object
 from drake_grasp.systems import (
     ContactConfigurationIntegrator_,
     ForceClosureBehaviour_,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_grasp.objects import catalog, get_object
+from drake_grasp.catalog import catalog, get_object
 from drake_grasp.wrench import (
     PLANAR_WRENCH_ROWS,
     analyze_grasp_matrix,

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..estimator import EstimatorParameters, estimate, random_contact_configuration
-from ..objects import catalog
+from ..catalog import catalog
 from ..sufficiency import sufficiency
 from ..wrench import exact_wrench
 from .symbolic import rounded
@@ -105,7 +105,7 @@ class ClosedLoopMap:
         from ..diagrams import build_estimator_diagram
         from .compare import quiet
 
-        if not hasattr(self.object, "vertices"):
+        if not self.object.facet_model_is_exact:
             return None  # a fixed reference would freeze a circle's facet: another map
         handles = build_estimator_diagram(self.object, self.reference, self.parameters, reference=self.reference,
                                           with_loggers=False)
@@ -193,7 +193,7 @@ def continuum_tangent(obj, psi):
     """
     psi = np.asarray(psi, dtype=float).reshape(-1)
     n = psi.size
-    if not hasattr(obj, "vertices"):
+    if not obj.facet_model_is_exact:
         return np.ones((n, 1)) / math.sqrt(n)
     faces = obj.face_index(np.mod(psi, 2 * math.pi))
     theta0, r0 = obj.face_normal_angles[faces], obj.face_distances[faces]

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
-from ..objects import catalog
+from ..catalog import catalog
 from ..scalar import signed_floor
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import exact_wrench, first_harmonic_wrench

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .. import behaviours
-from ..objects import get_object
+from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
 from .compare import combined_finding, compare, quiet
@@ -589,7 +589,7 @@ def printed_eq31(excess, delta):
 def cap_configuration():
     """One contact on the cube's top facet at (r_theta, r_phi) = (0.01, -0.01) with a task wrench whose
     facet minimizer is (0.01, +0.01): the same elevation, across the pole in azimuth."""
-    from ..solids import get_solid
+    from ..catalog import get_solid
     from ..wrench import facet_frame
 
     cube = get_solid("cube")
@@ -608,7 +608,7 @@ def check_eq31(printed) -> Finding:
     """Eq 31 as printed on a solid (the cube), per coordinate with the code's excess and phi difference,
     against the code's 2-D regulator: near their targets the code's slopes descend the exact metric
     (AutoDiffXd); on a cap the printed phi slope divides a finite excess by a vanishing difference."""
-    from ..solids import get_solid
+    from ..catalog import get_solid
 
     rng = seeded_rng("eq31-regulator")
     cube = get_solid("cube")

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..objects import get_object
+from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet

@@ -44,7 +44,8 @@ def add_object_arguments(parser) -> None:
 
 def resolve_object(args):
     """The object named by ``--object`` / ``--vertices`` (ValueError on bad input)."""
-    from ..objects import ConvexPolygon, get_object, parse_vertices
+    from ..objects import ConvexPolygon, parse_vertices
+    from ..catalog import get_object
 
     if args.vertices is not None:
         tokens = str(args.vertices).replace(";", " ").split()

@@ -62,6 +62,18 @@ def _initial_angles(args, obj):
     return psi[:, 0] if obj.coordinate_dim == 1 else psi
 
 
+def _estimate_figure(coordinate_dim: int):
+    """The figure of a run for contacts with ``coordinate_dim`` coordinates: the planar
+    outline and paths (1), or the solid with its contacts (2)."""
+    if coordinate_dim == 2:
+        from ..spatial.figures import spatial_estimate_figure
+
+        return spatial_estimate_figure
+    from ..figures import estimate_figure
+
+    return estimate_figure
+
+
 def summary(obj, result, parameters) -> str:
     import numpy as np
 
@@ -112,15 +124,9 @@ def run(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from ..figures import estimate_figure
         from ..io import atomic_save_figure, atomic_write_json
 
-        if obj.is_planar:
-            figure = estimate_figure(obj, result)
-        else:
-            from ..spatial.figures import spatial_estimate_figure
-
-            figure = spatial_estimate_figure(obj, result)
+        figure = _estimate_figure(obj.coordinate_dim)(obj, result)
         figure_path = out_dir / f"estimate_{obj.name}_{record['contacts']}.png"
         atomic_save_figure(figure, figure_path, dpi=110)
         plt.close(figure)

@@ -35,7 +35,7 @@ def register(subparsers) -> None:
 
 def experiment_config(args):
     from ..experiments.runner import ExperimentConfig
-    from ..objects import catalog_names
+    from ..catalog import catalog_names
 
     return ExperimentConfig(
         objects=tuple(args.objects) if args.objects else tuple(catalog_names()),

@@ -16,10 +16,10 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..objects import catalog
+    from ..catalog import catalog
 
     if getattr(args, "solids", False):
-        from ..solids import solids_catalog
+        from ..catalog import solids_catalog
 
         objects = [obj.to_dict() for obj in solids_catalog()]
     else:

@@ -68,7 +68,7 @@ def run(args) -> int:
     import numpy as np
 
     from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
-    from drake_grasp.objects import catalog_names, get_object
+    from drake_grasp.catalog import catalog_names, get_object
 
     try:
         get_object(args.object)

@@ -53,7 +53,7 @@ def run(args) -> int:
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
     from ..io import atomic_write_json, atomic_write_text, ensure_directory
-    from ..objects import catalog_names
+    from ..catalog import catalog_names
 
     config = SweepConfig(
         r_values=tuple(args.r),

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..behaviours import LuceComposition, LuceParameters
 from ..estimator import EstimatorParameters, estimate
-from ..objects import get_object
+from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import exact_wrench, first_harmonic_wrench
 

@@ -29,7 +29,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..objects import catalog_names, get_object
+from ..catalog import catalog_names, get_object
 from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
     BatchExperimentConfig,
     chunk_path,

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..behaviours import LuceParameters
 from ..estimator import EstimatorParameters, estimate
-from ..objects import catalog_names, get_object
+from ..catalog import catalog_names, get_object
 from .batch import (
     ESTIMATOR_DEFAULTS,
     check_variant,

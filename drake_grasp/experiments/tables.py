@@ -96,7 +96,7 @@ _BEST_CACHE = {}
 def _best_value(name, n):
     if (name, n) not in _BEST_CACHE:
         from ..evaluation import best_residual
-        from ..objects import get_object
+        from ..catalog import get_object
 
         _BEST_CACHE[(name, n)] = best_residual(get_object(name), n).residual
     return _BEST_CACHE[(name, n)]

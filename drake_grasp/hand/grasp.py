@@ -691,7 +691,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
 
     from drake_grasp.diagrams import add_wrench_closure
     from drake_grasp.estimator import EstimatorParameters, contact_configuration
-    from drake_grasp.objects import get_object
+    from drake_grasp.catalog import get_object
     from drake_grasp.systems import ContactConfigurationIntegrator
 
     from .models import TABLE_DIRECTIVES_URL, configure_parser, object_model_url

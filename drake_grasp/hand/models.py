@@ -595,7 +595,7 @@ def generated_model_files(parameters: Optional[HandArmParameters] = None, object
 def catalog_objects():
     """The catalog of :mod:`drake_grasp.objects` (empty if it is not there)."""
     try:
-        from drake_grasp.objects import catalog_names, get_object
+        from drake_grasp.catalog import catalog_names, get_object
     except ImportError:  # pragma: no cover - during development of objects.py
         return []
     return [get_object(name) for name in catalog_names()]

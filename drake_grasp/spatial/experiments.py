@@ -50,7 +50,8 @@ from ..experiments.batch import (  # noqa: F401 - chunk_path: part of this modul
     remove_stale_results,
     run_chunks,
 )
-from ..solids import ConvexPolyhedron, canonical_coordinates, get_solid, solid_names
+from ..solids import ConvexPolyhedron, canonical_coordinates
+from ..catalog import get_solid, solid_names
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 
 RESULTS_FORMAT = "drake_grasp.spatial_experiment/1"
@@ -439,7 +440,7 @@ def write_spatial_outputs(results, out_dir, figures: bool = False) -> dict:
 def split_object_names(names):
     """``(planar, solids)`` names among ``names`` (commas also separate names; ``solids``
     stands for the whole solids catalog); None -> ([], [])."""
-    from ..objects import get_object
+    from ..catalog import get_object
 
     planar, solids = [], []
     for item in names or ():

@@ -100,7 +100,7 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     """
     import matplotlib.pyplot as plt
 
-    from ..solids import get_solid
+    from ..catalog import get_solid
 
     rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
     if not rows:

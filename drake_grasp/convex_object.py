@@ -1,0 +1,343 @@
+"""The object interface: what every convex object offers (docs/design.md, "The object interface").
+
+:class:`ConvexObject` is the abstract base of the planar objects
+(:class:`~drake_grasp.objects.PlanarObject`: polygon, circle) and of the solids
+(:class:`~drake_grasp.solids.SpatialObject`: polyhedron, prism, cylinder,
+sphere). The estimator, the measures, the experiments and the hand use an
+object only through it, so a new object type is one class that implements
+the abstract methods below.
+
+Two shapes of contact coordinates are used (docs/design.md):
+
+* a *configuration* ``psi``, shape ``(..., n, d)``: ``n`` contacts with
+  ``d = coordinate_dim`` coordinates each (``theta``; or ``(theta, phi)``),
+  what the behaviours, the wrench models and the estimator take;
+* the *coordinates* of contacts, the per-contact form the geometry takes:
+  ``theta`` of shape ``(...)`` in the plane, ``(theta, phi)`` of shape
+  ``(..., 2)`` in space (:meth:`ConvexObject.coordinates` and
+  :meth:`ConvexObject.configuration` convert).
+
+Also here: the :class:`Symmetry` record, the shared constructor of the round
+objects (:class:`RoundObject`: circle and sphere) and the geometry the plant
+needs (:class:`PlantGeometry`: shape, volume, centroid, unit-density inertia).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .wrench import WrenchModel, first_harmonic_wrench
+
+
+@dataclass(frozen=True)
+class Symmetry:
+    """The symmetries of an object that map it onto itself.
+
+    Attributes:
+        rotation_order: number of rotations about the centroid (identity
+            included) that map the object onto itself; 0 for a circle
+            (continuous symmetry).
+        has_reflection: whether some reflection maps the object onto itself.
+        face_permutations: for each symmetry (rotations first, identity
+            first, then reflections), the tuple ``p`` with ``p[j]`` the face
+            that face ``j`` is mapped to.
+    """
+
+    rotation_order: int
+    has_reflection: bool
+    face_permutations: tuple
+
+
+def positive_size(what: str, value) -> float:
+    """``value`` as a float, if it is a positive number (``ValueError`` naming ``what`` otherwise)."""
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{what} must be a positive number, got {value}")
+    return value
+
+
+def finite_center(kind: str, center, dim: int) -> np.ndarray:
+    """``center`` as a (dim,) float array, if it is finite (``ValueError`` naming ``kind`` otherwise)."""
+    center = np.asarray(center, dtype=float).reshape(dim)
+    if not np.all(np.isfinite(center)):
+        raise ValueError(f"{kind} center must be finite")
+    return center
+
+
+def display_name_of(name: str, display_name: str | None) -> str:
+    """``display_name``, or ``name`` with ``_`` as spaces, title-cased."""
+    return display_name or name.replace("_", " ").title()
+
+
+# ----------------------------------------------------------------------------
+# The geometry the plant needs.
+
+
+@dataclass(frozen=True)
+class PlantGeometry:
+    """An object's shape as a ``MultibodyPlant`` body needs it (SDF geometry and inertia).
+
+    Attributes:
+        kind: ``"extruded_polygon"`` (a convex polygon extruded along z, as a
+            convex mesh), ``"convex_mesh"`` (a convex polyhedron),
+            ``"cylinder"`` (axis z) or ``"sphere"``.
+        volume: m^3.
+        centroid: (3,) the volume centroid in the object frame, m.
+        unit_inertia: (3, 3) rotational inertia about the centroid at unit
+            density (kg m^2 per kg/m^3): multiply by the density.
+        vertices: (k, 3) mesh vertices (meshes), object frame, m; for an
+            extruded polygon the ``m`` polygon vertices at ``z = -height/2``
+            then the same at ``+height/2``.
+        faces: mesh faces as tuples of vertex indices, counter-clockwise seen
+            from outside (meshes); for an extruded polygon the top, the bottom,
+            then side ``j`` from vertex ``j`` to ``j + 1``.
+        radius: m (cylinder, sphere).
+        height: m (cylinder, extruded polygon).
+    """
+
+    kind: str
+    volume: float
+    centroid: np.ndarray
+    unit_inertia: np.ndarray
+    vertices: np.ndarray | None = None
+    faces: tuple | None = None
+    radius: float | None = None
+    height: float | None = None
+
+
+def extruded_polygon_geometry(vertices, height: float) -> PlantGeometry:
+    """A counter-clockwise convex polygon (m, 2) extruded along z over ``[-height/2, height/2]``.
+
+    Area, centroid and second moments of the polygon by Green's theorem
+    (``A = (1/2) sum c_i``, ``int x^2 dA = (1/12) sum (x_i^2 + x_i x_i+1 + x_i+1^2) c_i``, ...,
+    ``c_i = x_i y_i+1 - x_i+1 y_i``), moved to the centroid, plus the
+    extrusion's ``V h^2 / 12`` about the horizontal axes.
+    """
+    vertices = np.asarray(vertices, dtype=float)
+    height = positive_size("extrusion height", height)
+    x, y = vertices[:, 0], vertices[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2
+    cx, cy = ((x + xn) * cross).sum() / (6 * area), ((y + yn) * cross).sum() / (6 * area)
+    sxx = ((x**2 + x * xn + xn**2) * cross).sum() / 12 - area * cx**2  # int (x - cx)^2 dA
+    syy = ((y**2 + y * yn + yn**2) * cross).sum() / 12 - area * cy**2
+    sxy = ((x * yn + 2 * x * y + 2 * xn * yn + xn * y) * cross).sum() / 24 - area * cx * cy
+    volume = area * height
+    axial = volume * height**2 / 12
+    inertia = np.array([[height * syy + axial, -height * sxy, 0.0],
+                        [-height * sxy, height * sxx + axial, 0.0],
+                        [0.0, 0.0, height * (sxx + syy)]])
+    m = len(vertices)
+    mesh = np.vstack([np.column_stack([vertices, np.full(m, -height / 2)]),
+                      np.column_stack([vertices, np.full(m, height / 2)])])
+    faces = (tuple(m + i for i in range(m)), tuple(reversed(range(m)))) + tuple(
+        (i, (i + 1) % m, m + (i + 1) % m, m + i) for i in range(m))
+    return PlantGeometry("extruded_polygon", float(volume), np.array([cx, cy, 0.0]), inertia,
+                         vertices=mesh, faces=faces, height=height)
+
+
+def convex_mesh_geometry(vertices, faces) -> PlantGeometry:
+    """A closed convex polyhedron: volume, centroid and inertia from the tetrahedra that join
+    an interior point to the triangles of each face (fan triangulation)."""
+    vertices = np.asarray(vertices, dtype=float)
+    apex = vertices.mean(axis=0)
+    triangles = np.array([(face[0], face[k], face[k + 1]) for face in faces for k in range(1, len(face) - 1)])
+    a, b, c = (vertices[triangles[:, i]] - apex for i in range(3))
+    volumes = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0  # > 0: faces wound outwards
+    volume = volumes.sum()
+    centroid_offset = (volumes[:, None] * (a + b + c)).sum(axis=0) / (4.0 * volume)
+    # Second moment int r r^T dV of each tetrahedron with a vertex at the apex:
+    # (V / 20) (sum_i p_i p_i^T + (sum_i p_i)(sum_i p_i)^T) over its other three vertices.
+    total = a + b + c
+    second = sum(np.einsum("t,ti,tj->ij", volumes, p, p) for p in (a, b, c, total)) / 20.0
+    second -= volume * np.outer(centroid_offset, centroid_offset)
+    inertia = np.trace(second) * np.eye(3) - second
+    return PlantGeometry("convex_mesh", float(volume), apex + centroid_offset, inertia,
+                         vertices=vertices, faces=tuple(tuple(int(v) for v in face) for face in faces))
+
+
+def cylinder_geometry(radius: float, height: float, center) -> PlantGeometry:
+    """A solid circular cylinder of axis z centred at ``center`` (3,)."""
+    volume = math.pi * radius**2 * height
+    across = volume * (3.0 * radius**2 + height**2) / 12.0
+    inertia = np.diag([across, across, volume * radius**2 / 2.0])
+    return PlantGeometry("cylinder", volume, np.asarray(center, dtype=float), inertia,
+                         radius=float(radius), height=float(height))
+
+
+def sphere_geometry(radius: float, center) -> PlantGeometry:
+    """A solid sphere centred at ``center`` (3,)."""
+    volume = 4.0 / 3.0 * math.pi * radius**3
+    return PlantGeometry("sphere", volume, np.asarray(center, dtype=float),
+                         np.eye(3) * (0.4 * volume * radius**2), radius=float(radius))
+
+
+# ----------------------------------------------------------------------------
+# The interface.
+
+
+class ConvexObject(abc.ABC):
+    """A convex object the contacts lie on: its geometry, its facets and its wrench model.
+
+    Attributes every object sets:
+        name: identifier (results, command line); display_name: for tables and figures.
+        centroid: (coordinate_dim + 1,) the area (plane) or volume (space)
+            centroid: the origin of the contact coordinates and of the moments.
+        moment_arm: the normalization ``L = max |r x n|`` over the surface,
+            so every wrench element lies in [-1, 1] (docs/design.md, §3.1.1).
+        symmetry: the :class:`Symmetry` that maps the object onto itself.
+        num_faces: number of facets (a curved surface counts as one facet
+            whose perpendicular follows the contact).
+    """
+
+    name: str
+    display_name: str
+    centroid: np.ndarray
+    moment_arm: float
+    symmetry: Symmetry
+    num_faces: int
+
+    # -- dimensions -----------------------------------------------------------
+
+    @property
+    @abc.abstractmethod
+    def coordinate_dim(self) -> int:
+        """Contact coordinates per contact: 1 (``theta``) or 2 (``theta, phi``)."""
+
+    @property
+    @abc.abstractmethod
+    def wrench_dim(self) -> int:
+        """Elements of a contact wrench: 3 (``f_x, f_y, m_z``) or 6 (``f, m``)."""
+
+    @property
+    def is_planar(self) -> bool:
+        """Whether the contacts have one coordinate (``coordinate_dim == 1``), for reports."""
+        return self.coordinate_dim == 1
+
+    @abc.abstractmethod
+    def coordinates(self, psi):
+        """The per-contact coordinates of a configuration ``psi`` (..., n, d)."""
+
+    @abc.abstractmethod
+    def configuration(self, coordinates):
+        """The configuration (..., n, d) of per-contact ``coordinates`` (inverse of :meth:`coordinates`)."""
+
+    @abc.abstractmethod
+    def direction_coordinates(self, offsets) -> np.ndarray:
+        """The contact coordinates of the rays from the centroid along ``offsets`` (..., d + 1), float."""
+
+    @abc.abstractmethod
+    def random_coordinates(self, rng, shape) -> np.ndarray:
+        """Uniformly random contact coordinates, a configuration of shape ``shape + (d,)``:
+        ``theta`` uniform in [0, 2 pi) (and, in space, directions uniform on the sphere)."""
+
+    # -- facets (the discrete choice, made on float values) -------------------
+
+    @abc.abstractmethod
+    def face_index(self, coordinates) -> np.ndarray:
+        """The facet of each float contact coordinate (shape: that of the contacts)."""
+
+    def contact_faces(self, psi) -> np.ndarray:
+        """The face of every contact of the float configuration ``psi`` (..., n, d): (..., n) ints."""
+        return self.face_index(self.coordinates(np.asarray(psi)))
+
+    @abc.abstractmethod
+    def facets(self, coordinates, reference=None):
+        """The facet description used by moment closure (Eq 25, Fig 5): each contact's facet
+        and its perpendicular, chosen on the float values of ``coordinates`` (or on the
+        float ``reference``; needed for symbolic coordinates with free variables)."""
+
+    @property
+    @abc.abstractmethod
+    def facet_model_is_exact(self) -> bool:
+        """Whether the facet model (Eq 25) is the exact wrench (Eq 6) of a contact on its face."""
+
+    # -- contact geometry -----------------------------------------------------
+
+    @abc.abstractmethod
+    def contact_point(self, coordinates, reference=None):
+        """The contact point in the object frame where the ray from the centroid meets the surface
+        (scalar-generic; shape: the contacts' plus ``(d + 1,)``)."""
+
+    @abc.abstractmethod
+    def inward_normal(self, coordinates, reference=None):
+        """The unit inward normal at the contact (scalar-generic; as :meth:`contact_point`)."""
+
+    @abc.abstractmethod
+    def nearest_surface_point(self, points):
+        """The nearest surface points to ``points`` (..., d + 1) (float, object frame) and their
+        contact coordinates: ``(closest (..., d + 1), coordinates)``."""
+
+    @abc.abstractmethod
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """Unit inward normals that turn smoothly across vertices and edges within ``width`` (m)
+        and equal :meth:`inward_normal` farther from them (float; shape as :meth:`inward_normal`)."""
+
+    # -- wrenches -------------------------------------------------------------
+
+    @abc.abstractmethod
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The exact wrench model (Eq 6) of contacts at ``psi`` (..., n, d) with its derivatives."""
+
+    # -- the plant and reports ------------------------------------------------
+
+    @abc.abstractmethod
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The shape of the object as a plant body; a planar object is extruded along z by
+        ``height`` (m), a solid takes no height."""
+
+    @abc.abstractmethod
+    def to_dict(self) -> dict:
+        """A JSON-ready description."""
+
+
+class RoundObject(ConvexObject):
+    """The shared part of the circle and the sphere: a radius, a centre, one curved face.
+
+    Every normal passes through the centre, so the exact wrench has no moment
+    and is exactly the first-harmonic model (Eq 16); the moment normalization
+    ``L`` is the radius, so the tangent-line (tangent-plane) model of moment
+    closure has unit-bounded moments near the contact. The kind (``circle``,
+    ``sphere``) is the class name, lower case.
+    """
+
+    num_faces = 1
+    facet_model_is_exact = False
+
+    def __init__(self, radius: float = 0.04, name: str | None = None, display_name: str | None = None,
+                 center=None):
+        kind = type(self).__name__.lower()
+        dimension = self.coordinate_dim + 1
+        self.radius = positive_size(f"{kind} radius", radius)
+        self.centroid = finite_center(kind, np.zeros(dimension) if center is None else center, dimension)
+        self.name = kind if name is None else name
+        self.display_name = display_name_of(self.name, display_name)
+        self.moment_arm = self.radius
+        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The first-harmonic model (Eq 16): the exact wrench of a round object."""
+        return first_harmonic_wrench(psi)
+
+    def nearest_surface_point(self, points):
+        """The radial projection ``c + R (p - c) / |p - c|`` (along +x from the centre itself)."""
+        points = np.asarray(points, dtype=float)
+        offsets = points - self.centroid
+        lengths = np.linalg.norm(offsets, axis=-1, keepdims=True)
+        along_x = np.zeros_like(offsets)
+        along_x[..., 0] = 1.0
+        directions = np.where(lengths > 0.0, offsets / np.where(lengths > 0.0, lengths, 1.0), along_x)
+        return self.centroid + self.radius * directions, self.direction_coordinates(directions)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """The inward normals: a round surface has no vertex or edge to round."""
+        positive_size("rounding width", width)
+        return self.inward_normal(np.asarray(coordinates, dtype=float))
+
+    def __repr__(self):
+        return f"{type(self).__name__}(name={self.name!r}, radius={self.radius})"
