@@ -19,7 +19,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from .estimator import EstimateResult, EstimatorParameters, Trajectory, contact_configuration, contact_faces
+from .estimation import EstimateResult, EstimatorParameters, Trajectory, contact_configuration, contact_faces
 from .sufficiency import sufficiency
 from .systems import (
     ContactConfigurationIntegrator,

@@ -18,224 +18,19 @@ trajectory.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, asdict
-
 import numpy as np
 
-from .behaviours import (
-    DEFAULT_DENOMINATOR_FLOOR,
-    LuceParameters,
-    make_composition,
-    wrench_closure_step,
+from .behaviours import wrench_closure_step
+from .estimation import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
+    EstimateResult,
+    EstimatorParameters,
+    Trajectory,
+    contact_configuration,
+    contact_faces,
+    random_contact_configuration,
 )
-from .scalar import TWO_PI
 from .sufficiency import sufficiency
 from .wrench import exact_wrench
-
-
-@dataclass(frozen=True)
-class EstimatorParameters:
-    """Parameters of the grasp estimator.
-
-    Attributes:
-        gain: ``K_WC`` of Eq 37 (> 0).
-        tolerance: convergence threshold on ``max_k |Delta psi_k|``, rad (> 0).
-        max_steps: cap on the number of control steps (>= 1).
-        luce: the switching surface ``(r, theta, sigma)`` (App D).
-        variant: the composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`):
-            ``"published"`` (Eq 32–35), ``"improved"`` (the exact-slope rule,
-            :class:`~drake_grasp.behaviours.ExactSlopeLuceComposition`) or
-            ``"gradient_weighted"`` (:class:`~drake_grasp.behaviours.GradientWeightedLuceComposition`).
-        floor: denominator floor of the regulators (Eq 22), rad (> 0).
-        task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
-            means zero.
-    """
-
-    gain: float = 0.1
-    tolerance: float = 1e-4
-    max_steps: int = 2000
-    luce: LuceParameters = field(default_factory=LuceParameters)
-    variant: str = "published"
-    floor: float = DEFAULT_DENOMINATOR_FLOOR
-    task_wrench: tuple = ()
-
-    def __post_init__(self):
-        for name in ("gain", "tolerance", "floor"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, (int, np.integer)) \
-                or self.max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer, got {self.max_steps!r}")
-        if not isinstance(self.luce, LuceParameters):
-            raise ValueError("luce must be LuceParameters")
-        make_composition(self.variant, self.luce)  # validates the variant
-        task = tuple(float(x) for x in self.task_wrench)
-        if not all(math.isfinite(x) for x in task):
-            raise ValueError("task wrench elements must be finite numbers")
-        if any(abs(x) > 1.0 for x in task):
-            raise ValueError("task wrench elements must lie in [-1, 1] (normalized wrenches, Eq 10)")
-        object.__setattr__(self, "task_wrench", task)
-
-    def composition(self):
-        return make_composition(self.variant, self.luce)
-
-    def task_wrench_for(self, obj) -> np.ndarray:
-        """The task bias as an (m,) array for ``obj`` (zeros when not given)."""
-        m = obj.wrench_dim
-        if not self.task_wrench:
-            return np.zeros(m)
-        if len(self.task_wrench) != m:
-            raise ValueError(f"the task wrench needs {m} elements for {obj.name}, "
-                             f"got {len(self.task_wrench)}")
-        return np.asarray(self.task_wrench, dtype=float)
-
-    def to_dict(self) -> dict:
-        data = asdict(self)
-        data["task_wrench"] = list(self.task_wrench)
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "EstimatorParameters":
-        data = dict(data)
-        if "luce" in data and not isinstance(data["luce"], LuceParameters):
-            data["luce"] = LuceParameters(**data["luce"])
-        if "task_wrench" in data:
-            data["task_wrench"] = tuple(data["task_wrench"])
-        return cls(**data)
-
-
-def contact_configuration(obj, theta, num_contacts: int | None = None) -> np.ndarray:
-    """Validate initial contact coordinates and shape them (..., n, d).
-
-    Args:
-        obj: the object (its ``coordinate_dim`` is d).
-        theta: (n,), (batch, n) or (..., n, d) angles, rad.
-        num_contacts: expected n, if known.
-
-    Raises:
-        ValueError: for non-finite angles, no contacts, or a wrong count.
-    """
-    try:
-        psi = np.array(theta, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("contact angles must be numbers") from None
-    d = obj.coordinate_dim
-    if d == 1 and (psi.ndim < 2 or psi.shape[-1] != 1):
-        psi = psi[..., None]
-    if psi.ndim < 2 or psi.shape[-1] != d:
-        raise ValueError(f"contact coordinates for {obj.name} need {d} values per contact")
-    n = psi.shape[-2]
-    if n < 1:
-        raise ValueError("at least one contact is needed")
-    if num_contacts is not None and n != num_contacts:
-        raise ValueError(f"{num_contacts} contacts requested but {n} initial angles given")
-    if not np.all(np.isfinite(psi)):
-        raise ValueError("contact angles must be finite (no NaN or infinity)")
-    return psi
-
-
-def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None = None) -> np.ndarray:
-    """Uniformly random contact coordinates: theta in [0, 2 pi) (and phi, for solids).
-
-    Returns (n, d) or (batch, n, d).
-    """
-    if num_contacts < 1:
-        raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
-    shape = (num_contacts,) if batch is None else (batch, num_contacts)
-    theta = rng.uniform(0.0, TWO_PI, size=shape)
-    if obj.coordinate_dim == 1:
-        return theta[..., None]
-    sample_phi = getattr(obj, "sample_elevation", None)
-    phi = sample_phi(rng, shape) if sample_phi else np.arcsin(rng.uniform(-1.0, 1.0, size=shape))
-    return np.stack([theta, phi], axis=-1)
-
-
-@dataclass
-class Trajectory:
-    """Per-step record of a run: index 0 is the initial configuration."""
-
-    psi: np.ndarray  # (steps + 1, ..., n, d)
-    error_fc: np.ndarray  # (steps + 1, ...)
-    error_mc: np.ndarray
-    activation_fc: np.ndarray
-
-
-@dataclass
-class EstimateResult:
-    """The outcome of the estimator for one trial or a batch (leading axes).
-
-    Angles in ``psi_final`` are the integrated coordinates (unwrapped);
-    :attr:`theta_final` wraps them to [0, 2 pi). On a solid, a coordinate
-    integrated past a pole names the direction of ``(theta + pi, pi - phi)``:
-    :attr:`theta_final` / :attr:`phi_final` give the same direction with
-    ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.solids.canonical_coordinates`).
-    """
-
-    object_name: str
-    psi_initial: np.ndarray
-    psi_final: np.ndarray
-    steps: np.ndarray
-    converged: np.ndarray
-    epsilon: np.ndarray  # exact epsilon_S (Eq 10 with the exact model)
-    epsilon_fc: np.ndarray
-    epsilon_mc: np.ndarray
-    activation_fc: np.ndarray
-    faces: np.ndarray
-    parameters: EstimatorParameters
-    trajectory: Trajectory | None = None
-
-    @property
-    def num_contacts(self) -> int:
-        return self.psi_final.shape[-2]
-
-    @staticmethod
-    def _directions(psi):
-        if psi.shape[-1] == 2:
-            from .solids import canonical_coordinates
-
-            return canonical_coordinates(psi)
-        return np.mod(psi, TWO_PI)
-
-    @property
-    def theta_initial(self):
-        return self._directions(self.psi_initial)[..., 0]
-
-    @property
-    def theta_final(self):
-        return self._directions(self.psi_final)[..., 0]
-
-    @property
-    def phi_initial(self):
-        """Initial elevations (solids), in [-pi/2, pi/2]."""
-        return self._directions(self.psi_initial)[..., 1]
-
-    @property
-    def phi_final(self):
-        """Final elevations (solids), in [-pi/2, pi/2]."""
-        return self._directions(self.psi_final)[..., 1]
-
-    def record(self, index=None) -> dict:
-        """A JSON-ready dict of one trial (``index`` into the batch; None when unbatched)."""
-        pick = (lambda a: a) if index is None else (lambda a: a[index])
-        data = {
-            "object": self.object_name,
-            "contacts": self.num_contacts,
-            "theta_initial": pick(self.theta_initial).tolist(),
-            "theta_final": pick(self.theta_final).tolist(),
-            "steps": int(pick(self.steps)),
-            "converged": bool(pick(self.converged)),
-            "epsilon": float(pick(self.epsilon)),
-            "epsilon_fc": float(pick(self.epsilon_fc)),
-            "epsilon_mc": float(pick(self.epsilon_mc)),
-            "activation_fc": float(pick(self.activation_fc)),
-            "faces": [int(f) for f in pick(self.faces)],
-        }
-        if self.psi_final.shape[-1] == 2:
-            data["phi_initial"] = pick(self.phi_initial).tolist()
-            data["phi_final"] = pick(self.phi_final).tolist()
-        return data
 
 
 def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
@@ -279,12 +74,6 @@ def _evaluate_final(obj, psi, parameters, task, composition):
     step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
     epsilon = sufficiency(exact_wrench(obj, psi).w, task)
     return step, epsilon, contact_faces(obj, psi)
-
-
-def contact_faces(obj, psi) -> np.ndarray:
-    """The face of every contact of the float configuration ``psi`` (..., n, d): (..., n) ints
-    (the planar face index takes theta alone)."""
-    return obj.face_index(psi[..., 0]) if obj.is_planar else obj.face_index(psi)
 
 
 def estimate(obj, theta0, parameters: EstimatorParameters | None = None,

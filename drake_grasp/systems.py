@@ -38,7 +38,7 @@ from .behaviours import (
     make_composition,
     moment_closure,
 )
-from .estimator import EstimatorParameters
+from .estimation import EstimatorParameters
 from .scalar import try_float_values
 
 #: Defaults of the integrator's gain and stopping rule: the estimator's.
@@ -218,7 +218,7 @@ def ContactConfigurationIntegrator_(T):
         ``max_steps`` steps the state holds. If ``psi_measured`` is connected
         the step is taken from the measured configuration. ``gain``,
         ``tolerance`` and ``max_steps`` default to
-        :class:`~drake_grasp.estimator.EstimatorParameters`' values.
+        :class:`~drake_grasp.estimation.EstimatorParameters`' values.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, gain=_ESTIMATOR_DEFAULTS.gain,
