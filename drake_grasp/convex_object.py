@@ -326,13 +326,13 @@ class RoundObject(ConvexObject):
 
     def nearest_surface_point(self, points):
         """The radial projection ``c + R (p - c) / |p - c|`` (along +x from the centre itself)."""
-        points = np.asarray(points, dtype=float)
-        offsets = points - self.centroid
+        offsets = np.asarray(points, dtype=float) - self.centroid
         lengths = np.linalg.norm(offsets, axis=-1, keepdims=True)
         along_x = np.zeros_like(offsets)
         along_x[..., 0] = 1.0
-        directions = np.where(lengths > 0.0, offsets / np.where(lengths > 0.0, lengths, 1.0), along_x)
-        return self.centroid + self.radius * directions, self.direction_coordinates(directions)
+        offsets = np.where(lengths > 0.0, offsets, along_x)
+        closest = self.centroid + self.radius * offsets / np.where(lengths > 0.0, lengths, 1.0)
+        return closest, self.direction_coordinates(closest - self.centroid)
 
     def rounded_normals(self, coordinates, width: float) -> np.ndarray:
         """The inward normals: a round surface has no vertex or edge to round."""
