@@ -1,10 +1,16 @@
-"""The wrench-closure behaviours (paper Table 2): force closure, moment closure,
-their composition by Luce's rule and the controller (Eq 17–37, Appendix B, D).
+"""The wrench-closure behaviours (paper Table 2): force closure and moment closure, each a
+named behaviour of one signature, and one control step of their composition (Eq 16–31, 37).
 
 Each behaviour evaluates its own model of the object, its error and, per
-contact coordinate, a *quadratic regulator* (Appendix B): a convex quadratic
-along that coordinate with the same current value and the same minimum as the
-behaviour's metric, whose slope is the gradient the controller descends.
+contact coordinate, a *quadratic regulator* (Appendix B,
+:mod:`drake_grasp.regulators`): a convex quadratic along that coordinate with
+the same current value and the same minimum as the behaviour's metric, whose
+slope is the gradient the controller descends. A behaviour is known to the
+composition, the systems and the Diagram builders by a :class:`NamedBehaviour`:
+a key (``"fc"``, ``"mc"``: the ports ``error_fc``, ``gradient_mc``, ... and
+the reported ``epsilon_fc``, ``activation_fc``), a name and its evaluation
+``evaluate(obj, psi, task_wrench, floor, reference) -> RegulatorOutput``.
+The composition (Luce's rule, Eq 32–36) is :mod:`drake_grasp.composition`.
 
 Corrections to the printed equations (each also noted where it is used):
 
@@ -12,10 +18,8 @@ Corrections to the printed equations (each also noted where it is used):
   ``psi_k = atan2(A, B)``; with ``tan^-1(A/B)`` the quadrant is lost.
 * Eq 21: ``theta_k* = -atan2(A, B)``. The printed ``-tan^-1(A/B)`` is the
   *maximum* whenever ``B < 0`` (condition (B) fails there).
-* Eq 22 / 24 / 28 / 31: the floor of the denominator must keep the sign,
-  ``sign(d) max(eps, |d|)``, and ``d = theta_k - theta_k*`` is wrapped to
-  (-pi, pi]; the printed ``max(eps, theta_k - theta_k*)`` turns every
-  negative difference into ``+eps`` and reverses the descent.
+* Eq 22 / 24 / 28 / 31: the floor of the denominator keeps the sign
+  (:mod:`drake_grasp.regulators`).
 * Eq 23: the amplitude is ``(A^2 + B^2)^(1/2)``, not ``A^2 + B^2``;
   ``A_phi = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)`` (printed with
   ``t_mz`` and without the ``1/n``) and ``B_phi = -(2/n)(t_fx cos theta_k +
@@ -33,114 +37,46 @@ Corrections to the printed equations (each also noted where it is used):
 * Eq 28, 31 in space: one slope ``2 (eps - eps*)/(psi - psi*)`` per
   coordinate diverges where a coordinate's difference vanishes but the
   excess does not (facets around a pole); the slope is the 2-D Appendix B
-  regulator :func:`metric_quadratic_regulator_gradient` (Eq 28 in the plane).
-* Eq 51: the quadratic is ``a (theta - theta_k*)^2 + eps*``; the printed form
-  drops the square (its slope, Eq 22, is right); :func:`quadratic_regulator_value`.
-* App D: ``|grad A0| = A0 A1 (K0^2 + K1^2)^(1/2)`` and
-  ``sigma = (K0^2 + K1^2)^(1/2) / 4`` are non-negative (printed with a minus
-  sign, and Eq 58 as ``sigma^2 = |grad A0|``); the final ``b0 = -2 r sigma``,
-  ``K0 = 4 sigma cos(theta)``, ``K1 = -4 sigma sin(theta)`` are right and are
-  what :class:`LuceParameters` uses.
+  regulator :func:`~drake_grasp.regulators.metric_quadratic_regulator_gradient`
+  (Eq 28 in the plane).
 
 Every function is scalar-generic; the regulators' sinusoidal and quadratic
 structure is derived from the generic gradient and Hessian of Eq 11–15.
+The names of :mod:`drake_grasp.regulators` and :mod:`drake_grasp.composition`
+are also importable from here.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
-from .scalar import dot_last, float_values, hypot, logistic, norm_floor, signed_floor, stack_last, sum_contacts
+from .composition import (  # noqa: F401 - re-exported for the callers of this module
+    COMPOSITIONS,
+    ExactSlopeLuceComposition,
+    GradientWeightedLuceComposition,
+    LuceComposition,
+    LuceParameters,
+    composite_gradient,
+    control_step,
+    luce_activations,
+    luce_rule,
+    make_composition,
+    unmodelled_slope_share,
+)
+from .regulators import (  # noqa: F401 - re-exported for the callers of this module
+    DEFAULT_DENOMINATOR_FLOOR,
+    RegulatorOutput,
+    metric_quadratic_regulator_gradient,
+    quadratic_regulator_gradient,
+    quadratic_regulator_value,
+    sinusoid_regulator,
+)
+from .scalar import dot_last, float_values, hypot, stack_last, sum_contacts
 from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
 from .wrench import facet_frame, facet_surface_coordinates, facet_wrench
-
-#: Default floor of the regulator denominator (rad), Eq 22.
-DEFAULT_DENOMINATOR_FLOOR = 1e-6
-
-
-@dataclass
-class RegulatorOutput:
-    """One behaviour evaluated at a contact configuration.
-
-    Attributes:
-        error: (...) the behaviour's sufficiency metric (Eq 17 or Eq 26).
-        gradient: (..., n, d) the quadratic regulator's slope at each
-            coordinate (Eq 22, 24, 28, 31).
-        target: (..., n, d) the minimizer ``psi_k*`` of the metric along each
-            coordinate, others fixed (Eq 21, 27, 30).
-        delta: (..., n, d) ``psi_k - psi_k*`` wrapped to (-pi, pi].
-        excess: (..., n, d) ``epsilon - epsilon_k*`` (>= 0).
-    """
-
-    error: np.ndarray
-    gradient: np.ndarray
-    target: np.ndarray
-    delta: np.ndarray
-    excess: np.ndarray
-
-    @property
-    def minimum(self):
-        """``epsilon_k*``: the metric at each coordinate's minimizer."""
-        return np.asarray(self.error)[..., None, None] - self.excess
-
-
-def quadratic_regulator_gradient(excess, delta, floor: float = DEFAULT_DENOMINATOR_FLOOR):
-    """Appendix B, Eq 22: slope ``2 (eps - eps*) / (psi_k - psi_k*)`` of the quadratic regulator.
-
-    The quadratic ``a (psi - psi*)^2 + eps*`` with ``a = (eps - eps*)/(psi_k - psi*)^2``
-    (Eq 48–50; Eq 51 drops the square) has this slope at ``psi_k``. The
-    denominator is floored with its sign kept (see :func:`~drake_grasp.scalar.signed_floor`).
-    """
-    return 2.0 * excess / signed_floor(delta, floor)
-
-
-def quadratic_regulator_value(offset, excess, delta, minimum, floor: float = DEFAULT_DENOMINATOR_FLOOR):
-    """Appendix B, Eq 51 (corrected): the quadratic regulator's value at ``psi``.
-
-    ``f(psi) = a (psi - psi_k*)^2 + eps*`` with Eq 48's ``a = (eps - eps*)/(psi_k - psi_k*)^2``,
-    i.e. ``eps* + (eps - eps*) ((psi - psi_k*)/(psi_k - psi_k*))^2``. The printed
-    Eq 51, ``a (psi - psi_k*) + eps*``, drops the square: it is not the quadratic
-    of Eq 48–50 and has no minimum at ``psi_k*``. The slope of this ``f`` at
-    ``psi_k`` is Eq 22 (:func:`quadratic_regulator_gradient`).
-
-    Args:
-        offset: ``psi - psi_k*`` (any shape and scalar type).
-        excess: ``eps - eps*`` at the current ``psi_k``.
-        delta: ``psi_k - psi_k*`` (floored with its sign, as in Eq 22).
-        minimum: ``eps*``.
-    """
-    ratio = offset / signed_floor(delta, floor)
-    return minimum + excess * ratio * ratio
-
-
-def sinusoid_regulator(a, b, cos_angle, sin_angle, angle, floor: float = DEFAULT_DENOMINATOR_FLOOR,
-                       amplitude=None):
-    """The quadratic regulator of a coordinate along which the metric is a sinusoid.
-
-    With the other coordinates fixed, ``d eps / d x = A cos x + B sin x =
-    R sin(x - x*)`` (Eq 20, 23) and ``d2 eps / dx2 = B cos x - A sin x =
-    R cos(x - x*)``, ``R = (A^2 + B^2)^(1/2)``. Hence, without branches,
-    ``x - x* = atan2(slope, curvature)`` is the difference to the *minimum*
-    (Eq 21 with the correct quadrant: condition (B) holds at ``x*``),
-    ``eps - eps* = R (1 - cos(x - x*)) = 2 R sin^2((x - x*)/2)`` and the
-    regulator slope is Eq 22 / 24. ``amplitude`` may pass ``R`` if known.
-    (The half-angle form is exactly zero at the minimum, so the step
-    vanishes at an equilibrium; ``R - curvature`` would leave a rounding
-    residue of about 1e-16 R there.)
-
-    Returns:
-        ``(gradient, target, delta, excess)``, each with the shape of ``angle``.
-    """
-    slope = a * cos_angle + b * sin_angle
-    curvature = b * cos_angle - a * sin_angle
-    delta = np.arctan2(slope, curvature)
-    half = np.sin(0.5 * delta)
-    amplitude = hypot(a, b) if amplitude is None else amplitude
-    excess = (2.0 * amplitude) * (half * half)
-    return quadratic_regulator_gradient(excess, delta, floor), angle - delta, delta, excess
 
 
 def _bias_rows(task_wrench, rows):
@@ -310,35 +246,6 @@ def _wrapped(angle):
     return np.arctan2(np.sin(angle), np.cos(angle))
 
 
-def metric_quadratic_regulator_gradient(excess, delta, metric, floor: float = DEFAULT_DENOMINATOR_FLOOR):
-    """Appendix B in several coordinates: the slope of ``eps* + a (psi - psi*)^T M (psi - psi*)``.
-
-    The three conditions of Appendix B (the value ``eps`` at ``psi_k``, the
-    value ``eps*`` at ``psi_k*``, zero slope there) fix
-    ``a = (eps - eps*) / (Delta^T M Delta)`` for a quadratic of shape ``M``;
-    its slope at ``psi_k`` is ``2 (eps - eps*) M Delta / (Delta^T M Delta)``
-    (Eq 28 and 31 together). With one coordinate this is Eq 22 / 28
-    exactly. ``Delta`` is floored in norm (:func:`~drake_grasp.scalar.norm_floor`);
-    where ``Delta^T M Delta`` vanishes the slope is zero.
-
-    Args:
-        excess: (..., n) ``eps - eps*``.
-        delta: (..., n, d) ``psi_k - psi_k*``.
-        metric: (..., n, d, d) symmetric positive semi-definite ``M``.
-    """
-    delta = norm_floor(delta, floor)
-    d = delta.shape[-1]
-    m_delta = stack_last([sum(metric[..., a, b] * delta[..., b] for b in range(d)) for a in range(d)])
-    quadratic = sum(delta[..., a] * m_delta[..., a] for a in range(d))
-    scale = 2.0 * excess
-    if np.asarray(quadratic).dtype != object:
-        positive = quadratic > 0.0
-        scale = np.where(positive, scale, 0.0) / np.where(positive, quadratic, 1.0)
-    else:
-        scale = scale / quadratic
-    return np.asarray(scale)[..., None] * m_delta
-
-
 def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
                            reference=None) -> RegulatorOutput:
     """The moment-closure behaviour on a solid (Eq 25–31), ``psi = (theta, phi)``.
@@ -418,281 +325,112 @@ def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMIN
 
 
 # ----------------------------------------------------------------------------
-# Composition (Eq 32–36, Appendix D) and the controller (Eq 37).
+# The named behaviours and one control step of their composition (Eq 37).
 
 
 @dataclass(frozen=True)
-class LuceParameters:
-    """The switching surface of two behaviours in the error plane (§3.1.4, App D).
+class NamedBehaviour:
+    """A behaviour as the composition, the systems and the Diagram builders know it.
 
     Attributes:
-        r: length of the perpendicular constructor of the switching line.
-        theta: orientation of the perpendicular constructor, rad.
-        sigma: gradient magnitude of the activation at the switching line.
-
-    The published values are ``r = 0.01, theta = 0, sigma = 500``.
+        key: short name; the ports ``error_<key>`` / ``gradient_<key>`` of the
+            composition system and the reported ``epsilon_<key>``,
+            ``activation_<key>`` (``"fc"``, ``"mc"``).
+        name: the behaviour's name (of its system in a Diagram).
+        evaluate: ``evaluate(obj, psi, task_wrench, floor, reference) -> RegulatorOutput``
+            (Eq 17–31 for the two wrench-closure behaviours).
     """
 
-    r: float = 0.01
-    theta: float = 0.0
-    sigma: float = 500.0
+    key: str
+    name: str
+    evaluate: Callable[..., RegulatorOutput]
 
-    def __post_init__(self):
-        for name in ("r", "theta", "sigma"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"Luce parameter {name} must be a finite number, got {value!r}")
-        if self.sigma <= 0:
-            raise ValueError(f"Luce parameter sigma must be positive, got {self.sigma}")
-        if self.r < 0:
-            raise ValueError(f"Luce parameter r must be non-negative, got {self.r}")
-
-    def coefficients(self):
-        """``(K0, K1, b0, b1)`` of ``gamma_0 = K0 eps_0 + b0``, ``gamma_1 = K1 eps_1 + b1`` (App D).
-
-        ``b0 = -2 r sigma``, ``b1 = -b0``, ``K0 = 4 sigma cos(theta)``,
-        ``K1 = -4 sigma sin(theta)``: the line ``A0 = A1 = 1/2`` is
-        ``cos(theta) eps_0 + sin(theta) eps_1 = r`` and ``|grad A0| = sigma`` on it.
-        """
-        b0 = -2.0 * self.r * self.sigma
-        return 4.0 * self.sigma * math.cos(self.theta), -4.0 * self.sigma * math.sin(self.theta), b0, -b0
+    def __call__(self, obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                 reference=None) -> RegulatorOutput:
+        return self.evaluate(obj, psi, task_wrench, floor, reference)
 
 
-def luce_rule(gammas):
-    """Eq 32: ``A_i = exp(gamma_i) / sum_j exp(gamma_j)`` over the last axis (float arrays)."""
-    gammas = np.asarray(gammas, dtype=float)
-    shifted = np.exp(gammas - gammas.max(axis=-1, keepdims=True))
-    return shifted / shifted.sum(axis=-1, keepdims=True)
+def force_closure_of(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                     reference=None) -> RegulatorOutput:
+    """:func:`force_closure` in the behaviour signature: its first-harmonic model (Eq 16) is the
+    same for every object and needs no facets, so ``obj`` and ``reference`` are not used."""
+    return force_closure(psi, task_wrench, floor)
 
 
-class LuceComposition:
-    """The published composition: Luce's rule on the error plane (Eq 32–35, App D).
-
-    ``gamma_FC = K0 eps_FC + b0``, ``gamma_MC = K1 eps_MC + b1`` and
-    ``A_FC = e^(gamma_FC - gamma_MC) / (1 + e^(gamma_FC - gamma_MC))``
-    (Eq 34, evaluated without overflow), ``A_MC = 1 - A_FC`` (Eq 35).
-    """
-
-    name = "published"
-
-    def __init__(self, parameters: LuceParameters = LuceParameters()):
-        self.parameters = parameters
-        self._k0, self._k1, self._b0, self._b1 = parameters.coefficients()
-
-    def switching_value(self, error_fc, error_mc):
-        """``gamma_FC - gamma_MC``: positive where force closure dominates."""
-        return (self._k0 * error_fc + self._b0) - (self._k1 * error_mc + self._b1)
-
-    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None):
-        """``(A_FC, A_MC)``, each with the shape of the errors (Eq 34–35)."""
-        a_fc = logistic(self.switching_value(error_fc, error_mc))
-        return a_fc, 1.0 - a_fc
-
-    def to_dict(self) -> dict:
-        return {"variant": self.name, "r": self.parameters.r, "theta": self.parameters.theta,
-                "sigma": self.parameters.sigma}
+FORCE_CLOSURE = NamedBehaviour("fc", "force_closure", force_closure_of)
+MOMENT_CLOSURE = NamedBehaviour("mc", "moment_closure", moment_closure)
+#: The wrench-closure behaviours, in the order of their gains (App D) and reports.
+WRENCH_CLOSURE_BEHAVIOURS = (FORCE_CLOSURE, MOMENT_CLOSURE)
 
 
-class GradientWeightedLuceComposition(LuceComposition):
-    """A gradient-weighted composition (not in the paper; opt-in as ``"gradient_weighted"``).
-
-    Luce's rule with each behaviour's strength weighted by the magnitude of
-    its regulator gradient, ``A_i ∝ |g_i| e^(gamma_i)``: the paper's §1.1
-    weighs "the local gradient of the performance indices, and the ability of
-    the robot to address each gradient", and a behaviour with nothing left to
-    correct should not hold the activation. With the published surface, a
-    contact configuration in which force closure is switched off while the
-    moment-closure model has no gradient (the circle: every tangent-line
-    moment is zero) stalls at ``eps_FC ~ r``; weighted, force closure keeps
-    the activation there and converges. Where both gradients vanish the
-    published activation is used. Near a moment-closure minimum ``|g_MC|``
-    vanishes while ``|g_FC|`` does not, so force closure takes the
-    activation back and the two behaviours negotiate: on the catalog this
-    takes 2 to 4 times the published number of steps. The improved variant
-    is :class:`ExactSlopeLuceComposition`.
-    """
-
-    name = "gradient_weighted"
-
-    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None):
-        if gradient_fc is None or gradient_mc is None:
-            raise ValueError("the gradient-weighted composition needs both behaviours' gradients")
-        switching = self.switching_value(error_fc, error_mc)
-        norm_fc = np.sqrt(_sum_squares(gradient_fc))
-        norm_mc = np.sqrt(_sum_squares(gradient_mc))
-        # A_FC = logistic(switching + log(|g_FC| / |g_MC|)), written without logs.
-        weighted_fc = norm_fc * logistic(switching)
-        weighted_mc = norm_mc * (1.0 - logistic(switching))
-        total = weighted_fc + weighted_mc
-        published = logistic(switching)
-        if np.asarray(total).dtype != object:
-            total = np.asarray(total, dtype=float)
-            safe = np.where(total > 0.0, total, 1.0)
-            a_fc = np.where(total > 0.0, weighted_fc / safe, published)
-        else:
-            a_fc = weighted_fc / total
-        return a_fc, 1.0 - a_fc
-
-
-def _sum_squares(gradient):
-    g = np.asarray(gradient)
-    g = g.reshape(g.shape[:-2] + (-1,))
-    return dot_last(g, g)
-
-
-def unmodelled_slope_share(obj, psi, task_wrench, reference=None):
-    """The share of the exact metric's slope that the moment-closure model cannot see.
-
-    With ``g_S`` the gradient of the exact ``epsilon_S`` (Eq 10-12 with the
-    exact wrench, Eq 6) and ``g_MC`` the gradient of the moment-closure
-    metric (Eq 26, each contact on its facet, Eq 25), ``u = g_S - g_MC`` is
-    the part of the real slope the local planar model misses -- the facet
-    model holds the contact force constant, so on a curved surface it
-    misses the change of the normal -- and
-    ``share = |u|^2 / (|u|^2 + |g_MC|^2)`` (0 where both vanish), shape (...).
-
-    On a polygon the facet model *is* the exact wrench of a contact on its
-    face, so ``u = 0`` and the share is 0 (returned without evaluating the
-    models). On the circle every tangent-line moment is zero, so
-    ``g_MC = 0`` while ``g_S`` is the first-harmonic gradient (Eq 18): the
-    share is 1 wherever the real surface still slopes.
-
-    Args:
-        obj: the object.
-        psi: (..., n, d) contact coordinates (solids: the facet model of
-            :func:`~drake_grasp.wrench.facet_model_wrench` in space; on a
-            polyhedron ``u = 0`` and the share is 0, on the sphere it is 1
-            wherever the real surface still slopes, as on the circle).
-        task_wrench: the task bias ``t``.
-        reference: optional float angles for the choice of facets.
-    """
-    from .sufficiency import residual as _residual, sufficiency_gradient as _gradient
-    from .scalar import try_float_values
-    from .wrench import exact_wrench, facet_model_wrench
-
-    psi = np.asarray(psi)
-    shape = psi.shape[:-2]
-    if obj.facet_model_is_exact:
-        return np.zeros(shape)
-    exact = exact_wrench(obj, psi, reference)
-    facet = facet_model_wrench(obj, psi, reference)
-    g_exact = _gradient(exact.G, _residual(exact.w, task_wrench))
-    g_facet = _gradient(facet.G, _residual(facet.w, task_wrench))
-    unseen = _sum_squares(g_exact - g_facet)
-    seen = _sum_squares(g_facet)
-    total = unseen + seen
-    if np.asarray(total).dtype != object:
-        total = np.asarray(total, dtype=float)
-        return np.where(total > 0.0, unseen / np.where(total > 0.0, total, 1.0), 0.0)
-    values = try_float_values(total)
-    if values is None or np.all(values > 0.0):
-        return unseen / total
-    if np.all(values == 0.0):
-        return np.zeros(shape)
-    out = np.asarray(unseen / np.where(values > 0.0, total, 1.0), dtype=object)
-    out[values == 0.0] = 0.0
-    return out
-
-
-class ExactSlopeLuceComposition(LuceComposition):
-    """The improved composition (not in the paper; opt-in as ``"improved"``).
-
-    Luce's rule as published (Eq 34-35) decides between the behaviours; the
-    moment-closure share is then handed back to force closure in proportion
-    to the part of the exact metric's slope that the moment-closure model
-    cannot see (:func:`unmodelled_slope_share`):
-    ``A_FC = A_FC^pub + (1 - A_FC^pub) share``, ``A_MC = 1 - A_FC``.
-
-    Why. Moment closure refines a grasp on the contacts' *facets* (§3.1.3).
-    On a curved surface its tangent-line model holds the contact force
-    constant, so once the published surface switches force closure off
-    (``eps_FC`` below ``r``) nothing removes the remaining force error: on
-    the circle every trial stalls at ``eps_S`` of about 0.007. The slope
-    that the exact wrench shows there (the contact normal and its rate of
-    change, both local) and the facet model does not is what force
-    closure's model describes. On every polygon the share is 0 and this
-    composition *is* the published one: same activations, same
-    trajectories. Unlike :class:`GradientWeightedLuceComposition` it never
-    hands the activation back near a moment-closure minimum of a polygon,
-    so the behaviours do not negotiate.
-
-    It needs the contact configuration, ``configuration=(obj, psi, task,
-    reference)``, which :func:`wrench_closure_step` and the composition
-    system pass when ``needs_configuration`` is set.
-    """
-
-    name = "improved"
-    needs_configuration = True
-
-    def activations(self, error_fc, error_mc, gradient_fc=None, gradient_mc=None, configuration=None):
-        if configuration is None:
-            raise ValueError("the exact-slope composition needs the contact configuration "
-                             "(obj, psi, task, reference)")
-        published = logistic(self.switching_value(error_fc, error_mc))
-        share = unmodelled_slope_share(*configuration)
-        a_fc = published + (1.0 - published) * share
-        return a_fc, 1.0 - a_fc
-
-
-COMPOSITIONS = {"published": LuceComposition, "improved": ExactSlopeLuceComposition,
-                "gradient_weighted": GradientWeightedLuceComposition}
-
-
-def make_composition(variant: str = "published", parameters: LuceParameters = LuceParameters()):
-    """The composition called ``variant``: ``"published"`` (Eq 32-35), ``"improved"``
-    (:class:`ExactSlopeLuceComposition`) or ``"gradient_weighted"``."""
-    try:
-        return COMPOSITIONS[variant](parameters)
-    except KeyError:
-        raise ValueError(f"unknown composition variant {variant!r}; choose from "
-                         f"{', '.join(COMPOSITIONS)}") from None
-
-
-def composite_gradient(activation_fc, gradient_fc, gradient_mc):
-    """Eq 36: ``A_FC d eps_FC/d psi_k + A_MC d eps_MC/d psi_k`` with ``A_MC = 1 - A_FC``."""
-    a = np.asarray(activation_fc)[..., None, None]
-    return a * gradient_fc + (1.0 - a) * gradient_mc
-
-
-def control_step(gradient, gain: float):
-    """Eq 37: ``Delta psi_k = -K_WC d eps / d psi_k``."""
-    return -gain * np.asarray(gradient)
+def behaviour_index(behaviours, key: str) -> int:
+    """The position of the behaviour called ``key`` among ``behaviours`` (``ValueError`` if absent)."""
+    for index, behaviour in enumerate(behaviours):
+        if behaviour.key == key:
+            return index
+    raise ValueError(f"no behaviour {key!r} among {', '.join(b.key for b in behaviours)}")
 
 
 @dataclass
 class WrenchClosureStep:
-    """Everything one control step computes (Eq 17–37)."""
+    """Everything one control step computes (Eq 17–37), per behaviour.
 
-    force_closure: RegulatorOutput
-    moment_closure: RegulatorOutput
-    activation_fc: np.ndarray
+    Attributes:
+        behaviours: the :class:`NamedBehaviour` of each entry below.
+        outputs: each behaviour's :class:`~drake_grasp.regulators.RegulatorOutput`.
+        activations: each behaviour's activation (Eq 32–35), shape (...).
+        gradient: (..., n, d) the composite gradient (Eq 36).
+        step: (..., n, d) the change of the contact coordinates (Eq 37).
+    """
+
+    behaviours: tuple
+    outputs: tuple
+    activations: list
     gradient: np.ndarray
     step: np.ndarray
 
+    def output(self, key: str) -> RegulatorOutput:
+        return self.outputs[behaviour_index(self.behaviours, key)]
+
+    def activation(self, key: str):
+        return self.activations[behaviour_index(self.behaviours, key)]
+
+    @property
+    def force_closure(self) -> RegulatorOutput:
+        return self.output("fc")
+
+    @property
+    def moment_closure(self) -> RegulatorOutput:
+        return self.output("mc")
+
+    @property
+    def activation_fc(self):
+        return self.activation("fc")
+
     @property
     def activation_mc(self):
-        return 1.0 - self.activation_fc
+        return self.activation("mc")
 
 
 def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
-                        floor: float = DEFAULT_DENOMINATOR_FLOOR, reference=None) -> WrenchClosureStep:
-    """One control step of the wrench-closure composition: all n contacts once (Eq 37).
+                        floor: float = DEFAULT_DENOMINATOR_FLOOR, reference=None,
+                        behaviours=WRENCH_CLOSURE_BEHAVIOURS) -> WrenchClosureStep:
+    """One control step of the composition of ``behaviours``: all n contacts once (Eq 37).
 
     Args:
         obj: the object (its facets feed moment closure).
         psi: (..., n, d) contact coordinates.
         task_wrench: task bias ``t``.
         gain: ``K_WC`` (> 0).
-        composition: a :class:`LuceComposition` (or the improved variant).
+        composition: a :class:`~drake_grasp.composition.LuceComposition` (or a variant).
         floor: denominator floor of the regulators.
         reference: optional float angles for the moment-closure face choice.
+        behaviours: the :class:`NamedBehaviour` s composed (default: force and moment closure).
     """
-    fc = force_closure(psi, task_wrench, floor)
-    mc = moment_closure(obj, psi, task_wrench, floor, reference)
-    if getattr(composition, "needs_configuration", False):
-        a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient,
-                                          configuration=(obj, psi, task_wrench, reference))
-    else:
-        a_fc, _ = composition.activations(fc.error, mc.error, fc.gradient, mc.gradient)
-    gradient = composite_gradient(a_fc, fc.gradient, mc.gradient)
-    return WrenchClosureStep(fc, mc, a_fc, gradient, control_step(gradient, gain))
+    outputs = tuple(behaviour(obj, psi, task_wrench, floor, reference) for behaviour in behaviours)
+    errors = [output.error for output in outputs]
+    gradients = [output.gradient for output in outputs]
+    extra = {"configuration": (obj, psi, task_wrench, reference)} if composition.needs_configuration else {}
+    activations = composition.activations(errors, gradients, **extra)
+    gradient = composite_gradient(activations, gradients)
+    return WrenchClosureStep(tuple(behaviours), outputs, activations, gradient, control_step(gradient, gain))

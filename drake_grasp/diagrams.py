@@ -1,10 +1,10 @@
 """Builders of the grasp-estimator Diagram (Fig 14, the wrench-closure branch).
 
-``build_estimator_diagram`` wires the force-closure and moment-closure
-behaviours, the Luce composition and the contact-configuration integrator,
-with loggers of psi, epsilon_FC, epsilon_MC and the activations at every
-control step; ``simulate_estimator`` runs it with Drake's ``Simulator``
-until the integrator reports convergence.
+``build_estimator_diagram`` wires the behaviours (force closure and moment
+closure), the Luce composition and the contact-configuration integrator,
+with loggers of psi, each behaviour's error (``error_fc``, ``error_mc``) and
+the activations at every control step; ``simulate_estimator`` runs it with
+Drake's ``Simulator`` until the integrator reports convergence.
 
 ``add_wrench_closure`` adds the behaviours and the composition to any
 builder (e.g. the hand/arm Diagram) and returns their ports.
@@ -19,31 +19,40 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from .behaviours import WRENCH_CLOSURE_BEHAVIOURS
 from .estimation import EstimateResult, EstimatorParameters, Trajectory, contact_configuration, contact_faces
 from .sufficiency import sufficiency
-from .systems import (
-    ContactConfigurationIntegrator,
-    ForceClosureBehaviour,
-    LuceCompositionSystem,
-    MomentClosureBehaviour,
-)
+from .systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem
 from .wrench import exact_wrench
 
 
 @dataclass
 class WrenchClosureSystems:
-    """The behaviour systems added by :func:`add_wrench_closure`."""
+    """The systems added by :func:`add_wrench_closure`.
 
-    force_closure: object
-    moment_closure: object
+    Attributes:
+        behaviours: the behaviour systems by key (``"fc"``, ``"mc"``), in order.
+        composition: the composition system.
+        task_wrench: the source of the task bias.
+    """
+
+    behaviours: dict
     composition: object
     task_wrench: object
 
     @property
+    def force_closure(self):
+        return self.behaviours["fc"]
+
+    @property
+    def moment_closure(self):
+        return self.behaviours["mc"]
+
+    @property
     def psi_inputs(self):
-        """The ``psi`` input ports to connect: force and moment closure, and the
-        composition's when it needs the configuration (the improved variant)."""
-        ports = (self.force_closure.GetInputPort("psi"), self.moment_closure.GetInputPort("psi"))
+        """The ``psi`` input ports to connect: every behaviour's, and the composition's when it
+        needs the configuration (the improved variant)."""
+        ports = tuple(system.GetInputPort("psi") for system in self.behaviours.values())
         if self.composition.HasInputPort("psi"):
             ports += (self.composition.GetInputPort("psi"),)
         return ports
@@ -53,28 +62,33 @@ class WrenchClosureSystems:
         return self.composition.GetOutputPort("gradient")
 
 
-def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int,
-                       parameters: EstimatorParameters, reference=None) -> WrenchClosureSystems:
-    """Add FC, MC, the composition and a task-wrench source to ``builder``.
+def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
+                       reference=None, behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None) -> WrenchClosureSystems:
+    """Add the behaviours (force and moment closure), their composition and a task-wrench source
+    to ``builder``.
 
-    The caller connects a contact configuration to ``psi_inputs`` and uses
-    ``gradient_output``.
+    Each behaviour is a :class:`~drake_grasp.systems.BehaviourSystem` named after it
+    (``force_closure``, ``moment_closure``) whose ``error`` and ``gradient`` feed the
+    composition's ``error_<key>`` and ``gradient_<key>``; ``gains`` (one ``(K_i, b_i)`` per
+    behaviour) replace the two of ``parameters.luce`` (:class:`~drake_grasp.composition.LuceComposition`).
+    The caller connects a contact configuration to ``psi_inputs`` and uses ``gradient_output``.
     """
     d, m = obj.coordinate_dim, obj.wrench_dim
     task = builder.AddNamedSystem("task_wrench", ConstantVectorSource(parameters.task_wrench_for(obj)))
-    fc = builder.AddNamedSystem("force_closure", ForceClosureBehaviour(num_contacts, d, m, parameters.floor))
-    mc = builder.AddNamedSystem("moment_closure",
-                                MomentClosureBehaviour(obj, num_contacts, parameters.floor, reference))
+    systems = {behaviour.key: builder.AddNamedSystem(
+        behaviour.name, BehaviourSystem(behaviour, obj, num_contacts, parameters.floor, reference, d, m))
+        for behaviour in behaviours}
     composition = builder.AddNamedSystem(
         "wrench_closure_composition",
-        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference))
+        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference, behaviours,
+                              gains))
     if composition.HasInputPort("task_wrench"):
         builder.Connect(task.get_output_port(), composition.GetInputPort("task_wrench"))
-    for behaviour, suffix in ((fc, "fc"), (mc, "mc")):
-        builder.Connect(task.get_output_port(), behaviour.GetInputPort("task_wrench"))
-        builder.Connect(behaviour.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{suffix}"))
-        builder.Connect(behaviour.GetOutputPort("error"), composition.GetInputPort(f"error_{suffix}"))
-    return WrenchClosureSystems(fc, mc, composition, task)
+    for key, system in systems.items():
+        builder.Connect(task.get_output_port(), system.GetInputPort("task_wrench"))
+        builder.Connect(system.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{key}"))
+        builder.Connect(system.GetOutputPort("error"), composition.GetInputPort(f"error_{key}"))
+    return WrenchClosureSystems(systems, composition, task)
 
 
 @dataclass
@@ -124,12 +138,9 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
     builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
     loggers = {}
     if with_loggers:
-        sources = {
-            "psi": integrator.GetOutputPort("psi"),
-            "error_fc": systems.force_closure.GetOutputPort("error"),
-            "error_mc": systems.moment_closure.GetOutputPort("error"),
-            "activations": systems.composition.GetOutputPort("activations"),
-        }
+        sources = {"psi": integrator.GetOutputPort("psi")}
+        sources.update({f"error_{key}": system.GetOutputPort("error") for key, system in systems.behaviours.items()})
+        sources["activations"] = systems.composition.GetOutputPort("activations")
         for name, port in sources.items():
             logger = LogVectorOutput(port, builder, publish_period=period)
             logger.set_name(f"log_{name}")
@@ -143,7 +154,7 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
                        period: float = 1.0) -> EstimateResult:
     """Run the estimator Diagram with ``Simulator`` until convergence or the step cap.
 
-    Returns the same :class:`~drake_grasp.estimator.EstimateResult` as
+    Returns the same :class:`~drake_grasp.estimation.EstimateResult` as
     :func:`drake_grasp.estimator.estimate`, with the logged trajectory.
     """
     parameters = parameters or EstimatorParameters()
@@ -164,16 +175,18 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     simulator.Initialize()
     simulator.AdvanceTo(period * (parameters.max_steps + 1))
     steps, converged = status_port.Eval(integrator_context)
-    n, d = handles.systems.force_closure.num_contacts, obj.coordinate_dim
+    n, d = integrator.num_contacts, obj.coordinate_dim
     psi_final = integrator.GetOutputPort("psi").Eval(integrator_context).reshape(n, d)
     logs = handles.logs(root)
-    fc_context = handles.systems.force_closure.GetMyContextFromRoot(root)
-    mc_context = handles.systems.moment_closure.GetMyContextFromRoot(root)
-    composition_context = handles.systems.composition.GetMyContextFromRoot(root)
     task = handles.parameters.task_wrench_for(obj)
+    keys = tuple(handles.systems.behaviours)
     psi_log = logs["psi"][1].T.reshape(-1, n, d)
-    trajectory = Trajectory(psi_log, logs["error_fc"][1][0], logs["error_mc"][1][0],
-                            logs["activations"][1][0])
+    trajectory = Trajectory(psi_log, np.stack([logs[f"error_{key}"][1][0] for key in keys], axis=-1),
+                            logs["activations"][1].T, keys)
+
+    def final(system, port):
+        return system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(root))
+
     return EstimateResult(
         object_name=obj.name,
         psi_initial=contact_configuration(obj, theta0),
@@ -181,11 +194,10 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
         steps=np.asarray(int(steps)),
         converged=np.asarray(bool(converged > 0.5)),
         epsilon=np.asarray(sufficiency(exact_wrench(obj, psi_final[None]).w, task)[0]),
-        epsilon_fc=np.asarray(handles.systems.force_closure.GetOutputPort("error").Eval(fc_context)[0]),
-        epsilon_mc=np.asarray(handles.systems.moment_closure.GetOutputPort("error").Eval(mc_context)[0]),
-        activation_fc=np.asarray(
-            handles.systems.composition.GetOutputPort("activations").Eval(composition_context)[0]),
+        errors=np.array([final(system, "error")[0] for system in handles.systems.behaviours.values()]),
+        activations=np.asarray(final(handles.systems.composition, "activations")),
         faces=contact_faces(obj, psi_final),
         parameters=parameters,
         trajectory=trajectory,
+        keys=keys,
     )

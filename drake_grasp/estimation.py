@@ -3,7 +3,9 @@
 :class:`EstimatorParameters` configure a run (the gain ``K_WC`` of Eq 37, the
 stopping rule, the switching surface of Luce's rule, the composition and the
 task bias); :func:`contact_configuration` validates initial coordinates;
-:class:`EstimateResult` and :class:`Trajectory` hold what a run found. The
+:class:`EstimateResult` and :class:`Trajectory` hold what a run found, with
+one error and one activation per behaviour (reported under the behaviours'
+keys: ``epsilon_fc``, ``activation_fc``, ...). The
 batched loop (:mod:`drake_grasp.estimator`) and the Diagram
 (:mod:`drake_grasp.diagrams`) both produce these, so the systems and the
 builders depend on this module and not on the loop.
@@ -16,7 +18,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .behaviours import DEFAULT_DENOMINATOR_FLOOR, LuceParameters, make_composition
+from .composition import LuceParameters, make_composition
+from .regulators import DEFAULT_DENOMINATOR_FLOOR
 from .scalar import TWO_PI
 from .solids import canonical_coordinates
 
@@ -134,18 +137,58 @@ def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None 
     return obj.random_coordinates(rng, shape)
 
 
+#: The keys of the behaviours a result reports, in order (force closure, moment closure).
+WRENCH_CLOSURE_KEYS = ("fc", "mc")
+
+
+class _PerBehaviour:
+    """Reads the per-behaviour arrays of a result (last axis, in the order of ``keys``) by key."""
+
+    keys: tuple
+
+    def _index(self, key: str) -> int:
+        if key not in self.keys:
+            raise ValueError(f"no behaviour {key!r} in this result (behaviours: {', '.join(self.keys)})")
+        return self.keys.index(key)
+
+
 @dataclass
-class Trajectory:
-    """Per-step record of a run: index 0 is the initial configuration."""
+class Trajectory(_PerBehaviour):
+    """Per-step record of a run: index 0 is the initial configuration.
 
-    psi: np.ndarray  # (steps + 1, ..., n, d)
-    error_fc: np.ndarray  # (steps + 1, ...)
-    error_mc: np.ndarray
-    activation_fc: np.ndarray
+    Attributes:
+        psi: (steps + 1, ..., n, d) contact coordinates.
+        errors: (steps + 1, ..., B) each behaviour's error (Eq 17, Eq 26).
+        activations: (steps + 1, ..., B) each behaviour's activation (Eq 34–35).
+        keys: the behaviours' keys, in the order of the last axis.
+    """
+
+    psi: np.ndarray
+    errors: np.ndarray
+    activations: np.ndarray
+    keys: tuple = WRENCH_CLOSURE_KEYS
+
+    def error(self, key: str) -> np.ndarray:
+        return self.errors[..., self._index(key)]
+
+    def activation(self, key: str) -> np.ndarray:
+        return self.activations[..., self._index(key)]
+
+    @property
+    def error_fc(self):
+        return self.error("fc")
+
+    @property
+    def error_mc(self):
+        return self.error("mc")
+
+    @property
+    def activation_fc(self):
+        return self.activation("fc")
 
 
 @dataclass
-class EstimateResult:
+class EstimateResult(_PerBehaviour):
     """The outcome of the estimator for one trial or a batch (leading axes).
 
     Angles in ``psi_final`` are the integrated coordinates (unwrapped);
@@ -153,6 +196,10 @@ class EstimateResult:
     integrated past a pole names the direction of ``(theta + pi, pi - phi)``:
     :attr:`theta_final` / :attr:`phi_final` give the same direction with
     ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.solids.canonical_coordinates`).
+
+    ``errors`` and ``activations`` (..., B) hold each behaviour's final error
+    and activation, in the order of ``keys``; ``epsilon_fc``, ``epsilon_mc``
+    and ``activation_fc`` read them.
     """
 
     object_name: str
@@ -161,12 +208,24 @@ class EstimateResult:
     steps: np.ndarray
     converged: np.ndarray
     epsilon: np.ndarray  # exact epsilon_S (Eq 10 with the exact model)
-    epsilon_fc: np.ndarray
-    epsilon_mc: np.ndarray
-    activation_fc: np.ndarray
+    errors: np.ndarray
+    activations: np.ndarray
     faces: np.ndarray
     parameters: EstimatorParameters
     trajectory: Trajectory | None = None
+    keys: tuple = WRENCH_CLOSURE_KEYS
+
+    @property
+    def epsilon_fc(self):
+        return self.errors[..., self._index("fc")]
+
+    @property
+    def epsilon_mc(self):
+        return self.errors[..., self._index("mc")]
+
+    @property
+    def activation_fc(self):
+        return self.activations[..., self._index("fc")]
 
     @property
     def num_contacts(self) -> int:

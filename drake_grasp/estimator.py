@@ -109,6 +109,8 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
         trajectory = _trajectory_from_history(history, psi, final, trials)
     reshape = lambda a, extra=(): np.asarray(a).reshape(batch_shape + extra)
     n, d = psi.shape[-2:]
+    errors, activations = _per_behaviour(final)
+    count = len(final.behaviours)
     out = EstimateResult(
         object_name=obj.name,
         psi_initial=psi0,
@@ -116,38 +118,38 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
         steps=reshape(steps),
         converged=reshape(converged),
         epsilon=reshape(epsilon),
-        epsilon_fc=reshape(final.force_closure.error),
-        epsilon_mc=reshape(final.moment_closure.error),
-        activation_fc=reshape(final.activation_fc),
+        errors=reshape(errors, (count,)),
+        activations=reshape(activations, (count,)),
         faces=reshape(faces, (n,)),
         parameters=parameters,
         trajectory=trajectory,
+        keys=trajectory.keys if trajectory is not None else tuple(b.key for b in final.behaviours),
     )
     if trajectory is not None and not batch_shape:
-        out.trajectory = Trajectory(trajectory.psi[:, 0], trajectory.error_fc[:, 0],
-                                    trajectory.error_mc[:, 0], trajectory.activation_fc[:, 0])
+        out.trajectory = Trajectory(trajectory.psi[:, 0], trajectory.errors[:, 0], trajectory.activations[:, 0],
+                                    trajectory.keys)
     return out
+
+
+def _per_behaviour(step):
+    """``(errors, activations)`` of a control step, each (..., B) in the order of its behaviours."""
+    return (np.stack([output.error for output in step.outputs], axis=-1),
+            np.stack([np.asarray(a) for a in step.activations], axis=-1))
 
 
 def _trajectory_from_history(history, psi_final, final, trials):
     """Stack per-step records; a converged trial keeps its last values."""
     count = len(history) + 1
-    shape = psi_final.shape
-    psi = np.empty((count,) + shape)
-    error_fc = np.empty((count, trials))
-    error_mc = np.empty((count, trials))
-    activation = np.empty((count, trials))
-    last_fc = np.full(trials, np.nan)
-    last_mc = np.full(trials, np.nan)
-    last_a = np.full(trials, np.nan)
+    behaviours = len(final.behaviours)
+    psi = np.empty((count,) + psi_final.shape)
+    errors = np.empty((count, trials, behaviours))
+    activations = np.empty((count, trials, behaviours))
+    last_errors = np.full((trials, behaviours), np.nan)
+    last_activations = np.full((trials, behaviours), np.nan)
     for k, (psi_k, active, result) in enumerate(history):
         psi[k] = psi_k
-        last_fc[active] = result.force_closure.error
-        last_mc[active] = result.moment_closure.error
-        last_a[active] = result.activation_fc
-        error_fc[k], error_mc[k], activation[k] = last_fc, last_mc, last_a
+        last_errors[active], last_activations[active] = _per_behaviour(result)
+        errors[k], activations[k] = last_errors, last_activations
     psi[-1] = psi_final
-    error_fc[-1] = final.force_closure.error
-    error_mc[-1] = final.moment_closure.error
-    activation[-1] = final.activation_fc
-    return Trajectory(psi, error_fc, error_mc, activation)
+    errors[-1], activations[-1] = _per_behaviour(final)
+    return Trajectory(psi, errors, activations, tuple(b.key for b in final.behaviours))

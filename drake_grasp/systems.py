@@ -8,13 +8,15 @@ core (:mod:`drake_grasp.behaviours`); it never re-implements an equation.
 Ports (sizes: ``n`` contacts, ``d`` coordinates per contact, ``m`` wrench
 elements; contact vectors are the (n, d) arrays flattened row by row):
 
-* :class:`ForceClosureBehaviour_` / :class:`MomentClosureBehaviour_`:
+* :class:`BehaviourSystem_` (any :class:`~drake_grasp.behaviours.NamedBehaviour`),
+  and its two instances :class:`ForceClosureBehaviour_` / :class:`MomentClosureBehaviour_`:
   inputs ``psi`` (n d) and ``task_wrench`` (m); outputs ``gradient`` (n d,
   the regulator slopes of Eq 22 / Eq 28), ``error`` (1, Eq 17 / Eq 26) and
   ``target`` (n d, the minimizers psi_k*).
-* :class:`LuceCompositionSystem_`: inputs ``error_fc``, ``error_mc``,
-  ``gradient_fc``, ``gradient_mc``; outputs ``gradient`` (Eq 36) and
-  ``activations`` (2: A_FC, A_MC, Eq 34–35).
+* :class:`LuceCompositionSystem_`: inputs ``error_<key>`` and
+  ``gradient_<key>`` of each behaviour (``error_fc``, ``error_mc``,
+  ``gradient_fc``, ``gradient_mc``); outputs ``gradient`` (Eq 36) and
+  ``activations`` (one per behaviour: A_FC, A_MC, Eq 34–35).
 * :class:`ContactConfigurationIntegrator_`: discrete state psi; one periodic
   update is one control step (Eq 37) of all n contacts; input ``gradient``
   and an optional ``psi_measured`` (when connected, the step starts from the
@@ -29,72 +31,101 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .behaviours import (
-    DEFAULT_DENOMINATOR_FLOOR,
-    LuceParameters,
-    composite_gradient,
-    control_step,
-    force_closure,
-    make_composition,
-    moment_closure,
-)
+from .behaviours import FORCE_CLOSURE, MOMENT_CLOSURE, WRENCH_CLOSURE_BEHAVIOURS
+from .composition import LuceParameters, composite_gradient, control_step, make_composition
 from .estimation import EstimatorParameters
+from .regulators import DEFAULT_DENOMINATOR_FLOOR
 from .scalar import try_float_values
 
 #: Defaults of the integrator's gain and stopping rule: the estimator's.
 _ESTIMATOR_DEFAULTS = EstimatorParameters()
 
 
-def _declare_behaviour_ports(system, num_contacts, coordinate_dim, wrench_dim, evaluate):
-    """Ports shared by the behaviour systems; ``evaluate(psi, task)`` -> RegulatorOutput.
+@TemplateSystem.define("BehaviourSystem_")
+def BehaviourSystem_(T):
+    class Impl(LeafSystem_[T]):
+        """A behaviour (a :class:`~drake_grasp.behaviours.NamedBehaviour`) as a system.
 
-    The behaviour is evaluated once per context into a cache entry that the
-    three outputs read.
-    """
-    size = num_contacts * coordinate_dim
-    shape = (num_contacts, coordinate_dim)
-    system._psi_port = system.DeclareVectorInputPort("psi", size)
-    system._task_port = system.DeclareVectorInputPort("task_wrench", wrench_dim)
+        Inputs ``psi`` (n d) and ``task_wrench`` (m); outputs ``gradient`` (n d,
+        the regulator slopes), ``error`` (1) and ``target`` (n d, the
+        minimizers psi_k*). The behaviour is evaluated once per context into a
+        cache entry that the three outputs read.
 
-    def calc_cache(context, value):
-        psi = system._psi_port.Eval(context).reshape(shape)
-        value.set_value(evaluate(psi, system._task_port.Eval(context)))
+        Args:
+            behaviour: the named behaviour.
+            obj: the object (None for a behaviour that does not use it, with
+                ``coordinate_dim`` and ``wrench_dim`` given); positional, as
+                Drake's ``TemplateSystem`` keeps the keyword ``obj`` for itself.
+            num_contacts: n.
+            floor: denominator floor of the regulator, rad.
+            reference: optional float (n, d) coordinates on which facets are
+                chosen (a fixed discrete choice, needed for symbolic
+                evaluation); by default they are chosen on the float values
+                of ``psi`` at every evaluation.
+            coordinate_dim, wrench_dim: d and m (default: the object's).
+        """
 
-    system._evaluation = system.DeclareCacheEntry(
-        "behaviour evaluation",
-        ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=calc_cache),
-        {system._psi_port.ticket(), system._task_port.ticket()},
-    )
-    tickets = {system._evaluation.ticket()}
-    system.DeclareVectorOutputPort(
-        "gradient", size,
-        lambda context, out: out.SetFromVector(system._evaluation.Eval(context).gradient.reshape(-1)),
-        tickets)
-    system.DeclareVectorOutputPort(
-        "error", 1,
-        lambda context, out: out.SetFromVector(np.atleast_1d(system._evaluation.Eval(context).error)),
-        tickets)
-    system.DeclareVectorOutputPort(
-        "target", size,
-        lambda context, out: out.SetFromVector(system._evaluation.Eval(context).target.reshape(-1)),
-        tickets)
+        def _construct(self, behaviour, obj, num_contacts, floor=DEFAULT_DENOMINATOR_FLOOR, reference=None,
+                       coordinate_dim=None, wrench_dim=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            if obj is None and (coordinate_dim is None or wrench_dim is None):
+                raise ValueError(f"the {behaviour.name} system needs the object or both of "
+                                 "coordinate_dim and wrench_dim")
+            self.behaviour = behaviour
+            self.object = obj
+            self.num_contacts = int(num_contacts)
+            self.coordinate_dim = int(obj.coordinate_dim if coordinate_dim is None else coordinate_dim)
+            self.wrench_dim = int(obj.wrench_dim if wrench_dim is None else wrench_dim)
+            self.floor = float(floor)
+            self.reference = None if reference is None else np.asarray(reference, dtype=float)
+            size = self.num_contacts * self.coordinate_dim
+            self._shape = (self.num_contacts, self.coordinate_dim)
+            self._psi_port = self.DeclareVectorInputPort("psi", size)
+            self._task_port = self.DeclareVectorInputPort("task_wrench", self.wrench_dim)
+            self._evaluation = self.DeclareCacheEntry(
+                "behaviour evaluation",
+                ValueProducer(allocate=lambda: AbstractValue.Make(object()), calc=self._calc),
+                {self._psi_port.ticket(), self._task_port.ticket()},
+            )
+            tickets = {self._evaluation.ticket()}
+            self.DeclareVectorOutputPort(
+                "gradient", size,
+                lambda context, out: out.SetFromVector(self._evaluation.Eval(context).gradient.reshape(-1)),
+                tickets)
+            self.DeclareVectorOutputPort(
+                "error", 1,
+                lambda context, out: out.SetFromVector(np.atleast_1d(self._evaluation.Eval(context).error)),
+                tickets)
+            self.DeclareVectorOutputPort(
+                "target", size,
+                lambda context, out: out.SetFromVector(self._evaluation.Eval(context).target.reshape(-1)),
+                tickets)
+
+        def _calc(self, context, value):
+            psi = self._psi_port.Eval(context).reshape(self._shape)
+            value.set_value(self.behaviour(self.object, psi, self._task_port.Eval(context), self.floor,
+                                           self.reference))
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.behaviour, other.object, other.num_contacts, other.floor, other.reference,
+                            other.coordinate_dim, other.wrench_dim, converter=converter)
+
+    return Impl
+
+
+BehaviourSystem = BehaviourSystem_[None]
 
 
 @TemplateSystem.define("ForceClosureBehaviour_")
 def ForceClosureBehaviour_(T):
-    class Impl(LeafSystem_[T]):
-        """The force-closure behaviour (Eq 16–24, App B) as a system."""
+    class Impl(BehaviourSystem_[T]):
+        """The force-closure behaviour (Eq 16–24, App B) as a system: :class:`BehaviourSystem_`
+        of :data:`~drake_grasp.behaviours.FORCE_CLOSURE` (no object needed)."""
 
         def _construct(self, num_contacts, coordinate_dim=1, wrench_dim=3,
                        floor=DEFAULT_DENOMINATOR_FLOOR, converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self.num_contacts = int(num_contacts)
-            self.coordinate_dim = int(coordinate_dim)
-            self.wrench_dim = int(wrench_dim)
-            self.floor = float(floor)
-            _declare_behaviour_ports(
-                self, self.num_contacts, self.coordinate_dim, self.wrench_dim,
-                lambda psi, task: force_closure(psi, task, self.floor))
+            BehaviourSystem_[T]._construct(self, FORCE_CLOSURE, None, num_contacts, floor, None, coordinate_dim,
+                                           wrench_dim, converter=converter)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.wrench_dim,
@@ -108,24 +139,14 @@ ForceClosureBehaviour = ForceClosureBehaviour_[None]
 
 @TemplateSystem.define("MomentClosureBehaviour_")
 def MomentClosureBehaviour_(T):
-    class Impl(LeafSystem_[T]):
-        """The moment-closure behaviour (Eq 25–28) as a system.
-
-        ``reference``: optional float (n,) angles on which the faces are chosen
-        (fixed discrete choice, needed for symbolic evaluation); by default
-        they are chosen on the float values of ``psi`` at every evaluation.
-        """
+    class Impl(BehaviourSystem_[T]):
+        """The moment-closure behaviour (Eq 25–31) as a system: :class:`BehaviourSystem_` of
+        :data:`~drake_grasp.behaviours.MOMENT_CLOSURE` on ``obj``."""
 
         def _construct(self, obj, num_contacts, floor=DEFAULT_DENOMINATOR_FLOOR, reference=None,
                        converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self.object = obj
-            self.num_contacts = int(num_contacts)
-            self.floor = float(floor)
-            self.reference = None if reference is None else np.asarray(reference, dtype=float)
-            _declare_behaviour_ports(
-                self, self.num_contacts, obj.coordinate_dim, obj.wrench_dim,
-                lambda psi, task: moment_closure(self.object, psi, task, self.floor, self.reference))
+            BehaviourSystem_[T]._construct(self, MOMENT_CLOSURE, obj, num_contacts, floor, reference,
+                                           converter=converter)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.object, other.num_contacts, other.floor, other.reference,
@@ -140,33 +161,47 @@ MomentClosureBehaviour = MomentClosureBehaviour_[None]
 @TemplateSystem.define("LuceCompositionSystem_")
 def LuceCompositionSystem_(T):
     class Impl(LeafSystem_[T]):
-        """The wrench-closure composition by Luce's rule (Eq 32–36, App D).
+        """The composition of behaviours by Luce's rule (Eq 32–36, App D).
 
-        A composition that needs the contact configuration (the improved
-        variant, ``needs_configuration``) also has the inputs ``psi`` (n d)
-        and ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
+        Inputs ``error_<key>`` (1) and ``gradient_<key>`` (n d) for each
+        behaviour (``error_fc``, ``error_mc``, ``gradient_fc``, ``gradient_mc``
+        for the wrench-closure pair); outputs ``gradient`` (n d, Eq 36) and
+        ``activations`` (one per behaviour, Eq 34–35). A composition that
+        needs the contact configuration (the improved variant,
+        ``needs_configuration``) also has the inputs ``psi`` (n d) and
+        ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
         facet ``reference`` angles).
+
+        Args:
+            num_contacts, coordinate_dim: n and d.
+            variant, luce, gains: the composition (:func:`~drake_grasp.composition.make_composition`).
+            obj, reference: the object and the facet reference (the improved variant).
+            behaviours: the :class:`~drake_grasp.behaviours.NamedBehaviour` s composed, in order.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, variant="published",
-                       luce=LuceParameters(), obj=None, reference=None, converter=None):
+                       luce=LuceParameters(), obj=None, reference=None,
+                       behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
             self.variant = variant
             self.luce = luce
+            self.gains = gains
             self.object = obj
             self.reference = None if reference is None else np.asarray(reference, dtype=float)
-            self.composition = make_composition(variant, luce)
+            self.behaviours = tuple(behaviours)
+            self.composition = make_composition(variant, luce, gains)
+            if self.composition.num_behaviours != len(self.behaviours):
+                raise ValueError(f"the composition has gains for {self.composition.num_behaviours} "
+                                 f"behaviours, {len(self.behaviours)} given")
             size = self.num_contacts * self.coordinate_dim
             self._shape = (self.num_contacts, self.coordinate_dim)
-            self._error_fc = self.DeclareVectorInputPort("error_fc", 1)
-            self._error_mc = self.DeclareVectorInputPort("error_mc", 1)
-            self._gradient_fc = self.DeclareVectorInputPort("gradient_fc", size)
-            self._gradient_mc = self.DeclareVectorInputPort("gradient_mc", size)
-            inputs = [self._error_fc, self._error_mc, self._gradient_fc, self._gradient_mc]
+            self._errors = [self.DeclareVectorInputPort(f"error_{b.key}", 1) for b in self.behaviours]
+            self._gradients = [self.DeclareVectorInputPort(f"gradient_{b.key}", size) for b in self.behaviours]
+            inputs = self._errors + self._gradients
             self._psi = self._task = None
-            if getattr(self.composition, "needs_configuration", False):
+            if self.composition.needs_configuration:
                 if obj is None:
                     raise ValueError(f"the {variant} composition needs the object")
                 self._psi = self.DeclareVectorInputPort("psi", size)
@@ -182,24 +217,23 @@ def LuceCompositionSystem_(T):
                 "gradient", size,
                 lambda context, out: out.SetFromVector(self._evaluation.Eval(context)[1]), tickets)
             self.DeclareVectorOutputPort(
-                "activations", 2,
+                "activations", len(self.behaviours),
                 lambda context, out: out.SetFromVector(self._evaluation.Eval(context)[0]), tickets)
 
         def _calc(self, context, value):
-            g_fc = self._gradient_fc.Eval(context).reshape(self._shape)
-            g_mc = self._gradient_mc.Eval(context).reshape(self._shape)
+            gradients = [port.Eval(context).reshape(self._shape) for port in self._gradients]
+            errors = [port.Eval(context)[0] for port in self._errors]
             extra = {}
             if self._psi is not None:
                 extra["configuration"] = (self.object, self._psi.Eval(context).reshape(self._shape),
                                           self._task.Eval(context), self.reference)
-            a_fc, a_mc = self.composition.activations(
-                self._error_fc.Eval(context)[0], self._error_mc.Eval(context)[0], g_fc, g_mc, **extra)
-            gradient = composite_gradient(a_fc, g_fc, g_mc).reshape(-1)
-            value.set_value((np.array([a_fc, a_mc]), gradient))
+            activations = self.composition.activations(errors, gradients, **extra)
+            gradient = composite_gradient(activations, gradients).reshape(-1)
+            value.set_value((np.array(activations), gradient))
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.num_contacts, other.coordinate_dim, other.variant,
-                            other.luce, other.object, other.reference, converter=converter)
+            Impl._construct(self, other.num_contacts, other.coordinate_dim, other.variant, other.luce,
+                            other.object, other.reference, other.behaviours, other.gains, converter=converter)
 
     return Impl
 

@@ -187,10 +187,10 @@ def test_luce_coefficients_reproduce_appendix_d():
     assert (K0, K1, b0, b1) == pytest.approx((2000.0, 0.0, -10.0, 10.0))
     # Published surface: the switching line is eps_FC = r, for every eps_MC.
     comp = LuceComposition(p)
-    a, _ = comp.activations(np.array([0.01, 0.01]), np.array([0.0, 0.7]))
+    a, _ = comp.activations([np.array([0.01, 0.01]), np.array([0.0, 0.7])])
     np.testing.assert_allclose(a, 0.5)
-    a_high, _ = comp.activations(0.02, 0.0)
-    a_low, _ = comp.activations(0.0, 0.5)
+    a_high, _ = comp.activations([0.02, 0.0])
+    a_low, _ = comp.activations([0.0, 0.5])
     assert a_high > 0.99999 and a_low < 1e-8
 
 
@@ -201,7 +201,7 @@ def test_luce_switching_line_and_gradient_magnitude_sigma(theta):
     for s in (-0.2, 0.0, 0.4):  # points on the line cos eps0 + sin eps1 = r
         e = p.r * np.array([math.cos(theta), math.sin(theta)]) + s * np.array([-math.sin(theta), math.cos(theta)])
         errors = autodiff_array(e)
-        a_fc, a_mc = comp.activations(errors[0], errors[1])
+        a_fc, a_mc = comp.activations([errors[0], errors[1]])
         assert a_fc.value() == pytest.approx(0.5)
         grad = a_fc.derivatives()
         assert np.linalg.norm(grad) == pytest.approx(p.sigma)  # Eq 64 without the minus sign
@@ -230,7 +230,7 @@ def test_luce_parameters_are_validated():
 def test_composite_gradient_and_controller_eq_36_37(rng):
     g_fc, g_mc = rng.normal(size=(2, 3, 1)), rng.normal(size=(2, 3, 1))
     a = np.array([0.25, 1.0])
-    composite = composite_gradient(a, g_fc, g_mc)
+    composite = composite_gradient([a, 1.0 - a], [g_fc, g_mc])
     np.testing.assert_allclose(composite[0], 0.25 * g_fc[0] + 0.75 * g_mc[0])
     np.testing.assert_allclose(composite[1], g_fc[1])
     np.testing.assert_allclose(control_step(composite, 0.1), -0.1 * composite)

@@ -63,7 +63,7 @@ def test_the_share_is_between_zero_and_one_with_a_task_bias(rng):
 
 def test_the_improved_composition_needs_the_configuration():
     with pytest.raises(ValueError, match="configuration"):
-        ExactSlopeLuceComposition().activations(0.1, 0.1, np.zeros((2, 1)), np.zeros((2, 1)))
+        ExactSlopeLuceComposition().activations([0.1, 0.1], [np.zeros((2, 1)), np.zeros((2, 1))])
 
 
 def test_published_stalls_on_the_circle_and_improved_converges(rng):

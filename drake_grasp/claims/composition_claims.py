@@ -30,7 +30,7 @@ def _activation_and_gradient(parameters: LuceParameters, e0: float, e1: float):
     from pydrake.autodiffutils import InitializeAutoDiff
 
     errors = InitializeAutoDiff(np.array([e0, e1])).reshape(-1)
-    a0, a1 = LuceComposition(parameters).activations(errors[0], errors[1])
+    a0, a1 = LuceComposition(parameters).activations([errors[0], errors[1]])
     return float(a0.value()), float(a1.value()), np.asarray(a0.derivatives(), dtype=float)
 
 
@@ -66,7 +66,7 @@ def check_eq32_35(printed) -> Finding:
         if abs(g0 - g1) > 600:
             continue
         general, a_fc, a_mc = (float(x) for x in printed(g0, g1))
-        core_fc, core_mc = LuceComposition(parameters).activations(e0, e1)
+        core_fc, core_mc = LuceComposition(parameters).activations([e0, e1])
         rule = luce_rule(np.array([g0, g1]))
         worst = max(worst, abs(general - core_fc), abs(a_fc - core_fc), abs(a_mc - core_mc), abs(rule[0] - a_fc))
         count += 1
@@ -296,9 +296,9 @@ def check_published_surface(printed) -> Finding:
     composition = LuceComposition(PUBLISHED)
     k0, k1, b0, b1 = PUBLISHED.coefficients()
     mc_values = np.linspace(0.0, 1.0, 11)
-    at_line = np.array([composition.activations(expected["boundary_eps_fc"], m)[0] for m in mc_values])
-    above = np.array([composition.activations(0.05, m)[0] for m in mc_values])
-    below = np.array([composition.activations(0.0, m)[0] for m in mc_values])
+    at_line = np.array([composition.activations([expected["boundary_eps_fc"], m])[0] for m in mc_values])
+    above = np.array([composition.activations([0.05, m])[0] for m in mc_values])
+    below = np.array([composition.activations([0.0, m])[0] for m in mc_values])
     # The width of the switching band (A_FC from 0.1 to 0.9): 2 ln 9 / K0.
     width = 2.0 * math.log(9.0) / k0
     details = {"coefficients": rounded([k0, k1, b0, b1], 6), "A_FC_at_eps_fc_0": rounded(float(below.max()), 12),

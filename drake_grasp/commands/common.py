@@ -103,13 +103,14 @@ def luce_parameters(args):
 
 
 def add_estimator_arguments(parser) -> None:
+    from ..composition import COMPOSITIONS
+
     add_stopping_arguments(parser)
     parser.add_argument("--bias", default=None, metavar="tfx,tfy,tmz",
                         help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
                              "solids: tfx,tfy,tfz,tmx,tmy,tmz")
     add_luce_arguments(parser)
-    parser.add_argument("--variant", choices=("published", "improved", "gradient_weighted"),
-                        default="published",
+    parser.add_argument("--variant", choices=tuple(COMPOSITIONS), default="published",
                         help="composition: the paper's Luce rule (published), the exact-slope rule "
                              "that hands curved-surface slopes back to force closure (improved), or "
                              "Luce weighted by gradient magnitudes (gradient_weighted)")

@@ -40,7 +40,7 @@ def register(subparsers) -> None:
 def _initial_angles(args, obj):
     import numpy as np
 
-    from ..estimator import random_contact_configuration
+    from ..estimation import random_contact_configuration
 
     if args.phi0 is not None:
         if obj.coordinate_dim == 1:

@@ -225,7 +225,7 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
 def _activation_grid(parameters: LuceParameters, extent: float = 0.03, samples: int = 301):
     e = np.linspace(0.0, extent, samples)
     error_fc, error_mc = np.meshgrid(e, e)
-    a_fc, _ = LuceComposition(parameters).activations(error_fc, error_mc)
+    a_fc, _ = LuceComposition(parameters).activations([error_fc, error_mc])
     return error_fc, error_mc, a_fc
 
 
@@ -247,7 +247,7 @@ def figure_decision_surface(parameters: LuceParameters = LuceParameters(), exten
     ax = axes[1]
     e = np.linspace(0, extent, 601)
     for value in (0.0, 0.5 * extent, extent):
-        a, _ = LuceComposition(parameters).activations(e, np.full_like(e, value))
+        a, _ = LuceComposition(parameters).activations([e, np.full_like(e, value)])
         ax.plot(e, a, linewidth=4 - 1.2 * (value > 0) - 1.2 * (value == extent),
                 label=rf"$\epsilon_{{MC}}$ = {value:g}")
     ax.axvline(parameters.r, color="k", linestyle=":", linewidth=1)
