@@ -1,18 +1,124 @@
 """drake_grasp: the on-line grasp estimator of Grupen & Coelho on Drake.
 
-Layers (each imports only the ones above it):
+Layers (each imports only the ones below it; ``LAYERS`` in ``tests/test_layers.py``
+is their one statement, see docs/design.md):
 
-1. math core -- :mod:`~drake_grasp.scalar`, :mod:`~drake_grasp.objects`,
-   :mod:`~drake_grasp.wrench`, :mod:`~drake_grasp.sufficiency`,
-   :mod:`~drake_grasp.behaviours`: pure functions, generic over ``float``
+1. core -- scalar helpers, the objects and their interface
+   (:mod:`~drake_grasp.convex_object`, :mod:`~drake_grasp.objects`,
+   :mod:`~drake_grasp.solids`, :mod:`~drake_grasp.catalog`), the wrench models,
+   the sufficiency metric, the regulators, behaviours and compositions, the
+   measures and the estimator's types: pure functions, generic over ``float``
    arrays (batched), ``AutoDiffXd`` and ``symbolic.Expression``.
 2. systems -- :mod:`~drake_grasp.systems`: one Drake ``LeafSystem`` per
    behaviour, scalar-convertible.
 3. diagrams -- :mod:`~drake_grasp.diagrams`: builders that wire the systems.
-4. applications -- :mod:`~drake_grasp.estimator`, the ``drake-grasp`` CLI,
-   experiments, analysis and figures.
+4. applications -- the batched estimator, experiments, claims, the hand and
+   arm, figures.
+5. this public API, then the ``drake-grasp`` command line.
 
-Importing the package does not import pydrake; the modules that need it do.
+The public API is the names of ``__all__``, each loaded from the module that
+defines it on first use (PEP 562): importing the package does not import
+pydrake. Two public names are also names of modules: ``drake_grasp.sufficiency``
+is the function (Eq 10) and ``drake_grasp.catalog`` the list of the planar
+objects; import the rest of those modules with ``from drake_grasp.sufficiency
+import ...`` and ``from drake_grasp.catalog import ...``.
 """
 
+import importlib
+import sys
+import types
+
 __version__ = "0.1.0"
+
+#: Each public name and the module (relative to the package) that defines it.
+_PUBLIC = {
+    # Objects and the catalog.
+    "ConvexObject": "convex_object",
+    "PlantGeometry": "convex_object",
+    "Symmetry": "convex_object",
+    "ConvexPolygon": "objects",
+    "Circle": "objects",
+    "ConvexPolyhedron": "solids",
+    "Sphere": "solids",
+    "Cylinder": "solids",
+    "Prism": "solids",
+    "get_object": "catalog",
+    "get_solid": "catalog",
+    "catalog": "catalog",
+    "catalog_names": "catalog",
+    "solid_names": "catalog",
+    "solids_catalog": "catalog",
+    # Wrench models and the sufficiency metric (Eq 6-19, 25).
+    "WrenchModel": "wrench",
+    "exact_wrench": "wrench",
+    "first_harmonic_wrench": "wrench",
+    "facet_model_wrench": "wrench",
+    "contact_wrench": "wrench",
+    "sufficiency": "sufficiency",
+    # Behaviours, regulators and their composition (Eq 17-37).
+    "RegulatorOutput": "regulators",
+    "force_closure": "behaviours",
+    "moment_closure": "behaviours",
+    "NamedBehaviour": "behaviours",
+    "FORCE_CLOSURE": "behaviours",
+    "MOMENT_CLOSURE": "behaviours",
+    "WRENCH_CLOSURE_BEHAVIOURS": "behaviours",
+    "wrench_closure_step": "behaviours",
+    "LuceParameters": "composition",
+    "LuceComposition": "composition",
+    "make_composition": "composition",
+    "COMPOSITIONS": "composition",
+    # Measures.
+    "frictionless_equilibrium": "evaluation",
+    "force_closure_quality": "evaluation",
+    "best_residual": "evaluation",
+    # The estimator: its types, the batched loop, the systems and the Diagram.
+    "EstimatorParameters": "estimation",
+    "EstimateResult": "estimation",
+    "Trajectory": "estimation",
+    "contact_configuration": "estimation",
+    "random_contact_configuration": "estimation",
+    "estimate": "estimator",
+    "BehaviourSystem": "systems",
+    "BehaviourSystem_": "systems",
+    "ForceClosureBehaviour": "systems",
+    "ForceClosureBehaviour_": "systems",
+    "MomentClosureBehaviour": "systems",
+    "MomentClosureBehaviour_": "systems",
+    "LuceCompositionSystem": "systems",
+    "LuceCompositionSystem_": "systems",
+    "ContactConfigurationIntegrator": "systems",
+    "ContactConfigurationIntegrator_": "systems",
+    "add_wrench_closure": "diagrams",
+    "build_estimator_diagram": "diagrams",
+    "simulate_estimator": "diagrams",
+}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name):
+    module = _PUBLIC.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+class _PublicModule(types.ModuleType):
+    """The package module: a public name that is also a module's name stays the public name
+    when that module is imported (the import system would set the attribute to the module)."""
+
+    def __setattr__(self, name, value):
+        if name in _PUBLIC and isinstance(value, types.ModuleType) and value.__name__ == f"{__name__}.{name}":
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _PublicModule
+del sys
