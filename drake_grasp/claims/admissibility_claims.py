@@ -21,8 +21,9 @@ import numpy as np
 from ..sufficiency import residual, sufficiency_hessian
 from ..wrench import first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_ON_REGION, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, HOLDS_ON_REGION, Finding, seeded_rng
 from .models import facet_metric, force_closure_metric, hessian_of, planar_symbols
+from .registry import claim
 from .sos import certify_nonnegative
 from .symbolic import Symbols, evaluate, expression_array, prove_identity, rounded
 
@@ -73,6 +74,12 @@ def printed_sylvester(H):
     return all(np.linalg.det(H[:k, :k]) > 0.0 for k in range(1, H.shape[0] + 1))
 
 
+@claim(id="thmA1-sylvester", section="App A.1", equations=("43", "Theorem A.1"),
+       statement="H in R^n x R^n is positive definite iff the n leading principal minors D_1..D_n are all positive; "
+                 "the converse is not true: the function need not be negative definite if all n determinants are "
+                 "negative",
+       method="eigenvalues versus leading minors on 4000 random symmetric matrices (sampled)",
+       printed=printed_sylvester)
 def check_sylvester(printed) -> Finding:
     """Random symmetric matrices (sizes 1–5; definite, semi-definite, indefinite and near-singular):
     the printed test against the eigenvalue test; the converse remark with all minors negative."""
@@ -122,6 +129,11 @@ def printed_closure(c1, c2, class_of_f1, class_of_f2):
     return bool(c1 > 0 and c2 > 0 and class_of_f1 and class_of_f2)
 
 
+@claim(id="A1-closure", section="App A.1", equations=("43",),
+       statement="all of these Hessian-based constraints (convex, harmonic, sub-harmonic) are closed under linear "
+                 "composition: c1 F1 + c2 F2 stays in the class for c1, c2 > 0",
+       method="symbolic linearity of the Hessian and Laplacian of the core's metrics; sampled cone property",
+       printed=printed_closure)
 def check_closure(printed) -> Finding:
     """Symbolic linearity of the Hessian and the Laplacian (on the core's eps_FC and eps_MC), and
     the cone property at random matrices / Laplacian values, with the printed rule."""
@@ -174,6 +186,10 @@ def printed_fc_harmonic(laplacian_value):
     return laplacian_value <= 1e-12
 
 
+@claim(id="A1-fc-laplacian", section="App A.1, §3.1.2", equations=("17", "43"),
+       statement="harmonic: nabla^2 F = 0; sub-harmonic: nabla^2 F <= 0 (applied to the force-closure metric eps_FC)",
+       method="symbolic Laplacian of the core's eps_FC in closed form (sin/cos reduction)",
+       printed=printed_fc_harmonic)
 def check_fc_laplacian(printed) -> Finding:
     """The Laplacian of the core's planar eps_FC in closed form (symbolic proof), then the printed
     predicate at a sufficient grasp and at the maximum."""
@@ -226,6 +242,12 @@ def printed_planar_model(theta, t):
     return w, rho, np.stack([s, -c, z], -1), np.stack([c, s, z], -1)
 
 
+@claim(id="A2-planar-model", section="App A.2", equations=("16", "44"),
+       statement="w = (-cos theta, -sin theta, 0); rho = (t_fx - (1/n) sum -cos theta_i, t_fy - (1/n) sum -sin "
+                 "theta_i, t_mz); G_theta,i = (sin theta_i, -cos theta_i, 0); dG_theta,i/d theta_i = (cos theta_i, sin "
+                 "theta_i, 0)",
+       method="symbolic identity with the core's planar first-harmonic model",
+       printed=printed_planar_model)
 def check_planar_model(printed) -> Finding:
     rng = seeded_rng("A2-planar-model")
     symbols = planar_symbols(3)
@@ -260,6 +282,11 @@ def corrected_A2_diagonal(theta, t):
     return 2.0 / n**2 - (2.0 / n) * (rho_x * np.cos(theta) + rho_y * np.sin(theta))
 
 
+@claim(id="A2-diagonal", section="App A.2", equations=("14",),
+       statement="d2 eps/d theta_k2 = (2/n)(G_k^T G_k / n - dG_k^T/d theta_k rho) = 1/n - (t_fx - (1/n) sum -cos "
+                 "theta_i) cos theta_k - (t_fy - (1/n) sum -sin theta_i) sin theta_k",
+       method="symbolic identity with the core's Hessian diagonal, n = 2, 3, 4",
+       printed=printed_A2_diagonal)
 def check_A2_diagonal(printed) -> Finding:
     rng = seeded_rng("A2-diagonal")
 
@@ -289,6 +316,11 @@ def printed_A2_off_diagonal(theta):
                            + np.cos(theta)[:, None] * np.cos(theta)[None, :])
 
 
+@claim(id="A2-off-diagonal", section="App A.2", equations=("14",),
+       statement="d2 eps/d theta_j d theta_k = (2/n^2) G_j^T G_k = (2/n^2)(sin theta_j sin theta_k + cos theta_j cos "
+                 "theta_k)",
+       method="symbolic identity with the core's Hessian, n = 3",
+       printed=printed_A2_off_diagonal)
 def check_A2_off_diagonal(printed) -> Finding:
     rng = seeded_rng("A2-off-diagonal")
     symbols = planar_symbols(3)
@@ -308,6 +340,11 @@ def printed_eq45(delta):
     return np.array([[-c, c], [c, -c]])
 
 
+@claim(id="eq45-hessian", section="App A.2", equations=("45",),
+       statement="n = 2, t = 0: d2 eps/d theta2 = [[-cos(theta1 - theta2), cos(theta1 - theta2)], [cos(theta1 - "
+                 "theta2), -cos(theta1 - theta2)]]",
+       method="symbolic identity with the core's Hessian",
+       printed=printed_eq45)
 def check_eq45(printed) -> Finding:
     rng = seeded_rng("eq45-hessian")
     symbols = Symbols(angles={"theta": (2,)})
@@ -333,6 +370,11 @@ def printed_eq46(delta):
     return -np.cos(delta) > 0.0
 
 
+@claim(id="eq46-condition", section="App A.2", equations=("46",),
+       statement="Sylvester's theorem requires -cos(theta1 - theta2) > 0; the first condition is satisfied when pi/2 "
+                 "<= (theta1 - theta2) <= 3 pi/2",
+       method="SOS certificate (Clarabel) on the interval; scan of the strict inequality",
+       printed=printed_eq46)
 def check_eq46(printed) -> Finding:
     """SOS certificate that the core's H11 (= -cos(d)/2, the printed entry up to Eq 45's factor) is
     >= 0 on the closed interval; the printed strict predicate on and outside it."""
@@ -356,11 +398,6 @@ def check_eq46(printed) -> Finding:
                    counterexample={"sos": certificate.describe(), "interior_ok": interior_ok}, details=details)
 
 
-def printed_eq47(hessian):
-    """Eq 47: the determinant of the Hessian is positive."""
-    return float(np.linalg.det(np.asarray(hessian, dtype=float))) > 0.0
-
-
 def _determinant_proof():
     hessian, symbols = _relative_hessian(2)
     with quiet():
@@ -368,6 +405,15 @@ def _determinant_proof():
         return prove_identity([determinant], [0.0], symbols.ring), hessian, symbols
 
 
+def printed_eq47(hessian):
+    """Eq 47: the determinant of the Hessian is positive."""
+    return float(np.linalg.det(np.asarray(hessian, dtype=float))) > 0.0
+
+
+@claim(id="eq47-determinant", section="App A.2", equations=("47",),
+       statement="Sylvester's theorem requires det [[-cos, cos], [cos, -cos]] > 0",
+       method="symbolic determinant of the core's Hessian",
+       printed=printed_eq47)
 def check_eq47(printed) -> Finding:
     proof, hessian, symbols = _determinant_proof()
     invariance = rotation_invariance_proof(2)
@@ -391,6 +437,10 @@ def printed_det_zero(determinant):
     return abs(determinant) <= 1e-12
 
 
+@claim(id="A2-determinant-zero", section="App A.2", equations=("45",),
+       statement="the determinant of the Hessian is identically zero",
+       method="symbolic determinant of the core's Hessian (n = 2, t = 0)",
+       printed=printed_det_zero)
 def check_det_zero(printed) -> Finding:
     proof, hessian, symbols = _determinant_proof()
     rng = seeded_rng("A2-determinant-zero")
@@ -411,11 +461,6 @@ def check_det_zero(printed) -> Finding:
                    counterexample={"proof_residual": rounded(proof.residual, 9)}, details=details)
 
 
-def printed_psd_on_interval(hessian):
-    """A.2: the Hessian (n = 2, t = 0) "is positive semi-definite in this interval" pi/2 <= theta_1 - theta_2 <= 3 pi/2."""
-    return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) >= -1e-12
-
-
 def _psd_interval_certificate():
     from pydrake.symbolic import Variable
 
@@ -427,6 +472,16 @@ def _psd_interval_certificate():
     return certify_nonnegative(quadratic, symbols.ring, {0: INTERVAL}, quadratic_in=y), hessian, symbols
 
 
+def printed_psd_on_interval(hessian):
+    """A.2: the Hessian (n = 2, t = 0) "is positive semi-definite in this interval" pi/2 <= theta_1 - theta_2 <= 3 pi/2."""
+    return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) >= -1e-12
+
+
+@claim(id="A2-psd-interval", section="App A.2", equations=("45", "46", "47"),
+       statement="the Hessian is, therefore, positive semi-definite in this interval (pi/2 <= theta1 - theta2 <= 3 "
+                 "pi/2)",
+       method="SOS certificate (Clarabel) of y^T H y >= 0 on the interval; scan outside",
+       printed=printed_psd_on_interval)
 def check_psd_interval(printed) -> Finding:
     certificate, hessian, symbols = _psd_interval_certificate()
     grid = np.linspace(0.0, 2 * PI, 3601)
@@ -451,6 +506,10 @@ def printed_single_positive_eigenvalue(eigenvalues):
     return abs(eigenvalues[0]) <= 1e-12 and eigenvalues[1] > 0.0
 
 
+@claim(id="A2-single-positive-eigenvalue", section="App A.2", equations=("45",),
+       statement="(positive semi-definite in this interval) with a single positive eigenvalue",
+       method="symbolic trace and determinant of the core's Hessian; scan of the eigenvalues",
+       printed=printed_single_positive_eigenvalue)
 def check_single_positive_eigenvalue(printed) -> Finding:
     hessian, symbols = _relative_hessian(2)
     with quiet():
@@ -478,6 +537,11 @@ def printed_fig3_convex(second_derivative):
     return second_derivative >= -1e-12
 
 
+@claim(id="fig3-convex-interval", section="§3.1.2", equations=("17", "Fig 3"),
+       statement="a contact fixed at theta = 0 (t = 0): the resulting sufficiency metric is convex in the interval "
+                 "[pi/2, 3 pi/2]",
+       method="SOS certificate (Clarabel) of the core's second derivative on the interval; scan outside",
+       printed=printed_fig3_convex)
 def check_fig3(printed) -> Finding:
     """SOS certificate of the core's d2 eps_FC / d theta_2^2 >= 0 (theta_1 = 0) on the interval; exactness."""
     symbols = Symbols(angles={"theta": ()})
@@ -506,6 +570,13 @@ def check_fig3(printed) -> Finding:
                    details=details)
 
 
+def _three_contact_min_eigenvalue(half_width, count=101):
+    grid = np.linspace(-half_width, half_width, count)
+    a, b = np.meshgrid(2 * PI / 3 + grid, 4 * PI / 3 + grid)
+    theta = np.stack([a.ravel(), b.ravel(), np.zeros(a.size)], -1)
+    return float(np.linalg.eigvalsh(_core_hessian(theta, np.zeros(3))).min())
+
+
 #: Half-width (rad) of the box about the optimal three-contact grasp that the SOS program certifies.
 THREE_CONTACT_BOX = 0.3
 
@@ -516,13 +587,12 @@ def printed_fc_convex_portion():
     return True
 
 
-def _three_contact_min_eigenvalue(half_width, count=101):
-    grid = np.linspace(-half_width, half_width, count)
-    a, b = np.meshgrid(2 * PI / 3 + grid, 4 * PI / 3 + grid)
-    theta = np.stack([a.ravel(), b.ravel(), np.zeros(a.size)], -1)
-    return float(np.linalg.eigvalsh(_core_hessian(theta, np.zeros(3))).min())
-
-
+@claim(id="sec312-fc-convex-region", section="§3.1.2, App A.2", equations=("17", "45"),
+       statement="this wrench model yields a convex sufficiency metric over a portion of the contact configuration "
+                 "space in the planar case when t = 0",
+       method="SOS certificates (Clarabel) of the core's Hessian: n = 2 band, n = 3 box about the optimal grasp; "
+              "sampled extent",
+       printed=printed_fc_convex_portion)
 def check_fc_convex_portion(printed) -> Finding:
     from pydrake.symbolic import Variable
 
@@ -564,12 +634,30 @@ def check_fc_convex_portion(printed) -> Finding:
 # Rimon–Koditschek properties of eps_FC.
 
 
-def printed_rk_property(critical_points):
-    """App A (Rimon–Koditschek, applied to eps_FC): polar — a unique critical point; Morse —
-    every critical point has a non-singular Hessian. ``critical_points``: list of (hessian, value)."""
-    unique = len(critical_points) == 1
-    morse = all(abs(np.linalg.det(np.asarray(h, dtype=float))) > 1e-9 for h, _ in critical_points)
-    return {"polar": unique, "morse": morse}
+def printed_analytic(expression_is_trigonometric_polynomial):
+    """App A (Rimon–Koditschek 1): the control function is analytic on the domain."""
+    return bool(expression_is_trigonometric_polynomial)
+
+
+@claim(id="rk-analytic", section="App A", equations=("17",),
+       statement="a navigation function is analytic on the domain (applied to eps_FC)",
+       method="symbolic reduction of the core's eps_FC to a polynomial in sin/cos",
+       printed=printed_analytic)
+def check_rk_analytic(printed) -> Finding:
+    symbols = planar_symbols(3)
+    from .symbolic import NotPolynomial
+
+    with quiet():
+        values = symbols.symbolic()
+        try:
+            symbols.ring.reduce(force_closure_metric(values["theta"], values["t"]))
+            polynomial = True
+        except NotPolynomial:
+            polynomial = False
+    if printed(polynomial):
+        return Finding(HOLDS, "the core's eps_FC is a polynomial in sin/cos of the angles and in t (reduced "
+                       "symbolically, n = 3): analytic on the whole torus")
+    return Finding(FAILS, "not a trigonometric polynomial", counterexample={"polynomial": polynomial})
 
 
 def _critical_points_two_contacts():
@@ -587,6 +675,18 @@ def _critical_points_two_contacts():
     return points
 
 
+def printed_rk_property(critical_points):
+    """App A (Rimon–Koditschek, applied to eps_FC): polar — a unique critical point; Morse —
+    every critical point has a non-singular Hessian. ``critical_points``: list of (hessian, value)."""
+    unique = len(critical_points) == 1
+    morse = all(abs(np.linalg.det(np.asarray(h, dtype=float))) > 1e-9 for h, _ in critical_points)
+    return {"polar": unique, "morse": morse}
+
+
+@claim(id="rk-polar", section="App A", equations=("17",),
+       statement="a navigation function is polar: a unique position where the gradient vanishes (applied to eps_FC)",
+       method="the core's gradient and Hessian at the critical points, n = 2, t = 0",
+       printed=printed_rk_property)
 def check_rk_polar(printed) -> Finding:
     points = _critical_points_two_contacts()
     verdict = printed(points)["polar"]
@@ -601,6 +701,10 @@ def check_rk_polar(printed) -> Finding:
                                    "values": [rounded(v, 6) for _, v in points]}, details=details)
 
 
+@claim(id="rk-morse", section="App A", equations=("17",),
+       statement="a navigation function is Morse: non-singular Hessian at the critical points (applied to eps_FC)",
+       method="symbolic H 1 = 0 for the core's Hessian (n = 3, t = 0); Hessians at the critical points",
+       printed=printed_rk_property)
 def check_rk_morse(printed) -> Finding:
     points = _critical_points_two_contacts()
     symbols = Symbols(angles={"theta": (3,)})
@@ -619,97 +723,3 @@ def check_rk_morse(printed) -> Finding:
                    details=details)
 
 
-def printed_analytic(expression_is_trigonometric_polynomial):
-    """App A (Rimon–Koditschek 1): the control function is analytic on the domain."""
-    return bool(expression_is_trigonometric_polynomial)
-
-
-def check_rk_analytic(printed) -> Finding:
-    symbols = planar_symbols(3)
-    from .symbolic import NotPolynomial
-
-    with quiet():
-        values = symbols.symbolic()
-        try:
-            symbols.ring.reduce(force_closure_metric(values["theta"], values["t"]))
-            polynomial = True
-        except NotPolynomial:
-            polynomial = False
-    if printed(polynomial):
-        return Finding(HOLDS, "the core's eps_FC is a polynomial in sin/cos of the angles and in t (reduced "
-                       "symbolically, n = 3): analytic on the whole torus")
-    return Finding(FAILS, "not a trigonometric polynomial", counterexample={"polynomial": polynomial})
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("thmA1-sylvester", "App A.1", ("43", "Theorem A.1"),
-              "H in R^n x R^n is positive definite iff the n leading principal minors D_1..D_n are all positive; "
-              "the converse is not true: the function need not be negative definite if all n determinants are "
-              "negative",
-              "eigenvalues versus leading minors on 4000 random symmetric matrices (sampled)",
-              printed_sylvester, check_sylvester),
-        Claim("A1-closure", "App A.1", ("43",),
-              "all of these Hessian-based constraints (convex, harmonic, sub-harmonic) are closed under linear "
-              "composition: c1 F1 + c2 F2 stays in the class for c1, c2 > 0",
-              "symbolic linearity of the Hessian and Laplacian of the core's metrics; sampled cone property",
-              printed_closure, check_closure),
-        Claim("A1-fc-laplacian", "App A.1, §3.1.2", ("17", "43"),
-              "harmonic: nabla^2 F = 0; sub-harmonic: nabla^2 F <= 0 (applied to the force-closure metric eps_FC)",
-              "symbolic Laplacian of the core's eps_FC in closed form (sin/cos reduction)",
-              printed_fc_harmonic, check_fc_laplacian),
-        Claim("A2-planar-model", "App A.2", ("16", "44"),
-              "w = (-cos theta, -sin theta, 0); rho = (t_fx - (1/n) sum -cos theta_i, t_fy - (1/n) sum -sin theta_i, "
-              "t_mz); G_theta,i = (sin theta_i, -cos theta_i, 0); dG_theta,i/d theta_i = (cos theta_i, sin theta_i, 0)",
-              "symbolic identity with the core's planar first-harmonic model", printed_planar_model, check_planar_model),
-        Claim("A2-diagonal", "App A.2", ("14",),
-              "d2 eps/d theta_k2 = (2/n)(G_k^T G_k / n - dG_k^T/d theta_k rho) = 1/n - (t_fx - (1/n) sum -cos theta_i) "
-              "cos theta_k - (t_fy - (1/n) sum -sin theta_i) sin theta_k",
-              "symbolic identity with the core's Hessian diagonal, n = 2, 3, 4", printed_A2_diagonal, check_A2_diagonal),
-        Claim("A2-off-diagonal", "App A.2", ("14",),
-              "d2 eps/d theta_j d theta_k = (2/n^2) G_j^T G_k = (2/n^2)(sin theta_j sin theta_k + cos theta_j cos theta_k)",
-              "symbolic identity with the core's Hessian, n = 3", printed_A2_off_diagonal, check_A2_off_diagonal),
-        Claim("eq45-hessian", "App A.2", ("45",),
-              "n = 2, t = 0: d2 eps/d theta2 = [[-cos(theta1 - theta2), cos(theta1 - theta2)], [cos(theta1 - theta2), "
-              "-cos(theta1 - theta2)]]",
-              "symbolic identity with the core's Hessian", printed_eq45, check_eq45),
-        Claim("eq46-condition", "App A.2", ("46",),
-              "Sylvester's theorem requires -cos(theta1 - theta2) > 0; the first condition is satisfied when "
-              "pi/2 <= (theta1 - theta2) <= 3 pi/2",
-              "SOS certificate (Clarabel) on the interval; scan of the strict inequality", printed_eq46, check_eq46),
-        Claim("eq47-determinant", "App A.2", ("47",),
-              "Sylvester's theorem requires det [[-cos, cos], [cos, -cos]] > 0",
-              "symbolic determinant of the core's Hessian", printed_eq47, check_eq47),
-        Claim("A2-determinant-zero", "App A.2", ("45",),
-              "the determinant of the Hessian is identically zero",
-              "symbolic determinant of the core's Hessian (n = 2, t = 0)", printed_det_zero, check_det_zero),
-        Claim("A2-psd-interval", "App A.2", ("45", "46", "47"),
-              "the Hessian is, therefore, positive semi-definite in this interval (pi/2 <= theta1 - theta2 <= 3 pi/2)",
-              "SOS certificate (Clarabel) of y^T H y >= 0 on the interval; scan outside", printed_psd_on_interval,
-              check_psd_interval),
-        Claim("A2-single-positive-eigenvalue", "App A.2", ("45",),
-              "(positive semi-definite in this interval) with a single positive eigenvalue",
-              "symbolic trace and determinant of the core's Hessian; scan of the eigenvalues",
-              printed_single_positive_eigenvalue, check_single_positive_eigenvalue),
-        Claim("fig3-convex-interval", "§3.1.2", ("17", "Fig 3"),
-              "a contact fixed at theta = 0 (t = 0): the resulting sufficiency metric is convex in the interval "
-              "[pi/2, 3 pi/2]",
-              "SOS certificate (Clarabel) of the core's second derivative on the interval; scan outside",
-              printed_fig3_convex, check_fig3),
-        Claim("sec312-fc-convex-region", "§3.1.2, App A.2", ("17", "45"),
-              "this wrench model yields a convex sufficiency metric over a portion of the contact configuration space "
-              "in the planar case when t = 0",
-              "SOS certificates (Clarabel) of the core's Hessian: n = 2 band, n = 3 box about the optimal grasp; "
-              "sampled extent", printed_fc_convex_portion, check_fc_convex_portion),
-        Claim("rk-analytic", "App A", ("17",),
-              "a navigation function is analytic on the domain (applied to eps_FC)",
-              "symbolic reduction of the core's eps_FC to a polynomial in sin/cos", printed_analytic, check_rk_analytic),
-        Claim("rk-polar", "App A", ("17",),
-              "a navigation function is polar: a unique position where the gradient vanishes (applied to eps_FC)",
-              "the core's gradient and Hessian at the critical points, n = 2, t = 0", printed_rk_property,
-              check_rk_polar),
-        Claim("rk-morse", "App A", ("17",),
-              "a navigation function is Morse: non-singular Hessian at the critical points (applied to eps_FC)",
-              "symbolic H 1 = 0 for the core's Hessian (n = 3, t = 0); Hessians at the critical points",
-              printed_rk_property, check_rk_morse),
-    ]

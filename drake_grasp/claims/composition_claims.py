@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from ..behaviours import LuceComposition, LuceParameters, luce_rule
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .registry import claim
 from .symbolic import rounded
 
 BEHAVIOURS = "drake_grasp.behaviours"
@@ -55,6 +56,11 @@ def printed_eq32_35(gamma_fc, gamma_mc):
     return general, a_fc, 1.0 - a_fc  # Eq 35
 
 
+@claim(id="eq32-35-luce", section="§3.1.4", equations=("32", "33", "34", "35"),
+       statement="A_i = e^gamma_i / sum_j e^gamma_j; A_FC = e^(gamma_FC - gamma_MC) / (1 + e^(gamma_FC - gamma_MC)); "
+                 "A_MC = 1 - A_FC",
+       method="the core's luce_rule and LuceComposition.activations at 200 random points (sampled)",
+       printed=printed_eq32_35)
 def check_eq32_35(printed) -> Finding:
     rng = seeded_rng("eq32-35-luce")
     worst, count = 0.0, 0
@@ -81,6 +87,11 @@ def printed_boundary(k0, k1, b0, b1, e1):
     return (k1 / k0) * e1 + (b1 - b0) / k0
 
 
+@claim(id="appD-boundary", section="App D", equations=("Fig 17",),
+       statement="A_0 = A_1 = 1/2 iff k0 eps_0 + b0 = k1 eps_1 + b1; eps_0 = (k1/k0) eps_1 + (b1 - b0)/k0; eps_1 = "
+                 "(k0/k1) eps_0 + (b0 - b1)/k1",
+       method="points of the printed line under the core's composition, 300 random surfaces (sampled)",
+       printed=printed_boundary)
 def check_boundary(printed) -> Finding:
     rng = seeded_rng("appD-boundary")
     worst, count = 0.0, 0
@@ -107,6 +118,11 @@ def printed_eq56_57(k0, k1, b0, b1, r):
     return r * k1 / (b0 - b1), r * k0 / (b1 - b0), -k1 / k0
 
 
+@claim(id="eq56-57-intercepts", section="App D", equations=("56", "57"),
+       statement="tan(theta) = -K1/K0; sin(theta) = r K1/(b0 - b1) = r K1/(2 b0); cos(theta) = r K0/(b1 - b0) = r "
+                 "K0/(-2 b0)",
+       method="the core's coefficients at 300 random surfaces (sampled)",
+       printed=printed_eq56_57)
 def check_eq56_57(printed) -> Finding:
     rng = seeded_rng("eq56-57-intercepts")
     worst, count = 0.0, 0
@@ -140,6 +156,10 @@ def printed_eq58(gradient):
     return math.sqrt(norm), math.sqrt(bracket)
 
 
+@claim(id="eq58-sigma", section="App D", equations=("58",),
+       statement="sigma^2 = |grad A_0| = [(dA_0/d eps_0)^2 + (dA_0/d eps_1)^2]",
+       method="AutoDiffXd gradient of the core's A_0 on the boundary, 51 surfaces",
+       printed=printed_eq58)
 def check_eq58(printed) -> Finding:
     """On the core's boundary |grad A_0| (AutoDiffXd) must be sigma (the parameter the code sets)."""
     rng = seeded_rng("eq58-sigma")
@@ -174,6 +194,11 @@ def printed_eq59_63(k0, k1, b0, b1, e0, e1):
     return a0, k0 * x0 * x1 / (x0 + x1) ** 2, k0 * a0 * a1, -k1 * x0 * x1 / (x0 + x1) ** 2, -k1 * a0 * a1
 
 
+@claim(id="eq59-63-derivatives", section="App D", equations=("59", "60", "61", "62", "63"),
+       statement="A_0 = e^(K0 eps_0 + b0)/(e^(K0 eps_0 + b0) + e^(K1 eps_1 + b1)); dA_0/d eps_0 = K0 A_0 A_1; dA_0/d "
+                 "eps_1 = -K1 A_0 A_1",
+       method="AutoDiffXd derivatives of the core's A_0 at 300 random points (sampled)",
+       printed=printed_eq59_63)
 def check_eq59_63(printed) -> Finding:
     rng = seeded_rng("eq59-63-derivatives")
     worst, count = 0.0, 0
@@ -192,16 +217,6 @@ def check_eq59_63(printed) -> Finding:
         count += 1
     return _worst_case_finding(worst, 1e-9, f"Eq 59 equals the core's A_0 and Eq 60-63 its AutoDiffXd derivatives at "
                                f"{count} random points (sampled)", "Eq 59-63 disagree with the core's derivatives")
-
-
-def printed_gradient_norm(a0, a1, k0, k1):
-    """App D: ``||grad A_0|| = -A_0 A_1 [K0^2 + K1^2]^(1/2)``."""
-    return -a0 * a1 * math.sqrt(k0 * k0 + k1 * k1)
-
-
-def printed_eq64(k0, k1):
-    """Eq 64: ``sigma = |grad A_0|_boundary = -(K0^2 + K1^2)^(1/2) / 4``."""
-    return -math.sqrt(k0 * k0 + k1 * k1) / 4.0
 
 
 def _norm_check(name, printed, arguments, correction, what) -> Finding:
@@ -236,11 +251,29 @@ def _norm_check(name, printed, arguments, correction, what) -> Finding:
     return Finding(FAILS, f"{what} disagrees with the core", counterexample=example)
 
 
+def printed_gradient_norm(a0, a1, k0, k1):
+    """App D: ``||grad A_0|| = -A_0 A_1 [K0^2 + K1^2]^(1/2)``."""
+    return -a0 * a1 * math.sqrt(k0 * k0 + k1 * k1)
+
+
+@claim(id="appD-gradient-norm", section="App D", equations=("63",),
+       statement="||grad A_0|| = -A_0 A_1 [K0^2 + K1^2]^(1/2)",
+       method="AutoDiffXd gradient norm of the core's A_0 near the boundary, 61 surfaces",
+       printed=printed_gradient_norm)
 def check_gradient_norm(printed) -> Finding:
     return _norm_check("appD-gradient-norm", printed, lambda a0, a1, k0, k1: (a0, a1, k0, k1),
                        "||grad A0|| = A0 A1 (K0^2 + K1^2)^(1/2) >= 0", "||grad A0|| = -A0 A1 (K0^2 + K1^2)^(1/2)")
 
 
+def printed_eq64(k0, k1):
+    """Eq 64: ``sigma = |grad A_0|_boundary = -(K0^2 + K1^2)^(1/2) / 4``."""
+    return -math.sqrt(k0 * k0 + k1 * k1) / 4.0
+
+
+@claim(id="eq64-sigma-boundary", section="App D", equations=("64",),
+       statement="sigma = |grad A_0|_boundary = -(K0^2 + K1^2)^(1/2) / 4",
+       method="AutoDiffXd gradient norm of the core's A_0 on the boundary, 61 surfaces",
+       printed=printed_eq64)
 def check_eq64(printed) -> Finding:
     return _norm_check("eq64-sigma-boundary", printed, lambda a0, a1, k0, k1: (k0, k1),
                        "sigma = |grad A0|_boundary = (K0^2 + K1^2)^(1/2) / 4 >= 0", "Eq 64 on the boundary")
@@ -252,6 +285,11 @@ def printed_coefficients(r, theta, sigma):
     return 4.0 * sigma * math.cos(theta), -4.0 * sigma * math.sin(theta), b0, -b0
 
 
+@claim(id="appD-coefficients", section="App D", equations=("56", "57", "64"),
+       statement="b0 = -2 r sigma; K0 = -(2 b0/r) cos(theta) = 4 sigma cos(theta); K1 = (2 b0/r) sin(theta) = -4 sigma "
+                 "sin(theta)",
+       method="the boundary line, gradient magnitude and direction of the core's surface at 81 surfaces",
+       printed=printed_coefficients)
 def check_coefficients(printed) -> Finding:
     """The printed coefficients put the boundary at distance r along (cos theta, sin theta), with
     |grad A0| = sigma there and A0 increasing along r_hat; the core uses exactly them."""
@@ -291,6 +329,11 @@ def printed_published_surface():
     return {"boundary_eps_fc": 0.01, "independent_of_eps_mc": True}
 
 
+@claim(id="published-boundary", section="§3.1.4", equations=("34", "Fig 6"),
+       statement="a single linear decision surface; a relatively sharp profile with r = 0.01, theta = 0.0, sigma = "
+                 "500.0",
+       method="the core's composition with the published parameters",
+       printed=printed_published_surface)
 def check_published_surface(printed) -> Finding:
     expected = printed()
     composition = LuceComposition(PUBLISHED)
@@ -309,46 +352,3 @@ def check_published_surface(printed) -> Finding:
                        f"every eps_MC; A_FC = {below.max():.1e} at eps_FC = 0 and > 0.999 at eps_FC = 0.05; the "
                        f"10-90 % band is {width:.4f} wide (sharp)", details=details)
     return Finding(FAILS, "the published surface is not the line eps_FC = 0.01", counterexample=details)
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("eq32-35-luce", "§3.1.4", ("32", "33", "34", "35"),
-              "A_i = e^gamma_i / sum_j e^gamma_j; A_FC = e^(gamma_FC - gamma_MC) / (1 + e^(gamma_FC - gamma_MC)); "
-              "A_MC = 1 - A_FC",
-              "the core's luce_rule and LuceComposition.activations at 200 random points (sampled)",
-              printed_eq32_35, check_eq32_35),
-        Claim("appD-boundary", "App D", ("Fig 17",),
-              "A_0 = A_1 = 1/2 iff k0 eps_0 + b0 = k1 eps_1 + b1; eps_0 = (k1/k0) eps_1 + (b1 - b0)/k0; "
-              "eps_1 = (k0/k1) eps_0 + (b0 - b1)/k1",
-              "points of the printed line under the core's composition, 300 random surfaces (sampled)",
-              printed_boundary, check_boundary),
-        Claim("eq56-57-intercepts", "App D", ("56", "57"),
-              "tan(theta) = -K1/K0; sin(theta) = r K1/(b0 - b1) = r K1/(2 b0); cos(theta) = r K0/(b1 - b0) = "
-              "r K0/(-2 b0)",
-              "the core's coefficients at 300 random surfaces (sampled)", printed_eq56_57, check_eq56_57),
-        Claim("eq58-sigma", "App D", ("58",),
-              "sigma^2 = |grad A_0| = [(dA_0/d eps_0)^2 + (dA_0/d eps_1)^2]",
-              "AutoDiffXd gradient of the core's A_0 on the boundary, 51 surfaces", printed_eq58, check_eq58),
-        Claim("eq59-63-derivatives", "App D", ("59", "60", "61", "62", "63"),
-              "A_0 = e^(K0 eps_0 + b0)/(e^(K0 eps_0 + b0) + e^(K1 eps_1 + b1)); dA_0/d eps_0 = K0 A_0 A_1; "
-              "dA_0/d eps_1 = -K1 A_0 A_1",
-              "AutoDiffXd derivatives of the core's A_0 at 300 random points (sampled)", printed_eq59_63,
-              check_eq59_63),
-        Claim("appD-gradient-norm", "App D", ("63",),
-              "||grad A_0|| = -A_0 A_1 [K0^2 + K1^2]^(1/2)",
-              "AutoDiffXd gradient norm of the core's A_0 near the boundary, 61 surfaces", printed_gradient_norm,
-              check_gradient_norm),
-        Claim("eq64-sigma-boundary", "App D", ("64",),
-              "sigma = |grad A_0|_boundary = -(K0^2 + K1^2)^(1/2) / 4",
-              "AutoDiffXd gradient norm of the core's A_0 on the boundary, 61 surfaces", printed_eq64, check_eq64),
-        Claim("appD-coefficients", "App D", ("56", "57", "64"),
-              "b0 = -2 r sigma; K0 = -(2 b0/r) cos(theta) = 4 sigma cos(theta); K1 = (2 b0/r) sin(theta) = "
-              "-4 sigma sin(theta)",
-              "the boundary line, gradient magnitude and direction of the core's surface at 81 surfaces",
-              printed_coefficients, check_coefficients),
-        Claim("published-boundary", "§3.1.4", ("34", "Fig 6"),
-              "a single linear decision surface; a relatively sharp profile with r = 0.01, theta = 0.0, sigma = 500.0",
-              "the core's composition with the published parameters", printed_published_surface,
-              check_published_surface),
-    ]

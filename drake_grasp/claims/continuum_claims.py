@@ -9,8 +9,9 @@ import numpy as np
 
 from .closed_loop import analyze_catalog, describe
 from .compare import quiet
-from .findings import FAILS, HOLDS, Claim, Finding
+from .findings import FAILS, HOLDS, Finding
 from .models import gradient_of
+from .registry import claim
 from .symbolic import Symbols, prove_identity, rounded
 
 #: Symbolic and AutoDiffXd Jacobians closer than this are reported as agreeing to it.
@@ -47,6 +48,13 @@ def printed_infinitely_many():
     return True
 
 
+@claim(id="sec314-continuum", section="§3.1.4", equations=("25", "26", "37"),
+       statement="the proposed composition of convex controllers generates a number of distinct solutions; the value "
+                 "of the equilibrium error identifies topologically distinct solutions, each of which can be realized "
+                 "in an infinite number of geometric solutions",
+       method="symbolic partial derivatives of the core's facet metric; eigenvectors of the closed loop's Jacobian "
+              "(ToAutoDiffXd of the estimator Diagram) at 30 converged grasps",
+       printed=printed_infinitely_many)
 def check_infinitely_many(printed, results=None) -> Finding:
     """(a) Symbolic: the core's planar facet metric depends on the surface coordinates through
     sum_i r_i only (all d eps/d r_i are equal), so with the faces fixed its level sets are
@@ -78,15 +86,3 @@ def check_infinitely_many(printed, results=None) -> Finding:
                       "alignment": rounded(worst.continuum_alignment, 4)} if worst else {"proof": False}
     return Finding(FAILS, "an equilibrium is isolated or the MC metric is not a function of sum r_i",
                    counterexample=counterexample, details=details)
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("sec314-continuum", "§3.1.4", ("25", "26", "37"),
-              "the proposed composition of convex controllers generates a number of distinct solutions; the value of "
-              "the equilibrium error identifies topologically distinct solutions, each of which can be realized in "
-              "an infinite number of geometric solutions",
-              "symbolic partial derivatives of the core's facet metric; eigenvectors of the closed loop's Jacobian "
-              "(ToAutoDiffXd of the estimator Diagram) at 30 converged grasps", printed_infinitely_many,
-              check_infinitely_many),
-    ]

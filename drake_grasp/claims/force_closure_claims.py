@@ -19,8 +19,9 @@ from ..scalar import signed_floor
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import exact_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .models import force_closure_metric, gradient_of, planar_symbols, spatial_psi, spatial_symbols
+from .registry import claim
 from .symbolic import Symbols, jacobian, prove_identity, rounded
 
 BEHAVIOURS = "drake_grasp.behaviours"
@@ -43,6 +44,12 @@ def _angles(theta, phi):
 # Eq 16: the first-harmonic projection of the exact wrench.
 
 
+def _first_harmonic(values, grid):
+    """Cosine and sine coefficients ``(a, b)`` of ``values(grid)`` over one period, per column."""
+    c, s = np.cos(grid), np.sin(grid)
+    return 2.0 * (values * c[:, None]).mean(axis=0), 2.0 * (values * s[:, None]).mean(axis=0)
+
+
 def printed_eq16(theta):
     """Eq 16 in the plane: ``(f_x, f_y, m_z) = (-cos theta, -sin theta, 0)``, the first-harmonic
     projection of the object's force and moment diagrams (cosine and sine coefficients)."""
@@ -50,12 +57,13 @@ def printed_eq16(theta):
     return np.stack([-np.cos(theta), -np.sin(theta), 0.0 * theta], axis=-1)
 
 
-def _first_harmonic(values, grid):
-    """Cosine and sine coefficients ``(a, b)`` of ``values(grid)`` over one period, per column."""
-    c, s = np.cos(grid), np.sin(grid)
-    return 2.0 * (values * c[:, None]).mean(axis=0), 2.0 * (values * s[:, None]).mean(axis=0)
-
-
+@claim(id="eq16-first-harmonic", section="§3.1.2", equations=("16",),
+       statement="the force and moment diagrams of n-fold symmetric objects projected onto the 1st harmonic basis "
+                 "yield f_x = -cos theta cos phi, f_y = -sin theta cos phi, f_z = -sin phi, m = 0 (moment diagrams "
+                 "have n cycles / 2 pi and are ignored)",
+       method="first-harmonic Fourier projection (7200-point quadrature) of the core's exact wrench of the 10 catalog "
+              "objects",
+       printed=printed_eq16)
 def check_eq16(printed, objects=None) -> Finding:
     """First-harmonic projection (7200-point quadrature) of the core's exact wrench of the
     symmetric catalog objects (rotation order != 1; or ``objects``) against the printed Eq 16."""
@@ -121,6 +129,12 @@ def printed_eq17(theta, phi, t):
     return x * x + y * y + z * z
 
 
+@claim(id="eq17-fc-metric", section="§3.1.2", equations=("17",),
+       statement="eps_S^FC = [t_fx + (1/n) sum cos theta_i cos phi_i]^2 + [t_fy + (1/n) sum sin theta_i cos phi_i]^2 + "
+                 "[t_fz + (1/n) sum sin phi_i]^2",
+       method="symbolic identity (sin/cos reduction) with Eq 10 of the core's Eq 16 and with the error of the core's "
+              "force_closure, t in R^6",
+       printed=printed_eq17)
 def check_eq17(printed) -> Finding:
     rng = seeded_rng("eq17-fc-metric")
     symbols = spatial_symbols(3)
@@ -157,6 +171,11 @@ def printed_eq18_19(theta, phi):
     return g_theta, g_phi
 
 
+@claim(id="eq18-19-jacobians", section="§3.1.2", equations=("18", "19"),
+       statement="G_theta,i^T = [sin theta_i cos phi_i, -cos theta_i cos phi_i, 0, 0, 0, 0]; G_phi,i^T = [cos theta_i "
+                 "sin phi_i, sin theta_i sin phi_i, -cos phi_i, 0, 0, 0]",
+       method="symbolic Jacobian of the core's Eq 16 and the core's G",
+       printed=printed_eq18_19)
 def check_eq18_19(printed) -> Finding:
     rng = seeded_rng("eq18-19-jacobians")
     symbols = Symbols(angles={"theta": (3,), "phi": (3,)})
@@ -208,6 +227,14 @@ def printed_eq20_lines(theta, phi, t):
     return line1, line2, line3, A, B
 
 
+@claim(id="eq20-gradient", section="§3.1.2", equations=("20",),
+       statement="d eps_FC/d theta_k = -(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/d theta_k - (2/n)(t_fy - ...) "
+                 "df_y,k/d theta_k = ... = A_theta_k cos theta_k + B_theta_k sin theta_k, A = (2/n)(t_fy + (1/n) "
+                 "sum_{i!=k} sin theta_i cos phi_i) cos phi_k, B = -(2/n)(t_fx + (1/n) sum_{i!=k} cos theta_i cos "
+                 "phi_i) cos phi_k",
+       method="symbolic derivative of the core's eps_FC (sin/cos reduction), n = 3 in space, any t; the core's "
+              "force_closure_coefficients compared",
+       printed=printed_eq20_lines)
 def check_eq20_gradient(printed) -> Finding:
     rng = seeded_rng("eq20-gradient")
     results = []
@@ -242,6 +269,11 @@ def corrected_eq20_phase(A, B, theta):
     return np.sqrt(A * A + B * B) * np.sin(theta + np.arctan2(A, B))
 
 
+@claim(id="eq20-phase", section="§3.1.2", equations=("20",),
+       statement="A_theta_k cos theta_k + B_theta_k sin theta_k = (A^2 + B^2)^(1/2) sin(theta_k + psi_k), psi_k = "
+                 "tan^-1(A_theta_k / B_theta_k)",
+       method="evaluation at 200 random grasps against the AutoDiffXd gradient of the core's eps_FC",
+       printed=printed_eq20_phase)
 def check_eq20_phase(printed) -> Finding:
     rng = seeded_rng("eq20-phase")
     symbols = planar_symbols(3)
@@ -271,6 +303,10 @@ def printed_unimodal(scan):
     return int(np.sum((scan < left) & (scan <= right))) == 1
 
 
+@claim(id="eq20-unimodal", section="§3.1.2", equations=("20",),
+       statement="the sufficiency metric employing the force closure model generates a unimodal error function",
+       method="symbolic proof of d3eps/dx3 + deps/dx = 0 along every coordinate of the core's eps_FC; dense scans",
+       printed=printed_unimodal)
 def check_unimodal(printed, metric=None, label="the core's FC metric") -> Finding:
     """Symbolic proof that ``d3 eps / d x3 + d eps / d x == 0`` along every coordinate x of the
     core's FC metric (so the metric is ``c + R cos(x - x*)`` along x), and the printed
@@ -333,6 +369,11 @@ def printed_eq21(A, B):
     return -np.arctan(A / B)
 
 
+@claim(id="eq21-minimizer", section="§3.1.2", equations=("21",),
+       statement="(A) d eps/d theta_k ~ sin(theta_k + psi_k) = 0, (B) d2 eps/d theta_k2 ~ cos(theta_k + psi_k) > 0; "
+                 "the solution of (A) satisfying (B) is theta_k* = -tan^-1(A_theta_k / B_theta_k)",
+       method="scans (2000 points) of the core's eps_FC along theta_k at 60 random grasps",
+       printed=printed_eq21)
 def check_eq21(printed) -> Finding:
     """Dense scans along theta_k of the core's FC metric against the printed and the corrected minimizer."""
     rng = seeded_rng("eq21-minimizer")
@@ -385,18 +426,7 @@ def check_eq21(printed) -> Finding:
 
 
 # ----------------------------------------------------------------------------
-# Eq 22 and the floor of its denominator; Appendix B (Eq 48–51).
-
-
-def printed_eq22(excess, delta):
-    """Eq 22: ``2 (eps - eps*) / (theta_k - theta_k*)``."""
-    return 2.0 * excess / delta
-
-
-def corrected_eq51(theta, theta_k, theta_star, error, minimum):
-    """The quadratic regulator of Appendix B with Eq 48 substituted: ``a (theta - theta*)^2 + eps*``."""
-    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
-    return a * (theta - theta_star) * (theta - theta_star) + minimum
+# Eq 22 and the floor of its denominator.
 
 
 def _sign_agreement(gradient_fn, rng, count=300):
@@ -417,6 +447,17 @@ def _sign_agreement(gradient_fn, rng, count=300):
     return worst
 
 
+def printed_eq22(excess, delta):
+    """Eq 22: ``2 (eps - eps*) / (theta_k - theta_k*)``."""
+    return 2.0 * excess / delta
+
+
+@claim(id="eq22-regulator", section="§3.1.2, App B", equations=("22",),
+       statement="d eps_S/d theta |_{theta_k}^{FC} = 2 (eps_S^FC - eps_S*) / (theta_k - theta_k*), a convex "
+                 "(quadratic) controller with the same stable minima",
+       method="symbolic slope of the Appendix B quadratic; signs of the code's regulator against the true gradient at "
+              "300 grasps",
+       printed=printed_eq22)
 def check_eq22(printed) -> Finding:
     """Eq 22 is the slope at theta_k of the Appendix B quadratic (rational identity evaluated at
     random points, against the AutoDiffXd slope of the corrected Eq 51), the code's regulator is
@@ -455,6 +496,11 @@ def printed_floor(delta, floor):
     return np.maximum(floor, delta)
 
 
+@claim(id="eq22-floor", section="§3.1.2", equations=("22",),
+       statement="stability is enhanced in the vicinity of the equilibrium if max(eps, (theta_k - theta_k*)) is used "
+                 "in the denominator of Equation 22",
+       method="signs of the floored regulator against the true gradient at 300 grasps",
+       printed=printed_floor)
 def check_floor(printed) -> Finding:
     rng = seeded_rng("eq22-floor")
     floor = 1e-6
@@ -482,66 +528,6 @@ def check_floor(printed) -> Finding:
                        counterexample=worst_printed, details=details)
     return Finding(FAILS, "the floored regulator descends the wrong way", counterexample=worst_printed,
                    details=details)
-
-
-def printed_eq48_50(theta_k, theta_star, error, minimum):
-    """Eq 48–50: ``a = (eps - eps*)/(theta_k - theta_k*)^2``, ``b = -2 a theta_k*``, ``c = eps* + a theta_k*^2``."""
-    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
-    return a, -2.0 * a * theta_star, minimum + a * theta_star * theta_star
-
-
-def check_eq48_50(printed) -> Finding:
-    """The three conditions of Appendix B with Eq 48–50 substituted, at random points (rational
-    identities; a non-identity would show at random points)."""
-    rng = seeded_rng("eq48-50")
-    worst, point = 0.0, None
-    for _ in range(200):
-        tk, ts = rng.uniform(-3, 3, 2)
-        if abs(tk - ts) < 1e-2:
-            continue
-        e_star = rng.uniform(0, 1)
-        e = e_star + rng.uniform(0, 1)
-        a, b, c = (float(x) for x in printed(tk, ts, e, e_star))
-        residuals = [a * tk**2 + b * tk + c - e, a * ts**2 + b * ts + c - e_star, 2 * a * ts + b]
-        size = max(abs(r) for r in residuals) / (1.0 + abs(a) * (tk * tk + ts * ts))
-        if size > worst:
-            worst, point = size, {"theta_k": rounded(tk, 4), "theta_star": rounded(ts, 4), "eps": rounded(e, 4),
-                                  "eps_star": rounded(e_star, 4), "residuals": rounded(residuals, 9)}
-    if worst < 1e-12:
-        return Finding(HOLDS, "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50 at 200 random "
-                       "points (relative residual <= 1e-12; rational identities, sampled)")
-    return Finding(FAILS, "Eq 48-50 violate a condition of Appendix B", counterexample=point)
-
-
-def printed_eq51(theta, theta_k, theta_star, error, minimum):
-    """Eq 51: ``f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps*``."""
-    return (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star)) * (theta - theta_star) + minimum
-
-
-def check_eq51(printed) -> Finding:
-    rng = seeded_rng("eq51-quadratic")
-    symbols = Symbols(reals={"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
-                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
-
-    def from_coefficients(theta, theta_k, theta_star, error, minimum):  # a theta^2 + b theta + c, Eq 48-50
-        a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
-        return a * theta * theta + b * theta + c
-
-    from ..behaviours import quadratic_regulator_value
-
-    def code(theta, theta_k, theta_star, error, minimum):
-        return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
-
-    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng, symbolic=False))]
-    correction_results = [
-        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng, symbolic=False)),
-        ("the code's quadratic_regulator_value", compare(corrected_eq51, code, symbols, rng, symbolic=False)),
-    ]
-    return combined_finding("Eq 51", results,
-                            correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",
-                            correction_results=correction_results,
-                            used_in=(f"{BEHAVIOURS}.quadratic_regulator_value",
-                                     f"{BEHAVIOURS}.quadratic_regulator_gradient"))
 
 
 # ----------------------------------------------------------------------------
@@ -578,6 +564,12 @@ def corrected_eq23_coefficients(theta, phi, t):
     return A, B
 
 
+@claim(id="eq23-phi-gradient", section="§3.1.2", equations=("23",),
+       statement="d eps_FC/d phi_k = (A_phi^2 + B_phi^2) sin(phi_k + tan^-1(A_phi/B_phi)), A_phi = (2/n)(t_mz + "
+                 "sum_{i!=k} sin phi_i), B_phi = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
+       method="evaluation at 200 random grasps (and symbolic proof of the correction) against the derivative of the "
+              "core's eps_FC",
+       printed=printed_eq23)
 def check_eq23(printed) -> Finding:
     rng = seeded_rng("eq23-phi-gradient")
     symbols = spatial_symbols(3)
@@ -629,6 +621,12 @@ def printed_eq24(A, B):
     return -np.arctan(A / B)
 
 
+@claim(id="eq24-phi-regulator", section="§3.1.2", equations=("23", "24"),
+       statement="phi_k* = -tan^-1(A_phi / B_phi); d eps_S/d phi |_{phi_k}^{FC} = 2 (eps_S^FC - eps_S*)/(phi_k - "
+                 "phi_k*)",
+       method="scans (2000 points) along phi_k of the core's spatial eps_FC at 40 grasps; signs of the code's phi "
+              "regulator",
+       printed=printed_eq24)
 def check_eq24(printed) -> Finding:
     """Dense scans along phi_k of the core's spatial FC metric: printed vs corrected minimizer and the
     code's phi target; Eq 24's slope has the sign of the true gradient."""
@@ -688,66 +686,81 @@ def check_eq24(printed) -> Finding:
                    counterexample=worst_printed or sign_violation, details=details)
 
 
-def claims() -> list[Claim]:
-    return [
-        Claim("eq16-first-harmonic", "§3.1.2", ("16",),
-              "the force and moment diagrams of n-fold symmetric objects projected onto the 1st harmonic basis "
-              "yield f_x = -cos theta cos phi, f_y = -sin theta cos phi, f_z = -sin phi, m = 0 (moment diagrams "
-              "have n cycles / 2 pi and are ignored)",
-              "first-harmonic Fourier projection (7200-point quadrature) of the core's exact wrench of the 10 "
-              "catalog objects", printed_eq16, check_eq16),
-        Claim("eq17-fc-metric", "§3.1.2", ("17",),
-              "eps_S^FC = [t_fx + (1/n) sum cos theta_i cos phi_i]^2 + [t_fy + (1/n) sum sin theta_i cos phi_i]^2 "
-              "+ [t_fz + (1/n) sum sin phi_i]^2",
-              "symbolic identity (sin/cos reduction) with Eq 10 of the core's Eq 16 and with the error of the "
-              "core's force_closure, t in R^6", printed_eq17, check_eq17),
-        Claim("eq18-19-jacobians", "§3.1.2", ("18", "19"),
-              "G_theta,i^T = [sin theta_i cos phi_i, -cos theta_i cos phi_i, 0, 0, 0, 0]; "
-              "G_phi,i^T = [cos theta_i sin phi_i, sin theta_i sin phi_i, -cos phi_i, 0, 0, 0]",
-              "symbolic Jacobian of the core's Eq 16 and the core's G", printed_eq18_19, check_eq18_19),
-        Claim("eq20-gradient", "§3.1.2", ("20",),
-              "d eps_FC/d theta_k = -(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/d theta_k - (2/n)(t_fy - ...) "
-              "df_y,k/d theta_k = ... = A_theta_k cos theta_k + B_theta_k sin theta_k, A = (2/n)(t_fy + (1/n) "
-              "sum_{i!=k} sin theta_i cos phi_i) cos phi_k, B = -(2/n)(t_fx + (1/n) sum_{i!=k} cos theta_i cos phi_i) "
-              "cos phi_k",
-              "symbolic derivative of the core's eps_FC (sin/cos reduction), n = 3 in space, any t; the core's "
-              "force_closure_coefficients compared", printed_eq20_lines, check_eq20_gradient),
-        Claim("eq20-phase", "§3.1.2", ("20",),
-              "A_theta_k cos theta_k + B_theta_k sin theta_k = (A^2 + B^2)^(1/2) sin(theta_k + psi_k), "
-              "psi_k = tan^-1(A_theta_k / B_theta_k)",
-              "evaluation at 200 random grasps against the AutoDiffXd gradient of the core's eps_FC",
-              printed_eq20_phase, check_eq20_phase),
-        Claim("eq20-unimodal", "§3.1.2", ("20",),
-              "the sufficiency metric employing the force closure model generates a unimodal error function",
-              "symbolic proof of d3eps/dx3 + deps/dx = 0 along every coordinate of the core's eps_FC; dense scans",
-              printed_unimodal, check_unimodal),
-        Claim("eq21-minimizer", "§3.1.2", ("21",),
-              "(A) d eps/d theta_k ~ sin(theta_k + psi_k) = 0, (B) d2 eps/d theta_k2 ~ cos(theta_k + psi_k) > 0; "
-              "the solution of (A) satisfying (B) is theta_k* = -tan^-1(A_theta_k / B_theta_k)",
-              "scans (2000 points) of the core's eps_FC along theta_k at 60 random grasps",
-              printed_eq21, check_eq21),
-        Claim("eq22-regulator", "§3.1.2, App B", ("22",),
-              "d eps_S/d theta |_{theta_k}^{FC} = 2 (eps_S^FC - eps_S*) / (theta_k - theta_k*), a convex (quadratic) "
-              "controller with the same stable minima",
-              "symbolic slope of the Appendix B quadratic; signs of the code's regulator against the true gradient "
-              "at 300 grasps", printed_eq22, check_eq22),
-        Claim("eq22-floor", "§3.1.2", ("22",),
-              "stability is enhanced in the vicinity of the equilibrium if max(eps, (theta_k - theta_k*)) is used in "
-              "the denominator of Equation 22",
-              "signs of the floored regulator against the true gradient at 300 grasps", printed_floor, check_floor),
-        Claim("eq23-phi-gradient", "§3.1.2", ("23",),
-              "d eps_FC/d phi_k = (A_phi^2 + B_phi^2) sin(phi_k + tan^-1(A_phi/B_phi)), A_phi = (2/n)(t_mz + "
-              "sum_{i!=k} sin phi_i), B_phi = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
-              "evaluation at 200 random grasps (and symbolic proof of the correction) against the derivative of "
-              "the core's eps_FC", printed_eq23, check_eq23),
-        Claim("eq24-phi-regulator", "§3.1.2", ("23", "24"),
-              "phi_k* = -tan^-1(A_phi / B_phi); d eps_S/d phi |_{phi_k}^{FC} = 2 (eps_S^FC - eps_S*)/(phi_k - phi_k*)",
-              "scans (2000 points) along phi_k of the core's spatial eps_FC at 40 grasps; signs of the code's phi regulator",
-              printed_eq24, check_eq24),
-        Claim("eq48-50-coefficients", "App B", ("48", "49", "50"),
-              "a = (eps_S - eps_S*)/(theta_k - theta_k*)^2, b = -2 a theta_k*, c = eps_S* + a theta_k*^2",
-              "the three conditions of Appendix B at 200 random points", printed_eq48_50, check_eq48_50),
-        Claim("eq51-quadratic", "App B", ("51",),
-              "f(theta) = (eps_S - eps_S*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps_S*",
-              "comparison with a theta^2 + b theta + c of Eq 48-50 at random points", printed_eq51, check_eq51),
+# ----------------------------------------------------------------------------
+# Appendix B (Eq 48–51): the quadratic regulator.
+
+
+def printed_eq48_50(theta_k, theta_star, error, minimum):
+    """Eq 48–50: ``a = (eps - eps*)/(theta_k - theta_k*)^2``, ``b = -2 a theta_k*``, ``c = eps* + a theta_k*^2``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a, -2.0 * a * theta_star, minimum + a * theta_star * theta_star
+
+
+@claim(id="eq48-50-coefficients", section="App B", equations=("48", "49", "50"),
+       statement="a = (eps_S - eps_S*)/(theta_k - theta_k*)^2, b = -2 a theta_k*, c = eps_S* + a theta_k*^2",
+       method="the three conditions of Appendix B at 200 random points",
+       printed=printed_eq48_50)
+def check_eq48_50(printed) -> Finding:
+    """The three conditions of Appendix B with Eq 48–50 substituted, at random points (rational
+    identities; a non-identity would show at random points)."""
+    rng = seeded_rng("eq48-50")
+    worst, point = 0.0, None
+    for _ in range(200):
+        tk, ts = rng.uniform(-3, 3, 2)
+        if abs(tk - ts) < 1e-2:
+            continue
+        e_star = rng.uniform(0, 1)
+        e = e_star + rng.uniform(0, 1)
+        a, b, c = (float(x) for x in printed(tk, ts, e, e_star))
+        residuals = [a * tk**2 + b * tk + c - e, a * ts**2 + b * ts + c - e_star, 2 * a * ts + b]
+        size = max(abs(r) for r in residuals) / (1.0 + abs(a) * (tk * tk + ts * ts))
+        if size > worst:
+            worst, point = size, {"theta_k": rounded(tk, 4), "theta_star": rounded(ts, 4), "eps": rounded(e, 4),
+                                  "eps_star": rounded(e_star, 4), "residuals": rounded(residuals, 9)}
+    if worst < 1e-12:
+        return Finding(HOLDS, "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50 at 200 random "
+                       "points (relative residual <= 1e-12; rational identities, sampled)")
+    return Finding(FAILS, "Eq 48-50 violate a condition of Appendix B", counterexample=point)
+
+
+def printed_eq51(theta, theta_k, theta_star, error, minimum):
+    """Eq 51: ``f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps*``."""
+    return (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star)) * (theta - theta_star) + minimum
+
+
+def corrected_eq51(theta, theta_k, theta_star, error, minimum):
+    """The quadratic regulator of Appendix B with Eq 48 substituted: ``a (theta - theta*)^2 + eps*``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a * (theta - theta_star) * (theta - theta_star) + minimum
+
+
+@claim(id="eq51-quadratic", section="App B", equations=("51",),
+       statement="f(theta) = (eps_S - eps_S*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps_S*",
+       method="comparison with a theta^2 + b theta + c of Eq 48-50 at random points",
+       printed=printed_eq51)
+def check_eq51(printed) -> Finding:
+    rng = seeded_rng("eq51-quadratic")
+    symbols = Symbols(reals={"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+
+    def from_coefficients(theta, theta_k, theta_star, error, minimum):  # a theta^2 + b theta + c, Eq 48-50
+        a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
+        return a * theta * theta + b * theta + c
+
+    from ..behaviours import quadratic_regulator_value
+
+    def code(theta, theta_k, theta_star, error, minimum):
+        return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
+
+    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng, symbolic=False))]
+    correction_results = [
+        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng, symbolic=False)),
+        ("the code's quadratic_regulator_value", compare(corrected_eq51, code, symbols, rng, symbolic=False)),
     ]
+    return combined_finding("Eq 51", results,
+                            correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",
+                            correction_results=correction_results,
+                            used_in=(f"{BEHAVIOURS}.quadratic_regulator_value",
+                                     f"{BEHAVIOURS}.quadratic_regulator_gradient"))
+
+

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .compare import quiet
-from .findings import FAILS, HOLDS, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, Finding, seeded_rng
+from .registry import claim
 from .symbolic import Symbols, hessian, prove_identity, rounded
 
 
@@ -37,6 +38,10 @@ def printed_msys(m):
     return sum(m)
 
 
+@claim(id="sec32-msys-sum", section="§3.2.2", equations=("41",),
+       statement="M_sys = sum_i m_i  =>  dM_sys / dm_i = 1",
+       method="symbolic Jacobian",
+       printed=printed_msys)
 def check_msys(printed) -> Finding:
     from pydrake.symbolic import Variable
 
@@ -61,6 +66,11 @@ def printed_sum_convex(hessians):
     return float(np.linalg.eigvalsh(total).min()) >= -1e-10
 
 
+@claim(id="sec32-sum-convex", section="§3.2.2", equations=("41",),
+       statement="the summation in Equation 41 yields a convex composition since the sum of convex functions is itself "
+                 "a convex function (positive definite Hessians sum to positive definite Hessians)",
+       method="symbolic linearity of the Hessian on Appendix C fields; 2000 sampled PSD sums",
+       printed=printed_sum_convex)
 def check_sum_convex(printed) -> Finding:
     """Linearity of the Hessian proved symbolically on two trigonometric-polynomial fields of the
     Appendix C kinematics (the fingertip heights of finger and thumb, in the same joint angles),
@@ -92,13 +102,6 @@ def check_sum_convex(printed) -> Finding:
     return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details)
 
 
-def printed_convex_fields(hessian_2x2):
-    """§3.2.2: "the system manipulability is a convex composition of independent, convex fields" (the
-    paper's note: only a portion of the field is convex for the Utah/MIT finger, even less for the
-    thumb): the predicate "convex at this point of the field"."""
-    return float(np.linalg.eigvalsh(np.asarray(hessian_2x2, dtype=float)).min()) >= 0.0
-
-
 def field_convexity(model, printed, margin_cells: int = 3):
     """Classify the smoothed field's Hessian (central differences of its analytic gradient) at every
     reachable cell at least ``margin_cells`` from an unreachable one: fractions convex / concave."""
@@ -127,6 +130,19 @@ def field_convexity(model, printed, margin_cells: int = 3):
                       "hessian_eigenvalues": rounded(eigenvalues[worst], 4)}}
 
 
+def printed_convex_fields(hessian_2x2):
+    """§3.2.2: "the system manipulability is a convex composition of independent, convex fields" (the
+    paper's note: only a portion of the field is convex for the Utah/MIT finger, even less for the
+    thumb): the predicate "convex at this point of the field"."""
+    return float(np.linalg.eigvalsh(np.asarray(hessian_2x2, dtype=float)).min()) >= 0.0
+
+
+@claim(id="sec32-convex-fields", section="§3.2.2", equations=("41", "Fig 11"),
+       statement="the system manipulability is a convex composition of independent, convex fields (only a portion of "
+                 "the manipulability field is convex for the Utah/MIT finger kinematics, even less for the thumb)",
+       method="Hessians (central differences of the analytic B-spline gradient) of the hand's max-manipulability "
+              "models at every interior reachable cell",
+       printed=printed_convex_fields)
 def check_convex_fields(printed) -> Finding:
     models = _models()
     summary = {kind: field_convexity(model, printed) for kind, model in models.items()}
@@ -147,21 +163,3 @@ def check_convex_fields(printed) -> Finding:
         f"'concave' (what gradient ascent needs) the note 'only a portion, less for the thumb' "
         f"{'holds' if note_concave else 'does not hold'}",
         counterexample={"digit": "finger", **finger["worst"]}, details=details)
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("sec32-msys-sum", "§3.2.2", ("41",),
-              "M_sys = sum_i m_i  =>  dM_sys / dm_i = 1",
-              "symbolic Jacobian", printed_msys, check_msys),
-        Claim("sec32-sum-convex", "§3.2.2", ("41",),
-              "the summation in Equation 41 yields a convex composition since the sum of convex functions is itself a "
-              "convex function (positive definite Hessians sum to positive definite Hessians)",
-              "symbolic linearity of the Hessian on Appendix C fields; 2000 sampled PSD sums",
-              printed_sum_convex, check_sum_convex),
-        Claim("sec32-convex-fields", "§3.2.2", ("41", "Fig 11"),
-              "the system manipulability is a convex composition of independent, convex fields (only a portion of the "
-              "manipulability field is convex for the Utah/MIT finger kinematics, even less for the thumb)",
-              "Hessians (central differences of the analytic B-spline gradient) of the hand's max-manipulability "
-              "models at every interior reachable cell", printed_convex_fields, check_convex_fields),
-    ]

@@ -17,7 +17,7 @@ from ..objects import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .models import (
     facet_metric,
     facet_symbols,
@@ -27,6 +27,7 @@ from .models import (
     second_derivatives_of,
     spatial_psi,
 )
+from .registry import claim
 from .symbolic import jacobian, prove_identity, rounded
 
 BEHAVIOURS = "drake_grasp.behaviours"
@@ -47,14 +48,6 @@ def _moments(theta0, phi0, r_theta, r_phi):
 # Eq 25, its Jacobians (Eq 25's G_r_theta, Eq 29) and the metric (Eq 26).
 
 
-def printed_eq25(theta0, phi0, r_theta, r_phi):
-    """Eq 25: ``w = (-c0 cphi0, -s0 cphi0, -sphi0, -r_theta sphi0 c0 + r_phi s0,
-    -r_theta sphi0 s0 - r_phi c0, r_theta cphi0)`` per contact, (n, 6)."""
-    c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
-    m_x, m_y, m_z = _moments(theta0, phi0, r_theta, r_phi)
-    return np.stack([-c0 * cp, -s0 * cp, -sp, m_x, m_y, m_z], axis=-1)
-
-
 def _fig5_frame(theta0, phi0):
     """Fig 5's printed unit vectors ``(f_hat, theta_hat, phi_hat)``, each (n, 3)."""
     c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
@@ -63,6 +56,19 @@ def _fig5_frame(theta0, phi0):
             np.stack([-sp * c0, -sp * s0, cp], -1))
 
 
+def printed_eq25(theta0, phi0, r_theta, r_phi):
+    """Eq 25: ``w = (-c0 cphi0, -s0 cphi0, -sphi0, -r_theta sphi0 c0 + r_phi s0,
+    -r_theta sphi0 s0 - r_phi c0, r_theta cphi0)`` per contact, (n, 6)."""
+    c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
+    m_x, m_y, m_z = _moments(theta0, phi0, r_theta, r_phi)
+    return np.stack([-c0 * cp, -s0 * cp, -sp, m_x, m_y, m_z], axis=-1)
+
+
+@claim(id="eq25-facet-model", section="§3.1.3", equations=("25", "Fig 5"),
+       statement="w = (-cos theta0 cos phi0, -sin theta0 cos phi0, -sin phi0, -r_theta sin phi0 cos theta0 + r_phi sin "
+                 "theta0, -r_theta sin phi0 sin theta0 - r_phi cos theta0, r_theta cos phi0)",
+       method="symbolic identity with the core's facet_wrench (L = 1) and with p x f in Fig 5's frame",
+       printed=printed_eq25)
 def check_eq25(printed) -> Finding:
     rng = seeded_rng("eq25-facet-model")
     symbols = facet_symbols(3)
@@ -92,6 +98,11 @@ def printed_g_r_theta(theta0, phi0):
     return np.stack([z, z, z, -sp * c0, -sp * s0, cp], -1), np.zeros(np.shape(c0) + (6,))
 
 
+@claim(id="eq25-g-rtheta", section="§3.1.3", equations=("25",),
+       statement="G_r_theta^T = [0, 0, 0, -sin phi0 cos theta0, -sin phi0 sin theta0, cos phi0] and dG_r_theta^T / "
+                 "dr_theta = 0",
+       method="symbolic first and second derivatives of the core's Eq 25",
+       printed=printed_g_r_theta)
 def check_g_r_theta(printed) -> Finding:
     rng = seeded_rng("eq25-g-rtheta")
     symbols = facet_symbols(2)
@@ -127,6 +138,10 @@ def corrected_eq29(theta0, phi0):
     return np.stack([z, z, z, s0, -c0, z], -1)
 
 
+@claim(id="eq29-g-rphi", section="§3.1.3", equations=("29",),
+       statement="G_r_phi,k^T = [0, 0, 0, -sin theta0, cos theta0, 0]",
+       method="symbolic derivative of the core's Eq 25 in r_phi",
+       printed=printed_eq29)
 def check_eq29(printed) -> Finding:
     rng = seeded_rng("eq29-g-rphi")
     symbols = facet_symbols(2)
@@ -161,6 +176,10 @@ def printed_eq26(theta0, phi0, r_theta, r_phi, t):
     return sum(r * r for r in rows)
 
 
+@claim(id="eq26-mc-metric", section="§3.1.3", equations=("26",),
+       statement="eps_S^MC = [t_fx - (1/n) sum (-cos theta0 cos phi0)]^2 + ... + [t_mz - (1/n) sum r_theta cos phi0]^2",
+       method="symbolic identity with Eq 10 of the core's Eq 25",
+       printed=printed_eq26)
 def check_eq26(printed) -> Finding:
     rng = seeded_rng("eq26-mc-metric")
     symbols = facet_symbols(3)
@@ -196,6 +215,10 @@ def printed_mc_hessian(theta0, phi0, r_theta, r_phi):
     return _gram_of_facets(theta0, phi0, r_theta, r_phi)
 
 
+@claim(id="mc-hessian-gram", section="§3.1.3", equations=("15", "25", "26"),
+       statement="the second term in Equation 15 is zero and the resulting Hessian is just G^T G",
+       method="symbolic Hessian of the core's eps_MC in (r_theta, r_phi)",
+       printed=printed_mc_hessian)
 def check_mc_hessian(printed) -> Finding:
     rng = seeded_rng("mc-hessian-gram")
     symbols = facet_symbols(2)
@@ -227,6 +250,11 @@ def printed_globally_convex(hessian):
     return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) >= -1e-12
 
 
+@claim(id="mc-globally-convex", section="§3.1.3", equations=("25", "26", "29"),
+       statement="this result immediately establishes global convexity for the moment closure sufficiency metric; "
+                 "dG^T/dr_phi = 0 establishes that the metric is globally convex",
+       method="symbolic: the Hessian in r does not depend on r; Gram form; sampled eigenvalues",
+       printed=printed_globally_convex)
 def check_globally_convex(printed) -> Finding:
     """The Hessian in r is constant (its r-derivatives vanish identically) and equal to
     (2/n^2) G^T G, PSD by the Gram identity; sampled eigenvalues confirm."""
@@ -260,6 +288,11 @@ def printed_positive_definite(hessian):
     return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) > 0.0
 
 
+@claim(id="mc-positive-definite", section="§3.1.3", equations=("27", "30"),
+       statement="this extremum is a global minimum since the metric is convex (positive definite); the product of any "
+                 "matrix with itself is trivially positive definite",
+       method="eigenvalues of the core's MC Hessian in r (plane: two contacts on the square; space: rank, n = 3)",
+       printed=printed_positive_definite)
 def check_positive_definite(printed) -> Finding:
     rng = seeded_rng("mc-positive-definite")
     square = get_object("square")
@@ -300,6 +333,10 @@ def printed_not_convex_in_theta():
     return True
 
 
+@claim(id="mc-theta-not-convex", section="§3.1.3", equations=("25",),
+       statement="dG_r_theta^T / d theta is not generally convex, but dG_r_theta^T / dr_theta is",
+       method="symbolic second derivatives in theta of the core's facet metric at 100 grasps of 4 polygons",
+       printed=printed_not_convex_in_theta)
 def check_not_convex_in_theta(printed) -> Finding:
     """Search sampled grasps of catalog polygons (the core's facet model of each face, with a
     moment bias) for a negative second derivative along theta_k."""
@@ -330,39 +367,6 @@ def check_not_convex_in_theta(printed) -> Finding:
 
 # ----------------------------------------------------------------------------
 # The minimizers: Eq 27 (r_bar_theta, theta*) and Eq 30 (r*_phi, phi*).
-
-
-def _printed_brackets(theta0, phi0, r_theta, r_phi, t, k):
-    """The brackets of Eq 27 and Eq 30 as printed (L = 1), ``[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0
-    - r_phi sin theta0)]``, ``[n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)]`` and
-    ``[n t_mz - sum_{i!=k} r_theta cos phi0]``, with ``(cos theta0, sin theta0, cos phi0, sin phi0)_k``."""
-    theta0, phi0, r_theta, r_phi = (np.asarray(x) for x in (theta0, phi0, r_theta, r_phi))
-    n = theta0.shape[-1]
-    t = np.asarray(t)
-    c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
-    others = [i for i in range(n) if i != k]
-    bracket_x = n * t[3] + sum(r_theta[i] * sp[i] * c0[i] - r_phi[i] * s0[i] for i in others)
-    bracket_y = n * t[4] + sum(r_theta[i] * sp[i] * s0[i] + r_phi[i] * c0[i] for i in others)
-    bracket_z = n * t[5] - sum(r_theta[i] * cp[i] for i in others)
-    return bracket_x, bracket_y, bracket_z, (c0[k], s0[k], cp[k], sp[k])
-
-
-def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
-    """Eq 27's ``r_bar_theta,k`` as printed (unnormalized moments, L = 1)."""
-    bracket_x, bracket_y, bracket_z, (c0, s0, cp, sp) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
-    return -bracket_x * (sp * c0) - bracket_y * (sp * s0) + bracket_z * cp
-
-
-def printed_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
-    """The printed ``r*_phi,k`` (after Eq 29; L = 1)."""
-    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
-    return -bracket_x * s0 - bracket_y * c0
-
-
-def corrected_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
-    """``r*_phi,k = sin(theta0)_k [n t_mx + ...] - cos(theta0)_k [n t_my + ...]``."""
-    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
-    return bracket_x * s0 - bracket_y * c0
 
 
 def _slope_at(theta0, phi0, r_theta, r_phi, t, k, coordinate):
@@ -417,17 +421,36 @@ def _minimizer_check(name, printed, coordinate, correction, correction_text, cod
                             details={"code_facet_minimizers_agrees": code_agrees})
 
 
+def _printed_brackets(theta0, phi0, r_theta, r_phi, t, k):
+    """The brackets of Eq 27 and Eq 30 as printed (L = 1), ``[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0
+    - r_phi sin theta0)]``, ``[n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)]`` and
+    ``[n t_mz - sum_{i!=k} r_theta cos phi0]``, with ``(cos theta0, sin theta0, cos phi0, sin phi0)_k``."""
+    theta0, phi0, r_theta, r_phi = (np.asarray(x) for x in (theta0, phi0, r_theta, r_phi))
+    n = theta0.shape[-1]
+    t = np.asarray(t)
+    c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
+    others = [i for i in range(n) if i != k]
+    bracket_x = n * t[3] + sum(r_theta[i] * sp[i] * c0[i] - r_phi[i] * s0[i] for i in others)
+    bracket_y = n * t[4] + sum(r_theta[i] * sp[i] * s0[i] + r_phi[i] * c0[i] for i in others)
+    bracket_z = n * t[5] - sum(r_theta[i] * cp[i] for i in others)
+    return bracket_x, bracket_y, bracket_z, (c0[k], s0[k], cp[k], sp[k])
+
+
+def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
+    """Eq 27's ``r_bar_theta,k`` as printed (unnormalized moments, L = 1)."""
+    bracket_x, bracket_y, bracket_z, (c0, s0, cp, sp) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return -bracket_x * (sp * c0) - bracket_y * (sp * s0) + bracket_z * cp
+
+
+@claim(id="eq27-r-theta-star", section="§3.1.3", equations=("27",),
+       statement="r_bar_theta,k = -[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)](sin phi0 cos "
+                 "theta0)_k - [n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](sin phi0 sin "
+                 "theta0)_k + [n t_mz - sum_{i!=k} r_theta cos phi0](cos phi0)_k",
+       method="symbolic: the core's d eps_MC/d r_theta,k vanishes at the printed value (sin/cos reduction, n = 3); the "
+              "code's facet_minimizers compared",
+       printed=printed_eq27_r)
 def check_eq27_r(printed) -> Finding:
     return _minimizer_check("eq27-r-theta-star", printed, 0, None, None, ())
-
-
-def check_eq30_r(printed) -> Finding:
-    return _minimizer_check(
-        "eq30-r-phi-star", printed, 1, corrected_eq30_r,
-        "r*_phi,k = sin(theta0)_k [n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)] - "
-        "cos(theta0)_k [n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)] (the sign of the "
-        "first term; consistent with the corrected Eq 29)",
-        (f"{BEHAVIOURS}.facet_minimizers",))
 
 
 def printed_eq27_theta(r_star, r0):
@@ -435,6 +458,10 @@ def printed_eq27_theta(r_star, r0):
     return np.arctan(r_star / r0)
 
 
+@claim(id="eq27-theta-star", section="§3.1.3", equations=("27",),
+       statement="theta_k* = tan^-1(r*_theta,k / r0)",
+       method="scans along theta_k of the core's planar facet metric on 4 polygons",
+       printed=printed_eq27_theta)
 def check_eq27_theta(printed) -> Finding:
     """Scans of the core's planar facet metric along theta_k (faces fixed) on catalog polygons:
     the printed theta_k*, theta0 + atan(r*/r0) and the code's target against the scan's minimum."""
@@ -497,11 +524,42 @@ def check_eq27_theta(printed) -> Finding:
                    details=details)
 
 
+def printed_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
+    """The printed ``r*_phi,k`` (after Eq 29; L = 1)."""
+    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return -bracket_x * s0 - bracket_y * c0
+
+
+def corrected_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
+    """``r*_phi,k = sin(theta0)_k [n t_mx + ...] - cos(theta0)_k [n t_my + ...]``."""
+    bracket_x, bracket_y, _, (c0, s0, _, _) = _printed_brackets(theta0, phi0, r_theta, r_phi, t, k)
+    return bracket_x * s0 - bracket_y * c0
+
+
+@claim(id="eq30-r-phi-star", section="§3.1.3", equations=("29", "30"),
+       statement="r*_phi,k = -[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)](sin theta0)_k - [n "
+                 "t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](cos theta0)_k",
+       method="symbolic: the core's d eps_MC/d r_phi,k at the printed value (sin/cos reduction, n = 3); the code's "
+              "facet_minimizers compared",
+       printed=printed_eq30_r)
+def check_eq30_r(printed) -> Finding:
+    return _minimizer_check(
+        "eq30-r-phi-star", printed, 1, corrected_eq30_r,
+        "r*_phi,k = sin(theta0)_k [n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)] - "
+        "cos(theta0)_k [n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)] (the sign of the "
+        "first term; consistent with the corrected Eq 29)",
+        (f"{BEHAVIOURS}.facet_minimizers",))
+
+
 def printed_eq30_phi(r_star, r0):
     """Eq 30: ``phi_k* = tan^-1(r*_phi,k / r0)``."""
     return np.arctan(r_star / r0)
 
 
+@claim(id="eq30-phi-star", section="§3.1.3", equations=("30",),
+       statement="phi_k* = tan^-1(r*_phi,k / r0)",
+       method="elevation of the minimizing facet point in Fig 5's frame at 250 random facets",
+       printed=printed_eq30_phi)
 def check_eq30_phi(printed) -> Finding:
     """The elevation of the minimizing facet point ``p* = r0 n_hat + r_theta theta_hat + r*_phi phi_hat``
     (Fig 5's frame) against the printed angle and the perpendicular-relative ``phi0 + atan(r*/r0)``."""
@@ -551,6 +609,10 @@ def printed_eq28(excess, delta):
     return 2.0 * excess / delta
 
 
+@claim(id="eq28-regulator", section="§3.1.3", equations=("28",),
+       statement="d eps_S/d theta |_{theta_k}^{MC} = 2 (eps_S^MC - eps_S*)/(theta_k - theta_k*)",
+       method="the code's MC regulator against the AutoDiffXd gradient of the core's exact metric at 150 grasps",
+       printed=printed_eq28)
 def check_eq28(printed) -> Finding:
     """The code's planar MC regulator is Eq 28 and has the sign of the true gradient of the core's
     facet metric along theta_k (AutoDiffXd) at sampled grasps of catalog polygons."""
@@ -581,11 +643,6 @@ def check_eq28(printed) -> Finding:
                    counterexample=violation or mismatch)
 
 
-def printed_eq31(excess, delta):
-    """Eq 31: ``d eps/d phi |_{phi_k}^{MC} = 2 (eps_MC - eps*) / (phi_k - phi_k*)``, per coordinate."""
-    return 2.0 * excess / delta
-
-
 def cap_configuration():
     """One contact on the cube's top facet at (r_theta, r_phi) = (0.01, -0.01) with a task wrench whose
     facet minimizer is (0.01, +0.01): the same elevation, across the pole in azimuth."""
@@ -604,6 +661,16 @@ def cap_configuration():
     return cube, psi, task
 
 
+def printed_eq31(excess, delta):
+    """Eq 31: ``d eps/d phi |_{phi_k}^{MC} = 2 (eps_MC - eps*) / (phi_k - phi_k*)``, per coordinate."""
+    return 2.0 * excess / delta
+
+
+@claim(id="eq31-regulator", section="§3.1.3", equations=("31",),
+       statement="d eps_S/d phi |_{phi_k}^{MC} = 2 (eps_S^MC - eps_S*)/(phi_k - phi_k*)",
+       method="the code's spatial moment closure on the cube: a constructed cap configuration, and descent of the "
+              "exact metric (AutoDiffXd) at 60 random grasps",
+       printed=printed_eq31)
 def check_eq31(printed) -> Finding:
     """Eq 31 as printed on a solid (the cube), per coordinate with the code's excess and phi difference,
     against the code's 2-D regulator: near their targets the code's slopes descend the exact metric
@@ -674,67 +741,3 @@ def check_eq31(printed) -> Finding:
                        counterexample=counterexample, details=details)
     return Finding(FAILS, "the printed Eq 31 diverges and the code's regulator does not descend near its target",
                    counterexample=near_failure, details=details)
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("eq25-facet-model", "§3.1.3", ("25", "Fig 5"),
-              "w = (-cos theta0 cos phi0, -sin theta0 cos phi0, -sin phi0, -r_theta sin phi0 cos theta0 + r_phi sin "
-              "theta0, -r_theta sin phi0 sin theta0 - r_phi cos theta0, r_theta cos phi0)",
-              "symbolic identity with the core's facet_wrench (L = 1) and with p x f in Fig 5's frame",
-              printed_eq25, check_eq25),
-        Claim("eq25-g-rtheta", "§3.1.3", ("25",),
-              "G_r_theta^T = [0, 0, 0, -sin phi0 cos theta0, -sin phi0 sin theta0, cos phi0] and "
-              "dG_r_theta^T / dr_theta = 0",
-              "symbolic first and second derivatives of the core's Eq 25", printed_g_r_theta, check_g_r_theta),
-        Claim("eq29-g-rphi", "§3.1.3", ("29",),
-              "G_r_phi,k^T = [0, 0, 0, -sin theta0, cos theta0, 0]",
-              "symbolic derivative of the core's Eq 25 in r_phi", printed_eq29, check_eq29),
-        Claim("eq26-mc-metric", "§3.1.3", ("26",),
-              "eps_S^MC = [t_fx - (1/n) sum (-cos theta0 cos phi0)]^2 + ... + [t_mz - (1/n) sum r_theta cos phi0]^2",
-              "symbolic identity with Eq 10 of the core's Eq 25", printed_eq26, check_eq26),
-        Claim("mc-hessian-gram", "§3.1.3", ("15", "25", "26"),
-              "the second term in Equation 15 is zero and the resulting Hessian is just G^T G",
-              "symbolic Hessian of the core's eps_MC in (r_theta, r_phi)", printed_mc_hessian, check_mc_hessian),
-        Claim("mc-globally-convex", "§3.1.3", ("25", "26", "29"),
-              "this result immediately establishes global convexity for the moment closure sufficiency metric; "
-              "dG^T/dr_phi = 0 establishes that the metric is globally convex",
-              "symbolic: the Hessian in r does not depend on r; Gram form; sampled eigenvalues",
-              printed_globally_convex, check_globally_convex),
-        Claim("mc-positive-definite", "§3.1.3", ("27", "30"),
-              "this extremum is a global minimum since the metric is convex (positive definite); the product of "
-              "any matrix with itself is trivially positive definite",
-              "eigenvalues of the core's MC Hessian in r (plane: two contacts on the square; space: rank, n = 3)",
-              printed_positive_definite, check_positive_definite),
-        Claim("mc-theta-not-convex", "§3.1.3", ("25",),
-              "dG_r_theta^T / d theta is not generally convex, but dG_r_theta^T / dr_theta is",
-              "symbolic second derivatives in theta of the core's facet metric at 100 grasps of 4 polygons",
-              printed_not_convex_in_theta, check_not_convex_in_theta),
-        Claim("eq27-r-theta-star", "§3.1.3", ("27",),
-              "r_bar_theta,k = -[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)](sin phi0 cos "
-              "theta0)_k - [n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](sin phi0 sin "
-              "theta0)_k + [n t_mz - sum_{i!=k} r_theta cos phi0](cos phi0)_k",
-              "symbolic: the core's d eps_MC/d r_theta,k vanishes at the printed value (sin/cos reduction, n = 3); "
-              "the code's facet_minimizers compared", printed_eq27_r, check_eq27_r),
-        Claim("eq27-theta-star", "§3.1.3", ("27",),
-              "theta_k* = tan^-1(r*_theta,k / r0)",
-              "scans along theta_k of the core's planar facet metric on 4 polygons", printed_eq27_theta,
-              check_eq27_theta),
-        Claim("eq30-r-phi-star", "§3.1.3", ("29", "30"),
-              "r*_phi,k = -[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)](sin theta0)_k - "
-              "[n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](cos theta0)_k",
-              "symbolic: the core's d eps_MC/d r_phi,k at the printed value (sin/cos reduction, n = 3); the code's "
-              "facet_minimizers compared", printed_eq30_r, check_eq30_r),
-        Claim("eq30-phi-star", "§3.1.3", ("30",),
-              "phi_k* = tan^-1(r*_phi,k / r0)",
-              "elevation of the minimizing facet point in Fig 5's frame at 250 random facets",
-              printed_eq30_phi, check_eq30_phi),
-        Claim("eq28-regulator", "§3.1.3", ("28",),
-              "d eps_S/d theta |_{theta_k}^{MC} = 2 (eps_S^MC - eps_S*)/(theta_k - theta_k*)",
-              "the code's MC regulator against the AutoDiffXd gradient of the core's exact metric at 150 grasps",
-              printed_eq28, check_eq28),
-        Claim("eq31-regulator", "§3.1.3", ("31",),
-              "d eps_S/d phi |_{phi_k}^{MC} = 2 (eps_S^MC - eps_S*)/(phi_k - phi_k*)",
-              "the code's spatial moment closure on the cube: a constructed cap configuration, and descent of the "
-              "exact metric (AutoDiffXd) at 60 random grasps", printed_eq31, check_eq31),
-    ]

@@ -3,8 +3,8 @@
 The derivation is always the math core's metric (``sufficiency`` of a core
 wrench model) differentiated by ``pydrake.symbolic.Jacobian`` (proofs) or
 ``AutoDiffXd`` (sampled, for the exact polygon model whose face choice is
-discrete); the printed formulas are encoded below from the core's model
-quantities ``G`` (Eq 11) and ``H = dG/dtheta``.
+discrete); each printed formula is encoded just above its check, from the
+core's model quantities ``G`` (Eq 11) and ``H = dG/dtheta``.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from ..objects import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, Claim, Finding, seeded_rng
+from .findings import FAILS, HOLDS, Finding, seeded_rng
 from .models import (
     exact_metric,
     facet_metric,
@@ -29,6 +29,7 @@ from .models import (
     spatial_psi,
     spatial_symbols,
 )
+from .registry import claim
 from .sos import order_of_magnitude
 from .symbolic import rounded
 
@@ -36,8 +37,13 @@ from .symbolic import rounded
 SAMPLED_POLYGONS = ("square", "irregular_pentagon", "trapezoid")
 
 
+def _planar_model_parts(model, t):
+    """(G, dG, rho) of a planar wrench model: (n, m), (n, m), (m,)."""
+    return model.G[..., 0], model.H[..., 0, 0], residual(model.w, t)
+
+
 # ----------------------------------------------------------------------------
-# The printed formulas.
+# Eq 11–12: the gradient.
 
 
 def printed_eq11(G, rho):
@@ -47,60 +53,12 @@ def printed_eq11(G, rho):
     return (-2.0 / n) * (G * np.asarray(rho)[..., None, :, None]).sum(axis=-2)
 
 
-def printed_eq14(G, dG, rho, drho):
-    """Eq 14 as printed (planar, one theta per contact), an (n, n) matrix.
-
-    Diagonal, first line: ``-(2/n) [dG_i^T/dtheta_i rho + G_i^T drho/dtheta_i]``;
-    off-diagonal: ``(2/n^2) G_i^T G_j``.
-
-    Args:
-        G, dG: (n, m) the contact wrench Jacobians and their derivatives.
-        rho: (m,) residual; drho: (m, n) its derivatives ``d rho / d theta_i``.
-    """
-    G, dG, drho = np.asarray(G), np.asarray(dG), np.asarray(drho)
-    n = G.shape[0]
-    out = np.empty((n, n), dtype=np.result_type(G, dG, drho, object if G.dtype == object else float))
-    for i in range(n):
-        for j in range(n):
-            if i == j:
-                out[i, i] = (-2.0 / n) * ((dG[i] * rho).sum() + (G[i] * drho[:, i]).sum())
-            else:
-                out[i, j] = (2.0 / n**2) * (G[i] * G[j]).sum()
-    return out
-
-
-def printed_eq14_second_line(G, dG, rho):
-    """Eq 14's diagonal, second line: ``(2/n) [G_i^T G_i / n - dG_i^T/dtheta_i rho]``, (n,)."""
-    G, dG = np.asarray(G), np.asarray(dG)
-    n = G.shape[0]
-    return np.array([(2.0 / n) * ((G[i] * G[i]).sum() / n - (dG[i] * rho).sum()) for i in range(n)],
-                    dtype=object if G.dtype == object else float)
-
-
-def printed_eq15(G, dG, rho):
-    """Eq 15 as printed: ``(2/n^2) G^T G - (2/n) diag(dG_i^T/dtheta_i rho)``, (n, n)."""
-    G, dG = np.asarray(G), np.asarray(dG)
-    n = G.shape[0]
-    gram = np.array([[(G[i] * G[j]).sum() for j in range(n)] for i in range(n)])
-    diagonal = np.array([(dG[i] * rho).sum() for i in range(n)])
-    return (2.0 / n**2) * gram - (2.0 / n) * np.diag(diagonal)
-
-
-def printed_gram_is_psd(G):
-    """Eq 15, first term: ``G^T G`` "is positive (semi)definite": its smallest eigenvalue >= 0."""
-    G = np.asarray(G, dtype=float)
-    return float(np.linalg.eigvalsh(G.T @ G).min())
-
-
-# ----------------------------------------------------------------------------
-# Checks.
-
-
-def _planar_model_parts(model, t):
-    """(G, dG, rho) of a planar wrench model: (n, m), (n, m), (m,)."""
-    return model.G[..., 0], model.H[..., 0, 0], residual(model.w, t)
-
-
+@claim(id="eq11-12-gradient", section="§3.1.1", equations=("11", "12"),
+       statement="d eps_S / d theta_i = -(2/n) (t - (1/n) sum w_i)^T d w_i/d theta_i = -(2/n) G_i^T rho; d eps_S / d "
+                 "theta = -(2/n) G^T rho",
+       method="symbolic Jacobian of the core's epsilon_S (first-harmonic and facet models) with sin/cos reduction; "
+              "AutoDiffXd on the exact polygon model",
+       printed=printed_eq11)
 def check_gradient(printed) -> Finding:
     rng = seeded_rng("eq11-12-gradient")
     results = []
@@ -151,6 +109,10 @@ def check_gradient(printed) -> Finding:
     return combined_finding("Eq 11-12 against the derivative of the core's epsilon_S", results)
 
 
+# ----------------------------------------------------------------------------
+# Eq 13–15: the Hessian.
+
+
 def _hessian_results(printed_matrix, rng):
     """Printed Hessian forms against the second derivatives of the core metric (planar).
 
@@ -185,6 +147,42 @@ def _hessian_results(printed_matrix, rng):
     return results
 
 
+def printed_eq14(G, dG, rho, drho):
+    """Eq 14 as printed (planar, one theta per contact), an (n, n) matrix.
+
+    Diagonal, first line: ``-(2/n) [dG_i^T/dtheta_i rho + G_i^T drho/dtheta_i]``;
+    off-diagonal: ``(2/n^2) G_i^T G_j``.
+
+    Args:
+        G, dG: (n, m) the contact wrench Jacobians and their derivatives.
+        rho: (m,) residual; drho: (m, n) its derivatives ``d rho / d theta_i``.
+    """
+    G, dG, drho = np.asarray(G), np.asarray(dG), np.asarray(drho)
+    n = G.shape[0]
+    out = np.empty((n, n), dtype=np.result_type(G, dG, drho, object if G.dtype == object else float))
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                out[i, i] = (-2.0 / n) * ((dG[i] * rho).sum() + (G[i] * drho[:, i]).sum())
+            else:
+                out[i, j] = (2.0 / n**2) * (G[i] * G[j]).sum()
+    return out
+
+
+def printed_eq14_second_line(G, dG, rho):
+    """Eq 14's diagonal, second line: ``(2/n) [G_i^T G_i / n - dG_i^T/dtheta_i rho]``, (n,)."""
+    G, dG = np.asarray(G), np.asarray(dG)
+    n = G.shape[0]
+    return np.array([(2.0 / n) * ((G[i] * G[i]).sum() / n - (dG[i] * rho).sum()) for i in range(n)],
+                    dtype=object if G.dtype == object else float)
+
+
+@claim(id="eq13-14-hessian-entries", section="§3.1.1", equations=("13", "14"),
+       statement="d2 eps/d theta_i2 = -(2/n)[dG_i^T/d theta_i rho + G_i^T d rho/d theta_i] = (2/n)[G_i^T G_i / n - "
+                 "dG_i^T/d theta_i rho]; d2 eps/d theta_i d theta_j = (2/n^2) G_i^T G_j",
+       method="symbolic second derivatives of the core's epsilon_S (proof for the first-harmonic model, evaluated at "
+              "samples for the exact polygon model)",
+       printed=(printed_eq14, printed_eq14_second_line))
 def check_hessian_entries(printed) -> Finding:
     rng = seeded_rng("eq13-14-hessian-entries")
     first_line, second_line = printed
@@ -211,6 +209,19 @@ def check_hessian_entries(printed) -> Finding:
                             results)
 
 
+def printed_eq15(G, dG, rho):
+    """Eq 15 as printed: ``(2/n^2) G^T G - (2/n) diag(dG_i^T/dtheta_i rho)``, (n, n)."""
+    G, dG = np.asarray(G), np.asarray(dG)
+    n = G.shape[0]
+    gram = np.array([[(G[i] * G[j]).sum() for j in range(n)] for i in range(n)])
+    diagonal = np.array([(dG[i] * rho).sum() for i in range(n)])
+    return (2.0 / n**2) * gram - (2.0 / n) * np.diag(diagonal)
+
+
+@claim(id="eq15-split", section="§3.1.1", equations=("15",),
+       statement="d2 eps / d theta2 = (2/n^2) [G_i^T G_j] - (2/n) diag(dG_i^T/d theta_i rho)",
+       method="symbolic second derivatives of the core's epsilon_S; the core's sufficiency_hessian compared",
+       printed=printed_eq15)
 def check_eq15(printed) -> Finding:
     rng = seeded_rng("eq15-split")
 
@@ -236,6 +247,17 @@ def check_eq15(printed) -> Finding:
     return finding
 
 
+def printed_gram_is_psd(G):
+    """Eq 15, first term: ``G^T G`` "is positive (semi)definite": its smallest eigenvalue >= 0."""
+    G = np.asarray(G, dtype=float)
+    return float(np.linalg.eigvalsh(G.T @ G).min())
+
+
+@claim(id="eq15-gram-psd", section="§3.1.1", equations=("15",),
+       statement="The first term in Equation 15 is the product of two matrices, G^T G, and is therefore positive "
+                 "(semi)definite",
+       method="symbolic identity x^T G^T G x = |G x|^2; eigenvalues at 300 sampled grasps of 5 objects",
+       printed=printed_gram_is_psd)
 def check_gram_psd(printed) -> Finding:
     """G^T G >= 0: the quadratic form x^T G^T G x - |G x|^2 vanishes identically, and the
     printed predicate (smallest eigenvalue >= 0) holds at samples of every catalog object."""
@@ -279,12 +301,21 @@ def check_gram_psd(printed) -> Finding:
                    details=details)
 
 
+# ----------------------------------------------------------------------------
+# Fig 2: the attractors of the exact square metric.
+
+
 def printed_fig2_attractors():
     """Fig 2: with one contact fixed at theta = 0 on the square (t = 0), the metric of the
     other has four separate attractors, and only the global minimum is sufficient."""
     return {"attractors": 4, "sufficient": 1}
 
 
+@claim(id="fig2-square-attractors", section="§3.1.1", equations=("10", "Fig 2"),
+       statement="a contact at theta = 0 on the square: the moving contact migrates toward one of four separate "
+                 "attractors; only the global minimum is sufficient",
+       method="dense scan of the core's exact metric (Eq 6, 10) along the second contact",
+       printed=printed_fig2_attractors)
 def check_fig2(printed) -> Finding:
     """Dense scan of the exact metric (core, Eq 6) of the second contact; its local minima."""
     expected = printed()
@@ -304,34 +335,3 @@ def check_fig2(printed) -> Finding:
                        f"{', '.join(f'{v:.3g}' for v in rounded(values, 9))}; only one is zero", details=details)
     return Finding(FAILS, f"dense scan finds {found['attractors']} local minima, {sufficient} sufficient",
                    counterexample={"printed": expected, "found": found}, details=details)
-
-
-def claims() -> list[Claim]:
-    return [
-        Claim("eq11-12-gradient", "§3.1.1", ("11", "12"),
-              "d eps_S / d theta_i = -(2/n) (t - (1/n) sum w_i)^T d w_i/d theta_i = -(2/n) G_i^T rho; "
-              "d eps_S / d theta = -(2/n) G^T rho",
-              "symbolic Jacobian of the core's epsilon_S (first-harmonic and facet models) with sin/cos "
-              "reduction; AutoDiffXd on the exact polygon model",
-              printed_eq11, check_gradient),
-        Claim("eq13-14-hessian-entries", "§3.1.1", ("13", "14"),
-              "d2 eps/d theta_i2 = -(2/n)[dG_i^T/d theta_i rho + G_i^T d rho/d theta_i] "
-              "= (2/n)[G_i^T G_i / n - dG_i^T/d theta_i rho]; d2 eps/d theta_i d theta_j = (2/n^2) G_i^T G_j",
-              "symbolic second derivatives of the core's epsilon_S (proof for the first-harmonic model, "
-              "evaluated at samples for the exact polygon model)",
-              (printed_eq14, printed_eq14_second_line), check_hessian_entries),
-        Claim("eq15-split", "§3.1.1", ("15",),
-              "d2 eps / d theta2 = (2/n^2) [G_i^T G_j] - (2/n) diag(dG_i^T/d theta_i rho)",
-              "symbolic second derivatives of the core's epsilon_S; the core's sufficiency_hessian compared",
-              printed_eq15, check_eq15),
-        Claim("eq15-gram-psd", "§3.1.1", ("15",),
-              "The first term in Equation 15 is the product of two matrices, G^T G, and is therefore "
-              "positive (semi)definite",
-              "symbolic identity x^T G^T G x = |G x|^2; eigenvalues at 300 sampled grasps of 5 objects",
-              printed_gram_is_psd, check_gram_psd),
-        Claim("fig2-square-attractors", "§3.1.1", ("10", "Fig 2"),
-              "a contact at theta = 0 on the square: the moving contact migrates toward one of four "
-              "separate attractors; only the global minimum is sufficient",
-              "dense scan of the core's exact metric (Eq 6, 10) along the second contact",
-              printed_fig2_attractors, check_fig2),
-    ]
