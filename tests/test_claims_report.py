@@ -8,7 +8,7 @@ import pytest
 
 from drake_grasp.claims import VERDICTS, Finding
 from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION, UNVERIFIED
-from drake_grasp.claims.registry import all_claims
+from drake_grasp.claims.registry import SECTION_MODULES, all_claims, claim, get_claim
 from drake_grasp.claims.report import CHECKPOINT_NAME, markdown_report, source_fingerprint
 from drake_grasp.cli import main
 from claims_helpers import entries_by_id, full_analysis
@@ -27,6 +27,38 @@ def test_registry_ids_are_unique_and_every_claim_is_described():
         assert claim.equations and all(isinstance(e, str) for e in claim.equations)
         assert callable(claim.check) and claim.printed is not None
 
+
+def test_every_claims_module_is_a_section_of_the_registry():
+    modules = {path.stem for path in (ROOT / "drake_grasp" / "claims").glob("*_claims.py")}
+    assert modules == set(SECTION_MODULES) and len(SECTION_MODULES) == len(modules)
+
+
+def test_each_claim_is_registered_on_its_check_beside_its_printed_encoding():
+    for entry in all_claims():
+        module = entry.check.__module__
+        assert module.rsplit(".", 1)[-1] in SECTION_MODULES, entry.id
+        printed = entry.printed if isinstance(entry.printed, tuple) else (entry.printed,)
+        assert all(p.__module__ == module for p in printed), entry.id
+
+
+def test_a_second_check_under_a_registered_id_is_refused():
+    before = [c.id for c in all_claims()]
+    with pytest.raises(ValueError, match="duplicate claim id 'eq45-hessian'"):
+        @claim(id="eq45-hessian", section="App A.2", equations=("45",), statement="s", method="m",
+               printed=lambda delta: delta)
+        def check_eq45_again(printed):
+            return Finding(HOLDS, "never registered")
+    assert [c.id for c in all_claims()] == before
+    assert get_claim("eq45-hessian").check.__name__ == "check_eq45"
+
+
+def test_running_a_claims_module_again_replaces_its_claims_in_place():
+    from drake_grasp.claims import composition_claims
+
+    before = [(c.id, c.check.__module__, c.check.__qualname__) for c in all_claims()]
+    importlib.reload(composition_claims)
+    assert [(c.id, c.check.__module__, c.check.__qualname__) for c in all_claims()] == before
+    assert get_claim("eq58-sigma").check is composition_claims.check_eq58
 
 def test_every_required_equation_has_a_claim():
     covered = {e for c in all_claims() for e in c.equations}
