@@ -13,11 +13,10 @@ import math
 import numpy as np
 
 from ..behaviours import LuceComposition, LuceParameters, luce_rule
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .registry import claim
 from .symbolic import rounded
 
-BEHAVIOURS = "drake_grasp.behaviours"
 PUBLISHED = LuceParameters(r=0.01, theta=0.0, sigma=500.0)
 
 

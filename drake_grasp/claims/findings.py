@@ -37,6 +37,9 @@ UNVERIFIED = "unverified"
 #: The verdicts, in the order reports list them.
 VERDICTS = (HOLDS, HOLDS_WITH_CORRECTION, HOLDS_ON_REGION, FAILS, UNVERIFIED)
 
+#: The behaviours' module, which most ``used_in`` entries name (``f"{BEHAVIOURS}.force_closure"``).
+BEHAVIOURS = "drake_grasp.behaviours"
+
 
 @dataclass
 class Finding:

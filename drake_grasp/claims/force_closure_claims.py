@@ -19,25 +19,16 @@ from ..scalar import signed_floor
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import exact_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .models import force_closure_metric, gradient_of, planar_symbols, spatial_psi, spatial_symbols
 from .registry import claim
 from .symbolic import Symbols, jacobian, prove_identity, rounded
-
-BEHAVIOURS = "drake_grasp.behaviours"
 
 
 def _others_sum(x):
     """``sum_{i != k} x_i`` for every k, (..., n) (any scalar type)."""
     x = np.asarray(x)
     return x.sum(axis=-1, keepdims=True) - x
-
-
-def _angles(theta, phi):
-    theta = np.asarray(theta)
-    if phi is None:
-        phi = np.zeros(theta.shape)
-    return theta, np.asarray(phi)
 
 
 # ----------------------------------------------------------------------------

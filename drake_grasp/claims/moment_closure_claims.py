@@ -17,7 +17,7 @@ from ..objects import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .models import (
     facet_metric,
     facet_symbols,
@@ -30,16 +30,9 @@ from .models import (
 from .registry import claim
 from .symbolic import jacobian, prove_identity, rounded
 
-BEHAVIOURS = "drake_grasp.behaviours"
-
-
-def _others_sum(x):
-    x = np.asarray(x)
-    return x.sum(axis=-1, keepdims=True) - x
-
 
 def _moments(theta0, phi0, r_theta, r_phi):
-    """Eq 25's ``(m_x, m_y, m_z)`` per contact as printed (used by Eq 26, 27, 30 as printed)."""
+    """Eq 25's ``(m_x, m_y, m_z)`` per contact as printed (the printed Eq 25 and Eq 26 use them)."""
     c0, s0, cp, sp = np.cos(theta0), np.sin(theta0), np.cos(phi0), np.sin(phi0)
     return (-r_theta * sp * c0 + r_phi * s0, -r_theta * sp * s0 - r_phi * c0, r_theta * cp)
 
