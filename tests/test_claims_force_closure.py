@@ -8,6 +8,7 @@ import pytest
 from drake_grasp.behaviours import quadratic_regulator_gradient, quadratic_regulator_value
 from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import force_closure_claims as fc
+from drake_grasp.claims import force_closure_gradient_claims as fg
 from drake_grasp.claims import sufficiency_claims as su
 from drake_grasp.claims.registry import get_claim
 from drake_grasp.objects import get_object
@@ -29,7 +30,7 @@ def test_quadratic_regulator_value_is_the_corrected_eq_51():
     at_minimum = quadratic_regulator_value(autodiff_array([0.0])[0], excess, delta, minimum).derivatives()[0]
     assert at_minimum == pytest.approx(0.0)
     # The printed Eq 51 (no square) is not this quadratic: it is below eps* on one side.
-    printed = fc.printed_eq51(1.0, 0.6, 0.2, minimum + excess, minimum)
+    printed = fg.printed_eq51(1.0, 0.6, 0.2, minimum + excess, minimum)
     assert printed != pytest.approx(quadratic_regulator_value(0.8, excess, 0.4, minimum))
 
 
@@ -90,12 +91,12 @@ def test_eq18_19_with_a_sign_error_fails():
 
 
 def test_eq20_phase_with_atan2_holds():
-    assert get_claim("eq20-phase").run(fc.corrected_eq20_phase).verdict == HOLDS
+    assert get_claim("eq20-phase").run(fg.corrected_eq20_phase).verdict == HOLDS
 
 
 def test_eq20_lines_with_the_other_sum_fail():
     def wrong(theta, phi, t):
-        line1, line2, line3, A, B = fc.printed_eq20_lines(theta, phi, t)
+        line1, line2, line3, A, B = fg.printed_eq20_lines(theta, phi, t)
         return line1, line2, A * np.sin(theta) + B * np.cos(theta), A, B
 
     assert get_claim("eq20-gradient").run(wrong).verdict == FAILS
@@ -108,7 +109,7 @@ def test_unimodality_check_fails_on_the_exact_square_metric():
         return sufficiency(exact_wrench(square, psi[..., :1]).w, np.asarray(t)[..., [0, 1, 5]] if np.shape(t)[-1] == 6
                            else t)
 
-    finding = fc.check_unimodal(fc.printed_unimodal, metric=exact, label="the exact square metric")
+    finding = fg.check_unimodal(fg.printed_unimodal, metric=exact, label="the exact square metric")
     assert finding.verdict == FAILS
     assert len(finding.counterexample.get("local_minima_at", [0, 0])) != 1
 
@@ -129,7 +130,7 @@ def test_floor_with_the_sign_kept_holds():
 
 def test_eq23_with_the_corrected_coefficients_holds():
     def corrected(theta, phi, t):
-        A, B = fc.corrected_eq23_coefficients(theta, phi, t)
+        A, B = fg.corrected_eq23_coefficients(theta, phi, t)
         return A * np.cos(phi) + B * np.sin(phi)
 
     assert get_claim("eq23-phi-gradient").run(corrected).verdict == HOLDS
@@ -142,14 +143,14 @@ def test_eq24_with_the_corrected_minimizer_uses_the_printed_coefficients_and_fai
 
 def test_eq48_50_with_a_wrong_c_fails():
     def wrong(theta_k, theta_star, error, minimum):
-        a, b, c = fc.printed_eq48_50(theta_k, theta_star, error, minimum)
+        a, b, c = fg.printed_eq48_50(theta_k, theta_star, error, minimum)
         return a, b, c + 0.1
 
     assert get_claim("eq48-50-coefficients").run(wrong).verdict == FAILS
 
 
 def test_eq51_with_the_square_holds():
-    assert get_claim("eq51-quadratic").run(fc.corrected_eq51).verdict == HOLDS
+    assert get_claim("eq51-quadratic").run(fg.corrected_eq51).verdict == HOLDS
 
 
 def test_eq16_check_holds_for_the_circle_and_catches_a_wrong_phase():

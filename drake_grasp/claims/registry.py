@@ -28,6 +28,7 @@ from .findings import Claim
 SECTION_MODULES = (
     "sufficiency_claims",
     "force_closure_claims",
+    "force_closure_gradient_claims",
     "moment_closure_claims",
     "composition_claims",
     "continuum_claims",

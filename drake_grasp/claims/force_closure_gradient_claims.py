@@ -1,0 +1,597 @@
+"""Claims of §3.1.2 and App B: the force-closure gradient, its minimizers and the regulator (Eq 20–24, 48–51).
+
+Along each contact coordinate the gradient of ``epsilon_S^FC`` is a sinusoid
+(Eq 20 in theta, Eq 23 in phi), so the metric is unimodal there and its
+minimizer has a closed form (Eq 21, 24); the behaviour steers to it with the
+slope of a quadratic (Eq 22, 24), the regulator of Appendix B (Eq 48–51),
+its denominator floored. Derivations are the core's: derivatives of
+``sufficiency`` of ``first_harmonic_wrench`` (symbolic or ``AutoDiffXd``),
+``force_closure_coefficients`` (Eq 20's A, B), the behaviour
+``force_closure`` (targets, regulator slopes) and the quadratic regulator,
+as the code runs them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
+from ..scalar import signed_floor
+from ..sufficiency import residual, sufficiency, sufficiency_gradient
+from ..wrench import first_harmonic_wrench
+from .compare import combined_finding, compare, quiet
+from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .models import force_closure_metric, gradient_of, planar_symbols, spatial_psi, spatial_symbols
+from .registry import claim
+from .symbolic import Symbols, jacobian, prove_identity, rounded
+
+
+def _others_sum(x):
+    """``sum_{i != k} x_i`` for every k, (..., n) (any scalar type)."""
+    x = np.asarray(x)
+    return x.sum(axis=-1, keepdims=True) - x
+
+
+# ----------------------------------------------------------------------------
+# Eq 20–21: the gradient along theta_k, its sinusoidal form and the minimizer.
+
+
+def printed_eq20_lines(theta, phi, t):
+    """Eq 20's first three lines and the printed ``(A_theta_k, B_theta_k)``, each (n,).
+
+    Line 1: ``-(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/dtheta_k - (2/n)(t_fy - ...) df_y,k/dtheta_k``
+    with ``f`` from Eq 16 and its derivatives from Eq 18; line 2 the same in
+    sines and cosines; line 3 ``A cos theta_k + B sin theta_k``.
+    """
+    theta, phi = np.asarray(theta), np.asarray(phi)
+    t = np.asarray(t)
+    n = theta.shape[-1]
+    ct, st, cp = np.cos(theta), np.sin(theta), np.cos(phi)
+    f_x, f_y = -ct * cp, -st * cp  # Eq 16
+    df_x, df_y = st * cp, -ct * cp  # Eq 18
+    line1 = (-2.0 / n) * (t[0] - _others_sum(f_x) / n) * df_x - (2.0 / n) * (t[1] - _others_sum(f_y) / n) * df_y
+    line2 = ((2.0 / n) * (t[1] + _others_sum(st * cp) / n) * (ct * cp)
+             - (2.0 / n) * (t[0] + _others_sum(ct * cp) / n) * (st * cp))
+    A = (2.0 / n) * (t[1] + _others_sum(st * cp) / n) * cp
+    B = -(2.0 / n) * (t[0] + _others_sum(ct * cp) / n) * cp
+    line3 = A * ct + B * st
+    return line1, line2, line3, A, B
+
+
+@claim(id="eq20-gradient", section="§3.1.2", equations=("20",),
+       statement="d eps_FC/d theta_k = -(2/n)(t_fx - (1/n) sum_{i!=k} f_x,i) df_x,k/d theta_k - (2/n)(t_fy - ...) "
+                 "df_y,k/d theta_k = ... = A_theta_k cos theta_k + B_theta_k sin theta_k, A = (2/n)(t_fy + (1/n) "
+                 "sum_{i!=k} sin theta_i cos phi_i) cos phi_k, B = -(2/n)(t_fx + (1/n) sum_{i!=k} cos theta_i cos "
+                 "phi_i) cos phi_k",
+       method="symbolic derivative of the core's eps_FC (sin/cos reduction), n = 3 in space, any t; the core's "
+              "force_closure_coefficients compared",
+       printed=printed_eq20_lines)
+def check_eq20_gradient(printed) -> Finding:
+    rng = seeded_rng("eq20-gradient")
+    results = []
+
+    def true_gradient(theta, phi, t):
+        return gradient_of(lambda x: sufficiency(first_harmonic_wrench(spatial_psi(x, phi)).w, t), theta)
+
+    symbols = spatial_symbols(3)
+    for index, label in ((0, "line 1"), (1, "line 2"), (2, "line 3 (A cos + B sin)")):
+        results.append((f"{label}, space n=3",
+                        compare(lambda theta, phi, t, i=index: printed(theta, phi, t)[i], true_gradient,
+                                symbols, rng)))
+
+    def core_coefficients(theta, phi, t):
+        A, B = force_closure_coefficients(spatial_psi(theta, phi), t)
+        return np.concatenate([np.ravel(A), np.ravel(B)])
+
+    results.append(("printed A, B = force_closure_coefficients(), space n=3",
+                    compare(lambda theta, phi, t: np.concatenate([np.ravel(printed(theta, phi, t)[3]),
+                                                                  np.ravel(printed(theta, phi, t)[4])]),
+                            core_coefficients, symbols, rng)))
+    return combined_finding("Eq 20 lines 1-3 and A_theta, B_theta against the core's derivative", results)
+
+
+def printed_eq20_phase(A, B, theta):
+    """Eq 20, last line: ``(A^2 + B^2)^(1/2) sin(theta_k + psi_k)``, ``psi_k = tan^-1(A/B)``."""
+    return np.sqrt(A * A + B * B) * np.sin(theta + np.arctan(A / B))
+
+
+def corrected_eq20_phase(A, B, theta):
+    """Eq 20 corrected: ``psi_k = atan2(A, B)``."""
+    return np.sqrt(A * A + B * B) * np.sin(theta + np.arctan2(A, B))
+
+
+@claim(id="eq20-phase", section="§3.1.2", equations=("20",),
+       statement="A_theta_k cos theta_k + B_theta_k sin theta_k = (A^2 + B^2)^(1/2) sin(theta_k + psi_k), psi_k = "
+                 "tan^-1(A_theta_k / B_theta_k)",
+       method="evaluation at 200 random grasps against the AutoDiffXd gradient of the core's eps_FC",
+       printed=printed_eq20_phase)
+def check_eq20_phase(printed) -> Finding:
+    rng = seeded_rng("eq20-phase")
+    symbols = planar_symbols(3)
+
+    def using(form):
+        def value(theta, t):
+            A, B = force_closure_coefficients(np.asarray(theta)[..., None], t)
+            return form(A, B, np.asarray(theta))
+        return value
+
+    def true_gradient(theta, t):
+        return gradient_of(lambda x: force_closure_metric(x, t), theta)
+
+    return combined_finding(
+        "Eq 20's amplitude-phase form", [("plane n=3", compare(using(printed), true_gradient, symbols, rng, 200))],
+        correction="psi_k = atan2(A_theta_k, B_theta_k) (the quadrant of (B, A)); with tan^-1(A/B) the sign of "
+                   "the whole gradient flips wherever B_theta_k < 0",
+        correction_results=[("plane n=3", compare(using(corrected_eq20_phase), true_gradient, symbols, rng, 200))],
+        used_in=(f"{BEHAVIOURS}.force_closure", f"{BEHAVIOURS}.sinusoid_regulator"))
+
+
+def printed_unimodal(scan):
+    """§3.1.2: the force-closure metric is a *unimodal* error function of each ``theta_k``:
+    exactly one local minimum per period of a periodic scan (1-D array)."""
+    scan = np.asarray(scan)
+    left, right = np.roll(scan, 1), np.roll(scan, -1)
+    return int(np.sum((scan < left) & (scan <= right))) == 1
+
+
+@claim(id="eq20-unimodal", section="§3.1.2", equations=("20",),
+       statement="the sufficiency metric employing the force closure model generates a unimodal error function",
+       method="symbolic proof of d3eps/dx3 + deps/dx = 0 along every coordinate of the core's eps_FC; dense scans",
+       printed=printed_unimodal)
+def check_unimodal(printed, metric=None, label="the core's FC metric") -> Finding:
+    """Symbolic proof that ``d3 eps / d x3 + d eps / d x == 0`` along every coordinate x of the
+    core's FC metric (so the metric is ``c + R cos(x - x*)`` along x), and the printed
+    predicate on dense scans along random coordinates.
+
+    ``metric(psi, t)`` defaults to the core's FC metric; another metric (the exact square)
+    must make the check fail.
+    """
+    rng = seeded_rng("eq20-unimodal")
+    metric = metric or (lambda psi, t: sufficiency(first_harmonic_wrench(psi).w, t))
+    proof = None
+    spatial = True
+    try:
+        symbols = spatial_symbols(3)
+        with quiet():
+            values = symbols.symbolic()
+            psi = spatial_psi(values["theta"], values["phi"])
+            from .models import variables_of
+
+            variables = variables_of(psi)
+            eps = metric(psi, values["t"])
+            first = jacobian([eps], variables)[0]
+            second = np.array([jacobian([first[i]], [variables[i]])[0, 0] for i in range(len(variables))])
+            third = np.array([jacobian([second[i]], [variables[i]])[0, 0] for i in range(len(variables))])
+            proof = prove_identity(third + first, np.zeros(len(variables)), symbols.ring)
+    except (ValueError, TypeError):
+        proof = None
+        spatial = False
+    failures = None
+    lines = 0
+    grid = np.linspace(0.0, 2.0 * math.pi, 4001)[:-1]
+    for _ in range(60):
+        n = int(rng.integers(2, 5))
+        psi = np.stack([rng.uniform(0, 2 * math.pi, n), rng.uniform(-1.2, 1.2, n)], axis=-1) if spatial \
+            else rng.uniform(0, 2 * math.pi, (n, 1))
+        t = rng.uniform(-0.3, 0.3, 6 if spatial else 3)
+        k, a = int(rng.integers(n)), int(rng.integers(psi.shape[-1]))
+        batch = np.repeat(psi[None], grid.size, axis=0)
+        batch[:, k, a] = grid
+        scan = metric(batch, t)
+        lines += 1
+        if not printed(scan):
+            left, right = np.roll(scan, 1), np.roll(scan, -1)
+            minima = np.where((scan < left) & (scan <= right))[0]
+            failures = {"psi": rounded(psi, 4), "t": rounded(t, 4), "contact": k, "coordinate": a,
+                        "local_minima_at": rounded(grid[minima], 4)}
+            break
+    proved = proof is not None and proof.holds
+    if failures is None and proved:
+        return Finding(HOLDS, f"{label}: d3eps/dx3 + deps/dx = 0 proved symbolically for every theta_k and phi_k "
+                       "(n=3, any t), so eps = c + R cos(x - x*) along each coordinate: one minimum per period "
+                       f"(none if R = 0); {lines} dense scans agree", details={"scans": lines})
+    if failures is None:
+        failures = {"note": "the sinusoid identity d3eps/dx3 + deps/dx = 0 does not hold"}
+    return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures)
+
+
+def printed_eq21(A, B):
+    """Eq 21: ``theta_k* = -tan^-1(A_theta_k / B_theta_k)``."""
+    return -np.arctan(A / B)
+
+
+@claim(id="eq21-minimizer", section="§3.1.2", equations=("21",),
+       statement="(A) d eps/d theta_k ~ sin(theta_k + psi_k) = 0, (B) d2 eps/d theta_k2 ~ cos(theta_k + psi_k) > 0; "
+                 "the solution of (A) satisfying (B) is theta_k* = -tan^-1(A_theta_k / B_theta_k)",
+       method="scans (2000 points) of the core's eps_FC along theta_k at 60 random grasps",
+       printed=printed_eq21)
+def check_eq21(printed) -> Finding:
+    """Dense scans along theta_k of the core's FC metric against the printed and the corrected minimizer."""
+    rng = seeded_rng("eq21-minimizer")
+    grid = np.linspace(0.0, 2.0 * math.pi, 2001)[:-1]
+    worst_printed, worst_corrected, worst_code = None, 0.0, 0.0
+    largest = -1.0
+    for _ in range(60):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        t = rng.uniform(-0.3, 0.3, 3)
+        A, B = force_closure_coefficients(theta[:, None], t)
+        code_target = force_closure(theta[:, None], t).target[:, 0]
+        for k in range(n):
+            batch = np.repeat(theta[None], grid.size, axis=0)
+            batch[:, k] = grid
+            scan = force_closure_metric(batch, t)
+            best = float(scan.min())
+
+            def at(angle):
+                point = theta.copy()
+                point[k] = angle
+                return float(force_closure_metric(point, t))
+
+            excess_printed = at(float(printed(A[k], B[k]))) - best
+            excess_corrected = at(float(-np.arctan2(A[k], B[k]))) - best
+            excess_code = at(float(code_target[k])) - best
+            worst_corrected = max(worst_corrected, excess_corrected)
+            worst_code = max(worst_code, excess_code)
+            if excess_printed > largest:
+                largest = excess_printed
+                worst_printed = {"theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
+                                 "A": rounded(A[k], 6), "B": rounded(B[k], 6),
+                                 "printed_theta_star": rounded(printed(A[k], B[k]), 4),
+                                 "metric_at_printed": rounded(at(float(printed(A[k], B[k]))), 6),
+                                 "minimum_on_scan": rounded(best, 6)}
+    details = {"corrected_excess_above_scan_minimum": rounded(max(worst_corrected, 0.0), 9),
+               "code_excess_above_scan_minimum": rounded(max(worst_code, 0.0), 9)}
+    tolerance = 1e-9  # a minimizer is at or below the scan's minimum
+    if largest <= tolerance:
+        return Finding(HOLDS, "Eq 21 is the minimum on every dense scan", details=details)
+    if worst_corrected <= tolerance and worst_code <= tolerance:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       f"scans (2000 points) of the core's FC metric along theta_k, 60 grasps: the printed "
+                       f"theta_k* is up to {largest:.3f} above the scan's minimum (the maximum when B < 0); "
+                       "-atan2(A, B) and the code's target are at or below it on every scan",
+                       correction="theta_k* = -atan2(A_theta_k, B_theta_k): conditions (A) and (B) hold there",
+                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
+    return Finding(FAILS, "neither the printed nor the corrected minimizer is the minimum",
+                   counterexample=worst_printed, details=details)
+
+
+# ----------------------------------------------------------------------------
+# Eq 22 and the floor of its denominator.
+
+
+def _sign_agreement(gradient_fn, rng, count=300):
+    """Largest violation of ``sign(regulator slope) == sign(true gradient)`` over sampled grasps."""
+    worst = None
+    for _ in range(count):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        t = rng.uniform(-0.3, 0.3, 3)
+        model = first_harmonic_wrench(theta[:, None])
+        true = sufficiency_gradient(model.G, residual(model.w, t))[:, 0]
+        slope = gradient_fn(theta, t)
+        bad = np.where((np.sign(slope) != np.sign(true)) & (np.abs(true) > 1e-9))[0]
+        if bad.size and worst is None:
+            k = int(bad[0])
+            worst = {"theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
+                     "regulator_slope": rounded(slope[k], 6), "true_gradient": rounded(true[k], 6)}
+    return worst
+
+
+def printed_eq22(excess, delta):
+    """Eq 22: ``2 (eps - eps*) / (theta_k - theta_k*)``."""
+    return 2.0 * excess / delta
+
+
+@claim(id="eq22-regulator", section="§3.1.2, App B", equations=("22",),
+       statement="d eps_S/d theta |_{theta_k}^{FC} = 2 (eps_S^FC - eps_S*) / (theta_k - theta_k*), a convex "
+                 "(quadratic) controller with the same stable minima",
+       method="symbolic slope of the Appendix B quadratic; signs of the code's regulator against the true gradient at "
+              "300 grasps",
+       printed=printed_eq22)
+def check_eq22(printed) -> Finding:
+    """Eq 22 is the slope at theta_k of the Appendix B quadratic (rational identity evaluated at
+    random points, against the AutoDiffXd slope of the corrected Eq 51), the code's regulator is
+    Eq 22, and it descends where the metric descends (signs agree at sampled grasps)."""
+    rng = seeded_rng("eq22-regulator")
+    symbols = Symbols(reals={"theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+
+    def printed_slope(theta_k, theta_star, error, minimum):
+        return printed(error - minimum, theta_k - theta_star)
+
+    def quadratic_slope(theta_k, theta_star, error, minimum):
+        return gradient_of(lambda x: corrected_eq51(x, theta_k, theta_star, error, minimum), theta_k)
+
+    slope = compare(printed_slope, quadratic_slope, symbols, rng, 200, symbolic=False)
+    worst = _sign_agreement(lambda theta, t: force_closure(theta[:, None], t).gradient[:, 0], rng)
+    code_equals_printed = True
+    for _ in range(50):
+        n = int(rng.integers(2, 5))
+        out = force_closure(rng.uniform(0, 2 * math.pi, (n, 1)), rng.uniform(-0.3, 0.3, 3))
+        big = np.abs(out.delta) > 1e-3
+        if not np.allclose(out.gradient[big], printed(out.excess, out.delta)[big], rtol=1e-12, atol=1e-15):
+            code_equals_printed = False
+    details = {"slope_agrees": bool(slope.identical), "code_is_eq22": code_equals_printed}
+    if slope.identical and worst is None and code_equals_printed:
+        return Finding(HOLDS, "Eq 22 equals the AutoDiffXd slope at theta_k of the Appendix B quadratic at 200 random "
+                       "points (a rational identity, sampled); the code's regulator is Eq 22 and has the sign of the "
+                       "true gradient at 300 sampled grasps, so it descends to the same minima", details=details)
+    counterexample = worst or slope.worst or {"note": "the code's regulator is not Eq 22"}
+    return Finding(FAILS, "Eq 22 is not the slope of the quadratic, or descends the wrong way",
+                   counterexample=counterexample, details=details)
+
+
+def printed_floor(delta, floor):
+    """§3.1.2 after Eq 22: the denominator ``max(eps, theta_k - theta_k*)``."""
+    return np.maximum(floor, delta)
+
+
+@claim(id="eq22-floor", section="§3.1.2", equations=("22",),
+       statement="stability is enhanced in the vicinity of the equilibrium if max(eps, (theta_k - theta_k*)) is used "
+                 "in the denominator of Equation 22",
+       method="signs of the floored regulator against the true gradient at 300 grasps",
+       printed=printed_floor)
+def check_floor(printed) -> Finding:
+    rng = seeded_rng("eq22-floor")
+    floor = 1e-6
+
+    def slope_with(denominator):
+        def slope(theta, t):
+            out = force_closure(theta[:, None], t)
+            return 2.0 * out.excess[:, 0] / denominator(out.delta[:, 0], floor)
+        return slope
+
+    worst_printed = _sign_agreement(slope_with(printed), rng)
+    worst_corrected = _sign_agreement(slope_with(signed_floor), seeded_rng("eq22-floor-corrected"))
+    code_uses = bool(np.allclose(quadratic_regulator_gradient(np.array([0.3]), np.array([-0.2]), floor),
+                                 2 * 0.3 / signed_floor(np.array([-0.2]), floor)))
+    details = {"code_uses_signed_floor": code_uses}
+    if worst_printed is None:
+        return Finding(HOLDS, "the printed floor keeps the descent direction at every sampled grasp", details=details)
+    if worst_corrected is None and code_uses:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       "with max(eps, theta_k - theta_k*) the regulator slope has the wrong sign for every "
+                       "theta_k < theta_k* (found at a sampled grasp); sign(d) max(eps, |d|) agrees with the true "
+                       "gradient's sign at 300 sampled grasps",
+                       correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
+                       used_in=("drake_grasp.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
+                       counterexample=worst_printed, details=details)
+    return Finding(FAILS, "the floored regulator descends the wrong way", counterexample=worst_printed,
+                   details=details)
+
+
+# ----------------------------------------------------------------------------
+# Eq 23–24: the phi direction.
+
+
+def printed_eq23(theta, phi, t):
+    """Eq 23 as printed, (n,): ``(A^2 + B^2) sin(phi_k + tan^-1(A/B))`` with
+    ``A = (2/n)(t_mz + sum_{i!=k} sin phi_i)``,
+    ``B = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``."""
+    A, B = printed_eq23_coefficients(theta, phi, t)
+    return (A * A + B * B) * np.sin(np.asarray(phi) + np.arctan(A / B))
+
+
+def printed_eq23_coefficients(theta, phi, t):
+    theta, phi, t = np.asarray(theta), np.asarray(phi), np.asarray(t)
+    n = theta.shape[-1]
+    A = (2.0 / n) * (t[5] + _others_sum(np.sin(phi)))
+    coupling = np.cos(theta[None, :] - theta[:, None]) * np.cos(phi)[None, :]  # [k, i]
+    others = coupling.sum(axis=-1) - np.cos(phi)  # drop i = k
+    B = -(2.0 / n) * (t[0] + t[1] + others)
+    return A, B
+
+
+def corrected_eq23_coefficients(theta, phi, t):
+    """``A_phi = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)``,
+    ``B_phi = -(2/n)(t_fx cos theta_k + t_fy sin theta_k + (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)``."""
+    theta, phi, t = np.asarray(theta), np.asarray(phi), np.asarray(t)
+    n = theta.shape[-1]
+    A = (2.0 / n) * (t[2] + _others_sum(np.sin(phi)) / n)
+    coupling = np.cos(theta[None, :] - theta[:, None]) * np.cos(phi)[None, :]
+    others = coupling.sum(axis=-1) - np.cos(phi)
+    B = -(2.0 / n) * (t[0] * np.cos(theta) + t[1] * np.sin(theta) + others / n)
+    return A, B
+
+
+@claim(id="eq23-phi-gradient", section="§3.1.2", equations=("23",),
+       statement="d eps_FC/d phi_k = (A_phi^2 + B_phi^2) sin(phi_k + tan^-1(A_phi/B_phi)), A_phi = (2/n)(t_mz + "
+                 "sum_{i!=k} sin phi_i), B_phi = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
+       method="evaluation at 200 random grasps (and symbolic proof of the correction) against the derivative of the "
+              "core's eps_FC",
+       printed=printed_eq23)
+def check_eq23(printed) -> Finding:
+    rng = seeded_rng("eq23-phi-gradient")
+    symbols = spatial_symbols(3)
+
+    def true_gradient(theta, phi, t):
+        return gradient_of(lambda x: sufficiency(first_harmonic_wrench(spatial_psi(theta, x)).w, t), phi)
+
+    def corrected_sinusoid(theta, phi, t):
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        return A * np.cos(phi) + B * np.sin(phi)
+
+    def corrected_amplitude_phase(theta, phi, t):
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        return np.sqrt(A * A + B * B) * np.sin(np.asarray(phi) + np.arctan2(A, B))
+
+    def printed_coefficients_sinusoid(theta, phi, t):
+        A, B = printed_eq23_coefficients(theta, phi, t)
+        return A * np.cos(phi) + B * np.sin(phi)
+
+    def code_target_offset(theta, phi, t):  # the code's phi target against -atan2(A, B), wrapped
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        target = force_closure(spatial_psi(theta, phi), t).target[:, 1]
+        return np.angle(np.exp(1j * (target + np.arctan2(A, B))))
+
+    def zero(theta, phi, t):
+        return np.zeros(np.shape(theta))
+
+    results = [("space n=3", compare(printed, true_gradient, symbols, rng, 200))]
+    defects = {
+        "printed_A_B_in_A cos + B sin": compare(printed_coefficients_sinusoid, true_gradient, symbols, rng).identical,
+    }
+    correction_results = [
+        ("A cos phi + B sin phi, space n=3", compare(corrected_sinusoid, true_gradient, symbols, rng)),
+        ("amplitude-phase form, space n=3", compare(corrected_amplitude_phase, true_gradient, symbols, rng, 200)),
+        ("the code's phi target = -atan2(A, B), space n=3",
+         compare(code_target_offset, zero, symbols, rng, symbolic=False)),
+    ]
+    return combined_finding(
+        "Eq 23", results,
+        correction="d eps/d phi_k = A cos phi_k + B sin phi_k = (A^2 + B^2)^(1/2) sin(phi_k + atan2(A, B)), "
+                   "A = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i), B = -(2/n)(t_fx cos theta_k + t_fy sin theta_k "
+                   "+ (1/n) sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
+        correction_results=correction_results, used_in=(f"{BEHAVIOURS}.force_closure",),
+        details={"printed_coefficients_correct": defects["printed_A_B_in_A cos + B sin"]})
+
+
+def printed_eq24(A, B):
+    """Eq 23–24's minimizer: ``phi_k* = -tan^-1(A_phi / B_phi)`` (Eq 24 is then Eq 22's form in phi)."""
+    return -np.arctan(A / B)
+
+
+@claim(id="eq24-phi-regulator", section="§3.1.2", equations=("23", "24"),
+       statement="phi_k* = -tan^-1(A_phi / B_phi); d eps_S/d phi |_{phi_k}^{FC} = 2 (eps_S^FC - eps_S*)/(phi_k - "
+                 "phi_k*)",
+       method="scans (2000 points) along phi_k of the core's spatial eps_FC at 40 grasps; signs of the code's phi "
+              "regulator",
+       printed=printed_eq24)
+def check_eq24(printed) -> Finding:
+    """Dense scans along phi_k of the core's spatial FC metric: printed vs corrected minimizer and the
+    code's phi target; Eq 24's slope has the sign of the true gradient."""
+    rng = seeded_rng("eq24-phi-regulator")
+    grid = np.linspace(-math.pi, math.pi, 2001)[:-1]
+    largest, worst_printed = -1.0, None
+    worst_corrected = worst_code = 0.0
+    sign_violation = None
+    for _ in range(40):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        phi = rng.uniform(-1.2, 1.2, n)
+        t = np.concatenate([rng.uniform(-0.3, 0.3, 3), np.zeros(3)])
+        psi = spatial_psi(theta, phi)
+        out = force_closure(psi, t)
+        A_printed, B_printed = printed_eq23_coefficients(theta, phi, t)
+        A, B = corrected_eq23_coefficients(theta, phi, t)
+        model = first_harmonic_wrench(psi)
+        true = sufficiency_gradient(model.G, residual(model.w, t))[:, 1]
+        bad = np.where((np.sign(out.gradient[:, 1]) != np.sign(true)) & (np.abs(true) > 1e-9))[0]
+        if bad.size and sign_violation is None:
+            sign_violation = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "contact": int(bad[0])}
+        for k in range(n):
+            batch = np.repeat(psi[None], grid.size, axis=0)
+            batch[:, k, 1] = grid
+            scan = sufficiency(first_harmonic_wrench(batch).w, t)
+            best = float(scan.min())
+
+            def at(angle):
+                point = psi.copy()
+                point[k, 1] = angle
+                return float(sufficiency(first_harmonic_wrench(point).w, t))
+
+            excess = at(float(printed(A_printed[k], B_printed[k]))) - best
+            worst_corrected = max(worst_corrected, at(float(-np.arctan2(A[k], B[k]))) - best)
+            worst_code = max(worst_code, at(float(out.target[k, 1])) - best)
+            if excess > largest:
+                largest = excess
+                worst_printed = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "t": rounded(t, 4),
+                                 "contact": k, "printed_phi_star": rounded(printed(A_printed[k], B_printed[k]), 4),
+                                 "metric_at_printed": rounded(at(float(printed(A_printed[k], B_printed[k]))), 6),
+                                 "minimum_on_scan": rounded(best, 6)}
+    tolerance = 1e-9
+    details = {"corrected_excess": rounded(max(worst_corrected, 0.0), 9), "code_excess": rounded(max(worst_code, 0.0), 9)}
+    if largest <= tolerance:
+        return Finding(HOLDS, "the printed phi_k* is the minimum on every scan", details=details)
+    if worst_corrected <= tolerance and worst_code <= tolerance and sign_violation is None:
+        return Finding(HOLDS_WITH_CORRECTION,
+                       f"scans (2000 points) along phi_k, 40 grasps: the printed phi_k* is up to {largest:.3f} above "
+                       "the scan's minimum; -atan2(A, B) with the corrected A, B and the code's target are at or below "
+                       "it, and "
+                       "the code's Eq 24 slope has the sign of the true gradient",
+                       correction="phi_k* = -atan2(A_phi, B_phi) with Eq 23's corrected A_phi, B_phi; Eq 24 is then "
+                                  "2 (eps - eps*)/(phi_k - phi_k*) with the signed floor",
+                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
+    return Finding(FAILS, "phi regulator: minimizer or descent direction wrong",
+                   counterexample=worst_printed or sign_violation, details=details)
+
+
+# ----------------------------------------------------------------------------
+# Appendix B (Eq 48–51): the quadratic regulator.
+
+
+def printed_eq48_50(theta_k, theta_star, error, minimum):
+    """Eq 48–50: ``a = (eps - eps*)/(theta_k - theta_k*)^2``, ``b = -2 a theta_k*``, ``c = eps* + a theta_k*^2``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a, -2.0 * a * theta_star, minimum + a * theta_star * theta_star
+
+
+@claim(id="eq48-50-coefficients", section="App B", equations=("48", "49", "50"),
+       statement="a = (eps_S - eps_S*)/(theta_k - theta_k*)^2, b = -2 a theta_k*, c = eps_S* + a theta_k*^2",
+       method="the three conditions of Appendix B at 200 random points",
+       printed=printed_eq48_50)
+def check_eq48_50(printed) -> Finding:
+    """The three conditions of Appendix B with Eq 48–50 substituted, at random points (rational
+    identities; a non-identity would show at random points)."""
+    rng = seeded_rng("eq48-50")
+    worst, point = 0.0, None
+    for _ in range(200):
+        tk, ts = rng.uniform(-3, 3, 2)
+        if abs(tk - ts) < 1e-2:
+            continue
+        e_star = rng.uniform(0, 1)
+        e = e_star + rng.uniform(0, 1)
+        a, b, c = (float(x) for x in printed(tk, ts, e, e_star))
+        residuals = [a * tk**2 + b * tk + c - e, a * ts**2 + b * ts + c - e_star, 2 * a * ts + b]
+        size = max(abs(r) for r in residuals) / (1.0 + abs(a) * (tk * tk + ts * ts))
+        if size > worst:
+            worst, point = size, {"theta_k": rounded(tk, 4), "theta_star": rounded(ts, 4), "eps": rounded(e, 4),
+                                  "eps_star": rounded(e_star, 4), "residuals": rounded(residuals, 9)}
+    if worst < 1e-12:
+        return Finding(HOLDS, "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50 at 200 random "
+                       "points (relative residual <= 1e-12; rational identities, sampled)")
+    return Finding(FAILS, "Eq 48-50 violate a condition of Appendix B", counterexample=point)
+
+
+def printed_eq51(theta, theta_k, theta_star, error, minimum):
+    """Eq 51: ``f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps*``."""
+    return (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star)) * (theta - theta_star) + minimum
+
+
+def corrected_eq51(theta, theta_k, theta_star, error, minimum):
+    """The quadratic regulator of Appendix B with Eq 48 substituted: ``a (theta - theta*)^2 + eps*``."""
+    a = (error - minimum) / ((theta_k - theta_star) * (theta_k - theta_star))
+    return a * (theta - theta_star) * (theta - theta_star) + minimum
+
+
+@claim(id="eq51-quadratic", section="App B", equations=("51",),
+       statement="f(theta) = (eps_S - eps_S*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps_S*",
+       method="comparison with a theta^2 + b theta + c of Eq 48-50 at random points",
+       printed=printed_eq51)
+def check_eq51(printed) -> Finding:
+    rng = seeded_rng("eq51-quadratic")
+    symbols = Symbols(reals={"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+
+    def from_coefficients(theta, theta_k, theta_star, error, minimum):  # a theta^2 + b theta + c, Eq 48-50
+        a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
+        return a * theta * theta + b * theta + c
+
+    from ..behaviours import quadratic_regulator_value
+
+    def code(theta, theta_k, theta_star, error, minimum):
+        return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
+
+    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng, symbolic=False))]
+    correction_results = [
+        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng, symbolic=False)),
+        ("the code's quadratic_regulator_value", compare(corrected_eq51, code, symbols, rng, symbolic=False)),
+    ]
+    return combined_finding("Eq 51", results,
+                            correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",
+                            correction_results=correction_results,
+                            used_in=(f"{BEHAVIOURS}.quadratic_regulator_value",
+                                     f"{BEHAVIOURS}.quadratic_regulator_gradient"))
