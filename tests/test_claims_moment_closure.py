@@ -4,6 +4,7 @@ import numpy as np
 
 from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import moment_closure_claims as mc
+from drake_grasp.claims import moment_closure_gradient_claims as mg
 from drake_grasp.claims.registry import get_claim
 from scalar_helpers import SYMBOLIC_FLAG_NOISE
 
@@ -70,13 +71,13 @@ def test_eq27_r_bar_holds_and_a_sign_error_fails():
     assert get_claim("eq27-r-theta-star").run().verdict == HOLDS
 
     def wrong(theta0, phi0, r_theta, r_phi, t, k):
-        return -mc.printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k)
+        return -mg.printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k)
 
     assert get_claim("eq27-r-theta-star").run(wrong).verdict == FAILS
 
 
 def test_eq30_r_phi_with_the_corrected_sign_holds():
-    assert get_claim("eq30-r-phi-star").run(mc.corrected_eq30_r).verdict == HOLDS
+    assert get_claim("eq30-r-phi-star").run(mg.corrected_eq30_r).verdict == HOLDS
     assert get_claim("eq30-r-phi-star").run().verdict == HOLDS_WITH_CORRECTION
 
 

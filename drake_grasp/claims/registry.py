@@ -30,6 +30,7 @@ SECTION_MODULES = (
     "force_closure_claims",
     "force_closure_gradient_claims",
     "moment_closure_claims",
+    "moment_closure_gradient_claims",
     "composition_claims",
     "continuum_claims",
     "manipulability_claims",
