@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drake_grasp.claims import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION
-from drake_grasp.claims import admissibility_claims as ad
+from drake_grasp.claims import force_closure_hessian_claims as fh
 from drake_grasp.claims import manipulability_claims as ma
 from drake_grasp.claims.registry import get_claim
 from scalar_helpers import SYMBOLIC_FLAG_NOISE
@@ -37,16 +37,16 @@ def test_a2_diagonal_holds_only_for_two_contacts():
     finding = get_claim("A2-diagonal").run()
     assert finding.verdict == HOLDS_WITH_CORRECTION
     assert finding.details["printed_holds_for"] == ["n=2"]
-    assert get_claim("A2-diagonal").run(ad.corrected_A2_diagonal).verdict == HOLDS
+    assert get_claim("A2-diagonal").run(fh.corrected_A2_diagonal).verdict == HOLDS
 
 
 def test_a2_off_diagonal_with_the_wrong_factor_fails():
-    assert get_claim("A2-off-diagonal").run(lambda theta: 2.0 * ad.printed_A2_off_diagonal(theta)).verdict == FAILS
+    assert get_claim("A2-off-diagonal").run(lambda theta: 2.0 * fh.printed_A2_off_diagonal(theta)).verdict == FAILS
 
 
 def test_eq45_needs_the_factor_one_half():
     assert get_claim("eq45-hessian").run().verdict == HOLDS_WITH_CORRECTION
-    assert get_claim("eq45-hessian").run(lambda d: 0.5 * ad.printed_eq45(d)).verdict == HOLDS
+    assert get_claim("eq45-hessian").run(lambda d: 0.5 * fh.printed_eq45(d)).verdict == HOLDS
 
 
 def test_eq46_is_certified_on_the_open_interval_and_a_wrong_sign_fails():
@@ -86,8 +86,8 @@ def test_sos_refuses_the_three_contact_box_where_sampling_finds_a_negative_eigen
     from drake_grasp.claims.symbolic import expression_array
 
     half_width = 0.6
-    assert ad._three_contact_min_eigenvalue(half_width) < -1e-3
-    hessian, symbols = ad._relative_hessian(3)
+    assert fh._three_contact_min_eigenvalue(half_width) < -1e-3
+    hessian, symbols = fh._relative_hessian(3)
     y = [Variable(f"y{i}") for i in range(3)]
     with quiet():
         form = expression_array(y) @ hessian @ expression_array(y)
@@ -102,7 +102,7 @@ def test_rimon_koditschek_properties():
     assert get_claim("rk-morse").run().verdict == FAILS
     # Two isolated non-degenerate critical points are not polar but are Morse:
     points = [(np.eye(2), 0.0), (-np.eye(2), 1.0)]
-    assert ad.printed_rk_property(points) == {"polar": False, "morse": True}
+    assert fh.printed_rk_property(points) == {"polar": False, "morse": True}
 
 
 def test_manipulability_sum_and_fields():

@@ -35,6 +35,7 @@ SECTION_MODULES = (
     "continuum_claims",
     "manipulability_claims",
     "admissibility_claims",
+    "force_closure_hessian_claims",
 )
 
 #: The registered claims: module name -> its claims in the order they were registered.
