@@ -33,6 +33,13 @@ def test_every_claims_module_is_a_section_of_the_registry():
     assert modules == set(SECTION_MODULES) and len(SECTION_MODULES) == len(modules)
 
 
+def test_the_package_docstring_lists_the_claims_modules_in_the_registry_order():
+    import drake_grasp.claims as package
+
+    listed = [line.split("`.")[1].split("`")[0] for line in package.__doc__.splitlines()
+              if line.startswith("* :mod:`.")]
+    assert listed == list(SECTION_MODULES)
+
 def test_each_claim_is_registered_on_its_check_beside_its_printed_encoding():
     for entry in all_claims():
         module = entry.check.__module__

@@ -3,8 +3,11 @@
 A :class:`Claim` is one statement of the paper: an id, the section and
 equation numbers, the statement *as printed*, the printed formula or
 predicate encoded as a function (``printed``), the method of the check and
-the check itself. ``claim.run()`` applies the check to the printed encoding
-and returns a :class:`Finding` with one of five verdicts:
+the check itself; the registry's decorator
+:func:`~drake_grasp.claims.registry.claim` makes one from a check function
+and the metadata written above it. ``claim.run()`` applies the check to
+the printed encoding and returns a :class:`Finding` with one of five
+verdicts:
 
 * ``holds`` — the printed statement is right;
 * ``holds_with_correction`` — right after a correction, given in
