@@ -65,7 +65,7 @@ def rotation_invariance_proof(n: int):
 
 
 # ----------------------------------------------------------------------------
-# A.2.
+# A.2: the planar Hessian, Sylvester's conditions (Eq 46–47) and what holds instead.
 
 
 def printed_planar_model(theta, t):
@@ -366,6 +366,10 @@ def check_single_positive_eigenvalue(printed) -> Finding:
                        "eigenvalues 0 and -cos(d), one positive on the open interval (1800-point scan)", details=details)
     return Finding(FAILS, "the eigenvalues are not {0, positive} on the interval",
                    counterexample=failure or {"proofs": details}, details=details)
+
+
+# ----------------------------------------------------------------------------
+# Fig 3 and §3.1.2: the convex interval and the certified convex region.
 
 
 def printed_fig3_convex(second_derivative):
