@@ -1,10 +1,12 @@
 """Figures of a single estimate: the grasp on the object, the contact trajectory
-and the activation profile (in the manner of the paper's Fig 4 and Fig 7)."""
+and the activation profile (in the manner of the paper's Fig 4 and Fig 7), on a
+planar object and on a solid (matplotlib, 3-D axes)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from .solids import ConvexPolyhedron, canonical_coordinates
 from .sufficiency import sufficiency
 from .wrench import exact_wrench
 
@@ -108,3 +110,86 @@ def estimate_title(obj, num_contacts: int, result) -> str:
     """The title of an estimate's figure: object, contacts, steps and the exact epsilon_S."""
     return (f"{obj.display_name}: {num_contacts} contacts, {int(result.steps)} steps, "
             f"exact $\\epsilon_S$ = {float(result.epsilon):.2e}")
+
+
+# ----------------------------------------------------------------------------
+# Solids.
+
+
+def _surface_grid(obj, samples: int = 48):
+    theta = np.linspace(0.0, 2.0 * np.pi, 2 * samples)
+    phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, samples)
+    tt, pp = np.meshgrid(theta, phi, indexing="ij")
+    return obj.contact_point(np.stack([tt, pp], axis=-1))
+
+
+def plot_solid(ax, obj, color="0.85", alpha=0.25):
+    """Draw the solid's surface (and a polyhedron's edges) on 3-D axes."""
+    points = _surface_grid(obj)
+    ax.plot_surface(points[..., 0], points[..., 1], points[..., 2], color=color, alpha=alpha,
+                    linewidth=0, antialiased=False, shade=True)
+    if isinstance(obj, ConvexPolyhedron):
+        for indices in obj.face_vertices:
+            loop = obj.vertices[list(indices) + [indices[0]]]
+            ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="0.35", linewidth=0.8)
+    extent = np.ptp(points.reshape(-1, 3), axis=0).max() / 2
+    center = obj.centroid
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), center):
+        setter(c - extent, c + extent)
+    ax.set_box_aspect((1, 1, 1))
+    return extent
+
+
+def plot_spatial_grasp(ax, obj, psi, color="C3", label=None, arrow_scale=None, marker="o"):
+    """Contacts at ``psi`` (n, 2) and their inward unit forces on 3-D axes."""
+    psi = np.asarray(psi, dtype=float)
+    points = obj.contact_point(psi)
+    normals = obj.inward_normal(psi)
+    scale = arrow_scale or 0.4 * obj.moment_arm
+    ax.scatter(points[:, 0], points[:, 1], points[:, 2], color=color, s=30, depthshade=False,
+               edgecolor="k", label=label, marker=marker)
+    ax.quiver(points[:, 0], points[:, 1], points[:, 2], normals[:, 0], normals[:, 1], normals[:, 2],
+              length=scale, color=color, linewidth=1.5)
+    return points
+
+
+def spatial_estimate_figure(obj, result, title: str | None = None):
+    """One estimate on a solid with a recorded trajectory: (a) the solid with the initial
+    (grey) and final (red) contacts, their forces and paths; (b) the contact coordinates
+    (theta solid, phi dashed) over the steps; (c) the activation A_FC (Eq 34); (d) the
+    errors epsilon_FC, epsilon_MC (Eq 17, 26) and the exact epsilon_S (Eq 10)."""
+    import matplotlib.pyplot as plt
+
+    trajectory = result.trajectory
+    if trajectory is None:
+        raise ValueError("the estimate has no recorded trajectory")
+    psi_path = trajectory.psi  # (steps + 1, n, 2)
+    steps = np.arange(len(psi_path))
+    n = psi_path.shape[1]
+    figure = plt.figure(figsize=(11, 8.5))
+    ax = figure.add_subplot(2, 2, 1, projection="3d")
+    plot_solid(ax, obj)
+    plot_spatial_grasp(ax, obj, psi_path[0], color="0.55", label="initial")
+    plot_spatial_grasp(ax, obj, psi_path[-1], color="C3", label="final")
+    for k in range(n):
+        path = obj.contact_point(psi_path[:, k])
+        ax.plot(path[:, 0], path[:, 1], path[:, 2], "-", color=f"C{k}", linewidth=1.8, alpha=0.8)
+    ax.set_axis_off()
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("(a) contacts: initial, final and paths")
+    ax = figure.add_subplot(2, 2, 2)
+    canonical = canonical_coordinates(psi_path)
+    for k in range(n):
+        ax.plot(steps, np.degrees(canonical[:, k, 0]), color=f"C{k}", label=rf"$\theta_{k}$")
+        ax.plot(steps, np.degrees(canonical[:, k, 1]), "--", color=f"C{k}", label=rf"$\phi_{k}$")
+    ax.set_xlabel("control step")
+    ax.set_ylabel("deg")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(r"(b) contact coordinates ($\theta$ solid, $\phi$ dashed)")
+    plot_activation_profile(figure.add_subplot(2, 2, 3), steps, trajectory.activation_fc)
+    task = result.parameters.task_wrench_for(obj)
+    plot_closure_errors(figure.add_subplot(2, 2, 4), steps, trajectory,
+                        sufficiency(exact_wrench(obj, psi_path).w, task))
+    figure.suptitle(title or estimate_title(obj, n, result))
+    figure.tight_layout()
+    return figure

@@ -20,8 +20,8 @@ from drake_grasp.experiments.batch import (
 )
 from drake_grasp.experiments.runner import ExperimentConfig, initial_configurations
 from drake_grasp.experiments.sweep import SweepConfig
+from drake_grasp.experiments.spatial import SpatialExperimentConfig
 from drake_grasp.objects import get_object
-from drake_grasp.spatial.experiments import SpatialExperimentConfig
 
 
 def test_the_loop_stops_each_trial_at_its_first_small_step():
@@ -51,22 +51,24 @@ def test_the_loop_cap_leaves_trials_unconverged():
 
 def test_experiment_system_and_command_defaults_are_the_estimators():
     from drake_grasp.cli import build_parser
-    from drake_grasp.commands.common import luce_parameters, stopping_settings
+    from drake_grasp.commands.common import estimator_parameters
     from drake_grasp.systems import ContactConfigurationIntegrator
 
     estimator = EstimatorParameters()
     expected = (estimator.gain, estimator.tolerance, estimator.max_steps)
     integrator = ContactConfigurationIntegrator(2)
-    settings = [(c.gain, c.tolerance, c.max_steps) for c in (ExperimentConfig(), SpatialExperimentConfig(),
-                                                               SweepConfig(), integrator)]
+    settings = [(p.gain, p.tolerance, p.max_steps) for p in (ExperimentConfig().estimator,
+                                                               SpatialExperimentConfig().estimator,
+                                                               SweepConfig().estimator, integrator)]
     assert settings == [expected] * 4
     parser = build_parser()
     for command in (["estimate"], ["experiment"], ["sweep"]):
-        args = parser.parse_args(command)
-        assert tuple(stopping_settings(args).values()) == expected
-        assert luce_parameters(args) == LuceParameters()
-    args = parser.parse_args(["experiment", "--gain", "0.3", "--luce-sigma", "50"])
-    assert stopping_settings(args)["gain"] == 0.3 and luce_parameters(args).sigma == 50.0
+        parameters = estimator_parameters(parser.parse_args(command))
+        assert (parameters.gain, parameters.tolerance, parameters.max_steps) == expected
+        assert parameters.luce == LuceParameters()
+    parameters = estimator_parameters(parser.parse_args(["experiment", "--gain", "0.3", "--luce-sigma", "50"]))
+    assert parameters.gain == 0.3 and parameters.luce.sigma == 50.0
+    assert parameters.luce.r == LuceParameters().r
 
 
 def test_setting_checks_name_the_problem():
@@ -85,7 +87,7 @@ def test_setting_checks_name_the_problem():
     with pytest.raises(ValueError, match="no numbers of contacts"):
         SweepConfig(contacts=())
     with pytest.raises(ValueError, match="variant"):
-        SweepConfig(variant="bogus")
+        SweepConfig(estimator=EstimatorParameters(variant="bogus"))
     with pytest.raises(ValueError, match="descent gain"):
         SpatialExperimentConfig(descent_gain=0.0)
 
@@ -141,3 +143,55 @@ def test_stale_results_of_other_settings_are_removed(tmp_path):
     path.write_text("{ torn")
     remove_stale_results(path, config)
     assert not path.exists()
+
+
+def test_configurations_hold_the_estimators_parameters_and_record_them_flat():
+    from drake_grasp.experiments.batch import estimator_settings
+
+    parameters = EstimatorParameters(gain=0.2, max_steps=300, luce=LuceParameters(sigma=50.0))
+    config = ExperimentConfig(objects=("square",), variants=("published", "improved"), estimator=parameters)
+    assert config.estimator is parameters
+    assert [config.estimator_parameters(v) for v in config.variants] == [
+        EstimatorParameters(gain=0.2, max_steps=300, luce=LuceParameters(sigma=50.0), variant=v)
+        for v in ("published", "improved")]
+    # The record: the keys every results file has had, in their order, the estimator's flat.
+    data = config.to_dict()
+    assert list(data) == ["objects", "contacts", "trials", "seed", "variants", "gain", "tolerance", "max_steps",
+                          "luce", "measures", "friction"]
+    assert data["gain"] == 0.2 and data["max_steps"] == 300 and data["luce"]["sigma"] == 50.0
+    assert ExperimentConfig.from_dict(data) == config
+    assert list(SpatialExperimentConfig().to_dict())[-1] == "descent_gain"
+    # Another setting of the estimator joins the record, and the key, only when it is not at its default.
+    floor = EstimatorParameters(floor=2 * EstimatorParameters().floor)
+    assert "floor" not in config.to_dict() and estimator_settings(floor, ("gain",))["floor"] == floor.floor
+    other = ExperimentConfig(objects=("square",), estimator=floor)
+    assert other.to_dict()["floor"] == floor.floor and ExperimentConfig.from_dict(other.to_dict()) == other
+    assert other.chunk_key() != ExperimentConfig(objects=("square",)).chunk_key()
+    # The sweep: the variant of the grid's runs, and each point's switching surface.
+    sweep = SweepConfig(objects=("square",), estimator=EstimatorParameters(variant="improved", gain=0.2))
+    assert list(sweep.to_dict())[-4:] == ["variant", "gain", "tolerance", "max_steps"]
+    assert SweepConfig.from_dict(sweep.to_dict()) == sweep
+    point = LuceParameters(r=0.03, theta=0.1, sigma=5.0)
+    assert sweep.estimator_parameters(point) == EstimatorParameters(variant="improved", gain=0.2, luce=point)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: ExperimentConfig(estimator={"gain": 0.1}), "EstimatorParameters"),
+    (lambda: ExperimentConfig(estimator=EstimatorParameters(task_wrench=(0.1, 0.0, 0.0))), "task wrench"),
+    (lambda: SpatialExperimentConfig(estimator=EstimatorParameters(task_wrench=(0.1,) * 6)), "task wrench"),
+    (lambda: SweepConfig(estimator=EstimatorParameters(task_wrench=(0.1, 0.0, 0.0))), "task wrench"),
+    (lambda: SweepConfig(estimator=EstimatorParameters(luce=LuceParameters(r=0.03))), "switching surface"),
+])
+def test_estimator_settings_the_experiments_cannot_honour_are_value_errors(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_the_variant_choices_are_the_composition_registry():
+    from drake_grasp.behaviours import COMPOSITIONS
+    from drake_grasp.cli import build_parser
+
+    subcommands = build_parser()._subparsers._group_actions[0].choices
+    for command in ("estimate", "experiment", "sweep"):
+        action = next(a for a in subcommands[command]._actions if a.dest == "variant")
+        assert tuple(action.choices) == tuple(COMPOSITIONS), command

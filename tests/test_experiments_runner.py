@@ -226,9 +226,9 @@ def test_measures_table_reports_every_rate():
 
 @pytest.mark.parametrize("kwargs,message", [
     ({"objects": ("dodecagon",)}, "unknown object"), ({"contacts": (0,)}, "at least 1"),
-    ({"trials": 0}, "at least 1"), ({"variants": ("bogus",)}, "variant"), ({"gain": -1.0}, "gain"),
-    ({"friction": -0.1}, "friction"),
+    ({"trials": 0}, "at least 1"), ({"variants": ("bogus",)}, "variant"),
+    ({"estimator": lambda: EstimatorParameters(gain=-1.0)}, "gain"), ({"friction": -0.1}, "friction"),
 ])
 def test_bad_settings_are_value_errors(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        ExperimentConfig(**kwargs)
+        ExperimentConfig(**{key: value() if callable(value) else value for key, value in kwargs.items()})

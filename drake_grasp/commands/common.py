@@ -59,7 +59,7 @@ def resolve_object(args):
 
 def add_stopping_arguments(parser) -> None:
     """``--gain``, ``--tolerance``, ``--max-steps``; not given: the estimator's defaults
-    (:func:`stopping_settings`)."""
+    (:func:`estimator_parameters`)."""
     from ..estimator import EstimatorParameters
 
     defaults = EstimatorParameters()
@@ -69,19 +69,9 @@ def add_stopping_arguments(parser) -> None:
     parser.add_argument("--max-steps", type=int, default=None, help=f"step cap (default {defaults.max_steps})")
 
 
-def stopping_settings(args) -> dict:
-    """``gain``, ``tolerance`` and ``max_steps`` from the options; the estimator's defaults
-    for those not given."""
-    from ..estimator import EstimatorParameters
-
-    defaults = EstimatorParameters()
-    return {name: getattr(defaults, name) if getattr(args, name, None) is None else getattr(args, name)
-            for name in ("gain", "tolerance", "max_steps")}
-
-
 def add_luce_arguments(parser) -> None:
     """``--luce-r``, ``--luce-theta``, ``--luce-sigma``: the switching surface (App D);
-    not given: the published values (:func:`luce_parameters`)."""
+    not given: the published values (:func:`estimator_parameters`)."""
     from ..behaviours import LuceParameters
 
     defaults = LuceParameters()
@@ -92,13 +82,12 @@ def add_luce_arguments(parser) -> None:
                         help=f"switching steepness sigma ({defaults.sigma:g})")
 
 
-def luce_parameters(args):
-    """The switching surface from the options; the published values for those not given."""
-    from ..behaviours import LuceParameters
+def variant_choices() -> tuple:
+    """The names of the compositions (:data:`~drake_grasp.behaviours.COMPOSITIONS`): the
+    choices of ``--variant``."""
+    from ..behaviours import COMPOSITIONS
 
-    defaults = LuceParameters()
-    return LuceParameters(**{name: getattr(defaults, name) if getattr(args, f"luce_{name}", None) is None
-                             else getattr(args, f"luce_{name}") for name in ("r", "theta", "sigma")})
+    return tuple(COMPOSITIONS)
 
 
 def add_estimator_arguments(parser) -> None:
@@ -107,23 +96,31 @@ def add_estimator_arguments(parser) -> None:
                         help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
                              "solids: tfx,tfy,tfz,tmx,tmy,tmz")
     add_luce_arguments(parser)
-    parser.add_argument("--variant", choices=("published", "improved", "gradient_weighted"),
-                        default="published",
+    parser.add_argument("--variant", choices=variant_choices(), default="published",
                         help="composition: the paper's Luce rule (published), the exact-slope rule "
                              "that hands curved-surface slopes back to force closure (improved), or "
                              "Luce weighted by gradient magnitudes (gradient_weighted)")
 
 
 def estimator_parameters(args):
-    """EstimatorParameters from the parsed options (ValueError on bad values)."""
+    """EstimatorParameters from the parsed options (ValueError on bad values), built once and
+    handed on whole: ``--gain``, ``--tolerance``, ``--max-steps``, ``--luce-r``,
+    ``--luce-theta``, ``--luce-sigma``, ``--bias`` and one ``--variant``, those the command has
+    and is given; the estimator's defaults for the others (``experiment`` runs a list of
+    variants, which its settings hold beside these parameters)."""
+    from ..behaviours import LuceParameters
     from ..estimator import EstimatorParameters
 
-    return EstimatorParameters(
-        **stopping_settings(args),
-        luce=luce_parameters(args),
-        variant=args.variant,
-        task_wrench=tuple(number_list(args.bias, "--bias")) if args.bias else (),
-    )
+    given = lambda name: getattr(args, name, None) is not None
+    values = {name: getattr(args, name) for name in ("gain", "tolerance", "max_steps") if given(name)}
+    luce = {name: getattr(args, f"luce_{name}") for name in ("r", "theta", "sigma") if given(f"luce_{name}")}
+    if luce:
+        values["luce"] = LuceParameters(**luce)
+    if isinstance(getattr(args, "variant", None), str):
+        values["variant"] = args.variant
+    if getattr(args, "bias", None):
+        values["task_wrench"] = tuple(number_list(args.bias, "--bias"))
+    return EstimatorParameters(**values)
 
 
 def add_run_arguments(parser, trials_default: int) -> None:

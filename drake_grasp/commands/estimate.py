@@ -118,7 +118,7 @@ def run(args) -> int:
         if obj.is_planar:
             figure = estimate_figure(obj, result)
         else:
-            from ..spatial.figures import spatial_estimate_figure
+            from ..figures import spatial_estimate_figure
 
             figure = spatial_estimate_figure(obj, result)
         figure_path = out_dir / f"estimate_{obj.name}_{record['contacts']}.png"

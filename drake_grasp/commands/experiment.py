@@ -1,12 +1,19 @@
 """``drake-grasp experiment``: the paper's batch experiment (Table 1, Fig 9, Fig 10),
-judged by standard grasp measures and set beside local-optimization baselines."""
+judged by standard grasp measures and set beside local-optimization baselines; on
+solids, the experiment of :mod:`drake_grasp.experiments.spatial`."""
 
 from __future__ import annotations
 
 import json
 import time
 
-from .common import add_luce_arguments, add_run_arguments, luce_parameters, stopping_settings, worker_processes
+from .common import (
+    add_luce_arguments,
+    add_run_arguments,
+    estimator_parameters,
+    variant_choices,
+    worker_processes,
+)
 
 
 def register(subparsers) -> None:
@@ -20,10 +27,10 @@ def register(subparsers) -> None:
                     "grasp_types.csv/.md and the figures into --out; resumes an interrupted run.",
     )
     add_run_arguments(parser, trials_default=100)
-    parser.add_argument("--variant", nargs="+", default=["published", "improved"],
+    choices = variant_choices()
+    parser.add_argument("--variant", nargs="+", choices=choices, default=["published", "improved"],
                         metavar="VARIANT",
-                        help="compositions to run: published, improved, gradient_weighted "
-                             "(default: published improved)")
+                        help=f"compositions to run: {', '.join(choices)} (default: published improved)")
     add_luce_arguments(parser)
     parser.add_argument("--friction", type=float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
@@ -33,81 +40,80 @@ def register(subparsers) -> None:
     parser.set_defaults(handler=run, out_default="experiment-results")
 
 
-def experiment_config(args):
-    from ..experiments.runner import ExperimentConfig
-    from ..objects import catalog_names
+def split_object_names(names):
+    """``(planar, solids)`` names among ``names`` (commas also separate names; ``solids``
+    stands for the whole solids catalog); None -> ([], [])."""
+    from ..objects import get_object
+    from ..solids import solid_names
 
-    return ExperimentConfig(
-        objects=tuple(args.objects) if args.objects else tuple(catalog_names()),
+    planar, solids = [], []
+    for item in names or ():
+        for name in str(item).split(","):
+            if not name.strip():
+                continue
+            if name.strip().lower() == "solids":
+                solids.extend(n for n in solid_names() if n not in solids)
+                continue
+            obj = get_object(name)  # ValueError naming an unknown object
+            (planar if obj.is_planar else solids).append(obj.name)
+    return planar, solids
+
+
+def experiment_config(args, config_class=None, objects=None):
+    """The settings of ``config_class`` (default the planar
+    :class:`~drake_grasp.experiments.runner.ExperimentConfig`) from the options, on
+    ``objects`` (default ``--objects``, else the paper's ten)."""
+    if config_class is None:
+        from ..experiments.runner import ExperimentConfig as config_class
+    if objects is None:
+        from ..objects import catalog_names
+
+        objects = args.objects or catalog_names()
+    return config_class(
+        objects=tuple(objects),
         contacts=tuple(args.contacts),
         trials=args.trials,
         seed=args.seed,
         variants=tuple(args.variant),
-        **stopping_settings(args),
-        luce=luce_parameters(args),
+        estimator=estimator_parameters(args),
         measures=not args.skip_measures,
         friction=args.friction,
     )
 
 
-def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) -> dict:
-    """Write results.json, the tables and (optionally) the figures; returns ``{name: path}``."""
-    from ..experiments.tables import (
-        grasp_types_csv,
-        grasp_types_markdown,
-        measures_csv,
-        measures_markdown,
-        table1_csv,
-        table1_markdown,
-    )
-    from ..io import atomic_write_json, atomic_write_text
-
-    paths = {}
-    for name, text in (("table1.csv", table1_csv(results)), ("table1.md", table1_markdown(results)),
-                       ("grasp_types.csv", grasp_types_csv(results)),
-                       ("grasp_types.md", grasp_types_markdown(results))):
-        paths[name] = str(atomic_write_text(out_dir / name, text))
-    if results["config"]["measures"]:
-        paths["measures.csv"] = str(atomic_write_text(out_dir / "measures.csv", measures_csv(results)))
-        paths["measures.md"] = str(atomic_write_text(out_dir / "measures.md", measures_markdown(results)))
-    if figures:
-        from ..experiments.figures import model_figures, result_figures, write_figures
-        from ..experiments.progress import progress_bar
-
-        makers = {**model_figures(), **result_figures(results)}
-        with progress_bar(len(makers), "figures", quiet) as bar:
-            written = write_figures(makers, out_dir, progress=lambda name: bar.update())
-        paths.update({f"{name}.png": path for name, path in written.items()})
-    # Last: the complete results file, so that it never precedes its tables.
-    paths["results.json"] = str(atomic_write_json(out_dir / "results.json", results))
-    return paths
-
-
-def run(args) -> int:
+def run_batch(args, config, run_experiment, description: str):
+    """Run ``run_experiment`` with ``config`` into ``--out`` (a results file of other settings
+    removed first, resuming finished chunks; ``--jobs`` worker processes, a progress bar
+    unless ``--quiet``); returns ``(results, out_dir, number of chunks)``."""
     from ..experiments.batch import remove_stale_results
     from ..experiments.progress import progress_bar
-    from ..experiments.runner import run_experiment
-    from ..experiments.tables import overall_rates, table1_markdown, table1_rows
     from ..io import ensure_directory
 
-    from ..spatial.experiments import run_solids_command, split_object_names
-
-    planar, solids = split_object_names(args.objects)
-    if solids:  # solids (drake-grasp objects --solids): the 3-D experiment
-        return run_solids_command(args, solids, planar)
-    config = experiment_config(args)
     out_dir = ensure_directory(args.out or args.out_default)
-    remove_stale_results(out_dir / "results.json", config)
+    remove_stale_results(out_dir / config.RESULTS_FILE, config)
+    jobs = worker_processes(args)
     started = time.perf_counter()
     total = len(config.objects) * len(config.contacts)
-    with progress_bar(total, "experiment", args.quiet) as bar:
+    with progress_bar(total, description, args.quiet) as bar:
         def advance(label):
             bar.set_postfix_str(label)
             bar.update()
 
-        results = run_experiment(config, out_dir, progress=advance, jobs=worker_processes(args))
-    run_seconds = time.perf_counter() - started
-    results["seconds"] = run_seconds
+        results = run_experiment(config, out_dir, progress=advance, jobs=jobs)
+    results["seconds"] = time.perf_counter() - started
+    return results, out_dir, total
+
+
+def run(args) -> int:
+    planar, solids = split_object_names(args.objects)
+    if solids:  # solids (drake-grasp objects --solids): the 3-D experiment
+        return run_solids(args, solids, planar)
+    from ..experiments.runner import run_experiment, write_outputs
+    from ..experiments.tables import overall_rates, table1_markdown, table1_rows
+
+    config = experiment_config(args)
+    results, out_dir, total = run_batch(args, config, run_experiment, "experiment")
+    run_seconds = results["seconds"]
     paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     rates = overall_rates(results)
     if args.json:
@@ -130,4 +136,29 @@ def run(args) -> int:
         parts = [f"{key.replace('_', ' ')} {value:.3g}" for key, value in entry.items() if value is not None]
         print(f"  {name}: " + ", ".join(parts))
     print(f"\nresults: {paths['results.json']}")
+    return 0
+
+
+def run_solids(args, solids, planar=()) -> int:
+    """``drake-grasp experiment`` on solids: run, write the outputs into ``--out``, print a summary."""
+    from ..experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
+    from ..experiments.tables import spatial_table_markdown
+
+    if planar:
+        raise ValueError("run planar objects and solids in separate experiments "
+                         f"(planar: {', '.join(planar)}; solids: {', '.join(solids)})")
+    config = experiment_config(args, SpatialExperimentConfig, solids)
+    results, out_dir, total = run_batch(args, config, run_spatial_experiment, "experiment (solids)")
+    paths = write_spatial_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
+    if args.json:
+        print(json.dumps({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
+                          "resumed_chunks": results["resumed_chunks"], "trials": len(results["trials"]),
+                          "summary": [{k: v for k, v in row.items() if k != "grasp_types"}
+                                      | {"grasp_types": len(row["grasp_types"])} for row in results["summary"]]}))
+        return 0
+    print(f"{len(results['trials'])} trials on {len(config.objects)} solids, n = "
+          f"{' '.join(map(str, config.contacts))}, in {results['seconds']:.1f} s "
+          f"({results['resumed_chunks']} of {total} chunks resumed)\n")
+    print(spatial_table_markdown(results))
+    print(f"results: {paths['spatial_results.json']}")
     return 0

@@ -6,7 +6,7 @@ import json
 import math
 import time
 
-from .common import add_run_arguments, stopping_settings, worker_processes
+from .common import add_run_arguments, estimator_parameters, variant_choices, worker_processes
 
 
 def _angles(text: str) -> float:
@@ -37,7 +37,8 @@ def register(subparsers) -> None:
                     "luce_sweep.png into --out; resumes an interrupted sweep.",
     )
     add_run_arguments(parser, trials_default=20)
-    parser.add_argument("--variant", default="published", help="composition (default published)")
+    parser.add_argument("--variant", choices=variant_choices(), default="published",
+                        help="composition (default published)")
     parser.add_argument("--r", nargs="+", type=float, default=list(DEFAULT_R), metavar="R",
                         help=f"switching distances (default {' '.join(f'{v:g}' for v in DEFAULT_R)})")
     parser.add_argument("--theta", nargs="+", type=_angles, default=None, metavar="THETA",
@@ -63,8 +64,7 @@ def run(args) -> int:
         contacts=tuple(args.contacts),
         trials=args.trials,
         seed=args.seed,
-        variant=args.variant,
-        **stopping_settings(args),
+        estimator=estimator_parameters(args),
     )
     out_dir = ensure_directory(args.out or args.out_default)
     started = time.perf_counter()

@@ -1,12 +1,22 @@
 """The paper's experiments and the measures that judge them (application layer).
 
-* :mod:`~drake_grasp.experiments.runner` -- the batch run of §3.1.4 (Table 1,
-  Fig 9, Fig 10) with resume;
+One pipeline serves the planar and the spatial experiment: settings that hold the
+estimator's parameters whole, seeded chunks run (and resumed) by the same runner,
+the same grasp types, summaries, tables and figures, the results file written last.
+
+* :mod:`~drake_grasp.experiments.batch` -- what the batch experiments share: the
+  settings and their record, seeding, chunk files, the resumable run, the files;
+* :mod:`~drake_grasp.experiments.runner` -- the batch run of §3.1.4 on the planar
+  catalog (Table 1, Fig 9, Fig 10);
+* :mod:`~drake_grasp.experiments.spatial` -- the batch run on the solids (3 and 4
+  contacts, 6-D measures, the force bound, descent on the exact metric);
 * :mod:`~drake_grasp.experiments.grasp_types` -- grasp types up to symmetry;
 * :mod:`~drake_grasp.experiments.baselines` -- local optimization of the exact
   metric from the same initial configurations;
 * :mod:`~drake_grasp.experiments.sweep` -- the Luce parameter sweep;
-* :mod:`~drake_grasp.experiments.tables` -- Table 1 side by side, rates;
+* :mod:`~drake_grasp.experiments.tables` -- summaries and tables (Table 1 side by
+  side, measures, grasp types; the table of the solids);
 * :mod:`~drake_grasp.experiments.figures` -- the figures;
-* :mod:`~drake_grasp.experiments.published` -- the paper's Table 1 as data.
+* :mod:`~drake_grasp.experiments.published` -- the paper's Table 1 as data;
+* :mod:`~drake_grasp.experiments.progress` -- progress bars.
 """

@@ -184,10 +184,11 @@ def scipy_local_search(obj, theta0, method: str, task=None, tolerance: float = _
     return BaselineResult(method, theta_final, epsilon, evaluations, converged)
 
 
-def run_baseline(obj, theta0, method: str, task=None, tolerance: float = _DEFAULTS.tolerance,
-                 max_steps: int = _DEFAULTS.max_steps) -> BaselineResult:
-    """Run one of :data:`BASELINE_METHODS` from ``theta0`` (trials, n)."""
+def run_baseline(obj, theta0, method: str, parameters: EstimatorParameters = _DEFAULTS) -> BaselineResult:
+    """Run one of :data:`BASELINE_METHODS` from ``theta0`` (trials, n) on the estimator's metric:
+    the task bias and the stopping rule (``tolerance``, ``max_steps``) of ``parameters``."""
+    task = parameters.task_wrench_for(obj)
     if method == "gradient_descent":
-        return gradient_descent(obj, theta0, task, tolerance=tolerance, max_steps=max_steps)
-    return scipy_local_search(obj, theta0, method, task, tolerance=tolerance)
+        return gradient_descent(obj, theta0, task, tolerance=parameters.tolerance, max_steps=parameters.max_steps)
+    return scipy_local_search(obj, theta0, method, task, tolerance=parameters.tolerance)
 

@@ -2,19 +2,21 @@
 seeded initial configurations, the chunk files and the resumable run over chunks.
 
 A batch experiment (:mod:`drake_grasp.experiments.runner` on the planar catalog,
-:mod:`drake_grasp.spatial.experiments` on the solids) runs the estimator from
+:mod:`drake_grasp.experiments.spatial` on the solids) runs the estimator from
 seeded random initial configurations on every (object, n) *chunk*; the Luce sweep
 (:mod:`drake_grasp.experiments.sweep`) runs the same trials at every grid point.
 
-* Defaults of the estimator's settings (``gain`` = ``K_WC`` of Eq 37,
-  ``tolerance``, ``max_steps``) are :class:`~drake_grasp.estimator.EstimatorParameters`'
-  (:data:`ESTIMATOR_DEFAULTS`).
+* Settings: a configuration holds the estimator's parameters whole
+  (:class:`~drake_grasp.estimator.EstimatorParameters`: ``gain`` = ``K_WC`` of Eq 37,
+  ``tolerance``, ``max_steps``, the switching surface, ...); their defaults are the
+  estimator's. Its record (:func:`settings_record`) writes them out flat.
 * Determinism: a chunk's initial configurations depend only on the seed, the
   object's name and n (``numpy.random.SeedSequence``), so a run over a subset of the
   objects, in any order, gives the same trials.
 * Files: a finished chunk is written atomically to
   ``OUT/<chunk folder>/<key>/<object>-<n>.json`` (``key`` hashes every setting that
-  changes results); a run with the same settings resumes from those files.
+  changes results); a run with the same settings resumes from those files. The
+  results file is written last (:func:`write_files`).
 """
 
 from __future__ import annotations
@@ -24,18 +26,14 @@ import json
 import math
 import time
 import zlib
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import COMPOSITIONS, LuceParameters
+from ..behaviours import COMPOSITIONS
 from ..estimator import EstimatorParameters, random_contact_configuration
-
-#: The estimator's default settings: the defaults of every experiment.
-ESTIMATOR_DEFAULTS = EstimatorParameters()
-
 
 # ----------------------------------------------------------------------------
 # Checks of the settings (ValueError naming the problem).
@@ -92,6 +90,57 @@ def settings_key(data: dict, results_format: str) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def check_estimator(parameters, experiment: str = "the batch experiments") -> EstimatorParameters:
+    """``parameters`` if they are :class:`~drake_grasp.estimator.EstimatorParameters` without a
+    task wrench: the experiments judge their grasps at ``t = 0`` (best residual, force
+    bound, equilibrium, force closure)."""
+    if not isinstance(parameters, EstimatorParameters):
+        raise ValueError(f"the estimator's parameters must be EstimatorParameters, got {parameters!r}")
+    if parameters.task_wrench:
+        raise ValueError(f"{experiment} judge grasps without a task wrench (t = 0): "
+                         f"got task_wrench {list(parameters.task_wrench)}")
+    return parameters
+
+
+def estimator_settings(parameters: EstimatorParameters, names, replaced=()) -> dict:
+    """The settings ``names`` of ``parameters`` (in that order; ``luce`` as a dict), then
+    every other of its settings that is not at its default, except those ``replaced`` by
+    the experiment (the variant of each run, the switching surface of each grid point).
+
+    An experiment's record -- its results' ``config`` and the hash of its chunk folders --
+    therefore names every setting that changes its results, and the record of a run at
+    the defaults does not change when the estimator gains a setting.
+    """
+    data, defaults = parameters.to_dict(), EstimatorParameters().to_dict()
+    out = {name: data[name] for name in names}
+    out.update({name: value for name, value in data.items()
+                if name not in out and name not in replaced and value != defaults[name]})
+    return out
+
+
+def settings_record(config, estimator_names, replaced=()) -> dict:
+    """A configuration's fields as JSON-ready values, in their order (tuples as lists), with
+    its ``estimator`` written out in place (:func:`estimator_settings`)."""
+    data = {}
+    for item in fields(config):
+        value = getattr(config, item.name)
+        if item.name == "estimator":
+            data.update(estimator_settings(value, estimator_names, replaced))
+        else:
+            data[item.name] = list(value) if isinstance(value, tuple) else value
+    return data
+
+
+def settings_from_record(cls, data: dict):
+    """The inverse of :func:`settings_record`: ``cls(**data)`` with the estimator's settings
+    gathered into its ``estimator`` and lists as tuples."""
+    data = dict(data)
+    names = {item.name for item in fields(EstimatorParameters)}
+    estimator = EstimatorParameters.from_dict({key: data.pop(key) for key in list(data) if key in names})
+    data = {key: tuple(value) if isinstance(value, list) else value for key, value in data.items()}
+    return cls(**data, estimator=estimator)
+
+
 # ----------------------------------------------------------------------------
 # The settings of a batch experiment.
 
@@ -106,9 +155,9 @@ class BatchExperimentConfig:
         trials: trials per (object, n).
         seed: seed of the initial configurations.
         variants: compositions to run (``"published"``, ``"improved"``, ...).
-        gain, tolerance, max_steps: estimator parameters (Eq 37, stopping);
-            defaults from :class:`~drake_grasp.estimator.EstimatorParameters`.
-        luce: the switching surface (r, theta, sigma), App D.
+        estimator: the estimator's parameters (``gain`` = ``K_WC`` of Eq 37, the stopping
+            rule, the switching surface of App D, ...); each run replaces its ``variant``
+            by one of ``variants``. No task wrench (:func:`check_estimator`).
         measures: judge the grasps (and run the baselines).
         friction: Coulomb coefficient of the force-closure measure.
     """
@@ -117,18 +166,19 @@ class BatchExperimentConfig:
     RESULTS_FORMAT: ClassVar[str] = "drake_grasp.batch/1"
     #: Folder of the chunk files under ``OUT``.
     CHUNK_FOLDER: ClassVar[str] = "chunks"
+    #: The results file under ``OUT``.
+    RESULTS_FILE: ClassVar[str] = "results.json"
     #: What the objects are called in messages.
     OBJECT_KIND: ClassVar[str] = "objects"
+    #: The estimator's settings that the record always holds (:func:`estimator_settings`).
+    ESTIMATOR_SETTINGS: ClassVar[tuple] = ("gain", "tolerance", "max_steps", "luce")
 
     objects: tuple = ()
     contacts: tuple = (2, 3, 4)
     trials: int = 100
     seed: int = 0
     variants: tuple = ("published", "improved")
-    gain: float = ESTIMATOR_DEFAULTS.gain
-    tolerance: float = ESTIMATOR_DEFAULTS.tolerance
-    max_steps: int = ESTIMATOR_DEFAULTS.max_steps
-    luce: LuceParameters = field(default_factory=LuceParameters)
+    estimator: EstimatorParameters = field(default_factory=EstimatorParameters)
     measures: bool = True
     friction: float = 0.5
 
@@ -142,19 +192,18 @@ class BatchExperimentConfig:
         object.__setattr__(self, "contacts", contact_numbers(self.contacts))
         object.__setattr__(self, "trials", trial_count(self.trials))
         object.__setattr__(self, "variants", composition_variants(self.variants))
+        check_estimator(self.estimator)
         friction = self.friction
         if not isinstance(friction, (int, float)) or not math.isfinite(friction) or friction < 0:
             raise ValueError(f"the friction coefficient must be a non-negative number, got {friction!r}")
         self.check()
-        for variant in self.variants:
-            self.estimator_parameters(variant)  # validates gain, tolerance, max_steps
 
     def check(self) -> None:
         """Further checks of an experiment's own settings (ValueError)."""
 
     def estimator_parameters(self, variant: str) -> EstimatorParameters:
-        return EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps,
-                                   luce=self.luce, variant=variant)
+        """The estimator's parameters of the runs of ``variant``."""
+        return replace(self.estimator, variant=variant)
 
     def parameters_record(self) -> dict:
         """``{variant: estimator parameters and composition}`` for the results."""
@@ -165,20 +214,11 @@ class BatchExperimentConfig:
         return out
 
     def to_dict(self) -> dict:
-        data = asdict(self)
-        for key in ("objects", "contacts", "variants"):
-            data[key] = list(getattr(self, key))
-        return data
+        return settings_record(self, self.ESTIMATOR_SETTINGS, replaced=("variant",))
 
     @classmethod
     def from_dict(cls, data: dict):
-        data = dict(data)
-        if isinstance(data.get("luce"), dict):
-            data["luce"] = LuceParameters(**data["luce"])
-        for key in ("objects", "contacts", "variants"):
-            if key in data:
-                data[key] = tuple(data[key])
-        return cls(**data)
+        return settings_from_record(cls, data)
 
     def chunk_key(self) -> str:
         """A hash of every setting that changes a chunk's results (not the lists of objects and n)."""
@@ -201,6 +241,13 @@ def initial_contact_configurations(obj, num_contacts: int, trials: int, seed: in
     sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
                                        int(num_contacts)])
     return random_contact_configuration(obj, num_contacts, np.random.default_rng(sequence), batch=trials)
+
+
+def chunk_record(obj, num_contacts: int, started: float, timings: dict, **parts) -> dict:
+    """A finished chunk: the object's name, n, the experiment's ``parts`` (trials, ...) in
+    their order, the seconds since ``started`` (``time.perf_counter``) and the timings."""
+    return {"object": obj.name, "contacts": int(num_contacts), **parts,
+            "seconds": time.perf_counter() - started, "timings": timings}
 
 
 def estimate_variants(config: BatchExperimentConfig, obj, psi0, timings: dict):
@@ -330,3 +377,29 @@ def remove_stale_results(path: Path, config) -> None:
         previous = None
     if previous != config.to_dict():
         path.unlink()
+
+
+def write_files(out_dir, tables: dict, figures: dict, results_file: str, results: dict, quiet: bool = True,
+                dpi: int = 110, float_errors=None) -> dict:
+    """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
+    the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
+    :func:`~drake_grasp.experiments.figures.write_figures`) and last ``results`` as
+    ``results_file``, so that a complete results file never precedes its tables.
+
+    Returns:
+        ``{file name: path}`` in the order written.
+    """
+    from ..io import atomic_write_json, atomic_write_text
+
+    out_dir = Path(out_dir)
+    paths = {name: str(atomic_write_text(out_dir / name, text)) for name, text in tables.items()}
+    if figures:
+        from .figures import write_figures
+        from .progress import progress_bar
+
+        with progress_bar(len(figures), "figures", quiet) as bar:
+            written = write_figures(figures, out_dir, progress=lambda name: bar.update(), dpi=dpi,
+                                    float_errors=float_errors)
+        paths.update({f"{name}.png": path for name, path in written.items()})
+    paths[results_file] = str(atomic_write_json(out_dir / results_file, results))
+    return paths

@@ -500,21 +500,40 @@ def figure_sweep(sweep: dict):
     return figure
 
 
-#: Figure file names (without extension) and what they show.
-FIGURE_NAMES = {
-    "fig02_square_force_model": "Fig 2",
-    "fig03_square_first_harmonic": "Fig 3",
-    "fig04_circle_three_contacts": "Fig 4",
-    "fig06_decision_surface": "Fig 6",
-    "fig07_square_dynamics": "Fig 7",
-    "fig09_grasp_types_published": "Fig 9 (published)",
-    "fig09_grasp_types_improved": "Fig 9 (improved)",
-    "fig10_step_histograms": "Fig 10",
-    "fig18_luce_theta": "Fig 18",
-    "fig19_luce_r": "Fig 19",
-    "fig20_luce_sigma": "Fig 20",
-    "luce_sweep": "Luce parameter sweep",
-}
+def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "published", columns: int = 5):
+    """The most frequent grasp type of every solid with ``num_contacts`` contacts (the spatial
+    counterpart of Fig 9): one final grasp of that type, its share of the trials and residual.
+
+    Args:
+        results: the dictionary of :func:`drake_grasp.experiments.spatial.run_spatial_experiment`.
+        num_contacts: n.
+        variant: the composition whose trials are shown.
+    """
+    plt = _plt()
+    from ..figures import plot_solid, plot_spatial_grasp
+    from ..solids import get_solid
+
+    rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
+    if not rows:
+        raise ValueError(f"no results for n = {num_contacts} and the {variant} composition")
+    count = len(rows)
+    grid_rows = (count + columns - 1) // columns
+    figure = plt.figure(figsize=(3.2 * min(columns, count), 3.3 * grid_rows))
+    for index, row in enumerate(rows):
+        solid = get_solid(row["object"])
+        top = row["grasp_types"][0]
+        trial = next(t for t in results["trials"] if t["object"] == row["object"] and t["contacts"] == num_contacts
+                     and t["variant"] == variant and t["grasp_type"] == top["type"])
+        psi = np.stack([trial["theta_final"], trial["phi_final"]], axis=-1)
+        ax = figure.add_subplot(grid_rows, min(columns, count), index + 1, projection="3d")
+        plot_solid(ax, solid)
+        plot_spatial_grasp(ax, solid, psi)
+        ax.set_axis_off()
+        ax.set_title(f"{solid.display_name}\n{top['type']}: {100 * top['fraction']:.0f}%, "
+                     f"$\\epsilon_S$ {top['epsilon_mean']:.1e}", fontsize=8)
+    figure.suptitle(f"Most frequent grasp type per solid, n = {num_contacts} ({variant} composition)")
+    figure.tight_layout()
+    return figure
 
 
 def model_figures():
@@ -541,8 +560,19 @@ def result_figures(results):
     return out
 
 
-def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110) -> dict:
-    """Draw and save every figure of ``makers`` as ``out_dir/<name>.png``; returns ``{name: path}``."""
+def spatial_result_figures(results):
+    """``{name: callable}`` of the figures of an experiment on solids: the most frequent grasp
+    type of every solid, per variant and n (``spatial_grasp_types_<variant>_n<n>``)."""
+    return {f"spatial_grasp_types_{variant}_n{n}": (lambda v=variant, k=n: spatial_grasp_types_figure(results, k, v))
+            for variant in results["config"]["variants"] for n in results["config"]["contacts"]}
+
+
+def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None) -> dict:
+    """Draw and save every figure of ``makers`` as ``out_dir/<name>.png``; returns ``{name: path}``.
+
+    ``float_errors``: numpy's handling of floating-point errors while a figure is saved
+    (``numpy.errstate`` arguments; e.g. mplot3d's projection of far points overflows).
+    """
     from pathlib import Path
 
     from ..io import atomic_save_figure
@@ -552,7 +582,8 @@ def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110) -> dict:
     for name, make in makers.items():
         figure = make()
         path = Path(out_dir) / f"{name}.png"
-        atomic_save_figure(figure, path, dpi=dpi)
+        with np.errstate(**(float_errors or {})):
+            atomic_save_figure(figure, path, dpi=dpi)
         plt.close(figure)
         paths[name] = str(path)
         if progress is not None:

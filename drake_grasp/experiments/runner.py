@@ -33,6 +33,7 @@ from ..objects import catalog_names, get_object
 from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
     BatchExperimentConfig,
     chunk_path,
+    chunk_record,
     default_jobs,
     estimate_variants,
     initial_contact_configurations,
@@ -138,8 +139,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     if config.measures:
         for method in BASELINE_METHODS:
             clock = time.perf_counter()
-            outcome = run_baseline(obj, theta0, method, tolerance=config.tolerance,
-                                   max_steps=config.max_steps)
+            outcome = run_baseline(obj, theta0, method, config.estimator)
             timings[method] = time.perf_counter() - clock
             types = canonical_grasp_types(obj, obj.face_index(outcome.theta_final))
             for index in range(config.trials):
@@ -157,15 +157,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
                 }
                 record.update(_best_flags(record["epsilon"], types[index], best))
                 baselines.append(record)
-    return {
-        "object": obj.name,
-        "contacts": int(num_contacts),
-        "best": best,
-        "trials": trials,
-        "baselines": baselines,
-        "seconds": time.perf_counter() - started,
-        "timings": timings,
-    }
+    return chunk_record(obj, num_contacts, started, timings, best=best, trials=trials, baselines=baselines)
 
 
 # ----------------------------------------------------------------------------
@@ -224,3 +216,30 @@ def assemble_results(config: ExperimentConfig, chunks) -> dict:
     }
     results["summary"] = summarize(results)
     return results
+
+
+def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) -> dict:
+    """Write the tables (Table 1, grasp types and, when measured, the measures), the figures
+    (with ``figures``: :func:`~drake_grasp.experiments.figures.model_figures` and
+    :func:`~drake_grasp.experiments.figures.result_figures`) and last ``results.json``;
+    returns ``{file name: path}``."""
+    from .batch import write_files
+    from .tables import (
+        grasp_types_csv,
+        grasp_types_markdown,
+        measures_csv,
+        measures_markdown,
+        table1_csv,
+        table1_markdown,
+    )
+
+    tables = {"table1.csv": table1_csv(results), "table1.md": table1_markdown(results),
+              "grasp_types.csv": grasp_types_csv(results), "grasp_types.md": grasp_types_markdown(results)}
+    if results["config"]["measures"]:
+        tables.update({"measures.csv": measures_csv(results), "measures.md": measures_markdown(results)})
+    makers = {}
+    if figures:
+        from .figures import model_figures, result_figures
+
+        makers = {**model_figures(), **result_figures(results)}
+    return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet)

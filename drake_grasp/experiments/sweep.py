@@ -24,8 +24,9 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -33,11 +34,12 @@ from ..behaviours import LuceParameters
 from ..estimator import EstimatorParameters, estimate
 from ..objects import catalog_names, get_object
 from .batch import (
-    ESTIMATOR_DEFAULTS,
-    check_variant,
+    check_estimator,
     contact_numbers,
     object_names,
+    settings_from_record,
     settings_key,
+    settings_record,
     trial_count,
     worker_pool,
 )
@@ -52,7 +54,19 @@ DEFAULT_SIGMA = (5.0, 50.0, 500.0, 5000.0)
 
 @dataclass(frozen=True)
 class SweepConfig:
-    """Settings of a Luce parameter sweep (grid values and the trials run at each)."""
+    """Settings of a Luce parameter sweep (grid values and the trials run at each).
+
+    Attributes:
+        r_values, theta_values, sigma_values: the grid of switching surfaces (App D).
+        objects, contacts, trials, seed: the trials run at every grid point.
+        estimator: the estimator's parameters at every grid point (its composition
+            ``variant``, ``gain``, the stopping rule, ...) but the switching surface,
+            which each point sets: ``luce`` stays at its default. No task wrench.
+    """
+
+    #: The estimator's settings that the record always holds
+    #: (:func:`~drake_grasp.experiments.batch.estimator_settings`).
+    ESTIMATOR_SETTINGS: ClassVar[tuple] = ("variant", "gain", "tolerance", "max_steps")
 
     r_values: tuple = DEFAULT_R
     theta_values: tuple = DEFAULT_THETA
@@ -61,34 +75,37 @@ class SweepConfig:
     contacts: tuple = (2, 3, 4)
     trials: int = 20
     seed: int = 0
-    variant: str = "published"
-    gain: float = ESTIMATOR_DEFAULTS.gain
-    tolerance: float = ESTIMATOR_DEFAULTS.tolerance
-    max_steps: int = ESTIMATOR_DEFAULTS.max_steps
+    estimator: EstimatorParameters = field(default_factory=EstimatorParameters)
 
     def __post_init__(self):
         object.__setattr__(self, "objects", object_names(self.objects, get_object))
         object.__setattr__(self, "contacts", contact_numbers(self.contacts))
         object.__setattr__(self, "trials", trial_count(self.trials))
-        check_variant(self.variant)
+        check_estimator(self.estimator, "the sweep's scores")
+        if self.estimator.luce != LuceParameters():
+            raise ValueError("the sweep's grid sets the switching surface: leave the estimator's luce "
+                             "at its default")
         for name in ("r_values", "theta_values", "sigma_values"):
             values = tuple(float(v) for v in getattr(self, name))
             if not values:
                 raise ValueError(f"the sweep needs at least one value of {name[:-7]}")
             object.__setattr__(self, name, tuple(dict.fromkeys(values)))
         self.points()  # LuceParameters validates every value
-        EstimatorParameters(gain=self.gain, tolerance=self.tolerance, max_steps=self.max_steps)
 
     def points(self) -> list:
         return [LuceParameters(r=r, theta=t, sigma=s)
                 for s in self.sigma_values for t in self.theta_values for r in self.r_values]
 
+    def estimator_parameters(self, luce: LuceParameters) -> EstimatorParameters:
+        """The estimator's parameters at the grid point ``luce``."""
+        return replace(self.estimator, luce=luce)
+
     def to_dict(self) -> dict:
-        data = asdict(self)
-        for key, value in data.items():
-            if isinstance(value, tuple):
-                data[key] = list(value)
-        return data
+        return settings_record(self, self.ESTIMATOR_SETTINGS, replaced=("luce",))
+
+    @classmethod
+    def from_dict(cls, data: dict):
+        return settings_from_record(cls, data)
 
     def key(self) -> str:
         """A hash of every setting that changes a grid point's scores (not the grid values)."""
@@ -106,8 +123,7 @@ def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict)
     """Scores of one grid point: per object, average and worst case, mean steps."""
     from ..evaluation import reaches_best_residual
 
-    estimator = EstimatorParameters(gain=config.gain, tolerance=config.tolerance, max_steps=config.max_steps,
-                                    luce=parameters, variant=config.variant)
+    estimator = config.estimator_parameters(parameters)
     per_object = {}
     steps = []
     converged = []

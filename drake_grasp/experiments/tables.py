@@ -1,10 +1,15 @@
-"""Summaries and tables of an experiment: Table 1 side by side with the paper,
-the grasp types of Fig 9, the rates of the standard measures and of the
-baselines (CSV and Markdown).
+"""Summaries and tables of the experiments, on the planar catalog: Table 1 side by
+side with the paper, the grasp types of Fig 9, the rates of the standard measures
+and of the baselines; on the solids: one row per (solid, n, variant) and its grasp
+types (CSV and Markdown).
 
-Statistics: the standard deviation of the step counts is the sample
-standard deviation (``ddof = 1``); the paper does not say which it used
-(with 100 trials the two differ by 0.5 %).
+Both share the statistics of a set of trials (rates, means, the grasp types of
+:func:`grasp_type_summary`) and the formats of the cells and of a Markdown table.
+
+Statistics: the standard deviation of the step counts of Table 1 is the sample
+standard deviation (``ddof = 1``); the paper does not say which it used (with 100
+trials the two differ by 0.5 %). The table of the solids gives the population
+standard deviation (``ddof = 0``).
 """
 
 from __future__ import annotations
@@ -28,8 +33,35 @@ def _group(records, keys):
 
 
 def _rate(records, key):
-    values = [r[key] for r in records if key in r]
+    """The fraction of ``records`` holding ``key`` where it is true (None when none holds it)."""
+    values = [bool(r[key]) for r in records if key in r]
     return float(np.mean(values)) if values else None
+
+
+def _mean_of(entries, key):
+    """The mean of ``key`` over the entries where it is given (None when none gives it)."""
+    values = [float(e[key]) for e in entries if e.get(key) is not None]
+    return float(np.mean(values)) if values else None
+
+
+def _min_of(entries, key):
+    values = [float(e[key]) for e in entries if e.get(key) is not None]
+    return float(np.min(values)) if values else None
+
+
+def markdown_table(header, rows) -> str:
+    """A Markdown table: the ``header`` cells, a rule, then one line per row of cells."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _display_names(results):
+    return {o["name"]: o.get("display_name", o["name"]) for o in results["objects"]}
+
+
+# ----------------------------------------------------------------------------
+# The planar experiment: summaries.
 
 
 def summarize(results: dict) -> dict:
@@ -55,8 +87,7 @@ def summarize(results: dict) -> dict:
         }
         for key in ("best_residual", "best_type", "equilibrium", "force_closure"):
             entry[key] = _rate(records, key)
-        qualities = [r["ferrari_canny"] for r in records if "ferrari_canny" in r]
-        entry["ferrari_canny_mean"] = float(np.mean(qualities)) if qualities else None
+        entry["ferrari_canny_mean"] = _mean_of(records, "ferrari_canny")
         best_types = set(best.get(name, {}).get(str(n), {}).get("types", []))
         entry["grasp_types"] = grasp_type_summary(records, best_types)
         best_value = best.get(name, {}).get(str(n), {}).get("residual")
@@ -103,7 +134,8 @@ def _best_value(name, n):
 
 
 def grasp_type_summary(records, best_types=()) -> list:
-    """Distinct final grasp types of a chunk, most frequent first (Fig 9)."""
+    """Distinct final grasp types of a set of trials, most frequent first (then by label; Fig 9):
+    count, fraction, residuals, whether the type is one of ``best_types`` and the best trial."""
     total = len(records)
     out = []
     for (label,), group in _group(records, ("grasp_type",)).items():
@@ -149,8 +181,8 @@ def _row_order(results):
     return ordered + [key for key in run if key not in ordered]
 
 
-def _display_names(results):
-    return {o["name"]: o.get("display_name", o["name"]) for o in results["objects"]}
+# ----------------------------------------------------------------------------
+# The planar experiment: tables.
 
 
 def table1_rows(results) -> list:
@@ -229,7 +261,7 @@ def table1_markdown(results) -> str:
     header = ["Object", "n", "paper mean ± std"]
     for variant in variants:
         header += [f"{variant} mean ± std", f"{variant} / paper", f"{variant} conv.", f"{variant} median ε_S"]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines = []
     for row in table1_rows(results):
         cells = [row["name"], str(row["contacts"]),
                  f"{_f(row['paper_mean'], 2)} ± {_f(row['paper_std'], 2)}" if row["paper_mean"] else "–"]
@@ -240,8 +272,8 @@ def table1_markdown(results) -> str:
             cells += [f"{_f(row[f'{variant}_mean'])} ± {_f(row[f'{variant}_std'])}",
                       _f(row[f"{variant}_ratio"], 2), _pct(row[f"{variant}_converged"]),
                       _e(row[f"{variant}_epsilon_median"])]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+        lines.append(cells)
+    return markdown_table(header, lines)
 
 
 def measures_rows(results) -> list:
@@ -293,50 +325,45 @@ def measures_markdown(results) -> str:
     rows = measures_rows(results)
     variants = results["config"]["variants"]
     methods = sorted({b["method"] for b in results["summary"]["baselines"]}, key=_method_order)
-    out = []
     header = ["Object", "n", "best ε_S"]
     for variant in variants:
         header += [f"{variant}: best ε", "equil.", f"FC μ={results['config']['friction']:g}", "Q_L1"]
-    out.append("| " + " | ".join(header) + " |")
-    out.append("|" + "---|" * len(header))
+    cells = []
     for row in rows:
-        cells = [row["name"], str(row["contacts"]), _e(row["best_epsilon"])]
+        cells.append([row["name"], str(row["contacts"]), _e(row["best_epsilon"])])
         for variant in variants:
-            cells += [_pct(row.get(f"{variant}_best_residual")), _pct(row.get(f"{variant}_equilibrium")),
-                      _pct(row.get(f"{variant}_force_closure")),
-                      _f(row.get(f"{variant}_ferrari_canny_mean"), 3)]
-        out.append("| " + " | ".join(cells) + " |")
-    out.append("")
+            cells[-1] += [_pct(row.get(f"{variant}_best_residual")), _pct(row.get(f"{variant}_equilibrium")),
+                          _pct(row.get(f"{variant}_force_closure")),
+                          _f(row.get(f"{variant}_ferrari_canny_mean"), 3)]
+    measures = markdown_table(header, cells)
     header = ["Object", "n"]
     for variant in variants:
         header += [f"{variant}: best", "mean ε_S", "steps"]
     for method in methods:
         label = METHOD_NAMES.get(method, method)
         header += [f"{label}: best", "mean ε_S", "evals", "multistart"]
-    out.append("| " + " | ".join(header) + " |")
-    out.append("|" + "---|" * len(header))
+    cells = []
     for row in rows:
-        cells = [row["name"], str(row["contacts"])]
+        cells.append([row["name"], str(row["contacts"])])
         for variant in variants:
-            cells += [_pct(row.get(f"{variant}_best_residual")), _e(row.get(f"{variant}_epsilon_mean")),
-                      _f(row.get(f"{variant}_steps_mean"), 0)]
+            cells[-1] += [_pct(row.get(f"{variant}_best_residual")), _e(row.get(f"{variant}_epsilon_mean")),
+                          _f(row.get(f"{variant}_steps_mean"), 0)]
         for method in methods:
             reached = row.get(f"{method}_multistart_reached_best")
-            cells += [_pct(row.get(f"{method}_best_residual")), _e(row.get(f"{method}_epsilon_mean")),
-                      _f(row.get(f"{method}_evaluations_mean"), 0),
-                      "–" if reached is None else ("yes" if reached else "no")]
-        out.append("| " + " | ".join(cells) + " |")
-    out.append("")
-    out.append("| over all (object, n) | reach best ε_S (mean) | worst (object, n) | equilibrium | "
-               "FC with friction | mean ε_S | evaluations per trial | evaluations per best |")
-    out.append("|---|---|---|---|---|---|---|---|")
+            cells[-1] += [_pct(row.get(f"{method}_best_residual")), _e(row.get(f"{method}_epsilon_mean")),
+                          _f(row.get(f"{method}_evaluations_mean"), 0),
+                          "–" if reached is None else ("yes" if reached else "no")]
+    baselines = markdown_table(header, cells)
+    header = ["over all (object, n)", "reach best ε_S (mean)", "worst (object, n)", "equilibrium",
+              "FC with friction", "mean ε_S", "evaluations per trial", "evaluations per best"]
+    cells = []
     for name, entry in overall_rates(results).items():
         cost = entry.get("steps_mean", entry.get("evaluations_mean"))
-        out.append(f"| {METHOD_NAMES.get(name, name)} | {_pct(entry['best_residual'])} | "
-                   f"{_pct(entry['worst_best_residual'])} | {_pct(entry.get('equilibrium'))} | "
-                   f"{_pct(entry.get('force_closure'))} | {_e(entry['epsilon_mean'])} | {_f(cost, 0)} | "
-                   f"{_f(entry['evaluations_per_best'], 0)} |")
-    return "\n".join(out) + "\n"
+        cells.append([METHOD_NAMES.get(name, name), _pct(entry["best_residual"]),
+                      _pct(entry["worst_best_residual"]), _pct(entry.get("equilibrium")),
+                      _pct(entry.get("force_closure")), _e(entry["epsilon_mean"]), _f(cost, 0),
+                      _f(entry["evaluations_per_best"], 0)])
+    return measures + "\n" + baselines + "\n" + markdown_table(header, cells)
 
 
 def overall_rates(results) -> dict:
@@ -371,32 +398,20 @@ def _per_success(entries, cost_key):
     return float(cost / successes) if successes else None
 
 
-def _mean_of(entries, key):
-    values = [float(e[key]) for e in entries if e.get(key) is not None]
-    return float(np.mean(values)) if values else None
-
-
-def _min_of(entries, key):
-    values = [float(e[key]) for e in entries if e.get(key) is not None]
-    return float(np.min(values)) if values else None
-
-
 def grasp_types_markdown(results) -> str:
     """The distinct grasp types per (variant, object, n) with fractions and residuals (Fig 9)."""
     names = _display_names(results)
-    lines = ["| variant | Object | n | type (faces) | fraction | ε_S mean | ε_S range | best faces | best ε_S |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    header = ["variant", "Object", "n", "type (faces)", "fraction", "ε_S mean", "ε_S range", "best faces",
+              "best ε_S"]
     order = {key: i for i, key in enumerate(_row_order(results))}
     entries = sorted(results["summary"]["estimator"],
                      key=lambda e: (results["config"]["variants"].index(e["variant"]),
                                     order.get((e["object"], e["contacts"]), 0)))
-    for entry in entries:
-        for kind in entry["grasp_types"]:
-            lines.append(f"| {entry['variant']} | {names.get(entry['object'], entry['object'])} | "
-                         f"{entry['contacts']} | {kind['type']} | {_pct(kind['fraction'])} | "
-                         f"{_e(kind['epsilon_mean'])} | {_e(kind['epsilon_min'])}–{_e(kind['epsilon_max'])} | "
-                         f"{'yes' if kind['is_best'] else ''} | {'yes' if kind.get('reaches_best') else ''} |")
-    return "\n".join(lines) + "\n"
+    rows = [[entry["variant"], names.get(entry["object"], entry["object"]), entry["contacts"], kind["type"],
+             _pct(kind["fraction"]), _e(kind["epsilon_mean"]), f"{_e(kind['epsilon_min'])}–{_e(kind['epsilon_max'])}",
+             "yes" if kind["is_best"] else "", "yes" if kind.get("reaches_best") else ""]
+            for entry in entries for kind in entry["grasp_types"]]
+    return markdown_table(header, rows)
 
 
 def grasp_types_csv(results) -> str:
@@ -409,3 +424,128 @@ def grasp_types_csv(results) -> str:
     columns = ["variant", "object", "contacts", "type", "count", "fraction", "epsilon_mean", "epsilon_min",
                "epsilon_max", "is_best", "reaches_best"]
     return _csv(rows, columns)
+
+
+# ----------------------------------------------------------------------------
+# The experiment on solids: summaries and tables.
+
+#: What the summary of the solids keeps of each grasp type (:func:`grasp_type_summary`).
+SPATIAL_GRASP_TYPE_KEYS = ("type", "fraction", "epsilon_mean", "epsilon_max")
+
+
+def spatial_grasp_types(records) -> list:
+    """Grasp types of a set of trials on a solid: label, fraction, mean and max residual,
+    most frequent first (:func:`grasp_type_summary`)."""
+    return [{key: kind[key] for key in SPATIAL_GRASP_TYPE_KEYS} for kind in grasp_type_summary(records)]
+
+
+def summarize_spatial_chunk(chunk: dict, variant: str) -> dict:
+    """The statistics of one (solid, n, variant) row of the tables of the solids."""
+    records = [r for r in chunk["trials"] if r["variant"] == variant]
+    steps = np.array([r["steps"] for r in records], dtype=float)
+    epsilon = np.array([r["epsilon"] for r in records])
+    summary = {
+        "object": chunk["object"],
+        "contacts": chunk["contacts"],
+        "variant": variant,
+        "trials": len(records),
+        "steps_mean": float(steps.mean()),
+        "steps_std": float(steps.std()),
+        "converged": _rate(records, "converged"),
+        "epsilon_median": float(np.median(epsilon)),
+        "sufficient": _rate(records, "sufficient"),
+        "force_bound": chunk["force_bound"]["residual"],
+        "at_force_bound": _rate(records, "at_force_bound"),
+        "grasp_types": spatial_grasp_types(records),
+        "equilibrium": _rate(records, "equilibrium"),
+        "force_closure": _rate(records, "force_closure"),
+        "ferrari_canny_mean": _mean_of(records, "ferrari_canny"),
+        "frictionless_force_closure": _rate(records, "frictionless_force_closure"),
+        "rank_max": max((r["rank"] for r in records if "rank" in r), default=None),
+    }
+    descent = chunk["descent"]
+    if descent:
+        summary["descent"] = {
+            "steps_mean": float(np.mean([r["steps"] for r in descent])),
+            "converged": _rate(descent, "converged"),
+            "epsilon_median": float(np.median([r["epsilon"] for r in descent])),
+            "sufficient": _rate(descent, "sufficient"),
+            "at_force_bound": _rate(descent, "at_force_bound"),
+            "equilibrium": _rate(descent, "equilibrium"),
+            "force_closure": _rate(descent, "force_closure"),
+            "ferrari_canny_mean": _mean_of(descent, "ferrari_canny"),
+            "grasp_types": len(spatial_grasp_types(descent)),
+        }
+    return summary
+
+
+def _short(value):
+    if value is None:
+        return "–"
+    if value < 1e-12:  # rounding of an exact zero
+        return "0"
+    return f"{value:.2f}" if value >= 0.01 else f"{value:.0e}"
+
+
+SPATIAL_TABLE_COLUMNS = ("solid", "n", "variant", "steps", "converged", "eps_median", "sufficient",
+                         "force_bound", "at_bound", "types", "top_type", "equilibrium", "force_closure",
+                         "ferrari_canny", "frictionless_fc", "descent_steps", "descent_sufficient",
+                         "descent_at_bound", "descent_force_closure")
+
+
+def _spatial_table_values(row, display):
+    top = row["grasp_types"][0]
+    d = row.get("descent", {})
+    return [display.get(row["object"], row["object"]), row["contacts"], row["variant"],
+            f"{row['steps_mean']:.0f} ± {row['steps_std']:.0f}", _pct(row["converged"]),
+            _e(row["epsilon_median"]), _pct(row["sufficient"]), _short(row["force_bound"]),
+            _pct(row["at_force_bound"]), len(row["grasp_types"]),
+            f"{top['type']} ({_pct(top['fraction'])}, ε {_e(top['epsilon_mean'])})",
+            _pct(row["equilibrium"]), _pct(row["force_closure"]), _f(row["ferrari_canny_mean"], 3),
+            _pct(row["frictionless_force_closure"]),
+            "–" if not d else _f(d["steps_mean"], 0), _pct(d.get("sufficient")),
+            _pct(d.get("at_force_bound")), _pct(d.get("force_closure"))]
+
+
+def spatial_table_markdown(results) -> str:
+    """The table of the experiment on solids (Markdown), one row per (solid, n, variant)."""
+    display = _display_names(results)
+    friction = results["config"]["friction"]
+    header = ["Solid", "n", "variant", "steps (mean ± sd)", "conv.", "median ε_S", "ε_S ≤ 1e-4",
+              "force bound", "at bound", "types", "top type (share, mean ε_S)", "equilibrium",
+              f"FC μ={friction:g}", "Ferrari–Canny", "FC μ=0", "descent steps", "descent ε_S ≤ 1e-4",
+              "descent at bound", f"descent FC μ={friction:g}"]
+    return markdown_table(header, [_spatial_table_values(row, display) for row in results["summary"]])
+
+
+def spatial_compact_table_markdown(results, variant: str = "published") -> str:
+    """The table of the solids for one variant with the columns that vary (frictionless force
+    closure, always 0 for n <= 6, is left out)."""
+    display = _display_names(results)
+    friction = results["config"]["friction"]
+    header = ["Solid", "n", "steps", "conv.", "ε_S ≤ 1e-4", "bound", "at bound", "types",
+              "top type (share, mean ε_S)", "equil.", f"FC μ={friction:g}", "F–C", "descent: ε_S ≤ 1e-4",
+              "at bound", f"FC μ={friction:g}"]
+    columns = (0, 1, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 16, 17, 18)
+    rows = [[values[c] for c in columns] for values in
+            (_spatial_table_values(row, display) for row in results["summary"] if row["variant"] == variant)]
+    return markdown_table(header, rows)
+
+
+def spatial_table_csv(results) -> str:
+    """The table of the solids as CSV (:data:`SPATIAL_TABLE_COLUMNS`; object names as in the results)."""
+    lines = [",".join(SPATIAL_TABLE_COLUMNS)]
+    for row in results["summary"]:
+        values = _spatial_table_values(row, {})
+        lines.append(",".join(f'"{v}"' if "," in str(v) or "±" in str(v) else str(v) for v in values))
+    return "\n".join(lines) + "\n"
+
+
+def spatial_grasp_types_markdown(results) -> str:
+    """Every grasp type per (solid, n, variant): faces (canonical), share, residual."""
+    display = _display_names(results)
+    header = ["Solid", "n", "variant", "grasp type (faces)", "share", "mean ε_S", "max ε_S"]
+    rows = [[display.get(row["object"], row["object"]), row["contacts"], row["variant"], entry["type"],
+             _pct(entry["fraction"]), _e(entry["epsilon_mean"]), _e(entry["epsilon_max"])]
+            for row in results["summary"] for entry in row["grasp_types"]]
+    return markdown_table(header, rows)

@@ -7,19 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.solids import get_solid
-from drake_grasp.spatial.experiments import (
+from drake_grasp.commands.experiment import split_object_names
+from drake_grasp.estimator import EstimatorParameters
+from drake_grasp.experiments.baselines import exact_metric_descent
+from drake_grasp.experiments.batch import initial_contact_configurations
+from drake_grasp.experiments.spatial import (
     SpatialExperimentConfig,
-    exact_metric_descent,
     force_residual_bound,
     grasp_measures,
-    initial_configurations,
     run_chunk,
     run_spatial_experiment,
-    split_object_names,
-    table_markdown,
     write_spatial_outputs,
 )
+from drake_grasp.experiments.tables import spatial_table_markdown
+from drake_grasp.solids import get_solid
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 from scalar_helpers import assert_one_line_error
@@ -51,7 +52,7 @@ def test_force_bound_is_below_every_reachable_residual(rng):
 
 def test_exact_metric_descent_goes_down_and_stops_where_the_gradient_vanishes():
     solid = get_solid("octahedron")
-    psi0 = initial_configurations(solid, 4, 12, seed=3)
+    psi0 = initial_contact_configurations(solid, 4, 12, seed=3)
     outcome = exact_metric_descent(solid, psi0, max_steps=3000)
     start = sufficiency(exact_wrench(solid, psi0).w, np.zeros(6))
     assert np.all(outcome.epsilon <= start + 1e-15)
@@ -63,9 +64,9 @@ def test_exact_metric_descent_goes_down_and_stops_where_the_gradient_vanishes():
 
 def test_initial_configurations_are_deterministic_and_uniform_on_the_sphere():
     solid = get_solid("cube")
-    a = initial_configurations(solid, 3, 2000, seed=1)
-    np.testing.assert_array_equal(a, initial_configurations(solid, 3, 2000, seed=1))
-    assert not np.array_equal(a, initial_configurations(solid, 3, 2000, seed=2))
+    a = initial_contact_configurations(solid, 3, 2000, seed=1)
+    np.testing.assert_array_equal(a, initial_contact_configurations(solid, 3, 2000, seed=1))
+    assert not np.array_equal(a, initial_contact_configurations(solid, 3, 2000, seed=2))
     # Uniform directions: z = sin(phi) is uniform on [-1, 1] (mean 0, variance 1/3).
     z = np.sin(a[..., 1])
     assert abs(z.mean()) < 0.03 and abs(z.var() - 1 / 3) < 0.02
@@ -109,7 +110,8 @@ def test_measures_of_principle_3_1_on_known_grasps():
 @pytest.fixture(scope="module")
 def small_results(tmp_path_factory):
     out = tmp_path_factory.mktemp("spatial")
-    config = SpatialExperimentConfig(objects=("cube", "sphere"), contacts=(3, 4), trials=4, max_steps=400)
+    config = SpatialExperimentConfig(objects=("cube", "sphere"), contacts=(3, 4), trials=4,
+                                     estimator=EstimatorParameters(max_steps=400))
     return config, out, run_spatial_experiment(config, out)
 
 
@@ -124,6 +126,7 @@ def test_chunk_records_and_their_measures(small_results):
             assert record["equilibrium"]
         bound = results["force_bounds"][f"{record['object']}-{record['contacts']}"]["residual"]
         assert record["epsilon"] >= bound - 1e-12
+    assert max(r["steps"] for r in results["trials"] + results["descent"]) <= 400  # the estimator's cap
     rows = {(r["object"], r["contacts"]): r for r in results["summary"]}
     assert rows[("cube", 3)]["force_bound"] == pytest.approx(1 / 9)
     assert sum(t["fraction"] for t in rows[("cube", 4)]["grasp_types"]) == pytest.approx(1.0)
@@ -149,7 +152,7 @@ def test_outputs_and_table(small_results, tmp_path):
     config, out, results = small_results
     paths = write_spatial_outputs(results, tmp_path)
     table = (tmp_path / "spatial_table.md").read_text()
-    assert table == table_markdown(results)
+    assert table == spatial_table_markdown(results)
     assert table.count("\n") == 2 + len(results["summary"])
     assert "| Cube | 3 | published |" in table
     assert json.loads((tmp_path / "spatial_results.json").read_text())["complete"]
@@ -192,6 +195,8 @@ def test_experiment_command_runs_solids_and_resumes(tmp_path, capsys):
     (["--objects", "cube", "square"], "separate experiments"),
     (["--objects", "cube,dodecahedron"], "unknown object"),
     (["--objects", "cube", "--trials", "0"], "trials"),
+    (["--objects", "cube", "--jobs", "0"], "jobs"),
+    (["--objects", "cube", "--variant", "bogus"], "variant"),
 ])
 def test_experiment_command_on_solids_rejects_bad_input_in_one_line(arguments, fragment, tmp_path):
     assert_one_line_error(["experiment", *arguments, "--out", str(tmp_path), "--quiet"], fragment)

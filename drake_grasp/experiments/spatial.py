@@ -1,0 +1,249 @@
+"""The batch experiment on solids: 3 and 4 contacts (or any n), seeded random starts, the
+estimator to convergence, the standard measures in 6-D and descent on the exact metric.
+It shares the settings, the seeding, the chunk files and the resumable run
+(:mod:`~drake_grasp.experiments.batch`), the grasp types
+(:mod:`~drake_grasp.experiments.grasp_types`), the summaries and tables
+(:mod:`~drake_grasp.experiments.tables`) and the figures
+(:mod:`~drake_grasp.experiments.figures`) with the planar experiment
+(:mod:`~drake_grasp.experiments.runner`).
+
+Per (solid, n) *chunk*, from the same initial configurations (uniform on the sphere of
+directions, deterministic in the seed, the solid's name and n):
+
+* the estimator (:func:`drake_grasp.estimator.estimate`, the batched loop over the
+  behaviour functions the Drake systems call) for each composition variant;
+* every final grasp judged by the standard measures of :mod:`drake_grasp.evaluation`
+  on the exact 6-D wrenches (Eq 6): frictionless equilibrium (an LP), force closure
+  with Coulomb friction ``mu`` and its Ferrari--Canny L1 quality (point contacts with
+  friction, polyhedral cones), the same without friction, and the rank of the grasp
+  matrix (Eq 7--9);
+* the *force bound*: the smallest ``epsilon_S`` that the facet normals alone allow,
+  ``min |(1/n) sum_i n_i|^2`` over the multisets of n facets (moments can only add to
+  it), a lower bound on the best residual (0 on the sphere and the cylinder);
+* gradient descent on the exact metric (Eq 10--12), ``Delta psi = -K grad epsilon_S``,
+  with the estimator's stopping rule, from the same starts.
+
+Principle 3.1 in space: n frictionless point contacts span at most n - 1 < 6 wrench
+directions once their wrenches are in equilibrium, so no null-space grasp of 3 or 4
+contacts is force closure without friction; the measures say which become force
+closure with friction (point contacts with friction, "3 or more").
+
+Files (under ``OUT``): every chunk is written atomically to
+``spatial-chunks/<key>/<solid>-<n>.json`` and reused by a run with the same settings
+(resume); ``spatial_results.json`` is written last, with ``"complete": true``, beside
+``spatial_table.md`` / ``.csv``, ``spatial_grasp_types.md`` and the figures of the most
+frequent grasp type per solid (``spatial_grasp_types_<variant>_n<n>.png``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ..solids import ConvexPolyhedron, canonical_coordinates, get_solid, solid_names
+from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
+from .baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
+from .batch import BatchExperimentConfig, chunk_record, estimate_variants, initial_contact_configurations, run_chunks
+from .grasp_types import canonical_grasp_types, grasp_type_label
+
+RESULTS_FORMAT = "drake_grasp.spatial_experiment/1"
+
+#: ``epsilon_S`` at or below this counts as a null space reached (sufficient, Eq 10).
+SUFFICIENT_RESIDUAL = 1e-4
+
+
+@dataclass(frozen=True)
+class SpatialExperimentConfig(BatchExperimentConfig):
+    """Settings of a batch experiment on solids: the attributes of
+    :class:`~drake_grasp.experiments.batch.BatchExperimentConfig` (by default the
+    whole solids catalog, 3 and 4 contacts, the published composition), and
+    ``descent_gain``, the gain of the exact-metric descent that ``measures`` runs
+    beside the measures of the grasps (by default the planar baseline's: the exact
+    gradient ``(2/n) G^T rho`` is small near a minimum where the regulators' slopes are not).
+    """
+
+    RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
+    CHUNK_FOLDER: ClassVar[str] = "spatial-chunks"
+    RESULTS_FILE: ClassVar[str] = "spatial_results.json"
+    OBJECT_KIND: ClassVar[str] = "solids"
+    get_object = staticmethod(get_solid)
+
+    objects: tuple = tuple(solid_names())
+    contacts: tuple = (3, 4)
+    variants: tuple = ("published",)
+    descent_gain: float = GRADIENT_DESCENT_GAIN
+
+    def check(self) -> None:
+        value = self.descent_gain
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ValueError(f"descent gain must be a positive number, got {value!r}")
+
+
+# ----------------------------------------------------------------------------
+# The force bound.
+
+
+def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
+    """The smallest ``epsilon_S`` (t = 0) the facet normals allow, and the facet multisets reaching it.
+
+    With ``t = 0`` the force rows of the residual (Eq 10) are ``(1/n) sum_i n_i`` (outward
+    normals), whatever the contacts' positions on their facets, and the moment rows only add
+    to ``epsilon_S``: ``min |(1/n) sum n_i|^2`` over the multisets of facets is a lower bound
+    of the best residual. Curved solids (sphere, cylinder side) have opposite normals: 0.
+
+    Returns:
+        ``(bound, multisets)``; ``multisets`` is empty for curved solids.
+    """
+    if num_contacts < 1:
+        raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
+    if not isinstance(obj, ConvexPolyhedron):
+        return (0.0 if num_contacts >= 2 else 1.0), []
+    normals = obj.face_normals
+    best, reached = math.inf, []
+    for multiset in itertools.combinations_with_replacement(range(obj.num_faces), num_contacts):
+        value = float(np.sum(normals[list(multiset)].mean(axis=0) ** 2))
+        if value < best - tolerance:
+            best, reached = value, [multiset]
+        elif value <= best + tolerance:
+            reached.append(multiset)
+    return best, reached
+
+
+# ----------------------------------------------------------------------------
+# Measures of one grasp (6-D).
+
+
+def grasp_measures(obj, psi, friction: float) -> dict:
+    """The standard measures of one final grasp ``psi`` (n, 2) on a solid (6-D wrenches)."""
+    from ..evaluation import force_closure_quality, frictionless_equilibrium
+
+    psi = np.asarray(psi, dtype=float)
+    wrenches = exact_wrench(obj, psi[None]).w[0]
+    equilibrium = frictionless_equilibrium(wrenches)
+    points, normals = obj.contact_point(psi), obj.inward_normal(psi)
+    with_friction = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, friction)
+    frictionless = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, 0.0)
+    return {
+        "equilibrium": equilibrium.equilibrium,
+        "equilibrium_net_wrench": equilibrium.net_wrench,
+        "rank": analyze_grasp_matrix(grasp_matrix(wrenches)).rank,
+        "force_closure": with_friction.force_closure,
+        "ferrari_canny": with_friction.quality,
+        "frictionless_force_closure": frictionless.force_closure,
+    }
+
+
+def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, measures, friction):
+    start, final = canonical_coordinates(psi0), canonical_coordinates(psi)
+    record = {
+        "object": obj.name,
+        "contacts": int(n),
+        "trial": int(index),
+        "theta_initial": start[:, 0].tolist(),
+        "phi_initial": start[:, 1].tolist(),
+        "theta_final": final[:, 0].tolist(),
+        "phi_final": final[:, 1].tolist(),
+        "epsilon": float(epsilon),
+        "faces": [int(f) for f in faces],
+        "grasp_type": grasp_type_label(grasp_type),
+        "sufficient": bool(epsilon <= SUFFICIENT_RESIDUAL),
+        "at_force_bound": bool(epsilon <= bound + SUFFICIENT_RESIDUAL),
+    }
+    if measures:
+        record.update(grasp_measures(obj, psi, friction))
+    return record
+
+
+def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: int) -> dict:
+    """Every variant, the measures and the exact-metric descent on one (solid, n) chunk."""
+    obj = get_solid(object_name)
+    psi0 = initial_contact_configurations(obj, num_contacts, config.trials, config.seed)
+    bound, bound_sets = force_residual_bound(obj, num_contacts)
+    bound_types = sorted({grasp_type_label(t) for t in canonical_grasp_types(obj, bound_sets)}) \
+        if bound_sets else []
+    started = time.perf_counter()
+    trials, timings = [], {}
+    for variant, result, types in estimate_variants(config, obj, psi0, timings):
+        for index in range(config.trials):
+            record = _trial_record(obj, num_contacts, index, psi0[index], result.psi_final[index],
+                                   result.epsilon[index], result.faces[index], types[index], bound,
+                                   config.measures, config.friction)
+            record.update(variant=variant, steps=int(result.steps[index]),
+                          converged=bool(result.converged[index]),
+                          epsilon_fc=float(result.epsilon_fc[index]),
+                          epsilon_mc=float(result.epsilon_mc[index]),
+                          activation_fc=float(result.activation_fc[index]))
+            trials.append(record)
+    descent = []
+    if config.measures:
+        clock = time.perf_counter()
+        outcome = exact_metric_descent(obj, psi0, config.descent_gain, config.estimator.tolerance,
+                                       config.estimator.max_steps, config.estimator.task_wrench_for(obj))
+        timings["exact_descent"] = time.perf_counter() - clock
+        faces = obj.face_index(outcome.psi_final)
+        types = canonical_grasp_types(obj, faces)
+        for index in range(config.trials):
+            record = _trial_record(obj, num_contacts, index, psi0[index], outcome.psi_final[index],
+                                   outcome.epsilon[index], faces[index], types[index], bound, True,
+                                   config.friction)
+            record.update(method="exact_descent", steps=int(outcome.steps[index]),
+                          converged=bool(outcome.converged[index]))
+            descent.append(record)
+    return chunk_record(obj, num_contacts, started, timings,
+                        force_bound={"residual": bound, "types": bound_types}, trials=trials, descent=descent)
+
+
+# ----------------------------------------------------------------------------
+# The whole run, with resume, and its files.
+
+
+def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
+    """Run (or resume from ``out_dir``) every (solid, n) chunk; returns the results dictionary.
+
+    Args:
+        config: the settings.
+        out_dir: folder of the chunk files (None: in memory only).
+        progress: optional callable ``progress(label)`` after each chunk.
+        jobs: worker processes (1: run in this process; the results do not depend on it).
+    """
+    from .tables import summarize_spatial_chunk
+
+    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs)
+    summary = [summarize_spatial_chunk(chunk, variant) for chunk in chunks for variant in config.variants]
+    return {
+        "format": RESULTS_FORMAT,
+        "complete": True,
+        "config": config.to_dict(),
+        "parameters": config.parameters_record(),
+        "objects": [get_solid(name).to_dict() for name in config.objects],
+        "force_bounds": {f"{c['object']}-{c['contacts']}": c["force_bound"] for c in chunks},
+        "timings": {f"{c['object']}-{c['contacts']}": c["timings"] for c in chunks},
+        "resumed_chunks": resumed,
+        "trials": [r for c in chunks for r in c["trials"]],
+        "descent": [r for c in chunks for r in c["descent"]],
+        "summary": summary,
+    }
+
+
+def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool = True) -> dict:
+    """Write the tables (and, with ``figures``, ``spatial_grasp_types_<variant>_n<n>.png``:
+    :func:`~drake_grasp.experiments.figures.spatial_result_figures`), then
+    ``spatial_results.json`` (last); returns ``{file name: path}``."""
+    from .batch import write_files
+    from .tables import spatial_grasp_types_markdown, spatial_table_csv, spatial_table_markdown
+
+    tables = {"spatial_table.md": spatial_table_markdown(results), "spatial_table.csv": spatial_table_csv(results),
+              "spatial_grasp_types.md": spatial_grasp_types_markdown(results)}
+    makers = {}
+    if figures:
+        from .figures import spatial_result_figures
+
+        makers = spatial_result_figures(results)
+    # mplot3d's projection of far points overflows while a figure is saved.
+    return write_files(out_dir, tables, makers, SpatialExperimentConfig.RESULTS_FILE, results, quiet, dpi=100,
+                       float_errors={"over": "ignore", "invalid": "ignore"})
