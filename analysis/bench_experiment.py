@@ -1,7 +1,9 @@
 """Benchmark of the Table 1 experiment: wall time and memory of the full run
 (10 objects x n = 2, 3, 4 x 100 trials, published composition, no measures),
-the time per trial-step beside the paper's 1.8 ms per 4-contact step, and the
-time of the measures and baselines for all 3000 trials.
+the time per trial-step beside the paper's 1.8 ms per 4-contact step, the
+time of the measures and baselines for all 3000 trials and, with ``--solids``,
+the experiment on solids (15 solids x n = 3, 4, published and improved, measures
+and exact-metric descent).
 
 Prints the figures; asserts nothing (speed goals are not tests).
 """
@@ -84,11 +86,21 @@ def time_measures(jobs: int, variants, trials: int):
     return elapsed, stages
 
 
+def time_solids(jobs: int, trials: int):
+    from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_spatial_experiment
+
+    config = SpatialExperimentConfig(variants=("published", "improved"), trials=trials)
+    started = time.perf_counter()
+    results = run_spatial_experiment(config, jobs=jobs)
+    return time.perf_counter() - started, len(results["trials"])
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=3, help="repeats of the estimator run (best is kept)")
     parser.add_argument("--skip-measures", action="store_true", help="do not time the measures and baselines")
     parser.add_argument("--trials", type=int, default=100, help="trials per object and n (100: Table 1)")
+    parser.add_argument("--solids", action="store_true", help="also time the experiment on solids")
     args = parser.parse_args()
 
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
@@ -111,6 +123,10 @@ def main():
             print(f"measures + baselines, {30 * args.trials} starts, variants {'+'.join(variants)}, 2 processes: "
                   f"{seconds:.1f} s wall, of which the estimator runs {estimator:.1f} s of the "
                   f"{sum(stages.values()):.1f} s summed over the stages ({detail})")
+    if args.solids:
+        seconds, trials = time_solids(2, args.trials)
+        print(f"experiment on solids (published + improved, measures and descent, n = 3 4), 2 processes: "
+              f"{seconds:.1f} s wall for {trials} trials")
     print(f"peak memory: {_peak_rss_mb():.0f} MB (largest of this process and its workers)")
 
 

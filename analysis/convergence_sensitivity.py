@@ -22,16 +22,18 @@ sys.path.insert(0, str(ROOT))
 
 
 def main():
+    from drake_grasp.behaviours import COMPOSITIONS
+
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--gains", nargs="+", type=float, default=[0.05, 0.1, 0.2, 0.3, 0.5])
     parser.add_argument("--tolerances", nargs="+", type=float, default=[1e-3, 3e-4, 1e-4, 3e-5])
     parser.add_argument("--trials", type=int, default=100)
-    parser.add_argument("--variant", default="published")
+    parser.add_argument("--variant", default="published", choices=tuple(COMPOSITIONS))
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
 
     from drake_grasp.estimator import EstimatorParameters, estimate
-    from drake_grasp.evaluation import RESIDUAL_TOLERANCE, best_residual
+    from drake_grasp.evaluation import best_residual, reaches_best_residual
     from drake_grasp.experiments.published import load_published_table1
     from drake_grasp.experiments.runner import initial_configurations
     from drake_grasp.objects import get_object
@@ -55,7 +57,7 @@ def main():
             for row, obj, theta0, best in cases:
                 result = estimate(obj, theta0, parameters)
                 means.append(float(np.mean(result.steps)))
-                hit = np.asarray(result.epsilon) <= best + RESIDUAL_TOLERANCE
+                hit = reaches_best_residual(result.epsilon, best)
                 reached.append(hit.mean())
                 residuals.extend((np.asarray(result.epsilon) - best)[hit].tolist())
                 converged.append(np.mean(result.converged))
