@@ -59,16 +59,11 @@ def split_object_names(names):
     return planar, solids
 
 
-def experiment_config(args, config_class=None, objects=None):
-    """The settings of ``config_class`` (default the planar
-    :class:`~drake_grasp.experiments.runner.ExperimentConfig`) from the options, on
-    ``objects`` (default ``--objects``, else the paper's ten)."""
-    if config_class is None:
-        from ..experiments.runner import ExperimentConfig as config_class
-    if objects is None:
-        from ..objects import catalog_names
-
-        objects = args.objects or catalog_names()
+def experiment_config(args, config_class, objects):
+    """The settings of an experiment, ``config_class``
+    (:class:`~drake_grasp.experiments.runner.ExperimentConfig` or
+    :class:`~drake_grasp.experiments.spatial.SpatialExperimentConfig`) on ``objects``, from
+    the options; the estimator's parameters are built once (:func:`estimator_parameters`)."""
     return config_class(
         objects=tuple(objects),
         contacts=tuple(args.contacts),
@@ -108,10 +103,11 @@ def run(args) -> int:
     planar, solids = split_object_names(args.objects)
     if solids:  # solids (drake-grasp objects --solids): the 3-D experiment
         return run_solids(args, solids, planar)
-    from ..experiments.runner import run_experiment, write_outputs
+    from ..experiments.runner import ExperimentConfig, run_experiment, write_outputs
     from ..experiments.tables import overall_rates, table1_markdown, table1_rows
+    from ..objects import catalog_names
 
-    config = experiment_config(args)
+    config = experiment_config(args, ExperimentConfig, args.objects or catalog_names())
     results, out_dir, total = run_batch(args, config, run_experiment, "experiment")
     run_seconds = results["seconds"]
     paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
