@@ -46,16 +46,17 @@ def split_object_names(names):
     from ..objects import get_object
     from ..solids import solid_names
 
+    catalog = solid_names()
     planar, solids = [], []
     for item in names or ():
         for name in str(item).split(","):
             if not name.strip():
                 continue
             if name.strip().lower() == "solids":
-                solids.extend(n for n in solid_names() if n not in solids)
+                solids.extend(n for n in catalog if n not in solids)
                 continue
-            obj = get_object(name)  # ValueError naming an unknown object
-            (planar if obj.is_planar else solids).append(obj.name)
+            canonical = get_object(name).name  # ValueError naming an unknown object
+            (solids if canonical in catalog else planar).append(canonical)
     return planar, solids
 
 
