@@ -195,3 +195,25 @@ def test_the_variant_choices_are_the_composition_registry():
     for command in ("estimate", "experiment", "sweep"):
         action = next(a for a in subcommands[command]._actions if a.dest == "variant")
         assert tuple(action.choices) == tuple(COMPOSITIONS), command
+
+
+def test_an_experiments_files_are_its_tables_its_figures_then_its_results(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from drake_grasp.experiments.batch import write_files
+
+    def drawing():
+        figure, ax = plt.subplots(figsize=(2, 2))
+        ax.plot([0, 1], [1, 0])
+        return figure
+
+    paths = write_files(tmp_path, {"a.md": "| a |\n", "b.csv": "b\n"}, {"line": drawing}, "out.json",
+                        {"complete": True})
+    assert list(paths) == ["a.md", "b.csv", "line.png", "out.json"]
+    assert (tmp_path / "a.md").read_text() == "| a |\n"
+    assert (tmp_path / "line.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((tmp_path / "out.json").read_text()) == {"complete": True}
+    assert write_files(tmp_path, {}, {}, "only.json", {})["only.json"] == str(tmp_path / "only.json")
