@@ -13,9 +13,10 @@ from drake_grasp.cli import main
 from drake_grasp.hand.parameters import FINGER_NAMES
 from drake_grasp.hand.plant import make_hand_arm_plant
 from drake_grasp.hand.scenarios import DEFAULT_ARM_POSTURE, INCLINED_PLANE_REFLEX, run_inclined_plane
-from drake_grasp.hand.systems import (
-    ManipulabilityReflex, ReflexParameters, _ReflexCore, arm_posture_step, curvature_normalized_step,
-    digit_inverse_kinematics, load_models, system_manipulability)
+from drake_grasp.hand.reflex import (
+    ReflexCore, ReflexParameters, arm_posture_step, curvature_normalized_step, digit_inverse_kinematics, load_models,
+    system_manipulability)
+from drake_grasp.hand.systems import ManipulabilityReflex
 
 
 @pytest.fixture(scope="module")
@@ -139,7 +140,7 @@ def test_reflex_system_raises_m_sys_and_holds_the_fingertips(hand_arm, models):
 
     rng = np.random.default_rng(14)
     q, context, targets = _posture_and_targets(hand_arm, models, rng)
-    core = _ReflexCore(hand_arm, models, FINGER_NAMES, ReflexParameters())
+    core = ReflexCore(hand_arm, models, FINGER_NAMES, ReflexParameters())
     q_initial, residual = core.solve_fingers(q, targets)
     assert residual < 1e-8
     builder = DiagramBuilder()
@@ -203,7 +204,7 @@ def test_inclined_plane_scenario(inclined_plane, hand_arm, models):
     assert result.fingertips_in_hand.shape == (len(result.postures), 4, 3)
     # The reflex settles at a local maximum of M_sys: no small change of the
     # moving arm joints (fingers re-solved onto the contacts) raises it.
-    core = _ReflexCore(hand_arm, models, FINGER_NAMES, INCLINED_PLANE_REFLEX)
+    core = ReflexCore(hand_arm, models, FINGER_NAMES, INCLINED_PLANE_REFLEX)
     final = result.postures[-1]
     best = core.evaluate(final, result.targets).total
     assert best == pytest.approx(result.m_sys_after, rel=1e-9)

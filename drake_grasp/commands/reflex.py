@@ -46,7 +46,7 @@ def run(args) -> int:
 
     from drake_grasp.io import atomic_write_text, ensure_directory
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
-    from drake_grasp.hand.systems import ReflexParameters
+    from drake_grasp.hand.reflex import ReflexParameters
 
     meshcat = None
     if args.meshcat or args.html:
@@ -68,7 +68,7 @@ def run(args) -> int:
     if args.out:
         from drake_grasp.hand.figures import (
             figure_fingertip_trajectories, figure_max_manipulability, figure_postures, save)
-        from drake_grasp.hand.systems import load_models
+        from drake_grasp.hand.reflex import load_models
 
         models = load_models(result.hand_arm)
         written = [

@@ -51,7 +51,9 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
-from .systems import ReflexParameters, _ReflexCore, ManipulabilityReflex, load_models
+from .plant import add_visualization, solve_arm_for_palm
+from .reflex import ReflexCore, ReflexParameters, load_models, preshape
+from .systems import ManipulabilityReflex
 
 __all__ = [
     "ENGAGED_DIGITS",
@@ -78,7 +80,6 @@ __all__ = [
     "rounded_normals",
     "run_grasp",
     "set_initial_state",
-    "solve_arm_for_palm",
     "squeeze_displacements",
     "tip_radii",
 ]
@@ -247,28 +248,6 @@ def grasp_reflex_parameters(grasp: "GraspParameters") -> ReflexParameters:
     re-posturing shows as fingertip tracking error)."""
     return ReflexParameters(period=grasp.control_period, step=grasp.reflex_max_step,
                             max_step=grasp.reflex_max_step)
-
-
-def solve_arm_for_palm(hand_arm, context, p_WH, R_WH, q_guess):
-    """Arm joints that put the palm frame at (p_WH, R_WH), in least squares
-    (4 joints cannot match every pose; orientation is weighted by 0.1 m)."""
-    from scipy.optimize import least_squares
-
-    plant = hand_arm.plant
-    arm = hand_arm.arm_position_indices
-    q = np.array(q_guess, float)
-    lower, upper = plant.GetPositionLowerLimits()[arm], plant.GetPositionUpperLimits()[arm]
-
-    def residual(q_arm):
-        q[arm] = q_arm
-        plant.SetPositions(context, q)
-        X = plant.CalcRelativeTransform(context, plant.world_frame(), hand_arm.palm_frame())
-        return np.concatenate([X.translation() - p_WH, 0.1 * (X.rotation().matrix() - R_WH).ravel()])
-
-    solution = least_squares(residual, np.clip(q[arm], lower, upper), bounds=(lower, upper))
-    q[arm] = solution.x
-    plant.SetPositions(context, q)
-    return q
 
 
 # ----------------------------------------------------------------------------
@@ -696,7 +675,6 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
 
     from .models import TABLE_DIRECTIVES_URL, configure_parser, object_model_url
     from .plant import add_hand_arm, make_hand_arm_plant
-    from .scenarios import add_visualization, preshape
 
     if num_contacts not in ENGAGED_DIGITS:
         raise ValueError(f"the hand grasps with 2, 3 or 4 fingers, not {num_contacts}")
@@ -731,7 +709,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     # The kinematic hand/arm (20 joints) the reflex queries.
     probe = make_hand_arm_plant(parameters)
     models = load_models(probe)
-    core = _ReflexCore(probe, models, digits, reflex)
+    core = ReflexCore(probe, models, digits, reflex)
 
     # Where the object stands: area centroid at object_position, its frame's
     # axes along the world's, on the table.

@@ -1,5 +1,7 @@
-"""The hand/arm in a ``MultibodyPlant``: loading, handles and the kinematic
-queries the reflex needs (fingertip positions, finger frames, arm Jacobians).
+"""The hand/arm in a ``MultibodyPlant``: loading, handles, the kinematic
+queries the reflex needs (fingertip positions, finger frames, arm Jacobians),
+the arm posture that puts the palm at a pose, and the Meshcat visualizer of
+the hand's Diagrams.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from .kinematics import DigitKinematics
 from .models import HAND_ARM_DIRECTIVES_URL, configure_parser
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
 
-__all__ = ["HandArm", "add_hand_arm", "make_hand_arm_plant", "ARM_JOINT_NAMES", "DIGIT_JOINT_SUFFIXES"]
+__all__ = ["HandArm", "add_hand_arm", "add_visualization", "make_hand_arm_plant", "solve_arm_for_palm",
+           "ARM_JOINT_NAMES", "DIGIT_JOINT_SUFFIXES"]
 
 ARM_JOINT_NAMES = ("arm_waist", "arm_shoulder", "arm_elbow", "arm_wrist_pitch")
 DIGIT_JOINT_SUFFIXES = ("abduction", "flexion_1", "flexion_2", "flexion_3")
@@ -144,3 +147,34 @@ def make_hand_arm_plant(parameters: Optional[HandArmParameters] = None, time_ste
     arm, hand = add_hand_arm(plant, parameters=parameters)
     plant.Finalize()
     return HandArm(plant, arm, hand, parameters)
+
+
+def solve_arm_for_palm(hand_arm, context, p_WH, R_WH, q_guess):
+    """Arm joints that put the palm frame at (p_WH, R_WH), in least squares
+    (4 joints cannot match every pose; orientation is weighted by 0.1 m)."""
+    from scipy.optimize import least_squares
+
+    plant = hand_arm.plant
+    arm = hand_arm.arm_position_indices
+    q = np.array(q_guess, float)
+    lower, upper = plant.GetPositionLowerLimits()[arm], plant.GetPositionUpperLimits()[arm]
+
+    def residual(q_arm):
+        q[arm] = q_arm
+        plant.SetPositions(context, q)
+        X = plant.CalcRelativeTransform(context, plant.world_frame(), hand_arm.palm_frame())
+        return np.concatenate([X.translation() - p_WH, 0.1 * (X.rotation().matrix() - R_WH).ravel()])
+
+    solution = least_squares(residual, np.clip(q[arm], lower, upper), bounds=(lower, upper))
+    q[arm] = solution.x
+    plant.SetPositions(context, q)
+    return q
+
+
+def add_visualization(builder, scene_graph, meshcat):
+    """A MeshcatVisualizer on ``scene_graph`` (illustration role)."""
+    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+
+    params = MeshcatVisualizerParams()
+    params.publish_period = 1.0 / 30.0
+    return MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)

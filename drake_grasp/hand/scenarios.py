@@ -12,19 +12,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
-from .systems import ReflexParameters, _ReflexCore, ManipulabilityReflex, load_models
+from .plant import add_hand_arm, add_visualization, make_hand_arm_plant
+from .reflex import ReflexCore, ReflexParameters, load_models, preshape
+from .systems import ManipulabilityReflex
 
 __all__ = [
     "DEFAULT_ARM_POSTURE",
-    "preshape",
+    "INCLINED_PLANE_REFLEX",
     "InclinedPlaneResult",
     "run_inclined_plane",
-    "add_visualization",
 ]
 
 #: Arm posture before the encounter (waist, shoulder, elbow, wrist), rad:
@@ -39,48 +40,6 @@ DEFAULT_ARM_POSTURE = (0.0, -0.5, 1.0, -0.5)
 #: deg); the scalar normalized gain then stalls on the sideways ridge at
 #: 39 deg, the curvature-normalized one does not.
 INCLINED_PLANE_REFLEX = ReflexParameters(active_arm_joints=(False, True, True, True))
-
-
-def preshape(hand_arm, models, digits: Sequence[str] = FINGER_NAMES, step: float = 0.001):
-    """Fingertip positions on a plane normal to the approach axis x_H that
-    maximize M_sys: each digit takes the best point of its medial plane
-    (theta0 = 0) on the plane x_H = d, and d maximizes the sum.
-
-    Returns:
-        (d (m, in front of the palm frame origin), p_H (n, 3) fingertip
-        positions in the palm frame, m_i (n,)).
-    """
-    from .models import digit_base_pose
-
-    candidates = []
-    for digit in digits:
-        model = models[digit]
-        reachable = np.isfinite(model.index)
-        configuration = model.configuration[reachable]
-        theta = np.concatenate([np.zeros((len(configuration), 1)), configuration], axis=1)
-        # The point each stored configuration reaches (inside its cell).
-        medial = hand_arm.digits[digit].forward_kinematics(theta)
-        value = model.value_and_gradient(medial[:, 1], medial[:, 2])[0]
-        p_HF, R_HF = digit_base_pose(hand_arm.parameters, digit)
-        p_H = p_HF + medial @ R_HF.T
-        candidates.append((p_H, value))
-    lows = max(c[0][:, 0].min() for c in candidates)
-    highs = min(c[0][:, 0].max() for c in candidates)
-    best = (-np.inf, None, None, None)
-    for d in np.arange(lows, highs, step):
-        total, points, values = 0.0, [], []
-        for p_H, value in candidates:
-            on_plane = np.abs(p_H[:, 0] - d) <= step
-            if not np.any(on_plane):
-                total = -np.inf
-                break
-            k = np.argmax(np.where(on_plane, value, -np.inf))
-            total += value[k]
-            points.append(p_H[k])
-            values.append(value[k])
-        if total > best[0]:
-            best = (total, d, np.array(points), np.array(values))
-    return best[1], best[2], best[3]
 
 
 @dataclass
@@ -147,15 +106,6 @@ def _palm_plane_angle(hand_arm, context, normal) -> float:
     return float(math.acos(min(1.0, abs(float(approach @ normal)))))
 
 
-def add_visualization(builder, scene_graph, meshcat):
-    """A MeshcatVisualizer on ``scene_graph`` (illustration role)."""
-    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
-
-    params = MeshcatVisualizerParams()
-    params.publish_period = 1.0 / 30.0
-    return MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
-
-
 def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[HandArmParameters] = None,
                        reflex: Optional[ReflexParameters] = None, arm_posture=DEFAULT_ARM_POSTURE,
                        max_duration: float = 60.0, meshcat=None, record_html: bool = False
@@ -180,8 +130,6 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
     from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
     from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-    from .plant import add_hand_arm
-
     parameters = parameters or default_parameters()
     reflex = reflex or INCLINED_PLANE_REFLEX
     digits = FINGER_NAMES
@@ -194,11 +142,9 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
     plane_thickness = 0.01
     # A kinematic plant of its own (the same models, so the same q) holds
     # the reflex's queries; ``plant`` only draws.
-    from .plant import make_hand_arm_plant
-
     probe = make_hand_arm_plant(parameters)
     models = load_models(probe)
-    core = _ReflexCore(probe, models, digits, reflex)
+    core = ReflexCore(probe, models, digits, reflex)
     d, p_H, _ = preshape(probe, models, digits)
     q = np.zeros(probe.plant.num_positions())
     q[probe.arm_position_indices] = arm_posture
