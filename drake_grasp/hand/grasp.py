@@ -51,6 +51,9 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from .contact_geometry import (
+    INITIAL_CONTACT_ANGLES, SQUEEZE_DIRECTIONS, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use,
+    grasp_line_angles, initial_contact_angles, project_on_boundary, rounded_normals, squeeze_displacements, tip_radii)
 from .plant import add_visualization, solve_arm_for_palm
 from .reflex import ReflexCore, ReflexParameters, load_models, preshape
 from .systems import ManipulabilityReflex
@@ -90,14 +93,6 @@ ENGAGED_DIGITS = {
     3: ("thumb", "finger_1", "finger_3"),
     4: ("thumb", "finger_1", "finger_2", "finger_3"),
 }
-#: Initial contact angles (object frame, about the centroid): the thumb on
-#: the arm's side (-x), the fingers opposite, spread across y as the
-#: fingers are on the hand.
-INITIAL_CONTACT_ANGLES = {
-    2: (math.pi, 0.0),
-    3: (math.pi, 0.6, -0.6),
-    4: (math.pi, 0.8, 0.0, -0.8),
-}
 #: Perturbation wrenches on the object during the hold test: (force (3) N,
 #: torque (3) N m) in the world frame at the object's centre of mass, each
 #: applied for ``perturbation_duration`` and followed by as long a rest.
@@ -113,30 +108,6 @@ PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float
 )
 
 
-#: rad: a nominal initial contact angle closer than this to a vertex of a
-#: polygon (its polar angle about the area centroid) is moved this far into
-#: the face that starts at the vertex (counter-clockwise, the face the vertex
-#: belongs to, DESIGN.md). A contact on a vertex is a degenerate start: on
-#: the regular hexagon (pi, 0) puts both contacts on vertices, the measured
-#: angle 0 reads as -1e-17 (the face before), the two faces' normals are
-#: 120 deg apart with the moments balanced, both behaviours have a zero
-#: gradient there and the estimator stops at epsilon_S = 0.25 beside the
-#: parallel faces (epsilon_S = 0).
-VERTEX_CLEARANCE = 0.15
-
-#: How the fingers squeeze once the estimator has converged:
-#: "normal" -- each fingertip is pressed ``squeeze_depth`` along its inward
-#: contact normal (the default); "internal" -- along the grasp's
-#: internal force: towards the centroid of the contact points, displacements
-#: ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|``, which sum to zero
-#: (for two contacts, along the line joining them). On faces that are not
-#: parallel the normal squeeze has a net force that friction or the object's
-#: motion must take up; the internal squeeze has none.
-SQUEEZE_DIRECTIONS = ("normal", "internal")
-
-#: m: over this distance on either side of a vertex the fingertip targets
-#: turn round the corner (:func:`rounded_normals`).
-VERTEX_ROUNDING = 0.015
 
 #: How the contact configuration read back from the plant enters the
 #: estimator. "gradient_at_measured": the force-closure, moment-closure and
@@ -150,31 +121,6 @@ VERTEX_ROUNDING = 0.015
 #: psi <- psi_measured - K_WC grad(psi); with a tracking error e its fixed
 #: point has a step of size e, so it converges only when e < tolerance.
 ESTIMATOR_LOOPS = ("gradient_at_measured", "step_from_measured")
-
-
-def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearance: float = VERTEX_CLEARANCE):
-    """Initial contact angles for the grasp in the loop, none on a vertex.
-
-    Args:
-        planar_object: a :mod:`drake_grasp.objects` polygon or circle.
-        num_contacts: 2, 3 or 4.
-        theta: (n,) nominal angles, rad (default :data:`INITIAL_CONTACT_ANGLES`).
-        clearance: rad, see :data:`VERTEX_CLEARANCE`.
-
-    Returns:
-        (n,) angles, rad: ``theta`` with every angle within ``clearance`` of a
-        vertex moved to ``vertex + clearance``.
-    """
-    theta = np.array(INITIAL_CONTACT_ANGLES[num_contacts] if theta is None else theta, dtype=float)
-    vertices = getattr(planar_object, "vertex_angles", None)
-    if vertices is None:
-        return theta
-    for k in range(len(theta)):
-        gap = np.angle(np.exp(1j * (theta[k] - np.asarray(vertices, float))))
-        nearest = int(np.argmin(np.abs(gap)))
-        if abs(gap[nearest]) < clearance:
-            theta[k] = theta[k] - gap[nearest] + clearance
-    return theta
 
 
 @dataclass(frozen=True)
@@ -254,36 +200,6 @@ def grasp_reflex_parameters(grasp: "GraspParameters") -> ReflexParameters:
 # Systems
 
 
-def project_on_boundary(planar_object, points):
-    """Closest points of the object's boundary to planar points (object
-    frame), and their contact coordinates (polar angle about the area
-    centroid, DESIGN.md).
-
-    Args:
-        planar_object: a :mod:`drake_grasp.objects` polygon or circle.
-        points: (k, 2) points, m.
-
-    Returns:
-        (closest (k, 2), theta (k,)).
-    """
-    points = np.atleast_2d(np.asarray(points, float))
-    centroid = np.asarray(planar_object.centroid, float)
-    if hasattr(planar_object, "vertices"):
-        a = np.asarray(planar_object.vertices, float)
-        b = np.roll(a, -1, axis=0)
-        edge = b - a  # (m, 2)
-        relative = points[:, None, :] - a[None, :, :]  # (k, m, 2)
-        t = np.clip((relative * edge).sum(-1) / (edge * edge).sum(-1), 0.0, 1.0)
-        candidates = a[None] + t[..., None] * edge[None]
-        distance = np.linalg.norm(points[:, None, :] - candidates, axis=-1)
-        closest = candidates[np.arange(len(points)), np.argmin(distance, axis=1)]
-    else:
-        direction = points - centroid
-        closest = centroid + planar_object.radius * direction / np.linalg.norm(direction, axis=1, keepdims=True)
-    offset = closest - centroid
-    return closest, np.arctan2(offset[:, 1], offset[:, 0])
-
-
 def ContactMeasurement(plant, object_body, planar_object, tip_frames):
     """The contact configuration read back from the plant: each engaged
     fingertip (the centre of its sphere), projected on the object (the
@@ -318,116 +234,6 @@ def ContactMeasurement(plant, object_body, planar_object, tip_frames):
     system = _ContactMeasurement()
     system.set_name("contact_measurement")
     return system
-
-
-def squeeze_displacements(points, normals, squeeze_depth: float, direction: str = "normal"):
-    """Displacements of the fingertip targets that make the squeeze of the hold test.
-
-    Args:
-        points: (n, 2) contact points c_k (object frame), m.
-        normals: (n, 2) unit inward normals n_k.
-        squeeze_depth: m.
-        direction: "normal": ``squeeze_depth n_k``; "internal":
-            ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|`` with c_bar
-            the centroid of the contact points -- they sum to zero (an
-            internal force of the grasp; for two contacts, along the line
-            joining them).
-
-    Returns:
-        (n, 2) displacements, m.
-    """
-    points = np.asarray(points, float)
-    normals = np.asarray(normals, float)
-    if direction == "normal":
-        return squeeze_depth * normals
-    if direction != "internal":
-        raise ValueError(f"the squeeze direction is one of {SQUEEZE_DIRECTIONS}, not {direction!r}")
-    towards = points.mean(axis=0) - points
-    scale = float(np.mean(np.linalg.norm(towards, axis=1)))
-    if scale <= 0.0:
-        raise ValueError("the contact points coincide: no internal squeeze direction")
-    return squeeze_depth * towards / scale
-
-
-def tip_radii(parameters: HandArmParameters, digits: Sequence[str]) -> np.ndarray:
-    """(n,) radii of the fingertip spheres of ``digits``, m."""
-    hand = parameters.hand
-    return np.array([hand.thumb.link_radius if d == "thumb" else hand.finger.link_radius for d in digits])
-
-
-def rounded_normals(planar_object, theta, width: float = VERTEX_ROUNDING):
-    """Inward normals turned smoothly around the polygon's vertices.
-
-    Within ``width`` (m, along the boundary) of a vertex the normal turns
-    from the normal of the face before the vertex to that of the face after
-    it, its angle blended by the C1 ramp ``lambda = 1/2 + u (3 - u^2) / 4``,
-    ``u = e / width`` in [-1, 1], e the signed distance of the contact point
-    from the vertex; elsewhere, and on a circle, it is the inward normal of
-    :mod:`drake_grasp.objects`. Offsetting the contact point along these
-    normals gives fingertip targets that go round a corner as the contact
-    crosses it, instead of jumping across it (the inward normal turns by the
-    corner's exterior angle there, 120 deg on a triangle, and the fingertip
-    would cut through the corner on its way between the two targets).
-
-    Args:
-        planar_object: polygon or circle.
-        theta: (n,) float contact angles, rad.
-        width: m (> 0).
-
-    Returns:
-        (n, 2) unit inward normals.
-    """
-    theta = np.asarray(theta, float)
-    normals = planar_object.inward_normal(theta)
-    if not hasattr(planar_object, "vertices"):
-        return normals
-    vertices = np.asarray(planar_object.vertices, float)
-    m = len(vertices)
-    faces = planar_object.face_index(theta)
-    points = planar_object.contact_point(theta)
-    to_start = np.linalg.norm(points - vertices[faces], axis=-1)
-    to_end = np.linalg.norm(points - vertices[(faces + 1) % m], axis=-1)
-    near_end = to_end < to_start
-    signed = np.where(near_end, -to_end, to_start)  # < 0 before the vertex
-    before = np.where(near_end, faces, (faces - 1) % m)
-    after = np.where(near_end, (faces + 1) % m, faces)
-    u = np.clip(signed / width, -1.0, 1.0)
-    blend = 0.5 + 0.25 * u * (3.0 - u * u)
-    angle_before = planar_object.face_normal_angles[before]
-    turn = np.angle(np.exp(1j * (planar_object.face_normal_angles[after] - angle_before)))
-    angle = angle_before + blend * turn  # outward normal angle
-    rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-    return np.where((np.abs(signed) < width)[..., None], rounded, normals)
-
-
-def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeeze_depth: float = 0.0,
-                      direction: str = "normal"):
-    """Where the centre of each fingertip sphere goes for the contacts theta
-    (object frame, the object's plane).
-
-    ``c_k - (tip_radius + clearance) n_k`` -- the sphere touching the surface
-    at the contact point c_k with a gap ``clearance``, n_k the inward normal
-    turned round the vertices (:func:`rounded_normals`) -- moved by
-    :func:`squeeze_displacements` (with the faces' inward normals).
-
-    Args:
-        planar_object: polygon or circle.
-        theta: (n,) contact angles, rad.
-        tip_radius: m, scalar or (n,) (one per fingertip).
-        clearance, squeeze_depth: m.
-        direction: see :func:`squeeze_displacements`.
-
-    Returns:
-        (n, 2) centres, m.
-    """
-    theta = np.asarray(theta, float)
-    points = planar_object.contact_point(theta)
-    normals = planar_object.inward_normal(theta)
-    offset = np.broadcast_to(np.asarray(tip_radius, float) + clearance, theta.shape)
-    centres = points - offset[:, None] * rounded_normals(planar_object, theta)
-    if squeeze_depth:
-        centres = centres + squeeze_displacements(points, normals, squeeze_depth, direction)
-    return centres
 
 
 def FingertipTargets(plant, object_instance, planar_object, tip_radius, standoff, squeeze_depth,
@@ -589,40 +395,6 @@ def fingertip_contact_forces(plant, plant_context, object_body, tip_bodies) -> n
         elif a == target and b in row_of:
             forces[row_of[b]] -= force_on_b
     return forces
-
-
-def friction_use(forces_W, normals_W, friction: float):
-    """How much of each contact's Coulomb cone a force uses.
-
-    Args:
-        forces_W: (n, 3) forces on the object, N.
-        normals_W: (n, 3) unit inward normals of the object at the contacts.
-        friction: mu.
-
-    Returns:
-        (normal force (n,) N, angle from the normal (n,) rad, |f_t| / (mu f_n) (n,)).
-    """
-    forces_W = np.asarray(forces_W, float)
-    normals_W = np.asarray(normals_W, float)
-    normal = np.einsum("ij,ij->i", forces_W, normals_W)
-    tangential = np.linalg.norm(forces_W - normal[:, None] * normals_W, axis=1)
-    angle = np.arctan2(tangential, normal)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        use = np.where(normal > 0, tangential / (friction * normal), np.inf)
-    return normal, angle, use
-
-
-def grasp_line_angles(planar_object, theta) -> np.ndarray:
-    """(n,) rad: the angle between each contact's inward normal and the
-    direction from its contact point to the centroid of the contact points
-    (for two contacts, the line joining them). A squeeze along that line
-    (the internal force) is held by Coulomb friction only if the angle is
-    below atan(mu) at every contact."""
-    points = planar_object.contact_point(np.asarray(theta, float))
-    normals = planar_object.inward_normal(np.asarray(theta, float))
-    towards = points.mean(axis=0) - points
-    towards = towards / np.linalg.norm(towards, axis=1, keepdims=True)
-    return np.arccos(np.clip(np.einsum("ij,ij->i", towards, normals), -1.0, 1.0))
 
 
 # ----------------------------------------------------------------------------
