@@ -62,11 +62,13 @@ def bench_reflex() -> None:
 
 
 def bench_loop(objects, fingers) -> None:
-    from drake_grasp.hand.grasp import GraspParameters, run_grasp
+    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_parameters import GraspParameters
 
     grasp = GraspParameters()
-    print(f"closed loop: plant time step {grasp.time_step * 1000:g} ms, {grasp.contact_model}, "
-          f"{grasp.discrete_contact_approximation}; estimator and reflex every {grasp.control_period * 1000:g} ms")
+    plant = grasp.plant_config
+    print(f"closed loop: plant time step {plant.time_step * 1000:g} ms, {plant.contact_model}, "
+          f"{plant.discrete_contact_approximation}; estimator and reflex every {grasp.control_period * 1000:g} ms")
     for name in objects:
         for n in fingers:
             formation = run_grasp(name, n, test_hold=False)

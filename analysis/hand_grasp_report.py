@@ -19,7 +19,6 @@ perturbations; held, displacement and rotation; the real-time factor (CPU).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -48,7 +47,9 @@ HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* li
 
 
 def main() -> None:
-    from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS, GraspParameters, run_grasp
+    from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
+    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
     from drake_grasp.objects import catalog_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -59,6 +60,9 @@ def main() -> None:
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
     args = parser.parse_args()
+    plant_config = default_plant_config()
+    if args.time_step is not None:
+        plant_config.time_step = args.time_step
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
     print(HEADER)
@@ -69,11 +73,9 @@ def main() -> None:
             for n in args.fingers:
                 if (name, n, squeeze) in done:
                     continue
-                grasp = GraspParameters(squeeze_direction=squeeze)
-                if args.time_step is not None:
-                    grasp = dataclasses.replace(grasp, time_step=args.time_step)
+                grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
                 row = run_grasp(name, n, grasp=grasp).to_dict()
-                row["time_step"] = grasp.time_step
+                row["time_step"] = grasp.plant_config.time_step
                 rows.append(row)
                 print(_line(row), flush=True)
                 args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -101,6 +101,30 @@ def test_squeeze_directions():
         GraspParameters(squeeze_direction="sideways")
 
 
+def test_grasp_parameters_hold_the_plant_config_whole():
+    from pydrake.multibody.plant import ContactModel, DiscreteContactApproximation, MultibodyPlantConfig
+
+    plant_config = GraspParameters().plant_config
+    assert (plant_config.time_step, plant_config.contact_model, plant_config.discrete_contact_approximation) == (
+        0.002, "hydroelastic_with_fallback", "sap")
+    # Bad settings: a ValueError naming the field (the names checked by Drake).
+    for bad in ({"contact_model": "soft"}, {"discrete_contact_approximation": "fast"}, {"time_step": 0.0},
+                {"time_step": math.nan}, {"penetration_allowance": -1.0}, {"stiction_tolerance": -1.0},
+                {"sap_near_rigid_threshold": -1.0}):
+        with pytest.raises(ValueError, match="GraspParameters.plant_config"):
+            GraspParameters(plant_config=MultibodyPlantConfig(**{"time_step": 0.002, **bad}))
+    with pytest.raises(ValueError, match="GraspParameters.control_period"):
+        GraspParameters(plant_config=MultibodyPlantConfig(time_step=0.05))
+    with pytest.raises(ValueError, match="MultibodyPlantConfig"):
+        GraspParameters(plant_config={"time_step": 0.002})
+    # The Diagram's plant is made from the configuration as it is given.
+    point = MultibodyPlantConfig(time_step=0.004, contact_model="point", discrete_contact_approximation="lagged")
+    plant = build_grasp_diagram("square", 2, grasp=GraspParameters(plant_config=point)).plant
+    assert plant.time_step() == 0.004
+    assert plant.get_contact_model() == ContactModel.kPoint
+    assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
+
+
 def test_fingertip_centres_touch_the_surface():
     # Contacts further than VERTEX_ROUNDING from the vertices.
     pentagon = get_object("square")

@@ -54,6 +54,7 @@ from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
 from .contact_geometry import (
     INITIAL_CONTACT_ANGLES, SQUEEZE_DIRECTIONS, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use,
     grasp_line_angles, initial_contact_angles, project_on_boundary, rounded_normals, squeeze_displacements, tip_radii)
+from .grasp_parameters import ENGAGED_DIGITS, ESTIMATOR_LOOPS, PERTURBATIONS, GraspParameters, grasp_reflex_parameters
 from .plant import add_visualization, solve_arm_for_palm
 from .reflex import ReflexCore, ReflexParameters, load_models, preshape
 from .systems import ManipulabilityReflex
@@ -86,114 +87,6 @@ __all__ = [
     "squeeze_displacements",
     "tip_radii",
 ]
-
-#: Which digits hold the n contacts (contact k <-> digit k).
-ENGAGED_DIGITS = {
-    2: ("thumb", "finger_2"),
-    3: ("thumb", "finger_1", "finger_3"),
-    4: ("thumb", "finger_1", "finger_2", "finger_3"),
-}
-#: Perturbation wrenches on the object during the hold test: (force (3) N,
-#: torque (3) N m) in the world frame at the object's centre of mass, each
-#: applied for ``perturbation_duration`` and followed by as long a rest.
-PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float]], ...] = (
-    ((0.3, 0.0, 0.0), (0.0, 0.0, 0.0)),
-    ((-0.3, 0.0, 0.0), (0.0, 0.0, 0.0)),
-    ((0.0, 0.3, 0.0), (0.0, 0.0, 0.0)),
-    ((0.0, -0.3, 0.0), (0.0, 0.0, 0.0)),
-    ((0.0, 0.0, 0.3), (0.0, 0.0, 0.0)),
-    ((0.0, 0.0, -0.3), (0.0, 0.0, 0.0)),
-    ((0.0, 0.0, 0.0), (0.0, 0.0, 0.005)),
-    ((0.0, 0.0, 0.0), (0.0, 0.0, -0.005)),
-)
-
-
-
-#: How the contact configuration read back from the plant enters the
-#: estimator. "gradient_at_measured": the force-closure, moment-closure and
-#: composition systems evaluate the measured configuration (faces, errors and
-#: gradients of the contacts the hand has), and the integrator accumulates
-#: the commanded configuration, psi <- psi - K_WC grad(psi_measured) (Eq 37);
-#: its fixed points are configurations whose *measured* gradient vanishes,
-#: whatever the fingers' tracking error, and its convergence test is the
-#: estimator's own (max |Delta psi| < tolerance). "step_from_measured": the
-#: gradient at the estimate, the step from the measured configuration,
-#: psi <- psi_measured - K_WC grad(psi); with a tracking error e its fixed
-#: point has a step of size e, so it converges only when e < tolerance.
-ESTIMATOR_LOOPS = ("gradient_at_measured", "step_from_measured")
-
-
-@dataclass(frozen=True)
-class GraspParameters:
-    """Parameters of the grasp in the loop.
-
-    Attributes:
-        time_step: s, of the discrete plant.
-        control_period: s, one estimator control step and one reflex step.
-        standoff: m, fingertip clearance from the surface while the
-            estimator runs.
-        squeeze_time: s, from convergence to the hold test.
-        hold_time: s, of the gravity hold test (2 s by default).
-        perturbation_duration: s, of each perturbation and of each rest.
-        finger_gains, arm_gains: (p N m/rad, d N m s/rad) of the PD actuators.
-        max_estimation_time: s, the budget of grasp formation (the
-            estimator converging and the reflex settling).
-        object_position: (x, y) of the object's area centroid on the table, m.
-        displacement_limit: m; rotation_limit: rad (held if both hold).
-        contact_model: Drake's contact model: compliant hydroelastic
-            fingertip pads on rigid objects (soft-finger contacts) by
-            default, "point" for point contacts.
-        discrete_contact_approximation: Drake's discrete contact solver
-            ("sap", "lagged", "similar", "tamsi").
-        squeeze_direction: "normal" or "internal" (:data:`SQUEEZE_DIRECTIONS`).
-        estimator_loop: how the measured configuration enters the estimator
-            (:data:`ESTIMATOR_LOOPS`).
-        reflex_max_step: rad, the largest arm step of the reflex per control
-            period (0.01 rad per 0.02 s: 0.5 rad/s).
-    """
-
-    time_step: float = 0.002
-    control_period: float = 0.02
-    standoff: float = 0.004
-    squeeze_time: float = 0.5
-    hold_time: float = 2.0
-    perturbation_duration: float = 0.25
-    finger_gains: Tuple[float, float] = (4.0, 0.04)
-    arm_gains: Tuple[float, float] = (4000.0, 80.0)
-    max_estimation_time: float = 12.0
-    object_position: Tuple[float, float] = (0.45, 0.0)
-    displacement_limit: float = 0.005
-    rotation_limit: float = math.radians(3.0)
-    contact_model: str = "hydroelastic_with_fallback"
-    discrete_contact_approximation: str = "sap"
-    squeeze_direction: str = "normal"
-    estimator_loop: str = "gradient_at_measured"
-    reflex_max_step: float = 0.01
-
-    def __post_init__(self):
-        if self.estimator_loop not in ESTIMATOR_LOOPS:
-            raise ValueError(f"GraspParameters.estimator_loop must be one of {ESTIMATOR_LOOPS}, "
-                             f"got {self.estimator_loop!r}")
-        if self.squeeze_direction not in SQUEEZE_DIRECTIONS:
-            raise ValueError(f"GraspParameters.squeeze_direction must be one of {SQUEEZE_DIRECTIONS}, "
-                             f"got {self.squeeze_direction!r}")
-        for name in ("time_step", "control_period", "standoff", "squeeze_time", "hold_time",
-                     "perturbation_duration", "max_estimation_time", "displacement_limit", "rotation_limit",
-                     "reflex_max_step"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"GraspParameters.{name} must be positive, got {value!r}")
-        if self.control_period < self.time_step:
-            raise ValueError("GraspParameters.control_period must be at least the plant time step")
-
-
-def grasp_reflex_parameters(grasp: "GraspParameters") -> ReflexParameters:
-    """The manipulability reflex of the grasp in the loop: one step per
-    control period, every arm joint free, steps of at most
-    ``grasp.reflex_max_step`` (the arm moves the hand near the object; faster
-    re-posturing shows as fingertip tracking error)."""
-    return ReflexParameters(period=grasp.control_period, step=grasp.reflex_max_step,
-                            max_step=grasp.reflex_max_step)
 
 
 # ----------------------------------------------------------------------------
@@ -435,7 +328,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     from pydrake.geometry import SceneGraph  # noqa: F401 (SceneGraph typed handles)
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.plant import AddMultibodyPlant
     from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
@@ -461,9 +354,7 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     psi0 = contact_configuration(planar_object, theta0, num_contacts).reshape(-1)
 
     builder = DiagramBuilder()
-    config = MultibodyPlantConfig(time_step=grasp.time_step, contact_model=grasp.contact_model,
-                                  discrete_contact_approximation=grasp.discrete_contact_approximation)
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    plant, scene_graph = AddMultibodyPlant(grasp.plant_config, builder)
     parser = configure_parser(Parser(plant), parameters)
     arm_instance, hand_instance = add_hand_arm(plant, parser, parameters)
     parser.AddModels(url=TABLE_DIRECTIVES_URL)

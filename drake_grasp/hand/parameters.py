@@ -40,6 +40,7 @@ __all__ = [
     "ContactParameters",
     "HandArmParameters",
     "default_parameters",
+    "check_positive",
     "FINGER_NAMES",
 ]
 
@@ -47,7 +48,9 @@ __all__ = [
 FINGER_NAMES: Tuple[str, ...] = ("finger_1", "finger_2", "finger_3", "thumb")
 
 
-def _check_positive(owner: str, **values: float) -> None:
+def check_positive(owner: str, **values: float) -> None:
+    """Raise ``ValueError`` naming ``owner.name`` for the first value that is
+    not a positive finite number."""
     for name, value in values.items():
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise ValueError(f"{owner}.{name} must be a positive finite number, got {value!r}")
@@ -65,8 +68,8 @@ def _check_digit(owner: str, digit) -> None:
     """Four positive link lengths and masses, a positive radius, 4 joint limits."""
     if len(digit.link_lengths) != 4 or len(digit.link_masses) != 4:
         raise ValueError(f"{owner}: four link lengths and four link masses are needed")
-    _check_positive(owner, **{f"l{i}": v for i, v in enumerate(digit.link_lengths)})
-    _check_positive(owner, link_radius=digit.link_radius, **{f"mass{i}": v for i, v in enumerate(digit.link_masses)})
+    check_positive(owner, **{f"l{i}": v for i, v in enumerate(digit.link_lengths)})
+    check_positive(owner, link_radius=digit.link_radius, **{f"mass{i}": v for i, v in enumerate(digit.link_masses)})
     _check_limits(owner, digit.lower_limits, digit.upper_limits, 4)
 
 
@@ -154,7 +157,7 @@ class HandParameters:
     def __post_init__(self):
         if len(self.palm_size) != 3 or len(self.finger_lateral_offsets) != 3:
             raise ValueError("HandParameters: palm_size and finger_lateral_offsets need three values")
-        _check_positive("HandParameters", palm_mass=self.palm_mass,
+        check_positive("HandParameters", palm_mass=self.palm_mass,
                         **{f"palm_size{i}": v for i, v in enumerate(self.palm_size)})
         if not (0 < self.finger_base_height <= self.palm_size[2] / 2):
             raise ValueError("HandParameters.finger_base_height must lie in (0, palm_size[2]/2]")
@@ -195,7 +198,7 @@ class ArmParameters:
     base_position: Tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        _check_positive("ArmParameters", shoulder_height=self.shoulder_height,
+        check_positive("ArmParameters", shoulder_height=self.shoulder_height,
                         upper_arm_length=self.upper_arm_length, forearm_length=self.forearm_length,
                         wrist_length=self.wrist_length, link_radius=self.link_radius,
                         **{f"mass{i}": v for i, v in enumerate(self.link_masses)})
@@ -219,7 +222,7 @@ class TableParameters:
     def __post_init__(self):
         if len(self.size) != 3 or len(self.top_center) != 3:
             raise ValueError("TableParameters: size and top_center need three values")
-        _check_positive("TableParameters", **{f"size{i}": v for i, v in enumerate(self.size)})
+        check_positive("TableParameters", **{f"size{i}": v for i, v in enumerate(self.size)})
 
 
 @dataclass(frozen=True)
@@ -235,7 +238,7 @@ class ObjectPrismParameters:
     density: float = 300.0
 
     def __post_init__(self):
-        _check_positive("ObjectPrismParameters", height=self.height, density=self.density)
+        check_positive("ObjectPrismParameters", height=self.height, density=self.density)
 
 
 @dataclass(frozen=True)
@@ -262,7 +265,7 @@ class ManipulabilityModelParameters:
     abduction_margin: float = 0.1
 
     def __post_init__(self):
-        _check_positive("ManipulabilityModelParameters", cell_size=self.cell_size,
+        check_positive("ManipulabilityModelParameters", cell_size=self.cell_size,
                         angle_step=self.angle_step, abduction_margin=self.abduction_margin)
         if not (math.isfinite(self.smoothing_cells) and self.smoothing_cells >= 0):
             raise ValueError("ManipulabilityModelParameters.smoothing_cells must be >= 0")
@@ -305,7 +308,7 @@ class ContactParameters:
     table_modulus: float = 1.0e7
 
     def __post_init__(self):
-        _check_positive("ContactParameters", friction=self.friction, squeeze_depth=self.squeeze_depth,
+        check_positive("ContactParameters", friction=self.friction, squeeze_depth=self.squeeze_depth,
                         pad_modulus=self.pad_modulus, pad_resolution=self.pad_resolution,
                         pad_dissipation=self.pad_dissipation, rigid_resolution=self.rigid_resolution,
                         rigid_point_stiffness=self.rigid_point_stiffness, table_modulus=self.table_modulus)
