@@ -57,7 +57,7 @@ from .contact_geometry import (
 from .grasp_parameters import ENGAGED_DIGITS, ESTIMATOR_LOOPS, PERTURBATIONS, GraspParameters, grasp_reflex_parameters
 from .plant import add_visualization, solve_arm_for_palm
 from .reflex import ReflexCore, ReflexParameters, load_models, preshape
-from .systems import ManipulabilityReflex
+from .systems import ContactMeasurement, FingertipTargets, ManipulabilityReflex, PerturbationSchedule
 
 __all__ = [
     "ENGAGED_DIGITS",
@@ -93,98 +93,6 @@ __all__ = [
 # Systems
 
 
-def ContactMeasurement(plant, object_body, planar_object, tip_frames):
-    """The contact configuration read back from the plant: each engaged
-    fingertip (the centre of its sphere), projected on the object (the
-    closest boundary point in the object's plane, and its polar angle about
-    the area centroid). Input ``plant_state``; output ``psi_measured`` (n)
-    and ``fingertips_in_object`` (3 n, object frame)."""
-    from pydrake.systems.framework import LeafSystem
-
-    n = len(tip_frames)
-
-    class _ContactMeasurement(LeafSystem):
-        def __init__(self):
-            super().__init__()
-            self._context = plant.CreateDefaultContext()
-            self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-            self.DeclareVectorOutputPort("psi_measured", n, self._calc_psi)
-            self.DeclareVectorOutputPort("fingertips_in_object", 3 * n, self._calc_points)
-
-        def _points(self, context):
-            plant.SetPositionsAndVelocities(self._context, self._state.Eval(context))
-            frame = object_body.body_frame()
-            return np.array([plant.CalcPointsPositions(self._context, tip, np.zeros(3), frame).ravel()
-                             for tip in tip_frames])
-
-        def _calc_psi(self, context, output):
-            _, theta = project_on_boundary(planar_object, self._points(context)[:, :2])
-            output.SetFromVector(theta)
-
-        def _calc_points(self, context, output):
-            output.SetFromVector(self._points(context).reshape(-1))
-
-    system = _ContactMeasurement()
-    system.set_name("contact_measurement")
-    return system
-
-
-def FingertipTargets(plant, object_instance, planar_object, tip_radius, standoff, squeeze_depth,
-                     contact_height, period, direction="normal"):
-    """Fingertip targets from the contact configuration on the object.
-
-    Inputs ``psi`` (n, from the integrator), ``plant_state`` and ``squeeze``
-    (1: 0 while estimating, 1 once converged). Output ``fingertip_targets``
-    (3 n, world): :func:`fingertip_centres` -- with the gap ``standoff``
-    while estimating, in contact and squeezed by ``squeeze_depth`` along
-    ``direction`` once converged -- at the height ``contact_height`` of the
-    object frame, placed by the object's pose. The pose is sampled from the
-    plant every ``period`` while estimating (discrete state) and held once
-    the squeeze starts, so the squeeze presses towards fixed points instead
-    of chasing the object.
-    """
-    from pydrake.systems.framework import LeafSystem
-
-    class _FingertipTargets(LeafSystem):
-        def __init__(self, n):
-            super().__init__()
-            self.n = n
-            self._context = plant.CreateDefaultContext()
-            self._psi = self.DeclareVectorInputPort("psi", n)
-            self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-            self._squeeze = self.DeclareVectorInputPort("squeeze", 1)
-            self._pose = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0, 0, 0, 0]))
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-            self.DeclareVectorOutputPort("fingertip_targets", 3 * n, self._calc,
-                                         {self.xd_ticket(), self._psi.ticket(), self._squeeze.ticket()})
-
-        def object_pose_now(self, state):
-            plant.SetPositionsAndVelocities(self._context, state)
-            return plant.GetPositions(self._context, object_instance)
-
-        def _update(self, context, discrete_state):
-            if float(self._squeeze.Eval(context)[0]) > 0.5:
-                return
-            discrete_state.get_mutable_vector(self._pose).SetFromVector(
-                self.object_pose_now(self._state.Eval(context)))
-
-        def _calc(self, context, output):
-            from pydrake.common.eigen_geometry import Quaternion
-            from pydrake.math import RigidTransform
-
-            pose = context.get_discrete_state(self._pose).value()
-            X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
-            theta = self._psi.Eval(context)
-            if float(self._squeeze.Eval(context)[0]) > 0.5:
-                centres = fingertip_centres(planar_object, theta, tip_radius, 0.0, squeeze_depth, direction)
-            else:
-                centres = fingertip_centres(planar_object, theta, tip_radius, standoff)
-            p_O = np.column_stack([centres, np.full(self.n, contact_height)])
-            output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
-
-    return _FingertipTargets
-
-
 def desired_state_selector(indices, size: int):
     """The (2 k, size) matrix that takes a posture q (size,) to the desired
     state (q[indices], v = 0) of a model instance's k joints (for Drake's
@@ -193,68 +101,6 @@ def desired_state_selector(indices, size: int):
     matrix = np.zeros((2 * len(indices), size))
     matrix[np.arange(len(indices)), indices] = 1.0
     return matrix
-
-
-def PerturbationSchedule(object_body, perturbations, duration, period=None):
-    """Externally applied spatial forces on the object: each perturbation of
-    :data:`PERTURBATIONS` for ``duration`` seconds, then as long a rest, from
-    the time set by :meth:`start` (none before).
-
-    State: (start time, index of the active perturbation or -1), the index
-    updated every ``period`` (default ``duration / 25``), so the output is
-    computed once per change, not at every plant step.
-    """
-    from pydrake.common.value import AbstractValue
-    from pydrake.multibody.math import SpatialForce
-    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-    from pydrake.systems.framework import LeafSystem
-
-    period = duration / 25.0 if period is None else period
-
-    class _PerturbationSchedule(LeafSystem):
-        def __init__(self):
-            super().__init__()
-            self._schedule = self.DeclareDiscreteState(np.array([math.inf, -1.0]))
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-            self.DeclareAbstractOutputPort(
-                "applied_spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-                self._calc, {self.xd_ticket()})
-
-        def start(self, context, time: float) -> None:
-            """Start the schedule at ``time`` (in this system's mutable context)."""
-            context.SetDiscreteState(self._schedule, np.array([float(time), -1.0]))
-
-        def start_time(self, context) -> float:
-            """When the schedule started (inf: not started)."""
-            return float(context.get_discrete_state(self._schedule).value()[0])
-
-        def active(self, start: float, t: float) -> int:
-            """Index of the perturbation applied at time t, -1 for none."""
-            if not math.isfinite(start) or t < start - 1e-9:
-                return -1
-            k, phase = divmod(t - start + 1e-9, 2 * duration)
-            return int(k) if int(k) < len(perturbations) and phase < duration else -1
-
-        def _update(self, context, discrete_state):
-            start = self.start_time(context)
-            discrete_state.get_mutable_vector(self._schedule).SetFromVector(
-                [start, float(self.active(start, context.get_time()))])
-
-        def _calc(self, context, output):
-            force = ExternallyAppliedSpatialForce()
-            force.body_index = object_body.index()
-            force.p_BoBq_B = object_body.default_com()
-            k = int(context.get_discrete_state(self._schedule).value()[1])
-            if k < 0:
-                force.F_Bq_W = SpatialForce(np.zeros(3), np.zeros(3))
-            else:
-                f, tau = perturbations[k]
-                force.F_Bq_W = SpatialForce(np.asarray(tau, float), np.asarray(f, float))
-            output.set_value([force])
-
-    system = _PerturbationSchedule()
-    system.set_name("perturbations")
-    return system
 
 
 def fingertip_contact_forces(plant, plant_context, object_body, tip_bodies) -> np.ndarray:
@@ -431,9 +277,9 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
 
     targets = builder.AddNamedSystem(
         "fingertip_targets",
-        FingertipTargets(plant, object_instance, planar_object, tip_radius, grasp.standoff,
+        FingertipTargets(plant, object_instance, planar_object, num_contacts, tip_radius, grasp.standoff,
                          parameters.contact.squeeze_depth, contact_height, grasp.control_period,
-                         grasp.squeeze_direction)(num_contacts))
+                         grasp.squeeze_direction))
     squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
     builder.Connect(integrator.GetOutputPort("psi"), targets.GetInputPort("psi"))
     builder.Connect(plant.get_state_output_port(), targets.GetInputPort("plant_state"))

@@ -2,7 +2,14 @@
 
 - :class:`ManipulabilityReflex`: the manipulability reflex (Section 3.2,
   Eq 40-42, the computations of :mod:`drake_grasp.hand.reflex`) re-posturing
-  the arm with the fingertips held on their targets.
+  the arm with the fingertips held on their targets;
+- :class:`ContactMeasurement`: the contact configuration read back from the
+  plant (each engaged fingertip projected on the object);
+- :class:`FingertipTargets`: where the fingertips go for the commanded
+  contact configuration (Fig 14), with a stand-off while the estimator runs
+  and squeezed once the grasp is formed;
+- :class:`PerturbationSchedule`: the perturbation wrenches of the hold test
+  as externally applied spatial forces on the object.
 
 Every system here is a float ``LeafSystem``: each wraps a float
 ``MultibodyPlant`` context or the max-manipulability tables of the reflex,
@@ -13,16 +20,27 @@ converted to another scalar type (the scalar-generic maths they call are in
 
 from __future__ import annotations
 
-from typing import Dict, Optional, Sequence
+from typing import Dict, Optional, Sequence, Tuple
+
+import math
 
 import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from .contact_geometry import fingertip_centres, project_on_boundary
 from .manipulability import MaxManipulabilityModel
 from .reflex import ReflexCore, ReflexParameters
 
 __all__ = [
+    "ContactMeasurement",
+    "FingertipTargets",
     "ManipulabilityReflex",
+    "PerturbationSchedule",
 ]
 
 
@@ -137,3 +155,195 @@ class ManipulabilityReflex(LeafSystem):
         discrete_state.get_mutable_vector(self._alpha).SetFromVector([alpha_new])
         discrete_state.get_mutable_vector(self._status).SetFromVector(status)
         discrete_state.get_mutable_vector(self._solved).SetFromVector(targets.reshape(-1))
+
+
+class ContactMeasurement(LeafSystem):
+    """The contact configuration read back from the plant: each engaged
+    fingertip (the centre of its sphere), projected on the object (the
+    closest boundary point in the object's plane, and its polar angle about
+    the area centroid, :func:`~drake_grasp.hand.contact_geometry.project_on_boundary`).
+
+    Ports:
+        input ``plant_state``: the plant's positions and velocities.
+        output ``psi_measured`` (n): the contact coordinates, rad.
+        output ``fingertips_in_object`` (3 n): the fingertip centres in the
+            object frame, m.
+
+    Args:
+        plant: the finalized ``MultibodyPlant`` (float).
+        object_body: the object's body in it.
+        planar_object: the :mod:`drake_grasp.objects` polygon or circle.
+        tip_frames: the engaged fingertips' frames, in contact order.
+    """
+
+    def __init__(self, plant, object_body, planar_object, tip_frames: Sequence):
+        super().__init__()
+        n = len(tip_frames)
+        self._plant = plant
+        self._object_frame = object_body.body_frame()
+        self._planar_object = planar_object
+        self._tip_frames = tuple(tip_frames)
+        self._context = plant.CreateDefaultContext()
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self.DeclareVectorOutputPort("psi_measured", n, self._calc_psi)
+        self.DeclareVectorOutputPort("fingertips_in_object", 3 * n, self._calc_points)
+        self.set_name("contact_measurement")
+
+    def _points(self, context):
+        plant = self._plant
+        plant.SetPositionsAndVelocities(self._context, self._state.Eval(context))
+        return np.array([plant.CalcPointsPositions(self._context, tip, np.zeros(3), self._object_frame).ravel()
+                         for tip in self._tip_frames])
+
+    def _calc_psi(self, context, output):
+        _, theta = project_on_boundary(self._planar_object, self._points(context)[:, :2])
+        output.SetFromVector(theta)
+
+    def _calc_points(self, context, output):
+        output.SetFromVector(self._points(context).reshape(-1))
+
+
+class FingertipTargets(LeafSystem):
+    """Fingertip targets from the contact configuration on the object.
+
+    Ports:
+        input ``psi`` (n): the commanded contact configuration (from the
+            integrator), rad.
+        input ``plant_state``: the plant's positions and velocities.
+        input ``squeeze`` (1): 0 while estimating, 1 once converged.
+        output ``fingertip_targets`` (3 n, world), m:
+            :func:`~drake_grasp.hand.contact_geometry.fingertip_centres` --
+            with the gap ``standoff`` while estimating, in contact and
+            squeezed by ``squeeze_depth`` along ``direction`` once converged
+            -- at the height ``contact_height`` of the object frame, placed
+            by the object's pose.
+
+    State: the object's pose (quaternion, position), sampled from the plant
+    every ``period`` while estimating and held once the squeeze starts, so
+    the squeeze presses towards fixed points instead of chasing the object.
+
+    Args:
+        plant: the finalized ``MultibodyPlant`` (float).
+        object_instance: the object's model instance (a free body).
+        planar_object: the :mod:`drake_grasp.objects` polygon or circle.
+        num_contacts: n.
+        tip_radius: m, scalar or (n,) (one per fingertip).
+        standoff, squeeze_depth, contact_height: m.
+        period: s, of the pose sampling.
+        direction: the squeeze direction,
+            :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`.
+    """
+
+    def __init__(self, plant, object_instance, planar_object, num_contacts: int, tip_radius, standoff: float,
+                 squeeze_depth: float, contact_height: float, period: float, direction: str = "normal"):
+        super().__init__()
+        n = self.num_contacts = num_contacts
+        self._plant = plant
+        self._object_instance = object_instance
+        self._planar_object = planar_object
+        self._tip_radius = tip_radius
+        self._standoff = standoff
+        self._squeeze_depth = squeeze_depth
+        self._contact_height = contact_height
+        self._direction = direction
+        self._context = plant.CreateDefaultContext()
+        self._psi = self.DeclareVectorInputPort("psi", n)
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self._squeeze = self.DeclareVectorInputPort("squeeze", 1)
+        self._pose = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0, 0, 0, 0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareVectorOutputPort("fingertip_targets", 3 * n, self._calc,
+                                     {self.xd_ticket(), self._psi.ticket(), self._squeeze.ticket()})
+        self.set_name("fingertip_targets")
+
+    def object_pose_now(self, state):
+        """The object's free-body positions (quaternion, position) in a
+        plant state."""
+        self._plant.SetPositionsAndVelocities(self._context, state)
+        return self._plant.GetPositions(self._context, self._object_instance)
+
+    def _update(self, context, discrete_state):
+        if float(self._squeeze.Eval(context)[0]) > 0.5:
+            return
+        discrete_state.get_mutable_vector(self._pose).SetFromVector(self.object_pose_now(self._state.Eval(context)))
+
+    def _calc(self, context, output):
+        pose = context.get_discrete_state(self._pose).value()
+        X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+        theta = self._psi.Eval(context)
+        if float(self._squeeze.Eval(context)[0]) > 0.5:
+            centres = fingertip_centres(self._planar_object, theta, self._tip_radius, 0.0, self._squeeze_depth,
+                                        self._direction)
+        else:
+            centres = fingertip_centres(self._planar_object, theta, self._tip_radius, self._standoff)
+        p_O = np.column_stack([centres, np.full(self.num_contacts, self._contact_height)])
+        output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
+
+
+class PerturbationSchedule(LeafSystem):
+    """Externally applied spatial forces on the object: each perturbation
+    (force (3) N, torque (3) N m, world frame, at the object's centre of
+    mass) for ``duration`` seconds, then as long a rest, from the time set
+    by :meth:`start` (none before).
+
+    Ports:
+        output ``applied_spatial_force``: a list of one
+            ``ExternallyAppliedSpatialForce`` (zero when none is active).
+
+    State: (start time, index of the active perturbation or -1), the index
+    updated every ``period`` (default ``duration / 25``), so the output is
+    computed once per change, not at every plant step.
+
+    Args:
+        object_body: the object's body.
+        perturbations: ((force, torque), ...), e.g.
+            :data:`~drake_grasp.hand.grasp_parameters.PERTURBATIONS`.
+        duration: s, of each perturbation and of each rest.
+        period: s, of the index update.
+    """
+
+    def __init__(self, object_body, perturbations: Sequence[Tuple[Sequence[float], Sequence[float]]],
+                 duration: float, period: Optional[float] = None):
+        super().__init__()
+        self._object_body = object_body
+        self._perturbations = tuple(perturbations)
+        self._duration = duration
+        period = duration / 25.0 if period is None else period
+        self._schedule = self.DeclareDiscreteState(np.array([math.inf, -1.0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareAbstractOutputPort(
+            "applied_spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc, {self.xd_ticket()})
+        self.set_name("perturbations")
+
+    def start(self, context, time: float) -> None:
+        """Start the schedule at ``time`` (in this system's mutable context)."""
+        context.SetDiscreteState(self._schedule, np.array([float(time), -1.0]))
+
+    def start_time(self, context) -> float:
+        """When the schedule started (inf: not started)."""
+        return float(context.get_discrete_state(self._schedule).value()[0])
+
+    def active(self, start: float, t: float) -> int:
+        """Index of the perturbation applied at time t, -1 for none."""
+        if not math.isfinite(start) or t < start - 1e-9:
+            return -1
+        k, phase = divmod(t - start + 1e-9, 2 * self._duration)
+        return int(k) if int(k) < len(self._perturbations) and phase < self._duration else -1
+
+    def _update(self, context, discrete_state):
+        start = self.start_time(context)
+        discrete_state.get_mutable_vector(self._schedule).SetFromVector(
+            [start, float(self.active(start, context.get_time()))])
+
+    def _calc(self, context, output):
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = self._object_body.index()
+        force.p_BoBq_B = self._object_body.default_com()
+        k = int(context.get_discrete_state(self._schedule).value()[1])
+        if k < 0:
+            force.F_Bq_W = SpatialForce(np.zeros(3), np.zeros(3))
+        else:
+            f, tau = self._perturbations[k]
+            force.F_Bq_W = SpatialForce(np.asarray(tau, float), np.asarray(f, float))
+        output.set_value([force])
