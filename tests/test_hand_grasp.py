@@ -9,11 +9,13 @@ import pytest
 from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
 from drake_grasp.estimator import EstimatorParameters
-from drake_grasp.hand.grasp import (
-    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, PERTURBATIONS, VERTEX_CLEARANCE, GraspParameters, PerturbationSchedule,
-    build_grasp_diagram, desired_state_selector,
-    fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
-    rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
+from drake_grasp.hand.contact_geometry import (
+    INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, fingertip_centres, friction_use, grasp_line_angles,
+    initial_contact_angles, project_on_boundary, rounded_normals, squeeze_displacements)
+from drake_grasp.hand.grasp import run_grasp
+from drake_grasp.hand.grasp_diagram import build_grasp_diagram, desired_state_selector, set_initial_state
+from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters
+from drake_grasp.hand.systems import PerturbationSchedule
 from drake_grasp.objects import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench

@@ -39,7 +39,7 @@ def _progress(args):
     """A tqdm bar over the grasp-formation budget on stderr (terminal only,
     off with --quiet) and the callable run_grasp reports simulated time to."""
     from drake_grasp.experiments.progress import progress_bar
-    from drake_grasp.hand.grasp import GraspParameters
+    from drake_grasp.hand.grasp_parameters import GraspParameters
 
     bar = progress_bar(GraspParameters().max_estimation_time, "grasp formation [simulated s]", args.quiet)
     done = [0.0]
@@ -74,7 +74,9 @@ def run(args) -> int:
         get_object(args.object)
     except (KeyError, ValueError):
         raise ValueError(f"unknown object {args.object!r}; choose one of: {', '.join(catalog_names())}")
-    from drake_grasp.hand.grasp import GraspParameters, initial_contact_angles, run_grasp
+    from drake_grasp.hand.contact_geometry import initial_contact_angles
+    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_parameters import GraspParameters
 
     planar_object = get_object(args.object)
     theta0 = initial_contact_angles(planar_object, args.fingers)

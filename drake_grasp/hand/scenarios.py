@@ -122,7 +122,7 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
         meshcat: an optional ``pydrake.geometry.Meshcat`` to draw in.
         record_html: record the run and return ``Meshcat.StaticHtml()``.
     """
-    from pydrake.geometry import Box, Rgba, SceneGraph
+    from pydrake.geometry import Box, SceneGraph
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.systems.analysis import Simulator

@@ -1,0 +1,345 @@
+"""The Diagram of the grasp in the loop (Fig 14): :func:`build_grasp_diagram`.
+
+- the wrench-closure branch of Fig 14 -- force closure, moment closure and
+  the Luce composition (:func:`drake_grasp.diagrams.add_wrench_closure`) and
+  the contact-configuration integrator (Eq 37) of
+  :mod:`drake_grasp.systems` -- for the contacts of the engaged digits;
+- :class:`~drake_grasp.hand.systems.ContactMeasurement`: the contact
+  configuration read back from the plant: each engaged fingertip's centre
+  projected on the object (the closest boundary point in the object's plane
+  and its polar angle about the area centroid). By default
+  (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`) the
+  behaviours evaluate this measured configuration and the integrator
+  accumulates the commanded one, so the estimator's own convergence test
+  (max |Delta psi| below the default tolerance, 1e-4 rad) holds in the loop
+  whatever the fingers' tracking error;
+- :class:`~drake_grasp.hand.systems.FingertipTargets`: fingertip targets
+  from the commanded contact configuration
+  (:func:`~drake_grasp.hand.contact_geometry.fingertip_centres`: the
+  fingertip sphere's centre off the contact point by its radius plus a
+  stand-off while the estimator runs, along normals that turn round the
+  vertices so that a contact crossing a corner does not drag the fingertip
+  through it; squeezed by ``squeeze_depth`` once the grasp is formed, along
+  the contact normals or along the grasp's internal force,
+  :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`);
+- the manipulability reflex
+  (:class:`~drake_grasp.hand.systems.ManipulabilityReflex`) running
+  concurrently, re-posturing the arm and solving the finger joints (it
+  settles when M_sys stops rising and wakes up when the contacts move);
+- a discrete ``MultibodyPlant`` with ``SceneGraph``
+  (:attr:`GraspParameters.plant_config`): the hand/arm driven by
+  position-controlled (PD) actuators, the table, the object as a free prism
+  with gravity and Coulomb friction; hydroelastic contact (compliant
+  fingertip pads and table top, rigid objects), SAP, 2 ms steps;
+- :class:`~drake_grasp.hand.systems.PerturbationSchedule`: the hold test's
+  perturbation wrenches on the object.
+
+The hand/arm is gravity-compensated (gravity is disabled for its model
+instances, as a gravity-compensating controller would do), the object is
+not. The initial contacts avoid the vertices
+(:func:`~drake_grasp.hand.contact_geometry.initial_contact_angles`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
+
+from drake_grasp.diagrams import add_wrench_closure
+from drake_grasp.estimator import EstimatorParameters, contact_configuration
+from drake_grasp.objects import get_object
+from drake_grasp.systems import ContactConfigurationIntegrator
+
+from .contact_geometry import fingertip_centres, initial_contact_angles, tip_radii
+from .grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters, grasp_reflex_parameters
+from .models import TABLE_DIRECTIVES_URL, configure_parser, object_model_url
+from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from .plant import add_hand_arm, add_visualization, make_hand_arm_plant, solve_arm_for_palm
+from .reflex import ReflexCore, ReflexParameters, load_models, preshape
+from .systems import ContactMeasurement, FingertipTargets, ManipulabilityReflex, PerturbationSchedule
+
+__all__ = [
+    "GraspDiagram",
+    "build_grasp_diagram",
+    "desired_state_selector",
+    "set_initial_state",
+]
+
+#: m: the height of the contacts in the object frame (its mid-plane).
+_CONTACT_HEIGHT = 0.0
+
+
+@dataclass
+class GraspDiagram:
+    """The Diagram of the grasp in the loop and its handles.
+
+    Attributes:
+        diagram, plant, scene_graph: the Diagram and its plant and SceneGraph.
+        object_body: the object's body in the plant.
+        integrator, wrench_closure: the estimator's contact-configuration
+            integrator and its behaviours and composition.
+        reflex, measurement, targets, perturbations: the hand's systems.
+        squeeze_source: the ``squeeze`` input of ``targets`` (0, then 1).
+        loggers: name -> ``VectorLogSink`` of the logged ports.
+        digits: the engaged digits; planar_object: the object.
+        hand_arm, models: the kinematic hand/arm and the max-manipulability
+            models the reflex queries.
+        q_initial: (20,) initial posture; psi0: (n,) initial contacts, rad;
+        X_WO_initial: the object's initial pose.
+        visualizer: the MeshcatVisualizer, or None.
+    """
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    object_body: object
+    integrator: object
+    reflex: object
+    measurement: object
+    targets: object
+    squeeze_source: object
+    wrench_closure: object
+    loggers: dict
+    digits: tuple
+    planar_object: object
+    hand_arm: object
+    models: dict
+    q_initial: np.ndarray
+    psi0: np.ndarray
+    X_WO_initial: object
+    perturbations: object
+    visualizer: object = None
+
+
+def desired_state_selector(indices, size: int):
+    """The (2 k, size) matrix that takes a posture q (size,) to the desired
+    state (q[indices], v = 0) of a model instance's k joints (for Drake's
+    ``MatrixGain``: the split runs in C++, not in Python at every step)."""
+    indices = np.asarray(indices, int)
+    matrix = np.zeros((2 * len(indices), size))
+    matrix[np.arange(len(indices)), indices] = 1.0
+    return matrix
+
+
+def _add_plant(builder, planar_object, parameters: HandArmParameters, grasp: GraspParameters):
+    """The plant of ``grasp.plant_config`` with the hand/arm (PD actuators,
+    no gravity), the table and the object, finalized.
+
+    Returns:
+        (plant, scene_graph, arm_instance, hand_instance, object_instance)
+    """
+    plant, scene_graph = AddMultibodyPlant(grasp.plant_config, builder)
+    parser = configure_parser(Parser(plant), parameters)
+    arm_instance, hand_instance = add_hand_arm(plant, parser, parameters)
+    parser.AddModels(url=TABLE_DIRECTIVES_URL)
+    (object_instance,) = parser.AddModels(url=object_model_url(planar_object.name))
+    plant.set_gravity_enabled(arm_instance, False)
+    plant.set_gravity_enabled(hand_instance, False)
+    gains_of = {arm_instance: grasp.arm_gains, hand_instance: grasp.finger_gains}
+    for index in range(plant.num_actuators()):
+        actuator = plant.get_mutable_joint_actuator(JointActuatorIndex(index))
+        p_gain, d_gain = gains_of[actuator.model_instance()]
+        actuator.set_controller_gains(PdControllerGains(p=p_gain, d=d_gain))
+    plant.Finalize()
+    return plant, scene_graph, arm_instance, hand_instance, object_instance
+
+
+def _initial_object_pose(planar_object, parameters: HandArmParameters, grasp: GraspParameters):
+    """X_WO: the object's area centroid at ``grasp.object_position``, its
+    frame's axes along the world's, on the table."""
+    table_top = parameters.table.top_center[2]
+    height = parameters.prism.height
+    centroid = np.asarray(planar_object.centroid, float)
+    x_c, y_c = grasp.object_position
+    return RigidTransform(np.array([x_c - centroid[0], y_c - centroid[1], table_top + height / 2 + 1e-4]))
+
+
+def _initial_posture(core: ReflexCore, planar_object, X_WO, targets0):
+    """The initial posture (20,): palm pointing down (x_H = -z_W, z_H = +x_W)
+    above the object at the preshape distance, the engaged fingertips on
+    ``targets0`` (n, 3); the idle digits held straight out of the way."""
+    probe, models, digits = core.hand_arm, core.models, core.digits
+    q = np.zeros(probe.plant.num_positions())
+    for digit in FINGER_NAMES:
+        if digit not in digits:
+            idle = np.array(probe.digits[digit].lower_limits)
+            idle[0] = 0.0
+            idle[2:] = 0.0
+            q[probe.digit_position_indices[digit]] = idle
+    d, p_H, _ = preshape(probe, models, digits)
+    R_WH = RotationMatrix(np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]))
+    centroid = np.asarray(planar_object.centroid, float)
+    p_contact = X_WO.multiply(np.array([centroid[0], centroid[1], _CONTACT_HEIGHT]))
+    p_WH = p_contact - R_WH.matrix() @ np.array([d, 0.0, p_H[:, 2].mean()])
+    q[probe.arm_position_indices] = (0.0, -0.3, 1.2, 0.7)
+    q = solve_arm_for_palm(probe, core.context, p_WH, R_WH.matrix(), q)
+    q_initial, _ = core.solve_fingers(q, targets0)
+    return q_initial
+
+
+def _add_estimator_loop(builder, plant, object_body, tip_frames, planar_object, estimator: EstimatorParameters,
+                        grasp: GraspParameters, psi0):
+    """The behaviours, their composition and the integrator (Eq 37) for the
+    contacts, and the contact measurement closing the loop through the plant
+    (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`).
+
+    Returns:
+        (wrench_closure, integrator, measurement)
+    """
+    num_contacts = len(tip_frames)
+    wrench_closure = add_wrench_closure(builder, planar_object, num_contacts, estimator)
+    integrator = builder.AddNamedSystem(
+        "contact_configuration",
+        ContactConfigurationIntegrator(num_contacts, 1, estimator.gain, estimator.tolerance, estimator.max_steps,
+                                       grasp.control_period, psi0))
+    builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
+
+    measurement = builder.AddSystem(ContactMeasurement(plant, object_body, planar_object, tip_frames))
+    builder.Connect(plant.get_state_output_port(), measurement.GetInputPort("plant_state"))
+    if grasp.estimator_loop == "gradient_at_measured":
+        # The behaviours evaluate the contacts the hand has; the integrator
+        # accumulates the commanded configuration (Eq 37).
+        for port in wrench_closure.psi_inputs:
+            builder.Connect(measurement.GetOutputPort("psi_measured"), port)
+    else:
+        # The step is taken from the measured configuration (the
+        # integrator's psi_measured port) with the gradient at the estimate.
+        for port in wrench_closure.psi_inputs:
+            builder.Connect(integrator.GetOutputPort("psi"), port)
+        builder.Connect(measurement.GetOutputPort("psi_measured"), integrator.GetInputPort("psi_measured"))
+    return wrench_closure, integrator, measurement
+
+
+def _add_reflex(builder, plant, instances, targets, core: ReflexCore, q_initial, reflex: ReflexParameters):
+    """The manipulability reflex on the fingertip targets and the desired
+    states of the arm's and the hand's PD actuators from its posture.
+
+    Args:
+        instances: (arm_instance, hand_instance) of ``plant``.
+        targets: the FingertipTargets in ``builder``.
+    """
+    probe = core.hand_arm
+    reflex_system = builder.AddSystem(ManipulabilityReflex(probe, core.models, core.digits, q_initial, reflex))
+    builder.Connect(targets.GetOutputPort("fingertip_targets"), reflex_system.GetInputPort("fingertip_targets"))
+    # The reflex's posture is the q of the 20-joint plant; a model
+    # instance's desired state lists its joints in increasing q index.
+    arm_plant_indices = np.sort(probe.arm_position_indices)
+    hand_plant_indices = np.sort(np.concatenate([probe.digit_position_indices[dg] for dg in FINGER_NAMES]))
+    num_q = probe.plant.num_positions()
+    arm_instance, hand_instance = instances
+    for instance, indices, name in ((arm_instance, arm_plant_indices, "arm_desired_state"),
+                                    (hand_instance, hand_plant_indices, "hand_desired_state")):
+        selector = builder.AddNamedSystem(name, MatrixGain(desired_state_selector(indices, num_q)))
+        builder.Connect(reflex_system.GetOutputPort("posture"), selector.get_input_port())
+        builder.Connect(selector.get_output_port(), plant.get_desired_state_input_port(instance))
+    return reflex_system
+
+
+def _add_loggers(builder, period: float, plant, integrator, measurement, wrench_closure, reflex_system) -> dict:
+    """Loggers of the estimator, the reflex and the plant state every
+    ``period``, by name."""
+    return {
+        "psi": LogVectorOutput(integrator.GetOutputPort("psi"), builder, period),
+        "psi_measured": LogVectorOutput(measurement.GetOutputPort("psi_measured"), builder, period),
+        "status": LogVectorOutput(integrator.GetOutputPort("status"), builder, period),
+        "error_fc": LogVectorOutput(wrench_closure.force_closure.GetOutputPort("error"), builder, period),
+        "error_mc": LogVectorOutput(wrench_closure.moment_closure.GetOutputPort("error"), builder, period),
+        "posture": LogVectorOutput(reflex_system.GetOutputPort("posture"), builder, period),
+        "manipulability": LogVectorOutput(reflex_system.GetOutputPort("manipulability"), builder, period),
+        "plant_state": LogVectorOutput(plant.get_state_output_port(), builder, period),
+    }
+
+
+def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optional[HandArmParameters] = None,
+                        grasp: Optional[GraspParameters] = None, estimator: Optional[EstimatorParameters] = None,
+                        reflex: Optional[ReflexParameters] = None, theta0=None, meshcat=None) -> GraspDiagram:
+    """Build the Fig 14 Diagram for ``object_name`` with ``num_contacts``
+    engaged digits (2, 3 or 4).
+
+    Args:
+        object_name: catalog object.
+        num_contacts: 2, 3 or 4 (:data:`~drake_grasp.hand.grasp_parameters.ENGAGED_DIGITS`).
+        parameters, grasp, estimator: defaults when None.
+        reflex: default :func:`~drake_grasp.hand.grasp_parameters.grasp_reflex_parameters`.
+        theta0: (n,) initial contact angles, rad (default
+            :func:`~drake_grasp.hand.contact_geometry.initial_contact_angles`).
+        meshcat: an optional ``pydrake.geometry.Meshcat`` to draw in.
+    """
+    if num_contacts not in ENGAGED_DIGITS:
+        raise ValueError(f"the hand grasps with 2, 3 or 4 fingers, not {num_contacts}")
+    parameters = parameters or default_parameters()
+    grasp = grasp or GraspParameters()
+    estimator = estimator or EstimatorParameters()
+    reflex = reflex or grasp_reflex_parameters(grasp)
+    planar_object = get_object(object_name)
+    digits = ENGAGED_DIGITS[num_contacts]
+    if theta0 is None:
+        theta0 = initial_contact_angles(planar_object, num_contacts)
+    psi0 = contact_configuration(planar_object, theta0, num_contacts).reshape(-1)
+
+    builder = DiagramBuilder()
+    plant, scene_graph, arm_instance, hand_instance, object_instance = _add_plant(
+        builder, planar_object, parameters, grasp)
+    object_body = plant.GetBodyByName(planar_object.name, object_instance)
+
+    # The kinematic hand/arm (20 joints) the reflex queries.
+    probe = make_hand_arm_plant(parameters)
+    models = load_models(probe)
+    core = ReflexCore(probe, models, digits, reflex)
+
+    X_WO = _initial_object_pose(planar_object, parameters, grasp)
+    # Initial targets with the stand-off.
+    tip_radius = tip_radii(parameters, digits)
+    targets0 = X_WO.multiply(np.column_stack(
+        [fingertip_centres(planar_object, psi0, tip_radius, grasp.standoff),
+         np.full(num_contacts, _CONTACT_HEIGHT)]).T).T
+    q_initial = _initial_posture(core, planar_object, X_WO, targets0)
+
+    tip_frames = [plant.GetFrameByName(f"{digit}_tip", hand_instance) for digit in digits]
+    wrench_closure, integrator, measurement = _add_estimator_loop(
+        builder, plant, object_body, tip_frames, planar_object, estimator, grasp, psi0)
+    targets = builder.AddNamedSystem(
+        "fingertip_targets",
+        FingertipTargets(plant, object_instance, planar_object, num_contacts, tip_radius, grasp.standoff,
+                         parameters.contact.squeeze_depth, _CONTACT_HEIGHT, grasp.control_period,
+                         grasp.squeeze_direction))
+    squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
+    builder.Connect(integrator.GetOutputPort("psi"), targets.GetInputPort("psi"))
+    builder.Connect(plant.get_state_output_port(), targets.GetInputPort("plant_state"))
+    builder.Connect(squeeze_source.get_output_port(), targets.GetInputPort("squeeze"))
+    reflex_system = _add_reflex(builder, plant, (arm_instance, hand_instance), targets, core, q_initial, reflex)
+
+    perturbations = builder.AddSystem(PerturbationSchedule(object_body, PERTURBATIONS, grasp.perturbation_duration))
+    builder.Connect(perturbations.get_output_port(), plant.get_applied_spatial_force_input_port())
+
+    loggers = _add_loggers(builder, grasp.control_period, plant, integrator, measurement, wrench_closure,
+                           reflex_system)
+    visualizer = add_visualization(builder, scene_graph, meshcat) if meshcat is not None else None
+    diagram = builder.Build()
+    diagram.set_name(f"grasp_in_the_loop_{planar_object.name}_{num_contacts}")
+    return GraspDiagram(diagram, plant, scene_graph, object_body, integrator, reflex_system, measurement, targets,
+                        squeeze_source, wrench_closure, loggers, digits, planar_object, probe, models, q_initial,
+                        psi0, X_WO, perturbations, visualizer)
+
+
+def set_initial_state(handles: GraspDiagram, root_context) -> None:
+    """Put the hand/arm at ``q_initial``, the object on the table and the
+    fingertip targets' object pose in a root context of the Diagram."""
+    plant = handles.plant
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    probe = handles.hand_arm
+    q = handles.q_initial
+    plant.SetPositions(plant_context, plant.GetModelInstanceByName("arm"), q[probe.arm_position_indices])
+    hand_indices = np.concatenate([probe.digit_position_indices[d] for d in FINGER_NAMES])
+    plant.SetPositions(plant_context, plant.GetModelInstanceByName("hand"), q[np.sort(hand_indices)])
+    plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
+    targets_context = handles.targets.GetMyMutableContextFromRoot(root_context)
+    targets_context.SetDiscreteState(handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))
