@@ -456,23 +456,33 @@ def prism_inertia(planar_object, parameters: HandArmParameters):
     of a catalog object extruded by ``parameters.prism.height`` (z centred)."""
     height, density = parameters.prism.height, parameters.prism.density
     if hasattr(planar_object, "vertices"):
-        area, centroid, sxx, syy, sxy = _polygon_moments(np.asarray(planar_object.vertices, float))
-        mass = density * area * height
-        # Second moments about the centroid (parallel axis theorem).
-        sxx_c = sxx - area * centroid[0] ** 2
-        syy_c = syy - area * centroid[1] ** 2
-        sxy_c = sxy - area * centroid[0] * centroid[1]
-        rho = density * height
-        inertia = np.array([
-            [rho * syy_c + mass * height**2 / 12, -rho * sxy_c, 0.0],
-            [-rho * sxy_c, rho * sxx_c + mass * height**2 / 12, 0.0],
-            [0.0, 0.0, rho * (sxx_c + syy_c)],
-        ])
-        return mass, np.array([centroid[0], centroid[1], 0.0]), inertia
-    radius = float(planar_object.radius)
+        return _polygon_prism_inertia(planar_object.vertices, height, density)
+    return _cylinder_prism_inertia(planar_object, height, density)
+
+
+def _polygon_prism_inertia(vertices, height: float, density: float):
+    """:func:`prism_inertia` of a polygon (vertices (m, 2), counter-clockwise)."""
+    area, centroid, sxx, syy, sxy = _polygon_moments(np.asarray(vertices, float))
+    mass = density * area * height
+    # Second moments about the centroid (parallel axis theorem).
+    sxx_c = sxx - area * centroid[0] ** 2
+    syy_c = syy - area * centroid[1] ** 2
+    sxy_c = sxy - area * centroid[0] * centroid[1]
+    rho = density * height
+    inertia = np.array([
+        [rho * syy_c + mass * height**2 / 12, -rho * sxy_c, 0.0],
+        [-rho * sxy_c, rho * sxx_c + mass * height**2 / 12, 0.0],
+        [0.0, 0.0, rho * (sxx_c + syy_c)],
+    ])
+    return mass, np.array([centroid[0], centroid[1], 0.0]), inertia
+
+
+def _cylinder_prism_inertia(circle, height: float, density: float):
+    """:func:`prism_inertia` of a circle (its ``radius`` and ``centroid``)."""
+    radius = float(circle.radius)
     mass = density * math.pi * radius**2 * height
     perpendicular, axial = _cylinder_inertia(mass, radius, height)
-    centroid = np.asarray(getattr(planar_object, "centroid", np.zeros(2)), float)
+    centroid = np.asarray(getattr(circle, "centroid", np.zeros(2)), float)
     return mass, np.array([centroid[0], centroid[1], 0.0]), np.diag([perpendicular, perpendicular, axial])
 
 
@@ -491,19 +501,32 @@ def prism_obj(vertices: np.ndarray, height: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _object_geometry(planar_object, height: float) -> str:
+    """The SDF ``<geometry>`` of a catalog object extruded by ``height``: a
+    polygon's convex mesh (:func:`_object_mesh_files`), a circle's cylinder."""
+    if hasattr(planar_object, "vertices"):
+        return f"<geometry><mesh><uri>{planar_object.name}.obj</uri><drake:declare_convex/></mesh></geometry>"
+    center = np.asarray(getattr(planar_object, "centroid", np.zeros(2)), float)
+    geometry = f"<geometry><cylinder><radius>{_fmt(planar_object.radius)}</radius><length>{_fmt(height)}</length></cylinder></geometry>"
+    if np.any(center != 0):  # pragma: no cover - the catalog circle is centred
+        raise ValueError("a circle must be centred on its frame's origin")
+    return geometry
+
+
+def _object_mesh_files(planar_object, height: float) -> Dict[str, str]:
+    """The mesh files a catalog object's SDF refers to, keyed by path
+    relative to ``models/``: a polygon's prism (OBJ); none for a circle."""
+    if hasattr(planar_object, "vertices"):
+        return {f"objects/{planar_object.name}.obj": prism_obj(planar_object.vertices, height)}
+    return {}
+
+
 def object_sdf(planar_object, parameters: HandArmParameters) -> str:
     mass, com, inertia = prism_inertia(planar_object, parameters)
     name = planar_object.name
-    height = parameters.prism.height
     inertial = _inertial(mass, com, (0, 0, 0), inertia[0, 0], inertia[1, 1], inertia[2, 2],
                          inertia[0, 1], inertia[0, 2], inertia[1, 2])
-    if hasattr(planar_object, "vertices"):
-        geometry = f"<geometry><mesh><uri>{name}.obj</uri><drake:declare_convex/></mesh></geometry>"
-    else:
-        center = np.asarray(getattr(planar_object, "centroid", np.zeros(2)), float)
-        geometry = f"<geometry><cylinder><radius>{_fmt(planar_object.radius)}</radius><length>{_fmt(height)}</length></cylinder></geometry>"
-        if np.any(center != 0):  # pragma: no cover - the catalog circle is centred
-            raise ValueError("a circle must be centred on its frame's origin")
+    geometry = _object_geometry(planar_object, parameters.prism.height)
     body = (
         f'<link name="{name}">{inertial}'
         f'<visual name="{name}_visual">{geometry}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
@@ -587,8 +610,7 @@ def generated_model_files(parameters: Optional[HandArmParameters] = None, object
         objects = catalog_objects()
     for planar_object in objects:
         files[f"objects/{planar_object.name}.sdf"] = object_sdf(planar_object, parameters)
-        if hasattr(planar_object, "vertices"):
-            files[f"objects/{planar_object.name}.obj"] = prism_obj(planar_object.vertices, parameters.prism.height)
+        files.update(_object_mesh_files(planar_object, parameters.prism.height))
     return files
 
 
