@@ -1,6 +1,6 @@
 """The Utah/MIT hand on a four-joint arm, in a Drake ``MultibodyPlant``.
 
-Modules:
+Modules, from the bottom up:
 
 - :mod:`~drake_grasp.hand.parameters` -- every link length, mass and joint
   limit of the hand, the arm, the table and the objects, in one place
@@ -11,14 +11,26 @@ Modules:
   (Eq 38-39) and the max-manipulability model of Fig 11, cached on disk.
 - :mod:`~drake_grasp.hand.models` -- generation of the model files in
   ``models/`` and a ``Parser`` helper with the package map.
-- :mod:`~drake_grasp.hand.systems` -- the manipulability reflex (Eq 40-42)
-  as a Drake ``LeafSystem`` and the fingertip inverse kinematics.
+- :mod:`~drake_grasp.hand.plant` -- the hand/arm in a ``MultibodyPlant``,
+  the kinematic queries of the reflex, the arm posture for a palm pose and
+  the Meshcat visualizer.
+- :mod:`~drake_grasp.hand.reflex` -- the manipulability reflex's
+  computations (Eq 40-42): M_sys and its arm gradient, the fingertip
+  inverse kinematics, the reflex step and the preshape.
+- :mod:`~drake_grasp.hand.contact_geometry` -- the contact geometry of the
+  grasp in the loop: initial contacts, projection on the object, fingertip
+  targets round the vertices, the squeeze, the friction numbers.
+- :mod:`~drake_grasp.hand.systems` -- the hand's ``LeafSystem`` classes: the
+  manipulability reflex, the contact measurement, the fingertip targets and
+  the perturbation schedule.
+- :mod:`~drake_grasp.hand.grasp_parameters` -- the parameters of the grasp
+  in the loop (with the plant's ``MultibodyPlantConfig``).
+- :mod:`~drake_grasp.hand.grasp_diagram` -- the Diagram of the grasp in the
+  loop (Fig 14).
+- :mod:`~drake_grasp.hand.grasp` -- the grasp in the loop run phase by
+  phase (form, squeeze, release, hold, perturb) and its result (Fig 14-15).
 - :mod:`~drake_grasp.hand.scenarios` -- the inclined-plane scenario of
   Fig 12-13.
-- :mod:`~drake_grasp.hand.grasp` -- the grasp estimator in the loop with the
-  hand, the arm and the object (Fig 14-15) and the hold test.
-- :mod:`~drake_grasp.hand.plant` -- the hand/arm in a ``MultibodyPlant`` and
-  the kinematic queries of the reflex.
 - :mod:`~drake_grasp.hand.figures` -- matplotlib figures (Fig 11-13, 15).
 
 Importing this package does not import pydrake; the modules that need it do.
