@@ -109,7 +109,8 @@ class GraspResult:
     the difference). ``epsilon`` is the exact epsilon_S (Eq 10 with the exact
     wrench, Eq 6) of the estimator's configuration at the end of the
     estimation, ``epsilon_measured`` that of the configuration read back
-    from the plant. ``grasp_line_angles`` are :func:`grasp_line_angles` of
+    from the plant. ``grasp_line_angles`` are
+    :func:`~drake_grasp.hand.contact_geometry.grasp_line_angles` of
     the measured configuration, to compare with ``atan(friction)``;
     ``force_closure_quality`` is the Ferrari--Canny quality of the measured
     contacts with Coulomb friction ``friction``

@@ -1,4 +1,4 @@
-"""The manipulability reflex (Section 3.2, Eq 40-42) as a Drake system.
+"""The manipulability reflex (Section 3.2, Eq 40-42): M_sys, its arm gradient and the reflex step.
 
 The reflex re-postures the arm while the fingertips stay where they touch:
 
