@@ -273,6 +273,44 @@ def test_without_a_squeeze_the_object_falls():
     assert result.hold_displacement > 0.005
 
 
+def test_the_grasp_runs_phase_by_phase():
+    # run_grasp is its phases in order: each takes the simulation where the
+    # one before left it, and together they give run_grasp's result.
+    from drake_grasp.hand.grasp import form_grasp, hold, perturb, release, squeeze, start_grasp
+
+    grasp = GraspParameters(max_estimation_time=0.2, squeeze_time=0.1, hold_time=0.1, perturbation_duration=0.02)
+    handles = build_grasp_diagram("square", 2, grasp=grasp)
+    simulation = start_grasp(handles, friction=0.8)
+    formation = form_grasp(simulation, grasp)
+    assert simulation.time == formation.formation_time <= grasp.max_estimation_time + 1e-12
+    squeeze(simulation, grasp, formation.formation_time)
+    assert simulation.time == pytest.approx(formation.formation_time + grasp.squeeze_time)
+    # Released: the table and the object no longer collide.
+    plant, scene_graph = handles.plant, handles.scene_graph
+    table = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("table_top"))
+    prism = plant.GetCollisionGeometriesForBody(handles.object_body)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert not inspector.CollisionFiltered(table[0], prism[0])
+    release(simulation)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert inspector.CollisionFiltered(table[0], prism[0])
+    released = simulation.time
+    held = hold(simulation, grasp)
+    assert simulation.time == pytest.approx(released + grasp.hold_time)
+    assert held.hold_displacement >= 0 and math.isnan(held.perturbation_displacement) and not held.held
+    perturbed = perturb(simulation, grasp, held)
+    assert perturbed.perturbation_start_time == pytest.approx(released + grasp.hold_time)
+    assert simulation.time == pytest.approx(
+        perturbed.perturbation_start_time + 2 * grasp.perturbation_duration * len(PERTURBATIONS))
+    assert perturbed.perturbation_displacement >= held.hold_displacement
+    result = run_grasp("square", 2, grasp=grasp)
+    assert (result.steps, result.formation_time, result.converged) == (
+        formation.steps, formation.formation_time, formation.converged)
+    np.testing.assert_array_equal(result.psi_measured_final, formation.psi_measured)
+    assert (result.hold_displacement, result.perturbation_displacement, result.held) == (
+        held.hold_displacement, perturbed.perturbation_displacement, perturbed.held)
+
+
 def test_simulate_command(capsys, tmp_path):
     assert main(["simulate", "--object", "irregular_pentagon", "--fingers", "2", "--no-hold", "--squeeze", "internal",
                  "--json", "--out", str(tmp_path)]) == 0

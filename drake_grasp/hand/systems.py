@@ -11,11 +11,14 @@
 - :class:`PerturbationSchedule`: the perturbation wrenches of the hold test
   as externally applied spatial forces on the object.
 
-Every system here is a float ``LeafSystem``: each wraps a float
-``MultibodyPlant`` context or the max-manipulability tables of the reflex,
-and the Diagrams they serve hold the float-only reflex, so they are never
-converted to another scalar type (the scalar-generic maths they call are in
-:mod:`drake_grasp.hand.kinematics`).
+Every system here is a float ``LeafSystem``, not a ``TemplateSystem``: the
+reflex looks up max-manipulability tables and queries a float plant, the
+contact measurement and the fingertip targets evaluate a float plant context
+and the piecewise contact geometry of :mod:`drake_grasp.hand.contact_geometry`,
+the perturbation schedule switches constant wrenches; the Diagrams they serve
+hold the float-only reflex and are never converted to another scalar type.
+The hand's scalar-generic maths are the Appendix C kinematics
+(:mod:`drake_grasp.hand.kinematics`) and the manipulability index.
 """
 
 from __future__ import annotations
