@@ -9,11 +9,13 @@ import pytest
 from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
 from drake_grasp.estimator import EstimatorParameters
-from drake_grasp.hand.grasp import (
-    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, PERTURBATIONS, VERTEX_CLEARANCE, GraspParameters, PerturbationSchedule,
-    build_grasp_diagram, desired_state_selector,
-    fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
-    rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
+from drake_grasp.hand.contact_geometry import (
+    INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, fingertip_centres, friction_use, grasp_line_angles,
+    initial_contact_angles, project_on_boundary, rounded_normals, squeeze_displacements)
+from drake_grasp.hand.grasp import run_grasp
+from drake_grasp.hand.grasp_diagram import build_grasp_diagram, desired_state_selector, set_initial_state
+from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters
+from drake_grasp.hand.systems import PerturbationSchedule
 from drake_grasp.objects import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
@@ -99,6 +101,30 @@ def test_squeeze_directions():
         squeeze_displacements(points, normals, 0.008, "sideways")
     with pytest.raises(ValueError):
         GraspParameters(squeeze_direction="sideways")
+
+
+def test_grasp_parameters_hold_the_plant_config_whole():
+    from pydrake.multibody.plant import ContactModel, DiscreteContactApproximation, MultibodyPlantConfig
+
+    plant_config = GraspParameters().plant_config
+    assert (plant_config.time_step, plant_config.contact_model, plant_config.discrete_contact_approximation) == (
+        0.002, "hydroelastic_with_fallback", "sap")
+    # Bad settings: a ValueError naming the field (the names checked by Drake).
+    for bad in ({"contact_model": "soft"}, {"discrete_contact_approximation": "fast"}, {"time_step": 0.0},
+                {"time_step": math.nan}, {"penetration_allowance": -1.0}, {"stiction_tolerance": -1.0},
+                {"sap_near_rigid_threshold": -1.0}):
+        with pytest.raises(ValueError, match="GraspParameters.plant_config"):
+            GraspParameters(plant_config=MultibodyPlantConfig(**{"time_step": 0.002, **bad}))
+    with pytest.raises(ValueError, match="GraspParameters.control_period"):
+        GraspParameters(plant_config=MultibodyPlantConfig(time_step=0.05))
+    with pytest.raises(ValueError, match="MultibodyPlantConfig"):
+        GraspParameters(plant_config={"time_step": 0.002})
+    # The Diagram's plant is made from the configuration as it is given.
+    point = MultibodyPlantConfig(time_step=0.004, contact_model="point", discrete_contact_approximation="lagged")
+    plant = build_grasp_diagram("square", 2, grasp=GraspParameters(plant_config=point)).plant
+    assert plant.time_step() == 0.004
+    assert plant.get_contact_model() == ContactModel.kPoint
+    assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
 
 
 def test_fingertip_centres_touch_the_surface():
@@ -245,6 +271,44 @@ def test_without_a_squeeze_the_object_falls():
     result = run_grasp("square", 2, parameters=parameters, grasp=grasp)
     assert not result.held
     assert result.hold_displacement > 0.005
+
+
+def test_the_grasp_runs_phase_by_phase():
+    # run_grasp is its phases in order: each takes the simulation where the
+    # one before left it, and together they give run_grasp's result.
+    from drake_grasp.hand.grasp import form_grasp, hold, perturb, release, squeeze, start_grasp
+
+    grasp = GraspParameters(max_estimation_time=0.2, squeeze_time=0.1, hold_time=0.1, perturbation_duration=0.02)
+    handles = build_grasp_diagram("square", 2, grasp=grasp)
+    simulation = start_grasp(handles, friction=0.8)
+    formation = form_grasp(simulation, grasp)
+    assert simulation.time == formation.formation_time <= grasp.max_estimation_time + 1e-12
+    squeeze(simulation, grasp, formation.formation_time)
+    assert simulation.time == pytest.approx(formation.formation_time + grasp.squeeze_time)
+    # Released: the table and the object no longer collide.
+    plant, scene_graph = handles.plant, handles.scene_graph
+    table = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("table_top"))
+    prism = plant.GetCollisionGeometriesForBody(handles.object_body)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert not inspector.CollisionFiltered(table[0], prism[0])
+    release(simulation)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert inspector.CollisionFiltered(table[0], prism[0])
+    released = simulation.time
+    held = hold(simulation, grasp)
+    assert simulation.time == pytest.approx(released + grasp.hold_time)
+    assert held.hold_displacement >= 0 and math.isnan(held.perturbation_displacement) and not held.held
+    perturbed = perturb(simulation, grasp, held)
+    assert perturbed.perturbation_start_time == pytest.approx(released + grasp.hold_time)
+    assert simulation.time == pytest.approx(
+        perturbed.perturbation_start_time + 2 * grasp.perturbation_duration * len(PERTURBATIONS))
+    assert perturbed.perturbation_displacement >= held.hold_displacement
+    result = run_grasp("square", 2, grasp=grasp)
+    assert (result.steps, result.formation_time, result.converged) == (
+        formation.steps, formation.formation_time, formation.converged)
+    np.testing.assert_array_equal(result.psi_measured_final, formation.psi_measured)
+    assert (result.hold_displacement, result.perturbation_displacement, result.held) == (
+        held.hold_displacement, perturbed.perturbation_displacement, perturbed.held)
 
 
 def test_simulate_command(capsys, tmp_path):
