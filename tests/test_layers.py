@@ -25,7 +25,7 @@ LAYERS = (
               "regulators", "behaviours", "composition", "evaluation", "estimation")),
     ("systems", ("systems",)),
     ("diagrams", ("diagrams",)),
-    ("applications", ("estimator", "figures", "experiments.*", "spatial.*", "claims.*", "hand.*")),
+    ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
     ("public API", ("__init__",)),
     ("commands", ("commands.*", "cli")),
 )
@@ -194,7 +194,7 @@ def test_no_import_circle_between_modules():
     ("drake_grasp.claims.probe", "from .. import wrench", ("drake_grasp.wrench", "wrench")),
     ("drake_grasp.probe", "from drake_grasp import scalar", ("drake_grasp.scalar", "scalar")),
     ("drake_grasp.probe", "import drake_grasp.scalar", ("drake_grasp.scalar", "drake_grasp.scalar")),
-    ("drake_grasp.spatial.probe", "from ..commands.common import number_list",
+    ("drake_grasp.experiments.probe", "from ..commands.common import number_list",
      ("drake_grasp.commands.common", "number_list")),
     ("drake_grasp.probe", "def f():\n    from drake_grasp.solids import _merged_facets",
      ("drake_grasp.solids", "_merged_facets")),
@@ -205,10 +205,10 @@ def test_the_reader_resolves_relative_absolute_and_function_level_imports(module
 
 
 def test_the_checks_name_the_file_the_line_and_the_name():
-    item = imports_in("drake_grasp.spatial.probe", "\n\nfrom ..commands.common import stopping_settings\n",
-                      "drake_grasp/spatial/probe.py")[0]
+    item = imports_in("drake_grasp.experiments.probe", "\n\nfrom ..commands.common import stopping_settings\n",
+                      "drake_grasp/experiments/probe.py")[0]
     assert RANK[layer_of(item.target)] > RANK[layer_of(item.module)]
     assert _describe(item, "applications -> commands") == (
-        "drake_grasp/spatial/probe.py:3: imports stopping_settings from drake_grasp.commands.common "
+        "drake_grasp/experiments/probe.py:3: imports stopping_settings from drake_grasp.commands.common "
         "(applications -> commands)")
     assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

@@ -63,7 +63,7 @@ def test_exact_wrench_is_the_objects_own_and_the_facet_model_where_that_is_exact
 
 @pytest.mark.parametrize("name", [obj.name for obj in catalog()])
 def test_planar_nearest_surface_point_agrees_with_the_hands_projection(name, rng):
-    from drake_grasp.hand.grasp import project_on_boundary
+    from drake_grasp.hand.contact_geometry import project_on_boundary
 
     obj = get_object(name)
     points = obj.centroid + rng.uniform(-0.08, 0.08, (200, 2))
@@ -113,7 +113,7 @@ def test_spatial_nearest_surface_point_of_surface_points_and_of_points_off_a_fac
 
 @pytest.mark.parametrize("name", [obj.name for obj in catalog()])
 def test_planar_rounded_normals_agree_with_the_hands(name):
-    from drake_grasp.hand.grasp import VERTEX_ROUNDING, rounded_normals
+    from drake_grasp.hand.contact_geometry import VERTEX_ROUNDING, rounded_normals
 
     obj = get_object(name)
     theta = np.linspace(0.0, 2 * math.pi, 721)

@@ -65,13 +65,9 @@ def _initial_angles(args, obj):
 def _estimate_figure(coordinate_dim: int):
     """The figure of a run for contacts with ``coordinate_dim`` coordinates: the planar
     outline and paths (1), or the solid with its contacts (2)."""
-    if coordinate_dim == 2:
-        from ..spatial.figures import spatial_estimate_figure
+    from ..figures import estimate_figure, spatial_estimate_figure
 
-        return spatial_estimate_figure
-    from ..figures import estimate_figure
-
-    return estimate_figure
+    return {1: estimate_figure, 2: spatial_estimate_figure}[coordinate_dim]
 
 
 def summary(obj, result, parameters) -> str:
