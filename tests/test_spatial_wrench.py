@@ -43,7 +43,7 @@ def test_exact_wrench_is_eq_6_at_the_ray_cast_contact(name, rng):
     model = exact_wrench(solid, psi)
     eq6 = contact_wrench(solid.contact_point(psi), solid.inward_normal(psi), solid.centroid, solid.moment_arm)
     np.testing.assert_allclose(model.w, eq6, atol=1e-13)
-    assert np.all(np.abs(model.w) <= 1 + 1e-12)  # normalized wrenches (DESIGN.md)
+    assert np.all(np.abs(model.w) <= 1 + 1e-12)  # normalized wrenches (docs/design.md)
 
 
 @pytest.mark.parametrize("name", ["cube", "octahedron", "prism_irregular_pentagon", "prism_circle", "sphere",
