@@ -33,10 +33,10 @@ class EstimatorParameters:
         tolerance: convergence threshold on ``max_k |Delta psi_k|``, rad (> 0).
         max_steps: cap on the number of control steps (>= 1).
         luce: the switching surface ``(r, theta, sigma)`` (App D).
-        variant: the composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`):
+        variant: the composition (:data:`~drake_grasp.composition.COMPOSITIONS`):
             ``"published"`` (Eq 32–35), ``"improved"`` (the exact-slope rule,
-            :class:`~drake_grasp.behaviours.ExactSlopeLuceComposition`) or
-            ``"gradient_weighted"`` (:class:`~drake_grasp.behaviours.GradientWeightedLuceComposition`).
+            :class:`~drake_grasp.composition.ExactSlopeLuceComposition`) or
+            ``"gradient_weighted"`` (:class:`~drake_grasp.composition.GradientWeightedLuceComposition`).
         floor: denominator floor of the regulators (Eq 22), rad (> 0).
         task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
             means zero.

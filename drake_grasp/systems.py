@@ -3,7 +3,7 @@
 Each system is a ``TemplateSystem`` over ``float``, ``AutoDiffXd`` and
 ``symbolic.Expression``, so a Diagram of them converts with
 ``ToAutoDiffXd()`` / ``ToSymbolic()``. A system's calc method calls the math
-core (:mod:`drake_grasp.behaviours`); it never re-implements an equation.
+core (:mod:`drake_grasp.behaviours`, :mod:`drake_grasp.composition`); it never re-implements an equation.
 
 Ports (sizes: ``n`` contacts, ``d`` coordinates per contact, ``m`` wrench
 elements; contact vectors are the (n, d) arrays flattened row by row):
