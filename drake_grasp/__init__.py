@@ -18,15 +18,12 @@ is their one statement, see docs/design.md):
 
 The public API is the names of ``__all__``, each loaded from the module that
 defines it on first use (PEP 562): importing the package does not import
-pydrake. Two public names are also names of modules: ``drake_grasp.sufficiency``
-is the function (Eq 10) and ``drake_grasp.catalog`` the list of the planar
-objects; import the rest of those modules with ``from drake_grasp.sufficiency
-import ...`` and ``from drake_grasp.catalog import ...``.
+pydrake. Names that are also modules of the package (``drake_grasp.sufficiency``,
+``drake_grasp.catalog``) are not exported: import from those modules
+(``from drake_grasp.sufficiency import sufficiency``).
 """
 
 import importlib
-import sys
-import types
 
 __version__ = "0.1.0"
 
@@ -44,7 +41,6 @@ _PUBLIC = {
     "Prism": "solids",
     "get_object": "catalog",
     "get_solid": "catalog",
-    "catalog": "catalog",
     "catalog_names": "catalog",
     "solid_names": "catalog",
     "solids_catalog": "catalog",
@@ -54,7 +50,6 @@ _PUBLIC = {
     "first_harmonic_wrench": "wrench",
     "facet_model_wrench": "wrench",
     "contact_wrench": "wrench",
-    "sufficiency": "sufficiency",
     # Behaviours, regulators and their composition (Eq 17-37).
     "RegulatorOutput": "regulators",
     "force_closure": "behaviours",
@@ -108,17 +103,3 @@ def __getattr__(name):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
-
-
-class _PublicModule(types.ModuleType):
-    """The package module: a public name that is also a module's name stays the public name
-    when that module is imported (the import system would set the attribute to the module)."""
-
-    def __setattr__(self, name, value):
-        if name in _PUBLIC and isinstance(value, types.ModuleType) and value.__name__ == f"{__name__}.{name}":
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _PublicModule
-del sys

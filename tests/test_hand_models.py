@@ -108,14 +108,14 @@ def test_models_directory_holds_the_package():
 
 def test_models_are_found_in_an_installed_layout(tmp_path, monkeypatch):
     """Installed, ``models/`` lives inside the package (``drake_grasp/models``)."""
-    import drake_grasp
+    from drake_grasp.hand import models as models_module
     from drake_grasp.hand.models import models_directory
 
     site = tmp_path / "site-packages"
     (site / "drake_grasp" / "models").mkdir(parents=True)
-    (site / "drake_grasp" / "__init__.py").write_text("")
+    (site / "drake_grasp" / "hand").mkdir()
     (site / "drake_grasp" / "models" / "package.xml").write_text("<package/>")
-    monkeypatch.setattr(drake_grasp, "__file__", str(site / "drake_grasp" / "__init__.py"))
+    monkeypatch.setattr(models_module, "__file__", str(site / "drake_grasp" / "hand" / "models.py"))
     assert models_directory() == (site / "drake_grasp" / "models").resolve()
     # A source tree keeps models/ beside the package and takes precedence.
     (site / "models").mkdir()

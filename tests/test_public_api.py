@@ -19,7 +19,7 @@ REQUIRED = (
     "build_estimator_diagram", "simulate_estimator", "add_wrench_closure", "ForceClosureBehaviour",
     "MomentClosureBehaviour", "BehaviourSystem", "LuceCompositionSystem", "ContactConfigurationIntegrator",
     "force_closure", "moment_closure", "LuceParameters", "make_composition", "COMPOSITIONS", "exact_wrench",
-    "sufficiency", "frictionless_equilibrium", "force_closure_quality", "best_residual",
+    "frictionless_equilibrium", "force_closure_quality", "best_residual",
 )
 
 
@@ -57,13 +57,14 @@ def test_star_import_binds_every_public_name():
     assert set(drake_grasp.__all__) <= set(namespace)
 
 
-def test_public_names_that_are_module_names_stay_the_public_names():
-    run = _python("import drake_grasp.sufficiency, drake_grasp.catalog\n"
-                  "from drake_grasp.sufficiency import residual\n"
-                  "import drake_grasp, types\n"
-                  "assert drake_grasp.sufficiency.__name__ == 'sufficiency'\n"
-                  "assert not isinstance(drake_grasp.sufficiency, types.ModuleType)\n"
-                  "assert callable(drake_grasp.catalog) and len(drake_grasp.catalog()) == 10\n")
+def test_no_public_name_shadows_a_module_of_the_package():
+    modules = {path.stem for path in (ROOT / "drake_grasp").glob("*.py")} | {
+        path.name for path in (ROOT / "drake_grasp").iterdir() if (path / "__init__.py").is_file()}
+    assert not set(drake_grasp.__all__) & modules
+    run = _python("import drake_grasp.sufficiency, types\n"
+                  "import drake_grasp\n"
+                  "assert isinstance(drake_grasp.sufficiency, types.ModuleType)\n"
+                  "assert drake_grasp.sufficiency.sufficiency is not None\n")
     assert run.returncode == 0, run.stderr
 
 

@@ -62,9 +62,7 @@ def models_directory() -> Path:
     """The directory holding ``package.xml``: the source tree's ``models/`` or,
     when installed, the package ``drake_grasp.models`` (``models/`` is
     installed there, see ``pyproject.toml``)."""
-    import drake_grasp
-
-    package = Path(drake_grasp.__file__).resolve().parent
+    package = Path(__file__).resolve().parents[1]  # drake_grasp/hand/models.py -> drake_grasp
     for candidate in (package.parent / "models", package / "models"):
         if (candidate / "package.xml").is_file():
             return candidate
