@@ -47,11 +47,15 @@ def measure(claim_ids=None) -> dict:
     return result
 
 
-def main(argv=None):
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--claims", default=None, metavar="ID,ID,...", help="time only these claims")
     parser.add_argument("--top", type=int, default=8, help="how many of the slowest checks to list")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
     ids = None if args.claims is None else [c.strip() for c in args.claims.split(",") if c.strip()]
     result = measure(ids)
     print(f"whole claims analysis: {result['wall']:.1f} s wall clock in a fresh process "

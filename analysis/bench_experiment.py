@@ -95,13 +95,17 @@ def time_solids(jobs: int, trials: int):
     return time.perf_counter() - started, len(results["trials"])
 
 
-def main():
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=3, help="repeats of the estimator run (best is kept)")
     parser.add_argument("--skip-measures", action="store_true", help="do not time the measures and baselines")
     parser.add_argument("--trials", type=int, default=100, help="trials per object and n (100: Table 1)")
     parser.add_argument("--solids", action="store_true", help="also time the experiment on solids")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
 
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
     for jobs in (1, 2):

@@ -79,13 +79,17 @@ def bench_loop(objects, fingers) -> None:
                   f"(CPU {full.cpu_real_time_factor:5.2f}) (goal >= 1)", flush=True)
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--objects", nargs="+", default=["irregular_pentagon", "square"])
     parser.add_argument("--fingers", nargs="+", type=int, default=[2, 3, 4])
     parser.add_argument("--skip-loop", action="store_true")
     parser.add_argument("--skip-reflex", action="store_true")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None) -> None:
+    args = build_parser().parse_args(argv)
     bench_models()
     if not args.skip_reflex:
         bench_reflex()

@@ -63,12 +63,16 @@ def batched_time_per_configuration(obj, n, batch, repeats, rng):
     return statistics.median(core_step_times(obj, psi, repeats)) / batch
 
 
-def main(argv=None):
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--object", default="irregular_pentagon")
     parser.add_argument("--steps", type=int, default=2000, help="steps timed per measurement")
     parser.add_argument("--batch", type=int, default=1000)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
     obj = get_object(args.object)
     rng = np.random.default_rng(0)
     print(f"one control step of the grasp estimator on {obj.display_name} (median over {args.steps} steps)")

@@ -6,12 +6,13 @@ seeded as ``drake-grasp experiment``) gives: the mean steps for n = 2, 3, 4
 (averaged over the ten objects) beside the paper's, the geometric mean of
 ours / paper over the 30 rows, the mean |log(ours / paper)|, the fraction of
 trials that reach the best residual and the median exact epsilon_S of the
-trials that do. Prints a Markdown table.
+trials that do. Prints a Markdown table (and, with ``--json``, writes its rows).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -20,8 +21,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+CONTACTS = (2, 3, 4)
 
-def main():
+
+def build_parser() -> argparse.ArgumentParser:
     from drake_grasp.behaviours import COMPOSITIONS
 
     parser = argparse.ArgumentParser(description=__doc__)
@@ -30,42 +33,91 @@ def main():
     parser.add_argument("--trials", type=int, default=100)
     parser.add_argument("--variant", default="published", choices=tuple(COMPOSITIONS))
     parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+    parser.add_argument("--json", type=Path, default=None, metavar="PATH",
+                        help="also write the settings and the rows as JSON")
+    return parser
 
-    from drake_grasp.estimator import EstimatorParameters, estimate
-    from drake_grasp.evaluation import best_residual, reaches_best_residual
+
+def table_cases(trials: int, seed: int):
+    """The rows of the paper's Table 1: ``(row, object, initial angles, best residual)`` each."""
+    from drake_grasp.catalog import get_object
+    from drake_grasp.evaluation import best_residual
     from drake_grasp.experiments.published import load_published_table1
     from drake_grasp.experiments.runner import initial_configurations
-    from drake_grasp.catalog import get_object
 
-    rows = load_published_table1()
     cases = []
-    for row in rows:
+    for row in load_published_table1():
         obj = get_object(row.object)
-        cases.append((row, obj, initial_configurations(obj, row.contacts, args.trials, args.seed),
+        cases.append((row, obj, initial_configurations(obj, row.contacts, trials, seed),
                       best_residual(obj, row.contacts).residual))
-    paper = np.array([row.mean_steps for row in rows])
-    contacts = np.array([row.contacts for row in rows])
-    paper_per_n = " / ".join(f"{paper[contacts == n].mean():.1f}" for n in (2, 3, 4))
-    print(f"| gain | tolerance | mean steps n=2 / 3 / 4 (paper {paper_per_n}) | ours/paper (geo. mean) "
-          "| mean abs log ratio | reach best | median eps_S - best, trials at best | converged |")
-    print("|---|---|---|---|---|---|---|---|")
+    return cases
+
+
+def paper_means_per_n(cases) -> list:
+    """The paper's mean steps per n, averaged over its objects."""
+    paper = np.array([row.mean_steps for row, *_ in cases])
+    contacts = np.array([row.contacts for row, *_ in cases])
+    return [float(paper[contacts == n].mean()) for n in CONTACTS]
+
+
+def sensitivity_row(cases, gain: float, tolerance: float, variant: str = "published") -> dict:
+    """Table 1 run at ``(gain, tolerance)``: what it costs and what it reaches, one dict."""
+    from drake_grasp.estimator import EstimatorParameters, estimate
+    from drake_grasp.evaluation import reaches_best_residual
+
+    parameters = EstimatorParameters(gain=gain, tolerance=tolerance, variant=variant)
+    means, reached, residuals, converged = [], [], [], []
+    for row, obj, theta0, best in cases:
+        result = estimate(obj, theta0, parameters)
+        means.append(float(np.mean(result.steps)))
+        hit = reaches_best_residual(result.epsilon, best)
+        reached.append(hit.mean())
+        residuals.extend((np.asarray(result.epsilon) - best)[hit].tolist())
+        converged.append(np.mean(result.converged))
+    means = np.array(means)
+    paper = np.array([row.mean_steps for row, *_ in cases])
+    contacts = np.array([row.contacts for row, *_ in cases])
+    ratio = np.log(means / paper)
+    return {
+        "gain": gain,
+        "tolerance": tolerance,
+        "steps_mean_per_n": [float(means[contacts == n].mean()) for n in CONTACTS],
+        "ratio_geometric_mean": float(np.exp(ratio.mean())),
+        "mean_abs_log_ratio": float(np.abs(ratio).mean()),
+        "reach_best": float(np.mean(reached)),
+        "excess_at_best_median": float(np.median(residuals)),
+        "converged": float(np.mean(converged)),
+    }
+
+
+def table_header(paper_per_n) -> str:
+    paper = " / ".join(f"{value:.1f}" for value in paper_per_n)
+    return (f"| gain | tolerance | mean steps n=2 / 3 / 4 (paper {paper}) | ours/paper (geo. mean) "
+            "| mean abs log ratio | reach best | median eps_S - best, trials at best | converged |\n"
+            "|---|---|---|---|---|---|---|---|")
+
+
+def table_row(row: dict) -> str:
+    per_n = " / ".join(f"{value:.1f}" for value in row["steps_mean_per_n"])
+    return (f"| {row['gain']:g} | {row['tolerance']:g} | {per_n} | {row['ratio_geometric_mean']:.2f} "
+            f"| {row['mean_abs_log_ratio']:.2f} | {row['reach_best']:.3f} | {row['excess_at_best_median']:.1e} "
+            f"| {row['converged']:.3f} |")
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    cases = table_cases(args.trials, args.seed)
+    paper_per_n = paper_means_per_n(cases)
+    print(table_header(paper_per_n))
+    rows = []
     for gain in args.gains:
         for tolerance in args.tolerances:
-            parameters = EstimatorParameters(gain=gain, tolerance=tolerance, variant=args.variant)
-            means, reached, residuals, converged = [], [], [], []
-            for row, obj, theta0, best in cases:
-                result = estimate(obj, theta0, parameters)
-                means.append(float(np.mean(result.steps)))
-                hit = reaches_best_residual(result.epsilon, best)
-                reached.append(hit.mean())
-                residuals.extend((np.asarray(result.epsilon) - best)[hit].tolist())
-                converged.append(np.mean(result.converged))
-            means = np.array(means)
-            ratio = np.log(means / paper)
-            per_n = " / ".join(f"{means[contacts == n].mean():.1f}" for n in (2, 3, 4))
-            print(f"| {gain:g} | {tolerance:g} | {per_n} | {np.exp(ratio.mean()):.2f} | {np.abs(ratio).mean():.2f} "
-                  f"| {np.mean(reached):.3f} | {np.median(residuals):.1e} | {np.mean(converged):.3f} |", flush=True)
+            rows.append(sensitivity_row(cases, gain, tolerance, args.variant))
+            print(table_row(rows[-1]), flush=True)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"variant": args.variant, "trials": args.trials, "seed": args.seed,
+                                         "paper_per_n": paper_per_n, "rows": rows}, indent=1) + "\n")
 
 
 if __name__ == "__main__":

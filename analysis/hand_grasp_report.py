@@ -46,11 +46,8 @@ HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* li
           "Nmin  use  held  disp[mm] rot[deg]  RTF")
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
     from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
-    from drake_grasp.hand.grasp import run_grasp
-    from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
-    from drake_grasp.catalog import catalog_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))
@@ -59,7 +56,15 @@ def main() -> None:
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None) -> None:
+    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
+    from drake_grasp.catalog import catalog_names
+
+    args = build_parser().parse_args(argv)
     plant_config = default_plant_config()
     if args.time_step is not None:
         plant_config.time_step = args.time_step
