@@ -87,6 +87,20 @@ _PUBLIC = {
     "add_wrench_closure": "diagrams",
     "build_estimator_diagram": "diagrams",
     "simulate_estimator": "diagrams",
+    # The experiments (docs/experiments.md, docs/spatial.md).
+    "ExperimentConfig": "experiments.runner",
+    "run_experiment": "experiments.runner",
+    "SpatialExperimentConfig": "experiments.spatial",
+    "run_spatial_experiment": "experiments.spatial",
+    "SweepConfig": "experiments.sweep",
+    "run_sweep": "experiments.sweep",
+    # The claims of the paper, checked (docs/claims.md).
+    "all_claims": "claims.registry",
+    "get_claim": "claims.registry",
+    # The hand and arm (docs/hand.md).
+    "GraspParameters": "hand.grasp_parameters",
+    "run_grasp": "hand.grasp",
+    "run_inclined_plane": "hand.scenarios",
 }
 
 __all__ = sorted(_PUBLIC)

@@ -20,6 +20,8 @@ REQUIRED = (
     "MomentClosureBehaviour", "BehaviourSystem", "LuceCompositionSystem", "ContactConfigurationIntegrator",
     "force_closure", "moment_closure", "LuceParameters", "make_composition", "COMPOSITIONS", "exact_wrench",
     "frictionless_equilibrium", "force_closure_quality", "best_residual",
+    "ExperimentConfig", "run_experiment", "SpatialExperimentConfig", "run_spatial_experiment", "SweepConfig",
+    "run_sweep", "all_claims", "get_claim", "GraspParameters", "run_grasp", "run_inclined_plane",
 )
 
 
