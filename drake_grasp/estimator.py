@@ -8,8 +8,8 @@ the last (sub-tolerance) one included.
 
 Defaults: ``K_WC = 0.1`` and ``tolerance = 1e-4`` rad. With these the
 two-contact square converges in 40–80 steps (the paper's Table 1: 60 ± 20)
-and the residual left by the tolerance is ``epsilon_S ~ 1e-7``; see the
-README for how they were chosen and how the step counts depend on them.
+and the residual left by the tolerance is ``epsilon_S ~ 1e-7``; see
+docs/experiments.md for how they were chosen and how the step counts depend on them.
 
 The Drake Diagram (:mod:`drake_grasp.diagrams`) runs exactly these
 functions, one periodic update per step, and reproduces this loop's
