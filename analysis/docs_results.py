@@ -45,6 +45,7 @@ import shutil
 import statistics
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -240,28 +241,27 @@ HAND_FORMATION_KEYS = ("converged", "steps", "epsilon_measured", "m_sys_before",
 HAND_HOLD_KEYS = ("held", "displacement_mm", "rotation_deg", "friction_use_perturbations", "cpu_real_time_factor")
 
 
+def _finite_or_none(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
 def summarize_hand(rows: list) -> dict:
-    """One row per (object, fingers): the formation and, per squeeze direction, the hold."""
+    """One row per (object, fingers): the formation (of the first squeeze's run; ``same_formation``
+    says whether every squeeze's run formed the grasp alike, as it should: the squeeze comes after)
+    and, per squeeze direction, the hold."""
     from drake_grasp.catalog import catalog_names
 
     order = {name: i for i, name in enumerate(catalog_names())}
     grouped = {}
     for row in rows:
-        key = (row["object"], row["fingers"])
-        entry = grouped.setdefault(key, {"object": row["object"], "fingers": row["fingers"], "formation": {},
-                                         "squeeze": {}})
-        formation = {k: row[k] for k in HAND_FORMATION_KEYS}
+        formation = {k: _finite_or_none(row[k]) for k in HAND_FORMATION_KEYS}
         formation["largest_grasp_line_angle_deg"] = max(row["grasp_line_angles_deg"])
-        entry["formation"].setdefault(row["squeeze_direction"], formation)
+        entry = grouped.setdefault((row["object"], row["fingers"]), {
+            "object": row["object"], "fingers": row["fingers"], "formation": formation, "same_formation": True,
+            "squeeze": {}})
+        entry["same_formation"] &= formation == entry["formation"]
         entry["squeeze"][row["squeeze_direction"]] = {k: row[k] for k in HAND_HOLD_KEYS}
-    out = []
-    for key in sorted(grouped, key=lambda k: (order.get(k[0], len(order)), k[1])):
-        entry = grouped[key]
-        formations = list(entry["formation"].values())
-        # The grasp is formed before the squeeze: both runs of a grasp form it alike.
-        entry["formation"] = formations[0] if all(f == formations[0] for f in formations[1:]) else entry["formation"]
-        out.append(entry)
-    return {"rows": out}
+    return {"rows": [grouped[key] for key in sorted(grouped, key=lambda k: (order.get(k[0], len(order)), k[1]))]}
 
 
 def summarize_claims(entries: list) -> dict:
@@ -423,34 +423,32 @@ def render_hand(data: dict) -> str:
     squeezes = ("normal", "internal")
     rows = []
     for entry in data["rows"]:
-        formation = entry["formation"]
-        if "steps" not in formation:  # the two squeezes' runs formed different grasps
-            formation = formation["normal"]
+        formation, hold = entry["formation"], entry["squeeze"]
         without = formation["m_sys_without_reflex"]
         m_sys = (f"{formation['m_sys_before'] * 1e4:.2f} → {formation['m_sys_after'] * 1e4:.2f} "
-                 f"({'—' if without is None or not math.isfinite(without) else f'{without * 1e4:.2f}'})")
-        hold = entry["squeeze"]
-        rows.append([_name(entry["object"]), entry["fingers"],
+                 f"({'—' if without is None else f'{without * 1e4:.2f}'})")
+        rows.append([_name(entry["object"]) + ("" if entry["same_formation"] else " ‡"), entry["fingers"],
                      f"{formation['steps']}{'' if formation['converged'] else ' (not converged)'}",
                      _short_number(formation["epsilon_measured"]), m_sys,
                      f"{formation['largest_grasp_line_angle_deg']:.1f}°",
                      f"{formation['force_closure_quality']:.2f}"]
                     + [_hand_hold(hold[s]) if s in hold else "–" for s in squeezes]
                     + [" / ".join(f"{hold[s]['cpu_real_time_factor']:.2f}" for s in squeezes if s in hold)])
+    grasps = len(data["rows"])
     runs = [hold for entry in data["rows"] for hold in entry["squeeze"].values()]
     held = {s: sum(e["squeeze"][s]["held"] for e in data["rows"] if s in e["squeeze"]) for s in squeezes}
-    factors = sorted(run["cpu_real_time_factor"] for run in runs)
-    converged = sum(e["formation"]["converged"] if "converged" in e["formation"]
-                    else all(f["converged"] for f in e["formation"].values()) for e in data["rows"])
-    summary = (f"{len(data['rows'])} grasps, each run with both squeezes ({len(runs)} runs): the estimator converged "
-               f"in the loop for {converged} of the {len(data['rows'])} grasps; held with the normal squeeze "
-               f"{held['normal']} / {len(data['rows'])}, with the internal squeeze {held['internal']} / "
-               f"{len(data['rows'])}; real-time factor on CPU time {factors[0]:.1f}–{factors[-1]:.1f}×, "
-               f"median {statistics.median(factors):.1f}× "
-               "(`.venv/bin/python analysis/hand_grasp_report.py`, one run each).\n\n")
+    factors = [run["cpu_real_time_factor"] for run in runs]
+    converged = sum(e["formation"]["converged"] for e in data["rows"])
+    summary = (f"{grasps} grasps, each run with both squeezes ({len(runs)} runs): the estimator converged in the "
+               f"loop for {converged} of the {grasps} grasps; held with the normal squeeze {held['normal']} / "
+               f"{grasps}, with the internal squeeze {held['internal']} / {grasps}; real-time factor on CPU "
+               f"time {min(factors):.1f}–{max(factors):.1f}×, median {statistics.median(factors):.1f}× "
+               "(`.venv/bin/python analysis/hand_grasp_report.py`, one run each).")
+    if not all(e["same_formation"] for e in data["rows"]):
+        summary += " ‡: the two runs formed different grasps; the columns up to FC quality are the first's."
     header = ["object", "n", "steps", "ε_S", "M_sys ×10⁴", "angle", "FC quality", "normal squeeze",
               "internal squeeze", "RTF normal / internal"]
-    return summary + markdown_table(header, rows)
+    return summary + "\n\n" + markdown_table(header, rows)
 
 
 def render_claims(data: dict) -> str:
@@ -647,10 +645,13 @@ def main(argv=None) -> int:
     for source in sources:
         run, summarize, _ = SOURCES[source]
         print(f"{source}:", flush=True)
+        started = time.perf_counter()
         summary = summarize(run(args.work, args.jobs, args.resume))
         if source != "claims":
             DATA.mkdir(parents=True, exist_ok=True)
             data_path(source).write_text(dump(summary))
+        print(f"{source}: {time.perf_counter() - started:.0f} s wall (load average {os.getloadavg()[0]:.1f})",
+              flush=True)
     for path in write_all():
         print(f"wrote {path.relative_to(ROOT)}")
     return 0
