@@ -26,7 +26,7 @@ import numpy as np
 from .convex_object import ConvexObject
 from .objects import Circle, ConvexPolygon
 from .scalar import TWO_PI
-from .solids import PRISM_HEIGHT, ConvexPolyhedron, Cylinder, Prism, Sphere
+from .solids import PRISM_HEIGHT, ConvexPolyhedron, Sphere, extruded
 
 # ----------------------------------------------------------------------------
 # The planar catalog (Fig 8).
@@ -43,19 +43,25 @@ def _rectangle(width, height):
     return [(a, -b), (a, b), (-a, b), (-a, -b)]
 
 
+def _polygon(vertices):
+    """A catalog entry's factory of the convex polygon of the vertices ``vertices()`` makes."""
+    return lambda name, display_name: ConvexPolygon(vertices(), name=name, display_name=display_name)
+
+
+#: name -> (display name, factory(name, display name) of the object).
 _CATALOG = {
-    "circle": ("Circle", lambda: Circle(radius=0.04, name="circle", display_name="Circle")),
-    "regular_triangle": ("Triangle", lambda: _regular(3, 0.05, -math.pi / 6)),
-    "irregular_triangle": ("Irregular Triangle", lambda: [(-0.045, -0.03), (0.05, -0.03), (-0.012, 0.05)]),
-    "square": ("Square", lambda: _rectangle(0.08, 0.08)),
-    "rectangle": ("Rectangle", lambda: _rectangle(0.10, 0.06)),
-    "trapezoid": ("Trapezoid", lambda: [(0.05, -0.03), (0.025, 0.03), (-0.025, 0.03), (-0.05, -0.03)]),
-    "regular_pentagon": ("Pentagon", lambda: _regular(5, 0.045, 0.0)),
-    "irregular_pentagon": ("Irregular Pentagon", lambda: [
-        (0.05, -0.005), (0.02, 0.045), (-0.035, 0.04), (-0.05, -0.02), (0.005, -0.05)]),
-    "regular_hexagon": ("Hexagon", lambda: _regular(6, 0.045, 0.0)),
-    "irregular_hexagon": ("Irregular Hexagon", lambda: [
-        (0.055, 0.0), (0.03, 0.04), (-0.02, 0.045), (-0.05, 0.01), (-0.035, -0.035), (0.02, -0.048)]),
+    "circle": ("Circle", lambda name, display_name: Circle(radius=0.04, name=name, display_name=display_name)),
+    "regular_triangle": ("Triangle", _polygon(lambda: _regular(3, 0.05, -math.pi / 6))),
+    "irregular_triangle": ("Irregular Triangle", _polygon(lambda: [(-0.045, -0.03), (0.05, -0.03), (-0.012, 0.05)])),
+    "square": ("Square", _polygon(lambda: _rectangle(0.08, 0.08))),
+    "rectangle": ("Rectangle", _polygon(lambda: _rectangle(0.10, 0.06))),
+    "trapezoid": ("Trapezoid", _polygon(lambda: [(0.05, -0.03), (0.025, 0.03), (-0.025, 0.03), (-0.05, -0.03)])),
+    "regular_pentagon": ("Pentagon", _polygon(lambda: _regular(5, 0.045, 0.0))),
+    "irregular_pentagon": ("Irregular Pentagon", _polygon(lambda: [
+        (0.05, -0.005), (0.02, 0.045), (-0.035, 0.04), (-0.05, -0.02), (0.005, -0.05)])),
+    "regular_hexagon": ("Hexagon", _polygon(lambda: _regular(6, 0.045, 0.0))),
+    "irregular_hexagon": ("Irregular Hexagon", _polygon(lambda: [
+        (0.055, 0.0), (0.03, 0.04), (-0.02, 0.045), (-0.05, 0.01), (-0.035, -0.035), (0.02, -0.048)])),
 }
 
 #: Other accepted spellings of the planar catalog names.
@@ -75,10 +81,7 @@ def catalog_names() -> list[str]:
 
 def _planar_object(key: str):
     display, factory = _CATALOG[key]
-    made = factory()
-    if isinstance(made, ConvexObject):
-        return made
-    return ConvexPolygon(made, name=key, display_name=display)
+    return factory(key, display)
 
 
 def get_object(name: str) -> ConvexObject:
@@ -154,12 +157,7 @@ def get_solid(name: str) -> ConvexObject:
     if key.startswith("prism_"):
         base_key = canonical_name(key[len("prism_"):])  # the planar catalog's aliases too
         if base_key in _CATALOG:
-            base = _planar_object(base_key)
-            if isinstance(base, ConvexPolygon):
-                return Prism(base, PRISM_HEIGHT)
-            return Cylinder(base.radius, PRISM_HEIGHT, name=f"prism_{base.name}",
-                            display_name=f"{base.display_name} prism (cylinder)",
-                            center=(*base.centroid, 0.0))
+            return extruded(_planar_object(base_key), PRISM_HEIGHT)
     raise ValueError(f"unknown object {name!r}; known solids: {', '.join(solid_names())}")
 
 

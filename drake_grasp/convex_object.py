@@ -73,6 +73,23 @@ def display_name_of(name: str, display_name: str | None) -> str:
     return display_name or name.replace("_", " ").title()
 
 
+def curved_face_coordinates(obj, coordinates) -> np.ndarray:
+    """The float ``coordinates`` that locate the tangent facets of a curved object, if given
+    (``ValueError`` naming ``obj`` otherwise)."""
+    if coordinates is None:
+        raise ValueError(f"{obj.name} is curved: its facet perpendicular follows the contact, "
+                         "give the contact coordinates")
+    return np.asarray(coordinates, dtype=float)
+
+
+def checked_face(obj, face) -> int:
+    """``face`` as an int, if it is one of the faces of ``obj`` (``ValueError`` naming it otherwise)."""
+    number = int(face)
+    if number != face or not 0 <= number < obj.num_faces:
+        raise ValueError(f"face must be one of 0..{obj.num_faces - 1} of {obj.name}, got {face!r}")
+    return number
+
+
 # ----------------------------------------------------------------------------
 # The geometry the plant needs.
 
@@ -252,10 +269,50 @@ class ConvexObject(abc.ABC):
         and its perpendicular, chosen on the float values of ``coordinates`` (or on the
         float ``reference``; needed for symbolic coordinates with free variables)."""
 
+    @abc.abstractmethod
+    def face_perpendiculars(self, faces, coordinates=None):
+        """The perpendicular of each face in ``faces`` (§3.1.3, Fig 5): the angles of its outward
+        normal and its distance ``r0`` from the centroid, ``(theta0, r0)`` in the plane and
+        ``(theta0, phi0, r0)`` in space, float arrays of the shape of ``faces`` (ints).
+
+        A curved face's perpendicular is that of its tangent line (plane) at the contact, so
+        ``coordinates`` (float contact coordinates, one per face) are then needed; a flat face's
+        is fixed and ``coordinates`` is ignored.
+        """
+
+    @abc.abstractmethod
+    def facet_normals(self) -> np.ndarray | None:
+        """The outward unit normal of every facet, (num_faces, d + 1) floats, when every facet is
+        flat: the force of a contact (the inward normal) is then one of these ``num_faces``
+        vectors wherever the contact lies on its facet. None when a facet is curved (its normal
+        follows the contact: the circle, the sphere, the side of a cylinder)."""
+
     @property
     @abc.abstractmethod
     def facet_model_is_exact(self) -> bool:
         """Whether the facet model (Eq 25) is the exact wrench (Eq 6) of a contact on its face."""
+
+    # -- vertices and faces (float) -------------------------------------------
+
+    @abc.abstractmethod
+    def vertex_coordinates(self) -> np.ndarray:
+        """The contact coordinates of the object's vertices, (k, d) floats, each vertex once (a
+        configuration of k contacts): the ray from the centroid at each passes through its vertex,
+        and :meth:`face_index` assigns it to a face whose :meth:`face_outline` holds the vertex.
+        (0, d) for an object without vertices (the circle, the sphere, the cylinder). A contact
+        on a vertex is degenerate (the normal jumps there): initial contacts keep away from them."""
+
+    @abc.abstractmethod
+    def face_outline(self, face: int) -> np.ndarray:
+        """The vertices of face ``face`` in order round it, (k, d + 1) points in the object frame:
+        in the plane the face's start and end vertex (counter-clockwise, k = 2), in space its
+        vertex loop, counter-clockwise seen from outside (k >= 3). (0, d + 1) for a face without
+        vertices (a curved face; the round caps of a cylinder). The outlines of all faces are
+        the object's edges (what a figure draws).
+
+        Raises:
+            ValueError: ``face`` is not one of ``range(num_faces)``.
+        """
 
     # -- contact geometry -----------------------------------------------------
 
@@ -338,6 +395,19 @@ class RoundObject(ConvexObject):
         """The inward normals: a round surface has no vertex or edge to round."""
         positive_size("rounding width", width)
         return self.inward_normal(np.asarray(coordinates, dtype=float))
+
+    def facet_normals(self):
+        """None: the one face is curved."""
+        return None
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """No vertex: (0, d)."""
+        return np.zeros((0, self.coordinate_dim))
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """No vertex: (0, d + 1)."""
+        checked_face(self, face)
+        return np.zeros((0, self.coordinate_dim + 1))
 
     def __repr__(self):
         return f"{type(self).__name__}(name={self.name!r}, radius={self.radius})"

@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .convex_object import RoundObject
 from .wrench import contact_wrench, facet_surface_coordinate, facet_wrench
 
 #: Largest element of the net wrench ``sum_i lambda_i w_i`` (weights summing
@@ -313,11 +312,19 @@ class BestResidual:
     theta: np.ndarray
 
 
+def face_angle_range(obj, face: int):
+    """``(start, end)``: the polar angles of a planar face's start and end vertex
+    (:meth:`~drake_grasp.convex_object.ConvexObject.face_outline`), ``end > start`` within 2 pi."""
+    start, end = obj.direction_coordinates(obj.face_outline(face) - obj.centroid)
+    if end <= start:
+        end += 2.0 * math.pi
+    return float(start), float(end)
+
+
 def face_surface_extent(obj, face: int):
-    """``(r_start, r_end)``: the surface coordinates (Fig 5) of a polygon face's end vertices."""
-    start, end = obj.face_angle_range(face)
-    theta0 = obj.face_normal_angles[face]
-    r0 = obj.face_distances[face]
+    """``(r_start, r_end)``: the surface coordinates (Fig 5) of a planar face's end vertices."""
+    start, end = face_angle_range(obj, face)
+    theta0, r0 = (value[0] for value in obj.face_perpendiculars(np.array([face])))
     r_start = facet_surface_coordinate(np.array(start), theta0, r0)[0]
     r_end = facet_surface_coordinate(np.array(end), theta0, r0)[0]
     return float(r_start), float(r_end)
@@ -327,17 +334,21 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
                   tolerance: float = RESIDUAL_TOLERANCE) -> BestResidual:
     """The smallest ``epsilon_S`` any configuration of ``num_contacts`` contacts reaches on ``obj``.
 
-    Polygon: every multiset of faces (contacts are interchangeable) is
-    solved with :func:`best_facet_residual` on the facet model of Eq 25,
-    which is the exact wrench on the face (bounds: the face's vertices).
-    Circle: the normalized contact forces are ``-u_k`` with unit ``u_k`` and
-    no moment, and ``(1/n) sum u_k`` ranges over the unit circle for
-    ``n = 1`` and over the whole unit disk for ``n >= 2``, so
-    ``epsilon* = (| |t_f| - 1 |)^2 + |t_m|^2`` (n = 1) and
+    Flat faces (``facet_model_is_exact``: a polygon): every multiset of
+    faces (contacts are interchangeable) is solved with
+    :func:`best_facet_residual` on the facet model of Eq 25, which is the
+    exact wrench on the face (bounds: the face's vertices,
+    :func:`face_surface_extent`).
+    Continuous rotational symmetry about the centroid
+    (``symmetry.rotation_order == 0``: a disk, the circle): every normal
+    passes through the centroid, so the normalized contact forces are
+    ``-u_k`` with unit ``u_k`` and no moment, and ``(1/n) sum u_k`` ranges
+    over the unit circle for ``n = 1`` and over the whole unit disk for
+    ``n >= 2``, so ``epsilon* = (| |t_f| - 1 |)^2 + |t_m|^2`` (n = 1) and
     ``max(0, |t_f| - 1)^2 + |t_m|^2`` (n >= 2).
 
     Args:
-        obj: a planar object of :mod:`drake_grasp.objects`.
+        obj: a planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
         num_contacts: n >= 1.
         task_wrench: (3,) task bias ``t`` (default zero).
         tolerance: assignments within this of the best are listed as best.
@@ -348,7 +359,7 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
     if obj.coordinate_dim != 1:
         raise ValueError("best_residual enumerates the faces of a planar object")
-    if isinstance(obj, RoundObject):  # the circle: its exact wrench is the first-harmonic model
+    if obj.symmetry.rotation_order == 0:  # a disk: its exact wrench is the first-harmonic model
         force = float(np.hypot(t[0], t[1]))
         gap = abs(force - 1.0) if n == 1 else max(0.0, force - 1.0)
         value = gap * gap + float(t[2] * t[2])
@@ -360,22 +371,22 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     faces_count = obj.num_faces
     L = obj.moment_arm
     extents = [face_surface_extent(obj, j) for j in range(faces_count)]
+    ranges = [face_angle_range(obj, j) for j in range(faces_count)]
     by_assignment = {}
     best_theta = {}
     for faces in itertools.combinations_with_replacement(range(faces_count), n):
         index = np.asarray(faces)
-        theta0 = obj.face_normal_angles[index]
+        theta0, r0 = obj.face_perpendiculars(index)
         c, J = facet_wrench(theta0, np.zeros(n), L)
         lower = np.array([[extents[j][0]] for j in faces])
         upper = np.array([[extents[j][1]] for j in faces])
         solved = best_facet_residual(c, J, lower, upper, t)
         by_assignment[faces] = solved.residual
-        r0 = obj.face_distances[index]
         theta = theta0 + np.arctan(solved.coordinates[:, 0] / r0)  # Eq 27
         # A face's end vertex belongs to the next face: the infimum there is
         # approached from inside the face, so the angle is kept just inside.
-        starts = np.array([obj.face_angle_range(j)[0] for j in faces])
-        ends = np.array([obj.face_angle_range(j)[1] for j in faces])
+        starts = np.array([ranges[j][0] for j in faces])
+        ends = np.array([ranges[j][1] for j in faces])
         offset = np.mod(theta - starts, 2.0 * math.pi)
         best_theta[faces] = starts + np.minimum(offset, ends - starts - 1e-9)
     value = min(by_assignment.values())

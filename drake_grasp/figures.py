@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .solids import ConvexPolyhedron, canonical_coordinates
+from .solids import canonical_coordinates
 from .sufficiency import sufficiency
 from .wrench import exact_wrench
 
@@ -124,13 +124,14 @@ def _surface_grid(obj, samples: int = 48):
 
 
 def plot_solid(ax, obj, color="0.85", alpha=0.25):
-    """Draw the solid's surface (and a polyhedron's edges) on 3-D axes."""
+    """Draw the solid's surface and its edges (the faces' outlines) on 3-D axes."""
     points = _surface_grid(obj)
     ax.plot_surface(points[..., 0], points[..., 1], points[..., 2], color=color, alpha=alpha,
                     linewidth=0, antialiased=False, shade=True)
-    if isinstance(obj, ConvexPolyhedron):
-        for indices in obj.face_vertices:
-            loop = obj.vertices[list(indices) + [indices[0]]]
+    for face in range(obj.num_faces):
+        corners = obj.face_outline(face)
+        if len(corners):
+            loop = np.vstack([corners, corners[:1]])
             ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="0.35", linewidth=0.8)
     extent = np.ptp(points.reshape(-1, 3), axis=0).max() / 2
     center = obj.centroid

@@ -31,6 +31,8 @@ from .convex_object import (
     PlantGeometry,
     RoundObject,
     Symmetry,
+    checked_face,
+    curved_face_coordinates,
     cylinder_geometry,
     display_name_of,
     extruded_polygon_geometry,
@@ -198,6 +200,24 @@ class ConvexPolygon(PlanarObject):
         columns = self._facet_table[:, faces]
         return Facets(faces, columns[0], columns[1], columns[2], columns[3])
 
+    def face_perpendiculars(self, faces, coordinates=None):
+        """``(theta0, r0)`` of the faces: :attr:`face_normal_angles` and :attr:`face_distances`."""
+        faces = np.asarray(faces, dtype=int)
+        return self.face_normal_angles[faces], self.face_distances[faces]
+
+    def facet_normals(self) -> np.ndarray:
+        """The faces' outward unit normals, (m, 2)."""
+        return self._facet_table[2:].T.copy()
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """The vertices' polar angles :attr:`vertex_angles`, (m, 1): vertex ``j`` starts face ``j``."""
+        return self.vertex_angles[:, None].copy()
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """Vertices ``j`` and ``j + 1`` of face ``j``, (2, 2)."""
+        face = checked_face(self, face)
+        return self.vertices[[face, (face + 1) % self.num_faces]]
+
     #: On its face a contact's wrench is the facet model (Eq 25) exactly.
     facet_model_is_exact = True
 
@@ -260,14 +280,6 @@ class ConvexPolygon(PlanarObject):
         """The polygon extruded along z by ``height`` (m), a convex mesh."""
         return extruded_polygon_geometry(self.vertices, self._extrusion_height(height))
 
-    def face_angle_range(self, face: int):
-        """``(start, end)`` polar angles of the face (end > start, within 2 pi)."""
-        start = self.vertex_angles[face]
-        end = self.vertex_angles[(face + 1) % self.num_faces]
-        if end <= start:
-            end += TWO_PI
-        return float(start), float(end)
-
     def outline(self, samples: int = 256) -> np.ndarray:
         return np.vstack([self.vertices, self.vertices[:1]])
 
@@ -307,13 +319,18 @@ class Circle(RoundObject, PlanarObject):
     def face_index(self, theta) -> np.ndarray:
         return np.zeros(np.shape(theta), dtype=int)
 
+    def face_perpendiculars(self, faces, coordinates=None):
+        """The tangent line at the contact ``theta`` (float, needed): ``(theta, radius)``."""
+        theta0 = curved_face_coordinates(self, coordinates)
+        return theta0, np.full(theta0.shape, self.radius)
+
     def _facets(self, faces, choice) -> Facets:
         """The tangent line at the contact: perpendicular along the contact's radius.
 
         ``choice`` are float angles (the facet is a discrete choice).
         """
-        theta0 = np.asarray(choice, dtype=float)
-        return Facets(faces, theta0, np.full(theta0.shape, self.radius), np.cos(theta0), np.sin(theta0))
+        theta0, r0 = self.face_perpendiculars(faces, choice)
+        return Facets(faces, theta0, r0, np.cos(theta0), np.sin(theta0))
 
     def outline(self, samples: int = 256) -> np.ndarray:
         t = np.linspace(0.0, TWO_PI, samples)

@@ -33,7 +33,6 @@ of a prism is the planar ``theta``.
 
 from __future__ import annotations
 
-import abc
 import math
 from typing import NamedTuple
 
@@ -44,7 +43,9 @@ from .convex_object import (
     PlantGeometry,
     RoundObject,
     Symmetry,
+    checked_face,
     convex_mesh_geometry,
+    curved_face_coordinates,
     cylinder_geometry,
     display_name_of,
     extruded_polygon_geometry,
@@ -52,7 +53,7 @@ from .convex_object import (
     positive_size,
     sphere_geometry,
 )
-from .objects import ConvexPolygon, parse_points
+from .objects import Circle, ConvexPolygon, parse_points
 from .polytope import merged_facets, nearest_on_polytope, polyhedron_symmetry, validated_hull, volume_and_centroid
 from .scalar import TWO_PI, float_values, stack_last
 from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
@@ -117,10 +118,6 @@ class SpatialObject(ConvexObject):
         return np.stack([theta, phi], axis=-1)
 
     # -- facets -------------------------------------------------------------
-
-    @abc.abstractmethod
-    def face_perpendiculars(self, faces, psi_values):
-        """``(theta0, phi0, r0)`` of the facets (float ``psi_values`` locate tangent planes)."""
 
     def _choice(self, psi, reference):
         psi = np.asarray(psi)
@@ -193,9 +190,9 @@ class Sphere(RoundObject, SpatialObject):
     def face_index(self, psi_values) -> np.ndarray:
         return np.zeros(np.shape(psi_values)[:-1], dtype=int)
 
-    def face_perpendiculars(self, faces, psi_values):
+    def face_perpendiculars(self, faces, psi_values=None):
         """The tangent plane at the contact: its perpendicular is the contact's radius."""
-        psi_values = np.asarray(psi_values, dtype=float)
+        psi_values = curved_face_coordinates(self, psi_values)
         return psi_values[..., 0], psi_values[..., 1], np.full(psi_values.shape[:-1], self.radius)
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
@@ -242,8 +239,8 @@ class Cylinder(SpatialObject):
         side = np.abs(s) <= self._slope * np.abs(c)
         return np.where(side, 0, np.where(s < 0, 1, 2))
 
-    def face_perpendiculars(self, faces, psi_values):
-        psi_values = np.asarray(psi_values, dtype=float)
+    def face_perpendiculars(self, faces, psi_values=None):
+        psi_values = curved_face_coordinates(self, psi_values)
         faces = np.asarray(faces)
         theta = psi_values[..., 0]
         # A side contact with cos(phi) < 0 lies at azimuth theta + pi.
@@ -255,6 +252,19 @@ class Cylinder(SpatialObject):
 
     #: On the curved side the facet (tangent-plane) model is not the exact wrench.
     facet_model_is_exact = False
+
+    def facet_normals(self):
+        """None: the side is curved."""
+        return None
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """No vertex (the rims are circles): (0, 2)."""
+        return np.zeros((0, 2))
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """No vertex on the side or the round caps: (0, 3)."""
+        checked_face(self, face)
+        return np.zeros((0, 3))
 
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """Side contacts: the closed form of the class docstring; caps: Eq 25."""
@@ -414,6 +424,18 @@ class ConvexPolyhedron(SpatialObject):
         """The facet model (Eq 25) of each contact's facet: the exact wrench (Eq 6) of a polyhedron."""
         return facet_model_wrench(self, psi, reference)
 
+    def facet_normals(self) -> np.ndarray:
+        """The facets' outward unit normals :attr:`face_normals`, (num_faces, 3)."""
+        return self.face_normals.copy()
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """``(theta, phi)`` of the rays from the volume centroid through the vertices, (k, 2)."""
+        return self.direction_coordinates(self.vertices - self.centroid)
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """The vertex loop of facet ``face`` (:attr:`face_vertices`), (k, 3)."""
+        return self.vertices[list(self.face_vertices[checked_face(self, face)])]
+
     def _polytope(self):
         """``(vertices, outward normals, plane offsets, facet vertex loops)`` in the object frame."""
         offsets = self.face_distances + self.face_normals @ self.centroid
@@ -540,6 +562,18 @@ class Prism(ConvexPolyhedron):
 
 # ----------------------------------------------------------------------------
 # Helpers.
+
+
+def extruded(planar_object, height: float = PRISM_HEIGHT) -> SpatialObject:
+    """The solid a planar object makes extruded along z over ``[-height/2, height/2]``, named
+    ``prism_<name>``: the :class:`Prism` of a polygon, the :class:`Cylinder` of a circle."""
+    if isinstance(planar_object, ConvexPolygon):
+        return Prism(planar_object, height)
+    if isinstance(planar_object, Circle):
+        return Cylinder(planar_object.radius, height, name=f"prism_{planar_object.name}",
+                        display_name=f"{planar_object.display_name} prism (cylinder)",
+                        center=(*planar_object.centroid, 0.0))
+    raise ValueError(f"no solid is known for {planar_object.name} extruded (a polygon or a circle)")
 
 
 def _no_height(solid, height):

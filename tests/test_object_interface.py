@@ -10,7 +10,7 @@ from drake_grasp.catalog import catalog, get_object, get_solid, solids_catalog
 from drake_grasp.convex_object import ConvexObject, PlantGeometry
 from drake_grasp.objects import ConvexPolygon
 from drake_grasp.solids import ConvexPolyhedron
-from drake_grasp.wrench import exact_wrench, facet_model_wrench
+from drake_grasp.wrench import contact_direction, exact_wrench, facet_model_wrench
 
 EVERY_OBJECT = [obj.name for obj in catalog() + solids_catalog()]
 POLYHEDRA = ["cube", "box", "regular_tetrahedron", "octahedron", "prism_triangle", "prism_irregular_pentagon"]
@@ -58,21 +58,160 @@ def test_exact_wrench_is_the_objects_own_and_the_facet_model_where_that_is_exact
 
 
 # ----------------------------------------------------------------------------
+# Vertices, faces, facet normals and perpendiculars.
+
+
+def _outlines(obj):
+    return [obj.face_outline(j) for j in range(obj.num_faces)]
+
+
+@pytest.mark.parametrize("name", EVERY_OBJECT)
+def test_vertex_coordinates_name_the_vertices_of_the_face_outlines(name):
+    obj = get_object(name)
+    d = obj.coordinate_dim
+    coordinates = obj.vertex_coordinates()
+    assert coordinates.ndim == 2 and coordinates.shape[1] == d and coordinates.dtype == float
+    outlines = _outlines(obj)
+    assert all(outline.ndim == 2 and outline.shape[1] == d + 1 for outline in outlines)
+    corners = np.unique(np.round(np.concatenate(outlines), 12), axis=0)
+    points = obj.contact_point(obj.coordinates(coordinates))
+    assert points.shape == (len(coordinates), d + 1)
+    # The ray at each vertex coordinate passes through a vertex, each vertex once.
+    assert len(corners) == len(points)
+    np.testing.assert_allclose(np.unique(np.round(points, 12), axis=0), corners, atol=1e-12)
+    # A vertex belongs to the face it is assigned to (that face's outline holds it).
+    faces = obj.contact_faces(coordinates[:, None, :])[:, 0]
+    for point, face in zip(points, faces):
+        assert np.min(np.linalg.norm(outlines[face] - point, axis=1)) < 1e-12
+    for face in (-1, obj.num_faces, 0.5):
+        with pytest.raises(ValueError, match="face must be one of"):
+            obj.face_outline(face)
+
+
+@pytest.mark.parametrize("name", EVERY_OBJECT)
+def test_face_outlines_lie_on_their_facets_wound_counter_clockwise_and_close_the_surface(name):
+    from scipy.spatial import ConvexHull
+
+    obj = get_object(name)
+    outlines = _outlines(obj)
+    if obj.facet_normals() is None:  # curved: no outline has a vertex
+        assert all(len(outline) == 0 for outline in outlines)
+        return
+    normals = obj.facet_normals()
+    r0 = obj.face_perpendiculars(np.arange(obj.num_faces))[-1]
+    d = obj.coordinate_dim
+    edges = []
+    for face, outline in enumerate(outlines):
+        assert len(outline) == 2 if d == 1 else len(outline) >= 3
+        # On the facet's plane (line), at its distance r0 from the centroid.
+        np.testing.assert_allclose((outline - obj.centroid) @ normals[face], r0[face], atol=1e-12)
+        if d == 1:  # counter-clockwise: the outward normal is the edge turned clockwise
+            edge = outline[1] - outline[0]
+            assert np.dot([edge[1], -edge[0]], normals[face]) > 0
+            edges.append((tuple(outline[0]), tuple(outline[1])))
+        else:  # counter-clockwise seen from outside: Newell's normal points outwards
+            newell = np.sum(np.cross(outline, np.roll(outline, -1, axis=0)), axis=0)
+            assert np.dot(newell, normals[face]) > 0
+            edges += [(tuple(a), tuple(b)) for a, b in zip(outline, np.roll(outline, -1, axis=0))]
+    edges = [tuple(np.round(np.concatenate(edge), 12)) for edge in edges]
+    if d == 1:  # each face ends where the next starts
+        for face in range(obj.num_faces):
+            np.testing.assert_array_equal(outlines[face][1], outlines[(face + 1) % obj.num_faces][0])
+        length = sum(np.linalg.norm(outline[1] - outline[0]) for outline in outlines)
+    else:  # closed: every edge once in each direction
+        reverse = [edge[3:] + edge[:3] for edge in edges]
+        assert len(set(edges)) == len(edges) and set(reverse) == set(edges)
+        length = sum(0.5 * np.linalg.norm(np.sum(np.cross(o, np.roll(o, -1, axis=0)), axis=0)) for o in outlines)
+    # The faces cover the boundary: perimeter (plane) or surface area (space) of the convex hull.
+    assert length == pytest.approx(ConvexHull(np.concatenate(outlines)).area, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", EVERY_OBJECT)
+def test_facet_normals_are_the_forces_of_contacts_on_flat_facets(name, rng):
+    obj = get_object(name)
+    normals = obj.facet_normals()
+    assert (normals is None) == (not obj.facet_model_is_exact)
+    psi = obj.random_coordinates(rng, (50, 3))
+    if normals is not None:
+        assert normals.shape == (obj.num_faces, obj.coordinate_dim + 1)
+        np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-14)
+        np.testing.assert_allclose(obj.inward_normal(obj.coordinates(psi)), -normals[obj.contact_faces(psi)],
+                                   atol=1e-12)
+        normals[:] = 0.0  # a copy: the object's own are untouched
+        assert np.all(np.linalg.norm(obj.facet_normals(), axis=1) > 0.5)
+    else:  # a curved facet: the contact forces are not a finite set
+        forces = np.unique(np.round(obj.inward_normal(obj.coordinates(psi)).reshape(-1, obj.coordinate_dim + 1), 9),
+                           axis=0)
+        assert len(forces) > 2 * obj.num_faces
+
+
+@pytest.mark.parametrize("name", EVERY_OBJECT)
+def test_face_perpendiculars_are_those_of_the_facets_of_the_contacts(name, rng):
+    obj = get_object(name)
+    psi = obj.random_coordinates(rng, (40, 3))
+    coordinates = obj.coordinates(psi)
+    facets = obj.facets(coordinates)
+    perpendiculars = obj.face_perpendiculars(facets.index, coordinates)
+    fields = ("theta0", "r0") if obj.coordinate_dim == 1 else ("theta0", "phi0", "r0")
+    assert len(perpendiculars) == len(fields)
+    for field, value in zip(fields, perpendiculars):
+        np.testing.assert_array_equal(value, getattr(facets, field))
+    if obj.facet_normals() is None:
+        with pytest.raises(ValueError, match="is curved"):
+            obj.face_perpendiculars(np.zeros(3, dtype=int))
+    else:  # fixed: the angles are those of the facet normals
+        angles = obj.face_perpendiculars(np.arange(obj.num_faces))[:-1]
+        directions = ([np.cos(angles[0]), np.sin(angles[0])] if obj.coordinate_dim == 1
+                      else contact_direction(*angles))
+        np.testing.assert_allclose(np.stack(directions, axis=-1), obj.facet_normals(), atol=1e-12)
+
+
+# ----------------------------------------------------------------------------
 # Nearest surface point.
 
 
 @pytest.mark.parametrize("name", [obj.name for obj in catalog()])
-def test_planar_nearest_surface_point_agrees_with_the_hands_projection(name, rng):
-    from drake_grasp.hand.contact_geometry import project_on_boundary
-
+def test_planar_nearest_surface_point_is_the_nearest_of_a_dense_boundary_sample(name, rng):
     obj = get_object(name)
+    sample = obj.contact_point(np.linspace(0.0, 2 * math.pi, 20_000, endpoint=False))
+    spacing = 2 * np.max(np.linalg.norm(np.diff(sample, axis=0), axis=1))
     points = obj.centroid + rng.uniform(-0.08, 0.08, (200, 2))
+    points[:50] = obj.centroid + 0.3 * (points[:50] - obj.centroid)  # inside as well
     closest, theta = obj.nearest_surface_point(points)
-    expected_closest, expected_theta = project_on_boundary(obj, points)
-    np.testing.assert_array_equal(closest, expected_closest)
-    np.testing.assert_array_equal(theta, expected_theta)
-    # The coordinate names the point: the ray at theta meets the boundary there.
+    assert closest.shape == points.shape and theta.shape == (200,)
+    # The coordinate names the point: the ray at theta meets the boundary there ...
     np.testing.assert_allclose(obj.contact_point(theta), closest, atol=1e-12)
+    # ... and no sampled boundary point is nearer (up to the sample's spacing).
+    distance = np.linalg.norm(points - closest, axis=1)
+    brute = np.array([np.min(np.linalg.norm(sample - p, axis=1)) for p in points])
+    assert np.all(distance <= brute + 1e-12)
+    assert np.all(brute - distance <= spacing)
+
+
+def test_planar_nearest_surface_point_off_a_face_off_a_vertex_and_on_the_boundary():
+    square = get_object("square")
+    vertices = np.asarray(square.vertices)
+    half = np.max(np.abs(vertices[:, 0] - square.centroid[0]))
+    c = np.asarray(square.centroid)
+    points = np.array([c + [half + 0.01, 0.002], c + [0.003, -half - 0.02], c + [half + 0.01, half + 0.01]])
+    closest, theta = square.nearest_surface_point(points)
+    np.testing.assert_allclose(closest[0], c + [half, 0.002], atol=1e-12)
+    np.testing.assert_allclose(closest[1], c + [0.003, -half], atol=1e-12)
+    np.testing.assert_allclose(closest[2], c + [half, half], atol=1e-12)
+    assert theta[0] == pytest.approx(math.atan2(0.002, half))
+    # A point on the boundary projects onto itself with its own coordinate.
+    on_boundary = square.contact_point(np.array([0.7]))
+    closest, theta = square.nearest_surface_point(on_boundary)
+    np.testing.assert_allclose(closest, on_boundary, atol=1e-12)
+    assert theta[0] == pytest.approx(0.7)
+    circle = get_object("circle")
+    closest, theta = circle.nearest_surface_point(np.array([[0.0, 2 * circle.radius]]) + circle.centroid)
+    assert theta[0] == pytest.approx(math.pi / 2)
+    np.testing.assert_allclose(closest[0], circle.centroid + [0.0, circle.radius], atol=1e-15)
+    # From the centre itself: along +x.
+    closest, theta = circle.nearest_surface_point(circle.centroid)
+    np.testing.assert_allclose(closest, circle.centroid + [circle.radius, 0.0], atol=1e-15)
+    assert theta == 0.0
 
 
 @pytest.mark.parametrize("name", POLYHEDRA + ["sphere", "prism_circle"])
@@ -112,13 +251,35 @@ def test_spatial_nearest_surface_point_of_surface_points_and_of_points_off_a_fac
 
 
 @pytest.mark.parametrize("name", [obj.name for obj in catalog()])
-def test_planar_rounded_normals_agree_with_the_hands(name):
-    from drake_grasp.hand.contact_geometry import VERTEX_ROUNDING, rounded_normals
-
+@pytest.mark.parametrize("width", [0.015, 0.004])
+def test_planar_rounded_normals_turn_continuously_round_the_vertices(name, width):
     obj = get_object(name)
-    theta = np.linspace(0.0, 2 * math.pi, 721)
-    np.testing.assert_array_equal(obj.rounded_normals(theta, VERTEX_ROUNDING),
-                                  rounded_normals(obj, theta, VERTEX_ROUNDING))
+    theta = np.linspace(0.0, 2 * math.pi, 20_001)
+    normals = obj.rounded_normals(theta, width)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0, atol=1e-12)
+    points = obj.contact_point(theta)
+    # Continuous: the C1 ramp turns the normal at most 3/4 of the corner's turn (< pi) per width
+    # of boundary (across a vertex the boundary runs through the vertex, not along the chord).
+    moved = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+    faces = obj.contact_faces(obj.configuration(theta))
+    for k in np.flatnonzero(faces[1:] != faces[:-1]):
+        vertex = obj.face_outline(faces[k])[1]
+        moved[k] = np.linalg.norm(points[k] - vertex) + np.linalg.norm(points[k + 1] - vertex)
+    turned = np.linalg.norm(np.diff(normals, axis=0), axis=-1)
+    assert np.all(turned <= 0.75 * math.pi / width * moved + 1e-9)
+    # Farther than width from every vertex: the face's inward normal.
+    corners = obj.contact_point(obj.coordinates(obj.vertex_coordinates()))
+    gaps = np.linalg.norm(points[:, None, :] - corners[None], axis=-1)
+    far = np.min(gaps, axis=1, initial=np.inf) >= width
+    np.testing.assert_allclose(normals[far], obj.inward_normal(theta)[far], atol=1e-12)
+    assert np.all(far) == (len(corners) == 0)  # only the circle has no vertex
+    if len(corners):
+        # On a vertex: the bisector of the normals of the faces before and after it.
+        on_vertex = obj.rounded_normals(obj.coordinates(obj.vertex_coordinates()), width)
+        outward = obj.facet_normals()
+        bisector = -(outward + np.roll(outward, 1, axis=0))  # vertex j: faces j - 1 and j
+        bisector /= np.linalg.norm(bisector, axis=1, keepdims=True)
+        np.testing.assert_allclose(on_vertex, bisector, atol=1e-12)
 
 
 def _paths_across_edges(solid, rng, count=12, samples=400):
@@ -173,33 +334,6 @@ def test_rounding_wider_than_the_solid_is_refused():
 # Geometry for the plant.
 
 
-@pytest.mark.parametrize("name", [obj.name for obj in catalog()])
-def test_planar_plant_geometry_is_the_hands_prism(name):
-    from drake_grasp.hand.models import prism_inertia, prism_obj
-    from drake_grasp.hand.parameters import default_parameters
-
-    parameters = default_parameters()
-    obj = get_object(name)
-    geometry = obj.plant_geometry(parameters.prism.height)
-    mass, com, inertia = prism_inertia(obj, parameters)
-    density = parameters.prism.density
-    assert geometry.volume * density == pytest.approx(mass, rel=1e-12)
-    np.testing.assert_allclose(geometry.centroid, com, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(geometry.unit_inertia * density, inertia, rtol=1e-12, atol=1e-18)
-    if isinstance(obj, ConvexPolygon):
-        assert geometry.kind == "extruded_polygon"
-        # The same mesh the hand's OBJ writer makes (1-based indices there).
-        lines = prism_obj(obj.vertices, parameters.prism.height).splitlines()
-        faces = [tuple(int(v) - 1 for v in line.split()[1:]) for line in lines if line.startswith("f ")]
-        vertices = [[float(v) for v in line.split()[1:]] for line in lines if line.startswith("v ")]
-        assert faces == list(geometry.faces)
-        np.testing.assert_allclose(vertices, geometry.vertices, atol=1e-9)
-    else:
-        assert geometry.kind == "cylinder" and geometry.radius == obj.radius
-    with pytest.raises(ValueError, match="give its height"):
-        obj.plant_geometry()
-
-
 def _drake_unit_inertia(geometry: PlantGeometry):
     """Volume, centroid and unit-density inertia about the centroid from Drake's CalcSpatialInertia."""
     from pydrake.geometry import Cylinder, Sphere, SurfaceTriangle, TriangleSurfaceMesh
@@ -236,6 +370,30 @@ def test_solid_plant_geometry_agrees_with_drakes_mass_properties(name):
         solid.plant_geometry(0.04)
 
 
+@pytest.mark.parametrize("name", [obj.name for obj in catalog()])
+def test_planar_plant_geometry_is_the_extrusion_with_drakes_mass_properties(name):
+    obj = get_object(name)
+    height = 0.04
+    geometry = obj.plant_geometry(height)
+    volume, centroid, inertia = _drake_unit_inertia(geometry)
+    assert geometry.volume == pytest.approx(volume, rel=1e-12)
+    assert geometry.volume == pytest.approx(obj.area * height, rel=1e-12)
+    np.testing.assert_allclose(geometry.centroid, centroid, atol=1e-15)
+    np.testing.assert_allclose(geometry.centroid, [*obj.centroid, 0.0], atol=1e-15)
+    np.testing.assert_allclose(geometry.unit_inertia, inertia, rtol=1e-12, atol=1e-20)
+    assert geometry.height == height
+    if geometry.kind == "extruded_polygon":
+        # The polygon's vertices at z = -height/2, then at +height/2 (the vertices of the faces' outlines).
+        outline = np.array([obj.face_outline(j)[0] for j in range(obj.num_faces)])
+        np.testing.assert_array_equal(geometry.vertices[:, :2], np.vstack([outline, outline]))
+        np.testing.assert_array_equal(geometry.vertices[:, 2], np.repeat([-height / 2, height / 2], obj.num_faces))
+        assert len(geometry.faces) == obj.num_faces + 2
+    else:
+        assert geometry.kind == "cylinder" and geometry.radius == obj.radius
+    with pytest.raises(ValueError, match="give its height"):
+        obj.plant_geometry()
+
+
 def test_a_prisms_convex_mesh_equals_its_extruded_polygon():
     prism = get_solid("prism_irregular_hexagon")
     as_mesh = ConvexPolyhedron(prism.vertices).plant_geometry()
@@ -243,3 +401,13 @@ def test_a_prisms_convex_mesh_equals_its_extruded_polygon():
     assert as_mesh.volume == pytest.approx(extruded.volume, rel=1e-12)
     np.testing.assert_allclose(as_mesh.centroid, extruded.centroid, atol=1e-15)
     np.testing.assert_allclose(as_mesh.unit_inertia, extruded.unit_inertia, rtol=1e-12, atol=1e-20)
+
+
+def test_only_a_polygon_or_a_circle_extrudes_into_a_catalog_prism():
+    from drake_grasp.solids import Cylinder, Prism, extruded
+
+    assert type(extruded(get_object("square"), 0.03)) is Prism
+    cylinder = extruded(get_object("circle"), 0.03)
+    assert type(cylinder) is Cylinder and cylinder.height == 0.03 and cylinder.name == "prism_circle"
+    with pytest.raises(ValueError, match="no solid is known for cube extruded"):
+        extruded(get_solid("cube"))

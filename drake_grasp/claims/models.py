@@ -181,11 +181,11 @@ def exact_metric(obj, theta, t, reference=None):
 
 def interior_angles(obj, rng, count: int, margin: float = 0.05) -> np.ndarray:
     """Random contact angles at least ``margin`` rad from every vertex (smooth there)."""
-    vertex_angles = getattr(obj, "vertex_angles", None)
+    vertex_angles = obj.coordinates(obj.vertex_coordinates())
     out = []
     while len(out) < count:
         theta = rng.uniform(0.0, 2.0 * math.pi)
-        if vertex_angles is not None:
+        if len(vertex_angles):
             gaps = np.angle(np.exp(1j * (theta - vertex_angles)))
             if np.min(np.abs(gaps)) < margin:
                 continue

@@ -141,7 +141,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
             clock = time.perf_counter()
             outcome = run_baseline(obj, theta0, method, config.estimator)
             timings[method] = time.perf_counter() - clock
-            types = canonical_grasp_types(obj, obj.face_index(outcome.theta_final))
+            types = canonical_grasp_types(obj, obj.contact_faces(obj.configuration(outcome.theta_final)))
             for index in range(config.trials):
                 record = {
                     "object": obj.name,

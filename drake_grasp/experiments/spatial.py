@@ -46,7 +46,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..catalog import get_solid, solid_names
-from ..solids import ConvexPolyhedron, canonical_coordinates
+from ..solids import canonical_coordinates
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 from .baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
 from .batch import BatchExperimentConfig, chunk_record, estimate_variants, initial_contact_configurations, run_chunks
@@ -95,16 +95,17 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
     With ``t = 0`` the force rows of the residual (Eq 10) are ``(1/n) sum_i n_i`` (outward
     normals), whatever the contacts' positions on their facets, and the moment rows only add
     to ``epsilon_S``: ``min |(1/n) sum n_i|^2`` over the multisets of facets is a lower bound
-    of the best residual. Curved solids (sphere, cylinder side) have opposite normals: 0.
+    of the best residual. A curved facet (sphere, cylinder side: no
+    :meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`) has opposite normals: 0.
 
     Returns:
         ``(bound, multisets)``; ``multisets`` is empty for curved solids.
     """
     if num_contacts < 1:
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
-    if not isinstance(obj, ConvexPolyhedron):
+    normals = obj.facet_normals()
+    if normals is None:
         return (0.0 if num_contacts >= 2 else 1.0), []
-    normals = obj.face_normals
     best, reached = math.inf, []
     for multiset in itertools.combinations_with_replacement(range(obj.num_faces), num_contacts):
         value = float(np.sum(normals[list(multiset)].mean(axis=0) ** 2))
@@ -186,7 +187,7 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
         outcome = exact_metric_descent(obj, psi0, config.descent_gain, config.estimator.tolerance,
                                        config.estimator.max_steps, config.estimator.task_wrench_for(obj))
         timings["exact_descent"] = time.perf_counter() - clock
-        faces = obj.face_index(outcome.psi_final)
+        faces = obj.contact_faces(outcome.psi_final)
         types = canonical_grasp_types(obj, faces)
         for index in range(config.trials):
             record = _trial_record(obj, num_contacts, index, psi0[index], outcome.psi_final[index],
