@@ -10,8 +10,8 @@ from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
 from drake_grasp.estimator import EstimatorParameters
 from drake_grasp.hand.contact_geometry import (
-    INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, fingertip_centres, friction_use, grasp_line_angles,
-    initial_contact_angles, project_on_boundary, rounded_normals, squeeze_displacements)
+    INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use, grasp_line_angles,
+    initial_contact_angles, squeeze_displacements)
 from drake_grasp.hand.grasp import run_grasp
 from drake_grasp.hand.grasp_diagram import build_grasp_diagram, desired_state_selector, set_initial_state
 from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters
@@ -19,27 +19,6 @@ from drake_grasp.hand.systems import PerturbationSchedule
 from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
-
-
-def test_projection_on_the_boundary():
-    square = get_object("square")
-    vertices = np.asarray(square.vertices)
-    half = np.max(np.abs(vertices[:, 0] - square.centroid[0]))
-    c = np.asarray(square.centroid)
-    points = np.array([c + [half + 0.01, 0.002], c + [0.003, -half - 0.02], c + [half + 0.01, half + 0.01]])
-    closest, theta = project_on_boundary(square, points)
-    np.testing.assert_allclose(closest[0], c + [half, 0.002], atol=1e-12)
-    np.testing.assert_allclose(closest[1], c + [0.003, -half], atol=1e-12)
-    np.testing.assert_allclose(closest[2], c + [half, half], atol=1e-12)
-    assert theta[0] == pytest.approx(math.atan2(0.002, half))
-    # A point on the boundary projects onto itself with its own coordinate.
-    on_boundary = square.contact_point(np.array([0.7]))
-    closest, theta = project_on_boundary(square, on_boundary)
-    np.testing.assert_allclose(closest, on_boundary, atol=1e-12)
-    assert theta[0] == pytest.approx(0.7)
-    circle = get_object("circle")
-    _, theta = project_on_boundary(circle, np.array([[0.0, 2 * circle.radius]]) + circle.centroid)
-    assert theta[0] == pytest.approx(math.pi / 2)
 
 
 @pytest.mark.parametrize("fingers", [3, 4])
@@ -136,7 +115,7 @@ def test_fingertip_centres_touch_the_surface():
     points, normals = pentagon.contact_point(theta), pentagon.inward_normal(theta)
     np.testing.assert_allclose(centres, points - (radii + 0.004)[:, None] * normals)
     # The centre projects back onto its contact point and coordinate.
-    closest, measured = project_on_boundary(pentagon, centres)
+    closest, measured = pentagon.nearest_surface_point(centres)
     np.testing.assert_allclose(closest, points, atol=1e-12)
     np.testing.assert_allclose(measured, np.angle(np.exp(1j * theta)), atol=1e-12)
     squeezed = fingertip_centres(pentagon, theta, radii, 0.0, 0.008, "internal")
@@ -155,16 +134,18 @@ def test_fingertip_targets_go_round_the_corners(name):
     theta = np.arange(0.0, 2 * math.pi + 0.05, 0.05)
     centres = fingertip_centres(planar_object, theta, radius, 0.004)
     path = np.concatenate([np.linspace(a, b, 40) for a, b in zip(centres[:-1], centres[1:])])
-    closest, _ = project_on_boundary(planar_object, path)
+    closest, _ = planar_object.nearest_surface_point(path)
     assert np.min(np.linalg.norm(path - closest, axis=1)) > radius
     # Away from the vertices the targets sit on the faces' normals.
-    normals = rounded_normals(planar_object, theta)
+    normals = planar_object.rounded_normals(theta, VERTEX_ROUNDING)
     np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
-    if hasattr(planar_object, "vertices"):
-        points = planar_object.contact_point(theta)
-        far = np.min(np.linalg.norm(points[:, None, :] - planar_object.vertices[None], axis=-1), axis=1) > 0.0151
-        np.testing.assert_allclose(normals[far], planar_object.inward_normal(theta)[far], atol=1e-12)
-        assert not np.all(far)
+    np.testing.assert_allclose(centres, planar_object.contact_point(theta) - (radius + 0.004) * normals, atol=1e-15)
+    vertices = planar_object.contact_point(planar_object.coordinates(planar_object.vertex_coordinates()))
+    points = planar_object.contact_point(theta)
+    gaps = np.linalg.norm(points[:, None, :] - vertices[None], axis=-1)
+    far = np.min(gaps, axis=1, initial=np.inf) > 0.0151
+    np.testing.assert_allclose(normals[far], planar_object.inward_normal(theta)[far], atol=1e-12)
+    assert np.all(far) == (len(vertices) == 0)  # the circle has no vertex
 
 
 def test_grasp_line_angles_and_friction_use():

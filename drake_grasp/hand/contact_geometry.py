@@ -2,23 +2,20 @@
 the fingertips go for them and what the plant's fingertips say about them.
 
 The contact coordinate of a planar object is the polar angle of the contact
-point about the area centroid (docs/design.md). Here, on a
-:mod:`drake_grasp.objects` polygon or circle:
+point about the area centroid (docs/design.md). Here, on a planar object,
+through the object interface only
+(:class:`~drake_grasp.convex_object.ConvexObject`: its vertices' coordinates,
+contact points and normals, rounded normals; the contact a fingertip has is
+the object's ``nearest_surface_point``):
 
 - :func:`initial_contact_angles`: the initial contacts, none on a vertex;
-- :func:`project_on_boundary`: the closest boundary point of a point in the
-  object's plane and its coordinate (the contact a fingertip has);
-- :func:`rounded_normals`: inward normals that turn round the vertices;
 - :func:`fingertip_centres`: the fingertip sphere's centre for a contact,
-  off the surface by a clearance, or squeezed
-  (:func:`squeeze_displacements`);
+  off the surface by a clearance along the normals rounded over
+  :data:`VERTEX_ROUNDING`, or squeezed (:func:`squeeze_displacements`);
 - :func:`grasp_line_angles` and :func:`friction_use`: the friction numbers
   that decide whether a squeeze holds.
 
-Pure numpy (float): no pydrake. Whether the object is a polygon (its
-``vertices``) or a circle (its ``radius``) is told in three small functions
-only: ``_vertex_angles``, :func:`project_on_boundary` and
-:func:`rounded_normals`.
+Pure numpy (float): no pydrake.
 """
 
 from __future__ import annotations
@@ -39,8 +36,6 @@ __all__ = [
     "friction_use",
     "grasp_line_angles",
     "initial_contact_angles",
-    "project_on_boundary",
-    "rounded_normals",
     "squeeze_displacements",
     "tip_radii",
 ]
@@ -76,21 +71,15 @@ VERTEX_CLEARANCE = 0.15
 SQUEEZE_DIRECTIONS = ("normal", "internal")
 
 #: m: over this distance on either side of a vertex the fingertip targets
-#: turn round the corner (:func:`rounded_normals`).
+#: turn round the corner (:func:`fingertip_centres`).
 VERTEX_ROUNDING = 0.015
-
-
-def _vertex_angles(planar_object):
-    """The vertices' contact coordinates (polar angles about the area
-    centroid, rad) of a polygon; None for a circle (no vertex)."""
-    return getattr(planar_object, "vertex_angles", None)
 
 
 def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearance: float = VERTEX_CLEARANCE):
     """Initial contact angles for the grasp in the loop, none on a vertex.
 
     Args:
-        planar_object: a :mod:`drake_grasp.objects` polygon or circle.
+        planar_object: a planar :class:`~drake_grasp.convex_object.ConvexObject`.
         num_contacts: 2, 3 or 4.
         theta: (n,) nominal angles, rad (default :data:`INITIAL_CONTACT_ANGLES`).
         clearance: rad, see :data:`VERTEX_CLEARANCE`.
@@ -100,107 +89,15 @@ def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearan
         vertex moved to ``vertex + clearance``.
     """
     theta = np.array(INITIAL_CONTACT_ANGLES[num_contacts] if theta is None else theta, dtype=float)
-    vertices = _vertex_angles(planar_object)
-    if vertices is None:
+    vertices = planar_object.coordinates(planar_object.vertex_coordinates())
+    if len(vertices) == 0:  # no vertex (a circle)
         return theta
     for k in range(len(theta)):
-        gap = np.angle(np.exp(1j * (theta[k] - np.asarray(vertices, float))))
+        gap = np.angle(np.exp(1j * (theta[k] - vertices)))
         nearest = int(np.argmin(np.abs(gap)))
         if abs(gap[nearest]) < clearance:
             theta[k] = theta[k] - gap[nearest] + clearance
     return theta
-
-
-def project_on_boundary(planar_object, points):
-    """Closest points of the object's boundary to planar points (object
-    frame), and their contact coordinates (polar angle about the area
-    centroid, docs/design.md).
-
-    Args:
-        planar_object: a :mod:`drake_grasp.objects` polygon or circle.
-        points: (k, 2) points, m.
-
-    Returns:
-        (closest (k, 2), theta (k,)).
-    """
-    points = np.atleast_2d(np.asarray(points, float))
-    centroid = np.asarray(planar_object.centroid, float)
-    if hasattr(planar_object, "vertices"):
-        closest = _closest_points_on_polygon(planar_object.vertices, points)
-    else:
-        closest = _closest_points_on_circle(centroid, planar_object.radius, points)
-    offset = closest - centroid
-    return closest, np.arctan2(offset[:, 1], offset[:, 0])
-
-
-def _closest_points_on_polygon(vertices, points):
-    """(k, 2) closest points of a polygon's boundary (vertices (m, 2), in
-    order) to points (k, 2): the closest over every edge."""
-    a = np.asarray(vertices, float)
-    b = np.roll(a, -1, axis=0)
-    edge = b - a  # (m, 2)
-    relative = points[:, None, :] - a[None, :, :]  # (k, m, 2)
-    t = np.clip((relative * edge).sum(-1) / (edge * edge).sum(-1), 0.0, 1.0)
-    candidates = a[None] + t[..., None] * edge[None]
-    distance = np.linalg.norm(points[:, None, :] - candidates, axis=-1)
-    return candidates[np.arange(len(points)), np.argmin(distance, axis=1)]
-
-
-def _closest_points_on_circle(centroid, radius, points):
-    """(k, 2) closest points of a circle (centre, radius) to points (k, 2)."""
-    direction = points - centroid
-    return centroid + radius * direction / np.linalg.norm(direction, axis=1, keepdims=True)
-
-
-def rounded_normals(planar_object, theta, width: float = VERTEX_ROUNDING):
-    """Inward normals turned smoothly around the polygon's vertices.
-
-    Within ``width`` (m, along the boundary) of a vertex the normal turns
-    from the normal of the face before the vertex to that of the face after
-    it, its angle blended by the C1 ramp ``lambda = 1/2 + u (3 - u^2) / 4``,
-    ``u = e / width`` in [-1, 1], e the signed distance of the contact point
-    from the vertex; elsewhere, and on a circle, it is the inward normal of
-    :mod:`drake_grasp.objects`. Offsetting the contact point along these
-    normals gives fingertip targets that go round a corner as the contact
-    crosses it, instead of jumping across it (the inward normal turns by the
-    corner's exterior angle there, 120 deg on a triangle, and the fingertip
-    would cut through the corner on its way between the two targets).
-
-    Args:
-        planar_object: polygon or circle.
-        theta: (n,) float contact angles, rad.
-        width: m (> 0).
-
-    Returns:
-        (n, 2) unit inward normals.
-    """
-    theta = np.asarray(theta, float)
-    normals = planar_object.inward_normal(theta)
-    if not hasattr(planar_object, "vertices"):
-        return normals
-    return _polygon_rounded_normals(planar_object, theta, width, normals)
-
-
-def _polygon_rounded_normals(polygon, theta, width, normals):
-    """:func:`rounded_normals` of a polygon, ``normals`` its inward normals
-    at theta."""
-    vertices = np.asarray(polygon.vertices, float)
-    m = len(vertices)
-    faces = polygon.face_index(theta)
-    points = polygon.contact_point(theta)
-    to_start = np.linalg.norm(points - vertices[faces], axis=-1)
-    to_end = np.linalg.norm(points - vertices[(faces + 1) % m], axis=-1)
-    near_end = to_end < to_start
-    signed = np.where(near_end, -to_end, to_start)  # < 0 before the vertex
-    before = np.where(near_end, faces, (faces - 1) % m)
-    after = np.where(near_end, (faces + 1) % m, faces)
-    u = np.clip(signed / width, -1.0, 1.0)
-    blend = 0.5 + 0.25 * u * (3.0 - u * u)
-    angle_before = polygon.face_normal_angles[before]
-    turn = np.angle(np.exp(1j * (polygon.face_normal_angles[after] - angle_before)))
-    angle = angle_before + blend * turn  # outward normal angle
-    rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-    return np.where((np.abs(signed) < width)[..., None], rounded, normals)
 
 
 def squeeze_displacements(points, normals, squeeze_depth: float, direction: str = "normal"):
@@ -239,11 +136,16 @@ def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeez
 
     ``c_k - (tip_radius + clearance) n_k`` -- the sphere touching the surface
     at the contact point c_k with a gap ``clearance``, n_k the inward normal
-    turned round the vertices (:func:`rounded_normals`) -- moved by
-    :func:`squeeze_displacements` (with the faces' inward normals).
+    turned round the vertices over :data:`VERTEX_ROUNDING`
+    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) --
+    moved by :func:`squeeze_displacements` (with the faces' inward normals).
+    The targets go round a corner as the contact crosses it, instead of
+    jumping across it (the inward normal turns by the corner's exterior
+    angle there, 120 deg on a triangle, and the fingertip would cut through
+    the corner on its way between the two targets).
 
     Args:
-        planar_object: polygon or circle.
+        planar_object: a planar :class:`~drake_grasp.convex_object.ConvexObject`.
         theta: (n,) contact angles, rad.
         tip_radius: m, scalar or (n,) (one per fingertip).
         clearance, squeeze_depth: m.
@@ -256,7 +158,7 @@ def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeez
     points = planar_object.contact_point(theta)
     normals = planar_object.inward_normal(theta)
     offset = np.broadcast_to(np.asarray(tip_radius, float) + clearance, theta.shape)
-    centres = points - offset[:, None] * rounded_normals(planar_object, theta)
+    centres = points - offset[:, None] * planar_object.rounded_normals(theta, VERTEX_ROUNDING)
     if squeeze_depth:
         centres = centres + squeeze_displacements(points, normals, squeeze_depth, direction)
     return centres

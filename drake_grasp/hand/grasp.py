@@ -39,7 +39,6 @@ from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 
 from .contact_geometry import friction_use, grasp_line_angles
-from .contact_geometry import VERTEX_ROUNDING, project_on_boundary, rounded_normals  # noqa: F401 (importable here too)
 from .grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
 from .grasp_parameters import PERTURBATIONS, GraspParameters
 from .parameters import HandArmParameters, default_parameters

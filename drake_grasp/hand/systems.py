@@ -35,7 +35,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .contact_geometry import fingertip_centres, project_on_boundary
+from .contact_geometry import fingertip_centres
 from .manipulability import MaxManipulabilityModel
 from .reflex import ReflexCore, ReflexParameters
 
@@ -164,7 +164,8 @@ class ContactMeasurement(LeafSystem):
     """The contact configuration read back from the plant: each engaged
     fingertip (the centre of its sphere), projected on the object (the
     closest boundary point in the object's plane, and its polar angle about
-    the area centroid, :func:`~drake_grasp.hand.contact_geometry.project_on_boundary`).
+    the area centroid,
+    :meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`).
 
     Ports:
         input ``plant_state``: the plant's positions and velocities.
@@ -175,7 +176,7 @@ class ContactMeasurement(LeafSystem):
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_body: the object's body in it.
-        planar_object: the :mod:`drake_grasp.objects` polygon or circle.
+        planar_object: the planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
         tip_frames: the engaged fingertips' frames, in contact order.
     """
 
@@ -199,7 +200,7 @@ class ContactMeasurement(LeafSystem):
                          for tip in self._tip_frames])
 
     def _calc_psi(self, context, output):
-        _, theta = project_on_boundary(self._planar_object, self._points(context)[:, :2])
+        _, theta = self._planar_object.nearest_surface_point(self._points(context)[:, :2])
         output.SetFromVector(theta)
 
     def _calc_points(self, context, output):
@@ -228,7 +229,7 @@ class FingertipTargets(LeafSystem):
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_instance: the object's model instance (a free body).
-        planar_object: the :mod:`drake_grasp.objects` polygon or circle.
+        planar_object: the planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
         num_contacts: n.
         tip_radius: m, scalar or (n,) (one per fingertip).
         standoff, squeeze_depth, contact_height: m.
