@@ -7,7 +7,10 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
+from drake_grasp.catalog import get_solid
+from drake_grasp.convex_object import extruded_polygon_geometry
 from drake_grasp.hand import models
+from drake_grasp.objects import ConvexPolygon
 from drake_grasp.hand.parameters import (
     ArmParameters, FingerParameters, HandParameters, default_parameters)
 from drake_grasp.hand.plant import make_hand_arm_plant
@@ -50,13 +53,11 @@ def test_digit_base_frames_match_the_generator():
 
 
 def test_prism_inertia_of_a_square_matches_the_box_formula():
-    class Square:
-        name = "square_test"
-        vertices = np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]) + [0.01, 0.02]
-        centroid = np.array([0.01, 0.02])
-
+    square = ConvexPolygon(np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]) + [0.01, 0.02],
+                           name="square_test")
     parameters = default_parameters()
-    mass, com, inertia = models.prism_inertia(Square(), parameters)
+    mass, com, inertia = models.mass_properties(square.plant_geometry(parameters.prism.height),
+                                                parameters.prism.density)
     h, a = parameters.prism.height, 0.06
     assert mass == pytest.approx(parameters.prism.density * a * a * h)
     np.testing.assert_allclose(com, [0.01, 0.02, 0.0], atol=1e-12)
@@ -65,10 +66,72 @@ def test_prism_inertia_of_a_square_matches_the_box_formula():
 
 
 def test_prism_obj_is_a_closed_extrusion():
-    text = models.prism_obj(np.array([[0, 0], [1, 0], [0, 1.0]]), 0.5)
+    geometry = extruded_polygon_geometry(np.array([[0, 0], [1, 0], [0, 1.0]]), 0.5)
+    text = models.mesh_obj(geometry.vertices, geometry.faces)
     vertices = [line for line in text.splitlines() if line.startswith("v ")]
     faces = [line for line in text.splitlines() if line.startswith("f ")]
     assert len(vertices) == 6 and len(faces) == 5
+    # Every edge is shared by exactly two faces, once in each direction: closed and consistently wound.
+    loops = [[int(v) for v in line.split()[1:]] for line in faces]
+    edges = [(loop[k], loop[(k + 1) % len(loop)]) for loop in loops for k in range(len(loop))]
+    assert len(set(edges)) == len(edges) and all((b, a) in edges for a, b in edges)
+
+
+def _load_object_files(files, directory, name):
+    """A plant (with its SceneGraph) holding the object model ``name`` written from ``files``."""
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+    from pydrake.systems.framework import DiagramBuilder
+
+    for relative, text in files.items():
+        (directory / relative).parent.mkdir(parents=True, exist_ok=True)
+        (directory / relative).write_text(text)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.001)
+    Parser(plant).AddModels(str(directory / f"objects/{name}.sdf"))
+    plant.Finalize()
+    return plant, scene_graph
+
+
+@pytest.mark.parametrize("name, shape", [("cube", "Convex"), ("octahedron", "Convex"), ("sphere", "Sphere"),
+                                         ("prism_circle", "Cylinder"), ("prism_irregular_pentagon", "Convex"),
+                                         ("offset_sphere", "Sphere"), ("offset_cylinder", "Cylinder")])
+def test_a_solids_generated_model_parses_with_its_plant_geometrys_mass_properties(name, shape, tmp_path):
+    from drake_grasp.solids import Cylinder, Sphere
+
+    made = {"offset_sphere": lambda: Sphere(0.03, "offset_sphere", center=(0.01, -0.02, 0.005)),
+            "offset_cylinder": lambda: Cylinder(0.03, 0.05, "offset_cylinder", center=(-0.01, 0.0, 0.02))}
+    solid = made[name]() if name in made else get_solid(name)
+    geometry = solid.plant_geometry()
+    parameters = default_parameters()
+    files = models.object_model_files(solid.name, geometry, parameters)
+    assert sorted(files) == sorted([f"objects/{solid.name}.sdf"] + [f"objects/{solid.name}.obj"] * (shape == "Convex"))
+    plant, scene_graph = _load_object_files(files, tmp_path, solid.name)
+    body = plant.GetBodyByName(solid.name)
+    density = parameters.prism.density
+    # Written at 9 significant digits.
+    assert body.default_mass() == pytest.approx(density * geometry.volume, rel=1e-8)
+    np.testing.assert_allclose(body.default_com(), geometry.centroid, rtol=0, atol=1e-11)
+    about_com = body.default_spatial_inertia().Shift(body.default_com()).CalcRotationalInertia().CopyToFullMatrix3()
+    np.testing.assert_allclose(about_com, density * geometry.unit_inertia, rtol=1e-8,
+                               atol=1e-8 * np.abs(density * geometry.unit_inertia).max())
+    inspector = scene_graph.model_inspector()
+    for geometry_id in plant.GetCollisionGeometriesForBody(body) + plant.GetVisualGeometriesForBody(body):
+        assert type(inspector.GetShape(geometry_id)).__name__ == shape
+        # The shape sits where the geometry is: its centre (sphere, cylinder) or its mesh in the body frame.
+        pose = inspector.GetPoseInFrame(geometry_id)
+        expected = geometry.centroid if shape != "Convex" else np.zeros(3)
+        np.testing.assert_allclose(pose.translation(), expected, atol=1e-12)
+    if shape == "Convex":  # the mesh file holds the geometry's vertices
+        text = files[f"objects/{solid.name}.obj"]
+        vertices = [[float(v) for v in line.split()[1:]] for line in text.splitlines() if line.startswith("v ")]
+        np.testing.assert_allclose(vertices, geometry.vertices, rtol=1e-8, atol=1e-12)
+
+
+def test_a_plant_geometry_of_unknown_kind_is_refused():
+    import dataclasses
+
+    geometry = dataclasses.replace(get_solid("sphere").plant_geometry(), kind="torus")
+    with pytest.raises(ValueError, match="no SDFormat shape for plant geometry of kind 'torus'"):
+        models.object_sdf("torus", geometry, default_parameters())
 
 
 @pytest.mark.parametrize("make", [
