@@ -1,6 +1,8 @@
 """The layers of the package hold: every import of every module, read with ``ast``, runs down
 the order of :data:`LAYERS`; the library never imports the command line; no two modules import
-each other, even through others; no module imports another's private names.
+each other, even through others; no module imports another's private names. And one object
+interface: outside the modules of the objects, no module tells object types apart
+(:func:`object_type_tests`).
 
 :data:`LAYERS` is the one statement of the layers (docs/design.md cites it).
 """
@@ -212,3 +214,133 @@ def test_the_checks_name_the_file_the_line_and_the_name():
         "drake_grasp/experiments/probe.py:3: imports stopping_settings from drake_grasp.commands.common "
         "(applications -> commands)")
     assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+# ----------------------------------------------------------------------------
+# One object interface: outside the modules of the objects themselves, nothing tells object
+# types apart (docs/design.md, "The object interface").
+
+#: The modules that define the objects: the only ones that may test an object's type.
+OBJECT_MODULES = ("objects", "solids", "convex_object", "polytope")
+
+
+def _object_classes_and_attributes():
+    """The names of the object classes (every ``ConvexObject`` subclass of the object modules) and
+    of the attributes and methods objects have (what a ``hasattr`` would probe)."""
+    import importlib
+
+    from drake_grasp.catalog import catalog, solids_catalog
+    from drake_grasp.convex_object import ConvexObject
+
+    classes = {value for name in OBJECT_MODULES
+               for value in vars(importlib.import_module(f"{PACKAGE}.{name}")).values()
+               if isinstance(value, type) and issubclass(value, ConvexObject)}
+    attributes = {name for cls in classes for name in dir(cls)} | {
+        name for obj in catalog() + solids_catalog() for name in vars(obj)}
+    return frozenset(cls.__name__ for cls in classes), frozenset(attributes - set(dir(object)))
+
+
+OBJECT_CLASSES, OBJECT_ATTRIBUTES = _object_classes_and_attributes()
+
+
+def _names_in(node) -> set:
+    """The class names a class argument (``C``, ``module.C`` or a tuple of them) names."""
+    if isinstance(node, ast.Tuple):
+        return set().union(*(_names_in(item) for item in node.elts))
+    if isinstance(node, ast.Name):
+        return {node.id}
+    if isinstance(node, ast.Attribute):
+        return {node.attr}
+    return set()
+
+
+def _branch_tests(tree) -> list:
+    """The expressions that choose a branch: conditions of if, while, conditional expressions,
+    comprehension filters and match guards."""
+    tests = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.If, ast.While, ast.IfExp)):
+            tests.append(node.test)
+        elif isinstance(node, ast.comprehension):
+            tests.extend(node.ifs)
+        elif isinstance(node, ast.match_case) and node.guard is not None:
+            tests.append(node.guard)
+    return tests
+
+
+def object_type_tests(text: str, shown: str) -> list:
+    """Every place in the source ``text`` that tells object types apart instead of using the
+    interface, as ``"<file>:<line>: <what>"``: ``hasattr``/``getattr`` probing an object attribute,
+    ``isinstance``/``issubclass``/``type(...)`` against an object class, ``is_planar`` in a
+    branch and any ``exact_model``."""
+    tree = ast.parse(text, filename=shown)
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            function, args = node.func.id, node.args
+            if function in ("hasattr", "getattr") and len(args) >= 2 and isinstance(args[1], ast.Constant) \
+                    and args[1].value in OBJECT_ATTRIBUTES:
+                found.append((node.lineno, f"{function}(..., {args[1].value!r}) probes an object's attribute"))
+            elif function in ("isinstance", "issubclass") and len(args) == 2 and _names_in(args[1]) & OBJECT_CLASSES:
+                classes = ", ".join(sorted(_names_in(args[1]) & OBJECT_CLASSES))
+                found.append((node.lineno, f"{function}(..., {classes}) tests an object's type"))
+        elif isinstance(node, ast.Compare) and isinstance(node.left, ast.Call) \
+                and isinstance(node.left.func, ast.Name) and node.left.func.id == "type" \
+                and set().union(*(_names_in(item) for item in node.comparators)) & OBJECT_CLASSES:
+            found.append((node.lineno, "type(...) compared with an object class"))
+        elif (isinstance(node, ast.Attribute) and node.attr == "exact_model") or (
+                isinstance(node, ast.Name) and node.id == "exact_model") or (
+                isinstance(node, ast.Constant) and node.value == "exact_model"):
+            found.append((node.lineno, "exact_model (use facet_model_is_exact and the object's methods)"))
+    for test in _branch_tests(tree):
+        for node in ast.walk(test):
+            if isinstance(node, ast.Attribute) and node.attr == "is_planar":
+                found.append((node.lineno, "a branch on is_planar (a property for reports only)"))
+    return [f"{shown}:{line}: {what}" for line, what in sorted(set(found))]
+
+
+def test_no_module_outside_the_objects_tells_object_types_apart():
+    outside = [path for module, path in MODULES.items() if layer_of(module) is not None
+               and module[len(PACKAGE) + 1:] not in OBJECT_MODULES]
+    assert len(outside) > 50
+    found = [line for path in outside
+             for line in object_type_tests(path.read_text(), str(path.relative_to(ROOT.parent)))]
+    assert not found, "object types told apart outside the objects (use the ConvexObject interface):\n" + \
+        "\n".join(found)
+
+
+def test_the_object_classes_and_attributes_are_read_from_the_objects():
+    assert {"ConvexObject", "ConvexPolygon", "Circle", "RoundObject", "ConvexPolyhedron", "Prism", "Sphere",
+            "Cylinder"} <= OBJECT_CLASSES
+    assert {"vertices", "radius", "vertex_angles", "face_normals", "nearest_surface_point"} <= OBJECT_ATTRIBUTES
+    assert not {"value", "Evaluate", "derivatives", "isatty"} & OBJECT_ATTRIBUTES
+
+
+@pytest.mark.parametrize("source, what", [
+    ('if hasattr(planar_object, "vertices"):\n    pass', 'hasattr(..., \'vertices\') probes'),
+    ('angles = getattr(obj, "vertex_angles", None)', 'getattr(..., \'vertex_angles\') probes'),
+    ("if not isinstance(obj, ConvexPolyhedron):\n    pass", "isinstance(..., ConvexPolyhedron)"),
+    ("ok = isinstance(obj, (int, solids.Sphere))", "isinstance(..., Sphere)"),
+    ("same = type(obj) is Circle", "type(...) compared"),
+    ("if obj.is_planar:\n    pass", "a branch on is_planar"),
+    ("d = 1 if obj.is_planar else 2", "a branch on is_planar"),
+    ("faces = [f for f in faces if not f.obj.is_planar]", "a branch on is_planar"),
+    ('if obj.exact_model == "facet":\n    pass', "exact_model"),
+    ('model = getattr(obj, "exact_model", "first_harmonic")', "exact_model"),
+])
+def test_the_object_type_check_finds_each_kind_and_names_the_line(source, what):
+    found = object_type_tests("\n\n" + source + "\n", "drake_grasp/probe.py")
+    assert found and all(line.startswith("drake_grasp/probe.py:3: ") for line in found)
+    assert any(what in line for line in found)
+
+
+@pytest.mark.parametrize("source", [
+    'value = item.derivatives() if hasattr(item, "derivatives") else 0.0',
+    'evaluate = getattr(item, "Evaluate", None)',
+    "ok = isinstance(value, (int, float, np.integer))",
+    'record = {"planar": obj.is_planar}',
+    "if obj.coordinate_dim != 1:\n    raise ValueError('planar only')",
+    "value = getattr(config, name)",
+])
+def test_the_object_type_check_leaves_the_interface_and_other_types_alone(source):
+    assert object_type_tests(source, "drake_grasp/probe.py") == []
