@@ -16,10 +16,15 @@ EVERY_OBJECT = [obj.name for obj in catalog() + solids_catalog()]
 POLYHEDRA = ["cube", "box", "regular_tetrahedron", "octahedron", "prism_triangle", "prism_irregular_pentagon"]
 
 
-def _surface_sample(solid, count, rng):
-    """Points on the surface of a solid, ray-cast from random directions."""
+def _surface_sample(obj, rng):
+    """Points on the surface (the boundary, in the plane) ray-cast from dense directions (random
+    in space) and a bound on the distance of every surface point from the nearest of them."""
+    if obj.coordinate_dim == 1:
+        sample = obj.contact_point(np.linspace(0.0, 2 * math.pi, 20_000, endpoint=False))
+        return sample, 2 * np.max(np.linalg.norm(np.diff(sample, axis=0), axis=1))
+    count = 200_000
     psi = np.stack([rng.uniform(0, 2 * np.pi, count), np.arcsin(rng.uniform(-1, 1, count))], -1)
-    return solid.contact_point(psi)
+    return obj.contact_point(psi), math.sqrt(4 * math.pi * 0.06**2 / count) * 4  # several sample spacings
 
 
 def test_every_object_is_a_convex_object_and_the_base_is_abstract():
@@ -170,24 +175,6 @@ def test_face_perpendiculars_are_those_of_the_facets_of_the_contacts(name, rng):
 # Nearest surface point.
 
 
-@pytest.mark.parametrize("name", [obj.name for obj in catalog()])
-def test_planar_nearest_surface_point_is_the_nearest_of_a_dense_boundary_sample(name, rng):
-    obj = get_object(name)
-    sample = obj.contact_point(np.linspace(0.0, 2 * math.pi, 20_000, endpoint=False))
-    spacing = 2 * np.max(np.linalg.norm(np.diff(sample, axis=0), axis=1))
-    points = obj.centroid + rng.uniform(-0.08, 0.08, (200, 2))
-    points[:50] = obj.centroid + 0.3 * (points[:50] - obj.centroid)  # inside as well
-    closest, theta = obj.nearest_surface_point(points)
-    assert closest.shape == points.shape and theta.shape == (200,)
-    # The coordinate names the point: the ray at theta meets the boundary there ...
-    np.testing.assert_allclose(obj.contact_point(theta), closest, atol=1e-12)
-    # ... and no sampled boundary point is nearer (up to the sample's spacing).
-    distance = np.linalg.norm(points - closest, axis=1)
-    brute = np.array([np.min(np.linalg.norm(sample - p, axis=1)) for p in points])
-    assert np.all(distance <= brute + 1e-12)
-    assert np.all(brute - distance <= spacing)
-
-
 def test_planar_nearest_surface_point_off_a_face_off_a_vertex_and_on_the_boundary():
     square = get_object("square")
     vertices = np.asarray(square.vertices)
@@ -214,17 +201,18 @@ def test_planar_nearest_surface_point_off_a_face_off_a_vertex_and_on_the_boundar
     assert theta == 0.0
 
 
-@pytest.mark.parametrize("name", POLYHEDRA + ["sphere", "prism_circle"])
-def test_spatial_nearest_surface_point_is_the_nearest_of_a_dense_surface_sample(name, rng):
-    solid = get_solid(name)
-    sample = _surface_sample(solid, 200_000, rng)
-    spacing = math.sqrt(4 * math.pi * 0.06**2 / len(sample)) * 4  # several sample spacings
-    points = solid.centroid + rng.uniform(-0.09, 0.09, (60, 3))
-    points[:20] = solid.centroid + 0.3 * (points[:20] - solid.centroid)  # inside as well
-    closest, psi = solid.nearest_surface_point(points)
-    assert closest.shape == points.shape and psi.shape == (60, 2)
+@pytest.mark.parametrize("name", [obj.name for obj in catalog()] + POLYHEDRA + ["sphere", "prism_circle"])
+def test_nearest_surface_point_is_the_nearest_of_a_dense_surface_sample(name, rng):
+    obj = get_object(name)
+    sample, spacing = _surface_sample(obj, rng)
+    dimension = obj.coordinate_dim + 1
+    points = obj.centroid + rng.uniform(-0.09, 0.09, (60, dimension))
+    points[:20] = obj.centroid + 0.3 * (points[:20] - obj.centroid)  # inside as well
+    closest, coordinates = obj.nearest_surface_point(points)
+    assert closest.shape == points.shape
+    assert coordinates.shape == obj.coordinates(np.zeros((60, obj.coordinate_dim))).shape
     # It is on the surface, at the ray-cast point of its own coordinates ...
-    np.testing.assert_allclose(solid.contact_point(psi), closest, atol=1e-12)
+    np.testing.assert_allclose(obj.contact_point(coordinates), closest, atol=1e-12)
     # ... and no sampled surface point is nearer (up to the sample's spacing).
     distance = np.linalg.norm(points - closest, axis=1)
     brute = np.array([np.min(np.linalg.norm(sample - p, axis=1)) for p in points])
