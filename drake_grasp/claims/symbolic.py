@@ -224,14 +224,20 @@ class Symbols:
         reals: ``{name: (shape, low, high)}`` of real parameters (sampled
             uniformly in ``[low, high]``; indeterminates in proofs).
         angle_range: sampling range of the angles.
+        positive: names of reals known to be positive (their sampling ranges
+            must be positive too); the algebraic proofs may divide by them.
     """
 
     angles: dict = field(default_factory=dict)
     reals: dict = field(default_factory=dict)
     angle_range: tuple = (0.0, 2.0 * math.pi)
+    positive: tuple = ()
 
     def __post_init__(self):
         symbolic = _symbolic()
+        for name in self.positive:
+            if name not in self.reals or self.reals[name][1] <= 0.0:
+                raise ValueError(f"positive symbol {name!r} needs a positive sampling range")
         self.variables = {}
         for name, shape in self.angles.items():
             self.variables[name] = self._make(symbolic, name, tuple(shape))
@@ -276,6 +282,10 @@ class Symbols:
 
     def all_variables(self) -> list:
         return [v for variables in self.variables.values() for v in np.ravel(variables)]
+
+    def positive_variables(self) -> list:
+        """The variables of the reals declared positive."""
+        return [v for name in self.positive for v in np.ravel(self.variables[name])]
 
 
 def evaluate(expressions, env) -> np.ndarray:
