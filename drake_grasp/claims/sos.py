@@ -18,7 +18,10 @@ The program is solved with Clarabel (an open solver shipped with Drake; CSDP
 and SCS are the fall-backs). A certificate is accepted when the solver
 succeeds, every Gram matrix has eigenvalues above ``-GRAM_TOLERANCE`` and
 the identity above holds to ``RESIDUAL_TOLERANCE`` in every coefficient — a
-numerical certificate at solver precision, not an exact rational one.
+numerical certificate at solver precision, not an exact rational one. Its
+Gram matrices, monomial bases and multipliers are kept
+(:meth:`SosCertificate.to_dict`) so that :func:`~drake_grasp.claims.certificates.verify`
+can check it again with numpy alone.
 """
 
 from __future__ import annotations
@@ -28,10 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .certificates import GRAM_TOLERANCE, RESIDUAL_TOLERANCE, verify
 from .symbolic import TrigonometricRing, largest_coefficient
 
-GRAM_TOLERANCE = 1e-7
-RESIDUAL_TOLERANCE = 1e-6
+#: Significant digits of the numbers of a certificate's data (reports are deterministic).
+CERTIFICATE_DIGITS = 12
 
 
 @dataclass
@@ -44,6 +48,7 @@ class SosCertificate:
         status: the solver's result.
         residual: largest coefficient of ``p - sum sigma_i g_i - sum lambda_j h_j - sigma_0``.
         min_gram_eigenvalue: smallest eigenvalue over the Gram matrices.
+        data: the certificate as numbers (see :mod:`~drake_grasp.claims.certificates`), when found.
     """
 
     certified: bool
@@ -51,6 +56,18 @@ class SosCertificate:
     status: str
     residual: float
     min_gram_eigenvalue: float
+    data: dict | None = None
+
+    def to_dict(self, name: str) -> dict:
+        """The certificate's data under ``name``, with its residual and smallest Gram eigenvalue as
+        recomputed from the (rounded) numbers by :func:`~drake_grasp.claims.certificates.verify`."""
+        if self.data is None:
+            raise ValueError(f"no certificate data for {name!r} ({self.status})")
+        data = {"name": name, "solver": self.solver, **self.data}
+        check = verify(data)
+        data["residual"] = float(f"{check['residual']:.1e}")
+        data["min_gram_eigenvalue"] = float(f"{check['min_gram_eigenvalue']:.1e}")
+        return data
 
     def describe(self) -> str:
         if not self.certified:
@@ -188,4 +205,46 @@ def certify_nonnegative(expression, ring: TrigonometricRing, arcs: dict, quadrat
                    for g in grams)
     certified = residual <= RESIDUAL_TOLERANCE and smallest >= -GRAM_TOLERANCE
     status = "verified" if certified else "solution failed verification"
-    return SosCertificate(certified, name, status, residual, smallest)
+    data = None
+    if certified:
+        variables = trig_variables + extra
+        order = {v.get_id(): i for i, v in enumerate(variables)}
+        data = {"variables": [v.get_name() for v in variables],
+                "polynomial": _terms(polynomial, order),
+                "arcs": [{"constraint": _terms(g, order), "gram": _rounded(result.GetSolution(gram)),
+                          "basis": [_exponents(m, order) for m in basis]}
+                         for (_, g), gram in zip(multiplied, grams)],
+                "circles": [{"constraint": _terms(h, order), "multiplier": _terms(result.GetSolution(lam), order)}
+                            for lam, h in lambdas],
+                "free": {"gram": _rounded(q0), "basis": [_exponents(m, order) for m in basis0]}}
+    return SosCertificate(certified, name, status, residual, smallest, data)
+
+
+def _significant(value: float) -> float:
+    return float(f"{float(value):.{CERTIFICATE_DIGITS}g}")
+
+
+def _rounded(matrix) -> list:
+    return [[_significant(x) for x in row] for row in np.asarray(matrix, dtype=float)]
+
+
+def _exponents(monomial, order: dict) -> list:
+    """A ``symbolic.Monomial`` (or a monomial polynomial / expression) as exponents in ``order``."""
+    from pydrake.symbolic import Monomial, Polynomial
+
+    if not isinstance(monomial, Monomial):
+        monomial = next(iter(Polynomial(monomial).monomial_to_coefficient_map()))
+    exponents = [0] * len(order)
+    for variable, power in monomial.get_powers().items():
+        exponents[order[variable.get_id()]] = int(power)
+    return exponents
+
+
+def _terms(polynomial, order: dict) -> list:
+    """A ``symbolic.Polynomial`` with numeric coefficients as ``[[e_1, ..., e_k, coefficient], ...]``."""
+    out = []
+    for monomial, coefficient in polynomial.monomial_to_coefficient_map().items():
+        value = float(coefficient.Evaluate())
+        if value != 0.0:
+            out.append(_exponents(monomial, order) + [_significant(value)])
+    return sorted(out)
