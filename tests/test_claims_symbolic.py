@@ -49,8 +49,10 @@ def test_non_polynomials_are_refused_before_drake_sees_them(make):
 def test_compare_falls_back_to_sampling_and_reports_the_worst_point():
     rng = np.random.default_rng(0)
     symbols = Symbols(angles={"a": (2,)})
-    same = compare(lambda a: np.sin(np.arctan2(np.sin(a), np.cos(a))), lambda a: np.sin(a), symbols, rng)
+    same = compare(lambda a: np.sin(np.arcsin(np.sin(a))), lambda a: np.sin(a), symbols, rng)
     assert same.identical and same.method == "sampled"
+    phase = compare(lambda a: np.sin(np.arctan2(np.sin(a), np.cos(a))), lambda a: np.sin(a), symbols, rng)
+    assert phase.identical and phase.method == "algebraic"  # a phase is a (sin, cos) pair: proved
     different = compare(lambda a: np.sin(a), lambda a: np.cos(a), symbols, rng)
     assert not different.identical and different.method == "symbolic"
     assert different.worst["printed"] != different.worst["derived"]

@@ -13,10 +13,13 @@ sum-of-squares certificates solved with Clarabel, dense sampling where a
 proof is out of reach). Each check returns a
 :class:`~drake_grasp.claims.findings.Finding` with one of the verdicts
 ``holds``, ``holds_with_correction``, ``holds_on_region``, ``fails``,
-``unverified``.
+``unverified``, and the class of the evidence it rests on: ``proof``,
+``certificate``, ``counterexample`` or ``numerical``.
 
 Modules: :mod:`.symbolic` (trigonometric polynomial identities),
-:mod:`.sos` (SOS certificates on arcs), :mod:`.compare` (printed versus
+:mod:`.algebraic` (rational identities with roots, phases and exponentials),
+:mod:`.sos` (SOS certificates on arcs), :mod:`.certificates` (their numbers,
+checked with numpy alone), :mod:`.compare` (printed versus
 derived), :mod:`.models` (symbols and derivatives of the core's models),
 :mod:`.registry` (the ``@claim`` decorator that registers a check with its
 claim, and the registry in the paper's order), :mod:`.closed_loop` (the
@@ -41,10 +44,15 @@ The command ``drake-grasp convexity`` runs it all.
 """
 
 from .findings import (  # noqa: F401
+    CERTIFICATE,
+    COUNTEREXAMPLE,
+    EVIDENCE_CLASSES,
     FAILS,
     HOLDS,
     HOLDS_ON_REGION,
     HOLDS_WITH_CORRECTION,
+    NUMERICAL,
+    PROOF,
     UNVERIFIED,
     VERDICTS,
     Claim,

@@ -16,8 +16,8 @@ import numpy as np
 
 from ..sufficiency import residual
 from ..wrench import first_harmonic_wrench
-from .compare import quiet
-from .findings import FAILS, HOLDS, Finding, seeded_rng
+from .compare import compare, quiet, summarize
+from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .models import facet_metric, force_closure_metric, hessian_of, planar_symbols
 from .registry import claim
 from .symbolic import Symbols, prove_identity, rounded
@@ -29,16 +29,89 @@ def printed_sylvester(H):
     return all(np.linalg.det(H[:k, :k]) > 0.0 for k in range(1, H.shape[0] + 1))
 
 
+def _determinant(M):
+    """The determinant of a small square object array (Laplace expansion; any scalar type)."""
+    size = M.shape[0]
+    if size == 1:
+        return M[0, 0]
+    return sum((-1) ** j * M[0, j] * _determinant(np.delete(M[1:], j, axis=1)) for j in range(size))
+
+
+def _adjugate_column(M):
+    """The last column of the adjugate of ``M``: ``M adj(M) e_k = det(M) e_k``."""
+    size = M.shape[0]
+    if size == 1:
+        return np.array([1.0], dtype=object)
+    return np.array([(-1) ** (i + size - 1) * _determinant(np.delete(np.delete(M, size - 1, axis=0), i, axis=1))
+                     for i in range(size)], dtype=object)
+
+
+def _symmetric(h):
+    return 0.5 * (h + h.T)
+
+
+def sylvester_results(size: int, rng) -> list:
+    """Theorem A.1 for ``size`` x ``size`` symmetric H (indeterminate entries), as polynomial identities.
+
+    Sufficiency: ``x^T H x = sum_k u_k^2 / (D_(k-1) D_k)`` with ``u_k = sum_(j >= k) M_jk x_j``,
+    ``M_jk`` the minor of H on the rows ``1..k-1, j`` and the columns ``1..k`` (``M_kk = D_k``,
+    ``D_0 = 1``): the LDL^T decomposition, so positive minors make the form a positive sum of
+    squares of the triangular (hence independent) ``u_k``. Necessity: ``z_k^T H z_k = D_(k-1) D_k``
+    for ``z_k = adj(H_k) e_k`` (padded), ``H_k`` the leading k x k block; with ``z_k`` non-zero (its
+    k-th entry is ``D_(k-1)``), a positive definite H gives ``D_(k-1) D_k > 0``, so every
+    ``D_k > 0`` by induction from ``D_1 = H_11 > 0``.
+    """
+    symbols = Symbols(reals={"h": ((size, size), -1.0, 1.0), "x": ((size,), -1.0, 1.0)})
+
+    def parts(h, x):
+        H = _symmetric(np.asarray(h))
+        minors = [1.0] + [_determinant(H[:k, :k]) for k in range(1, size + 1)]
+        columns = []
+        for k in range(1, size + 1):
+            z = np.zeros(size, dtype=object)
+            z[:k] = _adjugate_column(H[:k, :k])
+            columns.append(z)
+        return H, minors, columns
+
+    def form(h, x):
+        H, _, _ = parts(h, x)
+        return np.asarray(x) @ H @ np.asarray(x)
+
+    def decomposition(h, x):
+        H, minors, _ = parts(h, x)
+        total = 0.0
+        for k in range(1, size + 1):
+            u = sum(_determinant(H[np.ix_(list(range(k - 1)) + [j], list(range(k)))]) * np.asarray(x)[j]
+                    for j in range(k - 1, size))
+            total = total + u * u / (minors[k - 1] * minors[k])
+        return total
+
+    def necessity(h, x):
+        H, _, columns = parts(h, x)
+        return np.array([z @ H @ z for z in columns], dtype=object)
+
+    def minor_products(h, x):
+        _, minors, _ = parts(h, x)
+        return np.array([minors[k - 1] * minors[k] for k in range(1, size + 1)], dtype=object)
+
+    return [(f"x^T H x = sum_k u_k^2/(D_(k-1) D_k), n={size}", compare(form, decomposition, symbols, rng)),
+            (f"z_k^T H z_k = D_(k-1) D_k, n={size}", compare(necessity, minor_products, symbols, rng))]
+
+
 @claim(id="thmA1-sylvester", section="App A.1", equations=("43", "Theorem A.1"),
        statement="H in R^n x R^n is positive definite iff the n leading principal minors D_1..D_n are all positive; "
                  "the converse is not true: the function need not be negative definite if all n determinants are "
                  "negative",
-       method="eigenvalues versus leading minors on 4000 random symmetric matrices (sampled)",
+       method="algebraic: the 2x2 and 3x3 cases as identities in the entries of a generic symmetric H (an LDL^T sum of "
+              "squares and z^T H z = D_(k-1) D_k, denominators cleared); the printed test against the eigenvalues on "
+              "4000 random symmetric matrices of sizes 1-5 (corroboration); a witness for the converse remark",
        printed=printed_sylvester)
 def check_sylvester(printed) -> Finding:
-    """Random symmetric matrices (sizes 1–5; definite, semi-definite, indefinite and near-singular):
-    the printed test against the eigenvalue test; the converse remark with all minors negative."""
+    """The theorem for n = 2, 3 as identities (:func:`sylvester_results`); random symmetric matrices
+    (sizes 1–5; definite, semi-definite, indefinite and near-singular): the printed test against the
+    eigenvalue test; the converse remark with all minors negative."""
     rng = seeded_rng("thmA1-sylvester")
+    proofs = sylvester_results(2, rng) + sylvester_results(3, rng)
     disagreement, count = None, 0
     margin = 1e-9
     for _ in range(4000):
@@ -68,13 +141,32 @@ def check_sylvester(printed) -> Finding:
     converse_ok = np.linalg.det(converse[:1, :1]) < 0 and np.linalg.det(converse) < 0 and \
         np.linalg.eigvalsh(converse).max() > 0
     details = {"matrices": count, "converse_witness": rounded(converse, 1), "converse_witness_ok": bool(converse_ok)}
-    if disagreement is None and converse_ok:
-        return Finding(HOLDS, f"the printed test agrees with the eigenvalues on {count} random symmetric matrices "
-                       "(sizes 1-5, sampled); the converse remark holds: diag(-1, 1) has D1 = D2 = -1 < 0 and is "
-                       "indefinite (negative definiteness needs alternating signs). Note: non-negative leading minors "
-                       "do not give semi-definiteness (diag(0, -1))", details=details)
+    proved = all(c.identical and c.method != "sampled" for _, c in proofs)
+    if disagreement is None and converse_ok and proved:
+        return Finding(HOLDS, "Theorem A.1 for n = 2 and 3: " + summarize(proofs) + " (so positive minors give a "
+                       "positive sum of squares, and a positive definite H has positive minors); the printed test "
+                       f"agrees with the eigenvalues on {count} random symmetric matrices (sizes 1-5, sampled); the "
+                       "converse remark holds: diag(-1, 1) has D1 = D2 = -1 < 0 and is indefinite (negative "
+                       "definiteness needs alternating signs). Note: non-negative leading minors do not give "
+                       "semi-definiteness (diag(0, -1))", details=details, evidence_class=PROOF)
     return Finding(FAILS, "the printed test disagrees with the eigenvalues", counterexample=disagreement or
-                   {"converse_witness": rounded(converse, 1)}, details=details)
+                   {"converse_witness": rounded(converse, 1)}, details=details, evidence_class=COUNTEREXAMPLE)
+
+
+def quadratic_forms_add(rng, size: int = 3):
+    """``y^T (c1 H1 + c2 H2) y = c1 y^T H1 y + c2 y^T H2 y`` for generic symmetric ``H1, H2`` and
+    coefficients (a polynomial identity): the cones of PSD and PD matrices are closed under positive
+    combinations."""
+    symbols = Symbols(reals={"h1": ((size, size), -1.0, 1.0), "h2": ((size, size), -1.0, 1.0),
+                             "c": ((2,), 0.0, 1.0), "y": ((size,), -1.0, 1.0)})
+
+    def combined(h1, h2, c, y):
+        return y @ (c[0] * _symmetric(h1) + c[1] * _symmetric(h2)) @ y
+
+    def separate(h1, h2, c, y):
+        return c[0] * (y @ _symmetric(h1) @ y) + c[1] * (y @ _symmetric(h2) @ y)
+
+    return compare(combined, separate, symbols, rng)
 
 
 def printed_closure(c1, c2, class_of_f1, class_of_f2):
@@ -87,11 +179,13 @@ def printed_closure(c1, c2, class_of_f1, class_of_f2):
 @claim(id="A1-closure", section="App A.1", equations=("43",),
        statement="all of these Hessian-based constraints (convex, harmonic, sub-harmonic) are closed under linear "
                  "composition: c1 F1 + c2 F2 stays in the class for c1, c2 > 0",
-       method="symbolic linearity of the Hessian and Laplacian of the core's metrics; sampled cone property",
+       method="symbolic linearity of the Hessian and Laplacian of the core's metrics, and of quadratic forms (the cone "
+              "property); the printed rule on sampled combinations",
        printed=printed_closure)
 def check_closure(printed) -> Finding:
-    """Symbolic linearity of the Hessian and the Laplacian (on the core's eps_FC and eps_MC), and
-    the cone property at random matrices / Laplacian values, with the printed rule."""
+    """Symbolic linearity of the Hessian and the Laplacian (on the core's eps_FC and eps_MC) and of
+    quadratic forms in generic symmetric matrices (so PSD matrices and Laplacians <= 0 are cones),
+    and the printed rule at random matrices / Laplacian values."""
     from pydrake.symbolic import Variable
 
     from .symbolic import hessian as symbolic_hessian
@@ -110,6 +204,7 @@ def check_closure(printed) -> Finding:
         h12 = symbolic_hessian(c1 * f1 + c2 * f2, variables)
         linear = prove_identity(h12, c1 * h1 + c2 * h2, symbols.ring)
         laplacian = prove_identity([np.trace(h12)], [c1 * np.trace(h1) + c2 * np.trace(h2)], symbols.ring)
+    cone = quadratic_forms_add(rng)
     failures = None
     for _ in range(2000):
         size = int(rng.integers(1, 6))
@@ -124,15 +219,18 @@ def check_closure(printed) -> Finding:
             failures = {"c": rounded([a, b], 4), "combination_convex": bool(convex), "combination_subharmonic": bool(sub)}
     negative = not printed(1.0, -1.0, True, True)
     details = {"hessian_linear": bool(linear.holds), "laplacian_linear": bool(laplacian.holds),
-               "rule_refuses_negative_coefficients": bool(negative),
+               "quadratic_forms_add": bool(cone.identical), "rule_refuses_negative_coefficients": bool(negative),
                "terminology": "the paper's 'sub-harmonic' (Laplacian <= 0) is called super-harmonic in the usual "
                               "terminology; the closure holds for either sign convention"}
-    if linear.holds and laplacian.holds and failures is None and negative:
+    proved = linear.holds and laplacian.holds and cone.identical and cone.method != "sampled"
+    if proved and failures is None and negative:
         return Finding(HOLDS, "Hessian and Laplacian of c1 F1 + c2 F2 are c1 H1 + c2 H2 and c1 L1 + c2 L2 (proved "
-                       "symbolically on the core's eps_FC and eps_MC); PSD matrices and Laplacians <= 0 are cones "
-                       "(2000 sampled combinations); with a negative coefficient the closure is lost", details=details)
+                       "symbolically on the core's eps_FC and eps_MC), and y^T (c1 H1 + c2 H2) y = c1 y^T H1 y + c2 y^T "
+                       "H2 y (proved for generic symmetric H1, H2): PSD matrices and Laplacians <= 0 are cones; the "
+                       "printed rule agrees on 2000 sampled combinations; with a negative coefficient the closure is "
+                       "lost", details=details, evidence_class=PROOF)
     return Finding(FAILS, "a positive combination leaves the class", counterexample=failures or {"linearity": False},
-                   details=details)
+                   details=details, evidence_class=COUNTEREXAMPLE if failures or not negative else PROOF)
 
 
 def printed_fc_harmonic(laplacian_value):
@@ -168,9 +266,10 @@ def check_fc_laplacian(printed) -> Finding:
                "laplacian_at_maximum": rounded(at_maximum, 6)}
     if not proof.holds:
         return Finding(FAILS, "the closed form of the Laplacian does not hold",
-                       counterexample={"note": "identity refuted"}, details=details)
+                       counterexample={"note": "identity refuted"}, details=details, evidence_class=PROOF)
     if printed(at_minimum) and printed(at_maximum):
-        return Finding(HOLDS, "eps_FC is (sub-)harmonic at the sampled points", details=details)
+        return Finding(HOLDS, "eps_FC is (sub-)harmonic at the sampled points", details=details,
+                       evidence_class=NUMERICAL, why_numerical="the predicate was only evaluated at two grasps")
     return Finding(FAILS,
                    "Laplacian of the core's eps_FC = 2/n - 2 |rho_xy|^2 + 2 t_xy . rho_xy (proved symbolically, n=3, "
                    f"any t); with t = 0 it is 2(1/n - eps): {at_minimum:.4f} > 0 at a sufficient grasp, "
@@ -179,4 +278,4 @@ def check_fc_laplacian(printed) -> Finding:
                    counterexample={"theta": rounded(sufficient, 4), "t": [0.0, 0.0, 0.0],
                                    "laplacian": rounded(at_minimum, 6)},
                    correction="Laplacian of eps_FC = 2/n - 2|rho_xy|^2 + 2 t_xy . rho_xy (t = 0: 2(1/n - eps_FC))",
-                   details=details)
+                   details=details, evidence_class=COUNTEREXAMPLE)

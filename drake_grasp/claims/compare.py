@@ -1,10 +1,14 @@
 """Comparing a printed formula with its derivation, and turning the result into a finding.
 
-:func:`compare` first tries a symbolic proof (:func:`~drake_grasp.claims.symbolic.prove_identity`);
-if the formulas are not trigonometric polynomials, or the identity is
-refuted, it evaluates both at random points: a refuted identity gets the
-point of largest difference as its counterexample; an identity that could
-only be sampled is reported as ``sampled`` (weaker evidence).
+:func:`compare` first tries a proof: a trigonometric-polynomial identity
+(:func:`~drake_grasp.claims.symbolic.prove_identity`), else an algebraic one
+(rational functions, roots, phases, exponentials:
+:func:`~drake_grasp.claims.algebraic.prove_algebraic_identity`). If neither
+decides (the formulas are outside both, or the printed encoding takes floats
+only), or the identity is refuted, it evaluates both at random points: a
+refuted identity gets the point of largest difference as its counterexample
+(a witness); an identity that could only be sampled is reported as
+``sampled`` (numerical evidence, with the reason no proof was possible).
 """
 
 from __future__ import annotations
@@ -15,11 +19,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding
+from .findings import (
+    COUNTEREXAMPLE,
+    FAILS,
+    HOLDS,
+    HOLDS_WITH_CORRECTION,
+    NUMERICAL,
+    PROOF,
+    Finding,
+    weakest,
+)
 from .symbolic import NotPolynomial, Symbols, prove_identity, rounded
 
 #: Sampled comparisons: differences below this (relative to the values' size) agree.
 SAMPLE_TOLERANCE = 1e-9
+
+#: Methods of a :class:`Comparison` that are proofs (or refutations) rather than samples.
+PROOF_METHODS = ("symbolic", "algebraic")
 
 
 @dataclass
@@ -28,12 +44,15 @@ class Comparison:
 
     Attributes:
         identical: they agree (proved, or at every sample when not provable).
-        method: ``"symbolic"`` (proved or refuted by polynomial reduction) or
-            ``"sampled"`` (evaluation at random points only).
-        residual: largest coefficient of the reduced difference (symbolic) or
+        method: ``"symbolic"`` (proved or refuted by trigonometric-polynomial
+            reduction), ``"algebraic"`` (by clearing denominators with roots,
+            phases and exponentials as symbols) or ``"sampled"`` (evaluation
+            at random points only).
+        residual: largest coefficient of the reduced difference (proofs) or
             largest sampled difference.
         samples: number of sample points evaluated.
         worst: the sample with the largest difference: ``{"point", "printed", "derived"}``.
+        unproved_because: why no proof decided it (``sampled`` only).
     """
 
     identical: bool
@@ -41,12 +60,24 @@ class Comparison:
     residual: float
     samples: int
     worst: dict | None
+    unproved_because: str | None = None
+
+    @property
+    def evidence_class(self) -> str:
+        """``proof`` when proved or refuted, ``counterexample`` for a sampled refutation, else ``numerical``."""
+        if self.method in PROOF_METHODS:
+            return PROOF
+        return NUMERICAL if self.identical else COUNTEREXAMPLE
 
     def describe(self) -> str:
         if self.method == "symbolic":
             if self.identical:
                 return "identity proved symbolically (sin/cos polynomial reduction)"
             return "identity refuted symbolically"
+        if self.method == "algebraic":
+            if self.identical:
+                return "identity proved algebraically (denominators cleared)"
+            return "identity refuted algebraically"
         state = "agree" if self.identical else "disagree"
         return f"{state} at {self.samples} random points (sampled: weaker than a proof)"
 
@@ -65,6 +96,33 @@ def _as_float(value) -> np.ndarray:
     return np.atleast_1d(float_values(np.asarray(value)))
 
 
+def prove(lhs, rhs, symbols: Symbols):
+    """A proof of ``lhs == rhs`` (arrays of expressions in ``symbols``): ``(method, proof)``.
+
+    ``method`` is ``"symbolic"`` (a :class:`~drake_grasp.claims.symbolic.IdentityProof`)
+    or ``"algebraic"`` (an :class:`~drake_grasp.claims.algebraic.AlgebraicProof`); ``None``
+    with the reason when neither represents the expressions.
+    """
+    from .algebraic import NotAlgebraic, prove_algebraic_identity
+
+    with quiet():
+        try:
+            return "symbolic", prove_identity(lhs, rhs, symbols.ring)
+        except NotPolynomial:
+            pass
+        try:
+            return "algebraic", prove_algebraic_identity(lhs, rhs, symbols.ring, symbols.positive_variables())
+        except NotAlgebraic as error:
+            return None, str(error)
+
+
+def decides(method, proof) -> bool:
+    """Whether a proof attempt settles the identity (proved, or refuted by a canonical form)."""
+    if method is None:
+        return False
+    return proof.holds or method == "symbolic" or proof.decided
+
+
 def compare(printed, derived, symbols: Symbols, rng, samples: int = 48, symbolic: bool = True) -> Comparison:
     """Compare ``printed(**values)`` with ``derived(**values)`` (see the module docstring).
 
@@ -74,18 +132,24 @@ def compare(printed, derived, symbols: Symbols, rng, samples: int = 48, symbolic
         symbols: the free symbols.
         rng: random generator for the samples.
         samples: number of random points.
-        symbolic: try the symbolic proof first.
+        symbolic: try a proof first.
     """
-    proof = None
+    method, proof, because = None, None, "not attempted symbolically"
     if symbolic:
         with quiet():
             values = symbols.symbolic()
             try:
-                proof = prove_identity(printed(**values), derived(**values), symbols.ring)
-            except NotPolynomial:
-                proof = None
+                lhs, rhs = printed(**values), derived(**values)
+            except (TypeError, ValueError, RuntimeError) as error:
+                because = f"an encoding takes floats only ({str(error).splitlines()[0][:80]})"
+            else:
+                method, proof = prove(lhs, rhs, symbols)
+                if method is None:
+                    because, proof = proof, None
+                elif not decides(method, proof):
+                    because = "an algebraic identity with roots or exponentials that did not reduce to zero"
         if proof is not None and proof.holds:
-            return Comparison(True, "symbolic", proof.residual, 0, None)
+            return Comparison(True, method, proof.residual, 0, None)
     worst, largest, scale = None, -1.0, 1.0
     with quiet():
         for _ in range(samples):
@@ -97,19 +161,33 @@ def compare(printed, derived, symbols: Symbols, rng, samples: int = 48, symbolic
                 largest = difference
                 worst = {"point": {k: rounded(v, 4) for k, v in point.items()},
                          "printed": rounded(p, 6), "derived": rounded(d, 6)}
-    if proof is not None:
-        return Comparison(False, "symbolic", proof.residual, samples, worst)
+    if proof is not None and decides(method, proof):
+        return Comparison(False, method, proof.residual, samples, worst)
     identical = largest <= SAMPLE_TOLERANCE * scale
-    return Comparison(identical, "sampled", largest, samples, None if identical else worst)
+    return Comparison(identical, "sampled", largest, samples, None if identical else worst,
+                      unproved_because=because if identical else None)
+
+
+def merge_comparisons(comparisons) -> Comparison:
+    """One comparison for several (the same statement at several surfaces, say): the first that
+    disagrees, else the weakest that agrees."""
+    comparisons = list(comparisons)
+    for comparison in comparisons:
+        if not comparison.identical:
+            return comparison
+    return max(comparisons, key=lambda c: (c.method not in PROOF_METHODS, c.samples))
 
 
 def summarize(results) -> str:
     """One phrase for a list of ``(label, Comparison)`` that all agree."""
     proved = [label for label, c in results if c.identical and c.method == "symbolic"]
+    algebraic = [label for label, c in results if c.identical and c.method == "algebraic"]
     sampled = [(label, c) for label, c in results if c.identical and c.method == "sampled"]
     parts = []
     if proved:
         parts.append("proved symbolically for " + "; ".join(proved))
+    if algebraic:
+        parts.append("proved algebraically (denominators cleared) for " + "; ".join(algebraic))
     if sampled:
         count = max(c.samples for _, c in sampled)
         parts.append(f"sampled agreement ({count} random points each, weaker) for "
@@ -117,8 +195,17 @@ def summarize(results) -> str:
     return ", ".join(parts)
 
 
+def evidence_of(results) -> tuple:
+    """``(evidence class, why numerical)`` of a verdict that needs every comparison of ``results``."""
+    evidence = weakest(c.evidence_class for _, c in results)
+    reasons = sorted({f"{label}: {c.unproved_because}" for label, c in results
+                      if c.evidence_class == NUMERICAL and c.unproved_because})
+    return evidence, ("; ".join(reasons) if evidence == NUMERICAL else None)
+
+
 def combined_finding(what: str, results, correction: str | None = None, correction_results=None,
-                     used_in=(), details: dict | None = None) -> Finding:
+                     used_in=(), details: dict | None = None, corroboration=(), why_numerical: str | None = None,
+                     extra: str | None = None, correction_corroboration=()) -> Finding:
     """The finding of a formula checked on several models.
 
     Args:
@@ -127,25 +214,47 @@ def combined_finding(what: str, results, correction: str | None = None, correcti
         correction: the corrected statement, if one is proposed.
         correction_results: ``[(model label, Comparison of the corrected form)]``.
         used_in: where the code uses the corrected form.
+        corroboration: ``[(label, Comparison)]`` that must agree too but that the
+            verdict does not rest on (samples of the code beside a general proof).
+        correction_corroboration: the same for the correction (needed for ``holds_with_correction`` only).
+        why_numerical: why the evidence is numerical, when it is (else said by the comparisons).
+        extra: a further clause for the evidence line.
 
     ``holds`` when the printed form agrees everywhere; otherwise
     ``holds_with_correction`` when the correction agrees everywhere, else
     ``fails``. The counterexample is the printed form's worst sample on the
-    first model where it is refuted.
+    first model where it is refuted. The evidence class is the weakest of
+    the comparisons the verdict needs (a refutation of the printed form is a
+    proof or a witness either way).
     """
     details = dict(details or {})
-    failed = [(label, c) for label, c in results if not c.identical]
+    corroboration = list(corroboration)
+    tail = ""
+    if corroboration and all(c.identical for _, c in corroboration):
+        tail = "; corroborated: " + summarize(corroboration)
+    if extra:
+        tail += f"; {extra}"
+    failed = [(label, c) for label, c in results + [r for r in corroboration if not r[1].identical]
+              if not c.identical]
     if not failed:
-        return Finding(HOLDS, f"{what}: {summarize(results)}", details=details)
+        evidence, why = evidence_of(results)
+        return Finding(HOLDS, f"{what}: {summarize(results)}{tail}", details=details, evidence_class=evidence,
+                       why_numerical=why_numerical or why if evidence == NUMERICAL else None)
     label, comparison = failed[0]
     counterexample = {"model": label, **(comparison.worst or {})}
     refuted = f"printed form refuted {comparison.method}ally for {label}" \
-        if comparison.method == "symbolic" else f"printed form disagrees at sampled points for {label}"
-    if correction is not None and correction_results and all(c.identical for _, c in correction_results):
+        if comparison.method in PROOF_METHODS else \
+        f"printed form refuted by a witness (the worst of {comparison.samples} sampled points) for {label}"
+    if correction is not None and correction_results and all(
+            c.identical for _, c in list(correction_results) + list(correction_corroboration)):
+        evidence, why = evidence_of(correction_results)
+        if correction_corroboration:
+            tail = "; corroborated: " + summarize(list(correction_corroboration)) + tail.replace("; corroborated:", ",")
         return Finding(HOLDS_WITH_CORRECTION, f"{what}: {refuted}; the correction is "
-                       f"{summarize(correction_results)}", correction=correction, used_in=used_in,
-                       counterexample=counterexample, details=details)
+                       f"{summarize(correction_results)}{tail}", correction=correction, used_in=used_in,
+                       counterexample=counterexample, details=details, evidence_class=evidence,
+                       why_numerical=why_numerical or why if evidence == NUMERICAL else None)
     if correction is not None:
         details["rejected_correction"] = correction
     return Finding(FAILS, f"{what}: {refuted}", counterexample=counterexample, correction=correction,
-                   details=details)
+                   details=details, evidence_class=comparison.evidence_class)

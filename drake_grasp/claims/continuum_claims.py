@@ -9,7 +9,7 @@ import numpy as np
 
 from .closed_loop import analyze_catalog, describe
 from .compare import quiet
-from .findings import FAILS, HOLDS, Finding
+from .findings import FAILS, HOLDS, NUMERICAL, PROOF, Finding
 from .models import gradient_of
 from .registry import claim
 from .symbolic import Symbols, prove_identity, rounded
@@ -80,9 +80,13 @@ def check_infinitely_many(printed, results=None) -> Finding:
     if proof.holds and len(aligned) == len(polygons) and expected:
         return Finding(HOLDS, "d eps_MC/d r_i are all equal (proved symbolically, n = 3, any faces and t): eps_MC depends "
                        "on sum_i r_i only, so each converged error is shared by an (n-1)-dimensional continuum of "
-                       f"contact placements on the same faces; at all {len(polygons)} converged polygon grasps the "
-                       "closed loop's leading eigenvector lies in that continuum (alignment > 0.99)", details=details)
+                       f"contact placements on the same faces; corroborated: at all {len(polygons)} converged polygon "
+                       "grasps the closed loop's leading eigenvector lies in that continuum (alignment > 0.99)",
+                       details=details, evidence_class=PROOF)
     counterexample = {"object": worst.object, "contacts": worst.contacts,
                       "alignment": rounded(worst.continuum_alignment, 4)} if worst else {"proof": False}
     return Finding(FAILS, "an equilibrium is isolated or the MC metric is not a function of sum r_i",
-                   counterexample=counterexample, details=details)
+                   counterexample=counterexample, details=details,
+                   evidence_class=PROOF if not proof.holds else NUMERICAL,
+                   why_numerical=None if not proof.holds else "the closed loop's eigenvectors at converged grasps are "
+                   "numbers of the estimator Diagram's linearization (AutoDiffXd) at those grasps")

@@ -21,6 +21,23 @@ verdicts:
 ``claim.run(printed=other)`` runs the same check on another encoding: a
 deliberately wrong statement must come out ``fails`` or
 ``holds_with_correction`` (the tests do this for every kind of check).
+
+Every finding also carries its *evidence class*, the strongest class of
+evidence that the whole verdict rests on (scans that only corroborate a proof
+do not lower it):
+
+* ``proof`` — symbolic: identities proved (or refuted) with
+  ``pydrake.symbolic`` by polynomial reduction (:mod:`.symbolic`,
+  :mod:`.algebraic`), exact up to the round-off of float coefficients; a
+  ``holds_with_correction`` is a proof when its correction is proved and the
+  printed form is refuted (by a proof or an exact witness);
+* ``certificate`` — a sum-of-squares certificate (:mod:`.sos`) with its
+  residual, written out (Gram matrices and monomial bases) so that it can be
+  checked again without a solver;
+* ``counterexample`` — a single exact witness, which proves a failure (or a
+  statement that something fails, such as "not convex");
+* ``numerical`` — scans, samples or ``AutoDiffXd`` values at points; the
+  finding then says in ``why_numerical`` why it is not a proof.
 """
 
 from __future__ import annotations
@@ -39,6 +56,22 @@ UNVERIFIED = "unverified"
 
 #: The verdicts, in the order reports list them.
 VERDICTS = (HOLDS, HOLDS_WITH_CORRECTION, HOLDS_ON_REGION, FAILS, UNVERIFIED)
+
+PROOF = "proof"
+CERTIFICATE = "certificate"
+COUNTEREXAMPLE = "counterexample"
+NUMERICAL = "numerical"
+
+#: The evidence classes, strongest first (see the module docstring).
+EVIDENCE_CLASSES = (PROOF, CERTIFICATE, COUNTEREXAMPLE, NUMERICAL)
+
+
+def weakest(classes) -> str:
+    """The weakest of evidence classes (a verdict that needs all of them rests on this one)."""
+    classes = list(classes)
+    if not classes:
+        raise ValueError("no evidence")
+    return max(classes, key=EVIDENCE_CLASSES.index)
 
 #: The behaviours' module, which most ``used_in`` entries name (``f"{BEHAVIOURS}.force_closure"``).
 BEHAVIOURS = "drake_grasp.behaviours"
@@ -60,6 +93,10 @@ class Finding:
             ``holds_with_correction``).
         reason: why the claim is ``unverified``.
         details: further JSON-ready numbers (rounded; reports are deterministic).
+        evidence_class: one of :data:`EVIDENCE_CLASSES` (every verdict but ``unverified``).
+        why_numerical: why numerical evidence is all there is (``evidence_class`` numerical).
+        certificates: the SOS certificates the verdict rests on, JSON-ready
+            (:meth:`~drake_grasp.claims.sos.SosCertificate.to_dict`; needed for ``certificate``).
     """
 
     verdict: str
@@ -70,6 +107,9 @@ class Finding:
     counterexample: dict | None = None
     reason: str | None = None
     details: dict = field(default_factory=dict)
+    evidence_class: str | None = None
+    why_numerical: str | None = None
+    certificates: tuple = ()
 
     def __post_init__(self):
         if self.verdict not in VERDICTS:
@@ -84,11 +124,23 @@ class Finding:
             raise ValueError("fails needs a counterexample")
         if self.verdict == UNVERIFIED and not self.reason:
             raise ValueError("unverified needs the reason")
+        if self.evidence_class is None and self.verdict != UNVERIFIED:
+            raise ValueError("a verdict needs its evidence class")
+        if self.evidence_class is not None and self.evidence_class not in EVIDENCE_CLASSES:
+            raise ValueError(f"unknown evidence class {self.evidence_class!r}; choose from "
+                             f"{', '.join(EVIDENCE_CLASSES)}")
+        if self.evidence_class == NUMERICAL and not self.why_numerical:
+            raise ValueError("numerical evidence needs the reason it is not a proof")
+        if self.evidence_class == CERTIFICATE and not self.certificates:
+            raise ValueError("certificate evidence needs its certificates")
         self.used_in = tuple(self.used_in)
+        self.certificates = tuple(self.certificates)
 
     def to_dict(self) -> dict:
         data = {"verdict": self.verdict, "evidence": self.evidence}
-        for name in ("correction", "region", "counterexample", "reason"):
+        if self.evidence_class is not None:
+            data["evidence_class"] = self.evidence_class
+        for name in ("why_numerical", "correction", "region", "counterexample", "reason"):
             value = getattr(self, name)
             if value is not None:
                 data[name] = value
@@ -96,6 +148,8 @@ class Finding:
             data["used_in"] = list(self.used_in)
         if self.details:
             data["details"] = self.details
+        if self.certificates:
+            data["certificates"] = [dict(c) for c in self.certificates]
         return data
 
     @classmethod
@@ -103,7 +157,8 @@ class Finding:
         return cls(verdict=data["verdict"], evidence=data["evidence"], correction=data.get("correction"),
                    used_in=tuple(data.get("used_in", ())), region=data.get("region"),
                    counterexample=data.get("counterexample"), reason=data.get("reason"),
-                   details=data.get("details", {}))
+                   details=data.get("details", {}), evidence_class=data.get("evidence_class"),
+                   why_numerical=data.get("why_numerical"), certificates=tuple(data.get("certificates", ())))
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from ..objects import catalog
 from ..sufficiency import sufficiency
 from ..wrench import exact_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare
-from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
 from .models import gradient_of, spatial_psi, spatial_symbols
 from .registry import claim
 from .symbolic import Symbols, rounded
@@ -33,6 +33,13 @@ def _first_harmonic(values, grid):
     """Cosine and sine coefficients ``(a, b)`` of ``values(grid)`` over one period, per column."""
     c, s = np.cos(grid), np.sin(grid)
     return 2.0 * (values * c[:, None]).mean(axis=0), 2.0 * (values * s[:, None]).mean(axis=0)
+
+
+#: Why Eq 16's projections rest on quadrature.
+EQ16_WHY_NUMERICAL = ("Fourier coefficients of the exact wrench of specific objects (the catalog's polygons, "
+                      "piecewise rational in sin and cos with kinks at the vertices) by a 7200-point quadrature; the "
+                      "integrals have closed forms per face, but the amplitudes are numbers of those shapes, not "
+                      "an identity")
 
 
 def printed_eq16(theta):
@@ -77,10 +84,11 @@ def check_eq16(printed, objects=None) -> Finding:
             worst = {"object": obj.name, "printed": {"f_x_cos": rounded(model_a[0], 4), "f_y_sin": rounded(model_b[1], 4)},
                      "projected": rows[obj.name]}
     details = {"projections": rows}
+    numerical = {"evidence_class": NUMERICAL, "why_numerical": EQ16_WHY_NUMERICAL}
     moments_vanish = worst_moment < 1e-9 and abs(model_a[2]) < 1e-9 and abs(model_b[2]) < 1e-9
     if largest <= 1e-3 and moments_vanish:
         return Finding(HOLDS, f"the first-harmonic projection of the core's exact wrench of {len(objects)} symmetric "
-                       "object(s) is the printed model, with no moment", details=details)
+                       "object(s) is the printed model, with no moment", details=details, **numerical)
     if moments_vanish and proportional:
         square = rows.get("square", next(iter(rows.values())))
         rectangle = rows.get("rectangle")
@@ -93,9 +101,9 @@ def check_eq16(printed, objects=None) -> Finding:
             correction="the projection is (-a_x cos theta, -a_y sin theta, 0) with object-dependent a_x, a_y <= 1 "
                        "(a_x = a_y for rotation order >= 3; circle a = 1); Eq 16 is it rescaled to unit amplitude, "
                        "which moves no minimizer of Eq 17 when t = 0",
-            used_in=("drake_grasp.wrench.first_harmonic_wrench",), counterexample=worst, details=details)
+            used_in=("drake_grasp.wrench.first_harmonic_wrench",), counterexample=worst, details=details, **numerical)
     return Finding(FAILS, "the projection is not the printed model (phase or moment)", counterexample=worst,
-                   details=details)
+                   details=details, **numerical)
 
 
 # ----------------------------------------------------------------------------

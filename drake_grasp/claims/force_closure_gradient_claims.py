@@ -21,9 +21,27 @@ from ..behaviours import force_closure, force_closure_coefficients, quadratic_re
 from ..scalar import signed_floor
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import first_harmonic_wrench
-from .compare import combined_finding, compare, quiet
-from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
-from .models import force_closure_metric, gradient_of, planar_symbols, spatial_psi, spatial_symbols
+from .compare import combined_finding, compare, evidence_of, quiet, summarize
+from .findings import (
+    BEHAVIOURS,
+    COUNTEREXAMPLE,
+    FAILS,
+    HOLDS,
+    HOLDS_WITH_CORRECTION,
+    NUMERICAL,
+    PROOF,
+    Finding,
+    seeded_rng,
+)
+from .models import (
+    along_coordinate,
+    derivative_at,
+    force_closure_metric,
+    gradient_of,
+    planar_symbols,
+    spatial_psi,
+    spatial_symbols,
+)
 from .registry import claim
 from .symbolic import Symbols, jacobian, prove_identity, rounded
 
@@ -105,7 +123,8 @@ def corrected_eq20_phase(A, B, theta):
 @claim(id="eq20-phase", section="§3.1.2", equations=("20",),
        statement="A_theta_k cos theta_k + B_theta_k sin theta_k = (A^2 + B^2)^(1/2) sin(theta_k + psi_k), psi_k = "
                  "tan^-1(A_theta_k / B_theta_k)",
-       method="evaluation at 200 random grasps against the AutoDiffXd gradient of the core's eps_FC",
+       method="algebraic: the amplitude-phase form (atan2 as a (sin, cos) pair, the amplitude a root) against the "
+              "symbolic gradient of the core's eps_FC, n = 3 planar; the printed form at 200 random grasps (witness)",
        printed=printed_eq20_phase)
 def check_eq20_phase(printed) -> Finding:
     rng = seeded_rng("eq20-phase")
@@ -191,10 +210,13 @@ def check_unimodal(printed, metric=None, label="the core's FC metric") -> Findin
     if failures is None and proved:
         return Finding(HOLDS, f"{label}: d3eps/dx3 + deps/dx = 0 proved symbolically for every theta_k and phi_k "
                        "(n=3, any t), so eps = c + R cos(x - x*) along each coordinate: one minimum per period "
-                       f"(none if R = 0); {lines} dense scans agree", details={"scans": lines})
+                       f"(none if R = 0); {lines} dense scans agree", details={"scans": lines}, evidence_class=PROOF)
     if failures is None:
         failures = {"note": "the sinusoid identity d3eps/dx3 + deps/dx = 0 does not hold"}
-    return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures)
+        return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures,
+                       evidence_class=PROOF)
+    return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures,
+                   evidence_class=COUNTEREXAMPLE)
 
 
 def printed_eq21(A, B):
@@ -202,60 +224,85 @@ def printed_eq21(A, B):
     return -np.arctan(A / B)
 
 
+def corrected_minimizer(A, B):
+    """Eq 21 and 24 corrected: ``x_k* = -atan2(A, B)``."""
+    return -np.arctan2(A, B)
+
+
+def _fc_psi(values):
+    """``psi`` (n, d) from the symbols' ``theta`` (and ``phi``)."""
+    theta = np.asarray(values["theta"])
+    return theta[:, None] if "phi" not in values else spatial_psi(theta, values["phi"])
+
+
+def minimizer_results(form, coefficients, coordinate: int, symbols: Symbols, rng, samples: int = 48) -> list:
+    """Conditions (A) and (B) of §3.1.2 at ``x_k* = form(A_k, B_k)`` along ``coordinate`` of every contact.
+
+    (A): the slope of the core's eps_FC vanishes there; (B): its curvature there is
+    ``+(A_k^2 + B_k^2)^(1/2)``, the amplitude of the sinusoid (so ``x_k*`` is its minimum, not
+    its maximum). Proved with ``x_k*`` substituted (an ``atan2`` as a ``(sin, cos)`` pair), or
+    sampled with a witness.
+
+    Args:
+        form: the minimizer ``form(A, B)`` (printed or corrected).
+        coefficients: ``coefficients(psi, t) -> (A, B)``, each (n,).
+        coordinate: 0 (theta, Eq 21) or 1 (phi, Eq 24).
+    """
+    def at_minimizer(condition):
+        def value(**values):
+            psi, t = _fc_psi(values), values["t"]
+            A, B = coefficients(psi, t)
+            out = []
+            for k in range(psi.shape[0]):
+                slope, curvature = along_coordinate(
+                    lambda p: sufficiency(first_harmonic_wrench(p).w, t), psi, (k, coordinate), form(A[k], B[k]))
+                out.append(slope if condition == "A" else curvature - np.sqrt(A[k] * A[k] + B[k] * B[k]))
+            return np.array(out, dtype=object)
+        return value
+
+    def zero(**values):
+        return np.zeros(np.shape(values["theta"]))
+
+    return [("(A) zero slope at x_k*", compare(at_minimizer("A"), zero, symbols, rng, samples)),
+            ("(B) curvature (A^2 + B^2)^(1/2) > 0 at x_k*", compare(at_minimizer("B"), zero, symbols, rng, samples))]
+
+
+def code_target_results(coefficients, coordinate: int, symbols: Symbols, rng) -> list:
+    """The code's target (``force_closure``) is ``-atan2(A_k, B_k)``: equal sines and cosines."""
+    def code(**values):
+        target = force_closure(_fc_psi(values), values["t"]).target[:, coordinate]
+        return np.concatenate([np.sin(target), np.cos(target)])
+
+    def corrected(**values):
+        A, B = coefficients(_fc_psi(values), values["t"])
+        target = corrected_minimizer(A, B)
+        return np.concatenate([np.sin(target), np.cos(target)])
+
+    return [("the code's target (force_closure) = -atan2(A, B)", compare(code, corrected, symbols, rng))]
+
+
 @claim(id="eq21-minimizer", section="§3.1.2", equations=("21",),
        statement="(A) d eps/d theta_k ~ sin(theta_k + psi_k) = 0, (B) d2 eps/d theta_k2 ~ cos(theta_k + psi_k) > 0; "
                  "the solution of (A) satisfying (B) is theta_k* = -tan^-1(A_theta_k / B_theta_k)",
-       method="scans (2000 points) of the core's eps_FC along theta_k at 60 random grasps",
+       method="symbolic: the core's slope and curvature along theta_k at the minimizer substituted (atan2 as a "
+              "(sin, cos) pair, roots as symbols), n = 3 planar; the code's target compared; witness for the printed "
+              "form",
        printed=printed_eq21)
 def check_eq21(printed) -> Finding:
-    """Dense scans along theta_k of the core's FC metric against the printed and the corrected minimizer."""
+    """Conditions (A) and (B) at the printed and at the corrected minimizer, proved (or a witness),
+    and the code's target; with eq20-unimodal (the metric is a sinusoid along theta_k) they make
+    the minimizer the minimum."""
     rng = seeded_rng("eq21-minimizer")
-    grid = np.linspace(0.0, 2.0 * math.pi, 2001)[:-1]
-    worst_printed, worst_corrected, worst_code = None, 0.0, 0.0
-    largest = -1.0
-    for _ in range(60):
-        n = int(rng.integers(2, 5))
-        theta = rng.uniform(0, 2 * math.pi, n)
-        t = rng.uniform(-0.3, 0.3, 3)
-        A, B = force_closure_coefficients(theta[:, None], t)
-        code_target = force_closure(theta[:, None], t).target[:, 0]
-        for k in range(n):
-            batch = np.repeat(theta[None], grid.size, axis=0)
-            batch[:, k] = grid
-            scan = force_closure_metric(batch, t)
-            best = float(scan.min())
-
-            def at(angle):
-                point = theta.copy()
-                point[k] = angle
-                return float(force_closure_metric(point, t))
-
-            excess_printed = at(float(printed(A[k], B[k]))) - best
-            excess_corrected = at(float(-np.arctan2(A[k], B[k]))) - best
-            excess_code = at(float(code_target[k])) - best
-            worst_corrected = max(worst_corrected, excess_corrected)
-            worst_code = max(worst_code, excess_code)
-            if excess_printed > largest:
-                largest = excess_printed
-                worst_printed = {"theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
-                                 "A": rounded(A[k], 6), "B": rounded(B[k], 6),
-                                 "printed_theta_star": rounded(printed(A[k], B[k]), 4),
-                                 "metric_at_printed": rounded(at(float(printed(A[k], B[k]))), 6),
-                                 "minimum_on_scan": rounded(best, 6)}
-    details = {"corrected_excess_above_scan_minimum": rounded(max(worst_corrected, 0.0), 9),
-               "code_excess_above_scan_minimum": rounded(max(worst_code, 0.0), 9)}
-    tolerance = 1e-9  # a minimizer is at or below the scan's minimum
-    if largest <= tolerance:
-        return Finding(HOLDS, "Eq 21 is the minimum on every dense scan", details=details)
-    if worst_corrected <= tolerance and worst_code <= tolerance:
-        return Finding(HOLDS_WITH_CORRECTION,
-                       f"scans (2000 points) of the core's FC metric along theta_k, 60 grasps: the printed "
-                       f"theta_k* is up to {largest:.3f} above the scan's minimum (the maximum when B < 0); "
-                       "-atan2(A, B) and the code's target are at or below it on every scan",
-                       correction="theta_k* = -atan2(A_theta_k, B_theta_k): conditions (A) and (B) hold there",
-                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
-    return Finding(FAILS, "neither the printed nor the corrected minimizer is the minimum",
-                   counterexample=worst_printed, details=details)
+    symbols = planar_symbols(3)
+    return combined_finding(
+        "Eq 21 against the core's eps_FC along theta_k", minimizer_results(printed, force_closure_coefficients, 0,
+                                                                           symbols, rng),
+        correction="theta_k* = -atan2(A_theta_k, B_theta_k): conditions (A) and (B) hold there (the printed "
+                   "-tan^-1(A/B) is the maximum where B < 0)",
+        correction_results=(minimizer_results(corrected_minimizer, force_closure_coefficients, 0, symbols, rng)
+                            + code_target_results(force_closure_coefficients, 0, symbols, rng)),
+        used_in=(f"{BEHAVIOURS}.force_closure",),
+        extra="the metric is a sinusoid along theta_k (eq20-unimodal), so (A) and (B) make it the minimum")
 
 
 # ----------------------------------------------------------------------------
@@ -285,16 +332,45 @@ def printed_eq22(excess, delta):
     return 2.0 * excess / delta
 
 
+def regulator_sign_results(rng) -> list:
+    """The sign of the code's regulator (``sinusoid_regulator``) is the sign of the true slope.
+
+    Along a coordinate ``x`` where the metric's slope is ``g = a cos x + b sin x`` and its
+    curvature ``h = b cos x - a sin x`` (Eq 20, 23), the code takes ``delta = atan2(g, h)`` in
+    (-pi, pi], ``excess = 2 R sin^2(delta/2)`` and the slope ``2 excess / delta`` (Eq 22, 24),
+    ``R = (a^2 + b^2)^(1/2)``. Proved for generic ``a, b`` and angle ``x``: ``R sin(delta) = g``
+    and ``excess = R - h`` (so ``excess >= 0``, zero only at the minimum); hence, by the range of
+    atan2, ``sign(delta) = sign(g)`` and the slope has the sign of ``g`` wherever it is not zero.
+    """
+    from ..behaviours import sinusoid_regulator
+
+    symbols = Symbols(angles={"x": ()}, reals={"a": ((), -1.0, 1.0), "b": ((), -1.0, 1.0)})
+
+    def regulator(x, a, b):
+        return sinusoid_regulator(a, b, np.cos(x), np.sin(x), x)
+
+    def amplitude(a, b):
+        return np.sqrt(a * a + b * b)
+
+    return [("R sin(delta) = a cos x + b sin x (sinusoid_regulator)",
+             compare(lambda x, a, b: amplitude(a, b) * np.sin(regulator(x, a, b)[2]),
+                     lambda x, a, b: a * np.cos(x) + b * np.sin(x), symbols, rng)),
+            ("excess = R - (b cos x - a sin x) >= 0 (sinusoid_regulator)",
+             compare(lambda x, a, b: regulator(x, a, b)[3],
+                     lambda x, a, b: amplitude(a, b) - (b * np.cos(x) - a * np.sin(x)), symbols, rng))]
+
+
 @claim(id="eq22-regulator", section="§3.1.2, App B", equations=("22",),
        statement="d eps_S/d theta |_{theta_k}^{FC} = 2 (eps_S^FC - eps_S*) / (theta_k - theta_k*), a convex "
                  "(quadratic) controller with the same stable minima",
-       method="symbolic slope of the Appendix B quadratic; signs of the code's regulator against the true gradient at "
-              "300 grasps",
+       method="algebraic: the slope at theta_k of the Appendix B quadratic (a rational identity), the code's "
+              "quadratic_regulator_gradient, and the sign of the code's regulator (atan2 and its half angle as (sin, "
+              "cos) pairs); signs of the code's regulator against the true gradient at 300 grasps (corroboration)",
        printed=printed_eq22)
 def check_eq22(printed) -> Finding:
-    """Eq 22 is the slope at theta_k of the Appendix B quadratic (rational identity evaluated at
-    random points, against the AutoDiffXd slope of the corrected Eq 51), the code's regulator is
-    Eq 22, and it descends where the metric descends (signs agree at sampled grasps)."""
+    """Eq 22 is the slope at theta_k of the Appendix B quadratic (the corrected Eq 51; rational
+    identity), the code's regulator is Eq 22, and its sign is the true gradient's (proved for the
+    code's sinusoid regulator: see :func:`regulator_sign_results`; sampled at grasps too)."""
     rng = seeded_rng("eq22-regulator")
     symbols = Symbols(reals={"theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
                              "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
@@ -303,9 +379,16 @@ def check_eq22(printed) -> Finding:
         return printed(error - minimum, theta_k - theta_star)
 
     def quadratic_slope(theta_k, theta_star, error, minimum):
-        return gradient_of(lambda x: corrected_eq51(x, theta_k, theta_star, error, minimum), theta_k)
+        return derivative_at(lambda x: corrected_eq51(x, theta_k, theta_star, error, minimum), theta_k)
 
-    slope = compare(printed_slope, quadratic_slope, symbols, rng, 200, symbolic=False)
+    def code_slope(theta_k, theta_star, error, minimum):
+        return quadratic_regulator_gradient(error - minimum, theta_k - theta_star)
+
+    results = [("the slope of the Appendix B quadratic at theta_k (theta_k != theta_k*)",
+                compare(printed_slope, quadratic_slope, symbols, rng, 200)),
+               ("the code's quadratic_regulator_gradient (|theta_k - theta_k*| above its floor)",
+                compare(printed_slope, code_slope, symbols, rng))]
+    results += regulator_sign_results(rng)
     worst = _sign_agreement(lambda theta, t: force_closure(theta[:, None], t).gradient[:, 0], rng)
     code_equals_printed = True
     for _ in range(50):
@@ -314,14 +397,18 @@ def check_eq22(printed) -> Finding:
         big = np.abs(out.delta) > 1e-3
         if not np.allclose(out.gradient[big], printed(out.excess, out.delta)[big], rtol=1e-12, atol=1e-15):
             code_equals_printed = False
-    details = {"slope_agrees": bool(slope.identical), "code_is_eq22": code_equals_printed}
-    if slope.identical and worst is None and code_equals_printed:
-        return Finding(HOLDS, "Eq 22 equals the AutoDiffXd slope at theta_k of the Appendix B quadratic at 200 random "
-                       "points (a rational identity, sampled); the code's regulator is Eq 22 and has the sign of the "
-                       "true gradient at 300 sampled grasps, so it descends to the same minima", details=details)
-    counterexample = worst or slope.worst or {"note": "the code's regulator is not Eq 22"}
+    details = {"slope_agrees": bool(results[0][1].identical), "code_is_eq22": code_equals_printed}
+    if all(c.identical for _, c in results) and worst is None and code_equals_printed:
+        evidence, why = evidence_of(results)
+        return Finding(HOLDS, "Eq 22: " + summarize(results) + "; so the code's regulator has the sign of the true "
+                       "gradient (delta = atan2 in (-pi, pi]) and descends to the same minima; 300 sampled grasps "
+                       "agree (force_closure)", details=details, evidence_class=evidence, why_numerical=why)
+    failed = next(((label, c) for label, c in results if not c.identical), None)
+    counterexample = worst or (failed and {"model": failed[0], **(failed[1].worst or {})}) or {
+        "note": "the code's regulator is not Eq 22"}
+    evidence = failed[1].evidence_class if failed else COUNTEREXAMPLE
     return Finding(FAILS, "Eq 22 is not the slope of the quadratic, or descends the wrong way",
-                   counterexample=counterexample, details=details)
+                   counterexample=counterexample, details=details, evidence_class=evidence)
 
 
 def printed_floor(delta, floor):
@@ -332,7 +419,8 @@ def printed_floor(delta, floor):
 @claim(id="eq22-floor", section="§3.1.2", equations=("22",),
        statement="stability is enhanced in the vicinity of the equilibrium if max(eps, (theta_k - theta_k*)) is used "
                  "in the denominator of Equation 22",
-       method="signs of the floored regulator against the true gradient at 300 grasps",
+       method="a witness grasp for the printed floor; the sign of the code's regulator (proved, as for Eq 22) with the "
+              "signed floor; signs of the floored regulator against the true gradient at 300 grasps (corroboration)",
        printed=printed_floor)
 def check_floor(printed) -> Finding:
     rng = seeded_rng("eq22-floor")
@@ -348,19 +436,23 @@ def check_floor(printed) -> Finding:
     worst_corrected = _sign_agreement(slope_with(signed_floor), seeded_rng("eq22-floor-corrected"))
     code_uses = bool(np.allclose(quadratic_regulator_gradient(np.array([0.3]), np.array([-0.2]), floor),
                                  2 * 0.3 / signed_floor(np.array([-0.2]), floor)))
+    lemma = regulator_sign_results(rng)
     details = {"code_uses_signed_floor": code_uses}
     if worst_printed is None:
-        return Finding(HOLDS, "the printed floor keeps the descent direction at every sampled grasp", details=details)
-    if worst_corrected is None and code_uses:
+        return Finding(HOLDS, "the printed floor keeps the descent direction at every sampled grasp", details=details,
+                       evidence_class=NUMERICAL, why_numerical="the sign agreement was only sampled")
+    if worst_corrected is None and code_uses and all(c.identical for _, c in lemma):
+        evidence, why = evidence_of(lemma)
         return Finding(HOLDS_WITH_CORRECTION,
                        "with max(eps, theta_k - theta_k*) the regulator slope has the wrong sign for every "
-                       "theta_k < theta_k* (found at a sampled grasp); sign(d) max(eps, |d|) agrees with the true "
-                       "gradient's sign at 300 sampled grasps",
+                       "theta_k < theta_k* (a sampled grasp is the witness); sign(d) max(eps, |d|) has the sign of d "
+                       "= delta, which is the sign of the true gradient (" + summarize(lemma) + "; see "
+                       "eq22-regulator); 300 sampled grasps agree",
                        correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
                        used_in=("drake_grasp.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
-                       counterexample=worst_printed, details=details)
+                       counterexample=worst_printed, details=details, evidence_class=evidence, why_numerical=why)
     return Finding(FAILS, "the floored regulator descends the wrong way", counterexample=worst_printed,
-                   details=details)
+                   details=details, evidence_class=COUNTEREXAMPLE)
 
 
 # ----------------------------------------------------------------------------
@@ -397,11 +489,17 @@ def corrected_eq23_coefficients(theta, phi, t):
     return A, B
 
 
+def _phi_coefficients(psi, t):
+    """Eq 23's corrected ``(A_phi, B_phi)`` from ``psi`` (n, 2)."""
+    return corrected_eq23_coefficients(psi[:, 0], psi[:, 1], t)
+
+
 @claim(id="eq23-phi-gradient", section="§3.1.2", equations=("23",),
        statement="d eps_FC/d phi_k = (A_phi^2 + B_phi^2) sin(phi_k + tan^-1(A_phi/B_phi)), A_phi = (2/n)(t_mz + "
                  "sum_{i!=k} sin phi_i), B_phi = -(2/n)(t_fx + t_fy + sum_{i!=k} cos(theta_i - theta_k) cos phi_i)",
-       method="evaluation at 200 random grasps (and symbolic proof of the correction) against the derivative of the "
-              "core's eps_FC",
+       method="symbolic proof of the correction (A cos phi + B sin phi; the amplitude-phase form with atan2 as a "
+              "(sin, cos) pair) against the derivative of the core's eps_FC, and of the code's phi target; the printed "
+              "form evaluated at 200 random grasps (witness)",
        printed=printed_eq23)
 def check_eq23(printed) -> Finding:
     rng = seeded_rng("eq23-phi-gradient")
@@ -422,14 +520,6 @@ def check_eq23(printed) -> Finding:
         A, B = printed_eq23_coefficients(theta, phi, t)
         return A * np.cos(phi) + B * np.sin(phi)
 
-    def code_target_offset(theta, phi, t):  # the code's phi target against -atan2(A, B), wrapped
-        A, B = corrected_eq23_coefficients(theta, phi, t)
-        target = force_closure(spatial_psi(theta, phi), t).target[:, 1]
-        return np.angle(np.exp(1j * (target + np.arctan2(A, B))))
-
-    def zero(theta, phi, t):
-        return np.zeros(np.shape(theta))
-
     results = [("space n=3", compare(printed, true_gradient, symbols, rng, 200))]
     defects = {
         "printed_A_B_in_A cos + B sin": compare(printed_coefficients_sinusoid, true_gradient, symbols, rng).identical,
@@ -437,9 +527,7 @@ def check_eq23(printed) -> Finding:
     correction_results = [
         ("A cos phi + B sin phi, space n=3", compare(corrected_sinusoid, true_gradient, symbols, rng)),
         ("amplitude-phase form, space n=3", compare(corrected_amplitude_phase, true_gradient, symbols, rng, 200)),
-        ("the code's phi target = -atan2(A, B), space n=3",
-         compare(code_target_offset, zero, symbols, rng, symbolic=False)),
-    ]
+    ] + [(f"{label}, space n=3", c) for label, c in code_target_results(_phi_coefficients, 1, symbols, rng)]
     return combined_finding(
         "Eq 23", results,
         correction="d eps/d phi_k = A cos phi_k + B sin phi_k = (A^2 + B^2)^(1/2) sin(phi_k + atan2(A, B)), "
@@ -454,69 +542,32 @@ def printed_eq24(A, B):
     return -np.arctan(A / B)
 
 
+def _printed_phi_coefficients(psi, t):
+    """Eq 23's printed ``(A_phi, B_phi)`` from ``psi`` (n, 2)."""
+    return printed_eq23_coefficients(psi[:, 0], psi[:, 1], t)
+
+
 @claim(id="eq24-phi-regulator", section="§3.1.2", equations=("23", "24"),
        statement="phi_k* = -tan^-1(A_phi / B_phi); d eps_S/d phi |_{phi_k}^{FC} = 2 (eps_S^FC - eps_S*)/(phi_k - "
                  "phi_k*)",
-       method="scans (2000 points) along phi_k of the core's spatial eps_FC at 40 grasps; signs of the code's phi "
-              "regulator",
+       method="symbolic: the core's slope and curvature along phi_k at the minimizer substituted (n = 3 in space), the "
+              "code's phi target, and the sign of the code's Eq 24 slope (as for Eq 22); witness for the printed form",
        printed=printed_eq24)
 def check_eq24(printed) -> Finding:
-    """Dense scans along phi_k of the core's spatial FC metric: printed vs corrected minimizer and the
-    code's phi target; Eq 24's slope has the sign of the true gradient."""
+    """Conditions (A) and (B) along phi_k at the printed minimizer (with the printed A_phi, B_phi)
+    and at -atan2 of the corrected ones; the code's target; the sign of the code's slope."""
     rng = seeded_rng("eq24-phi-regulator")
-    grid = np.linspace(-math.pi, math.pi, 2001)[:-1]
-    largest, worst_printed = -1.0, None
-    worst_corrected = worst_code = 0.0
-    sign_violation = None
-    for _ in range(40):
-        n = int(rng.integers(2, 5))
-        theta = rng.uniform(0, 2 * math.pi, n)
-        phi = rng.uniform(-1.2, 1.2, n)
-        t = np.concatenate([rng.uniform(-0.3, 0.3, 3), np.zeros(3)])
-        psi = spatial_psi(theta, phi)
-        out = force_closure(psi, t)
-        A_printed, B_printed = printed_eq23_coefficients(theta, phi, t)
-        A, B = corrected_eq23_coefficients(theta, phi, t)
-        model = first_harmonic_wrench(psi)
-        true = sufficiency_gradient(model.G, residual(model.w, t))[:, 1]
-        bad = np.where((np.sign(out.gradient[:, 1]) != np.sign(true)) & (np.abs(true) > 1e-9))[0]
-        if bad.size and sign_violation is None:
-            sign_violation = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "contact": int(bad[0])}
-        for k in range(n):
-            batch = np.repeat(psi[None], grid.size, axis=0)
-            batch[:, k, 1] = grid
-            scan = sufficiency(first_harmonic_wrench(batch).w, t)
-            best = float(scan.min())
-
-            def at(angle):
-                point = psi.copy()
-                point[k, 1] = angle
-                return float(sufficiency(first_harmonic_wrench(point).w, t))
-
-            excess = at(float(printed(A_printed[k], B_printed[k]))) - best
-            worst_corrected = max(worst_corrected, at(float(-np.arctan2(A[k], B[k]))) - best)
-            worst_code = max(worst_code, at(float(out.target[k, 1])) - best)
-            if excess > largest:
-                largest = excess
-                worst_printed = {"theta": rounded(theta, 4), "phi": rounded(phi, 4), "t": rounded(t, 4),
-                                 "contact": k, "printed_phi_star": rounded(printed(A_printed[k], B_printed[k]), 4),
-                                 "metric_at_printed": rounded(at(float(printed(A_printed[k], B_printed[k]))), 6),
-                                 "minimum_on_scan": rounded(best, 6)}
-    tolerance = 1e-9
-    details = {"corrected_excess": rounded(max(worst_corrected, 0.0), 9), "code_excess": rounded(max(worst_code, 0.0), 9)}
-    if largest <= tolerance:
-        return Finding(HOLDS, "the printed phi_k* is the minimum on every scan", details=details)
-    if worst_corrected <= tolerance and worst_code <= tolerance and sign_violation is None:
-        return Finding(HOLDS_WITH_CORRECTION,
-                       f"scans (2000 points) along phi_k, 40 grasps: the printed phi_k* is up to {largest:.3f} above "
-                       "the scan's minimum; -atan2(A, B) with the corrected A, B and the code's target are at or below "
-                       "it, and "
-                       "the code's Eq 24 slope has the sign of the true gradient",
-                       correction="phi_k* = -atan2(A_phi, B_phi) with Eq 23's corrected A_phi, B_phi; Eq 24 is then "
-                                  "2 (eps - eps*)/(phi_k - phi_k*) with the signed floor",
-                       used_in=(f"{BEHAVIOURS}.force_closure",), counterexample=worst_printed, details=details)
-    return Finding(FAILS, "phi regulator: minimizer or descent direction wrong",
-                   counterexample=worst_printed or sign_violation, details=details)
+    symbols = spatial_symbols(3)
+    correction_results = (minimizer_results(corrected_minimizer, _phi_coefficients, 1, symbols, rng)
+                          + code_target_results(_phi_coefficients, 1, symbols, rng) + regulator_sign_results(rng))
+    return combined_finding(
+        "Eq 23-24 along phi_k of the core's eps_FC", minimizer_results(printed, _printed_phi_coefficients, 1, symbols,
+                                                                       rng),
+        correction="phi_k* = -atan2(A_phi, B_phi) with Eq 23's corrected A_phi, B_phi; Eq 24 is then "
+                   "2 (eps - eps*)/(phi_k - phi_k*) with the signed floor",
+        correction_results=correction_results, used_in=(f"{BEHAVIOURS}.force_closure",),
+        extra="the metric is a sinusoid along phi_k (eq20-unimodal), so (A) and (B) make it the minimum, and the "
+              "code's slope has the sign of the true one")
 
 
 # ----------------------------------------------------------------------------
@@ -529,31 +580,33 @@ def printed_eq48_50(theta_k, theta_star, error, minimum):
     return a, -2.0 * a * theta_star, minimum + a * theta_star * theta_star
 
 
+#: The symbols of Appendix B: the coordinate, its minimizer, the metric there and at the minimizer.
+APPENDIX_B_SYMBOLS = {"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
+                      "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)}
+
+
 @claim(id="eq48-50-coefficients", section="App B", equations=("48", "49", "50"),
        statement="a = (eps_S - eps_S*)/(theta_k - theta_k*)^2, b = -2 a theta_k*, c = eps_S* + a theta_k*^2",
-       method="the three conditions of Appendix B at 200 random points",
+       method="algebraic: the three conditions of Appendix B with Eq 48-50 substituted, denominators cleared",
        printed=printed_eq48_50)
 def check_eq48_50(printed) -> Finding:
-    """The three conditions of Appendix B with Eq 48–50 substituted, at random points (rational
-    identities; a non-identity would show at random points)."""
+    """The three conditions of Appendix B with Eq 48–50 substituted: rational identities in
+    theta_k, theta_k*, eps, eps* (theta_k != theta_k*), proved by clearing the denominators."""
     rng = seeded_rng("eq48-50")
-    worst, point = 0.0, None
-    for _ in range(200):
-        tk, ts = rng.uniform(-3, 3, 2)
-        if abs(tk - ts) < 1e-2:
-            continue
-        e_star = rng.uniform(0, 1)
-        e = e_star + rng.uniform(0, 1)
-        a, b, c = (float(x) for x in printed(tk, ts, e, e_star))
-        residuals = [a * tk**2 + b * tk + c - e, a * ts**2 + b * ts + c - e_star, 2 * a * ts + b]
-        size = max(abs(r) for r in residuals) / (1.0 + abs(a) * (tk * tk + ts * ts))
-        if size > worst:
-            worst, point = size, {"theta_k": rounded(tk, 4), "theta_star": rounded(ts, 4), "eps": rounded(e, 4),
-                                  "eps_star": rounded(e_star, 4), "residuals": rounded(residuals, 9)}
-    if worst < 1e-12:
-        return Finding(HOLDS, "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50 at 200 random "
-                       "points (relative residual <= 1e-12; rational identities, sampled)")
-    return Finding(FAILS, "Eq 48-50 violate a condition of Appendix B", counterexample=point)
+    symbols = Symbols(reals={k: v for k, v in APPENDIX_B_SYMBOLS.items() if k != "theta"})
+
+    def conditions(theta_k, theta_star, error, minimum):
+        a, b, c = printed(theta_k, theta_star, error, minimum)
+        return np.array([a * theta_k * theta_k + b * theta_k + c - error,
+                         a * theta_star * theta_star + b * theta_star + c - minimum,
+                         2.0 * a * theta_star + b], dtype=object)
+
+    def zero(theta_k, theta_star, error, minimum):
+        return np.zeros(3)
+
+    return combined_finding(
+        "f(theta_k) = eps, f(theta_k*) = eps*, f'(theta_k*) = 0 with Eq 48-50",
+        [("the three conditions (theta_k != theta_k*)", compare(conditions, zero, symbols, rng, 200))])
 
 
 def printed_eq51(theta, theta_k, theta_star, error, minimum):
@@ -569,12 +622,12 @@ def corrected_eq51(theta, theta_k, theta_star, error, minimum):
 
 @claim(id="eq51-quadratic", section="App B", equations=("51",),
        statement="f(theta) = (eps_S - eps_S*)/(theta_k - theta_k*)^2 (theta - theta_k*) + eps_S*",
-       method="comparison with a theta^2 + b theta + c of Eq 48-50 at random points",
+       method="algebraic: comparison with a theta^2 + b theta + c of Eq 48-50 (rational identities, denominators "
+              "cleared) and with the code's quadratic_regulator_value",
        printed=printed_eq51)
 def check_eq51(printed) -> Finding:
     rng = seeded_rng("eq51-quadratic")
-    symbols = Symbols(reals={"theta": ((), -3.0, 3.0), "theta_k": ((), -3.0, 3.0), "theta_star": ((), -3.0, 3.0),
-                             "error": ((), 0.5, 1.0), "minimum": ((), 0.0, 0.4)})
+    symbols = Symbols(reals=APPENDIX_B_SYMBOLS)
 
     def from_coefficients(theta, theta_k, theta_star, error, minimum):  # a theta^2 + b theta + c, Eq 48-50
         a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
@@ -585,10 +638,11 @@ def check_eq51(printed) -> Finding:
     def code(theta, theta_k, theta_star, error, minimum):
         return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
 
-    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng, symbolic=False))]
+    results = [("a theta^2 + b theta + c of Eq 48-50", compare(printed, from_coefficients, symbols, rng))]
     correction_results = [
-        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng, symbolic=False)),
-        ("the code's quadratic_regulator_value", compare(corrected_eq51, code, symbols, rng, symbolic=False)),
+        ("a theta^2 + b theta + c of Eq 48-50", compare(corrected_eq51, from_coefficients, symbols, rng)),
+        ("the code's quadratic_regulator_value (|theta_k - theta_k*| above its floor)",
+         compare(corrected_eq51, code, symbols, rng)),
     ]
     return combined_finding("Eq 51", results,
                             correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",

@@ -14,6 +14,7 @@ certified by sum-of-squares programs (:mod:`~drake_grasp.claims.sos`).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,7 +22,17 @@ import numpy as np
 from ..sufficiency import residual, sufficiency_hessian
 from ..wrench import first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, HOLDS_ON_REGION, Finding, seeded_rng
+from .findings import (
+    CERTIFICATE,
+    COUNTEREXAMPLE,
+    FAILS,
+    HOLDS,
+    HOLDS_ON_REGION,
+    NUMERICAL,
+    PROOF,
+    Finding,
+    seeded_rng,
+)
 from .models import force_closure_metric, hessian_of, planar_symbols
 from .registry import claim
 from .sos import certify_nonnegative
@@ -215,8 +226,7 @@ def printed_eq46(delta):
 def check_eq46(printed) -> Finding:
     """SOS certificate that the core's H11 (= -cos(d)/2, the printed entry up to Eq 45's factor) is
     >= 0 on the closed interval; the printed strict predicate on and outside it."""
-    hessian, symbols = _relative_hessian(2)
-    certificate = certify_nonnegative(2.0 * hessian[0, 0], symbols.ring, {0: INTERVAL})
+    certificate = _minus_cos_certificate()
     grid = np.linspace(0.0, 2 * PI, 3601)
     inside = (grid > INTERVAL[0] + 1e-9) & (grid < INTERVAL[1] - 1e-9)
     holds = np.array([bool(printed(d)) for d in grid])
@@ -226,13 +236,29 @@ def check_eq46(printed) -> Finding:
     details = {"sos": certificate.describe(), "minus_cos_at_endpoints": endpoints}
     if certificate.certified and interior_ok and outside_fails:
         return Finding(HOLDS_ON_REGION,
-                       f"{certificate.describe()} for the core's 2 H11 = -cos(d) >= 0 on [pi/2, 3 pi/2]; the strict "
-                       "inequality holds on the open interval (3600-point scan) and fails at the endpoints (= 0) "
-                       "and outside",
+                       f"{certificate.describe()} for the core's 2 H11 = -cos(d) >= 0 on [pi/2, 3 pi/2], and -cos(d) "
+                       "= 0 on the circle only at d = pi/2, 3 pi/2 (c = 0), so the strict inequality holds on the open "
+                       "interval; it fails at the endpoints (= 0) and outside (3600-point scan of the printed "
+                       "predicate)",
                        region="pi/2 < theta_1 - theta_2 < 3 pi/2 (mod 2 pi), open: -cos = 0 at the endpoints",
-                       details=details)
+                       details=details, evidence_class=CERTIFICATE,
+                       certificates=(certificate.to_dict(MINUS_COS_CERTIFICATE),))
     return Finding(FAILS, "condition 46 does not hold on the printed interval",
-                   counterexample={"sos": certificate.describe(), "interior_ok": interior_ok}, details=details)
+                   counterexample={"sos": certificate.describe(), "interior_ok": interior_ok}, details=details,
+                   evidence_class=COUNTEREXAMPLE if not interior_ok or not outside_fails else NUMERICAL,
+                   why_numerical=None if not interior_ok or not outside_fails else "the SOS program found no "
+                   "certificate")
+
+
+#: The name of the certificate of -cos(theta_1 - theta_2) >= 0 on the interval (eq46, A2-single-positive-eigenvalue).
+MINUS_COS_CERTIFICATE = "2 H11 = -cos(theta_1 - theta_2) >= 0 on [pi/2, 3 pi/2] (n = 2, t = 0)"
+
+
+@functools.lru_cache(maxsize=1)
+def _minus_cos_certificate():
+    """SOS certificate that the core's 2 H11 (= -cos(d), n = 2, t = 0) is >= 0 on the interval."""
+    hessian, symbols = _relative_hessian(2)
+    return certify_nonnegative(2.0 * hessian[0, 0], symbols.ring, {0: INTERVAL})
 
 
 def _determinant_proof():
@@ -263,10 +289,12 @@ def check_eq47(printed) -> Finding:
             break
     details = {"determinant_identically_zero": bool(proof.holds), "rotation_invariance": bool(invariance.holds)}
     if first is None:
-        return Finding(HOLDS, "the determinant is positive at every sampled point", details=details)
+        return Finding(HOLDS, "the determinant is positive at every sampled point", details=details,
+                       evidence_class=NUMERICAL, why_numerical="the predicate was only evaluated at sampled points")
     return Finding(FAILS, "the core's Hessian (n=2, t=0) has det = 0 identically (proved symbolically; it depends on "
                    "theta_1 - theta_2 only, also proved), so condition 47 (> 0) never holds and Sylvester's test for "
-                   "definiteness fails everywhere", counterexample=first, details=details)
+                   "definiteness fails everywhere", counterexample=first, details=details,
+                   evidence_class=PROOF if proof.holds else COUNTEREXAMPLE)
 
 
 def printed_det_zero(determinant):
@@ -293,11 +321,17 @@ def check_det_zero(printed) -> Finding:
     details = {"with_task_bias": biased}
     if proof.holds and samples_ok:
         return Finding(HOLDS, "det of the core's Hessian (n=2, t=0) is 0 identically (proved symbolically); with a "
-                       "task bias t != 0 it is not (example in details)", details=details)
+                       "task bias t != 0 it is not (example in details)", details=details, evidence_class=PROOF)
     return Finding(FAILS, "the determinant is not identically zero",
-                   counterexample={"proof_residual": rounded(proof.residual, 9)}, details=details)
+                   counterexample={"proof_residual": rounded(proof.residual, 9)}, details=details,
+                   evidence_class=PROOF if not proof.holds else COUNTEREXAMPLE)
 
 
+#: The name of the certificate of y^T H y >= 0 on the interval (A2-psd-interval, sec312-fc-convex-region).
+PSD_CERTIFICATE = "y^T H y >= 0 on pi/2 <= theta_1 - theta_2 <= 3 pi/2 (n = 2, t = 0)"
+
+
+@functools.lru_cache(maxsize=1)
 def _psd_interval_certificate():
     from pydrake.symbolic import Variable
 
@@ -332,9 +366,12 @@ def check_psd_interval(printed) -> Finding:
         return Finding(HOLDS, f"{certificate.describe()} for y^T H y >= 0 with the core's Hessian (n=2, t=0) on "
                        "[pi/2, 3 pi/2]; outside the interval H has the eigenvalue -cos(d) < 0 (3600-point scan), so "
                        "the interval is exact. Sylvester's strict criterion cannot give this (det = 0): the conclusion "
-                       "holds by the eigenvalues", details=details)
+                       "holds by the eigenvalues", details=details, evidence_class=CERTIFICATE,
+                       certificates=(certificate.to_dict(PSD_CERTIFICATE),))
     return Finding(FAILS, "the Hessian is not PSD on the interval",
-                   counterexample={"sos": certificate.describe()}, details=details)
+                   counterexample={"sos": certificate.describe()}, details=details,
+                   evidence_class=COUNTEREXAMPLE if not ok_inside else NUMERICAL,
+                   why_numerical=None if not ok_inside else "the SOS program found no certificate")
 
 
 def printed_single_positive_eigenvalue(eigenvalues):
@@ -354,6 +391,7 @@ def check_single_positive_eigenvalue(printed) -> Finding:
         trace = hessian[0, 0] + hessian[1, 1]
         trace_proof = prove_identity([trace], [-np.cos(delta)], symbols.ring)
     determinant_proof, _, _ = _determinant_proof()
+    certificate = _minus_cos_certificate()
     grid = np.linspace(INTERVAL[0], INTERVAL[1], 1801)[1:-1]
     failure = None
     for d in grid:
@@ -361,11 +399,15 @@ def check_single_positive_eigenvalue(printed) -> Finding:
         if not printed(eigenvalues) and failure is None:
             failure = {"theta_1_minus_theta_2": rounded(d, 4), "eigenvalues": rounded(eigenvalues, 9)}
     details = {"trace_is_minus_cos": bool(trace_proof.holds), "determinant_zero": bool(determinant_proof.holds)}
-    if trace_proof.holds and determinant_proof.holds and failure is None:
+    if trace_proof.holds and determinant_proof.holds and certificate.certified and failure is None:
         return Finding(HOLDS, "trace = -cos(d) and det = 0 (proved symbolically for the core's Hessian, n=2, t=0): "
-                       "eigenvalues 0 and -cos(d), one positive on the open interval (1800-point scan)", details=details)
+                       f"eigenvalues 0 and -cos(d); {certificate.describe()} for -cos(d) >= 0 on [pi/2, 3 pi/2], zero "
+                       "only at the endpoints (c = 0): one positive eigenvalue on the open interval (1800-point scan "
+                       "of the printed predicate)", details=details, evidence_class=CERTIFICATE,
+                       certificates=(certificate.to_dict(MINUS_COS_CERTIFICATE),))
     return Finding(FAILS, "the eigenvalues are not {0, positive} on the interval",
-                   counterexample=failure or {"proofs": details}, details=details)
+                   counterexample=failure or {"proofs": details}, details=details,
+                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
 
 
 # ----------------------------------------------------------------------------
@@ -404,11 +446,14 @@ def check_fig3(printed) -> Finding:
     if certificate.certified and ok_inside:
         return Finding(HOLDS, f"{certificate.describe()} for the core's d2 eps_FC/d theta2 = -cos(theta)/2 >= 0 "
                        "(theta_1 = 0, t = 0) on [pi/2, 3 pi/2]; negative everywhere outside (exact interval)",
-                       details=details)
+                       details=details, evidence_class=CERTIFICATE,
+                       certificates=(certificate.to_dict("d2 eps_FC/d theta2 = -cos(theta)/2 >= 0 on [pi/2, 3 pi/2] "
+                                                         "(theta_1 = 0, t = 0)"),))
     worst = int(np.argmin(np.where(inside, values, np.inf)))
     return Finding(FAILS, "the metric is not convex on the interval",
                    counterexample={"theta": rounded(grid[worst], 4), "second_derivative": rounded(values[worst], 6)},
-                   details=details)
+                   details=details, evidence_class=COUNTEREXAMPLE if not ok_inside else NUMERICAL,
+                   why_numerical=None if not ok_inside else "the SOS program found no certificate")
 
 
 def _three_contact_min_eigenvalue(half_width, count=101):
@@ -466,9 +511,13 @@ def check_fc_convex_portion(printed) -> Finding:
                        f"half-width of about {low:.3f} rad",
                        region=f"n = 2: pi/2 <= theta_1 - theta_2 <= 3 pi/2; n = 3: |theta_i - theta_3 - 2 pi i/3| <= "
                               f"{h} (i = 1, 2), t = 0",
-                       details=details)
+                       details=details, evidence_class=CERTIFICATE,
+                       certificates=(certificate_2.to_dict(PSD_CERTIFICATE),
+                                     certificate_3.to_dict(f"y^T H y >= 0 on the box |theta_i - theta_3 - 2 pi i/3| <= "
+                                                           f"{h} (n = 3, t = 0)")))
     return Finding(FAILS, "no certified convex region", counterexample={"n2": certificate_2.describe(),
-                                                                        "n3": certificate_3.describe()}, details=details)
+                                                                        "n3": certificate_3.describe()}, details=details,
+                   evidence_class=NUMERICAL, why_numerical="the SOS programs found no certificate")
 
 
 # ----------------------------------------------------------------------------
@@ -497,8 +546,9 @@ def check_rk_analytic(printed) -> Finding:
             polynomial = False
     if printed(polynomial):
         return Finding(HOLDS, "the core's eps_FC is a polynomial in sin/cos of the angles and in t (reduced "
-                       "symbolically, n = 3): analytic on the whole torus")
-    return Finding(FAILS, "not a trigonometric polynomial", counterexample={"polynomial": polynomial})
+                       "symbolically, n = 3): analytic on the whole torus", evidence_class=PROOF)
+    return Finding(FAILS, "not a trigonometric polynomial", counterexample={"polynomial": polynomial},
+                   evidence_class=PROOF)
 
 
 def _critical_points_two_contacts():
@@ -534,12 +584,14 @@ def check_rk_polar(printed) -> Finding:
     details = {"critical_values": [rounded(v, 6) for _, v in points],
                "hessian_eigenvalues": [rounded(np.linalg.eigvalsh(h), 6) for h, _ in points]}
     if verdict:
-        return Finding(HOLDS, "a single critical point", details=details)
+        return Finding(HOLDS, "a single critical point", details=details, evidence_class=NUMERICAL,
+                       why_numerical="the critical points were only looked for on theta_2 = 0")
     return Finding(FAILS, "n = 2, t = 0: the core's eps_FC has zero gradient at theta_1 - theta_2 = 0 (the maximum, "
                    "eps = 1) and = pi (the minimum, eps = 0), each a whole circle of critical points (common "
                    "rotations): not polar",
                    counterexample={"critical_points_theta": [[0.0, 0.0], [3.1416, 0.0]],
-                                   "values": [rounded(v, 6) for _, v in points]}, details=details)
+                                   "values": [rounded(v, 6) for _, v in points]}, details=details,
+                   evidence_class=COUNTEREXAMPLE)
 
 
 @claim(id="rk-morse", section="App A", equations=("17",),
@@ -555,10 +607,11 @@ def check_rk_morse(printed) -> Finding:
     verdict = printed(points)["morse"]
     details = {"hessian_times_ones_is_zero_n3": bool(row_sums.holds)}
     if verdict and not row_sums.holds:
-        return Finding(HOLDS, "non-singular Hessians at the critical points", details=details)
+        return Finding(HOLDS, "non-singular Hessians at the critical points", details=details,
+                       evidence_class=NUMERICAL, why_numerical="the Hessians were only evaluated at two critical points")
     return Finding(FAILS, "with t = 0 the core's Hessian satisfies H 1 = 0 identically (proved symbolically, n = 3; "
                    "rotating all contacts together leaves eps_FC unchanged), so every critical point is degenerate: "
                    "not Morse",
                    counterexample={"theta": [3.1416, 0.0], "t": [0.0, 0.0, 0.0],
                                    "hessian": rounded(points[-1][0], 6) if points else None},
-                   details=details)
+                   details=details, evidence_class=PROOF if row_sums.holds else COUNTEREXAMPLE)

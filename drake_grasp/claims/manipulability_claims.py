@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .compare import quiet
-from .findings import FAILS, HOLDS, Finding, seeded_rng
+from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .registry import claim
 from .symbolic import Symbols, hessian, prove_identity, rounded
 
@@ -55,8 +55,8 @@ def check_msys(printed) -> Finding:
         sum_proof = prove_identity([total], [sum(expression_array(m))], Symbols().ring)
     if proof.holds and sum_proof.holds:
         return Finding(HOLDS, "d(sum_i m_i)/dm_i = 1 (symbolic, 4 digits); the reflex's system_manipulability sums the "
-                       "digits' m_i and adds their gradients with weight 1")
-    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)})
+                       "digits' m_i and adds their gradients with weight 1", evidence_class=PROOF)
+    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)}, evidence_class=PROOF)
 
 
 def printed_sum_convex(hessians):
@@ -85,6 +85,9 @@ def check_sum_convex(printed) -> Finding:
         h_parts = hessian(fields[0], variables) + hessian(fields[1], variables)
         linear = prove_identity(h_sum, h_parts, symbols.ring)
     rng = seeded_rng("sec32-sum-convex")
+    from .admissibility_claims import quadratic_forms_add
+
+    cone = quadratic_forms_add(rng)
     failure = None
     for _ in range(2000):
         size = int(rng.integers(1, 6))
@@ -94,12 +97,14 @@ def check_sum_convex(printed) -> Finding:
             parts.append(B @ B.T + (rng.uniform(0, 0.1) if rng.uniform() < 0.5 else 0.0) * np.eye(size))
         if not printed(parts) and failure is None:
             failure = {"sizes": size, "parts": len(parts)}
-    details = {"hessian_linear": bool(linear.holds)}
-    if linear.holds and failure is None:
+    details = {"hessian_linear": bool(linear.holds), "quadratic_forms_add": bool(cone.identical)}
+    if linear.holds and cone.identical and cone.method != "sampled" and failure is None:
         return Finding(HOLDS, "the Hessian of a sum of Appendix C fields (finger and thumb fingertip heights) is the sum "
-                       "of their Hessians (proved symbolically); sums of PSD (PD) matrices are PSD (PD) at 2000 sampled "
-                       "sums", details=details)
-    return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details)
+                       "of their Hessians, and y^T (H1 + H2) y = y^T H1 y + y^T H2 y for generic symmetric H1, H2 "
+                       "(both proved symbolically): a sum of PSD (PD) Hessians is PSD (PD); the printed rule holds on "
+                       "2000 sampled sums", details=details, evidence_class=PROOF)
+    return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details,
+                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
 
 
 def field_convexity(model, printed, margin_cells: int = 3):
@@ -130,6 +135,12 @@ def field_convexity(model, printed, margin_cells: int = 3):
                       "hessian_eigenvalues": rounded(eigenvalues[worst], 4)}}
 
 
+#: Why the manipulability fields rest on numbers.
+FIELDS_WHY_NUMERICAL = ("the fields are the hand's max-manipulability models: a table of Fig 11 over the workspace, "
+                        "smoothed into a B-spline; their Hessians at the cells (central differences of the spline's "
+                        "gradient) are numbers of that numerical model, not of a closed form")
+
+
 def printed_convex_fields(hessian_2x2):
     """§3.2.2: "the system manipulability is a convex composition of independent, convex fields" (the
     paper's note: only a portion of the field is convex for the Utah/MIT finger, even less for the
@@ -153,8 +164,10 @@ def check_convex_fields(printed) -> Finding:
     note_concave = 0.0 < finger["concave_fraction"] < 1.0 and thumb["concave_fraction"] < finger["concave_fraction"]
     details["paper_note_holds_read_as_convex"] = bool(note_convex)
     details["paper_note_holds_read_as_concave"] = bool(note_concave)
+    numerical = {"evidence_class": NUMERICAL, "why_numerical": FIELDS_WHY_NUMERICAL}
     if finger["convex_fraction"] == 1.0 and thumb["convex_fraction"] == 1.0:
-        return Finding(HOLDS, "both manipulability fields are convex at every interior cell", details=details)
+        return Finding(HOLDS, "both manipulability fields are convex at every interior cell", details=details,
+                       **numerical)
     return Finding(
         FAILS,
         f"Hessians of the hand's smoothed max-manipulability fields (Fig 11) at the interior reachable cells: convex "
@@ -162,4 +175,4 @@ def check_convex_fields(printed) -> Finding:
         f"concave at {100 * finger['concave_fraction']:.1f} % / {100 * thumb['concave_fraction']:.1f} %; read as "
         f"'concave' (what gradient ascent needs) the note 'only a portion, less for the thumb' "
         f"{'holds' if note_concave else 'does not hold'}",
-        counterexample={"digit": "finger", **finger["worst"]}, details=details)
+        counterexample={"digit": "finger", **finger["worst"]}, details=details, **numerical)

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..sufficiency import sufficiency
-from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
+from ..wrench import WrenchModel, exact_wrench, facet_wrench, first_harmonic_wrench
 from .symbolic import Symbols, evaluate, expression_array, jacobian
 
 #: Task-bias sampling half-width (normalized wrenches lie in [-1, 1]).
@@ -89,6 +89,46 @@ def hessian_of(function, x):
     return evaluate(second, env).reshape(x.shape + x.shape)
 
 
+def along_coordinate(metric, x, index, value):
+    """Slope and curvature of ``metric`` along one coordinate of ``x``, at that coordinate set to ``value``.
+
+    Args:
+        metric: a scalar function of an array shaped like ``x`` (any scalar type).
+        x: the point, symbolic (an array of expressions) or float.
+        index: the coordinate, an index into ``x`` (a tuple for arrays of several axes).
+        value: the coordinate's value (an expression of the other symbols, or a float).
+
+    Returns:
+        ``(d metric / d x_index, d2 metric / d x_index^2)`` there: expressions when
+        ``value`` is symbolic, else floats (the symbolic derivative evaluated).
+    """
+    from pydrake.symbolic import Expression, Variable
+
+    u = Variable("u")
+    point = expression_array(x)
+    point[index] = Expression(u)
+    slope = metric(point).Differentiate(u)
+    curvature = slope.Differentiate(u)
+    if isinstance(value, Expression):
+        return slope.Substitute(u, value), curvature.Substitute(u, value)
+    env = {u: float(value)}
+    return float(slope.Evaluate(env)), float(curvature.Evaluate(env))
+
+
+def derivative_at(function, at):
+    """``d function(x) / dx`` at ``x = at`` (a scalar): a fresh symbol substituted, or ``AutoDiffXd``.
+
+    Unlike :func:`gradient_of` with ``x = at``, ``function`` may also depend on the
+    symbol of ``at`` through its other arguments: this is the partial derivative.
+    """
+    from pydrake.symbolic import Expression, Variable
+
+    if isinstance(at, Expression):
+        u = Variable("u")
+        return function(Expression(u)).Differentiate(u).Substitute(u, at)
+    return float(gradient_of(lambda x: function(x[0]), np.array([float(at)]))[0])
+
+
 def second_derivatives_of(function, x):
     """``d2 function(x) / dx dx`` for an array-valued ``function`` (shape ``f.shape + x.shape * 2``).
 
@@ -134,6 +174,46 @@ def facet_symbols(n: int) -> Symbols:
     return Symbols(angles={"theta0": (n,), "phi0": (n,)},
                    reals={"r_theta": ((n,), -1.0, 1.0), "r_phi": ((n,), -1.0, 1.0),
                           "t": ((6,), -BIAS, BIAS)})
+
+
+def jet_symbols(n: int, m: int = 3, d: int = 1, quadratic: bool = False) -> Symbols:
+    """Symbols of a generic wrench model at a point (:func:`jet_wrench`): coordinates ``x`` (n, d),
+    coefficients ``a`` (n, m), ``b`` (n, m, d) and, with ``quadratic``, ``c`` (n, m, d); bias ``t`` (m,)."""
+    reals = {"x": ((n, d), -1.0, 1.0), "a": ((n, m), -1.0, 1.0), "b": ((n, m, d), -1.0, 1.0),
+             "t": ((m,), -BIAS, BIAS)}
+    if quadratic:
+        reals["c"] = ((n, m, d), -1.0, 1.0)
+    return Symbols(reals=reals)
+
+
+def jet_wrench(x, a, b, c=None) -> WrenchModel:
+    """A generic wrench model: ``w_i(x_i) = a_i + sum_k b_ik x_ik (+ c_ik x_ik^2)``, with its ``G``, ``H``.
+
+    Any differentiable model has, at a point, a value and first derivatives
+    that this affine model (``c = None``) takes for some ``(a, b)``, and with
+    ``c`` also the second derivatives along each coordinate. Eq 11–15 involve
+    nothing else, so an identity proved for these coefficients as
+    indeterminates holds for every wrench model (the exact polygon models
+    included, on their faces).
+
+    Args:
+        x: (n, d) contact coordinates; a: (n, m); b, c: (n, m, d).
+
+    Returns:
+        :class:`~drake_grasp.wrench.WrenchModel` with ``w`` (n, m), ``G`` (n, m, d), ``H`` (n, m, d, d).
+    """
+    x, a, b = np.asarray(x), np.asarray(a), np.asarray(b)
+    n, m, d = b.shape
+    w = a + sum(b[..., k] * x[:, None, k] for k in range(d))
+    G = np.array(b, copy=True)
+    H = np.zeros((n, m, d, d), dtype=object if object in (x.dtype, b.dtype) else float)
+    if c is not None:
+        c = np.asarray(c)
+        w = w + sum(c[..., k] * x[:, None, k] * x[:, None, k] for k in range(d))
+        G = G + 2.0 * c * x[:, None, :]
+        for k in range(d):
+            H[..., k, k] = 2.0 * c[..., k]
+    return WrenchModel(w, G, H)
 
 
 def promote_like(x, like):

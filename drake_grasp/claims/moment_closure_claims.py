@@ -18,7 +18,17 @@ from ..objects import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import facet_model_wrench, facet_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .findings import (
+    BEHAVIOURS,
+    COUNTEREXAMPLE,
+    FAILS,
+    HOLDS,
+    HOLDS_WITH_CORRECTION,
+    NUMERICAL,
+    PROOF,
+    Finding,
+    seeded_rng,
+)
 from .models import (
     facet_metric,
     facet_symbols,
@@ -29,7 +39,7 @@ from .models import (
     spatial_psi,
 )
 from .registry import claim
-from .symbolic import jacobian, prove_identity, rounded
+from .symbolic import Symbols, jacobian, prove_identity, rounded
 
 
 def _moments(theta0, phi0, r_theta, r_phi):
@@ -244,14 +254,25 @@ def printed_globally_convex(hessian):
     return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) >= -1e-12
 
 
+def _gram_form(theta0, phi0, r_theta, r_phi, t, y):
+    """``y^T H y`` of the core's eps_MC Hessian in r and ``(2/n^2) |G y|^2`` (``G`` the core's G_r columns)."""
+    hessian = _facet_hessian_in_r(theta0, phi0, r_theta, r_phi, t)
+    _, G = facet_wrench(theta0, r_theta, 1.0, phi0, r_phi)  # (n, 6, 2)
+    n = G.shape[0]
+    columns = np.concatenate([G[i] for i in range(n)], axis=-1)  # (6, 2n)
+    Gy = columns @ np.asarray(y)
+    return np.asarray(y) @ hessian @ np.asarray(y), (2.0 / n**2) * (Gy @ Gy)
+
+
 @claim(id="mc-globally-convex", section="§3.1.3", equations=("25", "26", "29"),
        statement="this result immediately establishes global convexity for the moment closure sufficiency metric; "
                  "dG^T/dr_phi = 0 establishes that the metric is globally convex",
-       method="symbolic: the Hessian in r does not depend on r; Gram form; sampled eigenvalues",
+       method="symbolic: the Hessian in r does not depend on r, and y^T H y = (2/n^2)|G y|^2 (a sum of squares); the "
+              "printed predicate at sampled points",
        printed=printed_globally_convex)
 def check_globally_convex(printed) -> Finding:
-    """The Hessian in r is constant (its r-derivatives vanish identically) and equal to
-    (2/n^2) G^T G, PSD by the Gram identity; sampled eigenvalues confirm."""
+    """The Hessian in r is constant (its r-derivatives vanish identically) and its quadratic form
+    is (2/n^2) |G y|^2, a sum of squares (proved); the printed predicate at sampled points."""
     rng = seeded_rng("mc-globally-convex")
     symbols = facet_symbols(2)
     with quiet():
@@ -260,6 +281,10 @@ def check_globally_convex(printed) -> Finding:
         r_vars = [v for name in ("r_theta", "r_phi") for v in np.ravel(symbols.variables[name])]
         derivative = jacobian(hessian, r_vars)
         proof = prove_identity(derivative, np.zeros(derivative.shape), symbols.ring)
+    form_symbols = facet_symbols(2)
+    form_symbols = type(form_symbols)(angles=form_symbols.angles, reals={**form_symbols.reals,
+                                                                         "y": ((4,), -1.0, 1.0)})
+    gram = compare(lambda **v: _gram_form(**v)[0], lambda **v: _gram_form(**v)[1], form_symbols, rng)
     failure = None
     for _ in range(100):
         point = symbols.sample(rng)
@@ -267,13 +292,16 @@ def check_globally_convex(printed) -> Finding:
         if not printed(h) and failure is None:
             failure = {"point": {k: rounded(v, 4) for k, v in point.items()},
                        "smallest_eigenvalue": rounded(np.linalg.eigvalsh(h).min(), 9)}
-    details = {"hessian_independent_of_r": bool(proof.holds)}
-    if proof.holds and failure is None:
-        return Finding(HOLDS, "the Hessian of the core's eps_MC in (r_theta, r_phi) is independent of r (proved "
-                       "symbolically, n=2, any facets and t) and PSD (Gram form; 100 sampled points, smallest "
-                       "eigenvalue >= -1e-12): convex in the surface coordinates", details=details)
+    proved = proof.holds and gram.identical and gram.method != "sampled"
+    details = {"hessian_independent_of_r": bool(proof.holds), "quadratic_form_is_a_sum_of_squares": bool(proved)}
+    if proved and failure is None:
+        return Finding(HOLDS, "the Hessian of the core's eps_MC in (r_theta, r_phi) is independent of r and its "
+                       "quadratic form is y^T H y = (2/n^2)|G y|^2, a sum of squares (both proved symbolically, n=2, "
+                       "any facets and t): PSD everywhere, convex in the surface coordinates; the printed predicate "
+                       "holds at 100 sampled points", details=details, evidence_class=PROOF)
     return Finding(FAILS, "the MC metric is not convex in r (or its Hessian depends on r)",
-                   counterexample=failure or {"note": "the Hessian in r depends on r"}, details=details)
+                   counterexample=failure or {"note": "the Hessian in r depends on r"}, details=details,
+                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
 
 
 def printed_positive_definite(hessian):
@@ -282,43 +310,94 @@ def printed_positive_definite(hessian):
     return float(np.linalg.eigvalsh(np.asarray(hessian, dtype=float)).min()) > 0.0
 
 
+def _planar_facet_hessian(theta0, r, t, L):
+    """The core's planar eps_MC Hessian in r (n, n) for facet angles theta0 and moment arm L."""
+    w, G = facet_wrench(theta0, r, L)
+    return sufficiency_hessian(G, np.zeros(G.shape + (1,)), residual(w, t))[:, 0, :, 0]
+
+
+def _null_vector(theta0, phi0):
+    """A null vector of the core's G_r (6 x 2n) in space, supported on the first two contacts: the
+    generalized cross product of the four moment columns (their 3 x 3 minors, alternating signs)."""
+    _, G = facet_wrench(theta0, 0.0 * np.asarray(theta0), 1.0, phi0, 0.0 * np.asarray(phi0))
+    block = np.concatenate([G[0, 3:], G[1, 3:]], axis=-1)  # (3, 4) moment rows of contacts 1, 2
+    minors = []
+    for j in range(4):
+        m = np.delete(block, j, axis=1)
+        minors.append((-1) ** j * (m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+                                   - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+                                   + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0])))
+    n = np.shape(theta0)[0]
+    return np.concatenate([np.array(minors, dtype=object), np.zeros(2 * n - 4)])
+
+
 @claim(id="mc-positive-definite", section="§3.1.3", equations=("27", "30"),
        statement="this extremum is a global minimum since the metric is convex (positive definite); the product of any "
                  "matrix with itself is trivially positive definite",
-       method="eigenvalues of the core's MC Hessian in r (plane: two contacts on the square; space: rank, n = 3)",
+       method="symbolic: the core's MC Hessian in r is (2/(n L)^2) 1 1^T in the plane with the null vector (1, -1); "
+              "in space its force rows vanish and a null vector is exhibited (n = 3); the printed predicate at examples",
        printed=printed_positive_definite)
 def check_positive_definite(printed) -> Finding:
+    """Singular everywhere (explicit null vectors, proved), positive semi-definite (Gram form, see
+    mc-globally-convex); the printed predicate at two contacts on the square and a sampled facet
+    configuration in space."""
     rng = seeded_rng("mc-positive-definite")
     square = get_object("square")
-    # Plane: two contacts on opposite faces of the square (the core's facet model in r).
+    plane_symbols = Symbols(angles={"theta0": (2,)}, reals={"r": ((2,), -0.05, 0.05), "t": ((3,), -0.4, 0.4),
+                                                            "L": ((), 0.02, 0.2)}, positive=("L",))
+    n = 2
+    plane_results = [
+        ("plane: H = (2/(n L)^2) 1 1^T, n=2, any facets, L and t",
+         compare(lambda theta0, r, t, L: _planar_facet_hessian(theta0, r, t, L),
+                 lambda theta0, r, t, L: (2.0 / (n * n * L * L)) * np.ones((2, 2)), plane_symbols, rng)),
+        ("plane: H (1, -1) = 0", compare(lambda theta0, r, t, L: _planar_facet_hessian(theta0, r, t, L) @ np.array(
+            [1.0, -1.0]), lambda theta0, r, t, L: np.zeros(2), plane_symbols, rng))]
+    symbols = facet_symbols(3)
+    space_results = [
+        ("space: the force rows of G_r vanish, n=3",
+         compare(lambda theta0, phi0, r_theta, r_phi, t: facet_wrench(theta0, r_theta, 1.0, phi0, r_phi)[1][:, :3],
+                 lambda theta0, phi0, r_theta, r_phi, t: np.zeros((3, 3, 2)), symbols, rng)),
+        ("space: H v = 0 for the generalized cross product v of two contacts' moment columns, n=3",
+         compare(lambda theta0, phi0, r_theta, r_phi, t: _facet_hessian_in_r(theta0, phi0, r_theta, r_phi, t) @
+                 _null_vector(theta0, phi0), lambda theta0, phi0, r_theta, r_phi, t: np.zeros(6), symbols, rng))]
     theta0 = np.array([0.0, math.pi])
     L = square.moment_arm
-    w, G = facet_wrench(theta0, np.array([0.01, -0.005]), L)
-    n = 2
-    plane = sufficiency_hessian(G, np.zeros(G.shape + (1,)), residual(w, np.zeros(3)))[:, 0, :, 0]
+    plane = _planar_facet_hessian(theta0, np.array([0.01, -0.005]), np.zeros(3), L)
     eigenvalues, vectors = np.linalg.eigh(plane)
     null = vectors[:, 0]
-    # Space: rank of the Hessian (2n x 2n) of the facet metric, n = 3.
-    symbols = facet_symbols(3)
     point = symbols.sample(rng)
     space = np.asarray(_facet_hessian_in_r(**point), dtype=float)
+    witness = np.asarray(_null_vector(point["theta0"], point["phi0"]), dtype=float)
     rank = int(np.sum(np.linalg.eigvalsh(space) > 1e-9 * np.abs(space).max()))
     details = {"plane_hessian": rounded(plane, 6), "plane_eigenvalues": rounded(eigenvalues, 6),
                "expected_plane_nonzero_eigenvalue_2_over_n_L2": rounded(2.0 / (n * L * L), 6),
-               "space_rank_n3": rank, "space_size": 6}
+               "space_rank_n3": rank, "space_size": 6, "space_null_vector_norm": rounded(np.linalg.norm(witness), 6)}
+    proofs = plane_results + space_results
+    proved = all(c.identical and c.method != "sampled" for _, c in proofs) and np.linalg.norm(witness) > 1e-6
     if printed(plane) and printed(space):
-        return Finding(HOLDS, "the MC Hessians sampled are positive definite", details=details)
+        evidence = PROOF if proved else NUMERICAL
+        return Finding(HOLDS, "the MC Hessians at the examples satisfy the printed predicate" + (
+            "; PSD with the null vectors proved" if proved else ""), details=details, evidence_class=evidence,
+            why_numerical=None if proved else "the null vectors were not proved")
+    if not proved:
+        return Finding(HOLDS_WITH_CORRECTION if rank < 6 else FAILS,
+                       "the MC Hessians at the examples are singular (eigenvalues)",
+                       correction="positive semi-definite", used_in=(f"{BEHAVIOURS}.moment_closure",),
+                       counterexample={"hessian": rounded(plane, 6)}, details=details, evidence_class=NUMERICAL,
+                       why_numerical="the null vectors were not proved")
     return Finding(
         HOLDS_WITH_CORRECTION,
-        f"the core's MC Hessian in r is (2/(n L)^2) 1 1^T in the plane (eigenvalues {eigenvalues[0]:.1f} and "
-        f"{eigenvalues[1]:.1f} for two contacts on the square) and has rank {rank} of 6 in space (n=3): only "
-        "semi-definite; moving contacts along null(H) (e.g. opposite slides) leaves eps_MC unchanged",
+        f"the core's MC Hessian in r is (2/(n L)^2) 1 1^T in the plane with H (1, -1) = 0, and in space its force rows "
+        f"vanish and H v = 0 for an explicit v != 0 (all proved symbolically: singular everywhere, rank {rank} of 6 "
+        f"at a sample, n=3); eigenvalues {eigenvalues[0]:.1f} and {eigenvalues[1]:.1f} for two contacts on the square: "
+        "only semi-definite (Gram form, mc-globally-convex); moving contacts along null(H) (e.g. opposite slides) "
+        "leaves eps_MC unchanged",
         correction="positive semi-definite, rank <= 3 (rank 1 in the plane): the extremum is a global minimum, "
                    "unique along each coordinate (curvature (2/n^2)|G_r,k|^2 > 0) but a continuum jointly",
         used_in=(f"{BEHAVIOURS}.moment_closure", f"{BEHAVIOURS}.facet_minimizers"),
         counterexample={"object": "square", "theta0": [0.0, 3.1416], "hessian": rounded(plane, 6),
                         "null_vector": rounded(null * np.sign(null[0]), 4)},
-        details=details)
+        details=details, evidence_class=PROOF)
 
 
 def printed_not_convex_in_theta():
@@ -355,8 +434,13 @@ def check_not_convex_in_theta(printed) -> Finding:
     if found == expected_nonconvex:
         return Finding(HOLDS, f"a sampled grasp has d2 eps_MC/d theta_k2 = {smallest:.3g} < 0 (symbolic second "
                        f"derivative of the core's facet metric, {worst['object']}): not convex in theta, while it is "
-                       "convex in r (see mc-globally-convex)", details={"example": worst})
-    return Finding(FAILS, "no non-convex point in theta was found", counterexample={"smallest": rounded(smallest, 6)})
+                       "convex in r (see mc-globally-convex); the witness proves the non-convexity",
+                       details={"example": worst}, evidence_class=COUNTEREXAMPLE)
+    if found:
+        return Finding(FAILS, f"the printed convexity in theta fails at a sampled grasp (d2 eps_MC/d theta_k2 = "
+                       f"{smallest:.3g} < 0)", counterexample={"example": worst}, evidence_class=COUNTEREXAMPLE)
+    return Finding(FAILS, "no non-convex point in theta was found", counterexample={"smallest": rounded(smallest, 6)},
+                   evidence_class=NUMERICAL, why_numerical="a search of sampled grasps found no negative curvature")
 
 
 # ----------------------------------------------------------------------------

@@ -18,12 +18,12 @@ from .. import behaviours
 from ..objects import get_object
 from ..sufficiency import residual, sufficiency
 from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
-from .compare import combined_finding, compare
-from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from .compare import Comparison, combined_finding, compare
+from .findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
 from .models import facet_symbols, gradient_of, interior_angles, spatial_psi
 from .moment_closure_claims import cap_configuration, fig5_frame
 from .registry import claim
-from .symbolic import rounded
+from .symbolic import Symbols, rounded
 
 
 # ----------------------------------------------------------------------------
@@ -71,7 +71,7 @@ def _minimizer_check(name, printed, coordinate, correction, correction_text, cod
         reference = correction if correction is not None else printed
         reference_form = lambda theta0, phi0, r_theta, r_phi, t: np.array(
             [reference(theta0, phi0, r_theta, r_phi, t, k) for k in range(np.shape(theta0)[0])])
-        comparison = compare(reference_form, code_form, symbols, rng, symbolic=False)
+        comparison = compare(reference_form, code_form, symbols, rng)
         code_agrees = comparison.identical
         if correction_results is not None:
             correction_results.append(("the code's facet_minimizers, n=3", comparison))
@@ -108,7 +108,7 @@ def printed_eq27_r(theta0, phi0, r_theta, r_phi, t, k):
                  "theta0)_k - [n t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](sin phi0 sin "
                  "theta0)_k + [n t_mz - sum_{i!=k} r_theta cos phi0](cos phi0)_k",
        method="symbolic: the core's d eps_MC/d r_theta,k vanishes at the printed value (sin/cos reduction, n = 3); the "
-              "code's facet_minimizers compared",
+              "code's facet_minimizers compared (a rational identity, denominators cleared)",
        printed=printed_eq27_r)
 def check_eq27_r(printed) -> Finding:
     return _minimizer_check("eq27-r-theta-star", printed, 0, None, None, ())
@@ -119,14 +119,20 @@ def printed_eq27_theta(r_star, r0):
     return np.arctan(r_star / r0)
 
 
-@claim(id="eq27-theta-star", section="§3.1.3", equations=("27",),
-       statement="theta_k* = tan^-1(r*_theta,k / r0)",
-       method="scans along theta_k of the core's planar facet metric on 4 polygons",
-       printed=printed_eq27_theta)
-def check_eq27_theta(printed) -> Finding:
-    """Scans of the core's planar facet metric along theta_k (faces fixed) on catalog polygons:
-    the printed theta_k*, theta0 + atan(r*/r0) and the code's target against the scan's minimum."""
-    rng = seeded_rng("eq27-theta-star")
+def _polar_angle_of_minimizer(theta0, r_star, r0):
+    """``(sin, cos)`` of the polar angle of the facet point ``p* = r0 n_hat + r* theta_hat`` (plane)."""
+    c0, s0 = np.cos(theta0), np.sin(theta0)
+    angle = np.arctan2(r0 * s0 + r_star * c0, r0 * c0 - r_star * s0)
+    return np.array([np.sin(angle), np.cos(angle)], dtype=object)
+
+
+def _sin_cos(angle):
+    return np.array([np.sin(angle), np.cos(angle)], dtype=object)
+
+
+def _scan_theta_targets(printed, rng):
+    """Scans along theta_k of the core's planar facet metric on catalog polygons: how far above the
+    scan's minimum the printed angle, theta0 + atan(r*/r0) and the code's target are."""
     largest, worst = -1.0, None
     corrected_excess = code_excess = 0.0
     for name in ("square", "irregular_pentagon", "regular_hexagon", "trapezoid"):
@@ -167,22 +173,47 @@ def check_eq27_theta(printed) -> Finding:
                     worst = {"object": name, "theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
                              "theta0": rounded(theta0[k], 4), "printed_theta_star": rounded(printed_angle, 4),
                              "metric_at_printed": rounded(at(printed_angle), 6), "scan_minimum": rounded(best, 6)}
+    return largest, worst, corrected_excess, code_excess
+
+
+@claim(id="eq27-theta-star", section="§3.1.3", equations=("27",),
+       statement="theta_k* = tan^-1(r*_theta,k / r0)",
+       method="algebraic: the polar angle of the minimizing facet point p* = r0 n_hat + r* theta_hat (atan2 and atan "
+              "as (sin, cos) pairs, r0 > 0); scans along theta_k of the core's planar facet metric on 4 polygons "
+              "(the code's target, corroboration)",
+       printed=printed_eq27_theta)
+def check_eq27_theta(printed) -> Finding:
+    """eps_MC depends on theta_k through r_k = r0 tan(theta_k - theta0) only, increasing on the face,
+    so its minimizer in theta is the polar angle of the minimizing point p* (r* from Eq 27's
+    r_bar, eq27-r-theta-star): the printed angle and theta0 + atan(r*/r0) against it (identities
+    on (sin, cos) pairs), and scans of the core's metric (the code's target)."""
+    rng = seeded_rng("eq27-theta-star")
+    symbols = Symbols(angles={"theta0": ()}, reals={"r_star": ((), -0.05, 0.05), "r0": ((), 0.02, 0.1)},
+                      positive=("r0",))
+    largest, worst, corrected_excess, code_excess = _scan_theta_targets(printed, rng)
     tolerance = 1e-9
-    details = {"corrected_excess": rounded(max(corrected_excess, 0.0), 9), "code_excess": rounded(max(code_excess, 0.0), 9)}
-    if largest <= tolerance:
-        return Finding(HOLDS, "the printed theta_k* is the minimum on every scan", details=details)
-    if corrected_excess <= tolerance and code_excess <= tolerance:
-        return Finding(HOLDS_WITH_CORRECTION,
-                       "scans along theta_k of the core's facet metric (4 polygons, 40 grasps): the printed angle is "
-                       "off by the face's theta0 (the metric there exceeds the scan's minimum); theta0 + atan(r*/r0) "
-                       "and the code's target are at or below the minimum on every scan",
-                       correction="theta_k* = theta0 + tan^-1(r*_theta,k / r0): the printed angle is measured from the "
-                                  "face perpendicular (in space: the direction of p* = r0 n + r_theta* theta_hat + "
-                                  "r_phi* phi_hat)",
-                       used_in=(f"{BEHAVIOURS}.moment_closure", f"{BEHAVIOURS}.spatial_moment_closure"),
-                       counterexample=worst, details=details)
-    return Finding(FAILS, "neither the printed nor the corrected angle is the minimum", counterexample=worst,
-                   details=details)
+    scans_agree = corrected_excess <= tolerance and code_excess <= tolerance
+    details = {"corrected_excess": rounded(max(corrected_excess, 0.0), 9), "code_excess": rounded(max(code_excess, 0.0), 9),
+               "printed_excess_on_scans": rounded(max(largest, 0.0), 6)}
+    results = [("the polar angle of p*", compare(lambda theta0, r_star, r0: _sin_cos(printed(r_star, r0)),
+                                                 _polar_angle_of_minimizer, symbols, rng))]
+    correction_results = [("the polar angle of p*", compare(
+        lambda theta0, r_star, r0: _sin_cos(theta0 + np.arctan(r_star / r0)), _polar_angle_of_minimizer, symbols,
+        rng))]
+    scans = Comparison(scans_agree, "sampled", max(corrected_excess, code_excess), 40,
+                       None if scans_agree else {"corrected_excess": corrected_excess, "code_excess": code_excess})
+    finding = combined_finding(
+        "Eq 27's angle (eps_MC depends on theta_k through r_k = r0 tan(theta_k - theta0), increasing on the face: its "
+        "minimizer is the polar angle of p*)", results,
+        correction="theta_k* = theta0 + tan^-1(r*_theta,k / r0): the printed angle is measured from the face "
+                   "perpendicular (in space: the direction of p* = r0 n + r_theta* theta_hat + r_phi* phi_hat)",
+        correction_results=correction_results,
+        correction_corroboration=[("the code's target and theta0 + atan(r*/r0) at the minimum of 40 scans of the "
+                                   "core's facet metric on 4 polygons", scans)],
+        used_in=(f"{BEHAVIOURS}.moment_closure", f"{BEHAVIOURS}.spatial_moment_closure"), details=details)
+    if finding.verdict != HOLDS and worst is not None and largest > tolerance:
+        finding.counterexample = {**finding.counterexample, "scan": worst}
+    return finding
 
 
 def printed_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
@@ -201,7 +232,7 @@ def corrected_eq30_r(theta0, phi0, r_theta, r_phi, t, k):
        statement="r*_phi,k = -[n t_mx + sum_{i!=k}(r_theta sin phi0 cos theta0 - r_phi sin theta0)](sin theta0)_k - [n "
                  "t_my + sum_{i!=k}(r_theta sin phi0 sin theta0 + r_phi cos theta0)](cos theta0)_k",
        method="symbolic: the core's d eps_MC/d r_phi,k at the printed value (sin/cos reduction, n = 3); the code's "
-              "facet_minimizers compared",
+              "facet_minimizers compared (a rational identity, denominators cleared)",
        printed=printed_eq30_r)
 def check_eq30_r(printed) -> Finding:
     return _minimizer_check(
@@ -217,56 +248,63 @@ def printed_eq30_phi(r_star, r0):
     return np.arctan(r_star / r0)
 
 
+def _elevation_on_meridian(theta0, phi0, r_star, r0):
+    """``(sin, cos^2)`` of the elevation of ``p* = r0 n_hat + r* phi_hat`` (Fig 5's frame, ``r_theta = 0``)."""
+    f, _, phi_hat = fig5_frame(theta0, phi0)
+    p = -r0 * f + r_star * phi_hat
+    elevation = np.arctan2(p[2], np.sqrt(p[0] * p[0] + p[1] * p[1]))
+    return np.array([np.sin(elevation), np.cos(elevation) ** 2], dtype=object)
+
+
 @claim(id="eq30-phi-star", section="§3.1.3", equations=("30",),
        statement="phi_k* = tan^-1(r*_phi,k / r0)",
-       method="elevation of the minimizing facet point in Fig 5's frame at 250 random facets",
+       method="algebraic: the elevation of the minimizing facet point p* in Fig 5's frame on the meridian (r_theta = "
+              "0), atan2, atan and roots as symbols; its elevation off the meridian at 200 random facets (witness)",
        printed=printed_eq30_phi)
 def check_eq30_phi(printed) -> Finding:
     """The elevation of the minimizing facet point ``p* = r0 n_hat + r_theta theta_hat + r*_phi phi_hat``
-    (Fig 5's frame) against the printed angle and the perpendicular-relative ``phi0 + atan(r*/r0)``."""
+    (Fig 5's frame) against the printed angle and the perpendicular-relative ``phi0 + atan(r*/r0)``:
+    an identity on the meridian (sin and cos^2; both angles lie in [-pi/2, pi/2]), a witness elsewhere."""
     rng = seeded_rng("eq30-phi-star")
-    largest, worst, relative_worst = -1.0, None, 0.0
+    symbols = Symbols(angles={"theta0": (), "phi0": ()}, reals={"r_star": ((), -0.02, 0.02), "r0": ((), 0.02, 0.1)},
+                      positive=("r0",))
+    sin_cos2 = lambda angle: np.array([np.sin(angle), np.cos(angle) ** 2], dtype=object)
+    results = [("the elevation of p* on the meridian", compare(
+        lambda theta0, phi0, r_star, r0: sin_cos2(printed(r_star, r0)), _elevation_on_meridian, symbols, rng))]
+    meridian = [("phi0 + atan(r*/r0) is the elevation of p* on the meridian (r_theta = 0)", compare(
+        lambda theta0, phi0, r_star, r0: sin_cos2(phi0 + np.arctan(r_star / r0)), _elevation_on_meridian, symbols,
+        rng))]
+    relative_worst = 0.0
     for _ in range(200):
         theta0, phi0 = rng.uniform(0, 2 * math.pi), rng.uniform(-1.0, 1.0)
         r0, r_theta, r_star = 0.04, rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02)
         f, theta_hat, phi_hat = (np.asarray(v, dtype=float) for v in fig5_frame(np.array([theta0]), np.array([phi0])))
         p = -r0 * f[0] + r_theta * theta_hat[0] + r_star * phi_hat[0]
         elevation = math.atan2(p[2], math.hypot(p[0], p[1]))
-        error = abs(float(printed(r_star, r0)) - elevation)
         relative_worst = max(relative_worst, abs(phi0 + math.atan(r_star / r0) - elevation))
-        if error > largest:
-            largest = error
-            worst = {"theta0": rounded(theta0, 4), "phi0": rounded(phi0, 4), "r0": r0, "r_theta": rounded(r_theta, 5),
-                     "r_phi_star": rounded(r_star, 5), "printed_phi_star": rounded(printed(r_star, r0), 4),
-                     "elevation_of_p_star": rounded(elevation, 4)}
-    on_meridian = 0.0
-    for _ in range(50):  # r_theta = 0: phi0 + atan(r*/r0) is exact
-        theta0, phi0 = rng.uniform(0, 2 * math.pi), rng.uniform(-1.0, 1.0)
-        r0, r_star = 0.04, rng.uniform(-0.02, 0.02)
-        f, theta_hat, phi_hat = (np.asarray(v, dtype=float) for v in fig5_frame(np.array([theta0]), np.array([phi0])))
-        p = -r0 * f[0] + r_star * phi_hat[0]
-        on_meridian = max(on_meridian, abs(phi0 + math.atan(r_star / r0) - math.atan2(p[2], math.hypot(p[0], p[1]))))
     details = {"perpendicular_relative_error_max": rounded(relative_worst, 4),
-               "on_meridian_error_max": rounded(on_meridian, 12)}
-    if largest < 1e-9:
-        return Finding(HOLDS, "the printed phi* is the elevation of p*", details=details)
+               "on_meridian_error_max": rounded(meridian[0][1].residual if meridian[0][1].method == "sampled" else 0.0,
+                                                12)}
     code = getattr(behaviours, "spatial_moment_closure", None)
-    if code is not None:
-        return Finding(
-            HOLDS_WITH_CORRECTION,
-            f"200 random facets: the printed angle misses the elevation of p* by up to {largest:.3f} rad; "
-            f"phi0 + atan(r*/r0) is exact on the meridian (r_theta = 0, error <= {max(on_meridian, 1e-12):.0e}) "
-            f"but off by up to {relative_worst:.3f} rad elsewhere",
-            correction="phi_k* = atan2(p*_z, (p*_x^2 + p*_y^2)^(1/2)) of p* = r0 n_hat + r_theta theta_hat + r*_phi "
-                       "phi_hat (= phi0 + tan^-1(r*_phi/r0) only when r_theta = 0)",
-            used_in=(f"{BEHAVIOURS}.spatial_moment_closure",), counterexample=worst, details=details)
-    return Finding(FAILS, f"the printed angle misses the elevation of p* by up to {largest:.3f} rad",
-                   counterexample=worst, correction="phi_k* = elevation of p* = r0 n + r_theta theta_hat + r*_phi phi_hat",
-                   details=details)
+    finding = combined_finding(
+        "Eq 30's angle", results,
+        correction="phi_k* = atan2(p*_z, (p*_x^2 + p*_y^2)^(1/2)) of p* = r0 n_hat + r_theta theta_hat + r*_phi "
+                   "phi_hat (= phi0 + tan^-1(r*_phi/r0) only when r_theta = 0)",
+        correction_results=meridian if code is not None else None, used_in=(f"{BEHAVIOURS}.spatial_moment_closure",),
+        details=details,
+        extra=f"off the meridian phi0 + atan(r*/r0) misses the elevation by up to {relative_worst:.3f} rad (200 random "
+              "facets)")
+    return finding
 
 
 # ----------------------------------------------------------------------------
 # The regulators: Eq 28 (along theta) and Eq 31 (along phi).
+
+
+#: Why Eq 28 rests on samples.
+EQ28_WHY_NUMERICAL = ("the regulator is compared with the AutoDiffXd gradient of the exact metric of five catalog "
+                      "polygons (piecewise: a facet model per face, kinks at the vertices) at sampled grasps; its "
+                      "formula is Eq 22's (proved there), but its sign against those piecewise models is sampled")
 
 
 def printed_eq28(excess, delta):
@@ -303,9 +341,16 @@ def check_eq28(printed) -> Finding:
                              "regulator_slope": rounded(slope[bad[0]], 6), "true_gradient": rounded(true[bad[0]], 6)}
     if violation is None and mismatch is None:
         return Finding(HOLDS, f"the code's MC regulator is Eq 28 and has the sign of the AutoDiffXd gradient of the core's "
-                       f"exact metric at {count} sampled grasps of 5 polygons (same minima along each face)")
+                       f"exact metric at {count} sampled grasps of 5 polygons (same minima along each face)",
+                       evidence_class=NUMERICAL, why_numerical=EQ28_WHY_NUMERICAL)
     return Finding(FAILS, "the MC regulator is not Eq 28 or descends the wrong way",
-                   counterexample=violation or mismatch)
+                   counterexample=violation or mismatch, evidence_class=COUNTEREXAMPLE)
+
+
+#: Why Eq 31's correction rests on samples.
+EQ31_WHY_NUMERICAL = ("the correction's descent is a statement about the exact metric of one specific solid (the cube: "
+                      "piecewise, one facet model per face, its edges and the poles), sampled near and far from the "
+                      "targets; the divergence of the printed slope is an exact witness (the cap configuration)")
 
 
 def printed_eq31(excess, delta):
@@ -372,8 +417,10 @@ def check_eq31(printed) -> Finding:
     details = {"contacts_near_target": near_count, "code_descends_near_target": near_failure is None,
                "contacts_far_from_target": far_count, "far_contacts_where_the_code_step_ascends": far_ascents,
                "far_example": far_example}
+    numerical = {"evidence_class": NUMERICAL, "why_numerical": EQ31_WHY_NUMERICAL}
     if not diverges:
-        return Finding(HOLDS, "the per-coordinate Eq 31 stays bounded at the cap configuration", details=details)
+        return Finding(HOLDS, "the per-coordinate Eq 31 stays bounded at the cap configuration", details=details,
+                       **numerical)
     if near_failure is None:
         return Finding(HOLDS_WITH_CORRECTION,
                        "on the cube's top facet, a target across the pole at the same elevation gives phi_k - phi_k* = "
@@ -385,6 +432,6 @@ def check_eq31(printed) -> Finding:
                                   "M = J^T J of the facet metric pulled back to (theta, phi); Eq 28 in the plane",
                        used_in=(f"{BEHAVIOURS}.metric_quadratic_regulator_gradient",
                                 f"{BEHAVIOURS}.spatial_moment_closure"),
-                       counterexample=counterexample, details=details)
+                       counterexample=counterexample, details=details, **numerical)
     return Finding(FAILS, "the printed Eq 31 diverges and the code's regulator does not descend near its target",
-                   counterexample=near_failure, details=details)
+                   counterexample=near_failure, details=details, evidence_class=COUNTEREXAMPLE)

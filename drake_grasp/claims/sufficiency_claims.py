@@ -17,7 +17,7 @@ from ..objects import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
-from .findings import FAILS, HOLDS, Finding, seeded_rng
+from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .models import (
     exact_metric,
     facet_metric,
@@ -25,13 +25,15 @@ from .models import (
     force_closure_metric,
     gradient_of,
     hessian_of,
+    jet_symbols,
+    jet_wrench,
     planar_symbols,
     spatial_psi,
     spatial_symbols,
 )
 from .registry import claim
 from .sos import order_of_magnitude
-from .symbolic import rounded
+from .symbolic import Symbols, rounded
 
 #: Polygons of the catalog on which the exact-model checks are sampled.
 SAMPLED_POLYGONS = ("square", "irregular_pentagon", "trapezoid")
@@ -56,8 +58,9 @@ def printed_eq11(G, rho):
 @claim(id="eq11-12-gradient", section="§3.1.1", equations=("11", "12"),
        statement="d eps_S / d theta_i = -(2/n) (t - (1/n) sum w_i)^T d w_i/d theta_i = -(2/n) G_i^T rho; d eps_S / d "
                  "theta = -(2/n) G^T rho",
-       method="symbolic Jacobian of the core's epsilon_S (first-harmonic and facet models) with sin/cos reduction; "
-              "AutoDiffXd on the exact polygon model",
+       method="symbolic Jacobian of the core's epsilon_S (first-harmonic and facet models, and a generic wrench model "
+              "whose value and derivatives at the point are indeterminates) with sin/cos reduction; AutoDiffXd on the "
+              "exact polygon models (corroboration)",
        printed=printed_eq11)
 def check_gradient(printed) -> Finding:
     rng = seeded_rng("eq11-12-gradient")
@@ -94,6 +97,16 @@ def check_gradient(printed) -> Finding:
     results.append(("facet model (r_theta, r_phi) n=2",
                     compare(facet_printed, facet_derived, facet_symbols(2), rng)))
 
+    def jet_printed(x, a, b, t):
+        model = jet_wrench(x, a, b)
+        return printed(model.G, residual(model.w, t))
+
+    def jet_derived(x, a, b, t):
+        return gradient_of(lambda y: sufficiency(jet_wrench(y, a, b).w, t), x)
+
+    results.append(("any wrench model (generic first-order jets, d = 2) n=3",
+                    compare(jet_printed, jet_derived, jet_symbols(3, d=2), rng)))
+    corroboration = []
     for name in SAMPLED_POLYGONS:
         obj = get_object(name)
 
@@ -104,9 +117,10 @@ def check_gradient(printed) -> Finding:
         def exact_derived(theta, t, obj=obj):
             return gradient_of(lambda x: exact_metric(obj, x, t), theta)
 
-        results.append((f"exact {name.replace('_', ' ')} n=3 (AutoDiffXd)",
-                        compare(exact_printed, exact_derived, planar_symbols(3), rng, symbolic=False)))
-    return combined_finding("Eq 11-12 against the derivative of the core's epsilon_S", results)
+        corroboration.append((f"the core's exact {name.replace('_', ' ')} n=3 (AutoDiffXd)",
+                              compare(exact_printed, exact_derived, planar_symbols(3), rng, symbolic=False)))
+    return combined_finding("Eq 11-12 against the derivative of the core's epsilon_S", results,
+                            corroboration=corroboration)
 
 
 # ----------------------------------------------------------------------------
@@ -117,9 +131,12 @@ def _hessian_results(printed_matrix, rng):
     """Printed Hessian forms against the second derivatives of the core metric (planar).
 
     ``printed_matrix(model, t, drho)`` gets the core's wrench model, the bias and
-    ``d rho / d theta`` (m, n), the derivative of the core's residual.
+    ``d rho / d theta`` (m, n), the derivative of the core's residual. Returns
+    ``(results, corroboration)``: the proofs (the first-harmonic model, and a
+    generic model whose value and first two derivatives at the point are
+    indeterminates) and the samples of the core's exact polygon models.
     """
-    results = []
+    results, corroboration = [], []
 
     def fc_printed(theta, t):
         model = first_harmonic_wrench(np.asarray(theta)[..., None])
@@ -130,6 +147,17 @@ def _hessian_results(printed_matrix, rng):
         return hessian_of(lambda x, reference=None: force_closure_metric(x, t), theta)
 
     results.append(("FC model plane n=3", compare(fc_printed, fc_derived, planar_symbols(3), rng)))
+
+    def jet_printed(x, a, b, c, t):
+        model = jet_wrench(x, a, b, c)
+        drho = gradient_of(lambda y: residual(jet_wrench(y[:, None], a, b, c).w, t), x[:, 0])
+        return printed_matrix(model, t, drho)
+
+    def jet_derived(x, a, b, c, t):
+        return hessian_of(lambda y, reference=None: sufficiency(jet_wrench(y[:, None], a, b, c).w, t), x[:, 0])
+
+    results.append(("any wrench model (generic second-order jets) n=3",
+                    compare(jet_printed, jet_derived, jet_symbols(3, quadratic=True), rng)))
     for name in SAMPLED_POLYGONS:
         obj = get_object(name)
 
@@ -141,10 +169,10 @@ def _hessian_results(printed_matrix, rng):
         def exact_derived(theta, t, obj=obj):
             return hessian_of(lambda x, reference=None: exact_metric(obj, x, t, reference), theta)
 
-        results.append((f"exact {name.replace('_', ' ')} n=3",
-                        compare(exact_printed, exact_derived, planar_symbols(3), rng, samples=16,
-                                symbolic=False)))
-    return results
+        corroboration.append((f"the core's exact {name.replace('_', ' ')} n=3",
+                              compare(exact_printed, exact_derived, planar_symbols(3), rng, samples=16,
+                                      symbolic=False)))
+    return results, corroboration
 
 
 def printed_eq14(G, dG, rho, drho):
@@ -180,8 +208,9 @@ def printed_eq14_second_line(G, dG, rho):
 @claim(id="eq13-14-hessian-entries", section="§3.1.1", equations=("13", "14"),
        statement="d2 eps/d theta_i2 = -(2/n)[dG_i^T/d theta_i rho + G_i^T d rho/d theta_i] = (2/n)[G_i^T G_i / n - "
                  "dG_i^T/d theta_i rho]; d2 eps/d theta_i d theta_j = (2/n^2) G_i^T G_j",
-       method="symbolic second derivatives of the core's epsilon_S (proof for the first-harmonic model, evaluated at "
-              "samples for the exact polygon model)",
+       method="symbolic second derivatives of the core's epsilon_S (proofs for the first-harmonic model and for a "
+              "generic model whose value and first two derivatives are indeterminates; evaluated at samples for the "
+              "exact polygon models, corroboration)",
        printed=(printed_eq14, printed_eq14_second_line))
 def check_hessian_entries(printed) -> Finding:
     rng = seeded_rng("eq13-14-hessian-entries")
@@ -199,14 +228,12 @@ def check_hessian_entries(printed) -> Finding:
             out[i, i] = diagonal[i]
         return out
 
-    results = _hessian_results(matrix, rng)
-    second_results = _hessian_results(second, rng)
-    if all(c.identical for _, c in results + second_results):
-        return combined_finding("Eq 13-14 (both lines of the diagonal, off-diagonal) against the second "
-                                "derivatives of the core's epsilon_S", results)
+    results, corroboration = _hessian_results(matrix, rng)
+    second_results, second_corroboration = _hessian_results(second, rng)
     results += [(label + ", diagonal second line", c) for label, c in second_results]
-    return combined_finding("Eq 13-14 entries against the second derivatives of the core's epsilon_S",
-                            results)
+    corroboration += [(label + ", diagonal second line", c) for label, c in second_corroboration]
+    return combined_finding("Eq 13-14 (both lines of the diagonal, off-diagonal) against the second "
+                            "derivatives of the core's epsilon_S", results, corroboration=corroboration)
 
 
 def printed_eq15(G, dG, rho):
@@ -220,7 +247,8 @@ def printed_eq15(G, dG, rho):
 
 @claim(id="eq15-split", section="§3.1.1", equations=("15",),
        statement="d2 eps / d theta2 = (2/n^2) [G_i^T G_j] - (2/n) diag(dG_i^T/d theta_i rho)",
-       method="symbolic second derivatives of the core's epsilon_S; the core's sufficiency_hessian compared",
+       method="symbolic second derivatives of the core's epsilon_S (first-harmonic and generic second-order models; "
+              "exact polygon models sampled, corroboration); the core's sufficiency_hessian compared",
        printed=printed_eq15)
 def check_eq15(printed) -> Finding:
     rng = seeded_rng("eq15-split")
@@ -229,8 +257,9 @@ def check_eq15(printed) -> Finding:
         G, dG, rho = _planar_model_parts(model, t)
         return printed(G, dG, rho)
 
-    results = _hessian_results(matrix, rng)
-    finding = combined_finding("Eq 15 against the second derivatives of the core's epsilon_S", results)
+    results, corroboration = _hessian_results(matrix, rng)
+    finding = combined_finding("Eq 15 against the second derivatives of the core's epsilon_S", results,
+                               corroboration=corroboration)
     if finding.verdict == HOLDS:
         # The core's sufficiency_hessian is this split; confirm it on the same models.
         symbols = planar_symbols(3)
@@ -256,28 +285,26 @@ def printed_gram_is_psd(G):
 @claim(id="eq15-gram-psd", section="§3.1.1", equations=("15",),
        statement="The first term in Equation 15 is the product of two matrices, G^T G, and is therefore positive "
                  "(semi)definite",
-       method="symbolic identity x^T G^T G x = |G x|^2; eigenvalues at 300 sampled grasps of 5 objects",
+       method="symbolic identity x^T (n^2/2) H_Gram x = |sum_i x_i G_i|^2 for the core's Gram term with a generic G "
+              "(indeterminate entries); the printed predicate at 300 sampled grasps of 5 objects",
        printed=printed_gram_is_psd)
 def check_gram_psd(printed) -> Finding:
-    """G^T G >= 0: the quadratic form x^T G^T G x - |G x|^2 vanishes identically, and the
-    printed predicate (smallest eigenvalue >= 0) holds at samples of every catalog object."""
+    """G^T G >= 0: the core's Gram term of Eq 15 is a sum of squares, x^T (n^2/2) H x = |G x|^2,
+    for a generic G (indeterminate entries), and the printed predicate (smallest eigenvalue >= 0)
+    holds at samples of every catalog object (it is what a wrong predicate fails on)."""
     rng = seeded_rng("eq15-gram-psd")
-    from pydrake.symbolic import Variable
+    n, m = 3, 3
+    symbols = Symbols(reals={"G": ((n, m, 1), -1.0, 1.0), "rho": ((m,), -1.0, 1.0), "x": ((n,), -1.0, 1.0)})
 
-    from .symbolic import expression_array, prove_identity
+    def gram_form(G, rho, x):  # the Gram term of the core's Hessian, (2/n^2) G^T G, times n^2/2
+        gram = (n * n / 2.0) * sufficiency_hessian(G, np.zeros(G.shape + (1,)), rho)[:, 0, :, 0]
+        return x @ gram @ x
 
-    symbols = planar_symbols(3)
-    x = [Variable(f"x{i}") for i in range(3)]
-    with quiet():
-        values = symbols.symbolic()
-        model = first_harmonic_wrench(values["theta"][:, None])
-        rho = residual(model.w, values["t"])
-        # The Gram term of the core's Hessian: (2/n^2) G^T G (no curvature term), times n^2/2.
-        gram = (9.0 / 2.0) * sufficiency_hessian(model.G, np.zeros(model.H.shape), rho)[:, 0, :, 0]
-        xv = expression_array(x)
-        quadratic = xv @ gram @ xv
-        Gx = (model.G[:, :, 0].T * xv).sum(axis=-1)
-        proof = prove_identity([quadratic], [Gx @ Gx], symbols.ring)
+    def square(G, rho, x):
+        Gx = (G[:, :, 0] * np.asarray(x)[:, None]).sum(axis=0)
+        return Gx @ Gx
+
+    proof = compare(gram_form, square, symbols, rng)
     worst = None
     smallest = math.inf
     for name in ("square", "irregular_pentagon", "trapezoid", "regular_hexagon", "circle"):
@@ -290,19 +317,27 @@ def check_gram_psd(printed) -> Finding:
                 if value < smallest:
                     smallest = value
                     worst = {"object": name, "theta": rounded(theta, 4), "smallest_eigenvalue": rounded(value, 6)}
-    details = {"smallest_eigenvalue_above": -order_of_magnitude(smallest), "gram_identity_proved": bool(proof.holds)}
+    details = {"smallest_eigenvalue_above": -order_of_magnitude(smallest), "gram_identity_proved": bool(
+        proof.identical and proof.method != "sampled")}
     tolerance = 1e-12
-    if smallest >= -tolerance and proof.holds:
-        return Finding(HOLDS, "x^T (G^T G) x = |G x|^2 proved symbolically (the core's Gram term of Eq 15); "
-                       f"smallest eigenvalue over 300 sampled grasps of 5 objects >= -{order_of_magnitude(smallest):.0e}; "
-                       "singular when n d > m",
-                       details=details)
+    if smallest >= -tolerance and details["gram_identity_proved"]:
+        return Finding(HOLDS, "x^T (n^2/2) H_Gram x = |sum_i x_i G_i|^2 proved symbolically for the core's Gram term of "
+                       "Eq 15 with a generic G (n=3, m=3, indeterminate entries): a sum of squares, so PSD for every "
+                       f"model; smallest eigenvalue over 300 sampled grasps of 5 objects >= "
+                       f"-{order_of_magnitude(smallest):.0e}; singular when n d > m", details=details,
+                       evidence_class=PROOF)
     return Finding(FAILS, "a Gram matrix with a negative eigenvalue was found", counterexample=worst,
-                   details=details)
+                   details=details, evidence_class=COUNTEREXAMPLE)
 
 
 # ----------------------------------------------------------------------------
 # Fig 2: the attractors of the exact square metric.
+
+
+#: Why Fig 2's attractors rest on a scan.
+FIG2_WHY_NUMERICAL = ("a count of the local minima of one specific model (the exact square metric, piecewise: one "
+                      "rational function per face, kinks at the vertices) along a whole circle; each face's piece could "
+                      "be proved, but the count over the faces and vertices is a scan (no interval arithmetic here)")
 
 
 def printed_fig2_attractors():
@@ -332,6 +367,8 @@ def check_fig2(printed) -> Finding:
     if found == expected:
         return Finding(HOLDS, f"dense scan (36000 points) of the core's exact square metric: {len(minima)} local "
                        f"minima, at theta = {', '.join(f'{v:.4f}' for v in grid[minima])}, epsilon = "
-                       f"{', '.join(f'{v:.3g}' for v in rounded(values, 9))}; only one is zero", details=details)
+                       f"{', '.join(f'{v:.3g}' for v in rounded(values, 9))}; only one is zero", details=details,
+                       evidence_class=NUMERICAL, why_numerical=FIG2_WHY_NUMERICAL)
     return Finding(FAILS, f"dense scan finds {found['attractors']} local minima, {sufficient} sufficient",
-                   counterexample={"printed": expected, "found": found}, details=details)
+                   counterexample={"printed": expected, "found": found}, details=details, evidence_class=NUMERICAL,
+                   why_numerical=FIG2_WHY_NUMERICAL)

@@ -11,13 +11,16 @@ def register(subparsers) -> None:
         "convexity",
         help="check every derivative and convexity claim of the paper (symbolic, AutoDiffXd, SOS)",
         description="Check the paper's claims about its error surfaces (gradients, Hessians, convexity, the "
-                    "switching surface, the closed loop) against the math core, and report a verdict per claim.",
+                    "switching surface, the closed loop) against the math core, and report a verdict per claim with "
+                    "the class of its evidence (proof, certificate, counterexample, numerical).",
     )
     parser.add_argument("--claims", default=None, metavar="ID,ID,...",
                         help="check only these claims (default: all; see the report for the ids)")
-    parser.add_argument("--json", action="store_true", help="print the results as one JSON list")
+    parser.add_argument("--json", action="store_true",
+                        help="print the results as one JSON list (each claim with its verdict and evidence class)")
     parser.add_argument("--out", default=None, metavar="DIR",
-                        help="write claims_report.md and claims.json into DIR (resumes an interrupted run there)")
+                        help="write claims_report.md, claims.json and claims_certificates.json into DIR (resumes an "
+                             "interrupted run there)")
     parser.add_argument("--fresh", action="store_true", help="ignore a checkpoint left in DIR by an interrupted run")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)

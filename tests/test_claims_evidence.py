@@ -1,0 +1,187 @@
+"""Evidence classes of the claims analysis and the SOS certificates written beside the report."""
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_grasp.claims.certificates import verify
+from drake_grasp.claims.findings import (
+    CERTIFICATE,
+    COUNTEREXAMPLE,
+    EVIDENCE_CLASSES,
+    FAILS,
+    HOLDS,
+    HOLDS_WITH_CORRECTION,
+    NUMERICAL,
+    PROOF,
+    Finding,
+    weakest,
+)
+from drake_grasp.claims.report import CERTIFICATES_NAME, certificates_json, summary_table
+from drake_grasp.cli import main
+from claims_helpers import entries_by_id, full_analysis
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Claims that are statements about specific numerical models (they may stay numerical).
+NUMERICAL_MODELS = {"fig2-square-attractors", "eq16-first-harmonic", "eq28-regulator", "eq31-regulator",
+                    "sec32-convex-fields"}
+
+
+def test_every_finding_names_its_evidence_class_and_numerical_ones_say_why():
+    for entry in full_analysis().entries:
+        assert entry["evidence_class"] in EVIDENCE_CLASSES, entry["id"]
+        if entry["evidence_class"] == NUMERICAL:
+            assert entry["why_numerical"], entry["id"]
+        if entry["evidence_class"] == CERTIFICATE:
+            assert entry["certificates"], entry["id"]
+
+
+def test_algebraic_verdicts_rest_on_proofs_or_certificates():
+    by_id = entries_by_id()
+    numerical = {i for i, e in by_id.items() if e["evidence_class"] == NUMERICAL}
+    assert numerical <= NUMERICAL_MODELS, sorted(numerical - NUMERICAL_MODELS)
+    for claim_id in ("eq48-50-coefficients", "eq51-quadratic", "eq22-regulator", "eq32-35-luce", "appD-boundary",
+                     "eq56-57-intercepts", "eq58-sigma", "eq59-63-derivatives", "appD-gradient-norm",
+                     "eq64-sigma-boundary", "appD-coefficients", "eq20-phase", "eq21-minimizer",
+                     "eq24-phi-regulator", "eq27-theta-star", "eq30-phi-star", "thmA1-sylvester",
+                     "mc-positive-definite"):
+        assert by_id[claim_id]["evidence_class"] == PROOF, claim_id
+
+
+def test_a_finding_refuses_a_class_without_what_it_needs():
+    with pytest.raises(ValueError, match="evidence class"):
+        Finding(HOLDS, "no class")
+    with pytest.raises(ValueError, match="unknown evidence class"):
+        Finding(HOLDS, "a guess", evidence_class="intuition")
+    with pytest.raises(ValueError, match="not a proof"):
+        Finding(HOLDS, "sampled", evidence_class=NUMERICAL)
+    with pytest.raises(ValueError, match="certificates"):
+        Finding(HOLDS, "certified", evidence_class=CERTIFICATE)
+    assert weakest([PROOF, CERTIFICATE]) == CERTIFICATE and weakest([PROOF, NUMERICAL, COUNTEREXAMPLE]) == NUMERICAL
+
+
+def test_the_summary_counts_verdicts_by_class_in_the_text_and_the_report():
+    analysis = full_analysis()
+    by_class = analysis.verdicts_by_class()
+    assert sum(sum(row.values()) for row in by_class.values()) == len(analysis.entries)
+    text = summary_table(analysis)
+    classes = analysis.class_counts()
+    assert "evidence: " + ", ".join(f"{c} {classes[c]}" for c in EVIDENCE_CLASSES) in text
+    assert "verdicts by evidence:" in text
+    report = (ROOT / "analysis" / "claims_report.md").read_text()
+    row = f"| `{FAILS}` | {analysis.counts()[FAILS]} | " + " | ".join(str(by_class[FAILS][c]) for c in EVIDENCE_CLASSES)
+    assert row in report
+
+
+def test_the_command_prints_the_class_in_the_table_and_the_json(capsys):
+    assert main(["convexity", "--claims", "eq51-quadratic,eq46-condition", "--json", "--quiet"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert [e["evidence_class"] for e in printed] == [PROOF, CERTIFICATE]
+    assert printed[0]["verdict"] == HOLDS_WITH_CORRECTION
+    assert printed[1]["certificates"][0]["file"] == CERTIFICATES_NAME
+    assert main(["convexity", "--claims", "eq51-quadratic", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert " class " in out.splitlines()[0] and "evidence: proof 1" in out
+
+
+def _committed_certificates():
+    return json.loads((ROOT / "analysis" / CERTIFICATES_NAME).read_text())
+
+
+def test_the_committed_certificates_are_those_of_the_analysis():
+    analysis = full_analysis()
+    assert (ROOT / "analysis" / CERTIFICATES_NAME).read_text() == certificates_json(analysis)
+    names = {(i, c["name"]) for i, certs in _committed_certificates().items() for c in certs}
+    for entry in analysis.to_json():
+        for summary in entry.get("certificates", ()):
+            assert (entry["id"], summary["name"]) in names
+
+
+def test_every_certificate_checks_again_with_numpy_alone_and_a_perturbed_gram_entry_does_not():
+    certificates = [c for certs in _committed_certificates().values() for c in certs]
+    assert len(certificates) >= 5
+    for certificate in certificates:
+        check = verify(certificate)
+        assert check["certified"], certificate["name"]
+        assert check["residual"] <= 10 * max(certificate["residual"], 1e-12)
+        bad = copy.deepcopy(certificate)
+        gram = bad["free"]["gram"] if len(bad["free"]["gram"]) else bad["arcs"][0]["gram"]
+        gram[0][0] += 1e-3
+        assert not verify(bad)["certified"], certificate["name"]
+
+
+def test_the_certificate_check_imports_no_solver():
+    code = ("import json, sys; from drake_grasp.claims.certificates import verify; "
+            f"data = json.load(open({str(ROOT / 'analysis' / CERTIFICATES_NAME)!r})); "
+            "assert all(verify(c)['certified'] for certs in data.values() for c in certs); "
+            "assert not any(m.startswith('pydrake') for m in sys.modules), 'pydrake imported'")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, capture_output=True, text=True)
+
+
+def _eq48_50_wrong_c(theta_k, theta_star, error, minimum):
+    from drake_grasp.claims.force_closure_gradient_claims import printed_eq48_50
+
+    a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
+    return a, b, c + 0.1
+
+
+def _luce_swapped(gamma_fc, gamma_mc):
+    from drake_grasp.claims.composition_claims import printed_eq32_35
+
+    general, a_fc, a_mc = printed_eq32_35(gamma_fc, gamma_mc)
+    return general, a_mc, a_fc
+
+
+def _eq59_63_wrong_sign(*arguments):
+    from drake_grasp.claims.composition_claims import printed_eq59_63
+
+    out = list(printed_eq59_63(*arguments))
+    out[3] = -out[3]
+    return tuple(out)
+
+
+def _positive_root(r, theta, sigma):
+    from drake_grasp.claims.composition_claims import printed_coefficients
+
+    return tuple(-x for x in printed_coefficients(r, theta, sigma))
+
+
+#: (claim, a right encoding written with numpy (None: the printed one), a wrong one): the proofs
+#: must tell them apart, the right one as a proof.
+PROOF_CASES = [
+    ("eq48-50-coefficients", None, _eq48_50_wrong_c),
+    ("eq51-quadratic", "corrected_eq51", None),
+    ("eq22-regulator", None, lambda excess, delta: excess / delta),
+    ("eq20-phase", "corrected_eq20_phase", lambda A, B, theta: np.sqrt(A * A + B * B) * np.sin(theta + np.arctan2(B, A))),
+    ("eq21-minimizer", "corrected_minimizer", lambda A, B: np.arctan2(A, B)),
+    ("eq32-35-luce", None, _luce_swapped),
+    ("appD-boundary", None, lambda k0, k1, b0, b1, e1: (k1 / k0) * e1 + (b0 - b1) / k0),
+    ("eq56-57-intercepts", None, lambda k0, k1, b0, b1, r: (-r * k1 / (b0 - b1), r * k0 / (b1 - b0), -k1 / k0)),
+    ("eq58-sigma", lambda g: (np.sqrt(g[0] * g[0] + g[1] * g[1]),) * 2, None),
+    ("eq59-63-derivatives", None, _eq59_63_wrong_sign),
+    ("eq64-sigma-boundary", lambda k0, k1: np.sqrt(k0 * k0 + k1 * k1) / 4.0,
+     lambda k0, k1: np.sqrt(k0 * k0 + k1 * k1) / 2.0),
+    ("appD-coefficients", None, _positive_root),
+]
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+@pytest.mark.parametrize("claim_id, right, wrong", PROOF_CASES, ids=[c[0] for c in PROOF_CASES])
+def test_proofs_tell_a_right_encoding_from_a_wrong_one(claim_id, right, wrong):
+    from drake_grasp.claims import composition_claims, force_closure_gradient_claims
+    from drake_grasp.claims.registry import get_claim
+
+    claim = get_claim(claim_id)
+    if isinstance(right, str):
+        right = getattr(force_closure_gradient_claims, right, None) or getattr(composition_claims, right)
+    finding = claim.run(right)
+    assert finding.verdict == HOLDS and finding.evidence_class == PROOF, finding.evidence
+    finding = claim.run(wrong)
+    assert finding.verdict in (FAILS, HOLDS_WITH_CORRECTION) and finding.counterexample, finding.evidence
+    assert finding.evidence_class in (PROOF, COUNTEREXAMPLE)
