@@ -2,8 +2,9 @@
 
 Runs every registered claim and the closed-loop analysis in a fresh Python
 process (imports of pydrake included), as ``drake-grasp convexity`` does, and
-prints the total, the import time and the slowest checks. Target: the whole
-analysis in at most 60 s on this machine (2 cores).
+prints the total, the import time, the slowest checks and how many verdicts
+rest on each class of evidence. Target: the whole analysis in at most 60 s on
+this machine (2 cores).
 """
 
 from __future__ import annotations
@@ -31,9 +32,12 @@ claims = all_claims() if ids is None else [get_claim(i) for i in ids]
 timings = {}
 if ids is None or "sec314-continuum" in ids:
     t0 = time.perf_counter(); closed_loop_rows(); timings["closed loop (30 grasps)"] = time.perf_counter() - t0
+classes = {}
 for claim in claims:
-    t0 = time.perf_counter(); claim.run(); timings[claim.id] = time.perf_counter() - t0
-print(json.dumps({"imports": imported - start, "total": time.perf_counter() - start, "timings": timings}))
+    t0 = time.perf_counter(); finding = claim.run(); timings[claim.id] = time.perf_counter() - t0
+    classes[finding.evidence_class] = classes.get(finding.evidence_class, 0) + 1
+print(json.dumps({"imports": imported - start, "total": time.perf_counter() - start, "timings": timings,
+                  "evidence_classes": classes}))
 """
 
 
@@ -59,6 +63,7 @@ def main(argv=None):
           f"{len(result['timings'])} checks)")
     for name, seconds in sorted(result["timings"].items(), key=lambda item: -item[1])[: args.top]:
         print(f"  {seconds:6.2f} s  {name}")
+    print("evidence: " + ", ".join(f"{name} {count}" for name, count in sorted(result["evidence_classes"].items())))
     print(f"target: <= {TARGET_SECONDS:.0f} s")
     return result
 
