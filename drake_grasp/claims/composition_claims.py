@@ -243,14 +243,6 @@ def printed_eq58(gradient):
     return np.sqrt(np.sqrt(bracket)), np.sqrt(bracket)
 
 
-def _boundary_bracket_at(parameters):
-    """``tau -> [(dA_0/d eps_0)^2 + (dA_0/d eps_1)^2]`` of the core's A_0 at the boundary point tau."""
-    def bracket(tau):
-        g0, g1 = _gradient(_core_activation(parameters), *_boundary_point(parameters, tau))
-        return g0 * g0 + g1 * g1
-    return bracket
-
-
 @claim(id="eq58-sigma", section="App D", equations=("58",),
        statement="sigma^2 = |grad A_0| = [(dA_0/d eps_0)^2 + (dA_0/d eps_1)^2]",
        method="algebraic, e^u a symbol: the bracket of the core's A_0 along its whole boundary at the published and 10 "

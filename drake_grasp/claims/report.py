@@ -292,6 +292,10 @@ def markdown_report(analysis: ClaimsAnalysis) -> str:
                 out.append(f"- {label}: {e[key]}")
         if e.get("used_in"):
             out.append("- Used in: " + ", ".join(f"`{u}`" for u in e["used_in"]))
+        if e.get("certificates"):
+            out.append(f"- Certificates (in `{CERTIFICATES_NAME}`): " + "; ".join(
+                f"{c['name']} (identity residual {c['residual']:.0e}, smallest Gram eigenvalue "
+                f"{c['min_gram_eigenvalue']:.0e})" for c in e["certificates"]))
         if "counterexample" in e:
             out.append(f"- Counterexample: {_json_inline(e['counterexample'])}")
         if e.get("details"):
