@@ -80,13 +80,16 @@ def hessian_of(function, x):
         return jacobian(first, variables).reshape(x.shape + x.shape)
     from pydrake.symbolic import Variable
 
+    from .compare import quiet
+
     variables = [Variable(f"x{i}") for i in range(x.size)]
-    symbols = expression_array(variables).reshape(x.shape)
-    value = expression_array([function(symbols, reference=np.asarray(x, dtype=float))])
-    first = jacobian(value, variables)[0]
-    second = jacobian(first, variables)
-    env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
-    return evaluate(second, env).reshape(x.shape + x.shape)
+    with quiet():
+        symbols = expression_array(variables).reshape(x.shape)
+        value = expression_array([function(symbols, reference=np.asarray(x, dtype=float))])
+        first = jacobian(value, variables)[0]
+        second = jacobian(first, variables)
+        env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
+        return evaluate(second, env).reshape(x.shape + x.shape)
 
 
 def along_coordinate(metric, x, index, value):
@@ -139,11 +142,14 @@ def second_derivatives_of(function, x):
         return _second_symbolic(function, x)
     from pydrake.symbolic import Variable
 
+    from .compare import quiet
+
     variables = [Variable(f"x{i}") for i in range(x.size)]
-    symbols = expression_array(variables).reshape(x.shape)
-    second = _second_symbolic(function, symbols)
-    env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
-    return evaluate(second, env)
+    with quiet():
+        symbols = expression_array(variables).reshape(x.shape)
+        second = _second_symbolic(function, symbols)
+        env = dict(zip(variables, np.asarray(x, dtype=float).ravel()))
+        return evaluate(second, env)
 
 
 def _second_symbolic(function, x):

@@ -288,7 +288,8 @@ def check_globally_convex(printed) -> Finding:
     failure = None
     for _ in range(100):
         point = symbols.sample(rng)
-        h = np.asarray(_facet_hessian_in_r(**point), dtype=float)
+        with quiet():
+            h = np.asarray(_facet_hessian_in_r(**point), dtype=float)
         if not printed(h) and failure is None:
             failure = {"point": {k: rounded(v, 4) for k, v in point.items()},
                        "smallest_eigenvalue": rounded(np.linalg.eigvalsh(h).min(), 9)}
@@ -366,7 +367,8 @@ def check_positive_definite(printed) -> Finding:
     eigenvalues, vectors = np.linalg.eigh(plane)
     null = vectors[:, 0]
     point = symbols.sample(rng)
-    space = np.asarray(_facet_hessian_in_r(**point), dtype=float)
+    with quiet():
+        space = np.asarray(_facet_hessian_in_r(**point), dtype=float)
     witness = np.asarray(_null_vector(point["theta0"], point["phi0"]), dtype=float)
     rank = int(np.sum(np.linalg.eigvalsh(space) > 1e-9 * np.abs(space).max()))
     details = {"plane_hessian": rounded(plane, 6), "plane_eigenvalues": rounded(eigenvalues, 6),
