@@ -168,6 +168,7 @@ PROOF_CASES = [
     ("eq64-sigma-boundary", lambda k0, k1: np.sqrt(k0 * k0 + k1 * k1) / 4.0,
      lambda k0, k1: np.sqrt(k0 * k0 + k1 * k1) / 2.0),
     ("appD-coefficients", None, _positive_root),
+    ("mc-positive-definite", lambda h: float(np.linalg.eigvalsh(np.asarray(h, dtype=float)).min()) >= -1e-9, None),
 ]
 
 
