@@ -155,9 +155,15 @@ def run_hand(work: Path, jobs: int, resume: bool) -> list:
     return json.loads(out.read_text())
 
 
-def run_claims(work: Path, jobs: int, resume: bool) -> list:
+def claims_files() -> tuple:
+    """``analysis/claims.json`` (the entries) and ``analysis/claims_report.md`` (the text)."""
+    return (json.loads((ROOT / "analysis" / "claims.json").read_text()),
+            (ROOT / "analysis" / "claims_report.md").read_text())
+
+
+def run_claims(work: Path, jobs: int, resume: bool) -> tuple:
     drake_grasp("convexity", "--out", "analysis", "--quiet")
-    return json.loads((ROOT / "analysis" / "claims.json").read_text())
+    return claims_files()
 
 
 # ----------------------------------------------------------------------------
@@ -264,11 +270,15 @@ def summarize_hand(rows: list) -> dict:
     return {"rows": [grouped[key] for key in sorted(grouped, key=lambda k: (order.get(k[0], len(order)), k[1]))]}
 
 
-def summarize_claims(entries: list) -> dict:
+def summarize_claims(files: tuple) -> dict:
+    """The counts of the verdicts (``analysis/claims.json``) and the summary table of the claims
+    report (``analysis/claims_report.md``, the verdicts by evidence class), as written."""
     from drake_grasp.claims import VERDICTS
 
+    entries, report = files
+    summary = report.split("## Summary\n", 1)[1].split("\n## ", 1)[0].strip() + "\n"
     return {"verdicts": {verdict: sum(e["verdict"] == verdict for e in entries) for verdict in VERDICTS},
-            "claims": len(entries)}
+            "claims": len(entries), "summary": summary}
 
 
 # ----------------------------------------------------------------------------
@@ -452,11 +462,9 @@ def render_hand(data: dict) -> str:
 
 
 def render_claims(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    return (f"{data['claims']} claims (`analysis/claims.json`, written by `.venv/bin/drake-grasp convexity "
-            "--out analysis`).\n\n"
-            + markdown_table(["verdict", "claims"], [[f"`{v}`", n] for v, n in data["verdicts"].items()]))
+    return (f"{data['claims']} claims: the verdicts by evidence class, the summary of "
+            "`analysis/claims_report.md` (written with `analysis/claims.json` by "
+            "`.venv/bin/drake-grasp convexity --out analysis`).\n\n" + data["summary"])
 
 
 def render_headline(everything: dict) -> str:
@@ -545,7 +553,7 @@ def dump(data) -> str:
 def load_data(source: str):
     """The committed summary of ``source`` (the claims' is made from ``analysis/claims.json``)."""
     if source == "claims":
-        return summarize_claims(json.loads((ROOT / "analysis" / "claims.json").read_text()))
+        return summarize_claims(claims_files())
     path = data_path(source)
     return json.loads(path.read_text()) if path.is_file() else None
 
@@ -565,12 +573,14 @@ def rendered_tables() -> dict:
 def origin(source: str) -> str:
     """Where a table's numbers come from."""
     if source == "claims":
-        return "analysis/claims.json"
+        return "analysis/claims.json and analysis/claims_report.md"
     return "docs/results/data/*.json" if source == "all" else f"docs/results/data/{source}.json"
 
 
 def table_file(table: str, source: str, body: str) -> str:
-    return GENERATED_NOTE.format(origin=origin(source)) + "\n" + body
+    """The file ``docs/results/<table>.md``: the note, then the body with its links, written for the
+    README (the headline's) at the top of the repository, made relative to ``docs/results/``."""
+    return GENERATED_NOTE.format(origin=origin(source)) + "\n" + body.replace("](docs/", "](../")
 
 
 def embed(text: str, bodies: dict) -> str:
