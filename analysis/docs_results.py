@@ -194,6 +194,7 @@ def summarize_spatial(results: dict) -> dict:
         balanced = [t for t in trials if t["equilibrium"] and not t["sufficient"]]
         counts[variant] = {
             "trials": len(trials),
+            "frictionless_force_closure": sum(t["frictionless_force_closure"] for t in trials),
             "sufficient": len(sufficient),
             "sufficient_force_closure": sum(t["force_closure"] for t in sufficient),
             "sufficient_frictionless_force_closure": sum(t["frictionless_force_closure"] for t in sufficient),
@@ -387,10 +388,10 @@ def render_spatial(data: dict) -> str:
             f"wrenches, Coulomb friction μ = {config['friction']:g}.\n")
     for variant in config["variants"]:
         text += f"\n{variant}:\n\n" + spatial_compact_table_markdown(_spatial_results(data), variant)
-    header = ["variant", "trials", "ε_S ≤ 1e-4", "of which FC μ = "
+    header = ["variant", "trials", "FC μ = 0", "ε_S ≤ 1e-4", "of which FC μ = "
               f"{config['friction']:g}", "of which FC μ = 0", "their grasp-matrix ranks",
               "in equilibrium with ε_S > 1e-4", "of which on the sphere"]
-    rows = [[variant, c["trials"], c["sufficient"], c["sufficient_force_closure"],
+    rows = [[variant, c["trials"], c["frictionless_force_closure"], c["sufficient"], c["sufficient_force_closure"],
              c["sufficient_frictionless_force_closure"], ", ".join(str(r) for r in c["sufficient_ranks"]),
              c["equilibrium_not_sufficient"], c["equilibrium_not_sufficient_sphere"]]
             for variant, c in data["counts"].items()]

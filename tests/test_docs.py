@@ -1,0 +1,315 @@
+"""The documentation holds: every Python example of docs/*.md runs, the tutorial notebook executes,
+every command of the README and of docs/*.md runs as written after the Quick start (it parses with
+the real parser; the scripts exist), local links and anchors resolve, and the pages say what the
+code is (the object interface, the commands, the docstrings' citations)."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import shlex
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+README = ROOT / "README.md"
+PAGES = [README] + sorted(DOCS.glob("*.md"))
+FENCE = re.compile(r"^```(?P<language>[\w-]*)\n(?P<body>.*?)^```", re.S | re.M)
+SHELL = {"sh", "bash", "shell", "console"}
+#: What a page may run besides the project's own commands: the Quick start's set-up and the tests.
+SETUP = (("python3.11", "-m", "venv", ".venv"), (".venv/bin/pip", "install"), ("source", ".venv/bin/activate"),
+         (".venv/bin/python", "-m", "pytest"))
+
+
+def fenced(path: Path, languages) -> list:
+    return [m.group("body") for m in FENCE.finditer(path.read_text()) if m.group("language") in languages]
+
+
+def prose(path: Path) -> str:
+    """The page without its fenced blocks."""
+    return FENCE.sub("", path.read_text())
+
+
+def shell_commands(block: str) -> list:
+    """The commands of a shell block: continuations joined, comments and prompts dropped, split at
+    ``&&``, ``||``, ``;`` and ``|``."""
+    commands = []
+    for line in block.replace("\\\n", " ").splitlines():
+        line = line.strip()
+        if line.startswith("$ "):
+            line = line[2:]
+        lexer = shlex.shlex(line, posix=True, punctuation_chars=";&|")
+        lexer.whitespace_split = True
+        lexer.commenters = "#"
+        current = []
+        for token in lexer:
+            if token in (";", "&&", "||", "|", "&"):
+                commands.append(current)
+                current = []
+            else:
+                current.append(token)
+        commands.append(current)
+    return [command for command in commands if command]
+
+
+def _script_parser(path: Path):
+    spec = importlib.util.spec_from_file_location(f"docs_script_{path.stem}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.build_parser()
+
+
+def check_command(tokens) -> str | None:
+    """Why ``tokens`` would not run after the Quick start (None if it would)."""
+    from drake_grasp.cli import build_parser
+
+    if any(tuple(tokens[:len(setup)]) == setup for setup in SETUP):
+        return None
+    program, arguments = tokens[0], tokens[1:]
+    parser = None
+    if program == ".venv/bin/drake-grasp":
+        parser = build_parser()
+    elif program == ".venv/bin/python" and arguments and arguments[0].startswith("analysis/"):
+        script = ROOT / arguments[0]
+        if not script.is_file():
+            return f"no script {arguments[0]}"
+        parser, arguments = _script_parser(script), arguments[1:]
+    elif program == ".venv/bin/python" and arguments[:1] == ["-m"] and len(arguments) > 1 \
+            and arguments[1].startswith("drake_grasp"):
+        if importlib.util.find_spec(arguments[1]) is None:
+            return f"no module {arguments[1]}"
+        return None
+    if parser is None:
+        return "not a command of this project written to run after the Quick start (.venv/bin/...)"
+    try:
+        parser.parse_args(arguments)
+    except SystemExit:
+        return "its options do not parse"
+    return None
+
+
+def documented_commands() -> list:
+    """``(page, command tokens)`` of every shell line and every inline command of the pages."""
+    found = []
+    for page in PAGES:
+        for block in fenced(page, SHELL):
+            found += [(page, tokens) for tokens in shell_commands(block)]
+        text = re.sub(r"(`{2,}).+?\1", "", prose(page))  # spans fenced by several backticks
+        for span in re.findall(r"`([^`]+)`", text):
+            words = span.split()  # a span may run over a line break
+            # A command, not the name of a program (`drake-grasp`, `.venv/bin/python`) or a folder.
+            if len(words) > 1 and (words[0] in ("drake-grasp", "python", "python3") or words[0].startswith(".venv/bin/")):
+                found += [(page, tokens) for tokens in shell_commands(span)]
+    return found
+
+
+COMMANDS = documented_commands()
+
+
+def test_the_pages_document_commands():
+    assert len(COMMANDS) > 30
+    assert {page.name for page, _ in COMMANDS} >= {"README.md", "estimator.md", "experiments.md", "hand.md",
+                                                  "spatial.md", "claims.md", "design.md"}
+
+
+@pytest.mark.parametrize("page, tokens", COMMANDS, ids=lambda value: " ".join(value)[:70]
+                         if isinstance(value, list) else value.name)
+def test_every_documented_command_runs_after_the_quick_start(page, tokens, capsys):
+    problem = check_command(tokens)
+    capsys.readouterr()
+    assert problem is None, f"{page.relative_to(ROOT)}: `{' '.join(tokens)}`: {problem}"
+
+
+def test_the_command_check_refuses_what_would_not_run():
+    assert check_command(["drake-grasp", "objects"]) is not None  # not on PATH in a clean shell
+    assert check_command(["python", "analysis/bench_step.py"]) is not None
+    assert check_command([".venv/bin/drake-grasp", "estimate", "--no-such-option"]) is not None
+    assert check_command([".venv/bin/python", "analysis/no_such_script.py"]) is not None
+    assert check_command([".venv/bin/python", "analysis/bench_hand.py", "--skip-loop", "--bogus"]) is not None
+    assert check_command([".venv/bin/drake-grasp", "experiment", "--objects", "solids", "--contacts", "3", "4"]) is None
+    assert shell_commands("a --x 1 && b # c\n$ d \\\n  --e") == [["a", "--x", "1"], ["b"], ["d", "--e"]]
+
+
+def test_the_readme_is_a_front_page_with_a_table_of_every_command():
+    from drake_grasp.cli import SUBCOMMAND_MODULES
+
+    text = README.read_text()
+    assert len(text.splitlines()) <= 250
+    commands = text.split("## Commands", 1)[1].split("\n## ", 1)[0]
+    table = [line for line in commands.splitlines() if line.startswith("| `")]
+    for module in SUBCOMMAND_MODULES:
+        name = module.rsplit(".", 1)[-1]
+        assert any(f"`.venv/bin/drake-grasp {name}" in line for line in table), name
+    for script in sorted((ROOT / "analysis").glob("*.py")):
+        assert any(f"`.venv/bin/python analysis/{script.name}" in line for line in table), script.name
+    for page in sorted(DOCS.glob("*.md")) + [DOCS / "tutorial.ipynb"]:
+        assert f"(docs/{page.name})" in text, page.name
+
+
+def test_no_page_is_left_with_a_placeholder():
+    for page in PAGES:
+        assert "⟪" not in page.read_text(), page.name
+
+
+# ----------------------------------------------------------------------------
+# Examples.
+
+
+def python_examples() -> list:
+    return [(page, blocks) for page in sorted(DOCS.glob("*.md")) if (blocks := fenced(page, {"python"}))]
+
+
+@pytest.mark.parametrize("page, blocks", python_examples(), ids=lambda value: getattr(value, "name", ""))
+def test_the_python_examples_of_a_page_run_in_order(page, blocks, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    module = types.ModuleType(f"docs_{page.stem}")  # the page's examples run as one module
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    for index, block in enumerate(blocks):
+        code = compile(block, f"{page.relative_to(ROOT)} (python block {index + 1})", "exec")
+        exec(code, module.__dict__)  # noqa: S102 - the documentation's own examples
+    assert capsys.readouterr().out.strip(), "the examples print what they show"
+
+
+def test_the_api_page_covers_what_the_library_is_for():
+    text = (DOCS / "api.md").read_text()
+    for name in ("build_estimator_diagram", "simulate_estimator", "add_wrench_closure", "DiagramBuilder",
+                 "MultibodyPlant", "estimate(", "frictionless_equilibrium", "force_closure_quality", "get_claim"):
+        assert name in text, name
+
+
+def test_every_name_the_examples_import_from_the_package_is_public():
+    import drake_grasp
+
+    imported = set()
+    for page, blocks in python_examples():
+        for block in blocks:
+            for names in re.findall(r"^from drake_grasp import \(?([^)]*?)\)?$", block, re.M | re.S):
+                imported |= {name.strip() for name in names.replace("\n", ",").split(",") if name.strip()}
+    assert imported and imported <= set(drake_grasp.__all__), sorted(imported - set(drake_grasp.__all__))
+
+
+def test_the_tutorial_notebook_executes_and_is_committed_without_outputs(tmp_path, monkeypatch):
+    import nbformat
+    from nbclient import NotebookClient
+
+    notebook = nbformat.read(DOCS / "tutorial.ipynb", as_version=4)
+    nbformat.validate(notebook)
+    code = [cell for cell in notebook.cells if cell.cell_type == "code"]
+    assert len(code) >= 6
+    assert all(cell.outputs == [] and cell.execution_count is None for cell in code), "strip the outputs"
+    text = " ".join(cell.source for cell in code)
+    for name in ("get_object", "force_closure", "moment_closure", "make_composition", "build_estimator_diagram",
+                 "simulate_estimator", "plt."):
+        assert name in text, name
+    path = os.environ.get("PYTHONPATH")
+    monkeypatch.setenv("PYTHONPATH", str(ROOT) + (os.pathsep + path if path else ""))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    NotebookClient(notebook, timeout=120, kernel_name="python3",
+                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    errors = [output for cell in code for output in cell.outputs if output.output_type == "error"]
+    assert not errors
+    images = [output for cell in code for output in cell.outputs if "image/png" in output.get("data", {})]
+    assert len(images) >= 3
+
+
+# ----------------------------------------------------------------------------
+# Links, anchors and what the pages say of the code.
+
+
+def slug(heading: str) -> str:
+    """The anchor of a Markdown heading (GitHub's rule: lower case, punctuation dropped, spaces as '-')."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def anchors(path: Path) -> set:
+    return {slug(m.group(1)) for m in re.finditer(r"^#+ (.+)$", prose(path), re.M)}
+
+
+def test_local_links_and_anchors_resolve():
+    broken = []
+    for page in PAGES + sorted((DOCS / "results").glob("*.md")):
+        for target in re.findall(r"\]\(([^)\s]+)\)", prose(page)):
+            if re.match(r"[a-z]+:", target):
+                continue
+            file, _, anchor = target.partition("#")
+            resolved = (page.parent / file).resolve() if file else page
+            if not resolved.exists():
+                broken.append(f"{page.name}: {target} (no file)")
+            elif anchor and resolved.suffix == ".md" and anchor not in anchors(resolved):
+                broken.append(f"{page.name}: {target} (no heading)")
+    assert not broken, broken
+
+
+def test_the_slugs_follow_the_rule():
+    assert slug("Fig 12–13, the inclined plane") == "fig-1213-the-inclined-plane"
+    assert slug("Measures, baselines and the two compositions") == "measures-baselines-and-the-two-compositions"
+
+
+def test_what_the_package_cites_of_the_docs_exists():
+    cited = []
+    for path in sorted((ROOT / "drake_grasp").rglob("*.py")) + sorted((ROOT / "tests").glob("*.py")):
+        text = path.read_text()
+        cited += [(path, page, None) for page in re.findall(r"docs/(\w+\.md)", text)]
+        cited += [(path, page, section) for page, section in re.findall(r'docs/(\w+\.md), "([^"]+)"', text)]
+    assert any(page == "design.md" for _, page, _ in cited)
+    for path, page, section in cited:
+        assert (DOCS / page).is_file(), f"{path.name} cites docs/{page}"
+        if section is not None:
+            assert slug(section) in anchors(DOCS / page), f"{path.name} cites docs/{page}, \"{section}\""
+
+
+def test_the_design_lists_every_member_of_the_object_interface():
+    from drake_grasp.convex_object import ConvexObject
+
+    text = (DOCS / "design.md").read_text()
+    section = text.split("## The object interface", 1)[1].split("\n## ", 1)[0]
+    listed = set(re.findall(r"`(\w+)(?:\(|`)", section))
+    assert set(ConvexObject.__abstractmethods__) <= listed, sorted(set(ConvexObject.__abstractmethods__) - listed)
+    members = set(dir(ConvexObject)) | set(ConvexObject.__annotations__)
+    unknown = sorted(name for name in listed if name.islower() and "_" in name and name not in members)
+    assert not unknown, unknown
+
+
+def test_the_layers_the_design_names_are_the_tests():
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from test_layers import LAYERS
+    finally:
+        sys.path.remove(str(ROOT / "tests"))
+    text = (DOCS / "design.md").read_text()
+    section = text.split("## Layers", 1)[1].split("\n## ", 1)[0]
+    rows = {line.split("|")[1].strip(): line for line in section.splitlines() if line.startswith("| ")}
+    for layer, modules in LAYERS:
+        assert layer in rows, layer
+        for module in modules:
+            assert f"`{module}`" in rows[layer], (layer, module)
+
+
+def _without_out(tokens) -> list:
+    out, skip = [], False
+    for token in tokens:
+        if skip:
+            skip = False
+        elif token == "--out":
+            skip = True
+        else:
+            out.append(token)
+    return out
+
+
+def test_the_benchmarked_commands_are_the_documented_ones(capsys):
+    bench = importlib.util.spec_from_file_location("bench_commands", ROOT / "analysis" / "bench_commands.py")
+    module = importlib.util.module_from_spec(bench)
+    bench.loader.exec_module(module)
+    documented = [_without_out(tokens) for _, tokens in COMMANDS]
+    for name, arguments in module.COMMANDS.items():
+        tokens = _without_out(module.shown(arguments).split())
+        assert tokens in documented, f"{name}: {' '.join(tokens)} is not written in the README or docs/"
+    medians = module.main(["objects", "--repeat", "1"])
+    assert set(medians) == {"objects"} and medians["objects"] > 0
+    assert "median" in capsys.readouterr().out
