@@ -53,12 +53,26 @@ from .convex_object import (
     sphere_geometry,
 )
 from .objects import ConvexPolygon, parse_points
-from .polytope import merged_facets, nearest_on_polytope, polyhedron_symmetry, validated_hull, volume_and_centroid
+from .polytope import (
+    distinct_points,
+    largest_moment_arm,
+    merged_facets,
+    nearest_on_polytope,
+    polyhedron_symmetry,
+    ValidatedPolytope,
+    polytope_edges,
+    validated_polytope,
+    volume_and_centroid,
+)
 from .scalar import TWO_PI, float_values, stack_last
 from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
 
 #: Height of the catalog prisms (m), as the prism models of ``models/objects``.
 PRISM_HEIGHT = 0.04
+
+#: Density of the printed catalog prisms (kg/m^3), as the prism models of ``models/objects``
+#: (``ObjectPrismParameters.density``): the default density of solids from meshes.
+PRISM_DENSITY = 300.0
 
 
 def direction_angles(x, y, z):
@@ -352,7 +366,8 @@ class ConvexPolyhedron(SpatialObject):
         vertices: (k, 3) array-like of vertex coordinates in the object
             frame, metres; k >= 4, full-dimensional, no repeated points, and
             every point a vertex of the convex hull (no point inside the hull
-            or on a face or an edge).
+            or on a face or an edge); or a
+            :class:`~drake_grasp.polytope.ValidatedPolytope` already checked.
         name: identifier (results, command line).
         display_name: human-readable name.
 
@@ -365,12 +380,12 @@ class ConvexPolyhedron(SpatialObject):
     """
 
     def __init__(self, vertices, name: str = "polyhedron", display_name: str | None = None):
-        points, hull = validated_hull(vertices)
+        polytope = vertices if isinstance(vertices, ValidatedPolytope) else validated_polytope(vertices)
+        points, hull, normals, offsets, facet_vertices = polytope
         self.name = name
         self.display_name = display_name_of(name, display_name)
         self.vertices = points
         self.volume, self.centroid = volume_and_centroid(points, hull)
-        normals, offsets, facet_vertices = merged_facets(points, hull)
         r0 = offsets - normals @ self.centroid
         theta0, phi0 = direction_angles(normals[:, 0], normals[:, 1], normals[:, 2])
         theta0 = np.where(np.abs(np.abs(phi0) - 0.5 * math.pi) < 1e-12, 0.0, theta0)
@@ -388,12 +403,8 @@ class ConvexPolyhedron(SpatialObject):
         self.face_vertices = [tuple(int(v) for v in f) for f in facet_vertices]
         self.num_faces = len(self.face_normals)
         self._scores = self.face_normals / self.face_distances[:, None]
-        arms = []
-        for j, indices in enumerate(self.face_vertices):
-            q = self.vertices[list(indices)] - self.centroid
-            tangential = q - np.outer(q @ self.face_normals[j], self.face_normals[j])
-            arms.append(np.linalg.norm(tangential, axis=1).max())
-        self.moment_arm = float(max(arms))
+        self._edges = polytope_edges(self.face_vertices)
+        self.moment_arm = largest_moment_arm(self.vertices, self.centroid, self.face_normals, self.face_vertices)
         self.symmetry = polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
         self._eroded = {}  # width -> the polytope shrunk by it (rounded normals)
 
@@ -415,9 +426,9 @@ class ConvexPolyhedron(SpatialObject):
         return facet_model_wrench(self, psi, reference)
 
     def _polytope(self):
-        """``(vertices, outward normals, plane offsets, facet vertex loops)`` in the object frame."""
+        """``(vertices, outward normals, plane offsets, facet vertex loops, edges)`` in the object frame."""
         offsets = self.face_distances + self.face_normals @ self.centroid
-        return self.vertices, self.face_normals, offsets, self.face_vertices
+        return self.vertices, self.face_normals, offsets, self.face_vertices, self._edges
 
     def nearest_surface_point(self, points):
         """The nearest surface points to ``points`` (..., 3) and the ``(theta, phi)`` of the rays from
@@ -464,16 +475,13 @@ class ConvexPolyhedron(SpatialObject):
             try:
                 corners = HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
                 scale = float(np.max(np.linalg.norm(corners, axis=1)))
-                kept = []
-                for corner in corners:  # several planes may meet at a corner: one point each
-                    if all(np.linalg.norm(corner - other) > 1e-9 * scale for other in kept):
-                        kept.append(corner)
-                corners = np.asarray(kept) + self.centroid
+                # Several planes may meet at a corner: one point each.
+                corners = corners[distinct_points(corners, 1e-9 * scale)] + self.centroid
                 hull = ConvexHull(corners)
             except QhullError:
                 raise ValueError(f"rounding width {width:g} m leaves no solid to round") from None
             normals, offsets, loops = merged_facets(corners, hull)
-            self._eroded[width] = (corners, normals, offsets, loops)
+            self._eroded[width] = (corners, normals, offsets, loops, polytope_edges(loops))
         return self._eroded[width]
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
