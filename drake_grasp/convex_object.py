@@ -97,6 +97,14 @@ class PlantGeometry:
             then side ``j`` from vertex ``j`` to ``j + 1``.
         radius: m (cylinder, sphere).
         height: m (cylinder, extruded polygon).
+        visual_vertices: (k, 3) vertices of a separate visual mesh, object frame, m (a
+            solid from a mesh file: the mesh, whose hull is the collision geometry);
+            None: the visual geometry is the collision geometry.
+        visual_faces: (m, 3) its triangles (vertex indices, as in the file).
+        mesh_file: the mesh file the visual mesh was read from (absolute path), and
+        scale: the factor from its coordinates to ``visual_vertices``.
+        density: kg/m^3 of the body, when the object has its own (a mesh's ``--density``);
+            None: the plant's default.
     """
 
     kind: str
@@ -107,6 +115,11 @@ class PlantGeometry:
     faces: tuple | None = None
     radius: float | None = None
     height: float | None = None
+    visual_vertices: np.ndarray | None = None
+    visual_faces: np.ndarray | None = None
+    mesh_file: str | None = None
+    scale: float | None = None
+    density: float | None = None
 
 
 def extruded_polygon_geometry(vertices, height: float) -> PlantGeometry:

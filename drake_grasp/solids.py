@@ -389,7 +389,9 @@ class ConvexPolyhedron(SpatialObject):
         r0 = offsets - normals @ self.centroid
         theta0, phi0 = direction_angles(normals[:, 0], normals[:, 1], normals[:, 2])
         theta0 = np.where(np.abs(np.abs(phi0) - 0.5 * math.pi) < 1e-12, 0.0, theta0)
-        order = np.lexsort((np.round(np.mod(theta0, TWO_PI), 9), np.round(phi0, 9)))
+        azimuth = np.round(np.mod(theta0, TWO_PI), 9)
+        azimuth[azimuth >= round(TWO_PI, 9)] = 0.0  # a hair below 2 pi is 0
+        order = np.lexsort((azimuth, np.round(phi0, 9)))
         self._set_facets(normals[order], r0[order], theta0[order], phi0[order],
                          [facet_vertices[i] for i in order])
 

@@ -21,8 +21,8 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 #: below it, never above. Modules are named relative to the package (``objects``,
 #: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
 LAYERS = (
-    ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "catalog", "wrench", "sufficiency",
-              "regulators", "behaviours", "composition", "evaluation", "estimation")),
+    ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes", "catalog", "wrench",
+              "sufficiency", "regulators", "behaviours", "composition", "evaluation", "estimation")),
     ("systems", ("systems",)),
     ("diagrams", ("diagrams",)),
     ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
