@@ -12,6 +12,9 @@ Solids (:mod:`drake_grasp.solids`): ``cube``, ``box``, ``regular_tetrahedron``,
 prisms, ``prism_<planar name>`` (``prism_circle`` is a cylinder), of height
 :data:`~drake_grasp.solids.PRISM_HEIGHT`.
 
+Solids from mesh files (:mod:`drake_grasp.meshes`) are not in the catalog; a results record
+names them (:func:`object_from_record`).
+
 Names are matched ignoring case, ``-``, ``_`` and spaces
 (:func:`canonical_name`), and a few other spellings are accepted
 (:data:`ALIASES`, :data:`SOLID_ALIASES`).
@@ -161,6 +164,16 @@ def get_solid(name: str) -> ConvexObject:
                             display_name=f"{base.display_name} prism (cylinder)",
                             center=(*base.centroid, 0.0))
     raise ValueError(f"unknown object {name!r}; known solids: {', '.join(solid_names())}")
+
+
+def object_from_record(record: dict) -> ConvexObject:
+    """The object a ``to_dict`` record describes: a solid from a mesh file (kind ``"mesh"``,
+    :func:`~drake_grasp.meshes.mesh_from_record`) or the catalog object of its name."""
+    if record.get("kind") == "mesh":
+        from .meshes import mesh_from_record
+
+        return mesh_from_record(record)
+    return get_object(record["name"])
 
 
 def solids_catalog() -> list[ConvexObject]:

@@ -40,13 +40,57 @@ def add_object_arguments(parser) -> None:
     group.add_argument("--vertices", default=None, metavar='"x,y x,y ..."',
                        help="a convex polygon given by its vertices (metres, any orientation), "
                             "or a convex polyhedron given by x,y,z triples")
+    group.add_argument("--mesh", default=None, metavar="FILE",
+                       help="a solid from a mesh file (OBJ or STL): its convex hull (see docs/meshes.md)")
+    add_mesh_options(parser)
+
+
+def add_mesh_options(parser, several: bool = False) -> None:
+    """``--scale``, ``--density`` and ``--mesh-name``: how the ``--mesh`` files are read."""
+    parser.add_argument("--scale", type=float, default=None, metavar="S",
+                        help="--mesh: factor from the file's units to metres (default 1)")
+    parser.add_argument("--density", type=float, default=None, metavar="D",
+                        help="--mesh: density of the body, kg/m^3 (default 300, the printed prisms')")
+    parser.add_argument("--mesh-name", nargs="+" if several else None, default=None, metavar="NAME",
+                        help="--mesh: " + ("names of the meshes, in their order" if several else "name of the mesh")
+                             + " (default: the file stem)")
+
+
+def mesh_objects(args, files) -> list:
+    """The solids of the mesh ``files`` (:func:`drake_grasp.meshes.load_mesh_object`) with
+    ``--scale``, ``--density`` and ``--mesh-name``; ValueError naming the option and the problem."""
+    from ..convex_object import positive_size
+    from ..meshes import DEFAULT_DENSITY, load_mesh_object
+
+    names = getattr(args, "mesh_name", None)
+    names = [] if names is None else [names] if isinstance(names, str) else list(names)
+    if not files:
+        for option, value in (("--scale", args.scale), ("--density", args.density), ("--mesh-name", names or None)):
+            if value is not None:
+                raise ValueError(f"{option} is for --mesh")
+        return []
+    if len(names) > len(files):
+        raise ValueError(f"--mesh-name gives {len(names)} names for {len(files)} meshes")
+    scale = 1.0 if args.scale is None else positive_size("--scale", args.scale)
+    density = DEFAULT_DENSITY if args.density is None else positive_size("--density", args.density)
+    objects = []
+    for index, path in enumerate(files):
+        name = names[index] if index < len(names) else None
+        try:
+            objects.append(load_mesh_object(path, scale=scale, density=density, name=name))
+        except ValueError as error:
+            raise ValueError(f"--mesh {error}") from None
+    return objects
 
 
 def resolve_object(args):
-    """The object named by ``--object`` / ``--vertices`` (ValueError on bad input)."""
+    """The object named by ``--object`` / ``--vertices`` / ``--mesh`` (ValueError on bad input)."""
     from ..catalog import get_object
     from ..objects import ConvexPolygon, parse_vertices
 
+    meshes = mesh_objects(args, [args.mesh] if getattr(args, "mesh", None) is not None else [])
+    if meshes:
+        return meshes[0]
     if args.vertices is not None:
         tokens = str(args.vertices).replace(";", " ").split()
         if tokens and all(token.count(",") == 2 for token in tokens):

@@ -114,6 +114,8 @@ def run(args) -> int:
     record["tolerance"] = parameters.tolerance
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
+    if args.mesh is not None:
+        record["mesh"] = obj.source_record()
     if out_dir is not None:
         import matplotlib
 

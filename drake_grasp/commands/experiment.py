@@ -9,8 +9,10 @@ import time
 
 from .common import (
     add_luce_arguments,
+    add_mesh_options,
     add_run_arguments,
     estimator_parameters,
+    mesh_objects,
     variant_choices,
     worker_processes,
 )
@@ -37,6 +39,9 @@ def register(subparsers) -> None:
     parser.add_argument("--skip-measures", action="store_true",
                         help="run the estimator alone (no measures, no baselines)")
     parser.add_argument("--skip-figures", action="store_true", help="write no figures")
+    parser.add_argument("--mesh", nargs="+", default=None, metavar="FILE",
+                        help="solids from mesh files (OBJ or STL), beside the --objects solids (see docs/meshes.md)")
+    add_mesh_options(parser, several=True)
     parser.set_defaults(handler=run, out_default="experiment-results")
 
 
@@ -59,12 +64,14 @@ def split_object_names(names):
     return planar, solids
 
 
-def experiment_config(args, config_class, objects):
+def experiment_config(args, config_class, objects, **settings):
     """The settings of an experiment, ``config_class``
     (:class:`~drake_grasp.experiments.runner.ExperimentConfig` or
     :class:`~drake_grasp.experiments.spatial.SpatialExperimentConfig`) on ``objects``, from
-    the options; the estimator's parameters are built once (:func:`estimator_parameters`)."""
+    the options and ``settings``; the estimator's parameters are built once
+    (:func:`estimator_parameters`)."""
     return config_class(
+        **settings,
         objects=tuple(objects),
         contacts=tuple(args.contacts),
         trials=args.trials,
@@ -101,8 +108,9 @@ def run_batch(args, config, run_experiment, description: str):
 
 def run(args) -> int:
     planar, solids = split_object_names(args.objects)
-    if solids:  # solids (drake-grasp objects --solids): the 3-D experiment
-        return run_solids(args, solids, planar)
+    meshes = mesh_objects(args, args.mesh)
+    if solids or meshes:  # solids (drake-grasp objects --solids, meshes): the 3-D experiment
+        return run_solids(args, solids, planar, meshes)
     from ..experiments.runner import ExperimentConfig, run_experiment, write_outputs
     from ..experiments.tables import overall_rates, table1_markdown, table1_rows
     from ..catalog import catalog_names
@@ -135,15 +143,18 @@ def run(args) -> int:
     return 0
 
 
-def run_solids(args, solids, planar=()) -> int:
-    """``drake-grasp experiment`` on solids: run, write the outputs into ``--out``, print a summary."""
+def run_solids(args, solids, planar=(), meshes=()) -> int:
+    """``drake-grasp experiment`` on solids (catalog ``solids`` and the solids of ``meshes``): run,
+    write the outputs into ``--out``, print a summary."""
     from ..experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
     from ..experiments.tables import spatial_table_markdown
 
     if planar:
+        names = list(solids) + [mesh.name for mesh in meshes]
         raise ValueError("run planar objects and solids in separate experiments "
-                         f"(planar: {', '.join(planar)}; solids: {', '.join(solids)})")
-    config = experiment_config(args, SpatialExperimentConfig, solids)
+                         f"(planar: {', '.join(planar)}; solids: {', '.join(names)})")
+    config = experiment_config(args, SpatialExperimentConfig, list(solids) + [mesh.name for mesh in meshes],
+                               meshes=tuple(mesh.source_record() for mesh in meshes))
     results, out_dir, total = run_batch(args, config, run_spatial_experiment, "experiment (solids)")
     paths = write_spatial_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     if args.json:

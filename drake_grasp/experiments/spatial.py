@@ -46,6 +46,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..catalog import get_solid, solid_names
+from ..meshes import mesh_from_record
 from ..solids import ConvexPolyhedron, canonical_coordinates
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 from .baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
@@ -78,11 +79,56 @@ class SpatialExperimentConfig(BatchExperimentConfig):
     contacts: tuple = (3, 4)
     variants: tuple = ("published",)
     descent_gain: float = GRADIENT_DESCENT_GAIN
+    #: Solids from mesh files: their :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`
+    #: dicts (name, file, scale, density, sha256); ``objects`` names them beside the catalog's.
+    meshes: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "meshes", mesh_sources(self.meshes))
+        super().__post_init__()
+
+    def get_object(self, name):
+        """The solid called ``name``: one of ``meshes``, or of the catalog."""
+        for record in self.meshes:
+            if record["name"] == name:
+                return mesh_from_record(record)
+        return get_solid(name)
 
     def check(self) -> None:
         value = self.descent_gain
         if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise ValueError(f"descent gain must be a positive number, got {value!r}")
+
+    def to_dict(self) -> dict:
+        data = super().to_dict()
+        if not data["meshes"]:  # the record (and chunk key) of a run on the catalog alone
+            del data["meshes"]
+        else:
+            data["meshes"] = [dict(record) for record in data["meshes"]]
+        return data
+
+
+def mesh_sources(records) -> tuple:
+    """The mesh records of :class:`SpatialExperimentConfig` as dicts with the keys of
+    :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`, each name once and none a catalog
+    solid's (ValueError)."""
+    keys = ("name", "display_name", "mesh", "scale", "density", "sha256")
+    out, names = [], set()
+    for record in records:
+        if not isinstance(record, dict) or not {"name", "mesh"} <= set(record):
+            raise ValueError(f"a mesh of the experiment needs a name and a file, got {record!r}")
+        record = {key: record[key] for key in keys if key in record}
+        if record["name"] in names:
+            raise ValueError(f"two meshes are named {record['name']!r}: give them names (--mesh-name)")
+        try:
+            get_solid(record["name"])
+        except ValueError:
+            pass
+        else:
+            raise ValueError(f"the mesh name {record['name']!r} is a catalog solid's: give it another (--mesh-name)")
+        names.add(record["name"])
+        out.append(record)
+    return tuple(out)
 
 
 # ----------------------------------------------------------------------------
@@ -162,7 +208,7 @@ def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, m
 
 def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: int) -> dict:
     """Every variant, the measures and the exact-metric descent on one (solid, n) chunk."""
-    obj = get_solid(object_name)
+    obj = config.get_object(object_name)
     psi0 = initial_contact_configurations(obj, num_contacts, config.trials, config.seed)
     bound, bound_sets = force_residual_bound(obj, num_contacts)
     bound_types = sorted({grasp_type_label(t) for t in canonical_grasp_types(obj, bound_sets)}) \
@@ -221,7 +267,7 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
         "complete": True,
         "config": config.to_dict(),
         "parameters": config.parameters_record(),
-        "objects": [get_solid(name).to_dict() for name in config.objects],
+        "objects": [config.get_object(name).to_dict() for name in config.objects],
         "force_bounds": {f"{c['object']}-{c['contacts']}": c["force_bound"] for c in chunks},
         "timings": {f"{c['object']}-{c['contacts']}": c["timings"] for c in chunks},
         "resumed_chunks": resumed,
