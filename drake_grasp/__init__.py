@@ -5,7 +5,7 @@ is their one statement, see docs/design.md):
 
 1. core -- scalar helpers, the objects and their interface
    (:mod:`~drake_grasp.convex_object`, :mod:`~drake_grasp.objects`,
-   :mod:`~drake_grasp.solids`, :mod:`~drake_grasp.catalog`), the wrench models,
+   :mod:`~drake_grasp.solids`, :mod:`~drake_grasp.meshes`, :mod:`~drake_grasp.catalog`), the wrench models,
    the sufficiency metric, the regulators, behaviours and compositions, the
    measures and the estimator's types: pure functions, generic over ``float``
    arrays (batched), ``AutoDiffXd`` and ``symbolic.Expression``.
@@ -44,6 +44,8 @@ _PUBLIC = {
     "catalog_names": "catalog",
     "solid_names": "catalog",
     "solids_catalog": "catalog",
+    "MeshPolyhedron": "meshes",
+    "load_mesh_object": "meshes",
     # Wrench models and the sufficiency metric (Eq 6-19, 25).
     "WrenchModel": "wrench",
     "exact_wrench": "wrench",

@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .convex_object import PlantGeometry, convex_mesh_geometry, display_name_of, positive_size
-from .polytope import coplanar_planes, facet_widths, halfspace_corners, volume_and_centroid
+from .polytope import coplanar_planes, facet_widths, first_of_equal_rows, halfspace_corners, volume_and_centroid
 from .solids import PRISM_DENSITY, ConvexPolyhedron
 
 #: Coplanar hull triangles within this distance (relative to the mesh's size) are one facet.
@@ -106,19 +106,6 @@ def _quiet():
         logger.disabled = disabled
 
 
-def _first_of_equal_rows(vertices):
-    """For each row of ``vertices``, the index of the first row equal to it."""
-    order = np.lexsort(vertices.T[::-1])
-    ordered = vertices[order]
-    starts = np.concatenate([[True], np.any(ordered[1:] != ordered[:-1], axis=1)])
-    group = np.cumsum(starts) - 1
-    first = np.full(group[-1] + 1, len(vertices))
-    np.minimum.at(first, group, order)
-    out = np.empty(len(vertices), dtype=int)
-    out[order] = first[group]
-    return out
-
-
 def mesh_size(vertices) -> float:
     """The diagonal of the bounding box of ``vertices`` (k, 3): the size tolerances are relative to."""
     extent = np.ptp(np.asarray(vertices, dtype=float), axis=0)
@@ -177,7 +164,7 @@ def read_mesh(path, scale: float = 1.0) -> SurfaceMesh:
         raise ValueError(f"{path}: scaled by {scale:g}, the mesh is {size:g} m across "
                          f"(a solid is {low:g} to {high:g} m across)")
     # Vertices repeated in the file (an STL repeats them per triangle) become one.
-    first = _first_of_equal_rows(vertices)
+    first = first_of_equal_rows(vertices)
     distinct = np.unique(first)
     faces = np.searchsorted(distinct, first[faces])
     return SurfaceMesh(str(path.resolve()), scale, vertices[distinct], faces, hashlib.sha256(data).hexdigest())

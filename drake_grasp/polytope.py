@@ -52,6 +52,22 @@ def _without(values, removed) -> np.ndarray:
     return values[removed[at] != values]
 
 
+def first_of_equal_rows(array) -> np.ndarray:
+    """For each row of the 2-D ``array``, the index of the first row equal to it (bit for bit)."""
+    array = np.asarray(array)
+    if not len(array):
+        return np.zeros(0, dtype=int)
+    order = np.lexsort(array.T[::-1])
+    ordered = array[order]
+    starts = np.concatenate([[True], np.any(ordered[1:] != ordered[:-1], axis=1)])
+    group = np.cumsum(starts) - 1
+    first = np.full(group[-1] + 1, len(array))
+    np.minimum.at(first, group, order)
+    out = np.empty(len(array), dtype=int)
+    out[order] = first[group]
+    return out
+
+
 def _unique_pairs(first, second) -> np.ndarray:
     """The distinct unordered pairs of ``first[k], second[k]``, as (E, 2) rows (smaller first), sorted."""
     low, high = np.minimum(first, second), np.maximum(first, second)
@@ -202,24 +218,29 @@ def _merged_planes(points, hull, scale):
 
     tolerance = PLANE_TOLERANCE * scale
     equations, simplices = hull.equations, hull.simplices
-    # Planes: triangle t joins the plane of the earliest representative matching it.
-    pairs = cKDTree(equations[:, :3]).query_pairs(2 * PLANE_TOLERANCE, output_type="ndarray")
-    earlier = [[] for _ in range(len(simplices))]
+    # Planes: triangle t joins the plane of the earliest representative matching it. Triangles
+    # of one plane of qhull's share its equation bit for bit: they join where the first of them does.
+    first = first_of_equal_rows(equations)
+    distinct = np.nonzero(first == np.arange(len(first)))[0]
+    pairs = cKDTree(equations[distinct, :3]).query_pairs(2 * PLANE_TOLERANCE, output_type="ndarray")
+    earlier = [[] for _ in range(len(distinct))]
     if len(pairs):
         pairs = np.sort(pairs, axis=1)
-        match = ((np.linalg.norm(equations[pairs[:, 0], :3] - equations[pairs[:, 1], :3], axis=1) < PLANE_TOLERANCE)
-                 & (np.abs(equations[pairs[:, 0], 3] - equations[pairs[:, 1], 3]) < PLANE_TOLERANCE * scale))
+        a, b = equations[distinct[pairs[:, 0]]], equations[distinct[pairs[:, 1]]]
+        match = ((np.linalg.norm(a[:, :3] - b[:, :3], axis=1) < PLANE_TOLERANCE)
+                 & (np.abs(a[:, 3] - b[:, 3]) < PLANE_TOLERANCE * scale))
         for i, j in pairs[match].tolist():
             earlier[j].append(i)
-    plane_of = np.empty(len(simplices), dtype=int)
+    plane_of_distinct = np.empty(len(distinct), dtype=int)
     representatives = []
-    for t in range(len(simplices)):
-        joined = [plane_of[r] for r in earlier[t] if representatives[plane_of[r]] == r]
+    for t in range(len(distinct)):
+        joined = [plane_of_distinct[r] for r in earlier[t] if representatives[plane_of_distinct[r]] == distinct[r]]
         if joined:
-            plane_of[t] = min(joined)
+            plane_of_distinct[t] = min(joined)
         else:
-            plane_of[t] = len(representatives)
-            representatives.append(t)
+            plane_of_distinct[t] = len(representatives)
+            representatives.append(int(distinct[t]))
+    plane_of = plane_of_distinct[np.searchsorted(distinct, first)]
     normals = np.array(equations[representatives, :3], dtype=float)
     offsets = np.array(-equations[representatives, 3], dtype=float)
     count = len(representatives)
@@ -459,18 +480,23 @@ def halfspace_corners(normals, offsets, interior, near=None, radius: float | Non
 
 def facet_widths(points, loops) -> np.ndarray:
     """The width of each convex facet (a loop of vertex indices): the least distance between
-    two parallel lines enclosing it, attained with one line through an edge."""
+    two parallel lines enclosing it, attained with one line through an edge (in the facet's
+    plane, whose normal is Newell's)."""
     widths = np.empty(len(loops))
     sizes = np.array([len(loop) for loop in loops])
     for size in np.unique(sizes):
         chosen = np.nonzero(sizes == size)[0]
         q = points[np.array([loops[g] for g in chosen])]  # (G, k, 3)
-        edges = np.roll(q, -1, axis=1) - q
-        lengths = np.linalg.norm(edges, axis=-1)
-        # Distance of vertex j from the line of edge i: |e_i x (q_j - q_i)| / |e_i|.
-        offsets = q[:, None, :, :] - q[:, :, None, :]  # (G, i, j, 3)
-        heights = np.linalg.norm(np.cross(edges[:, :, None, :], offsets), axis=-1) / lengths[..., None]
-        widths[chosen] = heights.max(axis=2).min(axis=1)
+        q = q - q.mean(axis=1, keepdims=True)
+        following = np.roll(q, -1, axis=1)
+        normal = np.cross(q, following).sum(axis=1)
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        edges = following - q
+        # In-plane unit perpendicular of each edge; the height of vertex j over edge i's line.
+        across = np.cross(normal[:, None, :], edges)
+        across /= np.linalg.norm(across, axis=-1, keepdims=True)
+        heights = np.einsum("gid,gjd->gij", across, q) - (across * q).sum(-1)[..., None]
+        widths[chosen] = np.abs(heights).max(axis=2).min(axis=1)
     return widths
 
 
@@ -556,7 +582,7 @@ def polyhedron_symmetry(q, normals) -> Symmetry:
                 continue
             if len(_unique(element[0])) == count:  # a permutation of the vertices: compose it
                 generators.append(element)
-                group = _closure(generators, a_index, b_index, identity)
+                _close(group, generators, a_index, b_index)
         permutation = tuple(element[1].tolist())
         if permutation not in seen:
             seen.add(permutation)
@@ -579,17 +605,16 @@ def _checked_symmetry(rotation, q, normals, tree, normal_tree, tolerance, handed
     return image, faces, float(handedness)
 
 
-def _closure(generators, a_index, b_index, identity):
-    """Every composition of the ``generators`` (vertex and face permutations, handedness),
-    keyed by the images of vertices ``a`` and ``b`` and the handedness."""
-    group = {(a_index, b_index, 1.0): identity}
-    queue = [identity]
+def _close(group, generators, a_index, b_index) -> None:
+    """Add to ``group`` (a dict of symmetries closed under the earlier generators, keyed by the
+    images of vertices ``a`` and ``b`` and the handedness) every composition with the newest of
+    the ``generators`` (vertex and face permutations, handedness)."""
+    queue = list(group.values())
     while queue:
         vertices, faces, handedness = queue.pop()
         for g_vertices, g_faces, g_handedness in generators:
-            element = (vertices[g_vertices], faces[g_faces], handedness * g_handedness)
-            key = (int(element[0][a_index]), int(element[0][b_index]), element[2])
+            image = vertices[g_vertices]
+            key = (int(image[a_index]), int(image[b_index]), handedness * g_handedness)
             if key not in group:
-                group[key] = element
-                queue.append(element)
-    return group
+                group[key] = (image, faces[g_faces], key[2])
+                queue.append(group[key])

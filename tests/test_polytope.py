@@ -1,10 +1,10 @@
 """The polytope functions (drake_grasp.polytope) against the brute-force versions first written
 (tests/polytope_reference.py): the same checks and messages, the same facets in the same order,
 the same volume, centroid, moment arm and symmetries, on the catalog's polyhedra bit for bit and
-on random and symmetric polyhedra (hypothesis); and their cost stays near-linear."""
+on random and symmetric polyhedra (hypothesis); and polyhedra of many vertices and symmetries
+(their timings: analysis/bench_mesh.py)."""
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -130,21 +130,18 @@ def test_repeated_and_inner_points_are_refused_alike(data):
     _assert_same_polytope(np.insert(points, data.draw(st.integers(0, len(points)), label="at"), extra, axis=0))
 
 
-def _timed(build, *args):
-    started = time.perf_counter()
-    build(*args)
-    return time.perf_counter() - started
-
-
-def test_cost_grows_near_linearly_with_the_vertices():
-    """Four times the vertices cost far less than sixteen times the time (the brute-force
-    symmetry search grows as N^3: 0.1 s at 162 vertices, 300 s at 642)."""
+def test_many_vertices_and_many_symmetries():
+    """An icosphere of 642 vertices (the brute-force search took 300 s) and a prism over a
+    200-gon (800 symmetries, found by composing the few that are checked)."""
     import trimesh
 
-    small, large = (trimesh.creation.icosphere(subdivisions=s, radius=0.05).vertices for s in (2, 3))
-    _timed(ConvexPolyhedron, small)  # warm
-    first = min(_timed(ConvexPolyhedron, small) for _ in range(2))
-    second = min(_timed(ConvexPolyhedron, large) for _ in range(2))
-    assert second < 16 * first, (first, second)
-    solid = ConvexPolyhedron(large)
-    assert solid.num_faces == 1280 and solid.symmetry.rotation_order == 60 and solid.symmetry.has_reflection
+    sphere = ConvexPolyhedron(trimesh.creation.icosphere(subdivisions=3, radius=0.05).vertices)
+    assert sphere.num_faces == 1280 and sphere.symmetry.rotation_order == 60 and sphere.symmetry.has_reflection
+    assert len(sphere.symmetry.face_permutations) == 120
+    prism = ConvexPolyhedron(0.04 * np.vstack([_regular(200, z=-0.5), _regular(200, z=0.5)]))
+    symmetry = prism.symmetry
+    assert prism.num_faces == 202 and symmetry.rotation_order == 400 and len(symmetry.face_permutations) == 800
+    assert symmetry.face_permutations[0] == tuple(range(202))
+    for permutation in symmetry.face_permutations[1:400:37]:  # each maps the facets onto facets alike
+        assert sorted(permutation) == list(range(202))
+        np.testing.assert_allclose(prism.face_distances[list(permutation)], prism.face_distances, rtol=1e-9)
