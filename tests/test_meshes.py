@@ -85,6 +85,8 @@ def test_obj_and_stl_load_and_the_hull_is_the_polyhedron_of_the_same_vertices(eg
     for field in ("w", "G", "H"):
         np.testing.assert_array_equal(getattr(model, field), getattr(expected, field))
     np.testing.assert_array_equal(solid.face_index(psi), same.face_index(psi))
+    np.testing.assert_array_equal(solid.vertex_coordinates(), same.vertex_coordinates())
+    np.testing.assert_array_equal(solid.face_outline(3), same.face_outline(3))
 
 
 def test_the_obj_and_the_stl_agree_to_single_precision(egg_files):
@@ -214,6 +216,19 @@ def test_plant_geometry_is_drakes_spatial_inertia_of_the_hull_and_builds_a_plant
     plant.Finalize()
     assert isinstance(scene_graph, SceneGraph) and plant.num_collision_geometries() == 1
     assert plant.GetBodyByName(solid.name).default_mass() == pytest.approx(mass)
+    # The generated models take it as they take every convex mesh (the hull).
+    from pydrake.multibody.parsing import Parser
+
+    from drake_grasp.hand.models import object_model_files
+    from drake_grasp.hand.parameters import default_parameters
+
+    for relative, text in object_model_files(solid.name, geometry, default_parameters()).items():
+        (tmp_path / relative).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / relative).write_text(text)
+    generated, _ = AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.001)
+    Parser(generated).AddModels(str(tmp_path / f"objects/{solid.name}.sdf"))
+    generated.Finalize()
+    assert generated.num_collision_geometries() == 1 and generated.HasBodyNamed(solid.name)
 
 
 # ----------------------------------------------------------------------------
