@@ -8,6 +8,8 @@ runs, in this process) of
   symmetry search (:class:`drake_grasp.meshes.MeshPolyhedron`);
 * **first step**: building the estimator Diagram on it and advancing Drake's Simulator by
   one control step (what ``drake-grasp estimate --mesh FILE`` does before its first step);
+* **surface**: the nearest surface points of four fingertips and the rounded normals there,
+  what the hand loop asks of the object at every step;
 
 for two families: a *noisy ellipsoid* (points of a Fibonacci lattice on an ellipsoid of
 semi-axes 60, 40 and 30 mm moved radially by 0.001 % noise, triangulated by their hull: no
@@ -81,6 +83,23 @@ def first_step_seconds(solid, contacts: int = 3) -> float:
     return time.perf_counter() - started
 
 
+def surface_query_seconds(solid, repeats: int = 20) -> float:
+    """Median time of what the hand loop asks of the object for four fingertips: their nearest
+    surface points and the rounded normals there (rounding width a tenth of the nearest
+    facet's distance; the rounded solid is built once, before the timing)."""
+    points = solid.centroid + 1.2 * solid.moment_arm * np.random.default_rng(1).normal(size=(4, 3))
+    width = 0.1 * float(solid.face_distances.min())
+    _, psi = solid.nearest_surface_point(points)
+    solid.rounded_normals(psi, width)
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        _, psi = solid.nearest_surface_point(points)
+        solid.rounded_normals(psi, width)
+        times.append(time.perf_counter() - started)
+    return statistics.median(times)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 3000, 10000], help="vertex counts")
@@ -97,7 +116,7 @@ def main(argv=None):
     print(f"median of {args.repeats} runs; load = read + hull + facets + symmetry; "
           "first step = estimator Diagram built + one step")
     print(f"{'mesh':>18s} {'vertices':>8s} {'hull v.':>7s} {'facets':>6s} {'dropped':>7s} {'sym.':>4s} "
-          f"{'load':>8s} {'1st step':>8s} {'total':>8s}")
+          f"{'load':>8s} {'1st step':>8s} {'total':>8s} {'surface':>9s}")
     for kind, make in (("noisy ellipsoid", noisy_ellipsoid), ("icosphere", icosphere)):
         for count in args.sizes:
             vertices, faces = make(count)
@@ -109,9 +128,12 @@ def main(argv=None):
                 steps.append(first_step_seconds(solid))
             load, step = statistics.median(loads), statistics.median(steps)
             symmetries = len(solid.symmetry.face_permutations)
+            surface = surface_query_seconds(solid) * 1e3
             print(f"{kind:>18s} {len(vertices):8d} {len(solid.vertices):7d} {solid.num_faces:6d} "
-                  f"{solid.hull_report.dropped:7d} {symmetries:4d} {load:6.3f} s {step:6.3f} s {load + step:6.3f} s")
-    print("goal: load + first step under 1 s at a few thousand vertices")
+                  f"{solid.hull_report.dropped:7d} {symmetries:4d} {load:6.3f} s {step:6.3f} s {load + step:6.3f} s "
+                  f"{surface:6.1f} ms")
+    print("goal: load + first step under 1 s at a few thousand vertices; surface: nearest points and rounded "
+          "normals of 4 fingertips (the hand loop's query per step)")
 
 
 if __name__ == "__main__":

@@ -27,16 +27,6 @@ def _size(points) -> float:
     return float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
 
 
-def polytope_edges(loops) -> np.ndarray:
-    """The (E, 2) edges of a polytope, each once (its two vertex indices in increasing order),
-    from its facets' vertex loops, sorted."""
-    lengths = np.array([len(loop) for loop in loops])
-    start = np.concatenate([np.asarray(loop, dtype=int) for loop in loops])
-    following = np.arange(len(start)) + 1
-    following[np.cumsum(lengths) - 1] -= lengths  # the last vertex of a loop joins its first
-    return _unique_pairs(start, start[following])
-
-
 def _unique(values) -> np.ndarray:
     """The distinct integers of ``values``, sorted (as ``np.unique``, by sorting)."""
     values = np.sort(np.asarray(values).ravel())
@@ -75,30 +65,75 @@ def _unique_pairs(first, second) -> np.ndarray:
     return np.stack(np.divmod(_unique(low.astype(np.int64) * size + high), size), axis=1)
 
 
-def nearest_on_polytope(points, vertices, normals, offsets, loops, edges=None):
+class PolytopeAdjacency(NamedTuple):
+    """How a polytope's facets meet: its ``edges`` (E, 2), each once (smaller vertex first, sorted), and per facet
+    the edges of its loop ``facet_edges`` (F, m) (indices into ``edges``) and the facets across
+    them ``neighbours`` (F, m); a facet of fewer than ``m`` edges is padded with its first edge
+    and itself."""
+
+    edges: np.ndarray
+    facet_edges: np.ndarray
+    neighbours: np.ndarray
+
+
+def polytope_adjacency(loops) -> PolytopeAdjacency:
+    """The :class:`PolytopeAdjacency` of a polytope's facet vertex loops."""
+    lengths = np.array([len(loop) for loop in loops])
+    facet = np.repeat(np.arange(len(loops)), lengths)
+    start = np.concatenate([np.asarray(loop, dtype=int) for loop in loops])
+    following = np.arange(len(start)) + 1
+    following[np.cumsum(lengths) - 1] -= lengths
+    end = start[following]
+    edges = _unique_pairs(start, end)
+    size = int(start.max()) + 1
+    keys = np.minimum(start, end).astype(np.int64) * size + np.maximum(start, end)
+    edge = np.searchsorted(edges[:, 0].astype(np.int64) * size + edges[:, 1], keys)
+    # The other facet of each edge: edges are shared by two facets.
+    order = np.argsort(edge, kind="stable")
+    other = facet.copy()
+    pair = np.nonzero(edge[order][1:] == edge[order][:-1])[0]
+    other[order[pair]], other[order[pair + 1]] = facet[order[pair + 1]], facet[order[pair]]
+    width = int(lengths.max())
+    column = np.arange(len(start)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    facet_edges = np.repeat(edge[np.cumsum(lengths) - lengths][:, None], width, axis=1)
+    neighbours = np.repeat(np.arange(len(loops))[:, None], width, axis=1)
+    facet_edges[facet, column] = edge
+    neighbours[facet, column] = other
+    return PolytopeAdjacency(edges, facet_edges, neighbours)
+
+
+def nearest_on_polytope(points, vertices, normals, offsets, loops, adjacency=None):
     """The nearest surface point of a convex polytope to each of ``points`` (..., 3).
 
-    Candidates: the projection on every facet plane (kept where it lies in the
-    polytope, i.e. on that facet) and the nearest point of every edge segment
-    (the vertices included); the nearest candidate is the answer, for points
-    inside the polytope as well as outside. ``edges`` (:func:`polytope_edges` of
-    ``loops``) may be given to save building them.
+    Inside the polytope it is the projection on the nearest facet plane (which lies on that
+    facet). Outside, it lies on a facet that faces the point (the point above its plane):
+    the candidates are the projections on those facets' planes, kept where they lie on the
+    facet (within the planes of the facets across its edges), and the nearest points of
+    those facets' edge segments (vertices included); the nearest candidate is the answer.
+    ``adjacency`` (:func:`polytope_adjacency` of ``loops``) may be given to save building it.
+    Linear in the facets per point.
     """
     points = np.asarray(points, dtype=float)
     flat = points.reshape(-1, 3)
-    scale = _size(vertices)
+    tolerance = 1e-9 * _size(vertices)
+    adjacency = polytope_adjacency(loops) if adjacency is None else adjacency
     heights = flat @ normals.T - offsets  # (k, F)
-    projections = flat[:, None, :] - heights[..., None] * normals[None]  # (k, F, 3)
-    on_facet = np.all(projections @ normals.T - offsets <= 1e-9 * scale, axis=-1)
-    edges = polytope_edges(loops) if edges is None else edges
-    start, end = vertices[edges[:, 0]], vertices[edges[:, 1]]
-    along = end - start
-    t = np.clip(np.einsum("kej,ej->ke", flat[:, None, :] - start[None], along) / (along * along).sum(-1),
-                0.0, 1.0)
-    candidates = np.concatenate([projections, start[None] + t[..., None] * along[None]], axis=1)
-    distance = np.linalg.norm(flat[:, None, :] - candidates, axis=-1)
-    distance[:, :len(normals)][~on_facet] = np.inf
-    closest = candidates[np.arange(len(flat)), np.argmin(distance, axis=1)]
+    closest = np.empty_like(flat)
+    for i, (point, height) in enumerate(zip(flat, heights)):
+        facing = np.nonzero(height > 0.0)[0]
+        if not len(facing):
+            nearest = int(np.argmax(height))
+            closest[i] = point - height[nearest] * normals[nearest]
+            continue
+        projections = point - height[facing, None] * normals[facing]
+        across = adjacency.neighbours[facing]
+        beside = np.einsum("vd,vmd->vm", projections, normals[across]) - offsets[across]
+        projections = projections[np.all(beside <= tolerance, axis=1)]
+        start, end = (vertices[adjacency.edges[_unique(adjacency.facet_edges[facing]), k]] for k in (0, 1))
+        along = end - start
+        t = np.clip(np.einsum("ej,ej->e", point - start, along) / (along * along).sum(-1), 0.0, 1.0)
+        candidates = np.concatenate([projections, start + t[:, None] * along])
+        closest[i] = candidates[np.argmin(np.linalg.norm(candidates - point, axis=1))]
     return closest.reshape(points.shape)
 
 

@@ -61,7 +61,7 @@ from .polytope import (
     merged_facets,
     nearest_on_polytope,
     polyhedron_symmetry,
-    polytope_edges,
+    polytope_adjacency,
     validated_polytope,
     volume_and_centroid,
 )
@@ -415,7 +415,7 @@ class ConvexPolyhedron(SpatialObject):
         self.face_vertices = [tuple(int(v) for v in f) for f in facet_vertices]
         self.num_faces = len(self.face_normals)
         self._scores = self.face_normals / self.face_distances[:, None]
-        self._edges = polytope_edges(self.face_vertices)
+        self._adjacency = polytope_adjacency(self.face_vertices)
         self.moment_arm = largest_moment_arm(self.vertices, self.centroid, self.face_normals, self.face_vertices)
         self.symmetry = polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
         self._eroded = {}  # width -> the polytope shrunk by it (rounded normals)
@@ -450,9 +450,9 @@ class ConvexPolyhedron(SpatialObject):
         return self.vertices[list(self.face_vertices[checked_face(self, face)])]
 
     def _polytope(self):
-        """``(vertices, outward normals, plane offsets, facet vertex loops, edges)`` in the object frame."""
+        """``(vertices, outward normals, plane offsets, facet vertex loops, adjacency)`` in the object frame."""
         offsets = self.face_distances + self.face_normals @ self.centroid
-        return self.vertices, self.face_normals, offsets, self.face_vertices, self._edges
+        return self.vertices, self.face_normals, offsets, self.face_vertices, self._adjacency
 
     def nearest_surface_point(self, points):
         """The nearest surface points to ``points`` (..., 3) and the ``(theta, phi)`` of the rays from
@@ -505,7 +505,7 @@ class ConvexPolyhedron(SpatialObject):
             except QhullError:
                 raise ValueError(f"rounding width {width:g} m leaves no solid to round") from None
             normals, offsets, loops = merged_facets(corners, hull)
-            self._eroded[width] = (corners, normals, offsets, loops, polytope_edges(loops))
+            self._eroded[width] = (corners, normals, offsets, loops, polytope_adjacency(loops))
         return self._eroded[width]
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:

@@ -155,3 +155,30 @@ def distinct_corners(corners):
         if all(np.linalg.norm(corner - other) > 1e-9 * scale for other in kept):
             kept.append(corner)
     return np.asarray(kept)
+
+
+def nearest_on_polytope(points, vertices, normals, offsets, loops):
+    """The nearest surface point of a convex polytope to each of ``points`` (..., 3).
+
+    Candidates: the projection on every facet plane (kept where it lies in the
+    polytope, i.e. on that facet) and the nearest point of every edge segment
+    (the vertices included); the nearest candidate is the answer, for points
+    inside the polytope as well as outside.
+    """
+    points = np.asarray(points, dtype=float)
+    flat = points.reshape(-1, 3)
+    scale = float(np.max(np.linalg.norm(vertices - vertices.mean(axis=0), axis=1)))
+    heights = flat @ normals.T - offsets  # (k, F)
+    projections = flat[:, None, :] - heights[..., None] * normals[None]  # (k, F, 3)
+    on_facet = np.all(projections @ normals.T - offsets <= 1e-9 * scale, axis=-1)
+    edges = sorted({tuple(sorted((loop[i], loop[(i + 1) % len(loop)]))) for loop in loops
+                    for i in range(len(loop))})
+    start, end = vertices[[a for a, _ in edges]], vertices[[b for _, b in edges]]
+    along = end - start
+    t = np.clip(np.einsum("kej,ej->ke", flat[:, None, :] - start[None], along) / (along * along).sum(-1),
+                0.0, 1.0)
+    candidates = np.concatenate([projections, start[None] + t[..., None] * along[None]], axis=1)
+    distance = np.linalg.norm(flat[:, None, :] - candidates, axis=-1)
+    distance[:, :len(normals)][~on_facet] = np.inf
+    closest = candidates[np.arange(len(flat)), np.argmin(distance, axis=1)]
+    return closest.reshape(points.shape)

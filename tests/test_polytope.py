@@ -145,3 +145,19 @@ def test_many_vertices_and_many_symmetries():
     for permutation in symmetry.face_permutations[1:400:37]:  # each maps the facets onto facets alike
         assert sorted(permutation) == list(range(202))
         np.testing.assert_allclose(prism.face_distances[list(permutation)], prism.face_distances, rtol=1e-9)
+
+
+@pytest.mark.parametrize("solid", CATALOG_POLYHEDRA[:6] + [ConvexPolyhedron(0.05 * SYMMETRIC["antiprism_6"])],
+                         ids=lambda s: s.name)
+def test_the_nearest_surface_point_is_the_brute_force_one(solid, rng):
+    """Inside, on and outside the solid, and on its shrunk copy (the rounded normals' polytope)."""
+    scale = np.max(np.linalg.norm(solid.vertices - solid.centroid, axis=1))
+    points = solid.centroid + rng.uniform(-1.5, 1.5, (300, 3)) * scale
+    points = np.vstack([points, solid.contact_point(solid.random_coordinates(rng, (50,)))])
+    solid.rounded_normals(solid.random_coordinates(rng, (1,)), 0.2 * solid.face_distances.min())
+    for vertices, normals, offsets, loops, adjacency in (solid._polytope(), *solid._eroded.values()):
+        fast = polytope.nearest_on_polytope(points, vertices, normals, offsets, loops, adjacency)
+        slow = reference.nearest_on_polytope(points, vertices, normals, offsets, loops)
+        np.testing.assert_allclose(np.linalg.norm(fast - points, axis=1), np.linalg.norm(slow - points, axis=1),
+                                   rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-9 * scale)
