@@ -317,3 +317,48 @@ def test_meshes_of_an_experiment_are_named_once_and_not_as_catalog_solids(egg_fi
     assert config.get_object("egg").name == "egg" and config.get_object("cube").num_faces == 6
     assert SpatialExperimentConfig.from_dict(config.to_dict()) == config
     assert "meshes" not in SpatialExperimentConfig(objects=("cube",)).to_dict()
+
+
+def _cloud(data):
+    """Random mesh vertices: clouds, points on spheres with clusters of near-duplicates, a
+    near-plate and needles; at sizes from a millimetre to a few metres."""
+    from hypothesis import strategies as st
+
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1), label="seed"))
+    count = data.draw(st.integers(5, 120), label="points")
+    kind = data.draw(st.sampled_from(["cloud", "sphere", "clusters", "plate", "needle"]), label="kind")
+    points = rng.normal(size=(count, 3))
+    if kind in ("sphere", "clusters"):
+        points /= np.linalg.norm(points, axis=1, keepdims=True)
+    if kind == "clusters":  # chamfer-like: points a hair from others
+        points = np.vstack([points, points[: count // 3] + rng.normal(size=(count // 3, 3)) * 1e-5])
+    elif kind == "plate":
+        points *= (1.0, 1.0, 1e-3)
+    elif kind == "needle":
+        points *= (1e-2, 1e-2, 1.0)
+    return points * 10.0 ** data.draw(st.floats(-3.0, 0.5), label="log size")
+
+
+def test_random_meshes_give_closed_hulls_holding_every_point_with_no_narrow_facet_left():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from drake_grasp.meshes import mesh_hull, mesh_size
+    from drake_grasp.polytope import facet_widths
+
+    @settings(max_examples=25, deadline=None, database=None)
+    @given(st.data())
+    def check(data):
+        points = _cloud(data)
+        polytope, report = mesh_hull(points)
+        solid = ConvexPolyhedron(polytope)
+        size = mesh_size(points)
+        offsets = solid.face_distances + solid.face_normals @ solid.centroid
+        assert np.all(points @ solid.face_normals.T - offsets <= 1e-9 * size)
+        centres = np.array([solid.vertices[list(f)].mean(axis=0) for f in solid.face_vertices])
+        angles = facet_widths(solid.vertices, solid.face_vertices) / np.linalg.norm(centres - solid.centroid, axis=1)
+        assert np.count_nonzero(angles < MIN_FACET_ANGLE) <= report.kept
+        assert report.planes <= report.triangles and solid.num_faces <= report.planes - report.dropped
+        assert np.isfinite(solid.moment_arm) and solid.volume > 0
+
+    check()
