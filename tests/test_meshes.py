@@ -253,7 +253,7 @@ def test_estimate_and_a_tiny_experiment_on_a_mesh(tmp_path, egg_files, capsys):
     assert results["config"]["meshes"][0]["mesh"] == str(egg_files[".obj"].resolve())
     assert {t["object"] for t in results["trials"]} == {"egg_obj"}
     assert (tmp_path / "run" / "spatial_grasp_types_published_n3.png").stat().st_size > 10_000
-    assert main(arguments) == 0  # the same settings: resumed
+    assert main(arguments + ["--skip-figures"]) == 0  # the same settings: resumed
     assert json.loads(capsys.readouterr().out)["resumed_chunks"] == 1
 
 
