@@ -47,10 +47,12 @@ def add_object_arguments(parser) -> None:
 
 def add_mesh_options(parser, several: bool = False) -> None:
     """``--scale``, ``--density`` and ``--mesh-name``: how the ``--mesh`` files are read."""
+    from ..meshes import DEFAULT_DENSITY
+
     parser.add_argument("--scale", type=float, default=None, metavar="S",
                         help="--mesh: factor from the file's units to metres (default 1)")
     parser.add_argument("--density", type=float, default=None, metavar="D",
-                        help="--mesh: density of the body, kg/m^3 (default 300, the printed prisms')")
+                        help=f"--mesh: density of the body, kg/m^3 (default {DEFAULT_DENSITY:g}, the printed prisms')")
     parser.add_argument("--mesh-name", nargs="+" if several else None, default=None, metavar="NAME",
                         help="--mesh: " + ("names of the meshes, in their order" if several else "name of the mesh")
                              + " (default: the file stem)")
