@@ -1,8 +1,10 @@
-"""Result files: atomic writes (temporary file in the same folder, then rename)."""
+"""Result files: atomic writes (temporary file in the same folder, then rename), strict JSON
+(no NaN or infinity) and file names that a run never takes from another."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -59,8 +61,62 @@ def atomic_write_text(path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def first_non_finite(data, where: str = "") -> str | None:
+    """Where (``key.list[2]``) the first NaN or infinite float of ``data`` (dicts, lists, tuples,
+    numbers) is, or None when every number is finite."""
+    if isinstance(data, float):
+        return None if math.isfinite(data) else (where or "the value")
+    if isinstance(data, dict):
+        items = ((f"{where}.{key}" if where else str(key), value) for key, value in data.items())
+    elif isinstance(data, (list, tuple)):
+        items = (f"{where}[{index}]" for index in range(len(data)))
+        items = zip(items, data)
+    else:
+        return None
+    for place, value in items:
+        found = first_non_finite(value, place)
+        if found is not None:
+            return found
+    return None
+
+
+def json_text(data, **kwargs) -> str:
+    """``data`` as strict JSON (``allow_nan=False``); ``ValueError`` naming the first value that
+    is not a finite number."""
+    where = first_non_finite(data)
+    if where is not None:
+        raise ValueError(f"{where} is not a finite number (JSON has no NaN or infinity)")
+    return json.dumps(data, allow_nan=False, **kwargs)
+
+
 def atomic_write_json(path, data) -> Path:
-    return atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+    """Write ``data`` as strict JSON (:func:`json_text`) to ``path`` atomically; ``ValueError``
+    naming the file and the value when ``data`` holds NaN or infinity (nothing is written)."""
+    try:
+        text = json_text(data, indent=2, sort_keys=False)
+    except ValueError as error:
+        raise ValueError(f"{Path(path).name}: {error}") from None
+    return atomic_write_text(path, text + "\n")
+
+
+def reserve_file(folder, stem: str, suffix: str, *companions: str) -> Path:
+    """A new file ``folder/stem+suffix``, or ``stem-2``, ``stem-3``, ... the first name for which
+    neither that file nor its ``companions`` (the same stem with those suffixes, e.g. the
+    figure beside a result) exist. The file is created empty, exclusively, so that a
+    concurrent run takes the next name; the caller writes it (atomically) or removes it."""
+    folder = Path(folder)
+    for number in range(1, 1_000_000):
+        name = stem if number == 1 else f"{stem}-{number}"
+        if any((folder / f"{name}{other}").exists() for other in companions):
+            continue
+        path = folder / f"{name}{suffix}"
+        try:
+            with open(path, "x"):
+                pass
+        except FileExistsError:
+            continue
+        return path
+    raise OSError(f"no free file name {stem}-N{suffix} in {str(folder)!r}")
 
 
 def atomic_save_figure(figure, path, **kwargs) -> Path:
