@@ -42,6 +42,10 @@ from .wrench import WrenchModel, facet_model_wrench
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
 
+#: Vertices lie within this distance of the origin (m), and an object spans at least its
+#: inverse: the products the geometry forms (areas, volumes, their moments) stay finite floats.
+COORDINATE_LIMIT = 1e50
+
 
 class Facets(NamedTuple):
     """The facet (face) of each contact and its perpendicular (§3.1.3, Fig 5).
@@ -358,6 +362,14 @@ def vertex_array(vertices, dim: int) -> np.ndarray:
         raise ValueError(f"a {shape} needs at least {fewest} vertices, got {len(array)}")
     if not np.all(np.isfinite(array)):
         raise ValueError("vertices must be finite numbers (no NaN or infinity)")
+    largest = float(np.max(np.abs(array)))
+    if largest > COORDINATE_LIMIT:
+        raise ValueError(f"vertices must lie within {COORDINATE_LIMIT:g} m of the origin "
+                         f"(a coordinate is {largest:.3g})")
+    extent = float(np.max(np.abs(array - array.mean(axis=0))))
+    if 0.0 < extent < 1.0 / COORDINATE_LIMIT:
+        raise ValueError(f"the {shape} is too small: its vertices span {extent:.3g} m, "
+                         f"less than {1.0 / COORDINATE_LIMIT:g} m")
     return array
 
 
@@ -393,46 +405,62 @@ def _validated_vertices(vertices) -> np.ndarray:
     return array
 
 
-def _same_point_set(points, reference, tolerance) -> np.ndarray | None:
-    """Index map ``sigma`` with ``points[j] ~ reference[sigma[j]]``, or None."""
-    distances = np.linalg.norm(points[:, None, :] - reference[None, :, :], axis=2)
-    sigma = np.argmin(distances, axis=1)
-    if np.all(distances[np.arange(len(points)), sigma] <= tolerance) and len(set(sigma)) == len(points):
-        return sigma
-    return None
-
-
-def _face_permutation(sigma, m) -> tuple:
-    faces = {}
-    for j in range(m):
-        faces[frozenset((j, (j + 1) % m))] = j
-    return tuple(faces[frozenset((int(sigma[j]), int(sigma[(j + 1) % m])))] for j in range(m))
-
-
 def _polygon_symmetry(q: np.ndarray) -> Symmetry:
+    """The rotations and reflections about the centroid that map the polygon ``q`` (its
+    vertices relative to the centroid, counter-clockwise) onto itself, each vertex within
+    ``1e-7`` of the polygon's size of a vertex.
+
+    A rotation keeps the vertices' cyclic order, so the one that takes vertex 0 to vertex
+    ``k`` takes vertex ``j`` to ``j + k``; a reflection reverses it, so the one that takes
+    vertex 0 to vertex ``k`` takes ``j`` to ``k - j``. Each of the m rotations and 2m
+    reflections that the exhaustive search over vertex pairs would try is checked against
+    that one vertex map, and only when it takes vertex 0 to a vertex at its distance from
+    the centroid: O(m^2) at worst (a regular polygon, whose 2m symmetries are the output),
+    about O(m log m) for an irregular one. The symmetries are listed in the order of that
+    search: rotations taking vertex 0 to vertex j = 0, 1, ...; for each j the reflection
+    about the bisector of vertices 0 and j, then the one about its perpendicular.
+    """
     m = len(q)
     scale = float(np.max(np.linalg.norm(q, axis=1)))
     tolerance = 1e-7 * scale
+    z = q[:, 0] + 1j * q[:, 1]  # vertices as complex numbers: a rotation is a product
+    twice = np.concatenate([z, z])  # twice[j:j + m] is z[(i + j) % m]
+    reversed_twice = twice[::-1]  # reversed_twice[m - 1 - k + i] is z[(k - i) % m]
     angles = np.arctan2(q[:, 1], q[:, 0])
-    rotations, reflections = [], []
+    radii = np.abs(z)
+    turned = np.mod(angles - angles[0], TWO_PI)  # increasing from 0 (counter-clockwise)
+    turned[0] = 0.0
+    # Vertex 0 goes to a vertex of its own distance from the centroid, or the map fails.
+    candidates = np.abs(radii - radii[0]) <= tolerance
+
+    def nearest_vertex(point) -> int:
+        slot = int(np.searchsorted(turned, (math.atan2(point.imag, point.real) - angles[0]) % TWO_PI))
+        return min((slot - 1) % m, slot % m, key=lambda k: abs(z[k] - point))
+
+    def matches(mapped, target) -> bool:
+        return bool(np.all(np.abs(mapped - target) <= tolerance))
+
+    faces = tuple(range(m))  # permutations are slices of it (one int object per face)
+    rotations, reflections, found = [], [], set()
     for j in range(m):
-        rotation = angles[j] - angles[0]
-        c, s = math.cos(rotation), math.sin(rotation)
-        rotated = q @ np.array([[c, s], [-s, c]])
-        sigma = _same_point_set(rotated, q, tolerance)
-        if sigma is not None:
-            rotations.append(_face_permutation(sigma, m))
+        if candidates[j]:
+            rotation = angles[j] - angles[0]
+            if matches(z * complex(math.cos(rotation), math.sin(rotation)), twice[j:j + m]):
+                rotations.append(faces[j:] + faces[:j])  # face i -> face i + j
         axis = 0.5 * (angles[j] + angles[0])
-        # The reflection about the bisector of vertices 0 and j maps vertex 0 to
-        # vertex j; so does the one about the other bisector (axis + pi/2),
-        # through edge midpoints.
+        # The reflection about the bisector of vertices 0 and j maps vertex 0 to vertex j;
+        # the one about the perpendicular line (axis + pi/2) maps it opposite vertex j,
+        # onto a vertex k only if one lies there.
         for double_axis in (2 * axis, 2 * axis + math.pi):
-            c2, s2 = math.cos(double_axis), math.sin(double_axis)
-            reflected = q @ np.array([[c2, s2], [s2, -c2]])
-            sigma = _same_point_set(reflected, q, tolerance)
-            if sigma is not None:
-                permutation = _face_permutation(sigma, m)
-                if permutation not in reflections:
+            turn = complex(math.cos(double_axis), math.sin(double_axis))
+            k = j if double_axis == 2 * axis else nearest_vertex(z[0].conjugate() * turn)
+            if not candidates[k]:
+                continue
+            start = m - 1 - k
+            if matches(np.conj(z) * turn, reversed_twice[start:start + m]):
+                permutation = faces[k - 1::-1] + faces[:k - 1:-1]  # face i -> face k - 1 - i
+                if permutation not in found:
+                    found.add(permutation)
                     reflections.append(permutation)
     identity = tuple(range(m))
     rotations.sort(key=lambda p: p != identity)
