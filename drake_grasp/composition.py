@@ -36,6 +36,11 @@ from .sufficiency import residual, sufficiency_gradient
 from .wrench import exact_wrench, facet_model_wrench
 
 
+#: The largest gain ``|K_i|`` or bias ``|b_i|`` of the switching surface (App D): beyond it the
+#: strengths ``gamma_i = K_i eps_i + b_i`` and their differences are no longer finite floats.
+LUCE_COEFFICIENT_LIMIT = 1e300
+
+
 @dataclass(frozen=True)
 class LuceParameters:
     """The switching surface of two behaviours in the error plane (§3.1.4, App D).
@@ -61,6 +66,10 @@ class LuceParameters:
             raise ValueError(f"Luce parameter sigma must be positive, got {self.sigma}")
         if self.r < 0:
             raise ValueError(f"Luce parameter r must be non-negative, got {self.r}")
+        if 4.0 * self.sigma > LUCE_COEFFICIENT_LIMIT or 2.0 * self.r * self.sigma > LUCE_COEFFICIENT_LIMIT:
+            raise ValueError(f"Luce parameters sigma = {self.sigma:g}, r = {self.r:g} are too large: the gains "
+                             f"4 sigma and 2 r sigma must be at most {LUCE_COEFFICIENT_LIMIT:g} (the "
+                             "behaviours' strengths would overflow)")
 
     def coefficients(self):
         """``(K0, K1, b0, b1)`` of ``gamma_0 = K0 eps_0 + b0``, ``gamma_1 = K1 eps_1 + b1`` (App D).
