@@ -126,6 +126,28 @@ def contact_configuration(obj, theta, num_contacts: int | None = None) -> np.nda
     return psi
 
 
+def one_turn_configuration(psi) -> np.ndarray:
+    """Float contact coordinates (..., n, d) on the branch the results report: ``theta`` in
+    [0, 2 pi) (``theta mod 2 pi``, as :attr:`EstimateResult.theta_initial`) and, for solids
+    (d = 2), ``phi`` in [-pi/2, pi/2], the direction's
+    :func:`~drake_grasp.solids.canonical_coordinates`.
+
+    A run from the reduced coordinates is the run that is reported: from ``theta = 1e300``
+    the estimator's steps would vanish against the angle. Coordinates already on the branch
+    are kept bit for bit.
+    """
+    psi = np.array(psi, dtype=float)
+    theta = psi[..., 0]
+    on_branch = (theta >= 0.0) & (theta < TWO_PI)
+    if psi.shape[-1] == 2:
+        on_branch &= np.abs(psi[..., 1]) <= 0.5 * math.pi
+        reduced = canonical_coordinates(psi)
+    else:
+        reduced = np.mod(psi, TWO_PI)
+    reduced[..., 0] = np.where(reduced[..., 0] >= TWO_PI, 0.0, reduced[..., 0])
+    return np.where(on_branch[..., None], psi, reduced)
+
+
 def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None = None) -> np.ndarray:
     """Uniformly random contact coordinates: theta in [0, 2 pi) (and phi, for solids).
 
