@@ -120,7 +120,8 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     trials = []
     timings = {}
     measured = {}  # final angles -> measures: variants that end alike are judged once
-    for variant, result, types in estimate_variants(config, obj, theta0, timings):
+    # (trials, n, 1): one contact is a configuration too, not n = trials contacts
+    for variant, result, types in estimate_variants(config, obj, theta0[..., None], timings):
         for index in range(config.trials):
             record = result.record(index)
             record["variant"] = variant

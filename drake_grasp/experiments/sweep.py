@@ -159,7 +159,8 @@ def sweep_cases(config: SweepConfig) -> dict:
     for name in config.objects:
         obj = get_object(name)
         for n in config.contacts:
-            cases[(name, n)] = (initial_configurations(obj, n, config.trials, config.seed),
+            # (trials, n, 1): one contact is a configuration too, not n = trials contacts
+            cases[(name, n)] = (initial_configurations(obj, n, config.trials, config.seed)[..., None],
                                 best_residual(obj, n).residual)
     return cases
 
