@@ -8,12 +8,19 @@ inside the handlers so that ``drake-grasp --help`` stays fast.
 Bad input never produces a traceback: a :class:`ValueError` (or ``OSError``
 on an unwritable output) raised by a handler is printed as one line on stderr
 and the process exits with status 2, as does any argument-parsing error.
+
+Values that start with a minus sign and a digit, a point, ``pi`` or ``inf``
+(``--theta0 -0.5,1``, ``--vertices -1,0 1,0 0,1``, ``--theta -pi/8 0``) are
+values, not options, for every option of every subcommand
+(:data:`NUMBER_LIKE`); the list options of :mod:`drake_grasp.commands.common`
+take their items separated by commas, spaces or both.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 #: Modules that provide subcommands, in the order ``--help`` lists them.
@@ -30,11 +37,25 @@ SUBCOMMAND_MODULES = (
 
 EXIT_USAGE = 2
 
+#: A command-line word that is a (negative) number, a list of numbers or vertices, or a
+#: multiple of pi, not an option: ``-0.5``, ``-0.5,1``, ``-1,0 1,0``, ``-.5``, ``-pi/8``, ``-inf``.
+NUMBER_LIKE = re.compile(r"^-(\d|\.\d|pi|π|inf|nan)", re.IGNORECASE)
+
 
 class OneLineArgumentParser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose errors are a single line on stderr."""
+    """An ``ArgumentParser`` whose errors are a single line on stderr and which reads a
+    word that looks like a negative number (:data:`NUMBER_LIKE`) as a value.
+
+    argparse takes ``-0.5`` for a value but ``-0.5,1`` or ``-pi/8`` for an unknown
+    option; its negative-number pattern is widened here, once for every subcommand.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NUMBER_LIKE
 
     def error(self, message):  # noqa: D401 - argparse API
+        message = " ".join(str(message).split())
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 

@@ -26,7 +26,7 @@ def test_estimate_writes_a_figure_and_a_result_file(tmp_path, capsys):
     figure = tmp_path / "estimate_irregular_pentagon_3.png"
     assert figure.stat().st_size > 10_000
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    record = json.loads((tmp_path / "estimate.json").read_text())
+    record = json.loads((tmp_path / "estimate_irregular_pentagon_3.json").read_text())
     assert record["contacts"] == 3 and record["object"] == "irregular_pentagon"
 
 

@@ -41,7 +41,7 @@ def test_estimate_on_a_custom_polyhedron_writes_a_figure(tmp_path, capsys):
     assert "Custom polyhedron" in out and "final phi (deg)" in out
     figure = tmp_path / "estimate_custom_3.png"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 10_000
-    record = json.loads((tmp_path / "estimate.json").read_text())
+    record = json.loads((tmp_path / "estimate_custom_3.json").read_text())
     assert len(record["vertices"]) == 5 and len(record["vertices"][0]) == 3
 
 

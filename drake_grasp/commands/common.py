@@ -1,43 +1,262 @@
-"""Argument helpers shared by the subcommands."""
+"""Argument helpers shared by the subcommands.
+
+Every option that takes numbers takes them as written, negative ones included
+(:class:`~drake_grasp.cli.OneLineArgumentParser`); every option that takes a list
+(:func:`add_list_argument`) takes its items separated by commas, spaces or both
+(``--objects square,circle`` and ``--objects square circle``) and refuses an
+empty item (``0.1,,2``). Bad values are refused while the options are parsed,
+in one line that names the option.
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
+from pathlib import Path
+
+#: What separates the items of a list option: commas, white space or both.
+_ITEM_SEPARATOR = re.compile(r"\s*,\s*|\s+")
 
 
-def number_list(text: str, name: str) -> list[float]:
-    """Parse ``"a,b,c"`` into floats; ``ValueError`` naming ``name`` otherwise."""
-    items = [item for item in str(text).replace(" ", "").split(",") if item != ""]
-    if not items:
-        raise ValueError(f"{name} is empty")
+def list_items(text) -> list[str]:
+    """The items of ``"a,b c"`` (commas and/or white space between them; ``ValueError``
+    naming an empty item, as in ``"a,,b"`` or ``"a,"``)."""
+    text = str(text).strip()
+    if not text:
+        raise ValueError("is empty")
+    items = _ITEM_SEPARATOR.split(text)
+    if "" in items:
+        raise ValueError(f"{text!r} has an empty item")
+    return items
+
+
+def finite_float(text) -> float:
+    """A finite number (argparse type)."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+#: The largest ``--gain`` (K_WC of Eq 37; the paper's is 0.1): a larger one throws the contacts
+#: around the object by thousands of turns a step, where their angles lose the precision of a step.
+GAIN_LIMIT = 1e6
+
+
+def gain(text) -> float:
+    """A finite ``--gain`` of at most :data:`GAIN_LIMIT` (argparse type; its sign is checked by
+    :class:`~drake_grasp.estimator.EstimatorParameters`)."""
+    value = finite_float(text)
+    if value > GAIN_LIMIT:
+        raise argparse.ArgumentTypeError(f"must be at most {GAIN_LIMIT:g} (larger steps lose the contact "
+                                         f"angles' precision), got {value:g}")
+    return value
+
+
+def angle(text) -> float:
+    """A finite angle, rad: a number or a multiple of pi such as ``-pi/4``, ``3pi/8``,
+    ``2*pi`` (argparse type)."""
+    cleaned = str(text).strip().lower().replace("π", "pi")
+    try:
+        if "pi" in cleaned:
+            factor, _, divisor = cleaned.replace("*", "").partition("/")
+            factor = factor.replace("pi", "", 1)
+            value = (-1.0 if factor == "-" else float(factor or 1.0)) * math.pi
+            value = value / float(divisor) if divisor else value
+        else:
+            value = float(cleaned)
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an angle (a number or e.g. -pi/4)") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite angle")
+    return value
+
+
+def half_turn_angle(text) -> float:
+    """An angle (:func:`angle`) reduced to [-pi, pi] (exactly: ``math.remainder``; an angle
+    already there is kept as it is) (argparse type)."""
+    value = angle(text)
+    return value if -math.pi <= value <= math.pi else math.remainder(value, 2.0 * math.pi)
+
+
+def number_list(values, name: str) -> list[float]:
+    """Finite numbers from ``values``: the list a list option holds, or text ``"a,b,c"``
+    (:func:`list_items`); ``ValueError`` naming ``name`` otherwise."""
+    if isinstance(values, (list, tuple)):
+        items = list(values)
+        if not items:
+            raise ValueError(f"{name} is empty")
+    else:
+        try:
+            items = list_items(values)
+        except ValueError as error:
+            raise ValueError(f"{name}: {error}") from None
     out = []
     for item in items:
         try:
-            value = float(item)
-        except ValueError:
-            raise ValueError(f"{name}: {item!r} is not a number") from None
-        if not math.isfinite(value):
-            raise ValueError(f"{name}: {item!r} is not a finite number")
-        out.append(value)
+            out.append(finite_float(item))
+        except argparse.ArgumentTypeError as error:
+            raise ValueError(f"{name}: {error}") from None
     return out
 
 
-def positive_int(text: str) -> int:
+def _integer(text) -> int:
     try:
-        value = int(text)
+        return int(str(text).strip())
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+
+
+def positive_int(text: str) -> int:
+    """An integer of at least 1 (argparse type)."""
+    value = _integer(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
 
 
+def non_negative_int(text: str) -> int:
+    """An integer of at least 0, e.g. a seed (argparse type)."""
+    value = _integer(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
+def non_empty(text: str) -> str:
+    """Text that is not empty or blank, e.g. a name (argparse type)."""
+    if not str(text).strip():
+        raise argparse.ArgumentTypeError("is empty")
+    return str(text)
+
+
+def path_argument(text: str) -> Path:
+    """A file or folder path that is not empty (argparse type: ``''`` is not the current
+    folder)."""
+    return Path(non_empty(text))
+
+
+class ItemChoices(tuple):
+    """The choices of a list option: a word is among them when each of its items
+    (:func:`list_items`) is one."""
+
+    def __contains__(self, word):
+        try:
+            items = list_items(word)
+        except ValueError:
+            return True  # the list action names the problem
+        return all(tuple.__contains__(self, item) for item in items)
+
+
+class ListAction(argparse.Action):
+    """A list option (``nargs="+"``): every word holds one item or several separated by commas
+    and/or spaces; each item is converted by ``item`` (an argparse type); the option holds
+    the list of all items (the last occurrence of the option wins)."""
+
+    def __init__(self, option_strings, dest, item=str, **kwargs):
+        kwargs.setdefault("nargs", "+")
+        if kwargs.get("choices") is not None:
+            kwargs["choices"] = ItemChoices(kwargs["choices"])
+        self.item = item
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        words = values if isinstance(values, list) else [values]
+        items = []
+        for word in words:
+            try:
+                parts = list_items(word)
+            except ValueError as error:
+                raise argparse.ArgumentError(self, str(error)) from None
+            for part in parts:
+                try:
+                    items.append(self.item(part))
+                except (argparse.ArgumentTypeError, ValueError, TypeError) as error:
+                    raise argparse.ArgumentError(self, str(error)) from None
+        setattr(namespace, self.dest, items)
+
+
+class VerticesAction(argparse.Action):
+    """``--vertices``: the vertices ``x,y`` (or ``x,y,z``) separated by spaces or ``;``, in
+    one word or several; the option holds them as one text (:func:`resolve_object`)."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        kwargs.setdefault("nargs", "+")
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        text = " ".join(str(word) for word in values).strip()
+        if not text.replace(";", " ").strip():
+            raise argparse.ArgumentError(self, "is empty")
+        setattr(namespace, self.dest, text)
+
+
+def writable_folder(path, option: str) -> Path:
+    """The output folder ``path`` of ``option``, created now (before a run) and writable
+    (``OSError`` naming the option otherwise)."""
+    from ..io import ensure_directory
+
+    try:
+        return ensure_directory(path)
+    except OSError as error:
+        raise OSError(f"{option}: {error}") from None
+
+
+def writable_file(path, option: str) -> Path:
+    """The output file ``path`` of ``option``, checked before a run: not a folder, in a folder
+    that exists (or is created now) and is writable (``ValueError``/``OSError`` naming the
+    option otherwise)."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder, not a file")
+    writable_folder(path.parent, option)
+    return path
+
+
+def meshcat_for(args):
+    """The Meshcat a run draws in: with ``--meshcat`` a live one (its address printed), with
+    ``--html`` alone a recorder that says nothing and listens on localhost only (Drake's
+    Meshcat always serves; the recording is made from it), None without either."""
+    if not getattr(args, "meshcat", False) and getattr(args, "html", None) is None:
+        return None
+    import logging
+
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    if args.meshcat:
+        meshcat = Meshcat()
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+        return meshcat
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)  # no "Meshcat listening" line: nobody is to connect
+    try:
+        return Meshcat(MeshcatParams(host="localhost"))
+    finally:
+        drake_log.setLevel(level)
+
+
+def print_json(data, **kwargs) -> None:
+    """Print ``data`` as one strict JSON document (:func:`~drake_grasp.io.json_text`)."""
+    from ..io import json_text
+
+    print(json_text(data, **kwargs))
+
+
+def add_list_argument(parser, *flags, item=str, **kwargs):
+    """Add a list option (:class:`ListAction`) whose items ``item`` converts."""
+    return parser.add_argument(*flags, action=ListAction, item=item, **kwargs)
+
+
 def add_object_arguments(parser) -> None:
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--object", default=None, metavar="NAME",
+    group.add_argument("--object", type=non_empty, default=None, metavar="NAME",
                        help="catalog object (see 'drake-grasp objects'); default: square")
-    group.add_argument("--vertices", default=None, metavar='"x,y x,y ..."',
+    group.add_argument("--vertices", action=VerticesAction, default=None, metavar='"x,y x,y ..."',
                        help="a convex polygon given by its vertices (metres, any orientation), "
                             "or a convex polyhedron given by x,y,z triples")
 
@@ -55,7 +274,25 @@ def resolve_object(args):
             return ConvexPolyhedron(parse_vertices_3d(args.vertices), name="custom",
                                     display_name="Custom polyhedron")
         return ConvexPolygon(parse_vertices(args.vertices), name="custom", display_name="Custom polygon")
-    return get_object(args.object or "square")
+    return get_object("square" if args.object is None else args.object)
+
+
+def split_object_names(names):
+    """``(planar, solids)`` canonical names among ``names`` (a list option's items, or words that
+    hold several names separated by commas; ``solids`` stands for the whole solids catalog);
+    None -> ([], []). ``ValueError`` naming an unknown object."""
+    from ..catalog import get_object, solid_names
+
+    catalog = solid_names()
+    planar, solids = [], []
+    for item in names or ():
+        for name in list_items(item):
+            if name.lower() == "solids":
+                solids.extend(n for n in catalog if n not in solids)
+                continue
+            canonical = get_object(name).name  # ValueError naming an unknown object
+            (solids if canonical in catalog else planar).append(canonical)
+    return planar, solids
 
 
 def add_stopping_arguments(parser) -> None:
@@ -64,10 +301,12 @@ def add_stopping_arguments(parser) -> None:
     from ..estimator import EstimatorParameters
 
     defaults = EstimatorParameters()
-    parser.add_argument("--gain", type=float, default=None, help=f"K_WC of Eq 37 (default {defaults.gain:g})")
-    parser.add_argument("--tolerance", type=float, default=None,
+    parser.add_argument("--gain", type=gain, default=None,
+                        help=f"K_WC of Eq 37, at most {GAIN_LIMIT:g} (default {defaults.gain:g})")
+    parser.add_argument("--tolerance", type=finite_float, default=None,
                         help=f"convergence: max |delta theta| below this, rad (default {defaults.tolerance:g})")
-    parser.add_argument("--max-steps", type=int, default=None, help=f"step cap (default {defaults.max_steps})")
+    parser.add_argument("--max-steps", type=positive_int, default=None,
+                        help=f"step cap (default {defaults.max_steps})")
 
 
 def add_luce_arguments(parser) -> None:
@@ -76,10 +315,12 @@ def add_luce_arguments(parser) -> None:
     from ..behaviours import LuceParameters
 
     defaults = LuceParameters()
-    parser.add_argument("--luce-r", type=float, default=None, help=f"switching line distance r ({defaults.r:g})")
-    parser.add_argument("--luce-theta", type=float, default=None,
-                        help=f"switching line orientation theta, rad ({defaults.theta:g})")
-    parser.add_argument("--luce-sigma", type=float, default=None,
+    parser.add_argument("--luce-r", type=finite_float, default=None,
+                        help=f"switching line distance r ({defaults.r:g})")
+    parser.add_argument("--luce-theta", type=half_turn_angle, default=None,
+                        help=f"switching line orientation theta, rad or a multiple of pi, reduced to "
+                             f"[-pi, pi] ({defaults.theta:g})")
+    parser.add_argument("--luce-sigma", type=finite_float, default=None,
                         help=f"switching steepness sigma ({defaults.sigma:g})")
 
 
@@ -93,7 +334,7 @@ def variant_choices() -> tuple:
 
 def add_estimator_arguments(parser) -> None:
     add_stopping_arguments(parser)
-    parser.add_argument("--bias", default=None, metavar="tfx,tfy,tmz",
+    add_list_argument(parser, "--bias", item=finite_float, default=None, metavar="tfx,tfy,tmz",
                         help="task wrench bias t of Eq 10 (normalized, in [-1, 1]); "
                              "solids: tfx,tfy,tfz,tmx,tmy,tmz")
     add_luce_arguments(parser)
@@ -116,27 +357,35 @@ def estimator_parameters(args):
     values = {name: getattr(args, name) for name in ("gain", "tolerance", "max_steps") if given(name)}
     luce = {name: getattr(args, f"luce_{name}") for name in ("r", "theta", "sigma") if given(f"luce_{name}")}
     if luce:
-        values["luce"] = LuceParameters(**luce)
+        try:
+            values["luce"] = LuceParameters(**luce)
+        except ValueError as error:
+            raise ValueError(f"{'/'.join(f'--luce-{name}' for name in luce)}: {error}") from None
     if isinstance(getattr(args, "variant", None), str):
         values["variant"] = args.variant
     if getattr(args, "bias", None):
         values["task_wrench"] = tuple(number_list(args.bias, "--bias"))
-    return EstimatorParameters(**values)
+    try:
+        return EstimatorParameters(**values)
+    except ValueError as error:
+        options = {"gain": "--gain", "tolerance": "--tolerance", "max_steps": "--max-steps", "task wrench": "--bias"}
+        named = [option for setting, option in options.items() if str(error).startswith(setting)]
+        raise ValueError(f"{named[0]}: {error}" if named else str(error)) from None
 
 
 def add_run_arguments(parser, trials_default: int) -> None:
     """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
-    parser.add_argument("--objects", nargs="+", default=None, metavar="NAME",
-                        help="catalog objects (default: the ten of Fig 8), or solids")
-    parser.add_argument("--contacts", nargs="+", type=int, default=[2, 3, 4], metavar="N",
-                        help="numbers of contacts (default: 2 3 4)")
-    parser.add_argument("--trials", type=int, default=trials_default,
+    add_list_argument(parser, "--objects", default=None, metavar="NAME",
+                      help="catalog objects (default: the ten of Fig 8), or solids")
+    add_list_argument(parser, "--contacts", item=positive_int, default=[2, 3, 4], metavar="N",
+                      help="numbers of contacts (default: 2 3 4)")
+    parser.add_argument("--trials", type=positive_int, default=trials_default,
                         help=f"trials per object and number of contacts (default {trials_default})")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial configurations")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random initial configurations")
     add_stopping_arguments(parser)
-    parser.add_argument("--jobs", type=int, default=None,
+    parser.add_argument("--jobs", type=positive_int, default=None,
                         help="worker processes (default: the cores available, at most 2)")
-    parser.add_argument("--out", default=None, metavar="DIR", help="output folder")
+    parser.add_argument("--out", type=non_empty, default=None, metavar="DIR", help="output folder")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import json
 import sys
+
+from .common import add_list_argument, non_empty, print_json
 
 
 def register(subparsers) -> None:
@@ -13,20 +14,21 @@ def register(subparsers) -> None:
         description="Check the paper's claims about its error surfaces (gradients, Hessians, convexity, the "
                     "switching surface, the closed loop) against the math core, and report a verdict per claim.",
     )
-    parser.add_argument("--claims", default=None, metavar="ID,ID,...",
-                        help="check only these claims (default: all; see the report for the ids)")
+    add_list_argument(parser, "--claims", default=None, metavar="ID,ID,...",
+                      help="check only these claims (default: all; see the report for the ids)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON list")
-    parser.add_argument("--out", default=None, metavar="DIR",
+    parser.add_argument("--out", type=non_empty, default=None, metavar="DIR",
                         help="write claims_report.md and claims.json into DIR (resumes an interrupted run there)")
     parser.add_argument("--fresh", action="store_true", help="ignore a checkpoint left in DIR by an interrupted run")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
 
 
-def _claim_ids(text):
-    if text is None:
+def _claim_ids(claims):
+    """The claim ids of ``--claims`` (a list option's items), once each, or None (all claims)."""
+    if claims is None:
         return None
-    ids = [item.strip() for item in str(text).split(",") if item.strip()]
+    ids = list(dict.fromkeys(str(item).strip() for item in claims))
     if not ids:
         raise ValueError("--claims is empty")
     return ids
@@ -54,7 +56,7 @@ def run(args) -> int:
         if checkpoint.exists():
             checkpoint.unlink()
     if args.json:
-        print(json.dumps(analysis.to_json()))
+        print_json(analysis.to_json())
     else:
         print(summary_table(analysis))
         for name, path in paths.items():

@@ -7,10 +7,15 @@ import math
 
 from .common import (
     add_estimator_arguments,
+    add_list_argument,
     add_object_arguments,
+    angle,
     estimator_parameters,
+    non_empty,
+    non_negative_int,
     number_list,
     positive_int,
+    print_json,
     resolve_object,
 )
 
@@ -25,22 +30,28 @@ def register(subparsers) -> None:
     add_object_arguments(parser)
     parser.add_argument("--contacts", type=positive_int, default=None,
                         help="number of contacts (default 2, or the count of --theta0)")
-    parser.add_argument("--theta0", default=None, metavar="a,b,...",
-                        help="initial contact angles, rad (default: uniformly random from --seed)")
-    parser.add_argument("--phi0", default=None, metavar="a,b,...",
-                        help="solids: initial elevations, rad, one per --theta0 angle (default 0)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random initial angles")
+    add_list_argument(parser, "--theta0", item=angle, default=None, metavar="a,b,...",
+                      help="initial contact angles, rad or multiples of pi, reduced to [0, 2 pi) "
+                           "(default: uniformly random from --seed)")
+    add_list_argument(parser, "--phi0", item=angle, default=None, metavar="a,b,...",
+                      help="solids: initial elevations, rad, one per --theta0 angle (default 0); "
+                           "a direction past a pole is named with phi in [-pi/2, pi/2]")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random initial angles")
     add_estimator_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--out", default=None, metavar="DIR",
-                        help="write estimate.json and a figure of the run into DIR")
+    parser.add_argument("--out", type=non_empty, default=None, metavar="DIR",
+                        help="write a figure of the run and its result, estimate_OBJECT_N.png and "
+                             "estimate_OBJECT_N.json, into DIR (a run that would replace another's "
+                             "files gets the next free name, estimate_OBJECT_N-2.json, ...)")
     parser.set_defaults(handler=run)
 
 
 def _initial_angles(args, obj):
+    """The initial coordinates from ``--theta0``/``--phi0`` (reduced to one turn,
+    :func:`~drake_grasp.estimation.one_turn_configuration`) or random from ``--seed``."""
     import numpy as np
 
-    from ..estimation import random_contact_configuration
+    from ..estimation import one_turn_configuration, random_contact_configuration
 
     if args.phi0 is not None:
         if obj.coordinate_dim == 1:
@@ -52,11 +63,11 @@ def _initial_angles(args, obj):
         if args.contacts is not None and args.contacts != len(theta0):
             raise ValueError(f"--contacts is {args.contacts} but --theta0 gives {len(theta0)} angles")
         if obj.coordinate_dim == 1:
-            return np.asarray(theta0)
+            return one_turn_configuration(np.asarray(theta0)[:, None])[:, 0]
         phi0 = [0.0] * len(theta0) if args.phi0 is None else number_list(args.phi0, "--phi0")
         if len(phi0) != len(theta0):
             raise ValueError(f"--theta0 gives {len(theta0)} angles but --phi0 gives {len(phi0)}")
-        return np.stack([np.asarray(theta0), np.asarray(phi0)], axis=-1)
+        return one_turn_configuration(np.stack([np.asarray(theta0), np.asarray(phi0)], axis=-1))
     contacts = args.contacts or 2
     psi = random_contact_configuration(obj, contacts, np.random.default_rng(args.seed))
     return psi[:, 0] if obj.coordinate_dim == 1 else psi
@@ -114,24 +125,54 @@ def run(args) -> int:
     record["tolerance"] = parameters.tolerance
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
+    check_finite(record)
+    check_precision(result, parameters)
+    result_path = None
     if out_dir is not None:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from ..io import atomic_save_figure, atomic_write_json
+        from ..io import atomic_save_figure, atomic_write_json, reserve_file
 
-        figure = _estimate_figure(obj.coordinate_dim)(obj, result)
-        figure_path = out_dir / f"estimate_{obj.name}_{record['contacts']}.png"
-        atomic_save_figure(figure, figure_path, dpi=110)
-        plt.close(figure)
-        record["figure"] = str(figure_path)
-        atomic_write_json(out_dir / "estimate.json", record)
+        result_path = reserve_file(out_dir, f"estimate_{obj.name}_{record['contacts']}", ".json", ".png")
+        try:
+            figure = _estimate_figure(obj.coordinate_dim)(obj, result)
+            figure_path = result_path.with_suffix(".png")
+            atomic_save_figure(figure, figure_path, dpi=110)
+            plt.close(figure)
+            record["figure"] = str(figure_path)
+            atomic_write_json(result_path, record)
+        except BaseException:
+            result_path.unlink(missing_ok=True)
+            raise
     if args.json:
-        print(json.dumps(record))
+        print_json(record)
     else:
         print(summary(obj, result, parameters))
         if out_dir is not None:
-            print(f"  figure: {record['figure']}\n  result: {out_dir / 'estimate.json'}")
+            print(f"  figure: {record['figure']}\n  result: {result_path}")
     return 0
+
+
+def check_precision(result, parameters) -> None:
+    """``ValueError`` when the run's integrated angles grew so large that a step of the
+    tolerance is lost against them (a huge ``--gain`` with many ``--max-steps``)."""
+    import numpy as np
+
+    largest = float(np.max(np.abs(result.psi_final)))
+    if np.spacing(largest) > 0.01 * parameters.tolerance:
+        raise ValueError(f"--gain {parameters.gain:g}: the contact angles grew to {largest:.3g} rad, where steps "
+                         f"of --tolerance {parameters.tolerance:g} are lost; use a smaller --gain")
+
+
+def check_finite(record: dict) -> None:
+    """``ValueError`` when a value of the run's ``record`` is not finite (the settings drove the
+    estimator out of the floats; their validation should have refused them)."""
+    from ..io import first_non_finite
+
+    where = first_non_finite(record)
+    if where is not None:
+        raise ValueError(f"the run left the finite numbers ({where} is not finite); "
+                         "try a smaller --gain or --luce-sigma")

@@ -4,13 +4,16 @@ solids, the experiment of :mod:`drake_grasp.experiments.spatial`."""
 
 from __future__ import annotations
 
-import json
 import time
 
-from .common import (
+from .common import (  # noqa: F401 - split_object_names: the experiment's object lists
+    add_list_argument,
     add_luce_arguments,
     add_run_arguments,
     estimator_parameters,
+    finite_float,
+    print_json,
+    split_object_names,
     variant_choices,
     worker_processes,
 )
@@ -28,35 +31,16 @@ def register(subparsers) -> None:
     )
     add_run_arguments(parser, trials_default=100)
     choices = variant_choices()
-    parser.add_argument("--variant", nargs="+", choices=choices, default=["published", "improved"],
-                        metavar="VARIANT",
-                        help=f"compositions to run: {', '.join(choices)} (default: published improved)")
+    add_list_argument(parser, "--variant", choices=choices, default=["published", "improved"],
+                      metavar="VARIANT",
+                      help=f"compositions to run: {', '.join(choices)} (default: published improved)")
     add_luce_arguments(parser)
-    parser.add_argument("--friction", type=float, default=0.5,
+    parser.add_argument("--friction", type=finite_float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",
                         help="run the estimator alone (no measures, no baselines)")
     parser.add_argument("--skip-figures", action="store_true", help="write no figures")
     parser.set_defaults(handler=run, out_default="experiment-results")
-
-
-def split_object_names(names):
-    """``(planar, solids)`` names among ``names`` (commas also separate names; ``solids``
-    stands for the whole solids catalog); None -> ([], [])."""
-    from ..catalog import get_object, solid_names
-
-    catalog = solid_names()
-    planar, solids = [], []
-    for item in names or ():
-        for name in str(item).split(","):
-            if not name.strip():
-                continue
-            if name.strip().lower() == "solids":
-                solids.extend(n for n in catalog if n not in solids)
-                continue
-            canonical = get_object(name).name  # ValueError naming an unknown object
-            (solids if canonical in catalog else planar).append(canonical)
-    return planar, solids
 
 
 def experiment_config(args, config_class, objects):
@@ -84,9 +68,9 @@ def run_batch(args, config, run_experiment, description: str):
     from ..experiments.progress import progress_bar
     from ..io import ensure_directory
 
+    jobs = worker_processes(args)
     out_dir = ensure_directory(args.out or args.out_default)
     remove_stale_results(out_dir / config.RESULTS_FILE, config)
-    jobs = worker_processes(args)
     started = time.perf_counter()
     total = len(config.objects) * len(config.contacts)
     with progress_bar(total, description, args.quiet) as bar:
@@ -107,13 +91,13 @@ def run(args) -> int:
     from ..experiments.tables import overall_rates, table1_markdown, table1_rows
     from ..catalog import catalog_names
 
-    config = experiment_config(args, ExperimentConfig, args.objects or catalog_names())
+    config = experiment_config(args, ExperimentConfig, planar or catalog_names())
     results, out_dir, total = run_batch(args, config, run_experiment, "experiment")
     run_seconds = results["seconds"]
     paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     rates = overall_rates(results)
     if args.json:
-        print(json.dumps({
+        print_json({
             "complete": True,
             "out": str(out_dir),
             "files": paths,
@@ -122,7 +106,7 @@ def run(args) -> int:
             "trials": len(results["trials"]),
             "rates": rates,
             "table1": table1_rows(results),
-        }))
+        })
         return 0
     print(f"{len(results['trials'])} trials ({', '.join(config.variants)}) on {len(config.objects)} objects, "
           f"n = {' '.join(map(str, config.contacts))}, in {run_seconds:.1f} s "
@@ -147,10 +131,10 @@ def run_solids(args, solids, planar=()) -> int:
     results, out_dir, total = run_batch(args, config, run_spatial_experiment, "experiment (solids)")
     paths = write_spatial_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     if args.json:
-        print(json.dumps({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
+        print_json({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
                           "resumed_chunks": results["resumed_chunks"], "trials": len(results["trials"]),
                           "summary": [{k: v for k, v in row.items() if k != "grasp_types"}
-                                      | {"grasp_types": len(row["grasp_types"])} for row in results["summary"]]}))
+                                      | {"grasp_types": len(row["grasp_types"])} for row in results["summary"]]})
         return 0
     print(f"{len(results['trials'])} trials on {len(config.objects)} solids, n = "
           f"{' '.join(map(str, config.contacts))}, in {results['seconds']:.1f} s "

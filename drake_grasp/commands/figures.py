@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .common import non_empty, non_negative_int, path_argument, print_json
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -14,24 +16,50 @@ def register(subparsers) -> None:
                     "(or --results) when present, otherwise from a fresh estimator-only run of the "
                     "experiment; the sweep figure from OUT/sweep.json (or --sweep) when present.",
     )
-    parser.add_argument("--out", default="figures", metavar="DIR", help="output folder (default figures)")
-    parser.add_argument("--results", default=None, metavar="PATH", help="an experiment's results.json")
-    parser.add_argument("--sweep", default=None, metavar="PATH", help="a sweep's sweep.json")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the fresh run (no results given)")
+    parser.add_argument("--out", type=non_empty, default="figures", metavar="DIR",
+                        help="output folder (default figures)")
+    parser.add_argument("--results", type=path_argument, default=None, metavar="PATH",
+                        help="an experiment's results.json")
+    parser.add_argument("--sweep", type=path_argument, default=None, metavar="PATH", help="a sweep's sweep.json")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the fresh run (no results given)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
 
 
+#: What each input file of the figures must be: ``(option, what it is, the keys it needs)``.
+_INPUTS = {
+    "results": ("--results", "an experiment's results.json", ("config", "trials")),
+    "sweep": ("--sweep", "a sweep's sweep.json", ("config", "points", "best")),
+}
+
+
 def _load(path: Path, kind: str):
+    """The complete results file ``path`` of ``kind`` (``"results"`` or ``"sweep"``, in the format
+    the experiment or the sweep writes); ``ValueError`` naming the option, the file and what it
+    expected otherwise."""
+    from ..experiments.runner import RESULTS_FORMAT
+    from ..experiments.sweep import SWEEP_FORMAT
+
+    option, expected, keys = _INPUTS[kind]
+    file_format = {"results": RESULTS_FORMAT, "sweep": SWEEP_FORMAT}[kind]
+    what = f"{option} {str(path)!r}"
     try:
         data = json.loads(path.read_text())
     except OSError as error:
-        raise ValueError(f"cannot read {kind} {str(path)!r}: {error.strerror}") from None
+        raise ValueError(f"{what}: cannot read it: {error.strerror}") from None
     except ValueError:
-        raise ValueError(f"{str(path)!r} is not a JSON file") from None
+        raise ValueError(f"{what} is not a JSON file (expected {expected})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} holds a JSON {type(data).__name__}, not {expected}")
+    found = data.get("format")
+    if found is not None and found != file_format:
+        raise ValueError(f"{what} is a {found} file, not {expected}")
     if not data.get("complete"):
-        raise ValueError(f"{str(path)!r} is not a complete {kind}")
+        raise ValueError(f"{what} is not complete (expected {expected} of a finished run)")
+    missing = [key for key in keys if key not in data]
+    if missing:
+        raise ValueError(f"{what} is not {expected} (it has no {', '.join(missing)})")
     return data
 
 
@@ -40,11 +68,13 @@ def run(args) -> int:
     from ..experiments.progress import progress_bar
     from ..io import ensure_directory
 
-    out_dir = ensure_directory(args.out)
     notes = []
-    results_path = Path(args.results) if args.results else out_dir / "results.json"
-    if args.results or results_path.exists():
-        results = _load(results_path, "experiment results")
+    results_path = args.results or Path(args.out) / "results.json"
+    sweep_path = args.sweep or Path(args.out) / "sweep.json"
+    sweep = _load(sweep_path, "sweep") if args.sweep or sweep_path.exists() else None
+    results = _load(results_path, "results") if args.results or results_path.exists() else None
+    out_dir = ensure_directory(args.out)
+    if results is not None:
         notes.append(f"Fig 9, Fig 10 from {results_path}")
     else:
         from ..experiments.runner import ExperimentConfig, run_experiment
@@ -53,9 +83,7 @@ def run(args) -> int:
         notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
                      f"{args.seed}, published and improved)")
     makers = {**model_figures(), **result_figures(results)}
-    sweep_path = Path(args.sweep) if args.sweep else out_dir / "sweep.json"
-    if args.sweep or sweep_path.exists():
-        sweep = _load(sweep_path, "sweep")
+    if sweep is not None:
         makers["luce_sweep"] = lambda: figure_sweep(sweep)
         notes.append(f"sweep figure from {sweep_path}")
     else:
@@ -63,7 +91,7 @@ def run(args) -> int:
     with progress_bar(len(makers), "figures", args.quiet) as bar:
         paths = write_figures(makers, out_dir, progress=lambda name: bar.update())
     if args.json:
-        print(json.dumps({"figures": paths, "notes": notes}))
+        print_json({"figures": paths, "notes": notes})
     else:
         for name, path in paths.items():
             print(path)

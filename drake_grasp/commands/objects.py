@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import json
+from .common import non_empty, print_json
 
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser("objects", help="list the catalog objects",
                                    description="List the catalog objects of the paper's Fig 8.")
     parser.add_argument("--json", action="store_true", help="print a JSON list")
-    parser.add_argument("--out", default=None, metavar="DIR", help="also write objects.json into DIR")
+    parser.add_argument("--out", type=non_empty, default=None, metavar="DIR", help="also write objects.json into DIR")
     parser.add_argument("--solids", action="store_true",
                         help="list the solids instead (cube, box, tetrahedron, octahedron, sphere, prisms)")
     parser.set_defaults(handler=run)
@@ -29,7 +29,7 @@ def run(args) -> int:
 
         atomic_write_json(ensure_directory(args.out) / "objects.json", objects)
     if args.json:
-        print(json.dumps(objects))
+        print_json(objects)
         return 0
     width = max([20] + [len(item["name"]) for item in objects])
     print(f"{'name':{width}s} {'faces':>5s} {'rotations':>9s} {'mirror':>6s} {'L (m)':>8s}")

@@ -3,9 +3,9 @@
 
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
+
+from .common import meshcat_for, path_argument, print_json, writable_file, writable_folder
 
 
 def register(subparsers):
@@ -26,8 +26,8 @@ def register(subparsers):
     parser.add_argument("--ascent", choices=("newton", "gradient"), default="newton",
                         help="gain of Eq 42: curvature-normalized (newton, default) or the scalar "
                              "normalized gradient")
-    parser.add_argument("--out", type=Path, default=None, help="directory for the figures (Fig 11, 12, 13)")
-    parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
+    parser.add_argument("--out", type=path_argument, default=None, help="directory for the figures (Fig 11, 12, 13)")
+    parser.add_argument("--html", type=path_argument, default=None, help="write a self-contained Meshcat recording")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.set_defaults(handler=run)
@@ -42,19 +42,17 @@ def _check(args):
 
 def run(args) -> int:
     _check(args)
+    if args.html is not None:
+        writable_file(args.html, "--html")
+    if args.out is not None:
+        writable_folder(args.out, "--out")
     import dataclasses
 
     from drake_grasp.io import atomic_write_text, ensure_directory
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
     from drake_grasp.hand.reflex import ReflexParameters
 
-    meshcat = None
-    if args.meshcat or args.html:
-        from pydrake.geometry import Meshcat
-
-        meshcat = Meshcat()
-        if args.meshcat:
-            print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    meshcat = meshcat_for(args)
     reflex = dataclasses.replace(ReflexParameters() if args.all_arm_joints else INCLINED_PLANE_REFLEX,
                                  ascent=args.ascent)
     result = run_inclined_plane(math.radians(args.angle), reflex=reflex, max_duration=args.duration,
@@ -81,7 +79,7 @@ def run(args) -> int:
         ]
         report["figures"] = [str(path) for path in written]
     if args.json:
-        print(json.dumps(report, indent=2))
+        print_json(report, indent=2)
     else:
         print(f"reflex ({args.ascent}) on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
               f"({'settled' if report['settled'] else 'step budget reached'})")

@@ -4,8 +4,15 @@ holds (gravity, Coulomb friction, perturbation wrenches)."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from .common import (
+    meshcat_for,
+    non_empty,
+    non_negative_int,
+    path_argument,
+    print_json,
+    writable_file,
+    writable_folder,
+)
 
 
 def register(subparsers):
@@ -18,17 +25,17 @@ def register(subparsers):
             "then squeeze, take the table away and check that the object stays in the hand."
         ),
     )
-    parser.add_argument("--object", required=True, help="catalog object (see `drake-grasp objects`)")
+    parser.add_argument("--object", type=non_empty, required=True, help="catalog object (see `drake-grasp objects`)")
     parser.add_argument("--fingers", type=int, choices=(2, 3, 4), required=True, help="engaged digits")
-    parser.add_argument("--seed", type=int, default=None,
+    parser.add_argument("--seed", type=non_negative_int, default=None,
                         help="perturb the initial contact angles by N(0, 0.2 rad) with this seed "
                              "(default: the nominal initial contacts)")
     parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
                         help="squeeze along the contact normals (default) or along the grasp's internal "
                              "force (towards the contacts' centroid)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
-    parser.add_argument("--out", type=Path, default=None, help="directory for Fig 15 and the JSON result")
-    parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
+    parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
+    parser.add_argument("--html", type=path_argument, default=None, help="write a self-contained Meshcat recording")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -78,18 +85,16 @@ def run(args) -> int:
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters
 
+    if args.html is not None:
+        writable_file(args.html, "--html")
+    if args.out is not None:
+        writable_folder(args.out, "--out")
     planar_object = get_object(args.object)
     theta0 = initial_contact_angles(planar_object, args.fingers)
     if args.seed is not None:
         theta0 = initial_contact_angles(
             planar_object, args.fingers, theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
-    meshcat = None
-    if args.meshcat or args.html:
-        from pydrake.geometry import Meshcat
-
-        meshcat = Meshcat()
-        if args.meshcat:
-            print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    meshcat = meshcat_for(args)
     bar, report_time = _progress(args)
     try:
         result = run_grasp(args.object, args.fingers, grasp=GraspParameters(squeeze_direction=args.squeeze),
@@ -110,7 +115,7 @@ def run(args) -> int:
         report["figures"] = [str(path)]
         atomic_write_json(args.out / f"simulate_{args.object}_{args.fingers}.json", report)
     if args.json:
-        print(json.dumps(report, indent=2))
+        print_json(report, indent=2)
     else:
         print(f"{args.object}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
               f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")

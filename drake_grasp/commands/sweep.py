@@ -2,27 +2,19 @@
 
 from __future__ import annotations
 
-import json
-import math
 import time
 
-from .common import add_run_arguments, estimator_parameters, variant_choices, worker_processes
-
-
-def _angles(text: str) -> float:
-    """A float, or an expression of pi such as ``-pi/4`` (argparse type)."""
-    import argparse
-
-    cleaned = str(text).strip().lower().replace("π", "pi")
-    try:
-        if "pi" in cleaned:
-            factor, _, divisor = cleaned.replace("*", "").partition("/")
-            factor = factor.replace("pi", "")
-            value = (-1.0 if factor == "-" else float(factor or 1.0)) * math.pi
-            return value / float(divisor) if divisor else value
-        return float(cleaned)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an angle (a number or e.g. -pi/4)") from None
+from .common import (
+    add_list_argument,
+    add_run_arguments,
+    estimator_parameters,
+    finite_float,
+    half_turn_angle,
+    print_json,
+    split_object_names,
+    variant_choices,
+    worker_processes,
+)
 
 
 def register(subparsers) -> None:
@@ -39,15 +31,27 @@ def register(subparsers) -> None:
     add_run_arguments(parser, trials_default=20)
     parser.add_argument("--variant", choices=variant_choices(), default="published",
                         help="composition (default published)")
-    parser.add_argument("--r", nargs="+", type=float, default=list(DEFAULT_R), metavar="R",
-                        help=f"switching distances (default {' '.join(f'{v:g}' for v in DEFAULT_R)})")
-    parser.add_argument("--theta", nargs="+", type=_angles, default=None, metavar="THETA",
-                        help="orientations, rad or multiples of pi such as pi/8 (a leading minus needs "
-                             "a number: -0.785398; default -pi/4 -pi/8 0 pi/8 pi/4)")
-    parser.add_argument("--sigma", nargs="+", type=float, default=list(DEFAULT_SIGMA), metavar="S",
-                        help=f"steepness values (default {' '.join(f'{v:g}' for v in DEFAULT_SIGMA)})")
+    add_list_argument(parser, "--r", item=finite_float, default=list(DEFAULT_R), metavar="R",
+                      help=f"switching distances (default {' '.join(f'{v:g}' for v in DEFAULT_R)})")
+    add_list_argument(parser, "--theta", item=half_turn_angle, default=None, metavar="THETA",
+                      help="orientations, rad or multiples of pi such as -pi/8, reduced to [-pi, pi] "
+                           "(default -pi/4 -pi/8 0 pi/8 pi/4)")
+    add_list_argument(parser, "--sigma", item=finite_float, default=list(DEFAULT_SIGMA), metavar="S",
+                      help=f"steepness values (default {' '.join(f'{v:g}' for v in DEFAULT_SIGMA)})")
     parser.add_argument("--skip-figures", action="store_true", help="write no figure")
     parser.set_defaults(handler=run, out_default="sweep-results")
+
+
+def planar_objects(names) -> list:
+    """The planar catalog objects named by ``--objects`` (``ValueError`` naming a solid: the
+    sweep's score needs the best residual, which is searched over the faces of a polygon)."""
+    from ..catalog import catalog_names
+
+    planar, solids = split_object_names(names)
+    if solids:
+        raise ValueError(f"--objects: the sweep runs on the planar objects ({', '.join(catalog_names())}); "
+                         f"{', '.join(solids)} {'is a solid' if len(solids) == 1 else 'are solids'}")
+    return planar
 
 
 def run(args) -> int:
@@ -60,7 +64,7 @@ def run(args) -> int:
         r_values=tuple(args.r),
         theta_values=tuple(args.theta) if args.theta else DEFAULT_THETA,
         sigma_values=tuple(args.sigma),
-        objects=tuple(args.objects) if args.objects else tuple(catalog_names()),
+        objects=tuple(planar_objects(args.objects)) if args.objects else tuple(catalog_names()),
         contacts=tuple(args.contacts),
         trials=args.trials,
         seed=args.seed,
@@ -83,10 +87,10 @@ def run(args) -> int:
                       write_figures({"luce_sweep": lambda: figure_sweep(sweep)}, out_dir).items()})
     files["sweep.json"] = str(atomic_write_json(out_dir / "sweep.json", sweep))
     if args.json:
-        print(json.dumps({"complete": True, "files": files, "best": sweep["best"],
+        print_json({"complete": True, "files": files, "best": sweep["best"],
                           "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],
                           "published_rank": sweep["published_rank"], "points": len(sweep["points"]),
-                          "seconds": sweep["seconds"]}))
+                          "seconds": sweep["seconds"]})
         return 0
     best = sweep["best"]
     print(f"{len(sweep['points'])} grid points x {len(config.objects)} objects x n = "
