@@ -144,8 +144,15 @@ def one_turn_configuration(psi) -> np.ndarray:
         reduced = canonical_coordinates(psi)
     else:
         reduced = np.mod(psi, TWO_PI)
-    reduced[..., 0] = np.where(reduced[..., 0] >= TWO_PI, 0.0, reduced[..., 0])
-    return np.where(on_branch[..., None], psi, reduced)
+    return np.where(on_branch[..., None], psi, _below_one_turn(reduced))
+
+
+def _below_one_turn(directions):
+    """``directions`` (..., d) with a ``theta`` that ``mod 2 pi`` rounded up to 2 pi (a tiny
+    negative angle) set to 0, the same direction: ``theta`` in [0, 2 pi)."""
+    directions = np.array(directions, dtype=float)
+    directions[..., 0] = np.where(directions[..., 0] >= TWO_PI, 0.0, directions[..., 0])
+    return directions
 
 
 def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None = None) -> np.ndarray:
@@ -255,9 +262,8 @@ class EstimateResult(_PerBehaviour):
 
     @staticmethod
     def _directions(psi):
-        if psi.shape[-1] == 2:
-            return canonical_coordinates(psi)
-        return np.mod(psi, TWO_PI)
+        directions = canonical_coordinates(psi) if psi.shape[-1] == 2 else np.mod(psi, TWO_PI)
+        return _below_one_turn(directions)
 
     @property
     def theta_initial(self):
