@@ -51,26 +51,18 @@ def quietly(function, *args, **kwargs):
         return function(*args, **kwargs)
 
 
-@given(polygon_vertices())
-def test_polygon_vertices_build_a_polygon_or_a_one_line_refusal(vertices):
+@given(st.one_of(polygon_vertices().map(lambda v: (ConvexPolygon, v)),
+                 polyhedron_vertices().map(lambda v: (ConvexPolyhedron, v))))
+def test_vertices_build_an_object_or_a_one_line_refusal(case):
+    make, vertices = case
     try:
-        polygon = quietly(ConvexPolygon, vertices)
+        obj = quietly(make, vertices)
     except ValueError as error:
         assert str(error) and "\n" not in str(error)
         return
-    assert polygon.area > 0 and np.all(np.isfinite(polygon.centroid)) and polygon.moment_arm > 0
-    assert polygon.symmetry.rotation_order >= 1 and polygon.symmetry.face_permutations[0] == tuple(
-        range(polygon.num_faces))
-
-
-@given(polyhedron_vertices())
-def test_polyhedron_vertices_build_a_solid_or_a_one_line_refusal(vertices):
-    try:
-        solid = quietly(ConvexPolyhedron, vertices)
-    except ValueError as error:
-        assert str(error) and "\n" not in str(error)
-        return
-    assert solid.volume > 0 and np.all(np.isfinite(solid.centroid)) and solid.moment_arm > 0
+    size = obj.area if obj.coordinate_dim == 1 else obj.volume
+    assert size > 0 and np.all(np.isfinite(obj.centroid)) and obj.moment_arm > 0
+    assert obj.symmetry.rotation_order >= 1 and obj.symmetry.face_permutations[0] == tuple(range(obj.num_faces))
 
 
 @given(object_contacts_task())

@@ -31,15 +31,19 @@ def list_items(text) -> list[str]:
     return items
 
 
+def _finite(value: float, text, what: str) -> float:
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite {what}")
+    return value
+
+
 def finite_float(text) -> float:
     """A finite number (argparse type)."""
     try:
         value = float(text)
     except (TypeError, ValueError):
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return value
+    return _finite(value, text, "number")
 
 
 #: The largest ``--gain`` (K_WC of Eq 37; the paper's is 0.1): a larger one throws the contacts
@@ -71,9 +75,7 @@ def angle(text) -> float:
             value = float(cleaned)
     except (ValueError, ZeroDivisionError):
         raise argparse.ArgumentTypeError(f"{text!r} is not an angle (a number or e.g. -pi/4)") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite angle")
-    return value
+    return _finite(value, text, "angle")
 
 
 def half_turn_angle(text) -> float:
@@ -376,9 +378,9 @@ def estimator_parameters(args):
 def add_run_arguments(parser, trials_default: int) -> None:
     """Options shared by ``experiment`` and ``sweep``: objects, contacts, trials, seed, estimator."""
     add_list_argument(parser, "--objects", default=None, metavar="NAME",
-                      help="catalog objects (default: the ten of Fig 8), or solids")
+                      help="catalog objects, or solids, separated by spaces or commas (default: the ten of Fig 8)")
     add_list_argument(parser, "--contacts", item=positive_int, default=[2, 3, 4], metavar="N",
-                      help="numbers of contacts (default: 2 3 4)")
+                      help="numbers of contacts, separated by spaces or commas (default: 2 3 4)")
     parser.add_argument("--trials", type=positive_int, default=trials_default,
                         help=f"trials per object and number of contacts (default {trials_default})")
     parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random initial configurations")
