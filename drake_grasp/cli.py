@@ -6,8 +6,9 @@ function ``handler(args) -> int``. Heavy imports (pydrake, matplotlib) happen
 inside the handlers so that ``drake-grasp --help`` stays fast.
 
 Bad input never produces a traceback: a :class:`ValueError` (or ``OSError``
-on an unwritable output) raised by a handler is printed as one line on stderr
-and the process exits with status 2, as does any argument-parsing error.
+on an unwritable output, or ``MemoryError`` for a run too large) raised by a
+handler is printed as one line on stderr and the process exits with status 2,
+as does any argument-parsing error.
 
 Values that start with a minus sign and a digit, a point, ``pi`` or ``inf``
 (``--theta0 -0.5,1``, ``--vertices -1,0 1,0 0,1``, ``--theta -pi/8 0``) are
@@ -85,6 +86,10 @@ def main(argv=None) -> int:
     except (ValueError, OSError) as error:
         message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         print(f"drake-grasp {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+    except MemoryError:
+        print(f"drake-grasp {args.command}: error: out of memory: the run asked for more than this machine "
+              "has (fewer --contacts, --trials or vertices)", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print(f"drake-grasp {args.command}: interrupted", file=sys.stderr)

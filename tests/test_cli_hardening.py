@@ -318,7 +318,16 @@ def test_a_run_whose_angles_outgrow_the_tolerance_is_refused():
     from drake_grasp.commands.estimate import check_precision
     from drake_grasp.estimator import EstimatorParameters
 
-    parameters = EstimatorParameters(gain=1e6, tolerance=1e-4)
-    check_precision(SimpleNamespace(psi_final=np.array([[1e8]])), parameters)
+    check_precision(SimpleNamespace(psi_final=np.array([[1e8]])), EstimatorParameters(tolerance=1e-300))
     with pytest.raises(ValueError, match="--gain 1e"):
-        check_precision(SimpleNamespace(psi_final=np.array([[1e13]])), parameters)
+        check_precision(SimpleNamespace(psi_final=np.array([[1e13]])), EstimatorParameters(gain=1e6))
+
+
+def test_a_run_larger_than_the_memory_is_one_line(capsys, monkeypatch):
+    import drake_grasp.estimation
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(drake_grasp.estimation, "random_contact_configuration", no_memory)
+    refused(["estimate", "--contacts", "1000000000"], capsys, "out of memory", "--contacts")

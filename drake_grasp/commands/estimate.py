@@ -156,15 +156,20 @@ def run(args) -> int:
     return 0
 
 
+#: rad: a run whose integrated angles are known to no better than this (their float spacing) is
+#: refused: its contacts are lost on the object (|theta| above about 4e9 rad).
+ANGLE_PRECISION = 1e-6
+
+
 def check_precision(result, parameters) -> None:
-    """``ValueError`` when the run's integrated angles grew so large that a step of the
-    tolerance is lost against them (a huge ``--gain`` with many ``--max-steps``)."""
+    """``ValueError`` when the run's integrated angles grew so large (a huge ``--gain``) that
+    their float spacing exceeds :data:`ANGLE_PRECISION`: where the contacts are is lost."""
     import numpy as np
 
     largest = float(np.max(np.abs(result.psi_final)))
-    if np.spacing(largest) > 0.01 * parameters.tolerance:
-        raise ValueError(f"--gain {parameters.gain:g}: the contact angles grew to {largest:.3g} rad, where steps "
-                         f"of --tolerance {parameters.tolerance:g} are lost; use a smaller --gain")
+    if np.spacing(largest) > ANGLE_PRECISION:
+        raise ValueError(f"--gain {parameters.gain:g}: the contact angles grew to {largest:.3g} rad, where they "
+                         f"are known to {np.spacing(largest):.1g} rad only; use a smaller --gain")
 
 
 def check_finite(record: dict) -> None:
