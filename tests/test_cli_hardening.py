@@ -331,3 +331,19 @@ def test_a_run_larger_than_the_memory_is_one_line(capsys, monkeypatch):
 
     monkeypatch.setattr(drake_grasp.estimation, "random_contact_configuration", no_memory)
     refused(["estimate", "--contacts", "1000000000"], capsys, "out of memory", "--contacts")
+
+
+def test_the_polygon_benchmark_prints_its_figure(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "analysis" / "bench_polygon.py"
+    spec = importlib.util.spec_from_file_location("bench_polygon", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--sizes", "40", "1000", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines()[1:] if line.split()[0] in ("regular", "irregular")]
+    assert [(row[0], row[1], row[-1]) for row in rows] == [
+        ("regular", "40", "40"), ("irregular", "40", "1"), ("regular", "1000", "1000"), ("irregular", "1000", "1")]
+    assert "1000-vertex polygon: first step after" in out
