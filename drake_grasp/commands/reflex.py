@@ -88,7 +88,11 @@ def run(args) -> int:
         print(f"  fingertip drift          {report['fingertip_drift_mm']:.3g} mm")
         print(f"  M_sys                    {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}")
         print(f"  palm-plane angle         {report['palm_plane_angle_before_deg']:.2f} deg -> "
-              f"{report['palm_plane_angle_after_deg']:.2f} deg")
+              f"{report['palm_plane_angle_after_deg']:.2f} deg (signed in the palm's x-z plane "
+              f"{report['palm_plane_pitch_before_deg']:+.2f} -> {report['palm_plane_pitch_after_deg']:+.2f} deg)")
+        print(f"  registration angle       {report['registration_angle_before_deg']:+.2f} deg -> "
+              f"{report['registration_angle_after_deg']:+.2f} deg (against the hand's model plane, tilted "
+              f"{report['model_plane_tilt_deg']:.1f} deg from the palm; M_sys {report['m_sys_model_plane']:.6g} there)")
         for path in report.get("figures", []):
             print(f"  wrote {path}")
         if args.html:

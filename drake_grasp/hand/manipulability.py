@@ -190,6 +190,31 @@ class MaxManipulabilityModel:
         zero = np.zeros_like(value)
         return np.where(inside, value, zero), np.where(inside, dy / h, zero), np.where(inside, dr / h, zero)
 
+    def maximum(self):
+        """The largest value of the smoothed field in the medial plane: the
+        best cell centre, refined on the B-spline (bounded to that cell's
+        neighbours, with the analytic gradient).
+
+        Returns:
+            (y, rho, m): where (m, m) and the value there.
+        """
+        from scipy.optimize import minimize
+
+        y_centres, rho_centres = self.cell_centers()
+        values = self.value_and_gradient(y_centres[:, None], rho_centres[None, :])[0]
+        i, j = np.unravel_index(np.argmax(values), values.shape)
+
+        def negative(point):
+            m, dm_dy, dm_drho = self.value_and_gradient(point[0], point[1])
+            return -float(m), -np.array([float(dm_dy), float(dm_drho)])
+
+        h = self.cell_size
+        start = np.array([y_centres[i], rho_centres[j]])
+        solution = minimize(negative, start, jac=True, method="L-BFGS-B",
+                            bounds=[(start[0] - h, start[0] + h), (start[1] - h, start[1] + h)])
+        best = solution.x if -solution.fun >= values[i, j] else start
+        return float(best[0]), float(best[1]), float(self.value_and_gradient(best[0], best[1])[0])
+
     def value_generic(self, y, rho):
         """Smoothed index at one point for any scalar with a float value
         (float or ``AutoDiffXd``): the cell is chosen on the value."""

@@ -53,6 +53,7 @@ start of the inclined-plane scenario and of the grasp in the loop.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -74,6 +75,9 @@ __all__ = [
     "ASCENTS",
     "load_models",
     "preshape",
+    "ModelPlane",
+    "model_plane",
+    "plane_pitch_in_palm",
 ]
 
 
@@ -378,3 +382,95 @@ def preshape(hand_arm, models, digits: Sequence[str] = FINGER_NAMES, step: float
         if total > best[0]:
             best = (total, d, np.array(points), np.array(values))
     return best[1], best[2], best[3]
+
+
+@dataclass
+class ModelPlane:
+    """The hand's model plane: the plane, in the palm frame H, on which the
+    engaged fingertips can all sit at their digits' max-manipulability
+    points, where M_sys = sum_i m_i (Section 3.2.2) is largest.
+
+    Attributes:
+        normal: (3,) unit normal in H, away from the palm (x_H . normal > 0);
+            it has no y_H component (the plane contains the lateral axis
+            y_H, along which the fingers are spread).
+        offset: m, normal . p_H on the plane.
+        tilt: rad, the angle of ``normal`` from x_H towards z_H (0 when the
+            model plane is parallel to the palm).
+        points: (n, 3) the digits' max-manipulability points in H, m.
+        m: (n,) the smoothed index there (its largest value, m_i max).
+        residual: m, the largest distance of a point from the plane.
+    """
+
+    normal: np.ndarray
+    offset: float
+    tilt: float
+    points: np.ndarray
+    m: np.ndarray
+    residual: float
+
+    @property
+    def m_sys(self) -> float:
+        """M_sys with every fingertip at its max-manipulability point: the
+        largest M_sys of these digits."""
+        return float(self.m.sum())
+
+
+def model_plane(parameters, models: Dict[str, MaxManipulabilityModel],
+                digits: Sequence[str] = FINGER_NAMES) -> ModelPlane:
+    """The plane of the hand's largest system manipulability (Fig 11, Section
+    3.2.2): each digit's max-manipulability point (the smoothed field's
+    maximum in its medial plane, theta0 = 0), in the palm frame, and the
+    plane through them that contains y_H (a total-least-squares line through
+    the points in the x_H-z_H plane, the plane of the digits' medial planes).
+
+    With the fingertips held on a plane, the reflex can reach
+    M_sys = :attr:`ModelPlane.m_sys` only when the plane is this plane in the
+    palm's frame: "registration" of an observed plane with the hand's model
+    plane is :func:`plane_pitch_in_palm` - ``tilt`` = 0.
+    :func:`preshape` instead puts the fingertips on a plane normal to x_H.
+
+    Args:
+        parameters: :class:`~drake_grasp.hand.parameters.HandArmParameters`.
+        models: digit name -> max-manipulability model.
+        digits: the engaged digits (at least two with different points in the
+            x_H-z_H plane, e.g. a finger and the thumb).
+
+    Raises:
+        ValueError: when the digits' points do not define a line in the
+            x_H-z_H plane.
+    """
+    points, values = [], []
+    for digit in digits:
+        y, rho, value = models[digit].maximum()
+        p_HF, R_HF = digit_base_pose(parameters, digit)
+        points.append(p_HF + R_HF @ np.array([0.0, y, rho]))
+        values.append(value)
+    points = np.array(points)
+    section = points[:, [0, 2]]
+    centred = section - section.mean(axis=0)
+    _, singular, vt = np.linalg.svd(centred)
+    if len(singular) == 0 or singular[0] < 1e-9:
+        raise ValueError(f"model_plane: the digits {tuple(digits)} have their max-manipulability points at one "
+                         "place in the x_H-z_H plane; engage the thumb and a finger")
+    along = vt[0]
+    normal = np.array([along[1], 0.0, -along[0]])
+    normal = normal if normal[0] > 0 else -normal
+    normal[1] = 0.0
+    offset = float(np.mean(points @ normal))
+    residual = float(np.max(np.abs(points @ normal - offset)))
+    return ModelPlane(normal, offset, math.atan2(normal[2], normal[0]), points, np.array(values), residual)
+
+
+def plane_pitch_in_palm(R_WH, normal_W) -> float:
+    """The direction into an observed plane in the palm frame, as the angle
+    (rad) from x_H towards z_H of its projection on the x_H-z_H plane: 0 when
+    the palm faces the plane, ``ModelPlane.tilt`` in registration with the
+    hand's model plane.
+
+    Args:
+        R_WH: (3, 3) orientation of the palm frame in the world.
+        normal_W: (3,) the plane's normal in the world, towards the hand.
+    """
+    into = np.asarray(R_WH, float).T @ -np.asarray(normal_W, float)
+    return math.atan2(float(into[2]), float(into[0]))

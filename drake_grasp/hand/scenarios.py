@@ -6,6 +6,17 @@ max-manipulability region); it meets a plane inclined at 45 deg, all four
 fingertips comply onto it, and the manipulability reflex re-postures the arm
 with the fingertips held where they touch. The paper observes that the
 observed plane is brought into registration with the model plane.
+
+Two measures of the hand-plane relation are reported. The palm-plane angle
+compares the palm's approach axis x_H with the plane's normal (0: the palm
+faces the plane, as it faced the expected plane the preshape was made on;
+``palm_plane_pitch`` is its signed form in the palm's x_H-z_H plane). The
+registration angle compares the plane with the hand's model plane
+(:func:`~drake_grasp.hand.reflex.model_plane`), the plane through the
+digits' max-manipulability points, where the reflex's objective M_sys is
+largest: for this hand that plane is tilted from the palm by
+``model_plane.tilt`` (29 deg, from where the fingers and the thumb are
+mounted on the palm), so registration with it is not a palm-plane angle of 0.
 """
 
 from __future__ import annotations
@@ -18,7 +29,7 @@ import numpy as np
 
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
 from .plant import add_hand_arm, add_visualization, make_hand_arm_plant
-from .reflex import ReflexCore, ReflexParameters, load_models, preshape
+from .reflex import ModelPlane, ReflexCore, ReflexParameters, load_models, model_plane, plane_pitch_in_palm, preshape
 from .systems import ManipulabilityReflex
 
 __all__ = [
@@ -59,6 +70,12 @@ class InclinedPlaneResult:
             the palm (the plane normal to x_H) and the contacted plane.
         steps: reflex steps taken; settled: whether the reflex settled.
         fingertips_in_hand: (k, n, 3) contacts in the palm frame (Fig 12).
+        model_plane: the hand's model plane (in the palm frame).
+        palm_plane_pitch_before, palm_plane_pitch_after: rad, the direction
+            into the plane in the palm frame, from x_H towards z_H
+            (:func:`~drake_grasp.hand.reflex.plane_pitch_in_palm`; its size
+            is the palm-plane angle when the plane's normal lies in the
+            palm's x_H-z_H plane).
     """
 
     angle: float
@@ -79,6 +96,20 @@ class InclinedPlaneResult:
     digits: tuple = FINGER_NAMES
     html: Optional[str] = None
     hand_arm: object = field(default=None, repr=False)
+    model_plane: Optional[ModelPlane] = None
+    palm_plane_pitch_before: float = math.nan
+    palm_plane_pitch_after: float = math.nan
+
+    @property
+    def registration_angle_before(self) -> float:
+        """rad, the plane's pitch in the palm frame less the model plane's
+        tilt: 0 in registration with the hand's model plane."""
+        return self.palm_plane_pitch_before - self.model_plane.tilt
+
+    @property
+    def registration_angle_after(self) -> float:
+        """rad, as :attr:`registration_angle_before`, at the last posture."""
+        return self.palm_plane_pitch_after - self.model_plane.tilt
 
     def to_dict(self) -> dict:
         return {
@@ -94,15 +125,25 @@ class InclinedPlaneResult:
             "m_i_after": self.manipulability[-1, 1:].tolist(),
             "palm_plane_angle_before_deg": math.degrees(self.palm_plane_angle_before),
             "palm_plane_angle_after_deg": math.degrees(self.palm_plane_angle_after),
+            "palm_plane_pitch_before_deg": math.degrees(self.palm_plane_pitch_before),
+            "palm_plane_pitch_after_deg": math.degrees(self.palm_plane_pitch_after),
+            "model_plane_tilt_deg": math.degrees(self.model_plane.tilt),
+            "m_sys_model_plane": self.model_plane.m_sys,
+            "registration_angle_before_deg": math.degrees(self.registration_angle_before),
+            "registration_angle_after_deg": math.degrees(self.registration_angle_after),
             "arm_before": self.postures[0, :4].tolist(),
             "arm_after": self.postures[-1, :4].tolist(),
             "simulated_time": float(self.times[-1]),
         }
 
 
-def _palm_plane_angle(hand_arm, context, normal) -> float:
+def _palm_rotation(hand_arm, context) -> np.ndarray:
     X_WH = hand_arm.plant.CalcRelativeTransform(context, hand_arm.plant.world_frame(), hand_arm.palm_frame())
-    approach = X_WH.rotation().matrix()[:, 0]
+    return X_WH.rotation().matrix()
+
+
+def _palm_plane_angle(hand_arm, context, normal) -> float:
+    approach = _palm_rotation(hand_arm, context)[:, 0]
     return float(math.acos(min(1.0, abs(float(approach @ normal)))))
 
 
@@ -220,12 +261,15 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
         in_hand[k] = X_HW.multiply(targets.T).T
     probe.plant.SetPositions(context, postures[0])
     angle_before = _palm_plane_angle(probe, context, normal)
+    pitch_before = plane_pitch_in_palm(_palm_rotation(probe, context), normal)
     probe.plant.SetPositions(context, postures[-1])
     angle_after = _palm_plane_angle(probe, context, normal)
+    pitch_after = plane_pitch_in_palm(_palm_rotation(probe, context), normal)
     return InclinedPlaneResult(
         angle=angle, plane_point=plane_point, plane_normal=normal, targets=targets, times=times,
         postures=postures, manipulability=manipulability, fingertip_drift=drift,
         m_sys_before=float(manipulability[0, 0]), m_sys_after=float(manipulability[-1, 0]),
         palm_plane_angle_before=angle_before, palm_plane_angle_after=angle_after,
         steps=int(status[0]), settled=bool(status[1] > 0.5), fingertips_in_hand=in_hand, digits=digits,
-        html=html, hand_arm=probe)
+        html=html, hand_arm=probe, model_plane=model_plane(parameters, models, digits),
+        palm_plane_pitch_before=pitch_before, palm_plane_pitch_after=pitch_after)
