@@ -204,15 +204,17 @@ class MaxManipulabilityModel:
         values = self.value_and_gradient(y_centres[:, None], rho_centres[None, :])[0]
         i, j = np.unravel_index(np.argmax(values), values.shape)
 
-        def negative(point):
-            m, dm_dy, dm_drho = self.value_and_gradient(point[0], point[1])
-            return -float(m), -np.array([float(dm_dy), float(dm_drho)])
-
         h = self.cell_size
+        scale = h / values[i, j]  # the value in units of its maximum on the grid, lengths in cells
+
+        def negative(cells):
+            m, dm_dy, dm_drho = self.value_and_gradient(start[0] + h * cells[0], start[1] + h * cells[1])
+            return -float(m) / values[i, j], -scale * np.array([float(dm_dy), float(dm_drho)])
+
         start = np.array([y_centres[i], rho_centres[j]])
-        solution = minimize(negative, start, jac=True, method="L-BFGS-B",
-                            bounds=[(start[0] - h, start[0] + h), (start[1] - h, start[1] + h)])
-        best = solution.x if -solution.fun >= values[i, j] else start
+        solution = minimize(negative, np.zeros(2), jac=True, method="L-BFGS-B", bounds=[(-1.0, 1.0)] * 2,
+                            options={"ftol": 1e-15, "gtol": 1e-12})
+        best = start + h * solution.x if -solution.fun >= 1.0 else start
         return float(best[0]), float(best[1]), float(self.value_and_gradient(best[0], best[1])[0])
 
     def value_generic(self, y, rho):

@@ -77,6 +77,7 @@ __all__ = [
     "preshape",
     "ModelPlane",
     "model_plane",
+    "level_thumb_mount_angle",
     "plane_pitch_in_palm",
 ]
 
@@ -460,6 +461,32 @@ def model_plane(parameters, models: Dict[str, MaxManipulabilityModel],
     offset = float(np.mean(points @ normal))
     residual = float(np.max(np.abs(points @ normal - offset)))
     return ModelPlane(normal, offset, math.atan2(normal[2], normal[0]), points, np.array(values), residual)
+
+
+def level_thumb_mount_angle(parameters, models: Dict[str, MaxManipulabilityModel],
+                            digits: Sequence[str] = FINGER_NAMES, bracket=(-math.pi / 3, -math.pi / 36)) -> float:
+    """The thumb's mount angle (``HandParameters.thumb_mount_angle``, rad) at
+    which the hand's model plane is parallel to the palm (tilt 0): the
+    thumb's max-manipulability point on the plane normal to x_H through the
+    fingers'. A hand so built is registered with its model plane when its
+    palm faces the plane (the reading of Fig 13 with a palm-plane angle of 0).
+
+    Args:
+        parameters: the hand/arm parameters the other numbers come from.
+        models: digit name -> max-manipulability model (they depend on the
+            digits' kinematics, not on their mounts).
+        digits: the engaged digits (the thumb among them).
+        bracket: (low, high) rad, mount angles of opposite tilts.
+    """
+    from dataclasses import replace
+
+    from scipy.optimize import brentq
+
+    def tilt(angle):
+        hand = replace(parameters.hand, thumb_mount_angle=float(angle))
+        return model_plane(replace(parameters, hand=hand), models, digits).tilt
+
+    return float(brentq(tilt, *bracket, xtol=1e-12))
 
 
 def plane_pitch_in_palm(R_WH, normal_W) -> float:
