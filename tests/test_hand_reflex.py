@@ -196,8 +196,10 @@ def test_inclined_plane_scenario(inclined_plane, hand_arm, models):
     assert result.fingertip_drift < 1e-3
     assert result.settled and result.steps < 500
     assert result.m_sys_after > result.m_sys_before
-    # The observed plane is brought towards registration with the model
-    # plane: the palm-plane angle falls to less than half.
+    # The palm-plane angle falls to less than half: the reflex ends with
+    # the arm stretched, its palm pitched near the plane's 45 deg (the
+    # registration with the hand's model plane is tested in
+    # test_hand_registration.py).
     assert result.palm_plane_angle_after < 0.5 * result.palm_plane_angle_before
     # The waist is held in this scenario.
     assert result.postures[-1][0] == pytest.approx(result.postures[0][0])
