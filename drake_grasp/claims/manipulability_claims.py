@@ -4,10 +4,17 @@ The fields m_i are the hand package's max-manipulability models of the
 Utah/MIT finger and thumb (Appendix C kinematics, Eq 38–39 index, Fig 11
 table smoothed into a C2 B-spline) as the manipulability reflex uses them;
 the index itself (``manipulability_index`` of the Appendix C Jacobian) is
-used for the symbolic checks.
+used for the symbolic checks. The reflex's registration of the observed plane
+with the model plane (Fig 13) is checked on the inclined-plane scenario of the
+hand package (a coarse scan here; the full one is
+``analysis/reflex_registration.py``).
 """
 
 from __future__ import annotations
+
+import dataclasses
+import functools
+import math
 
 import numpy as np
 
@@ -163,3 +170,96 @@ def check_convex_fields(printed) -> Finding:
         f"'concave' (what gradient ascent needs) the note 'only a portion, less for the thumb' "
         f"{'holds' if note_concave else 'does not hold'}",
         counterexample={"digit": "finger", **finger["worst"]}, details=details)
+
+
+#: Plane inclinations (deg) of the registration check (a coarse scan: every run is a simulation).
+REGISTRATION_ANGLES_DEG = (0.0, 20.0, 45.0)
+#: What "approximately equivalent" (Fig 13) is read as: within this angle of the model plane, rad.
+REGISTRATION_TOLERANCE = math.radians(5.0)
+REGISTRATION_WHY_NUMERICAL = ("the reflex is a simulated gradient ascent (Drake Simulator) on tabulated, smoothed "
+                              "max-manipulability fields; its end posture is computed, not derived")
+
+
+def _numerical_evidence(why: str) -> dict:
+    """The evidence class of a numerical finding, for findings that record one."""
+    names = {f.name for f in dataclasses.fields(Finding)}
+    return {"evidence_class": "numerical", "why_numerical": why} if "evidence_class" in names else {}
+
+
+@functools.lru_cache(maxsize=None)
+def registration_scan(angles_deg=REGISTRATION_ANGLES_DEG):
+    """The inclined-plane scenario (Fig 12-13, waist held, curvature-normalized gain) at ``angles_deg``:
+    (the model plane's tilt (rad), its M_sys, rows of the final relation per angle)."""
+    from ..hand.scenarios import run_inclined_plane
+
+    rows = []
+    tilt = m_model = None
+    for angle in angles_deg:
+        result = run_inclined_plane(math.radians(angle))
+        arm = result.postures[-1][result.hand_arm.arm_position_indices]
+        tilt, m_model = result.model_plane.tilt, result.model_plane.m_sys
+        rows.append({"angle_deg": float(angle), "steps": int(result.steps), "settled": bool(result.settled),
+                     "m_sys_before": result.m_sys_before, "m_sys_after": result.m_sys_after,
+                     "palm_plane_pitch": result.palm_plane_pitch_after,
+                     "registration": result.registration_angle_after, "elbow": float(arm[2]),
+                     "palm_pitch_world": result.angle + result.palm_plane_pitch_after})
+    return tilt, m_model, tuple(rows)
+
+
+def printed_registration(angle):
+    """§3.2.2, Fig 13: "the new posture has transformed the observed plane into the model plane ... the hand
+    plane relationship is now approximately equivalent to that expected" -- the observed plane ends within
+    :data:`REGISTRATION_TOLERANCE` of the model plane (``angle``, rad, between them)."""
+    return abs(angle) <= REGISTRATION_TOLERANCE
+
+
+@claim(id="fig13-registration", section="§3.2.2", equations=("41", "42", "Fig 13"),
+       statement="the reflex brings the observed plane into registration with the model plane (Fig 13: the new "
+                 "posture has transformed the observed plane into the model plane; the hand-plane relationship is "
+                 "approximately equivalent to that expected during planning)",
+       method="numerical: the inclined-plane scenario (Fig 12-13; Drake Simulator, curvature-normalized reflex, "
+              "waist held) at 0, 20 and 45 deg, the final plane read against the plane the preshape expected (palm "
+              "normal to it) and against the hand's model plane (through the digits' max-manipulability points, "
+              "where M_sys is largest); the full scan is analysis/reflex_registration.py",
+       printed=printed_registration)
+def check_registration(printed) -> Finding:
+    tilt, m_model, rows = registration_scan()
+    expected = [bool(printed(r["palm_plane_pitch"])) for r in rows]
+    model = [bool(printed(r["registration"])) for r in rows]
+    angles = ", ".join(f"{r['angle_deg']:g}" for r in rows)
+    to_model = ", ".join(f"{math.degrees(r['registration']):+.1f}" for r in rows)
+    to_expected = ", ".join(f"{math.degrees(r['palm_plane_pitch']):+.1f}" for r in rows)
+    world = [math.degrees(r["palm_pitch_world"]) for r in rows]
+    elbow = max(abs(r["elbow"]) for r in rows)
+    details = {
+        "model_plane_tilt_deg": rounded(math.degrees(tilt), 2), "m_sys_model_plane": rounded(m_model, 8),
+        "runs": [{"plane_deg": r["angle_deg"], "steps": r["steps"], "settled": r["settled"],
+                  "m_sys_before": rounded(r["m_sys_before"], 8), "m_sys_after": rounded(r["m_sys_after"], 8),
+                  "to_expected_plane_deg": rounded(math.degrees(r["palm_plane_pitch"]), 2),
+                  "to_model_plane_deg": rounded(math.degrees(r["registration"]), 2),
+                  "palm_pitch_world_deg": rounded(math.degrees(r["palm_pitch_world"]), 2),
+                  "elbow_rad": rounded(r["elbow"], 6)} for r in rows],
+        "registered_with_expected_plane": expected, "registered_with_model_plane": model,
+    }
+    numbers = (f"inclined plane at {angles} deg: the final plane lies {to_model} deg from the hand's model plane "
+               f"(tilted {math.degrees(tilt):.1f} deg from the palm) and {to_expected} deg from the plane the "
+               f"preshape expected (palm normal to it)")
+    if all(model) or all(expected):
+        reading = "model plane" if all(model) else "expected plane"
+        return Finding(HOLDS, f"{numbers}: registered with the {reading} at every angle", details=details,
+                       **_numerical_evidence(REGISTRATION_WHY_NUMERICAL))
+    worst = max(rows, key=lambda r: abs(r["registration"]))
+    if elbow < 1e-6:
+        why = (f"the end posture is the arm's reach, not registration: the elbow ends straight (|elbow| < 1e-6 rad) "
+               f"and the palm's pitch in the world at {min(world):.1f} to {max(world):.1f} deg whatever the plane")
+    else:
+        why = f"the elbow ends at up to {elbow:.3f} rad"
+    return Finding(
+        FAILS,
+        f"{numbers}; {why}; M_sys ends at {min(r['m_sys_after'] for r in rows):.4e} to "
+        f"{max(r['m_sys_after'] for r in rows):.4e}, the model plane's is {m_model:.4e}",
+        counterexample={"plane_deg": worst["angle_deg"],
+                        "to_model_plane_deg": rounded(math.degrees(worst["registration"]), 2),
+                        "to_expected_plane_deg": rounded(math.degrees(worst["palm_plane_pitch"]), 2),
+                        "elbow_rad": rounded(worst["elbow"], 6)},
+        details=details, **_numerical_evidence(REGISTRATION_WHY_NUMERICAL))
