@@ -56,11 +56,11 @@ def _deg(value: float) -> float:
     return math.degrees(float(value))
 
 
-def scenario_row(result, label: str, ascent: str) -> dict:
-    """One run of :func:`~drake_grasp.hand.scenarios.run_inclined_plane`."""
+def scenario_row(result, label: str, ascent: str, angle_deg: float) -> dict:
+    """One run of :func:`~drake_grasp.hand.scenarios.run_inclined_plane` (at ``angle_deg``)."""
     arm = result.postures[-1][result.hand_arm.arm_position_indices]
     return {
-        "label": label, "ascent": ascent, "angle_deg": _deg(result.angle), "steps": int(result.steps),
+        "label": label, "ascent": ascent, "angle_deg": float(angle_deg), "steps": int(result.steps),
         "settled": bool(result.settled), "m_sys_before": result.m_sys_before, "m_sys_after": result.m_sys_after,
         "palm_plane_angle_after_deg": _deg(result.palm_plane_angle_after),
         "palm_plane_pitch_after_deg": _deg(result.palm_plane_pitch_after),
@@ -101,7 +101,7 @@ def run_scenario(angles, ascents, parameters=None, arm_posture=None, label="this
                 except ValueError as error:  # out of the fingers' reach
                     print(f"{label:26s} {ascent:8s} {angle:5.1f}  {error}", flush=True)
                     continue
-                row = scenario_row(result, label + (", waist free" if waist else ""), ascent)
+                row = scenario_row(result, label + (", waist free" if waist else ""), ascent, angle)
                 rows.append(row)
                 print(scenario_line(row), flush=True)
     return rows
