@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -36,3 +38,18 @@ def test_hand_grasp_report_writes_a_row_per_run_and_resumes(tmp_path):
     again = _script("hand_grasp_report.py", *arguments, "--resume")
     assert json.loads(out_file.read_text()) == rows
     assert again.count("square") == 1
+
+
+def test_reflex_registration_prints_the_final_angles_and_the_gradient(tmp_path):
+    out_file = tmp_path / "registration.json"
+    out = _script("reflex_registration.py", "--sections", "scenario", "gradient", "--angles", "0", "--ascents",
+                  "newton", "--json", str(out_file))
+    tables = json.loads(out_file.read_text())
+    rows = tables["scenario"]
+    assert [(row["angle_deg"], row["label"]) for row in rows] == [(0.0, "this hand/arm"),
+                                                                    (0.0, "this hand/arm, waist free")]
+    for row in rows:
+        assert row["settled"] and row["m_sys_after"] > row["m_sys_before"]
+        assert row["registration_angle_after_deg"] == pytest.approx(
+            row["palm_plane_pitch_after_deg"] - row["model_plane_tilt_deg"])
+    assert len(tables["gradient"]["digits"]) == 4 and "turns the palm by" in out

@@ -16,7 +16,8 @@ Modules, from the bottom up:
   the Meshcat visualizer.
 - :mod:`~drake_grasp.hand.reflex` -- the manipulability reflex's
   computations (Eq 40-42): M_sys and its arm gradient, the fingertip
-  inverse kinematics, the reflex step and the preshape.
+  inverse kinematics, the reflex step, the preshape and the hand's model
+  plane (where M_sys is largest: the registration target of Fig 13).
 - :mod:`~drake_grasp.hand.contact_geometry` -- the contact geometry of the
   grasp in the loop: initial contacts, projection on the object, fingertip
   targets round the vertices, the squeeze, the friction numbers.

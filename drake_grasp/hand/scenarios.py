@@ -15,7 +15,7 @@ registration angle compares the plane with the hand's model plane
 (:func:`~drake_grasp.hand.reflex.model_plane`), the plane through the
 digits' max-manipulability points, where the reflex's objective M_sys is
 largest: for this hand that plane is tilted from the palm by
-``model_plane.tilt`` (29 deg, from where the fingers and the thumb are
+``model_plane.tilt`` (about 30 deg, from where the fingers and the thumb are
 mounted on the palm), so registration with it is not a palm-plane angle of 0.
 """
 
