@@ -27,8 +27,9 @@ with the model plane (Section 3.2.2, Fig 12-13)? Prints tables:
     python analysis/reflex_registration.py [--sections scenario profile gradient factors grasps]
         [--angles 0 5 ... 60] [--ascents newton gradient] [--json FILE]
 
-The whole default run takes about 10 minutes on one core (the scalar gain
-alone, ``--ascents gradient``, needs up to 3000 steps per run).
+The whole default run takes about half an hour on one core, most of it the
+scalar gain's runs (up to 3000 steps each; ``--ascents newton`` leaves them
+out). docs/reflex.md shows the tables and what they mean.
 """
 
 from __future__ import annotations
