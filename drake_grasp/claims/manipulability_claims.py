@@ -12,14 +12,13 @@ hand package (a coarse scan here; the full one is
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 
 import numpy as np
 
 from .compare import quiet
-from .findings import FAILS, HOLDS, Finding, seeded_rng
+from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .registry import claim
 from .symbolic import Symbols, hessian, prove_identity, rounded
 
@@ -62,8 +61,8 @@ def check_msys(printed) -> Finding:
         sum_proof = prove_identity([total], [sum(expression_array(m))], Symbols().ring)
     if proof.holds and sum_proof.holds:
         return Finding(HOLDS, "d(sum_i m_i)/dm_i = 1 (symbolic, 4 digits); the reflex's system_manipulability sums the "
-                       "digits' m_i and adds their gradients with weight 1")
-    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)})
+                       "digits' m_i and adds their gradients with weight 1", evidence_class=PROOF)
+    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)}, evidence_class=PROOF)
 
 
 def printed_sum_convex(hessians):
@@ -92,6 +91,9 @@ def check_sum_convex(printed) -> Finding:
         h_parts = hessian(fields[0], variables) + hessian(fields[1], variables)
         linear = prove_identity(h_sum, h_parts, symbols.ring)
     rng = seeded_rng("sec32-sum-convex")
+    from .admissibility_claims import quadratic_forms_add
+
+    cone = quadratic_forms_add(rng)
     failure = None
     for _ in range(2000):
         size = int(rng.integers(1, 6))
@@ -101,12 +103,14 @@ def check_sum_convex(printed) -> Finding:
             parts.append(B @ B.T + (rng.uniform(0, 0.1) if rng.uniform() < 0.5 else 0.0) * np.eye(size))
         if not printed(parts) and failure is None:
             failure = {"sizes": size, "parts": len(parts)}
-    details = {"hessian_linear": bool(linear.holds)}
-    if linear.holds and failure is None:
+    details = {"hessian_linear": bool(linear.holds), "quadratic_forms_add": bool(cone.identical)}
+    if linear.holds and cone.identical and cone.method != "sampled" and failure is None:
         return Finding(HOLDS, "the Hessian of a sum of Appendix C fields (finger and thumb fingertip heights) is the sum "
-                       "of their Hessians (proved symbolically); sums of PSD (PD) matrices are PSD (PD) at 2000 sampled "
-                       "sums", details=details)
-    return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details)
+                       "of their Hessians, and y^T (H1 + H2) y = y^T H1 y + y^T H2 y for generic symmetric H1, H2 "
+                       "(both proved symbolically): a sum of PSD (PD) Hessians is PSD (PD); the printed rule holds on "
+                       "2000 sampled sums", details=details, evidence_class=PROOF)
+    return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details,
+                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
 
 
 def field_convexity(model, printed, margin_cells: int = 3):
@@ -137,6 +141,12 @@ def field_convexity(model, printed, margin_cells: int = 3):
                       "hessian_eigenvalues": rounded(eigenvalues[worst], 4)}}
 
 
+#: Why the manipulability fields rest on numbers.
+FIELDS_WHY_NUMERICAL = ("the fields are the hand's max-manipulability models: a table of Fig 11 over the workspace, "
+                        "smoothed into a B-spline; their Hessians at the cells (central differences of the spline's "
+                        "gradient) are numbers of that numerical model, not of a closed form")
+
+
 def printed_convex_fields(hessian_2x2):
     """§3.2.2: "the system manipulability is a convex composition of independent, convex fields" (the
     paper's note: only a portion of the field is convex for the Utah/MIT finger, even less for the
@@ -160,8 +170,10 @@ def check_convex_fields(printed) -> Finding:
     note_concave = 0.0 < finger["concave_fraction"] < 1.0 and thumb["concave_fraction"] < finger["concave_fraction"]
     details["paper_note_holds_read_as_convex"] = bool(note_convex)
     details["paper_note_holds_read_as_concave"] = bool(note_concave)
+    numerical = {"evidence_class": NUMERICAL, "why_numerical": FIELDS_WHY_NUMERICAL}
     if finger["convex_fraction"] == 1.0 and thumb["convex_fraction"] == 1.0:
-        return Finding(HOLDS, "both manipulability fields are convex at every interior cell", details=details)
+        return Finding(HOLDS, "both manipulability fields are convex at every interior cell", details=details,
+                       **numerical)
     return Finding(
         FAILS,
         f"Hessians of the hand's smoothed max-manipulability fields (Fig 11) at the interior reachable cells: convex "
@@ -169,7 +181,7 @@ def check_convex_fields(printed) -> Finding:
         f"concave at {100 * finger['concave_fraction']:.1f} % / {100 * thumb['concave_fraction']:.1f} %; read as "
         f"'concave' (what gradient ascent needs) the note 'only a portion, less for the thumb' "
         f"{'holds' if note_concave else 'does not hold'}",
-        counterexample={"digit": "finger", **finger["worst"]}, details=details)
+        counterexample={"digit": "finger", **finger["worst"]}, details=details, **numerical)
 
 
 #: Plane inclinations (deg) of the registration check (a coarse scan: every run is a simulation).
@@ -178,12 +190,6 @@ REGISTRATION_ANGLES_DEG = (0.0, 20.0, 45.0)
 REGISTRATION_TOLERANCE = math.radians(5.0)
 REGISTRATION_WHY_NUMERICAL = ("the reflex is a simulated gradient ascent (Drake Simulator) on tabulated, smoothed "
                               "max-manipulability fields; its end posture is computed, not derived")
-
-
-def _numerical_evidence(why: str) -> dict:
-    """The evidence class of a numerical finding, for findings that record one."""
-    names = {f.name for f in dataclasses.fields(Finding)}
-    return {"evidence_class": "numerical", "why_numerical": why} if "evidence_class" in names else {}
 
 
 @functools.lru_cache(maxsize=None)
@@ -247,7 +253,7 @@ def check_registration(printed) -> Finding:
     if all(model) or all(expected):
         reading = "model plane" if all(model) else "expected plane"
         return Finding(HOLDS, f"{numbers}: registered with the {reading} at every angle", details=details,
-                       **_numerical_evidence(REGISTRATION_WHY_NUMERICAL))
+                       evidence_class=NUMERICAL, why_numerical=REGISTRATION_WHY_NUMERICAL)
     worst = max(rows, key=lambda r: abs(r["registration"]))
     if elbow < 1e-6:
         why = (f"the end posture is the arm's reach, not registration: the elbow ends straight (|elbow| < 1e-6 rad) "
@@ -262,4 +268,4 @@ def check_registration(printed) -> Finding:
                         "to_model_plane_deg": rounded(math.degrees(worst["registration"]), 2),
                         "to_expected_plane_deg": rounded(math.degrees(worst["palm_plane_pitch"]), 2),
                         "elbow_rad": rounded(worst["elbow"], 6)},
-        details=details, **_numerical_evidence(REGISTRATION_WHY_NUMERICAL))
+        details=details, evidence_class=NUMERICAL, why_numerical=REGISTRATION_WHY_NUMERICAL)
