@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Claims that are statements about specific numerical models (they may stay numerical).
 NUMERICAL_MODELS = {"fig2-square-attractors", "eq16-first-harmonic", "eq28-regulator", "eq31-regulator",
-                    "sec32-convex-fields"}
+                    "sec32-convex-fields", "fig13-registration"}
 
 
 def test_every_finding_names_its_evidence_class_and_numerical_ones_say_why():
