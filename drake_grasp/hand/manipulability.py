@@ -190,6 +190,33 @@ class MaxManipulabilityModel:
         zero = np.zeros_like(value)
         return np.where(inside, value, zero), np.where(inside, dy / h, zero), np.where(inside, dr / h, zero)
 
+    def maximum(self):
+        """The largest value of the smoothed field in the medial plane: the
+        best cell centre, refined on the B-spline (bounded to that cell's
+        neighbours, with the analytic gradient).
+
+        Returns:
+            (y, rho, m): where (m, m) and the value there.
+        """
+        from scipy.optimize import minimize
+
+        y_centres, rho_centres = self.cell_centers()
+        values = self.value_and_gradient(y_centres[:, None], rho_centres[None, :])[0]
+        i, j = np.unravel_index(np.argmax(values), values.shape)
+
+        h = self.cell_size
+        scale = h / values[i, j]  # the value in units of its maximum on the grid, lengths in cells
+
+        def negative(cells):
+            m, dm_dy, dm_drho = self.value_and_gradient(start[0] + h * cells[0], start[1] + h * cells[1])
+            return -float(m) / values[i, j], -scale * np.array([float(dm_dy), float(dm_drho)])
+
+        start = np.array([y_centres[i], rho_centres[j]])
+        solution = minimize(negative, np.zeros(2), jac=True, method="L-BFGS-B", bounds=[(-1.0, 1.0)] * 2,
+                            options={"ftol": 1e-15, "gtol": 1e-12})
+        best = start + h * solution.x if -solution.fun >= 1.0 else start
+        return float(best[0]), float(best[1]), float(self.value_and_gradient(best[0], best[1])[0])
+
     def value_generic(self, y, rho):
         """Smoothed index at one point for any scalar with a float value
         (float or ``AutoDiffXd``): the cell is chosen on the value."""
