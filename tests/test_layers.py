@@ -23,8 +23,8 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 #: below it, never above. Modules are named relative to the package (``objects``,
 #: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
 LAYERS = (
-    ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "catalog", "wrench", "sufficiency",
-              "regulators", "behaviours", "composition", "evaluation", "estimation")),
+    ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes", "catalog", "wrench",
+              "sufficiency", "regulators", "behaviours", "composition", "evaluation", "estimation")),
     ("systems", ("systems",)),
     ("diagrams", ("diagrams",)),
     ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
@@ -221,7 +221,7 @@ def test_the_checks_name_the_file_the_line_and_the_name():
 # types apart (docs/design.md, "The object interface").
 
 #: The modules that define the objects: the only ones that may test an object's type.
-OBJECT_MODULES = ("objects", "solids", "convex_object", "polytope")
+OBJECT_MODULES = ("objects", "solids", "meshes", "convex_object", "polytope")
 
 
 def _object_classes_and_attributes():

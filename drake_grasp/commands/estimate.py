@@ -125,6 +125,8 @@ def run(args) -> int:
     record["tolerance"] = parameters.tolerance
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
+    if args.mesh is not None:
+        record["mesh"] = obj.source_record()
     check_finite(record)
     check_precision(result, parameters)
     result_path = None
