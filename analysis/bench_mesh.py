@@ -100,12 +100,16 @@ def surface_query_seconds(solid, repeats: int = 20) -> float:
     return statistics.median(times)
 
 
-def main(argv=None):
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 3000, 10000], help="vertex counts")
     parser.add_argument("--repeats", type=int, default=3, help="runs per measurement (median)")
     parser.add_argument("--keep", type=Path, default=None, metavar="DIR", help="write the OBJ files into DIR")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
     started = time.perf_counter()
     import trimesh  # noqa: F401 - its import is paid once per process
 

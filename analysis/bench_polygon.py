@@ -67,12 +67,16 @@ def measure(kind: str, size: int, contacts: int, repeat: int) -> dict:
             "rotations": polygon.symmetry.rotation_order, "steps": int(result.steps)}
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 500, 1000, 2000])
     parser.add_argument("--contacts", type=int, default=3)
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs (default 3)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     simulate_estimator(ConvexPolygon(parse_vertices(polygon_text("regular", 8))), [0.1, 2.0, 4.0],
                        EstimatorParameters(max_steps=1))  # load pydrake and warm up once
     print(f"{'polygon':>9s} {'N':>6s} {'build (s)':>10s} {'symmetry (s)':>13s} {'to first step (s)':>18s} "

@@ -230,7 +230,8 @@ def summarize_sensitivity(rows: dict) -> dict:
 
 
 REFLEX_KEYS = ("plane_angle_deg", "ascent", "steps", "settled", "m_sys_before", "m_sys_after",
-               "palm_plane_angle_before_deg", "palm_plane_angle_after_deg", "fingertip_drift_mm")
+               "palm_plane_angle_before_deg", "palm_plane_angle_after_deg", "registration_angle_before_deg",
+               "registration_angle_after_deg", "fingertip_drift_mm")
 
 
 def reflex_row(name: str, report: dict) -> dict:
@@ -412,11 +413,12 @@ def render_reflex(data: dict) -> str:
                      f"{row['steps']}, {'settled' if row['settled'] else 'not settled'}",
                      f"{_power(row['m_sys_before'])} → {_power(row['m_sys_after'])}",
                      f"{row['palm_plane_angle_before_deg']:.1f}° → {row['palm_plane_angle_after_deg']:.1f}°",
+                     f"{row['registration_angle_before_deg']:+.1f}° → {row['registration_angle_after_deg']:+.1f}°",
                      f"{row['fingertip_drift_mm']:.0e} mm"])
     angle = data["rows"][0]["plane_angle_deg"]
     return (f"The plane inclined at {angle:g}°; `.venv/bin/drake-grasp reflex --json` with the options of each row.\n\n"
-            + markdown_table(["ascent", "arm joints", "steps", "M_sys", "palm–plane angle", "fingertip drift"],
-                             rows))
+            + markdown_table(["ascent", "arm joints", "steps", "M_sys", "palm–plane angle",
+                              "registration (model plane)", "fingertip drift"], rows))
 
 
 def _hand_hold(hold: dict) -> str:

@@ -315,7 +315,7 @@ def grasp_rows(objects=None, fingers=(2, 3, 4)):
     return rows
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS))
     parser.add_argument("--angles", nargs="+", type=float, default=list(np.arange(0.0, 60.01, 5.0)))
@@ -323,6 +323,11 @@ def main(argv=None) -> int:
     parser.add_argument("--factor-angles", nargs="+", type=float, default=[0.0, 10.0, 20.0, 30.0, 45.0, 60.0])
     parser.add_argument("--objects", nargs="+", default=None, help="catalog objects of the grasps (default: all)")
     parser.add_argument("--json", type=Path, default=None, help="write every table as JSON")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     for name, values in (("--angles", args.angles), ("--factor-angles", args.factor_angles)):
         if not all(math.isfinite(a) and 0.0 <= a < 80.0 for a in values):

@@ -100,10 +100,14 @@ def documented_commands() -> list:
         for block in fenced(page, SHELL):
             found += [(page, tokens) for tokens in shell_commands(block)]
         text = re.sub(r"(`{2,}).+?\1", "", prose(page))  # spans fenced by several backticks
-        for span in re.findall(r"`([^`]+)`", text):
-            words = span.split()  # a span may run over a line break
-            # A command, not the name of a program (`drake-grasp`, `.venv/bin/python`) or a folder.
-            if len(words) > 1 and (words[0] in ("drake-grasp", "python", "python3") or words[0].startswith(".venv/bin/")):
+        spans = re.findall(r"`([^`]+)`", text)  # a span may run over a line break
+        indented = re.findall(r"^ {4,}(\S.*)$", text, re.M)  # indented code blocks
+        for span in spans + indented:
+            words = span.split()
+            # A command: not the name of a program (`drake-grasp`, `.venv/bin/python`), a folder or
+            # a message the program prints (`drake-grasp estimate: error:`).
+            if len(words) > 1 and not words[1].endswith(":") and (
+                    words[0] in ("drake-grasp", "python", "python3") or words[0].startswith(".venv/bin/")):
                 found += [(page, tokens) for tokens in shell_commands(span)]
     return found
 
