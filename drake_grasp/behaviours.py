@@ -74,7 +74,7 @@ from .regulators import (  # noqa: F401 - re-exported for the callers of this mo
     quadratic_regulator_value,
     sinusoid_regulator,
 )
-from .scalar import dot_last, float_values, hypot, stack_last, sum_contacts
+from .scalar import dot_last, float_values, hypot, signed_floor, stack_last, sum_contacts
 from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
 from .wrench import facet_frame, facet_surface_coordinates, facet_wrench
 
@@ -143,6 +143,11 @@ def force_closure(psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR) ->
     """
     error, coordinates = _force_closure_parts(psi, task_wrench)
     parts = [sinusoid_regulator(a, b, c, s, x, floor, amplitude) for a, b, c, s, x, amplitude in coordinates]
+    return _per_coordinate_output(error, parts)
+
+
+def _per_coordinate_output(error, parts) -> RegulatorOutput:
+    """A :class:`RegulatorOutput` of ``(gradient, target, delta, excess)`` per coordinate, each (..., n)."""
     if len(parts) == 1:
         gradient, target, delta, excess = (p[..., None] for p in parts[0])
     else:
@@ -325,6 +330,76 @@ def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMIN
 
 
 # ----------------------------------------------------------------------------
+# The regulators normalized by their curvature (the "normalized" variant).
+
+
+def balanced_curvature(num_contacts: int) -> float:
+    """``2 / n^2``: the amplitude ``R`` of Eq 20 / 23 when the other contacts balance.
+
+    Along one coordinate the force-closure metric is the sinusoid
+    ``eps* + R (1 - cos(x - x*))`` (:func:`~drake_grasp.regulators.sinusoid_regulator`),
+    whose curvature at its minimum is ``R = (2/n) |rho^(k)|`` (times ``cos phi_k``
+    along ``theta_k``), ``rho^(k)`` the residual of the other contacts. When they
+    balance contact k (``rho^(k) = -u_k / n``, a null space) ``R = 2 / n^2``.
+    """
+    return 2.0 / (num_contacts * num_contacts)
+
+
+def normalized_force_closure(psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR) -> RegulatorOutput:
+    """Force closure (Eq 16–24) with each regulator divided by the metric's curvature at its minimum.
+
+    The quadratic regulator of Eq 22 / 24 has the slope ``2 (eps - eps*) / (x - x*)``;
+    along a coordinate the metric (Eq 17) is the sinusoid of amplitude ``R``
+    (Eq 20, 23; :func:`balanced_curvature`), whose curvature at the minimizer
+    ``x*`` (Eq 21) is ``R``. The slope divided by ``R`` is ``4 sin^2(Delta/2) / Delta``
+    (``Delta = x - x*``): ``Delta`` near the minimum, so Eq 37 moves the contact the
+    fraction ``K_WC`` of the way to ``x*`` per step, whatever ``n`` and however far
+    the other contacts are from balance (the published slope is ``R Delta``); at
+    most ``4 / pi`` at the maximum (``Delta = pi``), so no step jumps across it.
+    ``R`` is floored at ``2 / n^2`` (:func:`balanced_curvature`, with
+    :func:`~drake_grasp.scalar.signed_floor`): where the other contacts nearly
+    cancel (``R`` small) the minimizer turns fast with them and the step is the
+    published one scaled by ``n^2 / 2``. Along ``theta_k`` of a solid ``R`` carries
+    ``cos phi_k``: dividing by it keeps the step on the sphere, ``cos phi_k Delta theta``,
+    from vanishing near a pole (down to the floor).
+
+    Same error, targets, differences and excesses as :func:`force_closure`.
+    """
+    error, coordinates = _force_closure_parts(psi, task_wrench)
+    curvature_floor = balanced_curvature(np.asarray(psi).shape[-2])
+    parts = []
+    for a, b, c, s, x, amplitude in coordinates:
+        gradient, target, delta, excess = sinusoid_regulator(a, b, c, s, x, floor, amplitude)
+        curvature = signed_floor(hypot(a, b) if amplitude is None else amplitude, curvature_floor)
+        parts.append((gradient / curvature, target, delta, excess))
+    return _per_coordinate_output(error, parts)
+
+
+def normalized_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                              reference=None) -> RegulatorOutput:
+    """Moment closure (Eq 25–31) with its regulator divided by its curvature: the slope is
+    ``Delta = psi_k - psi_k*``.
+
+    Appendix B fits ``f = eps* + a Delta^T M Delta`` with ``a = (eps - eps*) /
+    (Delta^T M Delta)`` (``M = 1`` in the plane, Eq 28; the facet metric's shape in
+    space, Eq 28 and 31 together, :func:`spatial_moment_closure`); its slope at
+    ``psi_k`` is ``2 a M Delta`` and its curvature ``2 a M``, so slope over curvature
+    (a Newton step on the regulator) is ``Delta``. The facet metric (Eq 26) is a
+    convex quadratic in the surface coordinates with the closed-form minimizer of
+    Eq 27 / 30 (:func:`facet_minimizers`), and Eq 37 with this slope moves every
+    contact the fraction ``K_WC`` of the way to it per step: the moment residual
+    falls geometrically, by about ``1 - K_WC`` per step, instead of by the published
+    ``2 K_WC (r0 / L)^2 / n`` (which is small on solids, where ``L`` is set by
+    far corners). All n contacts move at once (a Jacobi iteration on the shared
+    residual), which is stable while ``n K_WC < 2``.
+
+    Same error, targets, differences and excesses as :func:`moment_closure`.
+    """
+    out = moment_closure(obj, psi, task_wrench, floor, reference)
+    return RegulatorOutput(out.error, np.asarray(out.delta), out.target, out.delta, out.excess)
+
+
+# ----------------------------------------------------------------------------
 # The named behaviours and one control step of their composition (Eq 37).
 
 
@@ -357,10 +432,29 @@ def force_closure_of(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_F
     return force_closure(psi, task_wrench, floor)
 
 
+def normalized_force_closure_of(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLOOR,
+                                reference=None) -> RegulatorOutput:
+    """:func:`normalized_force_closure` in the behaviour signature (``obj``, ``reference`` unused)."""
+    return normalized_force_closure(psi, task_wrench, floor)
+
+
 FORCE_CLOSURE = NamedBehaviour("fc", "force_closure", force_closure_of)
 MOMENT_CLOSURE = NamedBehaviour("mc", "moment_closure", moment_closure)
 #: The wrench-closure behaviours, in the order of their gains (App D) and reports.
 WRENCH_CLOSURE_BEHAVIOURS = (FORCE_CLOSURE, MOMENT_CLOSURE)
+NORMALIZED_FORCE_CLOSURE = NamedBehaviour("fc", "force_closure", normalized_force_closure_of)
+NORMALIZED_MOMENT_CLOSURE = NamedBehaviour("mc", "moment_closure", normalized_moment_closure)
+#: The same two behaviours with their regulators normalized by their curvature (same keys and names).
+NORMALIZED_BEHAVIOURS = (NORMALIZED_FORCE_CLOSURE, NORMALIZED_MOMENT_CLOSURE)
+
+#: The behaviours a composition composes, by its ``behaviour_set``
+#: (:attr:`~drake_grasp.composition.LuceComposition.behaviour_set`).
+BEHAVIOUR_SETS = {"wrench_closure": WRENCH_CLOSURE_BEHAVIOURS, "normalized": NORMALIZED_BEHAVIOURS}
+
+
+def behaviours_of(composition) -> tuple:
+    """The :class:`NamedBehaviour` s that ``composition`` composes (:data:`BEHAVIOUR_SETS`)."""
+    return BEHAVIOUR_SETS[composition.behaviour_set]
 
 
 def behaviour_index(behaviours, key: str) -> int:
@@ -414,7 +508,7 @@ class WrenchClosureStep:
 
 def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
                         floor: float = DEFAULT_DENOMINATOR_FLOOR, reference=None,
-                        behaviours=WRENCH_CLOSURE_BEHAVIOURS) -> WrenchClosureStep:
+                        behaviours=None, strength_bias=None) -> WrenchClosureStep:
     """One control step of the composition of ``behaviours``: all n contacts once (Eq 37).
 
     Args:
@@ -425,12 +519,18 @@ def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
         composition: a :class:`~drake_grasp.composition.LuceComposition` (or a variant).
         floor: denominator floor of the regulators.
         reference: optional float angles for the moment-closure face choice.
-        behaviours: the :class:`NamedBehaviour` s composed (default: force and moment closure).
+        behaviours: the :class:`NamedBehaviour` s composed (default: the composition's,
+            :func:`behaviours_of`).
+        strength_bias: optional per-behaviour offsets of the strengths ``gamma_i``
+            (:meth:`~drake_grasp.composition.LuceComposition.activations`), each (...).
     """
+    behaviours = behaviours_of(composition) if behaviours is None else behaviours
     outputs = tuple(behaviour(obj, psi, task_wrench, floor, reference) for behaviour in behaviours)
     errors = [output.error for output in outputs]
     gradients = [output.gradient for output in outputs]
     extra = {"configuration": (obj, psi, task_wrench, reference)} if composition.needs_configuration else {}
+    if strength_bias is not None:
+        extra["bias"] = strength_bias
     activations = composition.activations(errors, gradients, **extra)
     gradient = composite_gradient(activations, gradients)
     return WrenchClosureStep(tuple(behaviours), outputs, activations, gradient, control_step(gradient, gain))

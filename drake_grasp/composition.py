@@ -106,6 +106,32 @@ def luce_activations(gammas) -> list:
     return [weight / total for weight in weights]
 
 
+def offset_activations(activations, bias=None) -> list:
+    """Activations with offsets ``beta_i`` of the behaviours' strengths: ``A_i e^(beta_i) / sum_j
+    A_j e^(beta_j)``.
+
+    For Luce's rule (Eq 32) this is Eq 32 with ``gamma_i + beta_i``: the *a priori* structure
+    the rule admits (§3.1.4), here a supervisor's (the regrasp supervisor holds a face choice
+    with ``beta_FC`` = :data:`~drake_grasp.regrasp.HOLD_BIAS`). A variant that hands a
+    behaviour a share of another's activation (:class:`ExactSlopeLuceComposition`) has that
+    share offset with it. ``bias`` None: ``activations`` unchanged; where every offset weight
+    vanishes, the activations are kept.
+
+    Args:
+        activations: the activations, one (...) array each (any scalar type).
+        bias: float offsets, one (...) array (or number) each, or None.
+    """
+    if bias is None:
+        return list(activations)
+    bias = [np.asarray(b, dtype=float) for b in bias]
+    if len(bias) != len(activations):
+        raise ValueError(f"{len(activations)} behaviours need {len(activations)} strength offsets, "
+                         f"got {len(bias)}")
+    shift = functools.reduce(np.maximum, bias)
+    weights = [a * np.exp(b - shift) for a, b in zip(activations, bias)]
+    return _normalized(weights, list(activations))
+
+
 def _sum_squares(gradient):
     g = np.asarray(gradient)
     g = g.reshape(g.shape[:-2] + (-1,))
@@ -143,6 +169,14 @@ class LuceComposition:
     name = "published"
     #: Whether :meth:`activations` needs ``configuration=(obj, psi, task, reference)``.
     needs_configuration = False
+    #: The behaviours composed, by name (:data:`~drake_grasp.behaviours.BEHAVIOUR_SETS`).
+    behaviour_set = "wrench_closure"
+    #: How a control step is measured by the stopping rule
+    #: (:func:`~drake_grasp.estimation.contact_step_lengths`).
+    step_measure = "coordinates"
+    #: The relocations the regrasp supervisor may make by default (0: none;
+    #: :attr:`~drake_grasp.estimation.EstimatorParameters.regrasp`).
+    default_relocations = 0
 
     def __init__(self, parameters: LuceParameters = LuceParameters(), gains=None):
         self.parameters = parameters
@@ -160,7 +194,7 @@ class LuceComposition:
                              f"got {len(errors)} errors")
         return [k * error + b for (k, b), error in zip(self.gains, errors)]
 
-    def activations(self, errors, gradients=None, configuration=None) -> list:
+    def activations(self, errors, gradients=None, configuration=None, bias=None) -> list:
         """The activation of each behaviour (Eq 32–35), each with the shape of the errors.
 
         Args:
@@ -169,7 +203,13 @@ class LuceComposition:
                 :class:`GradientWeightedLuceComposition`).
             configuration: ``(obj, psi, task, reference)`` (used by
                 :class:`ExactSlopeLuceComposition`).
+            bias: optional float offsets ``beta_i`` of the behaviours' strengths, one (...)
+                array each (:func:`offset_activations`; a supervisor's a priori structure).
         """
+        return offset_activations(self.variant_activations(errors, gradients, configuration), bias)
+
+    def variant_activations(self, errors, gradients=None, configuration=None) -> list:
+        """The activations of this variant's rule (here Eq 32–35), before any offsets."""
         return luce_activations(self.strengths(errors))
 
     def to_dict(self) -> dict:
@@ -198,7 +238,7 @@ class GradientWeightedLuceComposition(LuceComposition):
 
     name = "gradient_weighted"
 
-    def activations(self, errors, gradients=None, configuration=None) -> list:
+    def variant_activations(self, errors, gradients=None, configuration=None) -> list:
         if gradients is None:
             raise ValueError("the gradient-weighted composition needs the behaviours' gradients")
         published = luce_activations(self.strengths(errors))
@@ -286,7 +326,7 @@ class ExactSlopeLuceComposition(LuceComposition):
     name = "improved"
     needs_configuration = True
 
-    def activations(self, errors, gradients=None, configuration=None) -> list:
+    def variant_activations(self, errors, gradients=None, configuration=None) -> list:
         if configuration is None:
             raise ValueError("the exact-slope composition needs the contact configuration "
                              "(obj, psi, task, reference)")
@@ -298,15 +338,54 @@ class ExactSlopeLuceComposition(LuceComposition):
         return [first, 1.0 - first]
 
 
+class NormalizedLuceComposition(ExactSlopeLuceComposition):
+    """The normalized variant (not in the paper; opt-in as ``"normalized"``): the improved
+    composition (:class:`ExactSlopeLuceComposition`) of the regulators normalized by
+    their curvature (:data:`~drake_grasp.behaviours.NORMALIZED_BEHAVIOURS`), with
+    control steps measured on the sphere of contact directions.
+
+    Why. With the published regulators moment closure removes a moment residual
+    at about ``2 K_WC (r0 / L)^2 / n`` per step (Eq 28: its slope carries the
+    facet metric's curvature), which on the solids, whose moment arm ``L`` is set by
+    far corners, takes hundreds to thousands of steps; normalized, every
+    regulator moves its contact the fraction ``K_WC`` of the way to its minimizer
+    per step (:func:`~drake_grasp.behaviours.normalized_moment_closure`,
+    :func:`~drake_grasp.behaviours.normalized_force_closure`). Near a pole a
+    change of ``theta`` moves a contact by ``cos phi`` of it, so the stopping rule
+    measures a step by the arc it moves the contact's direction
+    (``step_measure = "sphere"``, :func:`~drake_grasp.estimation.contact_step_lengths`);
+    in the plane that is ``|Delta theta|``, the published measure.
+    """
+
+    name = "normalized"
+    behaviour_set = "normalized"
+    step_measure = "sphere"
+
+
+#: The relocations the ``"regrasp"`` variant's supervisor may make by default.
+DEFAULT_RELOCATIONS = 4
+
+
+class RegraspLuceComposition(NormalizedLuceComposition):
+    """The normalized variant under the regrasp supervisor (opt-in as ``"regrasp"``): at most
+    :data:`DEFAULT_RELOCATIONS` relocations by default (:mod:`drake_grasp.regrasp`;
+    ``EstimatorParameters.regrasp`` sets the budget)."""
+
+    name = "regrasp"
+    default_relocations = DEFAULT_RELOCATIONS
+
+
 #: The compositions by name (the command line's ``--variant`` choices).
 COMPOSITIONS = {"published": LuceComposition, "improved": ExactSlopeLuceComposition,
-                "gradient_weighted": GradientWeightedLuceComposition}
+                "gradient_weighted": GradientWeightedLuceComposition,
+                "normalized": NormalizedLuceComposition, "regrasp": RegraspLuceComposition}
 
 
 def make_composition(variant: str = "published", parameters: LuceParameters = LuceParameters(), gains=None):
     """The composition called ``variant`` (:data:`COMPOSITIONS`): ``"published"`` (Eq 32-35),
-    ``"improved"`` (:class:`ExactSlopeLuceComposition`) or ``"gradient_weighted"``;
-    ``gains`` as :class:`LuceComposition`'s."""
+    ``"improved"`` (:class:`ExactSlopeLuceComposition`), ``"gradient_weighted"``,
+    ``"normalized"`` (:class:`NormalizedLuceComposition`) or ``"regrasp"``
+    (:class:`RegraspLuceComposition`); ``gains`` as :class:`LuceComposition`'s."""
     try:
         kind = COMPOSITIONS[variant]
     except KeyError:

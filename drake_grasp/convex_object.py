@@ -27,6 +27,7 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,6 +72,27 @@ def finite_center(kind: str, center, dim: int) -> np.ndarray:
 def display_name_of(name: str, display_name: str | None) -> str:
     """``display_name``, or ``name`` with ``_`` as spaces, title-cased."""
     return display_name or name.replace("_", " ").title()
+
+
+class FacePlacement(NamedTuple):
+    """A facet a contact can be placed on (§3.1.3, Fig 5): its perpendicular and its extent.
+
+    Attributes:
+        face: the face.
+        theta0, phi0: direction angles of the facet's outward normal, rad (``phi0 = 0``
+            in the plane).
+        r0: its distance from the centroid, m.
+        extent: (k, d) the surface coordinates ``(r_theta[, r_phi])`` (Eq 25) of the
+            vertices of the convex set of the facet's plane that lies on the face: a
+            segment in the plane, a polygon on a polyhedron, a segment along the
+            side of a cylinder, one point on a round face.
+    """
+
+    face: int
+    theta0: float
+    phi0: float
+    r0: float
+    extent: np.ndarray
 
 
 # ----------------------------------------------------------------------------
@@ -283,6 +305,19 @@ class ConvexObject(abc.ABC):
     @abc.abstractmethod
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """The exact wrench model (Eq 6) of contacts at ``psi`` (..., n, d) with its derivatives."""
+
+    # -- placements (the regrasp supervisor, :mod:`drake_grasp.regrasp`) -------
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The :class:`FacePlacement` of ``face``: its plane and the part of it on the face. A
+        curved face offers the tangent plane whose outward normal is nearest the unit
+        ``direction`` (d + 1,); a flat face ignores it."""
+        raise NotImplementedError(f"{type(self).__name__} offers no face placements")
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The faces that share an edge (in the plane: a vertex) with ``face``: a contact slides
+        over to them without leaving the surface."""
+        raise NotImplementedError(f"{type(self).__name__} offers no face adjacency")
 
     # -- the plant and reports ------------------------------------------------
 

@@ -40,6 +40,11 @@ class EstimatorParameters:
         floor: denominator floor of the regulators (Eq 22), rad (> 0).
         task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
             means zero.
+        regrasp: the most relocations the regrasp supervisor may make
+            (:mod:`drake_grasp.regrasp`; >= 0); None: the variant's default
+            (:attr:`~drake_grasp.composition.LuceComposition.default_relocations`:
+            0, no supervisor, except for ``"regrasp"``). Left out of :meth:`to_dict`
+            when None.
     """
 
     gain: float = 0.1
@@ -49,6 +54,7 @@ class EstimatorParameters:
     variant: str = "published"
     floor: float = DEFAULT_DENOMINATOR_FLOOR
     task_wrench: tuple = ()
+    regrasp: int | None = None
 
     def __post_init__(self):
         for name in ("gain", "tolerance", "floor"):
@@ -67,9 +73,20 @@ class EstimatorParameters:
         if any(abs(x) > 1.0 for x in task):
             raise ValueError("task wrench elements must lie in [-1, 1] (normalized wrenches, Eq 10)")
         object.__setattr__(self, "task_wrench", task)
+        if self.regrasp is not None and (isinstance(self.regrasp, bool) or not isinstance(
+                self.regrasp, (int, np.integer)) or self.regrasp < 0):
+            raise ValueError(f"regrasp (the most relocations) must be a non-negative integer, "
+                             f"got {self.regrasp!r}")
 
     def composition(self):
         return make_composition(self.variant, self.luce)
+
+    @property
+    def relocation_budget(self) -> int:
+        """The most relocations of the regrasp supervisor: ``regrasp``, or the variant's default."""
+        if self.regrasp is not None:
+            return int(self.regrasp)
+        return int(self.composition().default_relocations)
 
     def task_wrench_for(self, obj) -> np.ndarray:
         """The task bias as an (m,) array for ``obj`` (zeros when not given)."""
@@ -84,6 +101,8 @@ class EstimatorParameters:
     def to_dict(self) -> dict:
         data = asdict(self)
         data["task_wrench"] = list(self.task_wrench)
+        if self.regrasp is None:
+            del data["regrasp"]
         return data
 
     @classmethod
@@ -135,6 +154,65 @@ def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None 
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
     shape = (num_contacts,) if batch is None else (batch, num_contacts)
     return obj.random_coordinates(rng, shape)
+
+
+def contact_step_lengths(psi, step, measure: str = "coordinates") -> np.ndarray:
+    """How far a control step moves each contact, (..., n), for the stopping rule.
+
+    ``"coordinates"``: the largest change of a contact's coordinates,
+    ``max_a |Delta psi_a|`` (the published rule). ``"sphere"``: the arc the
+    contact's direction moves, to first order ``((cos phi Delta theta)^2 +
+    Delta phi^2)^(1/2)`` on a solid (near a pole a change of ``theta`` hardly moves
+    the contact) and ``|Delta theta|`` in the plane.
+
+    Args:
+        psi: (..., n, d) float contact coordinates before the step.
+        step: (..., n, d) the step.
+        measure: ``"coordinates"`` or ``"sphere"``
+            (:attr:`~drake_grasp.composition.LuceComposition.step_measure`).
+    """
+    step = np.asarray(step, dtype=float)
+    if measure == "coordinates" or step.shape[-1] == 1:
+        return np.abs(step).max(axis=-1)
+    if measure != "sphere":
+        raise ValueError(f"unknown step measure {measure!r}; choose coordinates or sphere")
+    along_theta = np.cos(np.asarray(psi, dtype=float)[..., 1]) * step[..., 0]
+    return np.sqrt(along_theta * along_theta + step[..., 1] * step[..., 1])
+
+
+def largest_contact_step(psi, step, measure: str = "coordinates") -> np.ndarray:
+    """The largest :func:`contact_step_lengths` over the contacts, (...): the step the
+    stopping rule compares with the tolerance."""
+    return contact_step_lengths(psi, step, measure).max(axis=-1)
+
+
+@dataclass
+class RegraspRecord:
+    """What the regrasp supervisor did in each trial (:mod:`drake_grasp.regrasp`), arrays (...).
+
+    Attributes:
+        relocations: relocations made (each moves one or two contacts).
+        moved_contacts: contacts moved, over all relocations (finger motions).
+        lifts: moved contacts lifted and placed on a face not adjacent to theirs.
+        slides: moved contacts slid over an edge to an adjacent face (or along a
+            curved face).
+        candidates: candidate face assignments scored (one bounded least-squares
+            problem of the facet model each).
+    """
+
+    relocations: np.ndarray
+    moved_contacts: np.ndarray
+    lifts: np.ndarray
+    slides: np.ndarray
+    candidates: np.ndarray
+
+    FIELDS = ("relocations", "moved_contacts", "lifts", "slides", "candidates")
+
+    def record(self, pick) -> dict:
+        return {name: int(pick(getattr(self, name))) for name in self.FIELDS}
+
+    def reshaped(self, shape) -> "RegraspRecord":
+        return RegraspRecord(*(np.asarray(getattr(self, name)).reshape(shape) for name in self.FIELDS))
 
 
 #: The keys of the behaviours a result reports, in order (force closure, moment closure).
@@ -214,6 +292,7 @@ class EstimateResult(_PerBehaviour):
     parameters: EstimatorParameters
     trajectory: Trajectory | None = None
     keys: tuple = WRENCH_CLOSURE_KEYS
+    regrasp: RegraspRecord | None = None
 
     @property
     def epsilon_fc(self):
@@ -274,6 +353,8 @@ class EstimateResult(_PerBehaviour):
         if self.psi_final.shape[-1] == 2:
             data["phi_initial"] = pick(self.phi_initial).tolist()
             data["phi_final"] = pick(self.phi_final).tolist()
+        if self.regrasp is not None:
+            data.update(self.regrasp.record(pick))
         return data
 
 

@@ -20,35 +20,43 @@ from __future__ import annotations
 
 import numpy as np
 
-from .behaviours import wrench_closure_step
+from .behaviours import behaviour_index, behaviours_of, control_step, wrench_closure_step
 from .estimation import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
     EstimateResult,
     EstimatorParameters,
+    RegraspRecord,
     Trajectory,
     contact_configuration,
     contact_faces,
+    largest_contact_step,
     random_contact_configuration,
 )
+from .regrasp import HOLD_BIAS, RegraspSupervisor
 from .sufficiency import sufficiency
 from .wrench import exact_wrench
 
 
-def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
+def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_measure: str = "coordinates",
+                            restart=None):
     """The batched loop of steps and its stopping rule (Eq 37's loop; every descent's).
 
     Each pass applies ``psi[active] += step(psi[active], active)`` to the trials
-    still running. A trial stops at the first step whose largest coordinate
-    change is below ``tolerance`` (``max_k |Delta psi_k| < tolerance``; it is
-    then converged, and that step is applied and counted) or after
-    ``max_steps`` steps.
+    still running. A trial stops at the first step whose largest contact step is
+    below ``tolerance`` (:func:`~drake_grasp.estimation.largest_contact_step`; with
+    the published measure ``max_k |Delta psi_k| < tolerance``; it is then
+    converged, and that step is applied and counted) or after ``max_steps`` steps.
 
     Args:
         psi: (trials, n, d) float array, updated in place.
         step: ``step(current, active) -> Delta psi``, (len(active), n, d), for
             ``current = psi[active]``; ``active`` holds the indices of the
             running trials.
-        tolerance: threshold on ``max_k |Delta psi_k|``, rad.
-        max_steps: cap on the number of steps.
+        tolerance: threshold on the largest contact step, rad.
+        max_steps: cap on the number of steps of a trial.
+        step_measure: how a contact's step is measured (``"coordinates"``, ``"sphere"``).
+        restart: optional ``restart(indices) -> (len(indices),) bool``, called with the
+            trials that have just converged; those it returns True for (it may have
+            changed their ``psi`` in place: a relocation) run on, not converged.
 
     Returns:
         ``(steps, converged)``: (trials,) int and bool arrays.
@@ -57,21 +65,81 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
     steps = np.zeros(trials, dtype=int)
     converged = np.zeros(trials, dtype=bool)
     active = np.arange(trials)
-    for _ in range(max_steps):
+    while active.size:
         current = psi[active]
         delta = step(current, active)
         psi[active] = current + delta
         steps[active] += 1
-        small = np.abs(delta).reshape(len(active), -1).max(axis=1) < tolerance
+        small = largest_contact_step(current, delta, step_measure) < tolerance
         converged[active[small]] = True
-        active = active[~small]
-        if active.size == 0:
-            break
+        running = active[~small]
+        if restart is not None and np.any(small):
+            finished = active[small]
+            again = np.asarray(restart(finished), dtype=bool)
+            converged[finished[again]] = False
+            running = np.sort(np.concatenate([running, finished[again]]))
+        active = running[steps[running] < max_steps]
     return steps, converged
 
 
-def _evaluate_final(obj, psi, parameters, task, composition):
-    step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
+class _Supervised:
+    """The regrasp supervisor's side of the batched loop: the trials' tallies and held face
+    choices, the strength offsets of the composition and the restart of converged trials."""
+
+    def __init__(self, obj, task, parameters, composition, psi):
+        self.object, self.task, self.floor = obj, task, parameters.floor
+        self.budget = parameters.relocation_budget
+        self.behaviours = behaviours_of(composition)
+        self.psi = psi
+        trials = psi.shape[0]
+        self.gain = parameters.gain
+        self.held_faces = np.full(psi.shape[:2], -1, dtype=int)
+        self.counts = np.zeros((trials, len(RegraspRecord.FIELDS)), dtype=int)
+        self.supervisor = RegraspSupervisor(obj, task)
+        self._hold = behaviour_index(self.behaviours, "fc")
+        self._error = self.behaviours[behaviour_index(self.behaviours, "mc")]
+
+    def bias(self, active):
+        """The strength offsets of the trials ``active`` (:data:`~drake_grasp.regrasp.HOLD_BIAS`
+        on force closure where a face choice is held)."""
+        hold = np.where(self.held_faces[active, 0] >= 0, HOLD_BIAS, 0.0)
+        return [hold if index == self._hold else np.zeros(len(active)) for index in range(len(self.behaviours))]
+
+    def step(self, current, active, result):
+        """The control step (Eq 37) of the trials ``active`` at ``current``, the contacts of held
+        trials kept on their faces (:meth:`~drake_grasp.regrasp.RegraspSupervisor.hold_gradient`)."""
+        held = self.held_faces[active, 0] >= 0
+        if not np.any(held):
+            return result.step
+        step = np.array(result.step, dtype=float)
+        gradient = self.supervisor.hold_gradient(current[held], np.asarray(result.gradient)[held],
+                                                 self.held_faces[active[held]], self.gain)
+        step[held] = control_step(gradient, self.gain)
+        return step
+
+    def restart(self, indices):
+        again = np.zeros(len(indices), dtype=bool)
+        eligible = np.flatnonzero(self.counts[indices, 0] < self.budget)
+        if eligible.size == 0:
+            return again
+        trials = indices[eligible]
+        errors = self._error(self.object, self.psi[trials], self.task, self.floor).error
+        for position, trial, error in zip(eligible, trials, errors):
+            decision = self.supervisor.decide(self.psi[trial], error)
+            self.counts[trial] += decision.counts()
+            if decision.relocation is not None:
+                self.psi[trial] = decision.relocation.psi
+                self.held_faces[trial] = self.object.contact_faces(decision.relocation.psi)
+                again[position] = True
+        return again
+
+    def record(self) -> RegraspRecord:
+        return RegraspRecord(*(self.counts[:, i] for i in range(len(RegraspRecord.FIELDS))))
+
+
+def _evaluate_final(obj, psi, parameters, task, composition, bias=None):
+    step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor,
+                               strength_bias=bias)
     epsilon = sufficiency(exact_wrench(obj, psi).w, task)
     return step, epsilon, contact_faces(obj, psi)
 
@@ -95,15 +163,21 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
     psi = psi0.reshape((-1,) + psi0.shape[-2:]).copy()
     trials = psi.shape[0]
     history = []
+    supervised = _Supervised(obj, task, parameters, composition, psi) if parameters.relocation_budget else None
 
     def control(current, active):
-        result = wrench_closure_step(obj, current, task, parameters.gain, composition, parameters.floor)
+        bias = None if supervised is None else supervised.bias(active)
+        result = wrench_closure_step(obj, current, task, parameters.gain, composition, parameters.floor,
+                                     strength_bias=bias)
         if record_trajectory:
             history.append((psi.copy(), active, result))
-        return result.step
+        return result.step if supervised is None else supervised.step(current, active, result)
 
-    steps, converged = iterate_until_converged(psi, control, parameters.tolerance, parameters.max_steps)
-    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task, composition)
+    steps, converged = iterate_until_converged(
+        psi, control, parameters.tolerance, parameters.max_steps, composition.step_measure,
+        None if supervised is None else supervised.restart)
+    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task, composition,
+                                            None if supervised is None else supervised.bias(np.arange(trials)))
     trajectory = None
     if record_trajectory:
         trajectory = _trajectory_from_history(history, psi, final, trials)
@@ -124,6 +198,7 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
         parameters=parameters,
         trajectory=trajectory,
         keys=trajectory.keys if trajectory is not None else tuple(b.key for b in final.behaviours),
+        regrasp=None if supervised is None else supervised.record().reshaped(batch_shape),
     )
     if trajectory is not None and not batch_shape:
         out.trajectory = Trajectory(trajectory.psi[:, 0], trajectory.errors[:, 0], trajectory.activations[:, 0],

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .convex_object import RoundObject
-from .wrench import contact_wrench, facet_surface_coordinate, facet_wrench
+from .wrench import contact_wrench, facet_frame, facet_wrench
 
 #: Largest element of the net wrench ``sum_i lambda_i w_i`` (weights summing
 #: to one) still counted as zero. With equal weights this net wrench is the
@@ -278,12 +278,8 @@ def best_facet_residual(constant_wrenches, jacobians, lower, upper, task_wrench=
     """
     from scipy.optimize import lsq_linear
 
-    c = np.asarray(constant_wrenches, dtype=float)
-    J = np.asarray(jacobians, dtype=float)
-    n, m, d = J.shape
-    t = np.zeros(m) if task_wrench is None else np.asarray(task_wrench, dtype=float)
-    A = np.moveaxis(J, 0, 1).reshape(m, n * d) / n  # columns: contact k, coordinate a
-    b = t - c.sum(axis=0) / n
+    A, b = _facet_least_squares(constant_wrenches, jacobians, task_wrench)
+    n, _, d = np.shape(jacobians)
     lo = np.asarray(lower, dtype=float).reshape(-1)
     hi = np.asarray(upper, dtype=float).reshape(-1)
     if np.allclose(A, 0.0):
@@ -292,6 +288,139 @@ def best_facet_residual(constant_wrenches, jacobians, lower, upper, task_wrench=
         r = lsq_linear(A, b, bounds=(lo, hi), method="bvls").x
     rho = b - A @ r
     return FacetResidual(float(rho @ rho), r.reshape(n, d))
+
+
+def _facet_least_squares(constant_wrenches, jacobians, task_wrench=None):
+    """``(A, b)`` with ``epsilon_S = ||b - A r||^2`` for contacts on fixed facets (Eq 10, 25):
+    ``A = (1/n) [J_1 ... J_n]`` (columns: contact k, coordinate a) and ``b = t - (1/n) sum_k c_k``."""
+    c = np.asarray(constant_wrenches, dtype=float)
+    J = np.asarray(jacobians, dtype=float)
+    n, m, d = J.shape
+    t = np.zeros(m) if task_wrench is None else np.asarray(task_wrench, dtype=float)
+    A = np.moveaxis(J, 0, 1).reshape(m, n * d) / n  # columns: contact k, coordinate a
+    b = t - c.sum(axis=0) / n
+    return A, b
+
+
+def best_facet_residual_in_extents(constant_wrenches, jacobians, extents, task_wrench=None) -> FacetResidual:
+    """Smallest ``epsilon_S`` (Eq 10) of contacts on fixed facets (Eq 25), each within a convex set.
+
+    The least-squares problem of :func:`best_facet_residual` with contact ``k``'s
+    surface coordinates ``r_k`` in the convex hull of the vertices ``E_k`` (its
+    :attr:`~drake_grasp.convex_object.FacePlacement.extent`: a polygon on a
+    polyhedron, a segment, a point) instead of a box: with ``r_k = E_k^T lambda_k``,
+    ``lambda_k >= 0``, ``sum lambda_k = 1``, it is a convex quadratic program in the
+    weights, solved with Drake's ``MathematicalProgram``.
+
+    Args:
+        constant_wrenches: (n, m) ``c_k``.
+        jacobians: (n, m, d) ``J_k = dw_k / dr_k``.
+        extents: n arrays (k_i, d), the vertices of each contact's set.
+        task_wrench: (m,) task bias ``t`` (default zero).
+    """
+    from pydrake.solvers import MathematicalProgram, Solve
+
+    A, b = _facet_least_squares(constant_wrenches, jacobians, task_wrench)
+    n, m, d = np.shape(jacobians)
+    extents = [np.asarray(e, dtype=float).reshape(-1, d) for e in extents]
+    if len(extents) != n:
+        raise ValueError(f"{n} contacts need {n} extents, got {len(extents)}")
+    sizes = [len(e) for e in extents]
+    # r = E lambda: the block-diagonal map from the weights to the surface coordinates.
+    E = np.zeros((n * d, sum(sizes)))
+    start = 0
+    for k, extent in enumerate(extents):
+        E[k * d:(k + 1) * d, start:start + sizes[k]] = extent.T
+        start += sizes[k]
+    program = MathematicalProgram()
+    weights = program.NewContinuousVariables(E.shape[1], "lambda")
+    program.AddL2NormCost(A @ E, b, weights)
+    program.AddBoundingBoxConstraint(0.0, 1.0, weights)
+    start = 0
+    for size in sizes:
+        program.AddLinearEqualityConstraint(np.ones((1, size)), np.ones(1), weights[start:start + size])
+        start += size
+    solution = Solve(program)
+    if not solution.is_success():  # pragma: no cover - a feasible convex program
+        raise RuntimeError(f"facet least squares failed: {solution.get_solution_result()}")
+    lam = np.clip(solution.GetSolution(weights), 0.0, None)
+    r = np.concatenate([extent.T @ (lam[o:o + size] / lam[o:o + size].sum())
+                        for extent, o, size in zip(extents, np.cumsum([0] + sizes[:-1]), sizes)])
+    rho = b - A @ r
+    return FacetResidual(float(rho @ rho), r.reshape(n, d))
+
+
+@dataclass(frozen=True)
+class FacetAssignment:
+    """The best residual of contacts placed on given facets, and where to put them.
+
+    Attributes:
+        residual: ``min epsilon_S`` (Eq 10) over the contacts' positions on their facets.
+        psi: (n, d) contact coordinates of a minimizing configuration, each just inside its face.
+    """
+
+    residual: float
+    psi: np.ndarray
+
+
+def placement_coordinates(obj, placement, r) -> np.ndarray:
+    """The contact coordinates (d,) of the point with surface coordinates ``r`` (d,) on the facet of
+    ``placement`` (:class:`~drake_grasp.convex_object.FacePlacement`), moved a millionth of the
+    way towards the middle of its extent so that the ray-cast face is the placement's."""
+    extent = np.asarray(placement.extent, dtype=float)
+    r = np.asarray(r, dtype=float)
+    r = r + 1e-6 * (extent.mean(axis=0) - r)
+    if obj.coordinate_dim == 1:
+        return np.array([placement.theta0 + math.atan2(r[0], placement.r0)])  # Eq 27
+    normal, theta_hat, phi_hat = facet_frame(placement.theta0, placement.phi0)
+    point = [placement.r0 * normal[i] + r[0] * theta_hat[i] + r[1] * phi_hat[i] for i in range(3)]
+    return obj.direction_coordinates(np.array(point, dtype=float))
+
+
+def placement_residual(obj, placements, task_wrench=None) -> FacetAssignment:
+    """The best residual of n contacts on the facets of ``placements`` (facet model, Eq 25), each
+    within its extent (:func:`best_facet_residual_in_extents`), and the coordinates reaching it."""
+    placements = list(placements)
+    n = len(placements)
+    theta0 = np.array([p.theta0 for p in placements])
+    if obj.coordinate_dim == 1:
+        c, J = facet_wrench(theta0, np.zeros(n), obj.moment_arm)
+    else:
+        c, J = facet_wrench(theta0, np.zeros(n), obj.moment_arm, np.array([p.phi0 for p in placements]),
+                            np.zeros(n))
+    solved = best_facet_residual_in_extents(c, J, [p.extent for p in placements], task_wrench)
+    psi = np.stack([placement_coordinates(obj, p, r) for p, r in zip(placements, solved.coordinates)])
+    return FacetAssignment(solved.residual, psi.reshape(n, obj.coordinate_dim))
+
+
+def face_assignment_residual(obj, faces, task_wrench=None) -> FacetAssignment:
+    """The best residual of contacts on the flat ``faces`` (one per contact) and where it is reached.
+
+    A polygon: :func:`best_facet_residual` over the faces' segments (the problem
+    :func:`best_residual` solves for every multiset of faces; angles kept just inside
+    each face, whose end vertex belongs to the next face). A polyhedron:
+    :func:`placement_residual` over the faces' polygons.
+    """
+    faces = tuple(int(f) for f in faces)
+    t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
+    if obj.coordinate_dim != 1:
+        return placement_residual(obj, [obj.face_placement(f) for f in faces], t)
+    n = len(faces)
+    index = np.asarray(faces)
+    extents = {j: face_surface_extent(obj, j) for j in set(faces)}
+    theta0 = obj.face_normal_angles[index]
+    c, J = facet_wrench(theta0, np.zeros(n), obj.moment_arm)
+    lower = np.array([[extents[j][0]] for j in faces])
+    upper = np.array([[extents[j][1]] for j in faces])
+    solved = best_facet_residual(c, J, lower, upper, t)
+    r0 = obj.face_distances[index]
+    theta = theta0 + np.arctan(solved.coordinates[:, 0] / r0)  # Eq 27
+    # A face's end vertex belongs to the next face: the infimum there is
+    # approached from inside the face, so the angle is kept just inside.
+    starts = np.array([obj.face_angle_range(j)[0] for j in faces])
+    ends = np.array([obj.face_angle_range(j)[1] for j in faces])
+    offset = np.mod(theta - starts, 2.0 * math.pi)
+    return FacetAssignment(solved.residual, (starts + np.minimum(offset, ends - starts - 1e-9))[:, None])
 
 
 @dataclass(frozen=True)
@@ -314,12 +443,9 @@ class BestResidual:
 
 
 def face_surface_extent(obj, face: int):
-    """``(r_start, r_end)``: the surface coordinates (Fig 5) of a polygon face's end vertices."""
-    start, end = obj.face_angle_range(face)
-    theta0 = obj.face_normal_angles[face]
-    r0 = obj.face_distances[face]
-    r_start = facet_surface_coordinate(np.array(start), theta0, r0)[0]
-    r_end = facet_surface_coordinate(np.array(end), theta0, r0)[0]
+    """``(r_start, r_end)``: the surface coordinates (Fig 5) of a polygon face's end vertices
+    (its :meth:`~drake_grasp.objects.ConvexPolygon.face_placement`)."""
+    r_start, r_end = obj.face_placement(face).extent[:, 0]
     return float(r_start), float(r_end)
 
 
@@ -358,26 +484,12 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     if not obj.facet_model_is_exact:
         raise ValueError(f"best_residual needs a polygon (facets) or a circle, not {obj.name}")
     faces_count = obj.num_faces
-    L = obj.moment_arm
-    extents = [face_surface_extent(obj, j) for j in range(faces_count)]
     by_assignment = {}
     best_theta = {}
     for faces in itertools.combinations_with_replacement(range(faces_count), n):
-        index = np.asarray(faces)
-        theta0 = obj.face_normal_angles[index]
-        c, J = facet_wrench(theta0, np.zeros(n), L)
-        lower = np.array([[extents[j][0]] for j in faces])
-        upper = np.array([[extents[j][1]] for j in faces])
-        solved = best_facet_residual(c, J, lower, upper, t)
+        solved = face_assignment_residual(obj, faces, t)
         by_assignment[faces] = solved.residual
-        r0 = obj.face_distances[index]
-        theta = theta0 + np.arctan(solved.coordinates[:, 0] / r0)  # Eq 27
-        # A face's end vertex belongs to the next face: the infimum there is
-        # approached from inside the face, so the angle is kept just inside.
-        starts = np.array([obj.face_angle_range(j)[0] for j in faces])
-        ends = np.array([obj.face_angle_range(j)[1] for j in faces])
-        offset = np.mod(theta - starts, 2.0 * math.pi)
-        best_theta[faces] = starts + np.minimum(offset, ends - starts - 1e-9)
+        best_theta[faces] = solved.psi[:, 0]
     value = min(by_assignment.values())
     best = tuple(sorted(f for f, v in by_assignment.items() if v <= value + tolerance))
     first = min(best, key=lambda f: by_assignment[f])

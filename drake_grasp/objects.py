@@ -28,6 +28,7 @@ import numpy as np
 
 from .convex_object import (
     ConvexObject,
+    FacePlacement,
     PlantGeometry,
     RoundObject,
     Symmetry,
@@ -37,7 +38,7 @@ from .convex_object import (
     positive_size,
 )
 from .scalar import TWO_PI, float_values
-from .wrench import WrenchModel, facet_model_wrench
+from .wrench import WrenchModel, facet_model_wrench, facet_surface_coordinate
 
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
@@ -271,6 +272,17 @@ class ConvexPolygon(PlanarObject):
     def outline(self, samples: int = 256) -> np.ndarray:
         return np.vstack([self.vertices, self.vertices[:1]])
 
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The face's line and its segment between the face's vertices, ``r_theta = r0 tan(theta -
+        theta0)`` at the ends of :meth:`face_angle_range` (Fig 5)."""
+        theta0, r0 = self.face_normal_angles[face], self.face_distances[face]
+        ends = [float(facet_surface_coordinate(np.array(end), theta0, r0)[0]) for end in self.face_angle_range(face)]
+        return FacePlacement(int(face), float(theta0), 0.0, float(r0), np.array(ends)[:, None])
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The faces before and after ``face`` (they share its vertices)."""
+        return tuple(sorted({(face - 1) % self.num_faces, (face + 1) % self.num_faces} - {face}))
+
     def to_dict(self) -> dict:
         return {
             "name": self.name,
@@ -318,6 +330,16 @@ class Circle(RoundObject, PlanarObject):
     def outline(self, samples: int = 256) -> np.ndarray:
         t = np.linspace(0.0, TWO_PI, samples)
         return self.centroid + self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The tangent line whose outward normal is ``direction`` (2,), touched at one point."""
+        if direction is None:
+            raise ValueError("a placement on the circle needs the direction of its normal")
+        theta0 = float(np.arctan2(direction[1], direction[0]))
+        return FacePlacement(0, theta0, 0.0, self.radius, np.zeros((1, 1)))
+
+    def adjacent_faces(self, face: int) -> tuple:
+        return ()
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         """The circle extruded along z by ``height`` (m): a cylinder."""

@@ -41,6 +41,7 @@ import numpy as np
 
 from .convex_object import (
     ConvexObject,
+    FacePlacement,
     PlantGeometry,
     RoundObject,
     Symmetry,
@@ -198,6 +199,16 @@ class Sphere(RoundObject, SpatialObject):
         psi_values = np.asarray(psi_values, dtype=float)
         return psi_values[..., 0], psi_values[..., 1], np.full(psi_values.shape[:-1], self.radius)
 
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The tangent plane whose outward normal is ``direction`` (3,), touched at one point."""
+        if direction is None:
+            raise ValueError("a placement on the sphere needs the direction of its normal")
+        theta0, phi0 = direction_angles(*direction)
+        return FacePlacement(0, float(theta0), float(phi0), self.radius, np.zeros((1, 2)))
+
+    def adjacent_faces(self, face: int) -> tuple:
+        return ()
+
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         _no_height(self, height)
         return sphere_geometry(self.radius, self.centroid)
@@ -326,6 +337,32 @@ class Cylinder(SpatialObject):
         points = self.contact_point(np.asarray(coordinates, dtype=float))
         inward = self._nearest_on_solid(points, self.radius - width, 0.5 * self.height - width) - points
         return inward / np.linalg.norm(inward, axis=-1, keepdims=True)
+
+    #: Vertices of the regular polygon inscribed in a cap's rim (:meth:`face_placement`).
+    CAP_POLYGON_VERTICES = 24
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """A cap (1, 2): its plane and the regular polygon of :data:`CAP_POLYGON_VERTICES` vertices
+        inscribed in its rim. The side (0): the tangent plane along the line of the side whose
+        outward normal is nearest ``direction`` (3,) (its horizontal part), with the segment
+        ``r_theta = 0``, ``r_phi`` in ``[-height/2, height/2]`` (on that line the tangent-plane
+        model, Eq 25, is the exact wrench)."""
+        half = 0.5 * self.height
+        if face == 0:
+            if direction is None:
+                raise ValueError("a placement on the side of the cylinder needs the direction of its normal")
+            theta0 = float(np.arctan2(direction[1], direction[0]))
+            return FacePlacement(0, theta0, 0.0, self.radius, np.array([[0.0, -half], [0.0, half]]))
+        _, normal_theta_hat, normal_phi_hat = facet_frame(0.0, (-0.5 if face == 1 else 0.5) * math.pi)
+        angles = TWO_PI * np.arange(self.CAP_POLYGON_VERTICES) / self.CAP_POLYGON_VERTICES
+        rim = self.radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+        extent = np.stack([rim @ np.asarray(normal_theta_hat, dtype=float),
+                           rim @ np.asarray(normal_phi_hat, dtype=float)], axis=1)
+        return FacePlacement(int(face), 0.0, (-0.5 if face == 1 else 0.5) * math.pi, half, extent)
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The side borders both caps; the caps do not touch."""
+        return (1, 2) if face == 0 else (0,)
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         _no_height(self, height)
@@ -475,6 +512,21 @@ class ConvexPolyhedron(SpatialObject):
             normals, offsets, loops = merged_facets(corners, hull)
             self._eroded[width] = (corners, normals, offsets, loops)
         return self._eroded[width]
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The facet's plane and its polygon: the surface coordinates ``((v - c) . theta_hat,
+        (v - c) . phi_hat)`` of its vertices ``v`` (``c`` the volume centroid, Fig 5)."""
+        theta0, phi0 = (float(a) for a in self.face_normal_angles[face])
+        _, theta_hat, phi_hat = facet_frame(theta0, phi0)
+        corners = self.vertices[list(self.face_vertices[face])] - self.centroid
+        extent = np.stack([corners @ np.asarray(theta_hat, dtype=float), corners @ np.asarray(phi_hat, dtype=float)],
+                          axis=1)
+        return FacePlacement(int(face), theta0, phi0, float(self.face_distances[face]), extent)
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The facets sharing two vertices (an edge) with ``face``."""
+        own = set(self.face_vertices[face])
+        return tuple(j for j, loop in enumerate(self.face_vertices) if j != face and len(own & set(loop)) >= 2)
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         """The convex mesh of the facets."""

@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 #: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
 LAYERS = (
     ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "catalog", "wrench", "sufficiency",
-              "regulators", "behaviours", "composition", "evaluation", "estimation")),
+              "regulators", "behaviours", "composition", "evaluation", "regrasp", "estimation")),
     ("systems", ("systems",)),
     ("diagrams", ("diagrams",)),
     ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
