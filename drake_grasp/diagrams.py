@@ -7,7 +7,10 @@ the activations at every control step; ``simulate_estimator`` runs it with
 Drake's ``Simulator`` until the integrator reports convergence.
 
 ``add_wrench_closure`` adds the behaviours and the composition to any
-builder (e.g. the hand/arm Diagram) and returns their ports.
+builder (e.g. the hand/arm Diagram) and returns their ports;
+``add_regrasp_supervisor`` adds the regrasp supervisor between them and a
+contact-configuration integrator (when the parameters give it relocations,
+``build_estimator_diagram`` does).
 """
 
 from __future__ import annotations
@@ -19,10 +22,17 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from .behaviours import WRENCH_CLOSURE_BEHAVIOURS
-from .estimation import EstimateResult, EstimatorParameters, Trajectory, contact_configuration, contact_faces
+from .behaviours import behaviours_of
+from .estimation import (
+    EstimateResult,
+    EstimatorParameters,
+    RegraspRecord,
+    Trajectory,
+    contact_configuration,
+    contact_faces,
+)
 from .sufficiency import sufficiency
-from .systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem
+from .systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem, RegraspSupervisorSystem
 from .wrench import exact_wrench
 
 
@@ -63,7 +73,7 @@ class WrenchClosureSystems:
 
 
 def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
-                       reference=None, behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None) -> WrenchClosureSystems:
+                       reference=None, behaviours=None, gains=None) -> WrenchClosureSystems:
     """Add the behaviours (force and moment closure), their composition and a task-wrench source
     to ``builder``.
 
@@ -71,8 +81,11 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     (``force_closure``, ``moment_closure``) whose ``error`` and ``gradient`` feed the
     composition's ``error_<key>`` and ``gradient_<key>``; ``gains`` (one ``(K_i, b_i)`` per
     behaviour) replace the two of ``parameters.luce`` (:class:`~drake_grasp.composition.LuceComposition`).
+    ``behaviours`` default to the composition's (:func:`~drake_grasp.behaviours.behaviours_of`).
     The caller connects a contact configuration to ``psi_inputs`` and uses ``gradient_output``.
     """
+    if behaviours is None:
+        behaviours = behaviours_of(parameters.composition())
     d, m = obj.coordinate_dim, obj.wrench_dim
     task = builder.AddNamedSystem("task_wrench", ConstantVectorSource(parameters.task_wrench_for(obj)))
     systems = {behaviour.key: builder.AddNamedSystem(
@@ -91,9 +104,37 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     return WrenchClosureSystems(systems, composition, task)
 
 
+def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
+                           systems: WrenchClosureSystems, integrator, psi_source, period: float = 1.0, psi0=None):
+    """Add the regrasp supervisor (:class:`~drake_grasp.systems.RegraspSupervisorSystem`, named
+    ``regrasp_supervisor``) between the composition and a contact-configuration integrator.
+
+    Connects ``psi_source`` (the configuration the behaviours see) and the integrator's
+    ``status`` and the moment-closure behaviour's ``error`` to the supervisor; the composition's
+    ``gradient`` to it and its ``gradient`` to the integrator; its ``strength_bias`` to the
+    composition and its ``relocated_psi`` and ``relocations`` to the integrator. The caller
+    must not connect the composition's ``gradient`` to the integrator.
+    """
+    supervisor = builder.AddNamedSystem(
+        "regrasp_supervisor",
+        RegraspSupervisorSystem(obj, num_contacts, parameters, tuple(systems.behaviours[key].behaviour
+                                                                     for key in systems.behaviours),
+                                period, psi0))
+    builder.Connect(psi_source, supervisor.GetInputPort("psi"))
+    builder.Connect(integrator.GetOutputPort("status"), supervisor.GetInputPort("status"))
+    builder.Connect(systems.behaviours["mc"].GetOutputPort("error"), supervisor.GetInputPort("error_mc"))
+    builder.Connect(systems.gradient_output, supervisor.GetInputPort("gradient"))
+    builder.Connect(supervisor.GetOutputPort("gradient"), integrator.GetInputPort("gradient"))
+    builder.Connect(supervisor.GetOutputPort("strength_bias"), systems.composition.GetInputPort("strength_bias"))
+    builder.Connect(supervisor.GetOutputPort("relocated_psi"), integrator.GetInputPort("relocated_psi"))
+    builder.Connect(supervisor.GetOutputPort("relocations"), integrator.GetInputPort("relocations"))
+    return supervisor
+
+
 @dataclass
 class EstimatorDiagram:
-    """The estimator Diagram and the handles a caller needs."""
+    """The estimator Diagram and the handles a caller needs (``supervisor``: the regrasp
+    supervisor, or None)."""
 
     diagram: object
     systems: WrenchClosureSystems
@@ -102,6 +143,7 @@ class EstimatorDiagram:
     object: object
     parameters: EstimatorParameters
     period: float
+    supervisor: object = None
 
     def logs(self, root_context) -> dict:
         """``{name: (times, data)}`` of every logger for this context."""
@@ -132,10 +174,16 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
     integrator = builder.AddNamedSystem(
         "contact_configuration",
         ContactConfigurationIntegrator(n, d, parameters.gain, parameters.tolerance,
-                                       parameters.max_steps, period, psi0.reshape(-1)))
+                                       parameters.max_steps, period, psi0.reshape(-1),
+                                       parameters.composition().step_measure))
     for port in systems.psi_inputs:
         builder.Connect(integrator.GetOutputPort("psi"), port)
-    builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
+    supervisor = None
+    if parameters.relocation_budget:
+        supervisor = add_regrasp_supervisor(builder, obj, n, parameters, systems, integrator,
+                                            integrator.GetOutputPort("psi"), period, psi0)
+    else:
+        builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
     loggers = {}
     if with_loggers:
         sources = {"psi": integrator.GetOutputPort("psi")}
@@ -147,7 +195,7 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
             loggers[name] = logger
     diagram = builder.Build()
     diagram.set_name("grasp_estimator")
-    return EstimatorDiagram(diagram, systems, integrator, loggers, obj, parameters, period)
+    return EstimatorDiagram(diagram, systems, integrator, loggers, obj, parameters, period, supervisor)
 
 
 def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = None,
@@ -159,7 +207,7 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     """
     parameters = parameters or EstimatorParameters()
     handles = build_estimator_diagram(obj, theta0, parameters, period)
-    diagram, integrator = handles.diagram, handles.integrator
+    diagram, integrator, supervisor = handles.diagram, handles.integrator, handles.supervisor
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
     integrator_context = integrator.GetMyContextFromRoot(root)
@@ -168,12 +216,16 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     def monitor(root_context):
         steps, converged = status_port.Eval(integrator.GetMyContextFromRoot(root_context))
         if converged > 0.5 or steps >= parameters.max_steps:
-            return EventStatus.ReachedTermination(integrator, "converged")
+            if supervisor is None or supervisor.GetOutputPort("finished").Eval(
+                    supervisor.GetMyContextFromRoot(root_context))[0] > 0.5:
+                return EventStatus.ReachedTermination(integrator, "converged")
         return EventStatus.Succeeded()
 
     simulator.set_monitor(monitor)
     simulator.Initialize()
-    simulator.AdvanceTo(period * (parameters.max_steps + 1))
+    # Each relocation takes two updates without a step (the decision, the reset); the last
+    # decision one more.
+    simulator.AdvanceTo(period * (parameters.max_steps + 2 * parameters.relocation_budget + 2))
     steps, converged = status_port.Eval(integrator_context)
     n, d = integrator.num_contacts, obj.coordinate_dim
     psi_final = integrator.GetOutputPort("psi").Eval(integrator_context).reshape(n, d)
@@ -186,6 +238,11 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
 
     def final(system, port):
         return system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(root))
+
+    regrasp = None
+    if supervisor is not None:
+        tally = final(supervisor, "tally").astype(int)
+        regrasp = RegraspRecord(*(np.asarray(value) for value in tally))
 
     return EstimateResult(
         object_name=obj.name,
@@ -200,4 +257,5 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
         parameters=parameters,
         trajectory=trajectory,
         keys=keys,
+        regrasp=regrasp,
     )

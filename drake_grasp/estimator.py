@@ -55,8 +55,9 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_me
         max_steps: cap on the number of steps of a trial.
         step_measure: how a contact's step is measured (``"coordinates"``, ``"sphere"``).
         restart: optional ``restart(indices) -> (len(indices),) bool``, called with the
-            trials that have just converged; those it returns True for (it may have
-            changed their ``psi`` in place: a relocation) run on, not converged.
+            trials that have just converged below ``max_steps`` steps; those it returns True
+            for (it may have changed their ``psi`` in place: a relocation) run on, not
+            converged.
 
     Returns:
         ``(steps, converged)``: (trials,) int and bool arrays.
@@ -75,7 +76,8 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_me
         running = active[~small]
         if restart is not None and np.any(small):
             finished = active[small]
-            again = np.asarray(restart(finished), dtype=bool)
+            finished = finished[steps[finished] < max_steps]
+            again = np.asarray(restart(finished), dtype=bool) if finished.size else np.zeros(0, dtype=bool)
             converged[finished[again]] = False
             running = np.sort(np.concatenate([running, finished[again]]))
         active = running[steps[running] < max_steps]

@@ -20,20 +20,33 @@ elements; contact vectors are the (n, d) arrays flattened row by row):
 * :class:`ContactConfigurationIntegrator_`: discrete state psi; one periodic
   update is one control step (Eq 37) of all n contacts; input ``gradient``
   and an optional ``psi_measured`` (when connected, the step starts from the
-  measured configuration, e.g. fingertips projected on the object); outputs
-  ``psi`` and ``status`` (2: steps taken, converged flag).
+  measured configuration, e.g. fingertips projected on the object); optional
+  ``relocated_psi`` (n d) and ``relocations`` (1): when the count exceeds the
+  relocations applied, the update sets psi to ``relocated_psi`` instead of a
+  step (a relocation of the regrasp supervisor); outputs ``psi`` and
+  ``status`` (2: steps taken, converged flag).
+* :class:`RegraspSupervisorSystem` (float only): the regrasp supervisor
+  (:mod:`drake_grasp.regrasp`) with discrete events; inputs ``psi``,
+  ``status`` (the integrator's), ``error_mc`` (the moment-closure behaviour's
+  error) and ``gradient`` (the composition's); outputs ``gradient`` (with the
+  contacts held on their faces), ``strength_bias`` (one per behaviour, for the
+  composition), ``relocated_psi`` and ``relocations`` (for the integrator),
+  ``moving`` (n: 0 stays, 1 slides, 2 is lifted and placed in the last
+  relocation), ``tally`` (the fields of
+  :class:`~drake_grasp.estimation.RegraspRecord`) and ``finished`` (1).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem_, ValueProducer
+from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from .behaviours import FORCE_CLOSURE, MOMENT_CLOSURE, WRENCH_CLOSURE_BEHAVIOURS
 from .composition import LuceParameters, composite_gradient, control_step, make_composition
-from .estimation import EstimatorParameters
+from .estimation import EstimatorParameters, RegraspRecord, largest_contact_step
+from .regrasp import HOLD_BIAS, RegraspSupervisor
 from .regulators import DEFAULT_DENOMINATOR_FLOOR
 from .scalar import try_float_values
 
@@ -170,7 +183,9 @@ def LuceCompositionSystem_(T):
         needs the contact configuration (the improved variant,
         ``needs_configuration``) also has the inputs ``psi`` (n d) and
         ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
-        facet ``reference`` angles).
+        facet ``reference`` angles). The optional input ``strength_bias`` (one
+        per behaviour), when connected, offsets the behaviours' strengths
+        (:func:`~drake_grasp.composition.offset_activations`).
 
         Args:
             num_contacts, coordinate_dim: n and d.
@@ -199,7 +214,8 @@ def LuceCompositionSystem_(T):
             self._shape = (self.num_contacts, self.coordinate_dim)
             self._errors = [self.DeclareVectorInputPort(f"error_{b.key}", 1) for b in self.behaviours]
             self._gradients = [self.DeclareVectorInputPort(f"gradient_{b.key}", size) for b in self.behaviours]
-            inputs = self._errors + self._gradients
+            self._bias = self.DeclareVectorInputPort("strength_bias", len(self.behaviours))
+            inputs = self._errors + self._gradients + [self._bias]
             self._psi = self._task = None
             if self.composition.needs_configuration:
                 if obj is None:
@@ -227,6 +243,8 @@ def LuceCompositionSystem_(T):
             if self._psi is not None:
                 extra["configuration"] = (self.object, self._psi.Eval(context).reshape(self._shape),
                                           self._task.Eval(context), self.reference)
+            if self._bias.HasValue(context):
+                extra["bias"] = [float(b) for b in try_float_values(self._bias.Eval(context))]
             activations = self.composition.activations(errors, gradients, **extra)
             gradient = composite_gradient(activations, gradients).reshape(-1)
             value.set_value((np.array(activations), gradient))
@@ -252,12 +270,17 @@ def ContactConfigurationIntegrator_(T):
         ``max_steps`` steps the state holds. If ``psi_measured`` is connected
         the step is taken from the measured configuration. ``gain``,
         ``tolerance`` and ``max_steps`` default to
-        :class:`~drake_grasp.estimation.EstimatorParameters`' values.
+        :class:`~drake_grasp.estimation.EstimatorParameters`' values;
+        ``step_measure`` is how a step is measured by the stopping rule
+        (:func:`~drake_grasp.estimation.largest_contact_step`). A relocation
+        (``relocations`` above the third state group, the relocations applied)
+        sets psi to ``relocated_psi`` and clears the converged flag, without a
+        step, converged or not.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, gain=_ESTIMATOR_DEFAULTS.gain,
                        tolerance=_ESTIMATOR_DEFAULTS.tolerance, max_steps=_ESTIMATOR_DEFAULTS.max_steps,
-                       period=1.0, psi0=None, converter=None):
+                       period=1.0, psi0=None, step_measure="coordinates", converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
@@ -265,18 +288,40 @@ def ContactConfigurationIntegrator_(T):
             self.tolerance = float(tolerance)
             self.max_steps = int(max_steps)
             self.period = float(period)
+            self.step_measure = str(step_measure)
             size = self.num_contacts * self.coordinate_dim
+            self._shape = (self.num_contacts, self.coordinate_dim)
             self.psi0 = np.zeros(size) if psi0 is None else np.asarray(psi0, dtype=float).reshape(size)
             self._psi_state = self.DeclareDiscreteState(self.psi0)
             self._status_state = self.DeclareDiscreteState(np.zeros(2))
+            self._applied_state = self.DeclareDiscreteState(np.zeros(1))
             self._gradient_port = self.DeclareVectorInputPort("gradient", size)
             self._measured_port = self.DeclareVectorInputPort("psi_measured", size)
+            self._relocated_port = self.DeclareVectorInputPort("relocated_psi", size)
+            self._relocations_port = self.DeclareVectorInputPort("relocations", 1)
             self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
             self.DeclareStateOutputPort("psi", self._psi_state)
             self.DeclareStateOutputPort("status", self._status_state)
 
+        def _relocate(self, context, discrete_state, status) -> bool:
+            """Apply a pending relocation (True) or not (False)."""
+            if not self._relocations_port.HasValue(context):
+                return False
+            count = try_float_values(self._relocations_port.Eval(context))
+            applied = context.get_discrete_state(self._applied_state).CopyToVector()
+            if count is None or count[0] <= try_float_values(applied)[0] + 0.5:
+                return False
+            discrete_state.get_mutable_vector(self._psi_state).SetFromVector(self._relocated_port.Eval(context))
+            discrete_state.get_mutable_vector(self._status_state).SetFromVector(
+                np.array([status[0], 0.0 * status[1]], dtype=status.dtype))
+            discrete_state.get_mutable_vector(self._applied_state).SetFromVector(
+                np.array([applied[0] * 0.0 + float(count[0])], dtype=applied.dtype))
+            return True
+
         def _update(self, context, discrete_state):
             status = context.get_discrete_state(self._status_state).CopyToVector()
+            if self._relocate(context, discrete_state, status):
+                return
             status_values = try_float_values(status)
             if status_values is not None and (status_values[1] > 0.5 or status_values[0] >= self.max_steps):
                 return
@@ -286,17 +331,138 @@ def ContactConfigurationIntegrator_(T):
                 base = context.get_discrete_state(self._psi_state).CopyToVector()
             step = control_step(self._gradient_port.Eval(context), self.gain)
             discrete_state.get_mutable_vector(self._psi_state).SetFromVector(base + step)
-            step_values = try_float_values(step)
-            small = step_values is not None and float(np.max(np.abs(step_values))) < self.tolerance
+            step_values, base_values = try_float_values(step), try_float_values(base)
+            small = step_values is not None and base_values is not None and float(largest_contact_step(
+                base_values.reshape(self._shape), step_values.reshape(self._shape), self.step_measure)) < self.tolerance
             discrete_state.get_mutable_vector(self._status_state).SetFromVector(
                 np.array([status[0] + 1.0, 1.0 if small else 0.0], dtype=status.dtype))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.gain,
-                            other.tolerance, other.max_steps, other.period, other.psi0,
+                            other.tolerance, other.max_steps, other.period, other.psi0, other.step_measure,
                             converter=converter)
 
     return Impl
 
 
 ContactConfigurationIntegrator = ContactConfigurationIntegrator_[None]
+
+
+class RegraspSupervisorSystem(LeafSystem):
+    """The regrasp supervisor (:mod:`drake_grasp.regrasp`) as a system with discrete events (float).
+
+    One periodic discrete update per control step, at the integrator's times (Drake updates
+    both from the same context): when the integrator's ``status`` says converged (below
+    ``max_steps``) and no relocation is pending, the supervisor decides
+    (:meth:`~drake_grasp.regrasp.RegraspSupervisor.decide`, from ``psi`` and the
+    moment-closure behaviour's ``error_mc``); a relocation raises ``relocations`` and sets
+    ``relocated_psi``, which the integrator applies at its next update (clearing its converged
+    flag, the supervisor's cue that the relocation is done). No relocation, the budget
+    spent or the step cap reached: ``finished``. From the first relocation on it holds the
+    face choice: ``strength_bias`` offsets force closure by
+    :data:`~drake_grasp.regrasp.HOLD_BIAS` and ``gradient`` keeps the contacts on their
+    faces (:meth:`~drake_grasp.regrasp.RegraspSupervisor.hold_gradient`); before, both
+    pass the composition's through (zero offsets).
+
+    Discrete state: ``tally`` (:attr:`~drake_grasp.estimation.RegraspRecord.FIELDS`),
+    ``held_faces`` (n, -1 when none), ``relocated_psi`` (n d), ``moving`` (n) and
+    ``flags`` (pending, finished).
+
+    Args:
+        obj: the object.
+        num_contacts: n.
+        parameters: the estimator's parameters (``gain``, ``max_steps``, the task wrench and
+            the budget :attr:`~drake_grasp.estimation.EstimatorParameters.relocation_budget`).
+        behaviours: the composed behaviours (their keys order ``strength_bias``).
+        period: the time between updates, s (the integrator's).
+        psi0: (n, d) the initial configuration (the initial ``relocated_psi``).
+    """
+
+    def __init__(self, obj, num_contacts, parameters, behaviours, period=1.0, psi0=None):
+        super().__init__()
+        self.object = obj
+        self.num_contacts = int(num_contacts)
+        self.coordinate_dim = obj.coordinate_dim
+        self.parameters = parameters
+        self.budget = parameters.relocation_budget
+        self.keys = tuple(b.key for b in behaviours)
+        self.supervisor = RegraspSupervisor(obj, parameters.task_wrench_for(obj))
+        n, size = self.num_contacts, self.num_contacts * self.coordinate_dim
+        self._shape = (n, self.coordinate_dim)
+        start = np.zeros(size) if psi0 is None else np.asarray(psi0, dtype=float).reshape(size)
+        self._tally = self.DeclareDiscreteState(np.zeros(len(RegraspRecord.FIELDS)))
+        self._held = self.DeclareDiscreteState(np.full(n, -1.0))
+        self._target = self.DeclareDiscreteState(start)
+        self._moving = self.DeclareDiscreteState(np.zeros(n))
+        self._flags = self.DeclareDiscreteState(np.zeros(2))
+        self._psi = self.DeclareVectorInputPort("psi", size)
+        self._status = self.DeclareVectorInputPort("status", 2)
+        self._error = self.DeclareVectorInputPort("error_mc", 1)
+        self._gradient = self.DeclareVectorInputPort("gradient", size)
+        self.DeclareVectorOutputPort("gradient", size, self._held_gradient,
+                                     {self._psi.ticket(), self._gradient.ticket(), self.discrete_state_ticket(self._held)})
+        self.DeclareVectorOutputPort("strength_bias", len(self.keys), self._strength_bias,
+                                     {self.discrete_state_ticket(self._held)})
+        self.DeclareStateOutputPort("relocated_psi", self._target)
+        self.DeclareVectorOutputPort("relocations", 1,
+                                     lambda context, out: out.SetFromVector(
+                                         context.get_discrete_state(self._tally).value()[:1]),
+                                     {self.discrete_state_ticket(self._tally)})
+        self.DeclareStateOutputPort("moving", self._moving)
+        self.DeclareStateOutputPort("tally", self._tally)
+        self.DeclareVectorOutputPort("finished", 1,
+                                     lambda context, out: out.SetFromVector(
+                                         context.get_discrete_state(self._flags).value()[1:]),
+                                     {self.discrete_state_ticket(self._flags)})
+        self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
+
+    def _held_faces(self, context):
+        return context.get_discrete_state(self._held).value().astype(int)
+
+    def _held_gradient(self, context, out):
+        gradient = self._gradient.Eval(context)
+        faces = self._held_faces(context)
+        if faces[0] >= 0:
+            gradient = self.supervisor.hold_gradient(self._psi.Eval(context).reshape(self._shape),
+                                                     gradient.reshape(self._shape), faces,
+                                                     self.parameters.gain).reshape(-1)
+        out.SetFromVector(gradient)
+
+    def _strength_bias(self, context, out):
+        held = self._held_faces(context)[0] >= 0
+        out.SetFromVector([HOLD_BIAS if held and key == "fc" else 0.0 for key in self.keys])
+
+    def _update(self, context, discrete_state):
+        pending, finished = context.get_discrete_state(self._flags).value()
+        if finished > 0.5:
+            return
+        steps, converged = self._status.Eval(context)
+        flags = discrete_state.get_mutable_vector(self._flags)
+        if pending > 0.5:
+            if converged < 0.5:  # the integrator has applied the relocation
+                flags.SetAtIndex(0, 0.0)
+            return
+        if steps >= self.parameters.max_steps:
+            flags.SetAtIndex(1, 1.0)
+            return
+        if converged < 0.5:
+            return
+        tally = context.get_discrete_state(self._tally).value().copy()
+        if tally[0] >= self.budget:
+            flags.SetAtIndex(1, 1.0)
+            return
+        psi = self._psi.Eval(context).reshape(self._shape)
+        decision = self.supervisor.decide(psi, self._error.Eval(context)[0])
+        discrete_state.get_mutable_vector(self._tally).SetFromVector(tally + decision.counts())
+        relocation = decision.relocation
+        if relocation is None:
+            flags.SetAtIndex(1, 1.0)
+            return
+        discrete_state.get_mutable_vector(self._target).SetFromVector(relocation.psi.reshape(-1))
+        discrete_state.get_mutable_vector(self._held).SetFromVector(
+            self.object.contact_faces(relocation.psi).astype(float))
+        moving = np.zeros(self.num_contacts)
+        for contact, kind in zip(relocation.contacts, relocation.kinds):
+            moving[contact] = 1.0 if kind == "slide" else 2.0
+        discrete_state.get_mutable_vector(self._moving).SetFromVector(moving)
+        flags.SetAtIndex(0, 1.0)

@@ -23,6 +23,25 @@ def number_list(text: str, name: str) -> list[float]:
     return out
 
 
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
+    return value
+
+
+def add_regrasp_argument(parser, applies_to: str) -> None:
+    """``--regrasp K``: the most relocations of the regrasp supervisor (:mod:`drake_grasp.regrasp`)."""
+    from ..composition import DEFAULT_RELOCATIONS
+
+    parser.add_argument("--regrasp", type=non_negative_int, default=None, metavar="K",
+                        help=f"at most K relocations of one or two contacts by the regrasp supervisor, {applies_to} "
+                             f"(the regrasp variant's default: {DEFAULT_RELOCATIONS})")
+
+
 def positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -99,8 +118,10 @@ def add_estimator_arguments(parser) -> None:
     add_luce_arguments(parser)
     parser.add_argument("--variant", choices=variant_choices(), default="published",
                         help="composition: the paper's Luce rule (published), the exact-slope rule "
-                             "that hands curved-surface slopes back to force closure (improved), or "
-                             "Luce weighted by gradient magnitudes (gradient_weighted)")
+                             "that hands curved-surface slopes back to force closure (improved), "
+                             "Luce weighted by gradient magnitudes (gradient_weighted), the improved rule "
+                             "of regulators normalized by their curvature (normalized), or that under the "
+                             "regrasp supervisor (regrasp)")
 
 
 def estimator_parameters(args):
@@ -121,6 +142,8 @@ def estimator_parameters(args):
         values["variant"] = args.variant
     if getattr(args, "bias", None):
         values["task_wrench"] = tuple(number_list(args.bias, "--bias"))
+    if getattr(args, "regrasp", None) is not None:
+        values["regrasp"] = args.regrasp
     return EstimatorParameters(**values)
 
 

@@ -8,6 +8,7 @@ import math
 from .common import (
     add_estimator_arguments,
     add_object_arguments,
+    add_regrasp_argument,
     estimator_parameters,
     number_list,
     positive_int,
@@ -31,6 +32,7 @@ def register(subparsers) -> None:
                         help="solids: initial elevations, rad, one per --theta0 angle (default 0)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random initial angles")
     add_estimator_arguments(parser)
+    add_regrasp_argument(parser, "over the chosen --variant")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="write estimate.json and a figure of the run into DIR")
@@ -91,6 +93,10 @@ def summary(obj, result, parameters) -> str:
         f"  exact epsilon_S = {record['epsilon']:.3e}   epsilon_FC = {record['epsilon_fc']:.3e}   "
         f"epsilon_MC = {record['epsilon_mc']:.3e}   A_FC = {record['activation_fc']:.3f}",
     ]
+    if "relocations" in record:
+        lines.append(f"  relocations: {record['relocations']} of at most {parameters.relocation_budget} "
+                     f"({record['moved_contacts']} contacts moved: {record['slides']} slid, "
+                     f"{record['lifts']} lifted and placed; {record['candidates']} candidates scored)")
     return "\n".join(lines)
 
 
@@ -112,6 +118,8 @@ def run(args) -> int:
     record["composition"] = parameters.composition().to_dict()
     record["gain"] = parameters.gain
     record["tolerance"] = parameters.tolerance
+    if parameters.relocation_budget:
+        record["relocation_budget"] = parameters.relocation_budget
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
     if out_dir is not None:

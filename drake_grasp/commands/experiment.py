@@ -9,6 +9,7 @@ import time
 
 from .common import (
     add_luce_arguments,
+    add_regrasp_argument,
     add_run_arguments,
     estimator_parameters,
     variant_choices,
@@ -32,6 +33,7 @@ def register(subparsers) -> None:
                         metavar="VARIANT",
                         help=f"compositions to run: {', '.join(choices)} (default: published improved)")
     add_luce_arguments(parser)
+    add_regrasp_argument(parser, "in the runs of the regrasp variant (add it to --variant)")
     parser.add_argument("--friction", type=float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",

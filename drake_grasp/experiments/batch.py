@@ -114,7 +114,7 @@ def estimator_settings(parameters: EstimatorParameters, names, replaced=()) -> d
     data, defaults = parameters.to_dict(), EstimatorParameters().to_dict()
     out = {name: data[name] for name in names}
     out.update({name: value for name, value in data.items()
-                if name not in out and name not in replaced and value != defaults[name]})
+                if name not in out and name not in replaced and value != defaults.get(name)})
     return out
 
 
@@ -157,7 +157,10 @@ class BatchExperimentConfig:
         variants: compositions to run (``"published"``, ``"improved"``, ...).
         estimator: the estimator's parameters (``gain`` = ``K_WC`` of Eq 37, the stopping
             rule, the switching surface of App D, ...); each run replaces its ``variant``
-            by one of ``variants``. No task wrench (:func:`check_estimator`).
+            by one of ``variants``. No task wrench (:func:`check_estimator`). Its
+            ``regrasp`` (the relocation budget) applies to the variants supervised by
+            default (``"regrasp"``), which must be among ``variants``; the others run
+            without the supervisor.
         measures: judge the grasps (and run the baselines).
         friction: Coulomb coefficient of the force-closure measure.
     """
@@ -193,6 +196,10 @@ class BatchExperimentConfig:
         object.__setattr__(self, "trials", trial_count(self.trials))
         object.__setattr__(self, "variants", composition_variants(self.variants))
         check_estimator(self.estimator)
+        if self.estimator.regrasp is not None and not any(
+                replace(self.estimator, variant=v, regrasp=None).relocation_budget for v in self.variants):
+            raise ValueError("a relocation budget (--regrasp) needs a supervised variant (regrasp) among the "
+                             f"variants, got {', '.join(self.variants)}")
         friction = self.friction
         if not isinstance(friction, (int, float)) or not math.isfinite(friction) or friction < 0:
             raise ValueError(f"the friction coefficient must be a non-negative number, got {friction!r}")
@@ -202,15 +209,22 @@ class BatchExperimentConfig:
         """Further checks of an experiment's own settings (ValueError)."""
 
     def estimator_parameters(self, variant: str) -> EstimatorParameters:
-        """The estimator's parameters of the runs of ``variant``."""
-        return replace(self.estimator, variant=variant)
+        """The estimator's parameters of the runs of ``variant`` (the relocation budget only for a
+        variant supervised by default)."""
+        parameters = replace(self.estimator, variant=variant)
+        if parameters.regrasp is not None and not replace(parameters, regrasp=None).relocation_budget:
+            parameters = replace(parameters, regrasp=None)
+        return parameters
 
     def parameters_record(self) -> dict:
-        """``{variant: estimator parameters and composition}`` for the results."""
+        """``{variant: estimator parameters and composition}`` for the results (and the relocation
+        budget of a supervised variant)."""
         out = {}
         for variant in self.variants:
             parameters = self.estimator_parameters(variant)
             out[variant] = {**parameters.to_dict(), "composition": parameters.composition().to_dict()}
+            if parameters.relocation_budget:
+                out[variant]["relocation_budget"] = parameters.relocation_budget
         return out
 
     def to_dict(self) -> dict:

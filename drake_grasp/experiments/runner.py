@@ -237,6 +237,10 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) ->
               "grasp_types.csv": grasp_types_csv(results), "grasp_types.md": grasp_types_markdown(results)}
     if results["config"]["measures"]:
         tables.update({"measures.csv": measures_csv(results), "measures.md": measures_markdown(results)})
+        if any("relocations_mean" in entry for entry in results["summary"]["estimator"]):
+            from .tables import regrasp_markdown
+
+            tables["regrasp.md"] = regrasp_markdown(results)
     makers = {}
     if figures:
         from .figures import model_figures, result_figures

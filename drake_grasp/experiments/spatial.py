@@ -179,6 +179,8 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
                           epsilon_fc=float(result.epsilon_fc[index]),
                           epsilon_mc=float(result.epsilon_mc[index]),
                           activation_fc=float(result.activation_fc[index]))
+            if result.regrasp is not None:  # the regrasp supervisor's tally
+                record.update(result.regrasp.record(lambda a: a[index]))
             trials.append(record)
     descent = []
     if config.measures:
@@ -240,6 +242,10 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
 
     tables = {"spatial_table.md": spatial_table_markdown(results), "spatial_table.csv": spatial_table_csv(results),
               "spatial_grasp_types.md": spatial_grasp_types_markdown(results)}
+    if any("relocations_mean" in row for row in results["summary"]):
+        from .tables import spatial_regrasp_markdown
+
+        tables["spatial_regrasp.md"] = spatial_regrasp_markdown(results)
     makers = {}
     if figures:
         from .figures import spatial_result_figures

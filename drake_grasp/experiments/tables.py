@@ -88,6 +88,7 @@ def summarize(results: dict) -> dict:
         for key in ("best_residual", "best_type", "equilibrium", "force_closure"):
             entry[key] = _rate(records, key)
         entry["ferrari_canny_mean"] = _mean_of(records, "ferrari_canny")
+        entry.update(regrasp_summary(records, n))
         best_types = set(best.get(name, {}).get(str(n), {}).get("types", []))
         entry["grasp_types"] = grasp_type_summary(records, best_types)
         best_value = best.get(name, {}).get(str(n), {}).get("residual")
@@ -119,6 +120,19 @@ def summarize(results: dict) -> dict:
         }
         baselines.append(entry)
     return {"estimator": estimator, "baselines": baselines}
+
+
+def regrasp_summary(records, num_contacts: int) -> dict:
+    """The regrasp supervisor's means over a set of trials (``{}`` when they were not supervised):
+    relocations (mean and largest), moved contacts, lifts, slides, candidates scored and finger
+    motions (the ``n`` initial placements and every moved contact)."""
+    if not records or "relocations" not in records[0]:
+        return {}
+    out = {f"{key}_mean": _mean_of(records, key)
+           for key in ("relocations", "moved_contacts", "lifts", "slides", "candidates")}
+    out["relocations_max"] = int(max(r["relocations"] for r in records))
+    out["finger_motions_mean"] = num_contacts + out["moved_contacts_mean"]
+    return out
 
 
 _BEST_CACHE = {}
@@ -294,6 +308,9 @@ def measures_rows(results) -> list:
             for key in ("best_residual", "best_type", "equilibrium", "force_closure", "ferrari_canny_mean",
                         "epsilon_mean", "steps_mean"):
                 row[f"{variant}_{key}"] = entry[key]
+            for key in ("relocations_mean", "finger_motions_mean"):
+                if key in entry:
+                    row[f"{variant}_{key}"] = entry[key]
         for method in methods:
             entry = _baseline(summary, method, name, n)
             if entry is None:
@@ -398,6 +415,137 @@ def _per_success(entries, cost_key):
     return float(cost / successes) if successes else None
 
 
+# ----------------------------------------------------------------------------
+# The regrasp supervisor against multistart local search.
+
+
+def multistart_rate(rate, starts):
+    """The chance that at least one of ``starts`` independent starts succeeds when one does with
+    probability ``rate``: ``1 - (1 - rate)^starts`` (``starts`` may be fractional: a mean)."""
+    if rate is None:
+        return None
+    return 1.0 - (1.0 - rate) ** starts
+
+
+def _per(value, rate):
+    return None if value is None or not rate else value / rate
+
+
+def regrasp_rows(results) -> list:
+    """Per (object, n): every variant's reach-best rate, steps, relocations and finger motions, and
+    every baseline's single-start rate, its multistart rate with as many starts as the regrasp
+    variant makes placements (``1 +`` its mean relocations, and ``1 + K``), its metric
+    evaluations and finger motions per success (a restart moves all n fingers)."""
+    summary = results["summary"]
+    names = _display_names(results)
+    variants = results["config"]["variants"]
+    supervised = [v for v in variants if any("relocations_mean" in e for e in summary["estimator"]
+                                            if e["variant"] == v)]
+    budget = max((results["parameters"][v].get("relocation_budget", 0) for v in supervised), default=0)
+    methods = sorted({b["method"] for b in summary["baselines"]}, key=_method_order)
+    rows = []
+    for name, n in _row_order(results):
+        row = {"object": name, "name": names.get(name, name), "contacts": n}
+        placements = None
+        for variant in variants:
+            entry = _entry(summary, variant, name, n)
+            if entry is None:
+                continue
+            rate = entry["best_residual"]
+            row[f"{variant}_best_residual"] = rate
+            row[f"{variant}_steps_mean"] = entry["steps_mean"]
+            row[f"{variant}_steps_per_best"] = _per(entry["steps_mean"], rate)
+            if "relocations_mean" in entry:
+                row[f"{variant}_relocations_mean"] = entry["relocations_mean"]
+                row[f"{variant}_relocations_max"] = entry["relocations_max"]
+                row[f"{variant}_candidates_per_best"] = _per(entry["candidates_mean"], rate)
+                row[f"{variant}_finger_motions_per_best"] = _per(entry["finger_motions_mean"], rate)
+                placements = 1.0 + entry["relocations_mean"] if placements is None else placements
+            else:
+                row[f"{variant}_finger_motions_per_best"] = _per(float(n), rate)
+        for method in methods:
+            entry = _baseline(summary, method, name, n)
+            if entry is None:
+                continue
+            rate = entry["best_residual"]
+            row[f"{method}_best_residual"] = rate
+            row[f"{method}_multistart_mean_starts"] = None if placements is None else multistart_rate(rate, placements)
+            row[f"{method}_multistart_budget"] = multistart_rate(rate, 1 + budget) if budget else None
+            row[f"{method}_evaluations_per_best"] = _per(entry["evaluations_mean"], rate)
+            row[f"{method}_finger_motions_per_best"] = _per(float(n), rate)
+        rows.append(row)
+    return rows
+
+
+def regrasp_markdown(results) -> str:
+    """The regrasp supervisor beside the other variants and multistart local search (Markdown)."""
+    rows = regrasp_rows(results)
+    variants = results["config"]["variants"]
+    methods = sorted({b["method"] for b in results["summary"]["baselines"]}, key=_method_order)
+    budget = max((p.get("relocation_budget", 0) for p in results["parameters"].values()), default=0)
+    header = ["Object", "n"]
+    for variant in variants:
+        header += [f"{variant}: best", "steps", "fingers/best"]
+        if any(f"{variant}_relocations_mean" in row for row in rows):
+            header += ["relocations (max)", "candidates/best"]
+    for method in methods:
+        label = METHOD_NAMES.get(method, method)
+        header += [f"{label}: best (1 start)", "same starts", f"{1 + budget} starts", "evals/best", "fingers/best"]
+    cells = []
+    for row in rows:
+        cells.append([row["name"], str(row["contacts"])])
+        for variant in variants:
+            cells[-1] += [_pct(row.get(f"{variant}_best_residual")), _f(row.get(f"{variant}_steps_mean"), 0),
+                          _f(row.get(f"{variant}_finger_motions_per_best"), 1)]
+            if f"{variant}_relocations_mean" in row:
+                cells[-1] += [f"{_f(row[f'{variant}_relocations_mean'], 2)} ({row[f'{variant}_relocations_max']})",
+                              _f(row.get(f"{variant}_candidates_per_best"), 1)]
+            elif any(f"{variant}_relocations_mean" in other for other in rows):
+                cells[-1] += ["–", "–"]
+        for method in methods:
+            cells[-1] += [_pct(row.get(f"{method}_best_residual")), _pct(row.get(f"{method}_multistart_mean_starts")),
+                          _pct(row.get(f"{method}_multistart_budget")),
+                          _f(row.get(f"{method}_evaluations_per_best"), 0),
+                          _f(row.get(f"{method}_finger_motions_per_best"), 1)]
+    return markdown_table(header, cells)
+
+
+def spatial_regrasp_markdown(results) -> str:
+    """Every variant on the solids, one row per (solid, n), with the exact-metric descent as a
+    multistart baseline: null-space rate, rate at the force bound, steps, relocations, finger
+    motions per null space (Markdown)."""
+    display = _display_names(results)
+    variants = results["config"]["variants"]
+    rows = {}
+    for entry in results["summary"]:
+        rows.setdefault((entry["object"], entry["contacts"]), {})[entry["variant"]] = entry
+    supervised = [v for v in variants if any("relocations_mean" in e for r in rows.values() for e in r.values()
+                                            if e["variant"] == v)]
+    header = ["Solid", "n"]
+    for variant in variants:
+        header += [f"{variant}: ε_S ≤ 1e-4", "at bound", "steps", "conv."]
+        if variant in supervised:
+            header += ["relocations (max)", "fingers/null space"]
+    header += ["descent: ε_S ≤ 1e-4", "same starts"]
+    cells = []
+    for (name, n), entries in rows.items():
+        line = [display.get(name, name), n]
+        placements = None
+        for variant in variants:
+            entry = entries.get(variant, {})
+            line += [_pct(entry.get("sufficient")), _pct(entry.get("at_force_bound")),
+                     _f(entry.get("steps_mean"), 0), _pct(entry.get("converged"))]
+            if variant in supervised:
+                line += [f"{_f(entry.get('relocations_mean'), 2)} ({entry.get('relocations_max', '–')})",
+                         _f(_per(entry.get("finger_motions_mean"), entry.get("sufficient")), 1)]
+                placements = placements or 1.0 + entry.get("relocations_mean", 0.0)
+        descent = next(iter(entries.values())).get("descent", {})
+        line += [_pct(descent.get("sufficient")),
+                 _pct(multistart_rate(descent.get("sufficient"), placements) if placements else None)]
+        cells.append(line)
+    return markdown_table(header, cells)
+
+
 def grasp_types_markdown(results) -> str:
     """The distinct grasp types per (variant, object, n) with fractions and residuals (Fig 9)."""
     names = _display_names(results)
@@ -462,6 +610,7 @@ def summarize_spatial_chunk(chunk: dict, variant: str) -> dict:
         "ferrari_canny_mean": _mean_of(records, "ferrari_canny"),
         "frictionless_force_closure": _rate(records, "frictionless_force_closure"),
         "rank_max": max((r["rank"] for r in records if "rank" in r), default=None),
+        **regrasp_summary(records, chunk["contacts"]),
     }
     descent = chunk["descent"]
     if descent:
@@ -508,14 +657,21 @@ def _spatial_table_values(row, display):
 
 
 def spatial_table_markdown(results) -> str:
-    """The table of the experiment on solids (Markdown), one row per (solid, n, variant)."""
+    """The table of the experiment on solids (Markdown), one row per (solid, n, variant); with a
+    supervised variant, its relocations (mean and largest) as a last column."""
     display = _display_names(results)
     friction = results["config"]["friction"]
     header = ["Solid", "n", "variant", "steps (mean ± sd)", "conv.", "median ε_S", "ε_S ≤ 1e-4",
               "force bound", "at bound", "types", "top type (share, mean ε_S)", "equilibrium",
               f"FC μ={friction:g}", "Ferrari–Canny", "FC μ=0", "descent steps", "descent ε_S ≤ 1e-4",
               "descent at bound", f"descent FC μ={friction:g}"]
-    return markdown_table(header, [_spatial_table_values(row, display) for row in results["summary"]])
+    rows = [_spatial_table_values(row, display) for row in results["summary"]]
+    if any("relocations_mean" in row for row in results["summary"]):
+        header.append("relocations (max)")
+        for values, row in zip(rows, results["summary"]):
+            values.append(f"{_f(row['relocations_mean'], 2)} ({row['relocations_max']})"
+                          if "relocations_mean" in row else "–")
+    return markdown_table(header, rows)
 
 
 def spatial_compact_table_markdown(results, variant: str = "published") -> str:
