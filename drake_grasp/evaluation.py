@@ -483,14 +483,29 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
         return BestResidual(value, ((0,) * n,), {(0,) * n: value}, theta)
     if not obj.facet_model_is_exact:
         raise ValueError(f"best_residual needs a polygon (facets) or a circle, not {obj.name}")
-    faces_count = obj.num_faces
+    return best_face_assignment(obj, n, t, tolerance)
+
+
+def best_face_assignment(obj, num_contacts: int, task_wrench=None,
+                         tolerance: float = RESIDUAL_TOLERANCE) -> BestResidual:
+    """The smallest ``epsilon_S`` of ``num_contacts`` contacts on an object of flat faces (a polygon,
+    :func:`best_residual`; or a polyhedron), by an exhaustive search over the multisets of faces,
+    each solved by :func:`face_assignment_residual`. ``theta`` of the result holds the contact
+    angles in [0, 2 pi) of one best configuration (a polyhedron: its (n, 2) coordinates)."""
+    n = int(num_contacts)
+    if n < 1:
+        raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
+    if not obj.facet_model_is_exact:
+        raise ValueError(f"an exhaustive search over face assignments needs flat faces, not {obj.name}")
+    t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
     by_assignment = {}
-    best_theta = {}
-    for faces in itertools.combinations_with_replacement(range(faces_count), n):
+    best_psi = {}
+    for faces in itertools.combinations_with_replacement(range(obj.num_faces), n):
         solved = face_assignment_residual(obj, faces, t)
         by_assignment[faces] = solved.residual
-        best_theta[faces] = solved.psi[:, 0]
+        best_psi[faces] = solved.psi
     value = min(by_assignment.values())
     best = tuple(sorted(f for f, v in by_assignment.items() if v <= value + tolerance))
-    first = min(best, key=lambda f: by_assignment[f])
-    return BestResidual(value, best, by_assignment, np.mod(best_theta[first], 2.0 * math.pi))
+    first = best_psi[min(best, key=lambda f: by_assignment[f])]
+    return BestResidual(value, best, by_assignment,
+                        np.mod(first[:, 0], 2.0 * math.pi) if obj.coordinate_dim == 1 else first)

@@ -353,9 +353,10 @@ def measures_markdown(results) -> str:
                           _pct(row.get(f"{variant}_force_closure")),
                           _f(row.get(f"{variant}_ferrari_canny_mean"), 3)]
     measures = markdown_table(header, cells)
+    supervised = [v for v in variants if any(f"{v}_relocations_mean" in row for row in rows)]
     header = ["Object", "n"]
     for variant in variants:
-        header += [f"{variant}: best", "mean ε_S", "steps"]
+        header += [f"{variant}: best", "mean ε_S", "steps"] + (["relocations"] if variant in supervised else [])
     for method in methods:
         label = METHOD_NAMES.get(method, method)
         header += [f"{label}: best", "mean ε_S", "evals", "multistart"]
@@ -365,6 +366,8 @@ def measures_markdown(results) -> str:
         for variant in variants:
             cells[-1] += [_pct(row.get(f"{variant}_best_residual")), _e(row.get(f"{variant}_epsilon_mean")),
                           _f(row.get(f"{variant}_steps_mean"), 0)]
+            if variant in supervised:
+                cells[-1].append(_f(row.get(f"{variant}_relocations_mean"), 2))
         for method in methods:
             reached = row.get(f"{method}_multistart_reached_best")
             cells[-1] += [_pct(row.get(f"{method}_best_residual")), _e(row.get(f"{method}_epsilon_mean")),
@@ -510,10 +513,27 @@ def regrasp_markdown(results) -> str:
     return markdown_table(header, cells)
 
 
+_SOLID_BEST_CACHE = {}
+
+
+def solid_best_residual(name: str, num_contacts: int):
+    """The facet model's best residual of a polyhedral catalog solid with n contacts (the exhaustive
+    :func:`~drake_grasp.evaluation.best_face_assignment`, cached), None for a curved solid."""
+    if (name, num_contacts) not in _SOLID_BEST_CACHE:
+        from ..catalog import get_solid
+        from ..evaluation import best_face_assignment
+
+        solid = get_solid(name)
+        _SOLID_BEST_CACHE[(name, num_contacts)] = (best_face_assignment(solid, num_contacts).residual
+                                                   if solid.facet_model_is_exact else None)
+    return _SOLID_BEST_CACHE[(name, num_contacts)]
+
+
 def spatial_regrasp_markdown(results) -> str:
     """Every variant on the solids, one row per (solid, n), with the exact-metric descent as a
-    multistart baseline: null-space rate, rate at the force bound, steps, relocations, finger
-    motions per null space (Markdown)."""
+    multistart baseline: the rate of reaching the facet model's best residual (polyhedra,
+    :func:`solid_best_residual`), the null-space rate, steps, relocations, finger motions per
+    success (Markdown)."""
     display = _display_names(results)
     variants = results["config"]["variants"]
     rows = {}
@@ -521,27 +541,32 @@ def spatial_regrasp_markdown(results) -> str:
         rows.setdefault((entry["object"], entry["contacts"]), {})[entry["variant"]] = entry
     supervised = [v for v in variants if any("relocations_mean" in e for r in rows.values() for e in r.values()
                                             if e["variant"] == v)]
-    header = ["Solid", "n"]
+    trials = _group(results["trials"], ("object", "contacts", "variant"))
+    descents = _group(results.get("descent", []), ("object", "contacts"))
+    header = ["Solid", "n", "best ε_S"]
     for variant in variants:
-        header += [f"{variant}: ε_S ≤ 1e-4", "at bound", "steps", "conv."]
+        header += [f"{variant}: best", "ε_S ≤ 1e-4", "steps", "conv."]
         if variant in supervised:
-            header += ["relocations (max)", "fingers/null space"]
-    header += ["descent: ε_S ≤ 1e-4", "same starts"]
+            header += ["relocations (max)", "fingers/best"]
+    header += ["descent: best", "same starts"]
     cells = []
     for (name, n), entries in rows.items():
-        line = [display.get(name, name), n]
+        best = solid_best_residual(name, n)
+        reach = lambda records: (None if best is None or not records
+                                 else float(np.mean(reaches_best_residual([r["epsilon"] for r in records], best))))
+        line = [display.get(name, name), n, _e(best)]
         placements = None
         for variant in variants:
             entry = entries.get(variant, {})
-            line += [_pct(entry.get("sufficient")), _pct(entry.get("at_force_bound")),
-                     _f(entry.get("steps_mean"), 0), _pct(entry.get("converged"))]
+            rate = reach(trials.get((name, n, variant), []))
+            line += [_pct(rate), _pct(entry.get("sufficient")), _f(entry.get("steps_mean"), 0),
+                     _pct(entry.get("converged"))]
             if variant in supervised:
                 line += [f"{_f(entry.get('relocations_mean'), 2)} ({entry.get('relocations_max', '–')})",
-                         _f(_per(entry.get("finger_motions_mean"), entry.get("sufficient")), 1)]
+                         _f(_per(entry.get("finger_motions_mean"), rate), 1)]
                 placements = placements or 1.0 + entry.get("relocations_mean", 0.0)
-        descent = next(iter(entries.values())).get("descent", {})
-        line += [_pct(descent.get("sufficient")),
-                 _pct(multistart_rate(descent.get("sufficient"), placements) if placements else None)]
+        descent = reach(descents.get((name, n), []))
+        line += [_pct(descent), _pct(multistart_rate(descent, placements) if placements else None)]
         cells.append(line)
     return markdown_table(header, cells)
 

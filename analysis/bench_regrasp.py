@@ -1,0 +1,146 @@
+"""Benchmark of the normalized variant and the regrasp supervisor: the full planar experiment
+(the ten objects of Fig 8, n = 2, 3, 4) and the full experiment on solids (n = 3, 4), each with
+the published, normalized and regrasp variants, the measures, the baselines and the tables (as
+``drake-grasp experiment`` writes them), and the wall time of the whole run.
+
+Prints, per (object, n), each variant's rate of reaching the best residual (planar) or a null
+space (solids), its mean steps and the supervisor's relocations, then the figures the goals
+are stated in (docs/regrasp.md). Asserts nothing (speed and rate goals are not tests).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+VARIANTS = ("published", "normalized", "regrasp")
+
+
+def _load() -> str:
+    return "load average " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def run_planar(objects, contacts, trials, jobs, out, figures):
+    from drake_grasp.experiments.runner import ExperimentConfig, run_experiment, write_outputs
+
+    config = ExperimentConfig(variants=VARIANTS, trials=trials, contacts=tuple(contacts),
+                              **({"objects": tuple(objects)} if objects else {}))
+    started = time.perf_counter()
+    results = run_experiment(config, jobs=jobs)
+    write_outputs(results, out, figures=figures)
+    return results, time.perf_counter() - started
+
+
+def run_solids(solids, contacts, trials, jobs, out, figures):
+    from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
+
+    config = SpatialExperimentConfig(variants=VARIANTS, trials=trials, contacts=tuple(contacts),
+                                     **({"objects": tuple(solids)} if solids else {}))
+    started = time.perf_counter()
+    results = run_spatial_experiment(config, jobs=jobs)
+    write_spatial_outputs(results, out, figures=figures)
+    return results, time.perf_counter() - started
+
+
+def _cell(value, digits=2):
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def report_planar(results):
+    from drake_grasp.experiments.tables import overall_rates
+
+    entries = {(e["variant"], e["object"], e["contacts"]): e for e in results["summary"]["estimator"]}
+    rows = sorted({(e["object"], e["contacts"]) for e in results["summary"]["estimator"]},
+                  key=lambda key: (results["config"]["objects"].index(key[0]), key[1]))
+    print("\nplanar: rate of reaching the best residual, mean steps, relocations (mean, max)")
+    print("| object | n | published best, steps | normalized best, steps | regrasp best, steps, relocations |")
+    print("|---|---|---|---|---|")
+    for name, n in rows:
+        p, q, r = (entries[(v, name, n)] for v in VARIANTS)
+        print(f"| {name} | {n} | {p['best_residual']:.2f}, {p['steps_mean']:.0f} | {q['best_residual']:.2f}, "
+              f"{q['steps_mean']:.0f} | {r['best_residual']:.2f}, {r['steps_mean']:.0f}, "
+              f"{r['relocations_mean']:.2f} ({r['relocations_max']}) |")
+    supervised = [entries[("regrasp", name, n)] for name, n in rows]
+    trials = sum(e["trials"] for e in supervised)
+    overall = sum(e["best_residual"] * e["trials"] for e in supervised) / trials
+    worst = min(supervised, key=lambda e: e["best_residual"])
+    steps = {v: sum(entries[(v, name, n)]["steps_mean"] * entries[(v, name, n)]["trials"] for name, n in rows)
+             for v in VARIANTS}
+    relocations = sum(e["relocations_mean"] * e["trials"] for e in supervised) / trials
+    print(f"regrasp: all trials {overall:.3f} reach the best residual (goal >= 0.99); worst row "
+          f"{worst['object']} n={worst['contacts']} {worst['best_residual']:.2f} (goal >= 0.95); "
+          f"{relocations:.2f} relocations per trial (goal <= 2); total steps {steps['regrasp'] / steps['published']:.2f} "
+          f"x published (goal <= 3)")
+    for name, entry in overall_rates(results).items():
+        print(f"  {name}: reach best {entry['best_residual']:.3f} (mean over rows), evaluations per best "
+              f"{_cell(entry.get('evaluations_per_best'), 0)}")
+    return {n: np.mean([entries[("published", o, m)]["steps_mean"] for o, m in rows if m == n])
+            for n in sorted({m for _, m in rows})}
+
+
+def report_solids(results, planar_steps):
+    rows = {}
+    for entry in results["summary"]:
+        rows.setdefault((entry["object"], entry["contacts"]), {})[entry["variant"]] = entry
+    print("\nsolids: null-space rate (eps_S <= 1e-4), mean steps, converged within the step cap, relocations")
+    print("| solid | n | published null, steps, conv. | normalized null, steps, conv., steps / planar | "
+          "regrasp null, steps, relocations |")
+    print("|---|---|---|---|---|")
+    missed = []
+    for (name, n), entry in rows.items():
+        p, q, r = (entry[v] for v in VARIANTS)
+        ratio = q["steps_mean"] / planar_steps[n] if n in planar_steps else None
+        print(f"| {name} | {n} | {p['sufficient']:.2f}, {p['steps_mean']:.0f}, {p['converged']:.2f} | "
+              f"{q['sufficient']:.2f}, {q['steps_mean']:.0f}, {q['converged']:.2f}, {_cell(ratio)} | "
+              f"{r['sufficient']:.2f}, {r['steps_mean']:.0f}, {r['relocations_mean']:.2f} "
+              f"({r['relocations_max']}) |")
+        if ratio is not None and ratio > 2 or q["converged"] < 0.99:
+            missed.append(f"{name} n={n} normalized steps")
+        if q["sufficient"] < p["sufficient"]:
+            missed.append(f"{name} n={n} normalized null space {q['sufficient']:.2f} < published {p['sufficient']:.2f}")
+        if n == 4 and r["sufficient"] < 0.9:
+            missed.append(f"{name} n=4 regrasp null space {r['sufficient']:.2f}")
+    print("goals missed on solids: " + ("; ".join(missed) if missed else "none"))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--trials", type=int, default=100, help="trials per (object, n) (100: the full runs)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    parser.add_argument("--objects", nargs="*", default=None, help="planar objects (default: the ten of Fig 8)")
+    parser.add_argument("--solids", nargs="*", default=None, help="solids (default: the whole catalog)")
+    parser.add_argument("--planar-contacts", nargs="+", type=int, default=[2, 3, 4])
+    parser.add_argument("--solid-contacts", nargs="+", type=int, default=[3, 4])
+    parser.add_argument("--skip-figures", action="store_true", help="write the tables only")
+    args = parser.parse_args()
+
+    print(f"machine: {os.cpu_count()} cores, {_load()} (shared: other work may be running)")
+    with tempfile.TemporaryDirectory() as folder:
+        for part in ("planar", "solids"):
+            (Path(folder) / part).mkdir()
+        started = time.perf_counter()
+        planar, planar_seconds = run_planar(args.objects, args.planar_contacts, args.trials, args.jobs,
+                                            Path(folder) / "planar", not args.skip_figures)
+        solids, solid_seconds = run_solids(args.solids, args.solid_contacts, args.trials, args.jobs,
+                                           Path(folder) / "solids", not args.skip_figures)
+        total = time.perf_counter() - started
+    print(f"planar run ({len(planar['trials'])} estimator trials, measures, baselines, tables"
+          f"{'' if args.skip_figures else ', figures'}): {planar_seconds:.1f} s wall")
+    print(f"solids run ({len(solids['trials'])} estimator trials, measures, descent, tables"
+          f"{'' if args.skip_figures else ', figures'}): {solid_seconds:.1f} s wall")
+    print(f"whole run: {total:.1f} s wall with {args.jobs} processes (goal: 600 s); {_load()}")
+    planar_steps = report_planar(planar)
+    report_solids(solids, planar_steps)
+
+
+if __name__ == "__main__":
+    main()
