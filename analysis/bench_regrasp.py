@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -25,8 +26,23 @@ sys.path.insert(0, str(ROOT))
 VARIANTS = ("published", "normalized", "regrasp")
 
 
+def _stage_seconds(results) -> dict:
+    """Seconds summed over the chunks, per stage (each variant's estimator, the measures, the baselines)."""
+    out = {}
+    for timing in results["timings"].values():
+        for stage, seconds in timing.items():
+            out[stage] = out.get(stage, 0.0) + seconds
+    return out
+
+
 def _load() -> str:
     return "load average " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def _cpu_seconds() -> float:
+    """User and system CPU seconds of this process and its (finished) workers."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def run_planar(objects, contacts, trials, jobs, out, figures):
@@ -127,17 +143,19 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         for part in ("planar", "solids"):
             (Path(folder) / part).mkdir()
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), _cpu_seconds()
         planar, planar_seconds = run_planar(args.objects, args.planar_contacts, args.trials, args.jobs,
                                             Path(folder) / "planar", not args.skip_figures)
         solids, solid_seconds = run_solids(args.solids, args.solid_contacts, args.trials, args.jobs,
                                            Path(folder) / "solids", not args.skip_figures)
-        total = time.perf_counter() - started
-    print(f"planar run ({len(planar['trials'])} estimator trials, measures, baselines, tables"
-          f"{'' if args.skip_figures else ', figures'}): {planar_seconds:.1f} s wall")
-    print(f"solids run ({len(solids['trials'])} estimator trials, measures, descent, tables"
-          f"{'' if args.skip_figures else ', figures'}): {solid_seconds:.1f} s wall")
-    print(f"whole run: {total:.1f} s wall with {args.jobs} processes (goal: 600 s); {_load()}")
+        total, cpu = time.perf_counter() - started, _cpu_seconds() - cpu
+    for label, results, seconds in (("planar", planar, planar_seconds), ("solids", solids, solid_seconds)):
+        stages = ", ".join(f"{stage} {value:.0f} s" for stage, value in _stage_seconds(results).items())
+        print(f"{label} run ({len(results['trials'])} estimator trials, measures, baselines, tables"
+              f"{'' if args.skip_figures else ', figures'}): {seconds:.1f} s wall; chunk stages summed over the "
+              f"workers: {stages}")
+    print(f"whole run: {total:.1f} s wall with {args.jobs} processes (goal: 600 s), {cpu:.0f} CPU seconds "
+          f"(about {cpu / args.jobs:.0f} s of wall on {args.jobs} idle cores); {_load()}")
     planar_steps = report_planar(planar)
     report_solids(solids, planar_steps)
 

@@ -115,7 +115,7 @@ def offset_activations(activations, bias=None) -> list:
     with ``beta_FC`` = :data:`~drake_grasp.regrasp.HOLD_BIAS`). A variant that hands a
     behaviour a share of another's activation (:class:`ExactSlopeLuceComposition`) has that
     share offset with it. ``bias`` None: ``activations`` unchanged; where every offset weight
-    vanishes, the activations are kept.
+    vanishes, and where every offset is 0, the activations are kept (exactly).
 
     Args:
         activations: the activations, one (...) array each (any scalar type).
@@ -127,9 +127,12 @@ def offset_activations(activations, bias=None) -> list:
     if len(bias) != len(activations):
         raise ValueError(f"{len(activations)} behaviours need {len(activations)} strength offsets, "
                          f"got {len(bias)}")
+    offset = functools.reduce(np.logical_or, [b != 0.0 for b in bias])
+    if not np.any(offset):
+        return list(activations)
     shift = functools.reduce(np.maximum, bias)
     weights = [a * np.exp(b - shift) for a, b in zip(activations, bias)]
-    return _normalized(weights, list(activations))
+    return [np.where(offset, w, a) for w, a in zip(_normalized(weights, list(activations)), activations)]
 
 
 def _sum_squares(gradient):

@@ -23,8 +23,8 @@ elements; contact vectors are the (n, d) arrays flattened row by row):
   measured configuration, e.g. fingertips projected on the object); optional
   ``relocated_psi`` (n d) and ``relocations`` (1): when the count exceeds the
   relocations applied, the update sets psi to ``relocated_psi`` instead of a
-  step (a relocation of the regrasp supervisor); outputs ``psi`` and
-  ``status`` (2: steps taken, converged flag).
+  step (a relocation of the regrasp supervisor); an optional ``paused`` (1)
+  holds it; outputs ``psi`` and ``status`` (2: steps taken, converged flag).
 * :class:`RegraspSupervisorSystem` (float only): the regrasp supervisor
   (:mod:`drake_grasp.regrasp`) with discrete events; inputs ``psi``,
   ``status`` (the integrator's), ``error_mc`` (the moment-closure behaviour's
@@ -275,7 +275,9 @@ def ContactConfigurationIntegrator_(T):
         (:func:`~drake_grasp.estimation.largest_contact_step`). A relocation
         (``relocations`` above the third state group, the relocations applied)
         sets psi to ``relocated_psi`` and clears the converged flag, without a
-        step, converged or not.
+        step, converged or not. While the optional input ``paused`` is above
+        0.5 the update takes no step (and counts none): e.g. while a finger is
+        lifted and placed.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, gain=_ESTIMATOR_DEFAULTS.gain,
@@ -299,6 +301,7 @@ def ContactConfigurationIntegrator_(T):
             self._measured_port = self.DeclareVectorInputPort("psi_measured", size)
             self._relocated_port = self.DeclareVectorInputPort("relocated_psi", size)
             self._relocations_port = self.DeclareVectorInputPort("relocations", 1)
+            self._paused_port = self.DeclareVectorInputPort("paused", 1)
             self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
             self.DeclareStateOutputPort("psi", self._psi_state)
             self.DeclareStateOutputPort("status", self._status_state)
@@ -322,6 +325,10 @@ def ContactConfigurationIntegrator_(T):
             status = context.get_discrete_state(self._status_state).CopyToVector()
             if self._relocate(context, discrete_state, status):
                 return
+            if self._paused_port.HasValue(context):
+                paused = try_float_values(self._paused_port.Eval(context))
+                if paused is not None and paused[0] > 0.5:
+                    return
             status_values = try_float_values(status)
             if status_values is not None and (status_values[1] > 0.5 or status_values[0] >= self.max_steps):
                 return

@@ -25,3 +25,10 @@ def test_convergence_sensitivity_prints_a_row_per_setting():
     out = _script("convergence_sensitivity.py", "--trials", "2", "--gains", "0.1", "0.2", "--tolerances", "1e-3")
     rows = [line for line in out.splitlines() if line.startswith("| 0.")]
     assert len(rows) == 2
+
+
+def test_bench_regrasp_prints_rates_steps_relocations_and_the_wall_time():
+    out = _script("bench_regrasp.py", "--trials", "2", "--objects", "square", "--solids", "cube",
+                  "--planar-contacts", "2", "--solid-contacts", "4", "--jobs", "1", "--skip-figures")
+    assert "whole run:" in out and "CPU seconds" in out and "relocations per trial" in out
+    assert "| square | 2 |" in out and "| cube | 4 |" in out

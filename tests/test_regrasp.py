@@ -221,6 +221,30 @@ def test_the_diagram_equals_the_loop_with_the_supervisor(name, start):
     assert diagram.record() == loop.record()
 
 
+def test_the_integrator_takes_no_step_while_paused():
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from drake_grasp.systems import ContactConfigurationIntegrator
+
+    builder = DiagramBuilder()
+    integrator = builder.AddSystem(ContactConfigurationIntegrator(2, 1, psi0=[0.1, 0.2]))
+    gradient = builder.AddSystem(ConstantVectorSource(np.array([1.0, -1.0])))
+    paused = builder.AddSystem(ConstantVectorSource(np.ones(1)))
+    builder.Connect(gradient.get_output_port(), integrator.GetInputPort("gradient"))
+    builder.Connect(paused.get_output_port(), integrator.GetInputPort("paused"))
+    simulator = Simulator(builder.Build())
+    root = simulator.get_mutable_context()
+    own = integrator.GetMyContextFromRoot(root)
+    simulator.AdvanceTo(3.5)
+    np.testing.assert_array_equal(integrator.GetOutputPort("psi").Eval(own), [0.1, 0.2])
+    assert integrator.GetOutputPort("status").Eval(own).tolist() == [0.0, 0.0]
+    paused.get_mutable_source_value(paused.GetMyMutableContextFromRoot(root)).SetFromVector(np.zeros(1))
+    simulator.AdvanceTo(4.5)  # one update: one step of -K_WC gradient
+    np.testing.assert_allclose(integrator.GetOutputPort("psi").Eval(own), [0.0, 0.3])
+
+
 # ----------------------------------------------------------------------------
 # The command line.
 

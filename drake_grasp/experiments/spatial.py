@@ -139,7 +139,7 @@ def grasp_measures(obj, psi, friction: float) -> dict:
     }
 
 
-def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, measures, friction):
+def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, measures, friction, measured=None):
     start, final = canonical_coordinates(psi0), canonical_coordinates(psi)
     record = {
         "object": obj.name,
@@ -156,7 +156,13 @@ def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, m
         "at_force_bound": bool(epsilon <= bound + SUFFICIENT_RESIDUAL),
     }
     if measures:
-        record.update(grasp_measures(obj, psi, friction))
+        key = np.asarray(psi, dtype=float).tobytes()  # exact: only identical final grasps share them
+        if measured is None or key not in measured:  # variants that end alike are judged once
+            found = grasp_measures(obj, psi, friction)
+            if measured is None:
+                return record | found
+            measured[key] = found
+        record.update(measured[key])
     return record
 
 
@@ -168,12 +174,12 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
     bound_types = sorted({grasp_type_label(t) for t in canonical_grasp_types(obj, bound_sets)}) \
         if bound_sets else []
     started = time.perf_counter()
-    trials, timings = [], {}
+    trials, timings, measured = [], {}, {}
     for variant, result, types in estimate_variants(config, obj, psi0, timings):
         for index in range(config.trials):
             record = _trial_record(obj, num_contacts, index, psi0[index], result.psi_final[index],
                                    result.epsilon[index], result.faces[index], types[index], bound,
-                                   config.measures, config.friction)
+                                   config.measures, config.friction, measured)
             record.update(variant=variant, steps=int(result.steps[index]),
                           converged=bool(result.converged[index]),
                           epsilon_fc=float(result.epsilon_fc[index]),
