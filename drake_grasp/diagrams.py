@@ -82,7 +82,8 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     composition's ``error_<key>`` and ``gradient_<key>``; ``gains`` (one ``(K_i, b_i)`` per
     behaviour) replace the two of ``parameters.luce`` (:class:`~drake_grasp.composition.LuceComposition`).
     ``behaviours`` default to the composition's (:func:`~drake_grasp.behaviours.behaviours_of`).
-    The caller connects a contact configuration to ``psi_inputs`` and uses ``gradient_output``.
+    With a relocation budget (``parameters.relocation_budget``) the composition has the input
+    ``strength_bias`` (:func:`add_regrasp_supervisor` connects it). The caller connects a contact configuration to ``psi_inputs`` and uses ``gradient_output``.
     """
     if behaviours is None:
         behaviours = behaviours_of(parameters.composition())
@@ -94,7 +95,7 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     composition = builder.AddNamedSystem(
         "wrench_closure_composition",
         LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference, behaviours,
-                              gains))
+                              gains, strength_bias=bool(parameters.relocation_budget)))
     if composition.HasInputPort("task_wrench"):
         builder.Connect(task.get_output_port(), composition.GetInputPort("task_wrench"))
     for key, system in systems.items():

@@ -183,8 +183,9 @@ def LuceCompositionSystem_(T):
         needs the contact configuration (the improved variant,
         ``needs_configuration``) also has the inputs ``psi`` (n d) and
         ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
-        facet ``reference`` angles). The optional input ``strength_bias`` (one
-        per behaviour), when connected, offsets the behaviours' strengths
+        facet ``reference`` angles). With ``strength_bias`` (a supervisor's, e.g.
+        the regrasp supervisor's) it has the input ``strength_bias`` (one per
+        behaviour), which, when connected, offsets the behaviours' strengths
         (:func:`~drake_grasp.composition.offset_activations`).
 
         Args:
@@ -192,11 +193,12 @@ def LuceCompositionSystem_(T):
             variant, luce, gains: the composition (:func:`~drake_grasp.composition.make_composition`).
             obj, reference: the object and the facet reference (the improved variant).
             behaviours: the :class:`~drake_grasp.behaviours.NamedBehaviour` s composed, in order.
+            strength_bias: declare the input ``strength_bias``.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, variant="published",
                        luce=LuceParameters(), obj=None, reference=None,
-                       behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None, converter=None):
+                       behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None, strength_bias=False, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
@@ -214,8 +216,10 @@ def LuceCompositionSystem_(T):
             self._shape = (self.num_contacts, self.coordinate_dim)
             self._errors = [self.DeclareVectorInputPort(f"error_{b.key}", 1) for b in self.behaviours]
             self._gradients = [self.DeclareVectorInputPort(f"gradient_{b.key}", size) for b in self.behaviours]
-            self._bias = self.DeclareVectorInputPort("strength_bias", len(self.behaviours))
-            inputs = self._errors + self._gradients + [self._bias]
+            self.strength_bias = bool(strength_bias)
+            self._bias = self.DeclareVectorInputPort("strength_bias", len(self.behaviours)) \
+                if self.strength_bias else None
+            inputs = self._errors + self._gradients + ([self._bias] if self.strength_bias else [])
             self._psi = self._task = None
             if self.composition.needs_configuration:
                 if obj is None:
@@ -243,7 +247,7 @@ def LuceCompositionSystem_(T):
             if self._psi is not None:
                 extra["configuration"] = (self.object, self._psi.Eval(context).reshape(self._shape),
                                           self._task.Eval(context), self.reference)
-            if self._bias.HasValue(context):
+            if self._bias is not None and self._bias.HasValue(context):
                 extra["bias"] = [float(b) for b in try_float_values(self._bias.Eval(context))]
             activations = self.composition.activations(errors, gradients, **extra)
             gradient = composite_gradient(activations, gradients).reshape(-1)
@@ -251,7 +255,8 @@ def LuceCompositionSystem_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.variant, other.luce,
-                            other.object, other.reference, other.behaviours, other.gains, converter=converter)
+                            other.object, other.reference, other.behaviours, other.gains, other.strength_bias,
+                            converter=converter)
 
     return Impl
 
