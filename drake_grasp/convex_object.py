@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .wrench import WrenchModel, first_harmonic_wrench
+from .wrench import WrenchModel, facet_surface_coordinate, facet_surface_coordinates, first_harmonic_wrench
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,23 @@ class FacePlacement(NamedTuple):
     phi0: float
     r0: float
     extent: np.ndarray
+
+
+def curved_face_coordinates(obj, coordinates) -> np.ndarray:
+    """The float ``coordinates`` that locate the tangent facets of a curved object, if given
+    (``ValueError`` naming ``obj`` otherwise)."""
+    if coordinates is None:
+        raise ValueError(f"{obj.name} is curved: its facet perpendicular follows the contact, "
+                         "give the contact coordinates")
+    return np.asarray(coordinates, dtype=float)
+
+
+def checked_face(obj, face) -> int:
+    """``face`` as an int, if it is one of the faces of ``obj`` (``ValueError`` naming it otherwise)."""
+    number = int(face)
+    if number != face or not 0 <= number < obj.num_faces:
+        raise ValueError(f"face must be one of 0..{obj.num_faces - 1} of {obj.name}, got {face!r}")
+    return number
 
 
 # ----------------------------------------------------------------------------
@@ -274,10 +291,50 @@ class ConvexObject(abc.ABC):
         and its perpendicular, chosen on the float values of ``coordinates`` (or on the
         float ``reference``; needed for symbolic coordinates with free variables)."""
 
+    @abc.abstractmethod
+    def face_perpendiculars(self, faces, coordinates=None):
+        """The perpendicular of each face in ``faces`` (§3.1.3, Fig 5): the angles of its outward
+        normal and its distance ``r0`` from the centroid, ``(theta0, r0)`` in the plane and
+        ``(theta0, phi0, r0)`` in space, float arrays of the shape of ``faces`` (ints).
+
+        A curved face's perpendicular is that of its tangent line (plane) at the contact, so
+        ``coordinates`` (float contact coordinates, one per face) are then needed; a flat face's
+        is fixed and ``coordinates`` is ignored.
+        """
+
+    @abc.abstractmethod
+    def facet_normals(self) -> np.ndarray | None:
+        """The outward unit normal of every facet, (num_faces, d + 1) floats, when every facet is
+        flat: the force of a contact (the inward normal) is then one of these ``num_faces``
+        vectors wherever the contact lies on its facet. None when a facet is curved (its normal
+        follows the contact: the circle, the sphere, the side of a cylinder)."""
+
     @property
     @abc.abstractmethod
     def facet_model_is_exact(self) -> bool:
         """Whether the facet model (Eq 25) is the exact wrench (Eq 6) of a contact on its face."""
+
+    # -- vertices and faces (float) -------------------------------------------
+
+    @abc.abstractmethod
+    def vertex_coordinates(self) -> np.ndarray:
+        """The contact coordinates of the object's vertices, (k, d) floats, each vertex once (a
+        configuration of k contacts): the ray from the centroid at each passes through its vertex,
+        and :meth:`face_index` assigns it to a face whose :meth:`face_outline` holds the vertex.
+        (0, d) for an object without vertices (the circle, the sphere, the cylinder). A contact
+        on a vertex is degenerate (the normal jumps there): initial contacts keep away from them."""
+
+    @abc.abstractmethod
+    def face_outline(self, face: int) -> np.ndarray:
+        """The vertices of face ``face`` in order round it, (k, d + 1) points in the object frame:
+        in the plane the face's start and end vertex (counter-clockwise, k = 2), in space its
+        vertex loop, counter-clockwise seen from outside (k >= 3). (0, d + 1) for a face without
+        vertices (a curved face; the round caps of a cylinder). The outlines of all faces are
+        the object's edges (what a figure draws).
+
+        Raises:
+            ValueError: ``face`` is not one of ``range(num_faces)``.
+        """
 
     # -- contact geometry -----------------------------------------------------
 
@@ -309,15 +366,41 @@ class ConvexObject(abc.ABC):
     # -- placements (the regrasp supervisor, :mod:`drake_grasp.regrasp`) -------
 
     def face_placement(self, face: int, direction=None) -> FacePlacement:
-        """The :class:`FacePlacement` of ``face``: its plane and the part of it on the face. A
-        curved face offers the tangent plane whose outward normal is nearest the unit
-        ``direction`` (d + 1,); a flat face ignores it."""
-        raise NotImplementedError(f"{type(self).__name__} offers no face placements")
+        """The :class:`FacePlacement` of ``face``: its plane and the part of it on the face.
+
+        A flat face with vertices (:meth:`face_outline`): its perpendicular
+        (:meth:`face_perpendiculars`) and the surface coordinates (Fig 5) of its vertices,
+        those of the rays from the centroid through them
+        (:func:`~drake_grasp.wrench.facet_surface_coordinate` in the plane,
+        :func:`~drake_grasp.wrench.facet_surface_coordinates` in space); ``direction`` is
+        ignored. A curved face offers the tangent plane whose outward normal is nearest the
+        unit ``direction`` (d + 1,) (the objects with curved faces override this).
+
+        Raises:
+            ValueError: for a face without vertices (a curved face) and no override.
+        """
+        outline = self.face_outline(face)
+        if len(outline) == 0:
+            raise ValueError(f"face {face} of {self.name} has no vertices: a placement on it needs "
+                             "the direction of its normal")
+        rays = self.direction_coordinates(outline - self.centroid)
+        if self.coordinate_dim == 1:
+            theta0, r0 = (float(value[0]) for value in self.face_perpendiculars(np.array([face])))
+            extent = np.asarray(facet_surface_coordinate(rays, theta0, r0)[0], dtype=float)[:, None]
+            return FacePlacement(int(face), theta0, 0.0, r0, extent)
+        theta0, phi0, r0 = (float(value[0]) for value in self.face_perpendiculars(np.array([face])))
+        size = np.ones(len(rays))
+        extent = facet_surface_coordinates(rays, theta0 * size, phi0 * size, r0 * size)[0]
+        return FacePlacement(int(face), theta0, phi0, r0, np.asarray(extent, dtype=float))
 
     def adjacent_faces(self, face: int) -> tuple:
-        """The faces that share an edge (in the plane: a vertex) with ``face``: a contact slides
-        over to them without leaving the surface."""
-        raise NotImplementedError(f"{type(self).__name__} offers no face adjacency")
+        """The faces that share an edge (in the plane: a vertex) with ``face``, by their
+        :meth:`face_outline` s: a contact slides over to them without leaving the surface."""
+        own = self.face_outline(face)
+        scale = 1e-9 * max(1.0, float(np.abs(own).max(initial=0.0)))
+        shared = lambda other: sum(bool(np.any(np.all(np.abs(other - vertex) <= scale, axis=1))) for vertex in own)
+        return tuple(j for j in range(self.num_faces)
+                     if j != face and shared(self.face_outline(j)) >= self.coordinate_dim)
 
     # -- the plant and reports ------------------------------------------------
 
@@ -373,6 +456,19 @@ class RoundObject(ConvexObject):
         """The inward normals: a round surface has no vertex or edge to round."""
         positive_size("rounding width", width)
         return self.inward_normal(np.asarray(coordinates, dtype=float))
+
+    def facet_normals(self):
+        """None: the one face is curved."""
+        return None
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """No vertex: (0, d)."""
+        return np.zeros((0, self.coordinate_dim))
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """No vertex: (0, d + 1)."""
+        checked_face(self, face)
+        return np.zeros((0, self.coordinate_dim + 1))
 
     def __repr__(self):
         return f"{type(self).__name__}(name={self.name!r}, radius={self.radius})"

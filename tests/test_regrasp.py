@@ -118,7 +118,7 @@ def test_strength_offsets_are_luce_with_shifted_strengths_and_hold_a_face_choice
 def test_face_placements_bound_the_faces():
     polygon = get_object("trapezoid")
     for face in range(polygon.num_faces):
-        assert tuple(polygon.face_placement(face).extent[:, 0]) == face_surface_extent(polygon, face)
+        assert tuple(polygon.face_placement(face).extent[:, 0]) == pytest.approx(face_surface_extent(polygon, face), abs=1e-15)
     assert polygon.adjacent_faces(0) == (1, 3)
     cube = get_object("cube")
     placement = cube.face_placement(0)

@@ -120,7 +120,8 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     trials = []
     timings = {}
     measured = {}  # final angles -> measures: variants that end alike are judged once
-    for variant, result, types in estimate_variants(config, obj, theta0, timings):
+    # (trials, n, 1): one contact is a configuration too, not n = trials contacts
+    for variant, result, types in estimate_variants(config, obj, theta0[..., None], timings):
         for index in range(config.trials):
             record = result.record(index)
             record["variant"] = variant
@@ -141,7 +142,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
             clock = time.perf_counter()
             outcome = run_baseline(obj, theta0, method, config.estimator)
             timings[method] = time.perf_counter() - clock
-            types = canonical_grasp_types(obj, obj.face_index(outcome.theta_final))
+            types = canonical_grasp_types(obj, obj.contact_faces(obj.configuration(outcome.theta_final)))
             for index in range(config.trials):
                 record = {
                     "object": obj.name,
