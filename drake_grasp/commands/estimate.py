@@ -83,6 +83,13 @@ def _estimate_figure(coordinate_dim: int):
     return {1: estimate_figure, 2: spatial_estimate_figure}[coordinate_dim]
 
 
+def _stopping_measure(obj, parameters) -> str:
+    """What the stopping rule compares with the tolerance (the published words in the plane)."""
+    if obj.coordinate_dim == 2 and parameters.composition().step_measure == "sphere":
+        return "largest step of a contact on the sphere"
+    return "max |delta theta|"
+
+
 def summary(obj, result, parameters) -> str:
     import numpy as np
 
@@ -100,7 +107,7 @@ def summary(obj, result, parameters) -> str:
                   f"  final phi (deg):     {degrees(record['phi_final'])}"]
     lines += [
         f"  steps: {record['steps']} ({'converged' if record['converged'] else 'NOT converged'}: "
-        f"max |delta theta| < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
+        f"{_stopping_measure(obj, parameters)} < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
         f"  exact epsilon_S = {record['epsilon']:.3e}   epsilon_FC = {record['epsilon_fc']:.3e}   "
         f"epsilon_MC = {record['epsilon_mc']:.3e}   A_FC = {record['activation_fc']:.3f}",
     ]
