@@ -23,7 +23,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+#: The variants run: the published one (the reference of the goals) and the two new ones.
 VARIANTS = ("published", "normalized", "regrasp")
+NEW_VARIANTS = ("normalized", "regrasp")
 
 
 def _stage_seconds(results) -> dict:
@@ -45,10 +47,10 @@ def _cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def run_planar(objects, contacts, trials, jobs, out, figures):
+def run_planar(variants, objects, contacts, trials, jobs, out, figures):
     from drake_grasp.experiments.runner import ExperimentConfig, run_experiment, write_outputs
 
-    config = ExperimentConfig(variants=VARIANTS, trials=trials, contacts=tuple(contacts),
+    config = ExperimentConfig(variants=variants, trials=trials, contacts=tuple(contacts),
                               **({"objects": tuple(objects)} if objects else {}))
     started = time.perf_counter()
     results = run_experiment(config, jobs=jobs)
@@ -56,10 +58,10 @@ def run_planar(objects, contacts, trials, jobs, out, figures):
     return results, time.perf_counter() - started
 
 
-def run_solids(solids, contacts, trials, jobs, out, figures):
+def run_solids(variants, solids, contacts, trials, jobs, out, figures):
     from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
 
-    config = SpatialExperimentConfig(variants=VARIANTS, trials=trials, contacts=tuple(contacts),
+    config = SpatialExperimentConfig(variants=variants, trials=trials, contacts=tuple(contacts),
                                      **({"objects": tuple(solids)} if solids else {}))
     started = time.perf_counter()
     results = run_spatial_experiment(config, jobs=jobs)
@@ -80,25 +82,28 @@ def report_planar(results):
     print("\nplanar: rate of reaching the best residual, mean steps, relocations (mean, max)")
     print("| object | n | published best, steps | normalized best, steps | regrasp best, steps, relocations |")
     print("|---|---|---|---|---|")
+    empty = {"best_residual": None, "steps_mean": None}
     for name, n in rows:
-        p, q, r = (entries[(v, name, n)] for v in VARIANTS)
-        print(f"| {name} | {n} | {p['best_residual']:.2f}, {p['steps_mean']:.0f} | {q['best_residual']:.2f}, "
-              f"{q['steps_mean']:.0f} | {r['best_residual']:.2f}, {r['steps_mean']:.0f}, "
+        p, q, r = (entries.get((v, name, n), empty) for v in VARIANTS)
+        print(f"| {name} | {n} | {_cell(p['best_residual'])}, {_cell(p['steps_mean'], 0)} | "
+              f"{q['best_residual']:.2f}, {q['steps_mean']:.0f} | {r['best_residual']:.2f}, {r['steps_mean']:.0f}, "
               f"{r['relocations_mean']:.2f} ({r['relocations_max']}) |")
     supervised = [entries[("regrasp", name, n)] for name, n in rows]
     trials = sum(e["trials"] for e in supervised)
     overall = sum(e["best_residual"] * e["trials"] for e in supervised) / trials
     worst = min(supervised, key=lambda e: e["best_residual"])
     steps = {v: sum(entries[(v, name, n)]["steps_mean"] * entries[(v, name, n)]["trials"] for name, n in rows)
-             for v in VARIANTS}
+             for v in VARIANTS if (v, rows[0][0], rows[0][1]) in entries}
     relocations = sum(e["relocations_mean"] * e["trials"] for e in supervised) / trials
+    ratio = f"{steps['regrasp'] / steps['published']:.2f}" if "published" in steps else "–"
     print(f"regrasp: all trials {overall:.3f} reach the best residual (goal >= 0.99); worst row "
           f"{worst['object']} n={worst['contacts']} {worst['best_residual']:.2f} (goal >= 0.95); "
-          f"{relocations:.2f} relocations per trial (goal <= 2); total steps {steps['regrasp'] / steps['published']:.2f} "
-          f"x published (goal <= 3)")
+          f"{relocations:.2f} relocations per trial (goal <= 2); total steps {ratio} x published (goal <= 3)")
     for name, entry in overall_rates(results).items():
         print(f"  {name}: reach best {entry['best_residual']:.3f} (mean over rows), evaluations per best "
               f"{_cell(entry.get('evaluations_per_best'), 0)}")
+    if ("published", rows[0][0], rows[0][1]) not in entries:
+        return {}
     return {n: np.mean([entries[("published", o, m)]["steps_mean"] for o, m in rows if m == n])
             for n in sorted({m for _, m in rows})}
 
@@ -112,16 +117,17 @@ def report_solids(results, planar_steps):
           "regrasp null, steps, relocations |")
     print("|---|---|---|---|---|")
     missed = []
+    empty = {"sufficient": None, "steps_mean": None, "converged": None}
     for (name, n), entry in rows.items():
-        p, q, r = (entry[v] for v in VARIANTS)
+        p, q, r = (entry.get(v, empty) for v in VARIANTS)
         ratio = q["steps_mean"] / planar_steps[n] if n in planar_steps else None
-        print(f"| {name} | {n} | {p['sufficient']:.2f}, {p['steps_mean']:.0f}, {p['converged']:.2f} | "
+        print(f"| {name} | {n} | {_cell(p['sufficient'])}, {_cell(p['steps_mean'], 0)}, {_cell(p['converged'])} | "
               f"{q['sufficient']:.2f}, {q['steps_mean']:.0f}, {q['converged']:.2f}, {_cell(ratio)} | "
               f"{r['sufficient']:.2f}, {r['steps_mean']:.0f}, {r['relocations_mean']:.2f} "
               f"({r['relocations_max']}) |")
         if ratio is not None and ratio > 2 or q["converged"] < 0.99:
             missed.append(f"{name} n={n} normalized steps")
-        if q["sufficient"] < p["sufficient"]:
+        if p["sufficient"] is not None and q["sufficient"] < p["sufficient"]:
             missed.append(f"{name} n={n} normalized null space {q['sufficient']:.2f} < published {p['sufficient']:.2f}")
         if n == 4 and r["sufficient"] < 0.9:
             missed.append(f"{name} n=4 regrasp null space {r['sufficient']:.2f}")
@@ -137,16 +143,20 @@ def main():
     parser.add_argument("--planar-contacts", nargs="+", type=int, default=[2, 3, 4])
     parser.add_argument("--solid-contacts", nargs="+", type=int, default=[3, 4])
     parser.add_argument("--skip-figures", action="store_true", help="write the tables only")
+    parser.add_argument("--new-only", action="store_true",
+                        help="run the normalized and regrasp variants alone (no published reference)")
     args = parser.parse_args()
+    variants = NEW_VARIANTS if args.new_only else VARIANTS
 
-    print(f"machine: {os.cpu_count()} cores, {_load()} (shared: other work may be running)")
+    print(f"machine: {os.cpu_count()} cores, {_load()} (shared: other work may be running); "
+          f"variants {' '.join(variants)}")
     with tempfile.TemporaryDirectory() as folder:
         for part in ("planar", "solids"):
             (Path(folder) / part).mkdir()
         started, cpu = time.perf_counter(), _cpu_seconds()
-        planar, planar_seconds = run_planar(args.objects, args.planar_contacts, args.trials, args.jobs,
+        planar, planar_seconds = run_planar(variants, args.objects, args.planar_contacts, args.trials, args.jobs,
                                             Path(folder) / "planar", not args.skip_figures)
-        solids, solid_seconds = run_solids(args.solids, args.solid_contacts, args.trials, args.jobs,
+        solids, solid_seconds = run_solids(variants, args.solids, args.solid_contacts, args.trials, args.jobs,
                                            Path(folder) / "solids", not args.skip_figures)
         total, cpu = time.perf_counter() - started, _cpu_seconds() - cpu
     for label, results, seconds in (("planar", planar, planar_seconds), ("solids", solids, solid_seconds)):

@@ -23,8 +23,8 @@ of :func:`~drake_grasp.evaluation.best_residual`, which only judges it:
    the best-residual measure solves for one face assignment, or
    :func:`~drake_grasp.evaluation.placement_residual` where a facet is the tangent plane of a
    curved face, the one whose normal best opposes the force the other contacts leave).
-3. The best candidate (the fewest moved contacts among those within :data:`TIE` of the best)
-   is a relocation if it improves on the current facet-model error (the moment-closure
+3. The best candidate (among those within :data:`TIE` of the best: the fewest moved contacts,
+   then the least displacement of the contacts that stay) is a relocation if it improves on the current facet-model error (the moment-closure
    behaviour's ``epsilon_MC``) by more than ``margin``. Otherwise, on an object of flat faces,
    the supervisor looks one relocation further: if an assignment two relocations away
    improves by more than ``margin``, the first of the two is the relocation.
@@ -35,10 +35,9 @@ of :func:`~drake_grasp.evaluation.best_residual`, which only judges it:
 After the first relocation the supervisor *holds the face choice*. It keeps every contact on
 the face it assigned (:meth:`RegraspSupervisor.hold_gradient`: a step that would leave a flat
 face stops at its nearest point, so moment closure reaches the facet model's optimum even
-where it lies on an edge) and it offsets force
-closure's strength ``gamma_FC`` by :data:`HOLD_BIAS` (Luce's rule admits such a priori
-structure, §3.1.4; :func:`~drake_grasp.composition.offset_activations`), so moment closure
-alone refines the grasp: force closure's first-harmonic model, whose choice of faces the
+where it lies on an edge) and it offsets force closure's strength ``gamma_FC`` by
+:data:`HOLD_BIAS` (Luce's rule admits such a priori structure, §3.1.4;
+:func:`~drake_grasp.composition.offset_activations`), so moment closure alone refines the grasp: force closure's first-harmonic model, whose choice of faces the
 relocation has replaced, no longer pulls contacts off them (nor does the share of
 curved-surface slopes the improved composition hands to it: on a cylinder it balances the
 directions of the rays to the caps' contacts, not their normals, and undoes the relocation).
