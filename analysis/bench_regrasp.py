@@ -47,25 +47,20 @@ def _cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def run_planar(variants, objects, contacts, trials, jobs, out, figures):
-    from drake_grasp.experiments.runner import ExperimentConfig, run_experiment, write_outputs
+def run(kind, variants, objects, contacts, trials, jobs, out, figures):
+    """Run the ``kind`` experiment (``"planar"``, ``"solids"``) and write its files into ``out``, as
+    ``drake-grasp experiment`` does; returns ``(results, wall seconds)``."""
+    from drake_grasp.experiments import runner, spatial
 
-    config = ExperimentConfig(variants=variants, trials=trials, contacts=tuple(contacts),
-                              **({"objects": tuple(objects)} if objects else {}))
+    config_class, run_experiment, write = {
+        "planar": (runner.ExperimentConfig, runner.run_experiment, runner.write_outputs),
+        "solids": (spatial.SpatialExperimentConfig, spatial.run_spatial_experiment, spatial.write_spatial_outputs),
+    }[kind]
+    config = config_class(variants=variants, trials=trials, contacts=tuple(contacts),
+                          **({"objects": tuple(objects)} if objects else {}))
     started = time.perf_counter()
     results = run_experiment(config, jobs=jobs)
-    write_outputs(results, out, figures=figures)
-    return results, time.perf_counter() - started
-
-
-def run_solids(variants, solids, contacts, trials, jobs, out, figures):
-    from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
-
-    config = SpatialExperimentConfig(variants=variants, trials=trials, contacts=tuple(contacts),
-                                     **({"objects": tuple(solids)} if solids else {}))
-    started = time.perf_counter()
-    results = run_spatial_experiment(config, jobs=jobs)
-    write_spatial_outputs(results, out, figures=figures)
+    write(results, out, figures=figures)
     return results, time.perf_counter() - started
 
 
@@ -108,14 +103,27 @@ def report_planar(results):
             for n in sorted({m for _, m in rows})}
 
 
+def _reach_best(results, name, n, variant):
+    """The rate of the trials of ``variant`` that reach the facet model's best residual of a polyhedral
+    solid (:func:`~drake_grasp.experiments.tables.solid_best_residual`; None on a curved one)."""
+    from drake_grasp.evaluation import reaches_best_residual
+    from drake_grasp.experiments.tables import solid_best_residual
+
+    best = solid_best_residual(name, n)
+    epsilon = [r["epsilon"] for r in results["trials"]
+               if r["object"] == name and r["contacts"] == n and r["variant"] == variant]
+    return None if best is None or not epsilon else float(np.mean(reaches_best_residual(epsilon, best)))
+
+
 def report_solids(results, planar_steps):
     rows = {}
     for entry in results["summary"]:
         rows.setdefault((entry["object"], entry["contacts"]), {})[entry["variant"]] = entry
-    print("\nsolids: null-space rate (eps_S <= 1e-4), mean steps, converged within the step cap, relocations")
+    print("\nsolids: null-space rate (eps_S <= 1e-4), mean steps, converged within the step cap, relocations; "
+          "the rate of reaching the facet model's best residual (polyhedra)")
     print("| solid | n | published null, steps, conv. | normalized null, steps, conv., steps / planar | "
-          "regrasp null, steps, relocations |")
-    print("|---|---|---|---|---|")
+          "regrasp null, steps, relocations | best: published, normalized, regrasp |")
+    print("|---|---|---|---|---|---|")
     missed = []
     empty = {"sufficient": None, "steps_mean": None, "converged": None}
     for (name, n), entry in rows.items():
@@ -124,7 +132,8 @@ def report_solids(results, planar_steps):
         print(f"| {name} | {n} | {_cell(p['sufficient'])}, {_cell(p['steps_mean'], 0)}, {_cell(p['converged'])} | "
               f"{q['sufficient']:.2f}, {q['steps_mean']:.0f}, {q['converged']:.2f}, {_cell(ratio)} | "
               f"{r['sufficient']:.2f}, {r['steps_mean']:.0f}, {r['relocations_mean']:.2f} "
-              f"({r['relocations_max']}) |")
+              f"({r['relocations_max']}) | "
+              + ", ".join(_cell(_reach_best(results, name, n, v)) for v in VARIANTS) + " |")
         if ratio is not None and ratio > 2 or q["converged"] < 0.99:
             missed.append(f"{name} n={n} normalized steps")
         if p["sufficient"] is not None and q["sufficient"] < p["sufficient"]:
@@ -154,9 +163,9 @@ def main():
         for part in ("planar", "solids"):
             (Path(folder) / part).mkdir()
         started, cpu = time.perf_counter(), _cpu_seconds()
-        planar, planar_seconds = run_planar(variants, args.objects, args.planar_contacts, args.trials, args.jobs,
+        planar, planar_seconds = run("planar", variants, args.objects, args.planar_contacts, args.trials, args.jobs,
                                             Path(folder) / "planar", not args.skip_figures)
-        solids, solid_seconds = run_solids(variants, args.solids, args.solid_contacts, args.trials, args.jobs,
+        solids, solid_seconds = run("solids", variants, args.solids, args.solid_contacts, args.trials, args.jobs,
                                            Path(folder) / "solids", not args.skip_figures)
         total, cpu = time.perf_counter() - started, _cpu_seconds() - cpu
     for label, results, seconds in (("planar", planar, planar_seconds), ("solids", solids, solid_seconds)):
