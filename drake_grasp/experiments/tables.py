@@ -517,15 +517,20 @@ _SOLID_BEST_CACHE = {}
 
 
 def solid_best_residual(name: str, num_contacts: int):
-    """The facet model's best residual of a polyhedral catalog solid with n contacts (the exhaustive
-    :func:`~drake_grasp.evaluation.best_face_assignment`, cached), None for a curved solid."""
+    """The best residual of a catalog solid with n contacts: on a polyhedron the facet model's, by
+    the exhaustive :func:`~drake_grasp.evaluation.best_face_assignment` (cached); on a curved solid
+    (the sphere, the cylinder) 0 for two contacts or more (two opposite contacts on the curved
+    surface, at the same height, already balance), None for one."""
     if (name, num_contacts) not in _SOLID_BEST_CACHE:
         from ..catalog import get_solid
         from ..evaluation import best_face_assignment
 
         solid = get_solid(name)
-        _SOLID_BEST_CACHE[(name, num_contacts)] = (best_face_assignment(solid, num_contacts).residual
-                                                   if solid.facet_model_is_exact else None)
+        if solid.facet_model_is_exact:
+            value = best_face_assignment(solid, num_contacts).residual
+        else:
+            value = 0.0 if num_contacts >= 2 else None
+        _SOLID_BEST_CACHE[(name, num_contacts)] = value
     return _SOLID_BEST_CACHE[(name, num_contacts)]
 
 
