@@ -140,6 +140,8 @@ def run(args) -> int:
         record["relocation_budget"] = parameters.relocation_budget
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
+    if args.mesh is not None:
+        record["mesh"] = obj.source_record()
     check_finite(record)
     check_precision(result, parameters)
     result_path = None
