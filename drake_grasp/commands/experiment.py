@@ -10,6 +10,7 @@ from .common import (  # noqa: F401 - split_object_names: the experiment's objec
     add_list_argument,
     add_luce_arguments,
     add_mesh_options,
+    add_regrasp_argument,
     add_run_arguments,
     estimator_parameters,
     finite_float,
@@ -38,6 +39,7 @@ def register(subparsers) -> None:
                       metavar="VARIANT",
                       help=f"compositions to run: {', '.join(choices)} (default: published improved)")
     add_luce_arguments(parser)
+    add_regrasp_argument(parser, "in the runs of the regrasp variant (add it to --variant)")
     parser.add_argument("--friction", type=finite_float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",
