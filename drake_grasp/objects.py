@@ -28,6 +28,7 @@ import numpy as np
 
 from .convex_object import (
     ConvexObject,
+    FacePlacement,
     PlantGeometry,
     RoundObject,
     Symmetry,
@@ -287,6 +288,7 @@ class ConvexPolygon(PlanarObject):
     def outline(self, samples: int = 256) -> np.ndarray:
         return np.vstack([self.vertices, self.vertices[:1]])
 
+
     def to_dict(self) -> dict:
         return {
             "name": self.name,
@@ -339,6 +341,16 @@ class Circle(RoundObject, PlanarObject):
     def outline(self, samples: int = 256) -> np.ndarray:
         t = np.linspace(0.0, TWO_PI, samples)
         return self.centroid + self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The tangent line whose outward normal is ``direction`` (2,), touched at one point."""
+        if direction is None:
+            raise ValueError("a placement on the circle needs the direction of its normal")
+        theta0 = float(np.arctan2(direction[1], direction[0]))
+        return FacePlacement(0, theta0, 0.0, self.radius, np.zeros((1, 1)))
+
+    def adjacent_faces(self, face: int) -> tuple:
+        return ()
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         """The circle extruded along z by ``height`` (m): a cylinder."""

@@ -9,6 +9,7 @@ from .common import (
     add_estimator_arguments,
     add_list_argument,
     add_object_arguments,
+    add_regrasp_argument,
     angle,
     estimator_parameters,
     non_empty,
@@ -38,6 +39,7 @@ def register(subparsers) -> None:
                            "a direction past a pole is named with phi in [-pi/2, pi/2]")
     parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random initial angles")
     add_estimator_arguments(parser)
+    add_regrasp_argument(parser, "over the chosen --variant")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", type=non_empty, default=None, metavar="DIR",
                         help="write a figure of the run and its result, estimate_OBJECT_N.png and "
@@ -81,6 +83,13 @@ def _estimate_figure(coordinate_dim: int):
     return {1: estimate_figure, 2: spatial_estimate_figure}[coordinate_dim]
 
 
+def _stopping_measure(obj, parameters) -> str:
+    """What the stopping rule compares with the tolerance (the published words in the plane)."""
+    if obj.coordinate_dim == 2 and parameters.composition().step_measure == "sphere":
+        return "largest step of a contact on the sphere"
+    return "max |delta theta|"
+
+
 def summary(obj, result, parameters) -> str:
     import numpy as np
 
@@ -98,10 +107,14 @@ def summary(obj, result, parameters) -> str:
                   f"  final phi (deg):     {degrees(record['phi_final'])}"]
     lines += [
         f"  steps: {record['steps']} ({'converged' if record['converged'] else 'NOT converged'}: "
-        f"max |delta theta| < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
+        f"{_stopping_measure(obj, parameters)} < {parameters.tolerance:g} rad, cap {parameters.max_steps})",
         f"  exact epsilon_S = {record['epsilon']:.3e}   epsilon_FC = {record['epsilon_fc']:.3e}   "
         f"epsilon_MC = {record['epsilon_mc']:.3e}   A_FC = {record['activation_fc']:.3f}",
     ]
+    if "relocations" in record:
+        lines.append(f"  relocations: {record['relocations']} of at most {parameters.relocation_budget} "
+                     f"({record['moved_contacts']} contacts moved: {record['slides']} slid, "
+                     f"{record['lifts']} lifted and placed; {record['candidates']} candidates scored)")
     return "\n".join(lines)
 
 
@@ -123,6 +136,8 @@ def run(args) -> int:
     record["composition"] = parameters.composition().to_dict()
     record["gain"] = parameters.gain
     record["tolerance"] = parameters.tolerance
+    if parameters.relocation_budget:
+        record["relocation_budget"] = parameters.relocation_budget
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
     if args.mesh is not None:
