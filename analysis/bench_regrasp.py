@@ -143,7 +143,7 @@ def report_solids(results, planar_steps):
     print("goals missed on solids: " + ("; ".join(missed) if missed else "none"))
 
 
-def main():
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trials", type=int, default=100, help="trials per (object, n) (100: the full runs)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
@@ -154,7 +154,11 @@ def main():
     parser.add_argument("--skip-figures", action="store_true", help="write the tables only")
     parser.add_argument("--new-only", action="store_true",
                         help="run the normalized and regrasp variants alone (no published reference)")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
     variants = NEW_VARIANTS if args.new_only else VARIANTS
 
     print(f"machine: {os.cpu_count()} cores, {_load()} (shared: other work may be running); "
