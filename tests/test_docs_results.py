@@ -145,3 +145,39 @@ def test_the_summaries_agree_with_each_other():
         assert run["published"]["average_score"] == pytest.approx(rates[variant]["best_residual"], rel=1e-12)
         assert run["published"]["steps_mean"] == pytest.approx(rates[variant]["steps_mean"], rel=1e-12)
     assert default["reach_best"] == pytest.approx(rates["published"]["best_residual"], rel=1e-12)
+
+
+def test_the_regrasp_runs_published_rows_are_the_experiments():
+    """The regrasp source's published variant is the planar experiment's and the solids' run, row by
+    row (the same seeds and settings)."""
+    regrasp, experiment, spatial = committed("regrasp"), committed("experiment"), committed("spatial")
+    mine = {(e["object"], e["contacts"]): e for e in regrasp["planar"]["summary"]["estimator"]
+            if e["variant"] == "published"}
+    theirs = {(e["object"], e["contacts"]): e for e in experiment["summary"]["estimator"] if e["variant"] == "published"}
+    assert set(mine) == set(theirs) and len(mine) == 30
+    differ = [d for k in theirs for d in same(mine[k], theirs[k], str(k))]
+    assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
+    columns = ("trials", "steps_mean", "converged", "sufficient", "at_force_bound", "equilibrium", "force_closure")
+    mine = {(e["object"], e["contacts"]): e for e in regrasp["solids"]["summary"] if e["variant"] == "published"}
+    theirs = {(e["object"], e["contacts"]): e for e in spatial["summary"] if e["variant"] == "published"}
+    assert set(mine) == set(theirs) and len(mine) == 30
+    differ = [d for k in theirs for c in columns for d in same(mine[k][c], theirs[k][c], f"{k}.{c}")]
+    assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
+
+
+def test_a_regrasp_row_recomputed():
+    """The trapezoid with two contacts under the supervisor: rate of reaching the best residual,
+    steps and relocations, from scratch."""
+    from drake_grasp.experiments.runner import ExperimentConfig, assemble_results, run_chunk
+
+    data = committed("regrasp")["planar"]
+    config = ExperimentConfig.from_dict({**data["config"], "objects": ["trapezoid"], "contacts": [2],
+                                         "variants": ["regrasp"], "measures": True})
+    fresh = docs_results.summarize_experiment(assemble_results(config, [run_chunk(config, "trapezoid", 2)]))
+    stored = next(e for e in data["summary"]["estimator"]
+                  if (e["variant"], e["object"], e["contacts"]) == ("regrasp", "trapezoid", 2))
+    recomputed = fresh["summary"]["estimator"][0]
+    columns = ("trials", "steps_mean", "steps_std", "converged", "best_residual", "relocations_mean",
+               "relocations_max", "moved_contacts_mean", "candidates_mean")
+    differ = [d for c in columns for d in same(recomputed[c], stored[c], c)]
+    assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
