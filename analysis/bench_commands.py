@@ -29,6 +29,7 @@ COMMANDS = {
     "objects": ("objects", "--solids"),
     "estimate": ("estimate", "--object", "irregular_pentagon", "--contacts", "3", "--seed", "1", "--out", "OUT"),
     "estimate-square": ("estimate", "--object", "square", "--contacts", "2", "--seed", "1"),
+    "estimate-regrasp": ("estimate", "--object", "trapezoid", "--contacts", "4", "--variant", "regrasp"),
     "experiment-estimator": ("experiment", "--variant", "published", "--skip-measures", "--out", "OUT"),
     "experiment-estimator-no-figures": ("experiment", "--variant", "published", "--skip-measures",
                                         "--skip-figures", "--out", "OUT"),
@@ -45,7 +46,7 @@ COMMANDS = {
     "docs-check": ("analysis/docs_results.py", "--check"),
 }
 #: What runs without naming commands: the ones of a minute or less.
-QUICK = ("objects", "estimate", "estimate-square", "experiment-estimator", "experiment-estimator-no-figures",
+QUICK = ("objects", "estimate", "estimate-square", "estimate-regrasp", "experiment-estimator", "experiment-estimator-no-figures",
          "convexity", "reflex", "simulate", "docs-check")
 
 

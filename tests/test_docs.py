@@ -317,3 +317,25 @@ def test_the_benchmarked_commands_are_the_documented_ones(capsys):
     medians = module.main(["objects", "--repeat", "1"])
     assert set(medians) == {"objects"} and medians["objects"] > 0
     assert "median" in capsys.readouterr().out
+
+
+def test_the_interfaces_the_design_states_are_the_command_lines(capsys):
+    """docs/design.md, "Interfaces the checks rely on": every subcommand takes --json and --out, and
+    `estimate --json` prints at least the keys listed."""
+    import json
+
+    from drake_grasp.cli import build_parser, main
+
+    text = (DOCS / "design.md").read_text()
+    section = text.split("## Interfaces the checks rely on", 1)[1].split("\n## ", 1)[0]
+    parser = build_parser()
+    subcommands = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction").choices
+    for name, subparser in subcommands.items():
+        options = {option for action in subparser._actions for option in action.option_strings}
+        assert {"--json", "--out"} <= options, name
+    listed = section.split("`--json` prints one object with at least", 1)[1].split(";", 1)[0]
+    keys = re.findall(r"`(\w+)`", listed)
+    assert len(keys) == 11
+    assert main(["estimate", "--object", "square", "--contacts", "2", "--seed", "1", "--json"]) in (0, None)
+    printed = json.loads(capsys.readouterr().out)
+    assert set(keys) <= set(printed), sorted(set(keys) - set(printed))
