@@ -719,7 +719,7 @@ def render_headline(everything: dict) -> str:
     claims = everything.get("claims")
     if claims:
         counts = claims["verdicts"]
-        rows.append([f"the paper's claims about its error surfaces ({claims['claims']})",
+        rows.append([f"the paper's claims (error surfaces, composition, reflex), checked one by one ({claims['claims']})",
                      f"{counts['holds']} hold, {counts['holds_with_correction']} with a correction, "
                      f"{counts['holds_on_region']} on a region, {counts['fails']} fail",
                      "[claims](docs/claims.md)"])
