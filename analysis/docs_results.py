@@ -29,7 +29,7 @@ Usage (from the repository, after the Quick start)::
     .venv/bin/python analysis/docs_results.py                         # render every table from its summary
     .venv/bin/python analysis/docs_results.py --check                 # exit 1 if a table or block is stale
     .venv/bin/python analysis/docs_results.py --run experiment spatial --jobs 2   # run, summarize, render
-    .venv/bin/python analysis/docs_results.py --run all --jobs 2      # everything (about an hour on 2 cores)
+    .venv/bin/python analysis/docs_results.py --run all --jobs 2      # everything (docs/design.md times each source)
 
 ``--run`` works in ``--work DIR`` (default ``results/docs-runs``), emptied first unless
 ``--resume`` is given: the commands resume from their chunk files, which are keyed by

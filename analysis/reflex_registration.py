@@ -27,9 +27,9 @@ with the model plane (Section 3.2.2, Fig 12-13)? Prints tables:
     python analysis/reflex_registration.py [--sections scenario profile gradient factors grasps]
         [--angles 0 5 ... 60] [--ascents newton gradient] [--json FILE]
 
-The whole default run takes about half an hour on one core, most of it the
-scalar gain's runs (up to 3000 steps each; ``--ascents newton`` leaves them
-out). docs/reflex.md shows the tables and what they mean.
+Most of the default run's time is the scalar gain's runs (up to 3000 steps
+each, 23 s for one as ``analysis/bench_hand.py`` measured it; ``--ascents newton``
+leaves them out). docs/reflex.md shows the tables and what they mean.
 """
 
 from __future__ import annotations
