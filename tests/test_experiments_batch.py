@@ -14,7 +14,6 @@ from drake_grasp.experiments.batch import (
     contact_numbers,
     initial_contact_configurations,
     object_names,
-    remove_stale_results,
     run_chunks,
     trial_count,
 )
@@ -129,20 +128,6 @@ def test_run_chunks_keeps_the_order_resumes_and_does_not_depend_on_jobs(tmp_path
     assert config.chunk_key() != ExperimentConfig(objects=("square",), trials=3).chunk_key()
     assert config.chunk_key() == ExperimentConfig(objects=("rectangle",), contacts=(4,), trials=2,
                                                   measures=False).chunk_key()
-
-
-def test_stale_results_of_other_settings_are_removed(tmp_path):
-    config = ExperimentConfig(objects=("square",), trials=2)
-    path = tmp_path / "results.json"
-    remove_stale_results(path, config)  # nothing there: nothing to do
-    path.write_text(json.dumps({"config": config.to_dict()}))
-    remove_stale_results(path, config)
-    assert path.exists()
-    remove_stale_results(path, ExperimentConfig(objects=("square",), trials=3))
-    assert not path.exists()
-    path.write_text("{ torn")
-    remove_stale_results(path, config)
-    assert not path.exists()
 
 
 def test_configurations_hold_the_estimators_parameters_and_record_them_flat():

@@ -133,11 +133,31 @@ def add_run_arguments(parser, trials_default: int) -> None:
                         help=f"trials per object and number of contacts (default {trials_default})")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random initial configurations")
     add_stopping_arguments(parser)
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes (default: the cores available, at most 2)")
+    add_execution_arguments(parser)
     parser.add_argument("--out", default=None, metavar="DIR", help="output folder")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def add_execution_arguments(parser) -> None:
+    """``--jobs`` and ``--scheduler``: where the batch work runs (:func:`open_execution`)."""
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: the cores available, at most 2); with "
+                             "--scheduler local, the workers of the local Dask cluster")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run the tasks on a Dask cluster: the scheduler's address (tcp://host:8786), "
+                             "or 'local' for a Dask cluster on this machine (needs the cluster extra)")
+
+
+def open_execution(args):
+    """The :class:`~drake_grasp.experiments.execution.Execution` of ``--jobs`` and
+    ``--scheduler`` (not yet entered; ValueError on bad values)."""
+    from ..experiments.execution import Execution
+
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler is not None and not scheduler.strip():
+        raise ValueError("--scheduler is empty: give 'local' or an address such as tcp://host:8786")
+    return Execution(worker_processes(args), scheduler)
 
 
 def worker_processes(args) -> int:

@@ -11,8 +11,8 @@ from .common import (
     add_luce_arguments,
     add_run_arguments,
     estimator_parameters,
+    open_execution,
     variant_choices,
-    worker_processes,
 )
 
 
@@ -77,27 +77,30 @@ def experiment_config(args, config_class, objects):
     )
 
 
-def run_batch(args, config, run_experiment, description: str):
-    """Run ``run_experiment`` with ``config`` into ``--out`` (a results file of other settings
-    removed first, resuming finished chunks; ``--jobs`` worker processes, a progress bar
-    unless ``--quiet``); returns ``(results, out_dir, number of chunks)``."""
-    from ..experiments.batch import remove_stale_results
+def run_batch(args, config, run_experiment, write_outputs, description: str):
+    """Run ``run_experiment`` with ``config`` into ``--out`` and write its files with
+    ``write_outputs``, holding the folder's lock (a second run into it is refused), resuming
+    finished chunks, in ``--jobs`` worker processes or on the cluster of ``--scheduler``, with
+    a progress bar unless ``--quiet``. A previous run's files stay until this run's are
+    complete. Returns ``(results, out_dir, number of chunks, {file name: path})``."""
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
-    from ..io import ensure_directory
 
-    out_dir = ensure_directory(args.out or args.out_default)
-    remove_stale_results(out_dir / config.RESULTS_FILE, config)
-    jobs = worker_processes(args)
-    started = time.perf_counter()
-    total = len(config.objects) * len(config.contacts)
-    with progress_bar(total, description, args.quiet) as bar:
-        def advance(label):
-            bar.set_postfix_str(label)
-            bar.update()
+    execution = open_execution(args)
+    with folder_lock(args.out or args.out_default) as lock, execution:
+        out_dir = lock.folder
+        started = time.perf_counter()
+        total = len(config.objects) * len(config.contacts)
+        with progress_bar(total, description, args.quiet) as bar:
+            def advance(label):
+                bar.set_postfix_str(label)
+                bar.update()
 
-        results = run_experiment(config, out_dir, progress=advance, jobs=jobs)
-    results["seconds"] = time.perf_counter() - started
-    return results, out_dir, total
+            results = run_experiment(config, out_dir, progress=advance, execution=execution)
+        results["seconds"] = time.perf_counter() - started
+        paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet,
+                              execution=execution)
+    return results, out_dir, total, paths
 
 
 def run(args) -> int:
@@ -109,9 +112,8 @@ def run(args) -> int:
     from ..objects import catalog_names
 
     config = experiment_config(args, ExperimentConfig, args.objects or catalog_names())
-    results, out_dir, total = run_batch(args, config, run_experiment, "experiment")
+    results, out_dir, total, paths = run_batch(args, config, run_experiment, write_outputs, "experiment")
     run_seconds = results["seconds"]
-    paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     rates = overall_rates(results)
     if args.json:
         print(json.dumps({
@@ -145,8 +147,8 @@ def run_solids(args, solids, planar=()) -> int:
         raise ValueError("run planar objects and solids in separate experiments "
                          f"(planar: {', '.join(planar)}; solids: {', '.join(solids)})")
     config = experiment_config(args, SpatialExperimentConfig, solids)
-    results, out_dir, total = run_batch(args, config, run_spatial_experiment, "experiment (solids)")
-    paths = write_spatial_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
+    results, out_dir, total, paths = run_batch(args, config, run_spatial_experiment, write_spatial_outputs,
+                                               "experiment (solids)")
     if args.json:
         print(json.dumps({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
                           "resumed_chunks": results["resumed_chunks"], "trials": len(results["trials"]),

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .common import add_execution_arguments, open_execution
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -18,6 +20,7 @@ def register(subparsers) -> None:
     parser.add_argument("--results", default=None, metavar="PATH", help="an experiment's results.json")
     parser.add_argument("--sweep", default=None, metavar="PATH", help="a sweep's sweep.json")
     parser.add_argument("--seed", type=int, default=0, help="seed of the fresh run (no results given)")
+    add_execution_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
@@ -36,32 +39,33 @@ def _load(path: Path, kind: str):
 
 
 def run(args) -> int:
-    from ..experiments.figures import figure_sweep, model_figures, result_figures, write_figures
+    from ..experiments.figures import model_figures, result_figures, sweep_figures, write_figures
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
-    from ..io import ensure_directory
 
-    out_dir = ensure_directory(args.out)
-    notes = []
-    results_path = Path(args.results) if args.results else out_dir / "results.json"
-    if args.results or results_path.exists():
-        results = _load(results_path, "experiment results")
-        notes.append(f"Fig 9, Fig 10 from {results_path}")
-    else:
-        from ..experiments.runner import ExperimentConfig, run_experiment
+    execution = open_execution(args)
+    with folder_lock(args.out) as lock, execution:
+        out_dir = lock.folder
+        notes = []
+        results_path = Path(args.results) if args.results else out_dir / "results.json"
+        if args.results or results_path.exists():
+            results = _load(results_path, "experiment results")
+            notes.append(f"Fig 9, Fig 10 from {results_path}")
+        else:
+            from ..experiments.runner import ExperimentConfig, run_experiment
 
-        results = run_experiment(ExperimentConfig(seed=args.seed, measures=False))
-        notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
-                     f"{args.seed}, published and improved)")
-    makers = {**model_figures(), **result_figures(results)}
-    sweep_path = Path(args.sweep) if args.sweep else out_dir / "sweep.json"
-    if args.sweep or sweep_path.exists():
-        sweep = _load(sweep_path, "sweep")
-        makers["luce_sweep"] = lambda: figure_sweep(sweep)
-        notes.append(f"sweep figure from {sweep_path}")
-    else:
-        notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
-    with progress_bar(len(makers), "figures", args.quiet) as bar:
-        paths = write_figures(makers, out_dir, progress=lambda name: bar.update())
+            results = run_experiment(ExperimentConfig(seed=args.seed, measures=False), execution=execution)
+            notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
+                         f"{args.seed}, published and improved)")
+        makers = {**model_figures(), **result_figures(results)}
+        sweep_path = Path(args.sweep) if args.sweep else out_dir / "sweep.json"
+        if args.sweep or sweep_path.exists():
+            makers.update(sweep_figures(_load(sweep_path, "sweep")))
+            notes.append(f"sweep figure from {sweep_path}")
+        else:
+            notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
+        with progress_bar(len(makers), "figures", args.quiet) as bar:
+            paths = write_figures(makers, out_dir, progress=lambda name: bar.update(), execution=execution)
     if args.json:
         print(json.dumps({"figures": paths, "notes": notes}))
     else:

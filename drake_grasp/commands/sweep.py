@@ -6,7 +6,7 @@ import json
 import math
 import time
 
-from .common import add_run_arguments, estimator_parameters, variant_choices, worker_processes
+from .common import add_run_arguments, estimator_parameters, open_execution, variant_choices
 
 
 def _angles(text: str) -> float:
@@ -51,9 +51,11 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from ..experiments.batch import write_files
+    from ..experiments.figures import sweep_figures
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
-    from ..io import atomic_write_json, atomic_write_text, ensure_directory
     from ..objects import catalog_names
 
     config = SweepConfig(
@@ -66,22 +68,19 @@ def run(args) -> int:
         seed=args.seed,
         estimator=estimator_parameters(args),
     )
-    out_dir = ensure_directory(args.out or args.out_default)
-    started = time.perf_counter()
-    with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
-        def advance(point):
-            bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
-            bar.update()
+    execution = open_execution(args)
+    with folder_lock(args.out or args.out_default) as lock, execution:
+        started = time.perf_counter()
+        with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
+            def advance(point):
+                bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
+                bar.update()
 
-        sweep = run_sweep(config, out_dir, progress=advance, jobs=worker_processes(args))
-    sweep["seconds"] = time.perf_counter() - started
-    files = {"sweep.csv": str(atomic_write_text(out_dir / "sweep.csv", sweep_csv(sweep)))}
-    if not args.skip_figures:
-        from ..experiments.figures import figure_sweep, write_figures
-
-        files.update({f"{k}.png": v for k, v in
-                      write_figures({"luce_sweep": lambda: figure_sweep(sweep)}, out_dir).items()})
-    files["sweep.json"] = str(atomic_write_json(out_dir / "sweep.json", sweep))
+            sweep = run_sweep(config, lock.folder, progress=advance, execution=execution)
+        sweep["seconds"] = time.perf_counter() - started
+        figures = {} if args.skip_figures else sweep_figures(sweep)
+        files = write_files(lock.folder, {"sweep.csv": sweep_csv(sweep)}, figures, "sweep.json", sweep, args.quiet,
+                            execution=execution)
     if args.json:
         print(json.dumps({"complete": True, "files": files, "best": sweep["best"],
                           "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],

@@ -302,36 +302,32 @@ def default_jobs() -> int:
     return max(1, min(2, cores))
 
 
-def worker_pool(jobs: int):
-    """A pool of ``jobs`` worker processes (forked where the platform allows)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    try:
-        context = multiprocessing.get_context("fork")
-    except ValueError:  # pragma: no cover - no fork on this platform
-        context = None
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=context)
-
-
-def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=None, jobs: int = 1):
+def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=None, jobs: int = 1,
+               scheduler: str | None = None, execution=None):
     """Run ``run_chunk(config, object_name, n)`` for every (object, n), resuming finished chunks.
 
     Chunks are independent (each seeds its own trials), so they may run in ``jobs``
-    worker processes; the results do not depend on ``jobs``. A chunk's file is
-    written (atomically) as soon as it is finished.
+    worker processes or on a Dask cluster (:mod:`~drake_grasp.experiments.execution`); the
+    results do not depend on where or in which order they run. A chunk's file is written
+    (atomically, here) as soon as its result arrives.
 
     Args:
         config: the settings.
-        run_chunk: the experiment's chunk function.
+        run_chunk: the experiment's chunk function (of module scope).
         out_dir: folder for chunk files (None: keep everything in memory).
         progress: optional callable ``progress(label)`` after each chunk.
         jobs: worker processes (1: run in this process).
+        scheduler: None, ``"local"`` or a Dask scheduler's address
+            (:class:`~drake_grasp.experiments.execution.Execution`).
+        execution: an open :class:`~drake_grasp.experiments.execution.Execution` to run
+            the chunks (instead of ``jobs`` and ``scheduler``).
 
     Returns:
         ``(chunks, resumed)``: the chunks in the order of ``config.objects`` then
         ``config.contacts``, and how many were read back from files.
     """
+    from .execution import run_tasks
+
     keys = [(name, n) for name in config.objects for n in config.contacts]
     chunks = {}
     if out_dir is not None:
@@ -352,54 +348,39 @@ def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=
         if progress is not None:
             progress(f"{key[0]} n={key[1]}")
 
-    pending = [key for key in keys if key not in chunks]
-    if jobs > 1 and len(pending) > 1:
-        from concurrent.futures import as_completed
-
-        with worker_pool(min(jobs, len(pending))) as pool:
-            futures = {pool.submit(run_chunk, config, *key): key for key in pending}
-            for future in as_completed(futures):
-                finish(futures[future], future.result())
-    else:
-        for key in pending:
-            finish(key, run_chunk(config, *key))
+    pending = {key: (config, *key) for key in keys if key not in chunks}
+    if pending:
+        run_tasks(run_chunk, pending, on_result=finish, jobs=jobs, scheduler=scheduler, execution=execution)
     return [chunks[key] for key in keys], resumed
 
 
-def remove_stale_results(path: Path, config) -> None:
-    """A results file of other settings must not sit beside an unfinished run: remove it."""
-    path = Path(path)
-    if not path.exists():
-        return
-    try:
-        previous = json.loads(path.read_text()).get("config")
-    except (OSError, ValueError):
-        previous = None
-    if previous != config.to_dict():
-        path.unlink()
-
-
 def write_files(out_dir, tables: dict, figures: dict, results_file: str, results: dict, quiet: bool = True,
-                dpi: int = 110, float_errors=None) -> dict:
+                dpi: int = 110, float_errors=None, execution=None) -> dict:
     """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
     the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
-    :func:`~drake_grasp.experiments.figures.write_figures`) and last ``results`` as
-    ``results_file``, so that a complete results file never precedes its tables.
+    :func:`~drake_grasp.experiments.figures.write_figures`; with ``execution``, by its
+    workers) and last ``results`` as ``results_file``.
+
+    Every file is first written into a staging folder and then moved into ``out_dir``, in
+    that order (:class:`~drake_grasp.experiments.output_folder.StagedFiles`): the files of a
+    previous run stay until this run's are complete, and a complete results file never
+    precedes its tables.
 
     Returns:
         ``{file name: path}`` in the order written.
     """
     from ..io import atomic_write_json, atomic_write_text
+    from .output_folder import StagedFiles
 
-    out_dir = Path(out_dir)
-    paths = {name: str(atomic_write_text(out_dir / name, text)) for name, text in tables.items()}
-    if figures:
-        from .figures import write_figures
-        from .progress import progress_bar
+    with StagedFiles(out_dir) as staged:
+        for name, text in tables.items():
+            atomic_write_text(staged.path(name), text)
+        if figures:
+            from .figures import write_figures
+            from .progress import progress_bar
 
-        with progress_bar(len(figures), "figures", quiet) as bar:
-            written = write_figures(figures, out_dir, progress=lambda name: bar.update(), dpi=dpi,
-                                    float_errors=float_errors)
-        paths.update({f"{name}.png": path for name, path in written.items()})
-    paths[results_file] = str(atomic_write_json(out_dir / results_file, results))
-    return paths
+            with progress_bar(len(figures), "figures", quiet) as bar:
+                write_figures(figures, staged.folder, progress=lambda name: bar.update(), dpi=dpi,
+                              float_errors=float_errors, execution=execution)
+        atomic_write_json(staged.path(results_file), results)
+        return staged.commit([*tables, *(f"{name}.png" for name in figures), results_file])

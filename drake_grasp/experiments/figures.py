@@ -13,6 +13,7 @@ returns a matplotlib Figure; :func:`write_figures` saves them atomically.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 
@@ -537,55 +538,82 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
 
 
 def model_figures():
-    """``{name: callable}`` of the figures that need no experiment results."""
+    """``{name: callable}`` of the figures that need no experiment results (picklable, so
+    that worker processes can draw them)."""
     return {
-        "fig02_square_force_model": lambda: figure_wrench_model("square", smoothed=False),
-        "fig03_square_first_harmonic": lambda: figure_wrench_model("square", smoothed=True),
-        "fig04_circle_three_contacts": figure_circle_three_contacts,
-        "fig06_decision_surface": figure_decision_surface,
-        "fig07_square_dynamics": figure_square_dynamics,
-        "fig18_luce_theta": lambda: figure_luce_parameter("theta"),
-        "fig19_luce_r": lambda: figure_luce_parameter("r"),
-        "fig20_luce_sigma": lambda: figure_luce_parameter("sigma"),
+        "fig02_square_force_model": partial(figure_wrench_model, "square", smoothed=False),
+        "fig03_square_first_harmonic": partial(figure_wrench_model, "square", smoothed=True),
+        "fig04_circle_three_contacts": partial(figure_circle_three_contacts),
+        "fig06_decision_surface": partial(figure_decision_surface),
+        "fig07_square_dynamics": partial(figure_square_dynamics),
+        "fig18_luce_theta": partial(figure_luce_parameter, "theta"),
+        "fig19_luce_r": partial(figure_luce_parameter, "r"),
+        "fig20_luce_sigma": partial(figure_luce_parameter, "sigma"),
     }
 
 
 def result_figures(results):
-    """``{name: callable}`` of the figures drawn from experiment results (Fig 9, Fig 10)."""
+    """``{name: callable}`` of the figures drawn from experiment results (Fig 9, Fig 10; picklable)."""
     out = {}
     for variant in results["config"]["variants"]:
-        out[f"fig09_grasp_types_{variant}"] = (lambda v=variant: figure_grasp_types(results, v))
+        out[f"fig09_grasp_types_{variant}"] = partial(figure_grasp_types, results, variant)
     if {"regular_pentagon", "irregular_pentagon"} & set(results["config"]["objects"]):
-        out["fig10_step_histograms"] = lambda: figure_step_histograms(results)
+        out["fig10_step_histograms"] = partial(figure_step_histograms, results)
     return out
 
 
 def spatial_result_figures(results):
     """``{name: callable}`` of the figures of an experiment on solids: the most frequent grasp
-    type of every solid, per variant and n (``spatial_grasp_types_<variant>_n<n>``)."""
-    return {f"spatial_grasp_types_{variant}_n{n}": (lambda v=variant, k=n: spatial_grasp_types_figure(results, k, v))
+    type of every solid, per variant and n (``spatial_grasp_types_<variant>_n<n>``; picklable)."""
+    return {f"spatial_grasp_types_{variant}_n{n}": partial(spatial_grasp_types_figure, results, n, variant)
             for variant in results["config"]["variants"] for n in results["config"]["contacts"]}
 
 
-def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None) -> dict:
-    """Draw and save every figure of ``makers`` as ``out_dir/<name>.png``; returns ``{name: path}``.
+def sweep_figures(sweep):
+    """``{name: callable}`` of the figure of a Luce sweep (``luce_sweep``; picklable)."""
+    return {"luce_sweep": partial(figure_sweep, sweep)}
 
-    ``float_errors``: numpy's handling of floating-point errors while a figure is saved
+
+def render_figure(make, dpi: int = 110, float_errors=None) -> bytes:
+    """The PNG of the figure ``make()`` (then closed).
+
+    ``float_errors``: numpy's handling of floating-point errors while the figure is saved
     (``numpy.errstate`` arguments; e.g. mplot3d's projection of far points overflows).
+    """
+    import io
+
+    plt = _plt()
+    figure = make()
+    buffer = io.BytesIO()
+    try:
+        with np.errstate(**(float_errors or {})):
+            figure.savefig(buffer, format="png", dpi=dpi)
+    finally:
+        plt.close(figure)
+    return buffer.getvalue()
+
+
+def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None, execution=None) -> dict:
+    """Draw and save every figure of ``makers`` as ``out_dir/<name>.png`` (atomically);
+    returns ``{name: path}`` in the order of ``makers``.
+
+    With ``execution`` (an open :class:`~drake_grasp.experiments.execution.Execution`) the
+    figures are drawn in parallel by its workers (``makers`` must then be picklable, as those
+    of :func:`model_figures` are) and written here as they arrive; the pictures are the same.
+    ``float_errors``: see :func:`render_figure`.
     """
     from pathlib import Path
 
-    from ..io import atomic_save_figure
+    from ..io import atomic_write_bytes
+    from .execution import run_tasks
 
-    plt = _plt()
     paths = {}
-    for name, make in makers.items():
-        figure = make()
-        path = Path(out_dir) / f"{name}.png"
-        with np.errstate(**(float_errors or {})):
-            atomic_save_figure(figure, path, dpi=dpi)
-        plt.close(figure)
-        paths[name] = str(path)
+
+    def store(name, data):
+        paths[name] = str(atomic_write_bytes(Path(out_dir) / f"{name}.png", data))
         if progress is not None:
             progress(name)
-    return paths
+
+    run_tasks(render_figure, {name: (make, dpi, float_errors) for name, make in makers.items()}, on_result=store,
+              execution=execution)
+    return {name: paths[name] for name in makers}

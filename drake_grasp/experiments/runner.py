@@ -169,23 +169,29 @@ def object_record(obj) -> dict:
     return obj.to_dict()
 
 
-def run_experiment(config: ExperimentConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
+def run_experiment(config: ExperimentConfig, out_dir=None, progress=None, jobs: int = 1, scheduler: str | None = None,
+                   execution=None) -> dict:
     """Run every (object, n) chunk, resuming finished chunks from ``out_dir``.
 
     Chunks are independent (each seeds its own trials), so they may run in
-    ``jobs`` worker processes; the results do not depend on ``jobs``. A
-    chunk's file is written (atomically) as soon as it is finished.
+    ``jobs`` worker processes or on a Dask cluster; the results do not depend on
+    where or in which order they run. A chunk's file is written (atomically) as
+    soon as it arrives.
 
     Args:
         config: the settings.
         out_dir: folder for chunk files (None: keep everything in memory).
         progress: optional callable ``progress(done_chunk_label)`` after each chunk.
         jobs: worker processes (1: run in this process).
+        scheduler: None, ``"local"`` (a Dask ``LocalCluster`` of ``jobs`` workers) or a Dask
+            scheduler's address (:class:`~drake_grasp.experiments.execution.Execution`).
+        execution: an open :class:`~drake_grasp.experiments.execution.Execution` (instead
+            of ``jobs`` and ``scheduler``).
 
     Returns:
         The results dictionary (see :func:`assemble_results`).
     """
-    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs)
+    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs, scheduler, execution)
     results = assemble_results(config, chunks)
     results["resumed_chunks"] = resumed
     return results
@@ -218,11 +224,11 @@ def assemble_results(config: ExperimentConfig, chunks) -> dict:
     return results
 
 
-def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) -> dict:
+def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, execution=None) -> dict:
     """Write the tables (Table 1, grasp types and, when measured, the measures), the figures
     (with ``figures``: :func:`~drake_grasp.experiments.figures.model_figures` and
-    :func:`~drake_grasp.experiments.figures.result_figures`) and last ``results.json``;
-    returns ``{file name: path}``."""
+    :func:`~drake_grasp.experiments.figures.result_figures`; drawn by the workers of
+    ``execution`` when given) and last ``results.json``; returns ``{file name: path}``."""
     from .batch import write_files
     from .tables import (
         grasp_types_csv,
@@ -242,4 +248,4 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True) ->
         from .figures import model_figures, result_figures
 
         makers = {**model_figures(), **result_figures(results)}
-    return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet)
+    return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet, execution=execution)

@@ -202,7 +202,8 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
 # The whole run, with resume, and its files.
 
 
-def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
+def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progress=None, jobs: int = 1,
+                           scheduler: str | None = None, execution=None) -> dict:
     """Run (or resume from ``out_dir``) every (solid, n) chunk; returns the results dictionary.
 
     Args:
@@ -210,10 +211,14 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
         out_dir: folder of the chunk files (None: in memory only).
         progress: optional callable ``progress(label)`` after each chunk.
         jobs: worker processes (1: run in this process; the results do not depend on it).
+        scheduler: None, ``"local"`` or a Dask scheduler's address
+            (:class:`~drake_grasp.experiments.execution.Execution`).
+        execution: an open :class:`~drake_grasp.experiments.execution.Execution` (instead
+            of ``jobs`` and ``scheduler``).
     """
     from .tables import summarize_spatial_chunk
 
-    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs)
+    chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs, scheduler, execution)
     summary = [summarize_spatial_chunk(chunk, variant) for chunk in chunks for variant in config.variants]
     return {
         "format": RESULTS_FORMAT,
@@ -230,10 +235,10 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
     }
 
 
-def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool = True) -> dict:
+def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool = True, execution=None) -> dict:
     """Write the tables (and, with ``figures``, ``spatial_grasp_types_<variant>_n<n>.png``:
-    :func:`~drake_grasp.experiments.figures.spatial_result_figures`), then
-    ``spatial_results.json`` (last); returns ``{file name: path}``."""
+    :func:`~drake_grasp.experiments.figures.spatial_result_figures`, drawn by the workers of
+    ``execution`` when given), then ``spatial_results.json`` (last); returns ``{file name: path}``."""
     from .batch import write_files
     from .tables import spatial_grasp_types_markdown, spatial_table_csv, spatial_table_markdown
 
@@ -246,4 +251,4 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
         makers = spatial_result_figures(results)
     # mplot3d's projection of far points overflows while a figure is saved.
     return write_files(out_dir, tables, makers, SpatialExperimentConfig.RESULTS_FILE, results, quiet, dpi=100,
-                       float_errors={"over": "ignore", "invalid": "ignore"})
+                       float_errors={"over": "ignore", "invalid": "ignore"}, execution=execution)

@@ -41,7 +41,6 @@ from .batch import (
     settings_key,
     settings_record,
     trial_count,
-    worker_pool,
 )
 from .runner import initial_configurations
 
@@ -174,13 +173,17 @@ def worst_case_key(point: dict):
     return (-point["worst_score"], -point["average_score"], point["steps_mean"])
 
 
-def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1) -> dict:
+def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1, scheduler: str | None = None,
+              execution=None) -> dict:
     """Evaluate every grid point (resuming finished points from ``out_dir``).
 
-    Points are independent; with ``jobs > 1`` they run in worker processes
-    (the results do not depend on ``jobs``).
+    Points are independent; they run in ``jobs`` worker processes or on a Dask cluster
+    (``scheduler``, or an open ``execution``: see
+    :class:`~drake_grasp.experiments.execution.Execution`); the results do not depend on
+    where or in which order they run. A point's file is written as soon as it arrives.
     """
     from ..io import atomic_write_json, ensure_directory
+    from .execution import use_execution
 
     folder = Path(out_dir) / "sweep_points" / config.key() if out_dir is not None else None
     grid = config.points()
@@ -208,17 +211,9 @@ def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1) -
 
     pending = [index for index in range(len(grid)) if index not in found]
     if pending:
-        cases = sweep_cases(config)
-        if jobs > 1 and len(pending) > 1:
-            from concurrent.futures import as_completed
-
-            with worker_pool(min(jobs, len(pending))) as pool:
-                futures = {pool.submit(evaluate_point, config, grid[index], cases): index for index in pending}
-                for future in as_completed(futures):
-                    finish(futures[future], future.result())
-        else:
-            for index in pending:
-                finish(index, evaluate_point(config, grid[index], cases))
+        with use_execution(execution, jobs, scheduler) as session:
+            cases = session.share(sweep_cases(config))
+            session.run(evaluate_point, {index: (config, grid[index], cases) for index in pending}, on_result=finish)
     points = [found[index] for index in range(len(grid))]
     ranked = sorted(points, key=rank_key)
     published = LuceParameters()
