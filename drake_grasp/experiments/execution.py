@@ -75,14 +75,19 @@ def package_version() -> str:
 
 
 def _version_probe():
-    """A function that a worker can run even without drake_grasp: its :func:`package_version`,
-    or None. (Defined in a function, so that it travels by value, not by module name.)"""
+    """A function that a worker can run even without drake_grasp: its :func:`package_version`
+    (an older drake_grasp: its ``__version__``), or None. (Defined in a function, so that it
+    travels by value, not by module name.)"""
 
     def probe():
         try:
-            from drake_grasp.experiments.execution import package_version as version
+            import drake_grasp
         except ImportError:
             return None
+        try:
+            from drake_grasp.experiments.execution import package_version as version
+        except ImportError:
+            return str(getattr(drake_grasp, "__version__", "of unknown version"))
         return version()
 
     return probe
@@ -99,6 +104,21 @@ def _checked_call(expected: str, function, *arguments):
 
 def _identity(value):
     return value
+
+
+def _answers(address: str, timeout: float) -> None:
+    """Raise OSError at once if nothing listens at the TCP ``address`` (a refused connection,
+    an unknown host), rather than after Dask's connect timeout; other schemes pass."""
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    scheme, location = parse_address(address)
+    if scheme != "tcp":
+        return
+    host, port = parse_host_port(location, 8786)
+    with socket.create_connection((host, port), timeout=timeout):
+        pass
 
 
 # ----------------------------------------------------------------------------
@@ -194,7 +214,11 @@ class Execution:
 
     def __enter__(self):
         if self.scheduler is not None:
-            self._connect()
+            try:
+                self._connect()
+            except BaseException:
+                self.close(abort=True)
+                raise
         return self
 
     def __exit__(self, kind, error, trace):
@@ -205,9 +229,9 @@ class Execution:
         """Stop the workers: at once with ``abort`` (their running tasks are lost), else when idle."""
         pool, self._pool = self._pool, None
         if pool is not None:
-            if abort:
-                pool.shutdown(wait=False, cancel_futures=True)
+            if abort:  # kill first: the pool then fails the pending futures itself
                 self._kill_workers()
+                pool.shutdown(wait=False)
             else:
                 pool.shutdown(wait=True)
         client, cluster = self._client, self._cluster
@@ -241,16 +265,23 @@ class Execution:
             if self.scheduler == LOCAL_CLUSTER:
                 import logging
 
-                self._cluster = distributed.LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
-                                                         dashboard_address=None, silence_logs=logging.ERROR)
+                # On this machine only; no dashboard, the scheduler's HTTP routes on a free port.
+                self._cluster = distributed.LocalCluster(
+                    n_workers=self.jobs, threads_per_worker=1, processes=True, host="127.0.0.1",
+                    dashboard_address=None, scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                    silence_logs=logging.ERROR)
                 self._client = distributed.Client(self._cluster, timeout=timeout)
             else:
                 try:
+                    _answers(self.scheduler, timeout)
                     self._client = distributed.Client(self.scheduler, timeout=timeout)
-                except (OSError, ValueError, TypeError) as error:
-                    reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-                    if isinstance(error, OSError) and "timed out" in reason.lower():
+                except Exception as error:  # noqa: BLE001 - whatever answers there is not a Dask scheduler
+                    reason = getattr(error, "strerror", None) or str(error).strip() or type(error).__name__
+                    if not isinstance(error, (OSError, ValueError, TypeError)):
+                        reason = f"no Dask scheduler answers there ({type(error).__name__})"
+                    if isinstance(error, TimeoutError) or "timed out" in reason.lower():
                         reason = f"no answer within {timeout:g} s"
+                    reason = reason.splitlines()[0]
                     raise ClusterError(f"cannot reach the Dask scheduler at {self.scheduler}: {reason}") from None
         self._version = package_version()
         self.check_workers()
@@ -373,12 +404,7 @@ class Execution:
             with contextlib.suppress(Exception):
                 self._client.cancel(list(futures))
             return
-        for future in futures:
-            future.cancel()
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
-            self._kill_workers()
+        self.close(abort=True)
 
 
 @contextlib.contextmanager
