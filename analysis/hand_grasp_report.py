@@ -14,6 +14,11 @@ perturbations; held, displacement and rotation; the real-time factor (CPU).
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S] [--resume]
+        [--jobs N] [--scheduler local|tcp://host:8786]
+
+The runs are independent: with --jobs they run in local worker processes, with --scheduler
+on a Dask cluster (drake_grasp.experiments.execution); a line is printed as each run
+arrives, and the rows are kept in the order of the runs, whatever the order they finish in.
 """
 
 from __future__ import annotations
@@ -47,8 +52,21 @@ HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* li
           "Nmin  use  held  disp[mm] rot[deg]  RTF")
 
 
+def grasp_row(name: str, fingers: int, squeeze: str, time_step) -> dict:
+    """One run of the hand (a task: pure, of module scope)."""
+    from drake_grasp.hand.grasp import GraspParameters, run_grasp
+
+    grasp = GraspParameters(squeeze_direction=squeeze)
+    if time_step is not None:
+        grasp = dataclasses.replace(grasp, time_step=time_step)
+    row = run_grasp(name, fingers, grasp=grasp).to_dict()
+    row["time_step"] = grasp.time_step
+    return row
+
+
 def main() -> None:
-    from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS, GraspParameters, run_grasp
+    from drake_grasp.experiments.execution import run_tasks
+    from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS
     from drake_grasp.objects import catalog_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -58,28 +76,35 @@ def main() -> None:
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: this process)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a Dask scheduler's address, or 'local' for a Dask cluster of --jobs workers")
     args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs must be at least 1, got {args.jobs}")
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
     print(HEADER)
     for row in rows:
         print(_line(row))
-    for squeeze in args.squeeze:
-        for name in args.objects or catalog_names():
-            for n in args.fingers:
-                if (name, n, squeeze) in done:
-                    continue
-                grasp = GraspParameters(squeeze_direction=squeeze)
-                if args.time_step is not None:
-                    grasp = dataclasses.replace(grasp, time_step=args.time_step)
-                row = run_grasp(name, n, grasp=grasp).to_dict()
-                row["time_step"] = grasp.time_step
-                rows.append(row)
-                print(_line(row), flush=True)
-                args.out.parent.mkdir(parents=True, exist_ok=True)
-                temporary = args.out.with_name(args.out.name + ".tmp")
-                temporary.write_text(json.dumps(rows, indent=1))
-                os.replace(temporary, args.out)
+    runs = [(name, n, squeeze) for squeeze in args.squeeze for name in args.objects or catalog_names()
+            for n in args.fingers]
+    order = {run: index for index, run in enumerate(runs)}
+
+    def keep(run, row):  # the rows in the order of the runs (rows of other runs first)
+        rows.append(row)
+        rows.sort(key=lambda r: order.get((r["object"], r["fingers"], r["squeeze_direction"]), -1))
+        print(_line(row), flush=True)
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        temporary = args.out.with_name(args.out.name + ".tmp")
+        temporary.write_text(json.dumps(rows, indent=1))
+        os.replace(temporary, args.out)
+
+    pending = {run: (*run, args.time_step) for run in runs if run not in done}
+    try:
+        run_tasks(grasp_row, pending, on_result=keep, jobs=args.jobs, scheduler=args.scheduler)
+    except (OSError, ValueError) as error:  # a cluster that cannot run the work: one line
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
     for squeeze in args.squeeze:
         mine = [r for r in rows if r["squeeze_direction"] == squeeze]
         held = sum(r["held"] for r in mine)

@@ -91,6 +91,16 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
         out_dir = lock.folder
         started = time.perf_counter()
         total = len(config.objects) * len(config.contacts)
+        drawing = None
+        if not args.skip_figures and execution.forks_workers:
+            # Load the drawing libraries while the workers run the chunks; the figures' workers
+            # are then forked with them.
+            import threading
+
+            from ..experiments.figures import prepare_drawing
+
+            drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
+            drawing.start()
         with progress_bar(total, description, args.quiet) as bar:
             def advance(label):
                 bar.set_postfix_str(label)
@@ -98,6 +108,9 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
 
             results = run_experiment(config, out_dir, progress=advance, execution=execution)
         results["seconds"] = time.perf_counter() - started
+        if drawing is not None:
+            drawing.join()
+            execution.renew_workers()
         paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet,
                               execution=execution)
     return results, out_dir, total, paths

@@ -65,7 +65,8 @@ def run(args) -> int:
         else:
             notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
         with progress_bar(len(makers), "figures", args.quiet) as bar:
-            paths = write_figures(makers, out_dir, progress=lambda name: bar.update(), execution=execution)
+            paths = write_figures(makers, out_dir, progress=lambda name: bar.update(), execution=execution,
+                                  reusable=tuple(model_figures()))
     if args.json:
         print(json.dumps({"figures": paths, "notes": notes}))
     else:

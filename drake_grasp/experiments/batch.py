@@ -355,11 +355,12 @@ def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=
 
 
 def write_files(out_dir, tables: dict, figures: dict, results_file: str, results: dict, quiet: bool = True,
-                dpi: int = 110, float_errors=None, execution=None) -> dict:
+                dpi: int = 110, float_errors=None, execution=None, reusable=()) -> dict:
     """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
     the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
     :func:`~drake_grasp.experiments.figures.write_figures`; with ``execution``, by its
-    workers) and last ``results`` as ``results_file``.
+    workers; those named in ``reusable`` depend on the code alone and may come from earlier
+    runs) and last ``results`` as ``results_file``.
 
     Every file is first written into a staging folder and then moved into ``out_dir``, in
     that order (:class:`~drake_grasp.experiments.output_folder.StagedFiles`): the files of a
@@ -381,6 +382,6 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
 
             with progress_bar(len(figures), "figures", quiet) as bar:
                 write_figures(figures, staged.folder, progress=lambda name: bar.update(), dpi=dpi,
-                              float_errors=float_errors, execution=execution)
+                              float_errors=float_errors, execution=execution, reusable=reusable)
         atomic_write_json(staged.path(results_file), results)
         return staged.commit([*tables, *(f"{name}.png" for name in figures), results_file])

@@ -210,6 +210,11 @@ class Execution:
         self._cluster = None
         self._version = None
 
+    @property
+    def forks_workers(self) -> bool:
+        """Whether the tasks run in local worker processes forked from this one."""
+        return self.scheduler is None and self.jobs > 1
+
     # -- life cycle
 
     def __enter__(self):
@@ -242,6 +247,14 @@ class Execution:
         if cluster is not None:
             with contextlib.suppress(Exception):
                 cluster.close(timeout=2 if abort else 10)
+
+    def renew_workers(self) -> None:
+        """Stop the idle local workers: the next tasks start new ones, forked from this process
+        as it is then (with what it has imported since, e.g. the drawing libraries)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True)
+            self._workers = set()
 
     def _kill_workers(self) -> None:
         for process in self._workers:

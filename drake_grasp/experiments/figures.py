@@ -12,6 +12,7 @@ returns a matplotlib Figure; :func:`write_figures` saves them atomically.
 
 from __future__ import annotations
 
+import functools
 import math
 from functools import partial
 
@@ -34,6 +35,14 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def tight_layout(figure, **options):
+    """``figure.tight_layout(**options)`` that leaves no layout engine on the figure, so that
+    saving it does not draw it once more only to lay it out again (the same picture)."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    TightLayoutEngine(**options).execute(figure)
 
 
 def _angle_axis(ax, label=r"$\theta$ (rad)"):
@@ -152,7 +161,7 @@ def figure_wrench_model(obj_name: str = "square", smoothed: bool = False):
     figure.suptitle(f"Fig {'3' if smoothed else '2'}: {obj.display_name}, "
                     + ("the approximate (first-harmonic) force model and its metric"
                        if smoothed else "the force model, the sufficiency metric and its attractors"))
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -219,7 +228,7 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
             ax.legend(fontsize=7, loc="upper left")
     figure.suptitle(f"Fig 4: three contacts on the circle ({variant} composition: the force-closure "
                     f"regulator, Eq 22); {int(result.steps)} steps, final $\\epsilon_S$ = {float(result.epsilon):.1e}")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -258,7 +267,7 @@ def figure_decision_surface(parameters: LuceParameters = LuceParameters(), exten
               title_fontsize=7)
     ax.set_title(r"(b) switching profile across the line (slope $\sigma$ at $A = 1/2$)", fontsize=9)
     figure.suptitle("Fig 6: the decision surface separating force-closure and moment-closure activation")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -316,7 +325,7 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     figure.suptitle(f"Fig 7: square, two contacts from $\\theta$ = {tuple(round(t, 2) for t in theta0)} "
                     f"({variant}): {int(result.steps)} steps, final faces {result.faces.tolist()}, "
                     f"$\\epsilon_S$ = {float(result.epsilon):.1e}")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -355,7 +364,7 @@ def figure_luce_parameter(which: str):
         ax.view_init(elev=28, azim=-125)
     figure.suptitle(f"Fig {number}: influence of {dict(theta='θ', r='r', sigma='σ')[which]} on the decision "
                     f"surface ({fixed}); black: the switching line A = 1/2")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -401,7 +410,7 @@ def figure_step_histograms(results, objects=("regular_pentagon", "irregular_pent
             ax.set_title(f"({letters[row * len(contacts) + column]}) "
                          f"{get_object(name).display_name}, {n} contacts", fontsize=9)
     figure.suptitle("Fig 10: number of steps until convergence")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -452,7 +461,7 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
                           va="center", ha="right", fontsize=8, weight="bold")
     figure.suptitle(f"Fig 9: grasp types ({variant} composition): fraction of trials and mean residual "
                     f"$\\epsilon_S$ at convergence (green: the best residual for that object and n)", fontsize=10)
-    figure.tight_layout(rect=(0.02, 0, 1, 0.98))
+    tight_layout(figure, rect=(0.02, 0, 1, 0.98))
     return figure
 
 
@@ -533,7 +542,7 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
         ax.set_title(f"{solid.display_name}\n{top['type']}: {100 * top['fraction']:.0f}%, "
                      f"$\\epsilon_S$ {top['epsilon_mean']:.1e}", fontsize=8)
     figure.suptitle(f"Most frequent grasp type per solid, n = {num_contacts} ({variant} composition)")
-    figure.tight_layout()
+    tight_layout(figure)
     return figure
 
 
@@ -574,6 +583,21 @@ def sweep_figures(sweep):
     return {"luce_sweep": partial(figure_sweep, sweep)}
 
 
+def prepare_drawing() -> None:
+    """Import what the figures draw with and lay out some text once (fonts, mathtext), so that
+    worker processes forked afterwards start with it (the pictures do not change)."""
+    import io
+
+    import mpl_toolkits.mplot3d  # noqa: F401 - the 3-D figures
+    import scipy.spatial  # noqa: F401 - zonotope
+
+    plt = _plt()
+    figure, ax = plt.subplots(figsize=(1, 1))
+    ax.set_title(r"$\epsilon_S$ 1.0")
+    figure.savefig(io.BytesIO(), format="png", dpi=10)
+    plt.close(figure)
+
+
 def render_figure(make, dpi: int = 110, float_errors=None) -> bytes:
     """The PNG of the figure ``make()`` (then closed).
 
@@ -593,27 +617,100 @@ def render_figure(make, dpi: int = 110, float_errors=None) -> bytes:
     return buffer.getvalue()
 
 
-def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None, execution=None) -> dict:
+def figure_cache_directory():
+    """Where the pictures of the figures that depend on the code alone are kept between runs:
+    ``$DRAKE_GRASP_FIGURE_CACHE``, else ``$DRAKE_GRASP_CACHE/figures`` (default
+    ``~/.cache/drake_grasp/figures``)."""
+    import os
+    from pathlib import Path
+
+    if os.environ.get("DRAKE_GRASP_FIGURE_CACHE"):
+        return Path(os.environ["DRAKE_GRASP_FIGURE_CACHE"])
+    return Path(os.environ.get("DRAKE_GRASP_CACHE", Path.home() / ".cache" / "drake_grasp")) / "figures"
+
+
+@functools.lru_cache(maxsize=1)
+def _drawing_environment() -> bytes:
+    """What a picture depends on besides its maker: this drake_grasp (version and source), Python,
+    matplotlib (its settings, FreeType, the default font), numpy and scipy."""
+    import sys
+
+    import matplotlib
+    import scipy
+    from matplotlib import ft2font
+    from matplotlib.font_manager import FontProperties, findfont
+
+    from .execution import package_version
+
+    settings = sorted((key, repr(value)) for key, value in matplotlib.rcParams.items() if key != "backend")
+    return repr((package_version(), sys.version, matplotlib.__version__, ft2font.__freetype_version__,
+                 findfont(FontProperties()), np.__version__, scipy.__version__, settings)).encode()
+
+
+def _picture_key(make, dpi, float_errors) -> str:
+    import hashlib
+    import pickle
+
+    data = pickle.dumps((make, dpi, float_errors), protocol=4) + _drawing_environment()
+    return hashlib.sha256(data).hexdigest()[:24]
+
+
+def _cached_picture(name: str, key: str):
+    try:
+        return (figure_cache_directory() / f"{name}-{key}.png").read_bytes()
+    except OSError:
+        return None
+
+
+def _keep_picture(name: str, key: str, data: bytes) -> None:
+    """Keep the picture of ``name`` for later runs (one per figure: older ones removed)."""
+    from ..io import atomic_write_bytes
+
+    folder = figure_cache_directory()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.glob(f"{name}-*.png"):
+            old.unlink(missing_ok=True)
+        atomic_write_bytes(folder / f"{name}-{key}.png", data)
+    except OSError:  # no cache: the figure is drawn again next time
+        pass
+
+
+def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None, execution=None,
+                  reusable=()) -> dict:
     """Draw and save every figure of ``makers`` as ``out_dir/<name>.png`` (atomically);
     returns ``{name: path}`` in the order of ``makers``.
 
     With ``execution`` (an open :class:`~drake_grasp.experiments.execution.Execution`) the
     figures are drawn in parallel by its workers (``makers`` must then be picklable, as those
     of :func:`model_figures` are) and written here as they arrive; the pictures are the same.
-    ``float_errors``: see :func:`render_figure`.
+    The figures named in ``reusable`` depend on the code alone (:func:`model_figures`): their
+    pictures are kept in :func:`figure_cache_directory` and reused while the code, matplotlib
+    and its settings are the same. ``float_errors``: see :func:`render_figure`.
     """
     from pathlib import Path
 
     from ..io import atomic_write_bytes
     from .execution import run_tasks
 
-    paths = {}
+    paths, keys = {}, {}
 
     def store(name, data):
         paths[name] = str(atomic_write_bytes(Path(out_dir) / f"{name}.png", data))
+        if name in keys:
+            _keep_picture(name, keys[name], data)
         if progress is not None:
             progress(name)
 
-    run_tasks(render_figure, {name: (make, dpi, float_errors) for name, make in makers.items()}, on_result=store,
+    for name in reusable:
+        if name in makers:
+            keys[name] = _picture_key(makers[name], dpi, float_errors)
+            data = _cached_picture(name, keys[name])
+            if data is not None:
+                del keys[name]
+                store(name, data)
+    # The figures of results first: they are the largest.
+    order = [name for name in makers if name not in reusable] + [name for name in makers if name in keys]
+    run_tasks(render_figure, {name: (makers[name], dpi, float_errors) for name in order}, on_result=store,
               execution=execution)
     return {name: paths[name] for name in makers}

@@ -243,9 +243,11 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
               "grasp_types.csv": grasp_types_csv(results), "grasp_types.md": grasp_types_markdown(results)}
     if results["config"]["measures"]:
         tables.update({"measures.csv": measures_csv(results), "measures.md": measures_markdown(results)})
-    makers = {}
+    makers, reusable = {}, ()
     if figures:
         from .figures import model_figures, result_figures
 
+        reusable = tuple(model_figures())
         makers = {**model_figures(), **result_figures(results)}
-    return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet, execution=execution)
+    return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet, execution=execution,
+                       reusable=reusable)
