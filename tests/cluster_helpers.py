@@ -1,5 +1,6 @@
-"""A Dask cluster of real processes on 127.0.0.1 for the tests: one ``dask scheduler`` and
-``dask worker`` processes (free ports, no dashboard), every process killed and reaped at the end."""
+"""Helpers of the tests of batch runs: the command line in this process, and a Dask cluster of
+real processes on 127.0.0.1 (one ``dask scheduler`` and ``dask worker`` processes, free ports,
+no dashboard; every process killed and reaped at the end)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,18 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Seconds a cluster may take to start.
 START_TIMEOUT = 60.0
+
+
+def run_command(args, capsys):
+    """``drake-grasp ARGS`` in this process: ``(exit status, stdout, stderr)``."""
+    from drake_grasp.cli import main
+
+    try:
+        status = main(args)
+    except SystemExit as stop:  # argument-parsing errors exit from the parser
+        status = stop.code
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
 
 
 def process_environment(pythonpath=ROOT) -> dict:

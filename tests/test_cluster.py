@@ -13,9 +13,8 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from cluster_helpers import local_dask_cluster, process_environment  # noqa: E402
+from cluster_helpers import ROOT, local_dask_cluster, process_environment, run_command  # noqa: E402
 
-from drake_grasp.cli import main  # noqa: E402
 
 TIMING = ("seconds", "timings")
 
@@ -33,15 +32,6 @@ def cluster(tmp_path_factory):
         yield running
 
 
-def _run(args, capsys):
-    try:
-        status = main(args)
-    except SystemExit as stop:
-        status = stop.code
-    captured = capsys.readouterr()
-    return status, captured.out, captured.err
-
-
 def _without_timings(data):
     if isinstance(data, dict):
         return {key: _without_timings(value) for key, value in data.items() if key not in TIMING}
@@ -56,28 +46,28 @@ def _results(folder, name):
 
 def _local_and_cluster(args, results_file, scheduler, tmp_path, capsys):
     local, remote = tmp_path / "local", tmp_path / "cluster"
-    status, _, err = _run([*args, "--jobs", "1", "--quiet", "--out", str(local)], capsys)
+    status, _, err = run_command([*args, "--jobs", "1", "--quiet", "--out", str(local)], capsys)
     assert status == 0, err
-    status, out, err = _run([*args, "--scheduler", scheduler, "--quiet", "--json", "--out", str(remote)], capsys)
+    status, out, err = run_command([*args, "--scheduler", scheduler, "--quiet", "--json", "--out", str(remote)], capsys)
     assert status == 0, err
     assert err == "" and json.loads(out)["complete"]
     return _results(local, results_file), _results(remote, results_file)
 
 
-def test_a_planar_experiment_on_the_cluster_gives_every_trial_of_the_local_run(cluster, tmp_path, capsys):
+def test_a_planar_experiment_on_the_cluster_gives_every_trial_of_the_localrun_command(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(PLANAR, "results.json", cluster.address, tmp_path, capsys)
     assert len(remote["trials"]) == 3 * 2 * 5 * 2 and remote["trials"] == local["trials"]
     assert remote["baselines"] == local["baselines"] and remote == local
     assert (tmp_path / "cluster" / "table1.md").read_text() == (tmp_path / "local" / "table1.md").read_text()
 
 
-def test_a_spatial_experiment_on_the_cluster_gives_every_trial_of_the_local_run(cluster, tmp_path, capsys):
+def test_a_spatial_experiment_on_the_cluster_gives_every_trial_of_the_localrun_command(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(SPATIAL, "spatial_results.json", cluster.address, tmp_path, capsys)
     assert len(remote["trials"]) == 2 * 3 and remote["trials"] == local["trials"]
     assert remote["descent"] == local["descent"] and remote == local
 
 
-def test_a_sweep_on_the_cluster_scores_every_point_as_the_local_run(cluster, tmp_path, capsys):
+def test_a_sweep_on_the_cluster_scores_every_point_as_the_localrun_command(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(SWEEP, "sweep.json", cluster.address, tmp_path, capsys)
     assert len(remote["points"]) == 4 and remote["points"] == local["points"] and remote == local
 
@@ -94,7 +84,7 @@ def test_a_worker_killed_mid_run_loses_nothing(cluster, tmp_path, capsys):
 
     args = ["experiment", "--objects", "square", "rectangle", "trapezoid", "regular_pentagon", "irregular_pentagon",
             "circle", "--contacts", "2", "3", "--trials", "10", "--variant", "published", "--skip-figures", "--quiet"]
-    status, _, err = _run([*args, "--jobs", "1", "--out", str(tmp_path / "local")], capsys)
+    status, _, err = run_command([*args, "--jobs", "1", "--out", str(tmp_path / "local")], capsys)
     assert status == 0, err
     victim = cluster.start_worker("victim")
     cluster.wait_for_workers(3)
@@ -128,7 +118,7 @@ def _free_port():
 
 def test_an_unreachable_scheduler_gets_one_line_and_exit_2_within_seconds(tmp_path, capsys):
     started = time.monotonic()
-    status, _, err = _run([*SWEEP, "--quiet", "--out", str(tmp_path), "--scheduler",
+    status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path), "--scheduler",
                            f"tcp://127.0.0.1:{_free_port()}"], capsys)
     assert status == 2 and time.monotonic() - started < 10
     assert err.count("\n") == 1 and "cannot reach the Dask scheduler" in err and "Traceback" not in err
@@ -145,7 +135,7 @@ def test_workers_without_the_package_or_with_another_version_are_refused(tmp_pat
         bad.start_worker("without", pythonpath=None)
         bad.start_worker("other", pythonpath=tmp_path / "other")
         bad.wait_for_workers(2)
-        status, _, err = _run([*SWEEP, "--quiet", "--out", str(tmp_path / "out"), "--scheduler", bad.address], capsys)
+        status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path / "out"), "--scheduler", bad.address], capsys)
     assert status == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert package_version() in err and "has none" in err and "has 0.0.1" in err
     assert not (tmp_path / "out" / "sweep.json").exists()
@@ -154,10 +144,26 @@ def test_workers_without_the_package_or_with_another_version_are_refused(tmp_pat
 def test_the_scheduler_option_without_dask_names_the_extra(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "dask", None)
     monkeypatch.setitem(sys.modules, "distributed", None)
-    status, _, err = _run([*SWEEP, "--quiet", "--out", str(tmp_path), "--scheduler", "local"], capsys)
+    status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path), "--scheduler", "local"], capsys)
     assert status == 2 and err.count("\n") == 1 and "drake_grasp[cluster]" in err
 
 
 def test_a_local_dask_cluster_gives_the_local_results(tmp_path, capsys):
     local, remote = _local_and_cluster(SWEEP, "sweep.json", "local", tmp_path, capsys)
     assert remote == local
+
+
+def test_the_test_extra_installs_what_the_cluster_tests_need():
+    import tomllib
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert set(extras["cluster"]) <= set(extras["test"])
+    assert any(requirement.startswith("dask[distributed]") for requirement in extras["cluster"])
+
+
+def test_bench_cluster_prints_the_speed_up():
+    done = subprocess.run([sys.executable, str(ROOT / "analysis" / "bench_cluster.py"), "--trials", "2", "--r", "0",
+                           "0.01", "--theta", "0", "--sigma", "500", "--objects", "square"], capture_output=True,
+                          text=True, env=process_environment(), timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "speed-up" in done.stdout and "every point scored alike: True" in done.stdout

@@ -2,7 +2,6 @@
 finished run's files kept until a new run's are complete (real processes)."""
 
 import json
-import os
 import signal
 import socket
 import subprocess
@@ -11,14 +10,12 @@ import time
 from pathlib import Path
 
 import pytest
+from cluster_helpers import process_environment, run_command
 
-from drake_grasp.cli import main
 from drake_grasp.experiments.batch import load_chunk
 from drake_grasp.experiments.execution import Execution
 from drake_grasp.experiments.output_folder import LOCK_FILE, STAGING_PREFIX
 from drake_grasp.experiments.runner import ExperimentConfig, run_chunk
-
-ROOT = Path(__file__).resolve().parents[1]
 
 #: A run of a few seconds on two workers (chunks of about 0.2 s).
 LONG = ["experiment", "--objects", "square", "circle", "trapezoid", "irregular_pentagon", "--contacts", "2", "3", "4",
@@ -26,8 +23,8 @@ LONG = ["experiment", "--objects", "square", "circle", "trapezoid", "irregular_p
 
 
 def _start(out, *arguments):
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
-    return subprocess.Popen([sys.executable, "-m", "drake_grasp.cli", *arguments, "--out", str(out)], env=env,
+    return subprocess.Popen([sys.executable, "-m", "drake_grasp.cli", *arguments, "--out", str(out)],
+                            env=process_environment(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -79,15 +76,6 @@ def stopper():
         process.communicate(timeout=30)
 
 
-def _run(args, capsys):
-    try:
-        status = main(args)
-    except SystemExit as stop:
-        status = stop.code
-    captured = capsys.readouterr()
-    return status, captured.out, captured.err
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_a_killed_run_leaves_no_worker_behind(tmp_path, stopper):
     run = _start(tmp_path, *LONG)
@@ -128,7 +116,7 @@ def test_an_interrupted_run_keeps_its_finished_chunks_and_stops_within_a_second(
     assert {k: v for k, v in chunk.items() if k not in ("seconds", "timings")} == \
         {k: v for k, v in fresh.items() if k not in ("seconds", "timings")}
     # Run again (on that chunk), it resumes from it.
-    status, out, err = _run([*LONG, "--objects", name, "--contacts", n, "--out", str(tmp_path), "--json"], capsys)
+    status, out, err = run_command([*LONG, "--objects", name, "--contacts", n, "--out", str(tmp_path), "--json"], capsys)
     assert status == 0, err
     assert json.loads(out)["resumed_chunks"] == 1
 
@@ -161,7 +149,7 @@ def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, stopper, capsys)
     run = _start(tmp_path, *LONG)
     stopper.append(run)
     _wait_for(lambda: (tmp_path / LOCK_FILE).exists() and (tmp_path / LOCK_FILE).read_text(), run)
-    status, _, err = _run(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--seed", "7",
+    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--seed", "7",
                            "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
     assert status == 2 and err.count("\n") == 1
     assert "in use by another run" in err and f"pid {run.pid} on {socket.gethostname()}" in err
@@ -173,7 +161,7 @@ def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, stopper, capsys)
 def test_a_finished_runs_results_stay_until_a_new_run_completes(tmp_path, stopper, capsys):
     small = ["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--skip-measures",
              "--skip-figures", "--quiet", "--out", str(tmp_path)]
-    status, _, err = _run(small, capsys)
+    status, _, err = run_command(small, capsys)
     assert status == 0, err
     finished = {name: (tmp_path / name).read_bytes() for name in ("results.json", "table1.md", "grasp_types.md")}
     run = _start(tmp_path, *LONG, "--seed", "1")
@@ -183,7 +171,7 @@ def test_a_finished_runs_results_stay_until_a_new_run_completes(tmp_path, stoppe
     run.send_signal(signal.SIGINT)
     run.communicate(timeout=30)
     assert {name: (tmp_path / name).read_bytes() for name in finished} == finished
-    status, _, err = _run([*small, "--seed", "1"], capsys)
+    status, _, err = run_command([*small, "--seed", "1"], capsys)
     assert status == 0, err
     assert json.loads((tmp_path / "results.json").read_text())["config"]["seed"] == 1
 
@@ -192,7 +180,7 @@ def test_a_stale_lock_is_taken_over(tmp_path, capsys):
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     (tmp_path / LOCK_FILE).write_text(json.dumps({"pid": dead.pid, "host": socket.gethostname()}))
-    status, _, err = _run(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--skip-measures",
+    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--skip-measures",
                            "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
     assert status == 0, err
     assert (tmp_path / "results.json").exists() and not (tmp_path / LOCK_FILE).exists()

@@ -60,15 +60,16 @@ class ClusterError(OSError):
 
 @functools.lru_cache(maxsize=1)
 def package_version() -> str:
-    """drake_grasp's version and a digest of its Python source, e.g. ``"0.1.0 (source 3f2a...)"``:
-    two processes with the same string compute the same results."""
+    """drake_grasp's version and a digest of its Python source and data files, e.g.
+    ``"0.1.0 (source 3f2a...)"``: two processes with the same string compute the same results."""
     from .. import __version__
 
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
+    files = [*root.rglob("*.py"), *(root / "data").glob("*")]
+    for path in sorted(files):
         relative = path.relative_to(root)
-        if "__pycache__" in relative.parts:
+        if "__pycache__" in relative.parts or not path.is_file():
             continue
         digest.update(relative.as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return f"{__version__} (source {digest.hexdigest()[:12]})"
