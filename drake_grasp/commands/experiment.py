@@ -93,12 +93,13 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
         total = len(config.objects) * len(config.contacts)
         drawing = None
         if not args.skip_figures and execution.forks_workers:
-            # Load the drawing libraries while the workers run the chunks; the figures' workers
-            # are then forked with them.
+            # Load the drawing libraries while the workers (forked first, with no thread
+            # running) run the chunks; the figures' workers are then forked with them.
             import threading
 
             from ..experiments.figures import prepare_drawing
 
+            execution.start_workers()
             drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
             drawing.start()
         with progress_bar(total, description, args.quiet) as bar:

@@ -44,6 +44,10 @@ def run(args) -> int:
     from ..experiments.progress import progress_bar
 
     execution = open_execution(args)
+    if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
+        from ..experiments.figures import prepare_drawing
+
+        prepare_drawing()
     with folder_lock(args.out) as lock, execution:
         out_dir = lock.folder
         notes = []

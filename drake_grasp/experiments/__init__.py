@@ -6,6 +6,10 @@ the same grasp types, summaries, tables and figures, the results file written la
 
 * :mod:`~drake_grasp.experiments.batch` -- what the batch experiments share: the
   settings and their record, seeding, chunk files, the resumable run, the files;
+* :mod:`~drake_grasp.experiments.execution` -- where the independent tasks run: this
+  process, local worker processes or a Dask cluster;
+* :mod:`~drake_grasp.experiments.output_folder` -- one output folder, one run: its lock
+  and the staging of its files;
 * :mod:`~drake_grasp.experiments.runner` -- the batch run of §3.1.4 on the planar
   catalog (Table 1, Fig 9, Fig 10);
 * :mod:`~drake_grasp.experiments.spatial` -- the batch run on the solids (3 and 4

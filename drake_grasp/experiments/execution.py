@@ -249,6 +249,12 @@ class Execution:
             with contextlib.suppress(Exception):
                 cluster.close(timeout=2 if abort else 10)
 
+    def start_workers(self) -> None:
+        """Start the local worker processes now (they are forked from this process as it is)."""
+        if self.forks_workers and self._pool is None:
+            self._start_pool().submit(_identity, None)
+            self._note_workers()
+
     def renew_workers(self) -> None:
         """Stop the idle local workers: the next tasks start new ones, forked from this process
         as it is then (with what it has imported since, e.g. the drawing libraries)."""
