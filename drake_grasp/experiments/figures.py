@@ -12,7 +12,6 @@ returns a matplotlib Figure; :func:`write_figures` saves them atomically.
 
 from __future__ import annotations
 
-import functools
 import math
 from functools import partial
 
@@ -629,7 +628,6 @@ def figure_cache_directory():
     return Path(os.environ.get("DRAKE_GRASP_CACHE", Path.home() / ".cache" / "drake_grasp")) / "figures"
 
 
-@functools.lru_cache(maxsize=1)
 def _drawing_environment() -> bytes:
     """What a picture depends on besides its maker: this drake_grasp (version and source), Python,
     matplotlib (its settings, FreeType, the default font), numpy and scipy."""
@@ -642,7 +640,9 @@ def _drawing_environment() -> bytes:
 
     from .execution import package_version
 
-    settings = sorted((key, repr(value)) for key, value in matplotlib.rcParams.items() if key != "backend")
+    _plt()  # pyplot settles some settings on import
+    settings = sorted((key, repr(value)) for key, value in matplotlib.rcParams.items()
+                      if not key.startswith(("backend", "interactive", "toolbar")))
     return repr((package_version(), sys.version, matplotlib.__version__, ft2font.__freetype_version__,
                  findfont(FontProperties()), np.__version__, scipy.__version__, settings)).encode()
 
