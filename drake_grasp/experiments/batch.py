@@ -374,14 +374,17 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
     from .output_folder import StagedFiles
 
     with StagedFiles(out_dir) as staged:
+        drawing = None
+        if figures:  # drawn by the workers while the tables and the results are written
+            from .figures import FigureDrawing
+
+            drawing = FigureDrawing(figures, dpi, float_errors, execution, reusable).start()
         for name, text in tables.items():
             atomic_write_text(staged.path(name), text)
-        if figures:
-            from .figures import write_figures
+        atomic_write_json(staged.path(results_file), results)
+        if drawing is not None:
             from .progress import progress_bar
 
             with progress_bar(len(figures), "figures", quiet) as bar:
-                write_figures(figures, staged.folder, progress=lambda name: bar.update(), dpi=dpi,
-                              float_errors=float_errors, execution=execution, reusable=reusable)
-        atomic_write_json(staged.path(results_file), results)
+                drawing.finish(staged.folder, progress=lambda name: bar.update())
         return staged.commit([*tables, *(f"{name}.png" for name in figures), results_file])

@@ -676,6 +676,57 @@ def _keep_picture(name: str, key: str, data: bytes) -> None:
         pass
 
 
+class FigureDrawing:
+    """Figures being drawn (:meth:`start`), written into a folder when done (:meth:`finish`);
+    see :func:`write_figures`."""
+
+    def __init__(self, makers: dict, dpi: int = 110, float_errors=None, execution=None, reusable=()):
+        self.makers, self.dpi, self.float_errors, self.execution = dict(makers), dpi, float_errors, execution
+        self.pictures, self.keys, self.group = {}, {}, None
+        for name in reusable:
+            if name in self.makers:
+                key = _picture_key(self.makers[name], dpi, float_errors)
+                data = _cached_picture(name, key)
+                if data is None:
+                    self.keys[name] = key
+                else:
+                    self.pictures[name] = data
+
+    def start(self) -> "FigureDrawing":
+        """Submit the figures to draw (with an ``execution``, its workers start drawing them)."""
+        from .execution import Execution
+
+        execution = self.execution if self.execution is not None else Execution()
+        # The figures of results first: they are the largest.
+        order = [name for name in self.makers if name not in self.pictures and name not in self.keys]
+        order += [name for name in self.makers if name in self.keys]
+        self._execution = execution
+        self.group = execution.submit(render_figure, {name: (self.makers[name], self.dpi, self.float_errors)
+                                                      for name in order})
+        return self
+
+    def finish(self, out_dir, progress=None) -> dict:
+        """Write every picture into ``out_dir/<name>.png`` as it is done; ``{name: path}`` in
+        the order of the makers."""
+        from pathlib import Path
+
+        from ..io import atomic_write_bytes
+
+        paths = {}
+
+        def store(name, data):
+            paths[name] = str(atomic_write_bytes(Path(out_dir) / f"{name}.png", data))
+            if name in self.keys:
+                _keep_picture(name, self.keys[name], data)
+            if progress is not None:
+                progress(name)
+
+        for name, data in self.pictures.items():
+            store(name, data)
+        self._execution.gather(self.group, on_result=store)
+        return {name: paths[name] for name in self.makers}
+
+
 def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_errors=None, execution=None,
                   reusable=()) -> dict:
     """Draw and save every figure of ``makers`` as ``out_dir/<name>.png`` (atomically);
@@ -688,29 +739,5 @@ def write_figures(makers: dict, out_dir, progress=None, dpi: int = 110, float_er
     pictures are kept in :func:`figure_cache_directory` and reused while the code, matplotlib
     and its settings are the same. ``float_errors``: see :func:`render_figure`.
     """
-    from pathlib import Path
-
-    from ..io import atomic_write_bytes
-    from .execution import run_tasks
-
-    paths, keys = {}, {}
-
-    def store(name, data):
-        paths[name] = str(atomic_write_bytes(Path(out_dir) / f"{name}.png", data))
-        if name in keys:
-            _keep_picture(name, keys[name], data)
-        if progress is not None:
-            progress(name)
-
-    for name in reusable:
-        if name in makers:
-            keys[name] = _picture_key(makers[name], dpi, float_errors)
-            data = _cached_picture(name, keys[name])
-            if data is not None:
-                del keys[name]
-                store(name, data)
-    # The figures of results first: they are the largest.
-    order = [name for name in makers if name not in reusable] + [name for name in makers if name in keys]
-    run_tasks(render_figure, {name: (makers[name], dpi, float_errors) for name in order}, on_result=store,
-              execution=execution)
-    return {name: paths[name] for name in makers}
+    drawing = FigureDrawing(makers, dpi, float_errors, execution, reusable).start()
+    return drawing.finish(out_dir, progress)
