@@ -2,6 +2,7 @@
 finished run's files kept until a new run's are complete (real processes)."""
 
 import json
+import os
 import signal
 import socket
 import subprocess
@@ -184,3 +185,15 @@ def test_a_stale_lock_is_taken_over(tmp_path, capsys):
                            "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
     assert status == 0, err
     assert (tmp_path / "results.json").exists() and not (tmp_path / LOCK_FILE).exists()
+
+
+def _end_abruptly(_):
+    os._exit(9)
+
+
+def test_a_local_worker_that_dies_ends_the_run_with_one_line():
+    from drake_grasp.experiments.execution import ClusterError
+
+    with pytest.raises(ClusterError, match="ended abruptly"):
+        with Execution(jobs=2) as execution:
+            execution.run(_end_abruptly, {"a": (1,), "b": (2,)})

@@ -408,7 +408,13 @@ class Execution:
 
     def _result(self, future):
         if self._client is None:
-            return future.result()
+            from concurrent.futures.process import BrokenProcessPool
+
+            try:
+                return future.result()
+            except BrokenProcessPool:
+                raise ClusterError("a worker process ended abruptly (killed, or out of memory?): run again "
+                                   "to resume from the finished tasks") from None
         try:
             value = future.result()
         except ModuleNotFoundError as error:
