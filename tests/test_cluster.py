@@ -54,20 +54,20 @@ def _local_and_cluster(args, results_file, scheduler, tmp_path, capsys):
     return _results(local, results_file), _results(remote, results_file)
 
 
-def test_a_planar_experiment_on_the_cluster_gives_every_trial_of_the_localrun_command(cluster, tmp_path, capsys):
+def test_a_planar_experiment_on_the_cluster_gives_every_trial_of_the_local_run(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(PLANAR, "results.json", cluster.address, tmp_path, capsys)
     assert len(remote["trials"]) == 3 * 2 * 5 * 2 and remote["trials"] == local["trials"]
     assert remote["baselines"] == local["baselines"] and remote == local
     assert (tmp_path / "cluster" / "table1.md").read_text() == (tmp_path / "local" / "table1.md").read_text()
 
 
-def test_a_spatial_experiment_on_the_cluster_gives_every_trial_of_the_localrun_command(cluster, tmp_path, capsys):
+def test_a_spatial_experiment_on_the_cluster_gives_every_trial_of_the_local_run(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(SPATIAL, "spatial_results.json", cluster.address, tmp_path, capsys)
     assert len(remote["trials"]) == 2 * 3 and remote["trials"] == local["trials"]
     assert remote["descent"] == local["descent"] and remote == local
 
 
-def test_a_sweep_on_the_cluster_scores_every_point_as_the_localrun_command(cluster, tmp_path, capsys):
+def test_a_sweep_on_the_cluster_scores_every_point_as_the_local_run(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(SWEEP, "sweep.json", cluster.address, tmp_path, capsys)
     assert len(remote["points"]) == 4 and remote["points"] == local["points"] and remote == local
 
