@@ -20,8 +20,8 @@ TIMING = ("seconds", "timings")
 
 PLANAR = ["experiment", "--objects", "square", "irregular_pentagon", "circle", "--contacts", "2", "3",
           "--trials", "5", "--skip-figures"]
-SPATIAL = ["experiment", "--objects", "cube", "octahedron", "--contacts", "3", "--trials", "3", "--variant", "published",
-           "--skip-figures"]
+SPATIAL = ["experiment", "--objects", "cube", "octahedron", "--contacts", "3", "--trials", "3", "--variant",
+           "published", "--skip-figures"]
 SWEEP = ["sweep", "--trials", "3", "--r", "0", "0.01", "--theta", "0", "--sigma", "500", "5000", "--objects", "square",
          "trapezoid", "--skip-figures"]
 
@@ -119,7 +119,7 @@ def _free_port():
 def test_an_unreachable_scheduler_gets_one_line_and_exit_2_within_seconds(tmp_path, capsys):
     started = time.monotonic()
     status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path), "--scheduler",
-                           f"tcp://127.0.0.1:{_free_port()}"], capsys)
+                                  f"tcp://127.0.0.1:{_free_port()}"], capsys)
     assert status == 2 and time.monotonic() - started < 10
     assert err.count("\n") == 1 and "cannot reach the Dask scheduler" in err and "Traceback" not in err
     assert not (tmp_path / "sweep.json").exists()
@@ -135,7 +135,8 @@ def test_workers_without_the_package_or_with_another_version_are_refused(tmp_pat
         bad.start_worker("without", pythonpath=None)
         bad.start_worker("other", pythonpath=tmp_path / "other")
         bad.wait_for_workers(2)
-        status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path / "out"), "--scheduler", bad.address], capsys)
+        status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path / "out"), "--scheduler", bad.address],
+                                     capsys)
     assert status == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert package_version() in err and "has none" in err and "has 0.0.1" in err
     assert not (tmp_path / "out" / "sweep.json").exists()

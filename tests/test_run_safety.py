@@ -117,7 +117,8 @@ def test_an_interrupted_run_keeps_its_finished_chunks_and_stops_within_a_second(
     assert {k: v for k, v in chunk.items() if k not in ("seconds", "timings")} == \
         {k: v for k, v in fresh.items() if k not in ("seconds", "timings")}
     # Run again (on that chunk), it resumes from it.
-    status, out, err = run_command([*LONG, "--objects", name, "--contacts", n, "--out", str(tmp_path), "--json"], capsys)
+    status, out, err = run_command([*LONG, "--objects", name, "--contacts", n, "--out", str(tmp_path), "--json"],
+                                   capsys)
     assert status == 0, err
     assert json.loads(out)["resumed_chunks"] == 1
 
@@ -150,8 +151,8 @@ def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, stopper, capsys)
     run = _start(tmp_path, *LONG)
     stopper.append(run)
     _wait_for(lambda: (tmp_path / LOCK_FILE).exists() and (tmp_path / LOCK_FILE).read_text(), run)
-    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--seed", "7",
-                           "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
+    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--seed",
+                                  "7", "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
     assert status == 2 and err.count("\n") == 1
     assert "in use by another run" in err and f"pid {run.pid} on {socket.gethostname()}" in err
     assert run.poll() is None  # the first run goes on
@@ -181,8 +182,8 @@ def test_a_stale_lock_is_taken_over(tmp_path, capsys):
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     (tmp_path / LOCK_FILE).write_text(json.dumps({"pid": dead.pid, "host": socket.gethostname()}))
-    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2", "--skip-measures",
-                           "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
+    status, _, err = run_command(["experiment", "--objects", "square", "--contacts", "2", "--trials", "2",
+                                  "--skip-measures", "--skip-figures", "--quiet", "--out", str(tmp_path)], capsys)
     assert status == 0, err
     assert (tmp_path / "results.json").exists() and not (tmp_path / LOCK_FILE).exists()
 
