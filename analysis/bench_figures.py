@@ -31,7 +31,7 @@ def time_command(arguments, cache: Path | None) -> float:
                    DRAKE_GRASP_FIGURE_CACHE=str(cache if cache is not None else Path(folder) / "cache"))
         started = time.perf_counter()
         subprocess.run([sys.executable, "-m", "drake_grasp.cli", *arguments, "--out", str(Path(folder) / "out")],
-                       env=env, check=True, stdout=subprocess.DEVNULL, timeout=600)
+                       env=env, cwd=folder, check=True, stdout=subprocess.DEVNULL, timeout=600)
         return time.perf_counter() - started
 
 

@@ -24,7 +24,7 @@ LONG = ["experiment", "--objects", "square", "circle", "trapezoid", "irregular_p
 
 
 def _start(out, *arguments):
-    return subprocess.Popen([sys.executable, "-m", "drake_grasp.cli", *arguments, "--out", str(out)],
+    return subprocess.Popen([sys.executable, "-m", "drake_grasp.cli", *arguments, "--out", str(out)], cwd=out,
                             env=process_environment(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
