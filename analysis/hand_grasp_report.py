@@ -24,7 +24,6 @@ arrives, and the rows are kept in the order of the runs, whatever the order they
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -54,20 +53,22 @@ HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* li
 
 def grasp_row(name: str, fingers: int, squeeze: str, time_step) -> dict:
     """One run of the hand (a task: pure, of module scope)."""
-    from drake_grasp.hand.grasp import GraspParameters, run_grasp
+    from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
 
-    grasp = GraspParameters(squeeze_direction=squeeze)
+    plant_config = default_plant_config()
     if time_step is not None:
-        grasp = dataclasses.replace(grasp, time_step=time_step)
+        plant_config.time_step = time_step
+    grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
     row = run_grasp(name, fingers, grasp=grasp).to_dict()
-    row["time_step"] = grasp.time_step
+    row["time_step"] = grasp.plant_config.time_step
     return row
 
 
 def main() -> None:
+    from drake_grasp.catalog import catalog_names
     from drake_grasp.experiments.execution import run_tasks
-    from drake_grasp.hand.grasp import SQUEEZE_DIRECTIONS
-    from drake_grasp.objects import catalog_names
+    from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))

@@ -18,242 +18,46 @@ trajectory.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, asdict
-
 import numpy as np
 
-from .behaviours import (
-    DEFAULT_DENOMINATOR_FLOOR,
-    LuceParameters,
-    make_composition,
-    wrench_closure_step,
+from .behaviours import behaviour_index, behaviours_of, control_step, wrench_closure_step
+from .estimation import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
+    EstimateResult,
+    EstimatorParameters,
+    RegraspRecord,
+    Trajectory,
+    contact_configuration,
+    contact_faces,
+    largest_contact_step,
+    random_contact_configuration,
 )
-from .scalar import TWO_PI
+from .regrasp import HOLD_BIAS, RegraspSupervisor
 from .sufficiency import sufficiency
 from .wrench import exact_wrench
 
 
-@dataclass(frozen=True)
-class EstimatorParameters:
-    """Parameters of the grasp estimator.
-
-    Attributes:
-        gain: ``K_WC`` of Eq 37 (> 0).
-        tolerance: convergence threshold on ``max_k |Delta psi_k|``, rad (> 0).
-        max_steps: cap on the number of control steps (>= 1).
-        luce: the switching surface ``(r, theta, sigma)`` (App D).
-        variant: the composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`):
-            ``"published"`` (Eq 32–35), ``"improved"`` (the exact-slope rule,
-            :class:`~drake_grasp.behaviours.ExactSlopeLuceComposition`) or
-            ``"gradient_weighted"`` (:class:`~drake_grasp.behaviours.GradientWeightedLuceComposition`).
-        floor: denominator floor of the regulators (Eq 22), rad (> 0).
-        task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
-            means zero.
-    """
-
-    gain: float = 0.1
-    tolerance: float = 1e-4
-    max_steps: int = 2000
-    luce: LuceParameters = field(default_factory=LuceParameters)
-    variant: str = "published"
-    floor: float = DEFAULT_DENOMINATOR_FLOOR
-    task_wrench: tuple = ()
-
-    def __post_init__(self):
-        for name in ("gain", "tolerance", "floor"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, (int, np.integer)) \
-                or self.max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer, got {self.max_steps!r}")
-        if not isinstance(self.luce, LuceParameters):
-            raise ValueError("luce must be LuceParameters")
-        make_composition(self.variant, self.luce)  # validates the variant
-        task = tuple(float(x) for x in self.task_wrench)
-        if not all(math.isfinite(x) for x in task):
-            raise ValueError("task wrench elements must be finite numbers")
-        if any(abs(x) > 1.0 for x in task):
-            raise ValueError("task wrench elements must lie in [-1, 1] (normalized wrenches, Eq 10)")
-        object.__setattr__(self, "task_wrench", task)
-
-    def composition(self):
-        return make_composition(self.variant, self.luce)
-
-    def task_wrench_for(self, obj) -> np.ndarray:
-        """The task bias as an (m,) array for ``obj`` (zeros when not given)."""
-        m = obj.wrench_dim
-        if not self.task_wrench:
-            return np.zeros(m)
-        if len(self.task_wrench) != m:
-            raise ValueError(f"the task wrench needs {m} elements for {obj.name}, "
-                             f"got {len(self.task_wrench)}")
-        return np.asarray(self.task_wrench, dtype=float)
-
-    def to_dict(self) -> dict:
-        data = asdict(self)
-        data["task_wrench"] = list(self.task_wrench)
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "EstimatorParameters":
-        data = dict(data)
-        if "luce" in data and not isinstance(data["luce"], LuceParameters):
-            data["luce"] = LuceParameters(**data["luce"])
-        if "task_wrench" in data:
-            data["task_wrench"] = tuple(data["task_wrench"])
-        return cls(**data)
-
-
-def contact_configuration(obj, theta, num_contacts: int | None = None) -> np.ndarray:
-    """Validate initial contact coordinates and shape them (..., n, d).
-
-    Args:
-        obj: the object (its ``coordinate_dim`` is d).
-        theta: (n,), (batch, n) or (..., n, d) angles, rad.
-        num_contacts: expected n, if known.
-
-    Raises:
-        ValueError: for non-finite angles, no contacts, or a wrong count.
-    """
-    try:
-        psi = np.array(theta, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("contact angles must be numbers") from None
-    d = obj.coordinate_dim
-    if d == 1 and (psi.ndim < 2 or psi.shape[-1] != 1):
-        psi = psi[..., None]
-    if psi.ndim < 2 or psi.shape[-1] != d:
-        raise ValueError(f"contact coordinates for {obj.name} need {d} values per contact")
-    n = psi.shape[-2]
-    if n < 1:
-        raise ValueError("at least one contact is needed")
-    if num_contacts is not None and n != num_contacts:
-        raise ValueError(f"{num_contacts} contacts requested but {n} initial angles given")
-    if not np.all(np.isfinite(psi)):
-        raise ValueError("contact angles must be finite (no NaN or infinity)")
-    return psi
-
-
-def random_contact_configuration(obj, num_contacts: int, rng, batch: int | None = None) -> np.ndarray:
-    """Uniformly random contact coordinates: theta in [0, 2 pi) (and phi, for solids).
-
-    Returns (n, d) or (batch, n, d).
-    """
-    if num_contacts < 1:
-        raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
-    shape = (num_contacts,) if batch is None else (batch, num_contacts)
-    theta = rng.uniform(0.0, TWO_PI, size=shape)
-    if obj.coordinate_dim == 1:
-        return theta[..., None]
-    sample_phi = getattr(obj, "sample_elevation", None)
-    phi = sample_phi(rng, shape) if sample_phi else np.arcsin(rng.uniform(-1.0, 1.0, size=shape))
-    return np.stack([theta, phi], axis=-1)
-
-
-@dataclass
-class Trajectory:
-    """Per-step record of a run: index 0 is the initial configuration."""
-
-    psi: np.ndarray  # (steps + 1, ..., n, d)
-    error_fc: np.ndarray  # (steps + 1, ...)
-    error_mc: np.ndarray
-    activation_fc: np.ndarray
-
-
-@dataclass
-class EstimateResult:
-    """The outcome of the estimator for one trial or a batch (leading axes).
-
-    Angles in ``psi_final`` are the integrated coordinates (unwrapped);
-    :attr:`theta_final` wraps them to [0, 2 pi). On a solid, a coordinate
-    integrated past a pole names the direction of ``(theta + pi, pi - phi)``:
-    :attr:`theta_final` / :attr:`phi_final` give the same direction with
-    ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.solids.canonical_coordinates`).
-    """
-
-    object_name: str
-    psi_initial: np.ndarray
-    psi_final: np.ndarray
-    steps: np.ndarray
-    converged: np.ndarray
-    epsilon: np.ndarray  # exact epsilon_S (Eq 10 with the exact model)
-    epsilon_fc: np.ndarray
-    epsilon_mc: np.ndarray
-    activation_fc: np.ndarray
-    faces: np.ndarray
-    parameters: EstimatorParameters
-    trajectory: Trajectory | None = None
-
-    @property
-    def num_contacts(self) -> int:
-        return self.psi_final.shape[-2]
-
-    @staticmethod
-    def _directions(psi):
-        if psi.shape[-1] == 2:
-            from .solids import canonical_coordinates
-
-            return canonical_coordinates(psi)
-        return np.mod(psi, TWO_PI)
-
-    @property
-    def theta_initial(self):
-        return self._directions(self.psi_initial)[..., 0]
-
-    @property
-    def theta_final(self):
-        return self._directions(self.psi_final)[..., 0]
-
-    @property
-    def phi_initial(self):
-        """Initial elevations (solids), in [-pi/2, pi/2]."""
-        return self._directions(self.psi_initial)[..., 1]
-
-    @property
-    def phi_final(self):
-        """Final elevations (solids), in [-pi/2, pi/2]."""
-        return self._directions(self.psi_final)[..., 1]
-
-    def record(self, index=None) -> dict:
-        """A JSON-ready dict of one trial (``index`` into the batch; None when unbatched)."""
-        pick = (lambda a: a) if index is None else (lambda a: a[index])
-        data = {
-            "object": self.object_name,
-            "contacts": self.num_contacts,
-            "theta_initial": pick(self.theta_initial).tolist(),
-            "theta_final": pick(self.theta_final).tolist(),
-            "steps": int(pick(self.steps)),
-            "converged": bool(pick(self.converged)),
-            "epsilon": float(pick(self.epsilon)),
-            "epsilon_fc": float(pick(self.epsilon_fc)),
-            "epsilon_mc": float(pick(self.epsilon_mc)),
-            "activation_fc": float(pick(self.activation_fc)),
-            "faces": [int(f) for f in pick(self.faces)],
-        }
-        if self.psi_final.shape[-1] == 2:
-            data["phi_initial"] = pick(self.phi_initial).tolist()
-            data["phi_final"] = pick(self.phi_final).tolist()
-        return data
-
-
-def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
+def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_measure: str = "coordinates",
+                            restart=None):
     """The batched loop of steps and its stopping rule (Eq 37's loop; every descent's).
 
     Each pass applies ``psi[active] += step(psi[active], active)`` to the trials
-    still running. A trial stops at the first step whose largest coordinate
-    change is below ``tolerance`` (``max_k |Delta psi_k| < tolerance``; it is
-    then converged, and that step is applied and counted) or after
-    ``max_steps`` steps.
+    still running. A trial stops at the first step whose largest contact step is
+    below ``tolerance`` (:func:`~drake_grasp.estimation.largest_contact_step`; with
+    the published measure ``max_k |Delta psi_k| < tolerance``; it is then
+    converged, and that step is applied and counted) or after ``max_steps`` steps.
 
     Args:
         psi: (trials, n, d) float array, updated in place.
         step: ``step(current, active) -> Delta psi``, (len(active), n, d), for
             ``current = psi[active]``; ``active`` holds the indices of the
             running trials.
-        tolerance: threshold on ``max_k |Delta psi_k|``, rad.
-        max_steps: cap on the number of steps.
+        tolerance: threshold on the largest contact step, rad.
+        max_steps: cap on the number of steps of a trial.
+        step_measure: how a contact's step is measured (``"coordinates"``, ``"sphere"``).
+        restart: optional ``restart(indices) -> (len(indices),) bool``, called with the
+            trials that have just converged below ``max_steps`` steps; those it returns True
+            for (it may have changed their ``psi`` in place: a relocation) run on, not
+            converged.
 
     Returns:
         ``(steps, converged)``: (trials,) int and bool arrays.
@@ -262,29 +66,84 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int):
     steps = np.zeros(trials, dtype=int)
     converged = np.zeros(trials, dtype=bool)
     active = np.arange(trials)
-    for _ in range(max_steps):
+    while active.size:
         current = psi[active]
         delta = step(current, active)
         psi[active] = current + delta
         steps[active] += 1
-        small = np.abs(delta).reshape(len(active), -1).max(axis=1) < tolerance
+        small = largest_contact_step(current, delta, step_measure) < tolerance
         converged[active[small]] = True
-        active = active[~small]
-        if active.size == 0:
-            break
+        running = active[~small]
+        if restart is not None and np.any(small):
+            finished = active[small]
+            finished = finished[steps[finished] < max_steps]
+            again = np.asarray(restart(finished), dtype=bool) if finished.size else np.zeros(0, dtype=bool)
+            converged[finished[again]] = False
+            running = np.sort(np.concatenate([running, finished[again]]))
+        active = running[steps[running] < max_steps]
     return steps, converged
 
 
-def _evaluate_final(obj, psi, parameters, task, composition):
-    step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor)
+class _Supervised:
+    """The regrasp supervisor's side of the batched loop: the trials' tallies and held face
+    choices, the strength offsets of the composition and the restart of converged trials."""
+
+    def __init__(self, obj, task, parameters, composition, psi):
+        self.object, self.task, self.floor = obj, task, parameters.floor
+        self.budget = parameters.relocation_budget
+        self.behaviours = behaviours_of(composition)
+        self.psi = psi
+        trials = psi.shape[0]
+        self.gain = parameters.gain
+        self.held_faces = np.full(psi.shape[:2], -1, dtype=int)
+        self.counts = np.zeros((trials, len(RegraspRecord.FIELDS)), dtype=int)
+        self.supervisor = RegraspSupervisor(obj, task)
+        self._hold = behaviour_index(self.behaviours, "fc")
+        self._error = self.behaviours[behaviour_index(self.behaviours, "mc")]
+
+    def bias(self, active):
+        """The strength offsets of the trials ``active`` (:data:`~drake_grasp.regrasp.HOLD_BIAS`
+        on force closure where a face choice is held)."""
+        hold = np.where(self.held_faces[active, 0] >= 0, HOLD_BIAS, 0.0)
+        return [hold if index == self._hold else np.zeros(len(active)) for index in range(len(self.behaviours))]
+
+    def step(self, current, active, result):
+        """The control step (Eq 37) of the trials ``active`` at ``current``, the contacts of held
+        trials kept on their faces (:meth:`~drake_grasp.regrasp.RegraspSupervisor.hold_gradient`)."""
+        held = self.held_faces[active, 0] >= 0
+        if not np.any(held):
+            return result.step
+        step = np.array(result.step, dtype=float)
+        gradient = self.supervisor.hold_gradient(current[held], np.asarray(result.gradient)[held],
+                                                 self.held_faces[active[held]], self.gain)
+        step[held] = control_step(gradient, self.gain)
+        return step
+
+    def restart(self, indices):
+        again = np.zeros(len(indices), dtype=bool)
+        eligible = np.flatnonzero(self.counts[indices, 0] < self.budget)
+        if eligible.size == 0:
+            return again
+        trials = indices[eligible]
+        errors = self._error(self.object, self.psi[trials], self.task, self.floor).error
+        for position, trial, error in zip(eligible, trials, errors):
+            decision = self.supervisor.decide(self.psi[trial], error)
+            self.counts[trial] += decision.counts()
+            if decision.relocation is not None:
+                self.psi[trial] = decision.relocation.psi
+                self.held_faces[trial] = self.object.contact_faces(decision.relocation.psi)
+                again[position] = True
+        return again
+
+    def record(self) -> RegraspRecord:
+        return RegraspRecord(*(self.counts[:, i] for i in range(len(RegraspRecord.FIELDS))))
+
+
+def _evaluate_final(obj, psi, parameters, task, composition, bias=None):
+    step = wrench_closure_step(obj, psi, task, parameters.gain, composition, parameters.floor,
+                               strength_bias=bias)
     epsilon = sufficiency(exact_wrench(obj, psi).w, task)
     return step, epsilon, contact_faces(obj, psi)
-
-
-def contact_faces(obj, psi) -> np.ndarray:
-    """The face of every contact of the float configuration ``psi`` (..., n, d): (..., n) ints
-    (the planar face index takes theta alone)."""
-    return obj.face_index(psi[..., 0]) if obj.is_planar else obj.face_index(psi)
 
 
 def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
@@ -306,20 +165,28 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
     psi = psi0.reshape((-1,) + psi0.shape[-2:]).copy()
     trials = psi.shape[0]
     history = []
+    supervised = _Supervised(obj, task, parameters, composition, psi) if parameters.relocation_budget else None
 
     def control(current, active):
-        result = wrench_closure_step(obj, current, task, parameters.gain, composition, parameters.floor)
+        bias = None if supervised is None else supervised.bias(active)
+        result = wrench_closure_step(obj, current, task, parameters.gain, composition, parameters.floor,
+                                     strength_bias=bias)
         if record_trajectory:
             history.append((psi.copy(), active, result))
-        return result.step
+        return result.step if supervised is None else supervised.step(current, active, result)
 
-    steps, converged = iterate_until_converged(psi, control, parameters.tolerance, parameters.max_steps)
-    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task, composition)
+    steps, converged = iterate_until_converged(
+        psi, control, parameters.tolerance, parameters.max_steps, composition.step_measure,
+        None if supervised is None else supervised.restart)
+    final, epsilon, faces = _evaluate_final(obj, psi, parameters, task, composition,
+                                            None if supervised is None else supervised.bias(np.arange(trials)))
     trajectory = None
     if record_trajectory:
         trajectory = _trajectory_from_history(history, psi, final, trials)
     reshape = lambda a, extra=(): np.asarray(a).reshape(batch_shape + extra)
     n, d = psi.shape[-2:]
+    errors, activations = _per_behaviour(final)
+    count = len(final.behaviours)
     out = EstimateResult(
         object_name=obj.name,
         psi_initial=psi0,
@@ -327,38 +194,39 @@ def estimate(obj, theta0, parameters: EstimatorParameters | None = None,
         steps=reshape(steps),
         converged=reshape(converged),
         epsilon=reshape(epsilon),
-        epsilon_fc=reshape(final.force_closure.error),
-        epsilon_mc=reshape(final.moment_closure.error),
-        activation_fc=reshape(final.activation_fc),
+        errors=reshape(errors, (count,)),
+        activations=reshape(activations, (count,)),
         faces=reshape(faces, (n,)),
         parameters=parameters,
         trajectory=trajectory,
+        keys=trajectory.keys if trajectory is not None else tuple(b.key for b in final.behaviours),
+        regrasp=None if supervised is None else supervised.record().reshaped(batch_shape),
     )
     if trajectory is not None and not batch_shape:
-        out.trajectory = Trajectory(trajectory.psi[:, 0], trajectory.error_fc[:, 0],
-                                    trajectory.error_mc[:, 0], trajectory.activation_fc[:, 0])
+        out.trajectory = Trajectory(trajectory.psi[:, 0], trajectory.errors[:, 0], trajectory.activations[:, 0],
+                                    trajectory.keys)
     return out
+
+
+def _per_behaviour(step):
+    """``(errors, activations)`` of a control step, each (..., B) in the order of its behaviours."""
+    return (np.stack([output.error for output in step.outputs], axis=-1),
+            np.stack([np.asarray(a) for a in step.activations], axis=-1))
 
 
 def _trajectory_from_history(history, psi_final, final, trials):
     """Stack per-step records; a converged trial keeps its last values."""
     count = len(history) + 1
-    shape = psi_final.shape
-    psi = np.empty((count,) + shape)
-    error_fc = np.empty((count, trials))
-    error_mc = np.empty((count, trials))
-    activation = np.empty((count, trials))
-    last_fc = np.full(trials, np.nan)
-    last_mc = np.full(trials, np.nan)
-    last_a = np.full(trials, np.nan)
+    behaviours = len(final.behaviours)
+    psi = np.empty((count,) + psi_final.shape)
+    errors = np.empty((count, trials, behaviours))
+    activations = np.empty((count, trials, behaviours))
+    last_errors = np.full((trials, behaviours), np.nan)
+    last_activations = np.full((trials, behaviours), np.nan)
     for k, (psi_k, active, result) in enumerate(history):
         psi[k] = psi_k
-        last_fc[active] = result.force_closure.error
-        last_mc[active] = result.moment_closure.error
-        last_a[active] = result.activation_fc
-        error_fc[k], error_mc[k], activation[k] = last_fc, last_mc, last_a
+        last_errors[active], last_activations[active] = _per_behaviour(result)
+        errors[k], activations[k] = last_errors, last_activations
     psi[-1] = psi_final
-    error_fc[-1] = final.force_closure.error
-    error_mc[-1] = final.moment_closure.error
-    activation[-1] = final.activation_fc
-    return Trajectory(psi, error_fc, error_mc, activation)
+    errors[-1], activations[-1] = _per_behaviour(final)
+    return Trajectory(psi, errors, activations, tuple(b.key for b in final.behaviours))

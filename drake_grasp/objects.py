@@ -1,6 +1,7 @@
-"""Convex planar objects and the catalog of the paper's ten objects (Fig 8).
+"""Convex planar objects: the convex polygon and the circle (the catalog of Fig 8 is
+:mod:`drake_grasp.catalog`).
 
-Contact coordinate (DESIGN.md): ``theta`` is the polar angle about the
+Contact coordinate (docs/design.md): ``theta`` is the polar angle about the
 object's **area centroid**, measured from the object frame's +x axis, in
 radians. The ray at ``theta`` meets the boundary at the contact point. The
 faces of a polygon are numbered in counter-clockwise order, face ``j`` running
@@ -19,35 +20,34 @@ The choice of face is discrete and is made on float values; everything else
 
 from __future__ import annotations
 
+import abc
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from .convex_object import (
+    ConvexObject,
+    FacePlacement,
+    PlantGeometry,
+    RoundObject,
+    Symmetry,
+    checked_face,
+    curved_face_coordinates,
+    cylinder_geometry,
+    display_name_of,
+    extruded_polygon_geometry,
+    positive_size,
+)
 from .scalar import TWO_PI, float_values
+from .wrench import WrenchModel, facet_model_wrench
 
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
 
-
-@dataclass(frozen=True)
-class Symmetry:
-    """The symmetries of an object that map it onto itself.
-
-    Attributes:
-        rotation_order: number of rotations about the centroid (identity
-            included) that map the object onto itself; 0 for a circle
-            (continuous symmetry).
-        has_reflection: whether some reflection maps the object onto itself.
-        face_permutations: for each symmetry (rotations first, identity
-            first, then reflections), the tuple ``p`` with ``p[j]`` the face
-            that face ``j`` is mapped to.
-    """
-
-    rotation_order: int
-    has_reflection: bool
-    face_permutations: tuple
+#: Vertices lie within this distance of the origin (m), and an object spans at least its
+#: inverse: the products the geometry forms (areas, volumes, their moments) stay finite floats.
+COORDINATE_LIMIT = 1e50
 
 
 class Facets(NamedTuple):
@@ -65,29 +65,34 @@ class Facets(NamedTuple):
     sin0: np.ndarray
 
 
-class PlanarObject:
-    """Interface shared by :class:`ConvexPolygon` and :class:`Circle`."""
+class PlanarObject(ConvexObject):
+    """A planar object (:class:`ConvexPolygon`, :class:`Circle`): contacts have one coordinate,
+    ``theta``, and wrenches are ``(f_x, f_y, m_z)`` (Eq 6 restricted to the plane).
 
-    name: str
-    display_name: str
-    #: Contact coordinates per contact (theta only in the plane).
+    The per-contact coordinates are the angles ``theta`` (shape ``(...)``); a
+    configuration is ``theta[..., None]``.
+    """
+
     coordinate_dim = 1
-    #: Planar wrench ``w = (f_x, f_y, m_z)`` (Eq 6 restricted to the plane).
     wrench_dim = 3
-    is_planar = True
-    centroid: np.ndarray
-    #: Largest moment arm ``L = max |r x n|`` over the boundary: moments are
-    #: divided by it so every wrench element lies in [-1, 1] (DESIGN.md).
-    moment_arm: float
-    symmetry: Symmetry
-    num_faces: int
-    #: Which wrench model is exact for this object (Eq 6): ``"facet"`` for
-    #: polygons (Eq 25 on the contact's face), ``"first_harmonic"`` for the
-    #: circle (Eq 16 with no moment).
-    exact_model = "facet"
 
-    def face_index(self, theta) -> np.ndarray:  # pragma: no cover - interface
-        raise NotImplementedError
+    def coordinates(self, psi):
+        return np.asarray(psi)[..., 0]
+
+    def configuration(self, coordinates):
+        return np.asarray(coordinates)[..., None]
+
+    def direction_coordinates(self, offsets) -> np.ndarray:
+        offsets = np.asarray(offsets, dtype=float)
+        return np.arctan2(offsets[..., 1], offsets[..., 0])
+
+    def random_coordinates(self, rng, shape) -> np.ndarray:
+        return rng.uniform(0.0, TWO_PI, size=shape)[..., None]
+
+    def _extrusion_height(self, height):
+        if height is None:
+            raise ValueError(f"{self.name} is planar: its plant body is an extrusion, give its height")
+        return positive_size("extrusion height", height)
 
     def faces_and_perpendiculars(self, theta, reference=None):
         """Faces and their perpendiculars ``(faces, theta0, r0)`` for contacts at ``theta``.
@@ -106,8 +111,9 @@ class PlanarObject:
         faces = self.face_index(choice)
         return self._facets(faces, choice)
 
-    def _facets(self, faces, choice) -> Facets:  # pragma: no cover - interface
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _facets(self, faces, choice) -> Facets:
+        """The :class:`Facets` of the float ``faces`` chosen on the float angles ``choice``."""
 
     def contact_point(self, theta, reference=None):
         """Contact point in the object frame for each ``theta`` (shape ``theta.shape + (2,)``).
@@ -128,11 +134,9 @@ class PlanarObject:
         _, theta0, _ = self.faces_and_perpendiculars(theta, reference)
         return np.stack([-np.cos(theta0), -np.sin(theta0)], axis=-1)
 
-    def outline(self, samples: int = 256) -> np.ndarray:  # pragma: no cover
-        raise NotImplementedError
-
-    def to_dict(self) -> dict:  # pragma: no cover - interface
-        raise NotImplementedError
+    @abc.abstractmethod
+    def outline(self, samples: int = 256) -> np.ndarray:
+        """Points along the boundary, closed (the first point repeated last), (k, 2)."""
 
 
 def _cross(a, b):
@@ -157,7 +161,7 @@ class ConvexPolygon(PlanarObject):
     def __init__(self, vertices, name: str = "polygon", display_name: str | None = None):
         vertices = _validated_vertices(vertices)
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.vertices = vertices
         area2 = np.sum(_cross(vertices, np.roll(vertices, -1, axis=0)))
         cross_terms = _cross(vertices, np.roll(vertices, -1, axis=0))
@@ -201,16 +205,89 @@ class ConvexPolygon(PlanarObject):
         columns = self._facet_table[:, faces]
         return Facets(faces, columns[0], columns[1], columns[2], columns[3])
 
-    def face_angle_range(self, face: int):
-        """``(start, end)`` polar angles of the face (end > start, within 2 pi)."""
-        start = self.vertex_angles[face]
-        end = self.vertex_angles[(face + 1) % self.num_faces]
-        if end <= start:
-            end += TWO_PI
-        return float(start), float(end)
+    def face_perpendiculars(self, faces, coordinates=None):
+        """``(theta0, r0)`` of the faces: :attr:`face_normal_angles` and :attr:`face_distances`."""
+        faces = np.asarray(faces, dtype=int)
+        return self.face_normal_angles[faces], self.face_distances[faces]
+
+    def facet_normals(self) -> np.ndarray:
+        """The faces' outward unit normals, (m, 2)."""
+        return self._facet_table[2:].T.copy()
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """The vertices' polar angles :attr:`vertex_angles`, (m, 1): vertex ``j`` starts face ``j``."""
+        return self.vertex_angles[:, None].copy()
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """Vertices ``j`` and ``j + 1`` of face ``j``, (2, 2)."""
+        face = checked_face(self, face)
+        return self.vertices[[face, (face + 1) % self.num_faces]]
+
+    #: On its face a contact's wrench is the facet model (Eq 25) exactly.
+    facet_model_is_exact = True
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The facet model (Eq 25) of each contact's face: the exact wrench (Eq 6) of a polygon
+        (it equals :func:`~drake_grasp.wrench.contact_wrench` at the ray-cast point and normal)."""
+        return facet_model_wrench(self, psi, reference)
+
+    def nearest_surface_point(self, points):
+        """The nearest boundary points to planar ``points`` (..., 2) and their angles ``theta`` (...):
+        each point projected on every edge (clamped to the segment), the nearest kept."""
+        points = np.asarray(points, dtype=float)
+        flat = points.reshape(-1, 2)
+        start = self.vertices
+        edge = np.roll(start, -1, axis=0) - start  # (m, 2)
+        relative = flat[:, None, :] - start[None, :, :]  # (k, m, 2)
+        t = np.clip((relative * edge).sum(-1) / (edge * edge).sum(-1), 0.0, 1.0)
+        candidates = start[None] + t[..., None] * edge[None]
+        distance = np.linalg.norm(flat[:, None, :] - candidates, axis=-1)
+        closest = candidates[np.arange(len(flat)), np.argmin(distance, axis=1)].reshape(points.shape)
+        return closest, self.direction_coordinates(closest - self.centroid)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """Inward normals turned smoothly around the vertices.
+
+        Within ``width`` (m, along the boundary) of a vertex the normal turns
+        from the normal of the face before the vertex to that of the face after
+        it, its angle blended by the C1 ramp ``lambda = 1/2 + u (3 - u^2) / 4``,
+        ``u = e / width`` in [-1, 1], ``e`` the signed distance of the contact
+        point from the vertex; elsewhere it is :meth:`inward_normal`.
+
+        Args:
+            coordinates: (...) float contact angles ``theta``, rad.
+            width: m (> 0).
+
+        Returns:
+            (..., 2) unit inward normals.
+        """
+        width = positive_size("rounding width", width)
+        theta = np.asarray(coordinates, dtype=float)
+        normals = self.inward_normal(theta)
+        m = self.num_faces
+        faces = self.face_index(theta)
+        points = self.contact_point(theta)
+        to_start = np.linalg.norm(points - self.vertices[faces], axis=-1)
+        to_end = np.linalg.norm(points - self.vertices[(faces + 1) % m], axis=-1)
+        near_end = to_end < to_start
+        signed = np.where(near_end, -to_end, to_start)  # < 0 before the vertex
+        before = np.where(near_end, faces, (faces - 1) % m)
+        after = np.where(near_end, (faces + 1) % m, faces)
+        u = np.clip(signed / width, -1.0, 1.0)
+        blend = 0.5 + 0.25 * u * (3.0 - u * u)
+        angle_before = self.face_normal_angles[before]
+        turn = np.angle(np.exp(1j * (self.face_normal_angles[after] - angle_before)))
+        angle = angle_before + blend * turn  # outward normal angle
+        rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        return np.where((np.abs(signed) < width)[..., None], rounded, normals)
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The polygon extruded along z by ``height`` (m), a convex mesh."""
+        return extruded_polygon_geometry(self.vertices, self._extrusion_height(height))
 
     def outline(self, samples: int = 256) -> np.ndarray:
         return np.vstack([self.vertices, self.vertices[:1]])
+
 
     def to_dict(self) -> dict:
         return {
@@ -228,44 +305,56 @@ class ConvexPolygon(PlanarObject):
         return f"ConvexPolygon(name={self.name!r}, faces={self.num_faces})"
 
 
-class Circle(PlanarObject):
-    """A circle of the given radius centred at ``center``.
+class Circle(RoundObject, PlanarObject):
+    """A circle of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
 
     Its exact wrench has no moment (m_z = 0): every normal passes through the
     centre. The moment normalization ``L`` is the radius, so the local planar
     (tangent line) model of the moment-closure behaviour has unit-bounded
     moments near the contact.
+
+    Args:
+        radius: m (> 0); name, display_name: as :class:`ConvexPolygon`'s;
+        center: (2,) the centre, m (default the origin).
     """
 
-    exact_model = "first_harmonic"
-
-    def __init__(self, radius: float = 0.04, name: str = "circle", display_name: str | None = None,
-                 center=(0.0, 0.0)):
-        radius = positive_size("circle radius", radius)
-        center = finite_center("circle", center, 2)
-        self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
-        self.radius = radius
-        self.centroid = center
-        self.area = math.pi * radius**2
-        self.moment_arm = radius
-        self.num_faces = 1
-        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+    @property
+    def area(self) -> float:
+        return math.pi * self.radius**2
 
     def face_index(self, theta) -> np.ndarray:
         return np.zeros(np.shape(theta), dtype=int)
+
+    def face_perpendiculars(self, faces, coordinates=None):
+        """The tangent line at the contact ``theta`` (float, needed): ``(theta, radius)``."""
+        theta0 = curved_face_coordinates(self, coordinates)
+        return theta0, np.full(theta0.shape, self.radius)
 
     def _facets(self, faces, choice) -> Facets:
         """The tangent line at the contact: perpendicular along the contact's radius.
 
         ``choice`` are float angles (the facet is a discrete choice).
         """
-        theta0 = np.asarray(choice, dtype=float)
-        return Facets(faces, theta0, np.full(theta0.shape, self.radius), np.cos(theta0), np.sin(theta0))
+        theta0, r0 = self.face_perpendiculars(faces, choice)
+        return Facets(faces, theta0, r0, np.cos(theta0), np.sin(theta0))
 
     def outline(self, samples: int = 256) -> np.ndarray:
         t = np.linspace(0.0, TWO_PI, samples)
         return self.centroid + self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The tangent line whose outward normal is ``direction`` (2,), touched at one point."""
+        if direction is None:
+            raise ValueError("a placement on the circle needs the direction of its normal")
+        theta0 = float(np.arctan2(direction[1], direction[0]))
+        return FacePlacement(0, theta0, 0.0, self.radius, np.zeros((1, 1)))
+
+    def adjacent_faces(self, face: int) -> tuple:
+        return ()
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The circle extruded along z by ``height`` (m): a cylinder."""
+        return cylinder_geometry(self.radius, self._extrusion_height(height), (*self.centroid, 0.0))
 
     def to_dict(self) -> dict:
         return {
@@ -279,28 +368,9 @@ class Circle(PlanarObject):
             "has_reflection": True,
         }
 
-    def __repr__(self):
-        return f"Circle(name={self.name!r}, radius={self.radius})"
-
 
 # ----------------------------------------------------------------------------
 # Validation and symmetry.
-
-
-def positive_size(what: str, value) -> float:
-    """``value`` as a float, if it is a positive number (``ValueError`` naming ``what`` otherwise)."""
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{what} must be a positive number, got {value}")
-    return value
-
-
-def finite_center(kind: str, center, dim: int) -> np.ndarray:
-    """``center`` as a (dim,) float array, if it is finite (``ValueError`` naming ``kind`` otherwise)."""
-    center = np.asarray(center, dtype=float).reshape(dim)
-    if not np.all(np.isfinite(center)):
-        raise ValueError(f"{kind} center must be finite")
-    return center
 
 
 #: Per dimension: how vertices are written, the shape they make and its fewest vertices.
@@ -321,6 +391,14 @@ def vertex_array(vertices, dim: int) -> np.ndarray:
         raise ValueError(f"a {shape} needs at least {fewest} vertices, got {len(array)}")
     if not np.all(np.isfinite(array)):
         raise ValueError("vertices must be finite numbers (no NaN or infinity)")
+    largest = float(np.max(np.abs(array)))
+    if largest > COORDINATE_LIMIT:
+        raise ValueError(f"vertices must lie within {COORDINATE_LIMIT:g} m of the origin "
+                         f"(a coordinate is {largest:.3g})")
+    extent = float(np.max(np.abs(array - array.mean(axis=0))))
+    if 0.0 < extent < 1.0 / COORDINATE_LIMIT:
+        raise ValueError(f"the {shape} is too small: its vertices span {extent:.3g} m, "
+                         f"less than {1.0 / COORDINATE_LIMIT:g} m")
     return array
 
 
@@ -356,46 +434,62 @@ def _validated_vertices(vertices) -> np.ndarray:
     return array
 
 
-def _same_point_set(points, reference, tolerance) -> np.ndarray | None:
-    """Index map ``sigma`` with ``points[j] ~ reference[sigma[j]]``, or None."""
-    distances = np.linalg.norm(points[:, None, :] - reference[None, :, :], axis=2)
-    sigma = np.argmin(distances, axis=1)
-    if np.all(distances[np.arange(len(points)), sigma] <= tolerance) and len(set(sigma)) == len(points):
-        return sigma
-    return None
-
-
-def _face_permutation(sigma, m) -> tuple:
-    faces = {}
-    for j in range(m):
-        faces[frozenset((j, (j + 1) % m))] = j
-    return tuple(faces[frozenset((int(sigma[j]), int(sigma[(j + 1) % m])))] for j in range(m))
-
-
 def _polygon_symmetry(q: np.ndarray) -> Symmetry:
+    """The rotations and reflections about the centroid that map the polygon ``q`` (its
+    vertices relative to the centroid, counter-clockwise) onto itself, each vertex within
+    ``1e-7`` of the polygon's size of a vertex.
+
+    A rotation keeps the vertices' cyclic order, so the one that takes vertex 0 to vertex
+    ``k`` takes vertex ``j`` to ``j + k``; a reflection reverses it, so the one that takes
+    vertex 0 to vertex ``k`` takes ``j`` to ``k - j``. Each of the m rotations and 2m
+    reflections that the exhaustive search over vertex pairs would try is checked against
+    that one vertex map, and only when it takes vertex 0 to a vertex at its distance from
+    the centroid: O(m^2) at worst (a regular polygon, whose 2m symmetries are the output),
+    about O(m log m) for an irregular one. The symmetries are listed in the order of that
+    search: rotations taking vertex 0 to vertex j = 0, 1, ...; for each j the reflection
+    about the bisector of vertices 0 and j, then the one about its perpendicular.
+    """
     m = len(q)
     scale = float(np.max(np.linalg.norm(q, axis=1)))
     tolerance = 1e-7 * scale
+    z = q[:, 0] + 1j * q[:, 1]  # vertices as complex numbers: a rotation is a product
+    twice = np.concatenate([z, z])  # twice[j:j + m] is z[(i + j) % m]
+    reversed_twice = twice[::-1]  # reversed_twice[m - 1 - k + i] is z[(k - i) % m]
     angles = np.arctan2(q[:, 1], q[:, 0])
-    rotations, reflections = [], []
+    radii = np.abs(z)
+    turned = np.mod(angles - angles[0], TWO_PI)  # increasing from 0 (counter-clockwise)
+    turned[0] = 0.0
+    # Vertex 0 goes to a vertex of its own distance from the centroid, or the map fails.
+    candidates = np.abs(radii - radii[0]) <= tolerance
+
+    def nearest_vertex(point) -> int:
+        slot = int(np.searchsorted(turned, (math.atan2(point.imag, point.real) - angles[0]) % TWO_PI))
+        return min((slot - 1) % m, slot % m, key=lambda k: abs(z[k] - point))
+
+    def matches(mapped, target) -> bool:
+        return bool(np.all(np.abs(mapped - target) <= tolerance))
+
+    faces = tuple(range(m))  # permutations are slices of it (one int object per face)
+    rotations, reflections, found = [], [], set()
     for j in range(m):
-        rotation = angles[j] - angles[0]
-        c, s = math.cos(rotation), math.sin(rotation)
-        rotated = q @ np.array([[c, s], [-s, c]])
-        sigma = _same_point_set(rotated, q, tolerance)
-        if sigma is not None:
-            rotations.append(_face_permutation(sigma, m))
+        if candidates[j]:
+            rotation = angles[j] - angles[0]
+            if matches(z * complex(math.cos(rotation), math.sin(rotation)), twice[j:j + m]):
+                rotations.append(faces[j:] + faces[:j])  # face i -> face i + j
         axis = 0.5 * (angles[j] + angles[0])
-        # The reflection about the bisector of vertices 0 and j maps vertex 0 to
-        # vertex j; so does the one about the other bisector (axis + pi/2),
-        # through edge midpoints.
+        # The reflection about the bisector of vertices 0 and j maps vertex 0 to vertex j;
+        # the one about the perpendicular line (axis + pi/2) maps it opposite vertex j,
+        # onto a vertex k only if one lies there.
         for double_axis in (2 * axis, 2 * axis + math.pi):
-            c2, s2 = math.cos(double_axis), math.sin(double_axis)
-            reflected = q @ np.array([[c2, s2], [s2, -c2]])
-            sigma = _same_point_set(reflected, q, tolerance)
-            if sigma is not None:
-                permutation = _face_permutation(sigma, m)
-                if permutation not in reflections:
+            turn = complex(math.cos(double_axis), math.sin(double_axis))
+            k = j if double_axis == 2 * axis else nearest_vertex(z[0].conjugate() * turn)
+            if not candidates[k]:
+                continue
+            start = m - 1 - k
+            if matches(np.conj(z) * turn, reversed_twice[start:start + m]):
+                permutation = faces[k - 1::-1] + faces[:k - 1:-1]  # face i -> face k - 1 - i
+                if permutation not in found:
+                    found.add(permutation)
                     reflections.append(permutation)
     identity = tuple(range(m))
     rotations.sort(key=lambda p: p != identity)
@@ -404,82 +498,6 @@ def _polygon_symmetry(q: np.ndarray) -> Symmetry:
         has_reflection=bool(reflections),
         face_permutations=tuple(rotations) + tuple(reflections),
     )
-
-
-# ----------------------------------------------------------------------------
-# The catalog (Fig 8). Dimensions in metres; the paper gives none: regular
-# shapes are sized to a human grasp, irregular shapes are fixed, clearly
-# irregular choices (no rotational or reflective symmetry).
-
-
-def _regular(sides: int, circumradius: float, first_angle: float):
-    k = np.arange(sides)
-    angles = first_angle + TWO_PI * k / sides
-    return np.stack([circumradius * np.cos(angles), circumradius * np.sin(angles)], axis=1)
-
-
-def _rectangle(width, height):
-    a, b = width / 2, height / 2
-    return [(a, -b), (a, b), (-a, b), (-a, -b)]
-
-
-_CATALOG = {
-    "circle": ("Circle", lambda: Circle(radius=0.04, name="circle", display_name="Circle")),
-    "regular_triangle": ("Triangle", lambda: _regular(3, 0.05, -math.pi / 6)),
-    "irregular_triangle": ("Irregular Triangle", lambda: [(-0.045, -0.03), (0.05, -0.03), (-0.012, 0.05)]),
-    "square": ("Square", lambda: _rectangle(0.08, 0.08)),
-    "rectangle": ("Rectangle", lambda: _rectangle(0.10, 0.06)),
-    "trapezoid": ("Trapezoid", lambda: [(0.05, -0.03), (0.025, 0.03), (-0.025, 0.03), (-0.05, -0.03)]),
-    "regular_pentagon": ("Pentagon", lambda: _regular(5, 0.045, 0.0)),
-    "irregular_pentagon": ("Irregular Pentagon", lambda: [
-        (0.05, -0.005), (0.02, 0.045), (-0.035, 0.04), (-0.05, -0.02), (0.005, -0.05)]),
-    "regular_hexagon": ("Hexagon", lambda: _regular(6, 0.045, 0.0)),
-    "irregular_hexagon": ("Irregular Hexagon", lambda: [
-        (0.055, 0.0), (0.03, 0.04), (-0.02, 0.045), (-0.05, 0.01), (-0.035, -0.035), (0.02, -0.048)]),
-}
-
-#: Other accepted spellings of the catalog names.
-_ALIASES = {"triangle": "regular_triangle", "pentagon": "regular_pentagon", "hexagon": "regular_hexagon"}
-
-
-def catalog_names() -> list[str]:
-    """The names of the paper's ten objects (Fig 8), in the paper's order."""
-    return list(_CATALOG)
-
-
-def _canonical_name(name: str) -> str:
-    key = str(name).strip().lower().replace("-", "_").replace(" ", "_")
-    return _ALIASES.get(key, key)
-
-
-def get_object(name: str) -> PlanarObject:
-    """The catalog object called ``name`` (case, '-', '_' and ' ' ignored).
-
-    Names that are not in the planar catalog are looked up among the solids
-    (:func:`drake_grasp.solids.get_solid`), so every command accepts both.
-
-    Raises:
-        ValueError: for an unknown name, listing the known ones.
-    """
-    key = _canonical_name(name)
-    if key not in _CATALOG:
-        from .solids import get_solid, solid_names
-
-        try:
-            return get_solid(key)
-        except ValueError:
-            raise ValueError(f"unknown object {name!r}; known objects: {', '.join(catalog_names())}; "
-                             f"solids: {', '.join(solid_names())}") from None
-    display, factory = _CATALOG[key]
-    made = factory()
-    if isinstance(made, PlanarObject):
-        return made
-    return ConvexPolygon(made, name=key, display_name=display)
-
-
-def catalog() -> list[PlanarObject]:
-    """All ten catalog objects."""
-    return [get_object(name) for name in catalog_names()]
 
 
 #: Per dimension: how a vertex is written, what it is called and how many numbers it has.

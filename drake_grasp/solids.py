@@ -1,6 +1,6 @@
 """Convex solids: a sphere, a cylinder, convex polyhedra from vertices, and their catalog.
 
-Spatial contact coordinate (DESIGN.md): ``psi = (theta, phi)``, the azimuth
+Spatial contact coordinate (docs/design.md): ``psi = (theta, phi)``, the azimuth
 ``theta`` (from the object frame's +x axis, about +z) and the elevation
 ``phi`` (from the xy-plane towards +z) of the direction ``u(theta, phi) =
 (cos theta cos phi, sin theta cos phi, sin phi)`` seen from the solid's
@@ -21,40 +21,60 @@ tangent plane, the "local planar facet" of the moment-closure model (Eq 25).
 Wrenches are 6-D, ``w = (f_x, f_y, f_z, m_x, m_y, m_z)``: the force is the
 unit inward normal and the moment ``(r x f) / L``, ``L`` the largest moment
 arm ``max |r x n|`` over the surface, so every element lies in [-1, 1]
-(DESIGN.md, §3.1.1). The face choice is discrete and made on float values
+(docs/design.md, §3.1.1). The face choice is discrete and made on float values
 (or on ``reference`` angles); everything else is scalar-generic.
 
-The catalog: ``cube``, ``box``, ``regular_tetrahedron``, ``octahedron``,
-``sphere`` and the ten planar objects of Fig 8 extruded along z into prisms,
-``prism_<planar name>`` (``prism_circle`` is a cylinder), with the height of
-the prism models in ``models/objects`` (0.04 m) and the planar outline (so
-the contact coordinate at ``phi = 0`` is the planar ``theta``).
+The catalog of solids (:mod:`drake_grasp.catalog`) holds ``cube``, ``box``,
+``regular_tetrahedron``, ``octahedron``, ``sphere`` and the ten planar objects
+of Fig 8 extruded along z into prisms of height :data:`PRISM_HEIGHT` (as the
+prism models in ``models/objects``), so the contact coordinate at ``phi = 0``
+of a prism is the planar ``theta``.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from .objects import (
-    GEOMETRY_TOLERANCE,
-    ConvexPolygon,
+from .convex_object import (
+    ConvexObject,
+    FacePlacement,
+    PlantGeometry,
+    RoundObject,
     Symmetry,
-    _canonical_name,
+    checked_face,
+    convex_mesh_geometry,
+    curved_face_coordinates,
+    cylinder_geometry,
+    display_name_of,
+    extruded_polygon_geometry,
     finite_center,
-    parse_points,
     positive_size,
-    vertex_array,
+    sphere_geometry,
 )
-from .objects import get_object as get_planar_object
-from .objects import catalog_names as planar_catalog_names
+from .objects import Circle, ConvexPolygon, parse_points
+from .polytope import (
+    ValidatedPolytope,
+    distinct_points,
+    largest_moment_arm,
+    merged_facets,
+    nearest_on_polytope,
+    polyhedron_symmetry,
+    polytope_adjacency,
+    validated_polytope,
+    volume_and_centroid,
+)
 from .scalar import TWO_PI, float_values, stack_last
 from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
 
 #: Height of the catalog prisms (m), as the prism models of ``models/objects``.
 PRISM_HEIGHT = 0.04
+
+#: Density of the printed catalog prisms (kg/m^3), as the prism models of ``models/objects``
+#: (``ObjectPrismParameters.density``): the default density of solids from meshes.
+PRISM_DENSITY = 300.0
 
 
 def direction_angles(x, y, z):
@@ -72,34 +92,47 @@ def canonical_coordinates(psi) -> np.ndarray:
     return np.stack([np.mod(theta, TWO_PI), phi], axis=-1)
 
 
-class SpatialObject:
-    """Interface shared by the solids (:class:`Sphere`, :class:`Cylinder`,
-    :class:`ConvexPolyhedron`), the spatial counterpart of
-    :class:`drake_grasp.objects.PlanarObject`."""
+class SpatialFacets(NamedTuple):
+    """The facet of each spatial contact and its perpendicular ``(r0, theta0, phi0)`` (§3.1.3, Fig 5).
 
-    name: str
-    display_name: str
-    #: Contact coordinates per contact: ``(theta, phi)``.
+    Each field has the shape of the contacts (``psi.shape[:-1]``): ``index``
+    the facet, ``theta0``/``phi0`` the direction angles of its outward normal,
+    ``r0`` its distance from the volume centroid.
+    """
+
+    index: np.ndarray
+    theta0: np.ndarray
+    phi0: np.ndarray
+    r0: np.ndarray
+
+
+class SpatialObject(ConvexObject):
+    """A solid (:class:`Sphere`, :class:`Cylinder`, :class:`ConvexPolyhedron`): contacts have the
+    coordinates ``(theta, phi)`` and wrenches are ``(f_x, f_y, f_z, m_x, m_y, m_z)`` (Eq 6).
+
+    The per-contact coordinates and the configuration are both ``psi`` (..., 2).
+    """
+
     coordinate_dim = 2
-    #: Spatial wrench ``(f_x, f_y, f_z, m_x, m_y, m_z)`` (Eq 6).
     wrench_dim = 6
-    is_planar = False
-    #: ``"custom"``: :meth:`exact_wrench` gives the exact model (Eq 6).
-    exact_model = "custom"
-    centroid: np.ndarray
-    moment_arm: float
-    symmetry: Symmetry
-    num_faces: int
+
+    def coordinates(self, psi):
+        return np.asarray(psi)
+
+    def configuration(self, coordinates):
+        return np.asarray(coordinates)
+
+    def direction_coordinates(self, offsets) -> np.ndarray:
+        offsets = np.asarray(offsets, dtype=float)
+        return np.stack(direction_angles(offsets[..., 0], offsets[..., 1], offsets[..., 2]), axis=-1)
+
+    def random_coordinates(self, rng, shape) -> np.ndarray:
+        """``theta`` uniform in [0, 2 pi), ``phi = asin(s)`` with ``s`` uniform in [-1, 1]."""
+        theta = rng.uniform(0.0, TWO_PI, size=shape)
+        phi = np.arcsin(rng.uniform(-1.0, 1.0, size=shape))
+        return np.stack([theta, phi], axis=-1)
 
     # -- facets -------------------------------------------------------------
-
-    def face_index(self, psi_values) -> np.ndarray:  # pragma: no cover - interface
-        """Facet of each float contact coordinate, ``(..., 2) -> (...)``."""
-        raise NotImplementedError
-
-    def face_perpendiculars(self, faces, psi_values):  # pragma: no cover - interface
-        """``(theta0, phi0, r0)`` of the facets (float ``psi_values`` locate tangent planes)."""
-        raise NotImplementedError
 
     def _choice(self, psi, reference):
         psi = np.asarray(psi)
@@ -107,22 +140,24 @@ class SpatialObject:
             return float_values(psi)
         return np.broadcast_to(np.asarray(reference, dtype=float), psi.shape)
 
-    def faces_and_perpendiculars(self, psi, reference=None):
-        """Facets and their perpendiculars ``(faces, theta0, phi0, r0)`` for contacts at ``psi``.
+    def facets(self, psi, reference=None) -> SpatialFacets:
+        """The :class:`SpatialFacets` of contacts at ``psi``.
 
         Args:
             psi: (..., 2) contact coordinates (any scalar type).
             reference: optional float (..., 2) coordinates on which the facets
                 are chosen (needed for symbolic ``psi``); default: the float
                 values of ``psi``.
-
-        Returns:
-            four float arrays of shape ``psi.shape[:-1]``.
         """
         choice = self._choice(psi, reference)
         faces = self.face_index(choice)
         theta0, phi0, r0 = self.face_perpendiculars(faces, choice)
-        return faces, theta0, phi0, r0
+        return SpatialFacets(faces, theta0, phi0, r0)
+
+    def faces_and_perpendiculars(self, psi, reference=None):
+        """The facets and their perpendiculars ``(faces, theta0, phi0, r0)`` (:meth:`facets` as a
+        tuple): four float arrays of shape ``psi.shape[:-1]``."""
+        return tuple(self.facets(psi, reference))
 
     # -- contact geometry (scalar-generic) ----------------------------------
 
@@ -144,63 +179,56 @@ class SpatialObject:
         normal, _, _ = facet_frame(theta0, phi0)
         return stack_last([-normal[0], -normal[1], -normal[2]])
 
-    def exact_wrench(self, psi, reference=None) -> WrenchModel:
-        """The exact wrench (Eq 6) of contacts at ``psi`` (..., n, 2) with its derivatives."""
-        return facet_model_wrench(self, psi, reference)
-
-    def to_dict(self) -> dict:  # pragma: no cover - interface
-        raise NotImplementedError
 
 
 # ----------------------------------------------------------------------------
 # Sphere and cylinder.
 
 
-class Sphere(SpatialObject):
-    """A sphere of the given radius centred at ``center``.
+class Sphere(RoundObject, SpatialObject):
+    """A sphere of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
 
     Its exact wrench has no moment: every normal passes through the centre,
     and it is exactly the 6-D first-harmonic model (Eq 16). ``L`` is the
     radius (as for the circle), so the tangent-plane model of moment closure
     has unit-bounded moments near the contact.
+
+    Args:
+        radius: m (> 0); name, display_name: as :class:`ConvexPolyhedron`'s;
+        center: (3,) the centre, m (default the origin).
     """
 
-    exact_model = "first_harmonic"
-
-    def __init__(self, radius: float = 0.04, name: str = "sphere", display_name: str | None = None,
-                 center=(0.0, 0.0, 0.0)):
-        radius = positive_size("sphere radius", radius)
-        center = finite_center("sphere", center, 3)
-        self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
-        self.radius = radius
-        self.centroid = center
-        self.volume = 4.0 / 3.0 * math.pi * radius**3
-        self.moment_arm = radius
-        self.num_faces = 1
-        self.symmetry = Symmetry(rotation_order=0, has_reflection=True, face_permutations=((0,),))
+    @property
+    def volume(self) -> float:
+        return 4.0 / 3.0 * math.pi * self.radius**3
 
     def face_index(self, psi_values) -> np.ndarray:
         return np.zeros(np.shape(psi_values)[:-1], dtype=int)
 
-    def face_perpendiculars(self, faces, psi_values):
+    def face_perpendiculars(self, faces, psi_values=None):
         """The tangent plane at the contact: its perpendicular is the contact's radius."""
-        psi_values = np.asarray(psi_values, dtype=float)
+        psi_values = curved_face_coordinates(self, psi_values)
         return psi_values[..., 0], psi_values[..., 1], np.full(psi_values.shape[:-1], self.radius)
 
-    def exact_wrench(self, psi, reference=None) -> WrenchModel:
-        from .wrench import first_harmonic_wrench
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The tangent plane whose outward normal is ``direction`` (3,), touched at one point."""
+        if direction is None:
+            raise ValueError("a placement on the sphere needs the direction of its normal")
+        theta0, phi0 = direction_angles(*direction)
+        return FacePlacement(0, float(theta0), float(phi0), self.radius, np.zeros((1, 2)))
 
-        return first_harmonic_wrench(psi)
+    def adjacent_faces(self, face: int) -> tuple:
+        return ()
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        _no_height(self, height)
+        return sphere_geometry(self.radius, self.centroid)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "sphere",
                 "radius": self.radius, "centroid": self.centroid.tolist(),
                 "moment_arm": self.moment_arm, "rotation_order": 0, "has_reflection": True,
                 "faces": self.num_faces}
-
-    def __repr__(self):
-        return f"Sphere(name={self.name!r}, radius={self.radius})"
 
 
 class Cylinder(SpatialObject):
@@ -219,7 +247,7 @@ class Cylinder(SpatialObject):
         radius, height = positive_size("cylinder radius", radius), positive_size("cylinder height", height)
         center = finite_center("cylinder", center, 3)
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.radius, self.height = radius, height
         self.centroid = center
         self.volume = math.pi * radius**2 * height
@@ -236,8 +264,8 @@ class Cylinder(SpatialObject):
         side = np.abs(s) <= self._slope * np.abs(c)
         return np.where(side, 0, np.where(s < 0, 1, 2))
 
-    def face_perpendiculars(self, faces, psi_values):
-        psi_values = np.asarray(psi_values, dtype=float)
+    def face_perpendiculars(self, faces, psi_values=None):
+        psi_values = curved_face_coordinates(self, psi_values)
         faces = np.asarray(faces)
         theta = psi_values[..., 0]
         # A side contact with cos(phi) < 0 lies at azimuth theta + pi.
@@ -246,6 +274,22 @@ class Cylinder(SpatialObject):
         phi0 = np.where(faces == 0, 0.0, np.where(faces == 1, -0.5 * math.pi, 0.5 * math.pi))
         r0 = np.where(faces == 0, self.radius, 0.5 * self.height)
         return theta0, phi0, r0
+
+    #: On the curved side the facet (tangent-plane) model is not the exact wrench.
+    facet_model_is_exact = False
+
+    def facet_normals(self):
+        """None: the side is curved."""
+        return None
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """No vertex (the rims are circles): (0, 2)."""
+        return np.zeros((0, 2))
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """No vertex on the side or the round caps: (0, 3)."""
+        checked_face(self, face)
+        return np.zeros((0, 3))
 
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """Side contacts: the closed form of the class docstring; caps: Eq 25."""
@@ -276,6 +320,78 @@ class Cylinder(SpatialObject):
         pick = lambda a, b, extra: np.where(side.reshape(side.shape + (1,) * extra), a, b)
         return WrenchModel(pick(w, model.w, 1), pick(G, model.G, 2), pick(H, model.H, 3))
 
+    def _nearest_on_solid(self, points, radius, half_height):
+        """The nearest point of the cylinder of ``radius`` and ``half_height`` (same axis and centre)
+        to each point: the point itself when inside."""
+        offsets = np.asarray(points, dtype=float) - self.centroid
+        radial = np.hypot(offsets[..., 0], offsets[..., 1])
+        scale = np.minimum(radial, radius) / np.where(radial > 0.0, radial, 1.0)
+        return self.centroid + np.stack([offsets[..., 0] * scale, offsets[..., 1] * scale,
+                                         np.clip(offsets[..., 2], -half_height, half_height)], axis=-1)
+
+    def nearest_surface_point(self, points):
+        """The nearest of three surface candidates: on the side (height clamped to the caps) and on
+        each cap (radius clamped to the rim); along +x from points on the axis."""
+        points = np.asarray(points, dtype=float)
+        offsets = points - self.centroid
+        radial = np.hypot(offsets[..., 0], offsets[..., 1])
+        safe = np.where(radial > 0.0, radial, 1.0)
+        cos_t = np.where(radial > 0.0, offsets[..., 0] / safe, 1.0)
+        sin_t = np.where(radial > 0.0, offsets[..., 1] / safe, 0.0)
+        half = 0.5 * self.height
+        rim = np.minimum(radial, self.radius)
+        candidates = np.stack([
+            np.stack([self.radius * cos_t, self.radius * sin_t, np.clip(offsets[..., 2], -half, half)], -1),
+            np.stack([rim * cos_t, rim * sin_t, np.full(radial.shape, -half)], -1),
+            np.stack([rim * cos_t, rim * sin_t, np.full(radial.shape, half)], -1),
+        ], axis=-2)
+        distance = np.linalg.norm(offsets[..., None, :] - candidates, axis=-1)
+        nearest = np.take_along_axis(candidates, np.argmin(distance, axis=-1)[..., None, None], axis=-2)[..., 0, :]
+        return self.centroid + nearest, self.direction_coordinates(nearest)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """The inward normals of the cylinder with its rims rounded by ``width``: at the contact
+        point ``p``, ``(q - p) / |q - p|`` with ``q`` the nearest point of the cylinder shrunk by
+        ``width`` (radius and half height); it turns smoothly across the rims and is the facet
+        normal farther than ``width`` from them."""
+        width = positive_size("rounding width", width)
+        if width >= min(self.radius, 0.5 * self.height):
+            raise ValueError(f"rounding width must be below {min(self.radius, 0.5 * self.height):g} m "
+                             f"(the cylinder's radius and half height), got {width:g}")
+        points = self.contact_point(np.asarray(coordinates, dtype=float))
+        inward = self._nearest_on_solid(points, self.radius - width, 0.5 * self.height - width) - points
+        return inward / np.linalg.norm(inward, axis=-1, keepdims=True)
+
+    #: Vertices of the regular polygon inscribed in a cap's rim (:meth:`face_placement`).
+    CAP_POLYGON_VERTICES = 24
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """A cap (1, 2): its plane and the regular polygon of :data:`CAP_POLYGON_VERTICES` vertices
+        inscribed in its rim. The side (0): the tangent plane along the line of the side whose
+        outward normal is nearest ``direction`` (3,) (its horizontal part), with the segment
+        ``r_theta = 0``, ``r_phi`` in ``[-height/2, height/2]`` (on that line the tangent-plane
+        model, Eq 25, is the exact wrench)."""
+        half = 0.5 * self.height
+        if face == 0:
+            if direction is None:
+                raise ValueError("a placement on the side of the cylinder needs the direction of its normal")
+            theta0 = float(np.arctan2(direction[1], direction[0]))
+            return FacePlacement(0, theta0, 0.0, self.radius, np.array([[0.0, -half], [0.0, half]]))
+        _, normal_theta_hat, normal_phi_hat = facet_frame(0.0, (-0.5 if face == 1 else 0.5) * math.pi)
+        angles = TWO_PI * np.arange(self.CAP_POLYGON_VERTICES) / self.CAP_POLYGON_VERTICES
+        rim = self.radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+        extent = np.stack([rim @ np.asarray(normal_theta_hat, dtype=float),
+                           rim @ np.asarray(normal_phi_hat, dtype=float)], axis=1)
+        return FacePlacement(int(face), 0.0, (-0.5 if face == 1 else 0.5) * math.pi, half, extent)
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The side borders both caps; the caps do not touch."""
+        return (1, 2) if face == 0 else (0,)
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        _no_height(self, height)
+        return cylinder_geometry(self.radius, self.height, self.centroid)
+
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "cylinder",
                 "radius": self.radius, "height": self.height, "centroid": self.centroid.tolist(),
@@ -297,7 +413,8 @@ class ConvexPolyhedron(SpatialObject):
         vertices: (k, 3) array-like of vertex coordinates in the object
             frame, metres; k >= 4, full-dimensional, no repeated points, and
             every point a vertex of the convex hull (no point inside the hull
-            or on a face or an edge).
+            or on a face or an edge); or a
+            :class:`~drake_grasp.polytope.ValidatedPolytope` already checked.
         name: identifier (results, command line).
         display_name: human-readable name.
 
@@ -310,16 +427,18 @@ class ConvexPolyhedron(SpatialObject):
     """
 
     def __init__(self, vertices, name: str = "polyhedron", display_name: str | None = None):
-        points, hull = _validated_hull(vertices)
+        polytope = vertices if isinstance(vertices, ValidatedPolytope) else validated_polytope(vertices)
+        points, hull, normals, offsets, facet_vertices = polytope
         self.name = name
-        self.display_name = display_name or name.replace("_", " ").title()
+        self.display_name = display_name_of(name, display_name)
         self.vertices = points
-        self.volume, self.centroid = _volume_and_centroid(points, hull)
-        normals, offsets, facet_vertices = _merged_facets(points, hull)
+        self.volume, self.centroid = volume_and_centroid(points, hull)
         r0 = offsets - normals @ self.centroid
         theta0, phi0 = direction_angles(normals[:, 0], normals[:, 1], normals[:, 2])
         theta0 = np.where(np.abs(np.abs(phi0) - 0.5 * math.pi) < 1e-12, 0.0, theta0)
-        order = np.lexsort((np.round(np.mod(theta0, TWO_PI), 9), np.round(phi0, 9)))
+        azimuth = np.round(np.mod(theta0, TWO_PI), 9)
+        azimuth[azimuth >= round(TWO_PI, 9)] = 0.0  # a hair below 2 pi is 0
+        order = np.lexsort((azimuth, np.round(phi0, 9)))
         self._set_facets(normals[order], r0[order], theta0[order], phi0[order],
                          [facet_vertices[i] for i in order])
 
@@ -333,13 +452,10 @@ class ConvexPolyhedron(SpatialObject):
         self.face_vertices = [tuple(int(v) for v in f) for f in facet_vertices]
         self.num_faces = len(self.face_normals)
         self._scores = self.face_normals / self.face_distances[:, None]
-        arms = []
-        for j, indices in enumerate(self.face_vertices):
-            q = self.vertices[list(indices)] - self.centroid
-            tangential = q - np.outer(q @ self.face_normals[j], self.face_normals[j])
-            arms.append(np.linalg.norm(tangential, axis=1).max())
-        self.moment_arm = float(max(arms))
-        self.symmetry = _polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
+        self._adjacency = polytope_adjacency(self.face_vertices)
+        self.moment_arm = largest_moment_arm(self.vertices, self.centroid, self.face_normals, self.face_vertices)
+        self.symmetry = polyhedron_symmetry(self.vertices - self.centroid, self.face_normals)
+        self._eroded = {}  # width -> the polytope shrunk by it (rounded normals)
 
     def face_index(self, psi_values) -> np.ndarray:
         psi_values = np.asarray(psi_values, dtype=float)
@@ -350,6 +466,90 @@ class ConvexPolyhedron(SpatialObject):
         faces = np.asarray(faces, dtype=int)
         angles = self.face_normal_angles[faces]
         return angles[..., 0], angles[..., 1], self.face_distances[faces]
+
+    #: On its facet a contact's wrench is the facet model (Eq 25) exactly.
+    facet_model_is_exact = True
+
+    def exact_wrench(self, psi, reference=None) -> WrenchModel:
+        """The facet model (Eq 25) of each contact's facet: the exact wrench (Eq 6) of a polyhedron."""
+        return facet_model_wrench(self, psi, reference)
+
+    def facet_normals(self) -> np.ndarray:
+        """The facets' outward unit normals :attr:`face_normals`, (num_faces, 3)."""
+        return self.face_normals.copy()
+
+    def vertex_coordinates(self) -> np.ndarray:
+        """``(theta, phi)`` of the rays from the volume centroid through the vertices, (k, 2)."""
+        return self.direction_coordinates(self.vertices - self.centroid)
+
+    def face_outline(self, face: int) -> np.ndarray:
+        """The vertex loop of facet ``face`` (:attr:`face_vertices`), (k, 3)."""
+        return self.vertices[list(self.face_vertices[checked_face(self, face)])]
+
+    def _polytope(self):
+        """``(vertices, outward normals, plane offsets, facet vertex loops, adjacency)`` in the object frame."""
+        offsets = self.face_distances + self.face_normals @ self.centroid
+        return self.vertices, self.face_normals, offsets, self.face_vertices, self._adjacency
+
+    def nearest_surface_point(self, points):
+        """The nearest surface points to ``points`` (..., 3) and the ``(theta, phi)`` of the rays from
+        the volume centroid through them: each point is projected on every facet plane (kept
+        where the projection lies on the facet) and on every edge (clamped to the segment),
+        and the nearest candidate is kept."""
+        closest = nearest_on_polytope(points, *self._polytope())
+        return closest, self.direction_coordinates(closest - self.centroid)
+
+    def rounded_normals(self, coordinates, width: float) -> np.ndarray:
+        """The inward normals of the polyhedron with its edges and vertices rounded by ``width``.
+
+        The rounded solid is the polyhedron shrunk by ``width`` (every facet
+        moved inwards by it) and grown back by a ball of radius ``width``: at
+        the contact point ``p`` its inward normal is ``(q - p) / |q - p|``, ``q``
+        the nearest point of the shrunk polyhedron. It is continuous in ``p``
+        (``|q - p| >= width`` on the surface, and the nearest point of a convex
+        set moves no faster than ``p``) and it is the facet normal wherever
+        ``p - width n`` lies in the shrunk polyhedron, i.e. wherever the
+        distance from ``p`` to every other facet plane ``k`` is at least
+        ``width (1 - n . n_k)``.
+
+        Args:
+            coordinates: (..., 2) float contact coordinates.
+            width: m, below the distance of every facet from the centroid.
+
+        Returns:
+            (..., 3) unit inward normals.
+        """
+        width = positive_size("rounding width", width)
+        points = self.contact_point(np.asarray(coordinates, dtype=float))
+        inward = nearest_on_polytope(points, *self._shrunk(width)) - points
+        return inward / np.linalg.norm(inward, axis=-1, keepdims=True)
+
+    def _shrunk(self, width: float):
+        """The polytope of :meth:`_polytope` with every facet moved inwards by ``width`` (cached)."""
+        if width not in self._eroded:
+            from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+            if width >= float(self.face_distances.min()):
+                raise ValueError(f"rounding width must be below {self.face_distances.min():g} m "
+                                 f"(the nearest facet's distance from the centroid), got {width:g}")
+            halfspaces = np.column_stack([self.face_normals, width - self.face_distances])
+            try:
+                corners = HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
+                scale = float(np.max(np.linalg.norm(corners, axis=1)))
+                # Several planes may meet at a corner: one point each.
+                corners = corners[distinct_points(corners, 1e-9 * scale)] + self.centroid
+                hull = ConvexHull(corners)
+            except QhullError:
+                raise ValueError(f"rounding width {width:g} m leaves no solid to round") from None
+            normals, offsets, loops = merged_facets(corners, hull)
+            self._eroded[width] = (corners, normals, offsets, loops, polytope_adjacency(loops))
+        return self._eroded[width]
+
+
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The convex mesh of the facets."""
+        _no_height(self, height)
+        return convex_mesh_geometry(self.vertices, self.face_vertices)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "display_name": self.display_name, "kind": "polyhedron",
@@ -399,198 +599,34 @@ class Prism(ConvexPolyhedron):
         r0[:m] = polygon.face_distances
         self._set_facets(normals, r0, angles[:, 0], angles[:, 1], [self.face_vertices[i] for i in order])
 
+    def plant_geometry(self, height: float | None = None) -> PlantGeometry:
+        """The base polygon extruded along z by the prism's height."""
+        _no_height(self, height)
+        return extruded_polygon_geometry(self.base.vertices, self.height)
+
     def to_dict(self) -> dict:
         return super().to_dict() | {"kind": "prism", "height": self.height, "base": self.base.name}
 
 
 # ----------------------------------------------------------------------------
-# Validation, facets, symmetry.
+# Helpers.
 
 
-def _validated_hull(vertices):
-    from scipy.spatial import ConvexHull, QhullError
-
-    points = vertex_array(vertices, 3)
-    k = len(points)
-    centered = points - points.mean(axis=0)
-    scale = float(np.max(np.linalg.norm(centered, axis=1)))
-    if scale == 0.0:
-        raise ValueError("vertices are all the same point")
-    tolerance = GEOMETRY_TOLERANCE * scale
-    distances = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-    for i, j in zip(*np.nonzero(np.triu(distances <= tolerance, 1))):
-        raise ValueError(f"vertices {i} and {j} are repeated")
-    singular = np.linalg.svd(centered, compute_uv=False)
-    if singular[-1] <= 1e-7 * singular[0]:
-        kind = "collinear" if singular[1] <= 1e-7 * singular[0] else "coplanar"
-        raise ValueError(f"vertices are {kind}: the solid is not full-dimensional")
-    try:
-        hull = ConvexHull(points)
-    except QhullError:
-        raise ValueError("vertices are degenerate: qhull cannot build a full-dimensional hull") from None
-    on_hull = set(int(v) for v in hull.vertices)
-    for j in range(k):
-        if j not in on_hull:
-            raise ValueError(f"vertex {j} is not a vertex of the convex hull "
-                             "(it lies inside the solid or on a face or an edge)")
-    # Points that qhull kept as vertices but that lie on a merged face or edge.
-    normals, offsets, facet_vertices = _merged_facets(points, hull)
-    for j in range(k):
-        planes = np.abs(normals @ points[j] - offsets) <= 1e-7 * scale
-        if np.count_nonzero(planes) < 3:
-            raise ValueError(f"vertex {j} is not a vertex of the convex hull "
-                             "(it lies on a face or an edge)")
-    return points, hull
+def extruded(planar_object, height: float = PRISM_HEIGHT) -> SpatialObject:
+    """The solid a planar object makes extruded along z over ``[-height/2, height/2]``, named
+    ``prism_<name>``: the :class:`Prism` of a polygon, the :class:`Cylinder` of a circle."""
+    if isinstance(planar_object, ConvexPolygon):
+        return Prism(planar_object, height)
+    if isinstance(planar_object, Circle):
+        return Cylinder(planar_object.radius, height, name=f"prism_{planar_object.name}",
+                        display_name=f"{planar_object.display_name} prism (cylinder)",
+                        center=(*planar_object.centroid, 0.0))
+    raise ValueError(f"no solid is known for {planar_object.name} extruded (a polygon or a circle)")
 
 
-def _merged_facets(points, hull):
-    """Unit outward normals, offsets and vertex lists of the hull's planes (coplanar triangles merged)."""
-    scale = float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
-    normals, offsets, members = [], [], []
-    for equation, simplex in zip(hull.equations, hull.simplices):
-        normal, offset = equation[:3], -equation[3]
-        for index, (other, other_offset) in enumerate(zip(normals, offsets)):
-            if np.linalg.norm(other - normal) < 1e-7 and abs(other_offset - offset) < 1e-7 * scale:
-                members[index].update(int(v) for v in simplex)
-                break
-        else:
-            normals.append(np.asarray(normal, dtype=float))
-            offsets.append(float(offset))
-            members.append(set(int(v) for v in simplex))
-    # Also attach any point lying on a plane (a vertex in a face shared by several triangles).
-    normals, offsets = np.array(normals), np.array(offsets)
-    facet_vertices = []
-    for normal, offset, indices in zip(normals, offsets, members):
-        on_plane = np.nonzero(np.abs(points @ normal - offset) <= 1e-7 * scale)[0]
-        indices = sorted(set(indices) | set(int(v) for v in on_plane))
-        q = points[indices]
-        center = q.mean(axis=0)
-        a = q[0] - center
-        a = a - normal * (a @ normal)
-        a = a / np.linalg.norm(a)
-        b = np.cross(normal, a)
-        angles = np.arctan2((q - center) @ b, (q - center) @ a)
-        facet_vertices.append([indices[i] for i in np.argsort(angles)])
-    return normals, offsets, facet_vertices
-
-
-def _volume_and_centroid(points, hull):
-    interior = points[hull.vertices].mean(axis=0)
-    volume, moment = 0.0, np.zeros(3)
-    for simplex in hull.simplices:
-        a, b, c = points[simplex]
-        v = abs(np.linalg.det(np.stack([a - interior, b - interior, c - interior]))) / 6.0
-        volume += v
-        moment += v * (a + b + c + interior) / 4.0
-    return volume, moment / volume
-
-
-def _rotation_between(a, b, a2, b2, handedness):
-    """The orthogonal map sending the frame of (a, b) to that of (a2, b2) (reflected if -1)."""
-    def frame(x, y, sign):
-        e1 = x / np.linalg.norm(x)
-        e2 = y - e1 * (e1 @ y)
-        e2 = e2 / np.linalg.norm(e2)
-        return np.column_stack([e1, e2, sign * np.cross(e1, e2)])
-
-    return frame(a2, b2, handedness) @ frame(a, b, 1.0).T
-
-
-def _polyhedron_symmetry(q, normals) -> Symmetry:
-    """Rotations (and reflections) about the centroid mapping the vertex set onto itself."""
-    scale = float(np.max(np.linalg.norm(q, axis=1)))
-    tolerance = 1e-7 * scale
-    norms = np.linalg.norm(q, axis=1)
-    a_index = int(np.argmax(norms))
-    a = q[a_index]
-    cross = np.linalg.norm(np.cross(q, a), axis=1)
-    b_index = int(np.argmax(cross))
-    b = q[b_index]
-    rotations, reflections = [], []
-    for i, j in itertools.product(range(len(q)), repeat=2):
-        if i == j or abs(norms[i] - norms[a_index]) > tolerance or abs(norms[j] - norms[b_index]) > tolerance:
-            continue
-        if abs(q[i] @ q[j] - a @ b) > tolerance * scale:
-            continue
-        for handedness in (1.0, -1.0):
-            R = _rotation_between(a, b, q[i], q[j], handedness)
-            mapped = q @ R.T
-            distances = np.linalg.norm(mapped[:, None, :] - q[None, :, :], axis=2)
-            if not np.all(distances.min(axis=1) <= tolerance):
-                continue
-            image = normals @ R.T
-            permutation = tuple(int(np.argmin(np.linalg.norm(normals - n, axis=1))) for n in image)
-            if sorted(permutation) != list(range(len(normals))):
-                continue
-            target = rotations if handedness > 0 else reflections
-            if permutation not in target:
-                target.append(permutation)
-    identity = tuple(range(len(normals)))
-    rotations.sort(key=lambda p: p != identity)
-    return Symmetry(rotation_order=len(rotations), has_reflection=bool(reflections),
-                    face_permutations=tuple(rotations) + tuple(reflections))
-
-
-# ----------------------------------------------------------------------------
-# The catalog. Dimensions in metres (the paper gives none): sized like the
-# planar catalog (a human grasp).
-
-
-def _box(a, b, c):
-    return [(x, y, z) for x in (-a / 2, a / 2) for y in (-b / 2, b / 2) for z in (-c / 2, c / 2)]
-
-
-def _tetrahedron(circumradius):
-    corners = np.array([(1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)], dtype=float)
-    return corners * circumradius / math.sqrt(3.0)
-
-
-def _octahedron(circumradius):
-    r = circumradius
-    return [(r, 0, 0), (-r, 0, 0), (0, r, 0), (0, -r, 0), (0, 0, r), (0, 0, -r)]
-
-
-_SOLIDS = {
-    "cube": lambda: ConvexPolyhedron(_box(0.08, 0.08, 0.08), "cube", "Cube"),
-    "box": lambda: ConvexPolyhedron(_box(0.10, 0.06, 0.04), "box", "Box"),
-    "regular_tetrahedron": lambda: ConvexPolyhedron(_tetrahedron(0.06), "regular_tetrahedron", "Tetrahedron"),
-    "octahedron": lambda: ConvexPolyhedron(_octahedron(0.05), "octahedron", "Octahedron"),
-    "sphere": lambda: Sphere(0.04, "sphere", "Sphere"),
-}
-
-_SOLID_ALIASES = {"tetrahedron": "regular_tetrahedron", "cylinder": "prism_circle"}
-
-
-def solid_names() -> list[str]:
-    """Names of the catalog solids: the five solids, then the ten prisms (Fig 8's order)."""
-    return list(_SOLIDS) + [f"prism_{name}" for name in planar_catalog_names()]
-
-
-def get_solid(name: str) -> SpatialObject:
-    """The catalog solid called ``name`` (case, '-', '_' and ' ' ignored).
-
-    Raises:
-        ValueError: for an unknown name, listing the known ones.
-    """
-    key = _canonical_name(name)
-    key = _SOLID_ALIASES.get(key, key)
-    if key in _SOLIDS:
-        return _SOLIDS[key]()
-    if key.startswith("prism_"):
-        base_key = _canonical_name(key[len("prism_"):])  # the planar catalog's aliases too
-        if base_key in planar_catalog_names():
-            base = get_planar_object(base_key)
-            if isinstance(base, ConvexPolygon):
-                return Prism(base, PRISM_HEIGHT)
-            return Cylinder(base.radius, PRISM_HEIGHT, name=f"prism_{base.name}",
-                            display_name=f"{base.display_name} prism (cylinder)",
-                            center=(*base.centroid, 0.0))
-    raise ValueError(f"unknown object {name!r}; known solids: {', '.join(solid_names())}")
-
-
-def solids_catalog() -> list[SpatialObject]:
-    """All catalog solids."""
-    return [get_solid(name) for name in solid_names()]
+def _no_height(solid, height):
+    if height is not None:
+        raise ValueError(f"{solid.name} is a solid: its plant body takes no extrusion height")
 
 
 def parse_vertices_3d(text: str) -> np.ndarray:

@@ -20,7 +20,7 @@ from drake_grasp.experiments.spatial import (
     write_spatial_outputs,
 )
 from drake_grasp.experiments.tables import spatial_table_markdown
-from drake_grasp.solids import get_solid
+from drake_grasp.catalog import get_solid
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 from scalar_helpers import assert_one_line_error

@@ -9,35 +9,16 @@ import pytest
 from drake_grasp.behaviours import wrench_closure_step
 from drake_grasp.cli import main
 from drake_grasp.estimator import EstimatorParameters
-from drake_grasp.hand.grasp import (
-    ENGAGED_DIGITS, INITIAL_CONTACT_ANGLES, PERTURBATIONS, VERTEX_CLEARANCE, GraspParameters, PerturbationSchedule,
-    build_grasp_diagram, desired_state_selector,
-    fingertip_centres, friction_use, grasp_line_angles, initial_contact_angles, project_on_boundary,
-    rounded_normals, run_grasp, set_initial_state, squeeze_displacements)
-from drake_grasp.objects import get_object
+from drake_grasp.hand.contact_geometry import (
+    INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use, grasp_line_angles,
+    initial_contact_angles, squeeze_displacements)
+from drake_grasp.hand.grasp import run_grasp
+from drake_grasp.hand.grasp_diagram import build_grasp_diagram, desired_state_selector, set_initial_state
+from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters
+from drake_grasp.hand.systems import PerturbationSchedule
+from drake_grasp.catalog import get_object
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
-
-
-def test_projection_on_the_boundary():
-    square = get_object("square")
-    vertices = np.asarray(square.vertices)
-    half = np.max(np.abs(vertices[:, 0] - square.centroid[0]))
-    c = np.asarray(square.centroid)
-    points = np.array([c + [half + 0.01, 0.002], c + [0.003, -half - 0.02], c + [half + 0.01, half + 0.01]])
-    closest, theta = project_on_boundary(square, points)
-    np.testing.assert_allclose(closest[0], c + [half, 0.002], atol=1e-12)
-    np.testing.assert_allclose(closest[1], c + [0.003, -half], atol=1e-12)
-    np.testing.assert_allclose(closest[2], c + [half, half], atol=1e-12)
-    assert theta[0] == pytest.approx(math.atan2(0.002, half))
-    # A point on the boundary projects onto itself with its own coordinate.
-    on_boundary = square.contact_point(np.array([0.7]))
-    closest, theta = project_on_boundary(square, on_boundary)
-    np.testing.assert_allclose(closest, on_boundary, atol=1e-12)
-    assert theta[0] == pytest.approx(0.7)
-    circle = get_object("circle")
-    _, theta = project_on_boundary(circle, np.array([[0.0, 2 * circle.radius]]) + circle.centroid)
-    assert theta[0] == pytest.approx(math.pi / 2)
 
 
 @pytest.mark.parametrize("fingers", [3, 4])
@@ -101,6 +82,30 @@ def test_squeeze_directions():
         GraspParameters(squeeze_direction="sideways")
 
 
+def test_grasp_parameters_hold_the_plant_config_whole():
+    from pydrake.multibody.plant import ContactModel, DiscreteContactApproximation, MultibodyPlantConfig
+
+    plant_config = GraspParameters().plant_config
+    assert (plant_config.time_step, plant_config.contact_model, plant_config.discrete_contact_approximation) == (
+        0.002, "hydroelastic_with_fallback", "sap")
+    # Bad settings: a ValueError naming the field (the names checked by Drake).
+    for bad in ({"contact_model": "soft"}, {"discrete_contact_approximation": "fast"}, {"time_step": 0.0},
+                {"time_step": math.nan}, {"penetration_allowance": -1.0}, {"stiction_tolerance": -1.0},
+                {"sap_near_rigid_threshold": -1.0}):
+        with pytest.raises(ValueError, match="GraspParameters.plant_config"):
+            GraspParameters(plant_config=MultibodyPlantConfig(**{"time_step": 0.002, **bad}))
+    with pytest.raises(ValueError, match="GraspParameters.control_period"):
+        GraspParameters(plant_config=MultibodyPlantConfig(time_step=0.05))
+    with pytest.raises(ValueError, match="MultibodyPlantConfig"):
+        GraspParameters(plant_config={"time_step": 0.002})
+    # The Diagram's plant is made from the configuration as it is given.
+    point = MultibodyPlantConfig(time_step=0.004, contact_model="point", discrete_contact_approximation="lagged")
+    plant = build_grasp_diagram("square", 2, grasp=GraspParameters(plant_config=point)).plant
+    assert plant.time_step() == 0.004
+    assert plant.get_contact_model() == ContactModel.kPoint
+    assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
+
+
 def test_fingertip_centres_touch_the_surface():
     # Contacts further than VERTEX_ROUNDING from the vertices.
     pentagon = get_object("square")
@@ -110,7 +115,7 @@ def test_fingertip_centres_touch_the_surface():
     points, normals = pentagon.contact_point(theta), pentagon.inward_normal(theta)
     np.testing.assert_allclose(centres, points - (radii + 0.004)[:, None] * normals)
     # The centre projects back onto its contact point and coordinate.
-    closest, measured = project_on_boundary(pentagon, centres)
+    closest, measured = pentagon.nearest_surface_point(centres)
     np.testing.assert_allclose(closest, points, atol=1e-12)
     np.testing.assert_allclose(measured, np.angle(np.exp(1j * theta)), atol=1e-12)
     squeezed = fingertip_centres(pentagon, theta, radii, 0.0, 0.008, "internal")
@@ -129,16 +134,18 @@ def test_fingertip_targets_go_round_the_corners(name):
     theta = np.arange(0.0, 2 * math.pi + 0.05, 0.05)
     centres = fingertip_centres(planar_object, theta, radius, 0.004)
     path = np.concatenate([np.linspace(a, b, 40) for a, b in zip(centres[:-1], centres[1:])])
-    closest, _ = project_on_boundary(planar_object, path)
+    closest, _ = planar_object.nearest_surface_point(path)
     assert np.min(np.linalg.norm(path - closest, axis=1)) > radius
     # Away from the vertices the targets sit on the faces' normals.
-    normals = rounded_normals(planar_object, theta)
+    normals = planar_object.rounded_normals(theta, VERTEX_ROUNDING)
     np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
-    if hasattr(planar_object, "vertices"):
-        points = planar_object.contact_point(theta)
-        far = np.min(np.linalg.norm(points[:, None, :] - planar_object.vertices[None], axis=-1), axis=1) > 0.0151
-        np.testing.assert_allclose(normals[far], planar_object.inward_normal(theta)[far], atol=1e-12)
-        assert not np.all(far)
+    np.testing.assert_allclose(centres, planar_object.contact_point(theta) - (radius + 0.004) * normals, atol=1e-15)
+    vertices = planar_object.contact_point(planar_object.coordinates(planar_object.vertex_coordinates()))
+    points = planar_object.contact_point(theta)
+    gaps = np.linalg.norm(points[:, None, :] - vertices[None], axis=-1)
+    far = np.min(gaps, axis=1, initial=np.inf) > 0.0151
+    np.testing.assert_allclose(normals[far], planar_object.inward_normal(theta)[far], atol=1e-12)
+    assert np.all(far) == (len(vertices) == 0)  # the circle has no vertex
 
 
 def test_grasp_line_angles_and_friction_use():
@@ -245,6 +252,44 @@ def test_without_a_squeeze_the_object_falls():
     result = run_grasp("square", 2, parameters=parameters, grasp=grasp)
     assert not result.held
     assert result.hold_displacement > 0.005
+
+
+def test_the_grasp_runs_phase_by_phase():
+    # run_grasp is its phases in order: each takes the simulation where the
+    # one before left it, and together they give run_grasp's result.
+    from drake_grasp.hand.grasp import form_grasp, hold, perturb, release, squeeze, start_grasp
+
+    grasp = GraspParameters(max_estimation_time=0.2, squeeze_time=0.1, hold_time=0.1, perturbation_duration=0.02)
+    handles = build_grasp_diagram("square", 2, grasp=grasp)
+    simulation = start_grasp(handles, friction=0.8)
+    formation = form_grasp(simulation, grasp)
+    assert simulation.time == formation.formation_time <= grasp.max_estimation_time + 1e-12
+    squeeze(simulation, grasp, formation.formation_time)
+    assert simulation.time == pytest.approx(formation.formation_time + grasp.squeeze_time)
+    # Released: the table and the object no longer collide.
+    plant, scene_graph = handles.plant, handles.scene_graph
+    table = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("table_top"))
+    prism = plant.GetCollisionGeometriesForBody(handles.object_body)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert not inspector.CollisionFiltered(table[0], prism[0])
+    release(simulation)
+    inspector = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(simulation.root)).inspector()
+    assert inspector.CollisionFiltered(table[0], prism[0])
+    released = simulation.time
+    held = hold(simulation, grasp)
+    assert simulation.time == pytest.approx(released + grasp.hold_time)
+    assert held.hold_displacement >= 0 and math.isnan(held.perturbation_displacement) and not held.held
+    perturbed = perturb(simulation, grasp, held)
+    assert perturbed.perturbation_start_time == pytest.approx(released + grasp.hold_time)
+    assert simulation.time == pytest.approx(
+        perturbed.perturbation_start_time + 2 * grasp.perturbation_duration * len(PERTURBATIONS))
+    assert perturbed.perturbation_displacement >= held.hold_displacement
+    result = run_grasp("square", 2, grasp=grasp)
+    assert (result.steps, result.formation_time, result.converged) == (
+        formation.steps, formation.formation_time, formation.converged)
+    np.testing.assert_array_equal(result.psi_measured_final, formation.psi_measured)
+    assert (result.hold_displacement, result.perturbation_displacement, result.held) == (
+        held.hold_displacement, perturbed.perturbation_displacement, perturbed.held)
 
 
 def test_simulate_command(capsys, tmp_path):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .common import add_execution_arguments, open_execution
+from .common import add_execution_arguments, non_empty, non_negative_int, open_execution, path_argument, print_json
 
 
 def register(subparsers) -> None:
@@ -16,25 +16,51 @@ def register(subparsers) -> None:
                     "(or --results) when present, otherwise from a fresh estimator-only run of the "
                     "experiment; the sweep figure from OUT/sweep.json (or --sweep) when present.",
     )
-    parser.add_argument("--out", default="figures", metavar="DIR", help="output folder (default figures)")
-    parser.add_argument("--results", default=None, metavar="PATH", help="an experiment's results.json")
-    parser.add_argument("--sweep", default=None, metavar="PATH", help="a sweep's sweep.json")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the fresh run (no results given)")
+    parser.add_argument("--out", type=non_empty, default="figures", metavar="DIR",
+                        help="output folder (default figures)")
+    parser.add_argument("--results", type=path_argument, default=None, metavar="PATH",
+                        help="an experiment's results.json")
+    parser.add_argument("--sweep", type=path_argument, default=None, metavar="PATH", help="a sweep's sweep.json")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the fresh run (no results given)")
     add_execution_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
 
 
+#: What each input file of the figures must be: ``(option, what it is, the keys it needs)``.
+_INPUTS = {
+    "results": ("--results", "an experiment's results.json", ("config", "trials")),
+    "sweep": ("--sweep", "a sweep's sweep.json", ("config", "points", "best")),
+}
+
+
 def _load(path: Path, kind: str):
+    """The complete results file ``path`` of ``kind`` (``"results"`` or ``"sweep"``, in the format
+    the experiment or the sweep writes); ``ValueError`` naming the option, the file and what it
+    expected otherwise."""
+    from ..experiments.runner import RESULTS_FORMAT
+    from ..experiments.sweep import SWEEP_FORMAT
+
+    option, expected, keys = _INPUTS[kind]
+    file_format = {"results": RESULTS_FORMAT, "sweep": SWEEP_FORMAT}[kind]
+    what = f"{option} {str(path)!r}"
     try:
         data = json.loads(path.read_text())
     except OSError as error:
-        raise ValueError(f"cannot read {kind} {str(path)!r}: {error.strerror}") from None
+        raise ValueError(f"{what}: cannot read it: {error.strerror}") from None
     except ValueError:
-        raise ValueError(f"{str(path)!r} is not a JSON file") from None
+        raise ValueError(f"{what} is not a JSON file (expected {expected})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} holds a JSON {type(data).__name__}, not {expected}")
+    found = data.get("format")
+    if found is not None and found != file_format:
+        raise ValueError(f"{what} is a {found} file, not {expected}")
     if not data.get("complete"):
-        raise ValueError(f"{str(path)!r} is not a complete {kind}")
+        raise ValueError(f"{what} is not complete (expected {expected} of a finished run)")
+    missing = [key for key in keys if key not in data]
+    if missing:
+        raise ValueError(f"{what} is not {expected} (it has no {', '.join(missing)})")
     return data
 
 
@@ -43,6 +69,11 @@ def run(args) -> int:
     from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
 
+    notes = []
+    results_path = args.results or Path(args.out) / "results.json"
+    sweep_path = args.sweep or Path(args.out) / "sweep.json"
+    sweep = _load(sweep_path, "sweep") if args.sweep or sweep_path.exists() else None
+    results = _load(results_path, "results") if args.results or results_path.exists() else None
     execution = open_execution(args)
     if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
         from ..experiments.figures import prepare_drawing
@@ -50,10 +81,7 @@ def run(args) -> int:
         prepare_drawing()
     with folder_lock(args.out) as lock, execution:
         out_dir = lock.folder
-        notes = []
-        results_path = Path(args.results) if args.results else out_dir / "results.json"
-        if args.results or results_path.exists():
-            results = _load(results_path, "experiment results")
+        if results is not None:
             notes.append(f"Fig 9, Fig 10 from {results_path}")
         else:
             from ..experiments.runner import ExperimentConfig, run_experiment
@@ -62,9 +90,8 @@ def run(args) -> int:
             notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
                          f"{args.seed}, published and improved)")
         makers = {**model_figures(), **result_figures(results)}
-        sweep_path = Path(args.sweep) if args.sweep else out_dir / "sweep.json"
-        if args.sweep or sweep_path.exists():
-            makers.update(sweep_figures(_load(sweep_path, "sweep")))
+        if sweep is not None:
+            makers.update(sweep_figures(sweep))
             notes.append(f"sweep figure from {sweep_path}")
         else:
             notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
@@ -72,7 +99,7 @@ def run(args) -> int:
             paths = write_figures(makers, out_dir, progress=lambda name: bar.update(), execution=execution,
                                   reusable=tuple(model_figures()))
     if args.json:
-        print(json.dumps({"figures": paths, "notes": notes}))
+        print_json({"figures": paths, "notes": notes})
     else:
         for name, path in paths.items():
             print(path)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..behaviours import LuceComposition, LuceParameters
 from ..estimator import EstimatorParameters, estimate
-from ..objects import get_object
+from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import exact_wrench, first_harmonic_wrench
 
@@ -234,7 +234,7 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
 def _activation_grid(parameters: LuceParameters, extent: float = 0.03, samples: int = 301):
     e = np.linspace(0.0, extent, samples)
     error_fc, error_mc = np.meshgrid(e, e)
-    a_fc, _ = LuceComposition(parameters).activations(error_fc, error_mc)
+    a_fc, _ = LuceComposition(parameters).activations([error_fc, error_mc])
     return error_fc, error_mc, a_fc
 
 
@@ -256,7 +256,7 @@ def figure_decision_surface(parameters: LuceParameters = LuceParameters(), exten
     ax = axes[1]
     e = np.linspace(0, extent, 601)
     for value in (0.0, 0.5 * extent, extent):
-        a, _ = LuceComposition(parameters).activations(e, np.full_like(e, value))
+        a, _ = LuceComposition(parameters).activations([e, np.full_like(e, value)])
         ax.plot(e, a, linewidth=4 - 1.2 * (value > 0) - 1.2 * (value == extent),
                 label=rf"$\epsilon_{{MC}}$ = {value:g}")
     ax.axvline(parameters.r, color="k", linestyle=":", linewidth=1)
@@ -520,8 +520,9 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     """
     plt = _plt()
     from ..figures import plot_solid, plot_spatial_grasp
-    from ..solids import get_solid
+    from ..catalog import object_from_record
 
+    records = {record["name"]: record for record in results["objects"]}
     rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
     if not rows:
         raise ValueError(f"no results for n = {num_contacts} and the {variant} composition")
@@ -529,7 +530,7 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     grid_rows = (count + columns - 1) // columns
     figure = plt.figure(figsize=(3.2 * min(columns, count), 3.3 * grid_rows))
     for index, row in enumerate(rows):
-        solid = get_solid(row["object"])
+        solid = object_from_record(records[row["object"]])
         top = row["grasp_types"][0]
         trial = next(t for t in results["trials"] if t["object"] == row["object"] and t["contacts"] == num_contacts
                      and t["variant"] == variant and t["grasp_type"] == top["type"])

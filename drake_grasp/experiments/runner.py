@@ -29,7 +29,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..objects import catalog_names, get_object
+from ..catalog import catalog_names, get_object
 from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
     BatchExperimentConfig,
     chunk_path,
@@ -120,7 +120,8 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
     trials = []
     timings = {}
     measured = {}  # final angles -> measures: variants that end alike are judged once
-    for variant, result, types in estimate_variants(config, obj, theta0, timings):
+    # (trials, n, 1): one contact is a configuration too, not n = trials contacts
+    for variant, result, types in estimate_variants(config, obj, theta0[..., None], timings):
         for index in range(config.trials):
             record = result.record(index)
             record["variant"] = variant
@@ -141,7 +142,7 @@ def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> 
             clock = time.perf_counter()
             outcome = run_baseline(obj, theta0, method, config.estimator)
             timings[method] = time.perf_counter() - clock
-            types = canonical_grasp_types(obj, obj.face_index(outcome.theta_final))
+            types = canonical_grasp_types(obj, obj.contact_faces(obj.configuration(outcome.theta_final)))
             for index in range(config.trials):
                 record = {
                     "object": obj.name,
@@ -243,6 +244,10 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
               "grasp_types.csv": grasp_types_csv(results), "grasp_types.md": grasp_types_markdown(results)}
     if results["config"]["measures"]:
         tables.update({"measures.csv": measures_csv(results), "measures.md": measures_markdown(results)})
+        if any("relocations_mean" in entry for entry in results["summary"]["estimator"]):
+            from .tables import regrasp_markdown
+
+            tables["regrasp.md"] = regrasp_markdown(results)
     makers, reusable = {}, ()
     if figures:
         from .figures import model_figures, result_figures

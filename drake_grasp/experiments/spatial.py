@@ -45,7 +45,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..solids import ConvexPolyhedron, canonical_coordinates, get_solid, solid_names
+from ..catalog import get_solid, solid_names
+from ..meshes import mesh_from_record
+from ..solids import canonical_coordinates
 from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
 from .baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
 from .batch import BatchExperimentConfig, chunk_record, estimate_variants, initial_contact_configurations, run_chunks
@@ -77,11 +79,56 @@ class SpatialExperimentConfig(BatchExperimentConfig):
     contacts: tuple = (3, 4)
     variants: tuple = ("published",)
     descent_gain: float = GRADIENT_DESCENT_GAIN
+    #: Solids from mesh files: their :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`
+    #: dicts (name, file, scale, density, sha256); ``objects`` names them beside the catalog's.
+    meshes: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "meshes", mesh_sources(self.meshes))
+        super().__post_init__()
+
+    def get_object(self, name):
+        """The solid called ``name``: one of ``meshes``, or of the catalog."""
+        for record in self.meshes:
+            if record["name"] == name:
+                return mesh_from_record(record)
+        return get_solid(name)
 
     def check(self) -> None:
         value = self.descent_gain
         if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise ValueError(f"descent gain must be a positive number, got {value!r}")
+
+    def to_dict(self) -> dict:
+        data = super().to_dict()
+        if not data["meshes"]:  # the record (and chunk key) of a run on the catalog alone
+            del data["meshes"]
+        else:
+            data["meshes"] = [dict(record) for record in data["meshes"]]
+        return data
+
+
+def mesh_sources(records) -> tuple:
+    """The mesh records of :class:`SpatialExperimentConfig` as dicts with the keys of
+    :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`, each name once and none a catalog
+    solid's (ValueError)."""
+    keys = ("name", "display_name", "mesh", "scale", "density", "sha256")
+    out, names = [], set()
+    for record in records:
+        if not isinstance(record, dict) or not {"name", "mesh"} <= set(record):
+            raise ValueError(f"a mesh of the experiment needs a name and a file, got {record!r}")
+        record = {key: record[key] for key in keys if key in record}
+        if record["name"] in names:
+            raise ValueError(f"two meshes are named {record['name']!r}: give them names (--mesh-name)")
+        try:
+            get_solid(record["name"])
+        except ValueError:
+            pass
+        else:
+            raise ValueError(f"the mesh name {record['name']!r} is a catalog solid's: give it another (--mesh-name)")
+        names.add(record["name"])
+        out.append(record)
+    return tuple(out)
 
 
 # ----------------------------------------------------------------------------
@@ -94,16 +141,17 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
     With ``t = 0`` the force rows of the residual (Eq 10) are ``(1/n) sum_i n_i`` (outward
     normals), whatever the contacts' positions on their facets, and the moment rows only add
     to ``epsilon_S``: ``min |(1/n) sum n_i|^2`` over the multisets of facets is a lower bound
-    of the best residual. Curved solids (sphere, cylinder side) have opposite normals: 0.
+    of the best residual. A curved facet (sphere, cylinder side: no
+    :meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`) has opposite normals: 0.
 
     Returns:
         ``(bound, multisets)``; ``multisets`` is empty for curved solids.
     """
     if num_contacts < 1:
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
-    if not isinstance(obj, ConvexPolyhedron):
+    normals = obj.facet_normals()
+    if normals is None:
         return (0.0 if num_contacts >= 2 else 1.0), []
-    normals = obj.face_normals
     best, reached = math.inf, []
     for multiset in itertools.combinations_with_replacement(range(obj.num_faces), num_contacts):
         value = float(np.sum(normals[list(multiset)].mean(axis=0) ** 2))
@@ -138,7 +186,7 @@ def grasp_measures(obj, psi, friction: float) -> dict:
     }
 
 
-def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, measures, friction):
+def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, measures, friction, measured=None):
     start, final = canonical_coordinates(psi0), canonical_coordinates(psi)
     record = {
         "object": obj.name,
@@ -155,29 +203,37 @@ def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, m
         "at_force_bound": bool(epsilon <= bound + SUFFICIENT_RESIDUAL),
     }
     if measures:
-        record.update(grasp_measures(obj, psi, friction))
+        key = np.asarray(psi, dtype=float).tobytes()  # exact: only identical final grasps share them
+        if measured is None or key not in measured:  # variants that end alike are judged once
+            found = grasp_measures(obj, psi, friction)
+            if measured is None:
+                return record | found
+            measured[key] = found
+        record.update(measured[key])
     return record
 
 
 def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: int) -> dict:
     """Every variant, the measures and the exact-metric descent on one (solid, n) chunk."""
-    obj = get_solid(object_name)
+    obj = config.get_object(object_name)
     psi0 = initial_contact_configurations(obj, num_contacts, config.trials, config.seed)
     bound, bound_sets = force_residual_bound(obj, num_contacts)
     bound_types = sorted({grasp_type_label(t) for t in canonical_grasp_types(obj, bound_sets)}) \
         if bound_sets else []
     started = time.perf_counter()
-    trials, timings = [], {}
+    trials, timings, measured = [], {}, {}
     for variant, result, types in estimate_variants(config, obj, psi0, timings):
         for index in range(config.trials):
             record = _trial_record(obj, num_contacts, index, psi0[index], result.psi_final[index],
                                    result.epsilon[index], result.faces[index], types[index], bound,
-                                   config.measures, config.friction)
+                                   config.measures, config.friction, measured)
             record.update(variant=variant, steps=int(result.steps[index]),
                           converged=bool(result.converged[index]),
                           epsilon_fc=float(result.epsilon_fc[index]),
                           epsilon_mc=float(result.epsilon_mc[index]),
                           activation_fc=float(result.activation_fc[index]))
+            if result.regrasp is not None:  # the regrasp supervisor's tally
+                record.update(result.regrasp.record(lambda a: a[index]))
             trials.append(record)
     descent = []
     if config.measures:
@@ -185,7 +241,7 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
         outcome = exact_metric_descent(obj, psi0, config.descent_gain, config.estimator.tolerance,
                                        config.estimator.max_steps, config.estimator.task_wrench_for(obj))
         timings["exact_descent"] = time.perf_counter() - clock
-        faces = obj.face_index(outcome.psi_final)
+        faces = obj.contact_faces(outcome.psi_final)
         types = canonical_grasp_types(obj, faces)
         for index in range(config.trials):
             record = _trial_record(obj, num_contacts, index, psi0[index], outcome.psi_final[index],
@@ -225,7 +281,7 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
         "complete": True,
         "config": config.to_dict(),
         "parameters": config.parameters_record(),
-        "objects": [get_solid(name).to_dict() for name in config.objects],
+        "objects": [config.get_object(name).to_dict() for name in config.objects],
         "force_bounds": {f"{c['object']}-{c['contacts']}": c["force_bound"] for c in chunks},
         "timings": {f"{c['object']}-{c['contacts']}": c["timings"] for c in chunks},
         "resumed_chunks": resumed,
@@ -244,6 +300,10 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
 
     tables = {"spatial_table.md": spatial_table_markdown(results), "spatial_table.csv": spatial_table_csv(results),
               "spatial_grasp_types.md": spatial_grasp_types_markdown(results)}
+    if any("relocations_mean" in row for row in results["summary"]):
+        from .tables import spatial_regrasp_markdown
+
+        tables["spatial_regrasp.md"] = spatial_regrasp_markdown(results)
     makers = {}
     if figures:
         from .figures import spatial_result_figures

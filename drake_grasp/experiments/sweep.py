@@ -32,7 +32,7 @@ import numpy as np
 
 from ..behaviours import LuceParameters
 from ..estimator import EstimatorParameters, estimate
-from ..objects import catalog_names, get_object
+from ..catalog import catalog_names, get_object
 from .batch import (
     check_estimator,
     contact_numbers,
@@ -158,7 +158,8 @@ def sweep_cases(config: SweepConfig) -> dict:
     for name in config.objects:
         obj = get_object(name)
         for n in config.contacts:
-            cases[(name, n)] = (initial_configurations(obj, n, config.trials, config.seed),
+            # (trials, n, 1): one contact is a configuration too, not n = trials contacts
+            cases[(name, n)] = (initial_configurations(obj, n, config.trials, config.seed)[..., None],
                                 best_residual(obj, n).residual)
     return cases
 

@@ -1,0 +1,346 @@
+"""The layers of the package hold: every import of every module, read with ``ast``, runs down
+the order of :data:`LAYERS`; the library never imports the command line; no two modules import
+each other, even through others; no module imports another's private names. And one object
+interface: outside the modules of the objects, no module tells object types apart
+(:func:`object_type_tests`).
+
+:data:`LAYERS` is the one statement of the layers (docs/design.md cites it).
+"""
+
+from __future__ import annotations
+
+import ast
+import fnmatch
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+PACKAGE = "drake_grasp"
+ROOT = Path(__file__).resolve().parents[1] / PACKAGE
+
+#: The layers, lowest first: a module may import modules of its own layer and of the layers
+#: below it, never above. Modules are named relative to the package (``objects``,
+#: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
+LAYERS = (
+    ("core", ("scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes", "catalog", "wrench",
+              "sufficiency", "regulators", "behaviours", "composition", "evaluation", "regrasp", "estimation")),
+    ("systems", ("systems",)),
+    ("diagrams", ("diagrams",)),
+    ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
+    ("public API", ("__init__",)),
+    ("commands", ("commands.*", "cli")),
+)
+
+#: The layer the library (everything below it) never imports.
+COMMAND_LAYER = "commands"
+
+
+@dataclass(frozen=True)
+class Import:
+    """One imported name: ``module`` imports ``name`` from ``target`` at ``line``."""
+
+    module: str
+    path: str
+    line: int
+    target: str
+    name: str
+
+
+def module_name(path: Path) -> str:
+    parts = (PACKAGE,) + path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def module_files() -> dict:
+    return {module_name(path): path for path in sorted(ROOT.rglob("*.py"))}
+
+
+MODULES = module_files()
+
+
+def layer_of(module: str) -> str | None:
+    relative = "__init__" if module == PACKAGE else module[len(PACKAGE) + 1:]
+    for layer, patterns in LAYERS:
+        for pattern in patterns:
+            if relative == pattern or (pattern.endswith(".*") and (
+                    relative == pattern[:-2] or fnmatch.fnmatch(relative, pattern))):
+                return layer
+    return None
+
+
+def _resolve(module: str, is_package: bool, level: int, target: str | None) -> str:
+    """The absolute name of ``from <level dots><target>`` written in ``module``."""
+    if level == 0:
+        return target or ""
+    package = module.split(".") if is_package else module.split(".")[:-1]
+    base = package[:len(package) - (level - 1)]
+    return ".".join(base + ([target] if target else []))
+
+
+def imports_in(module: str, text: str, shown: str, is_package: bool = False) -> list:
+    """Every import of a module of the package in the source ``text`` of ``module`` (module
+    level and inside functions, relative and absolute)."""
+    found = []
+    for node in ast.walk(ast.parse(text, filename=shown)):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name == PACKAGE or alias.name.startswith(PACKAGE + "."):
+                    found.append(Import(module, shown, node.lineno, _deepest_module(alias.name), alias.name))
+        elif isinstance(node, ast.ImportFrom):
+            source = _resolve(module, is_package, node.level, node.module)
+            if source != PACKAGE and not source.startswith(PACKAGE + "."):
+                continue
+            for alias in node.names:
+                submodule = f"{source}.{alias.name}"
+                target = submodule if submodule in MODULES else _deepest_module(source)
+                found.append(Import(module, shown, node.lineno, target, alias.name))
+    return found
+
+
+def imports_of(module: str) -> list:
+    path = MODULES[module]
+    return imports_in(module, path.read_text(), str(path.relative_to(ROOT.parent)), path.name == "__init__.py")
+
+
+def _deepest_module(name: str) -> str:
+    parts = name.split(".")
+    while parts and ".".join(parts) not in MODULES:
+        parts.pop()
+    return ".".join(parts)
+
+
+ALL_IMPORTS = [item for module in MODULES for item in imports_of(module)]
+RANK = {layer: rank for rank, (layer, _) in enumerate(LAYERS)}
+
+
+def _describe(item: Import, why: str) -> str:
+    return f"{item.path}:{item.line}: imports {item.name} from {item.target} ({why})"
+
+
+def test_every_module_has_a_layer():
+    assert MODULES, "no modules found"
+    missing = [module for module in MODULES if layer_of(module) is None]
+    assert not missing, "modules with no layer in LAYERS: " + ", ".join(missing)
+
+
+def test_no_module_imports_a_layer_above_its_own():
+    upward = [_describe(item, f"{layer_of(item.module)} -> {layer_of(item.target)}") for item in ALL_IMPORTS
+              if item.target and RANK[layer_of(item.target)] > RANK[layer_of(item.module)]]
+    assert not upward, "imports against the layers:\n" + "\n".join(upward)
+
+
+def test_the_library_never_imports_the_command_line():
+    library = [_describe(item, "library -> command line") for item in ALL_IMPORTS
+               if layer_of(item.module) != COMMAND_LAYER and layer_of(item.target) == COMMAND_LAYER]
+    assert not library, "library modules importing commands/ or cli:\n" + "\n".join(library)
+
+
+def test_no_private_name_is_imported_from_another_module():
+    private = [_describe(item, "a private name") for item in ALL_IMPORTS
+               if item.name.split(".")[-1].startswith("_") and not item.name.startswith("__")
+               and item.target != item.module]
+    assert not private, "private names imported across modules:\n" + "\n".join(private)
+
+
+def _circles(edges: dict) -> list:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index, low, stack, on_stack, components = {}, {}, [], set(), []
+
+    def visit(node):
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for other in sorted(edges.get(node, ())):
+            if other not in index:
+                visit(other)
+                low[node] = min(low[node], low[other])
+            elif other in on_stack:
+                low[node] = min(low[node], index[other])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                components.append(sorted(component))
+
+    for node in sorted(edges):
+        if node not in index:
+            visit(node)
+    return components
+
+
+def test_no_import_circle_between_modules():
+    edges = {}
+    for item in ALL_IMPORTS:
+        if item.target and item.target != item.module:
+            edges.setdefault(item.module, set()).add(item.target)
+    circles = _circles(edges)
+    lines = []
+    for circle in circles:
+        members = set(circle)
+        ties = [_describe(item, "circle") for item in ALL_IMPORTS
+                if item.module in members and item.target in members and item.target != item.module]
+        lines.append(" <-> ".join(circle) + "\n  " + "\n  ".join(ties))
+    assert not circles, "import circles:\n" + "\n".join(lines)
+
+
+@pytest.mark.parametrize("module, source, expected", [
+    ("drake_grasp.probe", "from .objects import ConvexPolygon", ("drake_grasp.objects", "ConvexPolygon")),
+    ("drake_grasp.claims.probe", "from ..objects import ConvexPolygon", ("drake_grasp.objects", "ConvexPolygon")),
+    ("drake_grasp.probe", "from . import solids", ("drake_grasp.solids", "solids")),
+    ("drake_grasp.claims.probe", "from .. import wrench", ("drake_grasp.wrench", "wrench")),
+    ("drake_grasp.probe", "from drake_grasp import scalar", ("drake_grasp.scalar", "scalar")),
+    ("drake_grasp.probe", "import drake_grasp.scalar", ("drake_grasp.scalar", "drake_grasp.scalar")),
+    ("drake_grasp.experiments.probe", "from ..commands.common import number_list",
+     ("drake_grasp.commands.common", "number_list")),
+    ("drake_grasp.probe", "def f():\n    from drake_grasp.solids import _merged_facets",
+     ("drake_grasp.solids", "_merged_facets")),
+])
+def test_the_reader_resolves_relative_absolute_and_function_level_imports(module, source, expected):
+    found = imports_in(module, source, "probe.py")
+    assert [(item.target, item.name) for item in found] == [expected]
+
+
+def test_the_checks_name_the_file_the_line_and_the_name():
+    item = imports_in("drake_grasp.experiments.probe", "\n\nfrom ..commands.common import stopping_settings\n",
+                      "drake_grasp/experiments/probe.py")[0]
+    assert RANK[layer_of(item.target)] > RANK[layer_of(item.module)]
+    assert _describe(item, "applications -> commands") == (
+        "drake_grasp/experiments/probe.py:3: imports stopping_settings from drake_grasp.commands.common "
+        "(applications -> commands)")
+    assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+# ----------------------------------------------------------------------------
+# One object interface: outside the modules of the objects themselves, nothing tells object
+# types apart (docs/design.md, "The object interface").
+
+#: The modules that define the objects: the only ones that may test an object's type.
+OBJECT_MODULES = ("objects", "solids", "meshes", "convex_object", "polytope")
+
+
+def _object_classes_and_attributes():
+    """The names of the object classes (every ``ConvexObject`` subclass of the object modules) and
+    of the attributes and methods objects have (what a ``hasattr`` would probe)."""
+    import importlib
+
+    from drake_grasp.catalog import catalog, solids_catalog
+    from drake_grasp.convex_object import ConvexObject
+
+    classes = {value for name in OBJECT_MODULES
+               for value in vars(importlib.import_module(f"{PACKAGE}.{name}")).values()
+               if isinstance(value, type) and issubclass(value, ConvexObject)}
+    attributes = {name for cls in classes for name in dir(cls)} | {
+        name for obj in catalog() + solids_catalog() for name in vars(obj)}
+    return frozenset(cls.__name__ for cls in classes), frozenset(attributes - set(dir(object)))
+
+
+OBJECT_CLASSES, OBJECT_ATTRIBUTES = _object_classes_and_attributes()
+
+
+def _names_in(node) -> set:
+    """The class names a class argument (``C``, ``module.C`` or a tuple of them) names."""
+    if isinstance(node, ast.Tuple):
+        return set().union(*(_names_in(item) for item in node.elts))
+    if isinstance(node, ast.Name):
+        return {node.id}
+    if isinstance(node, ast.Attribute):
+        return {node.attr}
+    return set()
+
+
+def _branch_tests(tree) -> list:
+    """The expressions that choose a branch: conditions of if, while, conditional expressions,
+    comprehension filters and match guards."""
+    tests = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.If, ast.While, ast.IfExp)):
+            tests.append(node.test)
+        elif isinstance(node, ast.comprehension):
+            tests.extend(node.ifs)
+        elif isinstance(node, ast.match_case) and node.guard is not None:
+            tests.append(node.guard)
+    return tests
+
+
+def object_type_tests(text: str, shown: str) -> list:
+    """Every place in the source ``text`` that tells object types apart instead of using the
+    interface, as ``"<file>:<line>: <what>"``: ``hasattr``/``getattr`` probing an object attribute,
+    ``isinstance``/``issubclass``/``type(...)`` against an object class, ``is_planar`` in a
+    branch and any ``exact_model``."""
+    tree = ast.parse(text, filename=shown)
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            function, args = node.func.id, node.args
+            if function in ("hasattr", "getattr") and len(args) >= 2 and isinstance(args[1], ast.Constant) \
+                    and args[1].value in OBJECT_ATTRIBUTES:
+                found.append((node.lineno, f"{function}(..., {args[1].value!r}) probes an object's attribute"))
+            elif function in ("isinstance", "issubclass") and len(args) == 2 and _names_in(args[1]) & OBJECT_CLASSES:
+                classes = ", ".join(sorted(_names_in(args[1]) & OBJECT_CLASSES))
+                found.append((node.lineno, f"{function}(..., {classes}) tests an object's type"))
+        elif isinstance(node, ast.Compare) and isinstance(node.left, ast.Call) \
+                and isinstance(node.left.func, ast.Name) and node.left.func.id == "type" \
+                and set().union(*(_names_in(item) for item in node.comparators)) & OBJECT_CLASSES:
+            found.append((node.lineno, "type(...) compared with an object class"))
+        elif (isinstance(node, ast.Attribute) and node.attr == "exact_model") or (
+                isinstance(node, ast.Name) and node.id == "exact_model") or (
+                isinstance(node, ast.Constant) and node.value == "exact_model"):
+            found.append((node.lineno, "exact_model (use facet_model_is_exact and the object's methods)"))
+    for test in _branch_tests(tree):
+        for node in ast.walk(test):
+            if isinstance(node, ast.Attribute) and node.attr == "is_planar":
+                found.append((node.lineno, "a branch on is_planar (a property for reports only)"))
+    return [f"{shown}:{line}: {what}" for line, what in sorted(set(found))]
+
+
+def test_no_module_outside_the_objects_tells_object_types_apart():
+    outside = [path for module, path in MODULES.items() if layer_of(module) is not None
+               and module[len(PACKAGE) + 1:] not in OBJECT_MODULES]
+    assert len(outside) > 50
+    found = [line for path in outside
+             for line in object_type_tests(path.read_text(), str(path.relative_to(ROOT.parent)))]
+    assert not found, "object types told apart outside the objects (use the ConvexObject interface):\n" + \
+        "\n".join(found)
+
+
+def test_the_object_classes_and_attributes_are_read_from_the_objects():
+    assert {"ConvexObject", "ConvexPolygon", "Circle", "RoundObject", "ConvexPolyhedron", "Prism", "Sphere",
+            "Cylinder"} <= OBJECT_CLASSES
+    assert {"vertices", "radius", "vertex_angles", "face_normals", "nearest_surface_point"} <= OBJECT_ATTRIBUTES
+    assert not {"value", "Evaluate", "derivatives", "isatty"} & OBJECT_ATTRIBUTES
+
+
+@pytest.mark.parametrize("source, what", [
+    ('if hasattr(planar_object, "vertices"):\n    pass', 'hasattr(..., \'vertices\') probes'),
+    ('angles = getattr(obj, "vertex_angles", None)', 'getattr(..., \'vertex_angles\') probes'),
+    ("if not isinstance(obj, ConvexPolyhedron):\n    pass", "isinstance(..., ConvexPolyhedron)"),
+    ("ok = isinstance(obj, (int, solids.Sphere))", "isinstance(..., Sphere)"),
+    ("same = type(obj) is Circle", "type(...) compared"),
+    ("if obj.is_planar:\n    pass", "a branch on is_planar"),
+    ("d = 1 if obj.is_planar else 2", "a branch on is_planar"),
+    ("faces = [f for f in faces if not f.obj.is_planar]", "a branch on is_planar"),
+    ('if obj.exact_model == "facet":\n    pass', "exact_model"),
+    ('model = getattr(obj, "exact_model", "first_harmonic")', "exact_model"),
+])
+def test_the_object_type_check_finds_each_kind_and_names_the_line(source, what):
+    found = object_type_tests("\n\n" + source + "\n", "drake_grasp/probe.py")
+    assert found and all(line.startswith("drake_grasp/probe.py:3: ") for line in found)
+    assert any(what in line for line in found)
+
+
+@pytest.mark.parametrize("source", [
+    'value = item.derivatives() if hasattr(item, "derivatives") else 0.0',
+    'evaluate = getattr(item, "Evaluate", None)',
+    "ok = isinstance(value, (int, float, np.integer))",
+    'record = {"planar": obj.is_planar}',
+    "if obj.coordinate_dim != 1:\n    raise ValueError('planar only')",
+    "value = getattr(config, name)",
+])
+def test_the_object_type_check_leaves_the_interface_and_other_types_alone(source):
+    assert object_type_tests(source, "drake_grasp/probe.py") == []
