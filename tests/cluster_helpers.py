@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -16,6 +17,25 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Seconds a cluster may take to start.
 START_TIMEOUT = 60.0
+
+#: Seconds a test on a cluster may take in all (then it fails and its processes are torn down).
+TEST_TIMEOUT = 240.0
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float = TEST_TIMEOUT):
+    """Raise ``TimeoutError`` in the main thread after ``seconds`` (SIGALRM): a cluster that
+    hangs fails the test instead of the suite, and the ``with`` blocks tear it down."""
+    def expire(signum, frame):
+        raise TimeoutError(f"the test took more than {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 def run_command(args, capsys):

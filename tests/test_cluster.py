@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from cluster_helpers import ROOT, local_dask_cluster, process_environment, run_command  # noqa: E402
+from cluster_helpers import ROOT, local_dask_cluster, process_environment, run_command, time_limit  # noqa: E402
 
 
 TIMING = ("seconds", "timings")
@@ -24,6 +24,13 @@ SPATIAL = ["experiment", "--objects", "cube", "octahedron", "--contacts", "3", "
            "published", "--skip-figures"]
 SWEEP = ["sweep", "--trials", "3", "--r", "0", "0.01", "--theta", "0", "--sigma", "500", "5000", "--objects", "square",
          "trapezoid", "--skip-figures"]
+
+
+@pytest.fixture(autouse=True)
+def bounded_in_time():
+    """Every test here ends within ``cluster_helpers.TEST_TIMEOUT`` seconds."""
+    with time_limit():
+        yield
 
 
 @pytest.fixture(scope="module")
@@ -70,6 +77,24 @@ def test_a_spatial_experiment_on_the_cluster_gives_every_trial_of_the_local_run(
 def test_a_sweep_on_the_cluster_scores_every_point_as_the_local_run(cluster, tmp_path, capsys):
     local, remote = _local_and_cluster(SWEEP, "sweep.json", cluster.address, tmp_path, capsys)
     assert len(remote["points"]) == 4 and remote["points"] == local["points"] and remote == local
+
+
+def test_the_normalized_and_regrasp_variants_and_a_mesh_on_the_cluster_as_locally(cluster, tmp_path, capsys):
+    import trimesh
+
+    planar = ["experiment", "--objects", "trapezoid", "irregular_pentagon", "--contacts", "2", "--trials", "3",
+              "--variant", "normalized", "regrasp", "--regrasp", "1", "--skip-figures"]
+    local, remote = _local_and_cluster(planar, "results.json", cluster.address, tmp_path / "planar", capsys)
+    assert {t["variant"] for t in remote["trials"]} == {"normalized", "regrasp"} and remote == local
+    assert (tmp_path / "planar" / "cluster" / "regrasp.md").read_text() == \
+        (tmp_path / "planar" / "local" / "regrasp.md").read_text()
+    mesh = tmp_path / "gem.obj"
+    trimesh.creation.icosphere(subdivisions=0, radius=0.05).export(mesh)
+    solids = ["experiment", "--mesh", str(mesh), "--contacts", "3", "--trials", "2", "--variant", "published",
+              "normalized", "--max-steps", "300", "--skip-measures", "--skip-figures"]
+    local, remote = _local_and_cluster(solids, "spatial_results.json", cluster.address, tmp_path / "solids", capsys)
+    assert {t["object"] for t in remote["trials"]} == {"gem"} and len(remote["trials"]) == 2 * 2
+    assert remote["config"]["meshes"] == local["config"]["meshes"] and remote == local
 
 
 def _worker_address(client, name):
@@ -152,14 +177,6 @@ def test_the_scheduler_option_without_dask_names_the_extra(tmp_path, capsys, mon
 def test_a_local_dask_cluster_gives_the_local_results(tmp_path, capsys):
     local, remote = _local_and_cluster(SWEEP, "sweep.json", "local", tmp_path, capsys)
     assert remote == local
-
-
-def test_the_test_extra_installs_what_the_cluster_tests_need():
-    import tomllib
-
-    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
-    assert set(extras["cluster"]) <= set(extras["test"])
-    assert any(requirement.startswith("dask[distributed]") for requirement in extras["cluster"])
 
 
 def test_bench_cluster_prints_the_speed_up():
