@@ -8,18 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from drake_grasp.cli import main
+from cluster_helpers import run_command as _run
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _run(args, capsys):
-    try:
-        status = main(args)
-    except SystemExit as stop:  # argument-parsing errors exit from the parser
-        status = stop.code
-    captured = capsys.readouterr()
-    return status, captured.out, captured.err
 
 
 def test_experiment_writes_results_tables_and_figures(tmp_path, capsys):
