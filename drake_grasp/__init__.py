@@ -25,7 +25,7 @@ pydrake. Names that are also modules of the package (``drake_grasp.sufficiency``
 
 import importlib
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: F401 - the package's version
 
 #: Each public name and the module (relative to the package) that defines it.
 _PUBLIC = {

@@ -62,7 +62,7 @@ class ClusterError(OSError):
 def package_version() -> str:
     """drake_grasp's version and a digest of its Python source and data files, e.g.
     ``"0.1.0 (source 3f2a...)"``: two processes with the same string compute the same results."""
-    from .. import __version__
+    from ..version import __version__
 
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
@@ -81,14 +81,16 @@ def _version_probe():
     travels by value, not by module name.)"""
 
     def probe():
-        try:
-            import drake_grasp
-        except ImportError:
-            return None
+        import importlib
+
         try:
             from drake_grasp.experiments.execution import package_version as version
-        except ImportError:
-            return str(getattr(drake_grasp, "__version__", "of unknown version"))
+        except ImportError:  # no drake_grasp, or one without this module: what it says it is
+            try:
+                found = importlib.import_module("drake_grasp")
+            except ImportError:
+                return None
+            return str(getattr(found, "__version__", "of unknown version"))
         return version()
 
     return probe
