@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .common import non_empty, non_negative_int, path_argument, print_json
+from .common import add_execution_arguments, non_empty, non_negative_int, open_execution, path_argument, print_json
 
 
 def register(subparsers) -> None:
@@ -22,6 +22,7 @@ def register(subparsers) -> None:
                         help="an experiment's results.json")
     parser.add_argument("--sweep", type=path_argument, default=None, metavar="PATH", help="a sweep's sweep.json")
     parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the fresh run (no results given)")
+    add_execution_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
@@ -64,32 +65,39 @@ def _load(path: Path, kind: str):
 
 
 def run(args) -> int:
-    from ..experiments.figures import figure_sweep, model_figures, result_figures, write_figures
+    from ..experiments.figures import model_figures, result_figures, sweep_figures, write_figures
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
-    from ..io import ensure_directory
 
     notes = []
     results_path = args.results or Path(args.out) / "results.json"
     sweep_path = args.sweep or Path(args.out) / "sweep.json"
     sweep = _load(sweep_path, "sweep") if args.sweep or sweep_path.exists() else None
     results = _load(results_path, "results") if args.results or results_path.exists() else None
-    out_dir = ensure_directory(args.out)
-    if results is not None:
-        notes.append(f"Fig 9, Fig 10 from {results_path}")
-    else:
-        from ..experiments.runner import ExperimentConfig, run_experiment
+    execution = open_execution(args)
+    if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
+        from ..experiments.figures import prepare_drawing
 
-        results = run_experiment(ExperimentConfig(seed=args.seed, measures=False))
-        notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
-                     f"{args.seed}, published and improved)")
-    makers = {**model_figures(), **result_figures(results)}
-    if sweep is not None:
-        makers["luce_sweep"] = lambda: figure_sweep(sweep)
-        notes.append(f"sweep figure from {sweep_path}")
-    else:
-        notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
-    with progress_bar(len(makers), "figures", args.quiet) as bar:
-        paths = write_figures(makers, out_dir, progress=lambda name: bar.update())
+        prepare_drawing()
+    with folder_lock(args.out) as lock, execution:
+        out_dir = lock.folder
+        if results is not None:
+            notes.append(f"Fig 9, Fig 10 from {results_path}")
+        else:
+            from ..experiments.runner import ExperimentConfig, run_experiment
+
+            results = run_experiment(ExperimentConfig(seed=args.seed, measures=False), execution=execution)
+            notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "
+                         f"{args.seed}, published and improved)")
+        makers = {**model_figures(), **result_figures(results)}
+        if sweep is not None:
+            makers.update(sweep_figures(sweep))
+            notes.append(f"sweep figure from {sweep_path}")
+        else:
+            notes.append("no sweep.json: run 'drake-grasp sweep --out DIR' for the sweep figure")
+        with progress_bar(len(makers), "figures", args.quiet) as bar:
+            paths = write_figures(makers, out_dir, progress=lambda name: bar.update(), execution=execution,
+                                  reusable=tuple(model_figures()))
     if args.json:
         print_json({"figures": paths, "notes": notes})
     else:
