@@ -47,8 +47,9 @@ def _cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def run(kind, variants, objects, contacts, trials, jobs, out, figures):
-    """Run the ``kind`` experiment (``"planar"``, ``"solids"``) and write its files into ``out``, as
+def run(kind, variants, objects, contacts, trials, execution, out, figures):
+    """Run the ``kind`` experiment (``"planar"``, ``"solids"``) on ``execution`` (an open
+    :class:`~drake_grasp.experiments.execution.Execution`) and write its files into ``out``, as
     ``drake-grasp experiment`` does; returns ``(results, wall seconds)``."""
     from drake_grasp.experiments import runner, spatial
 
@@ -59,8 +60,8 @@ def run(kind, variants, objects, contacts, trials, jobs, out, figures):
     config = config_class(variants=variants, trials=trials, contacts=tuple(contacts),
                           **({"objects": tuple(objects)} if objects else {}))
     started = time.perf_counter()
-    results = run_experiment(config, jobs=jobs)
-    write(results, out, figures=figures)
+    results = run_experiment(config, execution=execution)
+    write(results, out, figures=figures, execution=execution)
     return results, time.perf_counter() - started
 
 
@@ -147,6 +148,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trials", type=int, default=100, help="trials per (object, n) (100: the full runs)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a Dask scheduler's address, or 'local' for a Dask cluster of --jobs workers")
     parser.add_argument("--objects", nargs="*", default=None, help="planar objects (default: the ten of Fig 8)")
     parser.add_argument("--solids", nargs="*", default=None, help="solids (default: the whole catalog)")
     parser.add_argument("--planar-contacts", nargs="+", type=int, default=[2, 3, 4])
@@ -159,25 +162,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    from drake_grasp.experiments.execution import Execution
+
     variants = NEW_VARIANTS if args.new_only else VARIANTS
 
     print(f"machine: {os.cpu_count()} cores, {_load()} (shared: other work may be running); "
           f"variants {' '.join(variants)}")
-    with tempfile.TemporaryDirectory() as folder:
+    with tempfile.TemporaryDirectory() as folder, Execution(args.jobs, args.scheduler) as execution:
         for part in ("planar", "solids"):
             (Path(folder) / part).mkdir()
         started, cpu = time.perf_counter(), _cpu_seconds()
-        planar, planar_seconds = run("planar", variants, args.objects, args.planar_contacts, args.trials, args.jobs,
-                                            Path(folder) / "planar", not args.skip_figures)
-        solids, solid_seconds = run("solids", variants, args.solids, args.solid_contacts, args.trials, args.jobs,
-                                           Path(folder) / "solids", not args.skip_figures)
+        planar, planar_seconds = run("planar", variants, args.objects, args.planar_contacts, args.trials, execution,
+                                     Path(folder) / "planar", not args.skip_figures)
+        solids, solid_seconds = run("solids", variants, args.solids, args.solid_contacts, args.trials, execution,
+                                     Path(folder) / "solids", not args.skip_figures)
         total, cpu = time.perf_counter() - started, _cpu_seconds() - cpu
     for label, results, seconds in (("planar", planar, planar_seconds), ("solids", solids, solid_seconds)):
         stages = ", ".join(f"{stage} {value:.0f} s" for stage, value in _stage_seconds(results).items())
         print(f"{label} run ({len(results['trials'])} estimator trials, measures, baselines, tables"
               f"{'' if args.skip_figures else ', figures'}): {seconds:.1f} s wall; chunk stages summed over the "
               f"workers: {stages}")
-    print(f"whole run: {total:.1f} s wall with {args.jobs} processes (goal: 600 s), {cpu:.0f} CPU seconds "
+    where = f"{args.jobs} processes" + (f" (Dask: {args.scheduler})" if args.scheduler else "")
+    print(f"whole run: {total:.1f} s wall with {where} (goal: 600 s), {cpu:.0f} CPU seconds "
           f"(about {cpu / args.jobs:.0f} s of wall on {args.jobs} idle cores); {_load()}")
     planar_steps = report_planar(planar)
     report_solids(solids, planar_steps)

@@ -10,10 +10,10 @@ from .common import (
     estimator_parameters,
     finite_float,
     half_turn_angle,
+    open_execution,
     print_json,
     split_object_names,
     variant_choices,
-    worker_processes,
 )
 
 
@@ -55,10 +55,12 @@ def planar_objects(names) -> list:
 
 
 def run(args) -> int:
+    from ..catalog import catalog_names
+    from ..experiments.batch import write_files
+    from ..experiments.figures import sweep_figures
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
-    from ..io import atomic_write_json, atomic_write_text, ensure_directory
-    from ..catalog import catalog_names
 
     config = SweepConfig(
         r_values=tuple(args.r),
@@ -70,22 +72,19 @@ def run(args) -> int:
         seed=args.seed,
         estimator=estimator_parameters(args),
     )
-    out_dir = ensure_directory(args.out or args.out_default)
-    started = time.perf_counter()
-    with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
-        def advance(point):
-            bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
-            bar.update()
+    execution = open_execution(args)
+    with folder_lock(args.out or args.out_default) as lock, execution:
+        started = time.perf_counter()
+        with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
+            def advance(point):
+                bar.set_postfix_str(f"r={point['r']:g} θ={point['theta']:.2f} σ={point['sigma']:g}")
+                bar.update()
 
-        sweep = run_sweep(config, out_dir, progress=advance, jobs=worker_processes(args))
-    sweep["seconds"] = time.perf_counter() - started
-    files = {"sweep.csv": str(atomic_write_text(out_dir / "sweep.csv", sweep_csv(sweep)))}
-    if not args.skip_figures:
-        from ..experiments.figures import figure_sweep, write_figures
-
-        files.update({f"{k}.png": v for k, v in
-                      write_figures({"luce_sweep": lambda: figure_sweep(sweep)}, out_dir).items()})
-    files["sweep.json"] = str(atomic_write_json(out_dir / "sweep.json", sweep))
+            sweep = run_sweep(config, lock.folder, progress=advance, execution=execution)
+        sweep["seconds"] = time.perf_counter() - started
+        figures = {} if args.skip_figures else sweep_figures(sweep)
+        files = write_files(lock.folder, {"sweep.csv": sweep_csv(sweep)}, figures, "sweep.json", sweep, args.quiet,
+                            execution=execution)
     if args.json:
         print_json({"complete": True, "files": files, "best": sweep["best"],
                           "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],
