@@ -1,10 +1,11 @@
 """Benchmark of the execution layer: the Luce sweep at 1,000 trials per point on a Dask
-``LocalCluster`` of this machine (``--scheduler local``, ``--jobs`` workers) against one
-process, with the speed-up (the goal is at least 1.8 on 2 cores).
+``LocalCluster`` of this machine (``--scheduler local``, ``--jobs`` workers) and in ``--jobs``
+local worker processes against one process, with the speed-ups (the goal is at least 1.8 on
+2 cores).
 
 The default is the sweep's whole grid (120 points x 10 objects x n = 2, 3, 4); ``--r``,
-``--theta`` and ``--sigma`` take a smaller one. Both runs must score every point alike
-(checked). Prints the figures; asserts nothing (speed goals are not tests).
+``--theta`` and ``--sigma`` take a smaller one. The runs must score every point alike
+(checked). Prints the figures and the load average; asserts nothing (speed goals are not tests).
 
     python analysis/bench_cluster.py [--trials 1000] [--jobs 2] [--r 0 0.01 ...] [--theta 0 ...] [--sigma 500 ...]
 """
@@ -59,8 +60,12 @@ def main(argv=None) -> None:
     print(f"one process:                  {one:8.1f} s")
     cluster, sweep = time_sweep(config, jobs=args.jobs, scheduler="local")
     print(f"--scheduler local, {args.jobs} workers: {cluster:8.1f} s")
-    same = sweep["points"] == reference["points"]
-    print(f"speed-up {one / cluster:.2f} (goal >= 1.8 on 2 cores); every point scored alike: {same}")
+    processes, local = time_sweep(config, jobs=args.jobs)
+    print(f"--jobs {args.jobs} (worker processes): {processes:8.1f} s")
+    same = sweep["points"] == reference["points"] == local["points"]
+    print(f"speed-up {one / cluster:.2f} with --scheduler local, {one / processes:.2f} with --jobs {args.jobs} "
+          f"(goal >= 1.8 on 2 cores); every point scored alike: {same}; load average "
+          + " ".join(f"{x:.2f}" for x in os.getloadavg()))
 
 
 if __name__ == "__main__":

@@ -21,9 +21,10 @@ README = ROOT / "README.md"
 PAGES = [README] + sorted(DOCS.glob("*.md"))
 FENCE = re.compile(r"^```(?P<language>[\w-]*)\n(?P<body>.*?)^```", re.S | re.M)
 SHELL = {"sh", "bash", "shell", "console"}
-#: What a page may run besides the project's own commands: the Quick start's set-up and the tests.
+#: What a page may run besides the project's own commands: the Quick start's set-up, the tests and
+#: the Dask scheduler and workers of the cluster extra (docs/cluster.md).
 SETUP = (("python3.11", "-m", "venv", ".venv"), (".venv/bin/pip", "install"), ("source", ".venv/bin/activate"),
-         (".venv/bin/python", "-m", "pytest"))
+         (".venv/bin/python", "-m", "pytest"), (".venv/bin/dask", "scheduler"), (".venv/bin/dask", "worker"))
 
 
 def fenced(path: Path, languages) -> list:
