@@ -108,9 +108,9 @@ def _reach_best(results, name, n, variant):
     """The rate of the trials of ``variant`` that reach the facet model's best residual of a polyhedral
     solid (:func:`~drake_grasp.experiments.tables.solid_best_residual`; None on a curved one)."""
     from drake_grasp.evaluation import reaches_best_residual
-    from drake_grasp.experiments.tables import solid_best_residual
+    from drake_grasp.experiments.tables import result_solids, solid_best_residual
 
-    best = solid_best_residual(name, n)
+    best = solid_best_residual(result_solids(results)[name], n)
     epsilon = [r["epsilon"] for r in results["trials"]
                if r["object"] == name and r["contacts"] == n and r["variant"] == variant]
     return None if best is None or not epsilon else float(np.mean(reaches_best_residual(epsilon, best)))

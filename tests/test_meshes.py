@@ -362,3 +362,25 @@ def test_random_meshes_give_closed_hulls_holding_every_point_with_no_narrow_face
         assert np.isfinite(solid.moment_arm) and solid.volume > 0
 
     check()
+
+
+
+def test_the_regrasp_variant_runs_on_a_mesh_and_tables_its_best_residual(tmp_path, egg_files, capsys):
+    from drake_grasp.evaluation import best_face_assignment
+    from drake_grasp.experiments.tables import EXHAUSTIVE_ASSIGNMENTS, result_solids, solid_best_residual
+
+    box = _write(tmp_path / "crate.obj", *_box(subdivisions=0))
+    arguments = ["experiment", "--mesh", str(box), "--contacts", "3", "--trials", "2", "--variant", "regrasp",
+                 "--regrasp", "1", "--skip-measures", "--skip-figures", "--max-steps", "300",
+                 "--out", str(tmp_path / "run"), "--quiet", "--json"]
+    assert main(arguments) == 0, capsys.readouterr().err
+    results = json.loads((tmp_path / "run" / "spatial_results.json").read_text())
+    solid = result_solids(results)["crate"]
+    assert solid.num_faces == 6
+    best = best_face_assignment(load_mesh_object(box), 3).residual
+    assert solid_best_residual(solid, 3) == best
+    row = [line for line in (tmp_path / "run" / "spatial_regrasp.md").read_text().splitlines() if line.startswith("| Crate |")]
+    assert len(row) == 1 and "| 3 |" in row[0] and "–" not in row[0].split("|")[3]
+    # A hull of many facets has too many face assignments to search: no best residual, at once.
+    egg = load_mesh_object(egg_files[".obj"])
+    assert math.comb(egg.num_faces + 2, 3) > EXHAUSTIVE_ASSIGNMENTS and solid_best_residual(egg, 3) is None

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 from collections import defaultdict
 
@@ -516,22 +517,38 @@ def regrasp_markdown(results) -> str:
 _SOLID_BEST_CACHE = {}
 
 
-def solid_best_residual(name: str, num_contacts: int):
-    """The best residual of a catalog solid with n contacts: on a polyhedron the facet model's, by
-    the exhaustive :func:`~drake_grasp.evaluation.best_face_assignment` (cached); on a curved solid
-    (the sphere, the cylinder) 0 for two contacts or more (two opposite contacts on the curved
-    surface, at the same height, already balance), None for one."""
-    if (name, num_contacts) not in _SOLID_BEST_CACHE:
-        from ..catalog import get_solid
+#: The most face assignments :func:`solid_best_residual` searches exhaustively; a solid with more
+#: (a fine mesh: a hull of F facets has C(F + n - 1, n) of them) has no best residual in the tables.
+EXHAUSTIVE_ASSIGNMENTS = 20_000
+
+
+def solid_best_residual(solid, num_contacts: int):
+    """The best residual of a solid (a catalog solid or one from a mesh) with n contacts: on a
+    polyhedron the facet model's, by the exhaustive
+    :func:`~drake_grasp.evaluation.best_face_assignment` (cached per solid), or None when it has
+    more than :data:`EXHAUSTIVE_ASSIGNMENTS` face assignments; on a curved solid (the sphere, the
+    cylinder) 0 for two contacts or more (two opposite contacts on the curved surface, at the same
+    height, already balance), None for one."""
+    key = (json.dumps(solid.to_dict(), sort_keys=True), num_contacts)
+    if key not in _SOLID_BEST_CACHE:
         from ..evaluation import best_face_assignment
 
-        solid = get_solid(name)
-        if solid.facet_model_is_exact:
-            value = best_face_assignment(solid, num_contacts).residual
-        else:
+        if not solid.facet_model_is_exact:
             value = 0.0 if num_contacts >= 2 else None
-        _SOLID_BEST_CACHE[(name, num_contacts)] = value
-    return _SOLID_BEST_CACHE[(name, num_contacts)]
+        elif math.comb(solid.num_faces + num_contacts - 1, num_contacts) > EXHAUSTIVE_ASSIGNMENTS:
+            value = None
+        else:
+            value = best_face_assignment(solid, num_contacts).residual
+        _SOLID_BEST_CACHE[key] = value
+    return _SOLID_BEST_CACHE[key]
+
+
+def result_solids(results) -> dict:
+    """The solids of a spatial results record by name, rebuilt from its object records (catalog
+    solids and solids from meshes alike, :func:`~drake_grasp.catalog.object_from_record`)."""
+    from ..catalog import object_from_record
+
+    return {record["name"]: object_from_record(record) for record in results["objects"]}
 
 
 def spatial_regrasp_markdown(results) -> str:
@@ -555,8 +572,9 @@ def spatial_regrasp_markdown(results) -> str:
             header += ["relocations (max)", "fingers/best"]
     header += ["descent: best", "same starts"]
     cells = []
+    solids = result_solids(results)
     for (name, n), entries in rows.items():
-        best = solid_best_residual(name, n)
+        best = solid_best_residual(solids[name], n)
         reach = lambda records: (None if best is None or not records
                                  else float(np.mean(reaches_best_residual([r["epsilon"] for r in records], best))))
         line = [display.get(name, name), n, _e(best)]
