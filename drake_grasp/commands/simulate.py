@@ -1,6 +1,8 @@
 """``drake-grasp simulate``: the grasp estimator in the loop with the hand,
 the arm and the object in a MultibodyPlant (Fig 14-15), and whether the grasp
-holds (gravity, Coulomb friction, perturbation wrenches)."""
+holds (gravity, Coulomb friction, perturbation wrenches). Planar objects are
+grasped as prisms on their mid-plane (contacts ``theta``), solids in space
+(contacts ``(theta, phi)``)."""
 
 from __future__ import annotations
 
@@ -18,18 +20,21 @@ def register(subparsers):
             "then squeeze, take the table away and check that the object stays in the hand."
         ),
     )
-    parser.add_argument("--object", required=True, help="catalog object (see `drake-grasp objects`)")
+    parser.add_argument("--object", required=True,
+                        help="catalog object or solid (see `drake-grasp objects` and `drake-grasp objects --solids`)")
     parser.add_argument("--fingers", type=int, choices=(2, 3, 4), required=True, help="engaged digits")
     parser.add_argument("--seed", type=int, default=None,
-                        help="perturb the initial contact angles by N(0, 0.2 rad) with this seed "
+                        help="perturb the initial contact coordinates by N(0, 0.2 rad) with this seed "
                              "(default: the nominal initial contacts)")
     parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
                         help="squeeze along the contact normals (default) or along the grasp's internal "
                              "force (towards the contacts' centroid)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
     parser.add_argument("--out", type=Path, default=None, help="directory for Fig 15 and the JSON result")
-    parser.add_argument("--html", type=Path, default=None, help="write a self-contained Meshcat recording")
-    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
+    parser.add_argument("--html", type=Path, default=None,
+                        help="write a self-contained Meshcat recording (framed on the hand and the object, with "
+                             "the contact forces)")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (a server on localhost)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
@@ -68,33 +73,35 @@ def run(args) -> int:
     import numpy as np
 
     from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
-    from drake_grasp.catalog import catalog_names, get_object
+    from drake_grasp.catalog import get_object
 
-    try:
-        get_object(args.object)
-    except (KeyError, ValueError):
-        raise ValueError(f"unknown object {args.object!r}; choose one of: {', '.join(catalog_names())}")
-    from drake_grasp.hand.contact_geometry import initial_contact_angles
+    obj = get_object(args.object)  # a ValueError names the known objects and solids
+    from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_diagram import initial_object_pose
     from drake_grasp.hand.grasp_parameters import GraspParameters
+    from drake_grasp.hand.parameters import default_parameters
 
-    planar_object = get_object(args.object)
-    theta0 = initial_contact_angles(planar_object, args.fingers)
+    grasp = GraspParameters(squeeze_direction=args.squeeze)
+    R_WO = initial_object_pose(obj, default_parameters(), grasp).rotation().matrix()
+    theta0 = initial_contacts(obj, args.fingers, R_WO)
     if args.seed is not None:
-        theta0 = initial_contact_angles(
-            planar_object, args.fingers, theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
+        theta0 = initial_contacts(obj, args.fingers, R_WO,
+                                  theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
     meshcat = None
-    if args.meshcat or args.html:
+    if args.meshcat:
         from pydrake.geometry import Meshcat
 
         meshcat = Meshcat()
-        if args.meshcat:
-            print(f"Meshcat: {meshcat.web_url()}", flush=True)
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    elif args.html:
+        from drake_grasp.hand.plant import recording_meshcat
+
+        meshcat = recording_meshcat()
     bar, report_time = _progress(args)
     try:
-        result = run_grasp(args.object, args.fingers, grasp=GraspParameters(squeeze_direction=args.squeeze),
-                           theta0=theta0, meshcat=meshcat, record_html=args.html is not None,
-                           test_hold=not args.no_hold, progress=report_time)
+        result = run_grasp(obj, args.fingers, grasp=grasp, theta0=theta0, meshcat=meshcat,
+                           record_html=args.html is not None, test_hold=not args.no_hold, progress=report_time)
     finally:
         bar.close()
     report = json_ready(result.to_dict())

@@ -1,14 +1,23 @@
-"""Contact geometry of the grasp in the loop: where the contacts start, where
-the fingertips go for them and what the plant's fingertips say about them.
+"""Contact geometry of the grasp in the loop: where the object rests, where the
+contacts start, where the fingertips go for them and what the plant's
+fingertips say about them.
 
-The contact coordinate of a planar object is the polar angle of the contact
-point about the area centroid (docs/design.md). Here, on a planar object,
-through the object interface only
-(:class:`~drake_grasp.convex_object.ConvexObject`: its vertices' coordinates,
-contact points and normals, rounded normals; the contact a fingertip has is
-the object's ``nearest_surface_point``):
+The contact coordinates are the object's (docs/design.md): the polar angle
+``theta`` of the contact point about the area centroid of a planar object,
+the direction angles ``(theta, phi)`` of the ray from the volume centroid of
+a solid. Everything here goes through the object interface only
+(:class:`~drake_grasp.convex_object.ConvexObject`: its vertices'
+coordinates, contact points and normals, rounded normals, facet normals and
+plant geometry; the contact a fingertip has is the object's
+``nearest_surface_point``), so the planar loop is the ``d = 1`` case of the
+spatial one: a planar object's plane is the mid-plane of its extrusion
+(:func:`in_space`).
 
-- :func:`initial_contact_angles`: the initial contacts, none on a vertex;
+- :func:`resting_rotation` and :func:`support_distance`: how a solid rests on
+  the table (on the facet nearest its centroid);
+- :func:`initial_contacts`: the initial contacts, none on a vertex or an
+  edge (:func:`initial_contact_angles` in the plane,
+  :func:`initial_contact_directions` in space);
 - :func:`fingertip_centres`: the fingertip sphere's centre for a contact,
   off the surface by a clearance along the normals rounded over
   :data:`VERTEX_ROUNDING`, or squeezed (:func:`squeeze_displacements`);
@@ -25,18 +34,31 @@ from typing import Sequence
 
 import numpy as np
 
+from drake_grasp.wrench import contact_direction
+
 from .parameters import HandArmParameters
 
 __all__ = [
+    "EDGE_CLEARANCE",
     "INITIAL_CONTACT_ANGLES",
     "SQUEEZE_DIRECTIONS",
     "VERTEX_CLEARANCE",
     "VERTEX_ROUNDING",
+    "clear_of_edges",
+    "contact_coordinates",
+    "faces_its_facet",
+    "kept_clear",
     "fingertip_centres",
+    "flat_configuration",
     "friction_use",
     "grasp_line_angles",
+    "in_space",
     "initial_contact_angles",
+    "initial_contact_directions",
+    "initial_contacts",
+    "resting_rotation",
     "squeeze_displacements",
+    "support_distance",
     "tip_radii",
 ]
 
@@ -74,6 +96,276 @@ SQUEEZE_DIRECTIONS = ("normal", "internal")
 #: turn round the corner (:func:`fingertip_centres`).
 VERTEX_ROUNDING = 0.015
 
+#: m: fingertip targets are kept at least the tip radius plus this from the
+#: surface (:func:`kept_clear`), a quarter of the default stand-off: the
+#: rounded normals turn the targets round a corner before the contact reaches
+#: it, which brings them closer to the surface there than the stand-off. The
+#: polygons' vertex blend never comes within 1.9 mm of the tip radius (the
+#: guard never acts in the plane); the solids' erosion rounding does at sharp
+#: corners (to 2.9 mm inside the 8 mm fingertip at the tetrahedron's vertices
+#: without the guard).
+TARGET_GUARD = 0.001
+
+#: m: an initial contact on a solid is clear of the edges and vertices when
+#: its normal rounded over this width
+#: (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is its
+#: facet's normal: the fingertip target then lies on the facet's normal, the
+#: contact is at least this far from every edge (farther where the facets
+#: meet at a sharp angle, ``width (1 - n . n_k)`` from facet plane ``k``).
+EDGE_CLEARANCE = VERTEX_ROUNDING
+
+#: rad: the rings of directions round a nominal contact direction searched
+#: for a start clear of the edges (:func:`clear_of_edges`), and the largest.
+_RING_STEP = 0.02
+_RING_LIMIT = 1.2
+_RING_POINTS = 24
+
+
+# ----------------------------------------------------------------------------
+# Coordinates and the object's frame.
+
+
+def in_space(obj, vectors, height: float = 0.0) -> np.ndarray:
+    """Object-frame points or vectors ``(..., d + 1)`` as 3-D ``(..., 3)``: a planar object's
+    plane is the plane ``z = height`` of its extrusion (points at the contact height, vectors
+    with ``height = 0``); a solid's are already 3-D."""
+    vectors = np.asarray(vectors, float)
+    if obj.coordinate_dim == 1:
+        return np.concatenate([vectors, np.full(vectors.shape[:-1] + (1,), float(height))], axis=-1)
+    return vectors
+
+
+def contact_coordinates(obj, psi, num_contacts: int) -> np.ndarray:
+    """The per-contact coordinates of a flat configuration ``psi`` (n d,), as a Drake port
+    carries it: ``(n,)`` angles in the plane, ``(n, 2)`` direction angles in space."""
+    return obj.coordinates(np.asarray(psi, float).reshape(num_contacts, obj.coordinate_dim))
+
+
+def flat_configuration(obj, coordinates) -> np.ndarray:
+    """The flat configuration (n d,) of per-contact ``coordinates`` (inverse of
+    :func:`contact_coordinates`)."""
+    return np.asarray(obj.configuration(np.asarray(coordinates, float)), float).reshape(-1)
+
+
+# ----------------------------------------------------------------------------
+# How a solid rests on the table.
+
+
+def support_distance(geometry, direction) -> float:
+    """How far the object of ``geometry`` (a :class:`~drake_grasp.convex_object.PlantGeometry`,
+    object frame) reaches from its volume centroid along the unit ``direction`` (3,): the
+    support function ``max_p (p - c) . u`` of its surface, m."""
+    u = np.asarray(direction, float)
+    centre = np.asarray(geometry.centroid, float)
+    if geometry.vertices is not None:
+        return float(np.max((np.asarray(geometry.vertices, float) - centre) @ u))
+    if geometry.kind == "sphere":
+        return float(geometry.radius)
+    if geometry.kind == "cylinder":  # axis z
+        return float(geometry.radius * math.hypot(u[0], u[1]) + 0.5 * geometry.height * abs(u[2]))
+    raise ValueError(f"no support function for plant geometry of kind {geometry.kind!r}")
+
+
+def _sphere_directions(count: int) -> np.ndarray:
+    """``count`` unit vectors spread evenly over the sphere (a Fibonacci lattice), and the six axes."""
+    k = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * k / count
+    azimuth = math.pi * (3.0 - math.sqrt(5.0)) * k
+    ring = np.sqrt(1.0 - z * z)
+    lattice = np.column_stack([ring * np.cos(azimuth), ring * np.sin(azimuth), z])
+    return np.vstack([np.eye(3), -np.eye(3), lattice])
+
+
+def resting_rotation(obj, geometry) -> np.ndarray:
+    """R_WO (3, 3): the object turned to rest on the table on the facet nearest its centroid.
+
+    The resting direction is the outward direction ``u`` (object frame) of least
+    :func:`support_distance` -- a facet normal of a polyhedron (the facet nearest the
+    centroid, on which the solid rests stably: the foot of the centroid's perpendicular lies
+    on it), the axis of a cylinder, any direction of a sphere -- among the facet normals
+    (:meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`), the axes and a
+    lattice of directions; among equal ones (to 1e-9 of the size) the one pointing most
+    down in the object frame. R_WO is the least rotation that takes ``u`` to ``-z_W``: the
+    identity when the object frame's ``-z`` is a resting direction (the prisms, the cube,
+    the box, the cylinder, the sphere, every planar object), so the object keeps the
+    catalog's orientation. A solid that has to be turned over (the tetrahedron and the
+    octahedron stand on a vertex or an edge in the catalog's orientation) is also turned
+    about the vertical so that a side facet -- the one nearest vertical, among those the one
+    facing most up, then the first -- squarely faces the thumb (its outward normal at
+    azimuth pi, towards the arm, where the thumb's nominal contact is,
+    :func:`initial_contact_directions`).
+    """
+    if obj.coordinate_dim == 1:
+        return np.eye(3)
+    candidates = _sphere_directions(400)
+    normals = obj.facet_normals()
+    if normals is not None:
+        candidates = np.vstack([np.asarray(normals, float), candidates])
+    reach = np.array([support_distance(geometry, u) for u in candidates])
+    scale = float(np.max(reach))
+    least = reach <= reach.min() + 1e-9 * scale
+    index = np.flatnonzero(least)[np.argmin(candidates[least, 2])]
+    R_WO = _rotation_taking(candidates[index] / np.linalg.norm(candidates[index]), np.array([0.0, 0.0, -1.0]))
+    if normals is None or np.allclose(R_WO, np.eye(3), rtol=0.0, atol=1e-12):
+        return R_WO
+    # Turned over to rest: also turned about the vertical so that a side facet -- the one
+    # nearest vertical, then the one facing most up, then the first -- squarely faces the
+    # thumb (its normal at azimuth pi, towards the arm).
+    normals_W = np.asarray(normals, float) @ R_WO.T
+    side = np.hypot(normals_W[:, 0], normals_W[:, 1])
+    steepest = np.flatnonzero(side >= side.max() - 1e-9)
+    facing = steepest[np.flatnonzero(normals_W[steepest, 2] >= normals_W[steepest, 2].max() - 1e-9)[0]]
+    yaw = math.pi - math.atan2(normals_W[facing, 1], normals_W[facing, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R_WO
+
+
+def _rotation_taking(a, b) -> np.ndarray:
+    """The least rotation taking the unit vector ``a`` to the unit vector ``b`` (Rodrigues)."""
+    axis = np.cross(a, b)
+    sine, cosine = float(np.linalg.norm(axis)), float(a @ b)
+    if sine < 1e-12:
+        if cosine > 0:
+            return np.eye(3)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        axis = np.cross(a, helper)
+        axis /= np.linalg.norm(axis)
+        return 2.0 * np.outer(axis, axis) - np.eye(3)  # half a turn about ``axis``
+    k = axis / sine
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + sine * K + (1.0 - cosine) * K @ K
+
+
+# ----------------------------------------------------------------------------
+# Initial contacts.
+
+
+def initial_contacts(obj, num_contacts: int, R_WO=None, nominal=None):
+    """The initial contacts of the grasp in the loop, in the object's per-contact coordinates.
+
+    In the plane :func:`initial_contact_angles`; in space
+    :func:`initial_contact_directions` (the object resting with ``R_WO``).
+
+    Args:
+        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        num_contacts: 2, 3 or 4.
+        R_WO: (3, 3) the object's orientation on the table (solids; default identity).
+        nominal: optional nominal coordinates (plane: (n,) angles; space: (n, 2) object-frame
+            coordinates), moved off the vertices (and edges) as the defaults are.
+    """
+    if obj.coordinate_dim == 1:
+        return initial_contact_angles(obj, num_contacts, nominal)
+    return initial_contact_directions(obj, num_contacts, R_WO, nominal)
+
+
+def initial_contact_directions(solid, num_contacts: int, R_WO=None, nominal=None,
+                               clearance: float = EDGE_CLEARANCE) -> np.ndarray:
+    """Initial contacts on a solid: round its equator, facing the palm, none on an edge.
+
+    The nominal contacts are the planar loop's (:data:`INITIAL_CONTACT_ANGLES`) seen in the
+    world: the rays from the volume centroid in the horizontal plane at the azimuths of
+    :data:`INITIAL_CONTACT_ANGLES` (the thumb towards the arm, -x_W, the fingers opposite,
+    spread across y) -- the equator of the resting solid, under the palm, which approaches
+    from above. In the object frame they are ``R_WO^T u_W``; each is then moved off the
+    edges and vertices (:func:`clear_of_edges`, towards its facet's centre). On a prism the
+    nominal contacts are the planar ones at ``phi = 0``.
+
+    Args:
+        solid: a solid (``coordinate_dim == 2``).
+        num_contacts: 2, 3 or 4.
+        R_WO: (3, 3) the solid's orientation on the table (default identity).
+        nominal: (n, 2) object-frame coordinates to start from instead.
+        clearance: m, see :data:`EDGE_CLEARANCE`.
+
+    Returns:
+        (n, 2) contact coordinates ``(theta, phi)``, rad.
+    """
+    R_WO = np.eye(3) if R_WO is None else np.asarray(R_WO, float)
+    if nominal is None:
+        azimuths = np.array(INITIAL_CONTACT_ANGLES[num_contacts], float)
+        u_W = np.column_stack([np.cos(azimuths), np.sin(azimuths), np.zeros(len(azimuths))])
+        nominal = solid.direction_coordinates(u_W @ R_WO)
+    return clear_of_edges(solid, nominal, clearance, R_WO.T @ np.array([0.0, 0.0, 1.0]))
+
+
+def clear_of_edges(solid, coordinates, width: float = EDGE_CLEARANCE, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """Spatial contact coordinates moved off the edges and vertices of ``solid``.
+
+    A contact is clear when its normal rounded over ``width``
+    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is its inward normal
+    (:data:`EDGE_CLEARANCE`). A contact on a flat facet that is not clear moves on its facet
+    towards the facet's centre (the mean of its vertex loop,
+    :meth:`~drake_grasp.convex_object.ConvexObject.face_outline`), in steps of 1/50 of the
+    way, to the first clear point (the centre itself if the facet has none). A contact on a
+    curved facet (no vertex loop: the side of a cylinder near a rim) moves to the nearest
+    clear direction instead: on rings of directions round its own, 0.02 rad apart up to
+    1.2 rad, the first ring that holds a clear direction gives the one pointing most along
+    ``up`` (object frame; the palm's side). A contact on a surface without edges (a sphere)
+    is left where it is.
+
+    Args:
+        solid: a solid (``coordinate_dim == 2``).
+        coordinates: (n, 2) ``(theta, phi)``, rad.
+        width: m.
+        up: (3,) the preferred direction of a move off a curved facet, object frame.
+
+    Returns:
+        (n, 2) coordinates, rad (those already clear unchanged).
+
+    Raises:
+        ValueError: no clear direction within 1.2 rad of a contact on a curved facet.
+    """
+    psi = np.array(coordinates, float).reshape(-1, 2)
+    clear = faces_its_facet(solid, psi, width)
+    for k in np.flatnonzero(~clear):
+        outline = solid.face_outline(int(solid.face_index(psi[k])))
+        if len(outline) >= 3:
+            psi[k] = _towards_facet_centre(solid, psi[k], outline, width)
+        else:
+            psi[k] = _nearest_clear_direction(solid, psi[k], width, np.asarray(up, float))
+    return psi
+
+
+def _towards_facet_centre(solid, psi, outline, width: float) -> np.ndarray:
+    """The first clear point on the way from the contact ``psi`` (2,) to its facet's centre."""
+    start = solid.contact_point(psi)
+    fractions = np.linspace(0.0, 1.0, 51)[1:]
+    points = start + fractions[:, None] * (outline.mean(axis=0) - start)
+    candidates = solid.direction_coordinates(points - solid.centroid)
+    ok = faces_its_facet(solid, candidates, width)
+    return candidates[int(np.argmax(ok))] if ok.any() else candidates[-1]
+
+
+def _nearest_clear_direction(solid, psi, width: float, up) -> np.ndarray:
+    """The nearest clear direction to the contact ``psi`` (2,), the one most along ``up`` among
+    the nearest (rings of :data:`_RING_POINTS` directions, :data:`_RING_STEP` apart)."""
+    rings = np.arange(1, int(round(_RING_LIMIT / _RING_STEP)) + 1) * _RING_STEP
+    turns = 2.0 * math.pi * np.arange(_RING_POINTS) / _RING_POINTS
+    u = np.stack(contact_direction(psi[0], psi[1]))
+    e1 = up - (up @ u) * u
+    if np.linalg.norm(e1) < 1e-9:  # the contact points straight up: any side will do
+        e1 = np.cross(u, [1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.cross(u, [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
+    offsets = np.cos(turns)[:, None] * e1 + np.sin(turns)[:, None] * e2  # (J, 3), e1 first
+    directions = np.cos(rings)[:, None, None] * u + np.sin(rings)[:, None, None] * offsets[None]
+    candidates = solid.direction_coordinates(directions.reshape(-1, 3))
+    ok = faces_its_facet(solid, candidates, width).reshape(len(rings), len(turns))
+    if not ok.any():
+        raise ValueError(f"no initial contact clear of the edges of {solid.name} within "
+                         f"{_RING_LIMIT} rad of ({psi[0]:.3f}, {psi[1]:.3f})")
+    ring = int(np.argmax(ok.any(axis=1)))
+    heights = np.where(ok[ring], directions[ring] @ up, -np.inf)
+    return candidates.reshape(len(rings), len(turns), 2)[ring, int(np.argmax(heights))]
+
+
+def faces_its_facet(obj, coordinates, width: float, tolerance: float = 1e-9) -> np.ndarray:
+    """Whether each contact at ``coordinates`` faces its facet away from the corners: its normal
+    rounded over ``width`` (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is
+    its inward normal (to ``tolerance``). Shape: that of the contacts."""
+    rounded = obj.rounded_normals(coordinates, width)
+    return np.linalg.norm(rounded - obj.inward_normal(coordinates), axis=-1) < tolerance
+
 
 def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearance: float = VERTEX_CLEARANCE):
     """Initial contact angles for the grasp in the loop, none on a vertex.
@@ -104,8 +396,8 @@ def squeeze_displacements(points, normals, squeeze_depth: float, direction: str 
     """Displacements of the fingertip targets that make the squeeze of the hold test.
 
     Args:
-        points: (n, 2) contact points c_k (object frame), m.
-        normals: (n, 2) unit inward normals n_k.
+        points: (n, k) contact points c_k (object frame; k = 2 plane, 3 space), m.
+        normals: (n, k) unit inward normals n_k.
         squeeze_depth: m.
         direction: "normal": ``squeeze_depth n_k``; "internal":
             ``squeeze_depth (c_bar - c_k) / mean_j |c_bar - c_j|`` with c_bar
@@ -114,7 +406,7 @@ def squeeze_displacements(points, normals, squeeze_depth: float, direction: str 
             joining them).
 
     Returns:
-        (n, 2) displacements, m.
+        (n, k) displacements, m.
     """
     points = np.asarray(points, float)
     normals = np.asarray(normals, float)
@@ -129,10 +421,10 @@ def squeeze_displacements(points, normals, squeeze_depth: float, direction: str 
     return squeeze_depth * towards / scale
 
 
-def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeeze_depth: float = 0.0,
+def fingertip_centres(obj, theta, tip_radius, clearance: float, squeeze_depth: float = 0.0,
                       direction: str = "normal"):
     """Where the centre of each fingertip sphere goes for the contacts theta
-    (object frame, the object's plane).
+    (object frame: the object's plane, or space for a solid).
 
     ``c_k - (tip_radius + clearance) n_k`` -- the sphere touching the surface
     at the contact point c_k with a gap ``clearance``, n_k the inward normal
@@ -142,26 +434,48 @@ def fingertip_centres(planar_object, theta, tip_radius, clearance: float, squeez
     The targets go round a corner as the contact crosses it, instead of
     jumping across it (the inward normal turns by the corner's exterior
     angle there, 120 deg on a triangle, and the fingertip would cut through
-    the corner on its way between the two targets).
+    the corner on its way between the two targets); on a solid they go round
+    its edges and vertices the same way. With a clearance, no target comes
+    nearer the surface than the tip radius plus :data:`TARGET_GUARD` (or the
+    clearance, if smaller; :func:`kept_clear`).
 
     Args:
-        planar_object: a planar :class:`~drake_grasp.convex_object.ConvexObject`.
-        theta: (n,) contact angles, rad.
+        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        theta: the contacts' per-contact coordinates: (n,) angles in the
+            plane, (n, 2) ``(theta, phi)`` in space, rad.
         tip_radius: m, scalar or (n,) (one per fingertip).
         clearance, squeeze_depth: m.
         direction: see :func:`squeeze_displacements`.
 
     Returns:
-        (n, 2) centres, m.
+        (n, d + 1) centres, m.
     """
     theta = np.asarray(theta, float)
-    points = planar_object.contact_point(theta)
-    normals = planar_object.inward_normal(theta)
-    offset = np.broadcast_to(np.asarray(tip_radius, float) + clearance, theta.shape)
-    centres = points - offset[:, None] * planar_object.rounded_normals(theta, VERTEX_ROUNDING)
+    points = obj.contact_point(theta)
+    normals = obj.inward_normal(theta)
+    offset = np.broadcast_to(np.asarray(tip_radius, float) + clearance, points.shape[:-1])
+    centres = points - offset[:, None] * obj.rounded_normals(theta, VERTEX_ROUNDING)
+    if clearance > 0.0:
+        centres = kept_clear(obj, centres, offset - clearance + min(clearance, TARGET_GUARD))
     if squeeze_depth:
         centres = centres + squeeze_displacements(points, normals, squeeze_depth, direction)
     return centres
+
+
+def kept_clear(obj, centres, distance) -> np.ndarray:
+    """Fingertip centres (n, d + 1) moved out, where they are closer than ``distance`` (n,) to
+    the surface, to that distance from their nearest surface point
+    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`), along the line
+    from it; the others unchanged. Continuous in the centres."""
+    centres = np.asarray(centres, float)
+    nearest, _ = obj.nearest_surface_point(centres)
+    away = centres - nearest
+    gap = np.linalg.norm(away, axis=-1)
+    close = gap < distance
+    if not np.any(close):
+        return centres
+    moved = nearest + (distance / np.where(gap > 0.0, gap, 1.0))[:, None] * away
+    return np.where(close[:, None], moved, centres)
 
 
 def tip_radii(parameters: HandArmParameters, digits: Sequence[str]) -> np.ndarray:
@@ -170,14 +484,15 @@ def tip_radii(parameters: HandArmParameters, digits: Sequence[str]) -> np.ndarra
     return np.array([hand.thumb.link_radius if d == "thumb" else hand.finger.link_radius for d in digits])
 
 
-def grasp_line_angles(planar_object, theta) -> np.ndarray:
+def grasp_line_angles(obj, theta) -> np.ndarray:
     """(n,) rad: the angle between each contact's inward normal and the
     direction from its contact point to the centroid of the contact points
-    (for two contacts, the line joining them). A squeeze along that line
+    (for two contacts, the line joining them), for per-contact coordinates
+    ``theta`` ((n,) in the plane, (n, 2) in space). A squeeze along that line
     (the internal force) is held by Coulomb friction only if the angle is
     below atan(mu) at every contact."""
-    points = planar_object.contact_point(np.asarray(theta, float))
-    normals = planar_object.inward_normal(np.asarray(theta, float))
+    points = obj.contact_point(np.asarray(theta, float))
+    normals = obj.inward_normal(np.asarray(theta, float))
     towards = points.mean(axis=0) - points
     towards = towards / np.linalg.norm(towards, axis=1, keepdims=True)
     return np.arccos(np.clip(np.einsum("ij,ij->i", towards, normals), -1.0, 1.0))

@@ -1,6 +1,7 @@
 """Figures of the hand/arm: the max-manipulability models (Fig 11), the
 fingertip trajectories relative to the hand (Fig 12), the hand/arm postures
-before and after the reflex (Fig 13) and the grasp in the loop (Fig 15).
+before and after the reflex (Fig 13) and the grasp in the loop (Fig 15; on a
+solid, :func:`figure_spatial_grasp`).
 
 Figures are built on ``matplotlib.figure.Figure`` (no pyplot), so they work
 headless whatever the backend.
@@ -18,6 +19,7 @@ __all__ = [
     "figure_fingertip_trajectories",
     "figure_postures",
     "figure_grasp",
+    "figure_spatial_grasp",
     "hand_arm_skeleton",
     "save",
 ]
@@ -145,7 +147,10 @@ def _object_outline_world(planar_object, X_WO, samples: int = 256):
 
 def figure_grasp(result):
     """Fig 15: (A) the hand-arm-object solution, (B) a detail of the grasp,
-    (C) the arm angles during grasp formation."""
+    (C) the arm angles during grasp formation; for a solid,
+    :func:`figure_spatial_grasp`."""
+    if result.coordinate_dim != 1:
+        return figure_spatial_grasp(result)
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
     from pydrake.common.eigen_geometry import Quaternion
@@ -155,7 +160,7 @@ def figure_grasp(result):
     times, states = result.logs["plant_state"]
     hand_arm = handles.hand_arm
     plant = handles.plant
-    object_start = plant.GetBodyByName(handles.planar_object.name).floating_positions_start()
+    object_start = plant.GetBodyByName(handles.object.name).floating_positions_start()
     until = np.searchsorted(times, result.formation_time, side="right") - 1
     until = max(0, min(until, len(times) - 1))
 
@@ -174,7 +179,7 @@ def figure_grasp(result):
         axes_a.plot(arm[:, 0], arm[:, 2], style, color="tab:orange", linewidth=3, marker="o")
         for digit, chain in chains.items():
             axes_a.plot(chain[:, 0], chain[:, 2], style, color="tab:red" if digit == "thumb" else "tab:blue")
-    outline = _object_outline_world(handles.planar_object, X_WO_at(until))
+    outline = _object_outline_world(handles.object, X_WO_at(until))
     height = hand_arm.parameters.prism.height
     z = outline[:, 2].mean()
     axes_a.fill_between([outline[:, 0].min(), outline[:, 0].max()], z - height / 2, z + height / 2,
@@ -183,7 +188,7 @@ def figure_grasp(result):
     axes_a.set_xlabel("x [m]")
     axes_a.set_ylabel("z [m]")
     axes_a.set_title("(A) hand-arm-object solution")
-    figure.suptitle(f"{handles.planar_object.display_name}, {result.num_contacts} fingers "
+    figure.suptitle(f"{handles.object.display_name}, {result.num_contacts} fingers "
                     f"({', '.join(result.digits)})")
     # (B) detail: the object (top view) with the contacts of the estimator
     # and the measured fingertips.
@@ -194,12 +199,12 @@ def figure_grasp(result):
     if np.isfinite(result.perturbation_start_time):
         held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
     X_WO = X_WO_at(held)
-    outline = _object_outline_world(handles.planar_object, X_WO)
+    outline = _object_outline_world(handles.object, X_WO)
     axes_b.fill(outline[:, 0], outline[:, 1], color="tab:green", alpha=0.4)
     _, psi = result.logs["psi"]
     psi_final = psi[:, until]
-    contacts = handles.planar_object.contact_point(psi_final)
-    normals = handles.planar_object.inward_normal(psi_final)
+    contacts = handles.object.contact_point(psi_final)
+    normals = handles.object.inward_normal(psi_final)
     contacts_W = X_WO.multiply(np.column_stack([contacts, np.zeros(len(contacts))]).T).T
     normals_W = X_WO.rotation().multiply(np.column_stack([normals, np.zeros(len(normals))]).T).T
     axes_b.plot(contacts_W[:, 0], contacts_W[:, 1], "ko", label="contacts (estimator)")
@@ -231,4 +236,159 @@ def figure_grasp(result):
     axes_c.set_ylabel("arm joint [rad]")
     axes_c.set_title("(C) arm angles during grasp formation")
     axes_c.legend(loc="best", fontsize=7)
+    return figure
+
+
+def _held_sample(result, times) -> tuple:
+    """(index of the formed grasp, index of the held grasp) in the plant-state log: the held
+    grasp is the end of the gravity hold (before the perturbations), or the formed one when the
+    hold was not run."""
+    until = max(0, min(int(np.searchsorted(times, result.formation_time, side="right")) - 1, len(times) - 1))
+    held = until
+    if np.isfinite(result.perturbation_start_time):
+        held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
+    return until, held
+
+
+def _object_surface(obj, X_WO, samples: int = 36):
+    """World points (samples, samples // 2, 3) of the object's surface on a grid of contact
+    coordinates (through the object interface: any solid)."""
+    theta = np.linspace(0.0, 2.0 * np.pi, samples)
+    phi = np.linspace(-0.5 * np.pi + 1e-3, 0.5 * np.pi - 1e-3, samples // 2)
+    grid = np.stack(np.meshgrid(theta, phi, indexing="ij"), axis=-1)
+    points = obj.contact_point(grid.reshape(-1, 2))
+    return X_WO.multiply(points.T).T.reshape(samples, samples // 2, 3)
+
+
+def _draw_solid(axes, obj, X_WO, color="tab:green"):
+    """The object: its flat facets as polygons (their vertex loops) with their edges, and its
+    curved surface (the facets without a vertex loop) as a grid of contact points."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    loops = []
+    for face in range(obj.num_faces):
+        loop = obj.face_outline(face)
+        if len(loop) >= 3:
+            loops.append(X_WO.multiply(np.asarray(loop, float).T).T)
+    if loops:
+        axes.add_collection3d(Poly3DCollection(loops, facecolor=color, edgecolor="darkgreen", linewidths=0.8,
+                                               alpha=0.3))
+    samples = 36
+    theta = np.linspace(0.0, 2.0 * np.pi, samples)
+    phi = np.linspace(-0.5 * np.pi + 1e-3, 0.5 * np.pi - 1e-3, samples // 2)
+    grid = np.stack(np.meshgrid(theta, phi, indexing="ij"), axis=-1).reshape(-1, 2)
+    curved = np.array([len(obj.face_outline(int(face))) < 3 for face in obj.face_index(grid)])
+    if curved.any():
+        surface = X_WO.multiply(obj.contact_point(grid).T).T
+        surface[~curved] = np.nan
+        surface = surface.reshape(samples, samples // 2, 3)
+        axes.plot_surface(surface[..., 0], surface[..., 1], surface[..., 2], color=color, alpha=0.3,
+                          linewidth=0, shade=False)
+
+
+def _equal_3d(axes, points, margin: float = 0.01):
+    """Equal scales on the three axes of ``axes`` round ``points`` (k, 3)."""
+    points = np.asarray(points, float).reshape(-1, 3)
+    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    half = 0.5 * float(np.max(points.max(axis=0) - points.min(axis=0))) + margin
+    axes.set_xlim(centre[0] - half, centre[0] + half)
+    axes.set_ylim(centre[1] - half, centre[1] + half)
+    axes.set_zlim(centre[2] - half, centre[2] + half)
+    axes.set_box_aspect((1.0, 1.0, 1.0))
+
+
+def figure_spatial_grasp(result):
+    """The grasp in the loop of a solid: (A) the hand, the arm and the object when the grasp
+    is formed (the start dotted); (B) a detail of the held grasp: the object, the estimator's
+    contacts and their inward normals, the fingertips; (C) the activations A_FC and A_MC of
+    the Luce composition (Eq 34-35) and (D) the behaviours' errors epsilon_FC (Eq 17) and
+    epsilon_MC (Eq 26) during grasp formation."""
+    from matplotlib.figure import Figure
+    from pydrake.common.eigen_geometry import Quaternion
+    from pydrake.math import RigidTransform
+
+    handles = result.handles
+    obj = handles.object
+    times, states = result.logs["plant_state"]
+    hand_arm, plant = handles.hand_arm, handles.plant
+    object_start = handles.object_body.floating_positions_start()
+    until, held = _held_sample(result, times)
+
+    def X_WO_at(k):
+        pose = states[object_start:object_start + 7, k]
+        return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+
+    figure = Figure(figsize=(16.0, 9.0), layout="constrained")
+    figure.suptitle(f"{obj.display_name}, {result.num_contacts} fingers ({', '.join(result.digits)}): "
+                    f"{'converged' if result.converged else 'not converged'} in {result.steps} steps, "
+                    f"exact eps_S {result.epsilon_measured:.3g}"
+                    + (f", held: {result.held}" if np.isfinite(result.perturbation_start_time) else ""))
+    # (A) hand, arm and object.
+    axes_a = figure.add_subplot(2, 2, 1, projection="3d")
+    context = hand_arm.plant.CreateDefaultContext()
+    drawn = []
+    for k, style in ((0, ":"), (until, "-")):
+        hand_arm.plant.SetPositions(context, states[:20, k])
+        arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
+        axes_a.plot(arm[:, 0], arm[:, 1], arm[:, 2], style, color="tab:orange", linewidth=3, marker="o")
+        for digit, chain in chains.items():
+            axes_a.plot(chain[:, 0], chain[:, 1], chain[:, 2], style,
+                        color="tab:red" if digit == "thumb" else "tab:blue")
+        drawn += [arm, *chains.values()]
+    _draw_solid(axes_a, obj, X_WO_at(until))
+    _equal_3d(axes_a, np.vstack(drawn))
+    axes_a.set_xlabel("x [m]")
+    axes_a.set_ylabel("y [m]")
+    axes_a.set_zlabel("z [m]")
+    axes_a.set_title("(A) hand, arm and object (start dotted, formed solid)")
+    # (B) detail of the held grasp.
+    axes_b = figure.add_subplot(2, 2, 2, projection="3d")
+    X_WO = X_WO_at(held)
+    _draw_solid(axes_b, obj, X_WO)
+    psi = result.contact_coordinates(result.logs["psi"][1][:, min(until, result.logs["psi"][1].shape[1] - 1)])
+    contacts_W = X_WO.multiply(obj.contact_point(psi).T).T
+    normals_W = X_WO.rotation().multiply(obj.inward_normal(psi).T).T
+    length = 0.5 * float(np.ptp(_object_surface(obj, X_WO).reshape(-1, 3), axis=0).max())
+    axes_b.scatter(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], color="k", s=25,
+                   label="contacts (estimator)")
+    axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], normals_W[:, 0], normals_W[:, 1],
+                  normals_W[:, 2], length=length, color="k", linewidth=1.5, label="inward normals")
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_context, states[:, held])
+    tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
+                                               plant.world_frame()).ravel() for d in handles.digits])
+    for tip, digit in zip(tips, handles.digits):
+        axes_b.scatter(*tip, color="tab:red" if digit == "thumb" else "tab:blue", s=60)
+        axes_b.text(*tip, f" {digit}", fontsize=7)
+    _equal_3d(axes_b, np.vstack([_object_surface(obj, X_WO).reshape(-1, 3), tips]))
+    axes_b.set_xlabel("x [m]")
+    axes_b.set_ylabel("y [m]")
+    axes_b.set_zlabel("z [m]")
+    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}: faces "
+                     f"{', '.join(str(int(f)) for f in obj.face_index(psi))}")
+    axes_b.legend(loc="upper left", fontsize=7)
+    # (C) activations and (D) errors over grasp formation.
+    axes_c = figure.add_subplot(2, 2, 3)
+    axes_d = figure.add_subplot(2, 2, 4)
+    activation_times, activations = result.logs["activations"]
+    shown = activation_times <= result.formation_time + 1e-9
+    for row, label in enumerate(("A_FC (force closure)", "A_MC (moment closure)")):
+        axes_c.plot(activation_times[shown], activations[row][shown], label=label)
+    error_times, error_fc = result.logs["error_fc"]
+    _, error_mc = result.logs["error_mc"]
+    shown = error_times <= result.formation_time + 1e-9
+    floor = 1e-12
+    axes_d.semilogy(error_times[shown], np.maximum(error_fc[0][shown], floor), label="eps_FC (Eq 17)")
+    axes_d.semilogy(error_times[shown], np.maximum(error_mc[0][shown], floor), label="eps_MC (Eq 26)")
+    for axes in (axes_c, axes_d):
+        axes.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
+        if result.formation_time > result.convergence_time:
+            axes.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
+        axes.set_xlabel("t [s]")
+        axes.legend(loc="best", fontsize=7)
+    axes_c.set_ylabel("activation")
+    axes_c.set_ylim(-0.05, 1.05)
+    axes_c.set_title("(C) behaviour activations (Luce's rule)")
+    axes_d.set_ylabel("error")
+    axes_d.set_title("(D) force- and moment-closure errors")
     return figure

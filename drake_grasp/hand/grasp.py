@@ -38,9 +38,9 @@ from drake_grasp.evaluation import force_closure_quality
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 
-from .contact_geometry import friction_use, grasp_line_angles
+from .contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
 from .grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
-from .grasp_parameters import PERTURBATIONS, GraspParameters
+from .grasp_parameters import GraspParameters
 from .parameters import HandArmParameters, default_parameters
 from .reflex import ReflexParameters
 
@@ -152,6 +152,7 @@ class GraspResult:
     wall_time: float
     cpu_time: float
     squeeze_direction: str = "normal"
+    coordinate_dim: int = 1
     estimator_loop: str = "gradient_at_measured"
     reflex_max_step: float = 0.01
     friction: float = math.nan
@@ -161,9 +162,16 @@ class GraspResult:
     friction_use_hold: float = math.nan
     friction_use_perturbations: float = math.nan
     perturbation_start_time: float = math.inf
+    perturbations: tuple = ()
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
+
+    def contact_coordinates(self, psi) -> np.ndarray:
+        """The per-contact coordinates of a flat configuration of this run: (n,) angles in the
+        plane, (n, 2) ``(theta, phi)`` on a solid."""
+        psi = np.asarray(psi, float)
+        return psi if self.coordinate_dim == 1 else psi.reshape(self.num_contacts, self.coordinate_dim)
 
     @property
     def real_time_factor(self) -> float:
@@ -191,9 +199,9 @@ class GraspResult:
             "reflex_steps": self.reflex_steps,
             "reflex_settled": self.reflex_settled,
             "estimator_loop": self.estimator_loop,
-            "theta_initial": self.psi_initial.tolist(),
-            "theta_final": self.psi_final.tolist(),
-            "theta_measured_final": self.psi_measured_final.tolist(),
+            "theta_initial": self.contact_coordinates(self.psi_initial).tolist(),
+            "theta_final": self.contact_coordinates(self.psi_final).tolist(),
+            "theta_measured_final": self.contact_coordinates(self.psi_measured_final).tolist(),
             "epsilon": self.epsilon,
             "epsilon_measured": self.epsilon_measured,
             "epsilon_fc": self.epsilon_fc,
@@ -218,7 +226,7 @@ class GraspResult:
             "hold_rotation_deg": math.degrees(self.hold_rotation),
             "perturbation_displacement_mm": 1000 * self.perturbation_displacement,
             "perturbation_rotation_deg": math.degrees(self.perturbation_rotation),
-            "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in PERTURBATIONS],
+            "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in self.perturbations],
             "simulated_time": self.simulated_time,
             "wall_time": self.wall_time,
             "cpu_time": self.cpu_time,
@@ -266,13 +274,17 @@ class GraspSimulation:
         return X_WH.inverse().multiply(X_WO)
 
     def contact_state(self):
-        """(normal forces (n,), friction use (n,)) at the measured contacts."""
+        """(normal forces (n,), friction use (n,)) at the fingertips' contacts (the nearest
+        surface points of the fingertip centres, where the pads touch the object)."""
         handles, plant = self.handles, self.handles.plant
-        theta = handles.measurement.GetOutputPort("psi_measured").Eval(
-            handles.measurement.GetMyContextFromRoot(self.root))
-        normals_O = handles.planar_object.inward_normal(theta)
+        measurement = handles.measurement
+        obj = handles.object
+        centres = measurement.GetOutputPort("fingertips_in_object").Eval(
+            measurement.GetMyContextFromRoot(self.root)).reshape(-1, 3)
+        _, touching = obj.nearest_surface_point(centres[:, :obj.coordinate_dim + 1])
+        normals_O = obj.inward_normal(touching)
         R_WO = plant.EvalBodyPoseInWorld(self.plant_context, handles.object_body).rotation().matrix()
-        normals_W = np.column_stack([normals_O, np.zeros(len(theta))]) @ R_WO.T
+        normals_W = in_space(obj, normals_O) @ R_WO.T
         forces = fingertip_contact_forces(plant, self.plant_context, handles.object_body, self._tip_bodies)
         normal, _, use = friction_use(forces, normals_W, self.friction)
         return normal, use
@@ -469,7 +481,7 @@ def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest)
     start = simulation.time
     schedule = simulation.handles.perturbations
     schedule.start(schedule.GetMyMutableContextFromRoot(simulation.root), start)
-    end = start + 2 * grasp.perturbation_duration * len(PERTURBATIONS)
+    end = start + 2 * grasp.perturbation_duration * len(schedule.perturbations)
     (displacement, rotation), use = _watch(simulation, test.reference, end,
                                            (test.hold_displacement, test.hold_rotation), 0.0)
     held = bool(max(test.hold_displacement, displacement) <= grasp.displacement_limit
@@ -529,22 +541,24 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
     """The :class:`GraspResult` of the phases: the logs, the exact epsilon_S
     of the final configurations, the force-closure quality and M_sys."""
     handles, root = simulation.handles, simulation.root
-    planar_object = handles.planar_object
+    obj = handles.object
+    n, d = handles.num_contacts, obj.coordinate_dim
     logs = {name: (log.FindLog(root).sample_times(), log.FindLog(root).data()) for name, log in handles.loggers.items()}
-    task = estimator.task_wrench_for(planar_object)
+    task = estimator.task_wrench_for(obj)
 
-    def exact_epsilon(theta):
-        return float(np.asarray(sufficiency(exact_wrench(planar_object, theta.reshape(1, -1, 1)).w, task)).ravel()[0])
+    def exact_epsilon(psi):
+        return float(np.asarray(sufficiency(exact_wrench(obj, psi.reshape(1, n, d)).w, task)).ravel()[0])
 
     psi_measured = formation.psi_measured
-    quality = force_closure_quality(planar_object.contact_point(psi_measured), planar_object.inward_normal(psi_measured),
-                                    planar_object.centroid, planar_object.moment_arm, simulation.friction).quality
+    measured = contact_coordinates(obj, psi_measured, n)
+    quality = force_closure_quality(obj.contact_point(measured), obj.inward_normal(measured),
+                                    obj.centroid, obj.moment_arm, simulation.friction).quality
     manipulability_times, manipulability = logs["manipulability"]
     # M_sys when the grasp is formed (before the squeeze moves the targets).
     formed = max(0, int(np.searchsorted(manipulability_times, formation.formation_time, side="right")) - 1)
     nan = math.nan
     return GraspResult(
-        object_name=planar_object.name, num_contacts=len(handles.digits), digits=handles.digits,
+        object_name=obj.name, num_contacts=n, digits=handles.digits,
         converged=formation.converged, steps=formation.steps, convergence_time=formation.convergence_time,
         formation_time=formation.formation_time, reflex_steps=formation.reflex_steps,
         reflex_settled=formation.reflex_settled, psi_initial=handles.psi0, psi_final=formation.psi_final,
@@ -558,12 +572,12 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
         max_displacement=max(test.hold_displacement, test.perturbation_displacement) if tested else nan,
         max_rotation=max(test.hold_rotation, test.perturbation_rotation) if tested else nan,
         simulated_time=simulation.time, wall_time=wall_time, cpu_time=cpu_time,
-        squeeze_direction=grasp.squeeze_direction, estimator_loop=grasp.estimator_loop,
+        squeeze_direction=grasp.squeeze_direction, coordinate_dim=d, estimator_loop=grasp.estimator_loop,
         reflex_max_step=grasp.reflex_max_step, friction=simulation.friction,
-        grasp_line_angles=grasp_line_angles(planar_object, psi_measured), force_closure_quality=quality,
+        grasp_line_angles=grasp_line_angles(obj, measured), force_closure_quality=quality,
         normal_forces=test.normal_forces, friction_use_hold=test.friction_use_hold,
         friction_use_perturbations=test.friction_use_perturbations,
-        perturbation_start_time=test.perturbation_start_time,
+        perturbation_start_time=test.perturbation_start_time, perturbations=handles.perturbations.perturbations,
         logs=logs, handles=handles, html=html)
 
 

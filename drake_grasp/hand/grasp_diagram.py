@@ -6,8 +6,10 @@
   :mod:`drake_grasp.systems` -- for the contacts of the engaged digits;
 - :class:`~drake_grasp.hand.systems.ContactMeasurement`: the contact
   configuration read back from the plant: each engaged fingertip's centre
-  projected on the object (the closest boundary point in the object's plane
-  and its polar angle about the area centroid). By default
+  projected on the object (the nearest surface point and the coordinates of
+  the ray from the centroid through it: in the object's plane, the polar
+  angle about the area centroid; on a solid, the direction angles
+  ``(theta, phi)`` about the volume centroid). By default
   (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`) the
   behaviours evaluate this measured configuration and the integrator
   accumulates the commanded one, so the estimator's own convergence test
@@ -18,8 +20,8 @@
   (:func:`~drake_grasp.hand.contact_geometry.fingertip_centres`: the
   fingertip sphere's centre off the contact point by its radius plus a
   stand-off while the estimator runs, along normals that turn round the
-  vertices so that a contact crossing a corner does not drag the fingertip
-  through it; squeezed by ``squeeze_depth`` once the grasp is formed, along
+  vertices (the edges and vertices of a solid) so that a contact crossing a
+  corner does not drag the fingertip through it; squeezed by ``squeeze_depth`` once the grasp is formed, along
   the contact normals or along the grasp's internal force,
   :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`);
 - the manipulability reflex
@@ -28,16 +30,24 @@
   settles when M_sys stops rising and wakes up when the contacts move);
 - a discrete ``MultibodyPlant`` with ``SceneGraph``
   (:attr:`GraspParameters.plant_config`): the hand/arm driven by
-  position-controlled (PD) actuators, the table, the object as a free prism
+  position-controlled (PD) actuators, the table, the object as a free body
+  (a planar object as its prism, a solid as it is,
+  :func:`~drake_grasp.hand.models.add_object_model`) resting on the table
   with gravity and Coulomb friction; hydroelastic contact (compliant
   fingertip pads and table top, rigid objects), SAP, 2 ms steps;
 - :class:`~drake_grasp.hand.systems.PerturbationSchedule`: the hold test's
-  perturbation wrenches on the object.
+  perturbation wrenches on the object
+  (:func:`~drake_grasp.hand.grasp_parameters.perturbations_for`).
 
-The hand/arm is gravity-compensated (gravity is disabled for its model
-instances, as a gravity-compensating controller would do), the object is
-not. The initial contacts avoid the vertices
-(:func:`~drake_grasp.hand.contact_geometry.initial_contact_angles`).
+One Diagram serves the planar objects and the solids: the contact
+configuration has ``d = coordinate_dim`` coordinates per contact (``theta``,
+or ``(theta, phi)``), and the planar loop is the ``d = 1`` case, its plane
+the mid-plane of the prism. The hand/arm is gravity-compensated (gravity is
+disabled for its model instances, as a gravity-compensating controller would
+do), the object is not. A solid rests on the facet nearest its centroid
+(:func:`~drake_grasp.hand.contact_geometry.resting_rotation`). The initial
+contacts avoid the vertices and edges
+(:func:`~drake_grasp.hand.contact_geometry.initial_contacts`).
 """
 
 from __future__ import annotations
@@ -58,11 +68,13 @@ from drake_grasp.estimator import EstimatorParameters, contact_configuration
 from drake_grasp.catalog import get_object
 from drake_grasp.systems import ContactConfigurationIntegrator
 
-from .contact_geometry import fingertip_centres, initial_contact_angles, tip_radii
-from .grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters, grasp_reflex_parameters
-from .models import TABLE_DIRECTIVES_URL, configure_parser, object_model_url
+from .contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_rotation,
+                               support_distance, tip_radii)
+from .grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
+from .models import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
-from .plant import add_hand_arm, add_visualization, make_hand_arm_plant, solve_arm_for_palm
+from .plant import (add_contact_visualization, add_hand_arm, add_visualization, frame_camera, make_hand_arm_plant,
+                    solve_arm_for_palm)
 from .reflex import ReflexCore, ReflexParameters, load_models, preshape
 from .systems import ContactMeasurement, FingertipTargets, ManipulabilityReflex, PerturbationSchedule
 
@@ -70,10 +82,12 @@ __all__ = [
     "GraspDiagram",
     "build_grasp_diagram",
     "desired_state_selector",
+    "grasped_object",
+    "initial_object_pose",
     "set_initial_state",
 ]
 
-#: m: the height of the contacts in the object frame (its mid-plane).
+#: m: the height of a planar object's contacts in its frame (the mid-plane of its prism).
 _CONTACT_HEIGHT = 0.0
 
 
@@ -89,12 +103,16 @@ class GraspDiagram:
         reflex, measurement, targets, perturbations: the hand's systems.
         squeeze_source: the ``squeeze`` input of ``targets`` (0, then 1).
         loggers: name -> ``VectorLogSink`` of the logged ports.
-        digits: the engaged digits; planar_object: the object.
+        digits: the engaged digits; object: the object
+            (:class:`~drake_grasp.convex_object.ConvexObject`).
         hand_arm, models: the kinematic hand/arm and the max-manipulability
             models the reflex queries.
-        q_initial: (20,) initial posture; psi0: (n,) initial contacts, rad;
+        q_initial: (20,) initial posture; psi0: (n d,) initial contact
+            configuration, rad (flat, as the integrator holds it);
         X_WO_initial: the object's initial pose.
+        perturbations: the PerturbationSchedule.
         visualizer: the MeshcatVisualizer, or None.
+        contact_visualizer: Drake's ContactVisualizer on the same Meshcat, or None.
     """
 
     diagram: object
@@ -109,7 +127,7 @@ class GraspDiagram:
     wrench_closure: object
     loggers: dict
     digits: tuple
-    planar_object: object
+    object: object
     hand_arm: object
     models: dict
     q_initial: np.ndarray
@@ -117,6 +135,11 @@ class GraspDiagram:
     X_WO_initial: object
     perturbations: object
     visualizer: object = None
+    contact_visualizer: object = None
+
+    @property
+    def num_contacts(self) -> int:
+        return len(self.digits)
 
 
 def desired_state_selector(indices, size: int):
@@ -129,7 +152,13 @@ def desired_state_selector(indices, size: int):
     return matrix
 
 
-def _add_plant(builder, planar_object, parameters: HandArmParameters, grasp: GraspParameters):
+def grasped_object(obj):
+    """The object to grasp: a catalog name (:func:`~drake_grasp.catalog.get_object`, planar
+    objects and solids) or an object itself (a solid from a mesh, say)."""
+    return get_object(obj) if isinstance(obj, str) else obj
+
+
+def _add_plant(builder, obj, parameters: HandArmParameters, grasp: GraspParameters):
     """The plant of ``grasp.plant_config`` with the hand/arm (PD actuators,
     no gravity), the table and the object, finalized.
 
@@ -140,7 +169,7 @@ def _add_plant(builder, planar_object, parameters: HandArmParameters, grasp: Gra
     parser = configure_parser(Parser(plant), parameters)
     arm_instance, hand_instance = add_hand_arm(plant, parser, parameters)
     parser.AddModels(url=TABLE_DIRECTIVES_URL)
-    (object_instance,) = parser.AddModels(url=object_model_url(planar_object.name))
+    (object_instance,) = add_object_model(parser, obj, parameters)
     plant.set_gravity_enabled(arm_instance, False)
     plant.set_gravity_enabled(hand_instance, False)
     gains_of = {arm_instance: grasp.arm_gains, hand_instance: grasp.finger_gains}
@@ -152,20 +181,32 @@ def _add_plant(builder, planar_object, parameters: HandArmParameters, grasp: Gra
     return plant, scene_graph, arm_instance, hand_instance, object_instance
 
 
-def _initial_object_pose(planar_object, parameters: HandArmParameters, grasp: GraspParameters):
-    """X_WO: the object's area centroid at ``grasp.object_position``, its
-    frame's axes along the world's, on the table."""
+def initial_object_pose(obj, parameters: HandArmParameters, grasp: GraspParameters):
+    """X_WO: the object resting on the table, its centroid over ``grasp.object_position``.
+
+    A planar object stands as its prism, its frame's axes along the world's;
+    a solid rests on the facet nearest its centroid
+    (:func:`~drake_grasp.hand.contact_geometry.resting_rotation`), as low as
+    its :func:`~drake_grasp.hand.contact_geometry.support_distance` below
+    the centroid allows; both 0.1 mm above the table top.
+    """
     table_top = parameters.table.top_center[2]
-    height = parameters.prism.height
-    centroid = np.asarray(planar_object.centroid, float)
     x_c, y_c = grasp.object_position
-    return RigidTransform(np.array([x_c - centroid[0], y_c - centroid[1], table_top + height / 2 + 1e-4]))
+    if obj.coordinate_dim == 1:
+        height = parameters.prism.height
+        centroid = np.asarray(obj.centroid, float)
+        return RigidTransform(np.array([x_c - centroid[0], y_c - centroid[1], table_top + height / 2 + 1e-4]))
+    R_WO = resting_rotation(obj, object_plant_geometry(obj, parameters))
+    below = support_distance(object_plant_geometry(obj, parameters), R_WO.T @ np.array([0.0, 0.0, -1.0]))
+    p_W_centroid = np.array([x_c, y_c, table_top + below + 1e-4])
+    return RigidTransform(RotationMatrix(R_WO), p_W_centroid - R_WO @ np.asarray(obj.centroid, float))
 
 
-def _initial_posture(core: ReflexCore, planar_object, X_WO, targets0):
+def _initial_posture(core: ReflexCore, obj, X_WO, targets0):
     """The initial posture (20,): palm pointing down (x_H = -z_W, z_H = +x_W)
-    above the object at the preshape distance, the engaged fingertips on
-    ``targets0`` (n, 3); the idle digits held straight out of the way."""
+    above the object's centroid (a planar object's at its contact height)
+    at the preshape distance, the engaged fingertips on ``targets0`` (n, 3);
+    the idle digits held straight out of the way."""
     probe, models, digits = core.hand_arm, core.models, core.digits
     q = np.zeros(probe.plant.num_positions())
     for digit in FINGER_NAMES:
@@ -176,8 +217,7 @@ def _initial_posture(core: ReflexCore, planar_object, X_WO, targets0):
             q[probe.digit_position_indices[digit]] = idle
     d, p_H, _ = preshape(probe, models, digits)
     R_WH = RotationMatrix(np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]))
-    centroid = np.asarray(planar_object.centroid, float)
-    p_contact = X_WO.multiply(np.array([centroid[0], centroid[1], _CONTACT_HEIGHT]))
+    p_contact = X_WO.multiply(in_space(obj, np.asarray(obj.centroid, float), _CONTACT_HEIGHT))
     p_WH = p_contact - R_WH.matrix() @ np.array([d, 0.0, p_H[:, 2].mean()])
     q[probe.arm_position_indices] = (0.0, -0.3, 1.2, 0.7)
     q = solve_arm_for_palm(probe, core.context, p_WH, R_WH.matrix(), q)
@@ -185,7 +225,7 @@ def _initial_posture(core: ReflexCore, planar_object, X_WO, targets0):
     return q_initial
 
 
-def _add_estimator_loop(builder, plant, object_body, tip_frames, planar_object, estimator: EstimatorParameters,
+def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator: EstimatorParameters,
                         grasp: GraspParameters, psi0):
     """The behaviours, their composition and the integrator (Eq 37) for the
     contacts, and the contact measurement closing the loop through the plant
@@ -195,14 +235,14 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, planar_object, 
         (wrench_closure, integrator, measurement)
     """
     num_contacts = len(tip_frames)
-    wrench_closure = add_wrench_closure(builder, planar_object, num_contacts, estimator)
+    wrench_closure = add_wrench_closure(builder, obj, num_contacts, estimator)
     integrator = builder.AddNamedSystem(
         "contact_configuration",
-        ContactConfigurationIntegrator(num_contacts, 1, estimator.gain, estimator.tolerance, estimator.max_steps,
-                                       grasp.control_period, psi0))
+        ContactConfigurationIntegrator(num_contacts, obj.coordinate_dim, estimator.gain, estimator.tolerance,
+                                       estimator.max_steps, grasp.control_period, psi0))
     builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
 
-    measurement = builder.AddSystem(ContactMeasurement(plant, object_body, planar_object, tip_frames))
+    measurement = builder.AddSystem(ContactMeasurement(plant, object_body, obj, tip_frames))
     builder.Connect(plant.get_state_output_port(), measurement.GetInputPort("plant_state"))
     if grasp.estimator_loop == "gradient_at_measured":
         # The behaviours evaluate the contacts the hand has; the integrator
@@ -252,26 +292,30 @@ def _add_loggers(builder, period: float, plant, integrator, measurement, wrench_
         "status": LogVectorOutput(integrator.GetOutputPort("status"), builder, period),
         "error_fc": LogVectorOutput(wrench_closure.force_closure.GetOutputPort("error"), builder, period),
         "error_mc": LogVectorOutput(wrench_closure.moment_closure.GetOutputPort("error"), builder, period),
+        "activations": LogVectorOutput(wrench_closure.composition.GetOutputPort("activations"), builder, period),
         "posture": LogVectorOutput(reflex_system.GetOutputPort("posture"), builder, period),
         "manipulability": LogVectorOutput(reflex_system.GetOutputPort("manipulability"), builder, period),
         "plant_state": LogVectorOutput(plant.get_state_output_port(), builder, period),
     }
 
 
-def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optional[HandArmParameters] = None,
+def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[HandArmParameters] = None,
                         grasp: Optional[GraspParameters] = None, estimator: Optional[EstimatorParameters] = None,
                         reflex: Optional[ReflexParameters] = None, theta0=None, meshcat=None) -> GraspDiagram:
     """Build the Fig 14 Diagram for ``object_name`` with ``num_contacts``
     engaged digits (2, 3 or 4).
 
     Args:
-        object_name: catalog object.
+        object_name: a catalog object (planar or solid) or an object
+            (:func:`grasped_object`).
         num_contacts: 2, 3 or 4 (:data:`~drake_grasp.hand.grasp_parameters.ENGAGED_DIGITS`).
         parameters, grasp, estimator: defaults when None.
         reflex: default :func:`~drake_grasp.hand.grasp_parameters.grasp_reflex_parameters`.
-        theta0: (n,) initial contact angles, rad (default
-            :func:`~drake_grasp.hand.contact_geometry.initial_contact_angles`).
-        meshcat: an optional ``pydrake.geometry.Meshcat`` to draw in.
+        theta0: initial contacts, rad: (n,) angles in the plane, (n, 2)
+            ``(theta, phi)`` on a solid (default
+            :func:`~drake_grasp.hand.contact_geometry.initial_contacts`).
+        meshcat: an optional ``pydrake.geometry.Meshcat`` to draw in (the
+            scene and the contact forces).
     """
     if num_contacts not in ENGAGED_DIGITS:
         raise ValueError(f"the hand grasps with 2, 3 or 4 fingers, not {num_contacts}")
@@ -279,36 +323,35 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     grasp = grasp or GraspParameters()
     estimator = estimator or EstimatorParameters()
     reflex = reflex or grasp_reflex_parameters(grasp)
-    planar_object = get_object(object_name)
+    obj = grasped_object(object_name)
     digits = ENGAGED_DIGITS[num_contacts]
+    X_WO = initial_object_pose(obj, parameters, grasp)
     if theta0 is None:
-        theta0 = initial_contact_angles(planar_object, num_contacts)
-    psi0 = contact_configuration(planar_object, theta0, num_contacts).reshape(-1)
+        theta0 = initial_contacts(obj, num_contacts, X_WO.rotation().matrix())
+    psi0 = contact_configuration(obj, theta0, num_contacts).reshape(-1)
 
     builder = DiagramBuilder()
-    plant, scene_graph, arm_instance, hand_instance, object_instance = _add_plant(
-        builder, planar_object, parameters, grasp)
-    object_body = plant.GetBodyByName(planar_object.name, object_instance)
+    plant, scene_graph, arm_instance, hand_instance, object_instance = _add_plant(builder, obj, parameters, grasp)
+    object_body = plant.GetBodyByName(obj.name, object_instance)
 
     # The kinematic hand/arm (20 joints) the reflex queries.
     probe = make_hand_arm_plant(parameters)
     models = load_models(probe)
     core = ReflexCore(probe, models, digits, reflex)
 
-    X_WO = _initial_object_pose(planar_object, parameters, grasp)
     # Initial targets with the stand-off.
     tip_radius = tip_radii(parameters, digits)
-    targets0 = X_WO.multiply(np.column_stack(
-        [fingertip_centres(planar_object, psi0, tip_radius, grasp.standoff),
-         np.full(num_contacts, _CONTACT_HEIGHT)]).T).T
-    q_initial = _initial_posture(core, planar_object, X_WO, targets0)
+    coordinates0 = obj.coordinates(psi0.reshape(num_contacts, obj.coordinate_dim))
+    targets0 = X_WO.multiply(in_space(obj, fingertip_centres(obj, coordinates0, tip_radius, grasp.standoff),
+                                      _CONTACT_HEIGHT).T).T
+    q_initial = _initial_posture(core, obj, X_WO, targets0)
 
     tip_frames = [plant.GetFrameByName(f"{digit}_tip", hand_instance) for digit in digits]
     wrench_closure, integrator, measurement = _add_estimator_loop(
-        builder, plant, object_body, tip_frames, planar_object, estimator, grasp, psi0)
+        builder, plant, object_body, tip_frames, obj, estimator, grasp, psi0)
     targets = builder.AddNamedSystem(
         "fingertip_targets",
-        FingertipTargets(plant, object_instance, planar_object, num_contacts, tip_radius, grasp.standoff,
+        FingertipTargets(plant, object_instance, obj, num_contacts, tip_radius, grasp.standoff,
                          parameters.contact.squeeze_depth, _CONTACT_HEIGHT, grasp.control_period,
                          grasp.squeeze_direction))
     squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
@@ -317,17 +360,36 @@ def build_grasp_diagram(object_name: str, num_contacts: int, parameters: Optiona
     builder.Connect(squeeze_source.get_output_port(), targets.GetInputPort("squeeze"))
     reflex_system = _add_reflex(builder, plant, (arm_instance, hand_instance), targets, core, q_initial, reflex)
 
-    perturbations = builder.AddSystem(PerturbationSchedule(object_body, PERTURBATIONS, grasp.perturbation_duration))
+    perturbations = builder.AddSystem(PerturbationSchedule(object_body, perturbations_for(obj),
+                                                           grasp.perturbation_duration))
     builder.Connect(perturbations.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     loggers = _add_loggers(builder, grasp.control_period, plant, integrator, measurement, wrench_closure,
                            reflex_system)
-    visualizer = add_visualization(builder, scene_graph, meshcat) if meshcat is not None else None
+    visualizer = contact_visualizer = None
+    if meshcat is not None:
+        visualizer = add_visualization(builder, scene_graph, meshcat)
+        contact_visualizer = add_contact_visualization(builder, plant, meshcat)
+        _frame_the_grasp(meshcat, probe, q_initial, obj, X_WO, parameters)
     diagram = builder.Build()
-    diagram.set_name(f"grasp_in_the_loop_{planar_object.name}_{num_contacts}")
+    diagram.set_name(f"grasp_in_the_loop_{obj.name}_{num_contacts}")
     return GraspDiagram(diagram, plant, scene_graph, object_body, integrator, reflex_system, measurement, targets,
-                        squeeze_source, wrench_closure, loggers, digits, planar_object, probe, models, q_initial,
-                        psi0, X_WO, perturbations, visualizer)
+                        squeeze_source, wrench_closure, loggers, digits, obj, probe, models, q_initial,
+                        psi0, X_WO, perturbations, visualizer, contact_visualizer)
+
+
+def _frame_the_grasp(meshcat, probe, q_initial, obj, X_WO, parameters: HandArmParameters) -> None:
+    """Point the Meshcat camera at the hand and the object: the palm, the fingertips and the
+    object's extent (:func:`~drake_grasp.hand.plant.frame_camera`)."""
+    context = probe.plant.CreateDefaultContext()
+    probe.plant.SetPositions(context, q_initial)
+    palm = probe.plant.CalcPointsPositions(context, probe.palm_frame(), np.zeros(3), probe.plant.world_frame()).ravel()
+    tips = probe.fingertip_positions(context, FINGER_NAMES)
+    geometry = object_plant_geometry(obj, parameters)
+    reach = max(support_distance(geometry, axis) for axis in np.vstack([np.eye(3), -np.eye(3)]))
+    centre = X_WO.multiply(np.asarray(geometry.centroid, float))
+    corners = centre + reach * np.vstack([np.eye(3), -np.eye(3)])
+    frame_camera(meshcat, np.vstack([palm, tips, corners]))
 
 
 def set_initial_state(handles: GraspDiagram, root_context) -> None:

@@ -24,9 +24,11 @@ __all__ = [
     "ENGAGED_DIGITS",
     "ESTIMATOR_LOOPS",
     "PERTURBATIONS",
+    "SPATIAL_PERTURBATIONS",
     "GraspParameters",
     "default_plant_config",
     "grasp_reflex_parameters",
+    "perturbations_for",
 ]
 
 #: Which digits hold the n contacts (contact k <-> digit k).
@@ -49,6 +51,24 @@ PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float
     ((0.0, 0.0, 0.0), (0.0, 0.0, 0.005)),
     ((0.0, 0.0, 0.0), (0.0, 0.0, -0.005)),
 )
+
+#: The perturbations of a solid's hold test: those of :data:`PERTURBATIONS`
+#: (forces along x, y, z and torques about z) and torques about x and y of
+#: the same size -- along and about every axis.
+SPATIAL_PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float]], ...] = (
+    PERTURBATIONS + (
+        ((0.0, 0.0, 0.0), (0.005, 0.0, 0.0)),
+        ((0.0, 0.0, 0.0), (-0.005, 0.0, 0.0)),
+        ((0.0, 0.0, 0.0), (0.0, 0.005, 0.0)),
+        ((0.0, 0.0, 0.0), (0.0, -0.005, 0.0)),
+    ))
+
+
+def perturbations_for(obj):
+    """The hold test's perturbations for ``obj``: :data:`PERTURBATIONS` for a planar object (its
+    grasp lies in the plane: forces in every direction, torques about its normal z),
+    :data:`SPATIAL_PERTURBATIONS` for a solid (torques about every axis)."""
+    return PERTURBATIONS if obj.coordinate_dim == 1 else SPATIAL_PERTURBATIONS
 
 #: How the contact configuration read back from the plant enters the
 #: estimator. "gradient_at_measured": the force-closure, moment-closure and

@@ -38,6 +38,8 @@ __all__ = [
     "mass_properties",
     "mesh_obj",
     "object_model_files",
+    "object_plant_geometry",
+    "add_object_model",
     "object_sdf",
     "object_model_url",
     "HAND_ARM_DIRECTIVES_URL",
@@ -519,6 +521,42 @@ def object_model_files(name: str, geometry, parameters: HandArmParameters) -> Di
     if _shape(geometry)[1]:
         files[f"objects/{name}.obj"] = mesh_obj(geometry.vertices, geometry.faces)
     return files
+
+
+def object_plant_geometry(obj, parameters: HandArmParameters):
+    """The :class:`~drake_grasp.convex_object.PlantGeometry` of ``obj``'s body: a planar object
+    extruded by ``parameters.prism.height`` (its mid-plane is the object's plane), a solid as it is."""
+    return obj.plant_geometry(parameters.prism.height if obj.coordinate_dim == 1 else None)
+
+
+def add_object_model(parser, obj, parameters: Optional[HandArmParameters] = None):
+    """Add the model of ``obj``'s body (:func:`object_model_files`) to ``parser`` (whose package
+    map :func:`configure_parser` has set up for the same ``parameters``) and return its model
+    instances.
+
+    An object whose files the package holds as they are (the planar catalog's, committed in
+    ``models/objects`` or generated for ``parameters``) is loaded from the package
+    (:func:`object_model_url`); any other (a solid, an object from a mesh) from files written
+    once into the cache (``$DRAKE_GRASP_CACHE`` or ``~/.cache/drake_grasp``) under a hash of
+    their text.
+    """
+    parameters = parameters or default_parameters()
+    files = object_model_files(obj.name, object_plant_geometry(obj, parameters), parameters)
+    package = generated_models_directory(parameters)
+    if all((package / relative).is_file() and (package / relative).read_text() == text
+           for relative, text in files.items()):
+        return parser.AddModels(url=object_model_url(obj.name))
+    import hashlib
+
+    from .manipulability import cache_directory
+
+    digest = hashlib.sha256("\0".join(f"{k}\0{v}" for k, v in sorted(files.items())).encode()).hexdigest()[:20]
+    directory = cache_directory() / "objects" / digest
+    sdf = directory / f"objects/{obj.name}.sdf"
+    if not sdf.is_file():
+        for relative, text in sorted(files.items(), key=lambda item: item[0].endswith(".sdf")):
+            _write_atomically(directory / relative, text)  # the SDF last: it marks the set complete
+    return parser.AddModels(file_name=str(sdf))
 
 
 # --------------------------------------------------------------------------

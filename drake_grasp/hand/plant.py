@@ -15,7 +15,8 @@ from .kinematics import DigitKinematics
 from .models import HAND_ARM_DIRECTIVES_URL, configure_parser
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
 
-__all__ = ["HandArm", "add_hand_arm", "add_visualization", "make_hand_arm_plant", "solve_arm_for_palm",
+__all__ = ["HandArm", "add_contact_visualization", "add_hand_arm", "add_visualization", "frame_camera",
+           "make_hand_arm_plant", "recording_meshcat", "solve_arm_for_palm",
            "ARM_JOINT_NAMES", "DIGIT_JOINT_SUFFIXES"]
 
 ARM_JOINT_NAMES = ("arm_waist", "arm_shoulder", "arm_elbow", "arm_wrist_pitch")
@@ -178,3 +179,54 @@ def add_visualization(builder, scene_graph, meshcat):
     params = MeshcatVisualizerParams()
     params.publish_period = 1.0 / 30.0
     return MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+
+
+#: N per m of arrow: the contact forces drawn by :func:`add_contact_visualization` (a 2 N grip, 4 cm).
+CONTACT_FORCE_SCALE = 50.0
+
+
+def add_contact_visualization(builder, plant, meshcat, period: float = 1.0 / 30.0):
+    """Drake's ``ContactVisualizer`` on ``plant``'s contact results: an arrow per contact force
+    (hydroelastic patches and point pairs) in ``meshcat``, :data:`CONTACT_FORCE_SCALE` N per m,
+    published (and recorded) every ``period``."""
+    from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
+
+    params = ContactVisualizerParams()
+    params.publish_period = period
+    params.newtons_per_meter = CONTACT_FORCE_SCALE
+    params.newton_meters_per_meter = CONTACT_FORCE_SCALE / 10.0
+    params.force_threshold = 0.05
+    return ContactVisualizer.AddToBuilder(builder, plant, meshcat, params)
+
+
+def recording_meshcat():
+    """A ``Meshcat`` to record into (``StaticHtml``): Drake's Meshcat always runs a server, so
+    this one listens on localhost only, on an ephemeral port (port 0), and nothing is told to
+    open it."""
+    import logging
+
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(logging.WARNING)  # no "listening for connections": nobody is meant to connect
+    try:
+        return Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
+    finally:
+        logger.setLevel(level)
+
+
+def frame_camera(meshcat, points, direction=(1.0, -1.3, 0.75), margin: float = 1.6, fov_deg: float = 75.0):
+    """Point ``meshcat``'s camera at the centre of ``points`` (k, 3) world, m (the palm, the
+    fingertips and the object), from ``direction`` (towards the camera, world), far enough for
+    a sphere holding them, times ``margin``, to fit in the default camera's field of view
+    ``fov_deg`` (Meshcat's is 75 deg)."""
+    import math
+
+    points = np.asarray(points, float).reshape(-1, 3)
+    target = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    radius = max(float(np.max(np.linalg.norm(points - target, axis=1))), 0.02)
+    direction = np.asarray(direction, float) / np.linalg.norm(direction)
+    distance = margin * radius / math.sin(math.radians(fov_deg) / 2.0)
+    meshcat.SetCameraPose(target + distance * direction, target)
+    return target, distance

@@ -4,7 +4,8 @@
   Eq 40-42, the computations of :mod:`drake_grasp.hand.reflex`) re-posturing
   the arm with the fingertips held on their targets;
 - :class:`ContactMeasurement`: the contact configuration read back from the
-  plant (each engaged fingertip projected on the object);
+  plant (each engaged fingertip projected on the object, in its plane or in
+  space);
 - :class:`FingertipTargets`: where the fingertips go for the commanded
   contact configuration (Fig 14), with a stand-off while the estimator runs
   and squeezed once the grasp is formed;
@@ -35,7 +36,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .contact_geometry import fingertip_centres
+from .contact_geometry import contact_coordinates, fingertip_centres, flat_configuration, in_space
 from .manipulability import MaxManipulabilityModel
 from .reflex import ReflexCore, ReflexParameters
 
@@ -162,34 +163,37 @@ class ManipulabilityReflex(LeafSystem):
 
 class ContactMeasurement(LeafSystem):
     """The contact configuration read back from the plant: each engaged
-    fingertip (the centre of its sphere), projected on the object (the
-    closest boundary point in the object's plane, and its polar angle about
-    the area centroid,
-    :meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`).
+    fingertip (the centre of its sphere) projected on the object
+    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`:
+    the nearest surface point and the coordinates of the ray from the
+    centroid through it -- in the object's plane for a planar object, the
+    polar angle about the area centroid; on a solid, the direction angles
+    ``(theta, phi)`` about the volume centroid, facet by facet).
 
     Ports:
         input ``plant_state``: the plant's positions and velocities.
-        output ``psi_measured`` (n): the contact coordinates, rad.
+        output ``psi_measured`` (n d): the contact configuration, rad
+            (:func:`~drake_grasp.hand.contact_geometry.flat_configuration`).
         output ``fingertips_in_object`` (3 n): the fingertip centres in the
             object frame, m.
 
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_body: the object's body in it.
-        planar_object: the planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
         tip_frames: the engaged fingertips' frames, in contact order.
     """
 
-    def __init__(self, plant, object_body, planar_object, tip_frames: Sequence):
+    def __init__(self, plant, object_body, obj, tip_frames: Sequence):
         super().__init__()
         n = len(tip_frames)
         self._plant = plant
         self._object_frame = object_body.body_frame()
-        self._planar_object = planar_object
+        self._object = obj
         self._tip_frames = tuple(tip_frames)
         self._context = plant.CreateDefaultContext()
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self.DeclareVectorOutputPort("psi_measured", n, self._calc_psi)
+        self.DeclareVectorOutputPort("psi_measured", n * obj.coordinate_dim, self._calc_psi)
         self.DeclareVectorOutputPort("fingertips_in_object", 3 * n, self._calc_points)
         self.set_name("contact_measurement")
 
@@ -200,8 +204,9 @@ class ContactMeasurement(LeafSystem):
                          for tip in self._tip_frames])
 
     def _calc_psi(self, context, output):
-        _, theta = self._planar_object.nearest_surface_point(self._points(context)[:, :2])
-        output.SetFromVector(theta)
+        obj = self._object
+        _, coordinates = obj.nearest_surface_point(self._points(context)[:, :obj.coordinate_dim + 1])
+        output.SetFromVector(flat_configuration(obj, coordinates))
 
     def _calc_points(self, context, output):
         output.SetFromVector(self._points(context).reshape(-1))
@@ -211,7 +216,7 @@ class FingertipTargets(LeafSystem):
     """Fingertip targets from the contact configuration on the object.
 
     Ports:
-        input ``psi`` (n): the commanded contact configuration (from the
+        input ``psi`` (n d): the commanded contact configuration (from the
             integrator), rad.
         input ``plant_state``: the plant's positions and velocities.
         input ``squeeze`` (1): 0 while estimating, 1 once converged.
@@ -219,8 +224,9 @@ class FingertipTargets(LeafSystem):
             :func:`~drake_grasp.hand.contact_geometry.fingertip_centres` --
             with the gap ``standoff`` while estimating, in contact and
             squeezed by ``squeeze_depth`` along ``direction`` once converged
-            -- at the height ``contact_height`` of the object frame, placed
-            by the object's pose.
+            -- placed by the object's pose (a planar object's at the height
+            ``contact_height`` of its frame,
+            :func:`~drake_grasp.hand.contact_geometry.in_space`).
 
     State: the object's pose (quaternion, position), sampled from the plant
     every ``period`` while estimating and held once the squeeze starts, so
@@ -229,7 +235,7 @@ class FingertipTargets(LeafSystem):
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_instance: the object's model instance (a free body).
-        planar_object: the planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
         num_contacts: n.
         tip_radius: m, scalar or (n,) (one per fingertip).
         standoff, squeeze_depth, contact_height: m.
@@ -238,20 +244,20 @@ class FingertipTargets(LeafSystem):
             :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`.
     """
 
-    def __init__(self, plant, object_instance, planar_object, num_contacts: int, tip_radius, standoff: float,
+    def __init__(self, plant, object_instance, obj, num_contacts: int, tip_radius, standoff: float,
                  squeeze_depth: float, contact_height: float, period: float, direction: str = "normal"):
         super().__init__()
         n = self.num_contacts = num_contacts
         self._plant = plant
         self._object_instance = object_instance
-        self._planar_object = planar_object
+        self._object = obj
         self._tip_radius = tip_radius
         self._standoff = standoff
         self._squeeze_depth = squeeze_depth
         self._contact_height = contact_height
         self._direction = direction
         self._context = plant.CreateDefaultContext()
-        self._psi = self.DeclareVectorInputPort("psi", n)
+        self._psi = self.DeclareVectorInputPort("psi", n * obj.coordinate_dim)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._squeeze = self.DeclareVectorInputPort("squeeze", 1)
         self._pose = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0, 0, 0, 0]))
@@ -274,13 +280,13 @@ class FingertipTargets(LeafSystem):
     def _calc(self, context, output):
         pose = context.get_discrete_state(self._pose).value()
         X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
-        theta = self._psi.Eval(context)
+        theta = contact_coordinates(self._object, self._psi.Eval(context), self.num_contacts)
         if float(self._squeeze.Eval(context)[0]) > 0.5:
-            centres = fingertip_centres(self._planar_object, theta, self._tip_radius, 0.0, self._squeeze_depth,
+            centres = fingertip_centres(self._object, theta, self._tip_radius, 0.0, self._squeeze_depth,
                                         self._direction)
         else:
-            centres = fingertip_centres(self._planar_object, theta, self._tip_radius, self._standoff)
-        p_O = np.column_stack([centres, np.full(self.num_contacts, self._contact_height)])
+            centres = fingertip_centres(self._object, theta, self._tip_radius, self._standoff)
+        p_O = in_space(self._object, centres, self._contact_height)
         output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
 
 
@@ -319,6 +325,11 @@ class PerturbationSchedule(LeafSystem):
             "applied_spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc, {self.xd_ticket()})
         self.set_name("perturbations")
+
+    @property
+    def perturbations(self) -> tuple:
+        """The ((force, torque), ...) applied in turn."""
+        return self._perturbations
 
     def start(self, context, time: float) -> None:
         """Start the schedule at ``time`` (in this system's mutable context)."""
