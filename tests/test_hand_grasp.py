@@ -226,6 +226,25 @@ def test_two_fingered_grasp_of_the_irregular_pentagon(pentagon_two_fingers):
     assert report["friction_cone_angle_deg"] == pytest.approx(math.degrees(math.atan(result.friction)))
 
 
+def test_the_planar_loop_is_the_restriction_of_the_spatial_one(pentagon_two_fingers):
+    # The irregular pentagon's prism, from the planar loop's initial contacts on its equator
+    # (phi = 0): the 3-D loop -- contacts (theta, phi), 6-D wrenches, the same Diagram with
+    # d = 2 -- reaches the planar loop's faces (side facet j is polygon face j) and residual,
+    # its contacts staying on the mid-plane.
+    planar = pentagon_two_fingers
+    prism = get_object("prism_irregular_pentagon")
+    start = np.column_stack([planar.psi_initial, np.zeros(2)])
+    spatial = run_grasp(prism.name, 2, theta0=start, test_hold=False)
+    assert spatial.converged and spatial.coordinate_dim == 2
+    measured = spatial.psi_measured_final.reshape(2, 2)
+    pentagon = get_object("irregular_pentagon")
+    assert list(prism.face_index(measured)) == list(pentagon.face_index(planar.psi_measured_final))
+    assert np.max(np.abs(measured[:, 1])) < 0.02
+    np.testing.assert_allclose(np.angle(np.exp(1j * (measured[:, 0] - planar.psi_measured_final))), 0.0, atol=0.02)
+    assert spatial.epsilon_measured == pytest.approx(planar.epsilon_measured, abs=1e-3)
+    assert spatial.facet_residual == pytest.approx(spatial.epsilon_measured, abs=1e-3)
+
+
 def test_grasp_figure(pentagon_two_fingers, tmp_path):
     from drake_grasp.hand.figures import figure_grasp, save
 

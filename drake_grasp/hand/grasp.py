@@ -40,6 +40,7 @@ from drake_grasp.wrench import exact_wrench
 
 from .contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
 from .grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
+from .grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
 from .grasp_parameters import GraspParameters
 from .parameters import HandArmParameters, default_parameters
 from .reflex import ReflexParameters
@@ -119,6 +120,17 @@ class GraspResult:
     forces at the start of the hold; ``friction_use_hold`` and
     ``friction_use_perturbations`` the largest ``|f_t| / (mu f_n)`` over each
     phase (1: at the edge of the Coulomb cone).
+
+    On a solid (``coordinate_dim == 2``) also: ``faces``, the facets of the
+    measured contacts, and ``facet_residual``, the smallest exact epsilon_S
+    any contacts on them reach
+    (:func:`~drake_grasp.hand.grasp_measures.facet_set_residual`; nan for a
+    curved facet); ``torsion_coefficients``, the pads' torsion coefficients
+    gamma (m) at the start of the hold, ``soft_finger_quality`` the
+    Ferrari--Canny quality of the measured contacts as soft fingers with them
+    (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`), and
+    ``torsion_use_hold`` / ``torsion_use_perturbations`` the largest share of
+    a pad's torsional friction used in each phase.
     """
 
     object_name: str
@@ -163,6 +175,12 @@ class GraspResult:
     friction_use_perturbations: float = math.nan
     perturbation_start_time: float = math.inf
     perturbations: tuple = ()
+    faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    facet_residual: float = math.nan
+    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    soft_finger_quality: float = math.nan
+    torsion_use_hold: float = math.nan
+    torsion_use_perturbations: float = math.nan
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
@@ -232,6 +250,17 @@ class GraspResult:
             "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
             "cpu_real_time_factor": self.cpu_real_time_factor,
+        } | (self._spatial_report() if self.coordinate_dim == 2 else {})
+
+    def _spatial_report(self) -> dict:
+        """The keys only a solid's report has (the planar report keeps its own)."""
+        return {
+            "faces": [int(face) for face in self.faces],
+            "facet_residual": self.facet_residual,
+            "torsion_coefficients_mm": [1000 * float(g) for g in np.ravel(self.torsion_coefficients)],
+            "soft_finger_quality": self.soft_finger_quality,
+            "torsion_use_hold": self.torsion_use_hold,
+            "torsion_use_perturbations": self.torsion_use_perturbations,
         }
 
 
@@ -272,6 +301,17 @@ class GraspSimulation:
         X_WH = plant.EvalBodyPoseInWorld(self.plant_context, self._palm_body)
         X_WO = plant.EvalBodyPoseInWorld(self.plant_context, self.handles.object_body)
         return X_WH.inverse().multiply(X_WO)
+
+    @property
+    def in_space(self) -> bool:
+        """Whether the object is a solid (its hold test also watches the pads' torsion)."""
+        return self.handles.object.coordinate_dim == 2
+
+    def pad_patches(self):
+        """The fingertip pads' pressure patches on the object
+        (:func:`~drake_grasp.hand.grasp_measures.pad_patches`)."""
+        return pad_patches(self.handles.plant, self.plant_context, self.handles.object_body, self._tip_bodies,
+                           self.friction)
 
     def contact_state(self):
         """(normal forces (n,), friction use (n,)) at the fingertips' contacts (the nearest
@@ -335,6 +375,11 @@ class HoldTest:
         friction_use_perturbations: the same up to the end of the
             perturbations.
         held: within ``displacement_limit`` and ``rotation_limit`` throughout.
+        torsion_coefficients: (n,) m, the pads' torsion coefficients at the
+            start of the hold (:class:`~drake_grasp.hand.grasp_measures.PadPatches`;
+            a solid's hold test only, empty otherwise);
+        torsion_use_hold, torsion_use_perturbations: the largest
+            ``|tau| / capacity`` of a pad in each phase (solids).
     """
 
     normal_forces: np.ndarray
@@ -347,6 +392,9 @@ class HoldTest:
     perturbation_rotation: float = math.nan
     friction_use_perturbations: float = math.nan
     held: bool = False
+    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    torsion_use_hold: float = math.nan
+    torsion_use_perturbations: float = math.nan
 
 
 def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = False) -> GraspSimulation:
@@ -444,13 +492,15 @@ def _relative_pose_change(X_HO_reference, X_HO):
     return displacement, rotation
 
 
-def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float):
+def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float, worst_torsion=None):
     """Simulate to ``until``, sampling the object's pose in the hand against
-    ``reference`` and the friction use every :data:`_HOLD_SAMPLE`.
+    ``reference``, the friction use and (when ``worst_torsion`` is given, a
+    solid's test) the pads' torsion use every :data:`_HOLD_SAMPLE`.
 
     Returns:
         ((largest displacement m, largest rotation rad), largest friction
-        use), from ``worst`` and ``worst_use`` on.
+        use, largest torsion use or None), from ``worst``, ``worst_use`` and
+        ``worst_torsion`` on.
     """
     now = simulation.time
     while now < until - 1e-12:
@@ -460,7 +510,9 @@ def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_us
         use = simulation.contact_state()[1]
         worst = (max(worst[0], change[0]), max(worst[1], change[1]))
         worst_use = max(worst_use, float(np.max(use)) if np.all(np.isfinite(use)) else math.inf)
-    return worst, worst_use
+        if worst_torsion is not None:
+            worst_torsion = max(worst_torsion, float(np.max(torsion_use(simulation.pad_patches()))))
+    return worst, worst_use, worst_torsion
 
 
 def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
@@ -468,9 +520,12 @@ def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
     for ``grasp.hold_time`` after the release."""
     reference = simulation.palm_object_pose()
     normal_forces = simulation.contact_state()[0]
-    (displacement, rotation), use = _watch(simulation, reference, simulation.time + grasp.hold_time, (0.0, 0.0), 0.0)
+    coefficients = simulation.pad_patches().torsion_coefficients if simulation.in_space else np.zeros(0)
+    (displacement, rotation), use, torsion = _watch(simulation, reference, simulation.time + grasp.hold_time,
+                                                    (0.0, 0.0), 0.0, 0.0 if simulation.in_space else None)
     return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=displacement,
-                    hold_rotation=rotation, friction_use_hold=use)
+                    hold_rotation=rotation, friction_use_hold=use, torsion_coefficients=coefficients,
+                    torsion_use_hold=math.nan if torsion is None else torsion)
 
 
 def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest) -> HoldTest:
@@ -482,12 +537,14 @@ def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest)
     schedule = simulation.handles.perturbations
     schedule.start(schedule.GetMyMutableContextFromRoot(simulation.root), start)
     end = start + 2 * grasp.perturbation_duration * len(schedule.perturbations)
-    (displacement, rotation), use = _watch(simulation, test.reference, end,
-                                           (test.hold_displacement, test.hold_rotation), 0.0)
+    (displacement, rotation), use, torsion = _watch(simulation, test.reference, end,
+                                                    (test.hold_displacement, test.hold_rotation), 0.0,
+                                                    0.0 if simulation.in_space else None)
     held = bool(max(test.hold_displacement, displacement) <= grasp.displacement_limit
                 and max(test.hold_rotation, rotation) <= grasp.rotation_limit)
     return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=displacement,
-                               perturbation_rotation=rotation, friction_use_perturbations=use, held=held)
+                               perturbation_rotation=rotation, friction_use_perturbations=use, held=held,
+                               torsion_use_perturbations=math.nan if torsion is None else torsion)
 
 
 def _stop_recording(simulation: GraspSimulation, meshcat) -> Optional[str]:
@@ -551,8 +608,18 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
 
     psi_measured = formation.psi_measured
     measured = contact_coordinates(obj, psi_measured, n)
-    quality = force_closure_quality(obj.contact_point(measured), obj.inward_normal(measured),
-                                    obj.centroid, obj.moment_arm, simulation.friction).quality
+    points, normals = obj.contact_point(measured), obj.inward_normal(measured)
+    quality = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, simulation.friction).quality
+    spatial = {}
+    if d == 2:
+        faces = obj.face_index(measured)
+        coefficients = test.torsion_coefficients if len(test.torsion_coefficients) else np.zeros(n)
+        spatial = dict(faces=faces, facet_residual=facet_set_residual(obj, faces, task),
+                       torsion_coefficients=test.torsion_coefficients,
+                       soft_finger_quality=soft_finger_quality(points, normals, obj.centroid, obj.moment_arm,
+                                                               simulation.friction, coefficients),
+                       torsion_use_hold=test.torsion_use_hold,
+                       torsion_use_perturbations=test.torsion_use_perturbations)
     manipulability_times, manipulability = logs["manipulability"]
     # M_sys when the grasp is formed (before the squeeze moves the targets).
     formed = max(0, int(np.searchsorted(manipulability_times, formation.formation_time, side="right")) - 1)
@@ -578,7 +645,7 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
         normal_forces=test.normal_forces, friction_use_hold=test.friction_use_hold,
         friction_use_perturbations=test.friction_use_perturbations,
         perturbation_start_time=test.perturbation_start_time, perturbations=handles.perturbations.perturbations,
-        logs=logs, handles=handles, html=html)
+        logs=logs, handles=handles, html=html, **spatial)
 
 
 def _fingertip_drift(handles, logs, until: float) -> float:

@@ -1,0 +1,308 @@
+"""The grasp in the loop in space: solids on the table, contacts (theta, phi), the hold under
+wrenches along and about every axis, the soft-finger measures and the Meshcat recording."""
+
+import base64
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from drake_grasp.catalog import get_solid, solid_names
+from drake_grasp.cli import main
+from drake_grasp.estimator import EstimatorParameters, estimate
+from drake_grasp.hand.contact_geometry import (
+    EDGE_CLEARANCE, TARGET_GUARD, VERTEX_ROUNDING, faces_its_facet, fingertip_centres, initial_contacts,
+    resting_rotation, support_distance)
+from drake_grasp.hand.grasp import run_grasp
+from drake_grasp.hand.grasp_diagram import build_grasp_diagram, initial_object_pose
+from drake_grasp.hand.grasp_measures import facet_set_residual, soft_finger_quality
+from drake_grasp.hand.grasp_parameters import PERTURBATIONS, SPATIAL_PERTURBATIONS, GraspParameters
+from drake_grasp.hand.parameters import default_parameters
+from drake_grasp.sufficiency import sufficiency
+from drake_grasp.wrench import exact_wrench
+
+
+def _solids():
+    return [get_solid(name) for name in solid_names()]
+
+
+def test_solids_rest_on_the_facet_nearest_their_centroid():
+    parameters, grasp = default_parameters(), GraspParameters()
+    table_top = parameters.table.top_center[2]
+    for solid in _solids():
+        geometry = solid.plant_geometry()
+        R_WO = resting_rotation(solid, geometry)
+        np.testing.assert_allclose(R_WO @ R_WO.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R_WO) == pytest.approx(1.0)
+        down = R_WO.T @ np.array([0.0, 0.0, -1.0])
+        below = support_distance(geometry, down)
+        # No direction reaches less far from the centroid than the one it rests on.
+        lattice = np.random.default_rng(3).normal(size=(500, 3))
+        assert below <= min(support_distance(geometry, u / np.linalg.norm(u)) for u in lattice) + 1e-12
+        normals = solid.facet_normals()
+        if normals is not None:  # a polyhedron rests on a facet, the one nearest the centroid
+            facet = int(np.argmax(normals @ down))
+            assert normals[facet] @ down == pytest.approx(1.0)
+            assert below == pytest.approx(float(np.min(solid.face_perpendiculars(np.arange(solid.num_faces))[2])))
+        X_WO = initial_object_pose(solid, parameters, grasp)
+        lowest = X_WO.multiply(solid.centroid) - below * np.array([0.0, 0.0, 1.0])
+        assert lowest[2] == pytest.approx(table_top + 1e-4, abs=1e-12)
+        np.testing.assert_allclose(X_WO.multiply(solid.centroid)[:2], grasp.object_position, atol=1e-12)
+    # Those that rest as the catalog holds them keep its orientation (the prisms as the planar
+    # loop's extruded objects); the tetrahedron and the octahedron are turned onto a facet that
+    # squarely faces the thumb (-x_W).
+    for name in ("cube", "box", "sphere", "prism_circle", "prism_irregular_pentagon"):
+        np.testing.assert_array_equal(resting_rotation(get_solid(name), get_solid(name).plant_geometry()), np.eye(3))
+    for name in ("regular_tetrahedron", "octahedron"):
+        solid = get_solid(name)
+        normals_W = solid.facet_normals() @ resting_rotation(solid, solid.plant_geometry()).T
+        assert np.max(normals_W @ [-1.0, 0.0, 0.0]) == pytest.approx(math.sqrt(8.0) / 3.0)  # 19.5 deg up
+
+
+@pytest.mark.parametrize("fingers", [2, 3, 4])
+def test_initial_contacts_on_solids_face_their_facets_round_the_equator(fingers):
+    for solid in _solids():
+        R_WO = resting_rotation(solid, solid.plant_geometry())
+        psi = initial_contacts(solid, fingers, R_WO)
+        assert psi.shape == (fingers, 2)
+        # Clear of the edges and vertices: the fingertip target lies on the facet's normal.
+        assert np.all(faces_its_facet(solid, psi, EDGE_CLEARANCE))
+        # Round the equator: the thumb's contact towards the arm (-x_W), the fingers' opposite.
+        u_W = (solid.contact_point(psi) - solid.centroid) @ R_WO.T
+        assert u_W[0, 0] < 0 and np.all(u_W[1:, 0] > 0)
+    # On a prism, where the nominal contacts are clear, they are the planar ones at phi = 0.
+    prism = get_solid("prism_irregular_pentagon")
+    np.testing.assert_allclose(initial_contacts(prism, 3), [[math.pi, 0.0], [0.6, 0.0], [-0.6, 0.0]])
+
+
+@pytest.mark.parametrize("name", ["cube", "regular_tetrahedron", "octahedron", "prism_regular_triangle",
+                                  "prism_circle"])
+def test_fingertip_targets_go_round_the_edges_of_solids(name):
+    # Contacts moving in steps of 0.05 rad on great circles across edges and vertices: the
+    # fingertip (8 mm, 4 mm off the surface) moving in straight lines between its targets
+    # never reaches into the solid, and away from the corners it sits on the facet's normal.
+    solid = get_solid(name)
+    radius = 0.008
+    path = []
+    for tilt in (0.0, 0.4, 1.1):
+        s = np.arange(0.0, 2 * math.pi + 0.05, 0.05)
+        u = np.stack([np.cos(s), np.sin(s) * math.cos(tilt), np.sin(s) * math.sin(tilt)], axis=-1)
+        psi = solid.direction_coordinates(u)
+        centres = fingertip_centres(solid, psi, radius, 0.004)
+        path.append(np.concatenate([np.linspace(a, b, 20) for a, b in zip(centres[:-1], centres[1:])]))
+        flat = faces_its_facet(solid, psi, VERTEX_ROUNDING)
+        np.testing.assert_allclose(centres[flat], solid.contact_point(psi[flat])
+                                   - 0.012 * solid.inward_normal(psi[flat]), atol=1e-12)
+    path = np.concatenate(path)
+    closest, _ = solid.nearest_surface_point(path)
+    assert np.min(np.linalg.norm(path - closest, axis=1)) > radius + 0.5 * TARGET_GUARD
+
+
+def test_facet_set_residual_is_the_least_epsilon_on_those_facets():
+    cube = get_solid("cube")
+    # Opposite facets balance; no three facet normals of the cube cancel (the bound 1/9).
+    assert facet_set_residual(cube, [3, 1]) == pytest.approx(0.0, abs=1e-9)
+    assert facet_set_residual(cube, [3, 2, 4]) == pytest.approx(1.0 / 9.0, rel=1e-6)
+    tetrahedron = get_solid("regular_tetrahedron")
+    assert facet_set_residual(tetrahedron, [1, 2]) == pytest.approx(1.0 / 3.0, rel=1e-6)
+    assert math.isnan(facet_set_residual(get_solid("sphere"), [0, 0]))
+    # Never above what the estimator reaches on the same facets, and at most the force bound
+    # |mean n|^2 below it (moments only add).
+    rng = np.random.default_rng(7)
+    for name in ("box", "octahedron", "prism_irregular_hexagon"):
+        solid = get_solid(name)
+        result = estimate(solid, solid.random_coordinates(rng, (6, 3)))
+        for psi, epsilon in zip(result.psi_final, np.ravel(result.epsilon)):
+            faces = solid.face_index(psi)
+            best = facet_set_residual(solid, faces)
+            force_bound = float(np.sum(np.mean(-solid.facet_normals()[faces], axis=0) ** 2))
+            assert force_bound - 1e-7 <= best <= float(epsilon) + 1e-7
+
+
+def test_soft_fingers_resist_the_torque_about_the_grasp_line():
+    cube = get_solid("cube")
+    psi = np.array([[math.pi, 0.0], [0.0, 0.0]])
+    points, normals = cube.contact_point(psi), cube.inward_normal(psi)
+    # Two point contacts with friction: no torque about the line through them.
+    assert soft_finger_quality(points, normals, cube.centroid, cube.moment_arm, 0.8, [0.0, 0.0]) == 0.0
+    qualities = [soft_finger_quality(points, normals, cube.centroid, cube.moment_arm, 0.8, [g, g])
+                 for g in (0.001, 0.002, 0.004)]
+    assert 0.0 < qualities[0] < qualities[1] < qualities[2]
+    # The torsion only adds to three contacts' point-contact quality.
+    from drake_grasp.evaluation import force_closure_quality
+
+    psi = np.array([[math.pi, 0.0], [1.2, 0.1], [-1.2, 0.1]])
+    points, normals = cube.contact_point(psi), cube.inward_normal(psi)
+    point = force_closure_quality(points, normals, cube.centroid, cube.moment_arm, 0.8).quality
+    assert point > 0.0
+    assert soft_finger_quality(points, normals, cube.centroid, cube.moment_arm, 0.8, [0.002] * 3) >= point
+
+
+def test_the_spatial_diagram_has_two_coordinates_per_contact_and_every_arm_joint_in_the_reflex():
+    from pydrake.systems.analysis import Simulator
+
+    from drake_grasp.hand.grasp_diagram import set_initial_state
+
+    handles = build_grasp_diagram("octahedron", 3)
+    assert handles.integrator.GetOutputPort("psi").size() == 6
+    assert handles.measurement.GetOutputPort("psi_measured").size() == 6
+    assert handles.wrench_closure.force_closure.GetInputPort("task_wrench").size() == 6
+    assert all(handles.reflex.core.parameters.active_arm_joints)  # the waist too
+    assert handles.perturbations.perturbations == SPATIAL_PERTURBATIONS
+    torques = np.array([t for _, t in SPATIAL_PERTURBATIONS])
+    forces = np.array([f for f, _ in SPATIAL_PERTURBATIONS])
+    for axis in range(3):  # along and about every axis, both ways
+        assert {np.sign(f) for f in forces[:, axis] if f} == {1.0, -1.0}
+        assert {np.sign(t) for t in torques[:, axis] if t} == {1.0, -1.0}
+    assert build_grasp_diagram("square", 2).perturbations.perturbations == PERTURBATIONS
+    simulator = Simulator(handles.diagram)
+    root = simulator.get_mutable_context()
+    set_initial_state(handles, root)
+    measured = handles.measurement.GetOutputPort("psi_measured").Eval(handles.measurement.GetMyContextFromRoot(root))
+    # The fingertips start on their targets: the measured directions are the initial ones.
+    octahedron = handles.object
+    start = octahedron.contact_point(handles.psi0.reshape(3, 2))
+    np.testing.assert_allclose(octahedron.contact_point(measured.reshape(3, 2)), start, atol=2e-3)
+
+
+@pytest.fixture(scope="module")
+def cube_three_fingers():
+    """The 3-D loop on the cube, recorded for Meshcat: a short hold test (1 s under gravity,
+    then the twelve perturbations for 0.1 s each)."""
+    from drake_grasp.hand.plant import recording_meshcat
+
+    grasp = GraspParameters(hold_time=1.0, perturbation_duration=0.1)
+    return run_grasp("cube", 3, grasp=grasp, meshcat=recording_meshcat(), record_html=True), grasp
+
+
+def test_the_cube_is_grasped_with_three_fingers_and_held(cube_three_fingers):
+    result, grasp = cube_three_fingers
+    cube = get_solid("cube")
+    assert result.converged and result.steps > 5
+    assert result.coordinate_dim == 2 and result.psi_measured_final.shape == (6,)
+    measured = result.psi_measured_final.reshape(3, 2)
+    # Exact eps_S of the measured contacts is what the result says, and it is the least any
+    # contacts on their facets reach (no three facet normals of a cube cancel: 1/9).
+    expected = float(np.asarray(sufficiency(exact_wrench(cube, measured[None]).w, np.zeros(6))).ravel()[0])
+    assert result.epsilon_measured == pytest.approx(expected)
+    assert list(result.faces) == list(cube.face_index(measured))
+    assert result.facet_residual == pytest.approx(1.0 / 9.0, rel=1e-6)
+    assert result.epsilon_measured == pytest.approx(result.facet_residual, abs=1e-4)
+    assert len(set(result.faces)) == 3
+    # Held under gravity and under forces along and torques about every axis.
+    assert result.perturbations == SPATIAL_PERTURBATIONS
+    assert result.held and math.isfinite(result.perturbation_start_time)
+    assert result.max_displacement <= grasp.displacement_limit and result.max_rotation <= grasp.rotation_limit
+    assert np.all(result.normal_forces > 0.1)
+    assert result.friction_use_perturbations < 1.0 and result.torsion_use_perturbations < 1.0
+    assert result.force_closure_quality > 0.0
+    assert result.soft_finger_quality >= result.force_closure_quality
+    assert np.all(result.torsion_coefficients > 0.0)
+    assert result.cpu_real_time_factor > 0.0
+    report = result.to_dict()
+    for key in ("faces", "facet_residual", "torsion_coefficients_mm", "soft_finger_quality", "torsion_use_hold",
+                "torsion_use_perturbations"):
+        assert key in report
+    assert np.shape(report["theta_measured_final"]) == (3, 2)
+    assert len(report["perturbations"]) == 12
+
+
+def test_the_spatial_grasp_figure(cube_three_fingers, tmp_path):
+    from drake_grasp.hand.figures import figure_grasp, save
+
+    result, _ = cube_three_fingers
+    figure = figure_grasp(result)
+    assert len(figure.axes) == 4
+    assert [axes.name for axes in figure.axes[:2]] == ["3d", "3d"]
+    # (C) the activations A_FC, A_MC and (D) the errors over grasp formation.
+    times = result.logs["activations"][0]
+    for axes in figure.axes[2:]:
+        lines = [line for line in axes.get_lines() if len(line.get_xdata()) > 2]
+        assert len(lines) == 2
+        assert len(lines[0].get_xdata()) == np.count_nonzero(times <= result.formation_time + 1e-9)
+    assert save(figure, tmp_path / "fig.png").stat().st_size > 20000
+
+
+def _recorded_messages(html: str) -> list:
+    return [base64.b64decode(blob) for blob in
+            re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)]
+
+
+def test_the_recording_holds_the_scene_the_contact_forces_and_the_camera(cube_three_fingers):
+    result, _ = cube_three_fingers
+    messages = _recorded_messages(result.html)
+    animation = [m for m in messages if b"set_animation" in m]
+    assert len(animation) == 1
+    paths = set(re.findall(rb"/drake/[A-Za-z0-9_/.:-]+", animation[0]))
+    assert any(b"/drake/contact_forces/" in path and b"thumb" in path for path in paths)  # ContactVisualizer
+    assert any(b"/cube" in path for path in paths) and any(b"finger_1" in path for path in paths)
+    assert any(b"set_target" in m for m in messages)  # the camera's target
+
+
+CHROMIUM_FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                  "--disable-component-update", "--disable-sync", "--no-first-run",
+                  "--enable-unsafe-swiftshader")  # WebGL in software, without the deprecated fallback
+
+
+def _chromium():
+    """The Chromium on PATH or in /usr/bin, or None."""
+    for name in ("chromium", "chromium-browser"):
+        for path in (shutil.which(name), f"/usr/bin/{name}"):
+            if path and os.access(path, os.X_OK):
+                return path
+    return None
+
+
+def test_the_recording_opens_framed_on_the_hand_and_the_object_in_chromium(cube_three_fingers, tmp_path):
+    browser = _chromium()
+    if browser is None:
+        pytest.skip("no Chromium here to open the recording in (Debian's chromium package; .ci/run installs it)")
+    import matplotlib.image as mpimg
+
+    result, _ = cube_three_fingers
+    page = tmp_path / "grasp.html"
+    page.write_text(result.html)
+    shot = tmp_path / "grasp.png"
+    command = [browser, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--window-size=800,600",
+               "--virtual-time-budget=8000", f"--screenshot={shot}", page.as_uri()]
+    completed = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert completed.returncode == 0 and shot.is_file(), completed.stderr[-2000:]
+    image = mpimg.imread(str(shot))[..., :3]
+    assert image.shape[:2] == (600, 800)
+    height, width = image.shape[:2]
+    centre = image[height // 4:3 * height // 4, width // 4:3 * width // 4]
+    background = np.median(image[5:35, 5:35].reshape(-1, 3), axis=0)
+    red, green, blue = centre[..., 0], centre[..., 1], centre[..., 2]
+    # The centre is the scene, not the background; in it the object (diffuse 0.2, 0.5, 0.9)
+    # and the palm (grey 0.45, 0.45, 0.5) fill a good part (each about 10 %; the default
+    # camera, far away, shows neither: under 1 %).
+    assert np.mean(np.abs(centre - background).max(axis=-1) > 0.12) > 0.5
+    assert np.mean(blue - red > 0.25) > 0.03
+    grey = (np.abs(red - green) < 0.04) & (np.abs(green - blue) < 0.08) & (centre.max(axis=-1) < 0.5) \
+        & (centre.max(axis=-1) > 0.15)
+    assert np.mean(grey) > 0.03
+
+
+def test_simulate_command_on_a_solid(capsys, tmp_path):
+    assert main(["simulate", "--object", "cube", "--fingers", "2", "--no-hold", "--json", "--out", str(tmp_path),
+                 "--quiet"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["object"] == "cube" and report["fingers"] == 2 and report["converged"]
+    assert np.shape(report["theta_final"]) == (2, 2) and report["faces"] == [3, 1]
+    assert report["facet_residual"] == pytest.approx(0.0, abs=1e-9)
+    cube = get_solid("cube")
+    theta = np.array(report["theta_final"])[None]
+    assert report["epsilon"] == pytest.approx(float(np.asarray(sufficiency(exact_wrench(cube, theta).w,
+                                                                            np.zeros(6))).ravel()[0]))
+    assert (tmp_path / "fig15_cube_2.png").is_file()
+
+
+def test_simulate_names_the_solids_for_an_unknown_object(capsys):
+    assert main(["simulate", "--object", "dodecahedron", "--fingers", "3"]) == 2
+    error = capsys.readouterr().err
+    assert "unknown object" in error and "cube" in error and "\n" == error[-1] and error.count("\n") == 1
