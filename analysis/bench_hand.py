@@ -1,13 +1,18 @@
 """Benchmarks of the hand/arm: the max-manipulability model (build and
 cache-load times), the inclined-plane reflex (Fig 12-13) and the closed-loop
-simulation of the grasp in the loop (real-time factor).
+simulation of the grasp in the loop (real-time factor), in the plane and in
+space (--spatial: solids, contacts (theta, phi), perturbations along and
+about every axis).
 
 The real-time factor is simulated time over the time the run took, both
 wall-clock and the process's CPU time (one core; the CPU figure does not
 count time the process spent waiting for other processes on a busy
-machine). Prints figures; asserts nothing (speed goals are not tests).
+machine). Prints figures and, for the loop, the smallest and the median CPU
+real-time factor of the full runs; asserts nothing (speed goals are not
+tests).
 
     python analysis/bench_hand.py [--objects irregular_pentagon square] [--fingers 2 3 4] [--skip-loop]
+    python analysis/bench_hand.py --spatial [--objects cube octahedron ...] --skip-reflex --skip-models
 """
 
 from __future__ import annotations
@@ -61,7 +66,13 @@ def bench_reflex() -> None:
               f"{report['m_sys_after']:.4e}, drift {report['fingertip_drift_mm']:.1e} mm")
 
 
-def bench_loop(objects, fingers) -> None:
+def bench_loop(objects, fingers, formation: bool = True) -> list:
+    """Run each object with each number of fingers, formation only (unless ``formation`` is
+    False) and with the squeeze, the hold and the perturbations; print the real-time factors.
+
+    Returns:
+        the CPU real-time factors of the full runs.
+    """
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters
 
@@ -69,28 +80,44 @@ def bench_loop(objects, fingers) -> None:
     plant = grasp.plant_config
     print(f"closed loop: plant time step {plant.time_step * 1000:g} ms, {plant.contact_model}, "
           f"{plant.discrete_contact_approximation}; estimator and reflex every {grasp.control_period * 1000:g} ms")
+    factors = []
     for name in objects:
         for n in fingers:
-            formation = run_grasp(name, n, test_hold=False)
+            shown = ""
+            if formation:
+                formed = run_grasp(name, n, test_hold=False)
+                shown = (f"formation {formed.simulated_time:5.2f} s simulated, real-time factor "
+                         f"{formed.real_time_factor:5.2f} (CPU {formed.cpu_real_time_factor:5.2f}); ")
             full = run_grasp(name, n, test_hold=True)
-            print(f"  {name:20s} {n} fingers: formation {formation.simulated_time:5.2f} s simulated, real-time "
-                  f"factor {formation.real_time_factor:5.2f} (CPU {formation.cpu_real_time_factor:5.2f}); with squeeze, "
-                  f"hold and perturbations {full.simulated_time:5.2f} s, {full.real_time_factor:5.2f} "
-                  f"(CPU {full.cpu_real_time_factor:5.2f}) (goal >= 1)", flush=True)
+            factors.append(full.cpu_real_time_factor)
+            print(f"  {name:24s} {n} fingers: {shown}with squeeze, hold and perturbations "
+                  f"{full.simulated_time:5.2f} s, {full.real_time_factor:5.2f} (CPU {full.cpu_real_time_factor:5.2f}) "
+                  f"(goal >= 1)", flush=True)
+    if factors:
+        print(f"CPU real-time factor of the full runs: min {min(factors):.2f}, median "
+              f"{sorted(factors)[len(factors) // 2]:.2f} over {len(factors)} runs")
+    return factors
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--objects", nargs="+", default=["irregular_pentagon", "square"])
+    parser.add_argument("--objects", nargs="+", default=None,
+                        help="objects of the loop (default: irregular_pentagon square; with --spatial: cube "
+                             "octahedron sphere prism_irregular_pentagon)")
     parser.add_argument("--fingers", nargs="+", type=int, default=[2, 3, 4])
+    parser.add_argument("--spatial", action="store_true", help="the 3-D loop on solids, full runs only")
     parser.add_argument("--skip-loop", action="store_true")
     parser.add_argument("--skip-reflex", action="store_true")
+    parser.add_argument("--skip-models", action="store_true")
     args = parser.parse_args()
-    bench_models()
+    if not args.skip_models:
+        bench_models()
     if not args.skip_reflex:
         bench_reflex()
     if not args.skip_loop:
-        bench_loop(args.objects, args.fingers)
+        objects = args.objects or (["cube", "octahedron", "sphere", "prism_irregular_pentagon"] if args.spatial
+                                   else ["irregular_pentagon", "square"])
+        bench_loop(objects, args.fingers, formation=not args.spatial)
 
 
 if __name__ == "__main__":

@@ -12,8 +12,21 @@ quality of the measured contacts with friction mu); the fingertips' normal
 forces and the largest share of the Coulomb cone used during the
 perturbations; held, displacement and rotation; the real-time factor (CPU).
 
+With --solids the objects are the solids of the catalog (grasped in space,
+contacts (theta, phi), perturbed along and about every axis), and the
+columns are: steps; exact epsilon_S of the measured contacts and the least
+any contacts on their facets reach (the facet set's residual); the
+Ferrari-Canny quality with the pads' friction as point contacts and as soft
+fingers (with the pads' measured torsion coefficients, whose mean is given
+in mm); the largest share of the Coulomb cone and of the pads' torsional
+friction used during the perturbations; held, displacement, rotation and the
+real-time factor (CPU). --figures DIR writes each run's figure
+(fig15_<object>_<n>_<squeeze>.png), --markdown FILE the table of the runs
+(the one docs/spatial-grasps.md shows).
+
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
-        [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S] [--resume]
+        [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
+        [--figures DIR] [--markdown FILE] [--resume]
 """
 
 from __future__ import annotations
@@ -45,12 +58,65 @@ def _line(row: dict) -> str:
 HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* line/cone  FCq   "
           "Nmin  use  held  disp[mm] rot[deg]  RTF")
 
+SPATIAL_HEADER = ("object                    n squeeze  c step eps_meas facet_min  FCq  soft  gamma "
+                  "cone  torsion held  disp[mm] rot[deg]  RTF")
+
+
+def _spatial_line(row: dict) -> str:
+    def number(value, fmt):
+        return format(value, fmt) if value is not None and math.isfinite(value) else "-".rjust(len(format(0.0, fmt)))
+
+    gamma = row["torsion_coefficients_mm"]
+    return (f"{row['object']:25s} {row['fingers']} {row['squeeze_direction']:8s} "
+            f"{'T' if row['converged'] else 'F'} {row['steps']:4d} {row['epsilon_measured']:8.2e} "
+            f"{number(row['facet_residual'], '9.2e')} {row['force_closure_quality']:5.3f} "
+            f"{number(row['soft_finger_quality'], '5.3f')} {number(sum(gamma) / len(gamma) if gamma else None, '5.2f')} "
+            f"{number(row['friction_use_perturbations'], '5.2f')} {number(row['torsion_use_perturbations'], '7.2f')} "
+            f"{str(row['held']):5s} {number(row['displacement_mm'], '8.3g')} {number(row['rotation_deg'], '7.3g')} "
+            f"{row['cpu_real_time_factor']:5.2f}")
+
+
+def markdown_table(rows) -> str:
+    """The runs on solids as a Markdown table, one line per solid and number of fingers, both
+    squeezes side by side (held, displacement mm, rotation deg, cone and torsion use)."""
+    from drake_grasp.catalog import get_object, solid_names
+
+    order = {name: k for k, name in enumerate(solid_names())}
+    by_key = {(r["object"], r["fingers"], r["squeeze_direction"]): r for r in rows}
+    keys = sorted({(r["object"], r["fingers"]) for r in rows},
+                  key=lambda key: (order.get(key[0], len(order)), key[0], key[1]))
+
+    def number(value, fmt):
+        return "—" if value is None or not math.isfinite(value) else format(value, fmt)
+
+    def squeezed(row):
+        if row is None:
+            return "—"
+        held = "yes" if row["held"] else "**no**"
+        return (f"{held}, {number(row['displacement_mm'], '.2g')} mm, {number(row['rotation_deg'], '.2g')}°; "
+                f"use {number(row['friction_use_perturbations'], '.2f')} / {number(row['torsion_use_perturbations'], '.2f')}")
+
+    lines = ["| solid | n | steps | ε_S | facets' min | FC q. point / soft | γ mm | normal squeeze | internal squeeze "
+             "| RTF |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, n in keys:
+        normal, internal = by_key.get((name, n, "normal")), by_key.get((name, n, "internal"))
+        row = normal or internal
+        gamma = row["torsion_coefficients_mm"]
+        steps = f"{row['steps']}" + ("" if row["converged"] else " (not conv.)")
+        rtf = min(r["cpu_real_time_factor"] for r in (normal, internal) if r is not None)
+        lines.append(
+            f"| {get_object(name).display_name} | {n} | {steps} | {number(row['epsilon_measured'], '.2g')} "
+            f"| {number(row['facet_residual'], '.2g')} | {row['force_closure_quality']:.3f} / "
+            f"{number(row['soft_finger_quality'], '.3f')} | {number(sum(gamma) / len(gamma) if gamma else None, '.1f')} "
+            f"| {squeezed(normal)} | {squeezed(internal)} | {rtf:.2f} |")
+    return "\n".join(lines) + "\n"
+
 
 def main() -> None:
     from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
-    from drake_grasp.catalog import catalog_names
+    from drake_grasp.catalog import catalog_names, get_object, solid_names
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))
@@ -59,25 +125,36 @@ def main() -> None:
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
+    parser.add_argument("--solids", action="store_true", help="the solids of the catalog (default: the planar objects)")
+    parser.add_argument("--figures", type=Path, default=None, help="directory for a figure of each run")
+    parser.add_argument("--markdown", type=Path, default=None, help="write the table of the runs on solids here")
     args = parser.parse_args()
     plant_config = default_plant_config()
     if args.time_step is not None:
         plant_config.time_step = args.time_step
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
-    print(HEADER)
+    names = args.objects or (solid_names() if args.solids else catalog_names())
+    spatial = get_object(names[0]).coordinate_dim == 2
+    line = _spatial_line if spatial else _line
+    print(SPATIAL_HEADER if spatial else HEADER)
     for row in rows:
-        print(_line(row))
+        print(line(row))
     for squeeze in args.squeeze:
-        for name in args.objects or catalog_names():
+        for name in names:
             for n in args.fingers:
                 if (name, n, squeeze) in done:
                     continue
                 grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
-                row = run_grasp(name, n, grasp=grasp).to_dict()
+                result = run_grasp(name, n, grasp=grasp)
+                row = result.to_dict()
                 row["time_step"] = grasp.plant_config.time_step
+                if args.figures is not None:
+                    from drake_grasp.hand.figures import figure_grasp, save
+
+                    row["figure"] = str(save(figure_grasp(result), args.figures / f"fig15_{name}_{n}_{squeeze}.png"))
                 rows.append(row)
-                print(_line(row), flush=True)
+                print(line(row), flush=True)
                 args.out.parent.mkdir(parents=True, exist_ok=True)
                 temporary = args.out.with_name(args.out.name + ".tmp")
                 temporary.write_text(json.dumps(rows, indent=1))
@@ -90,6 +167,10 @@ def main() -> None:
               f"real-time factor (CPU) min {min(r['cpu_real_time_factor'] for r in mine):.2f} "
               f"median {sorted(r['cpu_real_time_factor'] for r in mine)[len(mine) // 2]:.2f}"
               if mine else f"squeeze {squeeze}: no runs")
+    if args.markdown is not None:
+        args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        args.markdown.write_text(markdown_table([r for r in rows if "facet_residual" in r]))
+        print(f"wrote {args.markdown}")
     print(f"wrote {args.out}; friction cone half-angle atan(mu) = "
           f"{math.degrees(math.atan(rows[0]['friction'])) if rows else float('nan'):.1f} deg")
 

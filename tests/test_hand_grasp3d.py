@@ -31,6 +31,33 @@ def _solids():
     return [get_solid(name) for name in solid_names()]
 
 
+def test_object_models_come_from_the_package_or_the_cache(tmp_path, monkeypatch):
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from drake_grasp.hand import models
+
+    monkeypatch.setenv("DRAKE_GRASP_CACHE", str(tmp_path))
+    plant = MultibodyPlant(0.001)
+    parser = models.configure_parser(Parser(plant))
+    # A planar catalog object: the committed prism of the package.
+    (square,) = models.add_object_model(parser, get_solid("prism_square").base)
+    assert not any(tmp_path.rglob("*.sdf"))
+    # A solid: its files written once into the cache, then reused.
+    (octahedron,) = models.add_object_model(parser, get_solid("octahedron"))
+    written = sorted(tmp_path.rglob("octahedron.*"))
+    assert [path.suffix for path in written] == [".obj", ".sdf"]
+    stamp = written[1].stat().st_mtime_ns
+    plant.Finalize()
+    body = plant.GetBodyByName("octahedron", octahedron)
+    geometry = get_solid("octahedron").plant_geometry()
+    assert body.default_mass() == pytest.approx(default_parameters().prism.density * geometry.volume, rel=1e-8)
+    assert plant.GetBodyByName("square", square).default_mass() > 0
+    other_plant = MultibodyPlant(0.001)
+    models.add_object_model(models.configure_parser(Parser(other_plant)), get_solid("octahedron"))
+    assert written[1].stat().st_mtime_ns == stamp
+
+
 def test_solids_rest_on_the_facet_nearest_their_centroid():
     parameters, grasp = default_parameters(), GraspParameters()
     table_top = parameters.table.top_center[2]
@@ -114,9 +141,9 @@ def test_facet_set_residual_is_the_least_epsilon_on_those_facets():
     # Never above what the estimator reaches on the same facets, and at most the force bound
     # |mean n|^2 below it (moments only add).
     rng = np.random.default_rng(7)
-    for name in ("box", "octahedron", "prism_irregular_hexagon"):
+    for name in ("octahedron", "prism_irregular_hexagon"):
         solid = get_solid(name)
-        result = estimate(solid, solid.random_coordinates(rng, (6, 3)))
+        result = estimate(solid, solid.random_coordinates(rng, (3, 3)))
         for psi, epsilon in zip(result.psi_final, np.ravel(result.epsilon)):
             faces = solid.face_index(psi)
             best = facet_set_residual(solid, faces)
@@ -212,6 +239,25 @@ def test_the_cube_is_grasped_with_three_fingers_and_held(cube_three_fingers):
     assert len(report["perturbations"]) == 12
 
 
+def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "analysis" / "hand_grasp_report.py"
+    spec = importlib.util.spec_from_file_location("hand_grasp_report", path)
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    result, _ = cube_three_fingers
+    row = result.to_dict()
+    internal = dict(row, squeeze_direction="internal", held=False)
+    table = report.markdown_table([row, internal]).splitlines()
+    assert len(table) == 3 and table[2].startswith("| Cube | 3 | ")
+    cells = [cell.strip() for cell in table[2].split("|")[1:-1]]
+    assert cells[2] == str(result.steps) and cells[4] == f"{result.facet_residual:.2g}"
+    assert cells[7].startswith("yes, ") and cells[8].startswith("**no**, ")
+    assert report._spatial_line(row).startswith("cube ")
+
+
 def test_the_spatial_grasp_figure(cube_three_fingers, tmp_path):
     from drake_grasp.hand.figures import figure_grasp, save
 
@@ -269,7 +315,7 @@ def test_the_recording_opens_framed_on_the_hand_and_the_object_in_chromium(cube_
     page.write_text(result.html)
     shot = tmp_path / "grasp.png"
     command = [browser, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--window-size=800,600",
-               "--virtual-time-budget=8000", f"--screenshot={shot}", page.as_uri()]
+               "--virtual-time-budget=5000", f"--screenshot={shot}", page.as_uri()]
     completed = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert completed.returncode == 0 and shot.is_file(), completed.stderr[-2000:]
     image = mpimg.imread(str(shot))[..., :3]

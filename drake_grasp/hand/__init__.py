@@ -10,7 +10,8 @@ Modules, from the bottom up:
 - :mod:`~drake_grasp.hand.manipulability` -- the manipulability index
   (Eq 38-39) and the max-manipulability model of Fig 11, cached on disk.
 - :mod:`~drake_grasp.hand.models` -- generation of the model files in
-  ``models/`` and a ``Parser`` helper with the package map.
+  ``models/`` (and of any other object's, into the cache) and a ``Parser``
+  helper with the package map.
 - :mod:`~drake_grasp.hand.plant` -- the hand/arm in a ``MultibodyPlant``,
   the kinematic queries of the reflex, the arm posture for a palm pose and
   the Meshcat visualizer.
@@ -18,8 +19,12 @@ Modules, from the bottom up:
   computations (Eq 40-42): M_sys and its arm gradient, the fingertip
   inverse kinematics, the reflex step and the preshape.
 - :mod:`~drake_grasp.hand.contact_geometry` -- the contact geometry of the
-  grasp in the loop: initial contacts, projection on the object, fingertip
-  targets round the vertices, the squeeze, the friction numbers.
+  grasp in the loop, in the plane and in space: how a solid rests on the
+  table, initial contacts, projection on the object, fingertip targets round
+  the vertices and edges, the squeeze, the friction numbers.
+- :mod:`~drake_grasp.hand.grasp_measures` -- what decides a spatial hold:
+  the pads' torsional friction (soft fingers), the soft-finger
+  Ferrari--Canny quality, the least residual of the grasp's facets.
 - :mod:`~drake_grasp.hand.systems` -- the hand's ``LeafSystem`` classes: the
   manipulability reflex, the contact measurement, the fingertip targets and
   the perturbation schedule.
