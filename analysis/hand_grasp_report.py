@@ -26,7 +26,7 @@ real-time factor (CPU). --figures DIR writes each run's figure
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
-        [--figures DIR] [--markdown FILE] [--resume]
+        [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--resume]
 """
 
 from __future__ import annotations
@@ -125,6 +125,9 @@ def main() -> None:
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
+    parser.add_argument("--contact-model", default=None, choices=("hydroelastic_with_fallback", "point"),
+                        help="the plant's contact model (default: GraspParameters', soft hydroelastic pads; "
+                             "'point': point contacts, no torsional friction)")
     parser.add_argument("--solids", action="store_true", help="the solids of the catalog (default: the planar objects)")
     parser.add_argument("--figures", type=Path, default=None, help="directory for a figure of each run")
     parser.add_argument("--markdown", type=Path, default=None, help="write the table of the runs on solids here")
@@ -132,6 +135,8 @@ def main() -> None:
     plant_config = default_plant_config()
     if args.time_step is not None:
         plant_config.time_step = args.time_step
+    if args.contact_model is not None:
+        plant_config.contact_model = args.contact_model
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
     names = args.objects or (solid_names() if args.solids else catalog_names())
@@ -149,6 +154,7 @@ def main() -> None:
                 result = run_grasp(name, n, grasp=grasp)
                 row = result.to_dict()
                 row["time_step"] = grasp.plant_config.time_step
+                row["contact_model"] = grasp.plant_config.contact_model
                 if args.figures is not None:
                     from drake_grasp.hand.figures import figure_grasp, save
 

@@ -130,6 +130,26 @@ def test_fingertip_targets_go_round_the_edges_of_solids(name):
     assert np.min(np.linalg.norm(path - closest, axis=1)) > radius + 0.5 * TARGET_GUARD
 
 
+def test_targets_are_kept_clear_and_squeezed_in_space():
+    from drake_grasp.hand.contact_geometry import kept_clear, squeeze_displacements
+
+    tetrahedron = get_solid("regular_tetrahedron")
+    psi = tetrahedron.random_coordinates(np.random.default_rng(5), (200,))
+    points, normals = tetrahedron.contact_point(psi), tetrahedron.inward_normal(psi)
+    centres = points - 0.006 * normals  # 6 mm off the surface
+    moved = kept_clear(tetrahedron, centres, np.full(len(psi), 0.009))
+    nearest, _ = tetrahedron.nearest_surface_point(moved)
+    np.testing.assert_allclose(np.linalg.norm(moved - nearest, axis=1), 0.009, rtol=1e-9)
+    far = kept_clear(tetrahedron, centres, np.full(len(psi), 0.005))
+    np.testing.assert_array_equal(far, centres)  # already clear: unchanged
+    # The internal squeeze of three contacts in space: an internal force, towards their centroid.
+    three = psi[:3]
+    internal = squeeze_displacements(tetrahedron.contact_point(three), tetrahedron.inward_normal(three), 0.008,
+                                     "internal")
+    np.testing.assert_allclose(internal.sum(axis=0), 0.0, atol=1e-15)
+    assert np.mean(np.linalg.norm(internal, axis=1)) == pytest.approx(0.008)
+
+
 def test_facet_set_residual_is_the_least_epsilon_on_those_facets():
     cube = get_solid("cube")
     # Opposite facets balance; no three facet normals of the cube cancel (the bound 1/9).

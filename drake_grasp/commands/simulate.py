@@ -128,9 +128,21 @@ def run(args) -> int:
               f"(same contacts, arm unmoved: {'out of reach' if unmoved is None else f'{unmoved:.6g}'})")
         print(f"  grasp-line angles      {', '.join(f'{a:.1f}' for a in report['grasp_line_angles_deg'])} deg "
               f"(friction cone {report['friction_cone_angle_deg']:.1f} deg)")
+        if "facet_residual" in report:  # a solid
+            least = report["facet_residual"]
+            print(f"  facets                 {', '.join(str(f) for f in report['faces'])} (least eps_S on them "
+                  f"{'- (curved)' if least is None else f'{least:.3g}'})")
+            soft = report["soft_finger_quality"]
+            gamma = ", ".join(f"{g:.2f}" for g in report["torsion_coefficients_mm"]) or "-"
+            print(f"  Ferrari-Canny quality  {report['force_closure_quality']:.3g} point contacts, "
+                  f"{'-' if soft is None else f'{soft:.3g}'} soft fingers (torsion coefficients {gamma} mm)")
         if not args.no_hold:
             print(f"  held                   {report['held']} (displacement {report['displacement_mm']:.3g} mm, "
                   f"rotation {report['rotation_deg']:.3g} deg; squeeze {args.squeeze})")
+            use = report["friction_use_perturbations"]
+            torsion = report.get("torsion_use_perturbations")
+            print(f"  friction used          {'-' if use is None else f'{use:.2f}'} of the Coulomb cones"
+                  + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction"))
         print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")

@@ -219,19 +219,21 @@ def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) ->
     )
 
 
-def _proximity(contact, hydroelastic: str = "") -> str:
+def _proximity(contact, hydroelastic: str = "", resolution: Optional[float] = None) -> str:
     """Proximity properties: Coulomb friction ``contact.friction`` and,
     optionally, ``hydroelastic`` = "rigid" (with the point-contact stiffness
     used between two rigid shapes), "compliant" (the fingertip pads) or
     "table" (a compliant table top, so that a prism standing on it has a
     pressure patch, not the single point of a rigid-rigid contact, on which
     it rocks and sinks), with the moduli and resolutions of
-    ``contact`` (:class:`~drake_grasp.hand.parameters.ContactParameters`)."""
+    ``contact`` (:class:`~drake_grasp.hand.parameters.ContactParameters`); ``resolution``
+    replaces the rigid shapes' resolution hint."""
     mu = contact.friction
     extra = ""
     if hydroelastic == "rigid":
         extra = ("<drake:rigid_hydroelastic/>"
-                 f"<drake:mesh_resolution_hint>{_fmt(contact.rigid_resolution)}</drake:mesh_resolution_hint>"
+                 f"<drake:mesh_resolution_hint>{_fmt(resolution or contact.rigid_resolution)}"
+                 "</drake:mesh_resolution_hint>"
                  f"<drake:point_contact_stiffness>{_fmt(contact.rigid_point_stiffness)}</drake:point_contact_stiffness>")
     elif hydroelastic == "compliant":
         extra = (
@@ -476,6 +478,21 @@ def _sphere_shape(name: str, geometry) -> str:
     return _placed(geometry, f"<sphere><radius>{_fmt(geometry.radius)}</radius></sphere>")
 
 
+#: A sphere's resolution hint is at least this fraction of its radius: its whole surface is
+#: curved, and at the cylinder's 5 mm the fingertip pads' contact patches on the catalog sphere
+#: (radius 40 mm) cost four times a cube's and the loop runs below real time; at a quarter of
+#: the radius (10 mm, the mesh within 0.3 mm of the sphere) it runs at 1.2-1.5 times real time.
+SPHERE_RESOLUTION = 0.25
+
+
+def _rigid_resolution(geometry, contact) -> Optional[float]:
+    """The resolution hint of a rigid body's mesh: :data:`SPHERE_RESOLUTION` of a sphere's radius
+    if that is coarser than ``contact.rigid_resolution``; None (the default hint) otherwise."""
+    if geometry.kind == "sphere":
+        return max(contact.rigid_resolution, SPHERE_RESOLUTION * geometry.radius)
+    return None
+
+
 #: The SDFormat shape of each :class:`~drake_grasp.convex_object.PlantGeometry` kind
 #: (the pose and ``<geometry>`` of a visual or a collision) and whether it has a mesh file.
 _SHAPES = {
@@ -508,7 +525,8 @@ def object_sdf(name: str, geometry, parameters: HandArmParameters) -> str:
     body = (
         f'<link name="{name}">{inertial}'
         f'<visual name="{name}_visual">{shape}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
-        f'<collision name="{name}_collision">{shape}{_proximity(parameters.contact, "rigid")}</collision></link>'
+        f'<collision name="{name}_collision">{shape}'
+        f'{_proximity(parameters.contact, "rigid", _rigid_resolution(geometry, parameters.contact))}</collision></link>'
     )
     return _sdf(name, body)
 
