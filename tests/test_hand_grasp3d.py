@@ -190,6 +190,25 @@ def test_soft_fingers_resist_the_torque_about_the_grasp_line():
     assert soft_finger_quality(points, normals, cube.centroid, cube.moment_arm, 0.8, [0.002] * 3) >= point
 
 
+def test_two_fingers_hold_by_the_pads_torsional_friction():
+    # Two fingers on opposite faces of the cube: as soft fingers (the hydroelastic pads) the
+    # grasp holds under gravity and the torques about the grasp line; as point contacts (no
+    # torsional friction) it turns about that line under gravity alone.
+    from pydrake.multibody.plant import MultibodyPlantConfig
+
+    short = dict(max_estimation_time=0.4, perturbation_duration=0.02)  # the 2 s gravity hold
+    soft = run_grasp("cube", 2, grasp=GraspParameters(**short))
+    point = run_grasp("cube", 2, grasp=GraspParameters(**short, plant_config=MultibodyPlantConfig(
+        time_step=0.002, contact_model="point", discrete_contact_approximation="sap")))
+    assert list(soft.faces) == list(point.faces) == [3, 1]  # opposite faces, the grasp line along x
+    assert soft.force_closure_quality == point.force_closure_quality == 0.0  # point contacts with friction
+    assert soft.held and soft.lost == "" and soft.soft_finger_quality > 0.0
+    assert np.all(soft.torsion_coefficients > 0.001) and soft.torsion_use_perturbations < 1.5
+    assert not point.held and point.lost == "gravity" and point.hold_rotation > math.radians(3.0)
+    assert point.hold_displacement < 0.005  # it turns, it does not slide
+    assert np.all(point.torsion_coefficients == 0.0) and point.soft_finger_quality == 0.0
+
+
 def test_the_spatial_diagram_has_two_coordinates_per_contact_and_every_arm_joint_in_the_reflex():
     from pydrake.systems.analysis import Simulator
 

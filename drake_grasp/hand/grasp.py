@@ -54,6 +54,7 @@ __all__ = [
     "form_grasp",
     "hold",
     "perturb",
+    "perturbation_label",
     "release",
     "run_grasp",
     "squeeze",
@@ -130,7 +131,8 @@ class GraspResult:
     Ferrari--Canny quality of the measured contacts as soft fingers with them
     (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`), and
     ``torsion_use_hold`` / ``torsion_use_perturbations`` the largest share of
-    a pad's torsional friction used in each phase.
+    a pad's torsional friction used in each phase; ``lost``, what made it
+    fail (:attr:`HoldTest.lost`).
     """
 
     object_name: str
@@ -181,6 +183,7 @@ class GraspResult:
     soft_finger_quality: float = math.nan
     torsion_use_hold: float = math.nan
     torsion_use_perturbations: float = math.nan
+    lost: str = ""
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
@@ -261,6 +264,7 @@ class GraspResult:
             "soft_finger_quality": self.soft_finger_quality,
             "torsion_use_hold": self.torsion_use_hold,
             "torsion_use_perturbations": self.torsion_use_perturbations,
+            "lost": self.lost,
         }
 
 
@@ -380,6 +384,12 @@ class HoldTest:
             a solid's hold test only, empty otherwise);
         torsion_use_hold, torsion_use_perturbations: the largest
             ``|tau| / capacity`` of a pad in each phase (solids).
+        lost: what made a solid's grasp fail the test: "gravity" (the hold
+            before the perturbations) or the perturbation during (or after)
+            which the object first left the limits (:func:`perturbation_label`);
+            for any object, the plant's solver failing (the object knocked
+            away, say: the test stops there, the displacement and rotation
+            infinite); "" when it held or was not tested.
     """
 
     normal_forces: np.ndarray
@@ -395,6 +405,7 @@ class HoldTest:
     torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
     torsion_use_hold: float = math.nan
     torsion_use_perturbations: float = math.nan
+    lost: str = ""
 
 
 def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = False) -> GraspSimulation:
@@ -492,10 +503,12 @@ def _relative_pose_change(X_HO_reference, X_HO):
     return displacement, rotation
 
 
-def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float, worst_torsion=None):
+def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float, worst_torsion=None,
+           record=None):
     """Simulate to ``until``, sampling the object's pose in the hand against
     ``reference``, the friction use and (when ``worst_torsion`` is given, a
-    solid's test) the pads' torsion use every :data:`_HOLD_SAMPLE`.
+    solid's test) the pads' torsion use every :data:`_HOLD_SAMPLE`; each
+    sample's (time, displacement, rotation) is appended to ``record`` if given.
 
     Returns:
         ((largest displacement m, largest rotation rad), largest friction
@@ -505,14 +518,42 @@ def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_us
     now = simulation.time
     while now < until - 1e-12:
         now = min(now + _HOLD_SAMPLE, until)
-        simulation.simulator.AdvanceTo(now)
+        try:
+            simulation.simulator.AdvanceTo(now)
+        except RuntimeError as error:  # e.g. SAP failing on an object knocked away
+            raise _PlantFailed(simulation.time, str(error).split(".")[0]) from None
         change = _relative_pose_change(reference, simulation.palm_object_pose())
         use = simulation.contact_state()[1]
         worst = (max(worst[0], change[0]), max(worst[1], change[1]))
         worst_use = max(worst_use, float(np.max(use)) if np.all(np.isfinite(use)) else math.inf)
         if worst_torsion is not None:
             worst_torsion = max(worst_torsion, float(np.max(torsion_use(simulation.pad_patches()))))
+        if record is not None:
+            record.append((now, change[0], change[1]))
     return worst, worst_use, worst_torsion
+
+
+class _PlantFailed(Exception):
+    """The plant's simulation stopped during the hold test (at ``time``, for ``reason``)."""
+
+    def __init__(self, time: float, reason: str):
+        super().__init__(reason)
+        self.time, self.reason = time, reason
+
+    @property
+    def lost(self) -> str:
+        return f"the simulation failed at t = {self.time:.2f} s ({self.reason})"
+
+
+def perturbation_label(perturbation) -> str:
+    """``"force +x"``, ``"torque -z"``, ...: the one axis a perturbation (force, torque) acts
+    along or about (``"wrench"`` for a mixed one)."""
+    force, torque = (np.asarray(v, float) for v in perturbation)
+    for kind, vector in (("force", force), ("torque", torque)):
+        if np.count_nonzero(vector) == 1 and not np.any(force if kind == "torque" else torque):
+            axis = int(np.flatnonzero(vector)[0])
+            return f"{kind} {'+' if vector[axis] > 0 else '-'}{'xyz'[axis]}"
+    return "wrench"
 
 
 def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
@@ -521,8 +562,13 @@ def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
     reference = simulation.palm_object_pose()
     normal_forces = simulation.contact_state()[0]
     coefficients = simulation.pad_patches().torsion_coefficients if simulation.in_space else np.zeros(0)
-    (displacement, rotation), use, torsion = _watch(simulation, reference, simulation.time + grasp.hold_time,
-                                                    (0.0, 0.0), 0.0, 0.0 if simulation.in_space else None)
+    try:
+        (displacement, rotation), use, torsion = _watch(simulation, reference, simulation.time + grasp.hold_time,
+                                                        (0.0, 0.0), 0.0, 0.0 if simulation.in_space else None)
+    except _PlantFailed as failure:
+        return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=math.inf,
+                        hold_rotation=math.inf, friction_use_hold=math.inf, torsion_coefficients=coefficients,
+                        lost=failure.lost)
     return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=displacement,
                     hold_rotation=rotation, friction_use_hold=use, torsion_coefficients=coefficients,
                     torsion_use_hold=math.nan if torsion is None else torsion)
@@ -534,17 +580,33 @@ def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest)
     ``grasp.perturbation_duration`` and as long a rest; ``test`` completed
     with what they did and whether the grasp held throughout."""
     start = simulation.time
+    if test.lost:  # the simulation already failed during the hold
+        return dataclasses.replace(test, perturbation_start_time=start)
     schedule = simulation.handles.perturbations
     schedule.start(schedule.GetMyMutableContextFromRoot(simulation.root), start)
     end = start + 2 * grasp.perturbation_duration * len(schedule.perturbations)
-    (displacement, rotation), use, torsion = _watch(simulation, test.reference, end,
-                                                    (test.hold_displacement, test.hold_rotation), 0.0,
-                                                    0.0 if simulation.in_space else None)
+    record = [] if simulation.in_space else None
+    try:
+        (displacement, rotation), use, torsion = _watch(simulation, test.reference, end,
+                                                        (test.hold_displacement, test.hold_rotation), 0.0,
+                                                        0.0 if simulation.in_space else None, record)
+    except _PlantFailed as failure:
+        return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=math.inf,
+                                   perturbation_rotation=math.inf, friction_use_perturbations=math.inf,
+                                   held=False, lost=failure.lost)
     held = bool(max(test.hold_displacement, displacement) <= grasp.displacement_limit
                 and max(test.hold_rotation, rotation) <= grasp.rotation_limit)
+    lost = ""
+    if record is not None and not held:
+        within = test.hold_displacement <= grasp.displacement_limit and test.hold_rotation <= grasp.rotation_limit
+        lost = "gravity"
+        if within:  # the first sample past a limit, and the perturbation active then (or the rest after it)
+            t = next(t for t, d, r in record if d > grasp.displacement_limit or r > grasp.rotation_limit)
+            index = min(int((t - start - 1e-9) // (2 * grasp.perturbation_duration)), len(schedule.perturbations) - 1)
+            lost = perturbation_label(schedule.perturbations[index])
     return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=displacement,
                                perturbation_rotation=rotation, friction_use_perturbations=use, held=held,
-                               torsion_use_perturbations=math.nan if torsion is None else torsion)
+                               torsion_use_perturbations=math.nan if torsion is None else torsion, lost=lost)
 
 
 def _stop_recording(simulation: GraspSimulation, meshcat) -> Optional[str]:
@@ -619,7 +681,7 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
                        soft_finger_quality=soft_finger_quality(points, normals, obj.centroid, obj.moment_arm,
                                                                simulation.friction, coefficients),
                        torsion_use_hold=test.torsion_use_hold,
-                       torsion_use_perturbations=test.torsion_use_perturbations)
+                       torsion_use_perturbations=test.torsion_use_perturbations, lost=test.lost)
     manipulability_times, manipulability = logs["manipulability"]
     # M_sys when the grasp is formed (before the squeeze moves the targets).
     formed = max(0, int(np.searchsorted(manipulability_times, formation.formation_time, side="right")) - 1)
