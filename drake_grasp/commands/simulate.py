@@ -1,13 +1,22 @@
 """``drake-grasp simulate``: the grasp estimator in the loop with the hand,
 the arm and the object in a MultibodyPlant (Fig 14-15), and whether the grasp
 holds (gravity, Coulomb friction, perturbation wrenches). Planar objects are
-grasped as prisms on their mid-plane (contacts ``theta``), solids in space
-(contacts ``(theta, phi)``)."""
+grasped as prisms on their mid-plane (contacts ``theta``), solids and solids
+from meshes in space (contacts ``(theta, phi)``)."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from .common import (
+    add_mesh_options,
+    mesh_objects,
+    meshcat_for,
+    non_empty,
+    non_negative_int,
+    path_argument,
+    print_json,
+    writable_file,
+    writable_folder,
+)
 
 
 def register(subparsers):
@@ -20,18 +29,22 @@ def register(subparsers):
             "then squeeze, take the table away and check that the object stays in the hand."
         ),
     )
-    parser.add_argument("--object", required=True,
-                        help="catalog object or solid (see `drake-grasp objects` and `drake-grasp objects --solids`)")
+    grasped = parser.add_mutually_exclusive_group(required=True)
+    grasped.add_argument("--object", type=non_empty, default=None, metavar="NAME",
+                         help="catalog object or solid (see `drake-grasp objects` and `drake-grasp objects --solids`)")
+    grasped.add_argument("--mesh", type=non_empty, default=None, metavar="FILE",
+                         help="a solid from a mesh file (OBJ or STL): its convex hull (see docs/meshes.md)")
+    add_mesh_options(parser)
     parser.add_argument("--fingers", type=int, choices=(2, 3, 4), required=True, help="engaged digits")
-    parser.add_argument("--seed", type=int, default=None,
+    parser.add_argument("--seed", type=non_negative_int, default=None,
                         help="perturb the initial contact coordinates by N(0, 0.2 rad) with this seed "
                              "(default: the nominal initial contacts)")
     parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
                         help="squeeze along the contact normals (default) or along the grasp's internal "
                              "force (towards the contacts' centroid)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
-    parser.add_argument("--out", type=Path, default=None, help="directory for Fig 15 and the JSON result")
-    parser.add_argument("--html", type=Path, default=None,
+    parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
+    parser.add_argument("--html", type=path_argument, default=None,
                         help="write a self-contained Meshcat recording (framed on the hand and the object, with "
                              "the contact forces)")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (a server on localhost)")
@@ -56,6 +69,11 @@ def _progress(args):
     return bar, report
 
 
+def _number(value) -> str:
+    """``value`` to three digits, or "-" where the report has none (an object lost)."""
+    return "-" if value is None else f"{value:.3g}"
+
+
 def json_ready(value):
     """``value`` with every non-finite float replaced by None (strict JSON)."""
     import math
@@ -74,30 +92,25 @@ def run(args) -> int:
 
     from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
     from drake_grasp.catalog import get_object
-
-    obj = get_object(args.object)  # a ValueError names the known objects and solids
     from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_diagram import initial_object_pose
     from drake_grasp.hand.grasp_parameters import GraspParameters
     from drake_grasp.hand.parameters import default_parameters
 
+    meshes = mesh_objects(args, [args.mesh] if args.mesh is not None else [])
+    obj = meshes[0] if meshes else get_object(args.object)  # a ValueError names the known objects and solids
+    if args.html is not None:
+        writable_file(args.html, "--html")
+    if args.out is not None:
+        writable_folder(args.out, "--out")
     grasp = GraspParameters(squeeze_direction=args.squeeze)
     R_WO = initial_object_pose(obj, default_parameters(), grasp).rotation().matrix()
     theta0 = initial_contacts(obj, args.fingers, R_WO)
     if args.seed is not None:
         theta0 = initial_contacts(obj, args.fingers, R_WO,
                                   theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
-    meshcat = None
-    if args.meshcat:
-        from pydrake.geometry import Meshcat
-
-        meshcat = Meshcat()
-        print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    elif args.html:
-        from drake_grasp.hand.plant import recording_meshcat
-
-        meshcat = recording_meshcat()
+    meshcat = meshcat_for(args)
     bar, report_time = _progress(args)
     try:
         result = run_grasp(obj, args.fingers, grasp=grasp, theta0=theta0, meshcat=meshcat,
@@ -106,6 +119,9 @@ def run(args) -> int:
         bar.close()
     report = json_ready(result.to_dict())
     report["seed"] = args.seed
+    if meshes:
+        report["mesh"] = obj.source_record()
+    name = args.object if args.object is not None else obj.name
     if args.html:
         ensure_directory(args.html.parent)
         atomic_write_text(args.html, result.html)
@@ -113,13 +129,13 @@ def run(args) -> int:
     if args.out:
         from drake_grasp.hand.figures import figure_grasp, save
 
-        path = save(figure_grasp(result), args.out / f"fig15_{args.object}_{args.fingers}.png")
+        path = save(figure_grasp(result), args.out / f"fig15_{name}_{args.fingers}.png")
         report["figures"] = [str(path)]
-        atomic_write_json(args.out / f"simulate_{args.object}_{args.fingers}.json", report)
+        atomic_write_json(args.out / f"simulate_{name}_{args.fingers}.json", report)
     if args.json:
-        print(json.dumps(report, indent=2))
+        print_json(report, indent=2)
     else:
-        print(f"{args.object}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
+        print(f"{name}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
               f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
         print(f"  exact eps_S (measured) {report['epsilon_measured']:.3g}")
         print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
@@ -137,12 +153,13 @@ def run(args) -> int:
             print(f"  Ferrari-Canny quality  {report['force_closure_quality']:.3g} point contacts, "
                   f"{'-' if soft is None else f'{soft:.3g}'} soft fingers (torsion coefficients {gamma} mm)")
         if not args.no_hold:
-            print(f"  held                   {report['held']} (displacement {report['displacement_mm']:.3g} mm, "
-                  f"rotation {report['rotation_deg']:.3g} deg; squeeze {args.squeeze})")
+            print(f"  held                   {report['held']} (displacement {_number(report['displacement_mm'])} mm, "
+                  f"rotation {_number(report['rotation_deg'])} deg; squeeze {args.squeeze})")
             use = report["friction_use_perturbations"]
             torsion = report.get("torsion_use_perturbations")
             print(f"  friction used          {'-' if use is None else f'{use:.2f}'} of the Coulomb cones"
-                  + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction"))
+                  + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction")
+                  + (f"; lost to {report['lost']}" if report.get("lost") else ""))
         print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")

@@ -514,17 +514,23 @@ def _shape(geometry):
 def object_sdf(name: str, geometry, parameters: HandArmParameters) -> str:
     """The SDFormat model ``name`` of one rigid body of ``geometry``
     (:class:`~drake_grasp.convex_object.PlantGeometry`, any kind; the body
-    frame is the object frame): its mass properties at
-    ``parameters.prism.density``, a visual and a rigid hydroelastic collision
-    (a convex mesh ``<name>.obj`` beside the file, :func:`object_model_files`,
-    with ``drake:declare_convex``; a cylinder; a sphere)."""
-    mass, com, inertia = mass_properties(geometry, parameters.prism.density)
+    frame is the object frame): its mass properties at the geometry's own
+    density (a solid from a mesh) or ``parameters.prism.density``, a visual
+    and a rigid hydroelastic collision (a convex mesh ``<name>.obj`` beside
+    the file, :func:`object_model_files`, with ``drake:declare_convex``; a
+    cylinder; a sphere). A geometry with a visual mesh of its own (a solid
+    from a mesh file: the mesh, whose hull is the collision geometry) shows
+    it, ``<name>_visual.obj``."""
+    density = parameters.prism.density if geometry.density is None else geometry.density
+    mass, com, inertia = mass_properties(geometry, density)
     inertial = _inertial(mass, com, (0, 0, 0), inertia[0, 0], inertia[1, 1], inertia[2, 2],
                          inertia[0, 1], inertia[0, 2], inertia[1, 2])
     shape = _shape(geometry)[0](name, geometry)
+    visual = shape if geometry.visual_vertices is None else (
+        f"<geometry><mesh><uri>{name}_visual.obj</uri></mesh></geometry>")
     body = (
         f'<link name="{name}">{inertial}'
-        f'<visual name="{name}_visual">{shape}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
+        f'<visual name="{name}_visual">{visual}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
         f'<collision name="{name}_collision">{shape}'
         f'{_proximity(parameters.contact, "rigid", _rigid_resolution(geometry, parameters.contact))}</collision></link>'
     )
@@ -534,10 +540,13 @@ def object_sdf(name: str, geometry, parameters: HandArmParameters) -> str:
 def object_model_files(name: str, geometry, parameters: HandArmParameters) -> Dict[str, str]:
     """The model files of an object body, keyed by path relative to
     ``models/``: ``objects/<name>.sdf`` (:func:`object_sdf`) and, for a
-    mesh, the ``objects/<name>.obj`` (:func:`mesh_obj`) it refers to."""
+    mesh, the ``objects/<name>.obj`` (:func:`mesh_obj`) it refers to (and
+    ``objects/<name>_visual.obj``, a visual mesh of its own)."""
     files = {f"objects/{name}.sdf": object_sdf(name, geometry, parameters)}
     if _shape(geometry)[1]:
         files[f"objects/{name}.obj"] = mesh_obj(geometry.vertices, geometry.faces)
+    if geometry.visual_vertices is not None:
+        files[f"objects/{name}_visual.obj"] = mesh_obj(geometry.visual_vertices, geometry.visual_faces)
     return files
 
 
