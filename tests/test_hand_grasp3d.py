@@ -387,6 +387,25 @@ def test_simulate_command_on_a_solid(capsys, tmp_path):
     assert (tmp_path / "fig15_cube_2.png").is_file()
 
 
+def test_simulate_grasps_a_solid_from_a_mesh(capsys, tmp_path, monkeypatch):
+    import trimesh
+
+    monkeypatch.setenv("DRAKE_GRASP_CACHE", str(tmp_path / "cache"))
+    path = tmp_path / "block.obj"
+    trimesh.creation.box(extents=(0.07, 0.05, 0.06)).subdivide().export(path)  # 48 triangles, 6 facets
+    assert main(["simulate", "--mesh", str(path), "--fingers", "2", "--no-hold", "--json", "--quiet"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["object"] == "block" and report["converged"] and report["mesh"]["mesh"] == str(path)
+    assert report["facet_residual"] == pytest.approx(0.0, abs=1e-9)  # two opposite faces
+    # The body: the hull as collision geometry (its OBJ), the mesh itself as visual geometry.
+    written = sorted(p.name for p in (tmp_path / "cache").rglob("block*"))
+    assert written == ["block.obj", "block.sdf", "block_visual.obj"]
+    sdf = next((tmp_path / "cache").rglob("block.sdf")).read_text()
+    assert "<uri>block_visual.obj</uri>" in sdf and "<uri>block.obj</uri><drake:declare_convex/>" in sdf
+    assert main(["simulate", "--mesh", str(tmp_path / "none.obj"), "--fingers", "2"]) == 2
+    assert "--mesh" in capsys.readouterr().err
+
+
 def test_simulate_names_the_solids_for_an_unknown_object(capsys):
     assert main(["simulate", "--object", "dodecahedron", "--fingers", "3"]) == 2
     error = capsys.readouterr().err
