@@ -22,11 +22,13 @@ in mm); the largest share of the Coulomb cone and of the pads' torsional
 friction used during the perturbations; held, displacement, rotation and the
 real-time factor (CPU). --figures DIR writes each run's figure
 (fig15_<object>_<n>_<squeeze>.png), --markdown FILE the table of the runs
-(the one docs/spatial-grasps.md shows).
+(the one docs/spatial-grasps.md shows), --summary FILE the runs reduced to
+its columns (docs/results/data/spatial_grasps.json).
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
-        [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--resume]
+        [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--summary FILE]
+        [--resume]
 """
 
 from __future__ import annotations
@@ -76,9 +78,36 @@ def _spatial_line(row: dict) -> str:
             f"{row['cpu_real_time_factor']:5.2f}")
 
 
+#: The columns of a run on a solid that its table needs (:func:`summary_rows`, :func:`markdown_table`).
+SUMMARY_KEYS = ("object", "fingers", "squeeze_direction", "converged", "steps", "epsilon_measured", "faces",
+                "facet_residual", "force_closure_quality", "soft_finger_quality", "torsion_coefficients_mm",
+                "held", "lost", "displacement_mm", "rotation_deg", "hold_displacement_mm", "hold_rotation_deg",
+                "friction_use_hold", "torsion_use_hold", "friction_use_perturbations", "torsion_use_perturbations",
+                "grasp_line_angles_deg", "normal_forces_N", "cpu_real_time_factor")
+
+
+def summary_rows(rows) -> list:
+    """The runs on solids reduced to :data:`SUMMARY_KEYS`, non-finite numbers as None (strict JSON)."""
+    def strict(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, list):
+            return [strict(item) for item in value]
+        return value
+
+    return [{key: strict(row[key]) for key in SUMMARY_KEYS} for row in rows if "facet_residual" in row]
+
+
+def summary_text(rows) -> str:
+    """Summary rows as a JSON list, one run a line."""
+    return "[\n" + ",\n".join(json.dumps(row) for row in rows) + "\n]\n"
+
+
 def markdown_table(rows) -> str:
     """The runs on solids as a Markdown table, one line per solid and number of fingers, both
-    squeezes side by side (held, displacement mm, rotation deg, cone and torsion use)."""
+    squeezes side by side: held, displacement (mm), rotation (deg), and the largest share of the
+    Coulomb cones / of the pads' torsional friction used under the perturbations; for a grasp
+    that did not hold, what lost it and the same numbers in the gravity hold before."""
     from drake_grasp.catalog import get_object, solid_names
 
     order = {name: k for k, name in enumerate(solid_names())}
@@ -92,9 +121,14 @@ def markdown_table(rows) -> str:
     def squeezed(row):
         if row is None:
             return "—"
-        held = "yes" if row["held"] else "**no**"
-        return (f"{held}, {number(row['displacement_mm'], '.2g')} mm, {number(row['rotation_deg'], '.2g')}°; "
-                f"use {number(row['friction_use_perturbations'], '.2f')} / {number(row['torsion_use_perturbations'], '.2f')}")
+        if row["held"]:
+            return (f"yes, {number(row['displacement_mm'], '.2g')} mm, {number(row['rotation_deg'], '.2g')}°; use "
+                    f"{number(row['friction_use_perturbations'], '.2f')} / {number(row['torsion_use_perturbations'], '.2f')}")
+        lost = row.get("lost") or "?"
+        lost = "knocked away, the solver stopped" if lost.startswith("the simulation failed") else f"lost under {lost}"
+        return (f"**no**, {lost}; in the gravity hold {number(row['hold_displacement_mm'], '.2g')} mm, "
+                f"{number(row['hold_rotation_deg'], '.2g')}°, use {number(row['friction_use_hold'], '.2f')} / "
+                f"{number(row['torsion_use_hold'], '.2f')}")
 
     lines = ["| solid | n | steps | ε_S | facets' min | FC q. point / soft | γ mm | normal squeeze | internal squeeze "
              "| RTF |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -131,6 +165,8 @@ def main() -> None:
     parser.add_argument("--solids", action="store_true", help="the solids of the catalog (default: the planar objects)")
     parser.add_argument("--figures", type=Path, default=None, help="directory for a figure of each run")
     parser.add_argument("--markdown", type=Path, default=None, help="write the table of the runs on solids here")
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="write the runs on solids reduced to the table's columns here (strict JSON)")
     args = parser.parse_args()
     plant_config = default_plant_config()
     if args.time_step is not None:
@@ -175,8 +211,12 @@ def main() -> None:
               if mine else f"squeeze {squeeze}: no runs")
     if args.markdown is not None:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(markdown_table([r for r in rows if "facet_residual" in r]))
+        args.markdown.write_text(markdown_table(summary_rows(rows)))
         print(f"wrote {args.markdown}")
+    if args.summary is not None:
+        args.summary.parent.mkdir(parents=True, exist_ok=True)
+        args.summary.write_text(summary_text(summary_rows(rows)))
+        print(f"wrote {args.summary}")
     print(f"wrote {args.out}; friction cone half-angle atan(mu) = "
           f"{math.degrees(math.atan(rows[0]['friction'])) if rows else float('nan'):.1f} deg")
 

@@ -278,22 +278,40 @@ def test_the_cube_is_grasped_with_three_fingers_and_held(cube_three_fingers):
     assert len(report["perturbations"]) == 12
 
 
-def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
-    import importlib.util
-    from pathlib import Path
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 
-    path = Path(__file__).resolve().parents[1] / "analysis" / "hand_grasp_report.py"
-    spec = importlib.util.spec_from_file_location("hand_grasp_report", path)
+
+def _report_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("hand_grasp_report", ROOT / "analysis" / "hand_grasp_report.py")
     report = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(report)
+    return report
+
+
+def test_the_docs_table_is_the_committed_summary_rendered():
+    report = _report_script()
+    rows = json.loads((ROOT / "docs" / "results" / "data" / "spatial_grasps.json").read_text())
+    page = (ROOT / "docs" / "spatial-grasps.md").read_text()
+    block = page.split("<!-- BEGIN generated spatial_grasps -->\n")[1].split("<!-- END generated spatial_grasps -->")[0]
+    assert block == report.markdown_table(rows)
+    # Every solid, 2-4 fingers, both squeezes; the summary keeps the table's columns only.
+    assert {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows} == {
+        (name, n, squeeze) for name in solid_names() for n in (2, 3, 4) for squeeze in ("normal", "internal")}
+    assert all(set(r) == set(report.SUMMARY_KEYS) for r in rows)
+
+
+def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
+    report = _report_script()
     result, _ = cube_three_fingers
     row = result.to_dict()
-    internal = dict(row, squeeze_direction="internal", held=False)
-    table = report.markdown_table([row, internal]).splitlines()
+    internal = dict(row, squeeze_direction="internal", held=False, lost="torque +x")
+    table = report.markdown_table(report.summary_rows([row, internal])).splitlines()
     assert len(table) == 3 and table[2].startswith("| Cube | 3 | ")
     cells = [cell.strip() for cell in table[2].split("|")[1:-1]]
     assert cells[2] == str(result.steps) and cells[4] == f"{result.facet_residual:.2g}"
-    assert cells[7].startswith("yes, ") and cells[8].startswith("**no**, ")
+    assert cells[7].startswith("yes, ") and cells[8].startswith("**no**, lost under torque +x; ")
     assert report._spatial_line(row).startswith("cube ")
 
 

@@ -289,6 +289,9 @@ def _draw_solid(axes, obj, X_WO, color="tab:green"):
 def _equal_3d(axes, points, margin: float = 0.01):
     """Equal scales on the three axes of ``axes`` round ``points`` (k, 3)."""
     points = np.asarray(points, float).reshape(-1, 3)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    if len(points) == 0:
+        return
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
     half = 0.5 * float(np.max(points.max(axis=0) - points.min(axis=0))) + margin
     axes.set_xlim(centre[0] - half, centre[0] + half)
