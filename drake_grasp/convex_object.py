@@ -27,10 +27,11 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from .wrench import WrenchModel, first_harmonic_wrench
+from .wrench import WrenchModel, facet_surface_coordinate, facet_surface_coordinates, first_harmonic_wrench
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,27 @@ def finite_center(kind: str, center, dim: int) -> np.ndarray:
 def display_name_of(name: str, display_name: str | None) -> str:
     """``display_name``, or ``name`` with ``_`` as spaces, title-cased."""
     return display_name or name.replace("_", " ").title()
+
+
+class FacePlacement(NamedTuple):
+    """A facet a contact can be placed on (§3.1.3, Fig 5): its perpendicular and its extent.
+
+    Attributes:
+        face: the face.
+        theta0, phi0: direction angles of the facet's outward normal, rad (``phi0 = 0``
+            in the plane).
+        r0: its distance from the centroid, m.
+        extent: (k, d) the surface coordinates ``(r_theta[, r_phi])`` (Eq 25) of the
+            vertices of the convex set of the facet's plane that lies on the face: a
+            segment in the plane, a polygon on a polyhedron, a segment along the
+            side of a cylinder, one point on a round face.
+    """
+
+    face: int
+    theta0: float
+    phi0: float
+    r0: float
+    extent: np.ndarray
 
 
 def curved_face_coordinates(obj, coordinates) -> np.ndarray:
@@ -353,6 +375,45 @@ class ConvexObject(abc.ABC):
     @abc.abstractmethod
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """The exact wrench model (Eq 6) of contacts at ``psi`` (..., n, d) with its derivatives."""
+
+    # -- placements (the regrasp supervisor, :mod:`drake_grasp.regrasp`) -------
+
+    def face_placement(self, face: int, direction=None) -> FacePlacement:
+        """The :class:`FacePlacement` of ``face``: its plane and the part of it on the face.
+
+        A flat face with vertices (:meth:`face_outline`): its perpendicular
+        (:meth:`face_perpendiculars`) and the surface coordinates (Fig 5) of its vertices,
+        those of the rays from the centroid through them
+        (:func:`~drake_grasp.wrench.facet_surface_coordinate` in the plane,
+        :func:`~drake_grasp.wrench.facet_surface_coordinates` in space); ``direction`` is
+        ignored. A curved face offers the tangent plane whose outward normal is nearest the
+        unit ``direction`` (d + 1,) (the objects with curved faces override this).
+
+        Raises:
+            ValueError: for a face without vertices (a curved face) and no override.
+        """
+        outline = self.face_outline(face)
+        if len(outline) == 0:
+            raise ValueError(f"face {face} of {self.name} has no vertices: a placement on it needs "
+                             "the direction of its normal")
+        rays = self.direction_coordinates(outline - self.centroid)
+        if self.coordinate_dim == 1:
+            theta0, r0 = (float(value[0]) for value in self.face_perpendiculars(np.array([face])))
+            extent = np.asarray(facet_surface_coordinate(rays, theta0, r0)[0], dtype=float)[:, None]
+            return FacePlacement(int(face), theta0, 0.0, r0, extent)
+        theta0, phi0, r0 = (float(value[0]) for value in self.face_perpendiculars(np.array([face])))
+        size = np.ones(len(rays))
+        extent = facet_surface_coordinates(rays, theta0 * size, phi0 * size, r0 * size)[0]
+        return FacePlacement(int(face), theta0, phi0, r0, np.asarray(extent, dtype=float))
+
+    def adjacent_faces(self, face: int) -> tuple:
+        """The faces that share an edge (in the plane: a vertex) with ``face``, by their
+        :meth:`face_outline` s: a contact slides over to them without leaving the surface."""
+        own = self.face_outline(face)
+        scale = 1e-9 * max(1.0, float(np.abs(own).max(initial=0.0)))
+        shared = lambda other: sum(bool(np.any(np.all(np.abs(other - vertex) <= scale, axis=1))) for vertex in own)
+        return tuple(j for j in range(self.num_faces)
+                     if j != face and shared(self.face_outline(j)) >= self.coordinate_dim)
 
     # -- the plant and reports ------------------------------------------------
 

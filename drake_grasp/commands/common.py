@@ -129,6 +129,15 @@ def non_negative_int(text: str) -> int:
     return value
 
 
+def add_regrasp_argument(parser, applies_to: str) -> None:
+    """``--regrasp K``: the most relocations of the regrasp supervisor (:mod:`drake_grasp.regrasp`)."""
+    from ..composition import DEFAULT_RELOCATIONS
+
+    parser.add_argument("--regrasp", type=non_negative_int, default=None, metavar="K",
+                        help=f"at most K relocations of one or two contacts by the regrasp supervisor, {applies_to} "
+                             f"(the regrasp variant's default: {DEFAULT_RELOCATIONS})")
+
+
 def non_empty(text: str) -> str:
     """Text that is not empty or blank, e.g. a name (argparse type)."""
     if not str(text).strip():
@@ -386,8 +395,10 @@ def add_estimator_arguments(parser) -> None:
     add_luce_arguments(parser)
     parser.add_argument("--variant", choices=variant_choices(), default="published",
                         help="composition: the paper's Luce rule (published), the exact-slope rule "
-                             "that hands curved-surface slopes back to force closure (improved), or "
-                             "Luce weighted by gradient magnitudes (gradient_weighted)")
+                             "that hands curved-surface slopes back to force closure (improved), "
+                             "Luce weighted by gradient magnitudes (gradient_weighted), the improved rule "
+                             "of regulators normalized by their curvature (normalized), or that under the "
+                             "regrasp supervisor (regrasp)")
 
 
 def estimator_parameters(args):
@@ -411,10 +422,13 @@ def estimator_parameters(args):
         values["variant"] = args.variant
     if getattr(args, "bias", None):
         values["task_wrench"] = tuple(number_list(args.bias, "--bias"))
+    if getattr(args, "regrasp", None) is not None:
+        values["regrasp"] = args.regrasp
     try:
         return EstimatorParameters(**values)
     except ValueError as error:
-        options = {"gain": "--gain", "tolerance": "--tolerance", "max_steps": "--max-steps", "task wrench": "--bias"}
+        options = {"gain": "--gain", "tolerance": "--tolerance", "max_steps": "--max-steps", "task wrench": "--bias",
+                   "regrasp": "--regrasp"}
         named = [option for setting, option in options.items() if str(error).startswith(setting)]
         raise ValueError(f"{named[0]}: {error}" if named else str(error)) from None
 
