@@ -117,9 +117,12 @@ class RegraspSupervisor:
         margin: the least improvement of the facet-model residual worth a relocation
             (default :data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE`).
         max_moved: contacts a relocation may move (1 or 2).
+        excluded_faces: faces no contact is moved onto (e.g. the one a solid rests on, out of a
+            hand's reach); contacts already on one may stay.
     """
 
-    def __init__(self, obj, task_wrench=None, margin: float = RESIDUAL_TOLERANCE, max_moved: int = 2):
+    def __init__(self, obj, task_wrench=None, margin: float = RESIDUAL_TOLERANCE, max_moved: int = 2,
+                 excluded_faces=()):
         if max_moved not in (1, 2):
             raise ValueError(f"a relocation moves one or two contacts, got max_moved={max_moved!r}")
         if not margin > 0:
@@ -128,6 +131,7 @@ class RegraspSupervisor:
         self.task = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
         self.margin = float(margin)
         self.max_moved = int(max_moved)
+        self.excluded_faces = frozenset(int(face) for face in excluded_faces)
         self.curved = tuple(self._is_curved(face) for face in range(obj.num_faces))
         self._flat_placements = {face: obj.face_placement(face) for face in range(obj.num_faces)
                                  if not self.curved[face]}
@@ -229,11 +233,13 @@ class RegraspSupervisor:
     # -- candidates ----------------------------------------------------------
 
     def candidates(self, faces):
-        """``(moved contacts, new faces)`` of every candidate from the contacts' ``faces``."""
+        """``(moved contacts, new faces)`` of every candidate from the contacts' ``faces`` (none onto
+        :attr:`excluded_faces`)."""
         n, count = len(faces), self.object.num_faces
         for size in range(1, self.max_moved + 1):
             for moved in itertools.combinations(range(n), size):
-                options = [[g for g in range(count) if g != faces[k] or self.curved[g]] for k in moved]
+                options = [[g for g in range(count)
+                            if (g != faces[k] or self.curved[g]) and g not in self.excluded_faces] for k in moved]
                 for new in itertools.product(*options):
                     yield moved, tuple(new)
 
