@@ -42,6 +42,10 @@ def register(subparsers):
     parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
                         help="squeeze along the contact normals (default) or along the grasp's internal "
                              "force (towards the contacts' centroid)")
+    parser.add_argument("--regrasp", type=non_negative_int, default=None, metavar="K",
+                        help="at most K relocations by the regrasp supervisor: once the estimator has converged, "
+                             "move one or two contacts where the facet model says the grasp improves (each finger "
+                             "lifts and places, or slides, its contact) and estimate again (default: none)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
     parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
     parser.add_argument("--html", type=path_argument, default=None,
@@ -92,6 +96,7 @@ def run(args) -> int:
 
     from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
     from drake_grasp.catalog import get_object
+    from drake_grasp.estimator import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_diagram import initial_object_pose
@@ -113,7 +118,8 @@ def run(args) -> int:
     meshcat = meshcat_for(args)
     bar, report_time = _progress(args)
     try:
-        result = run_grasp(obj, args.fingers, grasp=grasp, theta0=theta0, meshcat=meshcat,
+        estimator = None if args.regrasp is None else EstimatorParameters(regrasp=args.regrasp)
+        result = run_grasp(obj, args.fingers, grasp=grasp, estimator=estimator, theta0=theta0, meshcat=meshcat,
                            record_html=args.html is not None, test_hold=not args.no_hold, progress=report_time)
     finally:
         bar.close()
@@ -138,6 +144,10 @@ def run(args) -> int:
         print(f"{name}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
               f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
         print(f"  exact eps_S (measured) {report['epsilon_measured']:.3g}")
+        if "regrasp" in report:
+            tally = report["regrasp"]
+            print(f"  relocations            {tally['relocations']} of at most {args.regrasp} ({tally['lifts']} lifted "
+                  f"and placed, {tally['slides']} slid; {tally['candidates']} face assignments scored)")
         print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
         unmoved = report["m_sys_without_reflex"]
         print(f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g} "

@@ -49,6 +49,8 @@ __all__ = [
     "faces_its_facet",
     "kept_clear",
     "fingertip_centres",
+    "relocation_centres",
+    "resting_facets",
     "flat_configuration",
     "friction_use",
     "grasp_line_angles",
@@ -460,6 +462,109 @@ def fingertip_centres(obj, theta, tip_radius, clearance: float, squeeze_depth: f
     if squeeze_depth:
         centres = centres + squeeze_displacements(points, normals, squeeze_depth, direction)
     return centres
+
+
+#: The share of a lift-and-place spent lifting (and as much placing); the rest is the transit.
+LIFT_SHARE = 0.25
+#: Points of a relocation's way sampled to measure its length (:func:`relocation_centres`).
+_PATH_SAMPLES = 65
+#: The lengths along the ways of recent relocations (the way of a relocation is the same at
+#: every control step of its motion).
+_PATH_LENGTHS: dict = {}
+
+
+def _smooth(x):
+    """The smoothstep 3 x^2 - 2 x^3 of ``x`` clipped to [0, 1] (no jump of speed at its ends)."""
+    x = min(1.0, max(0.0, float(x)))
+    return x * x * (3.0 - 2.0 * x)
+
+
+def relocation_centres(obj, old, new, lifted, progress: float, tip_radius, clearance: float,
+                       lift_height: float, up=None) -> np.ndarray:
+    """Where the fingertips of relocated contacts go, a share ``progress`` (0 to 1) of the way.
+
+    The contact's direction from the centroid turns from ``old`` to ``new`` on the great circle
+    (:meth:`~drake_grasp.convex_object.ConvexObject.direction_coordinates`; between opposite
+    directions, the one through ``up``, object frame, default the z axis of a solid), and the
+    fingertip is :func:`fingertip_centres` of the contact on the way: so it goes round the edges
+    and vertices between them as the estimator's targets do. A *slide* keeps the gap
+    ``clearance`` and turns all the way; a *lift* (``lifted``) first widens the gap by
+    ``lift_height`` along the (rounded) normal (:data:`LIFT_SHARE` of the time), turns clear of
+    the surface, and narrows it again over the new contact.
+
+    Args:
+        obj: the object; old, new: (k, d) per-contact coordinates; lifted: (k,) bools.
+        progress: the share of the motion done; tip_radius: m, scalar or (k,).
+        clearance, lift_height: m.
+        up: (d + 1,) the way to turn between opposite directions.
+
+    Returns:
+        (k, d + 1) centres in the object frame, m.
+    """
+    old, new = (np.asarray(x, float).reshape(-1, obj.coordinate_dim) for x in (old, new))
+    radii = np.broadcast_to(np.asarray(tip_radius, float), (len(old),))
+    centroid = np.asarray(obj.centroid, float)
+    dim = obj.coordinate_dim + 1
+    up = np.eye(dim)[-1] if up is None else np.asarray(up, float)
+    out = np.empty((len(old), dim))
+    for k in range(len(old)):
+        a, b = (obj.contact_point(obj.coordinates(x[k:k + 1]))[0] - centroid for x in (old, new))
+        a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+        angle = math.acos(max(-1.0, min(1.0, float(a @ b))))
+        side = None
+        if angle > math.pi - 1e-6:  # opposite: through the direction of `up` square to a
+            side = up - (up @ a) * a if dim == 3 else np.array([-a[1], a[0]])
+            if np.linalg.norm(side) < 1e-9:
+                side = np.roll(a, 1) - (np.roll(a, 1) @ a) * a
+            side /= np.linalg.norm(side)
+
+        def centres(turns, gap):
+            turns = np.atleast_1d(np.asarray(turns, float))
+            if side is not None:
+                directions = np.cos(turns * math.pi)[:, None] * a + np.sin(turns * math.pi)[:, None] * side
+            elif angle < 1e-9:
+                directions = np.repeat(a[None], len(turns), axis=0)
+            else:
+                directions = np.sin((1 - turns) * angle)[:, None] * a + np.sin(turns * angle)[:, None] * b
+            coordinates = obj.coordinates(np.asarray(obj.direction_coordinates(directions), float)
+                                          .reshape(len(turns), obj.coordinate_dim))
+            return fingertip_centres(obj, coordinates, radii[k], gap)
+
+        if lifted[k]:
+            share = _smooth((progress - LIFT_SHARE) / (1.0 - 2.0 * LIFT_SHARE))
+            gap = clearance + lift_height * min(_smooth(progress / LIFT_SHARE),
+                                                _smooth((1.0 - progress) / LIFT_SHARE))
+        else:
+            share, gap = _smooth(progress), clearance
+        # The same share of the way's length (the ray turning at a constant rate would sweep
+        # a flat facet fastest far from its centre), measured once per way at the transit's gap.
+        transit_gap = clearance + (lift_height if lifted[k] else 0.0)
+        key = (id(obj), a.tobytes(), b.tobytes(), up.tobytes(), float(radii[k]), transit_gap)
+        if key not in _PATH_LENGTHS:
+            if len(_PATH_LENGTHS) > 64:
+                _PATH_LENGTHS.clear()
+            turns = np.linspace(0.0, 1.0, _PATH_SAMPLES)
+            steps = np.linalg.norm(np.diff(centres(turns, transit_gap), axis=0), axis=1)
+            _PATH_LENGTHS[key] = (turns, np.concatenate([[0.0], np.cumsum(steps)]))
+        turns, lengths = _PATH_LENGTHS[key]
+        turn = float(np.interp(share * lengths[-1], lengths, turns)) if lengths[-1] > 0 else share
+        out[k] = centres(turn, gap)[0]
+    return out
+
+
+def resting_facets(obj, R_WO) -> tuple:
+    """The flat facet a solid at pose rotation ``R_WO`` rests on (the one the ray straight down
+    from its centroid meets; out of a hand's reach from above), as a tuple; () in the plane and
+    where that face is curved (a sphere's)."""
+    if obj.coordinate_dim != 2:
+        return ()
+    down = np.asarray(R_WO, float).T @ np.array([0.0, 0.0, -1.0])
+    face = int(np.ravel(obj.face_index(obj.direction_coordinates(down[None])))[0])
+    try:
+        obj.face_placement(face)
+    except ValueError:  # a curved face
+        return ()
+    return (face,)
 
 
 def kept_clear(obj, centres, distance) -> np.ndarray:

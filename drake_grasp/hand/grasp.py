@@ -33,6 +33,7 @@ import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.systems.analysis import Simulator
 
+from drake_grasp.estimation import RegraspRecord
 from drake_grasp.estimator import EstimatorParameters
 from drake_grasp.evaluation import force_closure_quality
 from drake_grasp.sufficiency import sufficiency
@@ -133,6 +134,10 @@ class GraspResult:
     ``torsion_use_hold`` / ``torsion_use_perturbations`` the largest share of
     a pad's torsional friction used in each phase; ``lost``, what made it
     fail (:attr:`HoldTest.lost`).
+
+    With the regrasp supervisor (``EstimatorParameters.regrasp``):
+    ``regrasp``, its tally (:attr:`Formation.regrasp`: relocations, moved
+    contacts, lifts, slides, candidates scored); None without it.
     """
 
     object_name: str
@@ -184,6 +189,7 @@ class GraspResult:
     torsion_use_hold: float = math.nan
     torsion_use_perturbations: float = math.nan
     lost: str = ""
+    regrasp: Optional[dict] = None
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
@@ -253,7 +259,8 @@ class GraspResult:
             "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
             "cpu_real_time_factor": self.cpu_real_time_factor,
-        } | (self._spatial_report() if self.coordinate_dim == 2 else {})
+        } | (self._spatial_report() if self.coordinate_dim == 2 else {}) | (
+            {} if self.regrasp is None else {"regrasp": dict(self.regrasp)})
 
     def _spatial_report(self) -> dict:
         """The keys only a solid's report has (the planar report keeps its own)."""
@@ -348,6 +355,9 @@ class Formation:
         psi_final, psi_measured: (n,) the estimator's and the measured
             contact configurations, rad.
         epsilon_fc, epsilon_mc: the behaviours' errors.
+        regrasp: the regrasp supervisor's tally
+            (:attr:`~drake_grasp.estimation.RegraspRecord.FIELDS` -> count),
+            or None without one.
     """
 
     converged: bool
@@ -361,6 +371,7 @@ class Formation:
     psi_measured: np.ndarray
     epsilon_fc: float
     epsilon_mc: float
+    regrasp: Optional[dict] = None
 
 
 @dataclass
@@ -424,7 +435,12 @@ def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = Fals
 
 def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=None) -> Formation:
     """Grasp formation: simulate until the estimator has converged and the
-    reflex has settled, or ``grasp.max_estimation_time`` is spent.
+    reflex has settled, or ``grasp.max_estimation_time`` is spent. With the
+    regrasp supervisor the estimator has converged when the supervisor has
+    finished (no relocation left that improves the grasp, or its budget
+    spent) and no finger is in transit; the convergence time is then the
+    end of the chunk in which it finished. Each relocation restarts the
+    estimator, and gives formation ``grasp.max_estimation_time`` more.
 
     Args:
         progress: optional callable(simulated time) after each chunk.
@@ -435,19 +451,34 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     status_port = handles.integrator.GetOutputPort("status")
     reflex_status = handles.reflex.GetOutputPort("status")
     reflex_context = handles.reflex.GetMyContextFromRoot(root)
+    supervisor = handles.supervisor
+
+    def supervisor_finished() -> bool:
+        if supervisor is None:
+            return True
+        paused = handles.targets.GetOutputPort("paused").Eval(handles.targets.GetMyContextFromRoot(root))[0]
+        return bool(supervisor.GetOutputPort("finished").Eval(supervisor.GetMyContextFromRoot(root))[0] > 0.5
+                    and paused < 0.5)
+
+    def budget() -> float:
+        if supervisor is None:
+            return grasp.max_estimation_time
+        relocations = supervisor.GetOutputPort("relocations").Eval(supervisor.GetMyContextFromRoot(root))[0]
+        return grasp.max_estimation_time * (1.0 + float(relocations))
+
     t = 0.0
     converged = False
     convergence_time = math.nan
-    while t < grasp.max_estimation_time - 1e-12:
-        t = min(t + _FORMATION_CHUNK, grasp.max_estimation_time)
+    while t < budget() - 1e-12:
+        t = min(t + _FORMATION_CHUNK, budget())
         simulator.AdvanceTo(t)
         if progress is not None:
             progress(t)
         status = status_port.Eval(integrator_context)
-        if status[1] > 0.5 and not converged:
+        if status[1] > 0.5 and not converged and supervisor_finished():
             converged = True
-            # The step that met the tolerance was taken at this period.
-            convergence_time = float(status[0]) * grasp.control_period
+            # The step that met the tolerance was taken at this period (unsupervised).
+            convergence_time = float(status[0]) * grasp.control_period if supervisor is None else t
         if converged and reflex_status.Eval(reflex_context)[1] > 0.5:
             break
     formation_time = simulation.time
@@ -469,9 +500,13 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     mc_context = handles.wrench_closure.moment_closure.GetMyContextFromRoot(root)
     epsilon_fc = float(handles.wrench_closure.force_closure.GetOutputPort("error").Eval(fc_context)[0])
     epsilon_mc = float(handles.wrench_closure.moment_closure.GetOutputPort("error").Eval(mc_context)[0])
+    regrasp = None
+    if supervisor is not None:
+        tally = supervisor.GetOutputPort("tally").Eval(supervisor.GetMyContextFromRoot(root))
+        regrasp = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
                      bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
-                     epsilon_fc, epsilon_mc)
+                     epsilon_fc, epsilon_mc, regrasp)
 
 
 def squeeze(simulation: GraspSimulation, grasp: GraspParameters, formation_time: float) -> None:
@@ -707,7 +742,7 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
         normal_forces=test.normal_forces, friction_use_hold=test.friction_use_hold,
         friction_use_perturbations=test.friction_use_perturbations,
         perturbation_start_time=test.perturbation_start_time, perturbations=handles.perturbations.perturbations,
-        logs=logs, handles=handles, html=html, **spatial)
+        regrasp=formation.regrasp, logs=logs, handles=handles, html=html, **spatial)
 
 
 def _fingertip_drift(handles, logs, until: float) -> float:

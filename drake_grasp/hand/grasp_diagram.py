@@ -63,12 +63,12 @@ from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
 
-from drake_grasp.diagrams import add_wrench_closure
+from drake_grasp.diagrams import add_regrasp_supervisor, add_wrench_closure
 from drake_grasp.estimator import EstimatorParameters, contact_configuration
 from drake_grasp.catalog import get_object
 from drake_grasp.systems import ContactConfigurationIntegrator
 
-from .contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_rotation,
+from .contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_facets, resting_rotation,
                                support_distance, tip_radii)
 from .grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
 from .models import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
@@ -113,6 +113,8 @@ class GraspDiagram:
         perturbations: the PerturbationSchedule.
         visualizer: the MeshcatVisualizer, or None.
         contact_visualizer: Drake's ContactVisualizer on the same Meshcat, or None.
+        supervisor: the regrasp supervisor
+            (:class:`~drake_grasp.systems.RegraspSupervisorSystem`), or None.
     """
 
     diagram: object
@@ -136,6 +138,7 @@ class GraspDiagram:
     perturbations: object
     visualizer: object = None
     contact_visualizer: object = None
+    supervisor: object = None
 
     @property
     def num_contacts(self) -> int:
@@ -226,36 +229,51 @@ def _initial_posture(core: ReflexCore, obj, X_WO, targets0):
 
 
 def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator: EstimatorParameters,
-                        grasp: GraspParameters, psi0):
+                        grasp: GraspParameters, psi0, excluded_faces=()):
     """The behaviours, their composition and the integrator (Eq 37) for the
     contacts, and the contact measurement closing the loop through the plant
-    (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`).
+    (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`); with a
+    relocation budget (``estimator.regrasp``) the regrasp supervisor between
+    the composition and the integrator
+    (:func:`~drake_grasp.diagrams.add_regrasp_supervisor`, reading the
+    configuration the behaviours read; no contact moved onto
+    ``excluded_faces``).
 
     Returns:
-        (wrench_closure, integrator, measurement)
+        (wrench_closure, integrator, measurement, supervisor or None)
     """
     num_contacts = len(tip_frames)
     wrench_closure = add_wrench_closure(builder, obj, num_contacts, estimator)
+    supervised = bool(estimator.relocation_budget)
+    # The stopping rule's step measure is the composition's (a supervised run's; the planar and
+    # spatial results of the published composition keep the integrator's default).
+    measure = {"step_measure": estimator.composition().step_measure} if supervised else {}
     integrator = builder.AddNamedSystem(
         "contact_configuration",
         ContactConfigurationIntegrator(num_contacts, obj.coordinate_dim, estimator.gain, estimator.tolerance,
-                                       estimator.max_steps, grasp.control_period, psi0))
-    builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
+                                       estimator.max_steps, grasp.control_period, psi0, **measure))
 
     measurement = builder.AddSystem(ContactMeasurement(plant, object_body, obj, tip_frames))
     builder.Connect(plant.get_state_output_port(), measurement.GetInputPort("plant_state"))
     if grasp.estimator_loop == "gradient_at_measured":
         # The behaviours evaluate the contacts the hand has; the integrator
         # accumulates the commanded configuration (Eq 37).
-        for port in wrench_closure.psi_inputs:
-            builder.Connect(measurement.GetOutputPort("psi_measured"), port)
+        psi_seen = measurement.GetOutputPort("psi_measured")
     else:
         # The step is taken from the measured configuration (the
         # integrator's psi_measured port) with the gradient at the estimate.
-        for port in wrench_closure.psi_inputs:
-            builder.Connect(integrator.GetOutputPort("psi"), port)
+        psi_seen = integrator.GetOutputPort("psi")
         builder.Connect(measurement.GetOutputPort("psi_measured"), integrator.GetInputPort("psi_measured"))
-    return wrench_closure, integrator, measurement
+    for port in wrench_closure.psi_inputs:
+        builder.Connect(psi_seen, port)
+    supervisor = None
+    if supervised:
+        supervisor = add_regrasp_supervisor(builder, obj, num_contacts, estimator, wrench_closure, integrator,
+                                            psi_seen, grasp.control_period, psi0.reshape(num_contacts, -1),
+                                            excluded_faces)
+    else:
+        builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
+    return wrench_closure, integrator, measurement, supervisor
 
 
 def _add_reflex(builder, plant, instances, targets, core: ReflexCore, q_initial, reflex: ReflexParameters):
@@ -347,17 +365,25 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
     q_initial = _initial_posture(core, obj, X_WO, targets0)
 
     tip_frames = [plant.GetFrameByName(f"{digit}_tip", hand_instance) for digit in digits]
-    wrench_closure, integrator, measurement = _add_estimator_loop(
-        builder, plant, object_body, tip_frames, obj, estimator, grasp, psi0)
+    wrench_closure, integrator, measurement, supervisor = _add_estimator_loop(
+        builder, plant, object_body, tip_frames, obj, estimator, grasp, psi0,
+        resting_facets(obj, X_WO.rotation().matrix()))
+    lift_and_place = None if supervisor is None else (grasp.lift_height, grasp.relocation_time)
     targets = builder.AddNamedSystem(
         "fingertip_targets",
         FingertipTargets(plant, object_instance, obj, num_contacts, tip_radius, grasp.standoff,
                          parameters.contact.squeeze_depth, _CONTACT_HEIGHT, grasp.control_period,
-                         grasp.squeeze_direction))
+                         grasp.squeeze_direction, lift_and_place))
     squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
     builder.Connect(integrator.GetOutputPort("psi"), targets.GetInputPort("psi"))
     builder.Connect(plant.get_state_output_port(), targets.GetInputPort("plant_state"))
     builder.Connect(squeeze_source.get_output_port(), targets.GetInputPort("squeeze"))
+    if supervisor is not None:
+        # A relocated finger lifts and places (or slides); the integrator waits for it.
+        for name in ("relocations", "relocated_psi", "moving"):
+            builder.Connect(supervisor.GetOutputPort(name), targets.GetInputPort(name))
+        builder.Connect(measurement.GetOutputPort("fingertips_in_object"), targets.GetInputPort("fingertips_in_object"))
+        builder.Connect(targets.GetOutputPort("paused"), integrator.GetInputPort("paused"))
     reflex_system = _add_reflex(builder, plant, (arm_instance, hand_instance), targets, core, q_initial, reflex)
 
     perturbations = builder.AddSystem(PerturbationSchedule(object_body, perturbations_for(obj),
@@ -366,6 +392,10 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
 
     loggers = _add_loggers(builder, grasp.control_period, plant, integrator, measurement, wrench_closure,
                            reflex_system)
+    if supervisor is not None:
+        loggers["paused"] = LogVectorOutput(targets.GetOutputPort("paused"), builder, grasp.control_period)
+        loggers["fingertip_targets"] = LogVectorOutput(targets.GetOutputPort("fingertip_targets"), builder,
+                                                       grasp.control_period)
     visualizer = contact_visualizer = None
     if meshcat is not None:
         visualizer = add_visualization(builder, scene_graph, meshcat)
@@ -375,7 +405,7 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
     diagram.set_name(f"grasp_in_the_loop_{obj.name}_{num_contacts}")
     return GraspDiagram(diagram, plant, scene_graph, object_body, integrator, reflex_system, measurement, targets,
                         squeeze_source, wrench_closure, loggers, digits, obj, probe, models, q_initial,
-                        psi0, X_WO, perturbations, visualizer, contact_visualizer)
+                        psi0, X_WO, perturbations, visualizer, contact_visualizer, supervisor)
 
 
 def _frame_the_grasp(meshcat, probe, q_initial, obj, X_WO, parameters: HandArmParameters) -> None:
@@ -404,4 +434,5 @@ def set_initial_state(handles: GraspDiagram, root_context) -> None:
     plant.SetPositions(plant_context, plant.GetModelInstanceByName("hand"), q[np.sort(hand_indices)])
     plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
     targets_context = handles.targets.GetMyMutableContextFromRoot(root_context)
-    targets_context.SetDiscreteState(handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))
+    targets_context.SetDiscreteState(handles.targets.pose_group,
+                                     handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))

@@ -144,6 +144,10 @@ class GraspParameters:
             (:data:`ESTIMATOR_LOOPS`).
         reflex_max_step: rad, the largest arm step of the reflex per control
             period (0.01 rad per 0.02 s: 0.5 rad/s).
+        lift_height: m, how far a finger lifts off the surface (beyond the
+            stand-off) to relocate its contact (the regrasp supervisor,
+            ``EstimatorParameters.regrasp``).
+        relocation_time: s, of a relocation's lift-and-place or slide.
     """
 
     plant_config: "MultibodyPlantConfig" = field(default_factory=default_plant_config)
@@ -161,6 +165,8 @@ class GraspParameters:
     squeeze_direction: str = "normal"
     estimator_loop: str = "gradient_at_measured"
     reflex_max_step: float = 0.01
+    lift_height: float = 0.02
+    relocation_time: float = 0.6
 
     def __post_init__(self):
         if self.estimator_loop not in ESTIMATOR_LOOPS:
@@ -173,7 +179,8 @@ class GraspParameters:
                        squeeze_time=self.squeeze_time, hold_time=self.hold_time,
                        perturbation_duration=self.perturbation_duration,
                        max_estimation_time=self.max_estimation_time, displacement_limit=self.displacement_limit,
-                       rotation_limit=self.rotation_limit, reflex_max_step=self.reflex_max_step)
+                       rotation_limit=self.rotation_limit, reflex_max_step=self.reflex_max_step,
+                       lift_height=self.lift_height, relocation_time=self.relocation_time)
         _check_plant_config(self.plant_config)
         if self.control_period < self.plant_config.time_step:
             raise ValueError("GraspParameters.control_period must be at least the plant time step")

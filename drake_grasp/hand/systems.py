@@ -31,12 +31,13 @@ import math
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .contact_geometry import contact_coordinates, fingertip_centres, flat_configuration, in_space
+from .contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration, in_space,
+                               relocation_centres)
 from .manipulability import MaxManipulabilityModel
 from .reflex import ReflexCore, ReflexParameters
 
@@ -232,6 +233,23 @@ class FingertipTargets(LeafSystem):
     every ``period`` while estimating and held once the squeeze starts, so
     the squeeze presses towards fixed points instead of chasing the object.
 
+    With ``lift_and_place`` (``(lift_height m, duration s)``: the regrasp
+    supervisor in the loop) also:
+
+    * inputs ``relocations`` (1), ``relocated_psi`` (n d) and ``moving`` (n)
+      of the supervisor (:class:`~drake_grasp.systems.RegraspSupervisorSystem`)
+      and ``fingertips_in_object`` (3 n) of the contact measurement;
+    * output ``paused`` (1), for the integrator's ``paused`` input.
+
+    When ``relocations`` rises (the update at which the integrator jumps to
+    ``relocated_psi``), the moved fingers go from their contacts to the new
+    ones over ``duration`` (:func:`~drake_grasp.hand.contact_geometry.relocation_centres`:
+    a finger marked 2 lifts by ``lift_height``, turns clear of the surface
+    and places; one marked 1 slides at the stand-off round the edges between),
+    the others keep their targets; ``paused`` is 1 from then until every moved
+    fingertip is within :attr:`ARRIVAL` of its target (or ``duration`` more
+    has passed), so the estimator takes no step from a finger in transit.
+
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_instance: the object's model instance (a free body).
@@ -242,10 +260,15 @@ class FingertipTargets(LeafSystem):
         period: s, of the pose sampling.
         direction: the squeeze direction,
             :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`.
+        lift_and_place: ``(lift_height, duration)`` of a relocation, or None.
     """
 
+    #: m: how near its target a moved fingertip must come before the estimator goes on.
+    ARRIVAL = 0.002
+
     def __init__(self, plant, object_instance, obj, num_contacts: int, tip_radius, standoff: float,
-                 squeeze_depth: float, contact_height: float, period: float, direction: str = "normal"):
+                 squeeze_depth: float, contact_height: float, period: float, direction: str = "normal",
+                 lift_and_place=None):
         super().__init__()
         n = self.num_contacts = num_contacts
         self._plant = plant
@@ -261,10 +284,33 @@ class FingertipTargets(LeafSystem):
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._squeeze = self.DeclareVectorInputPort("squeeze", 1)
         self._pose = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0, 0, 0, 0]))
+        self._period = float(period)
+        self._lift_and_place = None if lift_and_place is None else tuple(float(x) for x in lift_and_place)
+        if self._lift_and_place is not None:
+            size = n * obj.coordinate_dim
+            self._relocations = self.DeclareVectorInputPort("relocations", 1)
+            self._relocated = self.DeclareVectorInputPort("relocated_psi", size)
+            self._moving = self.DeclareVectorInputPort("moving", n)
+            self._fingertips = self.DeclareVectorInputPort("fingertips_in_object", 3 * n)
+            # (relocations seen, in motion, time since the motion began), the contacts before and
+            # after it and which moved how (0 stays, 1 slides, 2 lifts).
+            self._motion = self.DeclareDiscreteState(np.zeros(3))
+            self._motion_from = self.DeclareDiscreteState(np.zeros(size))
+            self._motion_to = self.DeclareDiscreteState(np.zeros(size))
+            self._motion_kind = self.DeclareDiscreteState(np.zeros(n))
+            self.DeclareVectorOutputPort(
+                "paused", 1,
+                lambda context, out: out.SetFromVector(context.get_discrete_state(self._motion).value()[1:2]),
+                {self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort("fingertip_targets", 3 * n, self._calc,
                                      {self.xd_ticket(), self._psi.ticket(), self._squeeze.ticket()})
         self.set_name("fingertip_targets")
+
+    @property
+    def pose_group(self) -> int:
+        """The index of the discrete state group holding the object's pose."""
+        return int(self._pose)
 
     def object_pose_now(self, state):
         """The object's free-body positions (quaternion, position) in a
@@ -276,17 +322,64 @@ class FingertipTargets(LeafSystem):
         if float(self._squeeze.Eval(context)[0]) > 0.5:
             return
         discrete_state.get_mutable_vector(self._pose).SetFromVector(self.object_pose_now(self._state.Eval(context)))
+        if self._lift_and_place is not None:
+            self._update_motion(context, discrete_state)
+
+    def _update_motion(self, context, discrete_state):
+        """Start a relocation's motion when the supervisor's count rises; end it when the moved
+        fingertips have arrived (or a second ``duration`` has passed)."""
+        seen, moving, elapsed = context.get_discrete_state(self._motion).value()
+        count = float(self._relocations.Eval(context)[0])
+        motion = discrete_state.get_mutable_vector(self._motion)
+        if count > seen + 0.5:  # the integrator jumps to relocated_psi at this update
+            discrete_state.get_mutable_vector(self._motion_from).SetFromVector(self._psi.Eval(context))
+            discrete_state.get_mutable_vector(self._motion_to).SetFromVector(self._relocated.Eval(context))
+            discrete_state.get_mutable_vector(self._motion_kind).SetFromVector(self._moving.Eval(context))
+            motion.SetFromVector([count, 1.0, 0.0])
+            return
+        if moving < 0.5:
+            return
+        elapsed += self._period
+        duration = self._lift_and_place[1]
+        arrived = False
+        if elapsed >= duration:
+            kinds = context.get_discrete_state(self._motion_kind).value()
+            moved = kinds > 0.5
+            tips = self._fingertips.Eval(context).reshape(self.num_contacts, 3)[:, :self._object.coordinate_dim + 1]
+            goal = self._object_frame_targets(context, 1.0)
+            arrived = bool(np.all(np.linalg.norm(tips[moved] - goal[moved], axis=1) <= self.ARRIVAL))
+        motion.SetFromVector([seen, 0.0 if arrived or elapsed >= 2.0 * duration else 1.0, elapsed])
+
+    def _object_frame_targets(self, context, progress=None):
+        """The fingertip centres in the object frame (its plane for a planar object), (n, d + 1):
+        of the commanded contacts, the moved ones ``progress`` of their way when in motion."""
+        obj = self._object
+        theta = contact_coordinates(obj, self._psi.Eval(context), self.num_contacts)
+        if float(self._squeeze.Eval(context)[0]) > 0.5:
+            return fingertip_centres(obj, theta, self._tip_radius, 0.0, self._squeeze_depth, self._direction)
+        centres = fingertip_centres(obj, theta, self._tip_radius, self._standoff)
+        if self._lift_and_place is not None:
+            _, moving, elapsed = context.get_discrete_state(self._motion).value()
+            kinds = context.get_discrete_state(self._motion_kind).value()
+            moved = np.flatnonzero(kinds > 0.5)
+            if moving > 0.5 and len(moved):
+                lift_height, duration = self._lift_and_place
+                share = min(1.0, elapsed / duration) if progress is None else progress
+                pose = context.get_discrete_state(self._pose).value()
+                R_OW = RotationMatrix(Quaternion(pose[:4] / np.linalg.norm(pose[:4]))).inverse().matrix()
+                up = R_OW[:, 2] if obj.coordinate_dim == 2 else None  # over the top, away from the table
+                start, end = (contact_coordinates(obj, context.get_discrete_state(state).value(), self.num_contacts)
+                              for state in (self._motion_from, self._motion_to))
+                radii = np.broadcast_to(np.asarray(self._tip_radius, float), (self.num_contacts,))
+                centres[moved] = relocation_centres(obj, start.reshape(self.num_contacts, -1)[moved],
+                                                    end.reshape(self.num_contacts, -1)[moved], kinds[moved] > 1.5,
+                                                    share, radii[moved], self._standoff, lift_height, up)
+        return centres
 
     def _calc(self, context, output):
         pose = context.get_discrete_state(self._pose).value()
         X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
-        theta = contact_coordinates(self._object, self._psi.Eval(context), self.num_contacts)
-        if float(self._squeeze.Eval(context)[0]) > 0.5:
-            centres = fingertip_centres(self._object, theta, self._tip_radius, 0.0, self._squeeze_depth,
-                                        self._direction)
-        else:
-            centres = fingertip_centres(self._object, theta, self._tip_radius, self._standoff)
-        p_O = in_space(self._object, centres, self._contact_height)
+        p_O = in_space(self._object, self._object_frame_targets(context), self._contact_height)
         output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
 
 

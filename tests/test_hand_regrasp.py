@@ -1,0 +1,113 @@
+"""The regrasp supervisor in the hand loop (``simulate --regrasp K``): a relocated finger lifts
+and places (or slides) its contact while the estimator waits, and the grasp it ends on."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.catalog import get_object, get_solid
+from drake_grasp.cli import main
+from drake_grasp.estimator import EstimatorParameters
+from drake_grasp.hand.contact_geometry import fingertip_centres, relocation_centres, resting_facets
+from drake_grasp.hand.grasp import run_grasp
+from drake_grasp.hand.grasp_diagram import initial_object_pose
+from drake_grasp.hand.grasp_parameters import GraspParameters
+from drake_grasp.hand.parameters import default_parameters
+from drake_grasp.regrasp import RegraspSupervisor
+
+RADIUS, CLEARANCE, LIFT = 0.008, 0.004, 0.02
+
+
+def _gap(obj, centres):
+    """Each centre's distance from the surface."""
+    closest, _ = obj.nearest_surface_point(centres)
+    return np.linalg.norm(centres - closest, axis=-1)
+
+
+@pytest.mark.parametrize("name", ["cube", "square"])
+def test_a_lifted_finger_leaves_the_surface_and_places_on_its_new_contact(name):
+    obj = get_object(name)
+    # From one face to the opposite one (a lift) and to the next one (a slide).
+    old = np.array([[0.3, 0.1]]) if obj.coordinate_dim == 2 else np.array([[0.3]])
+    far, near = old.copy(), old.copy()
+    far[0, 0] += np.pi
+    near[0, 0] += 0.5 * np.pi
+    for new, lifted in ((far, True), (near, False)):
+        ends = [relocation_centres(obj, old, new, [lifted], share, RADIUS, CLEARANCE, LIFT)[0] for share in (0, 1)]
+        np.testing.assert_allclose(ends[0], fingertip_centres(obj, obj.coordinates(old), RADIUS, CLEARANCE)[0])
+        np.testing.assert_allclose(ends[1], fingertip_centres(obj, obj.coordinates(new), RADIUS, CLEARANCE)[0],
+                                   atol=1e-12)
+        path = np.array([relocation_centres(obj, old, new, [lifted], share, RADIUS, CLEARANCE, LIFT)[0]
+                         for share in np.linspace(0.0, 1.0, 41)])
+        gaps = _gap(obj, path)
+        # Never into the object (the estimator's targets' guard: the pad's radius and 1 mm).
+        assert gaps.min() >= RADIUS + 0.001 - 1e-9
+        steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+        assert steps.max() < 0.2 * np.linalg.norm(ends[1] - ends[0])  # no jump
+        if lifted:  # clear of the surface by the lift while it turns (less where it rounds an edge)
+            assert gaps[15:26].min() >= RADIUS + CLEARANCE + 0.75 * LIFT
+            assert gaps[20] >= RADIUS + CLEARANCE + LIFT - 1e-6
+        else:
+            assert gaps.max() < RADIUS + CLEARANCE + 0.015
+
+
+def test_no_contact_is_relocated_onto_the_facet_a_solid_rests_on():
+    parameters, grasp = default_parameters(), GraspParameters()
+    cube = get_solid("cube")
+    R_WO = initial_object_pose(cube, parameters, grasp).rotation().matrix()
+    (bottom,) = resting_facets(cube, R_WO)
+    down = R_WO.T @ np.array([0.0, 0.0, -1.0])
+    assert np.allclose(cube.facet_normals()[bottom], down)
+    assert resting_facets(get_solid("sphere"), np.eye(3)) == () and resting_facets(get_object("square"), np.eye(3)) == ()
+    supervisor = RegraspSupervisor(cube, excluded_faces=(bottom,))
+    faces = [f for f in range(cube.num_faces) if f != bottom][:3]
+    candidates = list(supervisor.candidates(faces))
+    assert candidates and all(bottom not in new for _, new in candidates)
+    assert any(bottom in new for _, new in RegraspSupervisor(cube).candidates(faces))
+
+
+@pytest.fixture(scope="module")
+def hexagon_three_fingers():
+    """The hexagonal prism with three fingers, formation only: the estimator alone ends on three
+    faces with a gap between two of them (eps_S 1/9, no null space on those faces)."""
+    alone = run_grasp("prism_regular_hexagon", 3, test_hold=False)
+    supervised = run_grasp("prism_regular_hexagon", 3, estimator=EstimatorParameters(regrasp=2), test_hold=False)
+    return alone, supervised
+
+
+def test_regrasp_in_the_hand_relocates_and_ends_no_worse(hexagon_three_fingers):
+    alone, supervised = hexagon_three_fingers
+    assert alone.regrasp is None and "regrasp" not in alone.to_dict()
+    tally = supervised.regrasp
+    assert 1 <= tally["relocations"] <= 2 and tally["moved_contacts"] == tally["lifts"] + tally["slides"] >= 1
+    assert supervised.to_dict()["regrasp"] == tally
+    assert alone.converged and supervised.converged
+    # The estimator alone stops on faces that allow no better; the relocation reaches other faces
+    # and a null space on them, read back from the plant.
+    assert alone.epsilon_measured > 0.1 and alone.facet_residual > 0.1
+    assert supervised.epsilon_measured <= alone.epsilon_measured
+    assert supervised.epsilon_measured < 1e-4 and supervised.facet_residual < 1e-9
+    assert sorted(supervised.faces.tolist()) != sorted(alone.faces.tolist())
+
+
+def test_the_estimator_waits_while_a_finger_is_in_transit(hexagon_three_fingers):
+    _, supervised = hexagon_three_fingers
+    _, paused = supervised.logs["paused"]
+    _, status = supervised.logs["status"]
+    _, targets = supervised.logs["fingertip_targets"]
+    paused = paused[0] > 0.5
+    assert paused.any() and not paused[-1]
+    first = int(np.argmax(paused))
+    last = first + int(np.argmin(paused[first:]))  # the first sample after the transit
+    # No step is taken (nor counted) in transit; the moved fingertip's target moves smoothly.
+    assert np.all(status[0, first:last] == status[0, first])
+    assert status[0, -1] > status[0, first]
+    motion = np.linalg.norm(np.diff(targets[:, first - 1:last + 1].reshape(3, 3, -1), axis=2), axis=1)
+    assert motion.max() > 0 and motion.max() < 0.01  # m per control period
+
+
+def test_simulate_refuses_a_negative_regrasp_budget(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", "--object", "cube", "--fingers", "3", "--regrasp", "-1"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--regrasp" in err[0]
