@@ -119,10 +119,13 @@ class RegraspSupervisor:
         max_moved: contacts a relocation may move (1 or 2).
         excluded_faces: faces no contact is moved onto (e.g. the one a solid rests on, out of a
             hand's reach); contacts already on one may stay.
+        least_motion: moved contacts bound for the same face take the candidate's places on it
+            in the order that moves them least (a hand's fingers do not cross); the residual is
+            the same. Off: the order the candidate's least squares gives.
     """
 
     def __init__(self, obj, task_wrench=None, margin: float = RESIDUAL_TOLERANCE, max_moved: int = 2,
-                 excluded_faces=()):
+                 excluded_faces=(), least_motion: bool = False):
         if max_moved not in (1, 2):
             raise ValueError(f"a relocation moves one or two contacts, got max_moved={max_moved!r}")
         if not margin > 0:
@@ -132,6 +135,7 @@ class RegraspSupervisor:
         self.margin = float(margin)
         self.max_moved = int(max_moved)
         self.excluded_faces = frozenset(int(face) for face in excluded_faces)
+        self.least_motion = bool(least_motion)
         self.curved = tuple(self._is_curved(face) for face in range(obj.num_faces))
         self._flat_placements = {face: obj.face_placement(face) for face in range(obj.num_faces)
                                  if not self.curved[face]}
@@ -362,6 +366,12 @@ class RegraspSupervisor:
         relocated = psi.copy()
         for k in moved:
             relocated[k] = solution[k]
+        if self.least_motion:
+            for face in set(new):
+                group = [k for k, g in zip(moved, new) if g == face]
+                order = nearest_matching(psi[group], solution[group], obj.coordinate_dim)
+                for k, slot in zip(group, order):
+                    relocated[k] = solution[group[slot]]
         kinds = tuple(self.kind(faces[k], g) for k, g in zip(moved, new))
         return Decision(Relocation(tuple(int(k) for k in moved), tuple(int(g) for g in new), kinds, relocated,
                                    float(predicted), current, lookahead), scored)

@@ -388,11 +388,12 @@ class RegraspSupervisorSystem(LeafSystem):
         behaviours: the composed behaviours (their keys order ``strength_bias``).
         period: the time between updates, s (the integrator's).
         psi0: (n, d) the initial configuration (the initial ``relocated_psi``).
-        excluded_faces: faces no contact is moved onto
-            (:class:`~drake_grasp.regrasp.RegraspSupervisor`).
+        excluded_faces, least_motion: of the
+            :class:`~drake_grasp.regrasp.RegraspSupervisor`.
     """
 
-    def __init__(self, obj, num_contacts, parameters, behaviours, period=1.0, psi0=None, excluded_faces=()):
+    def __init__(self, obj, num_contacts, parameters, behaviours, period=1.0, psi0=None, excluded_faces=(),
+                 least_motion=False):
         super().__init__()
         self.object = obj
         self.num_contacts = int(num_contacts)
@@ -400,7 +401,8 @@ class RegraspSupervisorSystem(LeafSystem):
         self.parameters = parameters
         self.budget = parameters.relocation_budget
         self.keys = tuple(b.key for b in behaviours)
-        self.supervisor = RegraspSupervisor(obj, parameters.task_wrench_for(obj), excluded_faces=excluded_faces)
+        self.supervisor = RegraspSupervisor(obj, parameters.task_wrench_for(obj), excluded_faces=excluded_faces,
+                                            least_motion=least_motion)
         n, size = self.num_contacts, self.num_contacts * self.coordinate_dim
         self._shape = (n, self.coordinate_dim)
         start = np.zeros(size) if psi0 is None else np.asarray(psi0, dtype=float).reshape(size)
