@@ -28,7 +28,10 @@ its columns (docs/results/data/spatial_grasps.json).
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
         [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--summary FILE]
-        [--resume]
+        [--regrasp K] [--resume]
+
+--regrasp K runs the regrasp supervisor in the loop (at most K relocations, each moved finger
+lifting and placing or sliding its contact); each run's "regrasp" is its tally.
 """
 
 from __future__ import annotations
@@ -75,7 +78,8 @@ def _spatial_line(row: dict) -> str:
             f"{number(row['soft_finger_quality'], '5.3f')} {number(sum(gamma) / len(gamma) if gamma else None, '5.2f')} "
             f"{number(row['friction_use_perturbations'], '5.2f')} {number(row['torsion_use_perturbations'], '7.2f')} "
             f"{str(row['held']):5s} {number(row['displacement_mm'], '8.3g')} {number(row['rotation_deg'], '7.3g')} "
-            f"{row['cpu_real_time_factor']:5.2f}")
+            f"{row['cpu_real_time_factor']:5.2f}"
+            + (f"  relocations {row['regrasp']['relocations']}" if "regrasp" in row else ""))
 
 
 #: The columns of a run on a solid that its table needs (:func:`summary_rows`, :func:`markdown_table`).
@@ -151,6 +155,7 @@ def main() -> None:
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
     from drake_grasp.catalog import catalog_names, get_object, solid_names
+    from drake_grasp.estimator import EstimatorParameters
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))
@@ -165,6 +170,8 @@ def main() -> None:
     parser.add_argument("--solids", action="store_true", help="the solids of the catalog (default: the planar objects)")
     parser.add_argument("--figures", type=Path, default=None, help="directory for a figure of each run")
     parser.add_argument("--markdown", type=Path, default=None, help="write the table of the runs on solids here")
+    parser.add_argument("--regrasp", type=int, default=None, metavar="K",
+                        help="at most K relocations by the regrasp supervisor in the loop (default: none)")
     parser.add_argument("--summary", type=Path, default=None,
                         help="write the runs on solids reduced to the table's columns here (strict JSON)")
     args = parser.parse_args()
@@ -187,7 +194,8 @@ def main() -> None:
                 if (name, n, squeeze) in done:
                     continue
                 grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
-                result = run_grasp(name, n, grasp=grasp)
+                estimator = None if args.regrasp is None else EstimatorParameters(regrasp=args.regrasp)
+                result = run_grasp(name, n, grasp=grasp, estimator=estimator)
                 row = result.to_dict()
                 row["time_step"] = grasp.plant_config.time_step
                 row["contact_model"] = grasp.plant_config.contact_model

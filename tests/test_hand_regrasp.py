@@ -65,6 +65,29 @@ def test_no_contact_is_relocated_onto_the_facet_a_solid_rests_on():
     assert any(bottom in new for _, new in RegraspSupervisor(cube).candidates(faces))
 
 
+def test_fingers_bound_for_one_face_take_its_places_in_the_order_that_moves_them_least():
+    from drake_grasp.regrasp import direction_distance
+
+    sphere = get_solid("sphere")
+    # Three fingers round the sphere's equator as the hand measured them at the estimator's
+    # convergence (thumb at -x, eps_MC 8.06e-3): the supervisor moves the thumb and finger_3.
+    psi = np.array([[-3.141442714379794, 0.0002527095000564731], [0.8831091593542594, 0.00023114076832860027],
+                    [-0.8832646467733688, 0.00023049955496678444]])
+    error = 0.008063103281870803
+    plain = RegraspSupervisor(sphere).decide(psi, error).relocation
+    least = RegraspSupervisor(sphere, least_motion=True).decide(psi, error).relocation
+    assert plain.contacts == least.contacts and len(least.contacts) == 2 and least.predicted == plain.predicted
+
+    def motion(relocation):
+        return [direction_distance(psi[k], relocation.psi[k], 2) for k in relocation.contacts]
+
+    # The same places (the same residual), taken by the nearer contacts: in the candidate's
+    # order the thumb and finger_3 would cross the sphere to each other's side.
+    places = sorted(map(tuple, np.round(plain.psi[list(plain.contacts)], 12)))
+    assert sorted(map(tuple, np.round(least.psi[list(least.contacts)], 12))) == places
+    assert max(motion(least)) < 0.5 < 1.5 < min(motion(plain))
+
+
 @pytest.fixture(scope="module")
 def hexagon_three_fingers():
     """The hexagonal prism with three fingers, formation only: the estimator alone ends on three

@@ -237,7 +237,7 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     the composition and the integrator
     (:func:`~drake_grasp.diagrams.add_regrasp_supervisor`, reading the
     configuration the behaviours read; no contact moved onto
-    ``excluded_faces``).
+    ``excluded_faces``, the fingers bound for one face not crossing).
 
     Returns:
         (wrench_closure, integrator, measurement, supervisor or None)
@@ -270,7 +270,7 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     if supervised:
         supervisor = add_regrasp_supervisor(builder, obj, num_contacts, estimator, wrench_closure, integrator,
                                             psi_seen, grasp.control_period, psi0.reshape(num_contacts, -1),
-                                            excluded_faces)
+                                            excluded_faces, least_motion=True)
     else:
         builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
     return wrench_closure, integrator, measurement, supervisor
