@@ -28,10 +28,14 @@ its columns (docs/results/data/spatial_grasps.json).
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
         [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--summary FILE]
-        [--regrasp K] [--resume]
+        [--regrasp K] [--resume] [--jobs N] [--scheduler local|tcp://host:8786]
 
 --regrasp K runs the regrasp supervisor in the loop (at most K relocations, each moved finger
 lifting and placing or sliding its contact); each run's "regrasp" is its tally.
+
+The runs are independent: with --jobs they run in local worker processes, with --scheduler
+on a Dask cluster (drake_grasp.experiments.execution); a line is printed as each run
+arrives, and the rows are kept in the order of the runs, whatever the order they finish in.
 """
 
 from __future__ import annotations
@@ -150,12 +154,36 @@ def markdown_table(rows) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
-    from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
+def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=None, figures=None,
+              regrasp=None) -> dict:
+    """One run of the hand (a task: pure, of module scope): its report, with the figure written
+    into ``figures`` when given."""
+    from drake_grasp.estimator import EstimatorParameters
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
+
+    plant_config = default_plant_config()
+    if time_step is not None:
+        plant_config.time_step = time_step
+    if contact_model is not None:
+        plant_config.contact_model = contact_model
+    grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
+    estimator = None if regrasp is None else EstimatorParameters(regrasp=regrasp)
+    result = run_grasp(name, fingers, grasp=grasp, estimator=estimator)
+    row = result.to_dict()
+    row["time_step"] = grasp.plant_config.time_step
+    row["contact_model"] = grasp.plant_config.contact_model
+    if figures is not None:
+        from drake_grasp.hand.figures import figure_grasp, save
+
+        row["figure"] = str(save(figure_grasp(result), Path(figures) / f"fig15_{name}_{fingers}_{squeeze}.png"))
+    return row
+
+
+def main() -> None:
     from drake_grasp.catalog import catalog_names, get_object, solid_names
-    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.experiments.execution import run_tasks
+    from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("results/hand_grasp.json"))
@@ -174,12 +202,14 @@ def main() -> None:
                         help="at most K relocations by the regrasp supervisor in the loop (default: none)")
     parser.add_argument("--summary", type=Path, default=None,
                         help="write the runs on solids reduced to the table's columns here (strict JSON)")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: this process)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a Dask scheduler's address, or 'local' for a Dask cluster of --jobs workers")
     args = parser.parse_args()
-    plant_config = default_plant_config()
-    if args.time_step is not None:
-        plant_config.time_step = args.time_step
-    if args.contact_model is not None:
-        plant_config.contact_model = args.contact_model
+    if args.jobs < 1:
+        parser.error(f"--jobs must be at least 1, got {args.jobs}")
+    if args.regrasp is not None and args.regrasp < 0:
+        parser.error(f"--regrasp must be a non-negative integer, got {args.regrasp}")
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
     names = args.objects or (solid_names() if args.solids else catalog_names())
@@ -188,27 +218,25 @@ def main() -> None:
     print(SPATIAL_HEADER if spatial else HEADER)
     for row in rows:
         print(line(row))
-    for squeeze in args.squeeze:
-        for name in names:
-            for n in args.fingers:
-                if (name, n, squeeze) in done:
-                    continue
-                grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
-                estimator = None if args.regrasp is None else EstimatorParameters(regrasp=args.regrasp)
-                result = run_grasp(name, n, grasp=grasp, estimator=estimator)
-                row = result.to_dict()
-                row["time_step"] = grasp.plant_config.time_step
-                row["contact_model"] = grasp.plant_config.contact_model
-                if args.figures is not None:
-                    from drake_grasp.hand.figures import figure_grasp, save
+    runs = [(name, n, squeeze) for squeeze in args.squeeze for name in names for n in args.fingers]
+    order = {run: index for index, run in enumerate(runs)}
 
-                    row["figure"] = str(save(figure_grasp(result), args.figures / f"fig15_{name}_{n}_{squeeze}.png"))
-                rows.append(row)
-                print(line(row), flush=True)
-                args.out.parent.mkdir(parents=True, exist_ok=True)
-                temporary = args.out.with_name(args.out.name + ".tmp")
-                temporary.write_text(json.dumps(rows, indent=1))
-                os.replace(temporary, args.out)
+    def keep(run, row):  # the rows in the order of the runs (rows of other runs first)
+        rows.append(row)
+        rows.sort(key=lambda r: order.get((r["object"], r["fingers"], r["squeeze_direction"]), -1))
+        print(line(row), flush=True)
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        temporary = args.out.with_name(args.out.name + ".tmp")
+        temporary.write_text(json.dumps(rows, indent=1))
+        os.replace(temporary, args.out)
+
+    figures = None if args.figures is None else str(args.figures)
+    pending = {run: (*run, args.time_step, args.contact_model, figures, args.regrasp)
+               for run in runs if run not in done}
+    try:
+        run_tasks(grasp_row, pending, on_result=keep, jobs=args.jobs, scheduler=args.scheduler)
+    except (OSError, ValueError) as error:  # a cluster that cannot run the work: one line
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
     for squeeze in args.squeeze:
         mine = [r for r in rows if r["squeeze_direction"] == squeeze]
         held = sum(r["held"] for r in mine)

@@ -16,10 +16,10 @@ from .common import (  # noqa: F401 - split_object_names: the experiment's objec
     finite_float,
     mesh_objects,
     non_empty,
+    open_execution,
     print_json,
     split_object_names,
     variant_choices,
-    worker_processes,
 )
 
 
@@ -71,27 +71,44 @@ def experiment_config(args, config_class, objects, **settings):
     )
 
 
-def run_batch(args, config, run_experiment, description: str):
-    """Run ``run_experiment`` with ``config`` into ``--out`` (a results file of other settings
-    removed first, resuming finished chunks; ``--jobs`` worker processes, a progress bar
-    unless ``--quiet``); returns ``(results, out_dir, number of chunks)``."""
-    from ..experiments.batch import remove_stale_results
+def run_batch(args, config, run_experiment, write_outputs, description: str):
+    """Run ``run_experiment`` with ``config`` into ``--out`` and write its files with
+    ``write_outputs``, holding the folder's lock (a second run into it is refused), resuming
+    finished chunks, in ``--jobs`` worker processes or on the cluster of ``--scheduler``, with
+    a progress bar unless ``--quiet``. A previous run's files stay until this run's are
+    complete. Returns ``(results, out_dir, number of chunks, {file name: path})``."""
+    from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
-    from ..io import ensure_directory
 
-    jobs = worker_processes(args)
-    out_dir = ensure_directory(args.out or args.out_default)
-    remove_stale_results(out_dir / config.RESULTS_FILE, config)
-    started = time.perf_counter()
-    total = len(config.objects) * len(config.contacts)
-    with progress_bar(total, description, args.quiet) as bar:
-        def advance(label):
-            bar.set_postfix_str(label)
-            bar.update()
+    execution = open_execution(args)
+    with folder_lock(args.out or args.out_default) as lock, execution:
+        out_dir = lock.folder
+        started = time.perf_counter()
+        total = len(config.objects) * len(config.contacts)
+        drawing = None
+        if not args.skip_figures and execution.forks_workers:
+            # Load the drawing libraries while the workers (forked first, with no thread
+            # running) run the chunks; the figures' workers are then forked with them.
+            import threading
 
-        results = run_experiment(config, out_dir, progress=advance, jobs=jobs)
-    results["seconds"] = time.perf_counter() - started
-    return results, out_dir, total
+            from ..experiments.figures import prepare_drawing
+
+            execution.start_workers()
+            drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
+            drawing.start()
+        with progress_bar(total, description, args.quiet) as bar:
+            def advance(label):
+                bar.set_postfix_str(label)
+                bar.update()
+
+            results = run_experiment(config, out_dir, progress=advance, execution=execution)
+        results["seconds"] = time.perf_counter() - started
+        if drawing is not None:
+            drawing.join()
+            execution.renew_workers()
+        paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet,
+                              execution=execution)
+    return results, out_dir, total, paths
 
 
 def run(args) -> int:
@@ -104,9 +121,8 @@ def run(args) -> int:
     from ..catalog import catalog_names
 
     config = experiment_config(args, ExperimentConfig, planar or catalog_names())
-    results, out_dir, total = run_batch(args, config, run_experiment, "experiment")
+    results, out_dir, total, paths = run_batch(args, config, run_experiment, write_outputs, "experiment")
     run_seconds = results["seconds"]
-    paths = write_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
     rates = overall_rates(results)
     if args.json:
         print_json({
@@ -143,8 +159,8 @@ def run_solids(args, solids, planar=(), meshes=()) -> int:
                          f"(planar: {', '.join(planar)}; solids: {', '.join(names)})")
     config = experiment_config(args, SpatialExperimentConfig, list(solids) + [mesh.name for mesh in meshes],
                                meshes=tuple(mesh.source_record() for mesh in meshes))
-    results, out_dir, total = run_batch(args, config, run_spatial_experiment, "experiment (solids)")
-    paths = write_spatial_outputs(results, out_dir, figures=not args.skip_figures, quiet=args.quiet)
+    results, out_dir, total, paths = run_batch(args, config, run_spatial_experiment, write_spatial_outputs,
+                                               "experiment (solids)")
     if args.json:
         print_json({"complete": True, "out": str(out_dir), "files": paths, "seconds": results["seconds"],
                           "resumed_chunks": results["resumed_chunks"], "trials": len(results["trials"]),
