@@ -12,9 +12,26 @@ quality of the measured contacts with friction mu); the fingertips' normal
 forces and the largest share of the Coulomb cone used during the
 perturbations; held, displacement and rotation; the real-time factor (CPU).
 
+With --solids the objects are the solids of the catalog (grasped in space,
+contacts (theta, phi), perturbed along and about every axis), and the
+columns are: steps; exact epsilon_S of the measured contacts and the least
+any contacts on their facets reach (the facet set's residual); the
+Ferrari-Canny quality with the pads' friction as point contacts and as soft
+fingers (with the pads' measured torsion coefficients, whose mean is given
+in mm); the largest share of the Coulomb cone and of the pads' torsional
+friction used during the perturbations; held, displacement, rotation and the
+real-time factor (CPU). --figures DIR writes each run's figure
+(fig15_<object>_<n>_<squeeze>.png), --markdown FILE the table of the runs
+(the one docs/spatial-grasps.md shows), --summary FILE the runs reduced to
+its columns (docs/results/data/spatial_grasps.json).
+
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
-        [--objects square ...] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S] [--resume]
-        [--jobs N] [--scheduler local|tcp://host:8786]
+        [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
+        [--contact-model hydroelastic_with_fallback|point] [--figures DIR] [--markdown FILE] [--summary FILE]
+        [--regrasp K] [--resume] [--jobs N] [--scheduler local|tcp://host:8786]
+
+--regrasp K runs the regrasp supervisor in the loop (at most K relocations, each moved finger
+lifting and placing or sliding its contact); each run's "regrasp" is its tally.
 
 The runs are independent: with --jobs they run in local worker processes, with --scheduler
 on a Dask cluster (drake_grasp.experiments.execution); a line is printed as each run
@@ -50,23 +67,121 @@ def _line(row: dict) -> str:
 HEADER = ("object              n squeeze  c step eps_meas  M0e4   M1e4  M1e4* line/cone  FCq   "
           "Nmin  use  held  disp[mm] rot[deg]  RTF")
 
+SPATIAL_HEADER = ("object                    n squeeze  c step eps_meas facet_min  FCq  soft  gamma "
+                  "cone  torsion held  disp[mm] rot[deg]  RTF")
 
-def grasp_row(name: str, fingers: int, squeeze: str, time_step) -> dict:
-    """One run of the hand (a task: pure, of module scope)."""
+
+def _spatial_line(row: dict) -> str:
+    def number(value, fmt):
+        return format(value, fmt) if value is not None and math.isfinite(value) else "-".rjust(len(format(0.0, fmt)))
+
+    gamma = row["torsion_coefficients_mm"]
+    return (f"{row['object']:25s} {row['fingers']} {row['squeeze_direction']:8s} "
+            f"{'T' if row['converged'] else 'F'} {row['steps']:4d} {row['epsilon_measured']:8.2e} "
+            f"{number(row['facet_residual'], '9.2e')} {row['force_closure_quality']:5.3f} "
+            f"{number(row['soft_finger_quality'], '5.3f')} {number(sum(gamma) / len(gamma) if gamma else None, '5.2f')} "
+            f"{number(row['friction_use_perturbations'], '5.2f')} {number(row['torsion_use_perturbations'], '7.2f')} "
+            f"{str(row['held']):5s} {number(row['displacement_mm'], '8.3g')} {number(row['rotation_deg'], '7.3g')} "
+            f"{row['cpu_real_time_factor']:5.2f}"
+            + (f"  relocations {row['regrasp']['relocations']}" if "regrasp" in row else ""))
+
+
+#: The columns of a run on a solid that its table needs (:func:`summary_rows`, :func:`markdown_table`).
+SUMMARY_KEYS = ("object", "fingers", "squeeze_direction", "converged", "steps", "epsilon_measured", "faces",
+                "facet_residual", "force_closure_quality", "soft_finger_quality", "torsion_coefficients_mm",
+                "held", "lost", "displacement_mm", "rotation_deg", "hold_displacement_mm", "hold_rotation_deg",
+                "friction_use_hold", "torsion_use_hold", "friction_use_perturbations", "torsion_use_perturbations",
+                "grasp_line_angles_deg", "normal_forces_N", "cpu_real_time_factor")
+
+
+def summary_rows(rows) -> list:
+    """The runs on solids reduced to :data:`SUMMARY_KEYS`, non-finite numbers as None (strict JSON)."""
+    def strict(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, list):
+            return [strict(item) for item in value]
+        return value
+
+    return [{key: strict(row[key]) for key in SUMMARY_KEYS} for row in rows if "facet_residual" in row]
+
+
+def summary_text(rows) -> str:
+    """Summary rows as a JSON list, one run a line."""
+    return "[\n" + ",\n".join(json.dumps(row) for row in rows) + "\n]\n"
+
+
+def markdown_table(rows) -> str:
+    """The runs on solids as a Markdown table, one line per solid and number of fingers, both
+    squeezes side by side: held, displacement (mm), rotation (deg), and the largest share of the
+    Coulomb cones / of the pads' torsional friction used under the perturbations; for a grasp
+    that did not hold, what lost it and the same numbers in the gravity hold before."""
+    from drake_grasp.catalog import get_object, solid_names
+
+    order = {name: k for k, name in enumerate(solid_names())}
+    by_key = {(r["object"], r["fingers"], r["squeeze_direction"]): r for r in rows}
+    keys = sorted({(r["object"], r["fingers"]) for r in rows},
+                  key=lambda key: (order.get(key[0], len(order)), key[0], key[1]))
+
+    def number(value, fmt):
+        return "—" if value is None or not math.isfinite(value) else format(value, fmt)
+
+    def squeezed(row):
+        if row is None:
+            return "—"
+        if row["held"]:
+            return (f"yes, {number(row['displacement_mm'], '.2g')} mm, {number(row['rotation_deg'], '.2g')}°; use "
+                    f"{number(row['friction_use_perturbations'], '.2f')} / {number(row['torsion_use_perturbations'], '.2f')}")
+        lost = row.get("lost") or "?"
+        lost = "knocked away, the solver stopped" if lost.startswith("the simulation failed") else f"lost under {lost}"
+        return (f"**no**, {lost}; in the gravity hold {number(row['hold_displacement_mm'], '.2g')} mm, "
+                f"{number(row['hold_rotation_deg'], '.2g')}°, use {number(row['friction_use_hold'], '.2f')} / "
+                f"{number(row['torsion_use_hold'], '.2f')}")
+
+    lines = ["| solid | n | steps | ε_S | facets' min | FC q. point / soft | γ mm | normal squeeze | internal squeeze "
+             "| RTF |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, n in keys:
+        normal, internal = by_key.get((name, n, "normal")), by_key.get((name, n, "internal"))
+        row = normal or internal
+        gamma = row["torsion_coefficients_mm"]
+        steps = f"{row['steps']}" + ("" if row["converged"] else " (not conv.)")
+        rtf = min(r["cpu_real_time_factor"] for r in (normal, internal) if r is not None)
+        lines.append(
+            f"| {get_object(name).display_name} | {n} | {steps} | {number(row['epsilon_measured'], '.2g')} "
+            f"| {number(row['facet_residual'], '.2g')} | {row['force_closure_quality']:.3f} / "
+            f"{number(row['soft_finger_quality'], '.3f')} | {number(sum(gamma) / len(gamma) if gamma else None, '.1f')} "
+            f"| {squeezed(normal)} | {squeezed(internal)} | {rtf:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=None, figures=None,
+              regrasp=None) -> dict:
+    """One run of the hand (a task: pure, of module scope): its report, with the figure written
+    into ``figures`` when given."""
+    from drake_grasp.estimator import EstimatorParameters
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
 
     plant_config = default_plant_config()
     if time_step is not None:
         plant_config.time_step = time_step
+    if contact_model is not None:
+        plant_config.contact_model = contact_model
     grasp = GraspParameters(plant_config=plant_config, squeeze_direction=squeeze)
-    row = run_grasp(name, fingers, grasp=grasp).to_dict()
+    estimator = None if regrasp is None else EstimatorParameters(regrasp=regrasp)
+    result = run_grasp(name, fingers, grasp=grasp, estimator=estimator)
+    row = result.to_dict()
     row["time_step"] = grasp.plant_config.time_step
+    row["contact_model"] = grasp.plant_config.contact_model
+    if figures is not None:
+        from drake_grasp.hand.figures import figure_grasp, save
+
+        row["figure"] = str(save(figure_grasp(result), Path(figures) / f"fig15_{name}_{fingers}_{squeeze}.png"))
     return row
 
 
 def main() -> None:
-    from drake_grasp.catalog import catalog_names
+    from drake_grasp.catalog import catalog_names, get_object, solid_names
     from drake_grasp.experiments.execution import run_tasks
     from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
 
@@ -77,31 +192,47 @@ def main() -> None:
     parser.add_argument("--squeeze", nargs="+", choices=SQUEEZE_DIRECTIONS, default=list(SQUEEZE_DIRECTIONS))
     parser.add_argument("--resume", action="store_true", help="keep the runs already in --out")
     parser.add_argument("--time-step", type=float, default=None, help="plant time step, s (default: GraspParameters)")
+    parser.add_argument("--contact-model", default=None, choices=("hydroelastic_with_fallback", "point"),
+                        help="the plant's contact model (default: GraspParameters', soft hydroelastic pads; "
+                             "'point': point contacts, no torsional friction)")
+    parser.add_argument("--solids", action="store_true", help="the solids of the catalog (default: the planar objects)")
+    parser.add_argument("--figures", type=Path, default=None, help="directory for a figure of each run")
+    parser.add_argument("--markdown", type=Path, default=None, help="write the table of the runs on solids here")
+    parser.add_argument("--regrasp", type=int, default=None, metavar="K",
+                        help="at most K relocations by the regrasp supervisor in the loop (default: none)")
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="write the runs on solids reduced to the table's columns here (strict JSON)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a Dask scheduler's address, or 'local' for a Dask cluster of --jobs workers")
     args = parser.parse_args()
     if args.jobs < 1:
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
+    if args.regrasp is not None and args.regrasp < 0:
+        parser.error(f"--regrasp must be a non-negative integer, got {args.regrasp}")
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows}
-    print(HEADER)
+    names = args.objects or (solid_names() if args.solids else catalog_names())
+    spatial = get_object(names[0]).coordinate_dim == 2
+    line = _spatial_line if spatial else _line
+    print(SPATIAL_HEADER if spatial else HEADER)
     for row in rows:
-        print(_line(row))
-    runs = [(name, n, squeeze) for squeeze in args.squeeze for name in args.objects or catalog_names()
-            for n in args.fingers]
+        print(line(row))
+    runs = [(name, n, squeeze) for squeeze in args.squeeze for name in names for n in args.fingers]
     order = {run: index for index, run in enumerate(runs)}
 
     def keep(run, row):  # the rows in the order of the runs (rows of other runs first)
         rows.append(row)
         rows.sort(key=lambda r: order.get((r["object"], r["fingers"], r["squeeze_direction"]), -1))
-        print(_line(row), flush=True)
+        print(line(row), flush=True)
         args.out.parent.mkdir(parents=True, exist_ok=True)
         temporary = args.out.with_name(args.out.name + ".tmp")
         temporary.write_text(json.dumps(rows, indent=1))
         os.replace(temporary, args.out)
 
-    pending = {run: (*run, args.time_step) for run in runs if run not in done}
+    figures = None if args.figures is None else str(args.figures)
+    pending = {run: (*run, args.time_step, args.contact_model, figures, args.regrasp)
+               for run in runs if run not in done}
     try:
         run_tasks(grasp_row, pending, on_result=keep, jobs=args.jobs, scheduler=args.scheduler)
     except (OSError, ValueError) as error:  # a cluster that cannot run the work: one line
@@ -114,6 +245,14 @@ def main() -> None:
               f"real-time factor (CPU) min {min(r['cpu_real_time_factor'] for r in mine):.2f} "
               f"median {sorted(r['cpu_real_time_factor'] for r in mine)[len(mine) // 2]:.2f}"
               if mine else f"squeeze {squeeze}: no runs")
+    if args.markdown is not None:
+        args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        args.markdown.write_text(markdown_table(summary_rows(rows)))
+        print(f"wrote {args.markdown}")
+    if args.summary is not None:
+        args.summary.parent.mkdir(parents=True, exist_ok=True)
+        args.summary.write_text(summary_text(summary_rows(rows)))
+        print(f"wrote {args.summary}")
     print(f"wrote {args.out}; friction cone half-angle atan(mu) = "
           f"{math.degrees(math.atan(rows[0]['friction'])) if rows else float('nan'):.1f} deg")
 

@@ -117,9 +117,15 @@ class RegraspSupervisor:
         margin: the least improvement of the facet-model residual worth a relocation
             (default :data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE`).
         max_moved: contacts a relocation may move (1 or 2).
+        excluded_faces: faces no contact is moved onto (e.g. the one a solid rests on, out of a
+            hand's reach); contacts already on one may stay.
+        least_motion: moved contacts bound for the same face take the candidate's places on it
+            in the order that moves them least (a hand's fingers do not cross); the residual is
+            the same. Off: the order the candidate's least squares gives.
     """
 
-    def __init__(self, obj, task_wrench=None, margin: float = RESIDUAL_TOLERANCE, max_moved: int = 2):
+    def __init__(self, obj, task_wrench=None, margin: float = RESIDUAL_TOLERANCE, max_moved: int = 2,
+                 excluded_faces=(), least_motion: bool = False):
         if max_moved not in (1, 2):
             raise ValueError(f"a relocation moves one or two contacts, got max_moved={max_moved!r}")
         if not margin > 0:
@@ -128,6 +134,8 @@ class RegraspSupervisor:
         self.task = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
         self.margin = float(margin)
         self.max_moved = int(max_moved)
+        self.excluded_faces = frozenset(int(face) for face in excluded_faces)
+        self.least_motion = bool(least_motion)
         self.curved = tuple(self._is_curved(face) for face in range(obj.num_faces))
         self._flat_placements = {face: obj.face_placement(face) for face in range(obj.num_faces)
                                  if not self.curved[face]}
@@ -229,11 +237,13 @@ class RegraspSupervisor:
     # -- candidates ----------------------------------------------------------
 
     def candidates(self, faces):
-        """``(moved contacts, new faces)`` of every candidate from the contacts' ``faces``."""
+        """``(moved contacts, new faces)`` of every candidate from the contacts' ``faces`` (none onto
+        :attr:`excluded_faces`)."""
         n, count = len(faces), self.object.num_faces
         for size in range(1, self.max_moved + 1):
             for moved in itertools.combinations(range(n), size):
-                options = [[g for g in range(count) if g != faces[k] or self.curved[g]] for k in moved]
+                options = [[g for g in range(count)
+                            if (g != faces[k] or self.curved[g]) and g not in self.excluded_faces] for k in moved]
                 for new in itertools.product(*options):
                     yield moved, tuple(new)
 
@@ -356,6 +366,12 @@ class RegraspSupervisor:
         relocated = psi.copy()
         for k in moved:
             relocated[k] = solution[k]
+        if self.least_motion:
+            for face in set(new):
+                group = [k for k, g in zip(moved, new) if g == face]
+                order = nearest_matching(psi[group], solution[group], obj.coordinate_dim)
+                for k, slot in zip(group, order):
+                    relocated[k] = solution[group[slot]]
         kinds = tuple(self.kind(faces[k], g) for k, g in zip(moved, new))
         return Decision(Relocation(tuple(int(k) for k in moved), tuple(int(g) for g in new), kinds, relocated,
                                    float(predicted), current, lookahead), scored)

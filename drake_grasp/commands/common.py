@@ -230,25 +230,20 @@ def writable_file(path, option: str) -> Path:
 
 def meshcat_for(args):
     """The Meshcat a run draws in: with ``--meshcat`` a live one (its address printed), with
-    ``--html`` alone a recorder that says nothing and listens on localhost only (Drake's
-    Meshcat always serves; the recording is made from it), None without either."""
+    ``--html`` alone a recorder that says nothing and listens on localhost only, on an
+    ephemeral port (Drake's Meshcat always serves; the recording is made from it,
+    :func:`~drake_grasp.hand.plant.recording_meshcat`), None without either."""
     if not getattr(args, "meshcat", False) and getattr(args, "html", None) is None:
         return None
-    import logging
-
-    from pydrake.geometry import Meshcat, MeshcatParams
-
     if args.meshcat:
+        from pydrake.geometry import Meshcat
+
         meshcat = Meshcat()
         print(f"Meshcat: {meshcat.web_url()}", flush=True)
         return meshcat
-    drake_log = logging.getLogger("drake")
-    level = drake_log.level
-    drake_log.setLevel(logging.WARNING)  # no "Meshcat listening" line: nobody is to connect
-    try:
-        return Meshcat(MeshcatParams(host="localhost"))
-    finally:
-        drake_log.setLevel(level)
+    from ..hand.plant import recording_meshcat
+
+    return recording_meshcat()
 
 
 def print_json(data, **kwargs) -> None:

@@ -1,10 +1,14 @@
 """``drake-grasp simulate``: the grasp estimator in the loop with the hand,
 the arm and the object in a MultibodyPlant (Fig 14-15), and whether the grasp
-holds (gravity, Coulomb friction, perturbation wrenches)."""
+holds (gravity, Coulomb friction, perturbation wrenches). Planar objects are
+grasped as prisms on their mid-plane (contacts ``theta``), solids and solids
+from meshes in space (contacts ``(theta, phi)``)."""
 
 from __future__ import annotations
 
 from .common import (
+    add_mesh_options,
+    mesh_objects,
     meshcat_for,
     non_empty,
     non_negative_int,
@@ -25,18 +29,29 @@ def register(subparsers):
             "then squeeze, take the table away and check that the object stays in the hand."
         ),
     )
-    parser.add_argument("--object", type=non_empty, required=True, help="catalog object (see `drake-grasp objects`)")
+    grasped = parser.add_mutually_exclusive_group(required=True)
+    grasped.add_argument("--object", type=non_empty, default=None, metavar="NAME",
+                         help="catalog object or solid (see `drake-grasp objects` and `drake-grasp objects --solids`)")
+    grasped.add_argument("--mesh", type=non_empty, default=None, metavar="FILE",
+                         help="a solid from a mesh file (OBJ or STL): its convex hull (see docs/meshes.md)")
+    add_mesh_options(parser)
     parser.add_argument("--fingers", type=int, choices=(2, 3, 4), required=True, help="engaged digits")
     parser.add_argument("--seed", type=non_negative_int, default=None,
-                        help="perturb the initial contact angles by N(0, 0.2 rad) with this seed "
+                        help="perturb the initial contact coordinates by N(0, 0.2 rad) with this seed "
                              "(default: the nominal initial contacts)")
     parser.add_argument("--squeeze", choices=("normal", "internal"), default="normal",
                         help="squeeze along the contact normals (default) or along the grasp's internal "
                              "force (towards the contacts' centroid)")
+    parser.add_argument("--regrasp", type=non_negative_int, default=None, metavar="K",
+                        help="at most K relocations by the regrasp supervisor: once the estimator has converged, "
+                             "move one or two contacts where the facet model says the grasp improves (each finger "
+                             "lifts and places, or slides, its contact) and estimate again (default: none)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
     parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
-    parser.add_argument("--html", type=path_argument, default=None, help="write a self-contained Meshcat recording")
-    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
+    parser.add_argument("--html", type=path_argument, default=None,
+                        help="write a self-contained Meshcat recording (framed on the hand and the object, with "
+                             "the contact forces)")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (a server on localhost)")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
@@ -58,6 +73,11 @@ def _progress(args):
     return bar, report
 
 
+def _number(value) -> str:
+    """``value`` to three digits, or "-" where the report has none (an object lost)."""
+    return "-" if value is None else f"{value:.3g}"
+
+
 def json_ready(value):
     """``value`` with every non-finite float replaced by None (strict JSON)."""
     import math
@@ -75,35 +95,39 @@ def run(args) -> int:
     import numpy as np
 
     from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
-    from drake_grasp.catalog import catalog_names, get_object
-
-    try:
-        get_object(args.object)
-    except (KeyError, ValueError):
-        raise ValueError(f"unknown object {args.object!r}; choose one of: {', '.join(catalog_names())}")
-    from drake_grasp.hand.contact_geometry import initial_contact_angles
+    from drake_grasp.catalog import get_object
+    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
+    from drake_grasp.hand.grasp_diagram import initial_object_pose
     from drake_grasp.hand.grasp_parameters import GraspParameters
+    from drake_grasp.hand.parameters import default_parameters
 
+    meshes = mesh_objects(args, [args.mesh] if args.mesh is not None else [])
+    obj = meshes[0] if meshes else get_object(args.object)  # a ValueError names the known objects and solids
     if args.html is not None:
         writable_file(args.html, "--html")
     if args.out is not None:
         writable_folder(args.out, "--out")
-    planar_object = get_object(args.object)
-    theta0 = initial_contact_angles(planar_object, args.fingers)
+    grasp = GraspParameters(squeeze_direction=args.squeeze)
+    R_WO = initial_object_pose(obj, default_parameters(), grasp).rotation().matrix()
+    theta0 = initial_contacts(obj, args.fingers, R_WO)
     if args.seed is not None:
-        theta0 = initial_contact_angles(
-            planar_object, args.fingers, theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
+        theta0 = initial_contacts(obj, args.fingers, R_WO,
+                                  theta0 + np.random.default_rng(args.seed).normal(0.0, 0.2, theta0.shape))
     meshcat = meshcat_for(args)
     bar, report_time = _progress(args)
     try:
-        result = run_grasp(args.object, args.fingers, grasp=GraspParameters(squeeze_direction=args.squeeze),
-                           theta0=theta0, meshcat=meshcat, record_html=args.html is not None,
-                           test_hold=not args.no_hold, progress=report_time)
+        estimator = None if args.regrasp is None else EstimatorParameters(regrasp=args.regrasp)
+        result = run_grasp(obj, args.fingers, grasp=grasp, estimator=estimator, theta0=theta0, meshcat=meshcat,
+                           record_html=args.html is not None, test_hold=not args.no_hold, progress=report_time)
     finally:
         bar.close()
     report = json_ready(result.to_dict())
     report["seed"] = args.seed
+    if meshes:
+        report["mesh"] = obj.source_record()
+    name = args.object if args.object is not None else obj.name
     if args.html:
         ensure_directory(args.html.parent)
         atomic_write_text(args.html, result.html)
@@ -111,24 +135,41 @@ def run(args) -> int:
     if args.out:
         from drake_grasp.hand.figures import figure_grasp, save
 
-        path = save(figure_grasp(result), args.out / f"fig15_{args.object}_{args.fingers}.png")
+        path = save(figure_grasp(result), args.out / f"fig15_{name}_{args.fingers}.png")
         report["figures"] = [str(path)]
-        atomic_write_json(args.out / f"simulate_{args.object}_{args.fingers}.json", report)
+        atomic_write_json(args.out / f"simulate_{name}_{args.fingers}.json", report)
     if args.json:
         print_json(report, indent=2)
     else:
-        print(f"{args.object}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
+        print(f"{name}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
               f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
         print(f"  exact eps_S (measured) {report['epsilon_measured']:.3g}")
+        if "regrasp" in report:
+            tally = report["regrasp"]
+            print(f"  relocations            {tally['relocations']} of at most {args.regrasp} ({tally['lifts']} lifted "
+                  f"and placed, {tally['slides']} slid; {tally['candidates']} face assignments scored)")
         print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
         unmoved = report["m_sys_without_reflex"]
         print(f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g} "
               f"(same contacts, arm unmoved: {'out of reach' if unmoved is None else f'{unmoved:.6g}'})")
         print(f"  grasp-line angles      {', '.join(f'{a:.1f}' for a in report['grasp_line_angles_deg'])} deg "
               f"(friction cone {report['friction_cone_angle_deg']:.1f} deg)")
+        if "facet_residual" in report:  # a solid
+            least = report["facet_residual"]
+            print(f"  facets                 {', '.join(str(f) for f in report['faces'])} (least eps_S on them "
+                  f"{'- (curved)' if least is None else f'{least:.3g}'})")
+            soft = report["soft_finger_quality"]
+            gamma = ", ".join(f"{g:.2f}" for g in report["torsion_coefficients_mm"]) or "-"
+            print(f"  Ferrari-Canny quality  {report['force_closure_quality']:.3g} point contacts, "
+                  f"{'-' if soft is None else f'{soft:.3g}'} soft fingers (torsion coefficients {gamma} mm)")
         if not args.no_hold:
-            print(f"  held                   {report['held']} (displacement {report['displacement_mm']:.3g} mm, "
-                  f"rotation {report['rotation_deg']:.3g} deg; squeeze {args.squeeze})")
+            print(f"  held                   {report['held']} (displacement {_number(report['displacement_mm'])} mm, "
+                  f"rotation {_number(report['rotation_deg'])} deg; squeeze {args.squeeze})")
+            use = report["friction_use_perturbations"]
+            torsion = report.get("torsion_use_perturbations")
+            print(f"  friction used          {'-' if use is None else f'{use:.2f}'} of the Coulomb cones"
+                  + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction")
+                  + (f"; lost to {report['lost']}" if report.get("lost") else ""))
         print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")

@@ -24,9 +24,11 @@ __all__ = [
     "ENGAGED_DIGITS",
     "ESTIMATOR_LOOPS",
     "PERTURBATIONS",
+    "SPATIAL_PERTURBATIONS",
     "GraspParameters",
     "default_plant_config",
     "grasp_reflex_parameters",
+    "perturbations_for",
 ]
 
 #: Which digits hold the n contacts (contact k <-> digit k).
@@ -49,6 +51,24 @@ PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float
     ((0.0, 0.0, 0.0), (0.0, 0.0, 0.005)),
     ((0.0, 0.0, 0.0), (0.0, 0.0, -0.005)),
 )
+
+#: The perturbations of a solid's hold test: those of :data:`PERTURBATIONS`
+#: (forces along x, y, z and torques about z) and torques about x and y of
+#: the same size -- along and about every axis.
+SPATIAL_PERTURBATIONS: Tuple[Tuple[Tuple[float, float, float], Tuple[float, float, float]], ...] = (
+    PERTURBATIONS + (
+        ((0.0, 0.0, 0.0), (0.005, 0.0, 0.0)),
+        ((0.0, 0.0, 0.0), (-0.005, 0.0, 0.0)),
+        ((0.0, 0.0, 0.0), (0.0, 0.005, 0.0)),
+        ((0.0, 0.0, 0.0), (0.0, -0.005, 0.0)),
+    ))
+
+
+def perturbations_for(obj):
+    """The hold test's perturbations for ``obj``: :data:`PERTURBATIONS` for a planar object (its
+    grasp lies in the plane: forces in every direction, torques about its normal z),
+    :data:`SPATIAL_PERTURBATIONS` for a solid (torques about every axis)."""
+    return PERTURBATIONS if obj.coordinate_dim == 1 else SPATIAL_PERTURBATIONS
 
 #: How the contact configuration read back from the plant enters the
 #: estimator. "gradient_at_measured": the force-closure, moment-closure and
@@ -124,6 +144,10 @@ class GraspParameters:
             (:data:`ESTIMATOR_LOOPS`).
         reflex_max_step: rad, the largest arm step of the reflex per control
             period (0.01 rad per 0.02 s: 0.5 rad/s).
+        lift_height: m, how far a finger lifts off the surface (beyond the
+            stand-off) to relocate its contact (the regrasp supervisor,
+            ``EstimatorParameters.regrasp``).
+        relocation_time: s, of a relocation's lift-and-place or slide.
     """
 
     plant_config: "MultibodyPlantConfig" = field(default_factory=default_plant_config)
@@ -141,6 +165,8 @@ class GraspParameters:
     squeeze_direction: str = "normal"
     estimator_loop: str = "gradient_at_measured"
     reflex_max_step: float = 0.01
+    lift_height: float = 0.02
+    relocation_time: float = 0.6
 
     def __post_init__(self):
         if self.estimator_loop not in ESTIMATOR_LOOPS:
@@ -153,7 +179,8 @@ class GraspParameters:
                        squeeze_time=self.squeeze_time, hold_time=self.hold_time,
                        perturbation_duration=self.perturbation_duration,
                        max_estimation_time=self.max_estimation_time, displacement_limit=self.displacement_limit,
-                       rotation_limit=self.rotation_limit, reflex_max_step=self.reflex_max_step)
+                       rotation_limit=self.rotation_limit, reflex_max_step=self.reflex_max_step,
+                       lift_height=self.lift_height, relocation_time=self.relocation_time)
         _check_plant_config(self.plant_config)
         if self.control_period < self.plant_config.time_step:
             raise ValueError("GraspParameters.control_period must be at least the plant time step")

@@ -38,6 +38,8 @@ __all__ = [
     "mass_properties",
     "mesh_obj",
     "object_model_files",
+    "object_plant_geometry",
+    "add_object_model",
     "object_sdf",
     "object_model_url",
     "HAND_ARM_DIRECTIVES_URL",
@@ -217,19 +219,21 @@ def _revolute_joint(name, parent, child, axis, lower, upper, effort, damping) ->
     )
 
 
-def _proximity(contact, hydroelastic: str = "") -> str:
+def _proximity(contact, hydroelastic: str = "", resolution: Optional[float] = None) -> str:
     """Proximity properties: Coulomb friction ``contact.friction`` and,
     optionally, ``hydroelastic`` = "rigid" (with the point-contact stiffness
     used between two rigid shapes), "compliant" (the fingertip pads) or
     "table" (a compliant table top, so that a prism standing on it has a
     pressure patch, not the single point of a rigid-rigid contact, on which
     it rocks and sinks), with the moduli and resolutions of
-    ``contact`` (:class:`~drake_grasp.hand.parameters.ContactParameters`)."""
+    ``contact`` (:class:`~drake_grasp.hand.parameters.ContactParameters`); ``resolution``
+    replaces the rigid shapes' resolution hint."""
     mu = contact.friction
     extra = ""
     if hydroelastic == "rigid":
         extra = ("<drake:rigid_hydroelastic/>"
-                 f"<drake:mesh_resolution_hint>{_fmt(contact.rigid_resolution)}</drake:mesh_resolution_hint>"
+                 f"<drake:mesh_resolution_hint>{_fmt(resolution or contact.rigid_resolution)}"
+                 "</drake:mesh_resolution_hint>"
                  f"<drake:point_contact_stiffness>{_fmt(contact.rigid_point_stiffness)}</drake:point_contact_stiffness>")
     elif hydroelastic == "compliant":
         extra = (
@@ -474,6 +478,21 @@ def _sphere_shape(name: str, geometry) -> str:
     return _placed(geometry, f"<sphere><radius>{_fmt(geometry.radius)}</radius></sphere>")
 
 
+#: A sphere's resolution hint is at least this fraction of its radius: its whole surface is
+#: curved, and at the cylinder's 5 mm the fingertip pads' contact patches on the catalog sphere
+#: (radius 40 mm) cost four times a cube's and the loop runs below real time; at a quarter of
+#: the radius (10 mm, the mesh within 0.3 mm of the sphere) it runs at 1.2-1.5 times real time.
+SPHERE_RESOLUTION = 0.25
+
+
+def _rigid_resolution(geometry, contact) -> Optional[float]:
+    """The resolution hint of a rigid body's mesh: :data:`SPHERE_RESOLUTION` of a sphere's radius
+    if that is coarser than ``contact.rigid_resolution``; None (the default hint) otherwise."""
+    if geometry.kind == "sphere":
+        return max(contact.rigid_resolution, SPHERE_RESOLUTION * geometry.radius)
+    return None
+
+
 #: The SDFormat shape of each :class:`~drake_grasp.convex_object.PlantGeometry` kind
 #: (the pose and ``<geometry>`` of a visual or a collision) and whether it has a mesh file.
 _SHAPES = {
@@ -495,18 +514,25 @@ def _shape(geometry):
 def object_sdf(name: str, geometry, parameters: HandArmParameters) -> str:
     """The SDFormat model ``name`` of one rigid body of ``geometry``
     (:class:`~drake_grasp.convex_object.PlantGeometry`, any kind; the body
-    frame is the object frame): its mass properties at
-    ``parameters.prism.density``, a visual and a rigid hydroelastic collision
-    (a convex mesh ``<name>.obj`` beside the file, :func:`object_model_files`,
-    with ``drake:declare_convex``; a cylinder; a sphere)."""
-    mass, com, inertia = mass_properties(geometry, parameters.prism.density)
+    frame is the object frame): its mass properties at the geometry's own
+    density (a solid from a mesh) or ``parameters.prism.density``, a visual
+    and a rigid hydroelastic collision (a convex mesh ``<name>.obj`` beside
+    the file, :func:`object_model_files`, with ``drake:declare_convex``; a
+    cylinder; a sphere). A geometry with a visual mesh of its own (a solid
+    from a mesh file: the mesh, whose hull is the collision geometry) shows
+    it, ``<name>_visual.obj``."""
+    density = parameters.prism.density if geometry.density is None else geometry.density
+    mass, com, inertia = mass_properties(geometry, density)
     inertial = _inertial(mass, com, (0, 0, 0), inertia[0, 0], inertia[1, 1], inertia[2, 2],
                          inertia[0, 1], inertia[0, 2], inertia[1, 2])
     shape = _shape(geometry)[0](name, geometry)
+    visual = shape if geometry.visual_vertices is None else (
+        f"<geometry><mesh><uri>{name}_visual.obj</uri></mesh></geometry>")
     body = (
         f'<link name="{name}">{inertial}'
-        f'<visual name="{name}_visual">{shape}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
-        f'<collision name="{name}_collision">{shape}{_proximity(parameters.contact, "rigid")}</collision></link>'
+        f'<visual name="{name}_visual">{visual}{_material((0.2, 0.5, 0.9, 1.0))}</visual>'
+        f'<collision name="{name}_collision">{shape}'
+        f'{_proximity(parameters.contact, "rigid", _rigid_resolution(geometry, parameters.contact))}</collision></link>'
     )
     return _sdf(name, body)
 
@@ -514,11 +540,50 @@ def object_sdf(name: str, geometry, parameters: HandArmParameters) -> str:
 def object_model_files(name: str, geometry, parameters: HandArmParameters) -> Dict[str, str]:
     """The model files of an object body, keyed by path relative to
     ``models/``: ``objects/<name>.sdf`` (:func:`object_sdf`) and, for a
-    mesh, the ``objects/<name>.obj`` (:func:`mesh_obj`) it refers to."""
+    mesh, the ``objects/<name>.obj`` (:func:`mesh_obj`) it refers to (and
+    ``objects/<name>_visual.obj``, a visual mesh of its own)."""
     files = {f"objects/{name}.sdf": object_sdf(name, geometry, parameters)}
     if _shape(geometry)[1]:
         files[f"objects/{name}.obj"] = mesh_obj(geometry.vertices, geometry.faces)
+    if geometry.visual_vertices is not None:
+        files[f"objects/{name}_visual.obj"] = mesh_obj(geometry.visual_vertices, geometry.visual_faces)
     return files
+
+
+def object_plant_geometry(obj, parameters: HandArmParameters):
+    """The :class:`~drake_grasp.convex_object.PlantGeometry` of ``obj``'s body: a planar object
+    extruded by ``parameters.prism.height`` (its mid-plane is the object's plane), a solid as it is."""
+    return obj.plant_geometry(parameters.prism.height if obj.coordinate_dim == 1 else None)
+
+
+def add_object_model(parser, obj, parameters: Optional[HandArmParameters] = None):
+    """Add the model of ``obj``'s body (:func:`object_model_files`) to ``parser`` (whose package
+    map :func:`configure_parser` has set up for the same ``parameters``) and return its model
+    instances.
+
+    An object whose files the package holds as they are (the planar catalog's, committed in
+    ``models/objects`` or generated for ``parameters``) is loaded from the package
+    (:func:`object_model_url`); any other (a solid, an object from a mesh) from files written
+    once into the cache (``$DRAKE_GRASP_CACHE`` or ``~/.cache/drake_grasp``) under a hash of
+    their text.
+    """
+    parameters = parameters or default_parameters()
+    files = object_model_files(obj.name, object_plant_geometry(obj, parameters), parameters)
+    package = generated_models_directory(parameters)
+    if all((package / relative).is_file() and (package / relative).read_text() == text
+           for relative, text in files.items()):
+        return parser.AddModels(url=object_model_url(obj.name))
+    import hashlib
+
+    from .manipulability import cache_directory
+
+    digest = hashlib.sha256("\0".join(f"{k}\0{v}" for k, v in sorted(files.items())).encode()).hexdigest()[:20]
+    directory = cache_directory() / "objects" / digest
+    sdf = directory / f"objects/{obj.name}.sdf"
+    if not sdf.is_file():
+        for relative, text in sorted(files.items(), key=lambda item: item[0].endswith(".sdf")):
+            _write_atomically(directory / relative, text)  # the SDF last: it marks the set complete
+    return parser.AddModels(file_name=str(sdf))
 
 
 # --------------------------------------------------------------------------
