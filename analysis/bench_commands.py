@@ -38,6 +38,7 @@ COMMANDS = {
     "convexity": ("convexity", "--out", "OUT"),
     "reflex": ("reflex", "--out", "OUT"),
     "simulate": ("simulate", "--object", "irregular_pentagon", "--fingers", "2", "--out", "OUT"),
+    "simulate-cube": ("simulate", "--object", "cube", "--fingers", "3"),
     "sweep": ("sweep", "--trials", "100", "--out", "OUT"),
     "spatial": ("experiment", "--objects", "solids", "--contacts", "3", "4", "--variant", "published", "improved",
                 "--out", "OUT"),
@@ -47,7 +48,7 @@ COMMANDS = {
 }
 #: What runs without naming commands: the ones of a minute or less.
 QUICK = ("objects", "estimate", "estimate-square", "estimate-regrasp", "experiment-estimator", "experiment-estimator-no-figures",
-         "convexity", "reflex", "simulate", "docs-check")
+         "convexity", "reflex", "simulate", "simulate-cube", "docs-check")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -200,7 +200,7 @@ def test_simulate_and_reflex_fuzz(data, tmp_path, capsys):
     blocker.write_text("x")
     refused = {
         "simulate": [["--fingers", "5"], ["--fingers", "x"], ["--object", "nosuch"], ["--object", ""],
-                     ["--object", "cube"], ["--seed", "-1"], ["--html", str(blocker / "x.html")], ["--out", ""],
+                     ["--mesh", str(blocker)], ["--seed", "-1"], ["--html", str(blocker / "x.html")], ["--out", ""],
                      ["--html", str(tmp_path)], ["--squeeze", "sideways"], ["--out", str(blocker / "sub")]],
         "reflex": [["--angle", "nan"], ["--angle", "90"], ["--angle", "-inf"], ["--duration", "-1"],
                    ["--duration", "0"], ["--duration", "x"], ["--html", str(blocker / "x.html")], ["--out", ""],

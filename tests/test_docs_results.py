@@ -181,3 +181,15 @@ def test_a_regrasp_row_recomputed():
                "relocations_max", "moved_contacts_mean", "candidates_mean")
     differ = [d for c in columns for d in same(recomputed[c], stored[c], c)]
     assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
+
+
+def test_a_grasp_of_the_spatial_grasps_table_recomputed():
+    """The cube with three fingers and the normal squeeze, in the loop from scratch (the hand
+    report's task), gives the committed row (all but the real-time factor)."""
+    report = docs_results.analysis_script("hand_grasp_report")
+    stored = next(r for r in committed("spatial_grasps")
+                  if (r["object"], r["fingers"], r["squeeze_direction"]) == ("cube", 3, "normal"))
+    fresh = report.summary_rows([report.grasp_row("cube", 3, "normal", None)])[0]
+    keys = [k for k in report.SUMMARY_KEYS if k != "cpu_real_time_factor"]
+    differ = [d for k in keys for d in same(fresh[k], stored[k], k)]
+    assert not differ, f"{differ}; " + REGENERATE.format("spatial_grasps")

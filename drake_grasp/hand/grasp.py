@@ -33,14 +33,16 @@ import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.systems.analysis import Simulator
 
+from drake_grasp.estimation import RegraspRecord
 from drake_grasp.estimator import EstimatorParameters
 from drake_grasp.evaluation import force_closure_quality
 from drake_grasp.sufficiency import sufficiency
 from drake_grasp.wrench import exact_wrench
 
-from .contact_geometry import friction_use, grasp_line_angles
+from .contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
 from .grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
-from .grasp_parameters import PERTURBATIONS, GraspParameters
+from .grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
+from .grasp_parameters import GraspParameters
 from .parameters import HandArmParameters, default_parameters
 from .reflex import ReflexParameters
 
@@ -53,6 +55,7 @@ __all__ = [
     "form_grasp",
     "hold",
     "perturb",
+    "perturbation_label",
     "release",
     "run_grasp",
     "squeeze",
@@ -119,6 +122,22 @@ class GraspResult:
     forces at the start of the hold; ``friction_use_hold`` and
     ``friction_use_perturbations`` the largest ``|f_t| / (mu f_n)`` over each
     phase (1: at the edge of the Coulomb cone).
+
+    On a solid (``coordinate_dim == 2``) also: ``faces``, the facets of the
+    measured contacts, and ``facet_residual``, the smallest exact epsilon_S
+    any contacts on them reach
+    (:func:`~drake_grasp.hand.grasp_measures.facet_set_residual`; nan for a
+    curved facet); ``torsion_coefficients``, the pads' torsion coefficients
+    gamma (m) at the start of the hold, ``soft_finger_quality`` the
+    Ferrari--Canny quality of the measured contacts as soft fingers with them
+    (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`), and
+    ``torsion_use_hold`` / ``torsion_use_perturbations`` the largest share of
+    a pad's torsional friction used in each phase; ``lost``, what made it
+    fail (:attr:`HoldTest.lost`).
+
+    With the regrasp supervisor (``EstimatorParameters.regrasp``):
+    ``regrasp``, its tally (:attr:`Formation.regrasp`: relocations, moved
+    contacts, lifts, slides, candidates scored); None without it.
     """
 
     object_name: str
@@ -152,6 +171,7 @@ class GraspResult:
     wall_time: float
     cpu_time: float
     squeeze_direction: str = "normal"
+    coordinate_dim: int = 1
     estimator_loop: str = "gradient_at_measured"
     reflex_max_step: float = 0.01
     friction: float = math.nan
@@ -161,9 +181,24 @@ class GraspResult:
     friction_use_hold: float = math.nan
     friction_use_perturbations: float = math.nan
     perturbation_start_time: float = math.inf
+    perturbations: tuple = ()
+    faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    facet_residual: float = math.nan
+    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    soft_finger_quality: float = math.nan
+    torsion_use_hold: float = math.nan
+    torsion_use_perturbations: float = math.nan
+    lost: str = ""
+    regrasp: Optional[dict] = None
     logs: dict = field(repr=False, default_factory=dict)
     handles: object = field(repr=False, default=None)
     html: Optional[str] = None
+
+    def contact_coordinates(self, psi) -> np.ndarray:
+        """The per-contact coordinates of a flat configuration of this run: (n,) angles in the
+        plane, (n, 2) ``(theta, phi)`` on a solid."""
+        psi = np.asarray(psi, float)
+        return psi if self.coordinate_dim == 1 else psi.reshape(self.num_contacts, self.coordinate_dim)
 
     @property
     def real_time_factor(self) -> float:
@@ -191,9 +226,9 @@ class GraspResult:
             "reflex_steps": self.reflex_steps,
             "reflex_settled": self.reflex_settled,
             "estimator_loop": self.estimator_loop,
-            "theta_initial": self.psi_initial.tolist(),
-            "theta_final": self.psi_final.tolist(),
-            "theta_measured_final": self.psi_measured_final.tolist(),
+            "theta_initial": self.contact_coordinates(self.psi_initial).tolist(),
+            "theta_final": self.contact_coordinates(self.psi_final).tolist(),
+            "theta_measured_final": self.contact_coordinates(self.psi_measured_final).tolist(),
             "epsilon": self.epsilon,
             "epsilon_measured": self.epsilon_measured,
             "epsilon_fc": self.epsilon_fc,
@@ -218,12 +253,25 @@ class GraspResult:
             "hold_rotation_deg": math.degrees(self.hold_rotation),
             "perturbation_displacement_mm": 1000 * self.perturbation_displacement,
             "perturbation_rotation_deg": math.degrees(self.perturbation_rotation),
-            "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in PERTURBATIONS],
+            "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in self.perturbations],
             "simulated_time": self.simulated_time,
             "wall_time": self.wall_time,
             "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
             "cpu_real_time_factor": self.cpu_real_time_factor,
+        } | (self._spatial_report() if self.coordinate_dim == 2 else {}) | (
+            {} if self.regrasp is None else {"regrasp": dict(self.regrasp)})
+
+    def _spatial_report(self) -> dict:
+        """The keys only a solid's report has (the planar report keeps its own)."""
+        return {
+            "faces": [int(face) for face in self.faces],
+            "facet_residual": self.facet_residual,
+            "torsion_coefficients_mm": [1000 * float(g) for g in np.ravel(self.torsion_coefficients)],
+            "soft_finger_quality": self.soft_finger_quality,
+            "torsion_use_hold": self.torsion_use_hold,
+            "torsion_use_perturbations": self.torsion_use_perturbations,
+            "lost": self.lost,
         }
 
 
@@ -265,14 +313,29 @@ class GraspSimulation:
         X_WO = plant.EvalBodyPoseInWorld(self.plant_context, self.handles.object_body)
         return X_WH.inverse().multiply(X_WO)
 
+    @property
+    def in_space(self) -> bool:
+        """Whether the object is a solid (its hold test also watches the pads' torsion)."""
+        return self.handles.object.coordinate_dim == 2
+
+    def pad_patches(self):
+        """The fingertip pads' pressure patches on the object
+        (:func:`~drake_grasp.hand.grasp_measures.pad_patches`)."""
+        return pad_patches(self.handles.plant, self.plant_context, self.handles.object_body, self._tip_bodies,
+                           self.friction)
+
     def contact_state(self):
-        """(normal forces (n,), friction use (n,)) at the measured contacts."""
+        """(normal forces (n,), friction use (n,)) at the fingertips' contacts (the nearest
+        surface points of the fingertip centres, where the pads touch the object)."""
         handles, plant = self.handles, self.handles.plant
-        theta = handles.measurement.GetOutputPort("psi_measured").Eval(
-            handles.measurement.GetMyContextFromRoot(self.root))
-        normals_O = handles.planar_object.inward_normal(theta)
+        measurement = handles.measurement
+        obj = handles.object
+        centres = measurement.GetOutputPort("fingertips_in_object").Eval(
+            measurement.GetMyContextFromRoot(self.root)).reshape(-1, 3)
+        _, touching = obj.nearest_surface_point(centres[:, :obj.coordinate_dim + 1])
+        normals_O = obj.inward_normal(touching)
         R_WO = plant.EvalBodyPoseInWorld(self.plant_context, handles.object_body).rotation().matrix()
-        normals_W = np.column_stack([normals_O, np.zeros(len(theta))]) @ R_WO.T
+        normals_W = in_space(obj, normals_O) @ R_WO.T
         forces = fingertip_contact_forces(plant, self.plant_context, handles.object_body, self._tip_bodies)
         normal, _, use = friction_use(forces, normals_W, self.friction)
         return normal, use
@@ -292,6 +355,9 @@ class Formation:
         psi_final, psi_measured: (n,) the estimator's and the measured
             contact configurations, rad.
         epsilon_fc, epsilon_mc: the behaviours' errors.
+        regrasp: the regrasp supervisor's tally
+            (:attr:`~drake_grasp.estimation.RegraspRecord.FIELDS` -> count),
+            or None without one.
     """
 
     converged: bool
@@ -305,6 +371,7 @@ class Formation:
     psi_measured: np.ndarray
     epsilon_fc: float
     epsilon_mc: float
+    regrasp: Optional[dict] = None
 
 
 @dataclass
@@ -323,6 +390,17 @@ class HoldTest:
         friction_use_perturbations: the same up to the end of the
             perturbations.
         held: within ``displacement_limit`` and ``rotation_limit`` throughout.
+        torsion_coefficients: (n,) m, the pads' torsion coefficients at the
+            start of the hold (:class:`~drake_grasp.hand.grasp_measures.PadPatches`;
+            a solid's hold test only, empty otherwise);
+        torsion_use_hold, torsion_use_perturbations: the largest
+            ``|tau| / capacity`` of a pad in each phase (solids).
+        lost: what made a solid's grasp fail the test: "gravity" (the hold
+            before the perturbations) or the perturbation during (or after)
+            which the object first left the limits (:func:`perturbation_label`);
+            for any object, the plant's solver failing (the object knocked
+            away, say: the test stops there, the displacement and rotation
+            infinite); "" when it held or was not tested.
     """
 
     normal_forces: np.ndarray
@@ -335,6 +413,10 @@ class HoldTest:
     perturbation_rotation: float = math.nan
     friction_use_perturbations: float = math.nan
     held: bool = False
+    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    torsion_use_hold: float = math.nan
+    torsion_use_perturbations: float = math.nan
+    lost: str = ""
 
 
 def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = False) -> GraspSimulation:
@@ -353,7 +435,12 @@ def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = Fals
 
 def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=None) -> Formation:
     """Grasp formation: simulate until the estimator has converged and the
-    reflex has settled, or ``grasp.max_estimation_time`` is spent.
+    reflex has settled, or ``grasp.max_estimation_time`` is spent. With the
+    regrasp supervisor the estimator has converged when the supervisor has
+    finished (no relocation left that improves the grasp, or its budget
+    spent) and no finger is in transit; the convergence time is then the
+    end of the chunk in which it finished. Each relocation restarts the
+    estimator, and gives formation ``grasp.max_estimation_time`` more.
 
     Args:
         progress: optional callable(simulated time) after each chunk.
@@ -364,19 +451,34 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     status_port = handles.integrator.GetOutputPort("status")
     reflex_status = handles.reflex.GetOutputPort("status")
     reflex_context = handles.reflex.GetMyContextFromRoot(root)
+    supervisor = handles.supervisor
+
+    def supervisor_finished() -> bool:
+        if supervisor is None:
+            return True
+        paused = handles.targets.GetOutputPort("paused").Eval(handles.targets.GetMyContextFromRoot(root))[0]
+        return bool(supervisor.GetOutputPort("finished").Eval(supervisor.GetMyContextFromRoot(root))[0] > 0.5
+                    and paused < 0.5)
+
+    def budget() -> float:
+        if supervisor is None:
+            return grasp.max_estimation_time
+        relocations = supervisor.GetOutputPort("relocations").Eval(supervisor.GetMyContextFromRoot(root))[0]
+        return grasp.max_estimation_time * (1.0 + float(relocations))
+
     t = 0.0
     converged = False
     convergence_time = math.nan
-    while t < grasp.max_estimation_time - 1e-12:
-        t = min(t + _FORMATION_CHUNK, grasp.max_estimation_time)
+    while t < budget() - 1e-12:
+        t = min(t + _FORMATION_CHUNK, budget())
         simulator.AdvanceTo(t)
         if progress is not None:
             progress(t)
         status = status_port.Eval(integrator_context)
-        if status[1] > 0.5 and not converged:
+        if status[1] > 0.5 and not converged and supervisor_finished():
             converged = True
-            # The step that met the tolerance was taken at this period.
-            convergence_time = float(status[0]) * grasp.control_period
+            # The step that met the tolerance was taken at this period (unsupervised).
+            convergence_time = float(status[0]) * grasp.control_period if supervisor is None else t
         if converged and reflex_status.Eval(reflex_context)[1] > 0.5:
             break
     formation_time = simulation.time
@@ -398,9 +500,13 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     mc_context = handles.wrench_closure.moment_closure.GetMyContextFromRoot(root)
     epsilon_fc = float(handles.wrench_closure.force_closure.GetOutputPort("error").Eval(fc_context)[0])
     epsilon_mc = float(handles.wrench_closure.moment_closure.GetOutputPort("error").Eval(mc_context)[0])
+    regrasp = None
+    if supervisor is not None:
+        tally = supervisor.GetOutputPort("tally").Eval(supervisor.GetMyContextFromRoot(root))
+        regrasp = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
                      bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
-                     epsilon_fc, epsilon_mc)
+                     epsilon_fc, epsilon_mc, regrasp)
 
 
 def squeeze(simulation: GraspSimulation, grasp: GraspParameters, formation_time: float) -> None:
@@ -432,23 +538,57 @@ def _relative_pose_change(X_HO_reference, X_HO):
     return displacement, rotation
 
 
-def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float):
+def _watch(simulation: GraspSimulation, reference, until: float, worst, worst_use: float, worst_torsion=None,
+           record=None):
     """Simulate to ``until``, sampling the object's pose in the hand against
-    ``reference`` and the friction use every :data:`_HOLD_SAMPLE`.
+    ``reference``, the friction use and (when ``worst_torsion`` is given, a
+    solid's test) the pads' torsion use every :data:`_HOLD_SAMPLE`; each
+    sample's (time, displacement, rotation) is appended to ``record`` if given.
 
     Returns:
         ((largest displacement m, largest rotation rad), largest friction
-        use), from ``worst`` and ``worst_use`` on.
+        use, largest torsion use or None), from ``worst``, ``worst_use`` and
+        ``worst_torsion`` on.
     """
     now = simulation.time
     while now < until - 1e-12:
         now = min(now + _HOLD_SAMPLE, until)
-        simulation.simulator.AdvanceTo(now)
+        try:
+            simulation.simulator.AdvanceTo(now)
+        except RuntimeError as error:  # e.g. SAP failing on an object knocked away
+            raise _PlantFailed(simulation.time, str(error).split(".")[0]) from None
         change = _relative_pose_change(reference, simulation.palm_object_pose())
         use = simulation.contact_state()[1]
         worst = (max(worst[0], change[0]), max(worst[1], change[1]))
         worst_use = max(worst_use, float(np.max(use)) if np.all(np.isfinite(use)) else math.inf)
-    return worst, worst_use
+        if worst_torsion is not None:
+            worst_torsion = max(worst_torsion, float(np.max(torsion_use(simulation.pad_patches()))))
+        if record is not None:
+            record.append((now, change[0], change[1]))
+    return worst, worst_use, worst_torsion
+
+
+class _PlantFailed(Exception):
+    """The plant's simulation stopped during the hold test (at ``time``, for ``reason``)."""
+
+    def __init__(self, time: float, reason: str):
+        super().__init__(reason)
+        self.time, self.reason = time, reason
+
+    @property
+    def lost(self) -> str:
+        return f"the simulation failed at t = {self.time:.2f} s ({self.reason})"
+
+
+def perturbation_label(perturbation) -> str:
+    """``"force +x"``, ``"torque -z"``, ...: the one axis a perturbation (force, torque) acts
+    along or about (``"wrench"`` for a mixed one)."""
+    force, torque = (np.asarray(v, float) for v in perturbation)
+    for kind, vector in (("force", force), ("torque", torque)):
+        if np.count_nonzero(vector) == 1 and not np.any(force if kind == "torque" else torque):
+            axis = int(np.flatnonzero(vector)[0])
+            return f"{kind} {'+' if vector[axis] > 0 else '-'}{'xyz'[axis]}"
+    return "wrench"
 
 
 def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
@@ -456,9 +596,17 @@ def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
     for ``grasp.hold_time`` after the release."""
     reference = simulation.palm_object_pose()
     normal_forces = simulation.contact_state()[0]
-    (displacement, rotation), use = _watch(simulation, reference, simulation.time + grasp.hold_time, (0.0, 0.0), 0.0)
+    coefficients = simulation.pad_patches().torsion_coefficients if simulation.in_space else np.zeros(0)
+    try:
+        (displacement, rotation), use, torsion = _watch(simulation, reference, simulation.time + grasp.hold_time,
+                                                        (0.0, 0.0), 0.0, 0.0 if simulation.in_space else None)
+    except _PlantFailed as failure:
+        return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=math.inf,
+                        hold_rotation=math.inf, friction_use_hold=math.inf, torsion_coefficients=coefficients,
+                        lost=failure.lost)
     return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=displacement,
-                    hold_rotation=rotation, friction_use_hold=use)
+                    hold_rotation=rotation, friction_use_hold=use, torsion_coefficients=coefficients,
+                    torsion_use_hold=math.nan if torsion is None else torsion)
 
 
 def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest) -> HoldTest:
@@ -467,15 +615,33 @@ def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest)
     ``grasp.perturbation_duration`` and as long a rest; ``test`` completed
     with what they did and whether the grasp held throughout."""
     start = simulation.time
+    if test.lost:  # the simulation already failed during the hold
+        return dataclasses.replace(test, perturbation_start_time=start)
     schedule = simulation.handles.perturbations
     schedule.start(schedule.GetMyMutableContextFromRoot(simulation.root), start)
-    end = start + 2 * grasp.perturbation_duration * len(PERTURBATIONS)
-    (displacement, rotation), use = _watch(simulation, test.reference, end,
-                                           (test.hold_displacement, test.hold_rotation), 0.0)
+    end = start + 2 * grasp.perturbation_duration * len(schedule.perturbations)
+    record = [] if simulation.in_space else None
+    try:
+        (displacement, rotation), use, torsion = _watch(simulation, test.reference, end,
+                                                        (test.hold_displacement, test.hold_rotation), 0.0,
+                                                        0.0 if simulation.in_space else None, record)
+    except _PlantFailed as failure:
+        return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=math.inf,
+                                   perturbation_rotation=math.inf, friction_use_perturbations=math.inf,
+                                   held=False, lost=failure.lost)
     held = bool(max(test.hold_displacement, displacement) <= grasp.displacement_limit
                 and max(test.hold_rotation, rotation) <= grasp.rotation_limit)
+    lost = ""
+    if record is not None and not held:
+        within = test.hold_displacement <= grasp.displacement_limit and test.hold_rotation <= grasp.rotation_limit
+        lost = "gravity"
+        if within:  # the first sample past a limit, and the perturbation active then (or the rest after it)
+            t = next(t for t, d, r in record if d > grasp.displacement_limit or r > grasp.rotation_limit)
+            index = min(int((t - start - 1e-9) // (2 * grasp.perturbation_duration)), len(schedule.perturbations) - 1)
+            lost = perturbation_label(schedule.perturbations[index])
     return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=displacement,
-                               perturbation_rotation=rotation, friction_use_perturbations=use, held=held)
+                               perturbation_rotation=rotation, friction_use_perturbations=use, held=held,
+                               torsion_use_perturbations=math.nan if torsion is None else torsion, lost=lost)
 
 
 def _stop_recording(simulation: GraspSimulation, meshcat) -> Optional[str]:
@@ -529,22 +695,34 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
     """The :class:`GraspResult` of the phases: the logs, the exact epsilon_S
     of the final configurations, the force-closure quality and M_sys."""
     handles, root = simulation.handles, simulation.root
-    planar_object = handles.planar_object
+    obj = handles.object
+    n, d = handles.num_contacts, obj.coordinate_dim
     logs = {name: (log.FindLog(root).sample_times(), log.FindLog(root).data()) for name, log in handles.loggers.items()}
-    task = estimator.task_wrench_for(planar_object)
+    task = estimator.task_wrench_for(obj)
 
-    def exact_epsilon(theta):
-        return float(np.asarray(sufficiency(exact_wrench(planar_object, theta.reshape(1, -1, 1)).w, task)).ravel()[0])
+    def exact_epsilon(psi):
+        return float(np.asarray(sufficiency(exact_wrench(obj, psi.reshape(1, n, d)).w, task)).ravel()[0])
 
     psi_measured = formation.psi_measured
-    quality = force_closure_quality(planar_object.contact_point(psi_measured), planar_object.inward_normal(psi_measured),
-                                    planar_object.centroid, planar_object.moment_arm, simulation.friction).quality
+    measured = contact_coordinates(obj, psi_measured, n)
+    points, normals = obj.contact_point(measured), obj.inward_normal(measured)
+    quality = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, simulation.friction).quality
+    spatial = {}
+    if d == 2:
+        faces = obj.face_index(measured)
+        coefficients = test.torsion_coefficients if len(test.torsion_coefficients) else np.zeros(n)
+        spatial = dict(faces=faces, facet_residual=facet_set_residual(obj, faces, task),
+                       torsion_coefficients=test.torsion_coefficients,
+                       soft_finger_quality=soft_finger_quality(points, normals, obj.centroid, obj.moment_arm,
+                                                               simulation.friction, coefficients),
+                       torsion_use_hold=test.torsion_use_hold,
+                       torsion_use_perturbations=test.torsion_use_perturbations, lost=test.lost)
     manipulability_times, manipulability = logs["manipulability"]
     # M_sys when the grasp is formed (before the squeeze moves the targets).
     formed = max(0, int(np.searchsorted(manipulability_times, formation.formation_time, side="right")) - 1)
     nan = math.nan
     return GraspResult(
-        object_name=planar_object.name, num_contacts=len(handles.digits), digits=handles.digits,
+        object_name=obj.name, num_contacts=n, digits=handles.digits,
         converged=formation.converged, steps=formation.steps, convergence_time=formation.convergence_time,
         formation_time=formation.formation_time, reflex_steps=formation.reflex_steps,
         reflex_settled=formation.reflex_settled, psi_initial=handles.psi0, psi_final=formation.psi_final,
@@ -558,13 +736,13 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
         max_displacement=max(test.hold_displacement, test.perturbation_displacement) if tested else nan,
         max_rotation=max(test.hold_rotation, test.perturbation_rotation) if tested else nan,
         simulated_time=simulation.time, wall_time=wall_time, cpu_time=cpu_time,
-        squeeze_direction=grasp.squeeze_direction, estimator_loop=grasp.estimator_loop,
+        squeeze_direction=grasp.squeeze_direction, coordinate_dim=d, estimator_loop=grasp.estimator_loop,
         reflex_max_step=grasp.reflex_max_step, friction=simulation.friction,
-        grasp_line_angles=grasp_line_angles(planar_object, psi_measured), force_closure_quality=quality,
+        grasp_line_angles=grasp_line_angles(obj, measured), force_closure_quality=quality,
         normal_forces=test.normal_forces, friction_use_hold=test.friction_use_hold,
         friction_use_perturbations=test.friction_use_perturbations,
-        perturbation_start_time=test.perturbation_start_time,
-        logs=logs, handles=handles, html=html)
+        perturbation_start_time=test.perturbation_start_time, perturbations=handles.perturbations.perturbations,
+        regrasp=formation.regrasp, logs=logs, handles=handles, html=html, **spatial)
 
 
 def _fingertip_drift(handles, logs, until: float) -> float:
