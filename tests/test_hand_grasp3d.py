@@ -295,7 +295,7 @@ def test_the_docs_table_is_the_committed_summary_rendered():
     rows = json.loads((ROOT / "docs" / "results" / "data" / "spatial_grasps.json").read_text())
     page = (ROOT / "docs" / "spatial-grasps.md").read_text()
     block = page.split("<!-- BEGIN generated spatial_grasps -->\n")[1].split("<!-- END generated spatial_grasps -->")[0]
-    assert block == report.markdown_table(rows)
+    assert block == "\n" + report.markdown_table(rows) + "\n"  # blank lines about a generated block (docs_results)
     # Every solid, 2-4 fingers, both squeezes; the summary keeps the table's columns only.
     assert {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows} == {
         (name, n, squeeze) for name in solid_names() for n in (2, 3, 4) for squeeze in ("normal", "internal")}
