@@ -28,7 +28,7 @@ with the model plane (Section 3.2.2, Fig 12-13)? Prints tables:
         [--angles 0 5 ... 60] [--ascents newton gradient] [--json FILE]
 
 Most of the default run's time is the scalar gain's runs (up to 3000 steps
-each, 23 s for one as ``analysis/bench_hand.py`` measured it; ``--ascents newton``
+each, 21 s for one as ``analysis/bench_hand.py`` measured it; ``--ascents newton``
 leaves them out). docs/reflex.md shows the tables and what they mean.
 """
 
