@@ -26,6 +26,10 @@ from ..wrench import exact_wrench, first_harmonic_wrench
 TWO_PI = 2.0 * math.pi
 _WRENCH_LABELS = (r"$f_x$", r"$f_y$", r"$m_z$")
 
+#: zlib level of the figures' PNG files: 1 encodes several times faster than Pillow's
+#: default (6), for files a few per cent larger; the pixels are the same.
+PNG_COMPRESSION = 1
+
 
 def _plt():
     import matplotlib
@@ -38,10 +42,34 @@ def _plt():
 
 def tight_layout(figure, **options):
     """``figure.tight_layout(**options)`` that leaves no layout engine on the figure, so that
-    saving it does not draw it once more only to lay it out again (the same picture)."""
+    saving it does not draw it once more only to lay it out again, and that measures each
+    Axes once (the same picture).
+
+    Matplotlib's tight layout measures every Axes twice (a second pass to fit the grid into
+    ``rect``) while nothing moves in between; here the second pass reuses the first's
+    measures.
+    """
     from matplotlib.layout_engine import TightLayoutEngine
 
-    TightLayoutEngine(**options).execute(figure)
+    measured = {}
+
+    def measure_once(ax, measure):
+        def get_tightbbox(renderer=None, *args, **kwargs):
+            key = (id(ax), id(renderer), args, tuple(sorted(kwargs.items())))
+            if key not in measured:
+                measured[key] = measure(renderer, *args, **kwargs)
+            return measured[key]
+
+        return get_tightbbox
+
+    axes = list(figure.axes)
+    for ax in axes:
+        ax.get_tightbbox = measure_once(ax, ax.get_tightbbox)
+    try:
+        TightLayoutEngine(**options).execute(figure)
+    finally:
+        for ax in axes:
+            del ax.get_tightbbox
 
 
 def _angle_axis(ax, label=r"$\theta$ (rad)"):
@@ -611,7 +639,7 @@ def render_figure(make, dpi: int = 110, float_errors=None) -> bytes:
     buffer = io.BytesIO()
     try:
         with np.errstate(**(float_errors or {})):
-            figure.savefig(buffer, format="png", dpi=dpi)
+            figure.savefig(buffer, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESSION})
     finally:
         plt.close(figure)
     return buffer.getvalue()
