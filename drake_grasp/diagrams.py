@@ -107,7 +107,7 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
 
 def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
                            systems: WrenchClosureSystems, integrator, psi_source, period: float = 1.0, psi0=None,
-                           excluded_faces=(), least_motion=False):
+                           excluded_faces=(), least_motion=False, reach=None):
     """Add the regrasp supervisor (:class:`~drake_grasp.systems.RegraspSupervisorSystem`, named
     ``regrasp_supervisor``) between the composition and a contact-configuration integrator.
 
@@ -118,13 +118,15 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
     must not connect the composition's ``gradient`` to the integrator. ``excluded_faces``: faces
     no contact is moved onto (a hand's loop: the one the solid rests on); ``least_motion``: moved
     contacts bound for one face go to its places in the order that moves them least
-    (:class:`~drake_grasp.regrasp.RegraspSupervisor`).
+    (:class:`~drake_grasp.regrasp.RegraspSupervisor`); ``reach``: a check of candidate
+    relocations (:class:`~drake_grasp.systems.RegraspSupervisorSystem`; the caller connects its
+    ``reach_input``).
     """
     supervisor = builder.AddNamedSystem(
         "regrasp_supervisor",
         RegraspSupervisorSystem(obj, num_contacts, parameters, tuple(systems.behaviours[key].behaviour
                                                                      for key in systems.behaviours),
-                                period, psi0, excluded_faces, least_motion))
+                                period, psi0, excluded_faces, least_motion, reach))
     builder.Connect(psi_source, supervisor.GetInputPort("psi"))
     builder.Connect(integrator.GetOutputPort("status"), supervisor.GetInputPort("status"))
     builder.Connect(systems.behaviours["mc"].GetOutputPort("error"), supervisor.GetInputPort("error_mc"))

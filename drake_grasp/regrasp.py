@@ -64,11 +64,19 @@ TIE = 1e-9
 
 @dataclass(frozen=True)
 class Decision:
-    """What :meth:`RegraspSupervisor.decide` decided: a :class:`Relocation` or None, and how many
-    candidate face assignments it scored (one bounded least-squares problem each, cached or not)."""
+    """What :meth:`RegraspSupervisor.decide` decided: a :class:`Relocation` or None, how many
+    candidate face assignments it scored (one bounded least-squares problem each, cached or not)
+    and how many improving candidates its ``admissible`` predicate refused (``unreachable``)."""
 
     relocation: "Relocation | None"
     candidates: int
+    unreachable: int = 0
+
+    @property
+    def declined(self) -> bool:
+        """No relocation although a candidate improved: every one that did was out of reach
+        (the ``admissible`` predicate of :meth:`RegraspSupervisor.decide` refused it)."""
+        return self.relocation is None and self.unreachable > 0
 
     def counts(self) -> np.ndarray:
         """What it adds to a trial's tally, in the order of
@@ -303,7 +311,7 @@ class RegraspSupervisor:
             return "slide"
         return "lift"
 
-    def decide(self, psi, current_error) -> Decision:
+    def decide(self, psi, current_error, admissible=None) -> Decision:
         """The relocation to make from the converged configuration ``psi`` (n, d), if any.
 
         Candidates are scored in the order of their force bounds (:meth:`force_bound`, the
@@ -315,6 +323,11 @@ class RegraspSupervisor:
             psi: (n, d) float contact coordinates.
             current_error: the facet-model error there (the moment-closure behaviour's
                 ``epsilon_MC``, Eq 26).
+            admissible: optional predicate of a candidate :class:`Relocation` (e.g. a hand's
+                reach of its fingertip targets): a candidate it refuses is never the decision,
+                the best admissible one is (the first admissible one looking ahead); when it
+                refuses every improving candidate there is no relocation
+                (:attr:`Decision.declined`). None: every candidate is admissible.
         """
         obj = self.object
         psi = np.asarray(psi, dtype=float)
@@ -331,7 +344,7 @@ class RegraspSupervisor:
                 placements, bound = None, self._flat_bound(tuple(sorted(candidate)))
             ranked.append((bound, len(moved), moved, new, candidate, placements))
         ranked.sort(key=lambda item: (item[0], item[1]))
-        best, consulted, curved_scores = None, set(), 0
+        best, consulted, curved_scores, unreachable = None, set(), 0, 0
         for bound, size, moved, new, candidate, placements in ranked:
             if bound >= wanted or (best is not None and bound > best[0] + TIE):
                 break
@@ -346,8 +359,11 @@ class RegraspSupervisor:
                          for k in range(len(faces)) if k not in moved)
             if residual < wanted and (best is None or residual < best[0] - TIE
                                       or (residual <= best[0] + TIE and (size, misfit) < (len(best[1]), best[4]))):
-                best = (residual, moved, new, solution, misfit)
-        lookahead = False
+                relocation = self._relocation(psi, faces, moved, new, solution, residual, current, False)
+                if admissible is not None and not admissible(relocation):
+                    unreachable += 1
+                    continue
+                best = (residual, moved, new, solution, misfit, relocation)
         if best is None and not any(self.curved):
             # No relocation improves: look one relocation further (flat faces, cached scores).
             plans = []
@@ -355,26 +371,34 @@ class RegraspSupervisor:
                 second, _, scored = self._best_one_away(tuple(sorted(candidate)))
                 consulted.update(scored)
                 plans.append((second, size, moved, new))
-            second, _, moved, new = min(plans, key=lambda plan: (plan[0], plan[1]))
-            if second < wanted:
+            for second, _, moved, new in sorted(plans, key=lambda plan: (plan[0], plan[1])):
+                if second >= wanted:
+                    break
                 _, solution = self.score(psi, _replaced(faces, moved, new), moved)
-                best, lookahead = (second, moved, new, solution, 0.0), True
+                relocation = self._relocation(psi, faces, moved, new, solution, second, current, True)
+                if admissible is None or admissible(relocation):
+                    best = (second, moved, new, solution, 0.0, relocation)
+                    break
+                unreachable += 1
         scored = len(consulted) + curved_scores
-        if best is None:
-            return Decision(None, scored)
-        predicted, moved, new, solution, _ = best
+        return Decision(None if best is None else best[-1], scored, unreachable)
+
+    def _relocation(self, psi, faces, moved, new, solution, predicted, current, lookahead) -> Relocation:
+        """The :class:`Relocation` of contacts ``moved`` of ``psi`` (on ``faces``) onto faces ``new``
+        at the candidate's optimum ``solution`` (with :attr:`least_motion`, the moved contacts bound
+        for one face in the order that moves them least)."""
         relocated = psi.copy()
         for k in moved:
             relocated[k] = solution[k]
         if self.least_motion:
             for face in set(new):
                 group = [k for k, g in zip(moved, new) if g == face]
-                order = nearest_matching(psi[group], solution[group], obj.coordinate_dim)
+                order = nearest_matching(psi[group], solution[group], self.object.coordinate_dim)
                 for k, slot in zip(group, order):
                     relocated[k] = solution[group[slot]]
         kinds = tuple(self.kind(faces[k], g) for k, g in zip(moved, new))
-        return Decision(Relocation(tuple(int(k) for k in moved), tuple(int(g) for g in new), kinds, relocated,
-                                   float(predicted), current, lookahead), scored)
+        return Relocation(tuple(int(k) for k in moved), tuple(int(g) for g in new), kinds, relocated,
+                          float(predicted), current, lookahead)
 
 
 # ----------------------------------------------------------------------------

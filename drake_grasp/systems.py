@@ -390,10 +390,18 @@ class RegraspSupervisorSystem(LeafSystem):
         psi0: (n, d) the initial configuration (the initial ``relocated_psi``).
         excluded_faces, least_motion: of the
             :class:`~drake_grasp.regrasp.RegraspSupervisor`.
+        reach: optional check of a candidate relocation against what carries it out (a hand's
+            fingers): a callable ``reach(psi, relocation, u) -> bool`` with an attribute
+            ``input_size``; the system then has an input ``reach_input`` (``input_size``), read
+            at a decision as ``u``, and passes ``relocation -> reach(psi, relocation, u)`` to
+            :meth:`~drake_grasp.regrasp.RegraspSupervisor.decide` as its ``admissible``
+            predicate; and an output ``declined`` (2): the decisions that found no admissible
+            improving candidate, and the improving candidates refused. None (default): every
+            candidate is admissible.
     """
 
     def __init__(self, obj, num_contacts, parameters, behaviours, period=1.0, psi0=None, excluded_faces=(),
-                 least_motion=False):
+                 least_motion=False, reach=None):
         super().__init__()
         self.object = obj
         self.num_contacts = int(num_contacts)
@@ -430,7 +438,19 @@ class RegraspSupervisorSystem(LeafSystem):
                                      lambda context, out: out.SetFromVector(
                                          context.get_discrete_state(self._flags).value()[1:]),
                                      {self.discrete_state_ticket(self._flags)})
+        self.reach = reach
+        if reach is not None:
+            self._reach_input = self.DeclareVectorInputPort("reach_input", int(reach.input_size))
+            self._declined = self.DeclareDiscreteState(np.zeros(2))
+            self.DeclareStateOutputPort("declined", self._declined)
         self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
+
+    def _admissible(self, context, psi):
+        """The ``admissible`` predicate of a decision at ``context`` (None without ``reach``)."""
+        if self.reach is None:
+            return None
+        inputs = self._reach_input.Eval(context)
+        return lambda relocation: bool(self.reach(psi, relocation, inputs))
 
     def _held_faces(self, context):
         return context.get_discrete_state(self._held).value().astype(int)
@@ -468,8 +488,12 @@ class RegraspSupervisorSystem(LeafSystem):
             flags.SetAtIndex(1, 1.0)
             return
         psi = self._psi.Eval(context).reshape(self._shape)
-        decision = self.supervisor.decide(psi, self._error.Eval(context)[0])
+        decision = self.supervisor.decide(psi, self._error.Eval(context)[0], self._admissible(context, psi))
         discrete_state.get_mutable_vector(self._tally).SetFromVector(tally + decision.counts())
+        if self.reach is not None:
+            declined = context.get_discrete_state(self._declined).value()
+            discrete_state.get_mutable_vector(self._declined).SetFromVector(
+                declined + [float(decision.declined), float(decision.unreachable)])
         relocation = decision.relocation
         if relocation is None:
             flags.SetAtIndex(1, 1.0)

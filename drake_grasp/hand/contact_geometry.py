@@ -50,6 +50,7 @@ __all__ = [
     "kept_clear",
     "fingertip_centres",
     "relocation_centres",
+    "relocation_waypoint",
     "resting_facets",
     "flat_configuration",
     "friction_use",
@@ -477,6 +478,33 @@ def _smooth(x):
     """The smoothstep 3 x^2 - 2 x^3 of ``x`` clipped to [0, 1] (no jump of speed at its ends)."""
     x = min(1.0, max(0.0, float(x)))
     return x * x * (3.0 - 2.0 * x)
+
+
+def relocation_waypoint(obj, centres, old, new, kinds, progress: float, tip_radius, clearance: float,
+                        lift_height: float, R_OW) -> np.ndarray:
+    """The fingertip ``centres`` (n, d + 1, object frame) with the relocated contacts' a share
+    ``progress`` of their way (:func:`relocation_centres`; a solid's fingers turn between opposite
+    directions over the top, the world's z axis in the object frame).
+
+    Args:
+        obj: the object; centres: (n, d + 1) the fingertips' centres at the stand-off.
+        old, new: (n, d) per-contact coordinates before and after the relocation.
+        kinds: (n,) 0 stays, 1 slides, 2 is lifted and placed.
+        tip_radius: m, scalar or (n,); clearance, lift_height: m.
+        R_OW: (3, 3) the object's orientation's inverse (object from world).
+    """
+    centres = np.array(centres, float)
+    kinds = np.asarray(kinds, float)
+    moved = np.flatnonzero(kinds > 0.5)
+    if len(moved) == 0:
+        return centres
+    n = len(centres)
+    radii = np.broadcast_to(np.asarray(tip_radius, float), (n,))
+    up = np.asarray(R_OW)[:, 2] if obj.coordinate_dim == 2 else None  # over the top, away from the table
+    old, new = (np.asarray(x, float).reshape(n, -1) for x in (old, new))
+    centres[moved] = relocation_centres(obj, old[moved], new[moved], kinds[moved] > 1.5, progress, radii[moved],
+                                        clearance, lift_height, up)
+    return centres
 
 
 def relocation_centres(obj, old, new, lifted, progress: float, tip_radius, clearance: float,

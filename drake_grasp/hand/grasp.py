@@ -137,7 +137,10 @@ class GraspResult:
 
     With the regrasp supervisor (``EstimatorParameters.regrasp``):
     ``regrasp``, its tally (:attr:`Formation.regrasp`: relocations, moved
-    contacts, lifts, slides, candidates scored); None without it.
+    contacts, lifts, slides, candidates scored; ``declined``, the decisions
+    whose every improving candidate was out of the fingers' reach, and
+    ``unreachable``, the improving candidates refused,
+    :class:`~drake_grasp.hand.reach.FingertipReach`); None without it.
     """
 
     object_name: str
@@ -504,6 +507,9 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     if supervisor is not None:
         tally = supervisor.GetOutputPort("tally").Eval(supervisor.GetMyContextFromRoot(root))
         regrasp = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
+        if supervisor.reach is not None:
+            declined, unreachable = supervisor.GetOutputPort("declined").Eval(supervisor.GetMyContextFromRoot(root))
+            regrasp.update(declined=int(round(float(declined))), unreachable=int(round(float(unreachable))))
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
                      bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
                      epsilon_fc, epsilon_mc, regrasp)

@@ -61,7 +61,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain, Multiplexer
 
 from drake_grasp.diagrams import add_regrasp_supervisor, add_wrench_closure
 from drake_grasp.estimator import EstimatorParameters, contact_configuration
@@ -73,6 +73,7 @@ from .contact_geometry import (fingertip_centres, in_space, initial_contacts, re
 from .grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
 from .models import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
 from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from .reach import FingertipReach
 from .plant import (add_contact_visualization, add_hand_arm, add_visualization, frame_camera, make_hand_arm_plant,
                     solve_arm_for_palm)
 from .reflex import ReflexCore, ReflexParameters, load_models, preshape
@@ -229,7 +230,7 @@ def _initial_posture(core: ReflexCore, obj, X_WO, targets0):
 
 
 def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator: EstimatorParameters,
-                        grasp: GraspParameters, psi0, excluded_faces=()):
+                        grasp: GraspParameters, psi0, excluded_faces=(), reach=None):
     """The behaviours, their composition and the integrator (Eq 37) for the
     contacts, and the contact measurement closing the loop through the plant
     (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`); with a
@@ -237,7 +238,8 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     the composition and the integrator
     (:func:`~drake_grasp.diagrams.add_regrasp_supervisor`, reading the
     configuration the behaviours read; no contact moved onto
-    ``excluded_faces``, the fingers bound for one face not crossing).
+    ``excluded_faces``, the fingers bound for one face not crossing, no
+    relocation ``reach`` refuses).
 
     Returns:
         (wrench_closure, integrator, measurement, supervisor or None)
@@ -270,7 +272,7 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     if supervised:
         supervisor = add_regrasp_supervisor(builder, obj, num_contacts, estimator, wrench_closure, integrator,
                                             psi_seen, grasp.control_period, psi0.reshape(num_contacts, -1),
-                                            excluded_faces, least_motion=True)
+                                            excluded_faces, least_motion=True, reach=reach)
     else:
         builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
     return wrench_closure, integrator, measurement, supervisor
@@ -365,9 +367,15 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
     q_initial = _initial_posture(core, obj, X_WO, targets0)
 
     tip_frames = [plant.GetFrameByName(f"{digit}_tip", hand_instance) for digit in digits]
+    # The supervisor chooses only relocations whose fingertip targets the fingers reach, the arm
+    # held (the reach check solves the fingers' IK with the core that found the initial posture).
+    shares = np.arange(1, grasp.reach_waypoints + 1) / grasp.reach_waypoints
+    reach = (FingertipReach(core, plant, object_body, obj, tip_radius, grasp.standoff, _CONTACT_HEIGHT,
+                            grasp.lift_height, grasp.reach_tolerance, shares)
+             if estimator.relocation_budget else None)
     wrench_closure, integrator, measurement, supervisor = _add_estimator_loop(
         builder, plant, object_body, tip_frames, obj, estimator, grasp, psi0,
-        resting_facets(obj, X_WO.rotation().matrix()))
+        resting_facets(obj, X_WO.rotation().matrix()), reach)
     lift_and_place = None if supervisor is None else (grasp.lift_height, grasp.relocation_time)
     targets = builder.AddNamedSystem(
         "fingertip_targets",
@@ -385,6 +393,12 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
         builder.Connect(measurement.GetOutputPort("fingertips_in_object"), targets.GetInputPort("fingertips_in_object"))
         builder.Connect(targets.GetOutputPort("paused"), integrator.GetInputPort("paused"))
     reflex_system = _add_reflex(builder, plant, (arm_instance, hand_instance), targets, core, q_initial, reflex)
+    if supervisor is not None:
+        # The reach check reads the reflex's posture (the arm held there) and the object's pose.
+        hand_state = builder.AddNamedSystem("reach_input", Multiplexer([reach.num_q, plant.num_multibody_states()]))
+        builder.Connect(reflex_system.GetOutputPort("posture"), hand_state.get_input_port(0))
+        builder.Connect(plant.get_state_output_port(), hand_state.get_input_port(1))
+        builder.Connect(hand_state.get_output_port(0), supervisor.GetInputPort("reach_input"))
 
     perturbations = builder.AddSystem(PerturbationSchedule(object_body, perturbations_for(obj),
                                                            grasp.perturbation_duration))

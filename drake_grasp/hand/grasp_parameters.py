@@ -148,6 +148,12 @@ class GraspParameters:
             stand-off) to relocate its contact (the regrasp supervisor,
             ``EstimatorParameters.regrasp``).
         relocation_time: s, of a relocation's lift-and-place or slide.
+        reach_tolerance: m, the largest miss of a relocated fingertip's targets
+            (the fingers' inverse kinematics with the arm held,
+            :class:`~drake_grasp.hand.reach.FingertipReach`) for which the
+            regrasp supervisor may choose the relocation.
+        reach_waypoints: how many evenly spaced points of a relocation's way
+            (its end included) are checked.
     """
 
     plant_config: "MultibodyPlantConfig" = field(default_factory=default_plant_config)
@@ -167,6 +173,8 @@ class GraspParameters:
     reflex_max_step: float = 0.01
     lift_height: float = 0.02
     relocation_time: float = 0.6
+    reach_tolerance: float = 0.005
+    reach_waypoints: int = 4
 
     def __post_init__(self):
         if self.estimator_loop not in ESTIMATOR_LOOPS:
@@ -180,7 +188,12 @@ class GraspParameters:
                        perturbation_duration=self.perturbation_duration,
                        max_estimation_time=self.max_estimation_time, displacement_limit=self.displacement_limit,
                        rotation_limit=self.rotation_limit, reflex_max_step=self.reflex_max_step,
-                       lift_height=self.lift_height, relocation_time=self.relocation_time)
+                       lift_height=self.lift_height, relocation_time=self.relocation_time,
+                       reach_tolerance=self.reach_tolerance)
+        if isinstance(self.reach_waypoints, bool) or not isinstance(self.reach_waypoints, int) \
+                or self.reach_waypoints < 1:
+            raise ValueError(f"GraspParameters.reach_waypoints must be a positive integer, "
+                             f"got {self.reach_waypoints!r}")
         _check_plant_config(self.plant_config)
         if self.control_period < self.plant_config.time_step:
             raise ValueError("GraspParameters.control_period must be at least the plant time step")

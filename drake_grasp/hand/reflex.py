@@ -295,16 +295,21 @@ class ReflexCore:
     def solve_fingers(self, q, targets):
         """q with the engaged digits' joints from the fingertip IK; the worst
         residual (m)."""
+        q, residuals = self.solve_each_finger(q, targets)
+        return q, max([0.0, *residuals])
+
+    def solve_each_finger(self, q, targets):
+        """q with the engaged digits' joints from the fingertip IK, the arm
+        held at q's; each engaged digit's residual |p - target| (n,), m."""
         q = np.array(q, float)
         self.hand_arm.plant.SetPositions(self.context, q)
-        worst = 0.0
+        residuals = np.zeros(len(self.digits))
         for k, digit in enumerate(self.digits):
             p_F = self.hand_arm.points_in_digit_frame(self.context, digit, targets[k])
-            theta, residual = digit_inverse_kinematics(self.hand_arm.digits[digit], self.models[digit], p_F)
+            theta, residuals[k] = digit_inverse_kinematics(self.hand_arm.digits[digit], self.models[digit], p_F)
             q[self.hand_arm.digit_position_indices[digit]] = theta
-            worst = max(worst, residual)
         self.hand_arm.plant.SetPositions(self.context, q)
-        return q, worst
+        return q, residuals
 
     def arm_hessian(self, q, targets, gradient):
         """(k, k) Hessian of M_sys in the active arm joints (fingertips held):

@@ -37,7 +37,7 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration, in_space,
-                               relocation_centres)
+                               relocation_waypoint)
 from .manipulability import MaxManipulabilityModel
 from .reflex import ReflexCore, ReflexParameters
 
@@ -361,19 +361,15 @@ class FingertipTargets(LeafSystem):
         if self._lift_and_place is not None:
             _, moving, elapsed = context.get_discrete_state(self._motion).value()
             kinds = context.get_discrete_state(self._motion_kind).value()
-            moved = np.flatnonzero(kinds > 0.5)
-            if moving > 0.5 and len(moved):
+            if moving > 0.5:
                 lift_height, duration = self._lift_and_place
                 share = min(1.0, elapsed / duration) if progress is None else progress
                 pose = context.get_discrete_state(self._pose).value()
                 R_OW = RotationMatrix(Quaternion(pose[:4] / np.linalg.norm(pose[:4]))).inverse().matrix()
-                up = R_OW[:, 2] if obj.coordinate_dim == 2 else None  # over the top, away from the table
                 start, end = (contact_coordinates(obj, context.get_discrete_state(state).value(), self.num_contacts)
                               for state in (self._motion_from, self._motion_to))
-                radii = np.broadcast_to(np.asarray(self._tip_radius, float), (self.num_contacts,))
-                centres[moved] = relocation_centres(obj, start.reshape(self.num_contacts, -1)[moved],
-                                                    end.reshape(self.num_contacts, -1)[moved], kinds[moved] > 1.5,
-                                                    share, radii[moved], self._standoff, lift_height, up)
+                centres = relocation_waypoint(obj, centres, start, end, kinds, share, self._tip_radius,
+                                              self._standoff, lift_height, R_OW)
         return centres
 
     def _calc(self, context, output):
