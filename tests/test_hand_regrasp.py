@@ -128,6 +128,35 @@ def test_the_estimator_waits_while_a_finger_is_in_transit(hexagon_three_fingers)
     assert motion.max() > 0 and motion.max() < 0.01  # m per control period
 
 
+@pytest.fixture(scope="module")
+def trapezoid_four_fingers():
+    """The trapezoid with four fingers, formation only: the facet model prefers the parallel faces;
+    the relocation it ranks first slides the thumb a quarter turn round the object, beyond the
+    fingers' reach with the arm where it is."""
+    alone = run_grasp("trapezoid", 4, test_hold=False)
+    supervised = run_grasp("trapezoid", 4, estimator=EstimatorParameters(regrasp=2), test_hold=False)
+    return alone, supervised
+
+
+def test_regrasp_in_the_hand_chooses_only_relocations_the_fingers_reach(trapezoid_four_fingers):
+    alone, supervised = trapezoid_four_fingers
+    tally = supervised.regrasp
+    # The unreachable relocation is refused (counted) and the run ends converged, no worse than
+    # the estimator alone: on a relocation the fingers could follow, or on the grasp it had.
+    assert tally["unreachable"] >= 1
+    assert tally["relocations"] + tally["declined"] >= 1 and tally["relocations"] <= 2
+    assert supervised.to_dict()["regrasp"] == tally
+    assert alone.converged and supervised.converged
+    assert supervised.epsilon_measured <= alone.epsilon_measured
+
+
+def test_the_reach_tolerance_and_waypoints_are_checked():
+    for bad in ({"reach_tolerance": 0.0}, {"reach_tolerance": -0.001}, {"reach_waypoints": 0},
+                {"reach_waypoints": 2.5}):
+        with pytest.raises(ValueError, match="reach_"):
+            GraspParameters(**bad)
+
+
 def test_simulate_refuses_a_negative_regrasp_budget(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["simulate", "--object", "cube", "--fingers", "3", "--regrasp", "-1"])

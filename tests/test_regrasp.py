@@ -182,6 +182,40 @@ def test_a_decision_relocates_one_or_two_contacts_onto_a_better_face_set():
     assert supervisor.decide(best.psi_final, best.epsilon_mc).relocation is None
 
 
+def test_an_admissible_predicate_keeps_the_supervisor_to_the_relocations_it_accepts():
+    supervisor = RegraspSupervisor(TRAPEZOID)
+    alone = estimate(TRAPEZOID, WORSE_START, EstimatorParameters(variant="normalized"))
+    free = supervisor.decide(alone.psi_final, alone.epsilon_mc)
+    assert free.relocation is not None and free.unreachable == 0 and not free.declined
+    # A predicate that accepts everything changes nothing; it is asked about the decision.
+    asked = []
+    accepted = supervisor.decide(alone.psi_final, alone.epsilon_mc, lambda r: asked.append(r) or True)
+    same = [(r.contacts, r.faces, r.kinds, r.predicted, r.psi.tolist()) for r in
+            (accepted.relocation, free.relocation, asked[-1] if asked else free.relocation)]
+    assert asked and same[0] == same[1] == same[2]
+    assert (accepted.candidates, accepted.unreachable) == (free.candidates, 0)
+    # Refusing the free choice: another improving relocation, or none (declined).
+    refused = free.relocation
+
+    def not_that_one(relocation):
+        return not (relocation.contacts == refused.contacts and np.array_equal(relocation.psi, refused.psi))
+
+    other = supervisor.decide(alone.psi_final, alone.epsilon_mc, not_that_one)
+    assert other.unreachable >= 1
+    if other.relocation is not None:
+        assert not_that_one(other.relocation) and other.relocation.predicted < alone.epsilon_mc - 1e-4
+    else:
+        assert other.declined
+    # Refusing every candidate: no relocation, declined, each improving candidate counted.
+    none = supervisor.decide(alone.psi_final, alone.epsilon_mc, lambda relocation: False)
+    assert none.relocation is None and none.declined and none.unreachable >= other.unreachable
+    assert none.counts().tolist()[:4] == [0, 0, 0, 0]
+    # Where nothing improves the predicate is never asked and nothing is declined.
+    best = estimate(TRAPEZOID, refused.psi, EstimatorParameters(variant="normalized"))
+    untouched = supervisor.decide(best.psi_final, best.epsilon_mc, lambda relocation: pytest.fail("asked"))
+    assert untouched.relocation is None and not untouched.declined
+
+
 def test_relocations_never_exceed_the_budget():
     obj = get_object("irregular_pentagon")
     psi0 = initial_contact_configurations(obj, 4, 24, 0)
