@@ -29,6 +29,9 @@ Modules, from the bottom up:
 - :mod:`~drake_grasp.hand.systems` -- the hand's ``LeafSystem`` classes: the
   manipulability reflex, the contact measurement, the fingertip targets and
   the perturbation schedule.
+- :mod:`~drake_grasp.hand.reach` -- whether the fingers reach a relocation
+  the regrasp supervisor considers (the fingertip IK along its way, the arm
+  held).
 - :mod:`~drake_grasp.hand.grasp_parameters` -- the parameters of the grasp
   in the loop (with the plant's ``MultibodyPlantConfig``).
 - :mod:`~drake_grasp.hand.grasp_diagram` -- the Diagram of the grasp in the
