@@ -66,17 +66,17 @@ TIE = 1e-9
 class Decision:
     """What :meth:`RegraspSupervisor.decide` decided: a :class:`Relocation` or None, how many
     candidate face assignments it scored (one bounded least-squares problem each, cached or not)
-    and how many improving candidates its ``admissible`` predicate refused (``unreachable``)."""
+    and how many improving candidates its ``admissible`` predicate refused."""
 
     relocation: "Relocation | None"
     candidates: int
-    unreachable: int = 0
+    refused: int = 0
 
     @property
     def declined(self) -> bool:
         """No relocation although a candidate improved: every one that did was out of reach
         (the ``admissible`` predicate of :meth:`RegraspSupervisor.decide` refused it)."""
-        return self.relocation is None and self.unreachable > 0
+        return self.relocation is None and self.refused > 0
 
     def counts(self) -> np.ndarray:
         """What it adds to a trial's tally, in the order of
@@ -344,7 +344,7 @@ class RegraspSupervisor:
                 placements, bound = None, self._flat_bound(tuple(sorted(candidate)))
             ranked.append((bound, len(moved), moved, new, candidate, placements))
         ranked.sort(key=lambda item: (item[0], item[1]))
-        best, consulted, curved_scores, unreachable = None, set(), 0, 0
+        best, consulted, curved_scores, refused = None, set(), 0, 0
         for bound, size, moved, new, candidate, placements in ranked:
             if bound >= wanted or (best is not None and bound > best[0] + TIE):
                 break
@@ -361,7 +361,7 @@ class RegraspSupervisor:
                                       or (residual <= best[0] + TIE and (size, misfit) < (len(best[1]), best[4]))):
                 relocation = self._relocation(psi, faces, moved, new, solution, residual, current, False)
                 if admissible is not None and not admissible(relocation):
-                    unreachable += 1
+                    refused += 1
                     continue
                 best = (residual, moved, new, solution, misfit, relocation)
         if best is None and not any(self.curved):
@@ -379,9 +379,9 @@ class RegraspSupervisor:
                 if admissible is None or admissible(relocation):
                     best = (second, moved, new, solution, 0.0, relocation)
                     break
-                unreachable += 1
+                refused += 1
         scored = len(consulted) + curved_scores
-        return Decision(None if best is None else best[-1], scored, unreachable)
+        return Decision(None if best is None else best[-1], scored, refused)
 
     def _relocation(self, psi, faces, moved, new, solution, predicted, current, lookahead) -> Relocation:
         """The :class:`Relocation` of contacts ``moved`` of ``psi`` (on ``faces``) onto faces ``new``

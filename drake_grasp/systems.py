@@ -395,7 +395,8 @@ class RegraspSupervisorSystem(LeafSystem):
             ``input_size``; the system then has an input ``reach_input`` (``input_size``), read
             at a decision as ``u``, and passes ``relocation -> reach(psi, relocation, u)`` to
             :meth:`~drake_grasp.regrasp.RegraspSupervisor.decide` as its ``admissible``
-            predicate; and an output ``declined`` (2): the decisions that found no admissible
+            predicate (a look-ahead relocation admissible only with budget left for its second
+            relocation); and an output ``declined`` (2): the decisions that found no admissible
             improving candidate, and the improving candidates refused. None (default): every
             candidate is admissible.
     """
@@ -445,12 +446,15 @@ class RegraspSupervisorSystem(LeafSystem):
             self.DeclareStateOutputPort("declined", self._declined)
         self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
 
-    def _admissible(self, context, psi):
-        """The ``admissible`` predicate of a decision at ``context`` (None without ``reach``)."""
+    def _admissible(self, context, psi, remaining):
+        """The ``admissible`` predicate of a decision at ``context`` (None without ``reach``): within
+        reach, and a look-ahead relocation only with ``remaining`` budget for its second one (its
+        first alone may end worse than the grasp it leaves)."""
         if self.reach is None:
             return None
         inputs = self._reach_input.Eval(context)
-        return lambda relocation: bool(self.reach(psi, relocation, inputs))
+        return lambda relocation: ((not relocation.lookahead or remaining >= 2)
+                                   and bool(self.reach(psi, relocation, inputs)))
 
     def _held_faces(self, context):
         return context.get_discrete_state(self._held).value().astype(int)
@@ -488,12 +492,12 @@ class RegraspSupervisorSystem(LeafSystem):
             flags.SetAtIndex(1, 1.0)
             return
         psi = self._psi.Eval(context).reshape(self._shape)
-        decision = self.supervisor.decide(psi, self._error.Eval(context)[0], self._admissible(context, psi))
+        decision = self.supervisor.decide(psi, self._error.Eval(context)[0], self._admissible(context, psi, self.budget - tally[0]))
         discrete_state.get_mutable_vector(self._tally).SetFromVector(tally + decision.counts())
         if self.reach is not None:
             declined = context.get_discrete_state(self._declined).value()
             discrete_state.get_mutable_vector(self._declined).SetFromVector(
-                declined + [float(decision.declined), float(decision.unreachable)])
+                declined + [float(decision.declined), float(decision.refused)])
         relocation = decision.relocation
         if relocation is None:
             flags.SetAtIndex(1, 1.0)

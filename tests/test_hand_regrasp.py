@@ -143,7 +143,7 @@ def test_regrasp_in_the_hand_chooses_only_relocations_the_fingers_reach(trapezoi
     tally = supervised.regrasp
     # The unreachable relocation is refused (counted) and the run ends converged, no worse than
     # the estimator alone: on a relocation the fingers could follow, or on the grasp it had.
-    assert tally["unreachable"] >= 1
+    assert tally["refused"] >= 1
     assert tally["relocations"] + tally["declined"] >= 1 and tally["relocations"] <= 2
     assert supervised.to_dict()["regrasp"] == tally
     assert alone.converged and supervised.converged

@@ -186,14 +186,14 @@ def test_an_admissible_predicate_keeps_the_supervisor_to_the_relocations_it_acce
     supervisor = RegraspSupervisor(TRAPEZOID)
     alone = estimate(TRAPEZOID, WORSE_START, EstimatorParameters(variant="normalized"))
     free = supervisor.decide(alone.psi_final, alone.epsilon_mc)
-    assert free.relocation is not None and free.unreachable == 0 and not free.declined
+    assert free.relocation is not None and free.refused == 0 and not free.declined
     # A predicate that accepts everything changes nothing; it is asked about the decision.
     asked = []
     accepted = supervisor.decide(alone.psi_final, alone.epsilon_mc, lambda r: asked.append(r) or True)
     same = [(r.contacts, r.faces, r.kinds, r.predicted, r.psi.tolist()) for r in
             (accepted.relocation, free.relocation, asked[-1] if asked else free.relocation)]
     assert asked and same[0] == same[1] == same[2]
-    assert (accepted.candidates, accepted.unreachable) == (free.candidates, 0)
+    assert (accepted.candidates, accepted.refused) == (free.candidates, 0)
     # Refusing the free choice: another improving relocation, or none (declined).
     refused = free.relocation
 
@@ -201,14 +201,14 @@ def test_an_admissible_predicate_keeps_the_supervisor_to_the_relocations_it_acce
         return not (relocation.contacts == refused.contacts and np.array_equal(relocation.psi, refused.psi))
 
     other = supervisor.decide(alone.psi_final, alone.epsilon_mc, not_that_one)
-    assert other.unreachable >= 1
+    assert other.refused >= 1
     if other.relocation is not None:
         assert not_that_one(other.relocation) and other.relocation.predicted < alone.epsilon_mc - 1e-4
     else:
         assert other.declined
     # Refusing every candidate: no relocation, declined, each improving candidate counted.
     none = supervisor.decide(alone.psi_final, alone.epsilon_mc, lambda relocation: False)
-    assert none.relocation is None and none.declined and none.unreachable >= other.unreachable
+    assert none.relocation is None and none.declined and none.refused >= other.refused
     assert none.counts().tolist()[:4] == [0, 0, 0, 0]
     # Where nothing improves the predicate is never asked and nothing is declined.
     best = estimate(TRAPEZOID, refused.psi, EstimatorParameters(variant="normalized"))

@@ -149,7 +149,7 @@ def run(args) -> int:
             print(f"  relocations            {tally['relocations']} of at most {args.regrasp} ({tally['lifts']} lifted "
                   f"and placed, {tally['slides']} slid; {tally['candidates']} face assignments scored)")
             if "declined" in tally:
-                print(f"  out of reach           {tally['unreachable']} better relocations refused, "
+                print(f"  out of reach           {tally['refused']} better relocations refused, "
                       f"{tally['declined']} declined (none within reach)")
         print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
         unmoved = report["m_sys_without_reflex"]

@@ -139,7 +139,7 @@ class GraspResult:
     ``regrasp``, its tally (:attr:`Formation.regrasp`: relocations, moved
     contacts, lifts, slides, candidates scored; ``declined``, the decisions
     whose every improving candidate was out of the fingers' reach, and
-    ``unreachable``, the improving candidates refused,
+    ``refused``, the improving candidates refused,
     :class:`~drake_grasp.hand.reach.FingertipReach`); None without it.
     """
 
@@ -508,8 +508,8 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
         tally = supervisor.GetOutputPort("tally").Eval(supervisor.GetMyContextFromRoot(root))
         regrasp = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
         if supervisor.reach is not None:
-            declined, unreachable = supervisor.GetOutputPort("declined").Eval(supervisor.GetMyContextFromRoot(root))
-            regrasp.update(declined=int(round(float(declined))), unreachable=int(round(float(unreachable))))
+            declined, refused = supervisor.GetOutputPort("declined").Eval(supervisor.GetMyContextFromRoot(root))
+            regrasp.update(declined=int(round(float(declined))), refused=int(round(float(refused))))
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
                      bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
                      epsilon_fc, epsilon_mc, regrasp)
