@@ -35,12 +35,16 @@ def time_command(arguments, cache: Path | None) -> float:
         return time.perf_counter() - started
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=5, help="runs of each command (default 5)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("extra", nargs="*", help="more options of the experiment command (after --)")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None) -> None:
+    args = build_parser().parse_args(argv)
     command = [*COMMAND, "--jobs", str(args.jobs), *args.extra]
     with tempfile.TemporaryDirectory() as cache_folder:
         cache = Path(cache_folder)

@@ -99,7 +99,7 @@ def bench_loop(objects, fingers, formation: bool = True) -> list:
     return factors
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--objects", nargs="+", default=None,
                         help="objects of the loop (default: irregular_pentagon square; with --spatial: cube "
@@ -109,7 +109,11 @@ def main() -> None:
     parser.add_argument("--skip-loop", action="store_true")
     parser.add_argument("--skip-reflex", action="store_true")
     parser.add_argument("--skip-models", action="store_true")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None) -> None:
+    args = build_parser().parse_args(argv)
     if not args.skip_models:
         bench_models()
     if not args.skip_reflex:

@@ -180,9 +180,7 @@ def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=No
     return row
 
 
-def main() -> None:
-    from drake_grasp.catalog import catalog_names, get_object, solid_names
-    from drake_grasp.experiments.execution import run_tasks
+def build_parser() -> argparse.ArgumentParser:
     from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -205,7 +203,15 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a Dask scheduler's address, or 'local' for a Dask cluster of --jobs workers")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv=None) -> None:
+    from drake_grasp.catalog import catalog_names, get_object, solid_names
+    from drake_grasp.experiments.execution import run_tasks
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
     if args.regrasp is not None and args.regrasp < 0:

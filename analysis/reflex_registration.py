@@ -27,9 +27,9 @@ with the model plane (Section 3.2.2, Fig 12-13)? Prints tables:
     python analysis/reflex_registration.py [--sections scenario profile gradient factors grasps]
         [--angles 0 5 ... 60] [--ascents newton gradient] [--json FILE]
 
-The whole default run takes about half an hour on one core, most of it the
-scalar gain's runs (up to 3000 steps each; ``--ascents newton`` leaves them
-out). docs/reflex.md shows the tables and what they mean.
+Most of the default run's time is the scalar gain's runs (up to 3000 steps
+each, 21 s for one as ``analysis/bench_hand.py`` measured it; ``--ascents newton``
+leaves them out). docs/reflex.md shows the tables and what they mean.
 """
 
 from __future__ import annotations
@@ -315,7 +315,7 @@ def grasp_rows(objects=None, fingers=(2, 3, 4)):
     return rows
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS))
     parser.add_argument("--angles", nargs="+", type=float, default=list(np.arange(0.0, 60.01, 5.0)))
@@ -323,6 +323,11 @@ def main(argv=None) -> int:
     parser.add_argument("--factor-angles", nargs="+", type=float, default=[0.0, 10.0, 20.0, 30.0, 45.0, 60.0])
     parser.add_argument("--objects", nargs="+", default=None, help="catalog objects of the grasps (default: all)")
     parser.add_argument("--json", type=Path, default=None, help="write every table as JSON")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     for name, values in (("--angles", args.angles), ("--factor-angles", args.factor_angles)):
         if not all(math.isfinite(a) and 0.0 <= a < 80.0 for a in values):
