@@ -3,6 +3,7 @@ agreement with the Drake Diagram, the published Table 1 data and the tables."""
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -188,11 +189,14 @@ def test_the_published_table_is_the_papers_30_rows():
 
 
 def test_the_published_table_matches_the_paper_text():
-    paper = Path(__file__).resolve().parents[1] / "paper" / "on-line-grasp-estimator.md"
-    candidates = [paper, Path("/work/shared/paper/on-line-grasp-estimator.md")]
-    text = next((p.read_text() for p in candidates if p.exists()), None)
+    # The paper's text is not distributed with the package: give its Markdown file in
+    # DRAKE_GRASP_PAPER (or put it at paper/on-line-grasp-estimator.md) to run this check.
+    candidates = [Path(__file__).resolve().parents[1] / "paper" / "on-line-grasp-estimator.md"]
+    if os.environ.get("DRAKE_GRASP_PAPER"):
+        candidates.insert(0, Path(os.environ["DRAKE_GRASP_PAPER"]))
+    text = next((p.read_text() for p in candidates if p.is_file()), None)
     if text is None:
-        pytest.skip("the paper's text is not available here")
+        pytest.skip("the paper's text is not here (set DRAKE_GRASP_PAPER to its Markdown file)")
     block = text[text.index("Object\tNumber of contacts"):text.index("Table 1:")]
     printed = []
     for line in block.splitlines()[1:]:
