@@ -156,8 +156,13 @@ def test_workers_without_the_package_or_with_another_version_are_refused(tmp_pat
     other = tmp_path / "other" / "drake_grasp"
     other.mkdir(parents=True)
     (other / "__init__.py").write_text('__version__ = "0.0.1"\n')
+    # A worker without the package: a path whose drake_grasp cannot be imported shadows the one
+    # installed in the environment (as CI installs it), if any.
+    absent = tmp_path / "absent" / "drake_grasp"
+    absent.mkdir(parents=True)
+    (absent / "__init__.py").write_text('raise ImportError("no drake_grasp on this worker")\n')
     with local_dask_cluster(tmp_path / "dask", workers=()) as bad:
-        bad.start_worker("without", pythonpath=None)
+        bad.start_worker("without", pythonpath=tmp_path / "absent")
         bad.start_worker("other", pythonpath=tmp_path / "other")
         bad.wait_for_workers(2)
         status, _, err = run_command([*SWEEP, "--quiet", "--out", str(tmp_path / "out"), "--scheduler", bad.address],
