@@ -55,6 +55,15 @@ class OneLineArgumentParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = NUMBER_LIKE
 
+    def _get_values(self, action, arg_strings):
+        # argparse drops a lone "--" value (``--angle=--``) and hands the action an empty list
+        # in place of its value; an option that takes a value gets one.
+        takes_value = action.nargs not in (argparse.OPTIONAL, argparse.ZERO_OR_MORE, argparse.REMAINDER,
+                                           argparse.PARSER, 0)
+        if action.option_strings and takes_value and arg_strings == ["--"]:
+            self.error(f"argument {'/'.join(action.option_strings)}: expected a value, not '--'")
+        return super()._get_values(action, arg_strings)
+
     def error(self, message):  # noqa: D401 - argparse API
         message = " ".join(str(message).split())
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")

@@ -262,6 +262,10 @@ def test_a_negative_seed_names_the_seed(command, capsys):
     (["experiment", "--objects", "square,,circle"], ["--objects", "empty item"]),
     (["experiment", "--variant", "published,bogus"], ["--variant", "bogus"]),
     (["convexity", "--claims", ""], ["--claims", "empty"]),
+    (["reflex", "--angle=--", "--duration", "-1"], ["--angle", "not '--'"]),
+    (["estimate", "--contacts=--"], ["--contacts", "not '--'"]),
+    (["experiment", "--objects=--"], ["--objects", "not '--'"]),
+    (["sweep", "--sigma=--"], ["--sigma", "not '--'"]),
 ])
 def test_malformed_values_are_refused(arguments, fragments, capsys):
     refused(arguments, capsys, *fragments)
