@@ -548,9 +548,9 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     """
     plt = _plt()
     from ..figures import plot_solid, plot_spatial_grasp
-    from ..catalog import object_from_record
+    from .tables import result_solids
 
-    records = {record["name"]: record for record in results["objects"]}
+    solids = result_solids(results)
     rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
     if not rows:
         raise ValueError(f"no results for n = {num_contacts} and the {variant} composition")
@@ -558,7 +558,7 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     grid_rows = (count + columns - 1) // columns
     figure = plt.figure(figsize=(3.2 * min(columns, count), 3.3 * grid_rows))
     for index, row in enumerate(rows):
-        solid = object_from_record(records[row["object"]])
+        solid = solids[row["object"]]
         top = row["grasp_types"][0]
         trial = next(t for t in results["trials"] if t["object"] == row["object"] and t["contacts"] == num_contacts
                      and t["variant"] == variant and t["grasp_type"] == top["type"])
