@@ -99,3 +99,28 @@ def test_order_of_magnitude_rounds_up_to_a_power_of_ten():
     assert order_of_magnitude(3e-9) == pytest.approx(1e-8)
     assert order_of_magnitude(1e-9) == pytest.approx(1e-9)
     assert order_of_magnitude(0.0) == pytest.approx(1e-12)
+
+
+def test_identities_are_decided_exactly_with_no_tolerance():
+    x = Variable("x")
+    ring = TrigonometricRing([x])
+    near = prove_identity([sin(x) ** 2 + cos(x) ** 2], [1 + 1e-10], ring)
+    assert not near.holds and near.terms == 1
+    assert not near.decided  # 1 + 1e-10 is no simple rational: its failure is not called a refutation
+    # 0.333...3 stands for 1/3: three thirds are one, exactly.
+    assert prove_identity([cos(x) / 3 + cos(x) / 3 + cos(x) / 3], [cos(x)], ring).holds
+    tiny = prove_identity([sin(x) ** 2 + cos(x) ** 2], [1 + 2.0**-10], ring)
+    assert not tiny.holds and tiny.decided  # 1025/1024 is a rational of a small denominator
+
+
+def test_constants_are_read_as_the_rationals_their_doubles_round():
+    from fractions import Fraction
+
+    from drake_grasp.claims.exact import decode, from_text, to_text
+
+    assert decode(1 / 3) == (Fraction(1, 3), True)
+    assert decode(2 / 9) == (Fraction(2, 9), True)
+    assert decode(1 + 1e-10)[1] is False and decode(1 + 1e-10)[0] == Fraction(1 + 1e-10)
+    assert from_text(to_text(-2 / 9)) == Fraction(-2, 9) and to_text(3.0) == "3"
+    with pytest.raises(ValueError, match="string"):
+        from_text(0.5)

@@ -44,12 +44,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .symbolic import IDENTITY_TOLERANCE
+from fractions import Fraction as Rational
 
-#: Exponent coefficients below this, relative to the exponent's largest, are round-off (dropped).
-EXPONENT_ROUNDOFF = 1e-10
-#: A ratio of exponent coefficients within this of an integer is that integer.
-INTEGER_TOLERANCE = 1e-9
+from .exact import decode, square_root
 
 
 class NotAlgebraic(ValueError):
@@ -68,8 +65,9 @@ def _symbolic():
 ONE = ()
 
 
-def _constant(value: float) -> dict:
-    return {ONE: float(value)} if value != 0.0 else {}
+def _constant(value) -> dict:
+    value = decode(value)[0]
+    return {ONE: value} if value != 0 else {}
 
 
 def _monomial_product(a: tuple, b: tuple) -> tuple:
@@ -83,19 +81,19 @@ def _monomial_product(a: tuple, b: tuple) -> tuple:
     return tuple(sorted(powers.items()))
 
 
-def _add(p: dict, q: dict, scale: float = 1.0) -> dict:
+def _add(p: dict, q: dict, scale=1) -> dict:
     out = dict(p)
     for monomial, coefficient in q.items():
-        value = out.get(monomial, 0.0) + scale * coefficient
-        if value == 0.0:
+        value = out.get(monomial, 0) + scale * coefficient
+        if value == 0:
             out.pop(monomial, None)
         else:
             out[monomial] = value
     return out
 
 
-def _scale(p: dict, factor: float) -> dict:
-    if factor == 0.0:
+def _scale(p: dict, factor) -> dict:
+    if factor == 0:
         return {}
     return {m: factor * c for m, c in p.items()}
 
@@ -109,16 +107,16 @@ def _multiply(p: dict, q: dict) -> dict:
     for ma, ca in p.items():
         for mb, cb in q.items():
             monomial = _monomial_product(ma, mb)
-            out[monomial] = out.get(monomial, 0.0) + ca * cb
-    return {m: c for m, c in out.items() if c != 0.0}
+            out[monomial] = out.get(monomial, 0) + ca * cb
+    return {m: c for m, c in out.items() if c != 0}
 
 
 def _is_constant(p: dict) -> bool:
     return not p or (len(p) == 1 and ONE in p)
 
 
-def _constant_value(p: dict) -> float:
-    return p.get(ONE, 0.0)
+def _constant_value(p: dict):
+    return p.get(ONE, Rational(0))
 
 
 def largest(p: dict) -> float:
@@ -139,12 +137,16 @@ class AlgebraicProof:
     """The outcome of :meth:`AlgebraicField.prove`.
 
     Attributes:
-        holds: every cleared difference ``N1 D2 - N2 D1`` reduces to zero (up to round-off).
+        holds: every cleared difference ``N1 D2 - N2 D1`` reduces to exactly zero
+            (rational arithmetic, no tolerance).
         decided: when it does not hold, whether that refutes the identity (no
-            root and no exponential took part).
-        residual: the largest coefficient left.
-        scale: the largest coefficient of the cleared sides (for the tolerance).
+            root, no exponential, no sine or cosine of a number took part, and
+            every constant was decoded as a rational: :mod:`.exact`).
+        residual: the largest coefficient left (as a float, for reports).
+        scale: the largest coefficient of the cleared sides.
         roots, exponentials: how many square roots and exponentials took part.
+        terms: how many monomials are left in the differences.
+        undecoded: constants taken at their binary value (not read as a simple rational).
     """
 
     holds: bool
@@ -153,6 +155,8 @@ class AlgebraicProof:
     scale: float
     roots: int
     exponentials: int
+    terms: int = 0
+    undecoded: int = 0
 
 
 class AlgebraicField:
@@ -171,15 +175,18 @@ class AlgebraicField:
         self._angle_pairs: dict = {}  # angle Variable id -> (s index, c index)
         for angle, sine, cosine in zip(ring.angles, ring.sines, ring.cosines):
             s, c = self._variable_index(sine), self._variable_index(cosine)
-            self._relations[s] = {ONE: 1.0, ((c, 2),): -1.0}
+            self._relations[s] = {ONE: 1, ((c, 2),): -1}
             self._angle_pairs[angle.get_id()] = (s, c)
         for variable in positive:
             self._positive.add(self._variable_index(variable))
         self._roots: list = []  # (normalized radicand, index)
         self._exponentials: dict = {}  # monomial -> (index, base coefficient)
         self._power_cache: dict = {}
+        self._constant_symbols: dict = {}
         self.used_roots = 0
         self.used_exponentials = 0
+        self.used_constant_angles = 0
+        self.undecoded = 0
 
     # -- indeterminates ---------------------------------------------------------
 
@@ -198,7 +205,7 @@ class AlgebraicField:
         return index
 
     def _monomial(self, index: int, power: int = 1) -> dict:
-        return {((index, power),): 1.0}
+        return {((index, power),): 1}
 
     # -- normal form ----------------------------------------------------------------
 
@@ -206,7 +213,7 @@ class AlgebraicField:
         key = (index, exponent)
         if key not in self._power_cache:
             base = self._relations[index]
-            out = {ONE: 1.0}
+            out = {ONE: 1}
             for _ in range(exponent):
                 out = _multiply(out, base)
             self._power_cache[key] = self.reduce(out)
@@ -224,8 +231,8 @@ class AlgebraicField:
                     hit = (index, power)
                     break
             if hit is None:
-                value = out.get(monomial, 0.0) + coefficient
-                if value == 0.0:
+                value = out.get(monomial, 0) + coefficient
+                if value == 0:
                     out.pop(monomial, None)
                 else:
                     out[monomial] = value
@@ -245,7 +252,7 @@ class AlgebraicField:
 
     @staticmethod
     def _fraction(p: dict) -> Fraction:
-        return Fraction(p, {ONE: 1.0})
+        return Fraction(p, {ONE: 1})
 
     def _normalized(self, numerator: dict, denominator: dict) -> Fraction:
         denominator = self.reduce(denominator)
@@ -253,10 +260,10 @@ class AlgebraicField:
             raise NotAlgebraic("a denominator vanishes identically")
         numerator = self.reduce(numerator)
         if _is_constant(denominator):
-            return Fraction(_scale(numerator, 1.0 / _constant_value(denominator)), {ONE: 1.0})
+            return Fraction(_scale(numerator, Rational(1) / _constant_value(denominator)), {ONE: 1})
         return Fraction(numerator, denominator)
 
-    def _sum(self, a: Fraction, b: Fraction, sign: float = 1.0) -> Fraction:
+    def _sum(self, a: Fraction, b: Fraction, sign=1) -> Fraction:
         if a.denominator == b.denominator:
             return Fraction(_add(a.numerator, b.numerator, sign), a.denominator)
         numerator = _add(self._product(a.numerator, b.denominator), self._product(b.numerator, a.denominator), sign)
@@ -264,9 +271,9 @@ class AlgebraicField:
 
     def _times(self, a: Fraction, b: Fraction) -> Fraction:
         numerator = self._product(a.numerator, b.numerator)
-        if b.denominator == {ONE: 1.0}:
+        if b.denominator == {ONE: 1}:
             return Fraction(numerator, a.denominator)
-        if a.denominator == {ONE: 1.0}:
+        if a.denominator == {ONE: 1}:
             return Fraction(numerator, b.denominator)
         return self._normalized(numerator, self._product(a.denominator, b.denominator))
 
@@ -278,7 +285,7 @@ class AlgebraicField:
     def _power(self, a: Fraction, exponent: int) -> Fraction:
         if exponent < 0:
             return self._power(self._inverse(a), -exponent)
-        out = self._fraction({ONE: 1.0})
+        out = self._fraction({ONE: 1})
         for _ in range(exponent):
             out = self._times(out, a)
         return out
@@ -288,7 +295,7 @@ class AlgebraicField:
         if not p:
             return False
         for monomial, coefficient in p.items():
-            if coefficient <= 0.0 or any(index not in self._positive for index, _ in monomial):
+            if coefficient <= 0 or any(index not in self._positive for index, _ in monomial):
                 return False
         return True
 
@@ -305,11 +312,11 @@ class AlgebraicField:
         if isinstance(expression, symbolic.Variable):
             expression = symbolic.Expression(expression)
         if not isinstance(expression, symbolic.Expression):
-            return self._fraction(_constant(float(expression)))
+            return self._fraction(self._leaf(expression))
         kinds = symbolic.ExpressionKind
         kind = expression.get_kind()
         if kind == kinds.Constant:
-            return self._fraction(_constant(expression.Evaluate()))
+            return self._fraction(self._leaf(expression.Evaluate()))
         if kind == kinds.Var:
             variable = next(iter(expression.GetVariables()))
             if variable.get_id() in self._angle_pairs:
@@ -322,7 +329,7 @@ class AlgebraicField:
                 out = self._sum(out, self.convert(argument))
             return out
         if kind == kinds.Mul:
-            out = self._fraction({ONE: 1.0})
+            out = self._fraction({ONE: 1})
             for argument in arguments:
                 out = self._times(out, self.convert(argument))
             return out
@@ -353,12 +360,37 @@ class AlgebraicField:
             argument = arguments[0]
             if kind == kinds.Tanh:  # (e^(2y) - 1) / (e^(2y) + 1)
                 e2 = self._exponential(2.0 * argument)
-                one = self._fraction({ONE: 1.0})
-                return self._times(self._sum(e2, one, -1.0), self._inverse(self._sum(e2, one)))
+                one = self._fraction({ONE: 1})
+                return self._times(self._sum(e2, one, -1), self._inverse(self._sum(e2, one)))
             up, down = self._exponential(argument), self._exponential(-1.0 * argument)
-            half = self._fraction({ONE: 0.5})
-            return self._times(half, self._sum(up, down, -1.0 if kind == kinds.Sinh else 1.0))
+            half = self._fraction({ONE: Rational(1, 2)})
+            return self._times(half, self._sum(up, down, -1 if kind == kinds.Sinh else 1))
         raise NotAlgebraic(f"the function {kind.name}")
+
+    def _leaf(self, value) -> dict:
+        """A constant of the expression, read as the rational it stands for (:func:`~.exact.decode`)."""
+        exact, decoded = decode(value)
+        if not decoded:
+            self.undecoded += 1
+        return {ONE: exact} if exact != 0 else {}
+
+    def _constant_symbol(self, key, name: str, relation=None) -> dict:
+        """A positive indeterminate standing for an irrational constant (a root, an exponential),
+        one per ``key``; ``relation`` replaces its square."""
+        if key not in self._constant_symbols:
+            index = self._new_indeterminate(f"{name}{len(self._constant_symbols)}")
+            if relation is not None:
+                self._relations[index] = relation
+            self._constant_symbols[key] = index
+        return self._monomial(self._constant_symbols[key])
+
+    def _root_of_constant(self, value) -> dict:
+        """``value^(1/2)`` (``value >= 0`` rational): a rational, or a symbol ``r`` with ``r^2 = value``."""
+        root = square_root(value)
+        if root is not None:
+            return _constant(root)
+        self.used_roots += 1
+        return self._constant_symbol(("sqrt", value), "r", {ONE: value})
 
     @staticmethod
     def _constant_of(expression):
@@ -373,23 +405,22 @@ class AlgebraicField:
         """``(N/D)^(1/2) = (N D)^(1/2) / D`` for ``D > 0`` known; a new root unless the radicand is a constant."""
         denominator = a.denominator
         if not self._known_positive(denominator):
-            if _is_constant(denominator) and _constant_value(denominator) < 0.0:
-                a = Fraction(_scale(a.numerator, -1.0), _scale(denominator, -1.0))
+            if _is_constant(denominator) and _constant_value(denominator) < 0:
+                a = Fraction(_scale(a.numerator, -1), _scale(denominator, -1))
                 denominator = a.denominator
             else:
                 raise NotAlgebraic("a root of a quotient whose denominator has no known sign")
         radicand = self._product(a.numerator, denominator)
         if _is_constant(radicand):
             value = _constant_value(radicand)
-            if value < 0.0:
+            if value < 0:
                 raise NotAlgebraic("the root of a negative constant")
-            return self._normalized(_constant(math.sqrt(value)), denominator)
+            return self._normalized(self._root_of_constant(value), denominator)
         scale = largest(radicand)
-        normalized = {m: c / scale for m, c in radicand.items() if abs(c) > IDENTITY_TOLERANCE * 1e-3 * scale}
+        normalized = {m: Rational(c) / scale for m, c in radicand.items()}
         index = None
         for known, root_index in self._roots:
-            if len(known) == len(normalized) and all(
-                    abs(known.get(m, math.inf) - c) <= IDENTITY_TOLERANCE for m, c in normalized.items()):
+            if known == normalized:
                 index = root_index
                 break
         if index is None:
@@ -397,13 +428,13 @@ class AlgebraicField:
             self._relations[index] = normalized
             self._roots.append((normalized, index))
         self.used_roots += 1
-        return self._normalized(_scale(self._monomial(index), math.sqrt(scale)), denominator)
+        return self._normalized(self._product(self._monomial(index), self._root_of_constant(scale)), denominator)
 
     def _exponential(self, exponent) -> Fraction:
         """``exp(exponent)`` as a product of powers of one positive indeterminate per monomial."""
         value = self.convert(exponent)
         if not value.numerator:
-            return self._fraction({ONE: 1.0})
+            return self._fraction({ONE: 1})
         if not _is_constant(value.denominator):
             raise NotAlgebraic("an exponent that is not a polynomial")
         for monomial in value.numerator:
@@ -411,24 +442,21 @@ class AlgebraicField:
                    or self._is_exponential(index) for index, _ in monomial):
                 raise NotAlgebraic("an exponent with a root or an exponential")
         terms = value.numerator
-        size = largest(terms)
-        out = self._fraction({ONE: 1.0})
+        out = self._fraction({ONE: 1})
         for monomial, coefficient in sorted(terms.items()):
-            if abs(coefficient) <= EXPONENT_ROUNDOFF * max(size, 1.0):
-                continue
-            if monomial == ONE:  # a number (Drake folds exp of constants into numbers too)
-                out = self._times(out, self._fraction(_constant(math.exp(coefficient))))
-                continue
             self.used_exponentials += 1
+            if monomial == ONE:  # e^a, a number: a positive symbol (Drake folds exp of constants into numbers too)
+                symbol = self._constant_symbol(("exp", coefficient), "E")
+                out = self._times(out, self._fraction(symbol))
+                continue
             if monomial not in self._exponentials:
                 index = self._new_indeterminate(f"X{len(self._exponentials)}")
-                self._exponentials[monomial] = (index, 0.5 * abs(coefficient))
+                self._exponentials[monomial] = (index, Rational(abs(coefficient), 2))
             index, base = self._exponentials[monomial]
             ratio = coefficient / base
-            power = round(ratio)
-            if abs(ratio - power) > INTEGER_TOLERANCE * max(1.0, abs(ratio)):
+            if ratio.denominator != 1:
                 raise NotAlgebraic("exponentials of one monomial with incommensurable coefficients")
-            out = self._times(out, self._power(self._fraction(self._monomial(index)), power))
+            out = self._times(out, self._power(self._fraction(self._monomial(index)), int(ratio)))
         return out
 
     def _sines(self) -> set:
@@ -444,19 +472,17 @@ class AlgebraicField:
         symbolic = _symbolic()
         kinds = symbolic.ExpressionKind
         if not isinstance(argument, symbolic.Expression):
-            value = float(argument)
-            return self._fraction(_constant(math.sin(value))), self._fraction(_constant(math.cos(value)))
+            return self._constant_phase(float(argument))
         kind = argument.get_kind()
         if kind == kinds.Constant:
-            value = float(argument.Evaluate())
-            return self._fraction(_constant(math.sin(value))), self._fraction(_constant(math.cos(value)))
+            return self._constant_phase(float(argument.Evaluate()))
         if kind == kinds.Add:
             _, terms = argument.Unapply()
-            sine, cosine = self._fraction({}), self._fraction({ONE: 1.0})
+            sine, cosine = self._fraction({}), self._fraction({ONE: 1})
             for term in terms:
                 s2, c2 = self.phase(term)
                 sine, cosine = (self._sum(self._times(sine, c2), self._times(cosine, s2)),
-                                self._sum(self._times(cosine, c2), self._times(sine, s2), -1.0))
+                                self._sum(self._times(cosine, c2), self._times(sine, s2), -1))
             return sine, cosine
         if kind == kinds.Mul:
             _, factors = argument.Unapply()
@@ -464,15 +490,30 @@ class AlgebraicField:
             others = [f for f, v in zip(factors, constants) if v is None]
             if len(others) != 1:
                 raise NotAlgebraic("sin or cos of a product")
-            multiple = math.prod(v for v in constants if v is not None)
+            multiple = math.prod(decode(v)[0] for v in constants if v is not None)
             return self._multiple(others[0], multiple)
         return self._atom(argument)
 
-    def _multiple(self, atom, multiple: float):
-        doubled = 2.0 * multiple
-        if abs(doubled - round(doubled)) > 1e-12:
+    def _constant_phase(self, value: float):
+        """``(sin, cos)`` of a number: exact at 0, else a fresh pair ``(S, C)`` with ``S^2 = 1 - C^2``
+        (an identity proved with them holds for every angle, this one included)."""
+        if value == 0.0:
+            return self._fraction({}), self._fraction({ONE: 1})
+        self.used_constant_angles += 1
+        key = ("angle", value)
+        if key not in self._constant_symbols:
+            sine = self._new_indeterminate(f"S{len(self._constant_symbols)}", positive=False)
+            cosine = self._new_indeterminate(f"C{len(self._constant_symbols)}", positive=False)
+            self._relations[sine] = {ONE: 1, ((cosine, 2),): -1}
+            self._constant_symbols[key] = (sine, cosine)
+        sine, cosine = self._constant_symbols[key]
+        return self._fraction(self._monomial(sine)), self._fraction(self._monomial(cosine))
+
+    def _multiple(self, atom, multiple):
+        doubled = 2 * decode(multiple)[0]
+        if doubled.denominator != 1:
             raise NotAlgebraic(f"sin or cos of {multiple} times an angle")
-        doubled = int(round(doubled))
+        doubled = int(doubled)
         if doubled % 2:
             sine, cosine = self._half(atom)
             count = doubled
@@ -480,11 +521,11 @@ class AlgebraicField:
             sine, cosine = self._atom(atom)
             count = doubled // 2
         if count < 0:
-            sine, count = self._times(self._fraction({ONE: -1.0}), sine), -count
-        out_s, out_c = self._fraction({}), self._fraction({ONE: 1.0})
+            sine, count = self._times(self._fraction({ONE: -1}), sine), -count
+        out_s, out_c = self._fraction({}), self._fraction({ONE: 1})
         for _ in range(count):
             out_s, out_c = (self._sum(self._times(out_s, cosine), self._times(out_c, sine)),
-                            self._sum(self._times(out_c, cosine), self._times(out_s, sine), -1.0))
+                            self._sum(self._times(out_c, cosine), self._times(out_s, sine), -1))
         return out_s, out_c
 
     def _atom(self, atom):
@@ -503,7 +544,7 @@ class AlgebraicField:
             return self._direction(self.convert(arguments[0]), self.convert(arguments[1]))
         if kind == kinds.Atan:
             z = self.convert(arguments[0])
-            return self._direction(Fraction(z.numerator, {ONE: 1.0}), Fraction(z.denominator, {ONE: 1.0}),
+            return self._direction(Fraction(z.numerator, {ONE: 1}), Fraction(z.denominator, {ONE: 1}),
                                    need_positive_x=True)
         if kind in (kinds.Add, kinds.Mul, kinds.Constant):
             return self.phase(atom)
@@ -514,8 +555,8 @@ class AlgebraicField:
         if not (self._known_positive(y.denominator) and self._known_positive(x.denominator)):
             raise NotAlgebraic("a phase of quotients whose denominators have no known sign")
         if need_positive_x and not self._known_positive(x.numerator):
-            if _is_constant(x.numerator) and _constant_value(x.numerator) < 0.0:
-                x, y = Fraction(_scale(x.numerator, -1.0), x.denominator), Fraction(_scale(y.numerator, -1.0),
+            if _is_constant(x.numerator) and _constant_value(x.numerator) < 0:
+                x, y = Fraction(_scale(x.numerator, -1), x.denominator), Fraction(_scale(y.numerator, -1),
                                                                                      y.denominator)
             else:
                 raise NotAlgebraic("atan of a quotient whose denominator has no known sign")
@@ -531,35 +572,39 @@ class AlgebraicField:
         if atom.get_kind() not in (symbolic.ExpressionKind.Atan2, symbolic.ExpressionKind.Atan):
             raise NotAlgebraic("half of an angle other than a phase")
         sine, cosine = self._atom(atom)
-        one = self._fraction({ONE: 1.0})
-        half_cosine = self._square_root(self._times(self._fraction({ONE: 0.5}), self._sum(one, cosine)))
-        half_sine = self._times(sine, self._inverse(self._times(self._fraction({ONE: 2.0}), half_cosine)))
+        one = self._fraction({ONE: 1})
+        half_cosine = self._square_root(self._times(self._fraction({ONE: Rational(1, 2)}), self._sum(one, cosine)))
+        half_sine = self._times(sine, self._inverse(self._times(self._fraction({ONE: 2}), half_cosine)))
         return half_sine, half_cosine
 
     # -- identities -------------------------------------------------------------------------------
 
-    def prove(self, lhs, rhs, tolerance: float = IDENTITY_TOLERANCE) -> AlgebraicProof:
-        """Prove or refute ``lhs == rhs`` element by element (see the module docstring)."""
+    def prove(self, lhs, rhs) -> AlgebraicProof:
+        """Prove or refute ``lhs == rhs`` element by element, exactly (see the module docstring)."""
         lhs = np.asarray(lhs, dtype=object).ravel()
         rhs = np.asarray(rhs, dtype=object).ravel()
         if lhs.shape != rhs.shape:
             raise ValueError(f"identity of arrays of different sizes {lhs.shape} and {rhs.shape}")
-        residual, scale = 0.0, 1.0
+        residual, scale, terms = Rational(0), Rational(1), 0
         for a, b in zip(lhs, rhs):
             fa, fb = self.convert(a), self.convert(b)
             left = self._product(fa.numerator, fb.denominator)
             right = self._product(fb.numerator, fa.denominator)
+            difference = _add(left, right, -1)
             scale = max(scale, largest(left), largest(right))
-            residual = max(residual, largest(_add(left, right, -1.0)))
-        holds = residual <= tolerance * scale
-        decided = self.used_roots == 0 and self.used_exponentials == 0
-        return AlgebraicProof(holds, decided, residual, scale, self.used_roots, self.used_exponentials)
+            residual = max(residual, largest(difference))
+            terms += len(difference)
+        holds = residual == 0
+        decided = (self.used_roots == 0 and self.used_exponentials == 0 and self.used_constant_angles == 0
+                   and self.undecoded == 0)
+        return AlgebraicProof(holds, decided, float(residual), float(scale), self.used_roots,
+                              self.used_exponentials, terms, self.undecoded)
 
 
-def prove_algebraic_identity(lhs, rhs, ring, positive=(), tolerance: float = IDENTITY_TOLERANCE) -> AlgebraicProof:
+def prove_algebraic_identity(lhs, rhs, ring, positive=()) -> AlgebraicProof:
     """Prove or refute ``lhs == rhs`` in a fresh :class:`AlgebraicField` of ``ring``'s angles.
 
     Raises:
         NotAlgebraic: when either side is outside the field.
     """
-    return AlgebraicField(ring, positive).prove(lhs, rhs, tolerance)
+    return AlgebraicField(ring, positive).prove(lhs, rhs)

@@ -120,7 +120,7 @@ def decides(method, proof) -> bool:
     """Whether a proof attempt settles the identity (proved, or refuted by a canonical form)."""
     if method is None:
         return False
-    return proof.holds or method == "symbolic" or proof.decided
+    return proof.holds or proof.decided
 
 
 def compare(printed, derived, symbols: Symbols, rng, samples: int = 48, symbolic: bool = True) -> Comparison:

@@ -11,8 +11,12 @@ is proved here in three steps:
 3. reduction modulo the ideal ``s^2 + c^2 - 1`` of every angle: each ``s^k``
    becomes ``s^(k mod 2) (1 - c^2)^(k div 2)``. The result ``a(c) + s b(c)``
    (per angle) is a canonical form: it vanishes on the circle iff it is the
-   zero polynomial. An identity holds iff the reduced difference is zero (up
-   to the round-off of the float coefficients, reported).
+   zero polynomial. An identity holds iff the reduced difference is zero.
+
+:func:`prove_identity` decides an identity in exact rational arithmetic (the
+constants of the expressions read as rationals: :mod:`.exact`), with no
+tolerance; :meth:`TrigonometricRing.reduce` (Drake's ``Expand``, float
+coefficients) serves the sum-of-squares programs of :mod:`.sos`.
 
 Expressions that are not trigonometric polynomials (``atan2``, ``sqrt``,
 ``tanh``) raise :class:`NotPolynomial`; the caller then compares by
@@ -31,11 +35,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-
-#: Coefficients of a reduced difference below this (times the largest
-#: coefficient of the two sides, at least 1) count as round-off.
-IDENTITY_TOLERANCE = 1e-9
-
 
 class NotPolynomial(ValueError):
     """The expression is not a trigonometric polynomial of the declared angles."""
@@ -173,41 +172,50 @@ class IdentityProof:
     """The outcome of :func:`prove_identity`.
 
     Attributes:
-        holds: the reduced difference is zero (up to round-off).
-        residual: the largest coefficient of the reduced difference.
-        scale: the largest coefficient of the two sides (for the tolerance).
+        holds: the reduced difference is exactly zero (rational arithmetic, no tolerance).
+        residual: the largest coefficient of the reduced difference (a float, for reports).
+        scale: the largest coefficient of the two sides.
         terms: number of monomials left in the reduced difference.
+        decided: when it does not hold, whether that refutes the identity: every constant was
+            read as a rational (:mod:`.exact`) and no sine or cosine of a number took part.
     """
 
     holds: bool
     residual: float
     scale: float
     terms: int
+    decided: bool = True
 
 
-def prove_identity(lhs, rhs, ring: TrigonometricRing, tolerance: float = IDENTITY_TOLERANCE) -> IdentityProof:
-    """Prove or refute ``lhs == rhs`` for trigonometric polynomials of ``ring``'s angles.
+def prove_identity(lhs, rhs, ring: TrigonometricRing) -> IdentityProof:
+    """Prove or refute ``lhs == rhs`` for trigonometric polynomials of ``ring``'s angles, exactly.
 
     Every other variable is an indeterminate (the identity must hold for all
-    its values). Arrays are compared element by element.
+    its values). Arrays are compared element by element. Both sides are read
+    into polynomials with rational coefficients (the constants decoded by
+    :func:`~drake_grasp.claims.exact.decode`) and reduced modulo
+    ``s^2 + c^2 - 1`` in exact arithmetic (:class:`~drake_grasp.claims.algebraic.AlgebraicField`):
+    the identity holds iff the remainder is the zero polynomial.
 
     Raises:
         NotPolynomial: when either side is not a trigonometric polynomial.
     """
+    from .algebraic import AlgebraicField, NotAlgebraic
+
     lhs = np.asarray(lhs, dtype=object).ravel()
     rhs = np.asarray(rhs, dtype=object).ravel()
     if lhs.shape != rhs.shape:
         raise ValueError(f"identity of arrays of different sizes {lhs.shape} and {rhs.shape}")
-    residual, scale, terms = 0.0, 1.0, 0
-    for a, b in zip(lhs, rhs):
-        pa, pb = ring.reduce(a), ring.reduce(b)
-        difference = pa - pb
-        scale = max(scale, largest_coefficient(pa), largest_coefficient(pb))
-        size = largest_coefficient(difference)
-        residual = max(residual, size)
-        terms += sum(1 for c in difference.monomial_to_coefficient_map().values()
-                     if abs(float(c.Evaluate())) > tolerance * scale)
-    return IdentityProof(holds=residual <= tolerance * scale, residual=residual, scale=scale, terms=terms)
+    symbolic = _symbolic()
+    for item in list(lhs) + list(rhs):
+        if isinstance(item, symbolic.Expression):
+            require_trigonometric_polynomial(item)
+    try:
+        proof = AlgebraicField(ring).prove(lhs, rhs)
+    except NotAlgebraic as error:
+        raise NotPolynomial(str(error)) from None
+    return IdentityProof(holds=proof.holds, residual=proof.residual, scale=proof.scale, terms=proof.terms,
+                         decided=proof.decided)
 
 
 # ----------------------------------------------------------------------------
