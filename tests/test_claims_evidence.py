@@ -1,7 +1,8 @@
-"""Evidence classes of the claims analysis and the SOS certificates written beside the report."""
+"""Evidence classes of the claims analysis and the exact certificates written beside the report."""
 
 import copy
 import json
+from fractions import Fraction
 import subprocess
 import sys
 from pathlib import Path
@@ -103,17 +104,50 @@ def test_the_committed_certificates_are_those_of_the_analysis():
             assert (entry["id"], summary["name"]) in names
 
 
-def test_every_certificate_checks_again_with_numpy_alone_and_a_perturbed_gram_entry_does_not():
+def _with_constant(certificate, constant: str):
+    """The certificate of ``p + constant >= 0`` (the same Gram matrices)."""
+    bad = copy.deepcopy(certificate)
+    size = len(bad["variables"])
+    bad["polynomial"].append([0] * size + [constant])
+    return bad
+
+
+def test_every_certificate_checks_exactly_and_no_perturbation_passes():
     certificates = [c for certs in _committed_certificates().values() for c in certs]
     assert len(certificates) >= 5
     for certificate in certificates:
         check = verify(certificate)
-        assert check["certified"], certificate["name"]
-        assert check["residual"] <= 10 * max(certificate["residual"], 1e-12)
+        assert check["certified"] and check["identity"] and check["psd"], certificate["name"]
+        # A one-sided perturbation of a Gram matrix (not symmetric, and the identity breaks).
+        for term in certificate["constraints"]:
+            bad = copy.deepcopy(certificate)
+            gram = next(t for t in bad["constraints"] if t["basis"] == term["basis"])["gram"]
+            gram[0][-1] = str(Fraction(gram[0][-1]) + Fraction(9, 10**7))
+            assert not verify(bad)["certified"], certificate["name"]
+        # A symmetric perturbation keeps the matrix PSD but breaks the identity.
         bad = copy.deepcopy(certificate)
-        gram = bad["free"]["gram"] if len(bad["free"]["gram"]) else bad["arcs"][0]["gram"]
-        gram[0][0] += 1e-3
+        gram = bad["constraints"][0]["gram"]
+        gram[0][0] = str(Fraction(gram[0][0]) + Fraction(1, 10**12))
+        assert not verify(bad)["identity"], certificate["name"]
+        # A false statement with the same certificate: p - 9e-7 >= 0.
+        assert not verify(_with_constant(certificate, "-9/10000000"))["certified"], certificate["name"]
+        # Floats are refused: the certificates keep their numbers exact.
+        bad = copy.deepcopy(certificate)
+        bad["polynomial"][0][-1] = float(Fraction(bad["polynomial"][0][-1]))
         assert not verify(bad)["certified"], certificate["name"]
+
+
+def test_the_exact_semidefiniteness_check_accepts_singular_matrices_and_rejects_near_misses():
+    from drake_grasp.claims.certificates import is_positive_semidefinite
+
+    half = Fraction(1, 2)
+    assert is_positive_semidefinite([[half, -half], [-half, half]])  # rank one, a zero pivot
+    assert is_positive_semidefinite([[Fraction(0), Fraction(0)], [Fraction(0), Fraction(2)]])
+    # The smallest eigenvalue of each is about -3.5e-9 or less: rejected, whatever its size.
+    eps = Fraction(7, 10**9)
+    assert not is_positive_semidefinite([[half, -half - eps], [-half - eps, half]])
+    assert not is_positive_semidefinite([[Fraction(0), eps], [eps, Fraction(1)]])
+    assert not is_positive_semidefinite([[Fraction(1), Fraction(0)], [eps, Fraction(1)]])  # one-sided
 
 
 def test_the_certificate_check_imports_no_solver():

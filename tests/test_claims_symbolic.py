@@ -1,6 +1,7 @@
 """The symbolic tools of the claims analysis: trigonometric identities and SOS certificates."""
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -8,7 +9,8 @@ from pydrake.symbolic import Variable, atan2, cos, sin, sqrt
 
 from drake_grasp.claims.compare import compare
 from drake_grasp.claims.models import gradient_of, hessian_of
-from drake_grasp.claims.sos import certify_nonnegative, order_of_magnitude
+from drake_grasp.claims.certificates import verify
+from drake_grasp.claims.sos import certify_nonnegative, identity_certificate, order_of_magnitude
 from drake_grasp.claims.symbolic import NotPolynomial, Symbols, TrigonometricRing, prove_identity
 from scalar_helpers import SYMBOLIC_FLAG_NOISE
 
@@ -73,19 +75,31 @@ def test_gradient_and_hessian_agree_between_symbolic_and_float_paths():
     np.testing.assert_allclose(h, expected, atol=1e-14)
 
 
-def test_sos_certifies_an_arc_and_refuses_a_wider_one():
+def test_sos_certifies_an_arc_exactly_and_refuses_a_wider_one():
     d = Variable("d")
     ring = TrigonometricRing([d])
-    assert certify_nonnegative(-cos(d), ring, {0: (math.pi / 2, 3 * math.pi / 2)}).certified
-    assert not certify_nonnegative(-cos(d), ring, {0: (math.pi / 3, 3 * math.pi / 2)}).certified
+    certificate = certify_nonnegative(0.25 - cos(d), ring, {0: (math.pi / 2, 3 * math.pi / 2)})
+    assert certificate.certified and verify(certificate.to_dict("p"))["certified"]
+    assert certificate.data["constraints"][0]["constraint"] == [[0, 1, "-1"]]  # g = -cos d, exactly the arc
+    assert all(isinstance(x, str) for row in certificate.data["free"]["gram"] for x in row)
+    assert not certify_nonnegative(0.25 - cos(d), ring, {0: (math.pi / 3, 4 * math.pi / 3)}).certified
 
 
-def test_sos_certifies_matrix_semidefiniteness_through_a_quadratic_form():
+def test_a_polynomial_that_touches_zero_has_the_identity_as_its_certificate():
     d, y1, y2 = Variable("d"), Variable("y1"), Variable("y2")
     ring = TrigonometricRing([d])
     form = -(cos(d) / 2) * (y1 - y2) ** 2
-    assert certify_nonnegative(form, ring, {0: (math.pi / 2, 3 * math.pi / 2)}, quadratic_in=[y1, y2]).certified
-    assert not certify_nonnegative(form, ring, {0: (1.3, 3 * math.pi / 2)}, quadratic_in=[y1, y2]).certified
+    # No strictly feasible Gram matrix: the rounded solver's solution is no exact certificate ...
+    assert not certify_nonnegative(form, ring, {0: (math.pi / 2, 3 * math.pi / 2)}, quadratic_in=[y1, y2]).certified
+    # ... the explicit square is: p = (1/2) g (y1 - y2)^2 with g = -cos d.
+    half = Fraction(1, 2)
+    square = [[half, -half], [-half, half]]
+    exact = identity_certificate(form, ring, [(-cos(d), square, [y1, y2])], quadratic_in=[y1, y2])
+    assert exact.certified and verify(exact.to_dict("p"))["certified"]
+    wrong = [[half, half], [half, half]]  # (1/2)(y1 + y2)^2: PSD, but not the identity
+    assert not identity_certificate(form, ring, [(-cos(d), wrong, [y1, y2])], quadratic_in=[y1, y2]).certified
+    assert not identity_certificate(form - 9e-7, ring, [(-cos(d), square, [y1, y2])],
+                                    quadratic_in=[y1, y2]).certified
 
 
 def test_sos_certifies_a_positive_trigonometric_polynomial_on_the_whole_circle():

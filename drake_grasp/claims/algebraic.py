@@ -190,6 +190,16 @@ class AlgebraicField:
 
     # -- indeterminates ---------------------------------------------------------
 
+    def index_of(self, variable) -> int:
+        """The index of ``variable`` among the field's indeterminates (numbered on first sight:
+        the angles' ``(s, c)`` pairs first, in the ring's order)."""
+        return self._variable_index(variable)
+
+    def exactly_polynomial(self) -> bool:
+        """No root, exponential or sine of a number took part and every constant was decoded."""
+        return (self.used_roots == 0 and self.used_exponentials == 0 and self.used_constant_angles == 0
+                and self.undecoded == 0)
+
     def _variable_index(self, variable) -> int:
         key = variable.get_id()
         if key not in self._index:
@@ -595,8 +605,7 @@ class AlgebraicField:
             residual = max(residual, largest(difference))
             terms += len(difference)
         holds = residual == 0
-        decided = (self.used_roots == 0 and self.used_exponentials == 0 and self.used_constant_angles == 0
-                   and self.undecoded == 0)
+        decided = self.exactly_polynomial()
         return AlgebraicProof(holds, decided, float(residual), float(scale), self.used_roots,
                               self.used_exponentials, terms, self.undecoded)
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import math
+from fractions import Fraction
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from .findings import (
 )
 from .models import force_closure_metric, hessian_of, planar_symbols
 from .registry import claim
-from .sos import certify_nonnegative
+from .sos import identity_certificate
 from .symbolic import Symbols, evaluate, expression_array, prove_identity, rounded
 
 PI = math.pi
@@ -221,7 +222,7 @@ def printed_eq46(delta):
 @claim(id="eq46-condition", section="App A.2", equations=("46",),
        statement="Sylvester's theorem requires -cos(theta1 - theta2) > 0; the first condition is satisfied when pi/2 "
                  "<= (theta1 - theta2) <= 3 pi/2",
-       method="SOS certificate (Clarabel) on the interval; scan of the strict inequality",
+       method="exact certificate (-cos d = 1 * g with the arc constraint g = -cos d, rational) on the interval; scan of the strict inequality",
        printed=printed_eq46)
 def check_eq46(printed) -> Finding:
     """SOS certificate that the core's H11 (= -cos(d)/2, the printed entry up to Eq 45's factor) is
@@ -258,7 +259,9 @@ MINUS_COS_CERTIFICATE = "2 H11 = -cos(theta_1 - theta_2) >= 0 on [pi/2, 3 pi/2] 
 def _minus_cos_certificate():
     """SOS certificate that the core's 2 H11 (= -cos(d), n = 2, t = 0) is >= 0 on the interval."""
     hessian, symbols = _relative_hessian(2)
-    return certify_nonnegative(2.0 * hessian[0, 0], symbols.ring, {0: INTERVAL})
+    with quiet():
+        delta = symbols.symbolic()["delta"][0]
+        return identity_certificate(2.0 * hessian[0, 0], symbols.ring, [(-np.cos(delta), [[1]], [1.0])])
 
 
 def _determinant_proof():
@@ -340,7 +343,16 @@ def _psd_interval_certificate():
     with quiet():
         Y = expression_array(y)
         quadratic = Y @ hessian @ Y
-    return certify_nonnegative(quadratic, symbols.ring, {0: INTERVAL}, quadratic_in=y), hessian, symbols
+        delta = symbols.symbolic()["delta"][0]
+        # y^T H y = 1/2 (-cos d) (y_0 - y_1)^2: the arc constraint -cos d >= 0 times a square.
+        certificate = identity_certificate(quadratic, symbols.ring,
+                                           [(-np.cos(delta), _difference_square(Fraction(1, 2)), Y)], quadratic_in=y)
+    return certificate, hessian, symbols
+
+
+def _difference_square(weight: Fraction) -> list:
+    """The Gram matrix of ``weight (y_i - y_j)^2`` in the basis ``(y_i, y_j)``."""
+    return [[weight, -weight], [-weight, weight]]
 
 
 def printed_psd_on_interval(hessian):
@@ -351,7 +363,7 @@ def printed_psd_on_interval(hessian):
 @claim(id="A2-psd-interval", section="App A.2", equations=("45", "46", "47"),
        statement="the Hessian is, therefore, positive semi-definite in this interval (pi/2 <= theta1 - theta2 <= 3 "
                  "pi/2)",
-       method="SOS certificate (Clarabel) of y^T H y >= 0 on the interval; scan outside",
+       method="exact certificate of y^T H y >= 0 on the interval (y^T H y = (1/2) g (y_1 - y_2)^2, g = -cos d); scan outside",
        printed=printed_psd_on_interval)
 def check_psd_interval(printed) -> Finding:
     certificate, hessian, symbols = _psd_interval_certificate()
@@ -423,7 +435,7 @@ def printed_fig3_convex(second_derivative):
 @claim(id="fig3-convex-interval", section="§3.1.2", equations=("17", "Fig 3"),
        statement="a contact fixed at theta = 0 (t = 0): the resulting sufficiency metric is convex in the interval "
                  "[pi/2, 3 pi/2]",
-       method="SOS certificate (Clarabel) of the core's second derivative on the interval; scan outside",
+       method="exact certificate of the core's second derivative on the interval (-cos(theta)/2 = (1/2) g, g = -cos theta); scan outside",
        printed=printed_fig3_convex)
 def check_fig3(printed) -> Finding:
     """SOS certificate of the core's d2 eps_FC / d theta_2^2 >= 0 (theta_1 = 0) on the interval; exactness."""
@@ -436,7 +448,8 @@ def check_fig3(printed) -> Finding:
         second = hessian_of(lambda x, reference=None: force_closure_metric(
             np.concatenate([expression_array([0.0]), x]), np.zeros(3)), moving)[0, 0]
     ring = symbols.ring
-    certificate = certify_nonnegative(second, ring, {0: INTERVAL})
+    with quiet():
+        certificate = identity_certificate(second, ring, [(-np.cos(theta), [[Fraction(1, 2)]], [1.0])])
     grid = np.linspace(0.0, 2 * PI, 3601)
     values = np.array([float(second.Evaluate(symbols.environment({"theta": np.array(g)}))) for g in grid])
     inside = (grid >= INTERVAL[0]) & (grid <= INTERVAL[1])
@@ -463,8 +476,9 @@ def _three_contact_min_eigenvalue(half_width, count=101):
     return float(np.linalg.eigvalsh(_core_hessian(theta, np.zeros(3))).min())
 
 
-#: Half-width (rad) of the box about the optimal three-contact grasp that the SOS program certifies.
-THREE_CONTACT_BOX = 0.3
+#: Half-width (rad) of the box about the optimal three-contact grasp inside the certified region
+#: (every two contacts at least pi/2 apart).
+THREE_CONTACT_BOX = PI / 12
 
 
 def printed_fc_convex_portion():
@@ -476,8 +490,8 @@ def printed_fc_convex_portion():
 @claim(id="sec312-fc-convex-region", section="§3.1.2, App A.2", equations=("17", "45"),
        statement="this wrench model yields a convex sufficiency metric over a portion of the contact configuration "
                  "space in the planar case when t = 0",
-       method="SOS certificates (Clarabel) of the core's Hessian: n = 2 band, n = 3 box about the optimal grasp; "
-              "sampled extent",
+       method="exact certificates (identities with explicit squares, rational) of the core's Hessian: n = 2 band, "
+              "n = 3 region where every two contacts are at least pi/2 apart; sampled extent about the optimal grasp",
        printed=printed_fc_convex_portion)
 def check_fc_convex_portion(printed) -> Finding:
     from pydrake.symbolic import Variable
@@ -490,8 +504,13 @@ def check_fc_convex_portion(printed) -> Finding:
         Y = expression_array(y)
         quadratic = Y @ hessian_3 @ Y
     h = THREE_CONTACT_BOX
-    box = {0: (2 * PI / 3 - h, 2 * PI / 3 + h), 1: (4 * PI / 3 - h, 4 * PI / 3 + h)}
-    certificate_3 = certify_nonnegative(quadratic, symbols_3.ring, box, quadratic_in=y)
+    with quiet():
+        d0, d1 = symbols_3.symbolic()["delta"]
+        # y^T H y = (2/9) sum_{i<j} (-cos(theta_i - theta_j)) (y_i - y_j)^2 (theta_3 = 0).
+        pairs = [(-np.cos(d0), (Y[0], Y[2])), (-np.cos(d1), (Y[1], Y[2])), (-np.cos(d0 - d1), (Y[0], Y[1]))]
+        certificate_3 = identity_certificate(
+            quadratic, symbols_3.ring, [(g, _difference_square(Fraction(2, 9)), list(basis)) for g, basis in pairs],
+            quadratic_in=y)
     # Sampled extent of the PSD box (bisection on the smallest eigenvalue over a 101 x 101 grid).
     low, high = h, 1.5
     for _ in range(12):
@@ -505,16 +524,18 @@ def check_fc_convex_portion(printed) -> Finding:
     expected = printed()
     if certificate_2.certified and certificate_3.certified and invariance_3.holds and expected:
         return Finding(HOLDS_ON_REGION,
-                       f"SOS certificates (Clarabel) of the core's planar Hessian, t = 0: n = 2 on the band "
-                       f"|theta_1 - theta_2 - pi| <= pi/2; n = 3 on the box of half-width {h} rad about the "
-                       f"120-degree grasp (the Hessian depends on differences only, proved); sampled PSD up to a "
-                       f"half-width of about {low:.3f} rad",
-                       region=f"n = 2: pi/2 <= theta_1 - theta_2 <= 3 pi/2; n = 3: |theta_i - theta_3 - 2 pi i/3| <= "
-                              f"{h} (i = 1, 2), t = 0",
+                       "exact certificates of the core's planar Hessian, t = 0 (identities with explicit squares, "
+                       "rational, checked exactly): n = 2, y^T H y = (1/2)(-cos d)(y_1 - y_2)^2 on the band "
+                       "|theta_1 - theta_2 - pi| <= pi/2; n = 3, y^T H y = (2/9) sum_{i<j} (-cos(theta_i - theta_j)) "
+                       "(y_i - y_j)^2 wherever every two contacts are at least pi/2 apart (this contains the box of "
+                       f"half-width pi/12 about the 120-degree grasp; the Hessian depends on differences only, "
+                       f"proved); sampled PSD up to a half-width of about {low:.3f} rad about that grasp",
+                       region="n = 2: pi/2 <= theta_1 - theta_2 <= 3 pi/2; n = 3: cos(theta_i - theta_j) <= 0 for "
+                              "every pair (every two contacts at least pi/2 apart), t = 0",
                        details=details, evidence_class=CERTIFICATE,
                        certificates=(certificate_2.to_dict(PSD_CERTIFICATE),
-                                     certificate_3.to_dict(f"y^T H y >= 0 on the box |theta_i - theta_3 - 2 pi i/3| <= "
-                                                           f"{h} (n = 3, t = 0)")))
+                                     certificate_3.to_dict("y^T H y >= 0 where cos(theta_i - theta_j) <= 0 for "
+                                                           "every pair (n = 3, t = 0)")))
     return Finding(FAILS, "no certified convex region", counterexample={"n2": certificate_2.describe(),
                                                                         "n3": certificate_3.describe()}, details=details,
                    evidence_class=NUMERICAL, why_numerical="the SOS programs found no certificate")

@@ -1,79 +1,86 @@
-"""Sum-of-squares certificates of non-negativity on arcs of angles (Drake ``MathematicalProgram``).
+"""Certificates of non-negativity on arcs of angles: exact identities, and rounded sum-of-squares programs.
 
 A trigonometric polynomial ``p(theta)`` is non-negative on the arc
-``a <= theta <= b`` (``b - a <= 2 pi``) when, in the variables
+``a <= theta <= b`` (``b - a <= pi``) when, in the variables
 ``(s, c) = (sin theta, cos theta)``,
 
     p(s, c) = sigma_0 + sigma_1 g + lambda (s^2 + c^2 - 1),
-    g = cos(m) c + sin(m) s - cos(h),  m = (a + b)/2,  h = (b - a)/2,
+    g = u c + v s - w  (rationals with g >= 0 on the arc),
 
 with ``sigma_0``, ``sigma_1`` sums of squares and ``lambda`` any polynomial:
-on the circle the last term vanishes and ``g >= 0`` is exactly the arc. A
+on the circle the last term vanishes and ``g >= 0`` holds on the arc. A
 matrix ``H(theta)`` is positive semi-definite on the arc when
 ``y^T H(theta) y`` is non-negative there for every ``y`` (the ``y`` are extra
 indeterminates, the multipliers are quadratic in them). Several angles, each
 on its own arc, take one ``sigma`` and one ``lambda`` per angle.
 
-The program is solved with Clarabel (an open solver shipped with Drake; CSDP
-and SCS are the fall-backs). A certificate is accepted when the solver
-succeeds, every Gram matrix has eigenvalues above ``-GRAM_TOLERANCE`` and
-the identity above holds to ``RESIDUAL_TOLERANCE`` in every coefficient — a
-numerical certificate at solver precision, not an exact rational one. Its
-Gram matrices, monomial bases and multipliers are kept
-(:meth:`SosCertificate.to_dict`) so that :func:`~drake_grasp.claims.certificates.verify`
-can check it again with numpy alone.
+Every certificate is exact (:mod:`~drake_grasp.claims.certificates`): its numbers are rationals and
+:func:`~drake_grasp.claims.certificates.verify` checks the identity and the semi-definiteness of the
+Gram matrices in exact arithmetic. Two ways make one:
+
+* :func:`identity_certificate`: the identity written out (a polynomial that touches zero on the
+  region, such as ``-cos d = 1 * g`` or ``1/2 g (y_0 - y_1)^2``, has no strictly feasible Gram
+  matrices to round, and its explicit squares are the proof);
+* :func:`certify_nonnegative`: a sum-of-squares program solved with Clarabel (an open solver
+  shipped with Drake; SCS is the fall-back), its multipliers rounded to rationals and the free
+  Gram matrix projected onto the affine space where the identity holds exactly (Peyrl and
+  Parrilo's rounding and projection); it is a certificate only when the projected Gram matrices
+  are PSD in exact arithmetic (a strictly feasible solution rounds to one).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
-from .certificates import GRAM_TOLERANCE, RESIDUAL_TOLERANCE, verify
-from .symbolic import TrigonometricRing, largest_coefficient
+from .certificates import gram_polynomial, gram_to_text, polynomial_to_terms, verify
+from .certificates import summary as certificate_summary
+from .exact import rational
+from .symbolic import TrigonometricRing
 
-#: Significant digits of the numbers of a certificate's data (reports are deterministic).
-CERTIFICATE_DIGITS = 12
+#: Denominator of the rounding of a solver's numbers (Peyrl-Parrilo).
+ROUNDING_DENOMINATOR = 2**30
+
+EXACT_IDENTITY = "exact identity"
+ROUNDED_SOS = "rounded SOS (Peyrl-Parrilo)"
 
 
 @dataclass
 class SosCertificate:
-    """Outcome of :func:`certify_nonnegative`.
+    """Outcome of :func:`certify_nonnegative` or :func:`identity_certificate`.
 
     Attributes:
-        certified: a certificate was found and verified.
-        solver: name of the solver used.
-        status: the solver's result.
-        residual: largest coefficient of ``p - sum sigma_i g_i - sum lambda_j h_j - sigma_0``.
-        min_gram_eigenvalue: smallest eigenvalue over the Gram matrices.
-        data: the certificate as numbers (see :mod:`~drake_grasp.claims.certificates`), when found.
+        certified: an exact certificate was found (:func:`~drake_grasp.claims.certificates.verify`).
+        solver: name of the solver used (``"none"`` for an identity written out).
+        status: the solver's result, or why no exact certificate came of it.
+        data: the certificate (rationals as strings, see :mod:`~drake_grasp.claims.certificates`), when found.
     """
 
     certified: bool
     solver: str
     status: str
-    residual: float
-    min_gram_eigenvalue: float
     data: dict | None = None
 
     def to_dict(self, name: str) -> dict:
-        """The certificate's data under ``name``, with its residual and smallest Gram eigenvalue as
-        recomputed from the (rounded) numbers by :func:`~drake_grasp.claims.certificates.verify`."""
+        """The certificate's data under ``name``."""
         if self.data is None:
             raise ValueError(f"no certificate data for {name!r} ({self.status})")
-        data = {"name": name, "solver": self.solver, **self.data}
-        check = verify(data)
-        data["residual"] = float(f"{check['residual']:.1e}")
-        data["min_gram_eigenvalue"] = float(f"{check['min_gram_eigenvalue']:.1e}")
-        return data
+        return {"name": name, **self.data}
+
+    def summary(self, name: str) -> dict:
+        """Its name and how it checks (:func:`~drake_grasp.claims.certificates.summary`)."""
+        return certificate_summary(self.to_dict(name))
 
     def describe(self) -> str:
         if not self.certified:
-            return f"no SOS certificate ({self.solver}: {self.status})"
-        return (f"SOS certificate ({self.solver}; identity residual <= {order_of_magnitude(self.residual):.0e}, "
-                f"Gram eigenvalues >= -{order_of_magnitude(max(-self.min_gram_eigenvalue, 0.0)):.0e})")
+            return f"no exact certificate ({self.solver}: {self.status})"
+        if self.data["method"] == EXACT_IDENTITY:
+            return "exact certificate (the identity with explicit squares, rational, checked exactly)"
+        return (f"exact SOS certificate ({self.solver}, rounded to rationals and projected; identity and "
+                "Gram matrices checked exactly)")
 
 
 def order_of_magnitude(value: float) -> float:
@@ -82,12 +89,123 @@ def order_of_magnitude(value: float) -> float:
     return 10.0 ** math.ceil(math.log10(value) - 1e-12)
 
 
-def arc_constraint(ring: TrigonometricRing, index: int, low: float, high: float):
-    """``g >= 0`` on the circle exactly for angles in ``[low, high]`` (see the module docstring)."""
-    if not high - low <= 2.0 * math.pi + 1e-12:
-        raise ValueError(f"an arc is at most 2 pi long, got [{low}, {high}]")
+def _exact_cosine(angle_over_pi: Fraction):
+    """``(cos, sin)`` of ``pi * angle_over_pi`` when both are rational (multiples of pi/2), else ``None``."""
+    quarter = angle_over_pi * 2
+    if quarter.denominator != 1:
+        return None
+    return [(Fraction(1), Fraction(0)), (Fraction(0), Fraction(1)), (Fraction(-1), Fraction(0)),
+            (Fraction(0), Fraction(-1))][int(quarter) % 4]
+
+
+#: Half-widths (as fractions of pi) whose cosine is rational.
+_RATIONAL_HALF_COSINES = {Fraction(0): Fraction(1), Fraction(1, 3): Fraction(1, 2), Fraction(1, 2): Fraction(0),
+                          Fraction(2, 3): Fraction(-1, 2), Fraction(1): Fraction(-1)}
+
+#: Margin (below the arc's smallest value) of a rational arc constraint that cannot be exact.
+ARC_MARGIN = 1e-9
+
+
+def arc_coefficients(low: float, high: float) -> tuple:
+    """Rationals ``(u, v, w)`` with ``g = u cos theta + v sin theta - w >= 0`` on the arc ``[low, high]``.
+
+    When the arc's ends are rational multiples of pi with the middle a multiple of pi/2 and a
+    half-width of 0, pi/3, pi/2, 2 pi/3 or pi, ``g >= 0`` is exactly the arc
+    (``[pi/2, 3 pi/2]`` gives ``g = -cos theta``). Otherwise ``(u, v)`` is the middle's direction
+    rounded to rationals and ``w`` lies :data:`ARC_MARGIN` below the smallest value of
+    ``u cos + v sin`` on the arc: ``g >= 0`` on a slightly larger arc.
+    """
+    if not 0.0 < high - low <= math.pi + 1e-12:
+        raise ValueError(f"an arc is longer than 0 and at most pi, got [{low}, {high}]")
+    ends = [rational(low / math.pi), rational(high / math.pi)]
+    if all(e.denominator <= 12 for e in ends):
+        middle, half = (ends[0] + ends[1]) / 2, (ends[1] - ends[0]) / 2
+        direction = _exact_cosine(middle)
+        if direction is not None and half in _RATIONAL_HALF_COSINES:
+            return direction[0], direction[1], _RATIONAL_HALF_COSINES[half]
     middle, half = 0.5 * (low + high), 0.5 * (high - low)
-    return math.cos(middle) * ring.cosines[index] + math.sin(middle) * ring.sines[index] - math.cos(half)
+    u = Fraction(math.cos(middle)).limit_denominator(10**6)
+    v = Fraction(math.sin(middle)).limit_denominator(10**6)
+    smallest = min(float(u) * math.cos(x) + float(v) * math.sin(x) for x in (low, high))
+    w = Fraction(math.floor((smallest - ARC_MARGIN) * 10**9), 10**9)
+    return u, v, w
+
+
+def arc_constraint(ring: TrigonometricRing, index: int, low: float, high: float):
+    """``g >= 0`` on the arc ``[low, high]`` of the angle ``index``, an expression with rational
+    coefficients (:func:`arc_coefficients`)."""
+    u, v, w = arc_coefficients(low, high)
+    return float(u) * ring.cosines[index] + float(v) * ring.sines[index] - float(w)
+
+
+def exact_polynomial(expression, ring: TrigonometricRing, extra=()) -> dict:
+    """``{exponents: Fraction}`` of a polynomial in the ring's ``(s, c)`` pairs (in the ring's order,
+    sine first) and the variables ``extra``, read exactly (:class:`~drake_grasp.claims.algebraic.AlgebraicField`).
+
+    Raises:
+        ValueError: when it is not a polynomial with rational coefficients (a root, an undecoded constant).
+    """
+    from .algebraic import AlgebraicField
+
+    field = AlgebraicField(ring)
+    order = [field.index_of(v) for pair in zip(ring.sines, ring.cosines) for v in pair]
+    order += [field.index_of(v) for v in extra]
+    position = {index: k for k, index in enumerate(order)}
+    fraction = field.convert(expression)
+    if fraction.denominator != {(): 1} or not field.exactly_polynomial():
+        raise ValueError("not a polynomial with rational coefficients")
+    out = {}
+    for monomial, coefficient in field.reduce(fraction.numerator).items():
+        exponents = [0] * len(order)
+        for index, power in monomial:
+            if index not in position:
+                raise ValueError("a variable that is neither an angle nor an indeterminate")
+            exponents[position[index]] = power
+        out[tuple(exponents)] = Fraction(coefficient)
+    return out
+
+
+def variable_names(ring: TrigonometricRing, extra=()) -> list:
+    return [v.get_name() for pair in zip(ring.sines, ring.cosines) for v in pair] + [v.get_name() for v in extra]
+
+
+def identity_certificate(expression, ring: TrigonometricRing, terms, quadratic_in=()) -> SosCertificate:
+    """The exact certificate of ``expression >= 0`` written out: ``p = sum_i (b_i^T Q_i b_i) g_i``.
+
+    Args:
+        expression: the polynomial ``p`` (a trigonometric polynomial of the ring's angles and a
+            form in ``quadratic_in``), read exactly.
+        terms: ``[(g_i, Q_i, b_i)]``: the constraint ``g_i`` (an expression, ``>= 0`` on the
+            region), a rational Gram matrix and its basis (monomials as expressions of the
+            variables).
+        quadratic_in: extra indeterminates.
+
+    The certificate is the identity only if :func:`~drake_grasp.claims.certificates.verify`
+    accepts it (``certified`` says so): the squares must add up to ``p`` exactly.
+    """
+    extra = list(quadratic_in)
+    data = {"method": EXACT_IDENTITY, "variables": variable_names(ring, extra)}
+    try:
+        data["polynomial"] = polynomial_to_terms(exact_polynomial(expression, ring, extra))
+        data["constraints"] = [
+            {"constraint": polynomial_to_terms(exact_polynomial(g, ring, extra)),
+             "gram": gram_to_text([[rational(x) for x in row] for row in gram]),
+             "basis": [_single_exponents(exact_polynomial(b, ring, extra)) for b in basis]}
+            for g, gram, basis in terms]
+    except ValueError as error:
+        return SosCertificate(False, "none", str(error))
+    data["circles"] = []
+    data["free"] = {"gram": [], "basis": []}
+    check = verify({"name": "", **data})
+    if not check["certified"]:
+        return SosCertificate(False, "none", check["reason"])
+    return SosCertificate(True, "none", "verified", data)
+
+
+def _single_exponents(polynomial: dict) -> list:
+    if len(polynomial) != 1 or next(iter(polynomial.values())) != 1:
+        raise ValueError("a basis element is a monomial")
+    return list(next(iter(polynomial)))
 
 
 def _solve(program):
@@ -144,6 +262,10 @@ def certify_nonnegative(expression, ring: TrigonometricRing, arcs: dict, quadrat
     from pydrake.solvers import MathematicalProgram
     from pydrake.symbolic import MonomialBasis, Polynomial, Variables
 
+    try:
+        exact = exact_polynomial(expression, ring, quadratic_in)
+    except ValueError as error:
+        return SosCertificate(False, "none", str(error))
     polynomial = ring.reduce(expression)
     trig_variables = [v for pair in zip(ring.sines, ring.cosines) for v in pair]
     extra = list(quadratic_in)
@@ -173,7 +295,7 @@ def certify_nonnegative(expression, ring: TrigonometricRing, arcs: dict, quadrat
         g = Polynomial(arc_constraint(ring, index, low, high), indeterminates)
         remainder = remainder - sigma * g
         grams.append(gram)
-        multiplied.append((sigma, g))
+        multiplied.append((index, g))
     lambdas = []
     for constraint in ring.circle_constraints():
         lam = _free_polynomial(program, multiplier_monomials)
@@ -181,51 +303,93 @@ def certify_nonnegative(expression, ring: TrigonometricRing, arcs: dict, quadrat
         remainder = remainder - lam * h
         lambdas.append((lam, h))
     gram0, basis0 = program.AddSosConstraint(remainder)
-    grams.append(gram0)
     outcome = _solve(program)
     if outcome is None:
-        return SosCertificate(False, "none", "no SDP solver available", float("inf"), float("-inf"))
+        return SosCertificate(False, "none", "no SDP solver available")
     name, result = outcome
     if not result.is_success():
-        return SosCertificate(False, name, str(result.get_solution_result()).split(".")[-1],
-                              float("inf"), float("-inf"))
-    check = polynomial
-    for sigma, g in multiplied:
-        check = check - result.GetSolution(sigma) * g
+        return SosCertificate(False, name, str(result.get_solution_result()).split(".")[-1])
+    variables = trig_variables + extra
+    order = {v.get_id(): i for i, v in enumerate(variables)}
+    # Peyrl-Parrilo: round the multipliers, compute the remainder exactly, project the free Gram matrix.
+    constraints, remainder_exact = [], dict(exact)
+    for (index, (low, high)), gram in zip(arcs.items(), grams):
+        u, v, w = arc_coefficients(low, high)
+        size = len(variables)
+        g = {}
+        for key, value in ((_unit(size, 2 * index + 1), u), (_unit(size, 2 * index), v), ((0,) * size, -w)):
+            if value != 0:
+                g[key] = value
+        q = _round_symmetric(result.GetSolution(gram))
+        b = [_exponents(m, order) for m in basis]
+        constraints.append({"constraint": polynomial_to_terms(g), "gram": gram_to_text(q), "basis": b})
+        remainder_exact = _subtract_product(remainder_exact, gram_polynomial(q, b), g)
+    circles = []
     for lam, h in lambdas:
-        check = check - result.GetSolution(lam) * h
-    q0 = np.asarray(result.GetSolution(gram0), dtype=float)
-    monomials = [Polynomial(m.ToExpression(), indeterminates) for m in basis0]
-    for i, mi in enumerate(monomials):
-        for j, mj in enumerate(monomials):
-            if q0[i, j] != 0.0:
-                check = check - float(q0[i, j]) * mi * mj
-    residual = largest_coefficient(check)
-    smallest = min(float(np.linalg.eigvalsh(np.asarray(result.GetSolution(g), dtype=float)).min())
-                   for g in grams)
-    certified = residual <= RESIDUAL_TOLERANCE and smallest >= -GRAM_TOLERANCE
-    status = "verified" if certified else "solution failed verification"
-    data = None
-    if certified:
-        variables = trig_variables + extra
-        order = {v.get_id(): i for i, v in enumerate(variables)}
-        data = {"variables": [v.get_name() for v in variables],
-                "polynomial": _terms(polynomial, order),
-                "arcs": [{"constraint": _terms(g, order), "gram": _rounded(result.GetSolution(gram)),
-                          "basis": [_exponents(m, order) for m in basis]}
-                         for (_, g), gram in zip(multiplied, grams)],
-                "circles": [{"constraint": _terms(h, order), "multiplier": _terms(result.GetSolution(lam), order)}
-                            for lam, h in lambdas],
-                "free": {"gram": _rounded(q0), "basis": [_exponents(m, order) for m in basis0]}}
-    return SosCertificate(certified, name, status, residual, smallest, data)
+        multiplier = {tuple(_exponents(m, order)): _round(float(c.Evaluate()))
+                      for m, c in result.GetSolution(lam).monomial_to_coefficient_map().items()}
+        multiplier = {k: v for k, v in multiplier.items() if v != 0}
+        h_exact = {tuple(_exponents(m, order)): rational(float(c.Evaluate()))
+                   for m, c in h.monomial_to_coefficient_map().items()}
+        circles.append({"constraint": polynomial_to_terms(h_exact), "multiplier": polynomial_to_terms(multiplier)})
+        remainder_exact = _subtract_product(remainder_exact, multiplier, h_exact)
+    b0 = [_exponents(m, order) for m in basis0]
+    q0 = _project(_round_symmetric(result.GetSolution(gram0)), b0, remainder_exact)
+    if q0 is None:
+        return SosCertificate(False, name, "the rounded remainder has a monomial outside the free Gram basis")
+    data = {"method": ROUNDED_SOS, "variables": [v.get_name() for v in variables],
+            "polynomial": polynomial_to_terms(exact), "constraints": constraints, "circles": circles,
+            "free": {"gram": gram_to_text(q0), "basis": b0}}
+    check = verify({"name": "", **data})
+    if not check["certified"]:
+        return SosCertificate(False, name, f"no exact certificate after rounding: {check['reason']}")
+    return SosCertificate(True, name, "verified", data)
 
 
-def _significant(value: float) -> float:
-    return float(f"{float(value):.{CERTIFICATE_DIGITS}g}")
+def _unit(size: int, index: int) -> tuple:
+    return tuple(1 if i == index else 0 for i in range(size))
 
 
-def _rounded(matrix) -> list:
-    return [[_significant(x) for x in row] for row in np.asarray(matrix, dtype=float)]
+def _round(value: float) -> Fraction:
+    return Fraction(round(float(value) * ROUNDING_DENOMINATOR), ROUNDING_DENOMINATOR)
+
+
+def _round_symmetric(matrix) -> list:
+    """A solver's Gram matrix rounded to rationals, symmetric (the upper triangle mirrored)."""
+    matrix = np.asarray(matrix, dtype=float)
+    n = matrix.shape[0]
+    out = [[Fraction(0)] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i, n):
+            out[i][j] = out[j][i] = _round(0.5 * (matrix[i, j] + matrix[j, i]))
+    return out
+
+
+def _subtract_product(p: dict, a: dict, b: dict) -> dict:
+    out = dict(p)
+    for ka, va in a.items():
+        for kb, vb in b.items():
+            key = tuple(x + y for x, y in zip(ka, kb))
+            out[key] = out.get(key, Fraction(0)) - va * vb
+    return {k: v for k, v in out.items() if v != 0}
+
+
+def _project(gram: list, basis: list, target: dict):
+    """The orthogonal projection of ``gram`` onto ``{Q : b^T Q b = target}`` (exact; ``None`` when
+    ``target`` has a monomial that no pair of the basis makes). The constraints are one per
+    monomial, on disjoint sets of entries: each set is shifted by the same amount."""
+    classes: dict = {}
+    for i, mi in enumerate(basis):
+        for j, mj in enumerate(basis):
+            classes.setdefault(tuple(a + b for a, b in zip(mi, mj)), []).append((i, j))
+    if set(target) - set(classes):
+        return None
+    out = [list(row) for row in gram]
+    for monomial, entries in classes.items():
+        shift = (target.get(monomial, Fraction(0)) - sum(out[i][j] for i, j in entries)) / len(entries)
+        for i, j in entries:
+            out[i][j] += shift
+    return out
 
 
 def _exponents(monomial, order: dict) -> list:
@@ -238,13 +402,3 @@ def _exponents(monomial, order: dict) -> list:
     for variable, power in monomial.get_powers().items():
         exponents[order[variable.get_id()]] = int(power)
     return exponents
-
-
-def _terms(polynomial, order: dict) -> list:
-    """A ``symbolic.Polynomial`` with numeric coefficients as ``[[e_1, ..., e_k, coefficient], ...]``."""
-    out = []
-    for monomial, coefficient in polynomial.monomial_to_coefficient_map().items():
-        value = float(coefficient.Evaluate())
-        if value != 0.0:
-            out.append(_exponents(monomial, order) + [_significant(value)])
-    return sorted(out)
