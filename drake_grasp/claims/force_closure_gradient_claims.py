@@ -18,7 +18,6 @@ import math
 import numpy as np
 
 from ..behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
-from ..scalar import signed_floor
 from ..sufficiency import residual, sufficiency, sufficiency_gradient
 from ..wrench import first_harmonic_wrench
 from .compare import combined_finding, compare, evidence_of, quiet, summarize
@@ -171,6 +170,7 @@ def check_unimodal(printed, metric=None, label="the core's FC metric") -> Findin
     metric = metric or (lambda psi, t: sufficiency(first_harmonic_wrench(psi).w, t))
     proof = None
     spatial = True
+    raised = None
     try:
         symbols = spatial_symbols(3)
         with quiet():
@@ -184,9 +184,10 @@ def check_unimodal(printed, metric=None, label="the core's FC metric") -> Findin
             second = np.array([jacobian([first[i]], [variables[i]])[0, 0] for i in range(len(variables))])
             third = np.array([jacobian([second[i]], [variables[i]])[0, 0] for i in range(len(variables))])
             proof = prove_identity(third + first, np.zeros(len(variables)), symbols.ring)
-    except (ValueError, TypeError):
+    except (ValueError, TypeError, RuntimeError) as error:
         proof = None
         spatial = False
+        raised = f"{type(error).__name__}: {str(error).splitlines()[0][:80]}" if str(error) else type(error).__name__
     failures = None
     lines = 0
     grid = np.linspace(0.0, 2.0 * math.pi, 4001)[:-1]
@@ -212,9 +213,15 @@ def check_unimodal(printed, metric=None, label="the core's FC metric") -> Findin
                        "(n=3, any t), so eps = c + R cos(x - x*) along each coordinate: one minimum per period "
                        f"(none if R = 0); {lines} dense scans agree", details={"scans": lines}, evidence_class=PROOF)
     if failures is None:
-        failures = {"note": "the sinusoid identity d3eps/dx3 + deps/dx = 0 does not hold"}
-        return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures,
-                       evidence_class=PROOF)
+        if proof is None:
+            why = f"the symbolic step raised ({raised}), so only the scans remain"
+        elif proof.decided:
+            why = ("d3eps/dx3 + deps/dx = 0 is refuted exactly, so the metric is not a sinusoid along a coordinate "
+                   "and the proof of unimodality does not apply; only the scans remain")
+        else:
+            why = "d3eps/dx3 + deps/dx = 0 was not decided exactly, so only the scans remain"
+        return Finding(HOLDS, f"{label}: one minimum per period on {lines} dense scans (no proof)",
+                       details={"scans": lines}, evidence_class=NUMERICAL, why_numerical=why)
     return Finding(FAILS, f"{label}: not a sinusoid along a coordinate", counterexample=failures,
                    evidence_class=COUNTEREXAMPLE)
 
@@ -327,6 +334,34 @@ def _sign_agreement(gradient_fn, rng, count=300):
     return worst
 
 
+#: Offsets (rad) from the minimizer below the default floor of Eq 22's denominator (1e-6), both signs.
+NEAR_EQUILIBRIUM = (-5e-7, -1e-7, 1e-7, 5e-7)
+
+
+def _near_equilibrium_signs(rng, count: int = 40):
+    """The sign of the code's regulator (``force_closure``) at grasps within the floor of the
+    minimizer: contact ``k`` at ``theta_k* + offset`` (the minimizer depends on the other contacts
+    only), for each offset of :data:`NEAR_EQUILIBRIUM`. Here the floor decides the denominator, so
+    this exercises the floored path; the regulator must have the sign of the true gradient
+    (``sufficiency_gradient``). Returns the first violation, or ``None``."""
+    for _ in range(count):
+        n = int(rng.integers(2, 5))
+        theta = rng.uniform(0, 2 * math.pi, n)
+        t = rng.uniform(-0.3, 0.3, 3)
+        k = int(rng.integers(n))
+        target = force_closure(theta[:, None], t).target[k, 0]
+        for offset in NEAR_EQUILIBRIUM:
+            point = theta.copy()
+            point[k] = target + offset
+            model = first_harmonic_wrench(point[:, None])
+            true = sufficiency_gradient(model.G, residual(model.w, t))[k, 0]
+            slope = force_closure(point[:, None], t).gradient[k, 0]
+            if abs(true) > 0.0 and np.sign(slope) != np.sign(true):
+                return {"theta": rounded(point, 9), "t": rounded(t, 4), "contact": k, "offset_from_minimizer": offset,
+                        "regulator_slope": float(f"{slope:.3e}"), "true_gradient": float(f"{true:.3e}")}
+    return None
+
+
 def printed_eq22(excess, delta):
     """Eq 22: ``2 (eps - eps*) / (theta_k - theta_k*)``."""
     return 2.0 * excess / delta
@@ -390,6 +425,7 @@ def check_eq22(printed) -> Finding:
                 compare(printed_slope, code_slope, symbols, rng))]
     results += regulator_sign_results(rng)
     worst = _sign_agreement(lambda theta, t: force_closure(theta[:, None], t).gradient[:, 0], rng)
+    worst = worst or _near_equilibrium_signs(rng)
     code_equals_printed = True
     for _ in range(50):
         n = int(rng.integers(2, 5))
@@ -402,7 +438,7 @@ def check_eq22(printed) -> Finding:
         evidence, why = evidence_of(results)
         return Finding(HOLDS, "Eq 22: " + summarize(results) + "; so the code's regulator has the sign of the true "
                        "gradient (delta = atan2 in (-pi, pi]) and descends to the same minima; 300 sampled grasps "
-                       "agree (force_closure)", details=details, evidence_class=evidence, why_numerical=why)
+                       "agree (force_closure), and 160 within the floor of the minimizer (|delta| <= 5e-7, both signs)", details=details, evidence_class=evidence, why_numerical=why)
     failed = next(((label, c) for label, c in results if not c.identical), None)
     counterexample = worst or (failed and {"model": failed[0], **(failed[1].worst or {})}) or {
         "note": "the code's regulator is not Eq 22"}
@@ -432,27 +468,48 @@ def check_floor(printed) -> Finding:
             return 2.0 * out.excess[:, 0] / denominator(out.delta[:, 0], floor)
         return slope
 
-    worst_printed = _sign_agreement(slope_with(printed), rng)
-    worst_corrected = _sign_agreement(slope_with(signed_floor), seeded_rng("eq22-floor-corrected"))
-    code_uses = bool(np.allclose(quadratic_regulator_gradient(np.array([0.3]), np.array([-0.2]), floor),
-                                 2 * 0.3 / signed_floor(np.array([-0.2]), floor)))
+    worst_printed = _sign_agreement(slope_with(printed), rng) or _printed_floor_near_equilibrium(printed, floor)
+    worst_corrected = _sign_agreement(slope_with(corrected_floor), seeded_rng("eq22-floor-corrected"))
+    # The code's floored denominator is the correction, above and below the floor, both signs.
+    deltas = np.array([-0.2, -1e-3, -5e-7, -1e-7, 1e-7, 5e-7, 1e-3, 0.2])
+    code_uses = bool(np.allclose(quadratic_regulator_gradient(np.full(deltas.shape, 0.3), deltas, floor),
+                                 2 * 0.3 / corrected_floor(deltas, floor), rtol=1e-12, atol=0.0))
+    worst_code = _near_equilibrium_signs(seeded_rng("eq22-floor-near"))
     lemma = regulator_sign_results(rng)
-    details = {"code_uses_signed_floor": code_uses}
+    details = {"code_uses_signed_floor": code_uses, "code_signs_within_the_floor": worst_code is None}
     if worst_printed is None:
         return Finding(HOLDS, "the printed floor keeps the descent direction at every sampled grasp", details=details,
                        evidence_class=NUMERICAL, why_numerical="the sign agreement was only sampled")
-    if worst_corrected is None and code_uses and all(c.identical for _, c in lemma):
+    if worst_corrected is None and worst_code is None and code_uses and all(c.identical for _, c in lemma):
         evidence, why = evidence_of(lemma)
         return Finding(HOLDS_WITH_CORRECTION,
                        "with max(eps, theta_k - theta_k*) the regulator slope has the wrong sign for every "
                        "theta_k < theta_k* (a sampled grasp is the witness); sign(d) max(eps, |d|) has the sign of d "
                        "= delta, which is the sign of the true gradient (" + summarize(lemma) + "; see "
-                       "eq22-regulator); 300 sampled grasps agree",
+                       "eq22-regulator); the code's denominator is sign(d) max(eps, |d|) above and below the floor, and its "
+                       "regulator has the sign of the true gradient at 300 sampled grasps and at 160 within the floor of "
+                       "the minimizer (|d| <= 5e-7, both signs)",
                        correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
                        used_in=("drake_grasp.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
                        counterexample=worst_printed, details=details, evidence_class=evidence, why_numerical=why)
-    return Finding(FAILS, "the floored regulator descends the wrong way", counterexample=worst_printed,
-                   details=details, evidence_class=COUNTEREXAMPLE)
+    return Finding(FAILS, "the floored regulator descends the wrong way, or the code's floor is not the correction",
+                   counterexample=worst_code or worst_printed, details=details, evidence_class=COUNTEREXAMPLE)
+
+
+def corrected_floor(delta, floor):
+    """The corrected floor of Eq 22's denominator: ``sign(d) max(eps, |d|)`` (``sign(0) = +1``)."""
+    delta = np.asarray(delta, dtype=float)
+    return np.where(delta < 0.0, -1.0, 1.0) * np.maximum(floor, np.abs(delta))
+
+
+def _printed_floor_near_equilibrium(printed, floor):
+    """A witness for the printed floor within it: at ``d = -floor/2`` the slope ``2 excess / max(eps, d)``
+    is positive while the true slope (the sign of ``d``) is negative."""
+    d = -0.5 * floor
+    slope = 2.0 * 0.3 / float(printed(np.array([d]), floor)[0])
+    if slope > 0.0:
+        return {"delta": d, "excess": 0.3, "floored_slope": float(f"{slope:.3e}"), "true_slope_sign": -1}
+    return None
 
 
 # ----------------------------------------------------------------------------

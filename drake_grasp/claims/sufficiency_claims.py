@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..catalog import get_object
-from ..sufficiency import residual, sufficiency, sufficiency_hessian
+from ..sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
 from .compare import combined_finding, compare, quiet
 from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
@@ -106,6 +106,13 @@ def check_gradient(printed) -> Finding:
 
     results.append(("any wrench model (generic first-order jets, d = 2) n=3",
                     compare(jet_printed, jet_derived, jet_symbols(3, d=2), rng)))
+
+    def code_gradient(x, a, b, t):
+        model = jet_wrench(x, a, b)
+        return sufficiency_gradient(model.G, residual(model.w, t))
+
+    results.append(("the core's sufficiency_gradient (generic first-order jets, d = 2) n=3",
+                    compare(jet_printed, code_gradient, jet_symbols(3, d=2), rng)))
     corroboration = []
     for name in SAMPLED_POLYGONS:
         obj = get_object(name)
@@ -231,6 +238,18 @@ def check_hessian_entries(printed) -> Finding:
     results, corroboration = _hessian_results(matrix, rng)
     second_results, second_corroboration = _hessian_results(second, rng)
     results += [(label + ", diagonal second line", c) for label, c in second_results]
+
+    def printed_entries(x, a, b, c, t):
+        model = jet_wrench(x, a, b, c)
+        drho = gradient_of(lambda y: residual(jet_wrench(y[:, None], a, b, c).w, t), x[:, 0])
+        return second(model, t, drho)
+
+    def code_entries(x, a, b, c, t):
+        model = jet_wrench(x, a, b, c)
+        return sufficiency_hessian(model.G, model.H, residual(model.w, t))[:, 0, :, 0]
+
+    results.append(("the core's sufficiency_hessian (generic second-order jets) n=3",
+                    compare(printed_entries, code_entries, jet_symbols(3, quadratic=True), rng)))
     corroboration += [(label + ", diagonal second line", c) for label, c in second_corroboration]
     return combined_finding("Eq 13-14 (both lines of the diagonal, off-diagonal) against the second "
                             "derivatives of the core's epsilon_S", results, corroboration=corroboration)
@@ -258,22 +277,21 @@ def check_eq15(printed) -> Finding:
         return printed(G, dG, rho)
 
     results, corroboration = _hessian_results(matrix, rng)
-    finding = combined_finding("Eq 15 against the second derivatives of the core's epsilon_S", results,
-                               corroboration=corroboration)
-    if finding.verdict == HOLDS:
-        # The core's sufficiency_hessian is this split; confirm it on the same models.
-        symbols = planar_symbols(3)
-        with quiet():
-            values = symbols.symbolic()
-            model = first_harmonic_wrench(values["theta"][:, None])
-            rho = residual(model.w, values["t"])
-            core = sufficiency_hessian(model.G, model.H, rho)[:, 0, :, 0]
-            G, dG, _ = _planar_model_parts(model, values["t"])
-            from .symbolic import prove_identity
 
-            proof = prove_identity(core, printed(G, dG, rho), symbols.ring)
-        finding.details["core_sufficiency_hessian_is_eq15"] = bool(proof.holds)
-    return finding
+    def code_split(theta, t):
+        model = first_harmonic_wrench(np.asarray(theta)[:, None])
+        return sufficiency_hessian(model.G, model.H, residual(model.w, t))[:, 0, :, 0]
+
+    def printed_split(theta, t):
+        model = first_harmonic_wrench(np.asarray(theta)[:, None])
+        G, dG, rho = _planar_model_parts(model, t)
+        return printed(G, dG, rho)
+
+    # The core's sufficiency_hessian is this split.
+    results.append(("the core's sufficiency_hessian (FC model plane n=3)",
+                    compare(printed_split, code_split, planar_symbols(3), rng)))
+    return combined_finding("Eq 15 against the second derivatives of the core's epsilon_S", results,
+                            corroboration=corroboration)
 
 
 def printed_gram_is_psd(G):
