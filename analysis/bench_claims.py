@@ -4,7 +4,9 @@ Runs every registered claim and the closed-loop analysis in a fresh Python
 process (imports of pydrake included), as ``drake-grasp convexity`` does, and
 prints the total, the import time, the slowest checks and how many verdicts
 rest on each class of evidence. Target: the whole analysis in at most 60 s on
-this machine (2 cores).
+this machine (2 cores). With ``--mutants`` it times the mutation test instead
+(every mutant of ``drake_grasp.claims.mutants.MUTANTS`` against the committed
+verdicts, as ``analysis/claims_mutants.py`` runs it), in a fresh process too.
 """
 
 from __future__ import annotations
@@ -41,6 +43,29 @@ print(json.dumps({"imports": imported - start, "total": time.perf_counter() - st
 """
 
 
+_MUTANTS_CHILD = r"""
+import json, sys, time
+start = time.perf_counter()
+from drake_grasp.claims.mutants import mutation_run, references_from_json
+import pydrake.all  # noqa: F401
+imported = time.perf_counter()
+references = references_from_json(json.load(open("analysis/claims.json")))
+run = mutation_run(references=references)
+print(json.dumps({"imports": imported - start, "total": time.perf_counter() - start, "caught": run["caught"],
+                  "mutants": run["total"], "claims": len(run["per_claim"])}))
+"""
+
+
+def measure_mutants() -> dict:
+    """Run the mutation test in a fresh interpreter; returns the seconds it took and its score."""
+    start = time.perf_counter()
+    output = subprocess.run([sys.executable, "-c", _MUTANTS_CHILD], check=True, capture_output=True, text=True,
+                            cwd=ROOT).stdout
+    result = json.loads(output.strip().splitlines()[-1])
+    result["wall"] = time.perf_counter() - start
+    return result
+
+
 def measure(claim_ids=None) -> dict:
     """Run the analysis in a fresh interpreter; returns the seconds it took (and per check)."""
     start = time.perf_counter()
@@ -55,11 +80,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--claims", default=None, metavar="ID,ID,...", help="time only these claims")
     parser.add_argument("--top", type=int, default=8, help="how many of the slowest checks to list")
+    parser.add_argument("--mutants", action="store_true", help="time the mutation test of the claims instead")
     return parser
 
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    if args.mutants:
+        result = measure_mutants()
+        print(f"mutation test of the claims: {result['wall']:.1f} s wall clock in a fresh process (imports "
+              f"{result['imports']:.1f} s); {result['caught']}/{result['mutants']} mutants caught over "
+              f"{result['claims']} claims")
+        return result
     ids = None if args.claims is None else [c.strip() for c in args.claims.split(",") if c.strip()]
     result = measure(ids)
     print(f"whole claims analysis: {result['wall']:.1f} s wall clock in a fresh process "

@@ -29,9 +29,11 @@ from claims_helpers import entries_by_id, full_analysis
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Claims that are statements about specific numerical models (they may stay numerical).
+#: Claims that are statements about specific numerical models (they may stay numerical): the models of
+#: catalog objects, the hand's fields, the core's float Luce surfaces, and Theorem A.1 beyond n = 3.
 NUMERICAL_MODELS = {"fig2-square-attractors", "eq16-first-harmonic", "eq28-regulator", "eq31-regulator",
-                    "sec32-convex-fields", "fig13-registration"}
+                    "sec32-convex-fields", "fig13-registration", "appD-boundary", "eq58-sigma",
+                    "eq59-63-derivatives", "thmA1-sylvester"}
 
 
 def test_every_finding_names_its_evidence_class_and_numerical_ones_say_why():
@@ -47,12 +49,13 @@ def test_algebraic_verdicts_rest_on_proofs_or_certificates():
     by_id = entries_by_id()
     numerical = {i for i, e in by_id.items() if e["evidence_class"] == NUMERICAL}
     assert numerical <= NUMERICAL_MODELS, sorted(numerical - NUMERICAL_MODELS)
-    for claim_id in ("eq48-50-coefficients", "eq51-quadratic", "eq22-regulator", "eq32-35-luce", "appD-boundary",
-                     "eq56-57-intercepts", "eq58-sigma", "eq59-63-derivatives", "appD-gradient-norm",
-                     "eq64-sigma-boundary", "appD-coefficients", "eq20-phase", "eq21-minimizer",
-                     "eq24-phi-regulator", "eq27-theta-star", "eq30-phi-star", "thmA1-sylvester",
+    for claim_id in ("eq48-50-coefficients", "eq51-quadratic", "eq22-regulator", "eq22-floor", "eq32-35-luce",
+                     "eq56-57-intercepts", "appD-gradient-norm", "eq64-sigma-boundary", "appD-coefficients",
+                     "eq20-phase", "eq21-minimizer", "eq24-phi-regulator", "eq27-theta-star", "eq30-phi-star",
                      "mc-positive-definite"):
         assert by_id[claim_id]["evidence_class"] == PROOF, claim_id
+    # Proved for n <= 3 only, and sampled beyond: the class says so.
+    assert by_id["thmA1-sylvester"]["why_numerical"].startswith("proof (n <= 3) + numerical")
 
 
 def test_a_finding_refuses_a_class_without_what_it_needs():
@@ -187,7 +190,7 @@ def _positive_root(r, theta, sigma):
 
 
 #: (claim, a right encoding written with numpy (None: the printed one), a wrong one): the proofs
-#: must tell them apart, the right one as a proof.
+#: must tell them apart, the right one as a proof (sampled on the core's float surfaces for App D).
 PROOF_CASES = [
     ("eq48-50-coefficients", None, _eq48_50_wrong_c),
     ("eq51-quadratic", "corrected_eq51", None),
@@ -216,7 +219,9 @@ def test_proofs_tell_a_right_encoding_from_a_wrong_one(claim_id, right, wrong):
     if isinstance(right, str):
         right = getattr(force_closure_gradient_claims, right, None) or getattr(composition_claims, right)
     finding = claim.run(right)
-    assert finding.verdict == HOLDS and finding.evidence_class == PROOF, finding.evidence
+    # The App D claims are proved for generic coefficients and sampled on the core's float surfaces.
+    expected = NUMERICAL if claim_id in NUMERICAL_MODELS else PROOF
+    assert finding.verdict == HOLDS and finding.evidence_class == expected, finding.evidence
     finding = claim.run(wrong)
     assert finding.verdict in (FAILS, HOLDS_WITH_CORRECTION) and finding.counterexample, finding.evidence
-    assert finding.evidence_class in (PROOF, COUNTEREXAMPLE)
+    assert finding.evidence_class in (PROOF, COUNTEREXAMPLE) + ((NUMERICAL,) if claim_id in NUMERICAL_MODELS else ())

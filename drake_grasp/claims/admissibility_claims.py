@@ -98,6 +98,12 @@ def sylvester_results(size: int, rng) -> list:
             (f"z_k^T H z_k = D_(k-1) D_k, n={size}", compare(necessity, minor_products, symbols, rng))]
 
 
+#: Why Theorem A.1 rests on samples beyond n = 3.
+SYLVESTER_WHY_NUMERICAL = ("proof (n <= 3) + numerical: the theorem is proved for n = 2 and 3 (identities in the entries "
+                           "of a generic symmetric H, exact), and only sampled for n = 4, 5 (the printed test against "
+                           "the eigenvalues); the induction over n is not an identity of fixed-size matrices")
+
+
 @claim(id="thmA1-sylvester", section="App A.1", equations=("43", "Theorem A.1"),
        statement="H in R^n x R^n is positive definite iff the n leading principal minors D_1..D_n are all positive; "
                  "the converse is not true: the function need not be negative definite if all n determinants are "
@@ -143,12 +149,13 @@ def check_sylvester(printed) -> Finding:
     details = {"matrices": count, "converse_witness": rounded(converse, 1), "converse_witness_ok": bool(converse_ok)}
     proved = all(c.identical and c.method != "sampled" for _, c in proofs)
     if disagreement is None and converse_ok and proved:
-        return Finding(HOLDS, "Theorem A.1 for n = 2 and 3: " + summarize(proofs) + " (so positive minors give a "
+        return Finding(HOLDS, "Theorem A.1, proved for n = 2 and 3: " + summarize(proofs) + " (so positive minors give a "
                        "positive sum of squares, and a positive definite H has positive minors); the printed test "
                        f"agrees with the eigenvalues on {count} random symmetric matrices (sizes 1-5, sampled); the "
                        "converse remark holds: diag(-1, 1) has D1 = D2 = -1 < 0 and is indefinite (negative "
                        "definiteness needs alternating signs). Note: non-negative leading minors do not give "
-                       "semi-definiteness (diag(0, -1))", details=details, evidence_class=PROOF)
+                       "semi-definiteness (diag(0, -1))", details=details, evidence_class=NUMERICAL,
+                       why_numerical=SYLVESTER_WHY_NUMERICAL)
     return Finding(FAILS, "the printed test disagrees with the eigenvalues", counterexample=disagreement or
                    {"converse_witness": rounded(converse, 1)}, details=details, evidence_class=COUNTEREXAMPLE)
 
@@ -266,7 +273,9 @@ def check_fc_laplacian(printed) -> Finding:
                "laplacian_at_maximum": rounded(at_maximum, 6)}
     if not proof.holds:
         return Finding(FAILS, "the closed form of the Laplacian does not hold",
-                       counterexample={"note": "identity refuted"}, details=details, evidence_class=PROOF)
+                       counterexample={"note": "identity refuted" if proof.decided else "identity not proved"},
+                       details=details, evidence_class=PROOF if proof.decided else NUMERICAL,
+                       why_numerical=None if proof.decided else "the identity was not decided exactly")
     if printed(at_minimum) and printed(at_maximum):
         return Finding(HOLDS, "eps_FC is (sub-)harmonic at the sampled points", details=details,
                        evidence_class=NUMERICAL, why_numerical="the predicate was only evaluated at two grasps")
