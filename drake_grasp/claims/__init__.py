@@ -8,18 +8,20 @@ manipulability composition (§3.2) and the admissibility properties (App A)
 — is a :class:`~drake_grasp.claims.findings.Claim` of the registry
 (:func:`~drake_grasp.claims.registry.all_claims`): its statement *as
 printed*, encoded as a function, and a check against the math core with
-Drake's scalars (``pydrake.symbolic`` proofs, ``AutoDiffXd`` derivatives,
-sum-of-squares certificates solved with Clarabel, dense sampling where a
-proof is out of reach). Each check returns a
+Drake's scalars (exact proofs of ``pydrake.symbolic`` identities in rational
+arithmetic, ``AutoDiffXd`` derivatives, exact certificates of non-negativity,
+dense sampling where a proof is out of reach). Each check returns a
 :class:`~drake_grasp.claims.findings.Finding` with one of the verdicts
 ``holds``, ``holds_with_correction``, ``holds_on_region``, ``fails``,
 ``unverified``, and the class of the evidence it rests on: ``proof``,
 ``certificate``, ``counterexample`` or ``numerical``.
 
-Modules: :mod:`.symbolic` (trigonometric polynomial identities),
+Modules: :mod:`.exact` (the rationals the constants stand for),
+:mod:`.symbolic` (trigonometric polynomial identities),
 :mod:`.algebraic` (rational identities with roots, phases and exponentials),
-:mod:`.sos` (SOS certificates on arcs), :mod:`.certificates` (their numbers,
-checked with numpy alone), :mod:`.compare` (printed versus
+:mod:`.sos` (certificates on arcs: explicit identities, rounded SOS programs),
+:mod:`.certificates` (their rational numbers, checked exactly),
+:mod:`.mutants` (the mutation test of every claim), :mod:`.compare` (printed versus
 derived), :mod:`.models` (symbols and derivatives of the core's models),
 :mod:`.registry` (the ``@claim`` decorator that registers a check with its
 claim, and the registry in the paper's order), :mod:`.closed_loop` (the

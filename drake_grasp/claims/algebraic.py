@@ -33,8 +33,13 @@ for every value of the exponentials. A non-zero remainder *refutes* it only
 when no root and no exponential took part (then the canonical form decides);
 otherwise the identity is undecided here and the caller looks for a witness.
 
-Polynomials are sparse dicts ``{monomial: float}``, a monomial a sorted tuple
-of ``(index, power)``; indices number the indeterminates in order of creation.
+Everything is exact: polynomials are sparse dicts ``{monomial: Fraction}``, a
+monomial a sorted tuple of ``(index, power)`` (indices number the
+indeterminates in order of creation), the constants of an expression are read
+as the rationals they stand for (:func:`~drake_grasp.claims.exact.decode`),
+an irrational constant (a root of a number, ``e^a``) is a positive symbol with
+its relation, and the sine and cosine of a number a fresh pair ``(S, C)`` with
+``S^2 = 1 - C^2``. No coefficient is dropped as round-off.
 """
 
 from __future__ import annotations

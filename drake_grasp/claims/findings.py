@@ -26,14 +26,14 @@ Every finding also carries its *evidence class*, the strongest class of
 evidence that the whole verdict rests on (scans that only corroborate a proof
 do not lower it):
 
-* ``proof`` — symbolic: identities proved (or refuted) with
-  ``pydrake.symbolic`` by polynomial reduction (:mod:`.symbolic`,
-  :mod:`.algebraic`), exact up to the round-off of float coefficients; a
+* ``proof`` — identities of ``pydrake.symbolic`` expressions proved (or
+  refuted) by polynomial reduction in exact rational arithmetic, with no
+  tolerance (:mod:`.symbolic`, :mod:`.algebraic`, :mod:`.exact`); a
   ``holds_with_correction`` is a proof when its correction is proved and the
   printed form is refuted (by a proof or an exact witness);
-* ``certificate`` — a sum-of-squares certificate (:mod:`.sos`) with its
-  residual, written out (Gram matrices and monomial bases) so that it can be
-  checked again without a solver;
+* ``certificate`` — an exact certificate of non-negativity (:mod:`.sos`),
+  written out (rational Gram matrices and monomial bases) so that
+  :func:`~drake_grasp.claims.certificates.verify` checks it again exactly;
 * ``counterexample`` — a single exact witness, which proves a failure (or a
   statement that something fails, such as "not convex");
 * ``numerical`` — scans, samples or ``AutoDiffXd`` values at points; the
@@ -95,7 +95,7 @@ class Finding:
         details: further JSON-ready numbers (rounded; reports are deterministic).
         evidence_class: one of :data:`EVIDENCE_CLASSES` (every verdict but ``unverified``).
         why_numerical: why numerical evidence is all there is (``evidence_class`` numerical).
-        certificates: the SOS certificates the verdict rests on, JSON-ready
+        certificates: the certificates the verdict rests on, JSON-ready
             (:meth:`~drake_grasp.claims.sos.SosCertificate.to_dict`; needed for ``certificate``).
     """
 
@@ -171,7 +171,7 @@ class Claim:
         equations: the paper's equation numbers as strings, or names
             (``"Fig 3"``, ``"Theorem A.1"``).
         statement: the statement as printed (plain text with the paper's symbols).
-        method: how it is checked (symbolic proof, SOS certificate, AutoDiffXd, sampling).
+        method: how it is checked (exact proof, certificate, AutoDiffXd, sampling).
         printed: the printed formula or predicate, encoded.
         check: ``check(printed) -> Finding``.
     """

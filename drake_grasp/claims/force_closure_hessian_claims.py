@@ -225,7 +225,7 @@ def printed_eq46(delta):
        method="exact certificate (-cos d = 1 * g with the arc constraint g = -cos d, rational) on the interval; scan of the strict inequality",
        printed=printed_eq46)
 def check_eq46(printed) -> Finding:
-    """SOS certificate that the core's H11 (= -cos(d)/2, the printed entry up to Eq 45's factor) is
+    """Exact certificate that the core's H11 (= -cos(d)/2, the printed entry up to Eq 45's factor) is
     >= 0 on the closed interval; the printed strict predicate on and outside it."""
     certificate = _minus_cos_certificate()
     grid = np.linspace(0.0, 2 * PI, 3601)
@@ -257,7 +257,8 @@ MINUS_COS_CERTIFICATE = "2 H11 = -cos(theta_1 - theta_2) >= 0 on [pi/2, 3 pi/2] 
 
 @functools.lru_cache(maxsize=1)
 def _minus_cos_certificate():
-    """SOS certificate that the core's 2 H11 (= -cos(d), n = 2, t = 0) is >= 0 on the interval."""
+    """Exact certificate that the core's 2 H11 (= -cos(d), n = 2, t = 0) is >= 0 on the interval: the
+    identity ``2 H11 = 1 * g`` with the arc constraint ``g = -cos d``."""
     hessian, symbols = _relative_hessian(2)
     with quiet():
         delta = symbols.symbolic()["delta"][0]
@@ -438,7 +439,8 @@ def printed_fig3_convex(second_derivative):
        method="exact certificate of the core's second derivative on the interval (-cos(theta)/2 = (1/2) g, g = -cos theta); scan outside",
        printed=printed_fig3_convex)
 def check_fig3(printed) -> Finding:
-    """SOS certificate of the core's d2 eps_FC / d theta_2^2 >= 0 (theta_1 = 0) on the interval; exactness."""
+    """Exact certificate of the core's d2 eps_FC / d theta_2^2 >= 0 (theta_1 = 0) on the interval
+    (``= (1/2) g``, ``g = -cos theta``); exactness of the interval."""
     symbols = Symbols(angles={"theta": ()})
     from pydrake.symbolic import Variable
 

@@ -101,8 +101,8 @@ def _clear_caches() -> None:
         if not name.startswith(PACKAGE) or module is None:
             continue
         for value in list(vars(module).values()):
-            clear = getattr(value, "cache_clear", None)
-            if callable(clear) and getattr(value, "__module__", None) == name:
+            clear = getattr(value, "cache_clear", None)  # a functools cache (imported ones are cleared twice)
+            if callable(clear):
                 clear()
 
 

@@ -69,7 +69,7 @@ class ClaimsAnalysis:
                     for c in EVIDENCE_CLASSES} for v in VERDICTS}
 
     def certificates(self) -> dict:
-        """``{claim id: [certificate data]}`` of the SOS certificates the verdicts rest on."""
+        """``{claim id: [certificate data]}`` of the certificates the verdicts rest on."""
         return {e["id"]: e["certificates"] for e in self.entries if e.get("certificates")}
 
     def to_json(self) -> list:
