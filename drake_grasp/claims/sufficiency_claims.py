@@ -16,7 +16,7 @@ import numpy as np
 from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
 from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
-from .compare import combined_finding, compare, quiet
+from .compare import combined_finding, compare
 from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .models import (
     exact_metric,
