@@ -57,6 +57,18 @@ def test_patching_restores_every_module_and_the_working_tree_is_untouched():
     assert {p: p.read_bytes() for p in sources} == sources
 
 
+def test_a_mutant_sees_fresh_caches_and_the_code_keeps_its_own():
+    import drake_grasp.claims.force_closure_hessian_claims as hessian_claims
+
+    cached = hessian_claims._minus_cos_certificate
+    assert cached().certified
+    with patched("drake_grasp.sufficiency.sufficiency_hessian", lambda G, H, rho: 0.0 * H):
+        assert hessian_claims._minus_cos_certificate is not cached
+        assert not hessian_claims._minus_cos_certificate().certified  # computed again, with the mutant
+    assert hessian_claims._minus_cos_certificate is cached and cached.cache_info().currsize == 1
+    assert cached().certified
+
+
 @pytest.mark.parametrize("claim_id", ["eq22-floor", "eq22-regulator"])
 def test_the_floor_mutant_is_caught_where_the_floor_decides(claim_id):
     with patched("drake_grasp.scalar.signed_floor", unsigned_floor(None)):

@@ -4,7 +4,7 @@ A :class:`Mutant` changes one thing — a sign, a factor, a dropped term, the
 paper's misprint itself — either in a function of the math core (``target``,
 ``"module.function"`` or ``"module.Class.method"``, replaced by
 ``make(original)`` in every module of the package that holds it, for the
-duration of one check: :func:`patched`) or in the claim's printed encoding
+duration of one check, with fresh caches: :func:`patched`) or in the claim's printed encoding
 (``target`` ``None``: the check runs on ``make(claim.printed)``). Nothing is
 written: the working tree is never touched.
 
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import importlib
 import sys
 from dataclasses import dataclass
@@ -94,22 +95,47 @@ def _resolve(target: str):
     raise ValueError(f"no such function {target!r}")
 
 
-def _clear_caches() -> None:
-    """Empty the ``functools`` caches of the package's functions (a cached result of the unchanged
-    code must not answer for a mutant, nor the mutant's for the code)."""
+def _cached_functions() -> dict:
+    """``{id: wrapper}`` of the ``functools`` caches held by the package's modules."""
+    found = {}
     for name, module in list(sys.modules.items()):
         if not name.startswith(PACKAGE) or module is None:
             continue
         for value in list(vars(module).values()):
-            clear = getattr(value, "cache_clear", None)  # a functools cache (imported ones are cleared twice)
-            if callable(clear):
-                clear()
+            if callable(getattr(value, "cache_clear", None)) and callable(getattr(value, "__wrapped__", None)):
+                found[id(value)] = value
+    return found
+
+
+@contextlib.contextmanager
+def isolated_caches():
+    """Fresh, empty ``functools`` caches for the package's cached functions while the context runs
+    (a result of the unchanged code must not answer for a mutant, nor the mutant's for the code);
+    on exit the original caches, with their entries, are back in every module."""
+    wrappers = _cached_functions()
+    fresh = {key: functools.lru_cache(maxsize=wrapper.cache_parameters()["maxsize"])(wrapper.__wrapped__)
+             for key, wrapper in wrappers.items()}
+    places = []
+    for name, module in list(sys.modules.items()):
+        if not name.startswith(PACKAGE) or module is None:
+            continue
+        for attribute, value in list(vars(module).items()):
+            if id(value) in wrappers and value is wrappers[id(value)]:
+                places.append((module, attribute, value))
+    try:
+        for module, attribute, value in places:
+            setattr(module, attribute, fresh[id(value)])
+        yield
+    finally:
+        for module, attribute, value in places:
+            setattr(module, attribute, value)
 
 
 @contextlib.contextmanager
 def patched(target: str, replacement):
     """Replace the function ``target`` by ``replacement`` in every module of the package that holds
-    it (and on its class, for a method), restoring every one on exit; caches are emptied on both sides."""
+    it (and on its class, for a method), restoring every one on exit; the package's caches are fresh
+    inside (:func:`isolated_caches`) and intact after."""
     owner, attribute, original = _resolve(target)
     places = [(owner, attribute)]
     for name, module in list(sys.modules.items()):
@@ -118,15 +144,14 @@ def patched(target: str, replacement):
         for key, value in list(vars(module).items()):
             if value is original:
                 places.append((module, key))
-    _clear_caches()
-    try:
-        for place, key in places:
-            setattr(place, key, replacement)
-        yield original
-    finally:
-        for place, key in places:
-            setattr(place, key, original)
-        _clear_caches()
+    with isolated_caches():
+        try:
+            for place, key in places:
+                setattr(place, key, replacement)
+            yield original
+        finally:
+            for place, key in places:
+                setattr(place, key, original)
 
 
 def outcome_of(finding) -> tuple:
@@ -144,7 +169,6 @@ def run_mutant(mutant: Mutant, reference: tuple | None = None, claims: dict | No
     claims = claims or {c.id: c for c in all_claims()}
     claim = claims[mutant.claim]
     if reference is None:
-        _clear_caches()
         reference = outcome_of(claim.run())
     reference = tuple(reference)
     try:
@@ -180,7 +204,6 @@ def mutation_run(mutants=None, references: dict | None = None, claim_ids=None) -
     outcomes = []
     for mutant in mutants:
         if mutant.claim not in references:
-            _clear_caches()
             references[mutant.claim] = outcome_of(claims[mutant.claim].run())
         outcomes.append(run_mutant(mutant, references[mutant.claim], claims))
     per_claim: dict = {}
