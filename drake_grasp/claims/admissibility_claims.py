@@ -16,7 +16,7 @@ import numpy as np
 
 from ..sufficiency import residual
 from ..wrench import first_harmonic_wrench
-from .compare import compare, quiet, summarize
+from .compare import compare, quiet, refutation_evidence, summarize
 from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .models import facet_metric, force_closure_metric, hessian_of, planar_symbols
 from .registry import claim
@@ -237,7 +237,8 @@ def check_closure(printed) -> Finding:
                        "printed rule agrees on 2000 sampled combinations; with a negative coefficient the closure is "
                        "lost", details=details, evidence_class=PROOF)
     return Finding(FAILS, "a positive combination leaves the class", counterexample=failures or {"linearity": False},
-                   details=details, evidence_class=COUNTEREXAMPLE if failures or not negative else PROOF)
+                   details=details, **({"evidence_class": COUNTEREXAMPLE} if failures or not negative
+                                       else refutation_evidence(linear, laplacian, cone)))
 
 
 def printed_fc_harmonic(laplacian_value):

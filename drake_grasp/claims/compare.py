@@ -203,6 +203,31 @@ def evidence_of(results) -> tuple:
     return evidence, ("; ".join(reasons) if evidence == NUMERICAL else None)
 
 
+def refutation_evidence(*proofs) -> dict:
+    """``{"evidence_class", "why_numerical"}`` of a verdict that a failed proof decides: ``proof`` when
+    every identity that does not hold was refuted exactly (an ``IdentityProof`` or
+    ``AlgebraicProof`` that is ``decided``, or a :class:`Comparison` refuted by a proof),
+    ``counterexample`` when a sampled comparison disagrees, else ``numerical`` (an identity was not
+    decided: no proof either way; also when nothing was refuted). Arguments that hold, and ``None``,
+    are skipped."""
+    classes = []
+    for proof in proofs:
+        if proof is None:
+            continue
+        if isinstance(proof, Comparison):
+            if not proof.identical:
+                classes.append(PROOF if proof.method in PROOF_METHODS else COUNTEREXAMPLE)
+        elif not proof.holds:
+            classes.append(PROOF if proof.decided else NUMERICAL)
+    if not classes:
+        return {"evidence_class": NUMERICAL,
+                "why_numerical": "no identity was refuted: a step was only sampled or found no certificate"}
+    evidence = weakest(classes)
+    return {"evidence_class": evidence,
+            "why_numerical": "an identity was not decided exactly (no proof either way)" if evidence == NUMERICAL
+            else None}
+
+
 def combined_finding(what: str, results, correction: str | None = None, correction_results=None,
                      used_in=(), details: dict | None = None, corroboration=(), why_numerical: str | None = None,
                      extra: str | None = None, correction_corroboration=()) -> Finding:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..sufficiency import residual, sufficiency_hessian
 from ..wrench import first_harmonic_wrench
-from .compare import combined_finding, compare, quiet
+from .compare import combined_finding, compare, quiet, refutation_evidence
 from .findings import (
     CERTIFICATE,
     COUNTEREXAMPLE,
@@ -420,7 +420,8 @@ def check_single_positive_eigenvalue(printed) -> Finding:
                        certificates=(certificate.to_dict(MINUS_COS_CERTIFICATE),))
     return Finding(FAILS, "the eigenvalues are not {0, positive} on the interval",
                    counterexample=failure or {"proofs": details}, details=details,
-                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
+                   **({"evidence_class": COUNTEREXAMPLE} if failure else
+                      refutation_evidence(trace_proof, determinant_proof)))
 
 
 # ----------------------------------------------------------------------------

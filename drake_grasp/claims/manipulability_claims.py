@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .compare import quiet
+from .compare import quiet, refutation_evidence
 from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
 from .registry import claim
 from .symbolic import Symbols, hessian, prove_identity, rounded
@@ -62,7 +62,8 @@ def check_msys(printed) -> Finding:
     if proof.holds and sum_proof.holds:
         return Finding(HOLDS, "d(sum_i m_i)/dm_i = 1 (symbolic, 4 digits); the reflex's system_manipulability sums the "
                        "digits' m_i and adds their gradients with weight 1", evidence_class=PROOF)
-    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)}, evidence_class=PROOF)
+    return Finding(FAILS, "dM_sys/dm_i is not 1", counterexample={"derivative": str(derivative)},
+                   **refutation_evidence(proof, sum_proof))
 
 
 def printed_sum_convex(hessians):
@@ -110,7 +111,7 @@ def check_sum_convex(printed) -> Finding:
                        "(both proved symbolically): a sum of PSD (PD) Hessians is PSD (PD); the printed rule holds on "
                        "2000 sampled sums", details=details, evidence_class=PROOF)
     return Finding(FAILS, "a sum of convex functions was not convex", counterexample=failure or details, details=details,
-                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
+                   **({"evidence_class": COUNTEREXAMPLE} if failure else refutation_evidence(linear, cone)))
 
 
 def field_convexity(model, printed, margin_cells: int = 3):

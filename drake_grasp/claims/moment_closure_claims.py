@@ -17,7 +17,7 @@ import numpy as np
 from ..catalog import get_object
 from ..sufficiency import residual, sufficiency, sufficiency_hessian
 from ..wrench import facet_model_wrench, facet_wrench
-from .compare import combined_finding, compare, quiet
+from .compare import combined_finding, compare, quiet, refutation_evidence
 from .findings import (
     BEHAVIOURS,
     COUNTEREXAMPLE,
@@ -302,7 +302,7 @@ def check_globally_convex(printed) -> Finding:
                        "holds at 100 sampled points", details=details, evidence_class=PROOF)
     return Finding(FAILS, "the MC metric is not convex in r (or its Hessian depends on r)",
                    counterexample=failure or {"note": "the Hessian in r depends on r"}, details=details,
-                   evidence_class=COUNTEREXAMPLE if failure else PROOF)
+                   **({"evidence_class": COUNTEREXAMPLE} if failure else refutation_evidence(proof, gram)))
 
 
 def printed_positive_definite(hessian):
