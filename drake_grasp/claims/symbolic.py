@@ -161,12 +161,6 @@ class TrigonometricRing:
         return [s * s + c * c - 1.0 for s, c in zip(self.sines, self.cosines)]
 
 
-def largest_coefficient(polynomial) -> float:
-    """The largest |coefficient| of a ``symbolic.Polynomial`` with numeric coefficients (0 if zero)."""
-    values = [abs(float(c.Evaluate())) for c in polynomial.monomial_to_coefficient_map().values()]
-    return max(values, default=0.0)
-
-
 @dataclass
 class IdentityProof:
     """The outcome of :func:`prove_identity`.
