@@ -19,7 +19,11 @@ directions, deterministic in the seed, the solid's name and n):
   matrix (Eq 7--9);
 * the *force bound*: the smallest ``epsilon_S`` that the facet normals alone allow,
   ``min |(1/n) sum_i n_i|^2`` over the multisets of n facets (moments can only add to
-  it), a lower bound on the best residual (0 on the sphere and the cylinder);
+  it), a lower bound on the best residual (0 on the sphere and the cylinder), searched
+  in the middle (:func:`force_residual_bound`; ``None`` with a ``reason``, and no
+  ``at_force_bound`` in the trials, where the search would exceed
+  :data:`FORCE_BOUND_HALVES`); it is a property of the solid and n, computed with or
+  without ``measures``;
 * gradient descent on the exact metric (Eq 10--12), ``Delta psi = -K grad epsilon_S``,
   with the estimator's stopping rule, from the same starts.
 
@@ -134,6 +138,37 @@ def mesh_sources(records) -> tuple:
 # ----------------------------------------------------------------------------
 # The force bound.
 
+#: The most facet multisets of half the contacts (``C(F + a - 1, a)``, ``a = ceil(n / 2)``, on a
+#: polyhedron of F facets) :func:`force_residual_bound` searches: beyond it (a fine hull with five or
+#: more contacts) the bound is not computed (None, :func:`force_bound_unknown`).
+FORCE_BOUND_HALVES = 1_000_000
+
+
+def _halves(num_faces: int, num_contacts: int) -> tuple:
+    """The sizes ``(a, b)``, ``a + b = n``, ``a >= b``, that the force bound's search splits the
+    contacts into, and the number of facet multisets of ``a`` facets."""
+    larger = (num_contacts + 1) // 2
+    return larger, num_contacts - larger, math.comb(num_faces + larger - 1, larger)
+
+
+def force_bound_unknown(obj, num_contacts: int):
+    """Why :func:`force_residual_bound` gives no bound for ``obj`` with ``num_contacts`` contacts (its
+    search would exceed :data:`FORCE_BOUND_HALVES`), or None when it gives one."""
+    if obj.facet_normals() is None:
+        return None
+    larger, _, count = _halves(obj.num_faces, num_contacts)
+    if count <= FORCE_BOUND_HALVES:
+        return None
+    return (f"not computed: {obj.num_faces} facets have {count:,} multisets of {larger} facets "
+            f"(at most {FORCE_BOUND_HALVES:,} searched)")
+
+
+def _multisets(num_faces: int, size: int) -> np.ndarray:
+    """Every multiset of ``size`` facet indices, increasing, in lexicographic order: (count, size)."""
+    count = math.comb(num_faces + size - 1, size)
+    flat = itertools.chain.from_iterable(itertools.combinations_with_replacement(range(num_faces), size))
+    return np.fromiter(flat, dtype=np.int64, count=count * size).reshape(count, size)
+
 
 def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
     """The smallest ``epsilon_S`` (t = 0) the facet normals allow, and the facet multisets reaching it.
@@ -144,17 +179,51 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
     of the best residual. A curved facet (sphere, cylinder side: no
     :meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`) has opposite normals: 0.
 
+    The search meets in the middle: the sums of ``a = ceil(n/2)`` normals against a k-d tree of
+    the sums of the other ``n - a``, so it visits ``C(F + a - 1, a)`` multisets, not the
+    ``C(F + n - 1, n)`` of all n (F facets); over :data:`FORCE_BOUND_HALVES` it gives up
+    (:func:`force_bound_unknown`). Of the multisets within ``3 tolerance`` of the least value it
+    then scans, in lexicographic order, as a scan of all of them would: the first value below
+    the best so far by more than ``tolerance`` is the new best, the values within ``tolerance``
+    of the best reach it. (Where no value lies between ``tolerance`` and ``3 tolerance`` above
+    the least, the scan of all multisets gives exactly the same; otherwise a bound within
+    ``tolerance`` of it.)
+
     Returns:
-        ``(bound, multisets)``; ``multisets`` is empty for curved solids.
+        ``(bound, multisets)``; ``multisets`` (tuples of facet indices, increasing) is empty for
+        curved solids; ``(None, [])`` over the limit.
     """
+    from scipy.spatial import cKDTree
+
     if num_contacts < 1:
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
     normals = obj.facet_normals()
     if normals is None:
         return (0.0 if num_contacts >= 2 else 1.0), []
+    if force_bound_unknown(obj, num_contacts) is not None:
+        return None, []
+    larger, smaller, _ = _halves(obj.num_faces, num_contacts)
+    normals = np.asarray(normals, dtype=float)
+    first = _multisets(obj.num_faces, larger)
+    first_sums = normals[first].sum(axis=1)
+    if smaller:
+        second = _multisets(obj.num_faces, smaller)
+        tree = cKDTree(-normals[second].sum(axis=1))
+        nearest, _ = tree.query(first_sums)
+        # |sum| <= n sqrt(least + 3 tolerance), with room for the rounding of the sums.
+        radius = num_contacts * math.sqrt(float(np.min(nearest)) ** 2 / num_contacts ** 2 + 3.0 * tolerance)
+        radius += 1e-12 * num_contacts
+        rows = np.flatnonzero(nearest <= radius)
+        found = tree.query_ball_point(first_sums[rows], radius)
+        candidates = {tuple(sorted(first[row].tolist() + second[column].tolist()))
+                      for row, columns in zip(rows, found) for column in columns}
+    else:
+        candidates = {tuple(row) for row in first.tolist()}
+    values = {multiset: float(np.sum(normals[list(multiset)].mean(axis=0) ** 2)) for multiset in candidates}
+    least = min(values.values())
     best, reached = math.inf, []
-    for multiset in itertools.combinations_with_replacement(range(obj.num_faces), num_contacts):
-        value = float(np.sum(normals[list(multiset)].mean(axis=0) ** 2))
+    for multiset in sorted(m for m, value in values.items() if value <= least + 3.0 * tolerance):
+        value = values[multiset]
         if value < best - tolerance:
             best, reached = value, [multiset]
         elif value <= best + tolerance:
@@ -200,8 +269,9 @@ def _trial_record(obj, n, index, psi0, psi, epsilon, faces, grasp_type, bound, m
         "faces": [int(f) for f in faces],
         "grasp_type": grasp_type_label(grasp_type),
         "sufficient": bool(epsilon <= SUFFICIENT_RESIDUAL),
-        "at_force_bound": bool(epsilon <= bound + SUFFICIENT_RESIDUAL),
     }
+    if bound is not None:  # not computed on a fine hull with many contacts (force_bound_unknown)
+        record["at_force_bound"] = bool(epsilon <= bound + SUFFICIENT_RESIDUAL)
     if measures:
         key = np.asarray(psi, dtype=float).tobytes()  # exact: only identical final grasps share them
         if measured is None or key not in measured:  # variants that end alike are judged once
@@ -220,6 +290,9 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
     bound, bound_sets = force_residual_bound(obj, num_contacts)
     bound_types = sorted({grasp_type_label(t) for t in canonical_grasp_types(obj, bound_sets)}) \
         if bound_sets else []
+    force_bound = {"residual": bound, "types": bound_types}
+    if bound is None:
+        force_bound["reason"] = force_bound_unknown(obj, num_contacts)
     started = time.perf_counter()
     trials, timings, measured = [], {}, {}
     for variant, result, types in estimate_variants(config, obj, psi0, timings):
@@ -251,7 +324,7 @@ def run_chunk(config: SpatialExperimentConfig, object_name: str, num_contacts: i
                           converged=bool(outcome.converged[index]))
             descent.append(record)
     return chunk_record(obj, num_contacts, started, timings,
-                        force_bound={"residual": bound, "types": bound_types}, trials=trials, descent=descent)
+                        force_bound=force_bound, trials=trials, descent=descent)
 
 
 # ----------------------------------------------------------------------------
