@@ -6,8 +6,39 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
+
+#: The longest object name that names files (``estimate_<name>_<n>.json``, ``<name>.sdf``, ...).
+FILE_NAME_LENGTH = 64
+
+#: An object name that names files: ASCII letters, digits, ``_``, ``-``, ``.`` and ``+``, the first
+#: a letter, digit or ``_`` -- never a path, nothing a shell, XML or a URI would read otherwise.
+_FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]*")
+_NOT_IN_FILE_NAME = re.compile(r"[^A-Za-z0-9_.+-]+")
+
+
+def file_name_word(name) -> str:
+    """``name`` when it can name files (:data:`_FILE_NAME`, at most :data:`FILE_NAME_LENGTH`
+    characters); ``ValueError`` saying what is wrong otherwise."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"{name!r} is not a name")
+    if len(name) > FILE_NAME_LENGTH:
+        raise ValueError(f"{name[:20]!r}... is {len(name)} characters long (at most {FILE_NAME_LENGTH})")
+    if not _FILE_NAME.fullmatch(name):
+        raise ValueError(f"{name!r} is not a name of letters, digits, '_', '-', '.' and '+' "
+                         "(starting with a letter, digit or '_')")
+    return name
+
+
+def file_name_from(text: str, fallback: str = "object") -> str:
+    """A name that can name files made from ``text`` (a file's stem): each run of other characters
+    becomes ``_``, a leading ``.``, ``-`` or ``+`` too, cut to :data:`FILE_NAME_LENGTH`
+    (``fallback`` when nothing is left)."""
+    name = _NOT_IN_FILE_NAME.sub("_", str(text))
+    name = re.sub(r"^[.+-]+", "_", name)[:FILE_NAME_LENGTH]
+    return file_name_word(name) if name else fallback
 
 
 def ensure_directory(path) -> Path:

@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .convex_object import PlantGeometry, convex_mesh_geometry, display_name_of, positive_size
+from .io import file_name_from, file_name_word
 from .polytope import coplanar_planes, facet_widths, first_of_equal_rows, halfspace_corners, volume_and_centroid
 from .solids import PRISM_DENSITY, ConvexPolyhedron
 
@@ -59,6 +60,10 @@ SIZE_RANGE = (1e-6, 1e4)
 
 #: The mesh formats read (file suffixes, any case).
 MESH_FORMATS = {".obj": "OBJ", ".stl": "STL"}
+
+#: A closed mesh whose hull holds more than ``1 + NON_CONVEX_VOLUME`` times its volume is not
+#: convex (:meth:`MeshPolyhedron.hull_record`): the hull, which the contacts are on, spans hollows.
+NON_CONVEX_VOLUME = 1e-3
 
 
 class SurfaceMesh(NamedTuple):
@@ -113,17 +118,46 @@ def mesh_size(vertices) -> float:
     return largest * float(np.linalg.norm(extent / largest)) if largest > 0.0 else 0.0
 
 
+def mesh_name(name) -> str:
+    """``name`` when it can name a mesh (:func:`~drake_grasp.io.file_name_word`: it names files and
+    models, never a path); ``ValueError`` otherwise."""
+    try:
+        return file_name_word(name)
+    except ValueError as error:
+        raise ValueError(f"a mesh's name: {error}") from None
+
+
+def default_mesh_name(path) -> str:
+    """The name of the mesh file ``path`` unless given one: its stem, each run of characters that
+    cannot name a file replaced by ``_`` (:func:`~drake_grasp.io.file_name_from`)."""
+    return file_name_from(Path(path).stem, fallback="mesh")
+
+
+def _obj_index_zero(data: bytes) -> bool:
+    """Whether an OBJ file's face refers to vertex 0 (OBJ counts vertices from 1, or from -1 back)."""
+    for line in data.splitlines():
+        words = line.split()
+        if words[:1] == [b"f"] and any(word.split(b"/")[0] in (b"0", b"-0", b"+0") for word in words[1:]):
+            return True
+    return False
+
+
 def read_mesh(path, scale: float = 1.0) -> SurfaceMesh:
     """Read an OBJ or STL file with trimesh (no repairs) into a :class:`SurfaceMesh`.
 
     Raises:
-        ValueError: naming the file and the problem: missing or unreadable, another
-            format, no faces, non-finite coordinates; or a scale that is not positive.
+        ValueError: naming the file and the problem: missing or unreadable (a path too long,
+            an OBJ face on vertex 0), another format, no faces, non-finite coordinates; or a
+            scale that is not positive.
     """
     path = Path(path).expanduser()
     scale = positive_size("mesh scale", scale)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such file" if not path.exists() else f"{path} is not a file")
+    try:
+        is_file, exists = path.is_file(), path.exists()
+    except OSError as error:  # a name or path too long, a loop of links
+        raise ValueError(f"{path}: cannot be read ({error.strerror or error})") from None
+    if not is_file:
+        raise ValueError(f"{path}: no such file" if not exists else f"{path} is not a file")
     kind = MESH_FORMATS.get(path.suffix.lower())
     if kind is None:
         raise ValueError(f"{path}: unsupported mesh format {path.suffix or '(no suffix)'!r}; "
@@ -132,6 +166,8 @@ def read_mesh(path, scale: float = 1.0) -> SurfaceMesh:
         data = path.read_bytes()
     except OSError as error:
         raise ValueError(f"{path}: cannot be read ({error.strerror or error})") from None
+    if kind == "OBJ" and _obj_index_zero(data):
+        raise ValueError(f"{path}: cannot be read as an OBJ mesh (a face refers to vertex 0; OBJ counts from 1)")
     try:
         with _quiet():
             import trimesh
@@ -248,21 +284,55 @@ class MeshPolyhedron(ConvexPolyhedron):
     Args:
         mesh: the :class:`SurfaceMesh` (:func:`read_mesh`).
         density: kg/m^3 (> 0), default :data:`DEFAULT_DENSITY`.
-        name: identifier (results, command line); default the file's stem.
+        name: identifier (results, command line, file names: :func:`mesh_name`); default the
+            file's stem (:func:`default_mesh_name`).
         display_name: human-readable name; default from the name.
     """
 
     def __init__(self, mesh: SurfaceMesh, density: float = DEFAULT_DENSITY, name: str | None = None,
                  display_name: str | None = None):
         density = positive_size("mesh density", density)
-        name = Path(mesh.path).stem if name is None else str(name)
-        if not name.strip():
-            raise ValueError("a mesh's name must not be empty")
+        name = default_mesh_name(mesh.path) if name is None else mesh_name(name)
         polytope, report = mesh_hull(mesh.vertices)
         super().__init__(polytope, name=name, display_name=display_name_of(name, display_name))
         self.mesh = mesh
         self.density = density
         self.hull_report = report
+        self._hull_record = None
+
+    def hull_record(self) -> dict:
+        """What building the hull did and how it differs from the mesh: the :class:`HullReport`
+        (qhull's ``triangles``, the ``planes`` they merged into, narrow facets ``dropped`` and
+        ``kept``), whether the mesh is ``watertight`` (closed, consistently wound: trimesh), its
+        ``mesh_volume`` and the ``hull_volume`` (m^3), their ``volume_ratio`` (hull over mesh)
+        and whether the mesh is ``convex`` (a ratio within :data:`NON_CONVEX_VOLUME` of 1); the
+        mesh's volume, the ratio and ``convex`` are None for a mesh that is not closed."""
+        if self._hull_record is None:
+            with _quiet():
+                import trimesh
+
+                surface = trimesh.Trimesh(self.mesh.vertices, self.mesh.faces, process=False)
+                closed = bool(surface.is_watertight and surface.is_winding_consistent)
+                mesh_volume = abs(float(surface.volume)) if closed else None
+            if mesh_volume is not None and not mesh_volume > 0.0:
+                closed, mesh_volume = False, None
+            ratio = None if mesh_volume is None else float(self.volume) / mesh_volume
+            self._hull_record = self.hull_report._asdict() | {
+                "watertight": closed, "mesh_volume": mesh_volume, "hull_volume": float(self.volume),
+                "volume_ratio": ratio, "convex": None if ratio is None else bool(ratio <= 1.0 + NON_CONVEX_VOLUME)}
+        return dict(self._hull_record)
+
+    def hull_note(self) -> str | None:
+        """One line saying that the contacts are on the hull of a mesh that is not convex, or not
+        closed (so that whether it is convex is not known); None for a closed convex mesh."""
+        record = self.hull_record()
+        if record["convex"] is None:
+            return (f"the mesh is not closed (not watertight), so whether it is convex is not known: the "
+                    f"contacts are on its convex hull ({self.num_faces} facets)")
+        if not record["convex"]:
+            return (f"the mesh is not convex: the contacts are on its convex hull, which holds "
+                    f"{record['volume_ratio']:.3g} times its volume (hull facets span its hollows)")
+        return None
 
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         """The hull's convex mesh (collision geometry, mass and inertia), with the mesh as visual
@@ -282,7 +352,7 @@ class MeshPolyhedron(ConvexPolyhedron):
         return out | self.source_record() | {
             "kind": "mesh", "volume": float(self.volume), "mesh_vertices": len(self.mesh.vertices),
             "mesh_faces": len(self.mesh.faces), "hull_vertices": len(self.vertices),
-            "hull": self.hull_report._asdict()}
+            "hull": self.hull_record()}
 
     def __repr__(self):
         return f"MeshPolyhedron(name={self.name!r}, mesh={self.mesh.path!r}, faces={self.num_faces})"
@@ -301,7 +371,8 @@ def load_mesh_object(path, scale: float = 1.0, density: float = DEFAULT_DENSITY,
         path: the file.
         scale: factor from the file's units to metres (> 0).
         density: kg/m^3 (> 0) of the plant body.
-        name: identifier; default the file's stem. display_name: default from the name.
+        name: identifier (:func:`mesh_name`); default the file's stem (:func:`default_mesh_name`).
+        display_name: default from the name.
 
     A file already loaded with the same arguments (and not changed since) gives the same object.
 
@@ -311,7 +382,7 @@ def load_mesh_object(path, scale: float = 1.0, density: float = DEFAULT_DENSITY,
     scale = positive_size("mesh scale", scale)
     density = positive_size("mesh density", density)
     resolved = Path(path).expanduser()
-    name = resolved.stem if name is None else str(name)
+    name = default_mesh_name(resolved) if name is None else mesh_name(name)
     display_name = display_name_of(name, display_name)
     try:
         status = os.stat(resolved)

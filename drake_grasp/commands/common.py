@@ -286,26 +286,61 @@ def add_mesh_options(parser, several: bool = False) -> None:
                             help="--mesh: name of the mesh (default: the file stem)")
 
 
+def mesh_names(args, files) -> list:
+    """The names of the mesh ``files`` (``--mesh``): ``--mesh-name`` in their order, the file
+    stems (:func:`~drake_grasp.meshes.default_mesh_name`) for the rest; checked before anything
+    is read or written, the same in every command: each can name files and models
+    (:func:`~drake_grasp.meshes.mesh_name`, never a path), none is a catalog solid's and no two
+    are the same (ValueError naming ``--mesh-name``, or ``--mesh`` for a file's stem)."""
+    from ..catalog import canonical_name, get_solid
+    from ..meshes import default_mesh_name, mesh_name
+
+    given = getattr(args, "mesh_name", None)
+    given = [] if given is None else [given] if isinstance(given, str) else list(given)
+    if len(given) > len(files):
+        raise ValueError(f"--mesh-name gives {len(given)} names for {len(files)} meshes")
+    names, seen = [], {}
+    for index, path in enumerate(files):
+        if index < len(given):
+            try:
+                name = mesh_name(given[index])
+            except ValueError as error:
+                raise ValueError(f"--mesh-name {error}") from None
+            named = f"--mesh-name {name!r}"
+        else:
+            name = default_mesh_name(path)
+            named = f"--mesh {path}: its name {name!r} (the file's stem)"
+        try:
+            get_solid(name)
+        except ValueError:
+            pass
+        else:
+            raise ValueError(f"{named} is a catalog solid's: give the mesh another name (--mesh-name)")
+        key = canonical_name(name)
+        if key in seen:
+            raise ValueError(f"{named} is also the name of --mesh {seen[key]}: give them names (--mesh-name)")
+        seen[key] = path
+        names.append(name)
+    return names
+
+
 def mesh_objects(args, files) -> list:
     """The solids of the mesh ``files`` (:func:`drake_grasp.meshes.load_mesh_object`) with
-    ``--scale``, ``--density`` and ``--mesh-name``; ValueError naming the option and the problem."""
+    ``--scale``, ``--density`` and ``--mesh-name`` (:func:`mesh_names`); ValueError naming the
+    option and the problem."""
     from ..convex_object import positive_size
     from ..meshes import DEFAULT_DENSITY, load_mesh_object
 
-    names = getattr(args, "mesh_name", None)
-    names = [] if names is None else [names] if isinstance(names, str) else list(names)
     if not files:
-        for option, value in (("--scale", args.scale), ("--density", args.density), ("--mesh-name", names or None)):
-            if value is not None:
-                raise ValueError(f"{option} is for --mesh")
+        for option in ("scale", "density", "mesh_name"):
+            if getattr(args, option, None) is not None:
+                raise ValueError(f"--{option.replace('_', '-')} is for --mesh")
         return []
-    if len(names) > len(files):
-        raise ValueError(f"--mesh-name gives {len(names)} names for {len(files)} meshes")
+    names = mesh_names(args, files)
     scale = 1.0 if args.scale is None else positive_size("--scale", args.scale)
     density = DEFAULT_DENSITY if args.density is None else positive_size("--density", args.density)
     objects = []
-    for index, path in enumerate(files):
-        name = names[index] if index < len(names) else None
+    for path, name in zip(files, names):
         try:
             objects.append(load_mesh_object(path, scale=scale, density=density, name=name))
         except ValueError as error:
@@ -322,13 +357,18 @@ def resolve_object(args):
     if meshes:
         return meshes[0]
     if args.vertices is not None:
+        # The first vertex says which: x,y,z triples (a polyhedron) or x,y pairs (a polygon); a
+        # vertex of the other kind is the one named.
         tokens = str(args.vertices).replace(";", " ").split()
-        if tokens and all(token.count(",") == 2 for token in tokens):
-            from ..solids import ConvexPolyhedron, parse_vertices_3d
+        try:
+            if tokens and tokens[0].count(",") == 2:
+                from ..solids import ConvexPolyhedron, parse_vertices_3d
 
-            return ConvexPolyhedron(parse_vertices_3d(args.vertices), name="custom",
-                                    display_name="Custom polyhedron")
-        return ConvexPolygon(parse_vertices(args.vertices), name="custom", display_name="Custom polygon")
+                return ConvexPolyhedron(parse_vertices_3d(args.vertices), name="custom",
+                                        display_name="Custom polyhedron")
+            return ConvexPolygon(parse_vertices(args.vertices), name="custom", display_name="Custom polygon")
+        except ValueError as error:
+            raise ValueError(f"--vertices: {error}") from None
     return get_object("square" if args.object is None else args.object)
 
 

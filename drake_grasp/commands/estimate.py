@@ -141,7 +141,7 @@ def run(args) -> int:
     if obj.name == "custom":
         record["vertices"] = obj.vertices.tolist()
     if args.mesh is not None:
-        record["mesh"] = obj.source_record()
+        record["mesh"] = obj.source_record() | {"hull": obj.hull_record()}
     check_finite(record)
     check_precision(result, parameters)
     result_path = None
@@ -168,6 +168,9 @@ def run(args) -> int:
         print_json(record)
     else:
         print(summary(obj, result, parameters))
+        note = obj.hull_note() if args.mesh is not None else None
+        if note is not None:
+            print(f"  note: {note}")
         if out_dir is not None:
             print(f"  figure: {record['figure']}\n  result: {result_path}")
     return 0

@@ -91,6 +91,21 @@ def json_ready(value):
     return value
 
 
+def check_fingertip_room(obj, path) -> None:
+    """``ValueError`` naming ``--mesh`` (and ``--scale``) when the solid of the mesh file ``path`` is
+    too small for the fingertips: the hand turns its targets round the edges over
+    :data:`~drake_grasp.hand.contact_geometry.VERTEX_ROUNDING`, which needs every facet farther
+    than that from the centroid (:func:`~drake_grasp.hand.contact_geometry.fingertip_room`)."""
+    from drake_grasp.hand.contact_geometry import VERTEX_ROUNDING, fingertip_room
+    from drake_grasp.meshes import mesh_size
+
+    room = fingertip_room(obj)
+    if room <= VERTEX_ROUNDING:
+        raise ValueError(f"--mesh {path}: {mesh_size(obj.vertices) * 1e3:.3g} mm across, too small for the "
+                         f"fingertips (a facet {room * 1e3:.3g} mm from its centre; the hand needs more than "
+                         f"{VERTEX_ROUNDING * 1e3:g} mm: check --scale)")
+
+
 def run(args) -> int:
     import numpy as np
 
@@ -105,6 +120,8 @@ def run(args) -> int:
 
     meshes = mesh_objects(args, [args.mesh] if args.mesh is not None else [])
     obj = meshes[0] if meshes else get_object(args.object)  # a ValueError names the known objects and solids
+    if meshes:
+        check_fingertip_room(obj, args.mesh)
     if args.html is not None:
         writable_file(args.html, "--html")
     if args.out is not None:
@@ -126,7 +143,7 @@ def run(args) -> int:
     report = json_ready(result.to_dict())
     report["seed"] = args.seed
     if meshes:
-        report["mesh"] = obj.source_record()
+        report["mesh"] = obj.source_record() | {"hull": obj.hull_record()}
     name = args.object if args.object is not None else obj.name
     if args.html:
         ensure_directory(args.html.parent)

@@ -117,6 +117,18 @@ TARGET_GUARD = 0.001
 #: meet at a sharp angle, ``width (1 - n . n_k)`` from facet plane ``k``).
 EDGE_CLEARANCE = VERTEX_ROUNDING
 
+
+def fingertip_room(obj) -> float:
+    """m: the distance from ``obj``'s centroid to the nearest point of its surface
+    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`). The fingertip targets
+    turn round the edges over :data:`VERTEX_ROUNDING`
+    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`), which a solid allows only
+    when this is larger."""
+    centroid = np.asarray(obj.centroid, dtype=float)
+    closest, _ = obj.nearest_surface_point(centroid[None])
+    return float(np.linalg.norm(closest[0] - centroid))
+
+
 #: rad: the rings of directions round a nominal contact direction searched
 #: for a start clear of the edges (:func:`clear_of_edges`), and the largest.
 _RING_STEP = 0.02

@@ -541,7 +541,14 @@ def object_model_files(name: str, geometry, parameters: HandArmParameters) -> Di
     """The model files of an object body, keyed by path relative to
     ``models/``: ``objects/<name>.sdf`` (:func:`object_sdf`) and, for a
     mesh, the ``objects/<name>.obj`` (:func:`mesh_obj`) it refers to (and
-    ``objects/<name>_visual.obj``, a visual mesh of its own)."""
+    ``objects/<name>_visual.obj``, a visual mesh of its own). ``name`` names files and the
+    model, never a path (:func:`~drake_grasp.io.file_name_word`, ``ValueError``)."""
+    from ..io import file_name_word
+
+    try:
+        file_name_word(name)
+    except ValueError as error:
+        raise ValueError(f"the object's name cannot name its model files: {error}") from None
     files = {f"objects/{name}.sdf": object_sdf(name, geometry, parameters)}
     if _shape(geometry)[1]:
         files[f"objects/{name}.obj"] = mesh_obj(geometry.vertices, geometry.faces)
