@@ -218,3 +218,69 @@ def test_simulate_and_reflex_fuzz(data, tmp_path, capsys):
 @given(claims=lists(st.sampled_from(["no-such-claim", "", " ", "eq11,", "x"]), 3))
 def test_convexity_fuzz(claims, capsys):
     assert outcome(["convexity", "--quiet", "--claims", claims or ","], capsys)[0] == 2
+
+
+# -- Meshes: --mesh, --mesh-name, --density (and --scale) -----------------------------------
+
+
+@pytest.fixture(scope="module")
+def mesh_fuzz_files(tmp_path_factory):
+    """Mesh files for the fuzz: usable ones (a crate, a torus), one too small for the hand, one
+    named like a catalog solid, unreadable ones, a folder, a missing file, a path too long."""
+    import trimesh
+
+    folder = tmp_path_factory.mktemp("fuzz-meshes")
+    trimesh.creation.box((0.08, 0.06, 0.05)).export(folder / "crate.stl")
+    trimesh.creation.torus(0.05, 0.02).export(folder / "ring.obj")
+    trimesh.creation.box((0.001, 0.001, 0.001)).export(folder / "mm1.stl")
+    trimesh.creation.box((0.08, 0.06, 0.05)).export(folder / "cube.obj")
+    (folder / "junk.stl").write_bytes(bytes(range(256)) * 3)
+    (folder / "zero.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 0 1 2\nf 1 2 3\nf 0 1 3\nf 0 2 3\n")
+    (folder / "flat.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    (folder / "folder.obj").mkdir()
+    return {"usable": [str(folder / "crate.stl"), str(folder / "ring.obj")],
+            "refused": [str(folder / name) for name in ("mm1.stl", "cube.obj", "junk.stl", "zero.obj", "flat.obj",
+                                                        "folder.obj", "missing.stl", "x" * 300 + ".obj")]}
+
+
+mesh_names = st.sampled_from(["crate_a", "Part-2.v1", "a/b", "a<b", 'a"b', "../../etc/x", "x" * 300, "cube", "Box",
+                              "", " ", "-x", ".hidden", "a b", "\u00fc", "sphere", "ok+1"])
+densities = st.one_of(numbers, st.sampled_from(["1e300", "1e-300", "300", "1100", "0", "-300"]))
+scales = st.sampled_from(["1", "0.5", "2", "0", "-1", "nan", "1e300", "1e-300", "x"])
+
+
+def mesh_words(data, files, usable_only=False):
+    """``--mesh FILE`` and some of ``--mesh-name``, ``--density``, ``--scale`` drawn for the fuzz."""
+    pool = files["usable"] if usable_only else files["usable"] + files["refused"]
+    words = ["--mesh", data.draw(st.sampled_from(pool), label="mesh")]
+    options = {"--mesh-name": mesh_names, "--density": densities, "--scale": scales}
+    for option in data.draw(st.lists(st.sampled_from(sorted(options)), max_size=3, unique=True), label="options"):
+        value = data.draw(options[option], label=option)
+        words += [f"{option}={value}"] if data.draw(st.booleans()) else [option, value]
+    return words
+
+
+@fewer(2)
+@given(data=st.data())
+def test_estimate_and_experiment_mesh_fuzz(data, mesh_fuzz_files, tmp_path, capsys):
+    if data.draw(st.booleans(), label="experiment"):
+        words = ["experiment", "--contacts", "3", "--trials", "1", "--variant", "published", "--max-steps", "20",
+                 "--skip-measures", "--skip-figures", "--quiet", "--out", str(tmp_path / "run")]
+    else:
+        words = ["estimate", "--contacts", "3", "--max-steps", "20"]
+    words += mesh_words(data, mesh_fuzz_files)
+    words += data.draw(st.lists(st.just("--json"), max_size=1), label="json")
+    status, out = outcome(words, capsys)
+    if status == 0 and "--json" in words and words[0] == "estimate":
+        record = json.loads(out)
+        assert set(record["mesh"]["hull"]) >= {"watertight", "convex", "volume_ratio", "planes"}
+
+
+@given(data=st.data())
+def test_simulate_mesh_fuzz(data, mesh_fuzz_files, tmp_path, capsys):
+    words = ["simulate", "--fingers", "3", "--no-hold", "--quiet", *mesh_words(data, mesh_fuzz_files)]
+    # Last (an option given twice takes the last value): one value simulate must refuse.
+    words += data.draw(st.sampled_from([["--mesh", mesh_fuzz_files["refused"][0]], ["--mesh-name", "a/b"],
+                                        ["--density", "nan"], ["--density", "-1"], ["--scale", "0"],
+                                        ["--mesh", mesh_fuzz_files["refused"][2]]]), label="refused")
+    assert outcome(words, capsys)[0] == 2
