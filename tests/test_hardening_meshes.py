@@ -112,6 +112,21 @@ def test_the_force_bound_of_random_hulls_is_the_scan_of_every_multiset(tmp_path)
             assert force_residual_bound(gem, n) == scan_of_every_multiset(gem, n), (index, n)
 
 
+def test_the_values_of_many_multisets_at_once_are_those_of_each_alone(meshes):
+    from drake_grasp.experiments.grasp_types import canonical_grasp_type, canonical_grasp_types
+    from drake_grasp.experiments.spatial import multiset_values
+
+    rng = np.random.default_rng(5)
+    for solid in (load_mesh_object(meshes["torus"]), load_mesh_object(meshes["ball"]), get_solid("octahedron")):
+        normals = solid.facet_normals()
+        for n in range(1, 7):
+            rows = rng.integers(0, solid.num_faces, (500, n))
+            alone = [float(np.sum(normals[list(row)].mean(axis=0) ** 2)) for row in rows]
+            assert multiset_values(normals, rows).tolist() == alone  # bit for bit
+        rows = rng.integers(0, solid.num_faces, (300, 4))
+        assert canonical_grasp_types(solid, rows) == [canonical_grasp_type(solid, row) for row in rows]
+
+
 def test_the_committed_force_bounds_are_those_of_the_scan_of_every_multiset():
     # The committed summaries record the numerical environment they were made in; the facet normals
     # of a few prisms differ there in the last bit, so the committed bound is compared to a few units of the last place,

@@ -30,15 +30,28 @@ def canonical_grasp_type(obj, faces) -> tuple:
 
 
 def canonical_grasp_types(obj, faces) -> list:
-    """:func:`canonical_grasp_type` of each row of a (trials, n) array."""
-    cache = {}
-    out = []
-    for row in np.asarray(faces, dtype=int).reshape(-1, np.shape(faces)[-1]):
-        key = tuple(sorted(int(f) for f in row))
-        if key not in cache:
-            cache[key] = canonical_grasp_type(obj, key)
-        out.append(cache[key])
-    return out
+    """:func:`canonical_grasp_type` of each row of a (trials, n) array, computed for the distinct
+    multisets at once (each symmetry's sorted images against the smallest so far)."""
+    n = np.shape(faces)[-1]
+    rows = np.sort(np.asarray(faces, dtype=np.int64).reshape(-1, n), axis=1)
+    if not len(rows):
+        return []
+    distinct, inverse = np.unique(rows, axis=0, return_inverse=True)
+    best = None
+    for permutation in obj.symmetry.face_permutations:
+        image = np.sort(np.asarray(permutation, dtype=np.int64)[distinct], axis=1)
+        if best is None:
+            best = image
+            continue
+        differ = image != best
+        first = np.argmax(differ, axis=1)
+        index = np.arange(len(image))
+        smaller = differ[index, first] & (image[index, first] < best[index, first])
+        best[smaller] = image[smaller]
+    if best is None:  # pragma: no cover - every object lists the identity
+        best = distinct
+    types = [tuple(row) for row in best.tolist()]
+    return [types[i] for i in np.ravel(inverse)]
 
 
 def grasp_type_label(grasp_type) -> str:

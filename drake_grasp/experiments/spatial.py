@@ -139,9 +139,10 @@ def mesh_sources(records) -> tuple:
 # The force bound.
 
 #: The most facet multisets of half the contacts (``C(F + a - 1, a)``, ``a = ceil(n / 2)``, on a
-#: polyhedron of F facets) :func:`force_residual_bound` searches: beyond it (a fine hull with five or
-#: more contacts) the bound is not computed (None, :func:`force_bound_unknown`).
-FORCE_BOUND_HALVES = 1_000_000
+#: polyhedron of F facets) :func:`force_residual_bound` searches: beyond it (a hull of more than 706
+#: facets with 3 or 4 contacts, of more than 112 with 5 or 6) the bound is not computed (None,
+#: :func:`force_bound_unknown`). It bounds the search to seconds (analysis/bench_force_bound.py).
+FORCE_BOUND_HALVES = 250_000
 
 
 def _halves(num_faces: int, num_contacts: int) -> tuple:
@@ -215,20 +216,29 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
         radius += 1e-12 * num_contacts
         rows = np.flatnonzero(nearest <= radius)
         found = tree.query_ball_point(first_sums[rows], radius)
-        candidates = {tuple(sorted(first[row].tolist() + second[column].tolist()))
-                      for row, columns in zip(rows, found) for column in columns}
+        counts = np.fromiter((len(columns) for columns in found), dtype=np.int64, count=len(rows))
+        columns = np.fromiter(itertools.chain.from_iterable(found), dtype=np.int64, count=int(counts.sum()))
+        candidates = np.concatenate([first[np.repeat(rows, counts)], second[columns]], axis=1)
     else:
-        candidates = {tuple(row) for row in first.tolist()}
-    values = {multiset: float(np.sum(normals[list(multiset)].mean(axis=0) ** 2)) for multiset in candidates}
-    least = min(values.values())
+        candidates = first
+    candidates = np.unique(np.sort(candidates, axis=1), axis=0)  # each multiset once, in lexicographic order
+    values = multiset_values(normals, candidates)
+    least = float(values.min())
     best, reached = math.inf, []
-    for multiset in sorted(m for m, value in values.items() if value <= least + 3.0 * tolerance):
-        value = values[multiset]
+    near = values <= least + 3.0 * tolerance
+    for multiset, value in zip(candidates[near].tolist(), values[near].tolist()):
         if value < best - tolerance:
-            best, reached = value, [multiset]
+            best, reached = value, [tuple(multiset)]
         elif value <= best + tolerance:
-            reached.append(multiset)
+            reached.append(tuple(multiset))
     return best, reached
+
+
+def multiset_values(normals, multisets) -> np.ndarray:
+    """``|(1/n) sum n_i|^2`` of each row of facet indices ``multisets`` (k, n): the mean of the rows of
+    ``normals`` and the sum of its squares, as ``float(np.sum(normals[m].mean(axis=0) ** 2))`` of each
+    row computes it (the same sums in the same order)."""
+    return np.sum(np.asarray(normals, dtype=float)[multisets].mean(axis=1) ** 2, axis=-1)
 
 
 # ----------------------------------------------------------------------------
