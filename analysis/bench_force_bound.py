@@ -20,7 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this tree's package
+HERE = Path(__file__).resolve().parent
+sys.path[:0] = [str(HERE.parent), str(HERE)]  # this tree's package, and bench_mesh beside this script
 
 from bench_mesh import icosphere, noisy_ellipsoid, write_obj  # noqa: E402
 
@@ -38,15 +39,20 @@ def meshes(folder: Path) -> dict:
     }
 
 
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=3, help="runs per measurement (median)")
+    parser.add_argument("--contacts", type=int, nargs="+", default=[3, 4, 5], help="numbers of contacts")
+    parser.add_argument("--meshes", nargs="+", default=None, metavar="LABEL",
+                        help="the meshes: torus, 'icosphere 320', 'icosphere 1280', 'ellipsoid 1000' (default: all)")
+    return parser
+
+
 def main(argv=None) -> list:
     from drake_grasp.experiments.spatial import _halves, force_bound_unknown, force_residual_bound
     from drake_grasp.meshes import load_mesh_object
 
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--contacts", type=int, nargs="+", default=[3, 4, 5])
-    parser.add_argument("--meshes", nargs="+", default=None, help="labels of the meshes (default: all)")
-    args = parser.parse_args(argv)
+    args = build_parser().parse_args(argv)
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         files = meshes(Path(folder))

@@ -303,3 +303,13 @@ def test_an_unreadable_mesh_is_named_as_unreadable(tmp_path, capsys):
     refused_here(["experiment", "--mesh", deep, "--quiet", "--out", tmp_path / "run"], capsys, "--mesh",
                  "cannot be read")
     assert files_under(tmp_path) == ["zero.obj"]
+
+
+def test_the_force_bound_benchmark_prints_its_figures(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "analysis" / "bench_force_bound.py"), "--repeats", "1",
+                           "--meshes", "torus", "--contacts", "3", "5"], capture_output=True, text=True, timeout=180,
+                          cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| torus |")]
+    assert len(rows) == 2 and "| 514 | 3 |" in rows[0] and "not computed" in rows[1]
+    assert "22,765,060" in rows[0]  # C(516, 3): what a scan of every multiset would visit

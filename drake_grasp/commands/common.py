@@ -280,10 +280,11 @@ def add_mesh_options(parser, several: bool = False) -> None:
                         help=f"--mesh: density of the body, kg/m^3 (default {DEFAULT_DENSITY:g}, the printed prisms')")
     if several:
         add_list_argument(parser, "--mesh-name", item=non_empty, default=None, metavar="NAME",
-                          help="--mesh: names of the meshes, in their order (default: the file stems)")
+                          help="--mesh: names of the meshes, in their order: letters, digits, _ - . + "
+                               "(default: the file stems)")
     else:
         parser.add_argument("--mesh-name", type=non_empty, default=None, metavar="NAME",
-                            help="--mesh: name of the mesh (default: the file stem)")
+                            help="--mesh: name of the mesh: letters, digits, _ - . + (default: the file stem)")
 
 
 def mesh_names(args, files) -> list:

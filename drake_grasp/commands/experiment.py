@@ -43,7 +43,7 @@ def register(subparsers) -> None:
     parser.add_argument("--friction", type=finite_float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",
-                        help="run the estimator alone (no measures, no baselines)")
+                        help="run the estimator alone (no measures, no baselines; solids keep their force bound)")
     parser.add_argument("--skip-figures", action="store_true", help="write no figures")
     parser.add_argument("--mesh", nargs="+", type=non_empty, default=None, metavar="FILE",
                         help="solids from mesh files (OBJ or STL), one path a word, beside the --objects solids "
