@@ -833,6 +833,45 @@ def dump_source(source: str, summary) -> str:
     return dump(summary)
 
 
+ENVIRONMENTS = DATA / "environment.json"
+
+
+def load_environments() -> dict:
+    """``{source: environment}``: the numerical environment each committed summary was made in
+    (:func:`drake_grasp.environment.numerical_environment`)."""
+    return json.loads(ENVIRONMENTS.read_text()) if ENVIRONMENTS.is_file() else {}
+
+
+def record_environment(source: str) -> None:
+    """Record this process's numerical environment as the one ``source``'s summary was made in."""
+    from drake_grasp.environment import numerical_environment
+
+    environments = load_environments()
+    environments[source] = numerical_environment()
+    DATA.mkdir(parents=True, exist_ok=True)
+    ENVIRONMENTS.write_text(dump(dict(sorted(environments.items()))))
+
+
+def environment_report() -> list:
+    """One line for each summary made in another numerical environment than this one: which
+    versions or BLAS kernel differ, and so which results the tests compare only within their
+    measured spread (docs/design.md, "Reproducibility")."""
+    from drake_grasp.environment import differences, numerical_environment
+
+    current, recorded = numerical_environment(), load_environments()
+    lines = []
+    for source in SOURCES:
+        if source not in recorded:
+            lines.append(f"{source}: no recorded environment; its results cannot be judged exactly")
+            continue
+        differ = differences(recorded[source], current)
+        if differ:
+            what = ", ".join(f"{key} {made} here {now}" for key, (made, now) in differ.items())
+            lines.append(f"{source}: made with {what}; its continuous results can be judged only within "
+                         f"their measured spread, its discrete ones exactly")
+    return lines
+
+
 def load_data(source: str):
     """The committed summary of ``source`` (the claims' is made from ``analysis/claims.json``)."""
     if source == "claims":
@@ -929,6 +968,10 @@ def main(argv=None) -> int:
         stale = stale_files()
         for path in stale:
             print(f"stale: {path.relative_to(ROOT)}")
+        for line in environment_report():
+            print(f"environment: {line}")
+        if not stale:
+            print(f"all {len(expected_files())} generated files and pages current")
         return 1 if stale else 0
     sources = list(SOURCES) if args.run and "all" in args.run else list(dict.fromkeys(args.run or ()))
     if sources and args.jobs < 1:
@@ -943,6 +986,7 @@ def main(argv=None) -> int:
         if source != "claims":
             DATA.mkdir(parents=True, exist_ok=True)
             data_path(source).write_text(dump_source(source, summary))
+        record_environment(source)
         print(f"{source}: {time.perf_counter() - started:.0f} s wall (load average {os.getloadavg()[0]:.1f})",
               flush=True)
     for path in write_all():

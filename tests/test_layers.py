@@ -23,8 +23,8 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 #: below it, never above. Modules are named relative to the package (``objects``,
 #: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
 LAYERS = (
-    ("core", ("version", "scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes", "catalog", "wrench",
-              "sufficiency", "regulators", "behaviours", "composition", "evaluation", "regrasp", "estimation")),
+    ("core", ("version", "environment", "scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes",
+              "catalog", "wrench", "sufficiency", "regulators", "behaviours", "composition", "evaluation", "regrasp", "estimation")),
     ("systems", ("systems",)),
     ("diagrams", ("diagrams",)),
     ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),

@@ -348,6 +348,10 @@ def check_eq28(printed) -> Finding:
 
 
 #: Why Eq 31's correction rests on samples.
+#: A printed slope above this at the cap configuration is reported as unbounded: there
+#: phi - phi* is zero up to rounding, so the printed quotient is inf or of order 1/eps.
+UNBOUNDED_SLOPE = 1e9
+
 EQ31_WHY_NUMERICAL = ("the correction's descent is a statement about the exact metric of one specific solid (the cube: "
                       "piecewise, one facet model per face, its edges and the poles), sampled near and far from the "
                       "targets; the divergence of the printed slope is an exact witness (the cap configuration)")
@@ -411,7 +415,10 @@ def check_eq31(printed) -> Finding:
             printed_slope = math.inf
     counterexample = {"object": "cube (top facet)", "psi": rounded(psi, 6), "task": rounded(task, 6),
                       "excess": rounded(excess, 6), "phi_minus_phi_star": rounded(delta, 12),
-                      "printed_phi_slope": "infinite" if not math.isfinite(printed_slope) else rounded(printed_slope, 3),
+                      # Where phi - phi* is a rounding error (0 on one CPU, 1e-16 on another) the
+                      # printed slope is infinite or ~1e15: the same verdict, so one word for both.
+                      "printed_phi_slope": ("unbounded" if not printed_slope < UNBOUNDED_SLOPE
+                                            else rounded(printed_slope, 3)),
                       "code_slope_norm": rounded(code_slope, 6)}
     diverges = not printed_slope < 1e3 * max(1.0, code_slope)
     details = {"contacts_near_target": near_count, "code_descends_near_target": near_failure is None,
