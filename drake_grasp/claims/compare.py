@@ -34,6 +34,17 @@ from .symbolic import NotPolynomial, Symbols, prove_identity, rounded
 #: Sampled comparisons: differences below this (relative to the values' size) agree.
 SAMPLE_TOLERANCE = 1e-9
 
+#: A sample replaces the worst one so far only when it is worse by more than this (relative):
+#: samples that tie up to rounding (the same difference 0.5 at every point, say) keep the first,
+#: so that the example a report prints does not change with the CPU's rounding.
+TIE_TOLERANCE = 1e-9
+
+
+def clearly_worse(value: float, worst: float) -> bool:
+    """Whether ``value`` exceeds ``worst`` by more than rounding (:data:`TIE_TOLERANCE`)."""
+    return value > worst + TIE_TOLERANCE * max(abs(worst), 1e-300)
+
+
 #: Methods of a :class:`Comparison` that are proofs (or refutations) rather than samples.
 PROOF_METHODS = ("symbolic", "algebraic")
 
@@ -157,7 +168,7 @@ def compare(printed, derived, symbols: Symbols, rng, samples: int = 48, symbolic
             p, d = _as_float(printed(**point)), _as_float(derived(**point))
             difference = float(np.max(np.abs(p - d)))
             scale = max(scale, float(np.max(np.abs(p))), float(np.max(np.abs(d))))
-            if difference > largest:
+            if clearly_worse(difference, largest):
                 largest = difference
                 worst = {"point": {k: rounded(v, 4) for k, v in point.items()},
                          "printed": rounded(p, 6), "derived": rounded(d, 6)}

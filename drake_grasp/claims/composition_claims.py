@@ -19,7 +19,7 @@ import numpy as np
 
 from ..behaviours import LuceComposition, LuceParameters, luce_rule
 from ..scalar import logistic
-from .compare import Comparison, combined_finding, compare, merge_comparisons
+from .compare import Comparison, clearly_worse, combined_finding, compare, merge_comparisons
 from .findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
 from .registry import claim
 from .symbolic import Symbols, jacobian, rounded
@@ -482,7 +482,7 @@ def check_coefficients(printed) -> Finding:
         mine = [float(x) for x in printed(parameters.r, parameters.theta, parameters.sigma)]
         core = parameters.coefficients()
         error = max(abs(x - y) / max(1.0, abs(y)) for x, y in zip(mine, core))
-        if error > worst:
+        if clearly_worse(error, worst):
             worst, example = error, {"r": parameters.r, "theta": rounded(parameters.theta, 4),
                                      "sigma": rounded(parameters.sigma, 4), "printed": rounded(mine, 6),
                                      "core": rounded(core, 6)}

@@ -18,7 +18,7 @@ from ..behaviours import force_closure
 from ..catalog import catalog
 from ..sufficiency import sufficiency
 from ..wrench import exact_wrench, first_harmonic_wrench
-from .compare import combined_finding, compare
+from .compare import clearly_worse, combined_finding, compare
 from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
 from .models import gradient_of, spatial_psi, spatial_symbols
 from .registry import claim
@@ -79,7 +79,7 @@ def check_eq16(printed, objects=None) -> Finding:
             q = np.array([a[row], b[row]])
             if np.linalg.norm(p) < 1e-9 or abs(p[0] * q[1] - p[1] * q[0]) > 1e-6 or p @ q <= 0:
                 proportional = False
-        if difference > largest:
+        if clearly_worse(difference, largest):
             largest = difference
             worst = {"object": obj.name, "printed": {"f_x_cos": rounded(model_a[0], 4), "f_y_sin": rounded(model_b[1], 4)},
                      "projected": rows[obj.name]}

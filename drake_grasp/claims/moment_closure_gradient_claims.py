@@ -18,7 +18,7 @@ from .. import behaviours
 from ..catalog import get_object
 from ..sufficiency import residual, sufficiency
 from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
-from .compare import Comparison, combined_finding, compare
+from .compare import Comparison, clearly_worse, combined_finding, compare
 from .findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
 from .models import facet_symbols, gradient_of, interior_angles, spatial_psi
 from .moment_closure_claims import cap_configuration, fig5_frame
@@ -168,7 +168,7 @@ def _scan_theta_targets(printed, rng):
                 excess = at(printed_angle) - best
                 corrected_excess = max(corrected_excess, at(theta0[k] + math.atan(r_star / r0[k])) - best)
                 code_excess = max(code_excess, at(float(out.target[k, 0])) - best)
-                if excess > largest:
+                if clearly_worse(excess, largest):
                     largest = excess
                     worst = {"object": name, "theta": rounded(theta, 4), "t": rounded(t, 4), "contact": k,
                              "theta0": rounded(theta0[k], 4), "printed_theta_star": rounded(printed_angle, 4),
