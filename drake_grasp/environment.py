@@ -13,7 +13,7 @@ from __future__ import annotations
 import platform
 from importlib import metadata
 
-__all__ = ["NUMERICAL_PACKAGES", "blas_kernel", "differences", "numerical_environment"]
+__all__ = ["NUMERICAL_PACKAGES", "SIMD_FEATURES", "blas_kernel", "cpu_simd", "differences", "numerical_environment"]
 
 #: The packages whose versions move the committed numbers (the physics, the solvers, the meshes).
 NUMERICAL_PACKAGES = ("drake", "numpy", "scipy", "trimesh")
@@ -30,22 +30,36 @@ def blas_kernel() -> str:
     return ",".join(kernels) if kernels else "unknown"
 
 
+#: The vector instruction sets (and numpy 2.4's groups of them) that numpy and Drake dispatch to
+#: at run time where the CPU has them and ``NPY_DISABLE_CPU_FEATURES`` does not turn them off.
+SIMD_FEATURES = ("AVX2", "FMA3", "AVX512F", "AVX512_SKX", "X86_V3", "X86_V4")
+
+
+def cpu_simd() -> str:
+    """The :data:`SIMD_FEATURES` this process's numpy may use (``"AVX2,FMA3,X86_V3"``, say):
+    numpy's and Drake's run-time dispatch choose their code paths from them."""
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    return ",".join(f for f in SIMD_FEATURES if __cpu_features__.get(f))
+
+
 def numerical_environment() -> dict:
-    """``{"drake": version, "numpy": …, "scipy": …, "trimesh": …, "blas_kernel": …, "machine": …,
-    "python": …}`` of this process."""
+    """``{"drake": version, "numpy": …, "scipy": …, "trimesh": …, "blas_kernel": …, "cpu_simd": …,
+    "machine": …, "python": …}`` of this process."""
     versions = {}
     for package in NUMERICAL_PACKAGES:
         try:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
             versions[package] = None
-    return {**versions, "blas_kernel": blas_kernel(), "machine": platform.machine(),
+    return {**versions, "blas_kernel": blas_kernel(), "cpu_simd": cpu_simd(), "machine": platform.machine(),
             "python": platform.python_version()}
 
 
 def differences(recorded: dict, current: dict) -> dict:
-    """``{key: (recorded, current)}`` of the packages and the BLAS kernel that differ between two
+    """``{key: (recorded, current)}`` of the packages, the BLAS kernel and the vector instruction
+    sets that differ between two
     environments (the Python patch version and the machine name are not compared: the numbers do
     not depend on them beyond what the kernel says)."""
-    keys = NUMERICAL_PACKAGES + ("blas_kernel",)
+    keys = NUMERICAL_PACKAGES + ("blas_kernel", "cpu_simd")
     return {key: (recorded.get(key), current.get(key)) for key in keys if recorded.get(key) != current.get(key)}

@@ -1,7 +1,10 @@
 """The claims registry, the report and the ``drake-grasp convexity`` command."""
 
 import importlib
+import importlib.util
 import json
+import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -127,11 +130,62 @@ def test_verdicts_of_the_printed_errors_derived_by_hand():
         assert by_id[claim_id]["verdict"] == verdict, claim_id
 
 
+def _recomputed_rows():
+    spec = importlib.util.spec_from_file_location("recomputed_rows", ROOT / "analysis" / "recomputed_rows.py")
+    if "recomputed_rows" not in sys.modules:
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["recomputed_rows"] = module
+        spec.loader.exec_module(module)
+    return sys.modules["recomputed_rows"]
+
+
+#: A number as the report prints it (a sign, digits, a fraction, an exponent).
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w])")
+
+
+def report_differences(fresh: str, committed: str) -> list:
+    """Where two reports differ: their words and integers (counts, steps, sizes) exactly, their
+    printed decimals beyond one unit of the last digit printed (a value within its measured
+    spread of a rounding boundary may print either way; a larger change cannot)."""
+    if NUMBER.sub("#", fresh) != NUMBER.sub("#", committed):
+        return ["the words differ"]
+    out = []
+    for a, b in zip(NUMBER.findall(fresh), NUMBER.findall(committed)):
+        if a == b:
+            continue
+        if not any(mark in b for mark in ".e"):
+            out.append(f"{a} against {b}")
+            continue
+        mantissa = b.split("e")[0]
+        digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        unit = 10.0 ** (-digits) * (10.0 ** int(b.split("e")[1]) if "e" in b else 1.0)
+        if abs(float(a) - float(b)) > unit * (1 + 1e-9):
+            out.append(f"{a} against {b}")
+    return out
+
+
 def test_the_committed_report_and_json_are_in_sync():
+    """The analysis run here is the committed one: the JSON's discrete entries (verdicts, classes,
+    evidence) exactly and its numbers within their measured spread (analysis/recomputed_rows.py),
+    the report's words exactly and its numbers to their last printed digit."""
+    rows = _recomputed_rows()
     analysis = full_analysis()
-    committed = (ROOT / "analysis" / "claims_report.md").read_text()
-    assert markdown_report(analysis) == committed, "regenerate with: drake-grasp convexity --out analysis"
-    assert json.loads((ROOT / "analysis" / "claims.json").read_text()) == json.loads(json.dumps(analysis.to_json()))
+    fresh, committed = rows.recompute("claims", analysis=analysis)
+    differ = rows.differences("claims", fresh, committed)
+    assert not differ, f"{differ[:5]}; regenerate with: drake-grasp convexity --out analysis"
+    report = (ROOT / "analysis" / "claims_report.md").read_text()
+    differ = report_differences(markdown_report(analysis), report)
+    assert not differ, f"{differ[:5]}; regenerate with: drake-grasp convexity --out analysis"
+
+
+def test_a_report_differs_in_its_words_or_beyond_its_last_digit():
+    text = "| `eq1` | 0.123456 | holds | 1.5e-03 | 43 steps |"
+    assert not report_differences(text, text)
+    assert not report_differences(text.replace("0.123456", "0.123457"), text)  # a rounding boundary
+    assert report_differences(text.replace("0.123456", "0.123458"), text)
+    assert report_differences(text.replace("1.5e-03", "1.7e-03"), text)
+    assert report_differences(text.replace("43 steps", "44 steps"), text)
+    assert report_differences(text.replace("holds", "fails"), text)
 
 
 def test_report_lists_every_verdict_other_than_holds():

@@ -6,6 +6,7 @@ result moved, regenerate with ``.venv/bin/python analysis/docs_results.py --run 
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
 import sys
 from pathlib import Path
@@ -27,6 +28,7 @@ def _docs_results():
 
 
 docs_results = _docs_results()
+rows = docs_results.analysis_script("recomputed_rows")
 
 
 def committed(source: str):
@@ -80,51 +82,50 @@ def test_a_stale_block_is_found_and_rewritten(tmp_path):
 
 
 # ----------------------------------------------------------------------------
-# (b) Rows recomputed from scratch are the committed ones.
+# (b) Rows recomputed from scratch are the committed ones: discrete quantities exactly, continuous
+# ones within ten times the spread measured over CPUs and versions (analysis/recomputed_rows.py).
 
 
-def test_the_square_with_two_contacts_of_table1_and_of_the_measures_recomputed():
-    from drake_grasp.experiments.runner import ExperimentConfig, assemble_results, run_chunk
-
-    data = committed("experiment")
-    config = ExperimentConfig.from_dict({**data["config"], "objects": ["square"], "contacts": [2]})
-    fresh = docs_results.summarize_experiment(assemble_results(config, [run_chunk(config, "square", 2)]))
-    key = lambda entry: (entry.get("variant", entry.get("method")), entry["object"], entry["contacts"])  # noqa: E731
-    for part in ("estimator", "baselines"):
-        stored = {key(e): e for e in data["summary"][part] if (e["object"], e["contacts"]) == ("square", 2)}
-        recomputed = {key(e): e for e in fresh["summary"][part]}
-        assert set(recomputed) == set(stored) and stored
-        differ = [d for k in stored for d in same(recomputed[k], stored[k], str(k))]
-        assert not differ, f"{differ}; " + REGENERATE.format("experiment")
-    assert fresh["best"]["square"]["2"] == data["best"]["square"]["2"]
+def recomputed_differences(row: str) -> list:
+    recomputed, committed = rows.recompute(row)
+    return rows.differences(row, recomputed, committed)
 
 
-def test_the_estimator_columns_of_a_row_of_the_solids_recomputed():
-    from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_chunk
-    from drake_grasp.experiments.tables import summarize_spatial_chunk
-
-    data = committed("spatial")
-    config = SpatialExperimentConfig.from_dict({**data["config"], "objects": ["sphere"], "contacts": [3],
-                                                "variants": ["published"], "measures": False})
-    fresh = summarize_spatial_chunk(run_chunk(config, "sphere", 3), "published")
-    stored = next(row for row in data["summary"]
-                  if (row["object"], row["contacts"], row["variant"]) == ("sphere", 3, "published"))
-    columns = ("trials", "steps_mean", "steps_std", "converged", "epsilon_median", "sufficient", "force_bound",
-               "at_force_bound", "grasp_types")
-    differ = [d for c in columns for d in same(fresh[c], stored[c], c)]
-    assert not differ, f"{differ}; " + REGENERATE.format("spatial")
+@pytest.mark.parametrize("row", [r for r, (source, _, _) in rows.ROWS.items() if source != "claims"])
+def test_a_row_of_the_committed_results_recomputed(row):
+    """The square with two contacts of Table 1 and of the measures; the estimator's columns of the
+    sphere with three contacts of the solids; the inclined-plane reflex; the trapezoid with two
+    contacts under the regrasp supervisor; the cube grasped with three fingers in the 3-D loop."""
+    differ = recomputed_differences(row)
+    assert not differ, f"{differ}; " + REGENERATE.format(rows.ROWS[row][0])
 
 
-def test_the_inclined_plane_reflex_recomputed():
-    from drake_grasp.hand.scenarios import run_inclined_plane
+def test_every_continuous_tolerance_comes_from_a_measured_spread():
+    """spread.json was measured on the committed summaries' environment, over several kernels;
+    every quantity it lists is a continuous one of a row (no discrete quantity gets a spread)."""
+    spread = json.loads(rows.SPREAD.read_text())
+    assert set(spread["rows"]) == set(rows.ROWS)
+    for row, measured in spread["rows"].items():
+        environments = [spread["environments"][label] for label in measured["environments"]]
+        assert len({e.get("blas_kernel") for e in environments} - {None}) >= 3, row
+        assert len({e.get("numpy") for e in environments} - {None}) >= 2, row  # the lowest and the locked
+        committed = rows.leaves(rows.ROWS[row][1](rows.committed_data(rows.ROWS[row][0])))
+        for path in measured["spread"]:
+            assert path in committed and rows.kind(path, committed[path]) == "continuous", (row, path)
 
-    stored = committed("reflex")["rows"][0]
-    assert (stored["ascent"], stored["all_arm_joints"]) == ("newton", False)
-    report = run_inclined_plane(math.radians(stored["plane_angle_deg"])).to_dict()
-    report["ascent"] = "newton"  # what `drake-grasp reflex --json` adds
-    fresh = docs_results.reflex_row("newton", report)
-    differ = same(fresh, stored)
-    assert not differ, f"{differ}; " + REGENERATE.format("reflex")
+
+def test_a_discrete_difference_is_never_within_tolerance():
+    """One more step, one grasp lost, one face moved: each is a difference however small the
+    spread (the tolerances of discrete quantities do not come from the spread)."""
+    committed = rows.select_spatial_grasp_cube_3(rows.committed_data("spatial_grasps"))
+    huge = {path: 1.0 for path in rows.leaves(committed)}
+    for key, changed in (("steps", committed["steps"] + 1), ("held", not committed["held"]),
+                         ("faces", [committed["faces"][0] + 1, *committed["faces"][1:]])):
+        assert rows.differences("spatial_grasp_cube_3", {**committed, key: changed}, committed, huge), key
+    assert not rows.differences("spatial_grasp_cube_3", committed, committed, {})
+    moved = {**committed, "displacement_mm": committed["displacement_mm"] * (1 + 1e-6)}
+    assert rows.differences("spatial_grasp_cube_3", moved, committed, {})
+    assert not rows.differences("spatial_grasp_cube_3", moved, committed, {".displacement_mm": 1e-6})
 
 
 def test_the_summaries_agree_with_each_other():
@@ -165,31 +166,3 @@ def test_the_regrasp_runs_published_rows_are_the_experiments():
     assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
 
 
-def test_a_regrasp_row_recomputed():
-    """The trapezoid with two contacts under the supervisor: rate of reaching the best residual,
-    steps and relocations, from scratch."""
-    from drake_grasp.experiments.runner import ExperimentConfig, assemble_results, run_chunk
-
-    data = committed("regrasp")["planar"]
-    config = ExperimentConfig.from_dict({**data["config"], "objects": ["trapezoid"], "contacts": [2],
-                                         "variants": ["regrasp"], "measures": True})
-    fresh = docs_results.summarize_experiment(assemble_results(config, [run_chunk(config, "trapezoid", 2)]))
-    stored = next(e for e in data["summary"]["estimator"]
-                  if (e["variant"], e["object"], e["contacts"]) == ("regrasp", "trapezoid", 2))
-    recomputed = fresh["summary"]["estimator"][0]
-    columns = ("trials", "steps_mean", "steps_std", "converged", "best_residual", "relocations_mean",
-               "relocations_max", "moved_contacts_mean", "candidates_mean")
-    differ = [d for c in columns for d in same(recomputed[c], stored[c], c)]
-    assert not differ, f"{differ}; " + REGENERATE.format("regrasp")
-
-
-def test_a_grasp_of_the_spatial_grasps_table_recomputed():
-    """The cube with three fingers and the normal squeeze, in the loop from scratch (the hand
-    report's task), gives the committed row (all but the real-time factor)."""
-    report = docs_results.analysis_script("hand_grasp_report")
-    stored = next(r for r in committed("spatial_grasps")
-                  if (r["object"], r["fingers"], r["squeeze_direction"]) == ("cube", 3, "normal"))
-    fresh = report.summary_rows([report.grasp_row("cube", 3, "normal", None)])[0]
-    keys = [k for k in report.SUMMARY_KEYS if k != "cpu_real_time_factor"]
-    differ = [d for k in keys for d in same(fresh[k], stored[k], k)]
-    assert not differ, f"{differ}; " + REGENERATE.format("spatial_grasps")
