@@ -82,11 +82,15 @@ def mismatches(pins: dict) -> list:
     return out
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--python", default="python3.11", help="the interpreter of the Quick start (default python3.11)")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if this environment is off the lock")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     if args.check:
         differ = mismatches(read_lock())
         for name, locked, installed in differ:

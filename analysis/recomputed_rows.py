@@ -3,6 +3,11 @@ is reproducible: the one statement of both, for the tests (``tests/test_docs_res
 ``tests/test_claims_report.py``) and for ``analysis/reproducibility_spread.py``, which measures
 the spread that the tolerances below come from (docs/design.md, "Reproducibility").
 
+Run as a script it recomputes rows here and prints what differs beyond its tolerance::
+
+    .venv/bin/python analysis/recomputed_rows.py                    # every row but the claims
+    .venv/bin/python analysis/recomputed_rows.py reflex_inclined_plane claims
+
 A quantity is compared by its kind:
 
 * **discrete** -- outcomes: faces, types, steps, converged, held, verdicts, counts of trials, and
@@ -24,6 +29,7 @@ A quantity is compared by its kind:
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import json
 import math
@@ -284,3 +290,32 @@ def differences(row: str, recomputed, committed, spread: dict | None = None) -> 
         if d > allowed:
             out.append(f"{path}: {a!r} against {b!r} (relative {d:.2g}, tolerance {allowed:.2g})")
     return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("rows", nargs="*", metavar="ROW",
+                        help=f"rows to recompute (default every one but the claims): {', '.join(ROWS)}")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    unknown = [row for row in args.rows if row not in ROWS]
+    if unknown:
+        parser.error(f"unknown row {unknown[0]!r}; choose from {', '.join(ROWS)}")
+    failed = 0
+    for row in args.rows or [r for r in ROWS if r != "claims"]:
+        recomputed, committed = recompute(row)
+        differ = differences(row, recomputed, committed)
+        failed += bool(differ)
+        print(f"{row}: {len(leaves(committed))} quantities, "
+              + (f"{len(differ)} differ beyond their tolerance:" if differ else "all within their tolerance"))
+        for line in differ:
+            print(f"  {line}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -113,7 +113,7 @@ def spreads(baseline: dict, others: dict) -> tuple:
     return spread, flips
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rows", nargs="+", choices=tuple(ROWS), default=list(ROWS), metavar="ROW",
                         help=f"rows to recompute (default all: {', '.join(ROWS)})")
@@ -122,6 +122,11 @@ def main(argv=None) -> int:
     parser.add_argument("--reference", metavar="COMMIT", help="also compare the summaries committed at COMMIT")
     parser.add_argument("--no-write", action="store_true", help=f"print only; do not write {SPREAD.relative_to(ROOT)}")
     parser.add_argument("--child", nargs="+", metavar="ROW", help=argparse.SUPPRESS)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     if args.child:
         print(json.dumps(child(args.child)))
