@@ -20,9 +20,57 @@ def ensure_directory(path) -> Path:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise OSError(f"cannot create output folder {str(path)!r}: {error.strerror or error}") from None
-    if not os.access(path, os.W_OK):
-        raise OSError(f"output folder {str(path)!r} is not writable")
+        raise _folder_problem(path, f"cannot create it ({error.strerror or error})", None) from None
+    check_writable(path)
+    return path
+
+
+def _folder_problem(path, problem: str, option: str | None) -> OSError:
+    """The error of the output folder ``path``: ``--out 'DIR': PROBLEM`` with the ``option`` that
+    named it, ``output folder 'DIR': PROBLEM`` without."""
+    return OSError(f"{option or 'output folder'} {str(path)!r}: {problem}")
+
+
+def check_writable(folder, option: str | None = None) -> Path:
+    """``folder`` if a file can be created in it: tried by creating (and removing) a temporary
+    file there, since the permission bits do not tell (root may write where they forbid it,
+    and nobody in ``/sys``, on a read-only mount or past a quota).
+
+    Raises:
+        OSError: naming the folder (and ``option``, the option that named it) when it is not
+            writable.
+    """
+    folder = Path(folder)
+    try:
+        handle, probe = tempfile.mkstemp(prefix=".drake_grasp-probe-", dir=folder)
+    except OSError as error:
+        raise _folder_problem(folder, f"not writable ({error.strerror or error})", option) from None
+    os.close(handle)
+    os.unlink(probe)
+    return folder
+
+
+def writable_location(path, option: str | None = None) -> Path:
+    """``path`` if it is a writable folder or one that can be created: checked without creating
+    anything (its nearest existing ancestor must be a folder in which a file can be created,
+    :func:`check_writable`), before a run.
+
+    Raises:
+        OSError: naming the folder (and ``option``), or the file that stands in its way.
+    """
+    path = Path(path)
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if existing.exists() and not existing.is_dir():
+        raise _folder_problem(path, f"cannot create output folder: {str(existing)!r} is a file", option)
+    if existing == path:
+        return check_writable(path, option)
+    try:
+        check_writable(existing)
+    except OSError:
+        raise _folder_problem(path, f"cannot create output folder: {str(existing)!r} is not writable",
+                              option) from None
     return path
 
 
@@ -99,17 +147,20 @@ def atomic_write_json(path, data) -> Path:
     return atomic_write_text(path, text + "\n")
 
 
-def reserve_file(folder, stem: str, suffix: str, *companions: str) -> Path:
+def reserve_file(folder, stem: str, suffix: str, *companions: str, related=()) -> Path:
     """A new file ``folder/stem+suffix``, or ``stem-2``, ``stem-3``, ... the first name for which
     neither that file nor its ``companions`` (the same stem with those suffixes, e.g. the
-    figure beside a result) exist. The file is created empty, exclusively, so that a
-    concurrent run takes the next name; the caller writes it (atomically) or removes it."""
+    figure beside a result) nor its ``related`` files exist: ``(stem, suffix)`` pairs of files
+    of other stems that take the same number (``fig15_cube_2-2.png`` beside
+    ``simulate_cube_2-2.json``; :func:`numbered`). The file is created empty, exclusively, so
+    that a concurrent run takes the next name; the caller writes it (atomically) or removes it."""
     folder = Path(folder)
     for number in range(1, 1_000_000):
-        name = stem if number == 1 else f"{stem}-{number}"
-        if any((folder / f"{name}{other}").exists() for other in companions):
+        tag = "" if number == 1 else f"-{number}"
+        if any((folder / f"{stem}{tag}{other}").exists() for other in companions) or \
+                any((folder / f"{other}{tag}{other_suffix}").exists() for other, other_suffix in related):
             continue
-        path = folder / f"{name}{suffix}"
+        path = folder / f"{stem}{tag}{suffix}"
         try:
             with open(path, "x"):
                 pass
@@ -117,6 +168,14 @@ def reserve_file(folder, stem: str, suffix: str, *companions: str) -> Path:
             continue
         return path
     raise OSError(f"no free file name {stem}-N{suffix} in {str(folder)!r}")
+
+
+def numbered(reserved: Path, stem: str, suffix: str, other: str, other_suffix: str) -> Path:
+    """The ``related`` file ``other+other_suffix`` of the file ``reserved`` (``stem``, ``suffix``)
+    that :func:`reserve_file` gave, with its number: ``fig15_cube_2-2.png`` for
+    ``simulate_cube_2-2.json``."""
+    tag = reserved.name[len(stem):len(reserved.name) - len(suffix)]
+    return reserved.with_name(f"{other}{tag}{other_suffix}")
 
 
 def atomic_save_figure(figure, path, **kwargs) -> Path:

@@ -51,6 +51,21 @@ MIN_FACET_ANGLE = 1e-3
 #: Density of solids from meshes unless given (kg/m^3): that of the printed prisms.
 DEFAULT_DENSITY = PRISM_DENSITY
 
+#: The densities (kg/m^3) of solids from meshes: from a foam's (aerogels reach a few kg/m^3) to
+#: beyond the densest element's (osmium, 22,590); past them the plant's masses and inertias are
+#: no body a hand grasps (and at 1e300 they overflow).
+DENSITY_RANGE = (1.0, 1e5)
+
+
+def check_density(density, what: str | None = "mesh density") -> float:
+    """``density`` (kg/m^3) as a float, if it lies in :data:`DENSITY_RANGE` (``ValueError``
+    naming ``what``, when given, otherwise)."""
+    low, high = DENSITY_RANGE
+    value = float(density)
+    if not low <= value <= high:  # NaN too
+        raise ValueError(f"{what + ' ' if what else ''}must lie in [{low:g}, {high:g}] kg/m^3, got {value:g}")
+    return value
+
 #: The largest coordinate (m) of a scaled mesh: beyond it the squares of distances overflow.
 COORDINATE_LIMIT = 1e100
 
@@ -247,14 +262,14 @@ class MeshPolyhedron(ConvexPolyhedron):
 
     Args:
         mesh: the :class:`SurfaceMesh` (:func:`read_mesh`).
-        density: kg/m^3 (> 0), default :data:`DEFAULT_DENSITY`.
+        density: kg/m^3 (in :data:`DENSITY_RANGE`), default :data:`DEFAULT_DENSITY`.
         name: identifier (results, command line); default the file's stem.
         display_name: human-readable name; default from the name.
     """
 
     def __init__(self, mesh: SurfaceMesh, density: float = DEFAULT_DENSITY, name: str | None = None,
                  display_name: str | None = None):
-        density = positive_size("mesh density", density)
+        density = check_density(density)
         name = Path(mesh.path).stem if name is None else str(name)
         if not name.strip():
             raise ValueError("a mesh's name must not be empty")
@@ -300,7 +315,7 @@ def load_mesh_object(path, scale: float = 1.0, density: float = DEFAULT_DENSITY,
     Args:
         path: the file.
         scale: factor from the file's units to metres (> 0).
-        density: kg/m^3 (> 0) of the plant body.
+        density: kg/m^3 of the plant body (in :data:`DENSITY_RANGE`).
         name: identifier; default the file's stem. display_name: default from the name.
 
     A file already loaded with the same arguments (and not changed since) gives the same object.
@@ -309,7 +324,7 @@ def load_mesh_object(path, scale: float = 1.0, density: float = DEFAULT_DENSITY,
         ValueError: naming the file and the problem (:func:`read_mesh`, :func:`mesh_hull`).
     """
     scale = positive_size("mesh scale", scale)
-    density = positive_size("mesh density", density)
+    density = check_density(density)
     resolved = Path(path).expanduser()
     name = resolved.stem if name is None else str(name)
     display_name = display_name_of(name, display_name)

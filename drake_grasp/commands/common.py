@@ -207,20 +207,19 @@ class VerticesAction(argparse.Action):
 
 
 def writable_folder(path, option: str) -> Path:
-    """The output folder ``path`` of ``option``, created now (before a run) and writable
-    (``OSError`` naming the option otherwise)."""
-    from ..io import ensure_directory
+    """The output folder ``path`` of ``option``, checked before a run without creating anything:
+    a writable folder, or one that can be created (tried by creating a temporary file,
+    :func:`~drake_grasp.io.writable_location`); ``OSError`` naming the option otherwise, e.g.
+    ``--out '/sys/kernel': not writable (Permission denied)``."""
+    from ..io import writable_location
 
-    try:
-        return ensure_directory(path)
-    except OSError as error:
-        raise OSError(f"{option}: {error}") from None
+    return writable_location(path, option)
 
 
 def writable_file(path, option: str) -> Path:
     """The output file ``path`` of ``option``, checked before a run: not a folder, in a folder
-    that exists (or is created now) and is writable (``ValueError``/``OSError`` naming the
-    option otherwise)."""
+    that is writable or can be created (:func:`writable_folder`; ``ValueError``/``OSError``
+    naming the option otherwise)."""
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{option} {str(path)!r} is a folder, not a file")
@@ -228,22 +227,98 @@ def writable_file(path, option: str) -> Path:
     return path
 
 
-def meshcat_for(args):
-    """The Meshcat a run draws in: with ``--meshcat`` a live one (its address printed), with
-    ``--html`` alone a recorder that says nothing and listens on localhost only, on an
-    ephemeral port (Drake's Meshcat always serves; the recording is made from it,
-    :func:`~drake_grasp.hand.plant.recording_meshcat`), None without either."""
-    if not getattr(args, "meshcat", False) and getattr(args, "html", None) is None:
-        return None
-    if args.meshcat:
-        from pydrake.geometry import Meshcat
+def density(text) -> float:
+    """A ``--density`` in :data:`~drake_grasp.meshes.DENSITY_RANGE`, kg/m^3 (argparse type)."""
+    from ..meshes import check_density
 
-        meshcat = Meshcat()
-        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    try:
+        return check_density(finite_float(text), None)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def add_meshcat_arguments(parser, shows: str) -> None:
+    """``--meshcat``, ``--meshcat-host`` and ``--meshcat-wait``: a live Meshcat (:func:`meshcat_for`,
+    :func:`serve_meshcat`)."""
+    parser.add_argument("--meshcat", action="store_true",
+                        help=f"show {shows} live in Meshcat: a server on localhost (127.0.0.1) only, its URL printed "
+                             "once; it keeps serving after the run until Ctrl-C (or --meshcat-wait)")
+    parser.add_argument("--meshcat-host", type=non_empty, default=None, metavar="HOST",
+                        help="--meshcat: the interface to listen on instead of localhost, e.g. an address of this "
+                             "machine, or '*' for every interface (anyone who reaches it sees the run)")
+    parser.add_argument("--meshcat-wait", type=non_negative_float, default=None, metavar="S",
+                        help="--meshcat: keep serving S seconds after the run, then exit (default: until Ctrl-C)")
+
+
+def non_negative_float(text) -> float:
+    """A finite number of at least 0 (argparse type)."""
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value:g}")
+    return value
+
+
+def meshcat_for(args):
+    """The Meshcat a run draws in: with ``--meshcat`` a live one on localhost (or
+    ``--meshcat-host``), its URL printed once (on stdout; on stderr with ``--json``, whose
+    stdout is one JSON document), with ``--html`` alone a recorder that says nothing and
+    listens on localhost only, on an ephemeral port (Drake's Meshcat always serves; the
+    recording is made from it, :func:`~drake_grasp.hand.plant.recording_meshcat`), None
+    without either. ``ValueError`` naming ``--meshcat-host``/``--meshcat-wait`` given without
+    ``--meshcat``, or a host Meshcat cannot listen on."""
+    live = getattr(args, "meshcat", False)
+    for option, value in (("--meshcat-host", getattr(args, "meshcat_host", None)),
+                          ("--meshcat-wait", getattr(args, "meshcat_wait", None))):
+        if value is not None and not live:
+            raise ValueError(f"{option} is for --meshcat")
+    if not live and getattr(args, "html", None) is None:
+        return None
+    if live:
+        import logging
+        import sys
+
+        from pydrake.geometry import Meshcat, MeshcatParams
+
+        host = getattr(args, "meshcat_host", None) or "localhost"
+        logger = logging.getLogger("drake")
+        level = logger.level
+        logger.setLevel(logging.WARNING)  # the URL is printed below, once
+        try:
+            meshcat = Meshcat(MeshcatParams(host=host))
+        except RuntimeError as error:
+            raise ValueError(f"--meshcat-host {host!r}: Meshcat cannot listen there "
+                             f"({str(error).strip().splitlines()[0] if str(error).strip() else 'refused'})") from None
+        finally:
+            logger.setLevel(level)
+        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr if getattr(args, "json", False) else sys.stdout,
+              flush=True)
         return meshcat
     from ..hand.plant import recording_meshcat
 
     return recording_meshcat()
+
+
+def serve_meshcat(meshcat, args) -> None:
+    """After a run with ``--meshcat``: keep ``meshcat`` serving until Ctrl-C (SIGINT), or for
+    ``--meshcat-wait`` seconds, so that the run can be looked at; an interrupt here ends the
+    command normally (exit status 0)."""
+    if meshcat is None or not getattr(args, "meshcat", False):
+        return
+    import sys
+    import time
+
+    wait = getattr(args, "meshcat_wait", None)
+    until = "Ctrl-C" if wait is None else f"{wait:g} s or Ctrl-C"
+    print(f"Meshcat: serving until {until}", file=sys.stderr if getattr(args, "json", False) else sys.stdout,
+          flush=True)
+    try:
+        if wait is None:
+            while True:
+                time.sleep(3600.0)
+        else:
+            time.sleep(wait)
+    except KeyboardInterrupt:
+        pass
 
 
 def print_json(data, **kwargs) -> None:
@@ -272,12 +347,13 @@ def add_object_arguments(parser) -> None:
 
 def add_mesh_options(parser, several: bool = False) -> None:
     """``--scale``, ``--density`` and ``--mesh-name``: how the ``--mesh`` files are read."""
-    from ..meshes import DEFAULT_DENSITY
+    from ..meshes import DEFAULT_DENSITY, DENSITY_RANGE
 
     parser.add_argument("--scale", type=finite_float, default=None, metavar="S",
                         help="--mesh: factor from the file's units to metres (default 1)")
-    parser.add_argument("--density", type=finite_float, default=None, metavar="D",
-                        help=f"--mesh: density of the body, kg/m^3 (default {DEFAULT_DENSITY:g}, the printed prisms')")
+    parser.add_argument("--density", type=density, default=None, metavar="D",
+                        help=f"--mesh: density of the body, kg/m^3, in [{DENSITY_RANGE[0]:g}, {DENSITY_RANGE[1]:g}] "
+                             f"(default {DEFAULT_DENSITY:g}, the printed prisms')")
     if several:
         add_list_argument(parser, "--mesh-name", item=non_empty, default=None, metavar="NAME",
                           help="--mesh: names of the meshes, in their order (default: the file stems)")
@@ -290,7 +366,7 @@ def mesh_objects(args, files) -> list:
     """The solids of the mesh ``files`` (:func:`drake_grasp.meshes.load_mesh_object`) with
     ``--scale``, ``--density`` and ``--mesh-name``; ValueError naming the option and the problem."""
     from ..convex_object import positive_size
-    from ..meshes import DEFAULT_DENSITY, load_mesh_object
+    from ..meshes import DEFAULT_DENSITY, check_density, load_mesh_object
 
     names = getattr(args, "mesh_name", None)
     names = [] if names is None else [names] if isinstance(names, str) else list(names)
@@ -302,7 +378,7 @@ def mesh_objects(args, files) -> list:
     if len(names) > len(files):
         raise ValueError(f"--mesh-name gives {len(names)} names for {len(files)} meshes")
     scale = 1.0 if args.scale is None else positive_size("--scale", args.scale)
-    density = DEFAULT_DENSITY if args.density is None else positive_size("--density", args.density)
+    density = DEFAULT_DENSITY if args.density is None else check_density(args.density, "--density")
     objects = []
     for index, path in enumerate(files):
         name = names[index] if index < len(names) else None
@@ -452,8 +528,9 @@ def add_run_arguments(parser, trials_default: int) -> None:
 def add_execution_arguments(parser) -> None:
     """``--jobs`` and ``--scheduler``: where the batch work runs (:func:`open_execution`)."""
     parser.add_argument("--jobs", type=positive_int, default=None,
-                        help="worker processes (default: the cores available, at most 2); with "
-                             "--scheduler local, the workers of the local Dask cluster")
+                        help="worker processes (default: the cores available, at most 2; at most 4 per core, "
+                             "and never more than the tasks); with --scheduler local, the workers of the local "
+                             "Dask cluster")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run the tasks on a Dask cluster: the scheduler's address (tcp://host:8786), "
                              "or 'local' for a Dask cluster on this machine (needs the cluster extra)")
@@ -461,21 +538,27 @@ def add_execution_arguments(parser) -> None:
 
 def open_execution(args):
     """The :class:`~drake_grasp.experiments.execution.Execution` of ``--jobs`` and
-    ``--scheduler`` (not yet entered; ValueError on bad values)."""
+    ``--scheduler`` (not yet entered; ValueError on bad values; its errors of reaching the
+    scheduler name ``--scheduler``)."""
     from ..experiments.execution import Execution
 
     scheduler = getattr(args, "scheduler", None)
     if scheduler is not None and not scheduler.strip():
         raise ValueError("--scheduler is empty: give 'local' or an address such as tcp://host:8786")
-    return Execution(worker_processes(args), scheduler)
+    return Execution(worker_processes(args), scheduler, option="--scheduler")
 
 
 def worker_processes(args) -> int:
-    """``--jobs``, or the default number of worker processes (ValueError below 1)."""
+    """``--jobs``, or the default number of worker processes (ValueError below 1 or above
+    :func:`~drake_grasp.experiments.execution.job_limit`)."""
     from ..experiments.batch import default_jobs
+    from ..experiments.execution import job_limit, job_limit_reason
 
     if args.jobs is None:
         return default_jobs()
     if args.jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.jobs > job_limit():
+        raise ValueError(f"--jobs must be at most {job_limit()} on this machine ({job_limit_reason()}), "
+                         f"got {args.jobs}")
     return args.jobs

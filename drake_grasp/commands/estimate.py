@@ -18,6 +18,7 @@ from .common import (
     positive_int,
     print_json,
     resolve_object,
+    writable_folder,
 )
 
 
@@ -123,11 +124,7 @@ def run(args) -> int:
     parameters = estimator_parameters(args)
     parameters.task_wrench_for(obj)
     theta0 = _initial_angles(args, obj)
-    out_dir = None
-    if args.out is not None:
-        from ..io import ensure_directory
-
-        out_dir = ensure_directory(args.out)
+    out_dir = None if args.out is None else writable_folder(args.out, "--out")  # created once the run is done
 
     from ..diagrams import simulate_estimator
 
@@ -151,9 +148,9 @@ def run(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from ..io import atomic_save_figure, atomic_write_json, reserve_file
+        from ..io import atomic_save_figure, atomic_write_json, ensure_directory, reserve_file
 
-        result_path = reserve_file(out_dir, f"estimate_{obj.name}_{record['contacts']}", ".json", ".png")
+        result_path = reserve_file(ensure_directory(out_dir), f"estimate_{obj.name}_{record['contacts']}", ".json", ".png")
         try:
             figure = _estimate_figure(obj.coordinate_dim)(obj, result)
             figure_path = result_path.with_suffix(".png")

@@ -20,6 +20,7 @@ from .common import (  # noqa: F401 - split_object_names: the experiment's objec
     print_json,
     split_object_names,
     variant_choices,
+    writable_folder,
 )
 
 
@@ -81,7 +82,8 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
     from ..experiments.progress import progress_bar
 
     execution = open_execution(args)
-    with folder_lock(args.out or args.out_default) as lock, execution:
+    writable_folder(args.out or args.out_default, "--out")
+    with execution, folder_lock(args.out or args.out_default) as lock:
         out_dir = lock.folder
         started = time.perf_counter()
         total = len(config.objects) * len(config.contacts)
@@ -93,7 +95,7 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
 
             from ..experiments.figures import prepare_drawing
 
-            execution.start_workers()
+            execution.start_workers(total)
             drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
             drawing.start()
         with progress_bar(total, description, args.quiet) as bar:

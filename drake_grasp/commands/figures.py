@@ -5,7 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .common import add_execution_arguments, non_empty, non_negative_int, open_execution, path_argument, print_json
+from .common import (
+    add_execution_arguments,
+    non_empty,
+    non_negative_int,
+    open_execution,
+    path_argument,
+    print_json,
+    writable_folder,
+)
 
 
 def register(subparsers) -> None:
@@ -75,11 +83,12 @@ def run(args) -> int:
     sweep = _load(sweep_path, "sweep") if args.sweep or sweep_path.exists() else None
     results = _load(results_path, "results") if args.results or results_path.exists() else None
     execution = open_execution(args)
+    writable_folder(args.out, "--out")
     if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
         from ..experiments.figures import prepare_drawing
 
         prepare_drawing()
-    with folder_lock(args.out) as lock, execution:
+    with execution, folder_lock(args.out) as lock:
         out_dir = lock.folder
         if results is not None:
             notes.append(f"Fig 9, Fig 10 from {results_path}")

@@ -5,7 +5,15 @@ from __future__ import annotations
 
 import math
 
-from .common import meshcat_for, path_argument, print_json, writable_file, writable_folder
+from .common import (
+    add_meshcat_arguments,
+    meshcat_for,
+    path_argument,
+    print_json,
+    serve_meshcat,
+    writable_file,
+    writable_folder,
+)
 
 
 def register(subparsers):
@@ -28,7 +36,7 @@ def register(subparsers):
                              "normalized gradient")
     parser.add_argument("--out", type=path_argument, default=None, help="directory for the figures (Fig 11, 12, 13)")
     parser.add_argument("--html", type=path_argument, default=None, help="write a self-contained Meshcat recording")
-    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (localhost)")
+    add_meshcat_arguments(parser, "the run")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.set_defaults(handler=run)
 
@@ -95,4 +103,5 @@ def run(args) -> int:
             print(f"  wrote {path}")
         if args.html:
             print(f"  wrote {args.html}")
+    serve_meshcat(meshcat, args)
     return 0

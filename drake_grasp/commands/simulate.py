@@ -7,6 +7,7 @@ from meshes in space (contacts ``(theta, phi)``)."""
 from __future__ import annotations
 
 from .common import (
+    add_meshcat_arguments,
     add_mesh_options,
     mesh_objects,
     meshcat_for,
@@ -14,6 +15,7 @@ from .common import (
     non_negative_int,
     path_argument,
     print_json,
+    serve_meshcat,
     writable_file,
     writable_folder,
 )
@@ -47,11 +49,14 @@ def register(subparsers):
                              "move one or two contacts where the facet model says the grasp improves (each finger "
                              "lifts and places, or slides, its contact) and estimate again (default: none)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
-    parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
+    parser.add_argument("--out", type=path_argument, default=None,
+                        help="directory for Fig 15 and the JSON result, fig15_OBJECT_N.png and simulate_OBJECT_N.json "
+                             "(a run that would replace another's files gets the next free name, "
+                             "simulate_OBJECT_N-2.json, ...)")
     parser.add_argument("--html", type=path_argument, default=None,
                         help="write a self-contained Meshcat recording (framed on the hand and the object, with "
                              "the contact forces)")
-    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (a server on localhost)")
+    add_meshcat_arguments(parser, "the run")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
@@ -94,7 +99,7 @@ def json_ready(value):
 def run(args) -> int:
     import numpy as np
 
-    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
+    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
     from drake_grasp.catalog import get_object
     from drake_grasp.estimator import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
@@ -135,9 +140,15 @@ def run(args) -> int:
     if args.out:
         from drake_grasp.hand.figures import figure_grasp, save
 
-        path = save(figure_grasp(result), args.out / f"fig15_{name}_{args.fingers}.png")
-        report["figures"] = [str(path)]
-        atomic_write_json(args.out / f"simulate_{name}_{args.fingers}.json", report)
+        stem, figure_stem = f"simulate_{name}_{args.fingers}", f"fig15_{name}_{args.fingers}"
+        result_path = reserve_file(ensure_directory(args.out), stem, ".json", related=[(figure_stem, ".png")])
+        try:
+            path = save(figure_grasp(result), numbered(result_path, stem, ".json", figure_stem, ".png"))
+            report["figures"] = [str(path)]
+            atomic_write_json(result_path, report)
+        except BaseException:
+            result_path.unlink(missing_ok=True)
+            raise
     if args.json:
         print_json(report, indent=2)
     else:
@@ -176,4 +187,7 @@ def run(args) -> int:
         print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")
+        if args.out:
+            print(f"  wrote {result_path}")
+    serve_meshcat(meshcat, args)
     return 0

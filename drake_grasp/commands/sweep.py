@@ -14,6 +14,7 @@ from .common import (
     print_json,
     split_object_names,
     variant_choices,
+    writable_folder,
 )
 
 
@@ -73,7 +74,8 @@ def run(args) -> int:
         estimator=estimator_parameters(args),
     )
     execution = open_execution(args)
-    with folder_lock(args.out or args.out_default) as lock, execution:
+    writable_folder(args.out or args.out_default, "--out")
+    with execution, folder_lock(args.out or args.out_default) as lock:
         started = time.perf_counter()
         with progress_bar(len(config.points()), "sweep", args.quiet) as bar:
             def advance(point):
@@ -84,7 +86,7 @@ def run(args) -> int:
         sweep["seconds"] = time.perf_counter() - started
         figures = {} if args.skip_figures else sweep_figures(sweep)
         files = write_files(lock.folder, {"sweep.csv": sweep_csv(sweep)}, figures, "sweep.json", sweep, args.quiet,
-                            execution=execution)
+                            execution=execution, run_files=SweepConfig.RUN_FILES)
     if args.json:
         print_json({"complete": True, "files": files, "best": sweep["best"],
                           "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],

@@ -171,6 +171,9 @@ class BatchExperimentConfig:
     CHUNK_FOLDER: ClassVar[str] = "chunks"
     #: The results file under ``OUT``.
     RESULTS_FILE: ClassVar[str] = "results.json"
+    #: The files (names and glob patterns) a run writes beside its results file; those a run
+    #: does not write are an earlier run's and go when its results are replaced (:func:`write_files`).
+    RUN_FILES: ClassVar[tuple] = ()
     #: What the objects are called in messages.
     OBJECT_KIND: ClassVar[str] = "objects"
     #: The estimator's settings that the record always holds (:func:`estimator_settings`).
@@ -369,7 +372,7 @@ def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=
 
 
 def write_files(out_dir, tables: dict, figures: dict, results_file: str, results: dict, quiet: bool = True,
-                dpi: int = 110, float_errors=None, execution=None, reusable=()) -> dict:
+                dpi: int = 110, float_errors=None, execution=None, reusable=(), run_files=()) -> dict:
     """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
     the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
     :func:`~drake_grasp.experiments.figures.write_figures`; with ``execution``, by its
@@ -379,7 +382,11 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
     Every file is first written into a staging folder and then moved into ``out_dir``, in
     that order (:class:`~drake_grasp.experiments.output_folder.StagedFiles`): the files of a
     previous run stay until this run's are complete, and a complete results file never
-    precedes its tables.
+    precedes its tables. The files of ``out_dir`` that ``run_files`` names (names and glob
+    patterns: every file a run of this kind may write beside its results) and that this run
+    does not write are an earlier run's (its figures, when this run draws none; its regrasp
+    table, when this run has no regrasp variant) and are removed as this run's results replace
+    that run's (:meth:`~drake_grasp.experiments.output_folder.StagedFiles.commit`).
 
     Returns:
         ``{file name: path}`` in the order written.
@@ -401,4 +408,4 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
 
             with progress_bar(len(figures), "figures", quiet) as bar:
                 drawing.finish(staged.folder, progress=lambda name: bar.update())
-        return staged.commit([*tables, *(f"{name}.png" for name in figures), results_file])
+        return staged.commit([*tables, *(f"{name}.png" for name in figures), results_file], replaces=run_files)

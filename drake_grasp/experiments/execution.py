@@ -48,6 +48,55 @@ CONNECT_TIMEOUT = 5.0
 #: What to install for ``scheduler``.
 CLUSTER_EXTRA = "pip install 'drake_grasp[cluster]'"
 
+#: The most worker processes per core available (:func:`job_limit`).
+JOBS_PER_CORE = 4
+
+#: Open files a worker process may hold in this one (its pipes; a Dask worker's sockets),
+#: counted against the open-file limit (:func:`job_limit`).
+FILES_PER_WORKER = 32
+
+#: The most bytes of the first message of a Dask scheduler (its handshake: a few dozen).
+HANDSHAKE_LIMIT = 1 << 20
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the platform tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def open_file_limit() -> int | None:
+    """The soft limit of open files of this process, or None where there is none to read."""
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_NOFILE)
+    except (ImportError, OSError, ValueError):  # pragma: no cover - not on POSIX
+        return None
+    return None if soft == resource.RLIM_INFINITY else int(soft)
+
+
+def job_limit() -> int:
+    """The most worker processes (``jobs``) a run may start on this machine: :data:`JOBS_PER_CORE`
+    per core available (more only share the cores, at the cost of their memory), and no more
+    than half the open-file limit holds at :data:`FILES_PER_WORKER` files each (the other half
+    is the run's own). At least 1."""
+    limit = JOBS_PER_CORE * available_cores()
+    files = open_file_limit()
+    if files is not None:
+        limit = min(limit, files // (2 * FILES_PER_WORKER))
+    return max(1, limit)
+
+
+def job_limit_reason() -> str:
+    """What bounds :func:`job_limit`, in words (for the errors that name it)."""
+    files = open_file_limit()
+    if files is not None and files // (2 * FILES_PER_WORKER) < JOBS_PER_CORE * available_cores():
+        return f"{FILES_PER_WORKER} open files each, half of the limit of {files}"
+    return f"{JOBS_PER_CORE} per core, {available_cores()} cores available"
+
 
 class ClusterError(OSError):
     """The tasks cannot run where asked: no ``dask.distributed``, a scheduler that does not
@@ -110,9 +159,17 @@ def _identity(value):
 
 
 def _answers(address: str, timeout: float) -> None:
-    """Raise OSError at once if nothing listens at the TCP ``address`` (a refused connection,
-    an unknown host), rather than after Dask's connect timeout; other schemes pass."""
+    """Check, within ``timeout`` seconds, that a Dask scheduler listens at the TCP ``address``,
+    before Dask's client is asked to connect (it waits without end for a listener that never
+    speaks, and reads garbage as the length of a message to allocate): a scheduler sends its
+    handshake as soon as it accepts a connection, a frame of the Dask TCP protocol that starts
+    with its length and its number of parts (two 8-byte little-endian integers). Raises
+    OSError at once if nothing listens (a refused connection, an unknown host),
+    ``TimeoutError`` if what listens says nothing within ``timeout``, ``ValueError`` if it
+    says something else; other schemes pass."""
     import socket
+    import struct
+    import time
 
     from distributed.comm.addressing import parse_address, parse_host_port
 
@@ -120,8 +177,21 @@ def _answers(address: str, timeout: float) -> None:
     if scheme != "tcp":
         return
     host, port = parse_host_port(location, 8786)
-    with socket.create_connection((host, port), timeout=timeout):
-        pass
+    deadline = time.monotonic() + timeout
+    with socket.create_connection((host, port), timeout=timeout) as connection:
+        header = b""
+        while len(header) < 16:
+            connection.settimeout(max(deadline - time.monotonic(), 1e-3))
+            try:
+                part = connection.recv(16 - len(header))
+            except socket.timeout:
+                raise TimeoutError(f"no answer within {timeout:g} s") from None
+            if not part:
+                raise ValueError("what listens there closed the connection without a word: not a Dask scheduler")
+            header += part
+    length, parts = struct.unpack("<QQ", header)
+    if not (16 <= length <= HANDSHAKE_LIMIT and 1 <= parts <= 64):
+        raise ValueError("what answers there does not speak Dask's protocol: not a Dask scheduler")
 
 
 # ----------------------------------------------------------------------------
@@ -194,19 +264,27 @@ class Execution:
         scheduler: None (local processes), ``"local"`` (a ``LocalCluster``) or the address
             of a Dask scheduler (``"tcp://host:8786"``).
         connect_timeout: seconds to wait for the scheduler.
+        option: the command-line option that gave ``scheduler`` (``"--scheduler"``), named in
+            the errors of reaching it and of its workers.
 
-    Use as a context manager; the workers start with the first tasks that need them (the
+    At most :func:`job_limit` ``jobs`` (``ValueError`` above it), and never more local workers
+    than the tasks they are started for. Use as a context manager; the workers start with the first tasks that need them (the
     cluster is reached on entry) and stop on exit.
     """
 
-    def __init__(self, jobs: int = 1, scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT):
+    def __init__(self, jobs: int = 1, scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT,
+                 option: str | None = None):
         if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
             raise ValueError(f"the number of worker processes must be an integer of at least 1, got {jobs!r}")
+        if jobs > job_limit():
+            raise ValueError(f"the number of worker processes must be at most {job_limit()} on this machine "
+                             f"({job_limit_reason()}), got {jobs}")
         if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
             raise ValueError(f"the scheduler must be 'local' or an address such as tcp://host:8786, got {scheduler!r}")
         self.jobs = jobs
         self.scheduler = scheduler.strip() if scheduler is not None else None
         self.connect_timeout = float(connect_timeout)
+        self.option = option
         self._pool = None
         self._workers = set()
         self._client = None
@@ -224,6 +302,11 @@ class Execution:
         if self.scheduler is not None:
             try:
                 self._connect()
+            except ClusterError as error:
+                self.close(abort=True)
+                if self.option:
+                    raise ClusterError(f"{self.option}: {error}") from None
+                raise
             except BaseException:
                 self.close(abort=True)
                 raise
@@ -251,10 +334,11 @@ class Execution:
             with contextlib.suppress(Exception):
                 cluster.close(timeout=2 if abort else 10)
 
-    def start_workers(self) -> None:
-        """Start the local worker processes now (they are forked from this process as it is)."""
-        if self.forks_workers and self._pool is None:
-            self._start_pool().submit(_identity, None)
+    def start_workers(self, tasks: int | None = None) -> None:
+        """Start the local worker processes now (they are forked from this process as it is):
+        ``jobs`` of them, or as many as the ``tasks`` to come if fewer."""
+        if self.forks_workers and self._pool is None and (tasks is None or tasks > 1):
+            self._start_pool(tasks).submit(_identity, None)
             self._note_workers()
 
     def renew_workers(self) -> None:
@@ -338,7 +422,7 @@ class Execution:
                     _checked_call, self._version, function, *arguments, pure=False,
                     key=f"{getattr(function, '__name__', 'task')}-{name}-{uuid.uuid4().hex[:12]}")
         elif self._pool is not None or (self.jobs > 1 and len(group.tasks) > 1):
-            pool = self._start_pool()
+            pool = self._start_pool(len(group.tasks))
             for key, arguments in group.tasks.items():
                 group.futures[key] = pool.submit(function, *arguments)
             self._note_workers()
@@ -381,12 +465,14 @@ class Execution:
 
     # -- helpers
 
-    def _start_pool(self):
+    def _start_pool(self, tasks: int | None = None):
+        """The pool of local workers, started if need be with ``jobs`` workers, or as many as
+        the ``tasks`` it is started for if fewer (a worker with no task would be an idle process)."""
         if self._pool is None:
             import multiprocessing
 
             self._known = set(multiprocessing.active_children())
-            self._pool = _local_pool(self.jobs)
+            self._pool = _local_pool(self.jobs if tasks is None else max(1, min(self.jobs, tasks)))
         return self._pool
 
     def _note_workers(self) -> None:

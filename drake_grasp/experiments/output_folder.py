@@ -7,7 +7,9 @@
   stale and taken over.
 * :class:`StagedFiles` -- a run's files are written into a staging folder inside ``OUT``
   and moved into place together at the end, its results file last, so that the files of
-  a finished run stay until the new run's are complete and the folder never holds a mix.
+  a finished run stay until the new run's are complete and the folder never holds a mix:
+  the files of an earlier run that the new one does not write (its figures, when the new
+  run draws none) are removed as the new results replace the old.
 """
 
 from __future__ import annotations
@@ -166,10 +168,21 @@ class StagedFiles:
     def path(self, name: str) -> Path:
         return self.folder / name
 
-    def commit(self, names) -> dict:
-        """Move the files ``names`` (in that order) into ``out_dir``; returns ``{name: path}``."""
+    def commit(self, names, replaces=()) -> dict:
+        """Move the files ``names`` (in that order, the last one the results file) into
+        ``out_dir``; returns ``{name: path}``. The files of ``out_dir`` that match ``replaces``
+        (names or glob patterns: the files of a run of this kind) and are not among ``names``
+        are an earlier run's: they are removed before the results file that replaces that
+        run's is moved in, so that the folder never holds new results beside an earlier
+        run's figures or tables."""
+        names = list(names)
+        stale = sorted({path for pattern in replaces for path in self.out_dir.glob(pattern)
+                        if path.name not in names and path.is_file()})
         paths = {}
-        for name in names:
+        for index, name in enumerate(names):
+            if index == len(names) - 1:
+                for path in stale:
+                    path.unlink(missing_ok=True)
             target = self.out_dir / name
             os.replace(self.folder / name, target)
             paths[name] = str(target)

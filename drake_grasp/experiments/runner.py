@@ -57,6 +57,8 @@ class ExperimentConfig(BatchExperimentConfig):
 
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
     CHUNK_FOLDER: ClassVar[str] = "chunks"
+    RUN_FILES: ClassVar[tuple] = ("table1.csv", "table1.md", "grasp_types.csv", "grasp_types.md", "measures.csv",
+                                  "measures.md", "regrasp.md", "fig[0-9][0-9]_*.png")
     get_object = staticmethod(get_object)
 
     objects: tuple = tuple(catalog_names())
@@ -255,4 +257,4 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
         reusable = tuple(model_figures())
         makers = {**model_figures(), **result_figures(results)}
     return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet, execution=execution,
-                       reusable=reusable)
+                       reusable=reusable, run_files=ExperimentConfig.RUN_FILES)

@@ -72,6 +72,8 @@ class SpatialExperimentConfig(BatchExperimentConfig):
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
     CHUNK_FOLDER: ClassVar[str] = "spatial-chunks"
     RESULTS_FILE: ClassVar[str] = "spatial_results.json"
+    RUN_FILES: ClassVar[tuple] = ("spatial_table.md", "spatial_table.csv", "spatial_grasp_types.md",
+                                  "spatial_regrasp.md", "spatial_grasp_types_*.png")
     OBJECT_KIND: ClassVar[str] = "solids"
     get_object = staticmethod(get_solid)
 
@@ -311,4 +313,5 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
         makers = spatial_result_figures(results)
     # mplot3d's projection of far points overflows while a figure is saved.
     return write_files(out_dir, tables, makers, SpatialExperimentConfig.RESULTS_FILE, results, quiet, dpi=100,
-                       float_errors={"over": "ignore", "invalid": "ignore"}, execution=execution)
+                       float_errors={"over": "ignore", "invalid": "ignore"}, execution=execution,
+                       run_files=SpatialExperimentConfig.RUN_FILES)

@@ -66,6 +66,8 @@ class SweepConfig:
     #: The estimator's settings that the record always holds
     #: (:func:`~drake_grasp.experiments.batch.estimator_settings`).
     ESTIMATOR_SETTINGS: ClassVar[tuple] = ("variant", "gain", "tolerance", "max_steps")
+    #: The files a sweep writes beside ``sweep.json`` (:func:`~drake_grasp.experiments.batch.write_files`).
+    RUN_FILES: ClassVar[tuple] = ("sweep.csv", "luce_sweep.png")
 
     r_values: tuple = DEFAULT_R
     theta_values: tuple = DEFAULT_THETA
