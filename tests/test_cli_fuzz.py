@@ -11,6 +11,7 @@ them takes minutes."""
 import json
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -218,3 +219,51 @@ def test_simulate_and_reflex_fuzz(data, tmp_path, capsys):
 @given(claims=lists(st.sampled_from(["no-such-claim", "", " ", "eq11,", "x"]), 3))
 def test_convexity_fuzz(claims, capsys):
     assert outcome(["convexity", "--quiet", "--claims", claims or ","], capsys)[0] == 2
+
+
+# -- The run surfaces: --jobs, --scheduler, --html ------------------------------------------------
+
+#: ``--jobs`` values: ordinary, none, far beyond the machine, past the integers of C, not numbers.
+JOBS = st.one_of(st.integers(-2, 3).map(str),
+                 st.sampled_from(["10000", "99999999999999999999", "1e3", "x", "", "2.5", "-0", "1,2"]))
+#: ``--scheduler`` values that reach no scheduler, at once (127.0.0.1 only: no other address is
+#: ever a target): empty, refused, malformed, unknown schemes.
+SCHEDULERS = st.sampled_from(["", " ", "tcp://127.0.0.1:1", "127.0.0.1:1", "tcp://127.0.0.1:notaport",
+                              "tcp://127.0.0.1:99999", "nosuch://127.0.0.1:1", "tcp://[::1"])
+RUN_SURFACES = {"--jobs": JOBS, "--scheduler": SCHEDULERS}
+
+
+@fewer(3)
+@given(command=st.sampled_from(["experiment", "sweep"]), words=invocation(RUN_SURFACES, flags=("--json",)))
+def test_jobs_and_scheduler_fuzz(command, words, tmp_path, capsys):
+    import tempfile
+
+    out = Path(tempfile.mkdtemp(dir=tmp_path)) / "run"  # one folder per example (tmp_path is shared)
+    base = {"experiment": ["--variant", "published", "--skip-measures"], "sweep": ["--r", "0", "--theta", "0",
+                                                                                    "--sigma", "500"]}[command]
+    status, _ = outcome([command, "--objects", "square", "--contacts", "2", "--trials", "1", "--max-steps", "30",
+                         "--skip-figures", "--quiet", "--out", str(out), *base, *words], capsys)
+    if option_value(words, "--scheduler") is not None:
+        assert status == 2 and not out.exists()  # no scheduler answers, nothing is written
+    jobs = option_value(words, "--jobs")
+    if jobs in ("10000", "99999999999999999999"):
+        assert status == 2
+
+
+@given(data=st.data())
+def test_html_fuzz(data, tmp_path, capsys):
+    import tempfile
+
+    tmp_path = Path(tempfile.mkdtemp(dir=tmp_path))  # one folder per example (tmp_path is shared)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    html = data.draw(st.sampled_from(["", str(tmp_path), str(blocker / "x.html"), str(blocker), "/sys/kernel/x.html",
+                                      "/proc/x.html", str(tmp_path / "new" / "x.html")]))
+    command = data.draw(st.sampled_from(["simulate", "reflex"]))
+    words = ["simulate", "--object", "square", "--fingers", "2", "--no-hold", "--quiet"] if command == "simulate" \
+        else ["reflex"]
+    words += [f"--html={html}"] if data.draw(st.booleans()) else ["--html", html]
+    if html in (str(blocker), str(tmp_path / "new" / "x.html")):  # a path the run could write: refuse another option
+        words += ["--fingers", "5"] if command == "simulate" else ["--duration", "0"]
+    assert outcome(words, capsys)[0] == 2
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["file"] and blocker.read_text() == "x"

@@ -228,20 +228,26 @@ def test_the_density_range_holds_for_the_api_and_the_help(box, capsys):
 # -- simulate's files ---------------------------------------------------------------------------
 
 
-def test_simulate_into_one_folder_never_replaces_an_earlier_runs_files(tmp_path, capsys):
-    base = ["simulate", "--object", "cube", "--fingers", "2", "--no-hold", "--quiet", "--out", str(tmp_path)]
+def test_simulate_into_one_folder_never_replaces_an_earlier_runs_files(tmp_path, capsys, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    import drake_grasp.hand.figures
+
+    # Fig 15 itself takes seconds to draw; its file is what counts here.
+    monkeypatch.setattr(drake_grasp.hand.figures, "figure_grasp", lambda result: plt.figure(figsize=(1, 1)))
+    base = ["simulate", "--object", "square", "--fingers", "2", "--no-hold", "--quiet", "--out", str(tmp_path)]
     status, _, err = run_command(base, capsys)
     assert status == 0, err
     first = {path.name: path.read_bytes() for path in tmp_path.iterdir()}
-    assert sorted(first) == ["fig15_cube_2.png", "simulate_cube_2.json"]
+    assert sorted(first) == ["fig15_square_2.png", "simulate_square_2.json"]
     status, out, err = run_command([*base, "--seed", "3", "--json"], capsys)
     assert status == 0, err
     assert sorted(path.name for path in tmp_path.iterdir()) == [
-        "fig15_cube_2-2.png", "fig15_cube_2.png", "simulate_cube_2-2.json", "simulate_cube_2.json"]
+        "fig15_square_2-2.png", "fig15_square_2.png", "simulate_square_2-2.json", "simulate_square_2.json"]
     assert {name: (tmp_path / name).read_bytes() for name in first} == first
-    second = json.loads((tmp_path / "simulate_cube_2-2.json").read_text())
-    assert second["seed"] == 3 and json.loads(first["simulate_cube_2.json"])["seed"] is None
-    assert second["figures"] == [str(tmp_path / "fig15_cube_2-2.png")] and json.loads(out) == second
+    second = json.loads((tmp_path / "simulate_square_2-2.json").read_text())
+    assert second["seed"] == 3 and json.loads(first["simulate_square_2.json"])["seed"] is None
+    assert second["figures"] == [str(tmp_path / "fig15_square_2-2.png")] and json.loads(out) == second
 
 
 def test_a_reserved_name_takes_the_number_its_related_files_are_free_at(tmp_path):
