@@ -57,14 +57,15 @@ DEFAULT_DENSITY = PRISM_DENSITY
 DENSITY_RANGE = (1.0, 1e5)
 
 
-def check_density(density, what: str | None = "mesh density") -> float:
+def check_density(density, what: str = "mesh density") -> float:
     """``density`` (kg/m^3) as a float, if it lies in :data:`DENSITY_RANGE` (``ValueError``
-    naming ``what``, when given, otherwise)."""
+    naming ``what`` otherwise)."""
     low, high = DENSITY_RANGE
-    value = float(density)
-    if not low <= value <= high:  # NaN too
-        raise ValueError(f"{what + ' ' if what else ''}must lie in [{low:g}, {high:g}] kg/m^3, got {value:g}")
+    value = positive_size(what, density)
+    if not low <= value <= high:
+        raise ValueError(f"{what} must lie in [{low:g}, {high:g}] kg/m^3, got {value:g}")
     return value
+
 
 #: The largest coordinate (m) of a scaled mesh: beyond it the squares of distances overflow.
 COORDINATE_LIMIT = 1e100

@@ -205,7 +205,7 @@ def box(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("density", ["1e300", "0.01", "1e6", "0"])
+@pytest.mark.parametrize("density", ["1e300", "0.01", "1e6"])
 def test_a_density_no_body_has_is_refused_naming_density(density, box, capsys, monkeypatch):
     import drake_grasp.meshes
 

@@ -227,27 +227,32 @@ def writable_file(path, option: str) -> Path:
     return path
 
 
-def density(text) -> float:
-    """A ``--density`` in :data:`~drake_grasp.meshes.DENSITY_RANGE`, kg/m^3 (argparse type)."""
-    from ..meshes import check_density
-
-    try:
-        return check_density(finite_float(text), None)
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
 def add_meshcat_arguments(parser, shows: str) -> None:
     """``--meshcat``, ``--meshcat-host`` and ``--meshcat-wait``: a live Meshcat (:func:`meshcat_for`,
     :func:`serve_meshcat`)."""
     parser.add_argument("--meshcat", action="store_true",
                         help=f"show {shows} live in Meshcat: a server on localhost (127.0.0.1) only, its URL printed "
                              "once; it keeps serving after the run until Ctrl-C (or --meshcat-wait)")
-    parser.add_argument("--meshcat-host", type=non_empty, default=None, metavar="HOST",
-                        help="--meshcat: the interface to listen on instead of localhost, e.g. an address of this "
+    parser.add_argument("--meshcat-host", type=meshcat_host, default=None, metavar="HOST",
+                        help="--meshcat: the interface to listen on instead of localhost: an IP address of this "
                              "machine, or '*' for every interface (anyone who reaches it sees the run)")
     parser.add_argument("--meshcat-wait", type=non_negative_float, default=None, metavar="S",
                         help="--meshcat: keep serving S seconds after the run, then exit (default: until Ctrl-C)")
+
+
+def meshcat_host(text) -> str:
+    """A ``--meshcat-host``: ``localhost``, ``*`` (every interface) or an IP address (argparse
+    type; a host name is not looked up: Meshcat waits without end on one that does not resolve)."""
+    import ipaddress
+
+    host = str(text).strip()
+    if host not in ("localhost", "*"):
+        try:
+            ipaddress.ip_address(host)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an IP address of this machine, 'localhost' or '*'") \
+                from None
+    return host
 
 
 def non_negative_float(text) -> float:
@@ -351,7 +356,7 @@ def add_mesh_options(parser, several: bool = False) -> None:
 
     parser.add_argument("--scale", type=finite_float, default=None, metavar="S",
                         help="--mesh: factor from the file's units to metres (default 1)")
-    parser.add_argument("--density", type=density, default=None, metavar="D",
+    parser.add_argument("--density", type=finite_float, default=None, metavar="D",
                         help=f"--mesh: density of the body, kg/m^3, in [{DENSITY_RANGE[0]:g}, {DENSITY_RANGE[1]:g}] "
                              f"(default {DEFAULT_DENSITY:g}, the printed prisms')")
     if several:
