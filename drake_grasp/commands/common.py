@@ -227,11 +227,11 @@ def writable_file(path, option: str) -> Path:
     return path
 
 
-def add_meshcat_arguments(parser, shows: str) -> None:
+def add_meshcat_arguments(parser) -> None:
     """``--meshcat``, ``--meshcat-host`` and ``--meshcat-wait``: a live Meshcat (:func:`meshcat_for`,
     :func:`serve_meshcat`)."""
     parser.add_argument("--meshcat", action="store_true",
-                        help=f"show {shows} live in Meshcat: a server on localhost (127.0.0.1) only, its URL printed "
+                        help="show the run live in Meshcat: a server on localhost (127.0.0.1) only, its URL printed "
                              "once; it keeps serving after the run until Ctrl-C (or --meshcat-wait)")
     parser.add_argument("--meshcat-host", type=meshcat_host, default=None, metavar="HOST",
                         help="--meshcat: the interface to listen on instead of localhost: an IP address of this "
@@ -316,13 +316,11 @@ def serve_meshcat(meshcat, args) -> None:
     until = "Ctrl-C" if wait is None else f"{wait:g} s or Ctrl-C"
     print(f"Meshcat: serving until {until}", file=sys.stderr if getattr(args, "json", False) else sys.stdout,
           flush=True)
+    deadline = math.inf if wait is None else time.monotonic() + wait
     try:
-        if wait is None:
-            while True:
-                time.sleep(3600.0)
-        else:
-            time.sleep(wait)
-    except KeyboardInterrupt:
+        while time.monotonic() < deadline:
+            time.sleep(min(deadline - time.monotonic(), 3600.0))  # time.sleep refuses a huge wait
+    except (KeyboardInterrupt, ValueError):  # ValueError: the deadline passed between the two readings
         pass
 
 
@@ -532,10 +530,12 @@ def add_run_arguments(parser, trials_default: int) -> None:
 
 def add_execution_arguments(parser) -> None:
     """``--jobs`` and ``--scheduler``: where the batch work runs (:func:`open_execution`)."""
+    from ..experiments.execution import JOBS_PER_CORE
+
     parser.add_argument("--jobs", type=positive_int, default=None,
-                        help="worker processes (default: the cores available, at most 2; at most 4 per core, "
-                             "and never more than the tasks); with --scheduler local, the workers of the local "
-                             "Dask cluster")
+                        help=f"worker processes (default: the cores available, at most 2; at most {JOBS_PER_CORE} "
+                             "per core, and never more than the tasks); with --scheduler local, the workers of the "
+                             "local Dask cluster")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run the tasks on a Dask cluster: the scheduler's address (tcp://host:8786), "
                              "or 'local' for a Dask cluster on this machine (needs the cluster extra)")
@@ -560,7 +560,7 @@ def worker_processes(args) -> int:
     from ..experiments.execution import job_limit, job_limit_reason
 
     if args.jobs is None:
-        return default_jobs()
+        return min(default_jobs(), job_limit())
     if args.jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
     if args.jobs > job_limit():

@@ -36,7 +36,7 @@ def register(subparsers):
                              "normalized gradient")
     parser.add_argument("--out", type=path_argument, default=None, help="directory for the figures (Fig 11, 12, 13)")
     parser.add_argument("--html", type=path_argument, default=None, help="write a self-contained Meshcat recording")
-    add_meshcat_arguments(parser, "the run")
+    add_meshcat_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.set_defaults(handler=run)
 

@@ -56,7 +56,7 @@ def register(subparsers):
     parser.add_argument("--html", type=path_argument, default=None,
                         help="write a self-contained Meshcat recording (framed on the hand and the object, with "
                              "the contact forces)")
-    add_meshcat_arguments(parser, "the run")
+    add_meshcat_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
