@@ -309,6 +309,8 @@ def test_an_unwritable_out_folder_is_refused_by_a_real_process_before_the_run(tm
     ["estimate", "--object", "square"],
     ["simulate", "--object", "square", "--fingers", "2", "--quiet"],
     ["reflex"],
+    ["objects"],
+    ["convexity", "--claims", "eq11-12-gradient", "--quiet"],
 ])
 def test_every_command_checks_its_out_folder_before_the_run(command, tmp_path, capsys, no_work):
     folder = _unwritable_folder()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_list_argument, non_empty, print_json
+from .common import add_list_argument, non_empty, print_json, writable_folder
 
 
 def register(subparsers) -> None:
@@ -39,17 +39,17 @@ def _claim_ids(claims):
 
 def run(args) -> int:
     ids = _claim_ids(args.claims)
-    out_dir = None
-    if args.out is not None:
-        from ..io import ensure_directory
-
-        out_dir = ensure_directory(args.out)
     from ..claims.registry import get_claim
     from ..claims.report import CHECKPOINT_NAME, run_analysis, summary_table, write_results
 
     if ids is not None:
         for claim_id in ids:
             get_claim(claim_id)  # ValueError naming the unknown id
+    out_dir = None
+    if args.out is not None:
+        from ..io import ensure_directory
+
+        out_dir = ensure_directory(writable_folder(args.out, "--out"))  # the checkpoint is kept there
     progress = not args.quiet and sys.stderr.isatty()
     analysis = run_analysis(ids, progress=progress, checkpoint=out_dir, fresh=args.fresh)
     paths = {}

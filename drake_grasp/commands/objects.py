@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import non_empty, print_json
+from .common import non_empty, print_json, writable_folder
 
 
 def register(subparsers) -> None:
@@ -18,6 +18,8 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from ..catalog import catalog
 
+    if args.out is not None:
+        writable_folder(args.out, "--out")
     if getattr(args, "solids", False):
         from ..catalog import solids_catalog
 
