@@ -349,10 +349,12 @@ def test_an_earlier_runs_figures_and_tables_go_with_its_results(tmp_path, capsys
     assert (out / "regrasp.md").exists() and (out / "measures.md").exists()
     (out / "fig09_grasp_types_regrasp.png").write_bytes(b"an earlier run's figure")
     (out / "notes.txt").write_text("the user's")
+    (out / "fig15_square_2.png").write_bytes(b"a simulate run's figure")
     status, _, err = run_command(EXPERIMENT + ["--out", str(out)], capsys)
     assert status == 0, err
     names = sorted(path.name for path in out.iterdir() if path.is_file())
-    assert names == ["grasp_types.csv", "grasp_types.md", "notes.txt", "results.json", "table1.csv", "table1.md"]
+    assert names == ["fig15_square_2.png", "grasp_types.csv", "grasp_types.md", "notes.txt", "results.json",
+                     "table1.csv", "table1.md"]
     assert json.loads((out / "results.json").read_text())["config"]["variants"] == ["published"]
 
 
@@ -369,6 +371,27 @@ def test_staged_files_replace_an_earlier_runs_files_of_their_kind_only(tmp_path)
     assert sorted(path.name for path in tmp_path.iterdir()) == ["kept.txt", "results.json", "table.md"]
     assert (tmp_path / "results.json").read_text() == "new"
 
+
+def test_a_run_replaces_the_files_of_its_kind_and_no_other_commands():
+    from fnmatch import fnmatch
+
+    from drake_grasp.experiments import figures
+    from drake_grasp.experiments.runner import ExperimentConfig
+    from drake_grasp.experiments.spatial import SpatialExperimentConfig
+
+    results = {"config": {"variants": ["published", "regrasp"], "objects": ["irregular_pentagon"], "contacts": [3, 4]}}
+    planar = (*ExperimentConfig.TABLE_FILES, *figures.figure_files(*figures.model_figures(), figures.GRASP_TYPES_FIGURE,
+                                                                   figures.STEP_HISTOGRAMS_FIGURE))
+    spatial = (*SpatialExperimentConfig.TABLE_FILES, *figures.figure_files(figures.SPATIAL_GRASP_TYPES_FIGURE))
+    matches = lambda name, patterns: any(fnmatch(name, pattern) for pattern in patterns)
+    drawn = [*figures.model_figures(), *figures.result_figures(results)]
+    assert len(drawn) == 11 and all(matches(f"{name}.png", planar) for name in drawn)
+    assert all(matches(f"{name}.png", spatial) and not matches(f"{name}.png", planar)
+               for name in figures.spatial_result_figures(results))
+    # What simulate and reflex write into a folder they may share with an experiment is theirs.
+    others = ["fig15_square_2.png", "simulate_square_2.json", "fig11_max_manipulability.png",
+              "fig12_fingertip_trajectories.png", "fig13_postures.png", "luce_sweep.png", "estimate_square_2.png"]
+    assert not [name for name in others if matches(name, planar) or matches(name, spatial)]
 
 # -- Meshcat ------------------------------------------------------------------------------------------
 

@@ -58,7 +58,7 @@ def planar_objects(names) -> list:
 def run(args) -> int:
     from ..catalog import catalog_names
     from ..experiments.batch import write_files
-    from ..experiments.figures import sweep_figures
+    from ..experiments.figures import SWEEP_FIGURE, figure_files, sweep_figures
     from ..experiments.output_folder import folder_lock
     from ..experiments.progress import progress_bar
     from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
@@ -86,7 +86,7 @@ def run(args) -> int:
         sweep["seconds"] = time.perf_counter() - started
         figures = {} if args.skip_figures else sweep_figures(sweep)
         files = write_files(lock.folder, {"sweep.csv": sweep_csv(sweep)}, figures, "sweep.json", sweep, args.quiet,
-                            execution=execution, run_files=SweepConfig.RUN_FILES)
+                            execution=execution, run_files=(*SweepConfig.TABLE_FILES, *figure_files(SWEEP_FIGURE)))
     if args.json:
         print_json({"complete": True, "files": files, "best": sweep["best"],
                           "best_by_worst_case": sweep["best_by_worst_case"], "published": sweep["published"],

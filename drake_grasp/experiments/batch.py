@@ -171,9 +171,9 @@ class BatchExperimentConfig:
     CHUNK_FOLDER: ClassVar[str] = "chunks"
     #: The results file under ``OUT``.
     RESULTS_FILE: ClassVar[str] = "results.json"
-    #: The files (names and glob patterns) a run writes beside its results file; those a run
-    #: does not write are an earlier run's and go when its results are replaced (:func:`write_files`).
-    RUN_FILES: ClassVar[tuple] = ()
+    #: The tables a run may write beside its results file (with its figures, the files of a
+    #: run: those of an earlier run that a run does not write go with its results, :func:`write_files`).
+    TABLE_FILES: ClassVar[tuple] = ()
     #: What the objects are called in messages.
     OBJECT_KIND: ClassVar[str] = "objects"
     #: The estimator's settings that the record always holds (:func:`estimator_settings`).

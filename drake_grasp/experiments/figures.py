@@ -574,6 +574,21 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
     return figure
 
 
+#: The names of the figures drawn from results (``{variant}`` and ``{n}`` filled in by each run).
+GRASP_TYPES_FIGURE = "fig09_grasp_types_{variant}"
+STEP_HISTOGRAMS_FIGURE = "fig10_step_histograms"
+SPATIAL_GRASP_TYPES_FIGURE = "spatial_grasp_types_{variant}_n{n}"
+SWEEP_FIGURE = "luce_sweep"
+
+
+def figure_files(*names) -> tuple:
+    """Glob patterns of the PNG files of the figures ``names`` (a template's fields match any
+    text): the figures a run of some kind may write (e.g. to remove an earlier run's)."""
+    import re
+
+    return tuple(re.sub(r"\{\w+\}", "*", name) + ".png" for name in names)
+
+
 def model_figures():
     """``{name: callable}`` of the figures that need no experiment results (picklable, so
     that worker processes can draw them)."""
@@ -593,22 +608,23 @@ def result_figures(results):
     """``{name: callable}`` of the figures drawn from experiment results (Fig 9, Fig 10; picklable)."""
     out = {}
     for variant in results["config"]["variants"]:
-        out[f"fig09_grasp_types_{variant}"] = partial(figure_grasp_types, results, variant)
+        out[GRASP_TYPES_FIGURE.format(variant=variant)] = partial(figure_grasp_types, results, variant)
     if {"regular_pentagon", "irregular_pentagon"} & set(results["config"]["objects"]):
-        out["fig10_step_histograms"] = partial(figure_step_histograms, results)
+        out[STEP_HISTOGRAMS_FIGURE] = partial(figure_step_histograms, results)
     return out
 
 
 def spatial_result_figures(results):
     """``{name: callable}`` of the figures of an experiment on solids: the most frequent grasp
     type of every solid, per variant and n (``spatial_grasp_types_<variant>_n<n>``; picklable)."""
-    return {f"spatial_grasp_types_{variant}_n{n}": partial(spatial_grasp_types_figure, results, n, variant)
+    return {SPATIAL_GRASP_TYPES_FIGURE.format(variant=variant, n=n): partial(spatial_grasp_types_figure, results, n,
+                                                                             variant)
             for variant in results["config"]["variants"] for n in results["config"]["contacts"]}
 
 
 def sweep_figures(sweep):
     """``{name: callable}`` of the figure of a Luce sweep (``luce_sweep``; picklable)."""
-    return {"luce_sweep": partial(figure_sweep, sweep)}
+    return {SWEEP_FIGURE: partial(figure_sweep, sweep)}
 
 
 def prepare_drawing() -> None:

@@ -57,8 +57,8 @@ class ExperimentConfig(BatchExperimentConfig):
 
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
     CHUNK_FOLDER: ClassVar[str] = "chunks"
-    RUN_FILES: ClassVar[tuple] = ("table1.csv", "table1.md", "grasp_types.csv", "grasp_types.md", "measures.csv",
-                                  "measures.md", "regrasp.md", "fig[0-9][0-9]_*.png")
+    TABLE_FILES: ClassVar[tuple] = ("table1.csv", "table1.md", "grasp_types.csv", "grasp_types.md", "measures.csv",
+                                    "measures.md", "regrasp.md")
     get_object = staticmethod(get_object)
 
     objects: tuple = tuple(catalog_names())
@@ -250,11 +250,13 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
             from .tables import regrasp_markdown
 
             tables["regrasp.md"] = regrasp_markdown(results)
+    from .figures import GRASP_TYPES_FIGURE, STEP_HISTOGRAMS_FIGURE, figure_files, model_figures, result_figures
+
     makers, reusable = {}, ()
     if figures:
-        from .figures import model_figures, result_figures
-
         reusable = tuple(model_figures())
         makers = {**model_figures(), **result_figures(results)}
+    run_files = (*ExperimentConfig.TABLE_FILES, *figure_files(*model_figures(), GRASP_TYPES_FIGURE,
+                                                              STEP_HISTOGRAMS_FIGURE))
     return write_files(out_dir, tables, makers, ExperimentConfig.RESULTS_FILE, results, quiet, execution=execution,
-                       reusable=reusable, run_files=ExperimentConfig.RUN_FILES)
+                       reusable=reusable, run_files=run_files)

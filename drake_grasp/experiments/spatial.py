@@ -72,8 +72,8 @@ class SpatialExperimentConfig(BatchExperimentConfig):
     RESULTS_FORMAT: ClassVar[str] = RESULTS_FORMAT
     CHUNK_FOLDER: ClassVar[str] = "spatial-chunks"
     RESULTS_FILE: ClassVar[str] = "spatial_results.json"
-    RUN_FILES: ClassVar[tuple] = ("spatial_table.md", "spatial_table.csv", "spatial_grasp_types.md",
-                                  "spatial_regrasp.md", "spatial_grasp_types_*.png")
+    TABLE_FILES: ClassVar[tuple] = ("spatial_table.md", "spatial_table.csv", "spatial_grasp_types.md",
+                                    "spatial_regrasp.md")
     OBJECT_KIND: ClassVar[str] = "solids"
     get_object = staticmethod(get_solid)
 
@@ -306,12 +306,10 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
         from .tables import spatial_regrasp_markdown
 
         tables["spatial_regrasp.md"] = spatial_regrasp_markdown(results)
-    makers = {}
-    if figures:
-        from .figures import spatial_result_figures
+    from .figures import SPATIAL_GRASP_TYPES_FIGURE, figure_files, spatial_result_figures
 
-        makers = spatial_result_figures(results)
+    makers = spatial_result_figures(results) if figures else {}
     # mplot3d's projection of far points overflows while a figure is saved.
     return write_files(out_dir, tables, makers, SpatialExperimentConfig.RESULTS_FILE, results, quiet, dpi=100,
                        float_errors={"over": "ignore", "invalid": "ignore"}, execution=execution,
-                       run_files=SpatialExperimentConfig.RUN_FILES)
+                       run_files=(*SpatialExperimentConfig.TABLE_FILES, *figure_files(SPATIAL_GRASP_TYPES_FIGURE)))

@@ -66,8 +66,8 @@ class SweepConfig:
     #: The estimator's settings that the record always holds
     #: (:func:`~drake_grasp.experiments.batch.estimator_settings`).
     ESTIMATOR_SETTINGS: ClassVar[tuple] = ("variant", "gain", "tolerance", "max_steps")
-    #: The files a sweep writes beside ``sweep.json`` (:func:`~drake_grasp.experiments.batch.write_files`).
-    RUN_FILES: ClassVar[tuple] = ("sweep.csv", "luce_sweep.png")
+    #: The tables a sweep writes beside ``sweep.json`` (:func:`~drake_grasp.experiments.batch.write_files`).
+    TABLE_FILES: ClassVar[tuple] = ("sweep.csv",)
 
     r_values: tuple = DEFAULT_R
     theta_values: tuple = DEFAULT_THETA
