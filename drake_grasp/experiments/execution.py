@@ -8,10 +8,14 @@ One call runs a set of tasks wherever the settings say::
                         jobs=2, scheduler=None)
 
 * ``scheduler=None`` (the default): ``jobs`` worker processes of this machine, forked from
-  this one (``jobs=1``, or a single task: in this process). The workers ignore SIGINT and
-  die with their parent (``PR_SET_PDEATHSIG`` on Linux, a watch thread elsewhere).
+  this one (``jobs=1``, or a single task: in this process), never more than the tasks they
+  are started for. The workers ignore SIGINT and die with their parent
+  (``PR_SET_PDEATHSIG`` on Linux, a watch thread elsewhere). ``jobs`` is at most
+  :func:`job_limit` (a few per core, within the open-file limit).
 * ``scheduler="tcp://host:port"``: the tasks run on that Dask cluster; ``"local"`` starts a
-  ``LocalCluster`` of ``jobs`` single-threaded worker processes on this machine. Before any
+  ``LocalCluster`` of ``jobs`` single-threaded worker processes on this machine. A scheduler
+  must send its handshake within ``connect_timeout`` (:func:`_answers`): a listener that
+  never speaks, or speaks another protocol, is refused with one line. Before any
   work is submitted the workers are asked which drake_grasp they run (its version and a
   digest of its source, :func:`package_version`): a worker without it, or with another,
   is refused with one line naming the versions; every task checks again where it runs.
