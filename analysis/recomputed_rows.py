@@ -30,15 +30,17 @@ A quantity is compared by its kind:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+for _path in (ROOT, ROOT / "analysis"):
+    if str(_path) not in sys.path:
+        sys.path.insert(0, str(_path))
+
+from docs_results import analysis_script  # noqa: E402  (the one loader of the analysis scripts)
 
 SPREAD = ROOT / "docs" / "results" / "data" / "spread.json"
 #: A continuous quantity agrees within this many times its measured relative spread.
@@ -56,16 +58,6 @@ DISCRETE_KEYS = frozenset({
 })
 #: Integer counts of scipy's optimizers, compared as continuous (see the module docstring).
 SOLVER_COUNTS = frozenset({"evaluations_mean", "evaluations_total"})
-
-
-def analysis_script(name: str):
-    """The module of ``analysis/<name>.py`` (loaded from its file once)."""
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
 
 
 def _docs_results():

@@ -1,10 +1,8 @@
 """The claims registry, the report and the ``drake-grasp convexity`` command."""
 
 import importlib
-import importlib.util
 import json
 import re
-import sys
 from pathlib import Path
 
 import pytest
@@ -14,6 +12,7 @@ from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WIT
 from drake_grasp.claims.registry import SECTION_MODULES, all_claims, claim, get_claim
 from drake_grasp.claims.report import CHECKPOINT_NAME, markdown_report, source_fingerprint
 from drake_grasp.cli import main
+from analysis_scripts import analysis_script
 from claims_helpers import entries_by_id, full_analysis
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -130,15 +129,6 @@ def test_verdicts_of_the_printed_errors_derived_by_hand():
         assert by_id[claim_id]["verdict"] == verdict, claim_id
 
 
-def _recomputed_rows():
-    spec = importlib.util.spec_from_file_location("recomputed_rows", ROOT / "analysis" / "recomputed_rows.py")
-    if "recomputed_rows" not in sys.modules:
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["recomputed_rows"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["recomputed_rows"]
-
-
 #: A number as the report prints it (a sign, digits, a fraction, an exponent).
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w])")
 
@@ -168,7 +158,7 @@ def test_the_committed_report_and_json_are_in_sync():
     """The analysis run here is the committed one: the JSON's discrete entries (verdicts, classes,
     evidence) exactly and its numbers within their measured spread (analysis/recomputed_rows.py),
     the report's words exactly and its numbers to their last printed digit."""
-    rows = _recomputed_rows()
+    rows = analysis_script("recomputed_rows")
     analysis = full_analysis()
     fresh, committed = rows.recompute("claims", analysis=analysis)
     differ = rows.differences("claims", fresh, committed)

@@ -5,29 +5,18 @@ result moved, regenerate with ``.venv/bin/python analysis/docs_results.py --run 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
+from analysis_scripts import analysis_script
 
 ROOT = Path(__file__).resolve().parents[1]
 REGENERATE = "regenerate with: .venv/bin/python analysis/docs_results.py --run {} --jobs 2"
 
 
-def _docs_results():
-    name = "docs_results"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / "docs_results.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-docs_results = _docs_results()
+docs_results = analysis_script("docs_results")
 rows = docs_results.analysis_script("recomputed_rows")
 
 

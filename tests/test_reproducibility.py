@@ -4,30 +4,20 @@ records."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
-import sys
 import tomllib
 from pathlib import Path
 
 import pytest
+from analysis_scripts import analysis_script
 from packaging.requirements import Requirement
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _script(name: str):
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-lock = _script("lock_dependencies")
-docs_results = _script("docs_results")
+lock = analysis_script("lock_dependencies")
+docs_results = analysis_script("docs_results")
 
 
 def requirements() -> list:
