@@ -11,6 +11,7 @@ them takes minutes."""
 import json
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -218,3 +219,117 @@ def test_simulate_and_reflex_fuzz(data, tmp_path, capsys):
 @given(claims=lists(st.sampled_from(["no-such-claim", "", " ", "eq11,", "x"]), 3))
 def test_convexity_fuzz(claims, capsys):
     assert outcome(["convexity", "--quiet", "--claims", claims or ","], capsys)[0] == 2
+
+
+# -- The run surfaces: --jobs, --scheduler, --html ------------------------------------------------
+
+#: ``--jobs`` values: ordinary, none, far beyond the machine, past the integers of C, not numbers.
+JOBS = st.one_of(st.integers(-2, 3).map(str),
+                 st.sampled_from(["10000", "99999999999999999999", "1e3", "x", "", "2.5", "-0", "1,2"]))
+#: ``--scheduler`` values that reach no scheduler, at once (127.0.0.1 only: no other address is
+#: ever a target): empty, refused, malformed, unknown schemes.
+SCHEDULERS = st.sampled_from(["", " ", "tcp://127.0.0.1:1", "127.0.0.1:1", "tcp://127.0.0.1:notaport",
+                              "tcp://127.0.0.1:99999", "nosuch://127.0.0.1:1", "tcp://[::1"])
+RUN_SURFACES = {"--jobs": JOBS, "--scheduler": SCHEDULERS}
+
+
+@fewer(3)
+@given(command=st.sampled_from(["experiment", "sweep"]), words=invocation(RUN_SURFACES, flags=("--json",)))
+def test_jobs_and_scheduler_fuzz(command, words, tmp_path, capsys):
+    import tempfile
+
+    out = Path(tempfile.mkdtemp(dir=tmp_path)) / "run"  # one folder per example (tmp_path is shared)
+    base = {"experiment": ["--variant", "published", "--skip-measures"], "sweep": ["--r", "0", "--theta", "0",
+                                                                                    "--sigma", "500"]}[command]
+    status, _ = outcome([command, "--objects", "square", "--contacts", "2", "--trials", "1", "--max-steps", "30",
+                         "--skip-figures", "--quiet", "--out", str(out), *base, *words], capsys)
+    if option_value(words, "--scheduler") is not None:
+        assert status == 2 and not out.exists()  # no scheduler answers, nothing is written
+    jobs = option_value(words, "--jobs")
+    if jobs in ("10000", "99999999999999999999"):
+        assert status == 2
+
+
+@given(data=st.data())
+def test_html_fuzz(data, tmp_path, capsys):
+    import tempfile
+
+    tmp_path = Path(tempfile.mkdtemp(dir=tmp_path))  # one folder per example (tmp_path is shared)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    html = data.draw(st.sampled_from(["", str(tmp_path), str(blocker / "x.html"), str(blocker), "/sys/kernel/x.html",
+                                      "/proc/x.html", str(tmp_path / "new" / "x.html")]))
+    command = data.draw(st.sampled_from(["simulate", "reflex"]))
+    words = ["simulate", "--object", "square", "--fingers", "2", "--no-hold", "--quiet"] if command == "simulate" \
+        else ["reflex"]
+    words += [f"--html={html}"] if data.draw(st.booleans()) else ["--html", html]
+    if html in (str(blocker), str(tmp_path / "new" / "x.html")):  # a path the run could write: refuse another option
+        words += ["--fingers", "5"] if command == "simulate" else ["--duration", "0"]
+    assert outcome(words, capsys)[0] == 2
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["file"] and blocker.read_text() == "x"
+
+
+# -- Meshes: --mesh, --mesh-name, --density (and --scale) -----------------------------------
+
+
+@pytest.fixture(scope="module")
+def mesh_fuzz_files(tmp_path_factory):
+    """Mesh files for the fuzz: usable ones (a crate, a torus), one too small for the hand, one
+    named like a catalog solid, unreadable ones, a folder, a missing file, a path too long."""
+    import trimesh
+
+    folder = tmp_path_factory.mktemp("fuzz-meshes")
+    trimesh.creation.box((0.08, 0.06, 0.05)).export(folder / "crate.stl")
+    trimesh.creation.torus(0.05, 0.02).export(folder / "ring.obj")
+    trimesh.creation.box((0.001, 0.001, 0.001)).export(folder / "mm1.stl")
+    trimesh.creation.box((0.08, 0.06, 0.05)).export(folder / "cube.obj")
+    (folder / "junk.stl").write_bytes(bytes(range(256)) * 3)
+    (folder / "zero.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 0 1 2\nf 1 2 3\nf 0 1 3\nf 0 2 3\n")
+    (folder / "flat.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    (folder / "folder.obj").mkdir()
+    return {"usable": [str(folder / "crate.stl"), str(folder / "ring.obj")],
+            "refused": [str(folder / name) for name in ("mm1.stl", "cube.obj", "junk.stl", "zero.obj", "flat.obj",
+                                                        "folder.obj", "missing.stl", "x" * 300 + ".obj")]}
+
+
+mesh_names = st.sampled_from(["crate_a", "Part-2.v1", "a/b", "a<b", 'a"b', "../../etc/x", "x" * 300, "cube", "Box",
+                              "", " ", "-x", ".hidden", "a b", "\u00fc", "sphere", "ok+1"])
+densities = st.one_of(numbers, st.sampled_from(["1e300", "1e-300", "300", "1100", "0", "-300"]))
+scales = st.sampled_from(["1", "0.5", "2", "0", "-1", "nan", "1e300", "1e-300", "x"])
+
+
+def mesh_words(data, files, usable_only=False):
+    """``--mesh FILE`` and some of ``--mesh-name``, ``--density``, ``--scale`` drawn for the fuzz."""
+    pool = files["usable"] if usable_only else files["usable"] + files["refused"]
+    words = ["--mesh", data.draw(st.sampled_from(pool), label="mesh")]
+    options = {"--mesh-name": mesh_names, "--density": densities, "--scale": scales}
+    for option in data.draw(st.lists(st.sampled_from(sorted(options)), max_size=3, unique=True), label="options"):
+        value = data.draw(options[option], label=option)
+        words += [f"{option}={value}"] if data.draw(st.booleans()) else [option, value]
+    return words
+
+
+@fewer(2)
+@given(data=st.data())
+def test_estimate_and_experiment_mesh_fuzz(data, mesh_fuzz_files, tmp_path, capsys):
+    if data.draw(st.booleans(), label="experiment"):
+        words = ["experiment", "--contacts", "3", "--trials", "1", "--variant", "published", "--max-steps", "20",
+                 "--skip-measures", "--skip-figures", "--quiet", "--out", str(tmp_path / "run")]
+    else:
+        words = ["estimate", "--contacts", "3", "--max-steps", "20"]
+    words += mesh_words(data, mesh_fuzz_files)
+    words += data.draw(st.lists(st.just("--json"), max_size=1), label="json")
+    status, out = outcome(words, capsys)
+    if status == 0 and "--json" in words and words[0] == "estimate":
+        record = json.loads(out)
+        assert set(record["mesh"]["hull"]) >= {"watertight", "convex", "volume_ratio", "planes"}
+
+
+@given(data=st.data())
+def test_simulate_mesh_fuzz(data, mesh_fuzz_files, tmp_path, capsys):
+    words = ["simulate", "--fingers", "3", "--no-hold", "--quiet", *mesh_words(data, mesh_fuzz_files)]
+    # Last (an option given twice takes the last value): one value simulate must refuse.
+    words += data.draw(st.sampled_from([["--mesh", mesh_fuzz_files["refused"][0]], ["--mesh-name", "a/b"],
+                                        ["--density", "nan"], ["--density", "-1"], ["--scale", "0"],
+                                        ["--mesh", mesh_fuzz_files["refused"][2]]]), label="refused")
+    assert outcome(words, capsys)[0] == 2

@@ -20,6 +20,7 @@ from .common import (  # noqa: F401 - split_object_names: the experiment's objec
     print_json,
     split_object_names,
     variant_choices,
+    writable_folder,
 )
 
 
@@ -43,7 +44,7 @@ def register(subparsers) -> None:
     parser.add_argument("--friction", type=finite_float, default=0.5,
                         help="Coulomb coefficient of the force-closure measure (default 0.5)")
     parser.add_argument("--skip-measures", action="store_true",
-                        help="run the estimator alone (no measures, no baselines)")
+                        help="run the estimator alone (no measures, no baselines; solids keep their force bound)")
     parser.add_argument("--skip-figures", action="store_true", help="write no figures")
     parser.add_argument("--mesh", nargs="+", type=non_empty, default=None, metavar="FILE",
                         help="solids from mesh files (OBJ or STL), one path a word, beside the --objects solids "
@@ -81,7 +82,8 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
     from ..experiments.progress import progress_bar
 
     execution = open_execution(args)
-    with folder_lock(args.out or args.out_default) as lock, execution:
+    writable_folder(args.out or args.out_default, "--out")
+    with execution, folder_lock(args.out or args.out_default) as lock:
         out_dir = lock.folder
         started = time.perf_counter()
         total = len(config.objects) * len(config.contacts)
@@ -93,7 +95,7 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
 
             from ..experiments.figures import prepare_drawing
 
-            execution.start_workers()
+            execution.start_workers(total)
             drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
             drawing.start()
         with progress_bar(total, description, args.quiet) as bar:

@@ -7,6 +7,7 @@ from meshes in space (contacts ``(theta, phi)``)."""
 from __future__ import annotations
 
 from .common import (
+    add_meshcat_arguments,
     add_mesh_options,
     mesh_objects,
     meshcat_for,
@@ -14,6 +15,7 @@ from .common import (
     non_negative_int,
     path_argument,
     print_json,
+    serve_meshcat,
     writable_file,
     writable_folder,
 )
@@ -47,11 +49,14 @@ def register(subparsers):
                              "move one or two contacts where the facet model says the grasp improves (each finger "
                              "lifts and places, or slides, its contact) and estimate again (default: none)")
     parser.add_argument("--no-hold", action="store_true", help="skip the hold and perturbation test")
-    parser.add_argument("--out", type=path_argument, default=None, help="directory for Fig 15 and the JSON result")
+    parser.add_argument("--out", type=path_argument, default=None,
+                        help="directory for Fig 15 and the JSON result, fig15_OBJECT_N.png and simulate_OBJECT_N.json "
+                             "(a run that would replace another's files gets the next free name, "
+                             "simulate_OBJECT_N-2.json, ...)")
     parser.add_argument("--html", type=path_argument, default=None,
                         help="write a self-contained Meshcat recording (framed on the hand and the object, with "
                              "the contact forces)")
-    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (a server on localhost)")
+    add_meshcat_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
@@ -91,10 +96,25 @@ def json_ready(value):
     return value
 
 
+def check_fingertip_room(obj, path) -> None:
+    """``ValueError`` naming ``--mesh`` (and ``--scale``) when the solid of the mesh file ``path`` is
+    too small for the fingertips: the hand turns its targets round the edges over
+    :data:`~drake_grasp.hand.contact_geometry.VERTEX_ROUNDING`, which needs every facet farther
+    than that from the centroid (:func:`~drake_grasp.hand.contact_geometry.fingertip_room`)."""
+    from drake_grasp.hand.contact_geometry import VERTEX_ROUNDING, fingertip_room
+    from drake_grasp.meshes import mesh_size
+
+    room = fingertip_room(obj)
+    if room <= VERTEX_ROUNDING:
+        raise ValueError(f"--mesh {path}: {mesh_size(obj.vertices) * 1e3:.3g} mm across, too small for the "
+                         f"fingertips (a facet {room * 1e3:.3g} mm from its centre; the hand needs more than "
+                         f"{VERTEX_ROUNDING * 1e3:g} mm: check --scale)")
+
+
 def run(args) -> int:
     import numpy as np
 
-    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory
+    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
     from drake_grasp.catalog import get_object
     from drake_grasp.estimator import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
@@ -105,6 +125,8 @@ def run(args) -> int:
 
     meshes = mesh_objects(args, [args.mesh] if args.mesh is not None else [])
     obj = meshes[0] if meshes else get_object(args.object)  # a ValueError names the known objects and solids
+    if meshes:
+        check_fingertip_room(obj, args.mesh)
     if args.html is not None:
         writable_file(args.html, "--html")
     if args.out is not None:
@@ -126,7 +148,7 @@ def run(args) -> int:
     report = json_ready(result.to_dict())
     report["seed"] = args.seed
     if meshes:
-        report["mesh"] = obj.source_record()
+        report["mesh"] = obj.source_record() | {"hull": obj.hull_record()}
     name = args.object if args.object is not None else obj.name
     if args.html:
         ensure_directory(args.html.parent)
@@ -135,9 +157,15 @@ def run(args) -> int:
     if args.out:
         from drake_grasp.hand.figures import figure_grasp, save
 
-        path = save(figure_grasp(result), args.out / f"fig15_{name}_{args.fingers}.png")
-        report["figures"] = [str(path)]
-        atomic_write_json(args.out / f"simulate_{name}_{args.fingers}.json", report)
+        stem, figure_stem = f"simulate_{name}_{args.fingers}", f"fig15_{name}_{args.fingers}"
+        result_path = reserve_file(ensure_directory(args.out), stem, ".json", related=[(figure_stem, ".png")])
+        try:
+            path = save(figure_grasp(result), numbered(result_path, stem, ".json", figure_stem, ".png"))
+            report["figures"] = [str(path)]
+            atomic_write_json(result_path, report)
+        except BaseException:
+            result_path.unlink(missing_ok=True)
+            raise
     if args.json:
         print_json(report, indent=2)
     else:
@@ -176,4 +204,7 @@ def run(args) -> int:
         print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
         for path in report.get("figures", []):
             print(f"  wrote {path}")
+        if args.out:
+            print(f"  wrote {result_path}")
+    serve_meshcat(meshcat, args)
     return 0
