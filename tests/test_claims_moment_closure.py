@@ -102,6 +102,6 @@ def test_eq28_with_the_wrong_sign_fails():
 def test_eq31_diverges_on_a_cap_and_a_bounded_slope_would_pass():
     finding = get_claim("eq31-regulator").run()
     assert finding.verdict == HOLDS_WITH_CORRECTION
-    assert finding.counterexample["printed_phi_slope"] == "infinite"
+    assert finding.counterexample["printed_phi_slope"] == "unbounded"  # inf, or ~1e15 where delta rounds to 1e-16
     assert finding.details["code_descends_near_target"]
     assert get_claim("eq31-regulator").run(lambda excess, delta: 0.0 * excess).verdict == HOLDS
