@@ -135,7 +135,10 @@ class GraspParameters:
         perturbation_duration: s, of each perturbation and of each rest.
         finger_gains, arm_gains: (p N m/rad, d N m s/rad) of the PD actuators.
         max_estimation_time: s, the budget of grasp formation (the
-            estimator converging and the reflex settling).
+            estimator converging and the reflex settling). The catalog's slowest
+            formation, the tetrahedron with four fingers, converges in 11.9 s on
+            one CPU and 12.3 s on another: 20 s leaves it a margin on every
+            machine (a budget at 12 s made its verdict depend on the CPU).
         object_position: (x, y) of the object's area centroid on the table, m.
         displacement_limit: m; rotation_limit: rad (held if both hold).
         squeeze_direction: "normal" or "internal"
@@ -164,7 +167,7 @@ class GraspParameters:
     perturbation_duration: float = 0.25
     finger_gains: Tuple[float, float] = (4.0, 0.04)
     arm_gains: Tuple[float, float] = (4000.0, 80.0)
-    max_estimation_time: float = 12.0
+    max_estimation_time: float = 20.0
     object_position: Tuple[float, float] = (0.45, 0.0)
     displacement_limit: float = 0.005
     rotation_limit: float = math.radians(3.0)
