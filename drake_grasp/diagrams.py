@@ -140,8 +140,28 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
 
 @dataclass
 class EstimatorDiagram:
-    """The estimator Diagram and the handles a caller needs (``supervisor``: the regrasp
-    supervisor, or None)."""
+    """The estimator Diagram and the handles a caller needs.
+
+    One control step (Eq 37) is one periodic update of the integrator, every ``period``
+    seconds of simulated time: after your own ``Simulator.AdvanceTo(t)`` the integrator's
+    ``status`` output is ``(steps, converged)`` (it holds still once converged or at
+    ``parameters.max_steps``), its ``psi`` output the (n d,) contact coordinates, and
+    :meth:`logs` every logged step.
+
+    Attributes:
+        diagram: the Drake ``Diagram``, named ``grasp_estimator``.
+        systems: the behaviours and their composition (``WrenchClosureSystems``: ``behaviours``
+            by key, ``composition``, ``psi_inputs``, ``gradient_output``).
+        integrator: the ``ContactConfigurationIntegrator``, named ``contact_configuration``:
+            outputs ``psi`` (n d,) rad and ``status`` ``(steps, converged)``.
+        loggers: ``{name: VectorLogSink}`` for ``psi``, ``error_fc``, ``error_mc`` and
+            ``activations``, one sample per control step (empty without loggers).
+        object: the object.
+        parameters: the :class:`~drake_grasp.estimation.EstimatorParameters`.
+        period: s of simulated time between control steps (1 s by default: ``AdvanceTo(t)``
+            runs at most ``t / period`` steps).
+        supervisor: the regrasp supervisor system, or None.
+    """
 
     diagram: object
     systems: WrenchClosureSystems
@@ -153,7 +173,8 @@ class EstimatorDiagram:
     supervisor: object = None
 
     def logs(self, root_context) -> dict:
-        """``{name: (times, data)}`` of every logger for this context."""
+        """``{name: (times, data)}`` of every logger for this root context: times (k,) s and
+        data (size, k), one column per logged control step."""
         return {name: (log.FindLog(root_context).sample_times(), log.FindLog(root_context).data())
                 for name, log in self.loggers.items()}
 

@@ -306,7 +306,27 @@ class EstimateResult(_PerBehaviour):
 
     ``errors`` and ``activations`` (..., B) hold each behaviour's final error
     and activation, in the order of ``keys``; ``epsilon_fc``, ``epsilon_mc``
-    and ``activation_fc`` read them.
+    and ``activation_fc`` read them. The leading axes ``...`` are the batch's
+    (none for one trial, ``(trials,)`` for a batch).
+
+    Attributes:
+        object_name: the object's name.
+        psi_initial: (..., n, d) initial contact coordinates, rad (d = 1 in the plane:
+            ``theta``; d = 2 on a solid: ``(theta, phi)``).
+        psi_final: (..., n, d) final contact coordinates, rad, as integrated (unwrapped).
+        steps: (...) control steps taken (Eq 37), ints.
+        converged: (...) whether the largest contact step fell below the tolerance before the
+            step cap, bools.
+        epsilon: (...) the exact residual epsilon_S of the final configuration (Eq 10 with the
+            exact wrench, Eq 6), dimensionless.
+        errors: (..., B) each behaviour's final error (Eq 17, Eq 26).
+        activations: (..., B) each behaviour's final activation (Eq 34-35), in [0, 1].
+        faces: (..., n) the face of each final contact, ints.
+        parameters: the :class:`EstimatorParameters` of the run.
+        trajectory: every control step (:class:`Trajectory`), or None (the batched loop
+            records it only when asked).
+        keys: the behaviours' keys, in the order of the last axis of ``errors``.
+        regrasp: what the regrasp supervisor did (:class:`RegraspRecord`), or None without it.
     """
 
     object_name: str
@@ -325,18 +345,22 @@ class EstimateResult(_PerBehaviour):
 
     @property
     def epsilon_fc(self):
+        """(...) the force-closure error epsilon_FC at the end (Eq 17)."""
         return self.errors[..., self._index("fc")]
 
     @property
     def epsilon_mc(self):
+        """(...) the moment-closure error epsilon_MC at the end (Eq 26)."""
         return self.errors[..., self._index("mc")]
 
     @property
     def activation_fc(self):
+        """(...) the force-closure activation A_FC at the end (Eq 34), in [0, 1]."""
         return self.activations[..., self._index("fc")]
 
     @property
     def num_contacts(self) -> int:
+        """n, the number of contacts."""
         return self.psi_final.shape[-2]
 
     @staticmethod
@@ -346,20 +370,22 @@ class EstimateResult(_PerBehaviour):
 
     @property
     def theta_initial(self):
+        """(..., n) initial angles theta in [0, 2 pi), rad."""
         return self._directions(self.psi_initial)[..., 0]
 
     @property
     def theta_final(self):
+        """(..., n) final angles theta in [0, 2 pi), rad."""
         return self._directions(self.psi_final)[..., 0]
 
     @property
     def phi_initial(self):
-        """Initial elevations (solids), in [-pi/2, pi/2]."""
+        """(..., n) initial elevations phi (solids), in [-pi/2, pi/2], rad."""
         return self._directions(self.psi_initial)[..., 1]
 
     @property
     def phi_final(self):
-        """Final elevations (solids), in [-pi/2, pi/2]."""
+        """(..., n) final elevations phi (solids), in [-pi/2, pi/2], rad."""
         return self._directions(self.psi_final)[..., 1]
 
     def record(self, index=None) -> dict:

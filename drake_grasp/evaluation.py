@@ -461,7 +461,9 @@ def face_surface_extent(obj, face: int):
 
 def best_residual(obj, num_contacts: int, task_wrench=None,
                   tolerance: float = RESIDUAL_TOLERANCE) -> BestResidual:
-    """The smallest ``epsilon_S`` any configuration of ``num_contacts`` contacts reaches on ``obj``.
+    """The smallest ``epsilon_S`` any configuration of ``num_contacts`` contacts reaches on ``obj``:
+    planar objects only (polygons and the circle; ``ValueError`` on a solid or a mesh, whose
+    bound is :func:`~drake_grasp.experiments.spatial.force_residual_bound`).
 
     Flat faces (``facet_model_is_exact``: a polygon): every multiset of
     faces (contacts are interchangeable) is solved with
@@ -487,7 +489,9 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
     t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
     if obj.coordinate_dim != 1:
-        raise ValueError("best_residual enumerates the faces of a planar object")
+        raise ValueError(f"best_residual applies to planar objects (polygons, the circle), not the solid {obj.name}; "
+                         "on a solid the bound is experiments.spatial.force_residual_bound (and, on flat "
+                         "facets, best_face_assignment)")
     if obj.symmetry.rotation_order == 0:  # a disk: its exact wrench is the first-harmonic model
         force = float(np.hypot(t[0], t[1]))
         gap = abs(force - 1.0) if n == 1 else max(0.0, force - 1.0)

@@ -166,7 +166,28 @@ def test_no_page_is_left_with_a_placeholder():
 
 
 def python_examples() -> list:
-    return [(page, blocks) for page in sorted(DOCS.glob("*.md")) if (blocks := fenced(page, {"python"}))]
+    return [(page, blocks) for page in PAGES if (blocks := fenced(page, {"python"}))]
+
+
+def python_blocks() -> list:
+    """``(page, index, block)`` of every Python block of the pages."""
+    return [(page, index, block) for page, blocks in python_examples() for index, block in enumerate(blocks)]
+
+
+@pytest.mark.parametrize("page, index, block", python_blocks(),
+                         ids=[f"{page.name}-{index + 1}" for page, index, _ in python_blocks()])
+def test_each_python_example_runs_alone_in_a_fresh_interpreter(page, index, block, tmp_path):
+    """A block copied alone runs: its imports and names are its own (a fresh interpreter each)."""
+    import subprocess
+
+    path = os.environ.get("PYTHONPATH")
+    environment = {**os.environ, "MPLBACKEND": "Agg",
+                   "PYTHONPATH": str(ROOT) + (os.pathsep + path if path else "")}
+    run = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, env=environment, capture_output=True,
+                         text=True)
+    where = f"{page.relative_to(ROOT)} (python block {index + 1})"
+    assert run.returncode == 0, f"{where} alone: {run.stderr.strip().splitlines()[-1:]}"
+    assert run.stdout.strip() or "assert " in block, f"{where} prints or asserts what it shows"
 
 
 @pytest.mark.parametrize("page, blocks", python_examples(), ids=lambda value: getattr(value, "name", ""))
@@ -185,6 +206,105 @@ def test_the_api_page_covers_what_the_library_is_for():
     for name in ("build_estimator_diagram", "simulate_estimator", "add_wrench_closure", "DiagramBuilder",
                  "MultibodyPlant", "estimate(", "frictionless_equilibrium", "force_closure_quality", "get_claim"):
         assert name in text, name
+
+
+def _docs_results():
+    spec = importlib.util.spec_from_file_location("docs_results_for_docs", ROOT / "analysis" / "docs_results.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_api_page_lists_every_field_of_the_public_records_as_the_code_defines_them():
+    import dataclasses
+    import importlib
+
+    docs_results = _docs_results()
+    text = (DOCS / "api.md").read_text()
+    bodies = docs_results.rendered_api_records()
+    classes = {name for _, _, names in docs_results.API_RECORDS for name in names}
+    assert {"EstimateResult", "EstimatorDiagram", "GraspResult", "GraspParameters", "EstimatorParameters"} <= classes
+    for block, module, names in docs_results.API_RECORDS:
+        assert f"<!-- BEGIN generated {block} -->\n\n{bodies[block]}\n<!-- END generated {block} -->" in text, (
+            f"{block} is stale; re-render with: .venv/bin/python analysis/docs_results.py")
+        for name in names:
+            cls = getattr(importlib.import_module(module), name)
+            meanings = docs_results.docstring_attributes(cls)
+            fields = [field.name for field in dataclasses.fields(cls) if field.repr or field.name in meanings]
+            assert fields and set(fields) <= set(meanings), (name, sorted(set(fields) - set(meanings)))
+            assert set(meanings) <= {field.name for field in dataclasses.fields(cls)}, name  # no stale entries
+            for field in fields:
+                assert f"| `{field}` |" in bodies[block], (name, field)
+
+
+def test_the_attributes_of_a_docstring_are_read_with_their_continuations():
+    docs_results = _docs_results()
+
+    class Record:
+        """A record.
+
+        Attributes:
+            a, b: the first ``two``
+                (continued, :class:`~x.y.Z`).
+            c: a | b.
+
+        Not an attribute: text.
+        """
+
+    assert docs_results.docstring_attributes(Record) == {"a": "the first `two` (continued, `Z`).",
+                                                         "b": "the first `two` (continued, `Z`).",
+                                                         "c": "a \\| b."}
+
+
+def _calls(text: str) -> list:
+    """``(name, [argument, ...])`` of every inline span of the prose written as a call of a public
+    name (one level of parentheses inside)."""
+    import drake_grasp
+
+    calls = []
+    for name, arguments in re.findall(r"`([A-Za-z_]\w*)\(((?:[^`()]|\([^`()]*\))*)\)`", FENCE.sub("", text)):
+        if name in drake_grasp.__all__:
+            calls.append((name, [a.strip() for a in re.split(r",(?![^()]*\))", arguments) if a.strip()]))
+    return calls
+
+
+def _parameters(value) -> list:
+    """The parameter names of a function, a class, or a Drake template system's ``_construct``."""
+    import inspect
+
+    target = getattr(value, "_construct", value)
+    return [p for p in inspect.signature(target).parameters if p not in ("self", "converter")]
+
+
+def call_problems(name: str, arguments: list) -> list:
+    """How the written call ``name(arguments)`` disagrees with the signature of ``name``: a keyword
+    it does not take, a positional placeholder that is not the parameter's name at its place."""
+    import drake_grasp
+
+    value = getattr(drake_grasp, name)
+    parameters = _parameters(value[None] if name.endswith("_") else value)
+    problems = []
+    for position, argument in enumerate(arguments):
+        if argument in ("...", "…"):
+            break
+        if "=" in argument:
+            keyword = argument.split("=", 1)[0].strip()
+            if keyword not in parameters:
+                problems.append(f"{name}: no parameter {keyword}")
+        elif re.fullmatch(r"[a-z_]\w*", argument) and parameters[position:position + 1] != [argument]:
+            problems.append(f"{name}: argument {position + 1} is {parameters[position:position + 1]}, not {argument}")
+    return problems
+
+
+def test_the_calls_the_api_page_writes_match_the_signatures():
+    calls = _calls((DOCS / "api.md").read_text())
+    assert {"run_grasp", "LuceParameters", "ContactConfigurationIntegrator"} <= {name for name, _ in calls}
+    assert [problem for name, arguments in calls for problem in call_problems(name, arguments)] == []
+    assert _calls("`run_grasp(object_name, fingers, grasp=GraspParameters(hold_time=1, standoff=2))`") == [
+        ("run_grasp", ["object_name", "fingers", "grasp=GraspParameters(hold_time=1, standoff=2)"])]
+    assert call_problems("run_grasp", ["object_name", "fingers"]) == [
+        "run_grasp: argument 2 is ['num_contacts'], not fingers"]
+    assert call_problems("estimate", ["obj", "theta0", "trials=3"]) == ["estimate: no parameter trials"]
 
 
 def test_every_name_the_examples_import_from_the_package_is_public():

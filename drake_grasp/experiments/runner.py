@@ -63,6 +63,13 @@ class ExperimentConfig(BatchExperimentConfig):
 
     objects: tuple = tuple(catalog_names())
 
+    def check(self) -> None:
+        """Planar objects only: a solid's contacts have two coordinates (``ValueError`` naming it)."""
+        solids = [name for name in self.objects if self.get_object(name).coordinate_dim != 1]
+        if solids:
+            raise ValueError(f"objects: {', '.join(solids)} not planar; the planar experiment takes polygons and "
+                             "the circle (SpatialExperimentConfig / run_spatial_experiment take solids)")
+
 
 def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np.ndarray:
     """The (trials, n) uniformly random initial angles of one chunk (deterministic)."""

@@ -105,42 +105,78 @@ def fingertip_contact_forces(plant, plant_context, object_body, tip_bodies) -> n
 class GraspResult:
     """What one grasp in the loop measured.
 
-    Angles are rad, lengths m, forces N; :meth:`to_dict` reports degrees and
-    millimetres. ``m_sys_before`` is M_sys at the start, ``m_sys_after``
-    when the grasp is formed and ``m_sys_without_reflex`` that of the formed
-    grasp's contacts with the arm where it started (the reflex's share of
-    the difference). ``epsilon`` is the exact epsilon_S (Eq 10 with the exact
-    wrench, Eq 6) of the estimator's configuration at the end of the
-    estimation, ``epsilon_measured`` that of the configuration read back
-    from the plant. ``grasp_line_angles`` are
-    :func:`~drake_grasp.hand.contact_geometry.grasp_line_angles` of
-    the measured configuration, to compare with ``atan(friction)``;
-    ``force_closure_quality`` is the Ferrari--Canny quality of the measured
-    contacts with Coulomb friction ``friction``
-    (:func:`drake_grasp.evaluation.force_closure_quality`, 0 when they are
-    not in force closure). ``normal_forces`` are the fingertips' normal
-    forces at the start of the hold; ``friction_use_hold`` and
-    ``friction_use_perturbations`` the largest ``|f_t| / (mu f_n)`` over each
-    phase (1: at the edge of the Coulomb cone).
+    Angles are rad, lengths m, forces N, times s; :meth:`to_dict` reports degrees and
+    millimetres (``displacement_mm``, ``rotation_deg``, ...). Fields a planar grasp does not
+    measure keep their defaults (nan, empty).
 
-    On a solid (``coordinate_dim == 2``) also: ``faces``, the facets of the
-    measured contacts, and ``facet_residual``, the smallest exact epsilon_S
-    any contacts on them reach
-    (:func:`~drake_grasp.hand.grasp_measures.facet_set_residual`; nan for a
-    curved facet); ``torsion_coefficients``, the pads' torsion coefficients
-    gamma (m) at the start of the hold, ``soft_finger_quality`` the
-    Ferrari--Canny quality of the measured contacts as soft fingers with them
-    (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`), and
-    ``torsion_use_hold`` / ``torsion_use_perturbations`` the largest share of
-    a pad's torsional friction used in each phase; ``lost``, what made it
-    fail (:attr:`HoldTest.lost`).
-
-    With the regrasp supervisor (``EstimatorParameters.regrasp``):
-    ``regrasp``, its tally (:attr:`Formation.regrasp`: relocations, moved
-    contacts, lifts, slides, candidates scored; ``declined``, the decisions
-    whose every improving candidate was out of the fingers' reach, and
-    ``refused``, the improving candidates refused,
-    :class:`~drake_grasp.hand.reach.FingertipReach`); None without it.
+    Attributes:
+        object_name: the object's name.
+        num_contacts: n, the engaged digits (2, 3 or 4).
+        digits: the digits holding contacts 1..n (``thumb``, ``finger_1``, ...).
+        converged: whether the estimator converged within ``max_estimation_time``.
+        steps: the estimator's control steps (Eq 37).
+        convergence_time: s, when the estimator converged.
+        formation_time: s, when the grasp was formed (estimator converged, reflex settled).
+        reflex_steps: the manipulability reflex's steps.
+        reflex_settled: whether the reflex settled.
+        psi_initial: (n,) or (n, 2) initial contact coordinates, rad.
+        psi_final: the estimator's final configuration, rad.
+        psi_measured_final: the configuration read back from the plant at the end, rad.
+        epsilon: the exact epsilon_S (Eq 10 with the exact wrench, Eq 6) of ``psi_final``.
+        epsilon_measured: the exact epsilon_S of ``psi_measured_final``.
+        epsilon_fc: the force-closure error at the end (Eq 17).
+        epsilon_mc: the moment-closure error at the end (Eq 26).
+        fingertip_drift: m, the largest distance during estimation between a fingertip and
+            that of the commanded posture.
+        m_sys_before: M_sys, the sum of the digits' manipulability (beside Eq 40), at the start.
+        m_sys_after: M_sys when the grasp is formed.
+        m_sys_without_reflex: M_sys of the formed grasp's contacts with the arm where it
+            started (the reflex's share of the difference).
+        held: whether the object stayed within ``displacement_limit`` and ``rotation_limit``
+            through the hold and the perturbations.
+        hold_displacement: m, the largest displacement during the gravity hold.
+        hold_rotation: rad, the largest rotation during the gravity hold.
+        perturbation_displacement: m, the largest displacement under the perturbations.
+        perturbation_rotation: rad, the largest rotation under the perturbations.
+        max_displacement: m, the largest displacement over both (``displacement_mm``).
+        max_rotation: rad, the largest rotation over both (``rotation_deg``).
+        simulated_time: s of simulated time.
+        wall_time: s of wall-clock time.
+        cpu_time: s of this process's CPU time.
+        squeeze_direction: "normal" or "internal".
+        coordinate_dim: d, 1 on a polygon, 2 on a solid.
+        estimator_loop: how the measured configuration entered the estimator.
+        reflex_max_step: rad, the reflex's largest arm step per control period.
+        friction: mu of the fingertip contacts.
+        grasp_line_angles: (k,) rad, the grasp lines' angles to the measured normals
+            (:func:`~drake_grasp.hand.contact_geometry.grasp_line_angles`), to compare with
+            ``atan(friction)``.
+        force_closure_quality: the Ferrari--Canny quality of the measured contacts with Coulomb
+            friction ``friction`` (:func:`drake_grasp.evaluation.force_closure_quality`; 0
+            when not in force closure).
+        normal_forces: (n,) N, the fingertips' normal forces at the start of the hold.
+        friction_use_hold: the largest ``|f_t| / (mu f_n)`` during the hold (1: at the edge of
+            the Coulomb cone).
+        friction_use_perturbations: the same under the perturbations.
+        perturbation_start_time: s, when the perturbations began.
+        perturbations: the (force N, torque N m) pairs applied.
+        faces: (n,) the facets of the measured contacts (solids).
+        facet_residual: the smallest exact epsilon_S any contacts on ``faces`` reach
+            (:func:`~drake_grasp.hand.grasp_measures.facet_set_residual`; nan for a curved
+            facet; solids).
+        torsion_coefficients: (n,) m, the pads' torsion coefficients gamma at the start of the
+            hold (solids).
+        soft_finger_quality: the Ferrari--Canny quality of the measured contacts as soft
+            fingers (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`; solids).
+        torsion_use_hold: the largest share of a pad's torsional friction used in the hold.
+        torsion_use_perturbations: the same under the perturbations.
+        lost: what made the grasp fail (:attr:`HoldTest.lost`), empty when held.
+        regrasp: the regrasp supervisor's tally (:attr:`Formation.regrasp`: relocations, moved
+            contacts, lifts, slides, candidates scored, ``declined`` and ``refused``), None
+            without it (``EstimatorParameters.regrasp``).
+        logs: the logged signals of the run.
+        handles: the grasp Diagram and its parts.
+        html: Meshcat's ``StaticHtml()`` of the run, when recorded.
     """
 
     object_name: str
@@ -667,7 +703,8 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
     squeeze, take the table away, hold 2 s and apply the perturbations.
 
     Args:
-        object_name: catalog object.
+        object_name: a catalog object's name, planar or solid, or an object (a solid from a
+            mesh, :func:`~drake_grasp.meshes.load_mesh_object`).
         num_contacts: 2, 3 or 4 engaged digits.
         parameters, grasp, estimator, reflex: defaults when None.
         theta0: (n,) initial contact angles (default

@@ -137,7 +137,8 @@ class GraspParameters:
         max_estimation_time: s, the budget of grasp formation (the
             estimator converging and the reflex settling).
         object_position: (x, y) of the object's area centroid on the table, m.
-        displacement_limit: m; rotation_limit: rad (held if both hold).
+        displacement_limit: m, the largest displacement of a held object.
+        rotation_limit: rad, the largest rotation of a held object.
         squeeze_direction: "normal" or "internal"
             (:data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`).
         estimator_loop: how the measured configuration enters the estimator
