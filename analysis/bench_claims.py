@@ -62,13 +62,18 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     ids = None if args.claims is None else [c.strip() for c in args.claims.split(",") if c.strip()]
     result = measure(ids)
-    print(f"whole claims analysis: {result['wall']:.1f} s wall clock in a fresh process "
+    what = "whole claims analysis" if ids is None else f"{len(ids)} of the claims ({', '.join(ids)})"
+    print(f"{what}: {result['wall']:.1f} s wall clock in a fresh process "
           f"(imports {result['imports']:.1f} s, checks {result['total'] - result['imports']:.1f} s; "
           f"{len(result['timings'])} checks)")
     for name, seconds in sorted(result["timings"].items(), key=lambda item: -item[1])[: args.top]:
         print(f"  {seconds:6.2f} s  {name}")
     print("evidence: " + ", ".join(f"{name} {count}" for name, count in sorted(result["evidence_classes"].items())))
-    print(f"target: <= {TARGET_SECONDS:.0f} s")
+    if ids is None:
+        print(f"target: <= {TARGET_SECONDS:.0f} s, {'met' if result['wall'] <= TARGET_SECONDS else 'missed'}")
+    else:
+        claims = "claim" if len(ids) == 1 else "claims"
+        print(f"target: <= {TARGET_SECONDS:.0f} s for the whole analysis (not judged on {len(ids)} {claims})")
     return result
 
 

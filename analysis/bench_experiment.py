@@ -111,7 +111,7 @@ def main(argv=None):
     for jobs in (1, 2):
         seconds, steps, trials = time_estimator_run(jobs, args.repeat, args.trials)
         print(f"Table 1 run, published, no measures, {jobs} process(es): {seconds:.3f} s wall for {trials} trials, "
-              f"{steps} trial-steps -> {1e6 * seconds / steps:.2f} us per trial-step (batched over 100 trials)")
+              f"{steps} trial-steps -> {1e6 * seconds / steps:.2f} us per trial-step (batched over {args.trials} trials)")
     print(f"peak memory so far: {_peak_rss_mb():.0f} MB")
     single = time_single_step()
     print(f"one control step of one 4-contact trial (unbatched, math core): {1e3 * single:.3f} ms "

@@ -22,6 +22,8 @@ from drake_grasp.estimator import EstimatorParameters, random_contact_configurat
 from drake_grasp.catalog import get_object
 
 PAPER_MS_PER_4_CONTACT_STEP = 1.8
+#: The targets of one 4-contact control step, us: the Diagram, the math core, batched per configuration.
+TARGETS_US = {"Diagram": 60.0, "math core": 20.0, "batched": 0.5}
 
 
 def diagram_step_times(obj, theta0, steps):
@@ -63,6 +65,12 @@ def batched_time_per_configuration(obj, n, batch, repeats, rng):
     return statistics.median(core_step_times(obj, psi, repeats)) / batch
 
 
+def target_report(measured: dict) -> list:
+    """One phrase per target of :data:`TARGETS_US`: the target, the time measured, met or missed."""
+    return [f"{name} <= {target:g} us: {measured[name]:.3g} us, {'met' if measured[name] <= target else 'missed'}"
+            for name, target in TARGETS_US.items()]
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--object", default="irregular_pentagon")
@@ -83,7 +91,8 @@ def main(argv=None):
         direct = statistics.median(direct_step_times(obj, theta0, args.steps)) * 1e6
         batched = batched_time_per_configuration(obj, n, args.batch, 50, rng) * 1e6
         print(f"{n:8d} {diagram:15.1f} us {direct:7.1f} us {batched:12.3f} us")
-    print(f"targets (4 contacts): Diagram <= 60 us, math core <= 20 us, batched <= 0.5 us per configuration")
+    measured = {"Diagram": diagram, "math core": direct, "batched": batched}  # the 4 contacts' row
+    print("targets (4 contacts): " + "; ".join(target_report(measured)))
     print(f"paper: {PAPER_MS_PER_4_CONTACT_STEP} ms per 4-contact step (SPARCstation 2) = "
           f"{PAPER_MS_PER_4_CONTACT_STEP * 1000:.0f} us")
 

@@ -258,4 +258,6 @@ def test_benchmark_script_runs_with_a_tiny_budget(capsys):
     spec.loader.exec_module(bench)
     result = bench.main(["--claims", "eq45-hessian", "--top", "1"])
     assert set(result["timings"]) == {"eq45-hessian"}
-    assert "whole claims analysis" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "1 of the claims (eq45-hessian):" in out and "whole claims analysis" not in out
+    assert "not judged on 1 claim" in out

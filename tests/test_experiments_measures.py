@@ -245,3 +245,11 @@ def test_reaching_the_best_residual_is_within_the_residual_tolerance():
     assert reaches_best_residual(best + 2.0 * RESIDUAL_TOLERANCE, best) is False
     flags = reaches_best_residual(np.array([0.0, best, best + 2.0 * RESIDUAL_TOLERANCE]), best)
     assert flags.dtype == bool and flags.tolist() == [True, True, False]
+
+
+def test_best_residual_is_planar_and_names_the_solids_bound():
+    from drake_grasp.catalog import get_solid
+    from drake_grasp.evaluation import best_residual
+
+    with pytest.raises(ValueError, match="planar objects.*not the solid cube.*force_residual_bound"):
+        best_residual(get_solid("cube"), 3)

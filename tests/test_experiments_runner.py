@@ -232,6 +232,7 @@ def test_measures_table_reports_every_rate():
     ({"objects": ("dodecagon",)}, "unknown object"), ({"contacts": (0,)}, "at least 1"),
     ({"trials": 0}, "at least 1"), ({"variants": ("bogus",)}, "variant"),
     ({"estimator": lambda: EstimatorParameters(gain=-1.0)}, "gain"), ({"friction": -0.1}, "friction"),
+    ({"objects": ("square", "cube")}, "objects: cube not planar.*run_spatial_experiment"),
 ])
 def test_bad_settings_are_value_errors(kwargs, message):
     with pytest.raises(ValueError, match=message):

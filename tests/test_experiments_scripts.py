@@ -19,6 +19,18 @@ def _script(name, *args):
 def test_bench_experiment_prints_the_time_per_trial_step():
     out = _script("bench_experiment.py", "--trials", "2", "--repeat", "1", "--skip-measures")
     assert "us per trial-step" in out and "paper: 1.8 ms" in out and "peak memory" in out
+    assert "(batched over 2 trials)" in out and "100 trials" not in out
+
+
+def test_bench_step_says_which_targets_it_met_and_which_it_missed():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_step", ROOT / "analysis" / "bench_step.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    report = bench.target_report({"Diagram": 168.0, "math core": 20.0, "batched": 0.31})
+    assert report == ["Diagram <= 60 us: 168 us, missed", "math core <= 20 us: 20 us, met",
+                      "batched <= 0.5 us: 0.31 us, met"]
 
 
 def test_convergence_sensitivity_prints_a_row_per_setting():

@@ -20,6 +20,14 @@ def test_estimate_json_on_the_cube(capsys):
     assert all(0 <= f < 6 for f in record["faces"])
 
 
+def test_estimate_on_a_solid_names_the_stopping_variable_psi_theta_phi(capsys):
+    assert main(["estimate", "--object", "prism_square", "--theta0", "0.1,3.0", "--max-steps", "50"]) == 0
+    out = capsys.readouterr().out
+    assert "max |delta psi| over (theta, phi) < 0.0001 rad" in out and "delta theta" not in out
+    assert main(["estimate", "--object", "square", "--theta0", "0.1,3.0", "--max-steps", "50"]) == 0
+    assert "max |delta theta| < 0.0001 rad" in capsys.readouterr().out
+
+
 def test_estimate_with_given_azimuths_and_elevations(capsys):
     assert main(["estimate", "--object", "octahedron", "--theta0", "0.2,3.0,4.4", "--phi0", "0.5,-0.3,0.8",
                  "--json"]) == 0

@@ -438,7 +438,8 @@ def add_stopping_arguments(parser) -> None:
     parser.add_argument("--gain", type=gain, default=None,
                         help=f"K_WC of Eq 37, at most {GAIN_LIMIT:g} (default {defaults.gain:g})")
     parser.add_argument("--tolerance", type=finite_float, default=None,
-                        help=f"convergence: max |delta theta| below this, rad (default {defaults.tolerance:g})")
+                        help=f"convergence: max |delta psi| (theta; on a solid theta and phi) below this, rad "
+                             f"(default {defaults.tolerance:g})")
     parser.add_argument("--max-steps", type=positive_int, default=None,
                         help=f"step cap (default {defaults.max_steps})")
 

@@ -88,7 +88,7 @@ def _stopping_measure(obj, parameters) -> str:
     """What the stopping rule compares with the tolerance (the published words in the plane)."""
     if obj.coordinate_dim == 2 and parameters.composition().step_measure == "sphere":
         return "largest step of a contact on the sphere"
-    return "max |delta theta|"
+    return "max |delta theta|" if obj.coordinate_dim == 1 else "max |delta psi| over (theta, phi)"
 
 
 def summary(obj, result, parameters) -> str:
