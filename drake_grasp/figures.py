@@ -44,6 +44,38 @@ def plot_grasp(ax, obj, theta, arrow_scale: float | None = None, color="C3", lab
     return points
 
 
+def add_scale_bar(ax, size: float, location: str = "lower left"):
+    """A scale bar on ``ax`` whose data are metres: the roundest length in mm (1, 2, 5 times a power
+    of ten) at most a third of ``size`` m, labelled in mm."""
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+    third = 1000.0 * size / 3.0
+    power = 10.0 ** np.floor(np.log10(third))
+    length = max(step * power for step in (1.0, 2.0, 5.0) if step * power <= third)
+    bar = AnchoredSizeBar(ax.transData, length / 1000.0, f"{length:g} mm", location, pad=0.4, sep=3,
+                          frameon=False, size_vertical=size / 150.0, fontproperties={"size": 8})
+    ax.add_artist(bar)
+    return length
+
+
+def grasp_legend_handles(initial_color="0.55", final_color="C3", centroid: bool = True,
+                         paths: str = "contact paths (colours of (b))") -> list:
+    """Legend entries of a grasp drawing: initial and final contacts, their forces, the paths and
+    (``centroid``) the centroid."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=initial_color, marker="o", markeredgecolor="k", linestyle="none",
+                      label="initial contacts"),
+               Line2D([], [], color=final_color, marker="o", markeredgecolor="k", linestyle="none",
+                      label="final contacts"),
+               Line2D([], [], color=final_color, marker=r"$\rightarrow$", markersize=14, linestyle="none",
+                      label="contact forces (inward normals)"),
+               Line2D([], [], color="C0", linewidth=2, alpha=0.7, label=paths)]
+    if centroid:
+        handles.append(Line2D([], [], color="0.3", marker="+", markersize=8, linestyle="none", label="centroid"))
+    return handles
+
+
 def estimate_figure(obj, result, title: str | None = None):
     """A figure of one estimate with a recorded trajectory (``result.trajectory``).
 
@@ -66,11 +98,13 @@ def estimate_figure(obj, result, title: str | None = None):
     for k in range(theta_path.shape[1]):
         path = obj.contact_point(theta_path[:, k])
         ax.plot(path[:, 0], path[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.7, zorder=2)
-    ax.legend(loc="upper right", fontsize=8)
+    add_scale_bar(ax, float(np.ptp(obj.outline(), axis=0).max()))
+    ax.legend(handles=grasp_legend_handles(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=7,
+              frameon=False)
     ax.set_title("(a) contacts: initial, final and paths")
     ax = axes[0, 1]
     for k in range(theta_path.shape[1]):
-        ax.plot(steps, np.degrees(np.mod(theta_path[:, k], 2 * np.pi)), color=f"C{k}", label=f"contact {k}")
+        ax.plot(steps, np.degrees(np.mod(theta_path[:, k], 2 * np.pi)), color=f"C{k}", label=f"contact {k + 1}")
     ax.set_xlabel("control step")
     ax.set_ylabel(r"$\theta_k$ (deg)")
     ax.legend(fontsize=8)
@@ -176,15 +210,17 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
         path = obj.contact_point(psi_path[:, k])
         ax.plot(path[:, 0], path[:, 1], path[:, 2], "-", color=f"C{k}", linewidth=1.8, alpha=0.8)
     ax.set_axis_off()
-    ax.legend(loc="upper right", fontsize=8)
+    size = float(np.ptp(_surface_grid(obj).reshape(-1, 3), axis=0).max())
+    ax.legend(handles=grasp_legend_handles(centroid=False), loc="upper center", bbox_to_anchor=(0.5, 0.06),
+              ncol=2, fontsize=7, frameon=False, title=f"object {1000.0 * size:.0f} mm across", title_fontsize=7)
     ax.set_title("(a) contacts: initial, final and paths")
     ax = figure.add_subplot(2, 2, 2)
     canonical = canonical_coordinates(psi_path)
     for k in range(n):
-        ax.plot(steps, np.degrees(canonical[:, k, 0]), color=f"C{k}", label=rf"$\theta_{k}$")
-        ax.plot(steps, np.degrees(canonical[:, k, 1]), "--", color=f"C{k}", label=rf"$\phi_{k}$")
+        ax.plot(steps, np.degrees(canonical[:, k, 0]), color=f"C{k}", label=rf"$\theta_{k + 1}$")
+        ax.plot(steps, np.degrees(canonical[:, k, 1]), "--", color=f"C{k}", label=rf"$\phi_{k + 1}$")
     ax.set_xlabel("control step")
-    ax.set_ylabel("deg")
+    ax.set_ylabel("contact coordinate (deg)")
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(r"(b) contact coordinates ($\theta$ solid, $\phi$ dashed)")
     plot_activation_profile(figure.add_subplot(2, 2, 3), steps, trajectory.activation_fc)

@@ -257,6 +257,16 @@ def test_grasp_figure(pentagon_two_fingers, tmp_path):
     assert len(lines[0].get_xdata()) == np.count_nonzero(times <= pentagon_two_fingers.formation_time + 0.5)
     path = save(figure, tmp_path / "fig15.png")
     assert path.stat().st_size > 5000
+    # Every mark in a legend; mm, degrees, the digits as the docs name them, epsilon_S in Greek.
+    legends = [[text.get_text() for text in axes.get_legend().get_texts()] for axes in figure.axes]
+    assert legends[0] == ["arm", "thumb", "fingers", "start (dotted)", "formed (solid)", "object"]
+    assert legends[1] == ["object (top view)", "contacts (estimator)", "inward normals (contact forces)",
+                          "thumb tip", "finger tips"]
+    assert legends[2][:4] == ["waist", "shoulder", "elbow", "wrist"]
+    assert [axes.get_xlabel() for axes in figure.axes] == ["x (mm)", "x (mm)", "t (s)"]
+    assert figure.axes[2].get_ylabel() == "arm joint angle (deg)"
+    assert r"$\epsilon_S$" in figure.axes[1].get_title()
+    assert "finger 2" in figure._suptitle.get_text() and "finger_2" not in figure._suptitle.get_text()
 
 
 def test_without_a_squeeze_the_object_falls():

@@ -329,6 +329,15 @@ def test_the_spatial_grasp_figure(cube_three_fingers, tmp_path):
         assert len(lines) == 2
         assert len(lines[0].get_xdata()) == np.count_nonzero(times <= result.formation_time + 1e-9)
     assert save(figure, tmp_path / "fig.png").stat().st_size > 20000
+    legends = [[text.get_text() for text in axes.get_legend().get_texts()] for axes in figure.axes]
+    assert legends[0] == ["arm", "thumb", "fingers", "start (dotted)", "formed (solid)", "object"]
+    assert legends[1] == ["contacts (estimator)", "inward normals (contact forces)", "thumb tip", "finger tips",
+                          "object"]
+    assert legends[2][:2] == [r"$A_{FC}$ (force closure)", r"$A_{MC}$ (moment closure)"]
+    assert legends[3][:2] == [r"$\epsilon_{FC}$ (Eq 17)", r"$\epsilon_{MC}$ (Eq 26)"]
+    assert [axes.get_xlabel() for axes in figure.axes] == ["x (mm)", "x (mm)", "t (s)", "t (s)"]
+    title = figure._suptitle.get_text()
+    assert r"exact $\epsilon_S$" in title and "finger 1" in title and "finger_" not in title
 
 
 def _recorded_messages(html: str) -> list:

@@ -7,6 +7,7 @@ where the reflex's objective M_sys is largest with the fingertips held."""
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -235,7 +236,17 @@ def test_the_curvature_normalized_gain_climbs_the_ridge_the_scalar_gain_crawls_a
     assert gradient.palm_plane_angle_after > inclined_plane.palm_plane_angle_after + math.radians(5.0)
 
 
-def test_reflex_command_json_and_figures(tmp_path, capsys):
+def test_reflex_command_json_and_figures(tmp_path, capsys, monkeypatch):
+    import drake_grasp.hand.figures as figures
+
+    drawn = {}
+    save = figures.save
+
+    def keep(figure, path):
+        drawn[Path(path).name] = figure
+        return save(figure, path)
+
+    monkeypatch.setattr(figures, "save", keep)
     assert main(["reflex", "--duration", "1", "--json", "--out", str(tmp_path)]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["ascent"] == "newton"
@@ -245,6 +256,20 @@ def test_reflex_command_json_and_figures(tmp_path, capsys):
     assert report["m_sys_after"] > report["m_sys_before"]
     for name in ("fig11_max_manipulability.png", "fig12_fingertip_trajectories.png", "fig13_postures.png"):
         assert (tmp_path / name).stat().st_size > 1000
+    # Fig 11-13 say what they draw: legends, lengths in mm, the digits as the docs name them.
+    def legend(axes):
+        return [text.get_text() for text in axes.get_legend().get_texts()]
+
+    fig11, fig12, fig13 = (drawn[name] for name in ("fig11_max_manipulability.png",
+                                                    "fig12_fingertip_trajectories.png", "fig13_postures.png"))
+    assert [axes.get_xlabel() for axes in fig11.axes[::2]] == ["y (mm)", "y (mm)"]
+    assert legend(fig11.axes[0]) == ["digit frame origin"]
+    labels = legend(fig12.axes[0])
+    assert labels[-2:] == ["start", "end"] and "thumb" in labels and not any("_" in label for label in labels)
+    assert sum(label.count("finger ") for label in labels) == 3  # every finger named, once
+    assert fig12.axes[0].get_xlabel() == "$x_H$ (approach) (mm)"
+    assert legend(fig13.axes[0]) == ["arm", "thumb", "fingers", "initial (dotted)", "final (solid)", "plane"]
+    assert (fig13.axes[0].get_xlabel(), fig13.axes[0].get_ylabel()) == ("x (mm)", "z (mm)")
 
 
 def test_reflex_command_html_recording(tmp_path, capsys):

@@ -124,6 +124,16 @@ def second_contact_attractors(model, fixed_theta: float = 0.0, starts: int = 72,
     return [(a, e, count / starts) for a, e, count in sorted(attractors)]
 
 
+def _attractor_handles(attractors) -> list:
+    """Legend entries of the ``attractors`` of Fig 2-3 drawn: sufficient (green), a local minimum (red)."""
+    from matplotlib.lines import Line2D
+
+    kinds = {value < 1e-6 for _, value, _ in attractors}
+    return [Line2D([], [], color="C2" if sufficient else "C3", marker="o", markersize=9, markeredgecolor="k",
+                   linestyle="none", label=r"attractor, $\epsilon_S$ = 0 (sufficient)" if sufficient
+                   else "attractor, a local minimum") for sufficient in (True, False) if sufficient in kinds]
+
+
 def figure_wrench_model(obj_name: str = "square", smoothed: bool = False):
     """Fig 2 (``smoothed=False``) and Fig 3 (``smoothed=True``) for the square.
 
@@ -151,7 +161,7 @@ def figure_wrench_model(obj_name: str = "square", smoothed: bool = False):
     _angle_axis(ax)
     ax.set_ylim(-1.15, 1.15)
     ax.set_ylabel("normalized wrench")
-    ax.legend(fontsize=7, ncol=2 if smoothed else 3, loc="lower left")
+    ax.legend(fontsize=8, ncol=2 if smoothed else 3, loc="lower left", markerscale=1 if smoothed else 8)
     ax.set_title("(a) " + ("first-harmonic force model (Eq 16)" if smoothed else "exact wrench model (Eq 6)"))
 
     ax = axes[1]
@@ -169,22 +179,31 @@ def figure_wrench_model(obj_name: str = "square", smoothed: bool = False):
         sufficient = value < 1e-6
         ax.plot(angle, value, "o", markersize=9, color="C2" if sufficient else "C3",
                 markeredgecolor="k", zorder=5)
-        ax.annotate(f"{'minimum' if sufficient else 'local min.'}\n$\\epsilon$={value:.2f}, basin {basin:.0%}",
-                    (angle, value), textcoords="offset points", xytext=(0, 12), ha="center", fontsize=7)
+        ax.annotate(f"$\\epsilon_S$ = {value:.2f}\nbasin {basin:.0%}",
+                    (angle, value), textcoords="offset points", xytext=(6, 10) if angle < 0.5 else (0, 12),
+                    ha="left" if angle < 0.5 else "center", fontsize=9)
     _angle_axis(ax, r"$\theta_2$ (rad), contact 1 fixed at $\theta_1 = 0$")
-    ax.set_ylim(-0.05, 1.35)
+    ax.set_ylim(-0.05, 1.5)
     ax.set_ylabel(r"sufficiency metric ($\vec t = 0$)")
-    ax.legend(fontsize=7, loc="upper right")
+    drawn, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=drawn + _attractor_handles(attractors), fontsize=8, loc="upper center", markerscale=1)
     ax.set_title("(b) metric over the second contact, attractors")
 
     ax = axes[2]
     from ..figures import plot_grasp
 
+    from matplotlib.lines import Line2D
+
     plot_grasp(ax, obj, [0.0], color="k")
     for angle, value, _ in attractors:
         point = obj.contact_point(np.array([angle]))[0]
         ax.plot(*point, "o", markersize=10, color="C2" if value < 1e-6 else "C3", markeredgecolor="k", zorder=6)
-    ax.set_title("(c) fixed contact (black) and attractors of the second")
+    ax.legend(handles=[Line2D([], [], color="k", marker="o", linestyle="none", label=r"contact 1 at $\theta_1 = 0$"),
+                       Line2D([], [], color="k", marker=r"$\rightarrow$", markersize=12, linestyle="none",
+                              label="its force (inward normal)"), *_attractor_handles(attractors),
+                       Line2D([], [], color="0.3", marker="+", markersize=8, linestyle="none", label="centroid")],
+              fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, frameon=False)
+    ax.set_title("(c) contact 1 and the attractors of contact 2")
     figure.suptitle(f"Fig {'3' if smoothed else '2'}: {obj.display_name}, "
                     + ("the approximate (first-harmonic) force model and its metric"
                        if smoothed else "the force model, the sufficiency metric and its attractors"))
@@ -219,7 +238,10 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
     interior and the net force of equal pushes (the dot) is zero.
     """
     plt = _plt()
-    from ..figures import plot_grasp
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    from ..figures import add_scale_bar, grasp_legend_handles, plot_grasp
 
     obj = get_object("circle")
     result = estimate(obj, np.asarray(theta0), EstimatorParameters(variant=variant), record_trajectory=True)
@@ -236,6 +258,10 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
             ax.plot(trace[:, 0], trace[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.6)
         epsilon = float(sufficiency(exact_wrench(obj, theta[None, :, None]).w, np.zeros(3))[0])
         ax.set_title(f"step {index}: $\\epsilon_S$ = {epsilon:.1e}", fontsize=9)
+        if column == 0:
+            add_scale_bar(ax, float(np.ptp(obj.outline(), axis=0).max()), location="lower right")
+            ax.legend(handles=grasp_legend_handles()[1:], loc="lower left", fontsize=6.5,
+                      labels=["contacts", "contact forces (inward normals)", "contact paths so far", "centroid"])
         ax = axes[1, column]
         forces = exact_wrench(obj, theta[:, None]).w[:, :2]
         region = zonotope(forces)
@@ -252,7 +278,13 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
         ax.set_ylabel(r"$\hat f_y$")
         ax.grid(alpha=0.3)
         if column == 0:
-            ax.legend(fontsize=7, loc="upper left")
+            drawn, _ = ax.get_legend_handles_labels()
+            ax.legend(handles=[Line2D([], [], color="C0", marker=r"$\rightarrow$", markersize=12, linestyle="none",
+                                      label="contact forces (one colour each)"),
+                               Patch(facecolor="C0", alpha=0.25, edgecolor="C0", label="forces they can apply"),
+                               *drawn,
+                               Line2D([], [], color="k", marker="+", markersize=10, linestyle="none", label="origin")],
+                      fontsize=6.5, loc="upper left")
     figure.suptitle(f"Fig 4: three contacts on the circle ({variant} composition: the force-closure "
                     f"regulator, Eq 22); {int(result.steps)} steps, final $\\epsilon_S$ = {float(result.epsilon):.1e}")
     tight_layout(figure)
@@ -302,7 +334,9 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     """Fig 7: square, two contacts: (a) activation profile, (b) eps_FC and eps_MC,
     (c) the trajectory in the wrench-closure error plane with the switching line."""
     plt = _plt()
-    from ..figures import plot_grasp
+    from matplotlib.lines import Line2D
+
+    from ..figures import add_scale_bar, grasp_legend_handles, plot_grasp
 
     obj = get_object("square")
     parameters = EstimatorParameters(variant=variant)
@@ -317,6 +351,10 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     for k in range(trajectory.psi.shape[1]):
         trace = obj.contact_point(trajectory.psi[:, k, 0])
         ax.plot(trace[:, 0], trace[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.6)
+    add_scale_bar(ax, float(np.ptp(obj.outline(), axis=0).max()))
+    ax.legend(handles=grasp_legend_handles(initial_color="0.6", paths="contact paths (one colour each)"),
+              loc="upper center", bbox_to_anchor=(0.5, 0.0),
+              ncol=2, fontsize=7, frameon=False)
     ax.set_title("initial (grey), final (red) contacts", fontsize=9)
     ax = axes[1]
     ax.plot(steps, trajectory.activation_fc, label=r"$A_{FC}$")
@@ -331,23 +369,28 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), label=r"$\epsilon_{FC}$ (Eq 17)")
     ax.semilogy(steps, np.maximum(trajectory.error_mc, floor), label=r"$\epsilon_{MC}$ (Eq 26)")
     ax.semilogy(steps, np.maximum(exact, floor), "k:", label=r"$\epsilon_S$ exact")
-    ax.axhline(parameters.luce.r, color="0.5", linewidth=0.8, linestyle="--")
+    ax.axhline(parameters.luce.r, color="0.5", linewidth=0.8, linestyle="--",
+               label=f"r = {parameters.luce.r:g} of the switching line (App D)")
     ax.set_xlabel("control step")
     ax.legend(fontsize=8)
     ax.set_title("(b) force- and moment-closure sufficiency error", fontsize=9)
     ax = axes[3]
     extent = 1.1 * max(0.05, float(np.max(trajectory.error_mc)), float(np.max(trajectory.error_fc)))
     error_fc, error_mc, a_fc = _activation_grid(parameters.luce, extent=extent, samples=801)
-    ax.contourf(error_fc, error_mc, a_fc, levels=np.linspace(0, 1, 11), cmap="coolwarm", alpha=0.5)
+    shading = ax.contourf(error_fc, error_mc, a_fc, levels=np.linspace(0, 1, 11), cmap="coolwarm", alpha=0.5)
+    figure.colorbar(shading, ax=ax, label=r"$A_{FC}$", fraction=0.05)
     ax.contour(error_fc, error_mc, a_fc, levels=[0.5], colors="k", linewidths=1.5)
-    ax.plot(trajectory.error_fc, trajectory.error_mc, ".-", color="k", markersize=3, linewidth=0.8)
+    ax.plot(trajectory.error_fc, trajectory.error_mc, ".-", color="k", markersize=3, linewidth=0.8,
+            label="trajectory (one dot a step)")
     ax.plot(trajectory.error_fc[0], trajectory.error_mc[0], "o", color="C2", label="start")
     ax.plot(trajectory.error_fc[-1], trajectory.error_mc[-1], "*", color="C3", markersize=12, label="end")
     ax.set_xlim(0, max(0.05, 1.05 * float(np.max(trajectory.error_fc))))
     ax.set_ylim(0, 1.05 * max(1e-3, float(np.max(trajectory.error_mc))))
     ax.set_xlabel(r"$\epsilon_{FC}$")
     ax.set_ylabel(r"$\epsilon_{MC}$")
-    ax.legend(fontsize=8)
+    drawn, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=drawn + [Line2D([], [], color="k", linewidth=1.5, label=r"switching line $A_{FC}$ = 0.5")],
+              fontsize=7)
     ax.set_title("(c) trajectory in the wrench-closure error plane", fontsize=9)
     figure.suptitle(f"Fig 7: square, two contacts from $\\theta$ = {tuple(round(t, 2) for t in theta0)} "
                     f"({variant}): {int(result.steps)} steps, final faces {result.faces.tolist()}, "
@@ -402,6 +445,7 @@ def _records(results, variant, name, n):
 def figure_step_histograms(results, objects=("regular_pentagon", "irregular_pentagon")):
     """Fig 10: histograms of the steps to convergence, n = 2, 3, 4 (rows: objects)."""
     plt = _plt()
+    from matplotlib.ticker import MaxNLocator
     contacts = [n for n in (2, 3, 4) if n in results["config"]["contacts"]]
     objects = [o for o in objects if o in results["config"]["objects"]]
     if not objects or not contacts:
@@ -433,6 +477,7 @@ def figure_step_histograms(results, objects=("regular_pentagon", "irregular_pent
                            label=f"paper mean {paper.mean_steps:.0f} ± {paper.std_steps:.0f}")
             ax.set_xlabel("steps to convergence")
             ax.set_ylabel("trials")
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts of trials
             ax.legend(fontsize=7)
             ax.set_title(f"({letters[row * len(contacts) + column]}) "
                          f"{get_object(name).display_name}, {n} contacts", fontsize=9)
@@ -461,7 +506,8 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
     objects = [o for o in results["config"]["objects"]]
     contacts = list(results["config"]["contacts"])
     columns = len(contacts) * per_cell
-    figure, axes = plt.subplots(len(objects), columns, figsize=(1.55 * columns, 1.75 * len(objects)),
+    # Drawn at twice a page's width (a column of 6.5 in): the labels' 14 pt read as 7 pt there.
+    figure, axes = plt.subplots(len(objects), columns, figsize=(1.45 * columns + 1.0, 2.05 * len(objects) + 0.8),
                                 squeeze=False)
     for row, name in enumerate(objects):
         obj = get_object(name)
@@ -479,16 +525,17 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
                 rest = ""
                 if slot == per_cell - 1 and len(types) > per_cell:
                     others = sum(t["fraction"] for t in types[per_cell:])
-                    rest = f"\n+{len(types) - per_cell} more ({others:.0%})"
-                ax.set_title(f"{kind['fraction']:.0%}  ε={kind['epsilon_mean']:.1e}{rest}", fontsize=6.5,
-                             color="C2" if kind.get("reaches_best") else "k", pad=2)
-            axes[row, block * per_cell].text(-0.08, 0.5, f"n={n}", transform=axes[row, block * per_cell].transAxes,
-                                             rotation=90, va="center", ha="right", fontsize=7)
-        axes[row, 0].text(-0.35, 0.5, obj.display_name, transform=axes[row, 0].transAxes, rotation=90,
-                          va="center", ha="right", fontsize=8, weight="bold")
-    figure.suptitle(f"Fig 9: grasp types ({variant} composition): fraction of trials and mean residual "
-                    f"$\\epsilon_S$ at convergence (green: the best residual for that object and n)", fontsize=10)
-    tight_layout(figure, rect=(0.02, 0, 1, 0.98))
+                    rest = f"\n+{len(types) - per_cell} more: {others:.0%}"
+                ax.set_title(f"{kind['fraction']:.0%}\n$\\epsilon_S$ {kind['epsilon_mean']:.1e}{rest}", fontsize=14,
+                             color="C2" if kind.get("reaches_best") else "k", pad=2, linespacing=1.1)
+            axes[row, block * per_cell].text(-0.06, 0.5, f"n = {n}", transform=axes[row, block * per_cell].transAxes,
+                                             rotation=90, va="center", ha="right", fontsize=13)
+        axes[row, 0].text(-0.32, 0.5, obj.display_name.replace(" ", "\n", 1), transform=axes[row, 0].transAxes,
+                          rotation=90, va="center", ha="right", fontsize=14, weight="bold", linespacing=1.0)
+    figure.suptitle(f"Fig 9: grasp types ({variant} composition): share of trials and mean $\\epsilon_S$ at "
+                    f"convergence\n(green: the object's best residual for that n; +k more: the rarer types' share)",
+                    fontsize=16)
+    tight_layout(figure, rect=(0.03, 0, 1, 0.985))
     return figure
 
 
@@ -514,26 +561,34 @@ def figure_sweep(sweep: dict):
             for i in range(len(thetas)):
                 for j in range(len(rs)):
                     if not np.isnan(grid[i, j]):
-                        ax.text(j, i, f"{grid[i, j]:.2f}", ha="center", va="center", fontsize=6,
+                        ax.text(j, i, f"{grid[i, j]:.2f}", ha="center", va="center", fontsize=7,
                                 color="w" if grid[i, j] < 0.6 else "k")
             ax.set_xticks(range(len(rs)))
             ax.set_xticklabels([f"{r:g}" for r in rs], fontsize=7)
             ax.set_yticks(range(len(thetas)))
             if column == 0:
-                ax.set_yticklabels([f"{t / math.pi:+.3g}π" for t in thetas], fontsize=7)
-                ax.set_ylabel("θ")
+                ax.set_yticklabels([f"{math.degrees(t):+.0f}°" for t in thetas], fontsize=7)
+                ax.set_ylabel("θ (deg)")
             else:
                 ax.set_yticklabels([])
             ax.set_xlabel("r")
             ax.set_title(f"{'average' if row == 0 else 'worst-case'} score, σ = {sigma:g}", fontsize=9)
-            for marker, params, color in (("*", best, "r"), ("s", published.__dict__, "w")):
+            for marker, params, color in (("*", best, "r"), ("s", published.__dict__, "m")):
                 if params["sigma"] == sigma and params["r"] in rs and params["theta"] in thetas:
                     ax.plot(rs.index(params["r"]), thetas.index(params["theta"]), marker, color=color,
                             markersize=13, markerfacecolor="none", markeredgewidth=2)
+    from matplotlib.lines import Line2D
+
     figure.colorbar(image, ax=axes, shrink=0.6, label="fraction of trials reaching the best residual")
+    figure.legend(handles=[
+        Line2D([], [], color="r", marker="*", markersize=13, markerfacecolor="none", markeredgewidth=2,
+               linestyle="none", label=f"best: r = {best['r']:g}, θ = {math.degrees(best['theta']):.1f}°, "
+                                       f"σ = {best['sigma']:g}"),
+        Line2D([], [], color="m", marker="s", markersize=13, markerfacecolor="none", markeredgewidth=2,
+               linestyle="none", label=f"published: r = {published.r:g}, θ = {math.degrees(published.theta):g}°, "
+                                       f"σ = {published.sigma:g}")], loc="outside lower center", ncol=2, fontsize=9)
     figure.suptitle(f"Luce parameter sweep ({sweep['config']['variant']}, {sweep['config']['trials']} trials "
-                    f"per object and n): red star = best (r={best['r']:g}, θ={best['theta']:.3f}, "
-                    f"σ={best['sigma']:g}); white square = published (0.01, 0, 500)", fontsize=10)
+                    f"per object and n)", fontsize=10)
     return figure
 
 
@@ -569,8 +624,12 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
         ax.set_axis_off()
         ax.set_title(f"{solid.display_name}\n{top['type']}: {100 * top['fraction']:.0f}%, "
                      f"$\\epsilon_S$ {top['epsilon_mean']:.1e}", fontsize=8)
+    from ..figures import grasp_legend_handles
+
+    figure.legend(handles=grasp_legend_handles(centroid=False)[1:3], labels=["final contacts",
+                  "contact forces (inward normals)"], loc="lower center", ncol=2, fontsize=9)
     figure.suptitle(f"Most frequent grasp type per solid, n = {num_contacts} ({variant} composition)")
-    tight_layout(figure)
+    tight_layout(figure, rect=(0, 0.04, 1, 1))
     return figure
 
 

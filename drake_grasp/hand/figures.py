@@ -34,43 +34,98 @@ def save(figure, path) -> Path:
     return atomic_save_figure(figure, path, dpi=120, bbox_inches="tight")
 
 
+#: Millimetres per metre: the figures draw lengths in mm.
+MM = 1000.0
+#: How each digit is drawn where their traces may lie on one another: a colour, and a line
+#: style and width (the widest below) so that a trace under another still shows.
+DIGIT_STYLES = {"thumb": ("tab:red", "-", 3.2), "finger_1": ("tab:blue", "--", 2.4),
+                "finger_2": ("tab:purple", "-.", 1.7), "finger_3": ("tab:cyan", ":", 1.4)}
+#: The colours of the hand/arm drawings: the arm, the thumb, the fingers.
+ARM_COLOR, THUMB_COLOR, FINGER_COLOR = "tab:orange", "tab:red", "tab:blue"
+
+
+def digit_label(digit: str) -> str:
+    """The name of a digit as the docs write it: ``finger_2`` is "finger 2"."""
+    return digit.replace("_", " ")
+
+
+def _digit_style(digit: str, index: int) -> tuple:
+    return DIGIT_STYLES.get(digit, (f"C{index}", "-", 1.5))
+
+
+def _posture_legend(axes, first: str = "start", last: str = "formed", loc="best", extra=()):
+    """The legend of a hand/arm drawing: what the colours and the dotted and solid lines mean."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=ARM_COLOR, linewidth=3, marker="o", label="arm"),
+               Line2D([], [], color=THUMB_COLOR, linewidth=1.5, label="thumb"),
+               Line2D([], [], color=FINGER_COLOR, linewidth=1.5, label="fingers"),
+               Line2D([], [], color="k", linestyle=":", linewidth=1.5, label=f"{first} (dotted)"),
+               Line2D([], [], color="k", linestyle="-", linewidth=1.5, label=f"{last} (solid)"), *extra]
+    axes.legend(handles=handles, loc=loc, fontsize=8)
+
+
+def coinciding_traces(paths, digits, tolerance: float = 0.5) -> list:
+    """``(index, digits)`` of each distinct trace of ``paths`` (k, n, 2), the digits whose traces
+    lie within ``tolerance`` of it at every sample (drawn once, named together)."""
+    groups = []
+    for k, digit in enumerate(digits):
+        for first, members in groups:
+            if np.max(np.abs(paths[:, k] - paths[:, first])) <= tolerance:
+                members.append(digit)
+                break
+        else:
+            groups.append((k, [digit]))
+    return groups
+
+
 def figure_max_manipulability(models: Dict[str, object]):
     """Fig 11: the max-manipulability index over the medial plane."""
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(5.0 * len(models), 4.4))
+    figure = Figure(figsize=(5.0 * len(models), 4.4), layout="constrained")
+    figure.suptitle("Max-manipulability models over the medial plane")
     for k, (name, model) in enumerate(models.items()):
         axes = figure.add_subplot(1, len(models), k + 1)
         ys, rhos = model.cell_centers()
         h = model.cell_size
         extent = [ys[0] - h / 2, ys[-1] + h / 2, rhos[0] - h / 2, rhos[-1] + h / 2]
-        image = axes.imshow(np.ma.masked_invalid(model.index).T * 1e6, origin="lower", extent=extent,
-                            cmap="viridis", aspect="equal")
-        figure.colorbar(image, ax=axes, label="index sqrt(det J J^T) [cm^3]")
-        axes.plot(0, 0, "r+", markersize=10)
-        axes.set_xlabel("y [m]")
-        axes.set_ylabel("z (rho) [m]")
-        axes.set_title(f"max-manipulability model: {name} ({h * 1000:.0f} mm cells)")
+        image = axes.imshow(np.ma.masked_invalid(model.index).T * 1e6, origin="lower",
+                            extent=[MM * value for value in extent], cmap="viridis", aspect="equal")
+        figure.colorbar(image, ax=axes, label=r"index $\sqrt{\det J J^T}$ (cm$^3$)")
+        axes.plot(0, 0, "r+", markersize=10, label="digit frame origin")
+        axes.set_xlabel("y (mm)")
+        axes.set_ylabel(r"z ($\rho$) (mm)")
+        axes.legend(loc="lower left", fontsize=8)
+        axes.set_title(f"{name} ({h * MM:.0f} mm cells)")
     return figure
 
 
 def figure_fingertip_trajectories(result):
-    """Fig 12: fingertip contacts relative to the hand during the reflex
+    """Fig 12: fingertip contacts relative to the hand during the reflex, in mm
     (palm frame; x_H the approach axis, z_H towards the fingers)."""
     from matplotlib.figure import Figure
 
+    from matplotlib.lines import Line2D
+
     figure = Figure(figsize=(6.0, 5.0))
     axes = figure.add_subplot(1, 1, 1)
-    for k, digit in enumerate(result.digits):
-        path = result.fingertips_in_hand[:, k, :]
-        line, = axes.plot(path[:, 0], path[:, 2], label=digit)
-        axes.plot(path[0, 0], path[0, 2], "o", color=line.get_color(), fillstyle="none")
-        axes.plot(path[-1, 0], path[-1, 2], "o", color=line.get_color())
-    axes.set_xlabel("x_H (approach) [m]")
-    axes.set_ylabel("z_H [m]")
+    paths = MM * np.asarray(result.fingertips_in_hand)[..., [0, 2]]  # (k, n, 2) in the x_H-z_H plane
+    for k, digits in coinciding_traces(paths, result.digits):
+        path = paths[:, k, :]
+        color, style, width = _digit_style(result.digits[k], k)
+        label = " = ".join(digit_label(d) for d in digits) + (" (one path in this view)" if len(digits) > 1 else "")
+        axes.plot(path[:, 0], path[:, 1], style, color=color, linewidth=width, label=label, zorder=5 - width)
+        axes.plot(path[0, 0], path[0, 1], "o", color=color, fillstyle="none", markersize=4 + 2 * width)
+        axes.plot(path[-1, 0], path[-1, 1], "o", color=color, markersize=2 + 2 * width, zorder=6 - width)
+    axes.set_xlabel("$x_H$ (approach) (mm)")
+    axes.set_ylabel("$z_H$ (mm)")
     axes.set_aspect("equal", adjustable="datalim")
-    axes.set_title("Fingertip trajectories relative to the hand (o start, ● end)")
-    axes.legend(loc="best", fontsize=8)
+    axes.set_title("Fingertip trajectories relative to the hand")
+    handles, _ = axes.get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.3", marker="o", fillstyle="none", linestyle="none", label="start"),
+                Line2D([], [], color="0.3", marker="o", linestyle="none", label="end")]
+    axes.legend(handles=handles, loc="best", fontsize=8)
     return figure
 
 
@@ -112,30 +167,33 @@ def figure_postures(hand_arm, postures, digits: Sequence[str], plane=None, label
     axes = figure.add_subplot(1, 1, 1)
     context = hand_arm.plant.CreateDefaultContext()
     a, b = projection
+    from matplotlib.lines import Line2D
+
     styles = [":"] * (len(postures) - 1) + ["-"]
     for index, q in enumerate(postures):
         hand_arm.plant.SetPositions(context, q)
         arm, chains = hand_arm_skeleton(hand_arm, context, digits)
-        label = labels[0] if index == 0 else (labels[1] if index == len(postures) - 1 else None)
-        axes.plot(arm[:, a], arm[:, b], styles[index], color="tab:orange", linewidth=3, marker="o", label=label)
+        axes.plot(MM * arm[:, a], MM * arm[:, b], styles[index], color=ARM_COLOR, linewidth=3, marker="o")
         for digit, chain in chains.items():
-            color = "tab:red" if digit == "thumb" else "tab:blue"
-            axes.plot(chain[:, a], chain[:, b], styles[index], color=color, linewidth=1.5)
-            axes.plot(chain[-1, a], chain[-1, b], ".", color=color)
+            color = THUMB_COLOR if digit == "thumb" else FINGER_COLOR
+            axes.plot(MM * chain[:, a], MM * chain[:, b], styles[index], color=color, linewidth=1.5)
+            axes.plot(MM * chain[-1, a], MM * chain[-1, b], ".", color=color)
+    more = []
     if plane is not None:
         point, normal = plane
         direction = np.cross(normal, [0.0, 1.0, 0.0]) if a == 0 and b == 2 else np.cross(normal, [0, 0, 1.0])
         direction = direction / np.linalg.norm(direction)
-        segment = np.array([point - 0.12 * direction, point + 0.12 * direction])
-        axes.plot(segment[:, a], segment[:, b], "k-", linewidth=2, label="plane")
+        segment = MM * np.array([point - 0.12 * direction, point + 0.12 * direction])
+        axes.plot(segment[:, a], segment[:, b], "-", color="0.55", linewidth=4, zorder=0)
+        more.append(Line2D([], [], color="0.55", linewidth=4, label="plane"))
     if extra is not None:
         extra(axes)
     names = "xyz"
-    axes.set_xlabel(f"{names[a]} [m]")
-    axes.set_ylabel(f"{names[b]} [m]")
+    axes.set_xlabel(f"{names[a]} (mm)")
+    axes.set_ylabel(f"{names[b]} (mm)")
     axes.set_aspect("equal", adjustable="datalim")
     axes.set_title(title)
-    axes.legend(loc="best", fontsize=8)
+    _posture_legend(axes, labels[0], labels[1], extra=more)
     return figure
 
 
@@ -168,6 +226,8 @@ def figure_grasp(result):
         pose = states[object_start:object_start + 7, k]
         return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
 
+    from matplotlib.lines import Line2D
+
     figure = Figure(figsize=(15.0, 5.0), layout="constrained")
     # (A) hand/arm/object, side view (x-z) at the start and at convergence.
     axes_a = figure.add_subplot(1, 3, 1)
@@ -176,20 +236,22 @@ def figure_grasp(result):
         q = states[:20, k]
         hand_arm.plant.SetPositions(context, q)
         arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
-        axes_a.plot(arm[:, 0], arm[:, 2], style, color="tab:orange", linewidth=3, marker="o")
+        axes_a.plot(MM * arm[:, 0], MM * arm[:, 2], style, color=ARM_COLOR, linewidth=3, marker="o")
         for digit, chain in chains.items():
-            axes_a.plot(chain[:, 0], chain[:, 2], style, color="tab:red" if digit == "thumb" else "tab:blue")
+            axes_a.plot(MM * chain[:, 0], MM * chain[:, 2], style,
+                        color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR)
     outline = _object_outline_world(handles.object, X_WO_at(until))
     height = hand_arm.parameters.prism.height
     z = outline[:, 2].mean()
-    axes_a.fill_between([outline[:, 0].min(), outline[:, 0].max()], z - height / 2, z + height / 2,
-                        color="tab:green", alpha=0.5)
+    axes_a.fill_between([MM * outline[:, 0].min(), MM * outline[:, 0].max()], MM * (z - height / 2),
+                        MM * (z + height / 2), color="tab:green", alpha=0.5)
     axes_a.set_aspect("equal", adjustable="datalim")
-    axes_a.set_xlabel("x [m]")
-    axes_a.set_ylabel("z [m]")
+    axes_a.set_xlabel("x (mm)")
+    axes_a.set_ylabel("z (mm)")
+    _posture_legend(axes_a, extra=[Line2D([], [], color="tab:green", alpha=0.5, linewidth=6, label="object")])
     axes_a.set_title("(A) hand-arm-object solution")
     figure.suptitle(f"{handles.object.display_name}, {result.num_contacts} fingers "
-                    f"({', '.join(result.digits)})")
+                    f"({', '.join(digit_label(d) for d in result.digits)})")
     # (B) detail: the object (top view) with the contacts of the estimator
     # and the measured fingertips.
     axes_b = figure.add_subplot(1, 3, 2)
@@ -200,42 +262,51 @@ def figure_grasp(result):
         held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
     X_WO = X_WO_at(held)
     outline = _object_outline_world(handles.object, X_WO)
-    axes_b.fill(outline[:, 0], outline[:, 1], color="tab:green", alpha=0.4)
+    axes_b.fill(MM * outline[:, 0], MM * outline[:, 1], color="tab:green", alpha=0.4, label="object (top view)")
     _, psi = result.logs["psi"]
     psi_final = psi[:, until]
     contacts = handles.object.contact_point(psi_final)
     normals = handles.object.inward_normal(psi_final)
     contacts_W = X_WO.multiply(np.column_stack([contacts, np.zeros(len(contacts))]).T).T
     normals_W = X_WO.rotation().multiply(np.column_stack([normals, np.zeros(len(normals))]).T).T
-    axes_b.plot(contacts_W[:, 0], contacts_W[:, 1], "ko", label="contacts (estimator)")
-    axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], normals_W[:, 0], normals_W[:, 1], scale=15, width=0.006)
+    axes_b.plot(MM * contacts_W[:, 0], MM * contacts_W[:, 1], "ko", label="contacts (estimator)")
+    axes_b.quiver(MM * contacts_W[:, 0], MM * contacts_W[:, 1], normals_W[:, 0], normals_W[:, 1], scale=15,
+                  width=0.006)
     plant_context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_context, states[:, held])
     tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
                                                plant.world_frame()).ravel() for d in handles.digits])
     radius = hand_arm.parameters.hand.finger.link_radius
     for tip, digit in zip(tips, handles.digits):
-        axes_b.add_patch(Circle(tip[:2], radius, fill=False, color="tab:red" if digit == "thumb" else "tab:blue"))
-        axes_b.annotate(digit, tip[:2], fontsize=7)
+        axes_b.add_patch(Circle(MM * tip[:2], MM * radius, fill=False,
+                                color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR))
+        axes_b.annotate(digit_label(digit), MM * tip[:2], fontsize=9)
     axes_b.set_aspect("equal", adjustable="datalim")
-    axes_b.set_xlabel("x [m]")
-    axes_b.set_ylabel("y [m]")
-    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}, eps_S = {result.epsilon:.3g}")
-    axes_b.legend(loc="best", fontsize=7)
+    axes_b.set_xlabel("x (mm)")
+    axes_b.set_ylabel("y (mm)")
+    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}, $\\epsilon_S$ = {result.epsilon:.3g}")
+    tip_handles = [Line2D([], [], color="k", marker=r"$\rightarrow$", markersize=14, linestyle="none",
+                          label="inward normals (contact forces)"),
+                   Line2D([], [], color=THUMB_COLOR, marker="o", fillstyle="none", markersize=10, linestyle="none",
+                          label="thumb tip"),
+                   Line2D([], [], color=FINGER_COLOR, marker="o", fillstyle="none", markersize=10, linestyle="none",
+                          label="finger tips")]
+    drawn, _ = axes_b.get_legend_handles_labels()
+    axes_b.legend(handles=drawn + tip_handles, loc="best", fontsize=8)
     # (C) arm angles over time.
     axes_c = figure.add_subplot(1, 3, 3)
     names = ("waist", "shoulder", "elbow", "wrist")
     # Grasp formation and a little of what follows.
     shown = times <= result.formation_time + 0.5
     for j, name in enumerate(names):
-        axes_c.plot(times[shown], states[hand_arm.arm_position_indices[j]][shown], label=name)
+        axes_c.plot(times[shown], np.degrees(states[hand_arm.arm_position_indices[j]][shown]), label=name)
     axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
     if result.formation_time > result.convergence_time:
         axes_c.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
-    axes_c.set_xlabel("t [s]")
-    axes_c.set_ylabel("arm joint [rad]")
+    axes_c.set_xlabel("t (s)")
+    axes_c.set_ylabel("arm joint angle (deg)")
     axes_c.set_title("(C) arm angles during grasp formation")
-    axes_c.legend(loc="best", fontsize=7)
+    axes_c.legend(loc="best", fontsize=8)
     return figure
 
 
@@ -260,16 +331,17 @@ def _object_surface(obj, X_WO, samples: int = 36):
     return X_WO.multiply(points.T).T.reshape(samples, samples // 2, 3)
 
 
-def _draw_solid(axes, obj, X_WO, color="tab:green"):
+def _draw_solid(axes, obj, X_WO, color="tab:green", scale: float = 1.0):
     """The object: its flat facets as polygons (their vertex loops) with their edges, and its
-    curved surface (the facets without a vertex loop) as a grid of contact points."""
+    curved surface (the facets without a vertex loop) as a grid of contact points; lengths
+    times ``scale`` (``MM``: in millimetres)."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     loops = []
     for face in range(obj.num_faces):
         loop = obj.face_outline(face)
         if len(loop) >= 3:
-            loops.append(X_WO.multiply(np.asarray(loop, float).T).T)
+            loops.append(scale * X_WO.multiply(np.asarray(loop, float).T).T)
     if loops:
         axes.add_collection3d(Poly3DCollection(loops, facecolor=color, edgecolor="darkgreen", linewidths=0.8,
                                                alpha=0.3))
@@ -279,7 +351,7 @@ def _draw_solid(axes, obj, X_WO, color="tab:green"):
     grid = np.stack(np.meshgrid(theta, phi, indexing="ij"), axis=-1).reshape(-1, 2)
     curved = np.array([len(obj.face_outline(int(face))) < 3 for face in obj.face_index(grid)])
     if curved.any():
-        surface = X_WO.multiply(obj.contact_point(grid).T).T
+        surface = scale * X_WO.multiply(obj.contact_point(grid).T).T
         surface[~curved] = np.nan
         surface = surface.reshape(samples, samples // 2, 3)
         axes.plot_surface(surface[..., 0], surface[..., 1], surface[..., 2], color=color, alpha=0.3,
@@ -321,11 +393,15 @@ def figure_spatial_grasp(result):
         pose = states[object_start:object_start + 7, k]
         return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
 
+    from matplotlib.lines import Line2D
+
     figure = Figure(figsize=(16.0, 9.0), layout="constrained")
-    figure.suptitle(f"{obj.display_name}, {result.num_contacts} fingers ({', '.join(result.digits)}): "
+    figure.suptitle(f"{obj.display_name}, {result.num_contacts} fingers "
+                    f"({', '.join(digit_label(d) for d in result.digits)}): "
                     f"{'converged' if result.converged else 'not converged'} in {result.steps} steps, "
-                    f"exact eps_S {result.epsilon_measured:.3g}"
-                    + (f", held: {result.held}" if np.isfinite(result.perturbation_start_time) else ""))
+                    f"exact $\\epsilon_S$ {result.epsilon_measured:.3g}"
+                    + (f", held: {'yes' if result.held else 'no'}" if np.isfinite(result.perturbation_start_time)
+                       else ""), fontsize=13)
     # (A) hand, arm and object.
     axes_a = figure.add_subplot(2, 2, 1, projection="3d")
     context = hand_arm.plant.CreateDefaultContext()
@@ -333,62 +409,75 @@ def figure_spatial_grasp(result):
     for k, style in ((0, ":"), (until, "-")):
         hand_arm.plant.SetPositions(context, states[:20, k])
         arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
-        axes_a.plot(arm[:, 0], arm[:, 1], arm[:, 2], style, color="tab:orange", linewidth=3, marker="o")
+        arm = MM * arm
+        axes_a.plot(arm[:, 0], arm[:, 1], arm[:, 2], style, color=ARM_COLOR, linewidth=3, marker="o")
         for digit, chain in chains.items():
+            chain = MM * chain
             axes_a.plot(chain[:, 0], chain[:, 1], chain[:, 2], style,
-                        color="tab:red" if digit == "thumb" else "tab:blue")
-        drawn += [arm, *chains.values()]
-    _draw_solid(axes_a, obj, X_WO_at(until))
-    _equal_3d(axes_a, np.vstack(drawn))
-    axes_a.set_xlabel("x [m]")
-    axes_a.set_ylabel("y [m]")
-    axes_a.set_zlabel("z [m]")
+                        color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR)
+            drawn.append(chain)
+        drawn.append(arm)
+    _draw_solid(axes_a, obj, X_WO_at(until), scale=MM)
+    _equal_3d(axes_a, np.vstack(drawn), margin=10.0)
+    axes_a.set_xlabel("x (mm)")
+    axes_a.set_ylabel("y (mm)")
+    axes_a.set_zlabel("z (mm)")
+    _posture_legend(axes_a, loc="upper left",
+                    extra=[Line2D([], [], color="tab:green", alpha=0.5, linewidth=6, label="object")])
     axes_a.set_title("(A) hand, arm and object (start dotted, formed solid)")
     # (B) detail of the held grasp.
     axes_b = figure.add_subplot(2, 2, 2, projection="3d")
     X_WO = X_WO_at(held)
-    _draw_solid(axes_b, obj, X_WO)
+    _draw_solid(axes_b, obj, X_WO, scale=MM)
     psi = result.contact_coordinates(result.logs["psi"][1][:, min(until, result.logs["psi"][1].shape[1] - 1)])
-    contacts_W = X_WO.multiply(obj.contact_point(psi).T).T
+    contacts_W = MM * X_WO.multiply(obj.contact_point(psi).T).T
     normals_W = X_WO.rotation().multiply(obj.inward_normal(psi).T).T
-    length = 0.5 * float(np.ptp(_object_surface(obj, X_WO).reshape(-1, 3), axis=0).max())
+    surface = MM * _object_surface(obj, X_WO).reshape(-1, 3)
+    length = 0.5 * float(np.ptp(surface, axis=0).max())
     axes_b.scatter(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], color="k", s=25,
                    label="contacts (estimator)")
     axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], normals_W[:, 0], normals_W[:, 1],
-                  normals_W[:, 2], length=length, color="k", linewidth=1.5, label="inward normals")
+                  normals_W[:, 2], length=length, color="k", linewidth=1.5)
     plant_context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_context, states[:, held])
-    tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
-                                               plant.world_frame()).ravel() for d in handles.digits])
+    tips = MM * np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
+                                                    plant.world_frame()).ravel() for d in handles.digits])
     for tip, digit in zip(tips, handles.digits):
-        axes_b.scatter(*tip, color="tab:red" if digit == "thumb" else "tab:blue", s=60)
-        axes_b.text(*tip, f" {digit}", fontsize=7)
-    _equal_3d(axes_b, np.vstack([_object_surface(obj, X_WO).reshape(-1, 3), tips]))
-    axes_b.set_xlabel("x [m]")
-    axes_b.set_ylabel("y [m]")
-    axes_b.set_zlabel("z [m]")
+        axes_b.scatter(*tip, color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR, s=60)
+        axes_b.text(*tip, f" {digit_label(digit)}", fontsize=9)
+    _equal_3d(axes_b, np.vstack([surface, tips]), margin=10.0)
+    axes_b.set_xlabel("x (mm)")
+    axes_b.set_ylabel("y (mm)")
+    axes_b.set_zlabel("z (mm)")
     axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}: faces "
                      f"{', '.join(str(int(f)) for f in obj.face_index(psi))}")
-    axes_b.legend(loc="upper left", fontsize=7)
+    drawn_b, _ = axes_b.get_legend_handles_labels()
+    axes_b.legend(handles=drawn_b + [
+        Line2D([], [], color="k", marker=r"$\rightarrow$", markersize=14, linestyle="none",
+               label="inward normals (contact forces)"),
+        Line2D([], [], color=THUMB_COLOR, marker="o", linestyle="none", label="thumb tip"),
+        Line2D([], [], color=FINGER_COLOR, marker="o", linestyle="none", label="finger tips"),
+        Line2D([], [], color="tab:green", alpha=0.5, linewidth=6, label="object")], loc="upper left", fontsize=8)
     # (C) activations and (D) errors over grasp formation.
     axes_c = figure.add_subplot(2, 2, 3)
     axes_d = figure.add_subplot(2, 2, 4)
     activation_times, activations = result.logs["activations"]
     shown = activation_times <= result.formation_time + 1e-9
-    for row, label in enumerate(("A_FC (force closure)", "A_MC (moment closure)")):
+    for row, label in enumerate((r"$A_{FC}$ (force closure)", r"$A_{MC}$ (moment closure)")):
         axes_c.plot(activation_times[shown], activations[row][shown], label=label)
     error_times, error_fc = result.logs["error_fc"]
     _, error_mc = result.logs["error_mc"]
     shown = error_times <= result.formation_time + 1e-9
     floor = 1e-12
-    axes_d.semilogy(error_times[shown], np.maximum(error_fc[0][shown], floor), label="eps_FC (Eq 17)")
-    axes_d.semilogy(error_times[shown], np.maximum(error_mc[0][shown], floor), label="eps_MC (Eq 26)")
+    axes_d.semilogy(error_times[shown], np.maximum(error_fc[0][shown], floor), label=r"$\epsilon_{FC}$ (Eq 17)")
+    axes_d.semilogy(error_times[shown], np.maximum(error_mc[0][shown], floor), "--",
+                    label=r"$\epsilon_{MC}$ (Eq 26)")
     for axes in (axes_c, axes_d):
         axes.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
         if result.formation_time > result.convergence_time:
             axes.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
-        axes.set_xlabel("t [s]")
-        axes.legend(loc="best", fontsize=7)
+        axes.set_xlabel("t (s)")
+        axes.legend(loc="best", fontsize=8)
     axes_c.set_ylabel("activation")
     axes_c.set_ylim(-0.05, 1.05)
     axes_c.set_title("(C) behaviour activations (Luce's rule)")
