@@ -25,7 +25,9 @@ Sources, the commands each runs and the tables each feeds (``--list`` prints the
   normalized and regrasp variants (as ``analysis/bench_regrasp.py`` runs them):
   ``regrasp_planar.md``, ``regrasp_solids.md``, ``regrasp_multistart.md``;
 
-and ``headline.md`` (the README's results) from all of them.
+and ``headline.md`` (the README's results) from all of them. The records of ``docs/api.md``
+(the blocks ``api-records-*``, :data:`API_RECORDS`) are rendered from the code itself: the
+dataclasses' fields and defaults and the ``Attributes:`` sections of their docstrings.
 
 Usage (from the repository, after the Quick start)::
 
