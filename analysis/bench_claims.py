@@ -65,7 +65,7 @@ def main(argv=None):
     what = "whole claims analysis" if ids is None else f"{len(ids)} of the claims ({', '.join(ids)})"
     print(f"{what}: {result['wall']:.1f} s wall clock in a fresh process "
           f"(imports {result['imports']:.1f} s, checks {result['total'] - result['imports']:.1f} s; "
-          f"{len(result['timings'])} checks)")
+          f"{len(result['timings'])} check{'' if len(result['timings']) == 1 else 's'})")
     for name, seconds in sorted(result["timings"].items(), key=lambda item: -item[1])[: args.top]:
         print(f"  {seconds:6.2f} s  {name}")
     print("evidence: " + ", ".join(f"{name} {count}" for name, count in sorted(result["evidence_classes"].items())))
