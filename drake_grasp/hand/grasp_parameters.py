@@ -140,7 +140,8 @@ class GraspParameters:
             one CPU and 12.3 s on another: 20 s leaves it a margin on every
             machine (a budget at 12 s made its verdict depend on the CPU).
         object_position: (x, y) of the object's area centroid on the table, m.
-        displacement_limit: m; rotation_limit: rad (held if both hold).
+        displacement_limit: m, the largest displacement of a held object.
+        rotation_limit: rad, the largest rotation of a held object.
         squeeze_direction: "normal" or "internal"
             (:data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`).
         estimator_loop: how the measured configuration enters the estimator
