@@ -81,6 +81,14 @@ def check_writable(folder, option: str | None = None) -> Path:
     return folder
 
 
+def name_limit(folder) -> int:
+    """The most bytes of a file name in ``folder`` (``NAME_MAX``, 255 where it is not known)."""
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
 def writable_location(path, option: str | None = None) -> Path:
     """``path`` if it is a writable folder or one that can be created: checked without creating
     anything (its nearest existing ancestor must be a folder in which a file can be created,
@@ -91,10 +99,20 @@ def writable_location(path, option: str | None = None) -> Path:
     """
     path = Path(path)
     existing = path
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if existing.exists() and not existing.is_dir():
+    try:  # a name too long (ENAMETOOLONG) makes exists() raise
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+        is_file = existing.exists() and not existing.is_dir()
+    except OSError as error:
+        raise _folder_problem(path, f"cannot create output folder ({error.strerror or error})", option) from None
+    if is_file:
         raise _folder_problem(path, f"cannot create output folder: {str(existing)!r} is a file", option)
+    if existing != path:  # the folders to create: each name within the file system's limit
+        longest = name_limit(existing)
+        for part in path.relative_to(existing).parts:
+            if len(os.fsencode(part)) > longest:
+                raise _folder_problem(path, f"cannot create output folder (a name longer than {longest} bytes)",
+                                      option)
     if existing == path:
         return check_writable(path, option)
     try:

@@ -461,3 +461,38 @@ def test_bad_meshcat_options_are_refused_before_the_run(arguments, fragments, ca
     refused(["reflex", *arguments], capsys, *fragments)
     refused(["simulate", "--object", "square", "--fingers", "2", *arguments], capsys, *fragments)
 
+
+
+# -- Names too long for the file system, and outputs that are not regular files -------------------
+
+#: Every command that takes --out, cheap, as the tests above run them.
+OUT_COMMANDS = [
+    ["experiment", "--objects", "square", "--contacts", "2", "--trials", "1", "--quiet"],
+    ["sweep", "--objects", "square", "--contacts", "2", "--trials", "1", "--r", "0", "--theta", "0", "--sigma", "500",
+     "--quiet"],
+    ["figures", "--quiet"],
+    ["estimate", "--object", "square"],
+    ["simulate", "--object", "square", "--fingers", "2", "--quiet"],
+    ["reflex"],
+    ["objects"],
+    ["convexity", "--claims", "eq11-12-gradient", "--quiet"],
+]
+
+
+@pytest.mark.parametrize("command", OUT_COMMANDS)
+def test_an_out_folder_whose_name_is_too_long_is_refused_naming_out(command, tmp_path, capsys, no_work):
+    long_name = "d" * 300
+    refused([*command, "--out", tmp_path / long_name], capsys, "--out", "cannot create output folder",
+            "File name too long")
+    refused([*command, "--out", tmp_path / "new" / long_name], capsys, "--out", "cannot create output folder",
+            "a name longer than")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_real_experiment_into_a_folder_name_too_long_creates_nothing(tmp_path, processes):
+    run = _start([*EXPERIMENT, "--out", Path("new") / ("d" * 300)], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("drake-grasp experiment: error: --out 'new/ddd") and "a name longer than" in err, err
+    assert list(tmp_path.iterdir()) == []

@@ -78,12 +78,12 @@ def run(args) -> int:
     from ..experiments.progress import progress_bar
 
     notes = []
+    writable_folder(args.out, "--out")  # before OUT/sweep.json is looked for: a name too long names --out
     results_path = args.results or Path(args.out) / "results.json"
     sweep_path = args.sweep or Path(args.out) / "sweep.json"
     sweep = _load(sweep_path, "sweep") if args.sweep or sweep_path.exists() else None
     results = _load(results_path, "results") if args.results or results_path.exists() else None
     execution = open_execution(args)
-    writable_folder(args.out, "--out")
     if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
         from ..experiments.figures import prepare_drawing
 
