@@ -496,3 +496,25 @@ def test_a_real_experiment_into_a_folder_name_too_long_creates_nothing(tmp_path,
     assert status == 2 and len(err.splitlines()) == 1, err
     assert err.startswith("drake-grasp experiment: error: --out 'new/ddd") and "a name longer than" in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", [["simulate", "--object", "square", "--fingers", "2", "--quiet"], ["reflex"]])
+def test_an_html_path_that_is_too_long_or_not_a_regular_file_is_refused_before_the_run(command, tmp_path, capsys,
+                                                                                     no_work):
+    refused([*command, "--html", tmp_path / ("h" * 300 + ".html")], capsys, "--html", "File name too long")
+    # A name the file system takes, but not the temporary file written beside it first.
+    refused([*command, "--html", tmp_path / ("h" * 245 + ".html")], capsys, "--html", "a file name longer than")
+    pipe = tmp_path / "pipe.html"  # as /dev/null would be: the atomic write would replace it by a file
+    os.mkfifo(pipe)
+    refused([*command, "--html", pipe], capsys, f"--html '{pipe}' is not a regular file")
+    assert not pipe.is_file() and sorted(path.name for path in tmp_path.iterdir()) == ["pipe.html"]
+
+
+def test_a_real_reflex_refuses_an_html_pipe_without_replacing_it(tmp_path, processes):
+    pipe = tmp_path / "pipe.html"
+    os.mkfifo(pipe)
+    run = _start(["reflex", "--duration", "0.05", "--html", pipe], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and err == f"drake-grasp reflex: error: --html '{pipe}' is not a regular file\n", err
+    assert not pipe.is_file()

@@ -220,10 +220,24 @@ def writable_file(path, option: str) -> Path:
     """The output file ``path`` of ``option``, checked before a run: not a folder, in a folder
     that is writable or can be created (:func:`writable_folder`; ``ValueError``/``OSError``
     naming the option otherwise)."""
+    import os
+
+    from ..io import name_limit
+
     path = Path(path)
-    if path.is_dir():
+    try:
+        is_dir, exists = path.is_dir(), path.exists()
+    except OSError as error:  # a name too long
+        raise ValueError(f"{option} {str(path)!r}: {error.strerror or error}") from None
+    if is_dir:
         raise ValueError(f"{option} {str(path)!r} is a folder, not a file")
     writable_folder(path.parent, option)
+    if exists and not path.is_file():  # a device or a pipe: the atomic write would replace it by a file
+        raise ValueError(f"{option} {str(path)!r} is not a regular file")
+    # The file is written as a temporary file .NAME.XXXXXXXX.tmp beside it, then renamed.
+    longest = name_limit(path.parent) if path.parent.is_dir() else 255
+    if len(os.fsencode(path.name)) + len("..XXXXXXXX.tmp") > longest:
+        raise ValueError(f"{option} {str(path)!r}: a file name longer than {longest - 14} bytes")
     return path
 
 
