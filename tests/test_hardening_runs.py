@@ -518,3 +518,18 @@ def test_a_real_reflex_refuses_an_html_pipe_without_replacing_it(tmp_path, proce
     status, out, err = _finished(run, timeout=60)
     assert status == 2 and err == f"drake-grasp reflex: error: --html '{pipe}' is not a regular file\n", err
     assert not pipe.is_file()
+
+
+def test_the_issues_density_command_names_density_though_the_file_is_box_obj(box, tmp_path, processes):
+    """``simulate --mesh box.obj --density 1e300 --fingers 3`` as a real process: the number is
+    named, not the file's stem (a catalog solid's, refused too once the density is right)."""
+    run = _start(["simulate", "--mesh", box, "--density", "1e300", "--fingers", "3", "--out", "out"], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and err == "drake-grasp simulate: error: --density must lie in [1, 100000] kg/m^3, " \
+                                  "got 1e+300\n", err
+    run = _start(["simulate", "--mesh", box, "--density", "1000", "--fingers", "3", "--out", "out"], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and len(err.splitlines()) == 1 and "--mesh-name" in err, err
+    assert list(tmp_path.iterdir()) == []

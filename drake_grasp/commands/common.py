@@ -430,9 +430,10 @@ def mesh_objects(args, files) -> list:
             if getattr(args, option, None) is not None:
                 raise ValueError(f"--{option.replace('_', '-')} is for --mesh")
         return []
-    names = mesh_names(args, files)
+    # The numbers first: a --density no body has is named as such whatever the file is called.
     scale = 1.0 if args.scale is None else positive_size("--scale", args.scale)
     density = DEFAULT_DENSITY if args.density is None else check_density(args.density, "--density")
+    names = mesh_names(args, files)
     objects = []
     for path, name in zip(files, names):
         try:
