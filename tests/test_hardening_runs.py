@@ -461,3 +461,75 @@ def test_bad_meshcat_options_are_refused_before_the_run(arguments, fragments, ca
     refused(["reflex", *arguments], capsys, *fragments)
     refused(["simulate", "--object", "square", "--fingers", "2", *arguments], capsys, *fragments)
 
+
+
+# -- Names too long for the file system, and outputs that are not regular files -------------------
+
+#: Every command that takes --out, cheap, as the tests above run them.
+OUT_COMMANDS = [
+    ["experiment", "--objects", "square", "--contacts", "2", "--trials", "1", "--quiet"],
+    ["sweep", "--objects", "square", "--contacts", "2", "--trials", "1", "--r", "0", "--theta", "0", "--sigma", "500",
+     "--quiet"],
+    ["figures", "--quiet"],
+    ["estimate", "--object", "square"],
+    ["simulate", "--object", "square", "--fingers", "2", "--quiet"],
+    ["reflex"],
+    ["objects"],
+    ["convexity", "--claims", "eq11-12-gradient", "--quiet"],
+]
+
+
+@pytest.mark.parametrize("command", OUT_COMMANDS)
+def test_an_out_folder_whose_name_is_too_long_is_refused_naming_out(command, tmp_path, capsys, no_work):
+    long_name = "d" * 300
+    refused([*command, "--out", tmp_path / long_name], capsys, "--out", "cannot create output folder",
+            "File name too long")
+    refused([*command, "--out", tmp_path / "new" / long_name], capsys, "--out", "cannot create output folder",
+            "a name longer than")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_real_experiment_into_a_folder_name_too_long_creates_nothing(tmp_path, processes):
+    run = _start([*EXPERIMENT, "--out", Path("new") / ("d" * 300)], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("drake-grasp experiment: error: --out 'new/ddd") and "a name longer than" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", [["simulate", "--object", "square", "--fingers", "2", "--quiet"], ["reflex"]])
+def test_an_html_path_that_is_too_long_or_not_a_regular_file_is_refused_before_the_run(command, tmp_path, capsys,
+                                                                                     no_work):
+    refused([*command, "--html", tmp_path / ("h" * 300 + ".html")], capsys, "--html", "File name too long")
+    # A name the file system takes, but not the temporary file written beside it first.
+    refused([*command, "--html", tmp_path / ("h" * 245 + ".html")], capsys, "--html", "a file name longer than")
+    pipe = tmp_path / "pipe.html"  # as /dev/null would be: the atomic write would replace it by a file
+    os.mkfifo(pipe)
+    refused([*command, "--html", pipe], capsys, f"--html '{pipe}' is not a regular file")
+    assert not pipe.is_file() and sorted(path.name for path in tmp_path.iterdir()) == ["pipe.html"]
+
+
+def test_a_real_reflex_refuses_an_html_pipe_without_replacing_it(tmp_path, processes):
+    pipe = tmp_path / "pipe.html"
+    os.mkfifo(pipe)
+    run = _start(["reflex", "--duration", "0.05", "--html", pipe], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and err == f"drake-grasp reflex: error: --html '{pipe}' is not a regular file\n", err
+    assert not pipe.is_file()
+
+
+def test_the_issues_density_command_names_density_though_the_file_is_box_obj(box, tmp_path, processes):
+    """``simulate --mesh box.obj --density 1e300 --fingers 3`` as a real process: the number is
+    named, not the file's stem (a catalog solid's, refused too once the density is right)."""
+    run = _start(["simulate", "--mesh", box, "--density", "1e300", "--fingers", "3", "--out", "out"], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and err == "drake-grasp simulate: error: --density must lie in [1, 100000] kg/m^3, " \
+                                  "got 1e+300\n", err
+    run = _start(["simulate", "--mesh", box, "--density", "1000", "--fingers", "3", "--out", "out"], tmp_path)
+    processes.append(run)
+    status, out, err = _finished(run, timeout=60)
+    assert status == 2 and len(err.splitlines()) == 1 and "--mesh-name" in err, err
+    assert list(tmp_path.iterdir()) == []
