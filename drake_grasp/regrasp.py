@@ -46,7 +46,6 @@ directions of the rays to the caps' contacts, not their normals, and undoes the 
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,14 +60,6 @@ HOLD_BIAS = -1e6
 
 #: Candidates within this of the best residual count as ties (the fewest moved contacts wins).
 TIE = 1e-9
-
-
-def tied(value: float):
-    """``value`` on a grid of :data:`TIE`: the sort key of scores and bounds, so that values equal
-    up to rounding (the symmetric faces of a solid, whose bounds differ in the last bits from one
-    CPU to another) tie exactly and the deterministic keys after it decide between them."""
-    value = float(value)
-    return round(value / TIE) if math.isfinite(value) else value
 
 
 @dataclass(frozen=True)
@@ -280,14 +271,11 @@ class RegraspSupervisor:
         (:meth:`force_bound`) until the bound reaches the best residual found."""
         if key not in self._best_neighbour:
             best, scored = (np.inf, None), []
-            for _, assignment, bound in sorted((tied(self._flat_bound(a)), a, self._flat_bound(a))
-                                               for a in self._neighbour_assignments(key)):
+            for bound, assignment in sorted((self._flat_bound(a), a) for a in self._neighbour_assignments(key)):
                 if bound >= best[0]:
                     break
                 scored.append(assignment)
-                residual = self._flat(assignment).residual
-                if best[1] is None or (tied(residual), assignment) < (tied(best[0]), best[1]):
-                    best = (residual, assignment)
+                best = min(best, (self._flat(assignment).residual, assignment))
             self._best_neighbour[key] = (best[0], best[1], tuple(scored))
         return self._best_neighbour[key]
 
@@ -355,7 +343,7 @@ class RegraspSupervisor:
             else:
                 placements, bound = None, self._flat_bound(tuple(sorted(candidate)))
             ranked.append((bound, len(moved), moved, new, candidate, placements))
-        ranked.sort(key=lambda item: (tied(item[0]), item[1], item[2], item[3]))
+        ranked.sort(key=lambda item: (item[0], item[1]))
         best, consulted, curved_scores, refused = None, set(), 0, 0
         for bound, size, moved, new, candidate, placements in ranked:
             if bound >= wanted or (best is not None and bound > best[0] + TIE):
@@ -370,8 +358,7 @@ class RegraspSupervisor:
             misfit = sum(direction_distance(psi[k], solution[k], obj.coordinate_dim)
                          for k in range(len(faces)) if k not in moved)
             if residual < wanted and (best is None or residual < best[0] - TIE
-                                      or (residual <= best[0] + TIE
-                                          and (size, tied(misfit)) < (len(best[1]), tied(best[4])))):
+                                      or (residual <= best[0] + TIE and (size, misfit) < (len(best[1]), best[4]))):
                 relocation = self._relocation(psi, faces, moved, new, solution, residual, current, False)
                 if admissible is not None and not admissible(relocation):
                     refused += 1
@@ -384,7 +371,7 @@ class RegraspSupervisor:
                 second, _, scored = self._best_one_away(tuple(sorted(candidate)))
                 consulted.update(scored)
                 plans.append((second, size, moved, new))
-            for second, _, moved, new in sorted(plans, key=lambda plan: (tied(plan[0]), plan[1], plan[2], plan[3])):
+            for second, _, moved, new in sorted(plans, key=lambda plan: (plan[0], plan[1])):
                 if second >= wanted:
                     break
                 _, solution = self.score(psi, _replaced(faces, moved, new), moved)
