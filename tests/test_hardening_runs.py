@@ -301,7 +301,8 @@ def test_an_unwritable_out_folder_is_refused_by_a_real_process_before_the_run(tm
                                   "(Permission denied)\n", err
 
 
-@pytest.mark.parametrize("command", [
+#: Every command that takes --out, cheap.
+OUT_COMMANDS = [
     ["experiment", "--objects", "square", "--contacts", "2", "--trials", "1", "--quiet"],
     ["sweep", "--objects", "square", "--contacts", "2", "--trials", "1", "--r", "0", "--theta", "0", "--sigma", "500",
      "--quiet"],
@@ -311,7 +312,10 @@ def test_an_unwritable_out_folder_is_refused_by_a_real_process_before_the_run(tm
     ["reflex"],
     ["objects"],
     ["convexity", "--claims", "eq11-12-gradient", "--quiet"],
-])
+]
+
+
+@pytest.mark.parametrize("command", OUT_COMMANDS)
 def test_every_command_checks_its_out_folder_before_the_run(command, tmp_path, capsys, no_work):
     folder = _unwritable_folder()
     refused([*command, "--out", folder], capsys, f"--out '{folder}': not writable")
@@ -464,20 +468,6 @@ def test_bad_meshcat_options_are_refused_before_the_run(arguments, fragments, ca
 
 
 # -- Names too long for the file system, and outputs that are not regular files -------------------
-
-#: Every command that takes --out, cheap, as the tests above run them.
-OUT_COMMANDS = [
-    ["experiment", "--objects", "square", "--contacts", "2", "--trials", "1", "--quiet"],
-    ["sweep", "--objects", "square", "--contacts", "2", "--trials", "1", "--r", "0", "--theta", "0", "--sigma", "500",
-     "--quiet"],
-    ["figures", "--quiet"],
-    ["estimate", "--object", "square"],
-    ["simulate", "--object", "square", "--fingers", "2", "--quiet"],
-    ["reflex"],
-    ["objects"],
-    ["convexity", "--claims", "eq11-12-gradient", "--quiet"],
-]
-
 
 @pytest.mark.parametrize("command", OUT_COMMANDS)
 def test_an_out_folder_whose_name_is_too_long_is_refused_naming_out(command, tmp_path, capsys, no_work):
