@@ -40,6 +40,7 @@ for _path in (ROOT, ROOT / "analysis"):
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 
+import docs_results  # noqa: E402
 from docs_results import analysis_script  # noqa: E402  (the one loader of the analysis scripts)
 
 SPREAD = ROOT / "docs" / "results" / "data" / "spread.json"
@@ -58,10 +59,6 @@ DISCRETE_KEYS = frozenset({
 })
 #: Integer counts of scipy's optimizers, compared as continuous (see the module docstring).
 SOLVER_COUNTS = frozenset({"evaluations_mean", "evaluations_total"})
-
-
-def _docs_results():
-    return analysis_script("docs_results")
 
 
 # ----------------------------------------------------------------------------
@@ -85,7 +82,7 @@ def compute_experiment_square_2(data) -> dict:
 
     config = ExperimentConfig.from_dict({**data["config"], "objects": ["square"], "contacts": [2]})
     return select_experiment_square_2(
-        _docs_results().summarize_experiment(assemble_results(config, [run_chunk(config, "square", 2)])))
+        docs_results.summarize_experiment(assemble_results(config, [run_chunk(config, "square", 2)])))
 
 
 SPATIAL_COLUMNS = ("trials", "steps_mean", "steps_std", "converged", "epsilon_median", "sufficient", "force_bound",
@@ -120,7 +117,7 @@ def compute_reflex_inclined_plane(data) -> dict:
 
     report = run_inclined_plane(math.radians(select_reflex_inclined_plane(data)["plane_angle_deg"])).to_dict()
     report["ascent"] = "newton"  # what `drake-grasp reflex --json` adds
-    return _docs_results().reflex_row("newton", report)
+    return docs_results.reflex_row("newton", report)
 
 
 REGRASP_COLUMNS = ("trials", "steps_mean", "steps_std", "converged", "best_residual", "relocations_mean",
@@ -143,7 +140,7 @@ def compute_regrasp_trapezoid_2(data) -> dict:
 
     config = ExperimentConfig.from_dict({**data["planar"]["config"], "objects": ["trapezoid"], "contacts": [2],
                                          "variants": ["regrasp"], "measures": True})
-    return _trapezoid_2(_docs_results().summarize_experiment(
+    return _trapezoid_2(docs_results.summarize_experiment(
         assemble_results(config, [run_chunk(config, "trapezoid", 2)])))
 
 
@@ -190,7 +187,7 @@ def committed_data(source: str):
     """The committed summary of ``source`` (the claims': ``analysis/claims.json``)."""
     if source == "claims":
         return json.loads((ROOT / "analysis" / "claims.json").read_text())
-    data = _docs_results().load_data(source)
+    data = docs_results.load_data(source)
     if data is None:
         raise FileNotFoundError(f"no docs/results/data/{source}.json")
     return data

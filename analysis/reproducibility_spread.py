@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT / "analysis"))
 sys.path.insert(0, str(ROOT))
 
 import recomputed_rows  # noqa: E402
-from recomputed_rows import ROWS, SPREAD, kind, leaves, relative_difference  # noqa: E402
+from recomputed_rows import ROWS, SPREAD, kind, leaves, relative_difference, tolerance  # noqa: E402
 
 #: ``(label, variables)`` of the environments of this machine.
 KERNELS = ("Haswell", "SandyBridge", "Nehalem", "Prescott")
@@ -105,9 +105,9 @@ def spreads(baseline: dict, others: dict) -> tuple:
                 d = relative_difference(values[path], reference)
                 if d == 0:
                     continue
-                if kind(path, reference) == "discrete" and not (
-                        isinstance(reference, float) and d <= recomputed_rows.SUMMATION_TOLERANCE):
-                    flips.append((label, row, path, reference, values[path]))
+                if kind(path, reference) == "discrete":  # never a spread: the tests compare it by its kind
+                    if d > tolerance(path, reference, {}):
+                        flips.append((label, row, path, reference, values[path]))
                     continue
                 spread.setdefault(row, {})[path] = max(spread.get(row, {}).get(path, 0.0), d)
     return spread, flips
