@@ -14,6 +14,7 @@ import types
 from pathlib import Path
 
 import pytest
+from analysis_scripts import analysis_script
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -208,18 +209,11 @@ def test_the_api_page_covers_what_the_library_is_for():
         assert name in text, name
 
 
-def _docs_results():
-    spec = importlib.util.spec_from_file_location("docs_results_for_docs", ROOT / "analysis" / "docs_results.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_api_page_lists_every_field_of_the_public_records_as_the_code_defines_them():
     import dataclasses
     import importlib
 
-    docs_results = _docs_results()
+    docs_results = analysis_script("docs_results")
     text = (DOCS / "api.md").read_text()
     bodies = docs_results.rendered_api_records()
     classes = {name for _, _, names in docs_results.API_RECORDS for name in names}
@@ -238,7 +232,7 @@ def test_the_api_page_lists_every_field_of_the_public_records_as_the_code_define
 
 
 def test_the_attributes_of_a_docstring_are_read_with_their_continuations():
-    docs_results = _docs_results()
+    docs_results = analysis_script("docs_results")
 
     class Record:
         """A record.

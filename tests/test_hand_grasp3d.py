@@ -282,12 +282,9 @@ ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 
 
 def _report_script():
-    import importlib.util
+    from analysis_scripts import analysis_script
 
-    spec = importlib.util.spec_from_file_location("hand_grasp_report", ROOT / "analysis" / "hand_grasp_report.py")
-    report = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(report)
-    return report
+    return analysis_script("hand_grasp_report")
 
 
 def test_the_docs_table_is_the_committed_summary_rendered():
