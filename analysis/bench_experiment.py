@@ -47,8 +47,8 @@ def time_single_step(repeat: int = 2000) -> float:
     """Median time of one control step of one 4-contact trial (unbatched), seconds."""
     import numpy as np
 
-    from drake_grasp.behaviours import make_composition, wrench_closure_step
-    from drake_grasp.catalog import get_object
+    from drake_grasp.model.behaviours import make_composition, wrench_closure_step
+    from drake_grasp.geometry.catalog import get_object
 
     obj = get_object("irregular_pentagon")
     psi = np.array([[[0.3], [1.9], [3.4], [5.0]]])

@@ -50,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> list:
     from drake_grasp.experiments.spatial import _halves, force_bound_unknown, force_residual_bound
-    from drake_grasp.meshes import load_mesh_object
+    from drake_grasp.geometry.meshes import load_mesh_object
 
     args = build_parser().parse_args(argv)
     rows = []

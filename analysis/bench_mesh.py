@@ -5,7 +5,7 @@ runs, in this process) of
 
 * **load**: reading the OBJ file (trimesh) and building the solid: the hull, its facets
   (coplanar triangles merged, narrow facets dropped), the volume, the moment arm and the
-  symmetry search (:class:`drake_grasp.meshes.MeshPolyhedron`);
+  symmetry search (:class:`drake_grasp.geometry.meshes.MeshPolyhedron`);
 * **first step**: building the estimator Diagram on it and advancing Drake's Simulator by
   one control step (what ``drake-grasp estimate --mesh FILE`` does before its first step);
 * **surface**: the nearest surface points of four fingertips and the rounded normals there,
@@ -61,7 +61,7 @@ def write_obj(path: Path, vertices, faces) -> Path:
 
 
 def load_seconds(path: Path):
-    from drake_grasp.meshes import MeshPolyhedron, read_mesh
+    from drake_grasp.geometry.meshes import MeshPolyhedron, read_mesh
 
     started = time.perf_counter()
     solid = MeshPolyhedron(read_mesh(path))
@@ -71,8 +71,8 @@ def load_seconds(path: Path):
 def first_step_seconds(solid, contacts: int = 3) -> float:
     from pydrake.systems.analysis import Simulator
 
-    from drake_grasp.diagrams import build_estimator_diagram
-    from drake_grasp.estimator import EstimatorParameters, random_contact_configuration
+    from drake_grasp.systems.diagrams import build_estimator_diagram
+    from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
 
     psi0 = random_contact_configuration(solid, contacts, np.random.default_rng(0))
     started = time.perf_counter()

@@ -4,7 +4,7 @@ For polygons of N vertices -- the regular N-gon (every rotation and reflection i
 symmetry: the worst case of the symmetry search, whose 2N face permutations are its
 output) and an irregular N-gon (vertices on an ellipse at jittered angles: no symmetry)
 -- prints the seconds to parse the ``--vertices`` text and build the
-:class:`~drake_grasp.objects.ConvexPolygon` (validation, facets, symmetry), the share of
+:class:`~drake_grasp.geometry.polygons.ConvexPolygon` (validation, facets, symmetry), the share of
 that spent in the symmetry search, and the seconds from the text to the end of the first
 control step of the estimator Diagram (what ``drake-grasp estimate --vertices ...``
 does after Python and pydrake are loaded, which takes the same time for every N).
@@ -21,9 +21,9 @@ import time
 
 import numpy as np
 
-from drake_grasp.diagrams import simulate_estimator
-from drake_grasp.estimator import EstimatorParameters, random_contact_configuration
-from drake_grasp.objects import ConvexPolygon, _polygon_symmetry, parse_vertices
+from drake_grasp.systems.diagrams import simulate_estimator
+from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+from drake_grasp.geometry.polygons import ConvexPolygon, _polygon_symmetry, parse_vertices
 
 #: The figure the command line is held to: a 1,000-vertex polygon's estimate starts within it.
 START_BUDGET_SECONDS = 1.0

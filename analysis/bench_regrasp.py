@@ -107,7 +107,7 @@ def report_planar(results):
 def _reach_best(results, name, n, variant):
     """The rate of the trials of ``variant`` that reach the facet model's best residual of a polyhedral
     solid (:func:`~drake_grasp.experiments.tables.solid_best_residual`; None on a curved one)."""
-    from drake_grasp.evaluation import reaches_best_residual
+    from drake_grasp.model.evaluation import reaches_best_residual
     from drake_grasp.experiments.tables import result_solids, solid_best_residual
 
     best = solid_best_residual(result_solids(results)[name], n)

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from drake_grasp.behaviours import wrench_closure_step
-from drake_grasp.diagrams import build_estimator_diagram
-from drake_grasp.estimator import EstimatorParameters, random_contact_configuration
-from drake_grasp.catalog import get_object
+from drake_grasp.model.behaviours import wrench_closure_step
+from drake_grasp.systems.diagrams import build_estimator_diagram
+from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+from drake_grasp.geometry.catalog import get_object
 
 PAPER_MS_PER_4_CONTACT_STEP = 1.8
 #: The targets of one 4-contact control step, us: the Diagram, the math core, batched per configuration.

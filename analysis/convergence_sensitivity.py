@@ -25,7 +25,7 @@ CONTACTS = (2, 3, 4)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from drake_grasp.behaviours import COMPOSITIONS
+    from drake_grasp.model.behaviours import COMPOSITIONS
 
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--gains", nargs="+", type=float, default=[0.05, 0.1, 0.2, 0.3, 0.5])
@@ -40,8 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def table_cases(trials: int, seed: int):
     """The rows of the paper's Table 1: ``(row, object, initial angles, best residual)`` each."""
-    from drake_grasp.catalog import get_object
-    from drake_grasp.evaluation import best_residual
+    from drake_grasp.geometry.catalog import get_object
+    from drake_grasp.model.evaluation import best_residual
     from drake_grasp.experiments.published import load_published_table1
     from drake_grasp.experiments.runner import initial_configurations
 
@@ -62,8 +62,8 @@ def paper_means_per_n(cases) -> list:
 
 def sensitivity_row(cases, gain: float, tolerance: float, variant: str = "published") -> dict:
     """Table 1 run at ``(gain, tolerance)``: what it costs and what it reaches, one dict."""
-    from drake_grasp.estimator import EstimatorParameters, estimate
-    from drake_grasp.evaluation import reaches_best_residual
+    from drake_grasp.estimator.loop import EstimatorParameters, estimate
+    from drake_grasp.model.evaluation import reaches_best_residual
 
     parameters = EstimatorParameters(gain=gain, tolerance=tolerance, variant=variant)
     means, reached, residuals, converged = [], [], [], []

@@ -287,7 +287,7 @@ def summarize_hand(rows: list) -> dict:
     """One row per (object, fingers): the formation (of the first squeeze's run; ``same_formation``
     says whether every squeeze's run formed the grasp alike, as it should: the squeeze comes after)
     and, per squeeze direction, the hold."""
-    from drake_grasp.catalog import catalog_names
+    from drake_grasp.geometry.catalog import catalog_names
 
     order = {name: i for i, name in enumerate(catalog_names())}
     grouped = {}
@@ -305,7 +305,7 @@ def summarize_hand(rows: list) -> dict:
 def facet_best_rate(trials: list, solid, n: int):
     """The fraction of ``trials`` that reach the facet model's best residual of ``solid`` with ``n``
     contacts (``experiments.tables.solid_best_residual``; None without one)."""
-    from drake_grasp.evaluation import reaches_best_residual
+    from drake_grasp.model.evaluation import reaches_best_residual
     from drake_grasp.experiments.tables import solid_best_residual
 
     best = solid_best_residual(solid, n)
@@ -840,13 +840,13 @@ ENVIRONMENTS = DATA / "environment.json"
 
 def load_environments() -> dict:
     """``{source: environment}``: the numerical environment each committed summary was made in
-    (:func:`drake_grasp.environment.numerical_environment`)."""
+    (:func:`drake_grasp.base.environment.numerical_environment`)."""
     return json.loads(ENVIRONMENTS.read_text()) if ENVIRONMENTS.is_file() else {}
 
 
 def record_environment(source: str) -> None:
     """Record this process's numerical environment as the one ``source``'s summary was made in."""
-    from drake_grasp.environment import numerical_environment
+    from drake_grasp.base.environment import numerical_environment
 
     environments = load_environments()
     environments[source] = numerical_environment()
@@ -858,7 +858,7 @@ def environment_report() -> list:
     """One line for each summary made in another numerical environment than this one: which
     versions or BLAS kernel differ, and so which results the tests compare only within their
     measured spread (docs/design.md, "Reproducibility")."""
-    from drake_grasp.environment import differences, numerical_environment
+    from drake_grasp.base.environment import differences, numerical_environment
 
     current, recorded = numerical_environment(), load_environments()
     lines = []
@@ -920,10 +920,10 @@ def embed(text: str, bodies: dict) -> str:
 
 #: The public records whose fields docs/api.md lists, generated from their dataclass fields and the
 #: ``Attributes:`` sections of their docstrings: ``(block name, module, classes)``.
-API_RECORDS = (("api-records-estimator", "drake_grasp.estimation",
+API_RECORDS = (("api-records-estimator", "drake_grasp.model.estimation_types",
                 ("EstimatorParameters", "EstimateResult", "Trajectory", "RegraspRecord")),
-               ("api-records-luce", "drake_grasp.composition", ("LuceParameters",)),
-               ("api-records-diagram", "drake_grasp.diagrams", ("EstimatorDiagram",)),
+               ("api-records-luce", "drake_grasp.model.composition", ("LuceParameters",)),
+               ("api-records-diagram", "drake_grasp.systems.diagrams", ("EstimatorDiagram",)),
                ("api-records-grasp", "drake_grasp.hand.grasp_parameters", ("GraspParameters",)),
                ("api-records-grasp-result", "drake_grasp.hand.grasp", ("GraspResult",)))
 _ROLE = re.compile(r":(?:class|func|data|attr|meth|mod):`~?(?:[\w.]*\.)?([\w]+)`")

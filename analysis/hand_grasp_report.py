@@ -116,7 +116,7 @@ def markdown_table(rows) -> str:
     squeezes side by side: held, displacement (mm), rotation (deg), and the largest share of the
     Coulomb cones / of the pads' torsional friction used under the perturbations; for a grasp
     that did not hold, what lost it and the same numbers in the gravity hold before."""
-    from drake_grasp.catalog import get_object, solid_names
+    from drake_grasp.geometry.catalog import get_object, solid_names
 
     order = {name: k for k, name in enumerate(solid_names())}
     by_key = {(r["object"], r["fingers"], r["squeeze_direction"]): r for r in rows}
@@ -158,7 +158,7 @@ def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=No
               regrasp=None) -> dict:
     """One run of the hand (a task: pure, of module scope): its report, with the figure written
     into ``figures`` when given."""
-    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.estimator.loop import EstimatorParameters
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
 
@@ -174,7 +174,7 @@ def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=No
     row["time_step"] = grasp.plant_config.time_step
     row["contact_model"] = grasp.plant_config.contact_model
     if figures is not None:
-        from drake_grasp.hand.figures import figure_grasp, save
+        from drake_grasp.hand.hand_figures import figure_grasp, save
 
         row["figure"] = str(save(figure_grasp(result), Path(figures) / f"fig15_{name}_{fingers}_{squeeze}.png"))
     return row
@@ -207,7 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> None:
-    from drake_grasp.catalog import catalog_names, get_object, solid_names
+    from drake_grasp.geometry.catalog import catalog_names, get_object, solid_names
     from drake_grasp.experiments.execution import run_tasks
 
     parser = build_parser()

@@ -220,7 +220,7 @@ def gradient_at_the_expected_plane():
     """At 0 deg: the fingertips' dm_i/dp in the palm frame at the preshape,
     how far each fingertip lies from its max-manipulability point along
     x_H, and the reflex's first step."""
-    from drake_grasp.hand.models import digit_base_pose
+    from drake_grasp.hand.model_files import digit_base_pose
     from drake_grasp.hand.reflex import ReflexCore, load_models
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
 
@@ -278,7 +278,7 @@ def run_factors(angles):
 def grasp_rows(objects=None, fingers=(2, 3, 4)):
     """The planar grasps in the loop: the palm in the posture the reflex
     settled in when the grasp was formed (the arm is held from then on)."""
-    from drake_grasp.catalog import catalog_names
+    from drake_grasp.geometry.catalog import catalog_names
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.plant import make_hand_arm_plant
     from drake_grasp.hand.reflex import load_models, model_plane

@@ -56,7 +56,7 @@ VARIABLES = ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", "DRAKE_DISABLE_CPU
 
 def child(rows: list) -> dict:
     """The recomputed rows of this process's environment (``--child``)."""
-    from drake_grasp.environment import numerical_environment
+    from drake_grasp.base.environment import numerical_environment
 
     out = {"environment": numerical_environment(), "rows": {}, "seconds": {}}
     for row in rows:

@@ -1,6 +1,6 @@
 """The polytope functions as they were first written (brute force: every pair of vertices, every
 plane against every point, every rotation against every vertex): the oracle that the fast
-versions of :mod:`drake_grasp.polytope` are tested against on small polyhedra.
+versions of :mod:`drake_grasp.geometry.polytope` are tested against on small polyhedra.
 """
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import itertools
 
 import numpy as np
 
-from drake_grasp.convex_object import Symmetry
-from drake_grasp.objects import GEOMETRY_TOLERANCE, vertex_array
+from drake_grasp.geometry.convex_object import Symmetry
+from drake_grasp.geometry.polygons import GEOMETRY_TOLERANCE, vertex_array
 
 
 def validated_hull(vertices):

@@ -94,7 +94,7 @@ def brute_force_polygon_symmetry(q):
     """The symmetries of the polygon ``q`` (vertices about the centroid) by exhaustive search:
     every rotation and reflection taking vertex 0 to a vertex, matched as point sets by nearest
     neighbours (the search the package replaced; O(m^3))."""
-    from drake_grasp.convex_object import Symmetry
+    from drake_grasp.geometry.convex_object import Symmetry
 
     m = len(q)
     tolerance = 1e-7 * float(np.max(np.linalg.norm(q, axis=1)))

@@ -33,7 +33,7 @@ def derivatives(array, size):
 
 
 def values(array):
-    from drake_grasp.scalar import float_values
+    from drake_grasp.base.scalar import float_values
 
     return float_values(array)
 
@@ -80,7 +80,7 @@ def random_spatial_psi(rng, shape, elevation=1.0, past_poles=False):
 
 def planar_twin(prism):
     """The prism's base polygon with the prism's moment normalization L."""
-    from drake_grasp.objects import ConvexPolygon
+    from drake_grasp.geometry.polygons import ConvexPolygon
 
     twin = ConvexPolygon(prism.base.vertices, name=prism.base.name)
     twin.moment_arm = prism.moment_arm

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import (
+from drake_grasp.model.behaviours import (
     GradientWeightedLuceComposition,
     LuceComposition,
     LuceParameters,
@@ -19,10 +19,10 @@ from drake_grasp.behaviours import (
     quadratic_regulator_gradient,
     wrench_closure_step,
 )
-from drake_grasp.catalog import get_object
-from drake_grasp.scalar import signed_floor
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench, facet_model_wrench, first_harmonic_wrench
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.base.scalar import signed_floor
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench, facet_model_wrench, first_harmonic_wrench
 from scalar_helpers import (
     SYMBOLIC_FLAG_NOISE,
     autodiff_array,
@@ -66,7 +66,7 @@ def test_force_closure_gradient_is_eq_22_of_the_quadratic_regulator(rng):
     np.testing.assert_allclose(out.gradient, expected)
     # The regulator slope has the sign of the true gradient (descends the same way).
     model = first_harmonic_wrench(psi)
-    from drake_grasp.sufficiency import residual, sufficiency_gradient
+    from drake_grasp.model.sufficiency import residual, sufficiency_gradient
 
     true = sufficiency_gradient(model.G, residual(model.w, t))
     assert np.all(np.sign(true) == np.sign(out.gradient))
@@ -250,8 +250,8 @@ def test_gradient_weighted_composition_keeps_force_closure_where_moment_closure_
 @pytest.mark.parametrize("d", [1, 2])
 def test_closed_form_coefficients_equal_the_generic_gradient_and_hessian_diagonal(d, rng):
     """Eq 20 / 23's sinusoid equals Eq 11 (slope) and Eq 14's diagonal (curvature)."""
-    from drake_grasp.behaviours import _force_closure_parts
-    from drake_grasp.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+    from drake_grasp.model.behaviours import _force_closure_parts
+    from drake_grasp.model.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
 
     n = 4
     m = 3 if d == 1 else 6
@@ -274,8 +274,8 @@ def test_closed_form_coefficients_equal_the_generic_gradient_and_hessian_diagona
 
 
 def test_moment_closure_closed_form_equals_the_generic_facet_metric(rng):
-    from drake_grasp.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
-    from drake_grasp.wrench import facet_surface_coordinate, facet_wrench
+    from drake_grasp.model.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+    from drake_grasp.base.wrench import facet_surface_coordinate, facet_wrench
 
     obj = get_object("irregular_triangle")
     t = np.array([0.05, -0.1, 0.02])

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import LuceComposition, wrench_closure_step
+from drake_grasp.model.behaviours import LuceComposition, wrench_closure_step
 from drake_grasp.claims import closed_loop as cl
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.catalog import get_object
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import get_object
 from claims_helpers import full_analysis
 from scalar_helpers import SYMBOLIC_FLAG_NOISE, central_differences
 

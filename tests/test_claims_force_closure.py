@@ -5,15 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import quadratic_regulator_gradient, quadratic_regulator_value
+from drake_grasp.model.behaviours import quadratic_regulator_gradient, quadratic_regulator_value
 from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import force_closure_claims as fc
 from drake_grasp.claims import force_closure_gradient_claims as fg
 from drake_grasp.claims import sufficiency_claims as su
 from drake_grasp.claims.registry import get_claim
-from drake_grasp.catalog import get_object
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 from scalar_helpers import SYMBOLIC_FLAG_NOISE, autodiff_array
 
 pytestmark = SYMBOLIC_FLAG_NOISE
@@ -123,7 +123,7 @@ def test_eq22_with_a_wrong_factor_fails():
 
 
 def test_floor_with_the_sign_kept_holds():
-    from drake_grasp.scalar import signed_floor
+    from drake_grasp.base.scalar import signed_floor
 
     assert get_claim("eq22-floor").run(signed_floor).verdict == HOLDS
 

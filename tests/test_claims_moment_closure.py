@@ -25,7 +25,7 @@ def test_eq29_with_the_sign_of_eq_25_holds():
     assert get_claim("eq29-g-rphi").run(mc.corrected_eq29).verdict == HOLDS
     printed = get_claim("eq29-g-rphi").run()
     assert printed.verdict == HOLDS_WITH_CORRECTION
-    assert "drake_grasp.wrench.facet_wrench" in printed.used_in
+    assert "drake_grasp.base.wrench.facet_wrench" in printed.used_in
 
 
 def test_g_r_theta_with_the_r_phi_column_fails():

@@ -35,20 +35,20 @@ def test_the_mutation_score_is_100_percent_and_no_check_breaks_on_a_mutant():
 
 
 def test_a_surviving_mutant_is_reported():
-    harmless = Mutant("eq17-fc-metric", "eps_S times 1 (no change)", "drake_grasp.sufficiency.sufficiency",
+    harmless = Mutant("eq17-fc-metric", "eps_S times 1 (no change)", "drake_grasp.model.sufficiency.sufficiency",
                       lambda original: original)
     run = mutation_run([harmless], references=_references())
     assert run["caught"] == 0 and run["score"] == 0.0 and run["per_claim"] == {"eq17-fc-metric": (0, 1)}
 
 
 def test_patching_restores_every_module_and_the_working_tree_is_untouched():
-    import drake_grasp.behaviours as behaviours
-    import drake_grasp.regulators as regulators
-    import drake_grasp.scalar as scalar
+    import drake_grasp.model.behaviours as behaviours
+    import drake_grasp.model.regulators as regulators
+    import drake_grasp.base.scalar as scalar
 
     original = scalar.signed_floor
     sources = {p: p.read_bytes() for p in (ROOT / "drake_grasp").glob("*.py")}
-    with patched("drake_grasp.scalar.signed_floor", unsigned_floor(original)) as kept:
+    with patched("drake_grasp.base.scalar.signed_floor", unsigned_floor(original)) as kept:
         assert kept is original
         assert regulators.signed_floor is not original and behaviours.signed_floor is not original
         assert float(regulators.signed_floor(np.array([-5e-7]), 1e-6)[0]) == 1e-6  # the sign dropped
@@ -62,7 +62,7 @@ def test_a_mutant_sees_fresh_caches_and_the_code_keeps_its_own():
 
     cached = hessian_claims._minus_cos_certificate
     assert cached().certified
-    with patched("drake_grasp.sufficiency.sufficiency_hessian", lambda G, H, rho: 0.0 * H):
+    with patched("drake_grasp.model.sufficiency.sufficiency_hessian", lambda G, H, rho: 0.0 * H):
         assert hessian_claims._minus_cos_certificate is not cached
         assert not hessian_claims._minus_cos_certificate().certified  # computed again, with the mutant
     assert hessian_claims._minus_cos_certificate is cached and cached.cache_info().currsize == 1
@@ -71,7 +71,7 @@ def test_a_mutant_sees_fresh_caches_and_the_code_keeps_its_own():
 
 @pytest.mark.parametrize("claim_id", ["eq22-floor", "eq22-regulator"])
 def test_the_floor_mutant_is_caught_where_the_floor_decides(claim_id):
-    with patched("drake_grasp.scalar.signed_floor", unsigned_floor(None)):
+    with patched("drake_grasp.base.scalar.signed_floor", unsigned_floor(None)):
         finding = get_claim(claim_id).run()
     assert finding.verdict == "fails"
     assert abs(finding.counterexample["offset_from_minimizer"]) < 1e-6  # a grasp within the floor

@@ -72,7 +72,7 @@ def test_result_files_are_written_atomically_with_ordinary_permissions(tmp_path)
     import os
     import stat
 
-    from drake_grasp.io import atomic_write_json
+    from drake_grasp.base.io import atomic_write_json
 
     target = tmp_path / "r.json"
     atomic_write_json(target, {"a": 1})

@@ -148,7 +148,7 @@ def test_a_huge_initial_elevation_is_named_on_the_canonical_branch(capsys):
 
 
 def test_angles_on_the_branch_are_kept_bit_for_bit():
-    from drake_grasp.estimation import one_turn_configuration
+    from drake_grasp.model.estimation_types import one_turn_configuration
 
     rng = np.random.default_rng(5)
     planar = rng.uniform(0, 2 * math.pi, (50, 3, 1))
@@ -172,7 +172,7 @@ def test_settings_that_would_leave_the_floats_are_refused(arguments, fragments, 
 
 
 def test_json_files_and_output_are_strict(tmp_path):
-    from drake_grasp.io import atomic_write_json, json_text
+    from drake_grasp.base.io import atomic_write_json, json_text
 
     with pytest.raises(ValueError, match=r"r\.json: trials\[1\]\.epsilon is not a finite number"):
         atomic_write_json(tmp_path / "r.json", {"trials": [{"epsilon": 0.5}, {"epsilon": math.nan}]})
@@ -186,9 +186,9 @@ def test_json_files_and_output_are_strict(tmp_path):
 
 
 def test_a_thousand_vertex_polygon_estimate_starts_within_a_second():
-    from drake_grasp.diagrams import simulate_estimator
-    from drake_grasp.estimator import EstimatorParameters
-    from drake_grasp.objects import ConvexPolygon, parse_vertices
+    from drake_grasp.systems.diagrams import simulate_estimator
+    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.geometry.polygons import ConvexPolygon, parse_vertices
 
     angles = 2 * math.pi * np.arange(1000) / 1000  # the regular 1000-gon: 2000 symmetries
     text = " ".join(f"{x!r},{y!r}" for x, y in zip((0.05 * np.cos(angles)).tolist(),
@@ -308,7 +308,7 @@ def test_estimates_into_one_folder_never_replace_each_other(tmp_path, capsys):
 
 
 def test_a_reserved_name_skips_taken_files_and_their_companions(tmp_path):
-    from drake_grasp.io import reserve_file
+    from drake_grasp.base.io import reserve_file
 
     (tmp_path / "run.png").write_bytes(b"")
     first = reserve_file(tmp_path, "run", ".json", ".png")
@@ -320,7 +320,7 @@ def test_a_run_whose_angles_outgrow_the_tolerance_is_refused():
     from types import SimpleNamespace
 
     from drake_grasp.commands.estimate import check_precision
-    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.estimator.loop import EstimatorParameters
 
     check_precision(SimpleNamespace(psi_final=np.array([[1e8]])), EstimatorParameters(tolerance=1e-300))
     with pytest.raises(ValueError, match="--gain 1e"):
@@ -328,12 +328,12 @@ def test_a_run_whose_angles_outgrow_the_tolerance_is_refused():
 
 
 def test_a_run_larger_than_the_memory_is_one_line(capsys, monkeypatch):
-    import drake_grasp.estimation
+    import drake_grasp.model.estimation_types
 
     def no_memory(*args, **kwargs):
         raise MemoryError
 
-    monkeypatch.setattr(drake_grasp.estimation, "random_contact_configuration", no_memory)
+    monkeypatch.setattr(drake_grasp.model.estimation_types, "random_contact_configuration", no_memory)
     refused(["estimate", "--contacts", "1000000000"], capsys, "out of memory", "--contacts")
 
 

@@ -7,7 +7,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_grasp.behaviours import (
+from drake_grasp.model.behaviours import (
     FORCE_CLOSURE,
     MOMENT_CLOSURE,
     WRENCH_CLOSURE_BEHAVIOURS,
@@ -17,8 +17,8 @@ from drake_grasp.behaviours import (
     moment_closure,
     wrench_closure_step,
 )
-from drake_grasp.catalog import get_object
-from drake_grasp.composition import (
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.composition import (
     COMPOSITIONS,
     LuceComposition,
     LuceParameters,
@@ -27,9 +27,9 @@ from drake_grasp.composition import (
     luce_rule,
     make_composition,
 )
-from drake_grasp.diagrams import add_wrench_closure
-from drake_grasp.estimation import EstimatorParameters
-from drake_grasp.systems import BehaviourSystem, BehaviourSystem_, LuceCompositionSystem
+from drake_grasp.systems.diagrams import add_wrench_closure
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.systems.behaviour_systems import BehaviourSystem, BehaviourSystem_, LuceCompositionSystem
 
 #: A third behaviour for the tests: force closure again, under another key.
 ECHO = NamedBehaviour("echo", "force_closure_echo", force_closure_of)

@@ -383,7 +383,7 @@ def test_what_the_package_cites_of_the_docs_exists():
 
 
 def test_the_design_lists_every_member_of_the_object_interface():
-    from drake_grasp.convex_object import ConvexObject
+    from drake_grasp.geometry.convex_object import ConvexObject
 
     text = (DOCS / "design.md").read_text()
     section = text.split("## The object interface", 1)[1].split("\n## ", 1)[0]

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import LuceParameters
-from drake_grasp.estimator import (
+from drake_grasp.model.behaviours import LuceParameters
+from drake_grasp.estimator.loop import (
     EstimatorParameters,
     contact_configuration,
     estimate,
     random_contact_configuration,
 )
-from drake_grasp.catalog import get_object
+from drake_grasp.geometry.catalog import get_object
 
 
 def test_two_contacts_on_the_square_converge_to_opposite_faces():
@@ -100,8 +100,8 @@ def test_improved_variant_converges_on_the_circle_where_the_published_one_stalls
 
 
 def test_contact_faces_of_planar_and_spatial_configurations():
-    from drake_grasp.estimator import contact_faces
-    from drake_grasp.catalog import get_solid
+    from drake_grasp.estimator.loop import contact_faces
+    from drake_grasp.geometry.catalog import get_solid
 
     square = get_object("square")  # faces: 0 (+x), 1 (+y), 2 (-x), 3 (-y)
     psi = np.array([[[0.1], [1.6]], [[3.2], [4.7]]])

@@ -10,7 +10,7 @@ from drake_grasp.experiments.baselines import (
     gradient_descent,
     scipy_local_search,
 )
-from drake_grasp.catalog import get_object
+from drake_grasp.geometry.catalog import get_object
 from scalar_helpers import central_differences
 
 

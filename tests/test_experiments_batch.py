@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import LuceParameters
-from drake_grasp.estimator import EstimatorParameters, iterate_until_converged
+from drake_grasp.model.behaviours import LuceParameters
+from drake_grasp.estimator.loop import EstimatorParameters, iterate_until_converged
 from drake_grasp.experiments.batch import (
     chunk_path,
     contact_numbers,
@@ -20,7 +20,7 @@ from drake_grasp.experiments.batch import (
 from drake_grasp.experiments.runner import ExperimentConfig, initial_configurations
 from drake_grasp.experiments.sweep import SweepConfig
 from drake_grasp.experiments.spatial import SpatialExperimentConfig
-from drake_grasp.catalog import get_object
+from drake_grasp.geometry.catalog import get_object
 
 
 def test_the_loop_stops_each_trial_at_its_first_small_step():
@@ -51,7 +51,7 @@ def test_the_loop_cap_leaves_trials_unconverged():
 def test_experiment_system_and_command_defaults_are_the_estimators():
     from drake_grasp.cli import build_parser
     from drake_grasp.commands.common import estimator_parameters
-    from drake_grasp.systems import ContactConfigurationIntegrator
+    from drake_grasp.systems.behaviour_systems import ContactConfigurationIntegrator
 
     estimator = EstimatorParameters()
     expected = (estimator.gain, estimator.tolerance, estimator.max_steps)
@@ -173,7 +173,7 @@ def test_estimator_settings_the_experiments_cannot_honour_are_value_errors(make,
 
 
 def test_the_variant_choices_are_the_composition_registry():
-    from drake_grasp.behaviours import COMPOSITIONS
+    from drake_grasp.model.behaviours import COMPOSITIONS
     from drake_grasp.cli import build_parser
 
     subcommands = build_parser()._subparsers._group_actions[0].choices

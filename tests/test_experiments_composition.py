@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import (
+from drake_grasp.model.behaviours import (
     ExactSlopeLuceComposition,
     GradientWeightedLuceComposition,
     LuceComposition,
@@ -14,8 +14,8 @@ from drake_grasp.behaviours import (
     unmodelled_slope_share,
     wrench_closure_step,
 )
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.catalog import catalog, get_object
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import catalog, get_object
 from scalar_helpers import autodiff_array, derivatives, values
 
 
@@ -89,7 +89,7 @@ def test_the_improved_share_differentiates_with_autodiff():
 
 
 def test_the_diagram_runs_the_improved_composition_like_the_loop():
-    from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
+    from drake_grasp.systems.diagrams import build_estimator_diagram, simulate_estimator
 
     for name, theta0 in (("circle", [0.1, 2.0, 4.0]), ("square", [0.3, 2.0])):
         obj = get_object(name)
@@ -106,7 +106,7 @@ def test_the_diagram_runs_the_improved_composition_like_the_loop():
 
 
 def test_the_published_composition_system_keeps_its_four_inputs():
-    from drake_grasp.systems import LuceCompositionSystem
+    from drake_grasp.systems.behaviour_systems import LuceCompositionSystem
 
     system = LuceCompositionSystem(2)
     assert system.num_input_ports() == 4

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.experiments.figures import (
+from drake_grasp.experiments.experiment_figures import (
     figure_decision_surface,
     figure_grasp_types,
     figure_luce_parameter,
@@ -15,8 +15,8 @@ from drake_grasp.experiments.figures import (
     zonotope,
 )
 from drake_grasp.experiments.runner import ExperimentConfig, run_experiment
-from drake_grasp.catalog import get_object
-from drake_grasp.wrench import exact_wrench, first_harmonic_wrench
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench
 
 
 def test_fig_2_the_square_has_four_attractors_and_only_one_is_sufficient():

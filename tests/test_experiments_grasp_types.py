@@ -9,7 +9,7 @@ from drake_grasp.experiments.grasp_types import (
     grasp_type_label,
     parse_grasp_type_label,
 )
-from drake_grasp.catalog import catalog, get_object
+from drake_grasp.geometry.catalog import catalog, get_object
 
 
 def test_square_opposite_pairs_are_one_type_and_adjacent_pairs_another():

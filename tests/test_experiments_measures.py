@@ -1,4 +1,4 @@
-"""Standard grasp measures (drake_grasp.evaluation): equilibrium LP, friction force
+"""Standard grasp measures (drake_grasp.model.evaluation): equilibrium LP, friction force
 closure with the Ferrari-Canny quality, exhaustive best residual."""
 
 import itertools
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.evaluation import (
+from drake_grasp.model.evaluation import (
     best_facet_residual,
     best_residual,
     ferrari_canny_quality,
@@ -16,9 +16,9 @@ from drake_grasp.evaluation import (
     frictionless_equilibrium,
     primitive_contact_wrenches,
 )
-from drake_grasp.catalog import get_object
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 SQUARE = get_object("square")  # faces: 0 (+x), 1 (+y), 2 (-x), 3 (-y)
 
@@ -238,7 +238,7 @@ def test_exhaustive_search_covers_every_multiset():
 
 
 def test_reaching_the_best_residual_is_within_the_residual_tolerance():
-    from drake_grasp.evaluation import RESIDUAL_TOLERANCE, reaches_best_residual
+    from drake_grasp.model.evaluation import RESIDUAL_TOLERANCE, reaches_best_residual
 
     best = 0.25
     assert reaches_best_residual(best + 0.5 * RESIDUAL_TOLERANCE, best) is True
@@ -248,8 +248,8 @@ def test_reaching_the_best_residual_is_within_the_residual_tolerance():
 
 
 def test_best_residual_is_planar_and_names_the_solids_bound():
-    from drake_grasp.catalog import get_solid
-    from drake_grasp.evaluation import best_residual
+    from drake_grasp.geometry.catalog import get_solid
+    from drake_grasp.model.evaluation import best_residual
 
     with pytest.raises(ValueError, match="planar objects.*not the solid cube.*force_residual_bound"):
         best_residual(get_solid("cube"), 3)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_grasp.estimator import EstimatorParameters, estimate
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
 from drake_grasp.experiments import runner as runner_module
 from drake_grasp.experiments.published import ANALYSIS_TABLE, PACKAGED_TABLE, load_published_table1
 from drake_grasp.experiments.runner import (
@@ -25,9 +25,9 @@ from drake_grasp.experiments.tables import (
     table1_markdown,
     table1_rows,
 )
-from drake_grasp.catalog import catalog_names, get_object
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.geometry.catalog import catalog_names, get_object
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 REQUIRED = ("object", "contacts", "theta_initial", "theta_final", "steps", "converged", "epsilon",
             "epsilon_fc", "epsilon_mc", "faces", "grasp_type", "variant", "trial")
@@ -63,7 +63,7 @@ def test_a_chunk_runs_the_estimator_itself(rng):
 
 
 def test_records_agree_with_the_drake_diagram():
-    from drake_grasp.diagrams import simulate_estimator
+    from drake_grasp.systems.diagrams import simulate_estimator
 
     config = ExperimentConfig(variants=("published",), measures=False, objects=("irregular_pentagon",),
                               contacts=(3,), trials=2, seed=11)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_grasp.commands.experiment import split_object_names
-from drake_grasp.estimator import EstimatorParameters
+from drake_grasp.estimator.loop import EstimatorParameters
 from drake_grasp.experiments.baselines import exact_metric_descent
 from drake_grasp.experiments.batch import initial_contact_configurations
 from drake_grasp.experiments.spatial import (
@@ -20,9 +20,9 @@ from drake_grasp.experiments.spatial import (
     write_spatial_outputs,
 )
 from drake_grasp.experiments.tables import spatial_table_markdown
-from drake_grasp.catalog import get_solid
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.geometry.catalog import get_solid
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 from scalar_helpers import assert_one_line_error
 
 

@@ -12,9 +12,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import get_object, get_solid
-from drake_grasp.estimation import EstimatorParameters
-from drake_grasp.estimator import estimate
+from drake_grasp.geometry.catalog import get_object, get_solid
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 
 #: What no figure may write: code identifiers and plain-text symbols where the docs use others.
 FORBIDDEN = ("eps_", "finger_", "A_FC", "[m]", "[rad]")
@@ -60,7 +60,7 @@ def _scale_bars(ax) -> list:
 def test_the_planar_estimate_figure_has_a_scale_and_a_legend_for_its_arrows():
     import matplotlib.pyplot as plt
 
-    from drake_grasp.figures import estimate_figure
+    from drake_grasp.estimator.estimate_figures import estimate_figure
 
     square = get_object("square")
     result = estimate(square, [0.3, 2.0], EstimatorParameters(max_steps=40), record_trajectory=True)
@@ -79,7 +79,7 @@ def test_the_planar_estimate_figure_has_a_scale_and_a_legend_for_its_arrows():
 def test_the_spatial_estimate_figure_names_its_size_and_its_arrows():
     import matplotlib.pyplot as plt
 
-    from drake_grasp.figures import spatial_estimate_figure
+    from drake_grasp.estimator.estimate_figures import spatial_estimate_figure
 
     cube = get_solid("cube")
     result = estimate(cube, [[0.3, 0.2], [2.0, -0.1], [4.0, 0.4]], EstimatorParameters(max_steps=20),
@@ -106,7 +106,7 @@ def small_results():
 def test_fig_10_counts_trials_in_whole_numbers(small_results):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.figures import figure_step_histograms
+    from drake_grasp.experiments.experiment_figures import figure_step_histograms
 
     figure = figure_step_histograms(small_results)
     figure.canvas.draw()
@@ -122,7 +122,7 @@ def test_fig_10_counts_trials_in_whole_numbers(small_results):
 def test_fig_9_reads_at_a_page_width(small_results):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.figures import figure_grasp_types
+    from drake_grasp.experiments.experiment_figures import figure_grasp_types
 
     figure = figure_grasp_types(small_results, "published")
     page = 6.5 / figure.get_size_inches()[0]  # the figure shrunk to a 6.5 in column
@@ -138,7 +138,7 @@ def test_fig_9_reads_at_a_page_width(small_results):
 def test_the_model_figures_name_every_mark(name):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.figures import model_figures
+    from drake_grasp.experiments.experiment_figures import model_figures
 
     figure = model_figures()[name]()
     legends = [legend_texts(ax) for ax in figure.axes]
@@ -166,7 +166,7 @@ def test_the_model_figures_name_every_mark(name):
 def test_the_sweep_figure_says_what_its_markers_mean():
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.figures import figure_sweep
+    from drake_grasp.experiments.experiment_figures import figure_sweep
 
     points = [{"r": r, "theta": theta, "sigma": 500.0, "average_score": 0.5, "worst_score": 0.2}
               for r in (0.0, 0.01) for theta in (-math.pi / 4, 0.0)]
@@ -183,7 +183,7 @@ def _fingertip_result(paths):
 
 
 def test_fig_12_names_traces_that_lie_on_one_another_together():
-    from drake_grasp.hand.figures import figure_fingertip_trajectories
+    from drake_grasp.hand.hand_figures import figure_fingertip_trajectories
 
     steps = np.linspace(0.0, 0.01, 5)
     thumb = np.stack([0.16 + steps, np.zeros(5), -0.02 + steps], axis=-1)

@@ -6,19 +6,19 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import wrench_closure_step
+from drake_grasp.model.behaviours import wrench_closure_step
 from drake_grasp.cli import main
-from drake_grasp.estimator import EstimatorParameters
+from drake_grasp.estimator.loop import EstimatorParameters
 from drake_grasp.hand.contact_geometry import (
     INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use, grasp_line_angles,
     initial_contact_angles, squeeze_displacements)
 from drake_grasp.hand.grasp import run_grasp
 from drake_grasp.hand.grasp_diagram import build_grasp_diagram, desired_state_selector, set_initial_state
 from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, PERTURBATIONS, GraspParameters
-from drake_grasp.hand.systems import PerturbationSchedule
-from drake_grasp.catalog import get_object
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.hand.hand_systems import PerturbationSchedule
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 
 @pytest.mark.parametrize("fingers", [3, 4])
@@ -246,7 +246,7 @@ def test_the_planar_loop_is_the_restriction_of_the_spatial_one(pentagon_two_fing
 
 
 def test_grasp_figure(pentagon_two_fingers, tmp_path):
-    from drake_grasp.hand.figures import figure_grasp, save
+    from drake_grasp.hand.hand_figures import figure_grasp, save
 
     figure = figure_grasp(pentagon_two_fingers)
     assert len(figure.axes) == 3

@@ -12,9 +12,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import get_solid, solid_names
+from drake_grasp.geometry.catalog import get_solid, solid_names
 from drake_grasp.cli import main
-from drake_grasp.estimator import EstimatorParameters, estimate
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
 from drake_grasp.hand.contact_geometry import (
     EDGE_CLEARANCE, TARGET_GUARD, VERTEX_ROUNDING, faces_its_facet, fingertip_centres, initial_contacts,
     resting_rotation, support_distance)
@@ -23,8 +23,8 @@ from drake_grasp.hand.grasp_diagram import build_grasp_diagram, initial_object_p
 from drake_grasp.hand.grasp_measures import facet_set_residual, soft_finger_quality
 from drake_grasp.hand.grasp_parameters import PERTURBATIONS, SPATIAL_PERTURBATIONS, GraspParameters
 from drake_grasp.hand.parameters import default_parameters
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 
 def _solids():
@@ -35,7 +35,7 @@ def test_object_models_come_from_the_package_or_the_cache(tmp_path, monkeypatch)
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
 
-    from drake_grasp.hand import models
+    from drake_grasp.hand import model_files as models
 
     monkeypatch.setenv("DRAKE_GRASP_CACHE", str(tmp_path))
     plant = MultibodyPlant(0.001)
@@ -181,7 +181,7 @@ def test_soft_fingers_resist_the_torque_about_the_grasp_line():
                  for g in (0.001, 0.002, 0.004)]
     assert 0.0 < qualities[0] < qualities[1] < qualities[2]
     # The torsion only adds to three contacts' point-contact quality.
-    from drake_grasp.evaluation import force_closure_quality
+    from drake_grasp.model.evaluation import force_closure_quality
 
     psi = np.array([[math.pi, 0.0], [1.2, 0.1], [-1.2, 0.1]])
     points, normals = cube.contact_point(psi), cube.inward_normal(psi)
@@ -313,7 +313,7 @@ def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
 
 
 def test_the_spatial_grasp_figure(cube_three_fingers, tmp_path):
-    from drake_grasp.hand.figures import figure_grasp, save
+    from drake_grasp.hand.hand_figures import figure_grasp, save
 
     result, _ = cube_three_fingers
     figure = figure_grasp(result)

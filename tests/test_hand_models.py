@@ -7,10 +7,10 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_grasp.catalog import get_solid
-from drake_grasp.convex_object import extruded_polygon_geometry
-from drake_grasp.hand import models
-from drake_grasp.objects import ConvexPolygon
+from drake_grasp.geometry.catalog import get_solid
+from drake_grasp.geometry.convex_object import extruded_polygon_geometry
+from drake_grasp.hand import model_files as models
+from drake_grasp.geometry.polygons import ConvexPolygon
 from drake_grasp.hand.parameters import (
     ArmParameters, FingerParameters, HandParameters, default_parameters)
 from drake_grasp.hand.plant import make_hand_arm_plant
@@ -20,7 +20,7 @@ def test_committed_model_files_equal_the_generator():
     directory = models.models_directory()
     for relative, text in models.generated_model_files().items():
         path = directory / relative
-        assert path.is_file(), f"{relative} is missing: run python -m drake_grasp.hand.models"
+        assert path.is_file(), f"{relative} is missing: run python -m drake_grasp.hand.model_files"
         assert path.read_text() == text, f"{relative} differs from the parameters: regenerate it"
 
 
@@ -95,7 +95,7 @@ def _load_object_files(files, directory, name):
                                          ("prism_circle", "Cylinder"), ("prism_irregular_pentagon", "Convex"),
                                          ("offset_sphere", "Sphere"), ("offset_cylinder", "Cylinder")])
 def test_a_solids_generated_model_parses_with_its_plant_geometrys_mass_properties(name, shape, tmp_path):
-    from drake_grasp.solids import Cylinder, Sphere
+    from drake_grasp.geometry.solids import Cylinder, Sphere
 
     made = {"offset_sphere": lambda: Sphere(0.03, "offset_sphere", center=(0.01, -0.02, 0.005)),
             "offset_cylinder": lambda: Cylinder(0.03, 0.05, "offset_cylinder", center=(-0.01, 0.0, 0.02))}
@@ -171,8 +171,8 @@ def test_models_directory_holds_the_package():
 
 def test_models_are_found_in_an_installed_layout(tmp_path, monkeypatch):
     """Installed, ``models/`` lives inside the package (``drake_grasp/models``)."""
-    from drake_grasp.hand import models as models_module
-    from drake_grasp.hand.models import models_directory
+    from drake_grasp.hand import model_files as models_module
+    from drake_grasp.hand.model_files import models_directory
 
     site = tmp_path / "site-packages"
     (site / "drake_grasp" / "models").mkdir(parents=True)

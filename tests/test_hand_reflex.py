@@ -21,7 +21,7 @@ from drake_grasp.hand.scenarios import DEFAULT_ARM_POSTURE, INCLINED_PLANE_REFLE
 from drake_grasp.hand.reflex import (
     ReflexCore, ReflexParameters, arm_posture_step, curvature_normalized_step, digit_inverse_kinematics,
     level_thumb_mount_angle, load_models, model_plane, plane_pitch_in_palm, preshape, system_manipulability)
-from drake_grasp.hand.systems import ManipulabilityReflex
+from drake_grasp.hand.hand_systems import ManipulabilityReflex
 
 
 @pytest.fixture(scope="module")
@@ -237,7 +237,7 @@ def test_the_curvature_normalized_gain_climbs_the_ridge_the_scalar_gain_crawls_a
 
 
 def test_reflex_command_json_and_figures(tmp_path, capsys, monkeypatch):
-    import drake_grasp.hand.figures as figures
+    import drake_grasp.hand.hand_figures as figures
 
     drawn = {}
     save = figures.save

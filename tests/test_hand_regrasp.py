@@ -4,15 +4,15 @@ and places (or slides) its contact while the estimator waits, and the grasp it e
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import get_object, get_solid
+from drake_grasp.geometry.catalog import get_object, get_solid
 from drake_grasp.cli import main
-from drake_grasp.estimator import EstimatorParameters
+from drake_grasp.estimator.loop import EstimatorParameters
 from drake_grasp.hand.contact_geometry import fingertip_centres, relocation_centres, resting_facets
 from drake_grasp.hand.grasp import run_grasp
 from drake_grasp.hand.grasp_diagram import initial_object_pose
 from drake_grasp.hand.grasp_parameters import GraspParameters
 from drake_grasp.hand.parameters import default_parameters
-from drake_grasp.regrasp import RegraspSupervisor
+from drake_grasp.model.regrasp import RegraspSupervisor
 
 RADIUS, CLEARANCE, LIFT = 0.008, 0.004, 0.02
 
@@ -66,7 +66,7 @@ def test_no_contact_is_relocated_onto_the_facet_a_solid_rests_on():
 
 
 def test_fingers_bound_for_one_face_take_its_places_in_the_order_that_moves_them_least():
-    from drake_grasp.regrasp import direction_distance
+    from drake_grasp.model.regrasp import direction_distance
 
     sphere = get_solid("sphere")
     # Three fingers round the sphere's equator as the hand measured them at the estimator's

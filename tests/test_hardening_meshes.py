@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from drake_grasp.catalog import get_solid, solid_names
+from drake_grasp.geometry.catalog import get_solid, solid_names
 from drake_grasp.cli import main
 from drake_grasp.experiments.spatial import FORCE_BOUND_HALVES, force_bound_unknown, force_residual_bound
-from drake_grasp.meshes import load_mesh_object
+from drake_grasp.geometry.meshes import load_mesh_object
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -192,7 +192,7 @@ def test_simulate_refuses_a_mesh_name_that_is_not_a_name_before_writing_anything
 
 
 def test_the_model_files_of_an_object_never_take_a_path_for_a_name():
-    from drake_grasp.hand.models import object_model_files
+    from drake_grasp.hand.model_files import object_model_files
     from drake_grasp.hand.parameters import default_parameters
 
     cube = get_solid("cube")

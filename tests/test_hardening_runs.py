@@ -207,15 +207,15 @@ def box(tmp_path_factory):
 
 @pytest.mark.parametrize("density", ["1e300", "0.01", "1e6"])
 def test_a_density_no_body_has_is_refused_naming_density(density, box, capsys, monkeypatch):
-    import drake_grasp.meshes
+    import drake_grasp.geometry.meshes
 
-    monkeypatch.setattr(drake_grasp.meshes, "load_mesh_object", lambda *a, **k: pytest.fail("the mesh was read"))
+    monkeypatch.setattr(drake_grasp.geometry.meshes, "load_mesh_object", lambda *a, **k: pytest.fail("the mesh was read"))
     refused(["simulate", "--mesh", box, "--density", density, "--fingers", "3"], capsys, "--density", "must lie in",
             "kg/m^3")
 
 
 def test_the_density_range_holds_for_the_api_and_the_help(box, capsys):
-    from drake_grasp.meshes import DENSITY_RANGE, load_mesh_object
+    from drake_grasp.geometry.meshes import DENSITY_RANGE, load_mesh_object
 
     low, high = DENSITY_RANGE
     assert load_mesh_object(box, density=high).density == high
@@ -231,10 +231,10 @@ def test_the_density_range_holds_for_the_api_and_the_help(box, capsys):
 def test_simulate_into_one_folder_never_replaces_an_earlier_runs_files(tmp_path, capsys, monkeypatch):
     import matplotlib.pyplot as plt
 
-    import drake_grasp.hand.figures
+    import drake_grasp.hand.hand_figures
 
     # Fig 15 itself takes seconds to draw; its file is what counts here.
-    monkeypatch.setattr(drake_grasp.hand.figures, "figure_grasp", lambda result: plt.figure(figsize=(1, 1)))
+    monkeypatch.setattr(drake_grasp.hand.hand_figures, "figure_grasp", lambda result: plt.figure(figsize=(1, 1)))
     base = ["simulate", "--object", "square", "--fingers", "2", "--no-hold", "--quiet", "--out", str(tmp_path)]
     status, _, err = run_command(base, capsys)
     assert status == 0, err
@@ -251,7 +251,7 @@ def test_simulate_into_one_folder_never_replaces_an_earlier_runs_files(tmp_path,
 
 
 def test_a_reserved_name_takes_the_number_its_related_files_are_free_at(tmp_path):
-    from drake_grasp.io import numbered, reserve_file
+    from drake_grasp.base.io import numbered, reserve_file
 
     (tmp_path / "fig_a.png").write_bytes(b"")
     (tmp_path / "result_a-2.json").write_bytes(b"")
@@ -267,7 +267,7 @@ def _unwritable_folder() -> Path:
     """An existing folder that nobody may create a file in, root included (``/sys/kernel``)."""
     folder = Path("/sys/kernel")
     try:
-        from drake_grasp.io import check_writable
+        from drake_grasp.base.io import check_writable
 
         check_writable(folder)
     except OSError:
@@ -278,7 +278,7 @@ def _unwritable_folder() -> Path:
 @pytest.fixture
 def no_work(monkeypatch):
     """Make every computation of the commands fail the test: a refusal must come first."""
-    import drake_grasp.diagrams
+    import drake_grasp.systems.diagrams
     import drake_grasp.experiments.runner
     import drake_grasp.hand.grasp
     import drake_grasp.hand.scenarios
@@ -286,7 +286,7 @@ def no_work(monkeypatch):
     def worked(*args, **kwargs):
         pytest.fail("the run started before its output was checked")
 
-    for module, name in ((drake_grasp.diagrams, "simulate_estimator"), (drake_grasp.hand.grasp, "run_grasp"),
+    for module, name in ((drake_grasp.systems.diagrams, "simulate_estimator"), (drake_grasp.hand.grasp, "run_grasp"),
                          (drake_grasp.hand.scenarios, "run_inclined_plane"),
                          (drake_grasp.experiments.runner, "run_experiment")):
         monkeypatch.setattr(module, name, worked)
@@ -335,7 +335,7 @@ def test_an_unwritable_html_path_is_refused_before_the_run(command, tmp_path, ca
 
 
 def test_a_writable_location_is_checked_without_creating_anything(tmp_path):
-    from drake_grasp.io import writable_location
+    from drake_grasp.base.io import writable_location
 
     assert writable_location(tmp_path / "a" / "b", "--out") == tmp_path / "a" / "b"
     assert not (tmp_path / "a").exists() and list(tmp_path.iterdir()) == []
@@ -379,7 +379,7 @@ def test_staged_files_replace_an_earlier_runs_files_of_their_kind_only(tmp_path)
 def test_a_run_replaces_the_files_of_its_kind_and_no_other_commands():
     from fnmatch import fnmatch
 
-    from drake_grasp.experiments import figures
+    from drake_grasp.experiments import experiment_figures as figures
     from drake_grasp.experiments.runner import ExperimentConfig
     from drake_grasp.experiments.spatial import SpatialExperimentConfig
 

@@ -20,14 +20,14 @@ PACKAGE = "drake_grasp"
 ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 
 #: The layers, lowest first: a module may import modules of its own layer and of the layers
-#: below it, never above. Modules are named relative to the package (``objects``,
+#: below it, never above. Modules are named relative to the package (``geometry.polygons``,
 #: ``experiments.runner``); a pattern ``area.*`` covers the subpackage ``area`` and its modules.
 LAYERS = (
-    ("core", ("version", "environment", "scalar", "io", "convex_object", "objects", "polytope", "solids", "meshes",
-              "catalog", "wrench", "sufficiency", "regulators", "behaviours", "composition", "evaluation", "regrasp", "estimation")),
-    ("systems", ("systems",)),
-    ("diagrams", ("diagrams",)),
-    ("applications", ("estimator", "figures", "experiments.*", "claims.*", "hand.*")),
+    ("base", ("version", "base.*")),
+    ("geometry", ("geometry.*",)),
+    ("model", ("model.*",)),
+    ("systems", ("systems.*",)),
+    ("applications", ("estimator.*", "experiments.*", "claims.*", "hand.*")),
     ("public API", ("__init__",)),
     ("commands", ("commands.*", "cli")),
 )
@@ -190,16 +190,17 @@ def test_no_import_circle_between_modules():
 
 
 @pytest.mark.parametrize("module, source, expected", [
-    ("drake_grasp.probe", "from .objects import ConvexPolygon", ("drake_grasp.objects", "ConvexPolygon")),
-    ("drake_grasp.claims.probe", "from ..objects import ConvexPolygon", ("drake_grasp.objects", "ConvexPolygon")),
-    ("drake_grasp.probe", "from . import solids", ("drake_grasp.solids", "solids")),
-    ("drake_grasp.claims.probe", "from .. import wrench", ("drake_grasp.wrench", "wrench")),
-    ("drake_grasp.probe", "from drake_grasp import scalar", ("drake_grasp.scalar", "scalar")),
-    ("drake_grasp.probe", "import drake_grasp.scalar", ("drake_grasp.scalar", "drake_grasp.scalar")),
+    ("drake_grasp.geometry.probe", "from .polygons import ConvexPolygon", ("drake_grasp.geometry.polygons", "ConvexPolygon")),
+    ("drake_grasp.claims.probe", "from ..geometry.polygons import ConvexPolygon",
+     ("drake_grasp.geometry.polygons", "ConvexPolygon")),
+    ("drake_grasp.geometry.probe", "from . import solids", ("drake_grasp.geometry.solids", "solids")),
+    ("drake_grasp.claims.probe", "from ..base import wrench", ("drake_grasp.base.wrench", "wrench")),
+    ("drake_grasp.probe", "from drake_grasp.base import scalar", ("drake_grasp.base.scalar", "scalar")),
+    ("drake_grasp.probe", "import drake_grasp.base.scalar", ("drake_grasp.base.scalar", "drake_grasp.base.scalar")),
     ("drake_grasp.experiments.probe", "from ..commands.common import number_list",
      ("drake_grasp.commands.common", "number_list")),
-    ("drake_grasp.probe", "def f():\n    from drake_grasp.solids import _merged_facets",
-     ("drake_grasp.solids", "_merged_facets")),
+    ("drake_grasp.probe", "def f():\n    from drake_grasp.geometry.solids import _merged_facets",
+     ("drake_grasp.geometry.solids", "_merged_facets")),
 ])
 def test_the_reader_resolves_relative_absolute_and_function_level_imports(module, source, expected):
     found = imports_in(module, source, "probe.py")
@@ -221,7 +222,7 @@ def test_the_checks_name_the_file_the_line_and_the_name():
 # types apart (docs/design.md, "The object interface").
 
 #: The modules that define the objects: the only ones that may test an object's type.
-OBJECT_MODULES = ("objects", "solids", "meshes", "convex_object", "polytope")
+OBJECT_MODULES = ("geometry.polygons", "geometry.solids", "geometry.meshes", "geometry.convex_object", "geometry.polytope")
 
 
 def _object_classes_and_attributes():
@@ -229,8 +230,8 @@ def _object_classes_and_attributes():
     of the attributes and methods objects have (what a ``hasattr`` would probe)."""
     import importlib
 
-    from drake_grasp.catalog import catalog, solids_catalog
-    from drake_grasp.convex_object import ConvexObject
+    from drake_grasp.geometry.catalog import catalog, solids_catalog
+    from drake_grasp.geometry.convex_object import ConvexObject
 
     classes = {value for name in OBJECT_MODULES
                for value in vars(importlib.import_module(f"{PACKAGE}.{name}")).values()
@@ -344,3 +345,12 @@ def test_the_object_type_check_finds_each_kind_and_names_the_line(source, what):
 ])
 def test_the_object_type_check_leaves_the_interface_and_other_types_alone(source):
     assert object_type_tests(source, "drake_grasp/probe.py") == []
+
+
+def test_the_top_of_the_package_holds_only_the_entry_points():
+    """Every module lives in the folder of its layer; the top keeps the public API, the command
+    line and the version."""
+    top = sorted(path.name for path in ROOT.glob("*.py"))
+    assert top == ["__init__.py", "cli.py", "version.py"], top
+    layered = {module for module in MODULES if layer_of(module) is not None}
+    assert layered == set(MODULES), sorted(set(MODULES) - layered)

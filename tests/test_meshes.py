@@ -1,4 +1,4 @@
-"""Solids from meshes (drake_grasp.meshes): OBJ and STL files made here with trimesh load; the hull
+"""Solids from meshes (drake_grasp.geometry.meshes): OBJ and STL files made here with trimesh load; the hull
 is the polyhedron of the same vertices; coplanar triangles merge and narrow facets go as
 docs/meshes.md says; the plant body's mass properties are Drake's; the command line runs an
 estimate and an experiment on a mesh and refuses each bad mesh with one line."""
@@ -14,7 +14,7 @@ import pytest
 import trimesh
 
 from drake_grasp.cli import main
-from drake_grasp.meshes import (
+from drake_grasp.geometry.meshes import (
     DEFAULT_DENSITY,
     FLATNESS,
     MIN_FACET_ANGLE,
@@ -23,8 +23,8 @@ from drake_grasp.meshes import (
     mesh_from_record,
     read_mesh,
 )
-from drake_grasp.solids import PRISM_DENSITY, ConvexPolyhedron
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.geometry.solids import PRISM_DENSITY, ConvexPolyhedron
+from drake_grasp.base.wrench import exact_wrench
 
 
 def _write(path, vertices, faces):
@@ -142,7 +142,7 @@ def test_a_narrow_chamfer_is_dropped_and_the_hull_still_holds_the_mesh(tmp_path)
     assert np.max(np.min(np.linalg.norm(narrow.vertices[:, None] - np.asarray(box.vertices)[None], axis=2),
                          axis=1)) < 1e-8  # single precision (STL)
     # Every facet left is wide enough to hold a contact.
-    from drake_grasp.polytope import facet_widths
+    from drake_grasp.geometry.polytope import facet_widths
 
     for solid in (narrow, wide):
         centres = np.array([solid.vertices[list(f)].mean(axis=0) for f in solid.face_vertices])
@@ -219,7 +219,7 @@ def test_plant_geometry_is_drakes_spatial_inertia_of_the_hull_and_builds_a_plant
     # The generated models take it as they take every convex mesh (the hull).
     from pydrake.multibody.parsing import Parser
 
-    from drake_grasp.hand.models import object_model_files
+    from drake_grasp.hand.model_files import object_model_files
     from drake_grasp.hand.parameters import default_parameters
 
     for relative, text in object_model_files(solid.name, geometry, default_parameters()).items():
@@ -343,8 +343,8 @@ def test_random_meshes_give_closed_hulls_holding_every_point_with_no_narrow_face
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from drake_grasp.meshes import mesh_hull, mesh_size
-    from drake_grasp.polytope import facet_widths
+    from drake_grasp.geometry.meshes import mesh_hull, mesh_size
+    from drake_grasp.geometry.polytope import facet_widths
 
     @settings(max_examples=25, deadline=None, database=None)
     @given(st.data())
@@ -366,7 +366,7 @@ def test_random_meshes_give_closed_hulls_holding_every_point_with_no_narrow_face
 
 
 def test_the_regrasp_variant_runs_on_a_mesh_and_tables_its_best_residual(tmp_path, egg_files, capsys):
-    from drake_grasp.evaluation import best_face_assignment
+    from drake_grasp.model.evaluation import best_face_assignment
     from drake_grasp.experiments.tables import EXHAUSTIVE_ASSIGNMENTS, result_solids, solid_best_residual
 
     box = _write(tmp_path / "crate.obj", *_box(subdivisions=0))

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import catalog, get_object, get_solid, solids_catalog
-from drake_grasp.convex_object import ConvexObject, PlantGeometry
-from drake_grasp.objects import ConvexPolygon
-from drake_grasp.solids import ConvexPolyhedron
-from drake_grasp.wrench import contact_direction, exact_wrench, facet_model_wrench
+from drake_grasp.geometry.catalog import catalog, get_object, get_solid, solids_catalog
+from drake_grasp.geometry.convex_object import ConvexObject, PlantGeometry
+from drake_grasp.geometry.polygons import ConvexPolygon
+from drake_grasp.geometry.solids import ConvexPolyhedron
+from drake_grasp.base.wrench import contact_direction, exact_wrench, facet_model_wrench
 
 EVERY_OBJECT = [obj.name for obj in catalog() + solids_catalog()]
 POLYHEDRA = ["cube", "box", "regular_tetrahedron", "octahedron", "prism_triangle", "prism_irregular_pentagon"]
@@ -392,7 +392,7 @@ def test_a_prisms_convex_mesh_equals_its_extruded_polygon():
 
 
 def test_only_a_polygon_or_a_circle_extrudes_into_a_catalog_prism():
-    from drake_grasp.solids import Cylinder, Prism, extruded
+    from drake_grasp.geometry.solids import Cylinder, Prism, extruded
 
     assert type(extruded(get_object("square"), 0.03)) is Prism
     cylinder = extruded(get_object("circle"), 0.03)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import catalog, catalog_names, get_object
-from drake_grasp.objects import Circle, ConvexPolygon, parse_vertices
+from drake_grasp.geometry.catalog import catalog, catalog_names, get_object
+from drake_grasp.geometry.polygons import Circle, ConvexPolygon, parse_vertices
 
 
 @pytest.mark.parametrize(
@@ -116,7 +116,7 @@ def test_a_vertex_belongs_to_the_face_that_starts_there():
 
 
 def test_moment_arm_is_the_largest_moment_arm_on_the_boundary(rng):
-    from drake_grasp.wrench import contact_wrench
+    from drake_grasp.base.wrench import contact_wrench
 
     for obj in catalog()[1:]:
         theta = np.concatenate([rng.uniform(0, 2 * np.pi, 2000), obj.vertex_angles,
@@ -128,8 +128,8 @@ def test_moment_arm_is_the_largest_moment_arm_on_the_boundary(rng):
 
 
 def test_shared_checks_of_sizes_centres_and_vertices():
-    from drake_grasp.convex_object import finite_center, positive_size
-    from drake_grasp.objects import parse_points, vertex_array
+    from drake_grasp.geometry.convex_object import finite_center, positive_size
+    from drake_grasp.geometry.polygons import parse_points, vertex_array
 
     assert positive_size("circle radius", 2) == 2.0
     for bad in (0.0, -1.0, float("nan"), float("inf")):

@@ -1,4 +1,4 @@
-"""The polytope functions (drake_grasp.polytope) against the brute-force versions first written
+"""The polytope functions (drake_grasp.geometry.polytope) against the brute-force versions first written
 (tests/polytope_reference.py): the same checks and messages, the same facets in the same order,
 the same volume, centroid, moment arm and symmetries, on the catalog's polyhedra bit for bit and
 on random and symmetric polyhedra (hypothesis); and polyhedra of many vertices and symmetries
@@ -13,9 +13,9 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
 import polytope_reference as reference
-from drake_grasp import polytope
-from drake_grasp.catalog import solids_catalog
-from drake_grasp.solids import ConvexPolyhedron
+from drake_grasp.geometry import polytope
+from drake_grasp.geometry.catalog import solids_catalog
+from drake_grasp.geometry.solids import ConvexPolyhedron
 
 CATALOG_POLYHEDRA = [s for s in solids_catalog() if isinstance(s, ConvexPolyhedron)]
 

@@ -14,12 +14,12 @@ import numpy as np
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from drake_grasp.behaviours import COMPOSITIONS, wrench_closure_step
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.objects import ConvexPolygon, _polygon_symmetry
-from drake_grasp.solids import ConvexPolyhedron
-from drake_grasp.sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.model.behaviours import COMPOSITIONS, wrench_closure_step
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.polygons import ConvexPolygon, _polygon_symmetry
+from drake_grasp.geometry.solids import ConvexPolyhedron
+from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
+from drake_grasp.base.wrench import exact_wrench
 from property_strategies import (
     brute_force_polygon_symmetry,
     build,
@@ -125,7 +125,7 @@ def test_the_symmetry_search_equals_the_exhaustive_one(vertices):
 
 
 def test_the_symmetries_of_regular_polygons_and_of_the_catalog():
-    from drake_grasp.catalog import catalog
+    from drake_grasp.geometry.catalog import catalog
 
     for obj in catalog():
         if isinstance(obj, ConvexPolygon):

@@ -63,10 +63,10 @@ def test_no_public_name_shadows_a_module_of_the_package():
     modules = {path.stem for path in (ROOT / "drake_grasp").glob("*.py")} | {
         path.name for path in (ROOT / "drake_grasp").iterdir() if (path / "__init__.py").is_file()}
     assert not set(drake_grasp.__all__) & modules
-    run = _python("import drake_grasp.sufficiency, types\n"
+    run = _python("import drake_grasp.model.sufficiency, types\n"
                   "import drake_grasp\n"
-                  "assert isinstance(drake_grasp.sufficiency, types.ModuleType)\n"
-                  "assert drake_grasp.sufficiency.sufficiency is not None\n")
+                  "assert isinstance(drake_grasp.model.sufficiency, types.ModuleType)\n"
+                  "assert drake_grasp.model.sufficiency.sufficiency is not None\n")
     assert run.returncode == 0, run.stderr
 
 

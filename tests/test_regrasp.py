@@ -7,21 +7,21 @@ import json
 import numpy as np
 import pytest
 
-from drake_grasp import evaluation
-from drake_grasp.behaviours import (
+from drake_grasp.model import evaluation
+from drake_grasp.model.behaviours import (
     balanced_curvature,
     force_closure,
     moment_closure,
     normalized_force_closure,
     normalized_moment_closure,
 )
-from drake_grasp.catalog import get_object
+from drake_grasp.geometry.catalog import get_object
 from drake_grasp.cli import main
-from drake_grasp.composition import LuceComposition, luce_activations, offset_activations
-from drake_grasp.diagrams import simulate_estimator
-from drake_grasp.estimation import contact_step_lengths
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.evaluation import (
+from drake_grasp.model.composition import LuceComposition, luce_activations, offset_activations
+from drake_grasp.systems.diagrams import simulate_estimator
+from drake_grasp.model.estimation_types import contact_step_lengths
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.evaluation import (
     best_residual,
     face_assignment_residual,
     face_surface_extent,
@@ -30,8 +30,8 @@ from drake_grasp.evaluation import (
 )
 from drake_grasp.experiments.batch import initial_contact_configurations
 from drake_grasp.experiments.grasp_types import canonical_grasp_types
-from drake_grasp.objects import ConvexPolygon
-from drake_grasp.regrasp import HOLD_BIAS, RegraspSupervisor, nearest_in_extent, unit_forces_adding_to
+from drake_grasp.geometry.polygons import ConvexPolygon
+from drake_grasp.model.regrasp import HOLD_BIAS, RegraspSupervisor, nearest_in_extent, unit_forces_adding_to
 from scalar_helpers import assert_one_line_error, autodiff_array, values
 
 #: A trapezoid the tests build, on which two contacts often end on its slanted sides.
@@ -260,7 +260,7 @@ def test_the_integrator_takes_no_step_while_paused():
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
 
-    from drake_grasp.systems import ContactConfigurationIntegrator
+    from drake_grasp.systems.behaviour_systems import ContactConfigurationIntegrator
 
     builder = DiagramBuilder()
     integrator = builder.AddSystem(ContactConfigurationIntegrator(2, 1, psi0=[0.1, 0.2]))

@@ -62,7 +62,7 @@ def test_both_quick_start_commands_and_ci_install_through_the_lock():
 
 
 def test_the_numerical_environment_names_versions_and_the_blas_kernel():
-    from drake_grasp.environment import NUMERICAL_PACKAGES, differences, numerical_environment
+    from drake_grasp.base.environment import NUMERICAL_PACKAGES, differences, numerical_environment
 
     here = numerical_environment()
     for package in NUMERICAL_PACKAGES:
@@ -82,7 +82,7 @@ def test_every_committed_summary_records_its_environment():
 
 
 def test_the_check_names_the_results_made_in_another_environment(monkeypatch, capsys):
-    from drake_grasp.environment import numerical_environment
+    from drake_grasp.base.environment import numerical_environment
 
     here = numerical_environment()
     elsewhere = {source: dict(here) for source in docs_results.SOURCES}
@@ -104,7 +104,7 @@ def test_the_check_names_the_results_made_in_another_environment(monkeypatch, ca
 def test_the_spread_was_measured_where_the_summaries_were_made(source):
     """The spread's baseline is the environment the summaries were made in (same versions and
     kernel), so that a recomputation here compares against the spread of other machines."""
-    from drake_grasp.environment import differences
+    from drake_grasp.base.environment import differences
 
     spread = json.loads((ROOT / "docs" / "results" / "data" / "spread.json").read_text())
     assert differences(spread["made_in"], docs_results.load_environments()[source]) == {}

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.behaviours import (
+from drake_grasp.model.behaviours import (
     facet_minimizers,
     force_closure,
     force_closure_coefficients,
@@ -18,10 +18,10 @@ from drake_grasp.behaviours import (
     spatial_moment_closure,
     wrench_closure_step,
 )
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.catalog import get_object, get_solid
-from drake_grasp.sufficiency import residual, sufficiency
-from drake_grasp.wrench import (
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import get_object, get_solid
+from drake_grasp.model.sufficiency import residual, sufficiency
+from drake_grasp.base.wrench import (
     PLANAR_WRENCH_ROWS,
     exact_wrench,
     facet_model_wrench,

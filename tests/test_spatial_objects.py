@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import get_object, get_solid, solid_names, solids_catalog
-from drake_grasp.solids import (
+from drake_grasp.geometry.catalog import get_object, get_solid, solid_names, solids_catalog
+from drake_grasp.geometry.solids import (
     ConvexPolyhedron,
     Cylinder,
     Prism,
@@ -14,7 +14,7 @@ from drake_grasp.solids import (
     canonical_coordinates,
     parse_vertices_3d,
 )
-from drake_grasp.wrench import contact_direction
+from drake_grasp.base.wrench import contact_direction
 from scalar_helpers import random_spatial_psi
 
 

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Expression, Variable
 
-from drake_grasp.behaviours import wrench_closure_step
-from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.catalog import get_solid
-from drake_grasp.systems import ForceClosureBehaviour_, MomentClosureBehaviour_
+from drake_grasp.model.behaviours import wrench_closure_step
+from drake_grasp.systems.diagrams import build_estimator_diagram, simulate_estimator
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import get_solid
+from drake_grasp.systems.behaviour_systems import ForceClosureBehaviour_, MomentClosureBehaviour_
 from scalar_helpers import (
     SYMBOLIC_FLAG_NOISE,
     autodiff_array,
@@ -23,7 +23,7 @@ def test_spatial_behaviour_systems_equal_the_math_core(rng):
     solid = get_solid("octahedron")
     psi = np.stack([rng.uniform(0, 2 * np.pi, 3), rng.uniform(-1, 1, 3)], -1)
     task = np.array([0.05, -0.02, 0.01, 0.0, 0.03, -0.01])
-    from drake_grasp.behaviours import force_closure, moment_closure
+    from drake_grasp.model.behaviours import force_closure, moment_closure
 
     for system, core in ((ForceClosureBehaviour_[None](3, 2, 6), force_closure(psi, task)),
                          (MomentClosureBehaviour_[None](solid, 3), moment_closure(solid, psi, task))):

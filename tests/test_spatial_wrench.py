@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Jacobian
 
-from drake_grasp.catalog import get_object, get_solid, solid_names
-from drake_grasp.wrench import (
+from drake_grasp.geometry.catalog import get_object, get_solid, solid_names
+from drake_grasp.base.wrench import (
     PLANAR_WRENCH_ROWS,
     contact_wrench,
     exact_wrench,

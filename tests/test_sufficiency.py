@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Jacobian
 
-from drake_grasp.catalog import get_object
-from drake_grasp.sufficiency import (
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import (
     residual,
     sufficiency,
     sufficiency_gradient,
     sufficiency_hessian,
     sufficiency_hessian_diagonal,
 )
-from drake_grasp.wrench import exact_wrench, first_harmonic_wrench
+from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench
 from scalar_helpers import SYMBOLIC_FLAG_NOISE, autodiff_array, derivatives, interior_angles, symbolic_array
 
 OBJECTS = ["square", "regular_triangle", "irregular_hexagon", "trapezoid", "circle"]

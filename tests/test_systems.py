@@ -5,11 +5,11 @@ import pytest
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.symbolic import Expression, Variable
 
-from drake_grasp.behaviours import force_closure, moment_closure, wrench_closure_step
-from drake_grasp.diagrams import build_estimator_diagram, simulate_estimator
-from drake_grasp.estimator import EstimatorParameters, estimate
-from drake_grasp.catalog import get_object
-from drake_grasp.systems import (
+from drake_grasp.model.behaviours import force_closure, moment_closure, wrench_closure_step
+from drake_grasp.systems.diagrams import build_estimator_diagram, simulate_estimator
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.systems.behaviour_systems import (
     ContactConfigurationIntegrator_,
     ForceClosureBehaviour_,
     LuceCompositionSystem_,

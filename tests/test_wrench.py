@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_grasp.catalog import catalog, get_object
-from drake_grasp.wrench import (
+from drake_grasp.geometry.catalog import catalog, get_object
+from drake_grasp.base.wrench import (
     PLANAR_WRENCH_ROWS,
     analyze_grasp_matrix,
     contact_wrench,

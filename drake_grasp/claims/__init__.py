@@ -45,7 +45,7 @@ themselves, one module per part of the paper, in the report's order:
 The command ``drake-grasp convexity`` runs it all.
 """
 
-from .findings import (  # noqa: F401
+from drake_grasp.claims.findings import (  # noqa: F401
     CERTIFICATE,
     COUNTEREXAMPLE,
     EVIDENCE_CLASSES,

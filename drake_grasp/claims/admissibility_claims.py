@@ -14,13 +14,13 @@ import math
 
 import numpy as np
 
-from ..sufficiency import residual
-from ..wrench import first_harmonic_wrench
-from .compare import compare, quiet, refutation_evidence, summarize
-from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
-from .models import facet_metric, force_closure_metric, hessian_of, planar_symbols
-from .registry import claim
-from .symbolic import Symbols, prove_identity, rounded
+from drake_grasp.model.sufficiency import residual
+from drake_grasp.base.wrench import first_harmonic_wrench
+from drake_grasp.claims.compare import compare, quiet, refutation_evidence, summarize
+from drake_grasp.claims.findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
+from drake_grasp.claims.models import facet_metric, force_closure_metric, hessian_of, planar_symbols
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, prove_identity, rounded
 
 
 def printed_sylvester(H):
@@ -195,7 +195,7 @@ def check_closure(printed) -> Finding:
     and the printed rule at random matrices / Laplacian values."""
     from pydrake.symbolic import Variable
 
-    from .symbolic import hessian as symbolic_hessian
+    from drake_grasp.claims.symbolic import hessian as symbolic_hessian
 
     rng = seeded_rng("A1-closure")
     symbols = Symbols(angles={"theta": (2,), "theta0": (2,)})

@@ -51,7 +51,7 @@ import numpy as np
 
 from fractions import Fraction as Rational
 
-from .exact import decode, square_root
+from drake_grasp.claims.exact import decode, square_root
 
 
 class NotAlgebraic(ValueError):

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from .exact import from_text, to_text
+from drake_grasp.claims.exact import from_text, to_text
 
 
 def terms_to_polynomial(terms) -> dict:

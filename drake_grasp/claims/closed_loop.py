@@ -1,10 +1,10 @@
 """Local stability of the closed loop: the Jacobian of one control step at converged grasps.
 
-One periodic update of the estimator Diagram (``drake_grasp.diagrams``) is
+One periodic update of the estimator Diagram (``drake_grasp.systems.diagrams``) is
 the map ``psi -> F(psi) = psi - K_WC g(psi)`` (Eq 37 with the composite
 gradient of Eq 36). For every catalog object and n = 2, 3, 4 contacts:
 
-1. the float estimator (``drake_grasp.estimator.estimate``) runs from a
+1. the float estimator (``drake_grasp.estimator.loop.estimate``) runs from a
    seeded random configuration to convergence (``max |Delta psi| < 1e-4``);
 2. the Diagram is converted with ``ToAutoDiffXd()``; the integrator's state
    is set to an ``AutoDiffXd`` vector seeded with the identity at the
@@ -43,11 +43,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..estimator import EstimatorParameters, estimate, random_contact_configuration
-from ..catalog import catalog
-from ..sufficiency import sufficiency
-from ..wrench import exact_wrench
-from .symbolic import rounded
+from drake_grasp.estimator.loop import EstimatorParameters, estimate, random_contact_configuration
+from drake_grasp.geometry.catalog import catalog
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
+from drake_grasp.claims.symbolic import rounded
 
 #: |lambda| within this of 1 counts as 1 (marginal).
 UNIT_TOLERANCE = 1e-8
@@ -62,7 +62,7 @@ class ClosedLoopMap:
     """One control step of the estimator Diagram and its Jacobian (``ToAutoDiffXd``)."""
 
     def __init__(self, obj, psi, parameters: EstimatorParameters):
-        from ..diagrams import build_estimator_diagram
+        from drake_grasp.systems.diagrams import build_estimator_diagram
 
         psi = np.asarray(psi, dtype=float).reshape(-1)
         self.object = obj
@@ -102,8 +102,8 @@ class ClosedLoopMap:
         mean of the symbolic Jacobian evaluated at ``psi +- eta u``."""
         from pydrake.symbolic import Expression, Jacobian, Variable
 
-        from ..diagrams import build_estimator_diagram
-        from .compare import quiet
+        from drake_grasp.systems.diagrams import build_estimator_diagram
+        from drake_grasp.claims.compare import quiet
 
         if not self.object.facet_model_is_exact:
             return None  # a fixed reference would freeze a circle's facet: another map

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .findings import (
+from drake_grasp.claims.findings import (
     COUNTEREXAMPLE,
     FAILS,
     HOLDS,
@@ -29,7 +29,7 @@ from .findings import (
     Finding,
     weakest,
 )
-from .symbolic import NotPolynomial, Symbols, prove_identity, rounded
+from drake_grasp.claims.symbolic import NotPolynomial, Symbols, prove_identity, rounded
 
 #: Sampled comparisons: differences below this (relative to the values' size) agree.
 SAMPLE_TOLERANCE = 1e-9
@@ -102,7 +102,7 @@ def quiet():
 
 
 def _as_float(value) -> np.ndarray:
-    from ..scalar import float_values
+    from drake_grasp.base.scalar import float_values
 
     return np.atleast_1d(float_values(np.asarray(value)))
 
@@ -114,7 +114,7 @@ def prove(lhs, rhs, symbols: Symbols):
     or ``"algebraic"`` (an :class:`~drake_grasp.claims.algebraic.AlgebraicProof`); ``None``
     with the reason when neither represents the expressions.
     """
-    from .algebraic import NotAlgebraic, prove_algebraic_identity
+    from drake_grasp.claims.algebraic import NotAlgebraic, prove_algebraic_identity
 
     with quiet():
         try:

@@ -17,12 +17,12 @@ import math
 
 import numpy as np
 
-from ..behaviours import LuceComposition, LuceParameters, luce_rule
-from ..scalar import logistic
-from .compare import Comparison, clearly_worse, combined_finding, compare, merge_comparisons
-from .findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
-from .registry import claim
-from .symbolic import Symbols, jacobian, rounded
+from drake_grasp.model.behaviours import LuceComposition, LuceParameters, luce_rule
+from drake_grasp.base.scalar import logistic
+from drake_grasp.claims.compare import Comparison, clearly_worse, combined_finding, compare, merge_comparisons
+from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, jacobian, rounded
 
 PUBLISHED = LuceParameters(r=0.01, theta=0.0, sigma=500.0)
 

@@ -7,12 +7,12 @@ import functools
 
 import numpy as np
 
-from .closed_loop import analyze_catalog, describe
-from .compare import quiet
-from .findings import FAILS, HOLDS, NUMERICAL, PROOF, Finding
-from .models import gradient_of
-from .registry import claim
-from .symbolic import Symbols, prove_identity, rounded
+from drake_grasp.claims.closed_loop import analyze_catalog, describe
+from drake_grasp.claims.compare import quiet
+from drake_grasp.claims.findings import FAILS, HOLDS, NUMERICAL, PROOF, Finding
+from drake_grasp.claims.models import gradient_of
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, prove_identity, rounded
 
 #: Symbolic and AutoDiffXd Jacobians closer than this are reported as agreeing to it.
 SYMBOLIC_AGREEMENT_BOUND = 1e-12
@@ -61,8 +61,8 @@ def check_infinitely_many(printed, results=None) -> Finding:
     hyperplanes of dimension n - 1 (every point of one has the same error). (b) The closed loop:
     at every converged polygon grasp the eigenvector of the largest eigenvalue of dF/dpsi lies in
     that continuum."""
-    from ..sufficiency import sufficiency
-    from ..wrench import facet_wrench
+    from drake_grasp.model.sufficiency import sufficiency
+    from drake_grasp.base.wrench import facet_wrench
 
     symbols = Symbols(angles={"theta0": (3,)}, reals={"r": ((3,), -1.0, 1.0), "t": ((3,), -0.4, 0.4)})
     with quiet():

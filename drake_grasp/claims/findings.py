@@ -74,7 +74,7 @@ def weakest(classes) -> str:
     return max(classes, key=EVIDENCE_CLASSES.index)
 
 #: The behaviours' module, which most ``used_in`` entries name (``f"{BEHAVIOURS}.force_closure"``).
-BEHAVIOURS = "drake_grasp.behaviours"
+BEHAVIOURS = "drake_grasp.model.behaviours"
 
 
 @dataclass

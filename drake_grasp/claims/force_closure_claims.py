@@ -14,15 +14,15 @@ import math
 
 import numpy as np
 
-from ..behaviours import force_closure
-from ..catalog import catalog
-from ..sufficiency import sufficiency
-from ..wrench import exact_wrench, first_harmonic_wrench
-from .compare import clearly_worse, combined_finding, compare
-from .findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
-from .models import gradient_of, spatial_psi, spatial_symbols
-from .registry import claim
-from .symbolic import Symbols, rounded
+from drake_grasp.model.behaviours import force_closure
+from drake_grasp.geometry.catalog import catalog
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench
+from drake_grasp.claims.compare import clearly_worse, combined_finding, compare
+from drake_grasp.claims.findings import BEHAVIOURS, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
+from drake_grasp.claims.models import gradient_of, spatial_psi, spatial_symbols
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, rounded
 
 
 # ----------------------------------------------------------------------------
@@ -101,7 +101,7 @@ def check_eq16(printed, objects=None) -> Finding:
             correction="the projection is (-a_x cos theta, -a_y sin theta, 0) with object-dependent a_x, a_y <= 1 "
                        "(a_x = a_y for rotation order >= 3; circle a = 1); Eq 16 is it rescaled to unit amplitude, "
                        "which moves no minimizer of Eq 17 when t = 0",
-            used_in=("drake_grasp.wrench.first_harmonic_wrench",), counterexample=worst, details=details, **numerical)
+            used_in=("drake_grasp.base.wrench.first_harmonic_wrench",), counterexample=worst, details=details, **numerical)
     return Finding(FAILS, "the projection is not the printed model (phase or moment)", counterexample=worst,
                    details=details, **numerical)
 

@@ -17,11 +17,11 @@ import math
 
 import numpy as np
 
-from ..behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
-from ..sufficiency import residual, sufficiency, sufficiency_gradient
-from ..wrench import first_harmonic_wrench
-from .compare import combined_finding, compare, evidence_of, quiet, summarize
-from .findings import (
+from drake_grasp.model.behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
+from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient
+from drake_grasp.base.wrench import first_harmonic_wrench
+from drake_grasp.claims.compare import combined_finding, compare, evidence_of, quiet, summarize
+from drake_grasp.claims.findings import (
     BEHAVIOURS,
     COUNTEREXAMPLE,
     FAILS,
@@ -32,7 +32,7 @@ from .findings import (
     Finding,
     seeded_rng,
 )
-from .models import (
+from drake_grasp.claims.models import (
     along_coordinate,
     derivative_at,
     force_closure_metric,
@@ -41,8 +41,8 @@ from .models import (
     spatial_psi,
     spatial_symbols,
 )
-from .registry import claim
-from .symbolic import Symbols, jacobian, prove_identity, rounded
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, jacobian, prove_identity, rounded
 
 
 def _others_sum(x):
@@ -176,7 +176,7 @@ def check_unimodal(printed, metric=None, label="the core's FC metric") -> Findin
         with quiet():
             values = symbols.symbolic()
             psi = spatial_psi(values["theta"], values["phi"])
-            from .models import variables_of
+            from drake_grasp.claims.models import variables_of
 
             variables = variables_of(psi)
             eps = metric(psi, values["t"])
@@ -377,7 +377,7 @@ def regulator_sign_results(rng) -> list:
     and ``excess = R - h`` (so ``excess >= 0``, zero only at the minimum); hence, by the range of
     atan2, ``sign(delta) = sign(g)`` and the slope has the sign of ``g`` wherever it is not zero.
     """
-    from ..behaviours import sinusoid_regulator
+    from drake_grasp.model.behaviours import sinusoid_regulator
 
     symbols = Symbols(angles={"x": ()}, reals={"a": ((), -1.0, 1.0), "b": ((), -1.0, 1.0)})
 
@@ -490,7 +490,7 @@ def check_floor(printed) -> Finding:
                        "regulator has the sign of the true gradient at 300 sampled grasps and at 160 within the floor of "
                        "the minimizer (|d| <= 5e-7, both signs)",
                        correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
-                       used_in=("drake_grasp.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
+                       used_in=("drake_grasp.base.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
                        counterexample=worst_printed, details=details, evidence_class=evidence, why_numerical=why)
     return Finding(FAILS, "the floored regulator descends the wrong way, or the code's floor is not the correction",
                    counterexample=worst_code or worst_printed, details=details, evidence_class=COUNTEREXAMPLE)
@@ -690,7 +690,7 @@ def check_eq51(printed) -> Finding:
         a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
         return a * theta * theta + b * theta + c
 
-    from ..behaviours import quadratic_regulator_value
+    from drake_grasp.model.behaviours import quadratic_regulator_value
 
     def code(theta, theta_k, theta_star, error, minimum):
         return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)

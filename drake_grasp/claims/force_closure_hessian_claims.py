@@ -20,10 +20,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..sufficiency import residual, sufficiency_hessian
-from ..wrench import first_harmonic_wrench
-from .compare import combined_finding, compare, quiet, refutation_evidence
-from .findings import (
+from drake_grasp.model.sufficiency import residual, sufficiency_hessian
+from drake_grasp.base.wrench import first_harmonic_wrench
+from drake_grasp.claims.compare import combined_finding, compare, quiet, refutation_evidence
+from drake_grasp.claims.findings import (
     CERTIFICATE,
     COUNTEREXAMPLE,
     FAILS,
@@ -34,10 +34,10 @@ from .findings import (
     Finding,
     seeded_rng,
 )
-from .models import force_closure_metric, hessian_of, planar_symbols
-from .registry import claim
-from .sos import identity_certificate
-from .symbolic import Symbols, evaluate, expression_array, prove_identity, rounded
+from drake_grasp.claims.models import force_closure_metric, hessian_of, planar_symbols
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.sos import identity_certificate
+from drake_grasp.claims.symbolic import Symbols, evaluate, expression_array, prove_identity, rounded
 
 PI = math.pi
 #: The interval of A.2 and Fig 3 for theta_1 - theta_2 (and for the moving contact of Fig 3).
@@ -151,8 +151,8 @@ def check_A2_diagonal(printed) -> Finding:
         "A.2 diagonal term against the core's Hessian", results,
         correction="d2 eps / d theta_k2 = 2/n^2 - (2/n)[rho_x cos theta_k + rho_y sin theta_k] (the printed "
                    "1/n - rho_x cos - rho_y sin is this for n = 2 only)",
-        correction_results=corrections, used_in=("drake_grasp.sufficiency.sufficiency_hessian_diagonal",
-                                                 "drake_grasp.sufficiency.sufficiency_hessian"))
+        correction_results=corrections, used_in=("drake_grasp.model.sufficiency.sufficiency_hessian_diagonal",
+                                                 "drake_grasp.model.sufficiency.sufficiency_hessian"))
     finding.details["printed_holds_for"] = [label for label, c in results if c.identical]
     return finding
 
@@ -211,7 +211,7 @@ def check_eq45(printed) -> Finding:
                             correction="d2 eps/d theta2 = (1/2) [[-cos(theta1 - theta2), cos(theta1 - theta2)], "
                                        "[cos(theta1 - theta2), -cos(theta1 - theta2)]] (Eq 15 with n = 2)",
                             correction_results=[("the core's Hessian, n=2, t=0", compare(corrected, core, symbols, rng))],
-                            used_in=("drake_grasp.sufficiency.sufficiency_hessian",))
+                            used_in=("drake_grasp.model.sufficiency.sufficiency_hessian",))
 
 
 def printed_eq46(delta):
@@ -559,7 +559,7 @@ def printed_analytic(expression_is_trigonometric_polynomial):
        printed=printed_analytic)
 def check_rk_analytic(printed) -> Finding:
     symbols = planar_symbols(3)
-    from .symbolic import NotPolynomial
+    from drake_grasp.claims.symbolic import NotPolynomial
 
     with quiet():
         values = symbols.symbolic()
@@ -582,7 +582,7 @@ def _critical_points_two_contacts():
         theta = np.array([d, 0.0])
         model = first_harmonic_wrench(theta[:, None])
         rho = residual(model.w, np.zeros(3))
-        from ..sufficiency import sufficiency, sufficiency_gradient
+        from drake_grasp.model.sufficiency import sufficiency, sufficiency_gradient
 
         gradient = sufficiency_gradient(model.G, rho)[:, 0]
         if np.max(np.abs(gradient)) < 1e-12:

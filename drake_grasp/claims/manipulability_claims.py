@@ -17,15 +17,15 @@ import math
 
 import numpy as np
 
-from .compare import quiet, refutation_evidence
-from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
-from .registry import claim
-from .symbolic import Symbols, hessian, prove_identity, rounded
+from drake_grasp.claims.compare import quiet, refutation_evidence
+from drake_grasp.claims.findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, hessian, prove_identity, rounded
 
 
 def _digits():
-    from ..hand.kinematics import DigitKinematics
-    from ..hand.parameters import default_parameters
+    from drake_grasp.hand.kinematics import DigitKinematics
+    from drake_grasp.hand.parameters import default_parameters
 
     parameters = default_parameters()
     return ({"finger": DigitKinematics.from_finger_parameters(parameters.hand.finger),
@@ -33,7 +33,7 @@ def _digits():
 
 
 def _models():
-    from ..hand.manipulability import load_or_build_max_manipulability_model
+    from drake_grasp.hand.manipulability import load_or_build_max_manipulability_model
 
     digits, parameters = _digits()
     return {kind: load_or_build_max_manipulability_model(digit, parameters) for kind, digit in digits.items()}
@@ -51,7 +51,7 @@ def printed_msys(m):
 def check_msys(printed) -> Finding:
     from pydrake.symbolic import Variable
 
-    from .symbolic import expression_array, jacobian
+    from drake_grasp.claims.symbolic import expression_array, jacobian
 
     m = [Variable(f"m{i}") for i in range(4)]
     with quiet():
@@ -92,7 +92,7 @@ def check_sum_convex(printed) -> Finding:
         h_parts = hessian(fields[0], variables) + hessian(fields[1], variables)
         linear = prove_identity(h_sum, h_parts, symbols.ring)
     rng = seeded_rng("sec32-sum-convex")
-    from .admissibility_claims import quadratic_forms_add
+    from drake_grasp.claims.admissibility_claims import quadratic_forms_add
 
     cone = quadratic_forms_add(rng)
     failure = None
@@ -197,7 +197,7 @@ REGISTRATION_WHY_NUMERICAL = ("the reflex is a simulated gradient ascent (Drake 
 def registration_scan(angles_deg=REGISTRATION_ANGLES_DEG):
     """The inclined-plane scenario (Fig 12-13, waist held, curvature-normalized gain) at ``angles_deg``:
     (the model plane's tilt (rad), its M_sys, rows of the final relation per angle)."""
-    from ..hand.scenarios import run_inclined_plane
+    from drake_grasp.hand.scenarios import run_inclined_plane
 
     rows = []
     tilt = m_model = None

@@ -1,7 +1,7 @@
 """The paper's models as the claims analysis sees them: symbols, core calls, derivatives.
 
-Every metric here is the math core's (``drake_grasp.wrench``,
-``drake_grasp.sufficiency``, ``drake_grasp.behaviours``); nothing is
+Every metric here is the math core's (``drake_grasp.base.wrench``,
+``drake_grasp.model.sufficiency``, ``drake_grasp.model.behaviours``); nothing is
 re-derived. What this module adds is the plumbing of a check: the symbols of
 a model (:class:`~drake_grasp.claims.symbolic.Symbols`), and derivatives that
 work on both paths — symbolic ``Jacobian`` when the arguments are
@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from ..sufficiency import sufficiency
-from ..wrench import WrenchModel, exact_wrench, facet_wrench, first_harmonic_wrench
-from .symbolic import Symbols, evaluate, expression_array, jacobian
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import WrenchModel, exact_wrench, facet_wrench, first_harmonic_wrench
+from drake_grasp.claims.symbolic import Symbols, evaluate, expression_array, jacobian
 
 #: Task-bias sampling half-width (normalized wrenches lie in [-1, 1]).
 BIAS = 0.4
@@ -80,7 +80,7 @@ def hessian_of(function, x):
         return jacobian(first, variables).reshape(x.shape + x.shape)
     from pydrake.symbolic import Variable
 
-    from .compare import quiet
+    from drake_grasp.claims.compare import quiet
 
     variables = [Variable(f"x{i}") for i in range(x.size)]
     with quiet():
@@ -142,7 +142,7 @@ def second_derivatives_of(function, x):
         return _second_symbolic(function, x)
     from pydrake.symbolic import Variable
 
-    from .compare import quiet
+    from drake_grasp.claims.compare import quiet
 
     variables = [Variable(f"x{i}") for i in range(x.size)]
     with quiet():
@@ -206,7 +206,7 @@ def jet_wrench(x, a, b, c=None) -> WrenchModel:
         x: (n, d) contact coordinates; a: (n, m); b, c: (n, m, d).
 
     Returns:
-        :class:`~drake_grasp.wrench.WrenchModel` with ``w`` (n, m), ``G`` (n, m, d), ``H`` (n, m, d, d).
+        :class:`~drake_grasp.base.wrench.WrenchModel` with ``w`` (n, m), ``G`` (n, m, d), ``H`` (n, m, d, d).
     """
     x, a, b = np.asarray(x), np.asarray(a), np.asarray(b)
     n, m, d = b.shape

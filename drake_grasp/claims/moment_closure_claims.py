@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from ..catalog import get_object
-from ..sufficiency import residual, sufficiency, sufficiency_hessian
-from ..wrench import facet_model_wrench, facet_wrench
-from .compare import combined_finding, compare, quiet, refutation_evidence
-from .findings import (
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_hessian
+from drake_grasp.base.wrench import facet_model_wrench, facet_wrench
+from drake_grasp.claims.compare import combined_finding, compare, quiet, refutation_evidence
+from drake_grasp.claims.findings import (
     BEHAVIOURS,
     COUNTEREXAMPLE,
     FAILS,
@@ -29,7 +29,7 @@ from .findings import (
     Finding,
     seeded_rng,
 )
-from .models import (
+from drake_grasp.claims.models import (
     facet_metric,
     facet_symbols,
     gradient_of,
@@ -38,8 +38,8 @@ from .models import (
     second_derivatives_of,
     spatial_psi,
 )
-from .registry import claim
-from .symbolic import Symbols, jacobian, prove_identity, rounded
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, jacobian, prove_identity, rounded
 
 
 def _moments(theta0, phi0, r_theta, r_phi):
@@ -165,7 +165,7 @@ def check_eq29(printed) -> Finding:
         correction_results=[("d w / d r_phi of the core's Eq 25, n=2",
                              compare(wrap(corrected_eq29), derived, symbols, rng)),
                             ("the core's G_r (facet_wrench)", compare(wrap(corrected_eq29), code, symbols, rng))],
-        used_in=("drake_grasp.wrench.facet_wrench",))
+        used_in=("drake_grasp.base.wrench.facet_wrench",))
 
 
 def printed_eq26(theta0, phi0, r_theta, r_phi, t):
@@ -245,7 +245,7 @@ def check_mc_hessian(printed) -> Finding:
         correction="d2 eps_MC / dr2 = (2/n^2) G^T G (Eq 15's factor; the second term vanishes)",
         correction_results=[("Hessian of the core's eps_MC, n=2", compare(corrected, _facet_hessian_in_r, symbols, rng)),
                             ("the core's sufficiency_hessian, n=2", compare(corrected, core_generic, symbols, rng))],
-        used_in=("drake_grasp.sufficiency.sufficiency_hessian", f"{BEHAVIOURS}.moment_closure"))
+        used_in=("drake_grasp.model.sufficiency.sufficiency_hessian", f"{BEHAVIOURS}.moment_closure"))
 
 
 def printed_globally_convex(hessian):
@@ -452,8 +452,8 @@ def check_not_convex_in_theta(printed) -> Finding:
 def cap_configuration():
     """One contact on the cube's top facet at (r_theta, r_phi) = (0.01, -0.01) with a task wrench whose
     facet minimizer is (0.01, +0.01): the same elevation, across the pole in azimuth."""
-    from ..catalog import get_solid
-    from ..wrench import facet_frame
+    from drake_grasp.geometry.catalog import get_solid
+    from drake_grasp.base.wrench import facet_frame
 
     cube = get_solid("cube")
     top = int(np.argmax(cube.face_normal_angles[:, 1]))

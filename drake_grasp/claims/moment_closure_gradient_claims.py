@@ -14,16 +14,16 @@ import math
 
 import numpy as np
 
-from .. import behaviours
-from ..catalog import get_object
-from ..sufficiency import residual, sufficiency
-from ..wrench import exact_wrench, facet_model_wrench, facet_wrench
-from .compare import Comparison, clearly_worse, combined_finding, compare
-from .findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
-from .models import facet_symbols, gradient_of, interior_angles, spatial_psi
-from .moment_closure_claims import cap_configuration, fig5_frame
-from .registry import claim
-from .symbolic import Symbols, rounded
+from drake_grasp.model import behaviours
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import residual, sufficiency
+from drake_grasp.base.wrench import exact_wrench, facet_model_wrench, facet_wrench
+from drake_grasp.claims.compare import Comparison, clearly_worse, combined_finding, compare
+from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
+from drake_grasp.claims.models import facet_symbols, gradient_of, interior_angles, spatial_psi
+from drake_grasp.claims.moment_closure_claims import cap_configuration, fig5_frame
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.symbolic import Symbols, rounded
 
 
 # ----------------------------------------------------------------------------
@@ -32,7 +32,7 @@ from .symbolic import Symbols, rounded
 
 def _slope_at(theta0, phi0, r_theta, r_phi, t, k, coordinate):
     """``d eps_MC / d r_c,k`` at the given surface coordinates, from the core's Eq 11 (G_r, rho)."""
-    from ..sufficiency import sufficiency_gradient
+    from drake_grasp.model.sufficiency import sufficiency_gradient
 
     w, G = facet_wrench(theta0, r_theta, 1.0, phi0, r_phi)
     return sufficiency_gradient(G, residual(w, t))[k, coordinate]
@@ -160,7 +160,7 @@ def _scan_theta_targets(printed, rng):
                 # r* along contact k: the root of the slope of the (quadratic) metric in r, from the core.
                 r = r0 * np.tan(theta - theta0)
                 w, G = facet_wrench(theta0, r, obj.moment_arm)
-                from ..sufficiency import sufficiency_gradient, sufficiency_hessian_diagonal
+                from drake_grasp.model.sufficiency import sufficiency_gradient, sufficiency_hessian_diagonal
 
                 rho = residual(w, t)
                 r_star = r[k] - sufficiency_gradient(G, rho)[k, 0] / sufficiency_hessian_diagonal(G, None, rho)[k, 0]
@@ -371,7 +371,7 @@ def check_eq31(printed) -> Finding:
     """Eq 31 as printed on a solid (the cube), per coordinate with the code's excess and phi difference,
     against the code's 2-D regulator: near their targets the code's slopes descend the exact metric
     (AutoDiffXd); on a cap the printed phi slope divides a finite excess by a vanishing difference."""
-    from ..catalog import get_solid
+    from drake_grasp.geometry.catalog import get_solid
 
     rng = seeded_rng("eq31-regulator")
     cube = get_solid("cube")

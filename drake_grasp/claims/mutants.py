@@ -30,7 +30,7 @@ from typing import Callable
 
 import numpy as np
 
-from .registry import all_claims
+from drake_grasp.claims.registry import all_claims
 
 PACKAGE = "drake_grasp"
 
@@ -302,7 +302,7 @@ def printed_negated_predicate(printed):
 def unsigned_floor(original):
     """``signed_floor`` with the sign dropped below the floor: ``max(floor, d)`` for ``|d| < floor``
     (the paper's printed floor, which the correction of Eq 22 is about)."""
-    from ..scalar import try_float_values
+    from drake_grasp.base.scalar import try_float_values
 
     def mutant(delta, floor):
         array = np.asarray(delta)
@@ -319,7 +319,7 @@ def unsigned_floor(original):
 
 def quadratic_without_square(original):
     """Eq 51 as printed: ``a (psi - psi*) + eps*`` (the square dropped) in ``quadratic_regulator_value``."""
-    from ..scalar import signed_floor
+    from drake_grasp.base.scalar import signed_floor
 
     def mutant(offset, excess, delta, minimum, floor=1e-6):
         ratio = offset / signed_floor(delta, floor)
@@ -441,12 +441,12 @@ def printed_negated(printed):
     return printed_negated_predicate(printed)
 
 
-SCALAR = "drake_grasp.scalar"
-SUFFICIENCY = "drake_grasp.sufficiency"
-WRENCH = "drake_grasp.wrench"
-REGULATORS = "drake_grasp.regulators"
-BEHAVIOURS = "drake_grasp.behaviours"
-COMPOSITION = "drake_grasp.composition"
+SCALAR = "drake_grasp.base.scalar"
+SUFFICIENCY = "drake_grasp.model.sufficiency"
+WRENCH = "drake_grasp.base.wrench"
+REGULATORS = "drake_grasp.model.regulators"
+BEHAVIOURS = "drake_grasp.model.behaviours"
+COMPOSITION = "drake_grasp.model.composition"
 HESSIAN = f"{SUFFICIENCY}.sufficiency_hessian"
 
 M = Mutant

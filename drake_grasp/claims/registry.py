@@ -22,7 +22,7 @@ from __future__ import annotations
 import importlib
 from typing import Callable
 
-from .findings import Claim
+from drake_grasp.claims.findings import Claim
 
 #: The modules that contribute claims, in the order of the paper's sections.
 SECTION_MODULES = (

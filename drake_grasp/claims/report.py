@@ -20,9 +20,9 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .certificates import summary as certificate_summary
-from .continuum_claims import SYMBOLIC_AGREEMENT_BOUND
-from .findings import EVIDENCE_CLASSES, FAILS, HOLDS, NUMERICAL, VERDICTS
+from drake_grasp.claims.certificates import summary as certificate_summary
+from drake_grasp.claims.continuum_claims import SYMBOLIC_AGREEMENT_BOUND
+from drake_grasp.claims.findings import EVIDENCE_CLASSES, FAILS, HOLDS, NUMERICAL, VERDICTS
 
 REPORT_NAME = "claims_report.md"
 JSON_NAME = "claims.json"
@@ -98,7 +98,7 @@ def _load_checkpoint(path: Path, fingerprint: str) -> dict:
 
 
 def _save_checkpoint(path: Path, data: dict) -> None:
-    from ..io import atomic_write_json
+    from drake_grasp.base.io import atomic_write_json
 
     atomic_write_json(path, data)
 
@@ -114,8 +114,8 @@ def run_analysis(claim_ids=None, progress: bool = False, checkpoint=None, fresh:
     """
     from tqdm import tqdm
 
-    from .continuum_claims import closed_loop_rows
-    from .registry import all_claims, get_claim
+    from drake_grasp.claims.continuum_claims import closed_loop_rows
+    from drake_grasp.claims.registry import all_claims, get_claim
 
     claims = all_claims() if claim_ids is None else [get_claim(i) for i in claim_ids]
     fingerprint = source_fingerprint()
@@ -314,7 +314,7 @@ def certificates_json(analysis: ClaimsAnalysis) -> str:
 
 def write_results(analysis: ClaimsAnalysis, directory) -> dict:
     """Write the report and the JSON into ``directory`` atomically; returns their paths."""
-    from ..io import atomic_write_json, atomic_write_text, ensure_directory
+    from drake_grasp.base.io import atomic_write_json, atomic_write_text, ensure_directory
 
     directory = ensure_directory(directory)
     report = atomic_write_text(directory / REPORT_NAME, markdown_report(analysis))

@@ -36,10 +36,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from .certificates import gram_polynomial, gram_to_text, polynomial_to_terms, verify
-from .certificates import summary as certificate_summary
-from .exact import rational
-from .symbolic import TrigonometricRing
+from drake_grasp.claims.certificates import gram_polynomial, gram_to_text, polynomial_to_terms, verify
+from drake_grasp.claims.certificates import summary as certificate_summary
+from drake_grasp.claims.exact import rational
+from drake_grasp.claims.symbolic import TrigonometricRing
 
 #: Denominator of the rounding of a solver's numbers (Peyrl-Parrilo).
 ROUNDING_DENOMINATOR = 2**30
@@ -145,7 +145,7 @@ def exact_polynomial(expression, ring: TrigonometricRing, extra=()) -> dict:
     Raises:
         ValueError: when it is not a polynomial with rational coefficients (a root, an undecoded constant).
     """
-    from .algebraic import AlgebraicField
+    from drake_grasp.claims.algebraic import AlgebraicField
 
     field = AlgebraicField(ring)
     order = [field.index_of(v) for pair in zip(ring.sines, ring.cosines) for v in pair]

@@ -13,12 +13,12 @@ import math
 
 import numpy as np
 
-from ..catalog import get_object
-from ..sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
-from ..wrench import exact_wrench, facet_wrench, first_harmonic_wrench
-from .compare import combined_finding, compare
-from .findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
-from .models import (
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian
+from drake_grasp.base.wrench import exact_wrench, facet_wrench, first_harmonic_wrench
+from drake_grasp.claims.compare import combined_finding, compare
+from drake_grasp.claims.findings import COUNTEREXAMPLE, FAILS, HOLDS, NUMERICAL, PROOF, Finding, seeded_rng
+from drake_grasp.claims.models import (
     exact_metric,
     facet_metric,
     facet_symbols,
@@ -31,9 +31,9 @@ from .models import (
     spatial_psi,
     spatial_symbols,
 )
-from .registry import claim
-from .sos import order_of_magnitude
-from .symbolic import Symbols, rounded
+from drake_grasp.claims.registry import claim
+from drake_grasp.claims.sos import order_of_magnitude
+from drake_grasp.claims.symbolic import Symbols, rounded
 
 #: Polygons of the catalog on which the exact-model checks are sampled.
 SAMPLED_POLYGONS = ("square", "irregular_pentagon", "trapezoid")

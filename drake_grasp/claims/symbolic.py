@@ -194,7 +194,7 @@ def prove_identity(lhs, rhs, ring: TrigonometricRing) -> IdentityProof:
     Raises:
         NotPolynomial: when either side is not a trigonometric polynomial.
     """
-    from .algebraic import AlgebraicField, NotAlgebraic
+    from drake_grasp.claims.algebraic import AlgebraicField, NotAlgebraic
 
     lhs = np.asarray(lhs, dtype=object).ravel()
     rhs = np.asarray(rhs, dtype=object).ravel()

@@ -53,7 +53,7 @@ GAIN_LIMIT = 1e6
 
 def gain(text) -> float:
     """A finite ``--gain`` of at most :data:`GAIN_LIMIT` (argparse type; its sign is checked by
-    :class:`~drake_grasp.estimator.EstimatorParameters`)."""
+    :class:`~drake_grasp.estimator.loop.EstimatorParameters`)."""
     value = finite_float(text)
     if value > GAIN_LIMIT:
         raise argparse.ArgumentTypeError(f"must be at most {GAIN_LIMIT:g} (larger steps lose the contact "
@@ -130,8 +130,8 @@ def non_negative_int(text: str) -> int:
 
 
 def add_regrasp_argument(parser, applies_to: str) -> None:
-    """``--regrasp K``: the most relocations of the regrasp supervisor (:mod:`drake_grasp.regrasp`)."""
-    from ..composition import DEFAULT_RELOCATIONS
+    """``--regrasp K``: the most relocations of the regrasp supervisor (:mod:`drake_grasp.model.regrasp`)."""
+    from drake_grasp.model.composition import DEFAULT_RELOCATIONS
 
     parser.add_argument("--regrasp", type=non_negative_int, default=None, metavar="K",
                         help=f"at most K relocations of one or two contacts by the regrasp supervisor, {applies_to} "
@@ -209,9 +209,9 @@ class VerticesAction(argparse.Action):
 def writable_folder(path, option: str) -> Path:
     """The output folder ``path`` of ``option``, checked before a run without creating anything:
     a writable folder, or one that can be created (tried by creating a temporary file,
-    :func:`~drake_grasp.io.writable_location`); ``OSError`` naming the option otherwise, e.g.
+    :func:`~drake_grasp.base.io.writable_location`); ``OSError`` naming the option otherwise, e.g.
     ``--out '/sys/kernel': not writable (Permission denied)``."""
-    from ..io import writable_location
+    from drake_grasp.base.io import writable_location
 
     return writable_location(path, option)
 
@@ -222,7 +222,7 @@ def writable_file(path, option: str) -> Path:
     naming the option otherwise)."""
     import os
 
-    from ..io import name_limit
+    from drake_grasp.base.io import name_limit
 
     path = Path(path)
     try:
@@ -312,7 +312,7 @@ def meshcat_for(args):
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr if getattr(args, "json", False) else sys.stdout,
               flush=True)
         return meshcat
-    from ..hand.plant import recording_meshcat
+    from drake_grasp.hand.plant import recording_meshcat
 
     return recording_meshcat()
 
@@ -339,8 +339,8 @@ def serve_meshcat(meshcat, args) -> None:
 
 
 def print_json(data, **kwargs) -> None:
-    """Print ``data`` as one strict JSON document (:func:`~drake_grasp.io.json_text`)."""
-    from ..io import json_text
+    """Print ``data`` as one strict JSON document (:func:`~drake_grasp.base.io.json_text`)."""
+    from drake_grasp.base.io import json_text
 
     print(json_text(data, **kwargs))
 
@@ -364,7 +364,7 @@ def add_object_arguments(parser) -> None:
 
 def add_mesh_options(parser, several: bool = False) -> None:
     """``--scale``, ``--density`` and ``--mesh-name``: how the ``--mesh`` files are read."""
-    from ..meshes import DEFAULT_DENSITY, DENSITY_RANGE
+    from drake_grasp.geometry.meshes import DEFAULT_DENSITY, DENSITY_RANGE
 
     parser.add_argument("--scale", type=finite_float, default=None, metavar="S",
                         help="--mesh: factor from the file's units to metres (default 1)")
@@ -382,12 +382,12 @@ def add_mesh_options(parser, several: bool = False) -> None:
 
 def mesh_names(args, files) -> list:
     """The names of the mesh ``files`` (``--mesh``): ``--mesh-name`` in their order, the file
-    stems (:func:`~drake_grasp.meshes.default_mesh_name`) for the rest; checked before anything
+    stems (:func:`~drake_grasp.geometry.meshes.default_mesh_name`) for the rest; checked before anything
     is read or written, the same in every command: each can name files and models
-    (:func:`~drake_grasp.meshes.mesh_name`, never a path), none is a catalog solid's and no two
+    (:func:`~drake_grasp.geometry.meshes.mesh_name`, never a path), none is a catalog solid's and no two
     are the same (ValueError naming ``--mesh-name``, or ``--mesh`` for a file's stem)."""
-    from ..catalog import canonical_name, get_solid
-    from ..meshes import default_mesh_name, mesh_name
+    from drake_grasp.geometry.catalog import canonical_name, get_solid
+    from drake_grasp.geometry.meshes import default_mesh_name, mesh_name
 
     given = getattr(args, "mesh_name", None)
     given = [] if given is None else [given] if isinstance(given, str) else list(given)
@@ -419,11 +419,11 @@ def mesh_names(args, files) -> list:
 
 
 def mesh_objects(args, files) -> list:
-    """The solids of the mesh ``files`` (:func:`drake_grasp.meshes.load_mesh_object`) with
+    """The solids of the mesh ``files`` (:func:`drake_grasp.geometry.meshes.load_mesh_object`) with
     ``--scale``, ``--density`` and ``--mesh-name`` (:func:`mesh_names`); ValueError naming the
     option and the problem."""
-    from ..convex_object import positive_size
-    from ..meshes import DEFAULT_DENSITY, check_density, load_mesh_object
+    from drake_grasp.geometry.convex_object import positive_size
+    from drake_grasp.geometry.meshes import DEFAULT_DENSITY, check_density, load_mesh_object
 
     if not files:
         for option in ("scale", "density", "mesh_name"):
@@ -445,8 +445,8 @@ def mesh_objects(args, files) -> list:
 
 def resolve_object(args):
     """The object named by ``--object`` / ``--vertices`` / ``--mesh`` (ValueError on bad input)."""
-    from ..catalog import get_object
-    from ..objects import ConvexPolygon, parse_vertices
+    from drake_grasp.geometry.catalog import get_object
+    from drake_grasp.geometry.polygons import ConvexPolygon, parse_vertices
 
     meshes = mesh_objects(args, [args.mesh] if getattr(args, "mesh", None) is not None else [])
     if meshes:
@@ -457,7 +457,7 @@ def resolve_object(args):
         tokens = str(args.vertices).replace(";", " ").split()
         try:
             if tokens and tokens[0].count(",") == 2:
-                from ..solids import ConvexPolyhedron, parse_vertices_3d
+                from drake_grasp.geometry.solids import ConvexPolyhedron, parse_vertices_3d
 
                 return ConvexPolyhedron(parse_vertices_3d(args.vertices), name="custom",
                                         display_name="Custom polyhedron")
@@ -471,7 +471,7 @@ def split_object_names(names):
     """``(planar, solids)`` canonical names among ``names`` (a list option's items, or words that
     hold several names separated by commas; ``solids`` stands for the whole solids catalog);
     None -> ([], []). ``ValueError`` naming an unknown object."""
-    from ..catalog import get_object, solid_names
+    from drake_grasp.geometry.catalog import get_object, solid_names
 
     catalog = solid_names()
     planar, solids = [], []
@@ -488,7 +488,7 @@ def split_object_names(names):
 def add_stopping_arguments(parser) -> None:
     """``--gain``, ``--tolerance``, ``--max-steps``; not given: the estimator's defaults
     (:func:`estimator_parameters`)."""
-    from ..estimator import EstimatorParameters
+    from drake_grasp.estimator.loop import EstimatorParameters
 
     defaults = EstimatorParameters()
     parser.add_argument("--gain", type=gain, default=None,
@@ -503,7 +503,7 @@ def add_stopping_arguments(parser) -> None:
 def add_luce_arguments(parser) -> None:
     """``--luce-r``, ``--luce-theta``, ``--luce-sigma``: the switching surface (App D);
     not given: the published values (:func:`estimator_parameters`)."""
-    from ..behaviours import LuceParameters
+    from drake_grasp.model.behaviours import LuceParameters
 
     defaults = LuceParameters()
     parser.add_argument("--luce-r", type=finite_float, default=None,
@@ -516,9 +516,9 @@ def add_luce_arguments(parser) -> None:
 
 
 def variant_choices() -> tuple:
-    """The names of the compositions (:data:`~drake_grasp.behaviours.COMPOSITIONS`): the
+    """The names of the compositions (:data:`~drake_grasp.model.behaviours.COMPOSITIONS`): the
     choices of ``--variant``."""
-    from ..behaviours import COMPOSITIONS
+    from drake_grasp.model.behaviours import COMPOSITIONS
 
     return tuple(COMPOSITIONS)
 
@@ -543,8 +543,8 @@ def estimator_parameters(args):
     ``--luce-theta``, ``--luce-sigma``, ``--bias`` and one ``--variant``, those the command has
     and is given; the estimator's defaults for the others (``experiment`` runs a list of
     variants, which its settings hold beside these parameters)."""
-    from ..behaviours import LuceParameters
-    from ..estimator import EstimatorParameters
+    from drake_grasp.model.behaviours import LuceParameters
+    from drake_grasp.estimator.loop import EstimatorParameters
 
     given = lambda name: getattr(args, name, None) is not None
     values = {name: getattr(args, name) for name in ("gain", "tolerance", "max_steps") if given(name)}
@@ -587,7 +587,7 @@ def add_run_arguments(parser, trials_default: int) -> None:
 
 def add_execution_arguments(parser) -> None:
     """``--jobs`` and ``--scheduler``: where the batch work runs (:func:`open_execution`)."""
-    from ..experiments.execution import JOBS_PER_CORE
+    from drake_grasp.experiments.execution import JOBS_PER_CORE
 
     parser.add_argument("--jobs", type=positive_int, default=None,
                         help=f"worker processes (default: the cores available, at most 2; at most {JOBS_PER_CORE} "
@@ -602,7 +602,7 @@ def open_execution(args):
     """The :class:`~drake_grasp.experiments.execution.Execution` of ``--jobs`` and
     ``--scheduler`` (not yet entered; ValueError on bad values; its errors of reaching the
     scheduler name ``--scheduler``)."""
-    from ..experiments.execution import Execution
+    from drake_grasp.experiments.execution import Execution
 
     scheduler = getattr(args, "scheduler", None)
     if scheduler is not None and not scheduler.strip():
@@ -613,8 +613,8 @@ def open_execution(args):
 def worker_processes(args) -> int:
     """``--jobs``, or the default number of worker processes (ValueError below 1 or above
     :func:`~drake_grasp.experiments.execution.job_limit`)."""
-    from ..experiments.batch import default_jobs
-    from ..experiments.execution import job_limit, job_limit_reason
+    from drake_grasp.experiments.batch import default_jobs
+    from drake_grasp.experiments.execution import job_limit, job_limit_reason
 
     if args.jobs is None:
         return min(default_jobs(), job_limit())

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import add_list_argument, non_empty, print_json, writable_folder
+from drake_grasp.commands.common import add_list_argument, non_empty, print_json, writable_folder
 
 
 def register(subparsers) -> None:
@@ -39,15 +39,15 @@ def _claim_ids(claims):
 
 def run(args) -> int:
     ids = _claim_ids(args.claims)
-    from ..claims.registry import get_claim
-    from ..claims.report import CHECKPOINT_NAME, run_analysis, summary_table, write_results
+    from drake_grasp.claims.registry import get_claim
+    from drake_grasp.claims.report import CHECKPOINT_NAME, run_analysis, summary_table, write_results
 
     if ids is not None:
         for claim_id in ids:
             get_claim(claim_id)  # ValueError naming the unknown id
     out_dir = None
     if args.out is not None:
-        from ..io import ensure_directory
+        from drake_grasp.base.io import ensure_directory
 
         out_dir = ensure_directory(writable_folder(args.out, "--out"))  # the checkpoint is kept there
     progress = not args.quiet and sys.stderr.isatty()

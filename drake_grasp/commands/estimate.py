@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from .common import (
+from drake_grasp.commands.common import (
     add_estimator_arguments,
     add_list_argument,
     add_object_arguments,
@@ -51,10 +51,10 @@ def register(subparsers) -> None:
 
 def _initial_angles(args, obj):
     """The initial coordinates from ``--theta0``/``--phi0`` (reduced to one turn,
-    :func:`~drake_grasp.estimation.one_turn_configuration`) or random from ``--seed``."""
+    :func:`~drake_grasp.model.estimation_types.one_turn_configuration`) or random from ``--seed``."""
     import numpy as np
 
-    from ..estimation import one_turn_configuration, random_contact_configuration
+    from drake_grasp.model.estimation_types import one_turn_configuration, random_contact_configuration
 
     if args.phi0 is not None:
         if obj.coordinate_dim == 1:
@@ -79,7 +79,7 @@ def _initial_angles(args, obj):
 def _estimate_figure(coordinate_dim: int):
     """The figure of a run for contacts with ``coordinate_dim`` coordinates: the planar
     outline and paths (1), or the solid with its contacts (2)."""
-    from ..figures import estimate_figure, spatial_estimate_figure
+    from drake_grasp.estimator.estimate_figures import estimate_figure, spatial_estimate_figure
 
     return {1: estimate_figure, 2: spatial_estimate_figure}[coordinate_dim]
 
@@ -126,7 +126,7 @@ def run(args) -> int:
     theta0 = _initial_angles(args, obj)
     out_dir = None if args.out is None else writable_folder(args.out, "--out")  # created once the run is done
 
-    from ..diagrams import simulate_estimator
+    from drake_grasp.systems.diagrams import simulate_estimator
 
     result = simulate_estimator(obj, theta0, parameters)
     record = result.record()
@@ -148,7 +148,7 @@ def run(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from ..io import atomic_save_figure, atomic_write_json, ensure_directory, reserve_file
+        from drake_grasp.base.io import atomic_save_figure, atomic_write_json, ensure_directory, reserve_file
 
         result_path = reserve_file(ensure_directory(out_dir), f"estimate_{obj.name}_{record['contacts']}", ".json", ".png")
         try:
@@ -192,7 +192,7 @@ def check_precision(result, parameters) -> None:
 def check_finite(record: dict) -> None:
     """``ValueError`` when a value of the run's ``record`` is not finite (the settings drove the
     estimator out of the floats; their validation should have refused them)."""
-    from ..io import first_non_finite
+    from drake_grasp.base.io import first_non_finite
 
     where = first_non_finite(record)
     if where is not None:

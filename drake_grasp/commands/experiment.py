@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import time
 
-from .common import (  # noqa: F401 - split_object_names: the experiment's object lists
+from drake_grasp.commands.common import (  # noqa: F401 - split_object_names: the experiment's object lists
     add_list_argument,
     add_luce_arguments,
     add_mesh_options,
@@ -78,8 +78,8 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
     finished chunks, in ``--jobs`` worker processes or on the cluster of ``--scheduler``, with
     a progress bar unless ``--quiet``. A previous run's files stay until this run's are
     complete. Returns ``(results, out_dir, number of chunks, {file name: path})``."""
-    from ..experiments.output_folder import folder_lock
-    from ..experiments.progress import progress_bar
+    from drake_grasp.experiments.output_folder import folder_lock
+    from drake_grasp.experiments.progress import progress_bar
 
     execution = open_execution(args)
     writable_folder(args.out or args.out_default, "--out")
@@ -93,7 +93,7 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
             # running) run the chunks; the figures' workers are then forked with them.
             import threading
 
-            from ..experiments.figures import prepare_drawing
+            from drake_grasp.experiments.experiment_figures import prepare_drawing
 
             execution.start_workers(total)
             drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)
@@ -118,9 +118,9 @@ def run(args) -> int:
     meshes = mesh_objects(args, args.mesh)
     if solids or meshes:  # solids (drake-grasp objects --solids, meshes): the 3-D experiment
         return run_solids(args, solids, planar, meshes)
-    from ..experiments.runner import ExperimentConfig, run_experiment, write_outputs
-    from ..experiments.tables import overall_rates, table1_markdown, table1_rows
-    from ..catalog import catalog_names
+    from drake_grasp.experiments.runner import ExperimentConfig, run_experiment, write_outputs
+    from drake_grasp.experiments.tables import overall_rates, table1_markdown, table1_rows
+    from drake_grasp.geometry.catalog import catalog_names
 
     config = experiment_config(args, ExperimentConfig, planar or catalog_names())
     results, out_dir, total, paths = run_batch(args, config, run_experiment, write_outputs, "experiment")
@@ -152,8 +152,8 @@ def run(args) -> int:
 def run_solids(args, solids, planar=(), meshes=()) -> int:
     """``drake-grasp experiment`` on solids (catalog ``solids`` and the solids of ``meshes``): run,
     write the outputs into ``--out``, print a summary."""
-    from ..experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
-    from ..experiments.tables import spatial_table_markdown
+    from drake_grasp.experiments.spatial import SpatialExperimentConfig, run_spatial_experiment, write_spatial_outputs
+    from drake_grasp.experiments.tables import spatial_table_markdown
 
     if planar:
         names = list(solids) + [mesh.name for mesh in meshes]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .common import (
+from drake_grasp.commands.common import (
     add_execution_arguments,
     non_empty,
     non_negative_int,
@@ -47,8 +47,8 @@ def _load(path: Path, kind: str):
     """The complete results file ``path`` of ``kind`` (``"results"`` or ``"sweep"``, in the format
     the experiment or the sweep writes); ``ValueError`` naming the option, the file and what it
     expected otherwise."""
-    from ..experiments.runner import RESULTS_FORMAT
-    from ..experiments.sweep import SWEEP_FORMAT
+    from drake_grasp.experiments.runner import RESULTS_FORMAT
+    from drake_grasp.experiments.sweep import SWEEP_FORMAT
 
     option, expected, keys = _INPUTS[kind]
     file_format = {"results": RESULTS_FORMAT, "sweep": SWEEP_FORMAT}[kind]
@@ -73,9 +73,9 @@ def _load(path: Path, kind: str):
 
 
 def run(args) -> int:
-    from ..experiments.figures import model_figures, result_figures, sweep_figures, write_figures
-    from ..experiments.output_folder import folder_lock
-    from ..experiments.progress import progress_bar
+    from drake_grasp.experiments.experiment_figures import model_figures, result_figures, sweep_figures, write_figures
+    from drake_grasp.experiments.output_folder import folder_lock
+    from drake_grasp.experiments.progress import progress_bar
 
     notes = []
     writable_folder(args.out, "--out")  # before OUT/sweep.json is looked for: a name too long names --out
@@ -85,7 +85,7 @@ def run(args) -> int:
     results = _load(results_path, "results") if args.results or results_path.exists() else None
     execution = open_execution(args)
     if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
-        from ..experiments.figures import prepare_drawing
+        from drake_grasp.experiments.experiment_figures import prepare_drawing
 
         prepare_drawing()
     with execution, folder_lock(args.out) as lock:
@@ -93,7 +93,7 @@ def run(args) -> int:
         if results is not None:
             notes.append(f"Fig 9, Fig 10 from {results_path}")
         else:
-            from ..experiments.runner import ExperimentConfig, run_experiment
+            from drake_grasp.experiments.runner import ExperimentConfig, run_experiment
 
             results = run_experiment(ExperimentConfig(seed=args.seed, measures=False), execution=execution)
             notes.append("Fig 9, Fig 10 from a fresh estimator-only run (seed "

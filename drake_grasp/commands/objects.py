@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import non_empty, print_json, writable_folder
+from drake_grasp.commands.common import non_empty, print_json, writable_folder
 
 
 def register(subparsers) -> None:
@@ -16,18 +16,18 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..catalog import catalog
+    from drake_grasp.geometry.catalog import catalog
 
     if args.out is not None:
         writable_folder(args.out, "--out")
     if getattr(args, "solids", False):
-        from ..catalog import solids_catalog
+        from drake_grasp.geometry.catalog import solids_catalog
 
         objects = [obj.to_dict() for obj in solids_catalog()]
     else:
         objects = [obj.to_dict() | {"faces": obj.num_faces} for obj in catalog()]
     if args.out is not None:
-        from ..io import atomic_write_json, ensure_directory
+        from drake_grasp.base.io import atomic_write_json, ensure_directory
 
         atomic_write_json(ensure_directory(args.out) / "objects.json", objects)
     if args.json:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from .common import (
+from drake_grasp.commands.common import (
     add_meshcat_arguments,
     meshcat_for,
     path_argument,
@@ -56,7 +56,7 @@ def run(args) -> int:
         writable_folder(args.out, "--out")
     import dataclasses
 
-    from drake_grasp.io import atomic_write_text, ensure_directory
+    from drake_grasp.base.io import atomic_write_text, ensure_directory
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
     from drake_grasp.hand.reflex import ReflexParameters
 
@@ -72,7 +72,7 @@ def run(args) -> int:
         atomic_write_text(args.html, result.html)
         report["html"] = str(args.html)
     if args.out:
-        from drake_grasp.hand.figures import (
+        from drake_grasp.hand.hand_figures import (
             figure_fingertip_trajectories, figure_max_manipulability, figure_postures, save)
         from drake_grasp.hand.reflex import load_models
 

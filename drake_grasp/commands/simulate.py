@@ -6,7 +6,7 @@ from meshes in space (contacts ``(theta, phi)``)."""
 
 from __future__ import annotations
 
-from .common import (
+from drake_grasp.commands.common import (
     add_meshcat_arguments,
     add_mesh_options,
     mesh_objects,
@@ -102,7 +102,7 @@ def check_fingertip_room(obj, path) -> None:
     :data:`~drake_grasp.hand.contact_geometry.VERTEX_ROUNDING`, which needs every facet farther
     than that from the centroid (:func:`~drake_grasp.hand.contact_geometry.fingertip_room`)."""
     from drake_grasp.hand.contact_geometry import VERTEX_ROUNDING, fingertip_room
-    from drake_grasp.meshes import mesh_size
+    from drake_grasp.geometry.meshes import mesh_size
 
     room = fingertip_room(obj)
     if room <= VERTEX_ROUNDING:
@@ -114,9 +114,9 @@ def check_fingertip_room(obj, path) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from drake_grasp.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
-    from drake_grasp.catalog import get_object
-    from drake_grasp.estimator import EstimatorParameters
+    from drake_grasp.base.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
+    from drake_grasp.geometry.catalog import get_object
+    from drake_grasp.estimator.loop import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_diagram import initial_object_pose
@@ -155,7 +155,7 @@ def run(args) -> int:
         atomic_write_text(args.html, result.html)
         report["html"] = str(args.html)
     if args.out:
-        from drake_grasp.hand.figures import figure_grasp, save
+        from drake_grasp.hand.hand_figures import figure_grasp, save
 
         stem, figure_stem = f"simulate_{name}_{args.fingers}", f"fig15_{name}_{args.fingers}"
         result_path = reserve_file(ensure_directory(args.out), stem, ".json", related=[(figure_stem, ".png")])

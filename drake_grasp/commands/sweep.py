@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from .common import (
+from drake_grasp.commands.common import (
     add_list_argument,
     add_run_arguments,
     estimator_parameters,
@@ -19,7 +19,7 @@ from .common import (
 
 
 def register(subparsers) -> None:
-    from ..experiments.sweep import DEFAULT_R, DEFAULT_SIGMA
+    from drake_grasp.experiments.sweep import DEFAULT_R, DEFAULT_SIGMA
 
     parser = subparsers.add_parser(
         "sweep",
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 def planar_objects(names) -> list:
     """The planar catalog objects named by ``--objects`` (``ValueError`` naming a solid: the
     sweep's score needs the best residual, which is searched over the faces of a polygon)."""
-    from ..catalog import catalog_names
+    from drake_grasp.geometry.catalog import catalog_names
 
     planar, solids = split_object_names(names)
     if solids:
@@ -56,12 +56,12 @@ def planar_objects(names) -> list:
 
 
 def run(args) -> int:
-    from ..catalog import catalog_names
-    from ..experiments.batch import write_files
-    from ..experiments.figures import SWEEP_FIGURE, figure_files, sweep_figures
-    from ..experiments.output_folder import folder_lock
-    from ..experiments.progress import progress_bar
-    from ..experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
+    from drake_grasp.geometry.catalog import catalog_names
+    from drake_grasp.experiments.batch import write_files
+    from drake_grasp.experiments.experiment_figures import SWEEP_FIGURE, figure_files, sweep_figures
+    from drake_grasp.experiments.output_folder import folder_lock
+    from drake_grasp.experiments.progress import progress_bar
+    from drake_grasp.experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv
 
     config = SweepConfig(
         r_values=tuple(args.r),

@@ -20,7 +20,7 @@ the same grasp types, summaries, tables and figures, the results file written la
 * :mod:`~drake_grasp.experiments.sweep` -- the Luce parameter sweep;
 * :mod:`~drake_grasp.experiments.tables` -- summaries and tables (Table 1 side by
   side, measures, grasp types; the table of the solids);
-* :mod:`~drake_grasp.experiments.figures` -- the figures;
+* :mod:`~drake_grasp.experiments.experiment_figures` -- the figures;
 * :mod:`~drake_grasp.experiments.published` -- the paper's Table 1 as data;
 * :mod:`~drake_grasp.experiments.progress` -- progress bars.
 """

@@ -11,7 +11,7 @@ error surface of Fig 2) from the estimator's initial configurations.
   or BFGS (values and the analytic gradient of Eq 12).
 
 Every metric evaluation goes through the math core
-(:func:`~drake_grasp.wrench.exact_wrench`, :mod:`~drake_grasp.sufficiency`);
+(:func:`~drake_grasp.base.wrench.exact_wrench`, :mod:`~drake_grasp.model.sufficiency`);
 ``evaluations`` counts calls of the metric (a BFGS call returns the value and
 the gradient together and counts once, as does one gradient-descent step).
 """
@@ -22,10 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..estimator import EstimatorParameters, iterate_until_converged
-from ..scalar import TWO_PI
-from ..sufficiency import residual, sufficiency_gradient
-from ..wrench import exact_wrench
+from drake_grasp.estimator.loop import EstimatorParameters, iterate_until_converged
+from drake_grasp.base.scalar import TWO_PI
+from drake_grasp.model.sufficiency import residual, sufficiency_gradient
+from drake_grasp.base.wrench import exact_wrench
 
 #: Gain of gradient descent on the exact metric (see :func:`gradient_descent`).
 GRADIENT_DESCENT_GAIN = 0.5
@@ -82,7 +82,7 @@ def exact_metric_descent(obj, psi0, gain: float = GRADIENT_DESCENT_GAIN, toleran
     """``Delta psi = -K d epsilon_S / d psi`` with the exact wrench (Eq 6, 10, 11--12), batched.
 
     Same loop and stopping rule as the estimator
-    (:func:`~drake_grasp.estimator.iterate_until_converged`:
+    (:func:`~drake_grasp.estimator.loop.iterate_until_converged`:
     ``max |Delta psi| < tolerance`` or ``max_steps``), on planar objects and solids.
 
     Args:

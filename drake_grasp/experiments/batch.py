@@ -7,7 +7,7 @@ seeded random initial configurations on every (object, n) *chunk*; the Luce swee
 (:mod:`drake_grasp.experiments.sweep`) runs the same trials at every grid point.
 
 * Settings: a configuration holds the estimator's parameters whole
-  (:class:`~drake_grasp.estimator.EstimatorParameters`: ``gain`` = ``K_WC`` of Eq 37,
+  (:class:`~drake_grasp.estimator.loop.EstimatorParameters`: ``gain`` = ``K_WC`` of Eq 37,
   ``tolerance``, ``max_steps``, the switching surface, ...); their defaults are the
   estimator's. Its record (:func:`settings_record`) writes them out flat.
 * Determinism: a chunk's initial configurations depend only on the seed, the
@@ -32,8 +32,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import COMPOSITIONS
-from ..estimator import EstimatorParameters, random_contact_configuration
+from drake_grasp.model.behaviours import COMPOSITIONS
+from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
 
 # ----------------------------------------------------------------------------
 # Checks of the settings (ValueError naming the problem).
@@ -70,7 +70,7 @@ def trial_count(value) -> int:
 
 
 def check_variant(variant: str) -> str:
-    """``variant`` if it names a composition (:data:`~drake_grasp.behaviours.COMPOSITIONS`)."""
+    """``variant`` if it names a composition (:data:`~drake_grasp.model.behaviours.COMPOSITIONS`)."""
     if variant not in COMPOSITIONS:
         raise ValueError(f"unknown composition variant {variant!r}; choose from {', '.join(COMPOSITIONS)}")
     return variant
@@ -91,7 +91,7 @@ def settings_key(data: dict, results_format: str) -> str:
 
 
 def check_estimator(parameters, experiment: str = "the batch experiments") -> EstimatorParameters:
-    """``parameters`` if they are :class:`~drake_grasp.estimator.EstimatorParameters` without a
+    """``parameters`` if they are :class:`~drake_grasp.estimator.loop.EstimatorParameters` without a
     task wrench: the experiments judge their grasps at ``t = 0`` (best residual, force
     bound, equilibrium, force closure)."""
     if not isinstance(parameters, EstimatorParameters):
@@ -252,7 +252,7 @@ class BatchExperimentConfig:
 def initial_contact_configurations(obj, num_contacts: int, trials: int, seed: int) -> np.ndarray:
     """The (trials, n, d) uniformly random initial contact coordinates of one chunk (deterministic).
 
-    :func:`~drake_grasp.estimator.random_contact_configuration` seeded by
+    :func:`~drake_grasp.estimator.loop.random_contact_configuration` seeded by
     ``(seed, crc32(name), n)``.
     """
     sequence = np.random.SeedSequence([int(seed) & 0xFFFFFFFF, zlib.crc32(obj.name.encode()),
@@ -270,8 +270,8 @@ def chunk_record(obj, num_contacts: int, started: float, timings: dict, **parts)
 def estimate_variants(config: BatchExperimentConfig, obj, psi0, timings: dict):
     """The estimator from ``psi0`` with each of ``config.variants``: yields ``(variant, result,
     canonical grasp types of the final faces)`` and records each run's seconds in ``timings[variant]``."""
-    from ..estimator import estimate
-    from .grasp_types import canonical_grasp_types
+    from drake_grasp.estimator.loop import estimate
+    from drake_grasp.experiments.grasp_types import canonical_grasp_types
 
     for variant in config.variants:
         clock = time.perf_counter()
@@ -301,7 +301,7 @@ def load_chunk(path: Path, config: BatchExperimentConfig):
 
 def store_chunk(path: Path, config: BatchExperimentConfig, chunk: dict) -> None:
     """Write a finished chunk atomically, with the settings that made it."""
-    from ..io import atomic_write_json, ensure_directory
+    from drake_grasp.base.io import atomic_write_json, ensure_directory
 
     ensure_directory(path.parent)
     atomic_write_json(path, {"key": config.chunk_key(), "trials_per_chunk": config.trials,
@@ -343,7 +343,7 @@ def run_chunks(config: BatchExperimentConfig, run_chunk, out_dir=None, progress=
         ``(chunks, resumed)``: the chunks in the order of ``config.objects`` then
         ``config.contacts``, and how many were read back from files.
     """
-    from .execution import run_tasks
+    from drake_grasp.experiments.execution import run_tasks
 
     keys = [(name, n) for name in config.objects for n in config.contacts]
     chunks = {}
@@ -375,7 +375,7 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
                 dpi: int = 110, float_errors=None, execution=None, reusable=(), run_files=()) -> dict:
     """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
     the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
-    :func:`~drake_grasp.experiments.figures.write_figures`; with ``execution``, by its
+    :func:`~drake_grasp.experiments.experiment_figures.write_figures`; with ``execution``, by its
     workers; those named in ``reusable`` depend on the code alone and may come from earlier
     runs) and last ``results`` as ``results_file``.
 
@@ -391,20 +391,20 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
     Returns:
         ``{file name: path}`` in the order written.
     """
-    from ..io import atomic_write_json, atomic_write_text
-    from .output_folder import StagedFiles
+    from drake_grasp.base.io import atomic_write_json, atomic_write_text
+    from drake_grasp.experiments.output_folder import StagedFiles
 
     with StagedFiles(out_dir) as staged:
         drawing = None
         if figures:  # drawn by the workers while the tables and the results are written
-            from .figures import FigureDrawing
+            from drake_grasp.experiments.experiment_figures import FigureDrawing
 
             drawing = FigureDrawing(figures, dpi, float_errors, execution, reusable).start()
         for name, text in tables.items():
             atomic_write_text(staged.path(name), text)
         atomic_write_json(staged.path(results_file), results)
         if drawing is not None:
-            from .progress import progress_bar
+            from drake_grasp.experiments.progress import progress_bar
 
             with progress_bar(len(figures), "figures", quiet) as bar:
                 drawing.finish(staged.folder, progress=lambda name: bar.update())

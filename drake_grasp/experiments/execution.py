@@ -115,7 +115,7 @@ class ClusterError(OSError):
 def package_version() -> str:
     """drake_grasp's version and a digest of its Python source and data files, e.g.
     ``"0.1.0 (source 3f2a...)"``: two processes with the same string compute the same results."""
-    from ..version import __version__
+    from drake_grasp.version import __version__
 
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()

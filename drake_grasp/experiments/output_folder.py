@@ -142,7 +142,7 @@ def folder_lock(folder):
     Raises:
         FolderInUse: another living run holds it (one line naming its pid, host and start).
     """
-    from ..io import ensure_directory
+    from drake_grasp.base.io import ensure_directory
 
     folder = ensure_directory(folder)
     lock = FolderLock(folder).acquire()

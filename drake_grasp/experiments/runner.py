@@ -2,10 +2,10 @@
 object, n = 2, 3, 4 contacts, 100 trials each from uniformly random initial
 contact configurations, run to convergence (Table 1, Fig 9, Fig 10).
 
-The estimator is :func:`drake_grasp.estimator.estimate`, the batched float
+The estimator is :func:`drake_grasp.estimator.loop.estimate`, the batched float
 loop over the behaviour functions the Drake systems call; one call runs the
 100 trials of one (object, n) *chunk*. Each trial is then judged by the
-standard measures of :mod:`drake_grasp.evaluation` and the same initial
+standard measures of :mod:`drake_grasp.model.evaluation` and the same initial
 configurations are handed to the baselines of
 :mod:`drake_grasp.experiments.baselines`.
 
@@ -29,8 +29,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..catalog import catalog_names, get_object
-from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
+from drake_grasp.geometry.catalog import catalog_names, get_object
+from drake_grasp.experiments.batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
     BatchExperimentConfig,
     chunk_path,
     chunk_record,
@@ -39,7 +39,7 @@ from .batch import (  # noqa: F401 - chunk_path, default_jobs: part of this modu
     initial_contact_configurations,
     run_chunks,
 )
-from .grasp_types import canonical_grasp_type, canonical_grasp_types, grasp_type_label
+from drake_grasp.experiments.grasp_types import canonical_grasp_type, canonical_grasp_types, grasp_type_label
 
 RESULTS_FORMAT = "drake_grasp.experiment/1"
 
@@ -82,8 +82,8 @@ def initial_configurations(obj, num_contacts: int, trials: int, seed: int) -> np
 
 def _grasp_measures(obj, theta, friction):
     """Item 5 for one final configuration: a dict of the measures."""
-    from ..evaluation import force_closure_quality, frictionless_equilibrium
-    from ..wrench import exact_wrench
+    from drake_grasp.model.evaluation import force_closure_quality, frictionless_equilibrium
+    from drake_grasp.base.wrench import exact_wrench
 
     theta = np.asarray(theta, dtype=float)
     wrenches = exact_wrench(obj, theta[None, :, None]).w[0]
@@ -99,7 +99,7 @@ def _grasp_measures(obj, theta, friction):
 
 
 def _best_flags(epsilon, grasp_type, best):
-    from ..evaluation import reaches_best_residual
+    from drake_grasp.model.evaluation import reaches_best_residual
 
     return {"best_residual": reaches_best_residual(epsilon, best["residual"]),
             "best_type": grasp_type_label(grasp_type) in best["types"]}
@@ -107,7 +107,7 @@ def _best_flags(epsilon, grasp_type, best):
 
 def best_for(obj, num_contacts: int) -> dict:
     """The exhaustive best residual of ``obj`` with n contacts and its grasp types (canonical)."""
-    from ..evaluation import best_residual
+    from drake_grasp.model.evaluation import best_residual
 
     best = best_residual(obj, num_contacts)
     types = sorted({grasp_type_label(canonical_grasp_type(obj, faces)) for faces in best.assignments})
@@ -120,7 +120,7 @@ def best_for(obj, num_contacts: int) -> dict:
 
 def run_chunk(config: ExperimentConfig, object_name: str, num_contacts: int) -> dict:
     """Run every variant (and, with ``config.measures``, the measures and baselines) on one chunk."""
-    from .baselines import BASELINE_METHODS, run_baseline
+    from drake_grasp.experiments.baselines import BASELINE_METHODS, run_baseline
 
     obj = get_object(object_name)
     theta0 = initial_configurations(obj, num_contacts, config.trials, config.seed)
@@ -209,7 +209,7 @@ def run_experiment(config: ExperimentConfig, out_dir=None, progress=None, jobs: 
 
 def assemble_results(config: ExperimentConfig, chunks) -> dict:
     """The complete results: config, objects, parameters, best residuals, trials, summaries."""
-    from .tables import summarize
+    from drake_grasp.experiments.tables import summarize
 
     objects = [object_record(get_object(name)) for name in config.objects]
     trials = [record for chunk in chunks for record in chunk["trials"]]
@@ -236,11 +236,11 @@ def assemble_results(config: ExperimentConfig, chunks) -> dict:
 
 def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, execution=None) -> dict:
     """Write the tables (Table 1, grasp types and, when measured, the measures), the figures
-    (with ``figures``: :func:`~drake_grasp.experiments.figures.model_figures` and
-    :func:`~drake_grasp.experiments.figures.result_figures`; drawn by the workers of
+    (with ``figures``: :func:`~drake_grasp.experiments.experiment_figures.model_figures` and
+    :func:`~drake_grasp.experiments.experiment_figures.result_figures`; drawn by the workers of
     ``execution`` when given) and last ``results.json``; returns ``{file name: path}``."""
-    from .batch import write_files
-    from .tables import (
+    from drake_grasp.experiments.batch import write_files
+    from drake_grasp.experiments.tables import (
         grasp_types_csv,
         grasp_types_markdown,
         measures_csv,
@@ -254,10 +254,10 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
     if results["config"]["measures"]:
         tables.update({"measures.csv": measures_csv(results), "measures.md": measures_markdown(results)})
         if any("relocations_mean" in entry for entry in results["summary"]["estimator"]):
-            from .tables import regrasp_markdown
+            from drake_grasp.experiments.tables import regrasp_markdown
 
             tables["regrasp.md"] = regrasp_markdown(results)
-    from .figures import GRASP_TYPES_FIGURE, STEP_HISTOGRAMS_FIGURE, figure_files, model_figures, result_figures
+    from drake_grasp.experiments.experiment_figures import GRASP_TYPES_FIGURE, STEP_HISTOGRAMS_FIGURE, figure_files, model_figures, result_figures
 
     makers, reusable = {}, ()
     if figures:

@@ -4,15 +4,15 @@ It shares the settings, the seeding, the chunk files and the resumable run
 (:mod:`~drake_grasp.experiments.batch`), the grasp types
 (:mod:`~drake_grasp.experiments.grasp_types`), the summaries and tables
 (:mod:`~drake_grasp.experiments.tables`) and the figures
-(:mod:`~drake_grasp.experiments.figures`) with the planar experiment
+(:mod:`~drake_grasp.experiments.experiment_figures`) with the planar experiment
 (:mod:`~drake_grasp.experiments.runner`).
 
 Per (solid, n) *chunk*, from the same initial configurations (uniform on the sphere of
 directions, deterministic in the seed, the solid's name and n):
 
-* the estimator (:func:`drake_grasp.estimator.estimate`, the batched loop over the
+* the estimator (:func:`drake_grasp.estimator.loop.estimate`, the batched loop over the
   behaviour functions the Drake systems call) for each composition variant;
-* every final grasp judged by the standard measures of :mod:`drake_grasp.evaluation`
+* every final grasp judged by the standard measures of :mod:`drake_grasp.model.evaluation`
   on the exact 6-D wrenches (Eq 6): frictionless equilibrium (an LP), force closure
   with Coulomb friction ``mu`` and its Ferrari--Canny L1 quality (point contacts with
   friction, polyhedral cones), the same without friction, and the rank of the grasp
@@ -49,13 +49,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..catalog import get_solid, solid_names
-from ..meshes import mesh_from_record
-from ..solids import canonical_coordinates
-from ..wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
-from .baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
-from .batch import BatchExperimentConfig, chunk_record, estimate_variants, initial_contact_configurations, run_chunks
-from .grasp_types import canonical_grasp_types, grasp_type_label
+from drake_grasp.geometry.catalog import get_solid, solid_names
+from drake_grasp.geometry.meshes import mesh_from_record
+from drake_grasp.geometry.solids import canonical_coordinates
+from drake_grasp.base.wrench import analyze_grasp_matrix, exact_wrench, grasp_matrix
+from drake_grasp.experiments.baselines import GRADIENT_DESCENT_GAIN, exact_metric_descent
+from drake_grasp.experiments.batch import BatchExperimentConfig, chunk_record, estimate_variants, initial_contact_configurations, run_chunks
+from drake_grasp.experiments.grasp_types import canonical_grasp_types, grasp_type_label
 
 RESULTS_FORMAT = "drake_grasp.spatial_experiment/1"
 
@@ -85,7 +85,7 @@ class SpatialExperimentConfig(BatchExperimentConfig):
     contacts: tuple = (3, 4)
     variants: tuple = ("published",)
     descent_gain: float = GRADIENT_DESCENT_GAIN
-    #: Solids from mesh files: their :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`
+    #: Solids from mesh files: their :meth:`~drake_grasp.geometry.meshes.MeshPolyhedron.source_record`
     #: dicts (name, file, scale, density, sha256); ``objects`` names them beside the catalog's.
     meshes: tuple = ()
 
@@ -116,7 +116,7 @@ class SpatialExperimentConfig(BatchExperimentConfig):
 
 def mesh_sources(records) -> tuple:
     """The mesh records of :class:`SpatialExperimentConfig` as dicts with the keys of
-    :meth:`~drake_grasp.meshes.MeshPolyhedron.source_record`, each name once and none a catalog
+    :meth:`~drake_grasp.geometry.meshes.MeshPolyhedron.source_record`, each name once and none a catalog
     solid's (ValueError)."""
     keys = ("name", "display_name", "mesh", "scale", "density", "sha256")
     out, names = [], set()
@@ -180,7 +180,7 @@ def force_residual_bound(obj, num_contacts: int, tolerance: float = 1e-9):
     normals), whatever the contacts' positions on their facets, and the moment rows only add
     to ``epsilon_S``: ``min |(1/n) sum n_i|^2`` over the multisets of facets is a lower bound
     of the best residual. A curved facet (sphere, cylinder side: no
-    :meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`) has opposite normals: 0.
+    :meth:`~drake_grasp.geometry.convex_object.ConvexObject.facet_normals`) has opposite normals: 0.
 
     The search meets in the middle: the sums of ``a = ceil(n/2)`` normals against a k-d tree of
     the sums of the other ``n - a``, so it visits ``C(F + a - 1, a)`` multisets, not the
@@ -249,7 +249,7 @@ def multiset_values(normals, multisets) -> np.ndarray:
 
 def grasp_measures(obj, psi, friction: float) -> dict:
     """The standard measures of one final grasp ``psi`` (n, 2) on a solid (6-D wrenches)."""
-    from ..evaluation import force_closure_quality, frictionless_equilibrium
+    from drake_grasp.model.evaluation import force_closure_quality, frictionless_equilibrium
 
     psi = np.asarray(psi, dtype=float)
     wrenches = exact_wrench(obj, psi[None]).w[0]
@@ -357,7 +357,7 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
         execution: an open :class:`~drake_grasp.experiments.execution.Execution` (instead
             of ``jobs`` and ``scheduler``).
     """
-    from .tables import summarize_spatial_chunk
+    from drake_grasp.experiments.tables import summarize_spatial_chunk
 
     chunks, resumed = run_chunks(config, run_chunk, out_dir, progress, jobs, scheduler, execution)
     summary = [summarize_spatial_chunk(chunk, variant) for chunk in chunks for variant in config.variants]
@@ -378,18 +378,18 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
 
 def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool = True, execution=None) -> dict:
     """Write the tables (and, with ``figures``, ``spatial_grasp_types_<variant>_n<n>.png``:
-    :func:`~drake_grasp.experiments.figures.spatial_result_figures`, drawn by the workers of
+    :func:`~drake_grasp.experiments.experiment_figures.spatial_result_figures`, drawn by the workers of
     ``execution`` when given), then ``spatial_results.json`` (last); returns ``{file name: path}``."""
-    from .batch import write_files
-    from .tables import spatial_grasp_types_markdown, spatial_table_csv, spatial_table_markdown
+    from drake_grasp.experiments.batch import write_files
+    from drake_grasp.experiments.tables import spatial_grasp_types_markdown, spatial_table_csv, spatial_table_markdown
 
     tables = {"spatial_table.md": spatial_table_markdown(results), "spatial_table.csv": spatial_table_csv(results),
               "spatial_grasp_types.md": spatial_grasp_types_markdown(results)}
     if any("relocations_mean" in row for row in results["summary"]):
-        from .tables import spatial_regrasp_markdown
+        from drake_grasp.experiments.tables import spatial_regrasp_markdown
 
         tables["spatial_regrasp.md"] = spatial_regrasp_markdown(results)
-    from .figures import SPATIAL_GRASP_TYPES_FIGURE, figure_files, spatial_result_figures
+    from drake_grasp.experiments.experiment_figures import SPATIAL_GRASP_TYPES_FIGURE, figure_files, spatial_result_figures
 
     makers = spatial_result_figures(results) if figures else {}
     # mplot3d's projection of far points overflows while a figure is saved.

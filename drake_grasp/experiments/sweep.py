@@ -5,9 +5,9 @@ average scores were computed".
 For every grid point ``(r, theta, sigma)`` of the switching surface (App D)
 the estimator runs the same seeded trials on every (object, n). The *score*
 of an object is the fraction of its trials (over all n) that end within
-:data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE` of the best residual
+:data:`~drake_grasp.model.evaluation.RESIDUAL_TOLERANCE` of the best residual
 that object and n admit (the exhaustive search of
-:func:`~drake_grasp.evaluation.best_residual`): the paper does not say what
+:func:`~drake_grasp.model.evaluation.best_residual`): the paper does not say what
 its score was, and reaching the best achievable grasp is what its Fig 9
 reports. The best point maximizes the average score, then the worst-case
 score, then takes the fewest mean steps; the best by worst-case score is
@@ -30,10 +30,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..behaviours import LuceParameters
-from ..estimator import EstimatorParameters, estimate
-from ..catalog import catalog_names, get_object
-from .batch import (
+from drake_grasp.model.behaviours import LuceParameters
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import catalog_names, get_object
+from drake_grasp.experiments.batch import (
     check_estimator,
     contact_numbers,
     object_names,
@@ -42,7 +42,7 @@ from .batch import (
     settings_record,
     trial_count,
 )
-from .runner import initial_configurations
+from drake_grasp.experiments.runner import initial_configurations
 
 SWEEP_FORMAT = "drake_grasp.sweep/1"
 
@@ -122,7 +122,7 @@ def _point_name(parameters: LuceParameters) -> str:
 
 def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict) -> dict:
     """Scores of one grid point: per object, average and worst case, mean steps."""
-    from ..evaluation import reaches_best_residual
+    from drake_grasp.model.evaluation import reaches_best_residual
 
     estimator = config.estimator_parameters(parameters)
     per_object = {}
@@ -154,7 +154,7 @@ def evaluate_point(config: SweepConfig, parameters: LuceParameters, cases: dict)
 
 def sweep_cases(config: SweepConfig) -> dict:
     """``{(object, n): (theta0, best residual)}``: the trials every grid point runs."""
-    from ..evaluation import best_residual
+    from drake_grasp.model.evaluation import best_residual
 
     cases = {}
     for name in config.objects:
@@ -185,8 +185,8 @@ def run_sweep(config: SweepConfig, out_dir=None, progress=None, jobs: int = 1, s
     :class:`~drake_grasp.experiments.execution.Execution`); the results do not depend on
     where or in which order they run. A point's file is written as soon as it arrives.
     """
-    from ..io import atomic_write_json, ensure_directory
-    from .execution import use_execution
+    from drake_grasp.base.io import atomic_write_json, ensure_directory
+    from drake_grasp.experiments.execution import use_execution
 
     folder = Path(out_dir) / "sweep_points" / config.key() if out_dir is not None else None
     grid = config.points()

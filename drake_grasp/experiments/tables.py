@@ -22,8 +22,8 @@ from collections import defaultdict
 
 import numpy as np
 
-from ..evaluation import reaches_best_residual
-from .published import published_lookup
+from drake_grasp.model.evaluation import reaches_best_residual
+from drake_grasp.experiments.published import published_lookup
 
 
 def _group(records, keys):
@@ -141,8 +141,8 @@ _BEST_CACHE = {}
 
 def _best_value(name, n):
     if (name, n) not in _BEST_CACHE:
-        from ..evaluation import best_residual
-        from ..catalog import get_object
+        from drake_grasp.model.evaluation import best_residual
+        from drake_grasp.geometry.catalog import get_object
 
         _BEST_CACHE[(name, n)] = best_residual(get_object(name), n).residual
     return _BEST_CACHE[(name, n)]
@@ -525,13 +525,13 @@ EXHAUSTIVE_ASSIGNMENTS = 20_000
 def solid_best_residual(solid, num_contacts: int):
     """The best residual of a solid (a catalog solid or one from a mesh) with n contacts: on a
     polyhedron the facet model's, by the exhaustive
-    :func:`~drake_grasp.evaluation.best_face_assignment` (cached per solid), or None when it has
+    :func:`~drake_grasp.model.evaluation.best_face_assignment` (cached per solid), or None when it has
     more than :data:`EXHAUSTIVE_ASSIGNMENTS` face assignments; on a curved solid (the sphere, the
     cylinder) 0 for two contacts or more (two opposite contacts on the curved surface, at the same
     height, already balance), None for one."""
     key = (json.dumps(solid.to_dict(), sort_keys=True), num_contacts)
     if key not in _SOLID_BEST_CACHE:
-        from ..evaluation import best_face_assignment
+        from drake_grasp.model.evaluation import best_face_assignment
 
         if not solid.facet_model_is_exact:
             value = 0.0 if num_contacts >= 2 else None
@@ -545,8 +545,8 @@ def solid_best_residual(solid, num_contacts: int):
 
 def result_solids(results) -> dict:
     """The solids of a spatial results record by name, rebuilt from its object records (catalog
-    solids and solids from meshes alike, :func:`~drake_grasp.catalog.object_from_record`)."""
-    from ..catalog import object_from_record
+    solids and solids from meshes alike, :func:`~drake_grasp.geometry.catalog.object_from_record`)."""
+    from drake_grasp.geometry.catalog import object_from_record
 
     return {record["name"]: object_from_record(record) for record in results["objects"]}
 

@@ -9,7 +9,7 @@ Modules, from the bottom up:
   Jacobians of the finger and the thumb (Eq 52-55), generic over the scalar.
 - :mod:`~drake_grasp.hand.manipulability` -- the manipulability index
   (Eq 38-39) and the max-manipulability model of Fig 11, cached on disk.
-- :mod:`~drake_grasp.hand.models` -- generation of the model files in
+- :mod:`~drake_grasp.hand.model_files` -- generation of the model files in
   ``models/`` (and of any other object's, into the cache) and a ``Parser``
   helper with the package map.
 - :mod:`~drake_grasp.hand.plant` -- the hand/arm in a ``MultibodyPlant``,
@@ -26,7 +26,7 @@ Modules, from the bottom up:
 - :mod:`~drake_grasp.hand.grasp_measures` -- what decides a spatial hold:
   the pads' torsional friction (soft fingers), the soft-finger
   Ferrari--Canny quality, the least residual of the grasp's facets.
-- :mod:`~drake_grasp.hand.systems` -- the hand's ``LeafSystem`` classes: the
+- :mod:`~drake_grasp.hand.hand_systems` -- the hand's ``LeafSystem`` classes: the
   manipulability reflex, the contact measurement, the fingertip targets and
   the perturbation schedule.
 - :mod:`~drake_grasp.hand.reach` -- whether the fingers reach a relocation
@@ -40,7 +40,7 @@ Modules, from the bottom up:
   phase (form, squeeze, release, hold, perturb) and its result (Fig 14-15).
 - :mod:`~drake_grasp.hand.scenarios` -- the inclined-plane scenario of
   Fig 12-13.
-- :mod:`~drake_grasp.hand.figures` -- matplotlib figures (Fig 11-13, 15).
+- :mod:`~drake_grasp.hand.hand_figures` -- matplotlib figures (Fig 11-13, 15).
 
 Importing this package does not import pydrake; the modules that need it do.
 """

@@ -6,7 +6,7 @@ The contact coordinates are the object's (docs/design.md): the polar angle
 ``theta`` of the contact point about the area centroid of a planar object,
 the direction angles ``(theta, phi)`` of the ray from the volume centroid of
 a solid. Everything here goes through the object interface only
-(:class:`~drake_grasp.convex_object.ConvexObject`: its vertices'
+(:class:`~drake_grasp.geometry.convex_object.ConvexObject`: its vertices'
 coordinates, contact points and normals, rounded normals, facet normals and
 plant geometry; the contact a fingertip has is the object's
 ``nearest_surface_point``), so the planar loop is the ``d = 1`` case of the
@@ -34,9 +34,9 @@ from typing import Sequence
 
 import numpy as np
 
-from drake_grasp.wrench import contact_direction
+from drake_grasp.base.wrench import contact_direction
 
-from .parameters import HandArmParameters
+from drake_grasp.hand.parameters import HandArmParameters
 
 __all__ = [
     "EDGE_CLEARANCE",
@@ -111,7 +111,7 @@ TARGET_GUARD = 0.001
 
 #: m: an initial contact on a solid is clear of the edges and vertices when
 #: its normal rounded over this width
-#: (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is its
+#: (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.rounded_normals`) is its
 #: facet's normal: the fingertip target then lies on the facet's normal, the
 #: contact is at least this far from every edge (farther where the facets
 #: meet at a sharp angle, ``width (1 - n . n_k)`` from facet plane ``k``).
@@ -120,9 +120,9 @@ EDGE_CLEARANCE = VERTEX_ROUNDING
 
 def fingertip_room(obj) -> float:
     """m: the distance from ``obj``'s centroid to the nearest point of its surface
-    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`). The fingertip targets
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.nearest_surface_point`). The fingertip targets
     turn round the edges over :data:`VERTEX_ROUNDING`
-    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`), which a solid allows only
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.rounded_normals`), which a solid allows only
     when this is larger."""
     centroid = np.asarray(obj.centroid, dtype=float)
     closest, _ = obj.nearest_surface_point(centroid[None])
@@ -167,7 +167,7 @@ def flat_configuration(obj, coordinates) -> np.ndarray:
 
 
 def support_distance(geometry, direction) -> float:
-    """How far the object of ``geometry`` (a :class:`~drake_grasp.convex_object.PlantGeometry`,
+    """How far the object of ``geometry`` (a :class:`~drake_grasp.geometry.convex_object.PlantGeometry`,
     object frame) reaches from its volume centroid along the unit ``direction`` (3,): the
     support function ``max_p (p - c) . u`` of its surface, m."""
     u = np.asarray(direction, float)
@@ -198,7 +198,7 @@ def resting_rotation(obj, geometry) -> np.ndarray:
     :func:`support_distance` -- a facet normal of a polyhedron (the facet nearest the
     centroid, on which the solid rests stably: the foot of the centroid's perpendicular lies
     on it), the axis of a cylinder, any direction of a sphere -- among the facet normals
-    (:meth:`~drake_grasp.convex_object.ConvexObject.facet_normals`), the axes and a
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.facet_normals`), the axes and a
     lattice of directions; among equal ones (to 1e-9 of the size) the one pointing most
     down in the object frame. R_WO is the least rotation that takes ``u`` to ``-z_W``: the
     identity when the object frame's ``-z`` is a resting direction (the prisms, the cube,
@@ -262,7 +262,7 @@ def initial_contacts(obj, num_contacts: int, R_WO=None, nominal=None):
     :func:`initial_contact_directions` (the object resting with ``R_WO``).
 
     Args:
-        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         num_contacts: 2, 3 or 4.
         R_WO: (3, 3) the object's orientation on the table (solids; default identity).
         nominal: optional nominal coordinates (plane: (n,) angles; space: (n, 2) object-frame
@@ -307,10 +307,10 @@ def clear_of_edges(solid, coordinates, width: float = EDGE_CLEARANCE, up=(0.0, 0
     """Spatial contact coordinates moved off the edges and vertices of ``solid``.
 
     A contact is clear when its normal rounded over ``width``
-    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is its inward normal
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.rounded_normals`) is its inward normal
     (:data:`EDGE_CLEARANCE`). A contact on a flat facet that is not clear moves on its facet
     towards the facet's centre (the mean of its vertex loop,
-    :meth:`~drake_grasp.convex_object.ConvexObject.face_outline`), in steps of 1/50 of the
+    :meth:`~drake_grasp.geometry.convex_object.ConvexObject.face_outline`), in steps of 1/50 of the
     way, to the first clear point (the centre itself if the facet has none). A contact on a
     curved facet (no vertex loop: the side of a cylinder near a rim) moves to the nearest
     clear direction instead: on rings of directions round its own, 0.02 rad apart up to
@@ -376,7 +376,7 @@ def _nearest_clear_direction(solid, psi, width: float, up) -> np.ndarray:
 
 def faces_its_facet(obj, coordinates, width: float, tolerance: float = 1e-9) -> np.ndarray:
     """Whether each contact at ``coordinates`` faces its facet away from the corners: its normal
-    rounded over ``width`` (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) is
+    rounded over ``width`` (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.rounded_normals`) is
     its inward normal (to ``tolerance``). Shape: that of the contacts."""
     rounded = obj.rounded_normals(coordinates, width)
     return np.linalg.norm(rounded - obj.inward_normal(coordinates), axis=-1) < tolerance
@@ -386,7 +386,7 @@ def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearan
     """Initial contact angles for the grasp in the loop, none on a vertex.
 
     Args:
-        planar_object: a planar :class:`~drake_grasp.convex_object.ConvexObject`.
+        planar_object: a planar :class:`~drake_grasp.geometry.convex_object.ConvexObject`.
         num_contacts: 2, 3 or 4.
         theta: (n,) nominal angles, rad (default :data:`INITIAL_CONTACT_ANGLES`).
         clearance: rad, see :data:`VERTEX_CLEARANCE`.
@@ -444,7 +444,7 @@ def fingertip_centres(obj, theta, tip_radius, clearance: float, squeeze_depth: f
     ``c_k - (tip_radius + clearance) n_k`` -- the sphere touching the surface
     at the contact point c_k with a gap ``clearance``, n_k the inward normal
     turned round the vertices over :data:`VERTEX_ROUNDING`
-    (:meth:`~drake_grasp.convex_object.ConvexObject.rounded_normals`) --
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.rounded_normals`) --
     moved by :func:`squeeze_displacements` (with the faces' inward normals).
     The targets go round a corner as the contact crosses it, instead of
     jumping across it (the inward normal turns by the corner's exterior
@@ -455,7 +455,7 @@ def fingertip_centres(obj, theta, tip_radius, clearance: float, squeeze_depth: f
     clearance, if smaller; :func:`kept_clear`).
 
     Args:
-        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         theta: the contacts' per-contact coordinates: (n,) angles in the
             plane, (n, 2) ``(theta, phi)`` in space, rad.
         tip_radius: m, scalar or (n,) (one per fingertip).
@@ -524,7 +524,7 @@ def relocation_centres(obj, old, new, lifted, progress: float, tip_radius, clear
     """Where the fingertips of relocated contacts go, a share ``progress`` (0 to 1) of the way.
 
     The contact's direction from the centroid turns from ``old`` to ``new`` on the great circle
-    (:meth:`~drake_grasp.convex_object.ConvexObject.direction_coordinates`; between opposite
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.direction_coordinates`; between opposite
     directions, the one through ``up``, object frame, default the z axis of a solid), and the
     fingertip is :func:`fingertip_centres` of the contact on the way: so it goes round the edges
     and vertices between them as the estimator's targets do. A *slide* keeps the gap
@@ -610,7 +610,7 @@ def resting_facets(obj, R_WO) -> tuple:
 def kept_clear(obj, centres, distance) -> np.ndarray:
     """Fingertip centres (n, d + 1) moved out, where they are closer than ``distance`` (n,) to
     the surface, to that distance from their nearest surface point
-    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`), along the line
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.nearest_surface_point`), along the line
     from it; the others unchanged. Continuous in the centres."""
     centres = np.asarray(centres, float)
     nearest, _ = obj.nearest_surface_point(centres)

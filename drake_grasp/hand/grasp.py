@@ -33,18 +33,18 @@ import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.systems.analysis import Simulator
 
-from drake_grasp.estimation import RegraspRecord
-from drake_grasp.estimator import EstimatorParameters
-from drake_grasp.evaluation import force_closure_quality
-from drake_grasp.sufficiency import sufficiency
-from drake_grasp.wrench import exact_wrench
+from drake_grasp.model.estimation_types import RegraspRecord
+from drake_grasp.estimator.loop import EstimatorParameters
+from drake_grasp.model.evaluation import force_closure_quality
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
-from .contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
-from .grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
-from .grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
-from .grasp_parameters import GraspParameters
-from .parameters import HandArmParameters, default_parameters
-from .reflex import ReflexParameters
+from drake_grasp.hand.contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
+from drake_grasp.hand.grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
+from drake_grasp.hand.grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
+from drake_grasp.hand.grasp_parameters import GraspParameters
+from drake_grasp.hand.parameters import HandArmParameters, default_parameters
+from drake_grasp.hand.reflex import ReflexParameters
 
 __all__ = [
     "Formation",
@@ -152,7 +152,7 @@ class GraspResult:
             (:func:`~drake_grasp.hand.contact_geometry.grasp_line_angles`), to compare with
             ``atan(friction)``.
         force_closure_quality: the Ferrari--Canny quality of the measured contacts with Coulomb
-            friction ``friction`` (:func:`drake_grasp.evaluation.force_closure_quality`; 0
+            friction ``friction`` (:func:`drake_grasp.model.evaluation.force_closure_quality`; 0
             when not in force closure).
         normal_forces: (n,) N, the fingertips' normal forces at the start of the hold.
         friction_use_hold: the largest ``|f_t| / (mu f_n)`` during the hold (1: at the edge of
@@ -395,7 +395,7 @@ class Formation:
             contact configurations, rad.
         epsilon_fc, epsilon_mc: the behaviours' errors.
         regrasp: the regrasp supervisor's tally
-            (:attr:`~drake_grasp.estimation.RegraspRecord.FIELDS` -> count),
+            (:attr:`~drake_grasp.model.estimation_types.RegraspRecord.FIELDS` -> count),
             or None without one.
     """
 
@@ -704,7 +704,7 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
 
     Args:
         object_name: a catalog object's name, planar or solid, or an object (a solid from a
-            mesh, :func:`~drake_grasp.meshes.load_mesh_object`).
+            mesh, :func:`~drake_grasp.geometry.meshes.load_mesh_object`).
         num_contacts: 2, 3 or 4 engaged digits.
         parameters, grasp, estimator, reflex: defaults when None.
         theta0: (n,) initial contact angles (default

@@ -1,10 +1,10 @@
 """The Diagram of the grasp in the loop (Fig 14): :func:`build_grasp_diagram`.
 
 - the wrench-closure branch of Fig 14 -- force closure, moment closure and
-  the Luce composition (:func:`drake_grasp.diagrams.add_wrench_closure`) and
+  the Luce composition (:func:`drake_grasp.systems.diagrams.add_wrench_closure`) and
   the contact-configuration integrator (Eq 37) of
-  :mod:`drake_grasp.systems` -- for the contacts of the engaged digits;
-- :class:`~drake_grasp.hand.systems.ContactMeasurement`: the contact
+  :mod:`drake_grasp.systems.behaviour_systems` -- for the contacts of the engaged digits;
+- :class:`~drake_grasp.hand.hand_systems.ContactMeasurement`: the contact
   configuration read back from the plant: each engaged fingertip's centre
   projected on the object (the nearest surface point and the coordinates of
   the ray from the centroid through it: in the object's plane, the polar
@@ -15,7 +15,7 @@
   accumulates the commanded one, so the estimator's own convergence test
   (max |Delta psi| below the default tolerance, 1e-4 rad) holds in the loop
   whatever the fingers' tracking error;
-- :class:`~drake_grasp.hand.systems.FingertipTargets`: fingertip targets
+- :class:`~drake_grasp.hand.hand_systems.FingertipTargets`: fingertip targets
   from the commanded contact configuration
   (:func:`~drake_grasp.hand.contact_geometry.fingertip_centres`: the
   fingertip sphere's centre off the contact point by its radius plus a
@@ -25,17 +25,17 @@
   the contact normals or along the grasp's internal force,
   :data:`~drake_grasp.hand.contact_geometry.SQUEEZE_DIRECTIONS`);
 - the manipulability reflex
-  (:class:`~drake_grasp.hand.systems.ManipulabilityReflex`) running
+  (:class:`~drake_grasp.hand.hand_systems.ManipulabilityReflex`) running
   concurrently, re-posturing the arm and solving the finger joints (it
   settles when M_sys stops rising and wakes up when the contacts move);
 - a discrete ``MultibodyPlant`` with ``SceneGraph``
   (:attr:`GraspParameters.plant_config`): the hand/arm driven by
   position-controlled (PD) actuators, the table, the object as a free body
   (a planar object as its prism, a solid as it is,
-  :func:`~drake_grasp.hand.models.add_object_model`) resting on the table
+  :func:`~drake_grasp.hand.model_files.add_object_model`) resting on the table
   with gravity and Coulomb friction; hydroelastic contact (compliant
   fingertip pads and table top, rigid objects), SAP, 2 ms steps;
-- :class:`~drake_grasp.hand.systems.PerturbationSchedule`: the hold test's
+- :class:`~drake_grasp.hand.hand_systems.PerturbationSchedule`: the hold test's
   perturbation wrenches on the object
   (:func:`~drake_grasp.hand.grasp_parameters.perturbations_for`).
 
@@ -63,21 +63,21 @@ from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain, Multiplexer
 
-from drake_grasp.diagrams import add_regrasp_supervisor, add_wrench_closure
-from drake_grasp.estimator import EstimatorParameters, contact_configuration
-from drake_grasp.catalog import get_object
-from drake_grasp.systems import ContactConfigurationIntegrator
+from drake_grasp.systems.diagrams import add_regrasp_supervisor, add_wrench_closure
+from drake_grasp.estimator.loop import EstimatorParameters, contact_configuration
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.systems.behaviour_systems import ContactConfigurationIntegrator
 
-from .contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_facets, resting_rotation,
+from drake_grasp.hand.contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_facets, resting_rotation,
                                support_distance, tip_radii)
-from .grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
-from .models import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
-from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
-from .reach import FingertipReach
-from .plant import (add_contact_visualization, add_hand_arm, add_visualization, frame_camera, make_hand_arm_plant,
+from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
+from drake_grasp.hand.model_files import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
+from drake_grasp.hand.parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from drake_grasp.hand.reach import FingertipReach
+from drake_grasp.hand.plant import (add_contact_visualization, add_hand_arm, add_visualization, frame_camera, make_hand_arm_plant,
                     solve_arm_for_palm)
-from .reflex import ReflexCore, ReflexParameters, load_models, preshape
-from .systems import ContactMeasurement, FingertipTargets, ManipulabilityReflex, PerturbationSchedule
+from drake_grasp.hand.reflex import ReflexCore, ReflexParameters, load_models, preshape
+from drake_grasp.hand.hand_systems import ContactMeasurement, FingertipTargets, ManipulabilityReflex, PerturbationSchedule
 
 __all__ = [
     "GraspDiagram",
@@ -105,7 +105,7 @@ class GraspDiagram:
         squeeze_source: the ``squeeze`` input of ``targets`` (0, then 1).
         loggers: name -> ``VectorLogSink`` of the logged ports.
         digits: the engaged digits; object: the object
-            (:class:`~drake_grasp.convex_object.ConvexObject`).
+            (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         hand_arm, models: the kinematic hand/arm and the max-manipulability
             models the reflex queries.
         q_initial: (20,) initial posture; psi0: (n d,) initial contact
@@ -115,7 +115,7 @@ class GraspDiagram:
         visualizer: the MeshcatVisualizer, or None.
         contact_visualizer: Drake's ContactVisualizer on the same Meshcat, or None.
         supervisor: the regrasp supervisor
-            (:class:`~drake_grasp.systems.RegraspSupervisorSystem`), or None.
+            (:class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem`), or None.
     """
 
     diagram: object
@@ -157,7 +157,7 @@ def desired_state_selector(indices, size: int):
 
 
 def grasped_object(obj):
-    """The object to grasp: a catalog name (:func:`~drake_grasp.catalog.get_object`, planar
+    """The object to grasp: a catalog name (:func:`~drake_grasp.geometry.catalog.get_object`, planar
     objects and solids) or an object itself (a solid from a mesh, say)."""
     return get_object(obj) if isinstance(obj, str) else obj
 
@@ -236,7 +236,7 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     (:data:`~drake_grasp.hand.grasp_parameters.ESTIMATOR_LOOPS`); with a
     relocation budget (``estimator.regrasp``) the regrasp supervisor between
     the composition and the integrator
-    (:func:`~drake_grasp.diagrams.add_regrasp_supervisor`, reading the
+    (:func:`~drake_grasp.systems.diagrams.add_regrasp_supervisor`, reading the
     configuration the behaviours read; no contact moved onto
     ``excluded_faces``, the fingers bound for one face not crossing, no
     relocation ``reach`` refuses).

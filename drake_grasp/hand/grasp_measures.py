@@ -8,8 +8,8 @@ fingers), the Ferrari--Canny quality with it, and the smallest residual of the g
   offset from the patch centroid in the patch plane). Their ratio to the normal force is the
   pad's *torsion coefficient* ``gamma`` (m), the soft-finger contact's ``|tau| <= gamma f_n``.
 * :func:`soft_finger_quality` -- the Ferrari--Canny L1 quality
-  (:func:`drake_grasp.evaluation.ferrari_canny_quality`) of soft-finger contacts: the
-  polyhedral Coulomb cones of :func:`drake_grasp.evaluation.primitive_contact_wrenches`,
+  (:func:`drake_grasp.model.evaluation.ferrari_canny_quality`) of soft-finger contacts: the
+  polyhedral Coulomb cones of :func:`drake_grasp.model.evaluation.primitive_contact_wrenches`,
   each edge with a torsion ``+- gamma n`` about the contact normal (friction and torsion
   limited independently, the linear soft-finger model). Two point contacts with friction
   cannot resist a torque about the line through them (quality 0); two soft fingers can,
@@ -30,8 +30,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from drake_grasp.evaluation import DEFAULT_CONE_EDGES, ferrari_canny_quality, primitive_contact_wrenches
-from drake_grasp.wrench import contact_wrench
+from drake_grasp.model.evaluation import DEFAULT_CONE_EDGES, ferrari_canny_quality, primitive_contact_wrenches
+from drake_grasp.base.wrench import contact_wrench
 
 __all__ = [
     "PadPatches",
@@ -149,7 +149,7 @@ def soft_finger_quality(points, normals, centroid, moment_arm, friction: float, 
 def facet_set_residual(obj, faces, task_wrench=None) -> float:
     """The smallest ``epsilon_S`` (Eq 10 with the exact wrench, Eq 6) of contacts on the flat
     facets ``faces`` (one per contact; a facet may repeat), each contact anywhere on its facet's
-    polygon (:meth:`~drake_grasp.convex_object.ConvexObject.face_outline`).
+    polygon (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.face_outline`).
 
     On a flat facet the wrench is affine in the contact point, ``w_k = w_k(v) + J_k r_k`` in
     the facet-plane coordinates ``r_k`` from a vertex ``v``, so ``epsilon_S`` is a convex

@@ -13,9 +13,9 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Tuple
 
-from .contact_geometry import SQUEEZE_DIRECTIONS
-from .parameters import check_positive
-from .reflex import ReflexParameters
+from drake_grasp.hand.contact_geometry import SQUEEZE_DIRECTIONS
+from drake_grasp.hand.parameters import check_positive
+from drake_grasp.hand.reflex import ReflexParameters
 
 if TYPE_CHECKING:  # pragma: no cover
     from pydrake.multibody.plant import MultibodyPlantConfig

@@ -38,8 +38,8 @@ from typing import Optional
 
 import numpy as np
 
-from .kinematics import DigitKinematics, medial_plane_coordinates
-from .parameters import ManipulabilityModelParameters
+from drake_grasp.hand.kinematics import DigitKinematics, medial_plane_coordinates
+from drake_grasp.hand.parameters import ManipulabilityModelParameters
 
 __all__ = [
     "manipulability_index",

@@ -6,7 +6,7 @@ all -- and gives the kinematic structure of the finger and the thumb
 (Appendix C, Eq 52 and Eq 54, with phi = 30 deg for the fingers), but no link
 length, mass or joint limit. The values below are human-scale choices,
 explained in ``models/README.md``. The model files in ``models/`` are
-generated from these dataclasses (:mod:`drake_grasp.hand.models`) and a test
+generated from these dataclasses (:mod:`drake_grasp.hand.model_files`) and a test
 checks that the committed files equal what the generator writes.
 
 Frames (Drake monogram notation):

@@ -11,9 +11,9 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from .kinematics import DigitKinematics
-from .models import HAND_ARM_DIRECTIVES_URL, configure_parser
-from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from drake_grasp.hand.kinematics import DigitKinematics
+from drake_grasp.hand.model_files import HAND_ARM_DIRECTIVES_URL, configure_parser
+from drake_grasp.hand.parameters import FINGER_NAMES, HandArmParameters, default_parameters
 
 __all__ = ["HandArm", "add_contact_visualization", "add_hand_arm", "add_visualization", "frame_camera",
            "make_hand_arm_plant", "recording_meshcat", "solve_arm_for_palm",

@@ -1,15 +1,15 @@
 """Whether the hand reaches a relocation the regrasp supervisor considers: :class:`FingertipReach`.
 
-The regrasp supervisor (:mod:`drake_grasp.regrasp`) knows the object, not the hand. In the hand's
+The regrasp supervisor (:mod:`drake_grasp.model.regrasp`) knows the object, not the hand. In the hand's
 loop a relocation the facet model prefers can ask a finger to slide a quarter turn round the
 object, where it cannot follow with the arm where it is: the fingertip lags its target, pushes
 the object away and the grasp is lost. :class:`FingertipReach` is the hand's ``admissible``
-predicate of :meth:`~drake_grasp.regrasp.RegraspSupervisor.decide`: it solves the fingers'
+predicate of :meth:`~drake_grasp.model.regrasp.RegraspSupervisor.decide`: it solves the fingers'
 inverse kinematics (:meth:`~drake_grasp.hand.reflex.ReflexCore.solve_each_finger`, the
 Appendix C Jacobians of Eq 53 / 55 from the max-manipulability model's start, as the reflex
 solves them at every control period) for the moved fingertips' targets at waypoints of their way
 (:func:`~drake_grasp.hand.contact_geometry.relocation_waypoint`, the way
-:class:`~drake_grasp.hand.systems.FingertipTargets` moves them, the end included), and refuses a
+:class:`~drake_grasp.hand.hand_systems.FingertipTargets` moves them, the end included), and refuses a
 relocation whose targets any moved fingertip misses by more than a tolerance.
 
 The arm is held at the posture the reflex commands when the supervisor decides. The reflex moves
@@ -22,7 +22,7 @@ has moved is one the fingers cannot track on the way.
 from __future__ import annotations
 
 import numpy as np
-from .contact_geometry import contact_coordinates, fingertip_centres, in_space, relocation_waypoint
+from drake_grasp.hand.contact_geometry import contact_coordinates, fingertip_centres, in_space, relocation_waypoint
 
 __all__ = ["FingertipReach"]
 
@@ -31,7 +31,7 @@ class FingertipReach:
     """The hand's reach of the fingertip targets of a candidate relocation (see the module docstring).
 
     A callable ``reach(psi, relocation, u) -> bool`` for
-    :class:`~drake_grasp.systems.RegraspSupervisorSystem` (its ``reach``): ``u`` is its
+    :class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem` (its ``reach``): ``u`` is its
     ``reach_input``, the reflex's posture (the 20 joints of ``core.hand_arm``) and the plant's
     state (where the object is).
 
@@ -41,7 +41,7 @@ class FingertipReach:
         plant, object_body: the loop's plant (float, finalized) and the object's body in it.
         obj: the object.
         tip_radius: m, scalar or (n,); standoff, contact_height, lift_height: m (those of
-            :class:`~drake_grasp.hand.systems.FingertipTargets`).
+            :class:`~drake_grasp.hand.hand_systems.FingertipTargets`).
         tolerance: m, the largest fingertip miss of a reachable relocation.
         waypoints: shares of the way (0, 1] at which the targets are checked (1: the end).
     """

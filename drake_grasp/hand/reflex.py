@@ -46,7 +46,7 @@ The computations are float (:class:`ReflexCore`: a MaxManipulabilityModel,
 a table with a B-spline lookup, and a float MultibodyPlant for the
 Jacobians); the Appendix C kinematics and the index they call are
 scalar-generic and tested for every scalar. The reflex as a Drake system is
-:class:`drake_grasp.hand.systems.ManipulabilityReflex`; :func:`preshape` puts
+:class:`drake_grasp.hand.hand_systems.ManipulabilityReflex`; :func:`preshape` puts
 the fingertips where M_sys is largest on a plane in front of the palm, the
 start of the inclined-plane scenario and of the grasp in the loop.
 """
@@ -59,10 +59,10 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .kinematics import DigitKinematics, medial_plane_coordinates
-from .manipulability import MaxManipulabilityModel, load_or_build_max_manipulability_model
-from .models import digit_base_pose
-from .parameters import FINGER_NAMES
+from drake_grasp.hand.kinematics import DigitKinematics, medial_plane_coordinates
+from drake_grasp.hand.manipulability import MaxManipulabilityModel, load_or_build_max_manipulability_model
+from drake_grasp.hand.model_files import digit_base_pose
+from drake_grasp.hand.parameters import FINGER_NAMES
 
 __all__ = [
     "digit_inverse_kinematics",
@@ -269,7 +269,7 @@ class ReflexCore:
     """The float computations of the reflex for the engaged ``digits``: M_sys
     and its arm gradient at a posture (:meth:`evaluate`), the fingertip
     inverse kinematics (:meth:`solve_fingers`) and one step of Eq 42
-    (:meth:`step`); shared by :class:`~drake_grasp.hand.systems.ManipulabilityReflex`,
+    (:meth:`step`); shared by :class:`~drake_grasp.hand.hand_systems.ManipulabilityReflex`,
     the scenarios and the grasp in the loop."""
 
     def __init__(self, hand_arm, models, digits, parameters: ReflexParameters):

@@ -27,10 +27,10 @@ from typing import Optional
 
 import numpy as np
 
-from .parameters import FINGER_NAMES, HandArmParameters, default_parameters
-from .plant import add_hand_arm, add_visualization, make_hand_arm_plant
-from .reflex import ModelPlane, ReflexCore, ReflexParameters, load_models, model_plane, plane_pitch_in_palm, preshape
-from .systems import ManipulabilityReflex
+from drake_grasp.hand.parameters import FINGER_NAMES, HandArmParameters, default_parameters
+from drake_grasp.hand.plant import add_hand_arm, add_visualization, make_hand_arm_plant
+from drake_grasp.hand.reflex import ModelPlane, ReflexCore, ReflexParameters, load_models, model_plane, plane_pitch_in_palm, preshape
+from drake_grasp.hand.hand_systems import ManipulabilityReflex
 
 __all__ = [
     "DEFAULT_ARM_POSTURE",

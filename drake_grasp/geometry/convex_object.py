@@ -1,8 +1,8 @@
 """The object interface: what every convex object offers (docs/design.md, "The object interface").
 
 :class:`ConvexObject` is the abstract base of the planar objects
-(:class:`~drake_grasp.objects.PlanarObject`: polygon, circle) and of the solids
-(:class:`~drake_grasp.solids.SpatialObject`: polyhedron, prism, cylinder,
+(:class:`~drake_grasp.geometry.polygons.PlanarObject`: polygon, circle) and of the solids
+(:class:`~drake_grasp.geometry.solids.SpatialObject`: polyhedron, prism, cylinder,
 sphere). The estimator, the measures, the experiments and the hand use an
 object only through it, so a new object type is one class that implements
 the abstract methods below.
@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .wrench import WrenchModel, facet_surface_coordinate, facet_surface_coordinates, first_harmonic_wrench
+from drake_grasp.base.wrench import WrenchModel, facet_surface_coordinate, facet_surface_coordinates, first_harmonic_wrench
 
 
 @dataclass(frozen=True)
@@ -376,7 +376,7 @@ class ConvexObject(abc.ABC):
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """The exact wrench model (Eq 6) of contacts at ``psi`` (..., n, d) with its derivatives."""
 
-    # -- placements (the regrasp supervisor, :mod:`drake_grasp.regrasp`) -------
+    # -- placements (the regrasp supervisor, :mod:`drake_grasp.model.regrasp`) -------
 
     def face_placement(self, face: int, direction=None) -> FacePlacement:
         """The :class:`FacePlacement` of ``face``: its plane and the part of it on the face.
@@ -384,8 +384,8 @@ class ConvexObject(abc.ABC):
         A flat face with vertices (:meth:`face_outline`): its perpendicular
         (:meth:`face_perpendiculars`) and the surface coordinates (Fig 5) of its vertices,
         those of the rays from the centroid through them
-        (:func:`~drake_grasp.wrench.facet_surface_coordinate` in the plane,
-        :func:`~drake_grasp.wrench.facet_surface_coordinates` in space); ``direction`` is
+        (:func:`~drake_grasp.base.wrench.facet_surface_coordinate` in the plane,
+        :func:`~drake_grasp.base.wrench.facet_surface_coordinates` in space); ``direction`` is
         ignored. A curved face offers the tangent plane whose outward normal is nearest the
         unit ``direction`` (d + 1,) (the objects with curved faces override this).
 

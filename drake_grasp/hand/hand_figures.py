@@ -27,7 +27,7 @@ __all__ = [
 
 def save(figure, path) -> Path:
     """Write ``figure`` to ``path`` (PNG, atomically; the folder is created)."""
-    from drake_grasp.io import atomic_save_figure, ensure_directory
+    from drake_grasp.base.io import atomic_save_figure, ensure_directory
 
     path = Path(path)
     ensure_directory(path.parent)

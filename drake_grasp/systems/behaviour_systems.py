@@ -3,12 +3,12 @@
 Each system is a ``TemplateSystem`` over ``float``, ``AutoDiffXd`` and
 ``symbolic.Expression``, so a Diagram of them converts with
 ``ToAutoDiffXd()`` / ``ToSymbolic()``. A system's calc method calls the math
-core (:mod:`drake_grasp.behaviours`, :mod:`drake_grasp.composition`); it never re-implements an equation.
+core (:mod:`drake_grasp.model.behaviours`, :mod:`drake_grasp.model.composition`); it never re-implements an equation.
 
 Ports (sizes: ``n`` contacts, ``d`` coordinates per contact, ``m`` wrench
 elements; contact vectors are the (n, d) arrays flattened row by row):
 
-* :class:`BehaviourSystem_` (any :class:`~drake_grasp.behaviours.NamedBehaviour`),
+* :class:`BehaviourSystem_` (any :class:`~drake_grasp.model.behaviours.NamedBehaviour`),
   and its two instances :class:`ForceClosureBehaviour_` / :class:`MomentClosureBehaviour_`:
   inputs ``psi`` (n d) and ``task_wrench`` (m); outputs ``gradient`` (n d,
   the regulator slopes of Eq 22 / Eq 28), ``error`` (1, Eq 17 / Eq 26) and
@@ -26,14 +26,14 @@ elements; contact vectors are the (n, d) arrays flattened row by row):
   step (a relocation of the regrasp supervisor); an optional ``paused`` (1)
   holds it; outputs ``psi`` and ``status`` (2: steps taken, converged flag).
 * :class:`RegraspSupervisorSystem` (float only): the regrasp supervisor
-  (:mod:`drake_grasp.regrasp`) with discrete events; inputs ``psi``,
+  (:mod:`drake_grasp.model.regrasp`) with discrete events; inputs ``psi``,
   ``status`` (the integrator's), ``error_mc`` (the moment-closure behaviour's
   error) and ``gradient`` (the composition's); outputs ``gradient`` (with the
   contacts held on their faces), ``strength_bias`` (one per behaviour, for the
   composition), ``relocated_psi`` and ``relocations`` (for the integrator),
   ``moving`` (n: 0 stays, 1 slides, 2 is lifted and placed in the last
   relocation), ``tally`` (the fields of
-  :class:`~drake_grasp.estimation.RegraspRecord`) and ``finished`` (1).
+  :class:`~drake_grasp.model.estimation_types.RegraspRecord`) and ``finished`` (1).
 """
 
 from __future__ import annotations
@@ -43,12 +43,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .behaviours import FORCE_CLOSURE, MOMENT_CLOSURE, WRENCH_CLOSURE_BEHAVIOURS
-from .composition import LuceParameters, composite_gradient, control_step, make_composition
-from .estimation import EstimatorParameters, RegraspRecord, largest_contact_step
-from .regrasp import HOLD_BIAS, RegraspSupervisor
-from .regulators import DEFAULT_DENOMINATOR_FLOOR
-from .scalar import try_float_values
+from drake_grasp.model.behaviours import FORCE_CLOSURE, MOMENT_CLOSURE, WRENCH_CLOSURE_BEHAVIOURS
+from drake_grasp.model.composition import LuceParameters, composite_gradient, control_step, make_composition
+from drake_grasp.model.estimation_types import EstimatorParameters, RegraspRecord, largest_contact_step
+from drake_grasp.model.regrasp import HOLD_BIAS, RegraspSupervisor
+from drake_grasp.model.regulators import DEFAULT_DENOMINATOR_FLOOR
+from drake_grasp.base.scalar import try_float_values
 
 #: Defaults of the integrator's gain and stopping rule: the estimator's.
 _ESTIMATOR_DEFAULTS = EstimatorParameters()
@@ -57,7 +57,7 @@ _ESTIMATOR_DEFAULTS = EstimatorParameters()
 @TemplateSystem.define("BehaviourSystem_")
 def BehaviourSystem_(T):
     class Impl(LeafSystem_[T]):
-        """A behaviour (a :class:`~drake_grasp.behaviours.NamedBehaviour`) as a system.
+        """A behaviour (a :class:`~drake_grasp.model.behaviours.NamedBehaviour`) as a system.
 
         Inputs ``psi`` (n d) and ``task_wrench`` (m); outputs ``gradient`` (n d,
         the regulator slopes), ``error`` (1) and ``target`` (n d, the
@@ -133,7 +133,7 @@ BehaviourSystem = BehaviourSystem_[None]
 def ForceClosureBehaviour_(T):
     class Impl(BehaviourSystem_[T]):
         """The force-closure behaviour (Eq 16–24, App B) as a system: :class:`BehaviourSystem_`
-        of :data:`~drake_grasp.behaviours.FORCE_CLOSURE` (no object needed)."""
+        of :data:`~drake_grasp.model.behaviours.FORCE_CLOSURE` (no object needed)."""
 
         def _construct(self, num_contacts, coordinate_dim=1, wrench_dim=3,
                        floor=DEFAULT_DENOMINATOR_FLOOR, converter=None):
@@ -154,7 +154,7 @@ ForceClosureBehaviour = ForceClosureBehaviour_[None]
 def MomentClosureBehaviour_(T):
     class Impl(BehaviourSystem_[T]):
         """The moment-closure behaviour (Eq 25–31) as a system: :class:`BehaviourSystem_` of
-        :data:`~drake_grasp.behaviours.MOMENT_CLOSURE` on ``obj``."""
+        :data:`~drake_grasp.model.behaviours.MOMENT_CLOSURE` on ``obj``."""
 
         def _construct(self, obj, num_contacts, floor=DEFAULT_DENOMINATOR_FLOOR, reference=None,
                        converter=None):
@@ -186,13 +186,13 @@ def LuceCompositionSystem_(T):
         facet ``reference`` angles). With ``strength_bias`` (a supervisor's, e.g.
         the regrasp supervisor's) it has the input ``strength_bias`` (one per
         behaviour), which, when connected, offsets the behaviours' strengths
-        (:func:`~drake_grasp.composition.offset_activations`).
+        (:func:`~drake_grasp.model.composition.offset_activations`).
 
         Args:
             num_contacts, coordinate_dim: n and d.
-            variant, luce, gains: the composition (:func:`~drake_grasp.composition.make_composition`).
+            variant, luce, gains: the composition (:func:`~drake_grasp.model.composition.make_composition`).
             obj, reference: the object and the facet reference (the improved variant).
-            behaviours: the :class:`~drake_grasp.behaviours.NamedBehaviour` s composed, in order.
+            behaviours: the :class:`~drake_grasp.model.behaviours.NamedBehaviour` s composed, in order.
             strength_bias: declare the input ``strength_bias``.
         """
 
@@ -275,9 +275,9 @@ def ContactConfigurationIntegrator_(T):
         ``max_steps`` steps the state holds. If ``psi_measured`` is connected
         the step is taken from the measured configuration. ``gain``,
         ``tolerance`` and ``max_steps`` default to
-        :class:`~drake_grasp.estimation.EstimatorParameters`' values;
+        :class:`~drake_grasp.model.estimation_types.EstimatorParameters`' values;
         ``step_measure`` is how a step is measured by the stopping rule
-        (:func:`~drake_grasp.estimation.largest_contact_step`). A relocation
+        (:func:`~drake_grasp.model.estimation_types.largest_contact_step`). A relocation
         (``relocations`` above the third state group, the relocations applied)
         sets psi to ``relocated_psi`` and clears the converged flag, without a
         step, converged or not. While the optional input ``paused`` is above
@@ -361,22 +361,22 @@ ContactConfigurationIntegrator = ContactConfigurationIntegrator_[None]
 
 
 class RegraspSupervisorSystem(LeafSystem):
-    """The regrasp supervisor (:mod:`drake_grasp.regrasp`) as a system with discrete events (float).
+    """The regrasp supervisor (:mod:`drake_grasp.model.regrasp`) as a system with discrete events (float).
 
     One periodic discrete update per control step, at the integrator's times (Drake updates
     both from the same context): when the integrator's ``status`` says converged (below
     ``max_steps``) and no relocation is pending, the supervisor decides
-    (:meth:`~drake_grasp.regrasp.RegraspSupervisor.decide`, from ``psi`` and the
+    (:meth:`~drake_grasp.model.regrasp.RegraspSupervisor.decide`, from ``psi`` and the
     moment-closure behaviour's ``error_mc``); a relocation raises ``relocations`` and sets
     ``relocated_psi``, which the integrator applies at its next update (clearing its converged
     flag, the supervisor's cue that the relocation is done). No relocation, the budget
     spent or the step cap reached: ``finished``. From the first relocation on it holds the
     face choice: ``strength_bias`` offsets force closure by
-    :data:`~drake_grasp.regrasp.HOLD_BIAS` and ``gradient`` keeps the contacts on their
-    faces (:meth:`~drake_grasp.regrasp.RegraspSupervisor.hold_gradient`); before, both
+    :data:`~drake_grasp.model.regrasp.HOLD_BIAS` and ``gradient`` keeps the contacts on their
+    faces (:meth:`~drake_grasp.model.regrasp.RegraspSupervisor.hold_gradient`); before, both
     pass the composition's through (zero offsets).
 
-    Discrete state: ``tally`` (:attr:`~drake_grasp.estimation.RegraspRecord.FIELDS`),
+    Discrete state: ``tally`` (:attr:`~drake_grasp.model.estimation_types.RegraspRecord.FIELDS`),
     ``held_faces`` (n, -1 when none), ``relocated_psi`` (n d), ``moving`` (n) and
     ``flags`` (pending, finished).
 
@@ -384,17 +384,17 @@ class RegraspSupervisorSystem(LeafSystem):
         obj: the object.
         num_contacts: n.
         parameters: the estimator's parameters (``gain``, ``max_steps``, the task wrench and
-            the budget :attr:`~drake_grasp.estimation.EstimatorParameters.relocation_budget`).
+            the budget :attr:`~drake_grasp.model.estimation_types.EstimatorParameters.relocation_budget`).
         behaviours: the composed behaviours (their keys order ``strength_bias``).
         period: the time between updates, s (the integrator's).
         psi0: (n, d) the initial configuration (the initial ``relocated_psi``).
         excluded_faces, least_motion: of the
-            :class:`~drake_grasp.regrasp.RegraspSupervisor`.
+            :class:`~drake_grasp.model.regrasp.RegraspSupervisor`.
         reach: optional check of a candidate relocation against what carries it out (a hand's
             fingers): a callable ``reach(psi, relocation, u) -> bool`` with an attribute
             ``input_size``; the system then has an input ``reach_input`` (``input_size``), read
             at a decision as ``u``, and passes ``relocation -> reach(psi, relocation, u)`` to
-            :meth:`~drake_grasp.regrasp.RegraspSupervisor.decide` as its ``admissible``
+            :meth:`~drake_grasp.model.regrasp.RegraspSupervisor.decide` as its ``admissible``
             predicate (a look-ahead relocation admissible only with budget left for its second
             relocation); and an output ``declined`` (2): the decisions that found no admissible
             improving candidate, and the improving candidates refused. None (default): every

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .wrench import contact_wrench, facet_frame, facet_surface_coordinate, facet_wrench
+from drake_grasp.base.wrench import contact_wrench, facet_frame, facet_surface_coordinate, facet_wrench
 
 #: Largest element of the net wrench ``sum_i lambda_i w_i`` (weights summing
 #: to one) still counted as zero. With equal weights this net wrench is the
@@ -306,7 +306,7 @@ def best_facet_residual_in_extents(constant_wrenches, jacobians, extents, task_w
 
     The least-squares problem of :func:`best_facet_residual` with contact ``k``'s
     surface coordinates ``r_k`` in the convex hull of the vertices ``E_k`` (its
-    :attr:`~drake_grasp.convex_object.FacePlacement.extent`: a polygon on a
+    :attr:`~drake_grasp.geometry.convex_object.FacePlacement.extent`: a polygon on a
     polyhedron, a segment, a point) instead of a box: with ``r_k = E_k^T lambda_k``,
     ``lambda_k >= 0``, ``sum lambda_k = 1``, it is a convex quadratic program in the
     weights, solved with Drake's ``MathematicalProgram``.
@@ -364,7 +364,7 @@ class FacetAssignment:
 
 def placement_coordinates(obj, placement, r) -> np.ndarray:
     """The contact coordinates (d,) of the point with surface coordinates ``r`` (d,) on the facet of
-    ``placement`` (:class:`~drake_grasp.convex_object.FacePlacement`), moved a millionth of the
+    ``placement`` (:class:`~drake_grasp.geometry.convex_object.FacePlacement`), moved a millionth of the
     way towards the middle of its extent so that the ray-cast face is the placement's."""
     extent = np.asarray(placement.extent, dtype=float)
     r = np.asarray(r, dtype=float)
@@ -443,7 +443,7 @@ class BestResidual:
 
 def face_angle_range(obj, face: int):
     """``(start, end)``: the polar angles of a planar face's start and end vertex
-    (:meth:`~drake_grasp.convex_object.ConvexObject.face_outline`), ``end > start`` within 2 pi."""
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.face_outline`), ``end > start`` within 2 pi."""
     start, end = obj.direction_coordinates(obj.face_outline(face) - obj.centroid)
     if end <= start:
         end += 2.0 * math.pi
@@ -479,7 +479,7 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     ``max(0, |t_f| - 1)^2 + |t_m|^2`` (n >= 2).
 
     Args:
-        obj: a planar object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: a planar object (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         num_contacts: n >= 1.
         task_wrench: (3,) task bias ``t`` (default zero).
         tolerance: assignments within this of the best are listed as best.

@@ -1,5 +1,5 @@
 """Convex polytopes from points: the hull and its facets, volume and centroid, symmetries and
-the nearest surface point (the geometry under :class:`~drake_grasp.solids.ConvexPolyhedron`).
+the nearest surface point (the geometry under :class:`~drake_grasp.geometry.solids.ConvexPolyhedron`).
 
 Float arrays throughout; qhull and k-d trees via ``scipy.spatial``. Every function is
 O(N log N) in the number of vertices N (k-d trees, the hull's own adjacency, sorting),
@@ -14,8 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .convex_object import Symmetry
-from .objects import GEOMETRY_TOLERANCE, vertex_array
+from drake_grasp.geometry.convex_object import Symmetry
+from drake_grasp.geometry.polygons import GEOMETRY_TOLERANCE, vertex_array
 
 #: Relative tolerance of the planes of a hull (merging coplanar triangles, points on a plane)
 #: and of the symmetry search, times the largest distance of the points from their mean.

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scalar import stack_last, zeros_like
+from drake_grasp.base.scalar import stack_last, zeros_like
 
 #: Rows of the spatial wrench kept in the plane: f_x, f_y, m_z.
 PLANAR_WRENCH_ROWS = (0, 1, 5)
@@ -242,8 +242,8 @@ def facet_model_wrench(obj, psi, reference=None) -> WrenchModel:
     this is the exact wrench (Eq 6).
 
     Args:
-        obj: a planar object (:mod:`drake_grasp.objects`) or a solid
-            (:mod:`drake_grasp.solids`).
+        obj: a planar object (:mod:`drake_grasp.geometry.polygons`) or a solid
+            (:mod:`drake_grasp.geometry.solids`).
         psi: (..., n, d) contact coordinates.
         reference: optional float angles for the choice of faces, (..., n)
             in the plane, (..., n, 2) for solids.
@@ -270,7 +270,7 @@ def facet_model_wrench(obj, psi, reference=None) -> WrenchModel:
 def exact_wrench(obj, psi, reference=None) -> WrenchModel:
     """The exact wrench model (Eq 6, planar ``w = (f_x, f_y, m_z)``) of every contact.
 
-    The object's own model (:meth:`~drake_grasp.convex_object.ConvexObject.exact_wrench`):
+    The object's own model (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.exact_wrench`):
     on a polygon or a polyhedron the facet of the contact's face
     (:func:`facet_model_wrench`), which equals :func:`contact_wrench` at the
     ray-cast point and normal; on a circle or a sphere the normal is

@@ -5,7 +5,7 @@ quadratic along that coordinate with the same current value and the same
 minimum as the metric (Eq 48–51); the slope of that quadratic at the current
 coordinate is the regulator gradient (Eq 22, 24, 28, 31). This module holds
 the regulators and the record a behaviour returns (:class:`RegulatorOutput`);
-the behaviours are in :mod:`drake_grasp.behaviours`.
+the behaviours are in :mod:`drake_grasp.model.behaviours`.
 
 Corrections to the printed equations:
 
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scalar import hypot, norm_floor, signed_floor, stack_last
+from drake_grasp.base.scalar import hypot, norm_floor, signed_floor, stack_last
 
 #: Default floor of the regulator denominator (rad), Eq 22.
 DEFAULT_DENOMINATOR_FLOOR = 1e-6
@@ -62,7 +62,7 @@ def quadratic_regulator_gradient(excess, delta, floor: float = DEFAULT_DENOMINAT
 
     The quadratic ``a (psi - psi*)^2 + eps*`` with ``a = (eps - eps*)/(psi_k - psi*)^2``
     (Eq 48–50; Eq 51 drops the square) has this slope at ``psi_k``. The
-    denominator is floored with its sign kept (see :func:`~drake_grasp.scalar.signed_floor`).
+    denominator is floored with its sign kept (see :func:`~drake_grasp.base.scalar.signed_floor`).
     """
     return 2.0 * excess / signed_floor(delta, floor)
 
@@ -121,7 +121,7 @@ def metric_quadratic_regulator_gradient(excess, delta, metric, floor: float = DE
     ``a = (eps - eps*) / (Delta^T M Delta)`` for a quadratic of shape ``M``;
     its slope at ``psi_k`` is ``2 (eps - eps*) M Delta / (Delta^T M Delta)``
     (Eq 28 and 31 together). With one coordinate this is Eq 22 / 28
-    exactly. ``Delta`` is floored in norm (:func:`~drake_grasp.scalar.norm_floor`);
+    exactly. ``Delta`` is floored in norm (:func:`~drake_grasp.base.scalar.norm_floor`);
     where ``Delta^T M Delta`` vanishes the slope is zero.
 
     Args:

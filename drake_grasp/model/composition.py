@@ -4,7 +4,7 @@ A composition turns the behaviours' errors (and, for some variants, their
 regulator gradients or the contact configuration) into one activation per
 behaviour; the composite gradient is ``sum_i A_i g_i`` (Eq 36) and a control
 step descends it (Eq 37). Every composition takes *lists*, one entry per
-behaviour, in the order of the behaviours (:data:`~drake_grasp.behaviours.WRENCH_CLOSURE_BEHAVIOURS`:
+behaviour, in the order of the behaviours (:data:`~drake_grasp.model.behaviours.WRENCH_CLOSURE_BEHAVIOURS`:
 force closure, then moment closure):
 
 * Luce's rule (Eq 32) for any number of behaviours, with the strengths
@@ -31,9 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scalar import dot_last, logistic, try_float_values
-from .sufficiency import residual, sufficiency_gradient
-from .wrench import exact_wrench, facet_model_wrench
+from drake_grasp.base.scalar import dot_last, logistic, try_float_values
+from drake_grasp.model.sufficiency import residual, sufficiency_gradient
+from drake_grasp.base.wrench import exact_wrench, facet_model_wrench
 
 
 #: The largest gain ``|K_i|`` or bias ``|b_i|`` of the switching surface (App D): beyond it the
@@ -121,7 +121,7 @@ def offset_activations(activations, bias=None) -> list:
 
     For Luce's rule (Eq 32) this is Eq 32 with ``gamma_i + beta_i``: the *a priori* structure
     the rule admits (§3.1.4), here a supervisor's (the regrasp supervisor holds a face choice
-    with ``beta_FC`` = :data:`~drake_grasp.regrasp.HOLD_BIAS`). A variant that hands a
+    with ``beta_FC`` = :data:`~drake_grasp.model.regrasp.HOLD_BIAS`). A variant that hands a
     behaviour a share of another's activation (:class:`ExactSlopeLuceComposition`) has that
     share offset with it. ``bias`` None: ``activations`` unchanged; where every offset weight
     vanishes, and where every offset is 0, the activations are kept (exactly).
@@ -181,13 +181,13 @@ class LuceComposition:
     name = "published"
     #: Whether :meth:`activations` needs ``configuration=(obj, psi, task, reference)``.
     needs_configuration = False
-    #: The behaviours composed, by name (:data:`~drake_grasp.behaviours.BEHAVIOUR_SETS`).
+    #: The behaviours composed, by name (:data:`~drake_grasp.model.behaviours.BEHAVIOUR_SETS`).
     behaviour_set = "wrench_closure"
     #: How a control step is measured by the stopping rule
-    #: (:func:`~drake_grasp.estimation.contact_step_lengths`).
+    #: (:func:`~drake_grasp.model.estimation_types.contact_step_lengths`).
     step_measure = "coordinates"
     #: The relocations the regrasp supervisor may make by default (0: none;
-    #: :attr:`~drake_grasp.estimation.EstimatorParameters.regrasp`).
+    #: :attr:`~drake_grasp.model.estimation_types.EstimatorParameters.regrasp`).
     default_relocations = 0
 
     def __init__(self, parameters: LuceParameters = LuceParameters(), gains=None):
@@ -331,7 +331,7 @@ class ExactSlopeLuceComposition(LuceComposition):
     so the behaviours do not negotiate.
 
     It needs the contact configuration, ``configuration=(obj, psi, task,
-    reference)``, which :func:`~drake_grasp.behaviours.wrench_closure_step`
+    reference)``, which :func:`~drake_grasp.model.behaviours.wrench_closure_step`
     and the composition system pass when ``needs_configuration`` is set.
     """
 
@@ -353,7 +353,7 @@ class ExactSlopeLuceComposition(LuceComposition):
 class NormalizedLuceComposition(ExactSlopeLuceComposition):
     """The normalized variant (not in the paper; opt-in as ``"normalized"``): the improved
     composition (:class:`ExactSlopeLuceComposition`) of the regulators normalized by
-    their curvature (:data:`~drake_grasp.behaviours.NORMALIZED_BEHAVIOURS`), with
+    their curvature (:data:`~drake_grasp.model.behaviours.NORMALIZED_BEHAVIOURS`), with
     control steps measured on the sphere of contact directions.
 
     Why. With the published regulators moment closure removes a moment residual
@@ -361,11 +361,11 @@ class NormalizedLuceComposition(ExactSlopeLuceComposition):
     facet metric's curvature), which on the solids, whose moment arm ``L`` is set by
     far corners, takes hundreds to thousands of steps; normalized, every
     regulator moves its contact the fraction ``K_WC`` of the way to its minimizer
-    per step (:func:`~drake_grasp.behaviours.normalized_moment_closure`,
-    :func:`~drake_grasp.behaviours.normalized_force_closure`). Near a pole a
+    per step (:func:`~drake_grasp.model.behaviours.normalized_moment_closure`,
+    :func:`~drake_grasp.model.behaviours.normalized_force_closure`). Near a pole a
     change of ``theta`` moves a contact by ``cos phi`` of it, so the stopping rule
     measures a step by the arc it moves the contact's direction
-    (``step_measure = "sphere"``, :func:`~drake_grasp.estimation.contact_step_lengths`);
+    (``step_measure = "sphere"``, :func:`~drake_grasp.model.estimation_types.contact_step_lengths`);
     in the plane that is ``|Delta theta|``, the published measure.
     """
 
@@ -380,7 +380,7 @@ DEFAULT_RELOCATIONS = 4
 
 class RegraspLuceComposition(NormalizedLuceComposition):
     """The normalized variant under the regrasp supervisor (opt-in as ``"regrasp"``): at most
-    :data:`DEFAULT_RELOCATIONS` relocations by default (:mod:`drake_grasp.regrasp`;
+    :data:`DEFAULT_RELOCATIONS` relocations by default (:mod:`drake_grasp.model.regrasp`;
     ``EstimatorParameters.regrasp`` sets the budget)."""
 
     name = "regrasp"

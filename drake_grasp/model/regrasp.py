@@ -7,21 +7,21 @@ contacts on them, and a run ends on whatever faces it picked. The method's succe
 (Coelho and Grupen's control basis for multifingered grasps) sequence the same closed-loop
 controllers over subsets of the contacts under a supervisor that decides when a converged
 grasp is not good enough and which contacts to move. This module is that supervisor's
-decision, written once for the batched loop (:func:`drake_grasp.estimator.estimate`) and the
-Diagram (:class:`~drake_grasp.systems.RegraspSupervisorSystem`).
+decision, written once for the batched loop (:func:`drake_grasp.estimator.loop.estimate`) and the
+Diagram (:class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem`).
 
 It decides from what the behaviours already know -- the object model, the current contacts
 and the moment-closure behaviour's facet model (Eq 25, 26) -- never from the exhaustive table
-of :func:`~drake_grasp.evaluation.best_residual`, which only judges it:
+of :func:`~drake_grasp.model.evaluation.best_residual`, which only judges it:
 
 1. At convergence each contact is on a face. A *candidate* changes the faces of one or two
    contacts (a flat face: another one; a curved face may also keep its face and move along
    it); every other contact keeps its face.
 2. A candidate is scored by the facet model: the smallest ``epsilon_S`` (Eq 10) of the
    contacts on their candidates' facets, each within its face
-   (:func:`~drake_grasp.evaluation.face_assignment_residual`, the bounded least squares that
+   (:func:`~drake_grasp.model.evaluation.face_assignment_residual`, the bounded least squares that
    the best-residual measure solves for one face assignment, or
-   :func:`~drake_grasp.evaluation.placement_residual` where a facet is the tangent plane of a
+   :func:`~drake_grasp.model.evaluation.placement_residual` where a facet is the tangent plane of a
    curved face, the one whose normal best opposes the force the other contacts leave).
 3. The best candidate (among those within :data:`TIE` of the best: the fewest moved contacts,
    then the least displacement of the contacts that stay) is a relocation if it improves on the current facet-model error (the moment-closure
@@ -37,7 +37,7 @@ the face it assigned (:meth:`RegraspSupervisor.hold_gradient`: a step that would
 face stops at its nearest point, so moment closure reaches the facet model's optimum even
 where it lies on an edge) and it offsets force closure's strength ``gamma_FC`` by
 :data:`HOLD_BIAS` (Luce's rule admits such a priori structure, §3.1.4;
-:func:`~drake_grasp.composition.offset_activations`), so moment closure alone refines the grasp: force closure's first-harmonic model, whose choice of faces the
+:func:`~drake_grasp.model.composition.offset_activations`), so moment closure alone refines the grasp: force closure's first-harmonic model, whose choice of faces the
 relocation has replaced, no longer pulls contacts off them (nor does the share of
 curved-surface slopes the improved composition hands to it: on a cylinder it balances the
 directions of the rays to the caps' contacts, not their normals, and undoes the relocation).
@@ -50,9 +50,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .composition import control_step
-from .evaluation import RESIDUAL_TOLERANCE, face_assignment_residual, placement_coordinates, placement_residual
-from .wrench import contact_direction, facet_frame, facet_wrench
+from drake_grasp.model.composition import control_step
+from drake_grasp.model.evaluation import RESIDUAL_TOLERANCE, face_assignment_residual, placement_coordinates, placement_residual
+from drake_grasp.base.wrench import contact_direction, facet_frame, facet_wrench
 
 #: Offset of force closure's strength while a face choice is held: ``e^HOLD_BIAS`` is 0 in
 #: floating point, so ``A_FC = 0`` and ``A_MC = 1``.
@@ -80,7 +80,7 @@ class Decision:
 
     def counts(self) -> np.ndarray:
         """What it adds to a trial's tally, in the order of
-        :attr:`~drake_grasp.estimation.RegraspRecord.FIELDS`: ``(relocations, moved contacts,
+        :attr:`~drake_grasp.model.estimation_types.RegraspRecord.FIELDS`: ``(relocations, moved contacts,
         lifts, slides, candidates)``."""
         moved = () if self.relocation is None else self.relocation.kinds
         return np.array([len(moved) > 0, len(moved), moved.count("lift"), moved.count("slide"),
@@ -119,11 +119,11 @@ class RegraspSupervisor:
     the trials of a batch on one object share them.
 
     Args:
-        obj: the object (its :meth:`~drake_grasp.convex_object.ConvexObject.face_placement`
-            and :meth:`~drake_grasp.convex_object.ConvexObject.adjacent_faces`).
+        obj: the object (its :meth:`~drake_grasp.geometry.convex_object.ConvexObject.face_placement`
+            and :meth:`~drake_grasp.geometry.convex_object.ConvexObject.adjacent_faces`).
         task_wrench: (m,) task bias ``t`` (default zero).
         margin: the least improvement of the facet-model residual worth a relocation
-            (default :data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE`).
+            (default :data:`~drake_grasp.model.evaluation.RESIDUAL_TOLERANCE`).
         max_moved: contacts a relocation may move (1 or 2).
         excluded_faces: faces no contact is moved onto (e.g. the one a solid rests on, out of a
             hand's reach); contacts already on one may stay.

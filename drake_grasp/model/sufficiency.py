@@ -1,7 +1,7 @@
 """The sufficiency metric, its gradient and Hessian (paper §3.1.1, Eq 10–15).
 
 Written once for every wrench model and scalar type. ``w`` is (..., n, m),
-``G`` is (..., n, m, d), ``H`` is (..., n, m, d, d) (see :mod:`~drake_grasp.wrench`);
+``G`` is (..., n, m, d), ``H`` is (..., n, m, d, d) (see :mod:`~drake_grasp.base.wrench`);
 the task bias ``t`` is (m,) or (..., m).
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scalar import dot_last
+from drake_grasp.base.scalar import dot_last
 
 
 def residual(w, t):

@@ -11,7 +11,7 @@ two-contact square converges in 40–80 steps (the paper's Table 1: 60 ± 20)
 and the residual left by the tolerance is ``epsilon_S ~ 1e-7``; see
 docs/experiments.md for how they were chosen and how the step counts depend on them.
 
-The Drake Diagram (:mod:`drake_grasp.diagrams`) runs exactly these
+The Drake Diagram (:mod:`drake_grasp.systems.diagrams`) runs exactly these
 functions, one periodic update per step, and reproduces this loop's
 trajectory.
 """
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .behaviours import behaviour_index, behaviours_of, control_step, wrench_closure_step
-from .estimation import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
+from drake_grasp.model.behaviours import behaviour_index, behaviours_of, control_step, wrench_closure_step
+from drake_grasp.model.estimation_types import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
     EstimateResult,
     EstimatorParameters,
     RegraspRecord,
@@ -31,9 +31,9 @@ from .estimation import (  # noqa: F401 - re-exported: the estimator's types, fo
     largest_contact_step,
     random_contact_configuration,
 )
-from .regrasp import HOLD_BIAS, RegraspSupervisor
-from .sufficiency import sufficiency
-from .wrench import exact_wrench
+from drake_grasp.model.regrasp import HOLD_BIAS, RegraspSupervisor
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 
 def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_measure: str = "coordinates",
@@ -42,7 +42,7 @@ def iterate_until_converged(psi, step, tolerance: float, max_steps: int, step_me
 
     Each pass applies ``psi[active] += step(psi[active], active)`` to the trials
     still running. A trial stops at the first step whose largest contact step is
-    below ``tolerance`` (:func:`~drake_grasp.estimation.largest_contact_step`; with
+    below ``tolerance`` (:func:`~drake_grasp.model.estimation_types.largest_contact_step`; with
     the published measure ``max_k |Delta psi_k| < tolerance``; it is then
     converged, and that step is applied and counted) or after ``max_steps`` steps.
 
@@ -102,14 +102,14 @@ class _Supervised:
         self._error = self.behaviours[behaviour_index(self.behaviours, "mc")]
 
     def bias(self, active):
-        """The strength offsets of the trials ``active`` (:data:`~drake_grasp.regrasp.HOLD_BIAS`
+        """The strength offsets of the trials ``active`` (:data:`~drake_grasp.model.regrasp.HOLD_BIAS`
         on force closure where a face choice is held)."""
         hold = np.where(self.held_faces[active, 0] >= 0, HOLD_BIAS, 0.0)
         return [hold if index == self._hold else np.zeros(len(active)) for index in range(len(self.behaviours))]
 
     def step(self, current, active, result):
         """The control step (Eq 37) of the trials ``active`` at ``current``, the contacts of held
-        trials kept on their faces (:meth:`~drake_grasp.regrasp.RegraspSupervisor.hold_gradient`)."""
+        trials kept on their faces (:meth:`~drake_grasp.model.regrasp.RegraspSupervisor.hold_gradient`)."""
         held = self.held_faces[active, 0] >= 0
         if not np.any(held):
             return result.step

@@ -6,9 +6,9 @@ The hull of a mesh of ``D`` metres (the diagonal of its bounding box, after ``sc
 
 * **Coplanar triangles** of the hull are merged into one facet when every vertex of the
   merged set lies within :data:`FLATNESS` ``* D`` of the plane of its largest triangle
-  (:func:`~drake_grasp.polytope.coplanar_planes`), which becomes the facet's plane; the
+  (:func:`~drake_grasp.geometry.polytope.coplanar_planes`), which becomes the facet's plane; the
   polyhedron's vertices are then the corners where the facets' planes meet
-  (:func:`~drake_grasp.polytope.halfspace_corners`), so each facet is exactly planar.
+  (:func:`~drake_grasp.geometry.polytope.halfspace_corners`), so each facet is exactly planar.
   A corner that is a vertex of the mesh (to ``1e-9 D``) is that vertex exactly.
 * **Narrow facets.** The estimator moves each contact over its facet and stops when its
   steps fall below the stopping tolerance (1e-4 rad by default), so a facet that spans
@@ -38,10 +38,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .convex_object import PlantGeometry, convex_mesh_geometry, display_name_of, positive_size
-from .io import file_name_from, file_name_word
-from .polytope import coplanar_planes, facet_widths, first_of_equal_rows, halfspace_corners, volume_and_centroid
-from .solids import PRISM_DENSITY, ConvexPolyhedron
+from drake_grasp.geometry.convex_object import PlantGeometry, convex_mesh_geometry, display_name_of, positive_size
+from drake_grasp.base.io import file_name_from, file_name_word
+from drake_grasp.geometry.polytope import coplanar_planes, facet_widths, first_of_equal_rows, halfspace_corners, volume_and_centroid
+from drake_grasp.geometry.solids import PRISM_DENSITY, ConvexPolyhedron
 
 #: Coplanar hull triangles within this distance (relative to the mesh's size) are one facet.
 FLATNESS = 1e-5
@@ -135,7 +135,7 @@ def mesh_size(vertices) -> float:
 
 
 def mesh_name(name) -> str:
-    """``name`` when it can name a mesh (:func:`~drake_grasp.io.file_name_word`: it names files and
+    """``name`` when it can name a mesh (:func:`~drake_grasp.base.io.file_name_word`: it names files and
     models, never a path); ``ValueError`` otherwise."""
     try:
         return file_name_word(name)
@@ -145,7 +145,7 @@ def mesh_name(name) -> str:
 
 def default_mesh_name(path) -> str:
     """The name of the mesh file ``path`` unless given one: its stem, each run of characters that
-    cannot name a file replaced by ``_`` (:func:`~drake_grasp.io.file_name_from`)."""
+    cannot name a file replaced by ``_`` (:func:`~drake_grasp.base.io.file_name_from`)."""
     return file_name_from(Path(path).stem, fallback="mesh")
 
 
@@ -294,7 +294,7 @@ def _unique_ints(values) -> np.ndarray:
 
 
 class MeshPolyhedron(ConvexPolyhedron):
-    """The convex hull of a mesh (:func:`mesh_hull`) as a :class:`~drake_grasp.solids.ConvexPolyhedron`,
+    """The convex hull of a mesh (:func:`mesh_hull`) as a :class:`~drake_grasp.geometry.solids.ConvexPolyhedron`,
     remembering the mesh, its file and scale, and the density of its plant body.
 
     Args:

@@ -1,18 +1,18 @@
 """The catalog: the paper's ten planar objects (Fig 8) and the solids, looked up by name.
 
-Planar objects (:mod:`drake_grasp.objects`), in the paper's order:
+Planar objects (:mod:`drake_grasp.geometry.polygons`), in the paper's order:
 ``circle``, ``regular_triangle``, ``irregular_triangle``, ``square``,
 ``rectangle``, ``trapezoid``, ``regular_pentagon``, ``irregular_pentagon``,
 ``regular_hexagon``, ``irregular_hexagon``. Dimensions in metres; the paper
 gives none: regular shapes are sized to a human grasp, irregular shapes are
 fixed, clearly irregular choices (no rotational or reflective symmetry).
 
-Solids (:mod:`drake_grasp.solids`): ``cube``, ``box``, ``regular_tetrahedron``,
+Solids (:mod:`drake_grasp.geometry.solids`): ``cube``, ``box``, ``regular_tetrahedron``,
 ``octahedron``, ``sphere`` and the ten planar objects extruded along z into
 prisms, ``prism_<planar name>`` (``prism_circle`` is a cylinder), of height
-:data:`~drake_grasp.solids.PRISM_HEIGHT`.
+:data:`~drake_grasp.geometry.solids.PRISM_HEIGHT`.
 
-Solids from mesh files (:mod:`drake_grasp.meshes`) are not in the catalog; a results record
+Solids from mesh files (:mod:`drake_grasp.geometry.meshes`) are not in the catalog; a results record
 names them (:func:`object_from_record`).
 
 Names are matched ignoring case, ``-``, ``_`` and spaces
@@ -26,10 +26,10 @@ import math
 
 import numpy as np
 
-from .convex_object import ConvexObject
-from .objects import Circle, ConvexPolygon
-from .scalar import TWO_PI
-from .solids import PRISM_HEIGHT, ConvexPolyhedron, Sphere, extruded
+from drake_grasp.geometry.convex_object import ConvexObject
+from drake_grasp.geometry.polygons import Circle, ConvexPolygon
+from drake_grasp.base.scalar import TWO_PI
+from drake_grasp.geometry.solids import PRISM_HEIGHT, ConvexPolyhedron, Sphere, extruded
 
 # ----------------------------------------------------------------------------
 # The planar catalog (Fig 8).
@@ -166,9 +166,9 @@ def get_solid(name: str) -> ConvexObject:
 
 def object_from_record(record: dict) -> ConvexObject:
     """The object a ``to_dict`` record describes: a solid from a mesh file (kind ``"mesh"``,
-    :func:`~drake_grasp.meshes.mesh_from_record`) or the catalog object of its name."""
+    :func:`~drake_grasp.geometry.meshes.mesh_from_record`) or the catalog object of its name."""
     if record.get("kind") == "mesh":
-        from .meshes import mesh_from_record
+        from drake_grasp.geometry.meshes import mesh_from_record
 
         return mesh_from_record(record)
     return get_object(record["name"])

@@ -3,14 +3,14 @@ named behaviour of one signature, and one control step of their composition (Eq 
 
 Each behaviour evaluates its own model of the object, its error and, per
 contact coordinate, a *quadratic regulator* (Appendix B,
-:mod:`drake_grasp.regulators`): a convex quadratic along that coordinate with
+:mod:`drake_grasp.model.regulators`): a convex quadratic along that coordinate with
 the same current value and the same minimum as the behaviour's metric, whose
 slope is the gradient the controller descends. A behaviour is known to the
 composition, the systems and the Diagram builders by a :class:`NamedBehaviour`:
 a key (``"fc"``, ``"mc"``: the ports ``error_fc``, ``gradient_mc``, ... and
 the reported ``epsilon_fc``, ``activation_fc``), a name and its evaluation
 ``evaluate(obj, psi, task_wrench, floor, reference) -> RegulatorOutput``.
-The composition (Luce's rule, Eq 32–36) is :mod:`drake_grasp.composition`.
+The composition (Luce's rule, Eq 32–36) is :mod:`drake_grasp.model.composition`.
 
 Corrections to the printed equations (each also noted where it is used):
 
@@ -19,7 +19,7 @@ Corrections to the printed equations (each also noted where it is used):
 * Eq 21: ``theta_k* = -atan2(A, B)``. The printed ``-tan^-1(A/B)`` is the
   *maximum* whenever ``B < 0`` (condition (B) fails there).
 * Eq 22 / 24 / 28 / 31: the floor of the denominator keeps the sign
-  (:mod:`drake_grasp.regulators`).
+  (:mod:`drake_grasp.model.regulators`).
 * Eq 23: the amplitude is ``(A^2 + B^2)^(1/2)``, not ``A^2 + B^2``;
   ``A_phi = (2/n)(t_fz + (1/n) sum_{i!=k} sin phi_i)`` (printed with
   ``t_mz`` and without the ``1/n``) and ``B_phi = -(2/n)(t_fx cos theta_k +
@@ -37,12 +37,12 @@ Corrections to the printed equations (each also noted where it is used):
 * Eq 28, 31 in space: one slope ``2 (eps - eps*)/(psi - psi*)`` per
   coordinate diverges where a coordinate's difference vanishes but the
   excess does not (facets around a pole); the slope is the 2-D Appendix B
-  regulator :func:`~drake_grasp.regulators.metric_quadratic_regulator_gradient`
+  regulator :func:`~drake_grasp.model.regulators.metric_quadratic_regulator_gradient`
   (Eq 28 in the plane).
 
 Every function is scalar-generic; the regulators' sinusoidal and quadratic
 structure is derived from the generic gradient and Hessian of Eq 11–15.
-The names of :mod:`drake_grasp.regulators` and :mod:`drake_grasp.composition`
+The names of :mod:`drake_grasp.model.regulators` and :mod:`drake_grasp.model.composition`
 are also importable from here.
 """
 
@@ -53,7 +53,7 @@ from typing import Callable
 
 import numpy as np
 
-from .composition import (  # noqa: F401 - re-exported for the callers of this module
+from drake_grasp.model.composition import (  # noqa: F401 - re-exported for the callers of this module
     COMPOSITIONS,
     ExactSlopeLuceComposition,
     GradientWeightedLuceComposition,
@@ -66,7 +66,7 @@ from .composition import (  # noqa: F401 - re-exported for the callers of this m
     make_composition,
     unmodelled_slope_share,
 )
-from .regulators import (  # noqa: F401 - re-exported for the callers of this module
+from drake_grasp.model.regulators import (  # noqa: F401 - re-exported for the callers of this module
     DEFAULT_DENOMINATOR_FLOOR,
     RegulatorOutput,
     metric_quadratic_regulator_gradient,
@@ -74,9 +74,9 @@ from .regulators import (  # noqa: F401 - re-exported for the callers of this mo
     quadratic_regulator_value,
     sinusoid_regulator,
 )
-from .scalar import dot_last, float_values, hypot, signed_floor, stack_last, sum_contacts
-from .sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
-from .wrench import facet_frame, facet_surface_coordinates, facet_wrench
+from drake_grasp.base.scalar import dot_last, float_values, hypot, signed_floor, stack_last, sum_contacts
+from drake_grasp.model.sufficiency import residual, sufficiency_gradient, sufficiency_hessian_diagonal
+from drake_grasp.base.wrench import facet_frame, facet_surface_coordinates, facet_wrench
 
 
 def _bias_rows(task_wrench, rows):
@@ -259,7 +259,7 @@ def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMIN
     surface by its tangent plane at the float contact) with perpendicular
     ``(r0, theta0, phi0)`` and frame ``(n_hat, theta_hat, phi_hat)`` (Fig 5);
     its surface coordinates ``(r_theta, r_phi)`` are those of the ray-cast
-    point (:func:`~drake_grasp.wrench.facet_surface_coordinates`). The metric
+    point (:func:`~drake_grasp.base.wrench.facet_surface_coordinates`). The metric
     (Eq 26) is a convex quadratic in them, minimized at ``(r_theta*, r_phi*)``
     (:func:`facet_minimizers`: Eq 27, and Eq 30 with its sign corrected).
 
@@ -292,7 +292,7 @@ def spatial_moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMIN
     ``phi = phi0 = 0`` it is the planar Eq 28 (``M`` diagonal).
 
     Args:
-        obj: a solid (:mod:`drake_grasp.solids`).
+        obj: a solid (:mod:`drake_grasp.geometry.solids`).
         psi: (..., n, 2) contact coordinates, rad.
         task_wrench: (6,) or (..., 6) task bias.
         floor: floor of ``|Delta|``, rad.
@@ -337,7 +337,7 @@ def balanced_curvature(num_contacts: int) -> float:
     """``2 / n^2``: the amplitude ``R`` of Eq 20 / 23 when the other contacts balance.
 
     Along one coordinate the force-closure metric is the sinusoid
-    ``eps* + R (1 - cos(x - x*))`` (:func:`~drake_grasp.regulators.sinusoid_regulator`),
+    ``eps* + R (1 - cos(x - x*))`` (:func:`~drake_grasp.model.regulators.sinusoid_regulator`),
     whose curvature at its minimum is ``R = (2/n) |rho^(k)|`` (times ``cos phi_k``
     along ``theta_k``), ``rho^(k)`` the residual of the other contacts. When they
     balance contact k (``rho^(k) = -u_k / n``, a null space) ``R = 2 / n^2``.
@@ -357,7 +357,7 @@ def normalized_force_closure(psi, task_wrench, floor: float = DEFAULT_DENOMINATO
     the other contacts are from balance (the published slope is ``R Delta``); at
     most ``4 / pi`` at the maximum (``Delta = pi``), so no step jumps across it.
     ``R`` is floored at ``2 / n^2`` (:func:`balanced_curvature`, with
-    :func:`~drake_grasp.scalar.signed_floor`): where the other contacts nearly
+    :func:`~drake_grasp.base.scalar.signed_floor`): where the other contacts nearly
     cancel (``R`` small) the minimizer turns fast with them and the step is the
     published one scaled by ``n^2 / 2``. Along ``theta_k`` of a solid ``R`` carries
     ``cos phi_k``: dividing by it keeps the step on the sphere, ``cos phi_k Delta theta``,
@@ -448,7 +448,7 @@ NORMALIZED_MOMENT_CLOSURE = NamedBehaviour("mc", "moment_closure", normalized_mo
 NORMALIZED_BEHAVIOURS = (NORMALIZED_FORCE_CLOSURE, NORMALIZED_MOMENT_CLOSURE)
 
 #: The behaviours a composition composes, by its ``behaviour_set``
-#: (:attr:`~drake_grasp.composition.LuceComposition.behaviour_set`).
+#: (:attr:`~drake_grasp.model.composition.LuceComposition.behaviour_set`).
 BEHAVIOUR_SETS = {"wrench_closure": WRENCH_CLOSURE_BEHAVIOURS, "normalized": NORMALIZED_BEHAVIOURS}
 
 
@@ -471,7 +471,7 @@ class WrenchClosureStep:
 
     Attributes:
         behaviours: the :class:`NamedBehaviour` of each entry below.
-        outputs: each behaviour's :class:`~drake_grasp.regulators.RegulatorOutput`.
+        outputs: each behaviour's :class:`~drake_grasp.model.regulators.RegulatorOutput`.
         activations: each behaviour's activation (Eq 32–35), shape (...).
         gradient: (..., n, d) the composite gradient (Eq 36).
         step: (..., n, d) the change of the contact coordinates (Eq 37).
@@ -516,13 +516,13 @@ def wrench_closure_step(obj, psi, task_wrench, gain: float, composition,
         psi: (..., n, d) contact coordinates.
         task_wrench: task bias ``t``.
         gain: ``K_WC`` (> 0).
-        composition: a :class:`~drake_grasp.composition.LuceComposition` (or a variant).
+        composition: a :class:`~drake_grasp.model.composition.LuceComposition` (or a variant).
         floor: denominator floor of the regulators.
         reference: optional float angles for the moment-closure face choice.
         behaviours: the :class:`NamedBehaviour` s composed (default: the composition's,
             :func:`behaviours_of`).
         strength_bias: optional per-behaviour offsets of the strengths ``gamma_i``
-            (:meth:`~drake_grasp.composition.LuceComposition.activations`), each (...).
+            (:meth:`~drake_grasp.model.composition.LuceComposition.activations`), each (...).
     """
     behaviours = behaviours_of(composition) if behaviours is None else behaviours
     outputs = tuple(behaviour(obj, psi, task_wrench, floor, reference) for behaviour in behaviours)

@@ -1,5 +1,5 @@
 """Convex planar objects: the convex polygon and the circle (the catalog of Fig 8 is
-:mod:`drake_grasp.catalog`).
+:mod:`drake_grasp.geometry.catalog`).
 
 Contact coordinate (docs/design.md): ``theta`` is the polar angle about the
 object's **area centroid**, measured from the object frame's +x axis, in
@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .convex_object import (
+from drake_grasp.geometry.convex_object import (
     ConvexObject,
     FacePlacement,
     PlantGeometry,
@@ -39,8 +39,8 @@ from .convex_object import (
     extruded_polygon_geometry,
     positive_size,
 )
-from .scalar import TWO_PI, float_values
-from .wrench import WrenchModel, facet_model_wrench
+from drake_grasp.base.scalar import TWO_PI, float_values
+from drake_grasp.base.wrench import WrenchModel, facet_model_wrench
 
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
@@ -228,7 +228,7 @@ class ConvexPolygon(PlanarObject):
 
     def exact_wrench(self, psi, reference=None) -> WrenchModel:
         """The facet model (Eq 25) of each contact's face: the exact wrench (Eq 6) of a polygon
-        (it equals :func:`~drake_grasp.wrench.contact_wrench` at the ray-cast point and normal)."""
+        (it equals :func:`~drake_grasp.base.wrench.contact_wrench` at the ray-cast point and normal)."""
         return facet_model_wrench(self, psi, reference)
 
     def nearest_surface_point(self, points):
@@ -306,7 +306,7 @@ class ConvexPolygon(PlanarObject):
 
 
 class Circle(RoundObject, PlanarObject):
-    """A circle of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
+    """A circle of the given radius centred at ``center`` (:class:`~drake_grasp.geometry.convex_object.RoundObject`).
 
     Its exact wrench has no moment (m_z = 0): every normal passes through the
     centre. The moment normalization ``L`` is the radius, so the local planar

@@ -22,8 +22,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from .behaviours import behaviours_of
-from .estimation import (
+from drake_grasp.model.behaviours import behaviours_of
+from drake_grasp.model.estimation_types import (
     EstimateResult,
     EstimatorParameters,
     RegraspRecord,
@@ -31,9 +31,9 @@ from .estimation import (
     contact_configuration,
     contact_faces,
 )
-from .sufficiency import sufficiency
-from .systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem, RegraspSupervisorSystem
-from .wrench import exact_wrench
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.systems.behaviour_systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem, RegraspSupervisorSystem
+from drake_grasp.base.wrench import exact_wrench
 
 
 @dataclass
@@ -77,11 +77,11 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     """Add the behaviours (force and moment closure), their composition and a task-wrench source
     to ``builder``.
 
-    Each behaviour is a :class:`~drake_grasp.systems.BehaviourSystem` named after it
+    Each behaviour is a :class:`~drake_grasp.systems.behaviour_systems.BehaviourSystem` named after it
     (``force_closure``, ``moment_closure``) whose ``error`` and ``gradient`` feed the
     composition's ``error_<key>`` and ``gradient_<key>``; ``gains`` (one ``(K_i, b_i)`` per
-    behaviour) replace the two of ``parameters.luce`` (:class:`~drake_grasp.composition.LuceComposition`).
-    ``behaviours`` default to the composition's (:func:`~drake_grasp.behaviours.behaviours_of`).
+    behaviour) replace the two of ``parameters.luce`` (:class:`~drake_grasp.model.composition.LuceComposition`).
+    ``behaviours`` default to the composition's (:func:`~drake_grasp.model.behaviours.behaviours_of`).
     With a relocation budget (``parameters.relocation_budget``) the composition has the input
     ``strength_bias`` (:func:`add_regrasp_supervisor` connects it). The caller connects a contact configuration to ``psi_inputs`` and uses ``gradient_output``.
     """
@@ -108,7 +108,7 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
 def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
                            systems: WrenchClosureSystems, integrator, psi_source, period: float = 1.0, psi0=None,
                            excluded_faces=(), least_motion=False, reach=None):
-    """Add the regrasp supervisor (:class:`~drake_grasp.systems.RegraspSupervisorSystem`, named
+    """Add the regrasp supervisor (:class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem`, named
     ``regrasp_supervisor``) between the composition and a contact-configuration integrator.
 
     Connects ``psi_source`` (the configuration the behaviours see) and the integrator's
@@ -118,8 +118,8 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
     must not connect the composition's ``gradient`` to the integrator. ``excluded_faces``: faces
     no contact is moved onto (a hand's loop: the one the solid rests on); ``least_motion``: moved
     contacts bound for one face go to its places in the order that moves them least
-    (:class:`~drake_grasp.regrasp.RegraspSupervisor`); ``reach``: a check of candidate
-    relocations (:class:`~drake_grasp.systems.RegraspSupervisorSystem`; the caller connects its
+    (:class:`~drake_grasp.model.regrasp.RegraspSupervisor`); ``reach``: a check of candidate
+    relocations (:class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem`; the caller connects its
     ``reach_input``).
     """
     supervisor = builder.AddNamedSystem(
@@ -157,7 +157,7 @@ class EstimatorDiagram:
         loggers: ``{name: VectorLogSink}`` for ``psi``, ``error_fc``, ``error_mc`` and
             ``activations``, one sample per control step (empty without loggers).
         object: the object.
-        parameters: the :class:`~drake_grasp.estimation.EstimatorParameters`.
+        parameters: the :class:`~drake_grasp.model.estimation_types.EstimatorParameters`.
         period: s of simulated time between control steps (1 s by default: ``AdvanceTo(t)``
             runs at most ``t / period`` steps).
         supervisor: the regrasp supervisor system, or None.
@@ -230,8 +230,8 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
                        period: float = 1.0) -> EstimateResult:
     """Run the estimator Diagram with ``Simulator`` until convergence or the step cap.
 
-    Returns the same :class:`~drake_grasp.estimation.EstimateResult` as
-    :func:`drake_grasp.estimator.estimate`, with the logged trajectory.
+    Returns the same :class:`~drake_grasp.model.estimation_types.EstimateResult` as
+    :func:`drake_grasp.estimator.loop.estimate`, with the logged trajectory.
     """
     parameters = parameters or EstimatorParameters()
     handles = build_estimator_diagram(obj, theta0, parameters, period)

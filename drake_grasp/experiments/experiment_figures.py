@@ -17,11 +17,11 @@ from functools import partial
 
 import numpy as np
 
-from ..behaviours import LuceComposition, LuceParameters
-from ..estimator import EstimatorParameters, estimate
-from ..catalog import get_object
-from ..sufficiency import residual, sufficiency, sufficiency_gradient
-from ..wrench import exact_wrench, first_harmonic_wrench
+from drake_grasp.model.behaviours import LuceComposition, LuceParameters
+from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.geometry.catalog import get_object
+from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient
+from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench
 
 TWO_PI = 2.0 * math.pi
 _WRENCH_LABELS = (r"$f_x$", r"$f_y$", r"$m_z$")
@@ -190,7 +190,7 @@ def figure_wrench_model(obj_name: str = "square", smoothed: bool = False):
     ax.set_title("(b) metric over the second contact, attractors")
 
     ax = axes[2]
-    from ..figures import plot_grasp
+    from drake_grasp.estimator.estimate_figures import plot_grasp
 
     from matplotlib.lines import Line2D
 
@@ -241,7 +241,7 @@ def figure_circle_three_contacts(theta0=(0.3, 1.1, 2.2), variant: str = "improve
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    from ..figures import add_scale_bar, grasp_legend_handles, plot_grasp
+    from drake_grasp.estimator.estimate_figures import add_scale_bar, grasp_legend_handles, plot_grasp
 
     obj = get_object("circle")
     result = estimate(obj, np.asarray(theta0), EstimatorParameters(variant=variant), record_trajectory=True)
@@ -336,7 +336,7 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     plt = _plt()
     from matplotlib.lines import Line2D
 
-    from ..figures import add_scale_bar, grasp_legend_handles, plot_grasp
+    from drake_grasp.estimator.estimate_figures import add_scale_bar, grasp_legend_handles, plot_grasp
 
     obj = get_object("square")
     parameters = EstimatorParameters(variant=variant)
@@ -451,7 +451,7 @@ def figure_step_histograms(results, objects=("regular_pentagon", "irregular_pent
     if not objects or not contacts:
         raise ValueError("the results have none of the objects or contact counts of Fig 10")
     variants = results["config"]["variants"]
-    from .published import published_lookup
+    from drake_grasp.experiments.published import published_lookup
 
     try:
         published = published_lookup()
@@ -495,10 +495,10 @@ def figure_grasp_types(results, variant: str = "published", per_cell: int = 3):
     labelled with the faces, the fraction and the mean epsilon_S; types
     beyond those are summed in the last panel's label. Green labels mark the
     types whose mean residual is the object's best (exhaustive search, within
-    :data:`~drake_grasp.evaluation.RESIDUAL_TOLERANCE`).
+    :data:`~drake_grasp.model.evaluation.RESIDUAL_TOLERANCE`).
     """
     plt = _plt()
-    from ..figures import plot_grasp
+    from drake_grasp.estimator.estimate_figures import plot_grasp
 
     summary = [e for e in results["summary"]["estimator"] if e["variant"] == variant]
     if not summary:
@@ -602,8 +602,8 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
         variant: the composition whose trials are shown.
     """
     plt = _plt()
-    from ..figures import plot_solid, plot_spatial_grasp
-    from .tables import result_solids
+    from drake_grasp.estimator.estimate_figures import plot_solid, plot_spatial_grasp
+    from drake_grasp.experiments.tables import result_solids
 
     solids = result_solids(results)
     rows = [r for r in results["summary"] if r["contacts"] == num_contacts and r["variant"] == variant]
@@ -624,7 +624,7 @@ def spatial_grasp_types_figure(results, num_contacts: int, variant: str = "publi
         ax.set_axis_off()
         ax.set_title(f"{solid.display_name}\n{top['type']}: {100 * top['fraction']:.0f}%, "
                      f"$\\epsilon_S$ {top['epsilon_mean']:.1e}", fontsize=8)
-    from ..figures import grasp_legend_handles
+    from drake_grasp.estimator.estimate_figures import grasp_legend_handles
 
     figure.legend(handles=grasp_legend_handles(centroid=False)[1:3], labels=["final contacts",
                   "contact forces (inward normals)"], loc="lower center", ncol=2, fontsize=9)
@@ -742,7 +742,7 @@ def _drawing_environment() -> bytes:
     from matplotlib import ft2font
     from matplotlib.font_manager import FontProperties, findfont
 
-    from .execution import package_version
+    from drake_grasp.experiments.execution import package_version
 
     _plt()  # pyplot settles some settings on import
     settings = sorted((key, repr(value)) for key, value in matplotlib.rcParams.items()
@@ -768,7 +768,7 @@ def _cached_picture(name: str, key: str):
 
 def _keep_picture(name: str, key: str, data: bytes) -> None:
     """Keep the picture of ``name`` for later runs (one per figure: older ones removed)."""
-    from ..io import atomic_write_bytes
+    from drake_grasp.base.io import atomic_write_bytes
 
     folder = figure_cache_directory()
     try:
@@ -798,7 +798,7 @@ class FigureDrawing:
 
     def start(self) -> "FigureDrawing":
         """Submit the figures to draw (with an ``execution``, its workers start drawing them)."""
-        from .execution import Execution
+        from drake_grasp.experiments.execution import Execution
 
         execution = self.execution if self.execution is not None else Execution()
         # The figures of results first: they are the largest.
@@ -814,7 +814,7 @@ class FigureDrawing:
         the order of the makers."""
         from pathlib import Path
 
-        from ..io import atomic_write_bytes
+        from drake_grasp.base.io import atomic_write_bytes
 
         paths = {}
 

@@ -36,10 +36,10 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration, in_space,
+from drake_grasp.hand.contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration, in_space,
                                relocation_waypoint)
-from .manipulability import MaxManipulabilityModel
-from .reflex import ReflexCore, ReflexParameters
+from drake_grasp.hand.manipulability import MaxManipulabilityModel
+from drake_grasp.hand.reflex import ReflexCore, ReflexParameters
 
 __all__ = [
     "ContactMeasurement",
@@ -165,7 +165,7 @@ class ManipulabilityReflex(LeafSystem):
 class ContactMeasurement(LeafSystem):
     """The contact configuration read back from the plant: each engaged
     fingertip (the centre of its sphere) projected on the object
-    (:meth:`~drake_grasp.convex_object.ConvexObject.nearest_surface_point`:
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.nearest_surface_point`:
     the nearest surface point and the coordinates of the ray from the
     centroid through it -- in the object's plane for a planar object, the
     polar angle about the area centroid; on a solid, the direction angles
@@ -181,7 +181,7 @@ class ContactMeasurement(LeafSystem):
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_body: the object's body in it.
-        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         tip_frames: the engaged fingertips' frames, in contact order.
     """
 
@@ -237,7 +237,7 @@ class FingertipTargets(LeafSystem):
     supervisor in the loop) also:
 
     * inputs ``relocations`` (1), ``relocated_psi`` (n d) and ``moving`` (n)
-      of the supervisor (:class:`~drake_grasp.systems.RegraspSupervisorSystem`)
+      of the supervisor (:class:`~drake_grasp.systems.behaviour_systems.RegraspSupervisorSystem`)
       and ``fingertips_in_object`` (3 n) of the contact measurement;
     * output ``paused`` (1), for the integrator's ``paused`` input.
 
@@ -253,7 +253,7 @@ class FingertipTargets(LeafSystem):
     Args:
         plant: the finalized ``MultibodyPlant`` (float).
         object_instance: the object's model instance (a free body).
-        obj: the object (:class:`~drake_grasp.convex_object.ConvexObject`).
+        obj: the object (:class:`~drake_grasp.geometry.convex_object.ConvexObject`).
         num_contacts: n.
         tip_radius: m, scalar or (n,) (one per fingertip).
         standoff, squeeze_depth, contact_height: m.

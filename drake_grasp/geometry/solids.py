@@ -24,7 +24,7 @@ arm ``max |r x n|`` over the surface, so every element lies in [-1, 1]
 (docs/design.md, §3.1.1). The face choice is discrete and made on float values
 (or on ``reference`` angles); everything else is scalar-generic.
 
-The catalog of solids (:mod:`drake_grasp.catalog`) holds ``cube``, ``box``,
+The catalog of solids (:mod:`drake_grasp.geometry.catalog`) holds ``cube``, ``box``,
 ``regular_tetrahedron``, ``octahedron``, ``sphere`` and the ten planar objects
 of Fig 8 extruded along z into prisms of height :data:`PRISM_HEIGHT` (as the
 prism models in ``models/objects``), so the contact coordinate at ``phi = 0``
@@ -38,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .convex_object import (
+from drake_grasp.geometry.convex_object import (
     ConvexObject,
     FacePlacement,
     PlantGeometry,
@@ -54,8 +54,8 @@ from .convex_object import (
     positive_size,
     sphere_geometry,
 )
-from .objects import Circle, ConvexPolygon, parse_points
-from .polytope import (
+from drake_grasp.geometry.polygons import Circle, ConvexPolygon, parse_points
+from drake_grasp.geometry.polytope import (
     ValidatedPolytope,
     distinct_points,
     largest_moment_arm,
@@ -66,8 +66,8 @@ from .polytope import (
     validated_polytope,
     volume_and_centroid,
 )
-from .scalar import TWO_PI, float_values, stack_last
-from .wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
+from drake_grasp.base.scalar import TWO_PI, float_values, stack_last
+from drake_grasp.base.wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
 
 #: Height of the catalog prisms (m), as the prism models of ``models/objects``.
 PRISM_HEIGHT = 0.04
@@ -186,7 +186,7 @@ class SpatialObject(ConvexObject):
 
 
 class Sphere(RoundObject, SpatialObject):
-    """A sphere of the given radius centred at ``center`` (:class:`~drake_grasp.convex_object.RoundObject`).
+    """A sphere of the given radius centred at ``center`` (:class:`~drake_grasp.geometry.convex_object.RoundObject`).
 
     Its exact wrench has no moment: every normal passes through the centre,
     and it is exactly the 6-D first-harmonic model (Eq 16). ``L`` is the
@@ -414,7 +414,7 @@ class ConvexPolyhedron(SpatialObject):
             frame, metres; k >= 4, full-dimensional, no repeated points, and
             every point a vertex of the convex hull (no point inside the hull
             or on a face or an edge); or a
-            :class:`~drake_grasp.polytope.ValidatedPolytope` already checked.
+            :class:`~drake_grasp.geometry.polytope.ValidatedPolytope` already checked.
         name: identifier (results, command line).
         display_name: human-readable name.
 
@@ -562,7 +562,7 @@ class ConvexPolyhedron(SpatialObject):
 
 
 class Prism(ConvexPolyhedron):
-    """A convex polygon (:class:`~drake_grasp.objects.ConvexPolygon`) extruded along z.
+    """A convex polygon (:class:`~drake_grasp.geometry.polygons.ConvexPolygon`) extruded along z.
 
     The prism spans ``z`` in [-height/2, height/2], so its volume centroid is
     the polygon's area centroid and the contact coordinate ``(theta, 0)`` is

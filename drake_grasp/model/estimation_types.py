@@ -6,8 +6,8 @@ task bias); :func:`contact_configuration` validates initial coordinates;
 :class:`EstimateResult` and :class:`Trajectory` hold what a run found, with
 one error and one activation per behaviour (reported under the behaviours'
 keys: ``epsilon_fc``, ``activation_fc``, ...). The
-batched loop (:mod:`drake_grasp.estimator`) and the Diagram
-(:mod:`drake_grasp.diagrams`) both produce these, so the systems and the
+batched loop (:mod:`drake_grasp.estimator.loop`) and the Diagram
+(:mod:`drake_grasp.systems.diagrams`) both produce these, so the systems and the
 builders depend on this module and not on the loop.
 """
 
@@ -18,10 +18,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .composition import LuceParameters, make_composition
-from .regulators import DEFAULT_DENOMINATOR_FLOOR
-from .scalar import TWO_PI
-from .solids import canonical_coordinates
+from drake_grasp.model.composition import LuceParameters, make_composition
+from drake_grasp.model.regulators import DEFAULT_DENOMINATOR_FLOOR
+from drake_grasp.base.scalar import TWO_PI
+from drake_grasp.geometry.solids import canonical_coordinates
 
 
 @dataclass(frozen=True)
@@ -33,16 +33,16 @@ class EstimatorParameters:
         tolerance: convergence threshold on ``max_k |Delta psi_k|``, rad (> 0).
         max_steps: cap on the number of control steps (>= 1).
         luce: the switching surface ``(r, theta, sigma)`` (App D).
-        variant: the composition (:data:`~drake_grasp.composition.COMPOSITIONS`):
+        variant: the composition (:data:`~drake_grasp.model.composition.COMPOSITIONS`):
             ``"published"`` (Eq 32–35), ``"improved"`` (the exact-slope rule,
-            :class:`~drake_grasp.composition.ExactSlopeLuceComposition`) or
-            ``"gradient_weighted"`` (:class:`~drake_grasp.composition.GradientWeightedLuceComposition`).
+            :class:`~drake_grasp.model.composition.ExactSlopeLuceComposition`) or
+            ``"gradient_weighted"`` (:class:`~drake_grasp.model.composition.GradientWeightedLuceComposition`).
         floor: denominator floor of the regulators (Eq 22), rad (> 0).
         task_wrench: the task bias ``t`` (Eq 10), elements in [-1, 1]; empty
             means zero.
         regrasp: the most relocations the regrasp supervisor may make
-            (:mod:`drake_grasp.regrasp`; >= 0); None: the variant's default
-            (:attr:`~drake_grasp.composition.LuceComposition.default_relocations`:
+            (:mod:`drake_grasp.model.regrasp`; >= 0); None: the variant's default
+            (:attr:`~drake_grasp.model.composition.LuceComposition.default_relocations`:
             0, no supervisor, except for ``"regrasp"``). Left out of :meth:`to_dict`
             when None.
     """
@@ -149,7 +149,7 @@ def one_turn_configuration(psi) -> np.ndarray:
     """Float contact coordinates (..., n, d) on the branch the results report: ``theta`` in
     [0, 2 pi) (``theta mod 2 pi``, as :attr:`EstimateResult.theta_initial`) and, for solids
     (d = 2), ``phi`` in [-pi/2, pi/2], the direction's
-    :func:`~drake_grasp.solids.canonical_coordinates`.
+    :func:`~drake_grasp.geometry.solids.canonical_coordinates`.
 
     A run from the reduced coordinates is the run that is reported: from ``theta = 1e300``
     the estimator's steps would vanish against the angle. Coordinates already on the branch
@@ -198,7 +198,7 @@ def contact_step_lengths(psi, step, measure: str = "coordinates") -> np.ndarray:
         psi: (..., n, d) float contact coordinates before the step.
         step: (..., n, d) the step.
         measure: ``"coordinates"`` or ``"sphere"``
-            (:attr:`~drake_grasp.composition.LuceComposition.step_measure`).
+            (:attr:`~drake_grasp.model.composition.LuceComposition.step_measure`).
     """
     step = np.asarray(step, dtype=float)
     if measure == "coordinates" or step.shape[-1] == 1:
@@ -217,7 +217,7 @@ def largest_contact_step(psi, step, measure: str = "coordinates") -> np.ndarray:
 
 @dataclass
 class RegraspRecord:
-    """What the regrasp supervisor did in each trial (:mod:`drake_grasp.regrasp`), arrays (...).
+    """What the regrasp supervisor did in each trial (:mod:`drake_grasp.model.regrasp`), arrays (...).
 
     Attributes:
         relocations: relocations made (each moves one or two contacts).
@@ -302,7 +302,7 @@ class EstimateResult(_PerBehaviour):
     :attr:`theta_final` wraps them to [0, 2 pi). On a solid, a coordinate
     integrated past a pole names the direction of ``(theta + pi, pi - phi)``:
     :attr:`theta_final` / :attr:`phi_final` give the same direction with
-    ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.solids.canonical_coordinates`).
+    ``phi`` in [-pi/2, pi/2] (:func:`drake_grasp.geometry.solids.canonical_coordinates`).
 
     ``errors`` and ``activations`` (..., B) hold each behaviour's final error
     and activation, in the order of ``keys``; ``epsilon_fc``, ``epsilon_mc``
@@ -416,5 +416,5 @@ class EstimateResult(_PerBehaviour):
 
 def contact_faces(obj, psi) -> np.ndarray:
     """The face of every contact of the float configuration ``psi`` (..., n, d): (..., n) ints
-    (:meth:`~drake_grasp.convex_object.ConvexObject.contact_faces`)."""
+    (:meth:`~drake_grasp.geometry.convex_object.ConvexObject.contact_faces`)."""
     return obj.contact_faces(psi)

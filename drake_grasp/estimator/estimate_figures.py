@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .solids import canonical_coordinates
-from .sufficiency import sufficiency
-from .wrench import exact_wrench
+from drake_grasp.geometry.solids import canonical_coordinates
+from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.base.wrench import exact_wrench
 
 
 def plot_grasp(ax, obj, theta, arrow_scale: float | None = None, color="C3", label=None,

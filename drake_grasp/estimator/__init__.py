@@ -1,0 +1,7 @@
+"""The grasp estimator as an application: its batched run and the figures of one estimate.
+
+* :mod:`~drake_grasp.estimator.loop` -- the estimator run as a loop over control steps (the
+  float path, batched over trials);
+* :mod:`~drake_grasp.estimator.estimate_figures` -- the figures of one estimate (Fig 4, Fig 7
+  in the paper's manner), planar and spatial.
+"""
