@@ -47,7 +47,8 @@ def time_single_step(repeat: int = 2000) -> float:
     """Median time of one control step of one 4-contact trial (unbatched), seconds."""
     import numpy as np
 
-    from drake_grasp.model.behaviours import make_composition, wrench_closure_step
+    from drake_grasp.model.composition import make_composition
+    from drake_grasp.model.behaviours import wrench_closure_step
     from drake_grasp.geometry.catalog import get_object
 
     obj = get_object("irregular_pentagon")

@@ -72,7 +72,7 @@ def first_step_seconds(solid, contacts: int = 3) -> float:
     from pydrake.systems.analysis import Simulator
 
     from drake_grasp.systems.diagrams import build_estimator_diagram
-    from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+    from drake_grasp.model.estimation_types import EstimatorParameters, random_contact_configuration
 
     psi0 = random_contact_configuration(solid, contacts, np.random.default_rng(0))
     started = time.perf_counter()

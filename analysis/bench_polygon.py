@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from drake_grasp.systems.diagrams import simulate_estimator
-from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+from drake_grasp.model.estimation_types import EstimatorParameters, random_contact_configuration
 from drake_grasp.geometry.polygons import ConvexPolygon, _polygon_symmetry, parse_vertices
 
 #: The figure the command line is held to: a 1,000-vertex polygon's estimate starts within it.

@@ -18,7 +18,7 @@ import numpy as np
 
 from drake_grasp.model.behaviours import wrench_closure_step
 from drake_grasp.systems.diagrams import build_estimator_diagram
-from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+from drake_grasp.model.estimation_types import EstimatorParameters, random_contact_configuration
 from drake_grasp.geometry.catalog import get_object
 
 PAPER_MS_PER_4_CONTACT_STEP = 1.8

@@ -25,7 +25,7 @@ CONTACTS = (2, 3, 4)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from drake_grasp.model.behaviours import COMPOSITIONS
+    from drake_grasp.model.composition import COMPOSITIONS
 
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--gains", nargs="+", type=float, default=[0.05, 0.1, 0.2, 0.3, 0.5])
@@ -62,7 +62,8 @@ def paper_means_per_n(cases) -> list:
 
 def sensitivity_row(cases, gain: float, tolerance: float, variant: str = "published") -> dict:
     """Table 1 run at ``(gain, tolerance)``: what it costs and what it reaches, one dict."""
-    from drake_grasp.estimator.loop import EstimatorParameters, estimate
+    from drake_grasp.model.estimation_types import EstimatorParameters
+    from drake_grasp.estimator.loop import estimate
     from drake_grasp.model.evaluation import reaches_best_residual
 
     parameters = EstimatorParameters(gain=gain, tolerance=tolerance, variant=variant)

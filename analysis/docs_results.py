@@ -351,7 +351,7 @@ def summarize_spatial_grasps(rows: list) -> list:
 def summarize_claims(files: tuple) -> dict:
     """The counts of the verdicts (``analysis/claims.json``) and the summary table of the claims
     report (``analysis/claims_report.md``, the verdicts by evidence class), as written."""
-    from drake_grasp.claims import VERDICTS
+    from drake_grasp.claims.findings import VERDICTS
 
     entries, report = files
     summary = report.split("## Summary\n", 1)[1].split("\n## ", 1)[0].strip() + "\n"

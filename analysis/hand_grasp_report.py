@@ -158,7 +158,7 @@ def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=No
               regrasp=None) -> dict:
     """One run of the hand (a task: pure, of module scope): its report, with the figure written
     into ``figures`` when given."""
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_parameters import GraspParameters, default_plant_config
 

@@ -5,20 +5,22 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import (
+from drake_grasp.model.composition import (
     GradientWeightedLuceComposition,
     LuceComposition,
     LuceParameters,
     composite_gradient,
     control_step,
-    force_closure,
-    force_closure_coefficients,
     luce_rule,
     make_composition,
+)
+from drake_grasp.model.behaviours import (
+    force_closure,
+    force_closure_coefficients,
     moment_closure,
-    quadratic_regulator_gradient,
     wrench_closure_step,
 )
+from drake_grasp.model.regulators import quadratic_regulator_gradient
 from drake_grasp.geometry.catalog import get_object
 from drake_grasp.base.scalar import signed_floor
 from drake_grasp.model.sufficiency import sufficiency

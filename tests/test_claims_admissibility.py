@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.claims import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION
+from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import force_closure_hessian_claims as fh
 from drake_grasp.claims import manipulability_claims as ma
 from drake_grasp.claims.registry import get_claim

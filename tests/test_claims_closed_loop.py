@@ -5,9 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import LuceComposition, wrench_closure_step
+from drake_grasp.model.composition import LuceComposition
+from drake_grasp.model.behaviours import wrench_closure_step
 from drake_grasp.claims import closed_loop as cl
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import get_object
 from claims_helpers import full_analysis
 from scalar_helpers import SYMBOLIC_FLAG_NOISE, central_differences

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
+from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import composition_claims as co
 from drake_grasp.claims.registry import get_claim
 

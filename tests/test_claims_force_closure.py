@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import quadratic_regulator_gradient, quadratic_regulator_value
-from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
+from drake_grasp.model.regulators import quadratic_regulator_gradient, quadratic_regulator_value
+from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import force_closure_claims as fc
 from drake_grasp.claims import force_closure_gradient_claims as fg
 from drake_grasp.claims import sufficiency_claims as su

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from drake_grasp.claims import FAILS, HOLDS, HOLDS_WITH_CORRECTION
+from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_WITH_CORRECTION
 from drake_grasp.claims import moment_closure_claims as mc
 from drake_grasp.claims import moment_closure_gradient_claims as mg
 from drake_grasp.claims.registry import get_claim

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from drake_grasp.claims import VERDICTS, Finding
+from drake_grasp.claims.findings import VERDICTS, Finding
 from drake_grasp.claims.findings import FAILS, HOLDS, HOLDS_ON_REGION, HOLDS_WITH_CORRECTION, UNVERIFIED
 from drake_grasp.claims.registry import SECTION_MODULES, all_claims, claim, get_claim
 from drake_grasp.claims.report import CHECKPOINT_NAME, markdown_report, source_fingerprint

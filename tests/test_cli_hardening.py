@@ -187,7 +187,7 @@ def test_json_files_and_output_are_strict(tmp_path):
 
 def test_a_thousand_vertex_polygon_estimate_starts_within_a_second():
     from drake_grasp.systems.diagrams import simulate_estimator
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
     from drake_grasp.geometry.polygons import ConvexPolygon, parse_vertices
 
     angles = 2 * math.pi * np.arange(1000) / 1000  # the regular 1000-gon: 2000 symmetries
@@ -320,7 +320,7 @@ def test_a_run_whose_angles_outgrow_the_tolerance_is_refused():
     from types import SimpleNamespace
 
     from drake_grasp.commands.estimate import check_precision
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
 
     check_precision(SimpleNamespace(psi_final=np.array([[1e8]])), EstimatorParameters(tolerance=1e-300))
     with pytest.raises(ValueError, match="--gain 1e"):

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import LuceParameters
-from drake_grasp.estimator.loop import (
+from drake_grasp.model.composition import LuceParameters
+from drake_grasp.model.estimation_types import (
     EstimatorParameters,
     contact_configuration,
-    estimate,
     random_contact_configuration,
 )
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import get_object
 
 
@@ -100,7 +100,7 @@ def test_improved_variant_converges_on_the_circle_where_the_published_one_stalls
 
 
 def test_contact_faces_of_planar_and_spatial_configurations():
-    from drake_grasp.estimator.loop import contact_faces
+    from drake_grasp.model.estimation_types import contact_faces
     from drake_grasp.geometry.catalog import get_solid
 
     square = get_object("square")  # faces: 0 (+x), 1 (+y), 2 (-x), 3 (-y)

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import LuceParameters
-from drake_grasp.estimator.loop import EstimatorParameters, iterate_until_converged
+from drake_grasp.model.composition import LuceParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import iterate_until_converged
 from drake_grasp.experiments.batch import (
     chunk_path,
     contact_numbers,
@@ -173,7 +174,7 @@ def test_estimator_settings_the_experiments_cannot_honour_are_value_errors(make,
 
 
 def test_the_variant_choices_are_the_composition_registry():
-    from drake_grasp.model.behaviours import COMPOSITIONS
+    from drake_grasp.model.composition import COMPOSITIONS
     from drake_grasp.cli import build_parser
 
     subcommands = build_parser()._subparsers._group_actions[0].choices

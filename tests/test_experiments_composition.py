@@ -6,15 +6,16 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.model.behaviours import (
+from drake_grasp.model.composition import (
     ExactSlopeLuceComposition,
     GradientWeightedLuceComposition,
     LuceComposition,
     make_composition,
     unmodelled_slope_share,
-    wrench_closure_step,
 )
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.behaviours import wrench_closure_step
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import catalog, get_object
 from scalar_helpers import autodiff_array, derivatives, values
 

@@ -9,16 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.experiments import runner as runner_module
 from drake_grasp.experiments.published import ANALYSIS_TABLE, PACKAGED_TABLE, load_published_table1
-from drake_grasp.experiments.runner import (
-    ExperimentConfig,
-    chunk_path,
-    initial_configurations,
-    run_chunk,
-    run_experiment,
-)
+from drake_grasp.experiments.runner import ExperimentConfig, initial_configurations, run_chunk, run_experiment
+from drake_grasp.experiments.batch import chunk_path
 from drake_grasp.experiments.tables import (
     measures_markdown,
     table1_csv,

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.commands.experiment import split_object_names
-from drake_grasp.estimator.loop import EstimatorParameters
+from drake_grasp.commands.common import split_object_names
+from drake_grasp.model.estimation_types import EstimatorParameters
 from drake_grasp.experiments.baselines import exact_metric_descent
 from drake_grasp.experiments.batch import initial_contact_configurations
 from drake_grasp.experiments.spatial import (

@@ -8,7 +8,7 @@ import pytest
 
 from drake_grasp.model.behaviours import wrench_closure_step
 from drake_grasp.cli import main
-from drake_grasp.estimator.loop import EstimatorParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
 from drake_grasp.hand.contact_geometry import (
     INITIAL_CONTACT_ANGLES, VERTEX_CLEARANCE, VERTEX_ROUNDING, fingertip_centres, friction_use, grasp_line_angles,
     initial_contact_angles, squeeze_displacements)

@@ -14,7 +14,8 @@ import pytest
 
 from drake_grasp.geometry.catalog import get_solid, solid_names
 from drake_grasp.cli import main
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.hand.contact_geometry import (
     EDGE_CLEARANCE, TARGET_GUARD, VERTEX_ROUNDING, faces_its_facet, fingertip_centres, initial_contacts,
     resting_rotation, support_distance)

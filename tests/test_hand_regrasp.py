@@ -6,7 +6,7 @@ import pytest
 
 from drake_grasp.geometry.catalog import get_object, get_solid
 from drake_grasp.cli import main
-from drake_grasp.estimator.loop import EstimatorParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
 from drake_grasp.hand.contact_geometry import fingertip_centres, relocation_centres, resting_facets
 from drake_grasp.hand.grasp import run_grasp
 from drake_grasp.hand.grasp_diagram import initial_object_pose

@@ -14,8 +14,10 @@ import numpy as np
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from drake_grasp.model.behaviours import COMPOSITIONS, wrench_closure_step
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.composition import COMPOSITIONS
+from drake_grasp.model.behaviours import wrench_closure_step
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.polygons import ConvexPolygon, _polygon_symmetry
 from drake_grasp.geometry.solids import ConvexPolyhedron
 from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient, sufficiency_hessian

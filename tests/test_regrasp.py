@@ -20,7 +20,8 @@ from drake_grasp.cli import main
 from drake_grasp.model.composition import LuceComposition, luce_activations, offset_activations
 from drake_grasp.systems.diagrams import simulate_estimator
 from drake_grasp.model.estimation_types import contact_step_lengths
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.model.evaluation import (
     best_residual,
     face_assignment_residual,

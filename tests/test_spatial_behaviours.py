@@ -12,13 +12,13 @@ from drake_grasp.model.behaviours import (
     facet_minimizers,
     force_closure,
     force_closure_coefficients,
-    metric_quadratic_regulator_gradient,
     moment_closure,
-    quadratic_regulator_gradient,
     spatial_moment_closure,
     wrench_closure_step,
 )
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.regulators import metric_quadratic_regulator_gradient, quadratic_regulator_gradient
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import get_object, get_solid
 from drake_grasp.model.sufficiency import residual, sufficiency
 from drake_grasp.base.wrench import (

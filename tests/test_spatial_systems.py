@@ -7,7 +7,8 @@ from pydrake.symbolic import Expression, Variable
 
 from drake_grasp.model.behaviours import wrench_closure_step
 from drake_grasp.systems.diagrams import build_estimator_diagram, simulate_estimator
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import get_solid
 from drake_grasp.systems.behaviour_systems import ForceClosureBehaviour_, MomentClosureBehaviour_
 from scalar_helpers import (

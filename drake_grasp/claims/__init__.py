@@ -45,18 +45,3 @@ themselves, one module per part of the paper, in the report's order:
 The command ``drake-grasp convexity`` runs it all.
 """
 
-from drake_grasp.claims.findings import (  # noqa: F401
-    CERTIFICATE,
-    COUNTEREXAMPLE,
-    EVIDENCE_CLASSES,
-    FAILS,
-    HOLDS,
-    HOLDS_ON_REGION,
-    HOLDS_WITH_CORRECTION,
-    NUMERICAL,
-    PROOF,
-    UNVERIFIED,
-    VERDICTS,
-    Claim,
-    Finding,
-)

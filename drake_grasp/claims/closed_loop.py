@@ -43,7 +43,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from drake_grasp.estimator.loop import EstimatorParameters, estimate, random_contact_configuration
+from drake_grasp.model.estimation_types import EstimatorParameters, random_contact_configuration
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import catalog
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import exact_wrench

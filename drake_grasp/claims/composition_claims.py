@@ -17,10 +17,10 @@ import math
 
 import numpy as np
 
-from drake_grasp.model.behaviours import LuceComposition, LuceParameters, luce_rule
+from drake_grasp.model.composition import LuceComposition, LuceParameters, luce_rule
 from drake_grasp.base.scalar import logistic
 from drake_grasp.claims.compare import Comparison, clearly_worse, combined_finding, compare, merge_comparisons
-from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS_WITH_CORRECTION, Finding, seeded_rng
+from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS_WITH_CORRECTION, Finding, seeded_rng, COMPOSITION
 from drake_grasp.claims.registry import claim
 from drake_grasp.claims.symbolic import Symbols, jacobian, rounded
 
@@ -282,7 +282,7 @@ def check_eq58(printed) -> Finding:
                        "on the core's boundary sigma^2 = |grad A0| fails (published: |grad A0| = 500 for sigma = 500, a "
                        f"witness; {printed_sigma.describe()}); sigma = [bracket]^(1/2) = |grad A0|: {finding.evidence}",
                        correction="sigma = |grad A0| = [(dA0/d eps_0)^2 + (dA0/d eps_1)^2]^(1/2) on the boundary",
-                       used_in=(f"{BEHAVIOURS}.LuceParameters.coefficients",), counterexample=example,
+                       used_in=(f"{COMPOSITION}.LuceParameters.coefficients",), counterexample=example,
                        evidence_class=finding.evidence_class, why_numerical=finding.why_numerical)
     return Finding(FAILS, "the gradient magnitude on the boundary is not sigma", counterexample=example,
                    evidence_class=COUNTEREXAMPLE)
@@ -393,7 +393,7 @@ def check_gradient_norm(printed) -> Finding:
     return combined_finding("||grad A0|| = -A0 A1 (K0^2 + K1^2)^(1/2)", results,
                             correction="||grad A0|| = A0 A1 (K0^2 + K1^2)^(1/2) >= 0", correction_results=correction_results,
                             correction_corroboration=corroboration,
-                            used_in=(f"{BEHAVIOURS}.LuceParameters.coefficients",))
+                            used_in=(f"{COMPOSITION}.LuceParameters.coefficients",))
 
 
 def printed_eq64(k0, k1):
@@ -416,7 +416,7 @@ def check_eq64(printed) -> Finding:
     return combined_finding("Eq 64 on the boundary", results,
                             correction="sigma = |grad A0|_boundary = (K0^2 + K1^2)^(1/2) / 4 >= 0",
                             correction_results=correction_results[:1], correction_corroboration=corroboration,
-                            used_in=(f"{BEHAVIOURS}.LuceParameters.coefficients",),
+                            used_in=(f"{COMPOSITION}.LuceParameters.coefficients",),
                             extra="a root is non-negative")
 
 

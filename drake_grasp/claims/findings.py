@@ -75,6 +75,9 @@ def weakest(classes) -> str:
 
 #: The behaviours' module, which most ``used_in`` entries name (``f"{BEHAVIOURS}.force_closure"``).
 BEHAVIOURS = "drake_grasp.model.behaviours"
+#: The regulators' module (Appendix B) and the composition's (Luce's rule), for their ``used_in``.
+REGULATORS = "drake_grasp.model.regulators"
+COMPOSITION = "drake_grasp.model.composition"
 
 
 @dataclass

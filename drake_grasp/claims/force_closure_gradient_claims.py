@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-from drake_grasp.model.behaviours import force_closure, force_closure_coefficients, quadratic_regulator_gradient
+from drake_grasp.model.behaviours import force_closure, force_closure_coefficients
+from drake_grasp.model.regulators import quadratic_regulator_gradient
 from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient
 from drake_grasp.base.wrench import first_harmonic_wrench
 from drake_grasp.claims.compare import combined_finding, compare, evidence_of, quiet, summarize
@@ -31,6 +32,7 @@ from drake_grasp.claims.findings import (
     PROOF,
     Finding,
     seeded_rng,
+    REGULATORS,
 )
 from drake_grasp.claims.models import (
     along_coordinate,
@@ -143,7 +145,7 @@ def check_eq20_phase(printed) -> Finding:
         correction="psi_k = atan2(A_theta_k, B_theta_k) (the quadrant of (B, A)); with tan^-1(A/B) the sign of "
                    "the whole gradient flips wherever B_theta_k < 0",
         correction_results=[("plane n=3", compare(using(corrected_eq20_phase), true_gradient, symbols, rng, 200))],
-        used_in=(f"{BEHAVIOURS}.force_closure", f"{BEHAVIOURS}.sinusoid_regulator"))
+        used_in=(f"{BEHAVIOURS}.force_closure", f"{REGULATORS}.sinusoid_regulator"))
 
 
 def printed_unimodal(scan):
@@ -377,7 +379,7 @@ def regulator_sign_results(rng) -> list:
     and ``excess = R - h`` (so ``excess >= 0``, zero only at the minimum); hence, by the range of
     atan2, ``sign(delta) = sign(g)`` and the slope has the sign of ``g`` wherever it is not zero.
     """
-    from drake_grasp.model.behaviours import sinusoid_regulator
+    from drake_grasp.model.regulators import sinusoid_regulator
 
     symbols = Symbols(angles={"x": ()}, reals={"a": ((), -1.0, 1.0), "b": ((), -1.0, 1.0)})
 
@@ -490,7 +492,7 @@ def check_floor(printed) -> Finding:
                        "regulator has the sign of the true gradient at 300 sampled grasps and at 160 within the floor of "
                        "the minimizer (|d| <= 5e-7, both signs)",
                        correction="denominator sign(d) max(eps, |d|), d = theta_k - theta_k* wrapped to (-pi, pi]",
-                       used_in=("drake_grasp.base.scalar.signed_floor", f"{BEHAVIOURS}.quadratic_regulator_gradient"),
+                       used_in=("drake_grasp.base.scalar.signed_floor", f"{REGULATORS}.quadratic_regulator_gradient"),
                        counterexample=worst_printed, details=details, evidence_class=evidence, why_numerical=why)
     return Finding(FAILS, "the floored regulator descends the wrong way, or the code's floor is not the correction",
                    counterexample=worst_code or worst_printed, details=details, evidence_class=COUNTEREXAMPLE)
@@ -690,7 +692,7 @@ def check_eq51(printed) -> Finding:
         a, b, c = printed_eq48_50(theta_k, theta_star, error, minimum)
         return a * theta * theta + b * theta + c
 
-    from drake_grasp.model.behaviours import quadratic_regulator_value
+    from drake_grasp.model.regulators import quadratic_regulator_value
 
     def code(theta, theta_k, theta_star, error, minimum):
         return quadratic_regulator_value(theta - theta_star, error - minimum, theta_k - theta_star, minimum)
@@ -704,5 +706,5 @@ def check_eq51(printed) -> Finding:
     return combined_finding("Eq 51", results,
                             correction="f(theta) = (eps - eps*)/(theta_k - theta_k*)^2 (theta - theta_k*)^2 + eps*",
                             correction_results=correction_results,
-                            used_in=(f"{BEHAVIOURS}.quadratic_regulator_value",
-                                     f"{BEHAVIOURS}.quadratic_regulator_gradient"))
+                            used_in=(f"{REGULATORS}.quadratic_regulator_value",
+                                     f"{REGULATORS}.quadratic_regulator_gradient"))

@@ -19,7 +19,7 @@ from drake_grasp.geometry.catalog import get_object
 from drake_grasp.model.sufficiency import residual, sufficiency
 from drake_grasp.base.wrench import exact_wrench, facet_model_wrench, facet_wrench
 from drake_grasp.claims.compare import Comparison, clearly_worse, combined_finding, compare
-from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng
+from drake_grasp.claims.findings import BEHAVIOURS, COUNTEREXAMPLE, FAILS, HOLDS, HOLDS_WITH_CORRECTION, NUMERICAL, Finding, seeded_rng, REGULATORS
 from drake_grasp.claims.models import facet_symbols, gradient_of, interior_angles, spatial_psi
 from drake_grasp.claims.moment_closure_claims import cap_configuration, fig5_frame
 from drake_grasp.claims.registry import claim
@@ -437,7 +437,7 @@ def check_eq31(printed) -> Finding:
                        f"its step ascends at {far_ascents} of {far_count}: see details)",
                        correction="one 2-D quadratic regulator per contact, eps* + a (psi - psi*)^T M (psi - psi*) with "
                                   "M = J^T J of the facet metric pulled back to (theta, phi); Eq 28 in the plane",
-                       used_in=(f"{BEHAVIOURS}.metric_quadratic_regulator_gradient",
+                       used_in=(f"{REGULATORS}.metric_quadratic_regulator_gradient",
                                 f"{BEHAVIOURS}.spatial_moment_closure"),
                        counterexample=counterexample, details=details, **numerical)
     return Finding(FAILS, "the printed Eq 31 diverges and the code's regulator does not descend near its target",

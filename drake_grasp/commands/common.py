@@ -488,7 +488,7 @@ def split_object_names(names):
 def add_stopping_arguments(parser) -> None:
     """``--gain``, ``--tolerance``, ``--max-steps``; not given: the estimator's defaults
     (:func:`estimator_parameters`)."""
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
 
     defaults = EstimatorParameters()
     parser.add_argument("--gain", type=gain, default=None,
@@ -503,7 +503,7 @@ def add_stopping_arguments(parser) -> None:
 def add_luce_arguments(parser) -> None:
     """``--luce-r``, ``--luce-theta``, ``--luce-sigma``: the switching surface (App D);
     not given: the published values (:func:`estimator_parameters`)."""
-    from drake_grasp.model.behaviours import LuceParameters
+    from drake_grasp.model.composition import LuceParameters
 
     defaults = LuceParameters()
     parser.add_argument("--luce-r", type=finite_float, default=None,
@@ -518,7 +518,7 @@ def add_luce_arguments(parser) -> None:
 def variant_choices() -> tuple:
     """The names of the compositions (:data:`~drake_grasp.model.behaviours.COMPOSITIONS`): the
     choices of ``--variant``."""
-    from drake_grasp.model.behaviours import COMPOSITIONS
+    from drake_grasp.model.composition import COMPOSITIONS
 
     return tuple(COMPOSITIONS)
 
@@ -543,8 +543,8 @@ def estimator_parameters(args):
     ``--luce-theta``, ``--luce-sigma``, ``--bias`` and one ``--variant``, those the command has
     and is given; the estimator's defaults for the others (``experiment`` runs a list of
     variants, which its settings hold beside these parameters)."""
-    from drake_grasp.model.behaviours import LuceParameters
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.composition import LuceParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
 
     given = lambda name: getattr(args, name, None) is not None
     values = {name: getattr(args, name) for name in ("gain", "tolerance", "max_steps") if given(name)}

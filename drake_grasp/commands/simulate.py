@@ -116,7 +116,7 @@ def run(args) -> int:
 
     from drake_grasp.base.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
     from drake_grasp.geometry.catalog import get_object
-    from drake_grasp.estimator.loop import EstimatorParameters
+    from drake_grasp.model.estimation_types import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
     from drake_grasp.hand.grasp import run_grasp
     from drake_grasp.hand.grasp_diagram import initial_object_pose

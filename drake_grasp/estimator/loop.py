@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_grasp.model.behaviours import behaviour_index, behaviours_of, control_step, wrench_closure_step
-from drake_grasp.model.estimation_types import (  # noqa: F401 - re-exported: the estimator's types, for existing callers
+from drake_grasp.model.behaviours import behaviour_index, behaviours_of, wrench_closure_step
+from drake_grasp.model.composition import control_step
+from drake_grasp.model.estimation_types import (
     EstimateResult,
     EstimatorParameters,
     RegraspRecord,
@@ -29,7 +30,6 @@ from drake_grasp.model.estimation_types import (  # noqa: F401 - re-exported: th
     contact_configuration,
     contact_faces,
     largest_contact_step,
-    random_contact_configuration,
 )
 from drake_grasp.model.regrasp import HOLD_BIAS, RegraspSupervisor
 from drake_grasp.model.sufficiency import sufficiency

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_grasp.estimator.loop import EstimatorParameters, iterate_until_converged
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import iterate_until_converged
 from drake_grasp.base.scalar import TWO_PI
 from drake_grasp.model.sufficiency import residual, sufficiency_gradient
 from drake_grasp.base.wrench import exact_wrench

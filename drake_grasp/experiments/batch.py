@@ -32,8 +32,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from drake_grasp.model.behaviours import COMPOSITIONS
-from drake_grasp.estimator.loop import EstimatorParameters, random_contact_configuration
+from drake_grasp.model.composition import COMPOSITIONS
+from drake_grasp.model.estimation_types import EstimatorParameters, random_contact_configuration
 
 # ----------------------------------------------------------------------------
 # Checks of the settings (ValueError naming the problem).

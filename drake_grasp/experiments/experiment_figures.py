@@ -17,8 +17,9 @@ from functools import partial
 
 import numpy as np
 
-from drake_grasp.model.behaviours import LuceComposition, LuceParameters
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.composition import LuceComposition, LuceParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import get_object
 from drake_grasp.model.sufficiency import residual, sufficiency, sufficiency_gradient
 from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench

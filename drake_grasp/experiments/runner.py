@@ -30,11 +30,9 @@ from typing import ClassVar
 import numpy as np
 
 from drake_grasp.geometry.catalog import catalog_names, get_object
-from drake_grasp.experiments.batch import (  # noqa: F401 - chunk_path, default_jobs: part of this module's interface
+from drake_grasp.experiments.batch import (
     BatchExperimentConfig,
-    chunk_path,
     chunk_record,
-    default_jobs,
     estimate_variants,
     initial_contact_configurations,
     run_chunks,

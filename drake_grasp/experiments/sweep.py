@@ -30,8 +30,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from drake_grasp.model.behaviours import LuceParameters
-from drake_grasp.estimator.loop import EstimatorParameters, estimate
+from drake_grasp.model.composition import LuceParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
+from drake_grasp.estimator.loop import estimate
 from drake_grasp.geometry.catalog import catalog_names, get_object
 from drake_grasp.experiments.batch import (
     check_estimator,

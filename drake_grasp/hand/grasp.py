@@ -34,7 +34,7 @@ from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.systems.analysis import Simulator
 
 from drake_grasp.model.estimation_types import RegraspRecord
-from drake_grasp.estimator.loop import EstimatorParameters
+from drake_grasp.model.estimation_types import EstimatorParameters
 from drake_grasp.model.evaluation import force_closure_quality
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import exact_wrench

@@ -64,7 +64,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain, Multiplexer
 
 from drake_grasp.systems.diagrams import add_regrasp_supervisor, add_wrench_closure
-from drake_grasp.estimator.loop import EstimatorParameters, contact_configuration
+from drake_grasp.model.estimation_types import EstimatorParameters, contact_configuration
 from drake_grasp.geometry.catalog import get_object
 from drake_grasp.systems.behaviour_systems import ContactConfigurationIntegrator
 

@@ -53,25 +53,12 @@ from typing import Callable
 
 import numpy as np
 
-from drake_grasp.model.composition import (  # noqa: F401 - re-exported for the callers of this module
-    COMPOSITIONS,
-    ExactSlopeLuceComposition,
-    GradientWeightedLuceComposition,
-    LuceComposition,
-    LuceParameters,
-    composite_gradient,
-    control_step,
-    luce_activations,
-    luce_rule,
-    make_composition,
-    unmodelled_slope_share,
-)
-from drake_grasp.model.regulators import (  # noqa: F401 - re-exported for the callers of this module
+from drake_grasp.model.composition import composite_gradient, control_step
+from drake_grasp.model.regulators import (
     DEFAULT_DENOMINATOR_FLOOR,
     RegulatorOutput,
     metric_quadratic_regulator_gradient,
     quadratic_regulator_gradient,
-    quadratic_regulator_value,
     sinusoid_regulator,
 )
 from drake_grasp.base.scalar import dot_last, float_values, hypot, signed_floor, stack_last, sum_contacts
