@@ -354,3 +354,48 @@ def test_the_top_of_the_package_holds_only_the_entry_points():
     assert top == ["__init__.py", "cli.py", "version.py"], top
     layered = {module for module in MODULES if layer_of(module) is not None}
     assert layered == set(MODULES), sorted(set(MODULES) - layered)
+
+
+def _defined_names(module: str) -> set:
+    """The names ``module`` defines at its top level (functions, classes, assignments)."""
+    tree = ast.parse(MODULES[module].read_text())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            for target in (node.targets if isinstance(node, ast.Assign) else [node.target]):
+                names.update(item.id for item in ast.walk(target) if isinstance(item, ast.Name))
+    return names
+
+
+def second_homes(text: str, shown: str) -> list:
+    """Every ``from <module of the package> import name`` in ``text`` whose module does not define
+    ``name`` (a name imported through a module that only passes it on). The public API
+    (``drake_grasp``) is the one module that exports names it does not define."""
+    found = []
+    for node in ast.walk(ast.parse(text, filename=shown)):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module in MODULES \
+                and node.module != PACKAGE:
+            defined = _defined_names(node.module)
+            for alias in node.names:
+                if alias.name not in defined and f"{node.module}.{alias.name}" not in MODULES:
+                    found.append(f"{shown}:{node.lineno}: {alias.name} is not defined in {node.module}")
+    return found
+
+
+def test_every_import_names_the_module_that_defines_the_name():
+    """No second homes: the package, its tests and its scripts import each name from the module
+    that defines it (or from the public API)."""
+    files = sorted(ROOT.rglob("*.py")) + sorted((ROOT.parent / "tests").glob("*.py")) + sorted(
+        (ROOT.parent / "analysis").glob("*.py"))
+    found = [line for path in files
+             for line in second_homes(path.read_text(), str(path.relative_to(ROOT.parent)))]
+    assert not found, "\n".join(found)
+
+
+def test_a_name_passed_on_by_a_module_is_a_second_home():
+    source = "from drake_grasp.model.behaviours import LuceParameters, force_closure\n"
+    assert second_homes(source, "probe.py") == [
+        "probe.py:1: LuceParameters is not defined in drake_grasp.model.behaviours"]
+    assert second_homes("from drake_grasp import LuceParameters\n", "probe.py") == []
