@@ -454,3 +454,51 @@ def test_the_interfaces_the_design_states_are_the_command_lines(capsys):
     assert main(["estimate", "--object", "square", "--contacts", "2", "--seed", "1", "--json"]) in (0, None)
     printed = json.loads(capsys.readouterr().out)
     assert set(keys) <= set(printed), sorted(set(keys) - set(printed))
+
+
+#: The paper, cited in full (authors, title, venue, year) where the project introduces it.
+PAPER_CITATION = ("Roderic A. Grupen and Jefferson A. Coelho Jr., *On-Line Grasp Estimator: A Partitioned "
+                  "State Space Approach*, Technical Report 92-75, Department of Computer and Information "
+                  "Science, University of Massachusetts Amherst, 1992")
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/design.md"])
+def test_the_paper_is_cited_in_full(page):
+    text = " ".join((ROOT / page).read_text().split())
+    assert PAPER_CITATION in text
+
+
+def _design_tree() -> dict:
+    """The package tree docs/design.md draws: folder -> the module names it lists."""
+    section = (DOCS / "design.md").read_text().split("## Layers", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```text\n", 1)[1].split("```", 1)[0]
+    tree, folder = {}, None
+    for line in block.splitlines()[1:]:
+        head = line[:15].strip()
+        if head.endswith("/"):
+            folder = head[:-1]
+            tree[folder] = []
+        elif head.endswith(".py") or "__init__.py" in line:
+            folder = ""
+            tree[folder] = [word[:-3] for word in line.split() if word.endswith(".py")]
+            continue
+        words = line[15:].replace(",", " ").replace("(", " ").replace(")", " ").split()
+        tree[folder].extend(words)
+    return tree
+
+
+def test_the_design_draws_every_module_of_the_package_in_its_folder():
+    """docs/design.md's tree names every module where it lives (a folder's modules of claims by
+    their pattern ``*_claims``)."""
+    package = ROOT / "drake_grasp"
+    tree = _design_tree()
+    assert set(tree[""]) == {path.stem for path in package.glob("*.py")}
+    folders = {path.parent.name for path in package.glob("*/__init__.py")}
+    assert set(tree) - {""} == folders
+    for folder in folders:
+        listed = set(tree[folder])
+        for path in (package / folder).glob("*.py"):
+            if path.stem == "__init__":
+                continue
+            assert path.stem in listed or (path.stem.endswith("_claims") and "*_claims" in listed), (
+                f"docs/design.md's tree does not list {folder}/{path.name}")
