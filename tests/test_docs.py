@@ -502,3 +502,16 @@ def test_the_design_draws_every_module_of_the_package_in_its_folder():
                 continue
             assert path.stem in listed or (path.stem.endswith("_claims") and "*_claims" in listed), (
                 f"docs/design.md's tree does not list {folder}/{path.name}")
+
+
+def test_the_examples_import_each_name_from_its_defining_module():
+    """The docs' Python blocks import names as the package does: from the public API or from the
+    module that defines them (tests/test_layers.py's second homes)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from test_layers import second_homes
+    finally:
+        sys.path.remove(str(ROOT / "tests"))
+    found = [line for page, index, block in python_blocks()
+             for line in second_homes(block, f"{page.relative_to(ROOT)} (python block {index + 1})")]
+    assert not found, "\n".join(found)
