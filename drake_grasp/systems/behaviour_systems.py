@@ -24,21 +24,25 @@ elements; contact vectors are the (n, d) arrays flattened row by row):
   ``relocated_psi`` (n d) and ``relocations`` (1): when the count exceeds the
   relocations applied, the update sets psi to ``relocated_psi`` instead of a
   step (a relocation of the regrasp supervisor); an optional ``paused`` (1)
-  holds it; outputs ``psi`` and ``status`` (2: steps taken, converged flag).
+  holds it while nonzero; outputs ``psi`` and ``status``
+  (:data:`IntegratorStatus`: steps taken, converged flag).
 * :class:`RegraspSupervisorSystem` (float only): the regrasp supervisor
   (:mod:`drake_grasp.model.regrasp`) with discrete events; inputs ``psi``,
   ``status`` (the integrator's), ``error_mc`` (the moment-closure behaviour's
   error) and ``gradient`` (the composition's); outputs ``gradient`` (with the
   contacts held on their faces), ``strength_bias`` (one per behaviour, for the
   composition), ``relocated_psi`` and ``relocations`` (for the integrator),
-  ``moving`` (n: 0 stays, 1 slides, 2 is lifted and placed in the last
-  relocation), ``tally`` (the fields of
+  ``moving`` (n, :class:`ContactMotion` of each contact in the last
+  relocation: 0 stays, 1 slides, 2 is lifted and placed), ``tally`` (the fields of
   :class:`~drake_grasp.model.estimation_types.RegraspRecord`) and ``finished`` (1).
 """
 
 from __future__ import annotations
 
+from enum import IntEnum
+
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
@@ -52,6 +56,33 @@ from drake_grasp.base.scalar import try_float_values
 
 #: Defaults of the integrator's gain and stopping rule: the estimator's.
 _ESTIMATOR_DEFAULTS = EstimatorParameters()
+
+#: The integrator's ``status`` (its second discrete state group and its output): the steps
+#: taken and the converged flag (1 once a step was below the tolerance, else 0).
+IntegratorStatus = namedview("IntegratorStatus", ["steps", "converged"])
+
+#: The regrasp supervisor's ``flags`` state group: a relocation is pending (set until the
+#: integrator has applied it) and the supervisor has finished (1 each, else 0).
+SupervisorFlags = namedview("SupervisorFlags", ["pending", "finished"])
+
+#: The held face of a contact while no face is held (the supervisor's ``held_faces`` before
+#: its first relocation).
+NO_FACE = -1
+
+
+class ContactMotion(IntEnum):
+    """How a contact moves in a relocation: the values of the supervisor's ``moving`` output."""
+
+    STAYS = 0
+    SLIDES = 1
+    LIFTS = 2  # lifted and placed
+
+
+def optional_input(port, context, unconnected=None):
+    """The value of an optional input ``port`` in ``context``, or ``unconnected`` when nothing is
+    connected to it (nor a value fixed): the one way an optional input is read. Each optional
+    input states in its system's docstring what the system does when it is unconnected."""
+    return port.Eval(context) if port.HasValue(context) else unconnected
 
 
 @TemplateSystem.define("BehaviourSystem_")
@@ -80,7 +111,7 @@ def BehaviourSystem_(T):
 
         def _construct(self, behaviour, obj, num_contacts, floor=DEFAULT_DENOMINATOR_FLOOR, reference=None,
                        coordinate_dim=None, wrench_dim=None, converter=None):
-            LeafSystem_[T].__init__(self, converter)
+            LeafSystem_[T].__init__(self, converter=converter)
             if obj is None and (coordinate_dim is None or wrench_dim is None):
                 raise ValueError(f"the {behaviour.name} system needs the object or both of "
                                  "coordinate_dim and wrench_dim")
@@ -137,8 +168,8 @@ def ForceClosureBehaviour_(T):
 
         def _construct(self, num_contacts, coordinate_dim=1, wrench_dim=3,
                        floor=DEFAULT_DENOMINATOR_FLOOR, converter=None):
-            BehaviourSystem_[T]._construct(self, FORCE_CLOSURE, None, num_contacts, floor, None, coordinate_dim,
-                                           wrench_dim, converter=converter)
+            BehaviourSystem_[T].__init__(self, FORCE_CLOSURE, None, num_contacts, floor, None, coordinate_dim,
+                                         wrench_dim, converter=converter)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.wrench_dim,
@@ -158,8 +189,8 @@ def MomentClosureBehaviour_(T):
 
         def _construct(self, obj, num_contacts, floor=DEFAULT_DENOMINATOR_FLOOR, reference=None,
                        converter=None):
-            BehaviourSystem_[T]._construct(self, MOMENT_CLOSURE, obj, num_contacts, floor, reference,
-                                           converter=converter)
+            BehaviourSystem_[T].__init__(self, MOMENT_CLOSURE, obj, num_contacts, floor, reference,
+                                         converter=converter)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.object, other.num_contacts, other.floor, other.reference,
@@ -185,8 +216,8 @@ def LuceCompositionSystem_(T):
         ``task_wrench`` (m) and needs ``obj`` (and optionally the fixed
         facet ``reference`` angles). With ``strength_bias`` (a supervisor's, e.g.
         the regrasp supervisor's) it has the input ``strength_bias`` (one per
-        behaviour), which, when connected, offsets the behaviours' strengths
-        (:func:`~drake_grasp.model.composition.offset_activations`).
+        behaviour), optional: when connected, it offsets the behaviours' strengths
+        (:func:`~drake_grasp.model.composition.offset_activations`); unconnected, no offset.
 
         Args:
             num_contacts, coordinate_dim: n and d.
@@ -199,7 +230,7 @@ def LuceCompositionSystem_(T):
         def _construct(self, num_contacts, coordinate_dim=1, variant="published",
                        luce=LuceParameters(), obj=None, reference=None,
                        behaviours=WRENCH_CLOSURE_BEHAVIOURS, gains=None, strength_bias=False, converter=None):
-            LeafSystem_[T].__init__(self, converter)
+            LeafSystem_[T].__init__(self, converter=converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
             self.variant = variant
@@ -247,8 +278,9 @@ def LuceCompositionSystem_(T):
             if self._psi is not None:
                 extra["configuration"] = (self.object, self._psi.Eval(context).reshape(self._shape),
                                           self._task.Eval(context), self.reference)
-            if self._bias is not None and self._bias.HasValue(context):
-                extra["bias"] = [float(b) for b in try_float_values(self._bias.Eval(context))]
+            bias = None if self._bias is None else optional_input(self._bias, context)
+            if bias is not None:
+                extra["bias"] = [float(b) for b in try_float_values(bias)]
             activations = self.composition.activations(errors, gradients, **extra)
             gradient = composite_gradient(activations, gradients).reshape(-1)
             value.set_value((np.array(activations), gradient))
@@ -270,25 +302,33 @@ def ContactConfigurationIntegrator_(T):
         """Holds the contact configuration psi; one periodic update is one control step.
 
         ``psi <- psi + Delta psi`` with ``Delta psi = -K_WC gradient`` (Eq 37).
-        The second state group is ``(steps, converged)``: after a step with
-        ``max |Delta psi| < tolerance`` (decided on float values) or after
-        ``max_steps`` steps the state holds. If ``psi_measured`` is connected
-        the step is taken from the measured configuration. ``gain``,
+        The second state group is :data:`IntegratorStatus` ``(steps, converged)``:
+        after a step with ``max |Delta psi| < tolerance`` (decided on float
+        values) or after ``max_steps`` steps the state holds. ``gain``,
         ``tolerance`` and ``max_steps`` default to
         :class:`~drake_grasp.model.estimation_types.EstimatorParameters`' values;
         ``step_measure`` is how a step is measured by the stopping rule
         (:func:`~drake_grasp.model.estimation_types.largest_contact_step`). A relocation
         (``relocations`` above the third state group, the relocations applied)
         sets psi to ``relocated_psi`` and clears the converged flag, without a
-        step, converged or not. While the optional input ``paused`` is above
-        0.5 the update takes no step (and counts none): e.g. while a finger is
-        lifted and placed.
+        step, converged or not.
+
+        Optional inputs (read with :func:`optional_input`), and what an
+        unconnected one means:
+
+        * ``psi_measured`` (n d): the step is taken from the measured
+          configuration; unconnected, from the state psi;
+        * ``relocations`` (1) with ``relocated_psi`` (n d, read only when the
+          count rises): unconnected, no relocation;
+        * ``paused`` (1): while it is nonzero the update takes no step (and
+          counts none), e.g. while a finger is lifted and placed;
+          unconnected, never paused.
         """
 
         def _construct(self, num_contacts, coordinate_dim=1, gain=_ESTIMATOR_DEFAULTS.gain,
                        tolerance=_ESTIMATOR_DEFAULTS.tolerance, max_steps=_ESTIMATOR_DEFAULTS.max_steps,
                        period=1.0, psi0=None, step_measure="coordinates", converter=None):
-            LeafSystem_[T].__init__(self, converter)
+            LeafSystem_[T].__init__(self, converter=converter)
             self.num_contacts = int(num_contacts)
             self.coordinate_dim = int(coordinate_dim)
             self.gain = float(gain)
@@ -300,7 +340,7 @@ def ContactConfigurationIntegrator_(T):
             self._shape = (self.num_contacts, self.coordinate_dim)
             self.psi0 = np.zeros(size) if psi0 is None else np.asarray(psi0, dtype=float).reshape(size)
             self._psi_state = self.DeclareDiscreteState(self.psi0)
-            self._status_state = self.DeclareDiscreteState(np.zeros(2))
+            self._status_state = self.DeclareDiscreteState(np.zeros(len(IntegratorStatus.get_fields())))
             self._applied_state = self.DeclareDiscreteState(np.zeros(1))
             self._gradient_port = self.DeclareVectorInputPort("gradient", size)
             self._measured_port = self.DeclareVectorInputPort("psi_measured", size)
@@ -313,33 +353,34 @@ def ContactConfigurationIntegrator_(T):
 
         def _relocate(self, context, discrete_state, status) -> bool:
             """Apply a pending relocation (True) or not (False)."""
-            if not self._relocations_port.HasValue(context):
+            relocations = optional_input(self._relocations_port, context)
+            if relocations is None:
                 return False
-            count = try_float_values(self._relocations_port.Eval(context))
+            count = try_float_values(relocations)
             applied = context.get_discrete_state(self._applied_state).CopyToVector()
-            if count is None or count[0] <= try_float_values(applied)[0] + 0.5:
+            if count is None or count[0] <= try_float_values(applied)[0]:  # counts: whole numbers
                 return False
             discrete_state.get_mutable_vector(self._psi_state).SetFromVector(self._relocated_port.Eval(context))
             discrete_state.get_mutable_vector(self._status_state).SetFromVector(
-                np.array([status[0], 0.0 * status[1]], dtype=status.dtype))
+                np.array([status.steps, 0.0 * status.converged], dtype=status[:].dtype))
             discrete_state.get_mutable_vector(self._applied_state).SetFromVector(
                 np.array([applied[0] * 0.0 + float(count[0])], dtype=applied.dtype))
             return True
 
         def _update(self, context, discrete_state):
-            status = context.get_discrete_state(self._status_state).CopyToVector()
+            status = IntegratorStatus(context.get_discrete_state(self._status_state).CopyToVector())
             if self._relocate(context, discrete_state, status):
                 return
-            if self._paused_port.HasValue(context):
-                paused = try_float_values(self._paused_port.Eval(context))
-                if paused is not None and paused[0] > 0.5:
-                    return
-            status_values = try_float_values(status)
-            if status_values is not None and (status_values[1] > 0.5 or status_values[0] >= self.max_steps):
+            paused = try_float_values(optional_input(self._paused_port, context, np.zeros(1)))
+            if paused is not None and bool(paused[0]):
                 return
-            if self._measured_port.HasValue(context):
-                base = self._measured_port.Eval(context)
-            else:
+            status_values = try_float_values(status[:])
+            if status_values is not None:
+                status_values = IntegratorStatus(status_values)
+                if bool(status_values.converged) or status_values.steps >= self.max_steps:
+                    return
+            base = optional_input(self._measured_port, context)
+            if base is None:
                 base = context.get_discrete_state(self._psi_state).CopyToVector()
             step = control_step(self._gradient_port.Eval(context), self.gain)
             discrete_state.get_mutable_vector(self._psi_state).SetFromVector(base + step)
@@ -347,7 +388,7 @@ def ContactConfigurationIntegrator_(T):
             small = step_values is not None and base_values is not None and float(largest_contact_step(
                 base_values.reshape(self._shape), step_values.reshape(self._shape), self.step_measure)) < self.tolerance
             discrete_state.get_mutable_vector(self._status_state).SetFromVector(
-                np.array([status[0] + 1.0, 1.0 if small else 0.0], dtype=status.dtype))
+                np.array([status.steps + 1.0, 1.0 if small else 0.0], dtype=status[:].dtype))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.num_contacts, other.coordinate_dim, other.gain,
@@ -377,8 +418,9 @@ class RegraspSupervisorSystem(LeafSystem):
     pass the composition's through (zero offsets).
 
     Discrete state: ``tally`` (:attr:`~drake_grasp.model.estimation_types.RegraspRecord.FIELDS`),
-    ``held_faces`` (n, -1 when none), ``relocated_psi`` (n d), ``moving`` (n) and
-    ``flags`` (pending, finished).
+    ``held_faces`` (n, :data:`NO_FACE` when none), ``relocated_psi`` (n d), ``moving``
+    (n, :class:`ContactMotion`) and ``flags`` (:data:`SupervisorFlags`: pending, finished).
+    Every input is required (``reach_input`` once declared).
 
     Args:
         obj: the object.
@@ -416,10 +458,10 @@ class RegraspSupervisorSystem(LeafSystem):
         self._shape = (n, self.coordinate_dim)
         start = np.zeros(size) if psi0 is None else np.asarray(psi0, dtype=float).reshape(size)
         self._tally = self.DeclareDiscreteState(np.zeros(len(RegraspRecord.FIELDS)))
-        self._held = self.DeclareDiscreteState(np.full(n, -1.0))
+        self._held = self.DeclareDiscreteState(np.full(n, float(NO_FACE)))
         self._target = self.DeclareDiscreteState(start)
         self._moving = self.DeclareDiscreteState(np.zeros(n))
-        self._flags = self.DeclareDiscreteState(np.zeros(2))
+        self._flags = self.DeclareDiscreteState(np.zeros(len(SupervisorFlags.get_fields())))
         self._psi = self.DeclareVectorInputPort("psi", size)
         self._status = self.DeclareVectorInputPort("status", 2)
         self._error = self.DeclareVectorInputPort("error_mc", 1)
@@ -437,7 +479,7 @@ class RegraspSupervisorSystem(LeafSystem):
         self.DeclareStateOutputPort("tally", self._tally)
         self.DeclareVectorOutputPort("finished", 1,
                                      lambda context, out: out.SetFromVector(
-                                         context.get_discrete_state(self._flags).value()[1:]),
+                                         [self._flags_of(context).finished]),
                                      {self.discrete_state_ticket(self._flags)})
         self.reach = reach
         if reach is not None:
@@ -462,34 +504,36 @@ class RegraspSupervisorSystem(LeafSystem):
     def _held_gradient(self, context, out):
         gradient = self._gradient.Eval(context)
         faces = self._held_faces(context)
-        if faces[0] >= 0:
+        if faces[0] != NO_FACE:
             gradient = self.supervisor.hold_gradient(self._psi.Eval(context).reshape(self._shape),
                                                      gradient.reshape(self._shape), faces,
                                                      self.parameters.gain).reshape(-1)
         out.SetFromVector(gradient)
 
     def _strength_bias(self, context, out):
-        held = self._held_faces(context)[0] >= 0
+        held = self._held_faces(context)[0] != NO_FACE
         out.SetFromVector([HOLD_BIAS if held and key == "fc" else 0.0 for key in self.keys])
 
+    def _flags_of(self, context) -> SupervisorFlags:
+        return SupervisorFlags(context.get_discrete_state(self._flags).value())
+
     def _update(self, context, discrete_state):
-        pending, finished = context.get_discrete_state(self._flags).value()
-        if finished > 0.5:
+        if self._flags_of(context).finished:
             return
-        steps, converged = self._status.Eval(context)
-        flags = discrete_state.get_mutable_vector(self._flags)
-        if pending > 0.5:
-            if converged < 0.5:  # the integrator has applied the relocation
-                flags.SetAtIndex(0, 0.0)
+        status = IntegratorStatus(self._status.Eval(context))
+        flags = SupervisorFlags(discrete_state.get_mutable_vector(self._flags).get_mutable_value())
+        if self._flags_of(context).pending:
+            if not status.converged:  # the integrator has applied the relocation
+                flags.pending = False
             return
-        if steps >= self.parameters.max_steps:
-            flags.SetAtIndex(1, 1.0)
+        if status.steps >= self.parameters.max_steps:
+            flags.finished = True
             return
-        if converged < 0.5:
+        if not status.converged:
             return
         tally = context.get_discrete_state(self._tally).value().copy()
         if tally[0] >= self.budget:
-            flags.SetAtIndex(1, 1.0)
+            flags.finished = True
             return
         psi = self._psi.Eval(context).reshape(self._shape)
         decision = self.supervisor.decide(psi, self._error.Eval(context)[0], self._admissible(context, psi, self.budget - tally[0]))
@@ -500,13 +544,13 @@ class RegraspSupervisorSystem(LeafSystem):
                 declined + [float(decision.declined), float(decision.refused)])
         relocation = decision.relocation
         if relocation is None:
-            flags.SetAtIndex(1, 1.0)
+            flags.finished = True
             return
         discrete_state.get_mutable_vector(self._target).SetFromVector(relocation.psi.reshape(-1))
         discrete_state.get_mutable_vector(self._held).SetFromVector(
             self.object.contact_faces(relocation.psi).astype(float))
-        moving = np.zeros(self.num_contacts)
+        moving = np.full(self.num_contacts, float(ContactMotion.STAYS))
         for contact, kind in zip(relocation.contacts, relocation.kinds):
-            moving[contact] = 1.0 if kind == "slide" else 2.0
+            moving[contact] = ContactMotion.SLIDES if kind == "slide" else ContactMotion.LIFTS
         discrete_state.get_mutable_vector(self._moving).SetFromVector(moving)
-        flags.SetAtIndex(0, 1.0)
+        flags.pending = True

@@ -32,11 +32,12 @@ from drake_grasp.model.estimation_types import (
     contact_faces,
 )
 from drake_grasp.model.sufficiency import sufficiency
-from drake_grasp.systems.behaviour_systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem, RegraspSupervisorSystem
+from drake_grasp.systems.behaviour_systems import (BehaviourSystem, ContactConfigurationIntegrator, IntegratorStatus,
+                                                   LuceCompositionSystem, RegraspSupervisorSystem)
 from drake_grasp.base.wrench import exact_wrench
 
 
-@dataclass
+@dataclass(kw_only=True)
 class WrenchClosureSystems:
     """The systems added by :func:`add_wrench_closure`.
 
@@ -102,7 +103,7 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
         builder.Connect(task.get_output_port(), system.GetInputPort("task_wrench"))
         builder.Connect(system.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{key}"))
         builder.Connect(system.GetOutputPort("error"), composition.GetInputPort(f"error_{key}"))
-    return WrenchClosureSystems(systems, composition, task)
+    return WrenchClosureSystems(behaviours=systems, composition=composition, task_wrench=task)
 
 
 def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
@@ -138,7 +139,7 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
     return supervisor
 
 
-@dataclass
+@dataclass(kw_only=True)
 class EstimatorDiagram:
     """The estimator Diagram and the handles a caller needs.
 
@@ -223,7 +224,8 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
             loggers[name] = logger
     diagram = builder.Build()
     diagram.set_name("grasp_estimator")
-    return EstimatorDiagram(diagram, systems, integrator, loggers, obj, parameters, period, supervisor)
+    return EstimatorDiagram(diagram=diagram, systems=systems, integrator=integrator, loggers=loggers, object=obj,
+                            parameters=parameters, period=period, supervisor=supervisor)
 
 
 def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = None,
@@ -242,10 +244,10 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     status_port = integrator.GetOutputPort("status")
 
     def monitor(root_context):
-        steps, converged = status_port.Eval(integrator.GetMyContextFromRoot(root_context))
-        if converged > 0.5 or steps >= parameters.max_steps:
+        status = IntegratorStatus(status_port.Eval(integrator.GetMyContextFromRoot(root_context)))
+        if status.converged or status.steps >= parameters.max_steps:
             if supervisor is None or supervisor.GetOutputPort("finished").Eval(
-                    supervisor.GetMyContextFromRoot(root_context))[0] > 0.5:
+                    supervisor.GetMyContextFromRoot(root_context))[0]:
                 return EventStatus.ReachedTermination(integrator, "converged")
         return EventStatus.Succeeded()
 
@@ -254,7 +256,7 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     # Each relocation takes two updates without a step (the decision, the reset); the last
     # decision one more.
     simulator.AdvanceTo(period * (parameters.max_steps + 2 * parameters.relocation_budget + 2))
-    steps, converged = status_port.Eval(integrator_context)
+    status = IntegratorStatus(status_port.Eval(integrator_context))
     n, d = integrator.num_contacts, obj.coordinate_dim
     psi_final = integrator.GetOutputPort("psi").Eval(integrator_context).reshape(n, d)
     logs = handles.logs(root)
@@ -270,14 +272,14 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     regrasp = None
     if supervisor is not None:
         tally = final(supervisor, "tally").astype(int)
-        regrasp = RegraspRecord(*(np.asarray(value) for value in tally))
+        regrasp = RegraspRecord(**{name: np.asarray(value) for name, value in zip(RegraspRecord.FIELDS, tally)})
 
     return EstimateResult(
         object_name=obj.name,
         psi_initial=contact_configuration(obj, theta0),
         psi_final=psi_final,
-        steps=np.asarray(int(steps)),
-        converged=np.asarray(bool(converged > 0.5)),
+        steps=np.asarray(int(status.steps)),
+        converged=np.asarray(bool(status.converged)),
         epsilon=np.asarray(sufficiency(exact_wrench(obj, psi_final[None]).w, task)[0]),
         errors=np.array([final(system, "error")[0] for system in handles.systems.behaviours.values()]),
         activations=np.asarray(final(handles.systems.composition, "activations")),
