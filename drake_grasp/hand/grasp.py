@@ -38,11 +38,13 @@ from drake_grasp.model.estimation_types import EstimatorParameters
 from drake_grasp.model.evaluation import force_closure_quality
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import exact_wrench
+from drake_grasp.systems.behaviour_systems import IntegratorStatus
 
 from drake_grasp.hand.contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
 from drake_grasp.hand.grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
 from drake_grasp.hand.grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
 from drake_grasp.hand.grasp_parameters import GraspParameters
+from drake_grasp.hand.hand_systems import ReflexStatus
 from drake_grasp.hand.parameters import HandArmParameters, default_parameters
 from drake_grasp.hand.reflex import ReflexParameters
 
@@ -496,8 +498,8 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
         if supervisor is None:
             return True
         paused = handles.targets.GetOutputPort("paused").Eval(handles.targets.GetMyContextFromRoot(root))[0]
-        return bool(supervisor.GetOutputPort("finished").Eval(supervisor.GetMyContextFromRoot(root))[0] > 0.5
-                    and paused < 0.5)
+        return bool(supervisor.GetOutputPort("finished").Eval(supervisor.GetMyContextFromRoot(root))[0]
+                    and not paused)
 
     def budget() -> float:
         if supervisor is None:
@@ -513,18 +515,19 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
         simulator.AdvanceTo(t)
         if progress is not None:
             progress(t)
-        status = status_port.Eval(integrator_context)
-        if status[1] > 0.5 and not converged and supervisor_finished():
+        status = IntegratorStatus(status_port.Eval(integrator_context))
+        if status.converged and not converged and supervisor_finished():
             converged = True
             # The step that met the tolerance was taken at this period (unsupervised).
-            convergence_time = float(status[0]) * grasp.control_period if supervisor is None else t
-        if converged and reflex_status.Eval(reflex_context)[1] > 0.5:
+            convergence_time = float(status.steps) * grasp.control_period if supervisor is None else t
+        if converged and ReflexStatus(reflex_status.Eval(reflex_context)).settled:
             break
     formation_time = simulation.time
     if not converged:
         convergence_time = formation_time
-    steps = int(status_port.Eval(integrator_context)[0])
-    reflex_steps, reflex_settled = reflex_status.Eval(reflex_context)
+    steps = int(IntegratorStatus(status_port.Eval(integrator_context)).steps)
+    reflex_now = ReflexStatus(reflex_status.Eval(reflex_context))
+    reflex_steps, reflex_settled = reflex_now.steps, bool(reflex_now.settled)
     # What the reflex contributed: M_sys of the formed grasp's contacts with
     # the arm as it started (fingers solved onto the contacts), when they
     # are within reach of it.
@@ -547,7 +550,7 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
             declined, refused = supervisor.GetOutputPort("declined").Eval(supervisor.GetMyContextFromRoot(root))
             regrasp.update(declined=int(round(float(declined))), refused=int(round(float(refused))))
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
-                     bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
+                     reflex_settled, float(m_sys_without_reflex), psi_final, psi_measured,
                      epsilon_fc, epsilon_mc, regrasp)
 
 

@@ -92,9 +92,9 @@ __all__ = [
 _CONTACT_HEIGHT = 0.0
 
 
-@dataclass
+@dataclass(kw_only=True)
 class GraspDiagram:
-    """The Diagram of the grasp in the loop and its handles.
+    """The Diagram of the grasp in the loop and its handles (built with keywords).
 
     Attributes:
         diagram, plant, scene_graph: the Diagram and its plant and SceneGraph.
@@ -252,8 +252,9 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     measure = {"step_measure": estimator.composition().step_measure} if supervised else {}
     integrator = builder.AddNamedSystem(
         "contact_configuration",
-        ContactConfigurationIntegrator(num_contacts, obj.coordinate_dim, estimator.gain, estimator.tolerance,
-                                       estimator.max_steps, grasp.control_period, psi0, **measure))
+        ContactConfigurationIntegrator(num_contacts, obj.coordinate_dim, gain=estimator.gain,
+                                       tolerance=estimator.tolerance, max_steps=estimator.max_steps,
+                                       period=grasp.control_period, psi0=psi0, **measure))
 
     measurement = builder.AddSystem(ContactMeasurement(plant, object_body, obj, tip_frames))
     builder.Connect(plant.get_state_output_port(), measurement.GetInputPort("plant_state"))
@@ -271,8 +272,9 @@ def _add_estimator_loop(builder, plant, object_body, tip_frames, obj, estimator:
     supervisor = None
     if supervised:
         supervisor = add_regrasp_supervisor(builder, obj, num_contacts, estimator, wrench_closure, integrator,
-                                            psi_seen, grasp.control_period, psi0.reshape(num_contacts, -1),
-                                            excluded_faces, least_motion=True, reach=reach)
+                                            psi_seen, period=grasp.control_period,
+                                            psi0=psi0.reshape(num_contacts, -1), excluded_faces=excluded_faces,
+                                            least_motion=True, reach=reach)
     else:
         builder.Connect(wrench_closure.gradient_output, integrator.GetInputPort("gradient"))
     return wrench_closure, integrator, measurement, supervisor
@@ -379,9 +381,10 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
     lift_and_place = None if supervisor is None else (grasp.lift_height, grasp.relocation_time)
     targets = builder.AddNamedSystem(
         "fingertip_targets",
-        FingertipTargets(plant, object_instance, obj, num_contacts, tip_radius, grasp.standoff,
-                         parameters.contact.squeeze_depth, _CONTACT_HEIGHT, grasp.control_period,
-                         grasp.squeeze_direction, lift_and_place))
+        FingertipTargets(plant, object_instance, obj, num_contacts, tip_radius=tip_radius, standoff=grasp.standoff,
+                         squeeze_depth=parameters.contact.squeeze_depth, contact_height=_CONTACT_HEIGHT,
+                         period=grasp.control_period, direction=grasp.squeeze_direction,
+                         lift_and_place=lift_and_place))
     squeeze_source = builder.AddNamedSystem("squeeze", ConstantVectorSource(np.zeros(1)))
     builder.Connect(integrator.GetOutputPort("psi"), targets.GetInputPort("psi"))
     builder.Connect(plant.get_state_output_port(), targets.GetInputPort("plant_state"))
@@ -417,9 +420,12 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
         _frame_the_grasp(meshcat, probe, q_initial, obj, X_WO, parameters)
     diagram = builder.Build()
     diagram.set_name(f"grasp_in_the_loop_{obj.name}_{num_contacts}")
-    return GraspDiagram(diagram, plant, scene_graph, object_body, integrator, reflex_system, measurement, targets,
-                        squeeze_source, wrench_closure, loggers, digits, obj, probe, models, q_initial,
-                        psi0, X_WO, perturbations, visualizer, contact_visualizer, supervisor)
+    return GraspDiagram(diagram=diagram, plant=plant, scene_graph=scene_graph, object_body=object_body,
+                        integrator=integrator, reflex=reflex_system, measurement=measurement, targets=targets,
+                        squeeze_source=squeeze_source, wrench_closure=wrench_closure, loggers=loggers,
+                        digits=digits, object=obj, hand_arm=probe, models=models, q_initial=q_initial,
+                        psi0=psi0, X_WO_initial=X_WO, perturbations=perturbations, visualizer=visualizer,
+                        contact_visualizer=contact_visualizer, supervisor=supervisor)
 
 
 def _frame_the_grasp(meshcat, probe, q_initial, obj, X_WO, parameters: HandArmParameters) -> None:
@@ -449,4 +455,4 @@ def set_initial_state(handles: GraspDiagram, root_context) -> None:
     plant.SetFreeBodyPose(plant_context, handles.object_body, handles.X_WO_initial)
     targets_context = handles.targets.GetMyMutableContextFromRoot(root_context)
     targets_context.SetDiscreteState(handles.targets.pose_group,
-                                     handles.targets.object_pose_now(plant.GetPositionsAndVelocities(plant_context)))
+                                     plant.GetPositions(plant_context, handles.object_body.model_instance()))

@@ -29,9 +29,10 @@ from typing import Dict, Optional, Sequence, Tuple
 import math
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -40,13 +41,41 @@ from drake_grasp.hand.contact_geometry import (contact_coordinates, fingertip_ce
                                relocation_waypoint)
 from drake_grasp.hand.manipulability import MaxManipulabilityModel
 from drake_grasp.hand.reflex import ReflexCore, ReflexParameters
+from drake_grasp.systems.behaviour_systems import ContactMotion
 
 __all__ = [
     "ContactMeasurement",
     "FingertipTargets",
     "ManipulabilityReflex",
     "PerturbationSchedule",
+    "PerturbationState",
+    "ReflexStatus",
+    "RelocationMotion",
+    "free_body_transform",
 ]
+
+#: The reflex's ``status`` (a discrete state group and its output): the steps taken and the
+#: settled flag (1 once settled, else 0).
+ReflexStatus = namedview("ReflexStatus", ["steps", "settled"])
+
+#: The fingertip targets' motion state of a relocation: the relocations seen, the in-motion
+#: flag (1 from a relocation until the moved fingertips have arrived, else 0; the ``paused``
+#: output) and the time since the motion began, s.
+RelocationMotion = namedview("RelocationMotion", ["relocations_seen", "in_motion", "elapsed"])
+
+#: The perturbation schedule's state: its start time, s (inf: not started), and the index of
+#: the active perturbation (-1: none).
+PerturbationState = namedview("PerturbationState", ["start_time", "active"])
+
+
+def free_body_transform(q_free) -> RigidTransform:
+    """X_WB of a free body from its positions in the plant, ``q_free`` (7,): the unit
+    quaternion (w, x, y, z) of R_WB, normalized here, then p_WB, m (the order of
+    ``MultibodyPlant.GetPositions(context, model_instance)`` for a model instance that is
+    one free body)."""
+    q_free = np.asarray(q_free)
+    quaternion = q_free[:4]
+    return RigidTransform(Quaternion(quaternion / np.linalg.norm(quaternion)), q_free[4:])
 
 
 class ManipulabilityReflex(LeafSystem):
@@ -59,10 +88,12 @@ class ManipulabilityReflex(LeafSystem):
             and finger joints.
         output ``manipulability`` (1 + n): M_sys and the m_i.
         output ``arm_gradient`` (4): dM_sys/dq_arm (Eq 41, corrected).
-        output ``status`` (2): steps taken, settled flag.
+        output ``status`` (:data:`ReflexStatus`): steps taken, settled flag.
 
-    State: the posture (discrete), the step length alpha, the status, the
-    targets at which the reflex settled and a hold flag. One periodic update
+    State: the posture (discrete), the step length alpha, the status
+    (:data:`ReflexStatus`), the targets at which the reflex settled and the
+    targets of the last finger IK; a hold flag (abstract, a ``bool``, set by
+    :meth:`hold_posture`). One periodic update
     (``parameters.period``) is one reflex step. A settled reflex keeps the
     fingertips on their targets and wakes up (alpha reset) when the targets
     have moved more than ``parameters.wake_distance`` from where it settled:
@@ -94,9 +125,9 @@ class ManipulabilityReflex(LeafSystem):
         self._targets_port = self.DeclareVectorInputPort("fingertip_targets", 3 * n)
         self._posture = self.DeclareDiscreteState(np.asarray(q_initial, float))
         self._alpha = self.DeclareDiscreteState(np.array([parameters.step]))
-        self._status = self.DeclareDiscreteState(np.zeros(2))
+        self._status = self.DeclareDiscreteState(np.zeros(len(ReflexStatus.get_fields())))
         self._anchor = self.DeclareDiscreteState(np.zeros(3 * n))
-        self._held = self.DeclareDiscreteState(np.zeros(1))
+        self._held = self.DeclareAbstractState(AbstractValue.Make(False))
         self._solved = self.DeclareDiscreteState(np.full(3 * n, np.nan))  # targets of the last finger IK
         self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._update)
         self.DeclareStateOutputPort("posture", self._posture)
@@ -111,10 +142,10 @@ class ManipulabilityReflex(LeafSystem):
         """Stop the ascent for good in ``context`` (the reflex's own,
         mutable): the arm posture is held, the fingers keep their
         fingertips on the (possibly moving) targets."""
-        context.SetDiscreteState(self._held, np.ones(1))
-        status = context.get_discrete_state(self._status).value().copy()
-        status[1] = 1.0
-        context.SetDiscreteState(self._status, status)
+        context.SetAbstractState(self._held, True)
+        status = ReflexStatus(context.get_discrete_state(self._status).value().copy())
+        status.settled = True
+        context.SetDiscreteState(self._status, status[:])
 
     def _targets(self, context):
         return self._targets_port.Eval(context).reshape(self._num_digits, 3)
@@ -132,12 +163,12 @@ class ManipulabilityReflex(LeafSystem):
 
     def _update(self, context, discrete_state):
         core, parameters = self.core, self._parameters
-        status = context.get_discrete_state(self._status).value().copy()
+        status = ReflexStatus(context.get_discrete_state(self._status).value().copy())
         alpha = context.get_discrete_state(self._alpha).value()[0]
         q = context.get_discrete_state(self._posture).value()
         targets = self._targets(context)
-        held = context.get_discrete_state(self._held).value()[0] > 0.5
-        if status[1] > 0.5:
+        held = context.get_abstract_state(self._held).get_value()
+        if status.settled:
             anchor = context.get_discrete_state(self._anchor).value().reshape(self._num_digits, 3)
             moved = float(np.max(np.linalg.norm(targets - anchor, axis=1)))
             if held or moved <= parameters.wake_distance:
@@ -149,16 +180,16 @@ class ManipulabilityReflex(LeafSystem):
                     discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
                     discrete_state.get_mutable_vector(self._solved).SetFromVector(targets.reshape(-1))
                 return
-            status[1], alpha = 0.0, parameters.step  # the contacts moved: wake up
+            status.settled, alpha = False, parameters.step  # the contacts moved: wake up
         q_new, alpha_new, _, _, length = core.step(q, alpha, targets)
         q_new, _ = core.solve_fingers(q_new, targets)
-        status[0] += 1
+        status.steps += 1
         if alpha_new < parameters.min_step or length < parameters.min_step:
-            status[1] = 1.0
+            status.settled = True
             discrete_state.get_mutable_vector(self._anchor).SetFromVector(targets.reshape(-1))
         discrete_state.get_mutable_vector(self._posture).SetFromVector(q_new)
         discrete_state.get_mutable_vector(self._alpha).SetFromVector([alpha_new])
-        discrete_state.get_mutable_vector(self._status).SetFromVector(status)
+        discrete_state.get_mutable_vector(self._status).SetFromVector(status[:])
         discrete_state.get_mutable_vector(self._solved).SetFromVector(targets.reshape(-1))
 
 
@@ -220,7 +251,8 @@ class FingertipTargets(LeafSystem):
         input ``psi`` (n d): the commanded contact configuration (from the
             integrator), rad.
         input ``plant_state``: the plant's positions and velocities.
-        input ``squeeze`` (1): 0 while estimating, 1 once converged.
+        input ``squeeze`` (1): 0 while estimating, 1 once converged
+            (required, as every input of this system).
         output ``fingertip_targets`` (3 n, world), m:
             :func:`~drake_grasp.hand.contact_geometry.fingertip_centres` --
             with the gap ``standoff`` while estimating, in contact and
@@ -229,7 +261,8 @@ class FingertipTargets(LeafSystem):
             ``contact_height`` of its frame,
             :func:`~drake_grasp.hand.contact_geometry.in_space`).
 
-    State: the object's pose (quaternion, position), sampled from the plant
+    State: the object's pose (its free-body positions, quaternion and
+    position, :func:`free_body_transform`), sampled from the plant
     every ``period`` while estimating and held once the squeeze starts, so
     the squeeze presses towards fixed points instead of chasing the object.
 
@@ -246,7 +279,8 @@ class FingertipTargets(LeafSystem):
     ones over ``duration`` (:func:`~drake_grasp.hand.contact_geometry.relocation_centres`:
     a finger marked 2 lifts by ``lift_height``, turns clear of the surface
     and places; one marked 1 slides at the stand-off round the edges between),
-    the others keep their targets; ``paused`` is 1 from then until every moved
+    the others keep their targets; ``paused`` (:data:`RelocationMotion`'s
+    ``in_motion``) is 1 from then until every moved
     fingertip is within :attr:`ARRIVAL` of its target (or ``duration`` more
     has passed), so the estimator takes no step from a finger in transit.
 
@@ -294,13 +328,13 @@ class FingertipTargets(LeafSystem):
             self._fingertips = self.DeclareVectorInputPort("fingertips_in_object", 3 * n)
             # (relocations seen, in motion, time since the motion began), the contacts before and
             # after it and which moved how (0 stays, 1 slides, 2 lifts).
-            self._motion = self.DeclareDiscreteState(np.zeros(3))
+            self._motion = self.DeclareDiscreteState(np.zeros(len(RelocationMotion.get_fields())))
             self._motion_from = self.DeclareDiscreteState(np.zeros(size))
             self._motion_to = self.DeclareDiscreteState(np.zeros(size))
             self._motion_kind = self.DeclareDiscreteState(np.zeros(n))
             self.DeclareVectorOutputPort(
                 "paused", 1,
-                lambda context, out: out.SetFromVector(context.get_discrete_state(self._motion).value()[1:2]),
+                lambda context, out: out.SetFromVector([self._motion_of(context).in_motion]),
                 {self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort("fingertip_targets", 3 * n, self._calc,
@@ -314,12 +348,23 @@ class FingertipTargets(LeafSystem):
 
     def object_pose_now(self, state):
         """The object's free-body positions (quaternion, position) in a
-        plant state."""
+        plant state (:func:`free_body_transform` makes them X_WO)."""
         self._plant.SetPositionsAndVelocities(self._context, state)
         return self._plant.GetPositions(self._context, self._object_instance)
 
+    def _squeezing(self, context) -> bool:
+        """The ``squeeze`` input is set (the grasp is formed)."""
+        return bool(self._squeeze.Eval(context)[0])
+
+    def _motion_of(self, context) -> RelocationMotion:
+        return RelocationMotion(context.get_discrete_state(self._motion).value())
+
+    def _object_pose(self, context) -> RigidTransform:
+        """X_WO as this system holds it."""
+        return free_body_transform(context.get_discrete_state(self._pose).value())
+
     def _update(self, context, discrete_state):
-        if float(self._squeeze.Eval(context)[0]) > 0.5:
+        if self._squeezing(context):
             return
         discrete_state.get_mutable_vector(self._pose).SetFromVector(self.object_pose_now(self._state.Eval(context)))
         if self._lift_and_place is not None:
@@ -328,23 +373,23 @@ class FingertipTargets(LeafSystem):
     def _update_motion(self, context, discrete_state):
         """Start a relocation's motion when the supervisor's count rises; end it when the moved
         fingertips have arrived (or a second ``duration`` has passed)."""
-        seen, moving, elapsed = context.get_discrete_state(self._motion).value()
+        seen, moving, elapsed = self._motion_of(context)[:]
         count = float(self._relocations.Eval(context)[0])
         motion = discrete_state.get_mutable_vector(self._motion)
-        if count > seen + 0.5:  # the integrator jumps to relocated_psi at this update
+        if count > seen:  # (counts: whole numbers) the integrator jumps to relocated_psi at this update
             discrete_state.get_mutable_vector(self._motion_from).SetFromVector(self._psi.Eval(context))
             discrete_state.get_mutable_vector(self._motion_to).SetFromVector(self._relocated.Eval(context))
             discrete_state.get_mutable_vector(self._motion_kind).SetFromVector(self._moving.Eval(context))
             motion.SetFromVector([count, 1.0, 0.0])
             return
-        if moving < 0.5:
+        if not moving:
             return
         elapsed += self._period
         duration = self._lift_and_place[1]
         arrived = False
         if elapsed >= duration:
             kinds = context.get_discrete_state(self._motion_kind).value()
-            moved = kinds > 0.5
+            moved = kinds != ContactMotion.STAYS
             tips = self._fingertips.Eval(context).reshape(self.num_contacts, 3)[:, :self._object.coordinate_dim + 1]
             goal = self._object_frame_targets(context, 1.0)
             arrived = bool(np.all(np.linalg.norm(tips[moved] - goal[moved], axis=1) <= self.ARRIVAL))
@@ -355,17 +400,16 @@ class FingertipTargets(LeafSystem):
         of the commanded contacts, the moved ones ``progress`` of their way when in motion."""
         obj = self._object
         theta = contact_coordinates(obj, self._psi.Eval(context), self.num_contacts)
-        if float(self._squeeze.Eval(context)[0]) > 0.5:
+        if self._squeezing(context):
             return fingertip_centres(obj, theta, self._tip_radius, 0.0, self._squeeze_depth, self._direction)
         centres = fingertip_centres(obj, theta, self._tip_radius, self._standoff)
         if self._lift_and_place is not None:
-            _, moving, elapsed = context.get_discrete_state(self._motion).value()
+            motion = self._motion_of(context)
             kinds = context.get_discrete_state(self._motion_kind).value()
-            if moving > 0.5:
+            if motion.in_motion:
                 lift_height, duration = self._lift_and_place
-                share = min(1.0, elapsed / duration) if progress is None else progress
-                pose = context.get_discrete_state(self._pose).value()
-                R_OW = RotationMatrix(Quaternion(pose[:4] / np.linalg.norm(pose[:4]))).inverse().matrix()
+                share = min(1.0, motion.elapsed / duration) if progress is None else progress
+                R_OW = self._object_pose(context).rotation().inverse().matrix()
                 start, end = (contact_coordinates(obj, context.get_discrete_state(state).value(), self.num_contacts)
                               for state in (self._motion_from, self._motion_to))
                 centres = relocation_waypoint(obj, centres, start, end, kinds, share, self._tip_radius,
@@ -373,8 +417,7 @@ class FingertipTargets(LeafSystem):
         return centres
 
     def _calc(self, context, output):
-        pose = context.get_discrete_state(self._pose).value()
-        X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+        X_WO = self._object_pose(context)
         p_O = in_space(self._object, self._object_frame_targets(context), self._contact_height)
         output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
 
@@ -389,7 +432,8 @@ class PerturbationSchedule(LeafSystem):
         output ``applied_spatial_force``: a list of one
             ``ExternallyAppliedSpatialForce`` (zero when none is active).
 
-    State: (start time, index of the active perturbation or -1), the index
+    State: :data:`PerturbationState` (start time, index of the active
+    perturbation or -1), the index
     updated every ``period`` (default ``duration / 25``), so the output is
     computed once per change, not at every plant step.
 
@@ -408,7 +452,7 @@ class PerturbationSchedule(LeafSystem):
         self._perturbations = tuple(perturbations)
         self._duration = duration
         period = duration / 25.0 if period is None else period
-        self._schedule = self.DeclareDiscreteState(np.array([math.inf, -1.0]))
+        self._schedule = self.DeclareDiscreteState(np.array([math.inf, -1.0]))  # PerturbationState
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareAbstractOutputPort(
             "applied_spatial_force", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
@@ -426,7 +470,7 @@ class PerturbationSchedule(LeafSystem):
 
     def start_time(self, context) -> float:
         """When the schedule started (inf: not started)."""
-        return float(context.get_discrete_state(self._schedule).value()[0])
+        return float(PerturbationState(context.get_discrete_state(self._schedule).value()).start_time)
 
     def active(self, start: float, t: float) -> int:
         """Index of the perturbation applied at time t, -1 for none."""
@@ -444,7 +488,7 @@ class PerturbationSchedule(LeafSystem):
         force = ExternallyAppliedSpatialForce()
         force.body_index = self._object_body.index()
         force.p_BoBq_B = self._object_body.default_com()
-        k = int(context.get_discrete_state(self._schedule).value()[1])
+        k = int(PerturbationState(context.get_discrete_state(self._schedule).value()).active)
         if k < 0:
             force.F_Bq_W = SpatialForce(np.zeros(3), np.zeros(3))
         else:

@@ -30,7 +30,7 @@ import numpy as np
 from drake_grasp.hand.parameters import FINGER_NAMES, HandArmParameters, default_parameters
 from drake_grasp.hand.plant import add_hand_arm, add_visualization, make_hand_arm_plant
 from drake_grasp.hand.reflex import ModelPlane, ReflexCore, ReflexParameters, load_models, model_plane, plane_pitch_in_palm, preshape
-from drake_grasp.hand.hand_systems import ManipulabilityReflex
+from drake_grasp.hand.hand_systems import ManipulabilityReflex, ReflexStatus
 
 __all__ = [
     "DEFAULT_ARM_POSTURE",
@@ -229,7 +229,7 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
     status_port = system.GetOutputPort("status")
 
     def monitor(context):
-        if status_port.Eval(system.GetMyContextFromRoot(context))[1] > 0.5:
+        if ReflexStatus(status_port.Eval(system.GetMyContextFromRoot(context))).settled:
             return EventStatus.ReachedTermination(system, "settled")
         return EventStatus.Succeeded()
 
@@ -249,7 +249,7 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
     log = posture_log.FindLog(root)
     times, postures = log.sample_times(), log.data().T
     manipulability = manipulability_log.FindLog(root).data().T
-    status = status_port.Eval(system.GetMyContextFromRoot(root))
+    status = ReflexStatus(status_port.Eval(system.GetMyContextFromRoot(root)))
 
     drift = 0.0
     in_hand = np.zeros((len(postures), len(digits), 3))
@@ -270,6 +270,6 @@ def run_inclined_plane(angle: float = math.radians(45.0), parameters: Optional[H
         postures=postures, manipulability=manipulability, fingertip_drift=drift,
         m_sys_before=float(manipulability[0, 0]), m_sys_after=float(manipulability[-1, 0]),
         palm_plane_angle_before=angle_before, palm_plane_angle_after=angle_after,
-        steps=int(status[0]), settled=bool(status[1] > 0.5), fingertips_in_hand=in_hand, digits=digits,
+        steps=int(status.steps), settled=bool(status.settled), fingertips_in_hand=in_hand, digits=digits,
         html=html, hand_arm=probe, model_plane=model_plane(parameters, models, digits),
         palm_plane_pitch_before=pitch_before, palm_plane_pitch_after=pitch_after)

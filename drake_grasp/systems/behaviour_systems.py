@@ -151,8 +151,9 @@ def BehaviourSystem_(T):
                                            self.reference))
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.behaviour, other.object, other.num_contacts, other.floor, other.reference,
-                            other.coordinate_dim, other.wrench_dim, converter=converter)
+            Impl._construct(self, other.behaviour, other.object, other.num_contacts, floor=other.floor,
+                            reference=other.reference, coordinate_dim=other.coordinate_dim,
+                            wrench_dim=other.wrench_dim, converter=converter)
 
     return Impl
 
@@ -172,8 +173,8 @@ def ForceClosureBehaviour_(T):
                                          wrench_dim, converter=converter)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.num_contacts, other.coordinate_dim, other.wrench_dim,
-                            other.floor, converter=converter)
+            Impl._construct(self, other.num_contacts, coordinate_dim=other.coordinate_dim,
+                            wrench_dim=other.wrench_dim, floor=other.floor, converter=converter)
 
     return Impl
 
@@ -193,7 +194,7 @@ def MomentClosureBehaviour_(T):
                                          converter=converter)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.object, other.num_contacts, other.floor, other.reference,
+            Impl._construct(self, other.object, other.num_contacts, floor=other.floor, reference=other.reference,
                             converter=converter)
 
     return Impl
@@ -286,8 +287,9 @@ def LuceCompositionSystem_(T):
             value.set_value((np.array(activations), gradient))
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.num_contacts, other.coordinate_dim, other.variant, other.luce,
-                            other.object, other.reference, other.behaviours, other.gains, other.strength_bias,
+            Impl._construct(self, other.num_contacts, coordinate_dim=other.coordinate_dim, variant=other.variant,
+                            luce=other.luce, obj=other.object, reference=other.reference,
+                            behaviours=other.behaviours, gains=other.gains, strength_bias=other.strength_bias,
                             converter=converter)
 
     return Impl
@@ -391,9 +393,9 @@ def ContactConfigurationIntegrator_(T):
                 np.array([status.steps + 1.0, 1.0 if small else 0.0], dtype=status[:].dtype))
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.num_contacts, other.coordinate_dim, other.gain,
-                            other.tolerance, other.max_steps, other.period, other.psi0, other.step_measure,
-                            converter=converter)
+            Impl._construct(self, other.num_contacts, coordinate_dim=other.coordinate_dim, gain=other.gain,
+                            tolerance=other.tolerance, max_steps=other.max_steps, period=other.period,
+                            psi0=other.psi0, step_measure=other.step_measure, converter=converter)
 
     return Impl
 

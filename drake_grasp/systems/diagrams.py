@@ -91,12 +91,14 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     d, m = obj.coordinate_dim, obj.wrench_dim
     task = builder.AddNamedSystem("task_wrench", ConstantVectorSource(parameters.task_wrench_for(obj)))
     systems = {behaviour.key: builder.AddNamedSystem(
-        behaviour.name, BehaviourSystem(behaviour, obj, num_contacts, parameters.floor, reference, d, m))
+        behaviour.name, BehaviourSystem(behaviour, obj, num_contacts, floor=parameters.floor, reference=reference,
+                                        coordinate_dim=d, wrench_dim=m))
         for behaviour in behaviours}
     composition = builder.AddNamedSystem(
         "wrench_closure_composition",
-        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference, behaviours,
-                              gains, strength_bias=bool(parameters.relocation_budget)))
+        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj,  # obj: positional
+                              reference=reference, behaviours=behaviours, gains=gains,
+                              strength_bias=bool(parameters.relocation_budget)))
     if composition.HasInputPort("task_wrench"):
         builder.Connect(task.get_output_port(), composition.GetInputPort("task_wrench"))
     for key, system in systems.items():
@@ -127,7 +129,8 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
         "regrasp_supervisor",
         RegraspSupervisorSystem(obj, num_contacts, parameters, tuple(systems.behaviours[key].behaviour
                                                                      for key in systems.behaviours),
-                                period, psi0, excluded_faces, least_motion, reach))
+                                period=period, psi0=psi0, excluded_faces=excluded_faces, least_motion=least_motion,
+                                reach=reach))
     builder.Connect(psi_source, supervisor.GetInputPort("psi"))
     builder.Connect(integrator.GetOutputPort("status"), supervisor.GetInputPort("status"))
     builder.Connect(systems.behaviours["mc"].GetOutputPort("error"), supervisor.GetInputPort("error_mc"))
@@ -202,15 +205,15 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
     systems = add_wrench_closure(builder, obj, n, parameters, reference)
     integrator = builder.AddNamedSystem(
         "contact_configuration",
-        ContactConfigurationIntegrator(n, d, parameters.gain, parameters.tolerance,
-                                       parameters.max_steps, period, psi0.reshape(-1),
-                                       parameters.composition().step_measure))
+        ContactConfigurationIntegrator(n, d, gain=parameters.gain, tolerance=parameters.tolerance,
+                                       max_steps=parameters.max_steps, period=period, psi0=psi0.reshape(-1),
+                                       step_measure=parameters.composition().step_measure))
     for port in systems.psi_inputs:
         builder.Connect(integrator.GetOutputPort("psi"), port)
     supervisor = None
     if parameters.relocation_budget:
         supervisor = add_regrasp_supervisor(builder, obj, n, parameters, systems, integrator,
-                                            integrator.GetOutputPort("psi"), period, psi0)
+                                            integrator.GetOutputPort("psi"), period=period, psi0=psi0)
     else:
         builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
     loggers = {}
