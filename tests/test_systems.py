@@ -133,3 +133,53 @@ def test_integrator_holds_after_convergence():
     context.SetDiscreteState(1, [1.0, 1.0])
     update = integrator.EvalUniquePeriodicDiscreteUpdate(context)
     np.testing.assert_allclose(update.get_vector(0).value(), [0.3])
+
+
+@pytest.mark.parametrize("T", [float, AutoDiffXd, Expression])
+def test_the_behaviour_instances_convert_with_their_parameters(T):
+    from drake_grasp.systems.behaviour_systems import ForceClosureBehaviour, MomentClosureBehaviour
+
+    obj = get_object("square")
+    for template, system in ((ForceClosureBehaviour_, ForceClosureBehaviour(3, floor=0.01)),
+                             (MomentClosureBehaviour_, MomentClosureBehaviour(obj, 3, floor=0.02,
+                                                                              reference=[[0.1], [2.0], [4.0]]))):
+        converted = system.ToScalarType[T]() if T is not float else system
+        assert isinstance(converted, template[T])
+        assert (converted.num_contacts, converted.floor, converted.behaviour) == \
+            (system.num_contacts, system.floor, system.behaviour)
+        assert [converted.get_input_port(i).get_name() for i in range(converted.num_input_ports())] == \
+            ["psi", "task_wrench"]
+
+
+def test_the_integrator_status_is_read_by_name():
+    from drake_grasp.systems.behaviour_systems import IntegratorStatus
+
+    integrator = ContactConfigurationIntegrator_[None](1, gain=1.0, tolerance=1e-3, psi0=[0.3])
+    context = integrator.CreateDefaultContext()
+    integrator.GetInputPort("gradient").FixValue(context, [1e-4])
+    status = IntegratorStatus(integrator.EvalUniquePeriodicDiscreteUpdate(context).get_vector(1).value())
+    assert (status.steps, status.converged) == (1.0, 1.0)
+    assert integrator.GetOutputPort("status").size() == len(IntegratorStatus.get_fields())
+
+
+def test_optional_inputs_read_unconnected_as_declared():
+    from drake_grasp.systems.behaviour_systems import optional_input
+
+    integrator = ContactConfigurationIntegrator_[None](1, psi0=[0.3])
+    context = integrator.CreateDefaultContext()
+    port = integrator.GetInputPort("paused")
+    assert optional_input(port, context) is None
+    assert optional_input(port, context, "unconnected") == "unconnected"
+    port.FixValue(context, [1.0])
+    np.testing.assert_array_equal(optional_input(port, context, "unconnected"), [1.0])
+
+
+def test_the_handle_records_are_built_with_keywords():
+    from drake_grasp.hand.grasp_diagram import GraspDiagram
+    from drake_grasp.systems.diagrams import EstimatorDiagram, WrenchClosureSystems
+
+    for record, size in ((GraspDiagram, 22), (EstimatorDiagram, 8), (WrenchClosureSystems, 3)):
+        with pytest.raises(TypeError):
+            record(*([None] * size))
+    handles = build_estimator_diagram(get_object("square"), np.array([0.3, 2.5]), with_loggers=False)
+    assert handles.systems.behaviours["fc"].get_name() == "force_closure"
