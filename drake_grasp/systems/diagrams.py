@@ -32,11 +32,12 @@ from drake_grasp.model.estimation_types import (
     contact_faces,
 )
 from drake_grasp.model.sufficiency import sufficiency
-from drake_grasp.systems.behaviour_systems import BehaviourSystem, ContactConfigurationIntegrator, LuceCompositionSystem, RegraspSupervisorSystem
+from drake_grasp.systems.behaviour_systems import (BehaviourSystem, ContactConfigurationIntegrator, IntegratorStatus,
+                                                   LuceCompositionSystem, RegraspSupervisorSystem)
 from drake_grasp.base.wrench import exact_wrench
 
 
-@dataclass
+@dataclass(kw_only=True)
 class WrenchClosureSystems:
     """The systems added by :func:`add_wrench_closure`.
 
@@ -90,19 +91,21 @@ def add_wrench_closure(builder: DiagramBuilder, obj, num_contacts: int, paramete
     d, m = obj.coordinate_dim, obj.wrench_dim
     task = builder.AddNamedSystem("task_wrench", ConstantVectorSource(parameters.task_wrench_for(obj)))
     systems = {behaviour.key: builder.AddNamedSystem(
-        behaviour.name, BehaviourSystem(behaviour, obj, num_contacts, parameters.floor, reference, d, m))
+        behaviour.name, BehaviourSystem(behaviour, obj, num_contacts, floor=parameters.floor, reference=reference,
+                                        coordinate_dim=d, wrench_dim=m))
         for behaviour in behaviours}
     composition = builder.AddNamedSystem(
         "wrench_closure_composition",
-        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj, reference, behaviours,
-                              gains, strength_bias=bool(parameters.relocation_budget)))
+        LuceCompositionSystem(num_contacts, d, parameters.variant, parameters.luce, obj,  # obj: positional
+                              reference=reference, behaviours=behaviours, gains=gains,
+                              strength_bias=bool(parameters.relocation_budget)))
     if composition.HasInputPort("task_wrench"):
         builder.Connect(task.get_output_port(), composition.GetInputPort("task_wrench"))
     for key, system in systems.items():
         builder.Connect(task.get_output_port(), system.GetInputPort("task_wrench"))
         builder.Connect(system.GetOutputPort("gradient"), composition.GetInputPort(f"gradient_{key}"))
         builder.Connect(system.GetOutputPort("error"), composition.GetInputPort(f"error_{key}"))
-    return WrenchClosureSystems(systems, composition, task)
+    return WrenchClosureSystems(behaviours=systems, composition=composition, task_wrench=task)
 
 
 def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, parameters: EstimatorParameters,
@@ -126,7 +129,8 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
         "regrasp_supervisor",
         RegraspSupervisorSystem(obj, num_contacts, parameters, tuple(systems.behaviours[key].behaviour
                                                                      for key in systems.behaviours),
-                                period, psi0, excluded_faces, least_motion, reach))
+                                period=period, psi0=psi0, excluded_faces=excluded_faces, least_motion=least_motion,
+                                reach=reach))
     builder.Connect(psi_source, supervisor.GetInputPort("psi"))
     builder.Connect(integrator.GetOutputPort("status"), supervisor.GetInputPort("status"))
     builder.Connect(systems.behaviours["mc"].GetOutputPort("error"), supervisor.GetInputPort("error_mc"))
@@ -138,7 +142,7 @@ def add_regrasp_supervisor(builder: DiagramBuilder, obj, num_contacts: int, para
     return supervisor
 
 
-@dataclass
+@dataclass(kw_only=True)
 class EstimatorDiagram:
     """The estimator Diagram and the handles a caller needs.
 
@@ -201,15 +205,15 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
     systems = add_wrench_closure(builder, obj, n, parameters, reference)
     integrator = builder.AddNamedSystem(
         "contact_configuration",
-        ContactConfigurationIntegrator(n, d, parameters.gain, parameters.tolerance,
-                                       parameters.max_steps, period, psi0.reshape(-1),
-                                       parameters.composition().step_measure))
+        ContactConfigurationIntegrator(n, d, gain=parameters.gain, tolerance=parameters.tolerance,
+                                       max_steps=parameters.max_steps, period=period, psi0=psi0.reshape(-1),
+                                       step_measure=parameters.composition().step_measure))
     for port in systems.psi_inputs:
         builder.Connect(integrator.GetOutputPort("psi"), port)
     supervisor = None
     if parameters.relocation_budget:
         supervisor = add_regrasp_supervisor(builder, obj, n, parameters, systems, integrator,
-                                            integrator.GetOutputPort("psi"), period, psi0)
+                                            integrator.GetOutputPort("psi"), period=period, psi0=psi0)
     else:
         builder.Connect(systems.gradient_output, integrator.GetInputPort("gradient"))
     loggers = {}
@@ -223,7 +227,8 @@ def build_estimator_diagram(obj, theta0, parameters: EstimatorParameters | None 
             loggers[name] = logger
     diagram = builder.Build()
     diagram.set_name("grasp_estimator")
-    return EstimatorDiagram(diagram, systems, integrator, loggers, obj, parameters, period, supervisor)
+    return EstimatorDiagram(diagram=diagram, systems=systems, integrator=integrator, loggers=loggers, object=obj,
+                            parameters=parameters, period=period, supervisor=supervisor)
 
 
 def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = None,
@@ -242,10 +247,10 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     status_port = integrator.GetOutputPort("status")
 
     def monitor(root_context):
-        steps, converged = status_port.Eval(integrator.GetMyContextFromRoot(root_context))
-        if converged > 0.5 or steps >= parameters.max_steps:
+        status = IntegratorStatus(status_port.Eval(integrator.GetMyContextFromRoot(root_context)))
+        if status.converged or status.steps >= parameters.max_steps:
             if supervisor is None or supervisor.GetOutputPort("finished").Eval(
-                    supervisor.GetMyContextFromRoot(root_context))[0] > 0.5:
+                    supervisor.GetMyContextFromRoot(root_context))[0]:
                 return EventStatus.ReachedTermination(integrator, "converged")
         return EventStatus.Succeeded()
 
@@ -254,7 +259,7 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     # Each relocation takes two updates without a step (the decision, the reset); the last
     # decision one more.
     simulator.AdvanceTo(period * (parameters.max_steps + 2 * parameters.relocation_budget + 2))
-    steps, converged = status_port.Eval(integrator_context)
+    status = IntegratorStatus(status_port.Eval(integrator_context))
     n, d = integrator.num_contacts, obj.coordinate_dim
     psi_final = integrator.GetOutputPort("psi").Eval(integrator_context).reshape(n, d)
     logs = handles.logs(root)
@@ -270,14 +275,14 @@ def simulate_estimator(obj, theta0, parameters: EstimatorParameters | None = Non
     regrasp = None
     if supervisor is not None:
         tally = final(supervisor, "tally").astype(int)
-        regrasp = RegraspRecord(*(np.asarray(value) for value in tally))
+        regrasp = RegraspRecord(**{name: np.asarray(value) for name, value in zip(RegraspRecord.FIELDS, tally)})
 
     return EstimateResult(
         object_name=obj.name,
         psi_initial=contact_configuration(obj, theta0),
         psi_final=psi_final,
-        steps=np.asarray(int(steps)),
-        converged=np.asarray(bool(converged > 0.5)),
+        steps=np.asarray(int(status.steps)),
+        converged=np.asarray(bool(status.converged)),
         epsilon=np.asarray(sufficiency(exact_wrench(obj, psi_final[None]).w, task)[0]),
         errors=np.array([final(system, "error")[0] for system in handles.systems.behaviours.values()]),
         activations=np.asarray(final(handles.systems.composition, "activations")),
