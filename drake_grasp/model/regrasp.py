@@ -45,8 +45,10 @@ directions of the rays to the caps' contacts, not their normals, and undoes the 
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -110,6 +112,58 @@ class Relocation:
     predicted: float
     current: float
     lookahead: bool
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A face assignment :meth:`RegraspSupervisor.decide` may relocate to.
+
+    Attributes:
+        moved: the contacts it moves (one or two indices, increasing).
+        new: their new faces, in the order of ``moved``.
+        faces: the face of every contact under the candidate (a list of n) (``new`` for the moved ones,
+            the current face for the others).
+        bound: the lower bound of its facet-model residual (:meth:`RegraspSupervisor.force_bound`
+            on a curved face, the cached flat-face bound otherwise): candidates are scored in
+            the order of their bounds, the fewest moved contacts first among equal bounds.
+        placements: the tangent facets of its curved faces
+            (:meth:`RegraspSupervisor.placements`), None when all its faces are flat.
+        second: the best residual one relocation further (the look-ahead of an object of flat
+            faces), None until it is scored.
+    """
+
+    moved: tuple
+    new: tuple
+    faces: tuple
+    bound: float
+    placements: Optional[object] = None
+    second: Optional[float] = None
+
+    @property
+    def size(self) -> int:
+        """How many contacts the candidate moves."""
+        return len(self.moved)
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The best candidate :meth:`RegraspSupervisor.decide` has found so far.
+
+    Attributes:
+        residual: its facet-model residual (two relocations away for a look-ahead).
+        misfit: the distance of the contacts that stay from their places in its optimum (0 for
+            a look-ahead), the tie-break after the number of moved contacts.
+        relocation: the :class:`Relocation` it makes.
+    """
+
+    residual: float
+    misfit: float
+    relocation: "Relocation"
+
+    @property
+    def size(self) -> int:
+        """How many contacts it moves."""
+        return len(self.relocation.contacts)
 
 
 class RegraspSupervisor:
@@ -336,52 +390,54 @@ class RegraspSupervisor:
         wanted = current - self.margin
         ranked = []
         for moved, new in self.candidates(faces):
-            candidate = _replaced(faces, moved, new)
-            if any(self.curved[f] for f in candidate):
-                placements = self.placements(psi, candidate, moved)
+            assignment = _replaced(faces, moved, new)
+            if any(self.curved[f] for f in assignment):
+                placements = self.placements(psi, assignment, moved)
                 bound = self.force_bound(placements)
             else:
-                placements, bound = None, self._flat_bound(tuple(sorted(candidate)))
-            ranked.append((bound, len(moved), moved, new, candidate, placements))
-        ranked.sort(key=lambda item: (item[0], item[1]))
+                placements, bound = None, self._flat_bound(tuple(sorted(assignment)))
+            ranked.append(Candidate(moved, new, assignment, bound, placements))
+        ranked.sort(key=lambda candidate: (candidate.bound, candidate.size))
         best, consulted, curved_scores, refused = None, set(), 0, 0
-        for bound, size, moved, new, candidate, placements in ranked:
-            if bound >= wanted or (best is not None and bound > best[0] + TIE):
+        for candidate in ranked:
+            if candidate.bound >= wanted or (best is not None and candidate.bound > best.residual + TIE):
                 break
-            residual, solution = self.score(psi, candidate, moved, placements)
-            if placements is None:
-                consulted.add(tuple(sorted(candidate)))
+            residual, solution = self.score(psi, candidate.faces, candidate.moved, candidate.placements)
+            if candidate.placements is None:
+                consulted.add(tuple(sorted(candidate.faces)))
             else:
                 curved_scores += 1
             # Among ties: the fewest moved contacts, then the least distance of the contacts
             # that stay from their places in the candidate's optimum.
             misfit = sum(direction_distance(psi[k], solution[k], obj.coordinate_dim)
-                         for k in range(len(faces)) if k not in moved)
-            if residual < wanted and (best is None or residual < best[0] - TIE
-                                      or (residual <= best[0] + TIE and (size, misfit) < (len(best[1]), best[4]))):
-                relocation = self._relocation(psi, faces, moved, new, solution, residual, current, False)
+                         for k in range(len(faces)) if k not in candidate.moved)
+            if residual < wanted and (best is None or residual < best.residual - TIE
+                                      or (residual <= best.residual + TIE
+                                          and (candidate.size, misfit) < (best.size, best.misfit))):
+                relocation = self._relocation(psi, faces, candidate.moved, candidate.new, solution, residual,
+                                              current, False)
                 if admissible is not None and not admissible(relocation):
                     refused += 1
                     continue
-                best = (residual, moved, new, solution, misfit, relocation)
+                best = Choice(residual, misfit, relocation)
         if best is None and not any(self.curved):
             # No relocation improves: look one relocation further (flat faces, cached scores).
             plans = []
-            for bound, size, moved, new, candidate, _ in ranked:
-                second, _, scored = self._best_one_away(tuple(sorted(candidate)))
+            for candidate in ranked:
+                second, _, scored = self._best_one_away(tuple(sorted(candidate.faces)))
                 consulted.update(scored)
-                plans.append((second, size, moved, new))
-            for second, _, moved, new in sorted(plans, key=lambda plan: (plan[0], plan[1])):
-                if second >= wanted:
+                plans.append(dataclasses.replace(candidate, second=second))
+            for plan in sorted(plans, key=lambda plan: (plan.second, plan.size)):
+                if plan.second >= wanted:
                     break
-                _, solution = self.score(psi, _replaced(faces, moved, new), moved)
-                relocation = self._relocation(psi, faces, moved, new, solution, second, current, True)
+                _, solution = self.score(psi, _replaced(faces, plan.moved, plan.new), plan.moved)
+                relocation = self._relocation(psi, faces, plan.moved, plan.new, solution, plan.second, current, True)
                 if admissible is None or admissible(relocation):
-                    best = (second, moved, new, solution, 0.0, relocation)
+                    best = Choice(plan.second, 0.0, relocation)
                     break
                 refused += 1
         scored = len(consulted) + curved_scores
-        return Decision(None if best is None else best[-1], scored, refused)
+        return Decision(None if best is None else best.relocation, scored, refused)
 
     def _relocation(self, psi, faces, moved, new, solution, predicted, current, lookahead) -> Relocation:
         """The :class:`Relocation` of contacts ``moved`` of ``psi`` (on ``faces``) onto faces ``new``
