@@ -86,12 +86,12 @@ def bench_loop(objects, fingers, formation: bool = True) -> list:
             shown = ""
             if formation:
                 formed = run_grasp(name, n, test_hold=False)
-                shown = (f"formation {formed.simulated_time:5.2f} s simulated, real-time factor "
-                         f"{formed.real_time_factor:5.2f} (CPU {formed.cpu_real_time_factor:5.2f}); ")
+                shown = (f"formation {formed.timing.simulated_time:5.2f} s simulated, real-time factor "
+                         f"{formed.timing.real_time_factor:5.2f} (CPU {formed.timing.cpu_real_time_factor:5.2f}); ")
             full = run_grasp(name, n, test_hold=True)
-            factors.append(full.cpu_real_time_factor)
+            factors.append(full.timing.cpu_real_time_factor)
             print(f"  {name:24s} {n} fingers: {shown}with squeeze, hold and perturbations "
-                  f"{full.simulated_time:5.2f} s, {full.real_time_factor:5.2f} (CPU {full.cpu_real_time_factor:5.2f}) "
+                  f"{full.timing.simulated_time:5.2f} s, {full.timing.real_time_factor:5.2f} (CPU {full.timing.cpu_real_time_factor:5.2f}) "
                   f"(goal >= 1)", flush=True)
     if factors:
         print(f"CPU real-time factor of the full runs: min {min(factors):.2f}, median "

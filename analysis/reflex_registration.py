@@ -293,7 +293,7 @@ def grasp_rows(objects=None, fingers=(2, 3, 4)):
         for n in fingers:
             result = run_grasp(name, n, test_hold=False)
             times, postures = result.logs["posture"]
-            formed = max(0, int(np.searchsorted(times, result.formation_time, side="right")) - 1)
+            formed = max(0, int(np.searchsorted(times, result.formation.formation_time, side="right")) - 1)
             q = postures[:, formed]
             probe.plant.SetPositions(context, q)
             R_WH = probe.plant.CalcRelativeTransform(context, probe.plant.world_frame(),
@@ -302,8 +302,8 @@ def grasp_rows(objects=None, fingers=(2, 3, 4)):
             arm = q[probe.arm_position_indices]
             plane = model_plane(probe.parameters, models, result.digits)
             normal_W = R_WH @ plane.normal
-            row = {"object": name, "fingers": n, "digits": list(result.digits), "m_sys_before": result.m_sys_before,
-                   "m_sys_after": result.m_sys_after, "arm": arm.tolist(), "approach_W": approach.tolist(),
+            row = {"object": name, "fingers": n, "digits": list(result.digits), "m_sys_before": result.measures.m_sys_before,
+                   "m_sys_after": result.measures.m_sys_after, "arm": arm.tolist(), "approach_W": approach.tolist(),
                    # Pitch of x_H from straight down (-z_W), in the arm's plane.
                    "palm_pitch_from_down_deg": _deg(math.atan2(float(approach @ np.array([
                        math.cos(arm[0]), math.sin(arm[0]), 0.0])), float(-approach[2]))),

@@ -184,7 +184,7 @@ def test_two_fingered_grasp_of_the_irregular_pentagon(pentagon_two_fingers):
     result = pentagon_two_fingers
     # The estimator converges by its own criterion (default tolerance) on
     # the contacts read back from the plant.
-    assert result.converged and result.steps > 5
+    assert result.formation.converged and result.formation.steps > 5
     handles = result.handles
     integrator = handles.integrator
     assert integrator.tolerance == EstimatorParameters().tolerance
@@ -192,33 +192,34 @@ def test_two_fingered_grasp_of_the_irregular_pentagon(pentagon_two_fingers):
     assert result.estimator_loop == "gradient_at_measured"
     times, measured_log = result.logs["psi_measured"]
     _, psi_log = result.logs["psi"]
-    k = np.searchsorted(times, result.convergence_time) - 1
+    k = np.searchsorted(times, result.formation.convergence_time) - 1
     assert np.max(np.abs(np.angle(np.exp(1j * (psi_log[:, k] - measured_log[:, k]))))) < 0.05
     # At convergence the gradient of the measured contacts is below the
     # tolerance over the gain (one step smaller than the tolerance).
     pentagon = get_object("irregular_pentagon")
-    step = wrench_closure_step(pentagon, result.psi_measured_final.reshape(-1, 1), np.zeros(3), 0.1,
+    step = wrench_closure_step(pentagon, result.formation.psi_measured.reshape(-1, 1), np.zeros(3), 0.1,
                                EstimatorParameters().composition(), EstimatorParameters().floor)
     assert np.max(np.abs(step.step)) < 5 * EstimatorParameters().tolerance
     # Exact eps_S of the final configurations are what the result reports.
-    for theta, value in ((result.psi_final, result.epsilon), (result.psi_measured_final, result.epsilon_measured)):
+    for theta, value in ((result.formation.psi_final, result.measures.epsilon),
+                         (result.formation.psi_measured, result.measures.epsilon_measured)):
         expected = float(np.asarray(sufficiency(exact_wrench(pentagon, theta.reshape(1, -1, 1)).w,
                                                 np.zeros(3))).ravel()[0])
         assert value == pytest.approx(expected)
-    assert result.fingertip_drift < 0.01
+    assert result.measures.fingertip_drift < 0.01
     # The arm is held once the grasp is formed: the palm does not move in
     # the world during the hold and the perturbations.
     plant_times, states = result.logs["plant_state"]
-    after = plant_times > result.formation_time + 0.05
+    after = plant_times > result.formation.formation_time + 0.05
     arm = handles.hand_arm.arm_position_indices
     assert np.ptp(states[arm][:, after], axis=1).max() < 2e-3
     # Item 7: the object stays in the hand under gravity and perturbations,
     # with the fingertips pressing (positive normal forces) inside their
     # friction cones.
-    assert result.held and math.isfinite(result.perturbation_start_time)
-    assert result.max_displacement <= 0.005 and result.max_rotation <= math.radians(3.0)
-    assert np.all(result.normal_forces > 0.1)
-    assert result.friction_use_hold < 1.0
+    assert result.hold.held and math.isfinite(result.hold.perturbation_start_time)
+    assert result.hold.max_displacement <= 0.005 and result.hold.max_rotation <= math.radians(3.0)
+    assert np.all(result.hold.normal_forces > 0.1)
+    assert result.hold.gravity.friction_use < 1.0
     report = result.to_dict()
     for key in ("fingertip_drift_mm", "m_sys_before", "m_sys_after", "steps", "epsilon", "held", "displacement_mm",
                 "grasp_line_angles_deg", "friction_cone_angle_deg", "normal_forces_N"):
@@ -235,14 +236,15 @@ def test_the_planar_loop_is_the_restriction_of_the_spatial_one(pentagon_two_fing
     prism = get_object("prism_irregular_pentagon")
     start = np.column_stack([planar.psi_initial, np.zeros(2)])
     spatial = run_grasp(prism.name, 2, theta0=start, test_hold=False)
-    assert spatial.converged and spatial.coordinate_dim == 2
-    measured = spatial.psi_measured_final.reshape(2, 2)
+    assert spatial.formation.converged and spatial.coordinate_dim == 2
+    measured = spatial.formation.psi_measured.reshape(2, 2)
     pentagon = get_object("irregular_pentagon")
-    assert list(prism.face_index(measured)) == list(pentagon.face_index(planar.psi_measured_final))
+    assert list(prism.face_index(measured)) == list(pentagon.face_index(planar.formation.psi_measured))
     assert np.max(np.abs(measured[:, 1])) < 0.02
-    np.testing.assert_allclose(np.angle(np.exp(1j * (measured[:, 0] - planar.psi_measured_final))), 0.0, atol=0.02)
-    assert spatial.epsilon_measured == pytest.approx(planar.epsilon_measured, abs=1e-3)
-    assert spatial.facet_residual == pytest.approx(spatial.epsilon_measured, abs=1e-3)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (measured[:, 0] - planar.formation.psi_measured))), 0.0,
+                               atol=0.02)
+    assert spatial.measures.epsilon_measured == pytest.approx(planar.measures.epsilon_measured, abs=1e-3)
+    assert spatial.solid.facet_residual == pytest.approx(spatial.measures.epsilon_measured, abs=1e-3)
 
 
 def test_grasp_figure(pentagon_two_fingers, tmp_path):
@@ -254,7 +256,8 @@ def test_grasp_figure(pentagon_two_fingers, tmp_path):
     lines = figure.axes[2].get_lines()
     times = pentagon_two_fingers.logs["plant_state"][0]
     assert len(lines) >= 4
-    assert len(lines[0].get_xdata()) == np.count_nonzero(times <= pentagon_two_fingers.formation_time + 0.5)
+    formed = pentagon_two_fingers.formation.formation_time
+    assert len(lines[0].get_xdata()) == np.count_nonzero(times <= formed + 0.5)
     path = save(figure, tmp_path / "fig15.png")
     assert path.stat().st_size > 5000
     # Every mark in a legend; mm, degrees, the digits as the docs name them, epsilon_S in Greek.
@@ -279,8 +282,8 @@ def test_without_a_squeeze_the_object_falls():
     parameters = dataclasses.replace(default_parameters(), contact=ContactParameters(squeeze_depth=1e-6))
     grasp = GraspParameters(max_estimation_time=0.2, squeeze_time=0.1, hold_time=0.4, perturbation_duration=0.02)
     result = run_grasp("square", 2, parameters=parameters, grasp=grasp)
-    assert not result.held
-    assert result.hold_displacement > 0.005
+    assert not result.hold.held
+    assert result.hold.gravity.displacement > 0.005
 
 
 def test_the_grasp_runs_phase_by_phase():
@@ -307,18 +310,18 @@ def test_the_grasp_runs_phase_by_phase():
     released = simulation.time
     held = hold(simulation, grasp)
     assert simulation.time == pytest.approx(released + grasp.hold_time)
-    assert held.hold_displacement >= 0 and math.isnan(held.perturbation_displacement) and not held.held
+    assert held.gravity.displacement >= 0 and held.perturbations is None and not held.held
     perturbed = perturb(simulation, grasp, held)
     assert perturbed.perturbation_start_time == pytest.approx(released + grasp.hold_time)
     assert simulation.time == pytest.approx(
         perturbed.perturbation_start_time + 2 * grasp.perturbation_duration * len(PERTURBATIONS))
-    assert perturbed.perturbation_displacement >= held.hold_displacement
+    assert perturbed.perturbations.displacement >= held.gravity.displacement
     result = run_grasp("square", 2, grasp=grasp)
-    assert (result.steps, result.formation_time, result.converged) == (
+    assert (result.formation.steps, result.formation.formation_time, result.formation.converged) == (
         formation.steps, formation.formation_time, formation.converged)
-    np.testing.assert_array_equal(result.psi_measured_final, formation.psi_measured)
-    assert (result.hold_displacement, result.perturbation_displacement, result.held) == (
-        held.hold_displacement, perturbed.perturbation_displacement, perturbed.held)
+    np.testing.assert_array_equal(result.formation.psi_measured, formation.psi_measured)
+    assert (result.hold.gravity.displacement, result.hold.perturbations.displacement, result.hold.held) == (
+        held.gravity.displacement, perturbed.perturbations.displacement, perturbed.held)
 
 
 def test_simulate_command(capsys, tmp_path):

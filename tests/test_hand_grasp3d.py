@@ -165,7 +165,7 @@ def test_facet_set_residual_is_the_least_epsilon_on_those_facets():
     for name in ("octahedron", "prism_irregular_hexagon"):
         solid = get_solid(name)
         result = estimate(solid, solid.random_coordinates(rng, (3, 3)))
-        for psi, epsilon in zip(result.psi_final, np.ravel(result.epsilon)):
+        for psi, epsilon in zip(result.formation.psi_final, np.ravel(result.measures.epsilon)):
             faces = solid.face_index(psi)
             best = facet_set_residual(solid, faces)
             force_bound = float(np.sum(np.mean(-solid.facet_normals()[faces], axis=0) ** 2))
@@ -201,13 +201,14 @@ def test_two_fingers_hold_by_the_pads_torsional_friction():
     soft = run_grasp("cube", 2, grasp=GraspParameters(**short))
     point = run_grasp("cube", 2, grasp=GraspParameters(**short, plant_config=MultibodyPlantConfig(
         time_step=0.002, contact_model="point", discrete_contact_approximation="sap")))
-    assert list(soft.faces) == list(point.faces) == [3, 1]  # opposite faces, the grasp line along x
-    assert soft.force_closure_quality == point.force_closure_quality == 0.0  # point contacts with friction
-    assert soft.held and soft.lost == "" and soft.soft_finger_quality > 0.0
-    assert np.all(soft.torsion_coefficients > 0.001) and soft.torsion_use_perturbations < 1.5
-    assert not point.held and point.lost == "gravity" and point.hold_rotation > math.radians(3.0)
-    assert point.hold_displacement < 0.005  # it turns, it does not slide
-    assert np.all(point.torsion_coefficients == 0.0) and point.soft_finger_quality == 0.0
+    assert list(soft.solid.faces) == list(point.solid.faces) == [3, 1]  # opposite faces, the grasp line along x
+    # Point contacts with friction.
+    assert soft.measures.force_closure_quality == point.measures.force_closure_quality == 0.0
+    assert soft.hold.held and soft.hold.lost == "" and soft.solid.soft_finger_quality > 0.0
+    assert np.all(soft.hold.torsion_coefficients > 0.001) and soft.hold.perturbations.torsion_use < 1.5
+    assert not point.hold.held and point.hold.lost == "gravity" and point.hold.gravity.rotation > math.radians(3.0)
+    assert point.hold.gravity.displacement < 0.005  # it turns, it does not slide
+    assert np.all(point.hold.torsion_coefficients == 0.0) and point.solid.soft_finger_quality == 0.0
 
 
 def test_the_spatial_diagram_has_two_coordinates_per_contact_and_every_arm_joint_in_the_reflex():
@@ -250,27 +251,28 @@ def cube_three_fingers():
 def test_the_cube_is_grasped_with_three_fingers_and_held(cube_three_fingers):
     result, grasp = cube_three_fingers
     cube = get_solid("cube")
-    assert result.converged and result.steps > 5
-    assert result.coordinate_dim == 2 and result.psi_measured_final.shape == (6,)
-    measured = result.psi_measured_final.reshape(3, 2)
+    assert result.formation.converged and result.formation.steps > 5
+    assert result.coordinate_dim == 2 and result.formation.psi_measured.shape == (6,)
+    measured = result.formation.psi_measured.reshape(3, 2)
     # Exact eps_S of the measured contacts is what the result says, and it is the least any
     # contacts on their facets reach (no three facet normals of a cube cancel: 1/9).
     expected = float(np.asarray(sufficiency(exact_wrench(cube, measured[None]).w, np.zeros(6))).ravel()[0])
-    assert result.epsilon_measured == pytest.approx(expected)
-    assert list(result.faces) == list(cube.face_index(measured))
-    assert result.facet_residual == pytest.approx(1.0 / 9.0, rel=1e-6)
-    assert result.epsilon_measured == pytest.approx(result.facet_residual, abs=1e-4)
-    assert len(set(result.faces)) == 3
+    assert result.measures.epsilon_measured == pytest.approx(expected)
+    assert list(result.solid.faces) == list(cube.face_index(measured))
+    assert result.solid.facet_residual == pytest.approx(1.0 / 9.0, rel=1e-6)
+    assert result.measures.epsilon_measured == pytest.approx(result.solid.facet_residual, abs=1e-4)
+    assert len(set(result.solid.faces)) == 3
     # Held under gravity and under forces along and torques about every axis.
     assert result.perturbations == SPATIAL_PERTURBATIONS
-    assert result.held and math.isfinite(result.perturbation_start_time)
-    assert result.max_displacement <= grasp.displacement_limit and result.max_rotation <= grasp.rotation_limit
-    assert np.all(result.normal_forces > 0.1)
-    assert result.friction_use_perturbations < 1.0 and result.torsion_use_perturbations < 1.0
-    assert result.force_closure_quality > 0.0
-    assert result.soft_finger_quality >= result.force_closure_quality
-    assert np.all(result.torsion_coefficients > 0.0)
-    assert result.cpu_real_time_factor > 0.0
+    assert result.hold.held and math.isfinite(result.hold.perturbation_start_time)
+    assert result.hold.max_displacement <= grasp.displacement_limit
+    assert result.hold.max_rotation <= grasp.rotation_limit
+    assert np.all(result.hold.normal_forces > 0.1)
+    assert result.hold.perturbations.friction_use < 1.0 and result.hold.perturbations.torsion_use < 1.0
+    assert result.measures.force_closure_quality > 0.0
+    assert result.solid.soft_finger_quality >= result.measures.force_closure_quality
+    assert np.all(result.hold.torsion_coefficients > 0.0)
+    assert result.timing.cpu_real_time_factor > 0.0
     report = result.to_dict()
     for key in ("faces", "facet_residual", "torsion_coefficients_mm", "soft_finger_quality", "torsion_use_hold",
                 "torsion_use_perturbations"):
@@ -308,7 +310,7 @@ def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
     table = report.markdown_table(report.summary_rows([row, internal])).splitlines()
     assert len(table) == 3 and table[2].startswith("| Cube | 3 | ")
     cells = [cell.strip() for cell in table[2].split("|")[1:-1]]
-    assert cells[2] == str(result.steps) and cells[4] == f"{result.facet_residual:.2g}"
+    assert cells[2] == str(result.formation.steps) and cells[4] == f"{result.solid.facet_residual:.2g}"
     assert cells[7].startswith("yes, ") and cells[8].startswith("**no**, lost under torque +x; ")
     assert report._spatial_line(row).startswith("cube ")
 
@@ -325,7 +327,7 @@ def test_the_spatial_grasp_figure(cube_three_fingers, tmp_path):
     for axes in figure.axes[2:]:
         lines = [line for line in axes.get_lines() if len(line.get_xdata()) > 2]
         assert len(lines) == 2
-        assert len(lines[0].get_xdata()) == np.count_nonzero(times <= result.formation_time + 1e-9)
+        assert len(lines[0].get_xdata()) == np.count_nonzero(times <= result.formation.formation_time + 1e-9)
     assert save(figure, tmp_path / "fig.png").stat().st_size > 20000
     legends = [[text.get_text() for text in axes.get_legend().get_texts()] for axes in figure.axes]
     assert legends[0] == ["arm", "thumb", "fingers", "start (dotted)", "formed (solid)", "object"]

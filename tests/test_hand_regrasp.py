@@ -99,17 +99,17 @@ def hexagon_three_fingers():
 
 def test_regrasp_in_the_hand_relocates_and_ends_no_worse(hexagon_three_fingers):
     alone, supervised = hexagon_three_fingers
-    assert alone.regrasp is None and "regrasp" not in alone.to_dict()
-    tally = supervised.regrasp
-    assert 1 <= tally["relocations"] <= 2 and tally["moved_contacts"] == tally["lifts"] + tally["slides"] >= 1
-    assert supervised.to_dict()["regrasp"] == tally
-    assert alone.converged and supervised.converged
+    assert alone.formation.regrasp is None and "regrasp" not in alone.to_dict()
+    tally = supervised.formation.regrasp
+    assert 1 <= tally.relocations <= 2 and tally.moved_contacts == tally.lifts + tally.slides >= 1
+    assert supervised.to_dict()["regrasp"] == tally.to_dict()
+    assert alone.formation.converged and supervised.formation.converged
     # The estimator alone stops on faces that allow no better; the relocation reaches other faces
     # and a null space on them, read back from the plant.
-    assert alone.epsilon_measured > 0.1 and alone.facet_residual > 0.1
-    assert supervised.epsilon_measured <= alone.epsilon_measured
-    assert supervised.epsilon_measured < 1e-4 and supervised.facet_residual < 1e-9
-    assert sorted(supervised.faces.tolist()) != sorted(alone.faces.tolist())
+    assert alone.measures.epsilon_measured > 0.1 and alone.solid.facet_residual > 0.1
+    assert supervised.measures.epsilon_measured <= alone.measures.epsilon_measured
+    assert supervised.measures.epsilon_measured < 1e-4 and supervised.solid.facet_residual < 1e-9
+    assert sorted(supervised.solid.faces.tolist()) != sorted(alone.solid.faces.tolist())
 
 
 def test_the_estimator_waits_while_a_finger_is_in_transit(hexagon_three_fingers):
@@ -140,14 +140,14 @@ def trapezoid_four_fingers():
 
 def test_regrasp_in_the_hand_chooses_only_relocations_the_fingers_reach(trapezoid_four_fingers):
     alone, supervised = trapezoid_four_fingers
-    tally = supervised.regrasp
+    tally = supervised.formation.regrasp
     # The unreachable relocation is refused (counted) and the run ends converged, no worse than
     # the estimator alone: on a relocation the fingers could follow, or on the grasp it had.
-    assert tally["refused"] >= 1
-    assert tally["relocations"] + tally["declined"] >= 1 and tally["relocations"] <= 2
-    assert supervised.to_dict()["regrasp"] == tally
-    assert alone.converged and supervised.converged
-    assert supervised.epsilon_measured <= alone.epsilon_measured
+    assert tally.refused >= 1
+    assert tally.relocations + tally.declined >= 1 and tally.relocations <= 2
+    assert supervised.to_dict()["regrasp"] == tally.to_dict()
+    assert alone.formation.converged and supervised.formation.converged
+    assert supervised.measures.epsilon_measured <= alone.measures.epsilon_measured
 
 
 def test_the_reach_tolerance_and_waypoints_are_checked():

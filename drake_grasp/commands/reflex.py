@@ -9,11 +9,11 @@ from drake_grasp.commands.common import (
     add_meshcat_arguments,
     meshcat_for,
     path_argument,
-    print_json,
     serve_meshcat,
     writable_file,
     writable_folder,
 )
+from drake_grasp.commands.report import print_report, write_recording
 
 
 def register(subparsers):
@@ -48,6 +48,20 @@ def _check(args):
         raise ValueError(f"--duration must be positive, got {args.duration}")
 
 
+def _summary(report: dict, args):
+    """The lines of the printed summary of ``report`` (without ``--json``)."""
+    yield (f"reflex ({args.ascent}) on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
+           f"({'settled' if report['settled'] else 'step budget reached'})")
+    yield f"  fingertip drift          {report['fingertip_drift_mm']:.3g} mm"
+    yield f"  M_sys                    {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}"
+    yield (f"  palm-plane angle         {report['palm_plane_angle_before_deg']:.2f} deg -> "
+           f"{report['palm_plane_angle_after_deg']:.2f} deg (signed in the palm's x-z plane "
+           f"{report['palm_plane_pitch_before_deg']:+.2f} -> {report['palm_plane_pitch_after_deg']:+.2f} deg)")
+    yield (f"  registration angle       {report['registration_angle_before_deg']:+.2f} deg -> "
+           f"{report['registration_angle_after_deg']:+.2f} deg (against the hand's model plane, tilted "
+           f"{report['model_plane_tilt_deg']:.1f} deg from the palm; M_sys {report['m_sys_model_plane']:.6g} there)")
+
+
 def run(args) -> int:
     _check(args)
     if args.html is not None:
@@ -56,7 +70,6 @@ def run(args) -> int:
         writable_folder(args.out, "--out")
     import dataclasses
 
-    from drake_grasp.base.io import atomic_write_text, ensure_directory
     from drake_grasp.hand.scenarios import INCLINED_PLANE_REFLEX, run_inclined_plane
     from drake_grasp.hand.reflex import ReflexParameters
 
@@ -68,9 +81,7 @@ def run(args) -> int:
     report = result.to_dict()
     report["ascent"] = args.ascent
     if args.html:
-        ensure_directory(args.html.parent)
-        atomic_write_text(args.html, result.html)
-        report["html"] = str(args.html)
+        write_recording(report, args.html, result.html)
     if args.out:
         from drake_grasp.hand.hand_figures import (
             figure_fingertip_trajectories, figure_max_manipulability, figure_postures, save)
@@ -86,22 +97,6 @@ def run(args) -> int:
                  args.out / "fig13_postures.png"),
         ]
         report["figures"] = [str(path) for path in written]
-    if args.json:
-        print_json(report, indent=2)
-    else:
-        print(f"reflex ({args.ascent}) on a plane inclined at {args.angle:g} deg: {report['steps']} steps "
-              f"({'settled' if report['settled'] else 'step budget reached'})")
-        print(f"  fingertip drift          {report['fingertip_drift_mm']:.3g} mm")
-        print(f"  M_sys                    {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g}")
-        print(f"  palm-plane angle         {report['palm_plane_angle_before_deg']:.2f} deg -> "
-              f"{report['palm_plane_angle_after_deg']:.2f} deg (signed in the palm's x-z plane "
-              f"{report['palm_plane_pitch_before_deg']:+.2f} -> {report['palm_plane_pitch_after_deg']:+.2f} deg)")
-        print(f"  registration angle       {report['registration_angle_before_deg']:+.2f} deg -> "
-              f"{report['registration_angle_after_deg']:+.2f} deg (against the hand's model plane, tilted "
-              f"{report['model_plane_tilt_deg']:.1f} deg from the palm; M_sys {report['m_sys_model_plane']:.6g} there)")
-        for path in report.get("figures", []):
-            print(f"  wrote {path}")
-        if args.html:
-            print(f"  wrote {args.html}")
+    print_report(report, args.json, _summary(report, args), [args.html] if args.html else [])
     serve_meshcat(meshcat, args)
     return 0

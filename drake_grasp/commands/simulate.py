@@ -14,11 +14,11 @@ from drake_grasp.commands.common import (
     non_empty,
     non_negative_int,
     path_argument,
-    print_json,
     serve_meshcat,
     writable_file,
     writable_folder,
 )
+from drake_grasp.commands.report import print_report, write_recording
 
 
 def register(subparsers):
@@ -111,10 +111,47 @@ def check_fingertip_room(obj, path) -> None:
                          f"{VERTEX_ROUNDING * 1e3:g} mm: check --scale)")
 
 
+def _summary(report: dict, args, name: str):
+    """The lines of the printed summary of ``report`` (without ``--json``)."""
+    yield (f"{name}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
+           f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
+    yield f"  exact eps_S (measured) {report['epsilon_measured']:.3g}"
+    if "regrasp" in report:
+        tally = report["regrasp"]
+        yield (f"  relocations            {tally['relocations']} of at most {args.regrasp} ({tally['lifts']} lifted "
+               f"and placed, {tally['slides']} slid; {tally['candidates']} face assignments scored)")
+        if "declined" in tally:
+            yield (f"  out of reach           {tally['refused']} better relocations refused, "
+                   f"{tally['declined']} declined (none within reach)")
+    yield f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm"
+    unmoved = report["m_sys_without_reflex"]
+    yield (f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g} "
+           f"(same contacts, arm unmoved: {'out of reach' if unmoved is None else f'{unmoved:.6g}'})")
+    yield (f"  grasp-line angles      {', '.join(f'{a:.1f}' for a in report['grasp_line_angles_deg'])} deg "
+           f"(friction cone {report['friction_cone_angle_deg']:.1f} deg)")
+    if "facet_residual" in report:  # a solid
+        least = report["facet_residual"]
+        yield (f"  facets                 {', '.join(str(f) for f in report['faces'])} (least eps_S on them "
+               f"{'- (curved)' if least is None else f'{least:.3g}'})")
+        soft = report["soft_finger_quality"]
+        gamma = ", ".join(f"{g:.2f}" for g in report["torsion_coefficients_mm"]) or "-"
+        yield (f"  Ferrari-Canny quality  {report['force_closure_quality']:.3g} point contacts, "
+               f"{'-' if soft is None else f'{soft:.3g}'} soft fingers (torsion coefficients {gamma} mm)")
+    if not args.no_hold:
+        yield (f"  held                   {report['held']} (displacement {_number(report['displacement_mm'])} mm, "
+               f"rotation {_number(report['rotation_deg'])} deg; squeeze {args.squeeze})")
+        use = report["friction_use_perturbations"]
+        torsion = report.get("torsion_use_perturbations")
+        yield (f"  friction used          {'-' if use is None else f'{use:.2f}'} of the Coulomb cones"
+               + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction")
+               + (f"; lost to {report['lost']}" if report.get("lost") else ""))
+    yield f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})"
+
+
 def run(args) -> int:
     import numpy as np
 
-    from drake_grasp.base.io import atomic_write_json, atomic_write_text, ensure_directory, numbered, reserve_file
+    from drake_grasp.base.io import atomic_write_json, ensure_directory, numbered, reserve_file
     from drake_grasp.geometry.catalog import get_object
     from drake_grasp.model.estimation_types import EstimatorParameters
     from drake_grasp.hand.contact_geometry import initial_contacts
@@ -151,9 +188,7 @@ def run(args) -> int:
         report["mesh"] = obj.source_record() | {"hull": obj.hull_record()}
     name = args.object if args.object is not None else obj.name
     if args.html:
-        ensure_directory(args.html.parent)
-        atomic_write_text(args.html, result.html)
-        report["html"] = str(args.html)
+        write_recording(report, args.html, result.html)
     if args.out:
         from drake_grasp.hand.hand_figures import figure_grasp, save
 
@@ -166,45 +201,6 @@ def run(args) -> int:
         except BaseException:
             result_path.unlink(missing_ok=True)
             raise
-    if args.json:
-        print_json(report, indent=2)
-    else:
-        print(f"{name}, {args.fingers} fingers: {'converged' if report['converged'] else 'not converged'} "
-              f"in {report['steps']} steps, eps_S = {report['epsilon']:.3g}")
-        print(f"  exact eps_S (measured) {report['epsilon_measured']:.3g}")
-        if "regrasp" in report:
-            tally = report["regrasp"]
-            print(f"  relocations            {tally['relocations']} of at most {args.regrasp} ({tally['lifts']} lifted "
-                  f"and placed, {tally['slides']} slid; {tally['candidates']} face assignments scored)")
-            if "declined" in tally:
-                print(f"  out of reach           {tally['refused']} better relocations refused, "
-                      f"{tally['declined']} declined (none within reach)")
-        print(f"  fingertip tracking     {report['fingertip_drift_mm']:.3g} mm")
-        unmoved = report["m_sys_without_reflex"]
-        print(f"  M_sys                  {report['m_sys_before']:.6g} -> {report['m_sys_after']:.6g} "
-              f"(same contacts, arm unmoved: {'out of reach' if unmoved is None else f'{unmoved:.6g}'})")
-        print(f"  grasp-line angles      {', '.join(f'{a:.1f}' for a in report['grasp_line_angles_deg'])} deg "
-              f"(friction cone {report['friction_cone_angle_deg']:.1f} deg)")
-        if "facet_residual" in report:  # a solid
-            least = report["facet_residual"]
-            print(f"  facets                 {', '.join(str(f) for f in report['faces'])} (least eps_S on them "
-                  f"{'- (curved)' if least is None else f'{least:.3g}'})")
-            soft = report["soft_finger_quality"]
-            gamma = ", ".join(f"{g:.2f}" for g in report["torsion_coefficients_mm"]) or "-"
-            print(f"  Ferrari-Canny quality  {report['force_closure_quality']:.3g} point contacts, "
-                  f"{'-' if soft is None else f'{soft:.3g}'} soft fingers (torsion coefficients {gamma} mm)")
-        if not args.no_hold:
-            print(f"  held                   {report['held']} (displacement {_number(report['displacement_mm'])} mm, "
-                  f"rotation {_number(report['rotation_deg'])} deg; squeeze {args.squeeze})")
-            use = report["friction_use_perturbations"]
-            torsion = report.get("torsion_use_perturbations")
-            print(f"  friction used          {'-' if use is None else f'{use:.2f}'} of the Coulomb cones"
-                  + ("" if torsion is None else f", {torsion:.2f} of the pads' torsional friction")
-                  + (f"; lost to {report['lost']}" if report.get("lost") else ""))
-        print(f"  real-time factor       {report['real_time_factor']:.2f} (CPU {report['cpu_real_time_factor']:.2f})")
-        for path in report.get("figures", []):
-            print(f"  wrote {path}")
-        if args.out:
-            print(f"  wrote {result_path}")
+    print_report(report, args.json, _summary(report, args, name), [result_path] if args.out else [])
     serve_meshcat(meshcat, args)
     return 0

@@ -16,8 +16,9 @@ runs in a Simulator (:func:`start_grasp`) through one function per phase:
 5. :func:`perturb` -- and under a set of perturbation wrenches
    (:data:`~drake_grasp.hand.grasp_parameters.PERTURBATIONS`).
 
-The result (:class:`GraspResult`) reports the estimator, the reflex, the
-hold test and the friction numbers that decide it.
+The result (:class:`~drake_grasp.hand.grasp_result.GraspResult`) reports the
+estimator, the reflex, the hold test and the friction numbers that decide it,
+as the records of :mod:`~drake_grasp.hand.grasp_result`.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Optional
 
@@ -43,14 +44,13 @@ from drake_grasp.hand.contact_geometry import contact_coordinates, friction_use,
 from drake_grasp.hand.grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
 from drake_grasp.hand.grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
 from drake_grasp.hand.grasp_parameters import GraspParameters
+from drake_grasp.hand.grasp_result import (
+    Formation, GraspHold, GraspMeasures, GraspResult, GraspSolid, GraspTiming, HoldPhase, RegraspTally)
 from drake_grasp.hand.parameters import HandArmParameters, default_parameters
 from drake_grasp.hand.reflex import ReflexParameters
 
 __all__ = [
-    "Formation",
-    "GraspResult",
     "GraspSimulation",
-    "HoldTest",
     "fingertip_contact_forces",
     "form_grasp",
     "hold",
@@ -99,219 +99,6 @@ def fingertip_contact_forces(plant, plant_context, object_body, tip_bodies) -> n
         elif a == target and b in row_of:
             forces[row_of[b]] -= force_on_b
     return forces
-
-
-@dataclass
-class GraspResult:
-    """What one grasp in the loop measured.
-
-    Angles are rad, lengths m, forces N, times s; :meth:`to_dict` reports degrees and
-    millimetres (``displacement_mm``, ``rotation_deg``, ...). Fields a planar grasp does not
-    measure keep their defaults (nan, empty).
-
-    Attributes:
-        object_name: the object's name.
-        num_contacts: n, the engaged digits (2, 3 or 4).
-        digits: the digits holding contacts 1..n (``thumb``, ``finger_1``, ...).
-        converged: whether the estimator converged within ``max_estimation_time``.
-        steps: the estimator's control steps (Eq 37).
-        convergence_time: s, when the estimator converged.
-        formation_time: s, when the grasp was formed (estimator converged, reflex settled).
-        reflex_steps: the manipulability reflex's steps.
-        reflex_settled: whether the reflex settled.
-        psi_initial: (n,) or (n, 2) initial contact coordinates, rad.
-        psi_final: the estimator's final configuration, rad.
-        psi_measured_final: the configuration read back from the plant at the end, rad.
-        epsilon: the exact epsilon_S (Eq 10 with the exact wrench, Eq 6) of ``psi_final``.
-        epsilon_measured: the exact epsilon_S of ``psi_measured_final``.
-        epsilon_fc: the force-closure error at the end (Eq 17).
-        epsilon_mc: the moment-closure error at the end (Eq 26).
-        fingertip_drift: m, the largest distance during estimation between a fingertip and
-            that of the commanded posture.
-        m_sys_before: M_sys, the sum of the digits' manipulability (beside Eq 40), at the start.
-        m_sys_after: M_sys when the grasp is formed.
-        m_sys_without_reflex: M_sys of the formed grasp's contacts with the arm where it
-            started (the reflex's share of the difference).
-        held: whether the object stayed within ``displacement_limit`` and ``rotation_limit``
-            through the hold and the perturbations.
-        hold_displacement: m, the largest displacement during the gravity hold.
-        hold_rotation: rad, the largest rotation during the gravity hold.
-        perturbation_displacement: m, the largest displacement under the perturbations.
-        perturbation_rotation: rad, the largest rotation under the perturbations.
-        max_displacement: m, the largest displacement over both (``displacement_mm``).
-        max_rotation: rad, the largest rotation over both (``rotation_deg``).
-        simulated_time: s of simulated time.
-        wall_time: s of wall-clock time.
-        cpu_time: s of this process's CPU time.
-        squeeze_direction: "normal" or "internal".
-        coordinate_dim: d, 1 on a polygon, 2 on a solid.
-        estimator_loop: how the measured configuration entered the estimator.
-        reflex_max_step: rad, the reflex's largest arm step per control period.
-        friction: mu of the fingertip contacts.
-        grasp_line_angles: (k,) rad, the grasp lines' angles to the measured normals
-            (:func:`~drake_grasp.hand.contact_geometry.grasp_line_angles`), to compare with
-            ``atan(friction)``.
-        force_closure_quality: the Ferrari--Canny quality of the measured contacts with Coulomb
-            friction ``friction`` (:func:`drake_grasp.model.evaluation.force_closure_quality`; 0
-            when not in force closure).
-        normal_forces: (n,) N, the fingertips' normal forces at the start of the hold.
-        friction_use_hold: the largest ``|f_t| / (mu f_n)`` during the hold (1: at the edge of
-            the Coulomb cone).
-        friction_use_perturbations: the same under the perturbations.
-        perturbation_start_time: s, when the perturbations began.
-        perturbations: the (force N, torque N m) pairs applied.
-        faces: (n,) the facets of the measured contacts (solids).
-        facet_residual: the smallest exact epsilon_S any contacts on ``faces`` reach
-            (:func:`~drake_grasp.hand.grasp_measures.facet_set_residual`; nan for a curved
-            facet; solids).
-        torsion_coefficients: (n,) m, the pads' torsion coefficients gamma at the start of the
-            hold (solids).
-        soft_finger_quality: the Ferrari--Canny quality of the measured contacts as soft
-            fingers (:func:`~drake_grasp.hand.grasp_measures.soft_finger_quality`; solids).
-        torsion_use_hold: the largest share of a pad's torsional friction used in the hold.
-        torsion_use_perturbations: the same under the perturbations.
-        lost: what made the grasp fail (:attr:`HoldTest.lost`), empty when held.
-        regrasp: the regrasp supervisor's tally (:attr:`Formation.regrasp`: relocations, moved
-            contacts, lifts, slides, candidates scored, ``declined`` and ``refused``), None
-            without it (``EstimatorParameters.regrasp``).
-        logs: the logged signals of the run.
-        handles: the grasp Diagram and its parts.
-        html: Meshcat's ``StaticHtml()`` of the run, when recorded.
-    """
-
-    object_name: str
-    num_contacts: int
-    digits: tuple
-    converged: bool
-    steps: int
-    convergence_time: float
-    formation_time: float
-    reflex_steps: int
-    reflex_settled: bool
-    psi_initial: np.ndarray
-    psi_final: np.ndarray
-    psi_measured_final: np.ndarray
-    epsilon: float
-    epsilon_measured: float
-    epsilon_fc: float
-    epsilon_mc: float
-    fingertip_drift: float
-    m_sys_before: float
-    m_sys_after: float
-    m_sys_without_reflex: float
-    held: bool
-    hold_displacement: float
-    hold_rotation: float
-    perturbation_displacement: float
-    perturbation_rotation: float
-    max_displacement: float
-    max_rotation: float
-    simulated_time: float
-    wall_time: float
-    cpu_time: float
-    squeeze_direction: str = "normal"
-    coordinate_dim: int = 1
-    estimator_loop: str = "gradient_at_measured"
-    reflex_max_step: float = 0.01
-    friction: float = math.nan
-    grasp_line_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    force_closure_quality: float = math.nan
-    normal_forces: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    friction_use_hold: float = math.nan
-    friction_use_perturbations: float = math.nan
-    perturbation_start_time: float = math.inf
-    perturbations: tuple = ()
-    faces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    facet_residual: float = math.nan
-    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    soft_finger_quality: float = math.nan
-    torsion_use_hold: float = math.nan
-    torsion_use_perturbations: float = math.nan
-    lost: str = ""
-    regrasp: Optional[dict] = None
-    logs: dict = field(repr=False, default_factory=dict)
-    handles: object = field(repr=False, default=None)
-    html: Optional[str] = None
-
-    def contact_coordinates(self, psi) -> np.ndarray:
-        """The per-contact coordinates of a flat configuration of this run: (n,) angles in the
-        plane, (n, 2) ``(theta, phi)`` on a solid."""
-        psi = np.asarray(psi, float)
-        return psi if self.coordinate_dim == 1 else psi.reshape(self.num_contacts, self.coordinate_dim)
-
-    @property
-    def real_time_factor(self) -> float:
-        """Simulated time over wall-clock time."""
-        return self.simulated_time / self.wall_time if self.wall_time > 0 else math.inf
-
-    @property
-    def cpu_real_time_factor(self) -> float:
-        """Simulated time over the process's CPU time (one core; not slowed
-        by other processes on the machine)."""
-        return self.simulated_time / self.cpu_time if self.cpu_time > 0 else math.inf
-
-    def to_dict(self) -> dict:
-        def degrees(values):
-            return [math.degrees(float(v)) for v in np.ravel(values)]
-
-        return {
-            "object": self.object_name,
-            "fingers": self.num_contacts,
-            "digits": list(self.digits),
-            "converged": self.converged,
-            "steps": self.steps,
-            "convergence_time": self.convergence_time,
-            "formation_time": self.formation_time,
-            "reflex_steps": self.reflex_steps,
-            "reflex_settled": self.reflex_settled,
-            "estimator_loop": self.estimator_loop,
-            "theta_initial": self.contact_coordinates(self.psi_initial).tolist(),
-            "theta_final": self.contact_coordinates(self.psi_final).tolist(),
-            "theta_measured_final": self.contact_coordinates(self.psi_measured_final).tolist(),
-            "epsilon": self.epsilon,
-            "epsilon_measured": self.epsilon_measured,
-            "epsilon_fc": self.epsilon_fc,
-            "epsilon_mc": self.epsilon_mc,
-            "fingertip_drift_mm": 1000 * self.fingertip_drift,
-            "m_sys_before": self.m_sys_before,
-            "m_sys_after": self.m_sys_after,
-            "m_sys_without_reflex": self.m_sys_without_reflex,
-            "squeeze_direction": self.squeeze_direction,
-            "friction": self.friction,
-            "friction_cone_angle_deg": math.degrees(math.atan(self.friction)),
-            "grasp_line_angles_deg": degrees(self.grasp_line_angles),
-            "force_closure_quality": self.force_closure_quality,
-            "normal_forces_N": [float(f) for f in np.ravel(self.normal_forces)],
-            "friction_use_hold": self.friction_use_hold,
-            "friction_use_perturbations": self.friction_use_perturbations,
-            "perturbation_start_time": self.perturbation_start_time,
-            "held": self.held,
-            "displacement_mm": 1000 * self.max_displacement,
-            "rotation_deg": math.degrees(self.max_rotation),
-            "hold_displacement_mm": 1000 * self.hold_displacement,
-            "hold_rotation_deg": math.degrees(self.hold_rotation),
-            "perturbation_displacement_mm": 1000 * self.perturbation_displacement,
-            "perturbation_rotation_deg": math.degrees(self.perturbation_rotation),
-            "perturbations": [{"force_N": list(f), "torque_Nm": list(t)} for f, t in self.perturbations],
-            "simulated_time": self.simulated_time,
-            "wall_time": self.wall_time,
-            "cpu_time": self.cpu_time,
-            "real_time_factor": self.real_time_factor,
-            "cpu_real_time_factor": self.cpu_real_time_factor,
-        } | (self._spatial_report() if self.coordinate_dim == 2 else {}) | (
-            {} if self.regrasp is None else {"regrasp": dict(self.regrasp)})
-
-    def _spatial_report(self) -> dict:
-        """The keys only a solid's report has (the planar report keeps its own)."""
-        return {
-            "faces": [int(face) for face in self.faces],
-            "facet_residual": self.facet_residual,
-            "torsion_coefficients_mm": [1000 * float(g) for g in np.ravel(self.torsion_coefficients)],
-            "soft_finger_quality": self.soft_finger_quality,
-            "torsion_use_hold": self.torsion_use_hold,
-            "torsion_use_perturbations": self.torsion_use_perturbations,
-            "lost": self.lost,
-        }
 
 
 @dataclass
@@ -378,84 +165,6 @@ class GraspSimulation:
         forces = fingertip_contact_forces(plant, self.plant_context, handles.object_body, self._tip_bodies)
         normal, _, use = friction_use(forces, normals_W, self.friction)
         return normal, use
-
-
-@dataclass
-class Formation:
-    """The grasp as formed: what the estimator and the reflex reached.
-
-    Attributes:
-        converged: the estimator met its tolerance.
-        steps: estimator steps; convergence_time: s (the formation time if
-            it did not converge); formation_time: s.
-        reflex_steps: reflex steps; reflex_settled: the reflex settled.
-        m_sys_without_reflex: M_sys of the formed contacts with the arm
-            where it started (nan when they are out of its reach).
-        psi_final, psi_measured: (n,) the estimator's and the measured
-            contact configurations, rad.
-        epsilon_fc, epsilon_mc: the behaviours' errors.
-        regrasp: the regrasp supervisor's tally
-            (:attr:`~drake_grasp.model.estimation_types.RegraspRecord.FIELDS` -> count),
-            or None without one.
-    """
-
-    converged: bool
-    steps: int
-    convergence_time: float
-    formation_time: float
-    reflex_steps: int
-    reflex_settled: bool
-    m_sys_without_reflex: float
-    psi_final: np.ndarray
-    psi_measured: np.ndarray
-    epsilon_fc: float
-    epsilon_mc: float
-    regrasp: Optional[dict] = None
-
-
-@dataclass
-class HoldTest:
-    """What the hold test measured (nan where it was not run).
-
-    Attributes:
-        normal_forces: (n,) N, the fingertips' normal forces at the start
-            of the hold.
-        reference: X_HO at the start of the hold (None: not run).
-        hold_displacement, hold_rotation: m, rad, the largest change of
-            X_HO during the hold; friction_use_hold: the largest
-            ``|f_t| / (mu f_n)`` then.
-        perturbation_start_time: s (inf: not run).
-        perturbation_displacement, perturbation_rotation,
-        friction_use_perturbations: the same up to the end of the
-            perturbations.
-        held: within ``displacement_limit`` and ``rotation_limit`` throughout.
-        torsion_coefficients: (n,) m, the pads' torsion coefficients at the
-            start of the hold (:class:`~drake_grasp.hand.grasp_measures.PadPatches`;
-            a solid's hold test only, empty otherwise);
-        torsion_use_hold, torsion_use_perturbations: the largest
-            ``|tau| / capacity`` of a pad in each phase (solids).
-        lost: what made a solid's grasp fail the test: "gravity" (the hold
-            before the perturbations) or the perturbation during (or after)
-            which the object first left the limits (:func:`perturbation_label`);
-            for any object, the plant's solver failing (the object knocked
-            away, say: the test stops there, the displacement and rotation
-            infinite); "" when it held or was not tested.
-    """
-
-    normal_forces: np.ndarray
-    reference: object = None
-    hold_displacement: float = math.nan
-    hold_rotation: float = math.nan
-    friction_use_hold: float = math.nan
-    perturbation_start_time: float = math.inf
-    perturbation_displacement: float = math.nan
-    perturbation_rotation: float = math.nan
-    friction_use_perturbations: float = math.nan
-    held: bool = False
-    torsion_coefficients: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    torsion_use_hold: float = math.nan
-    torsion_use_perturbations: float = math.nan
-    lost: str = ""
 
 
 def start_grasp(handles: GraspDiagram, friction: float, record_html: bool = False) -> GraspSimulation:
@@ -542,10 +251,11 @@ def form_grasp(simulation: GraspSimulation, grasp: GraspParameters, progress=Non
     regrasp = None
     if supervisor is not None:
         tally = supervisor.GetOutputPort("tally").Eval(supervisor.GetMyContextFromRoot(root))
-        regrasp = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
+        counts = {name: int(round(float(value))) for name, value in zip(RegraspRecord.FIELDS, tally)}
         if supervisor.reach is not None:
             declined, refused = supervisor.GetOutputPort("declined").Eval(supervisor.GetMyContextFromRoot(root))
-            regrasp.update(declined=int(round(float(declined))), refused=int(round(float(refused))))
+            counts.update(declined=int(round(float(declined))), refused=int(round(float(refused))))
+        regrasp = RegraspTally(**counts)
     return Formation(converged, steps, convergence_time, formation_time, int(reflex_steps),
                      bool(reflex_settled > 0.5), float(m_sys_without_reflex), psi_final, psi_measured,
                      epsilon_fc, epsilon_mc, regrasp)
@@ -633,25 +343,24 @@ def perturbation_label(perturbation) -> str:
     return "wrench"
 
 
-def hold(simulation: GraspSimulation, grasp: GraspParameters) -> HoldTest:
+def hold(simulation: GraspSimulation, grasp: GraspParameters) -> GraspHold:
     """The gravity hold: the object's pose in the hand and the friction use
-    for ``grasp.hold_time`` after the release."""
+    for ``grasp.hold_time`` after the release (the perturbations not yet run)."""
     reference = simulation.palm_object_pose()
     normal_forces = simulation.contact_state()[0]
-    coefficients = simulation.pad_patches().torsion_coefficients if simulation.in_space else np.zeros(0)
+    coefficients = simulation.pad_patches().torsion_coefficients if simulation.in_space else None
     try:
         (displacement, rotation), use, torsion = _watch(simulation, reference, simulation.time + grasp.hold_time,
                                                         (0.0, 0.0), 0.0, 0.0 if simulation.in_space else None)
     except _PlantFailed as failure:
-        return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=math.inf,
-                        hold_rotation=math.inf, friction_use_hold=math.inf, torsion_coefficients=coefficients,
-                        lost=failure.lost)
-    return HoldTest(normal_forces=normal_forces, reference=reference, hold_displacement=displacement,
-                    hold_rotation=rotation, friction_use_hold=use, torsion_coefficients=coefficients,
-                    torsion_use_hold=math.nan if torsion is None else torsion)
+        return GraspHold(normal_forces=normal_forces, reference=reference,
+                         gravity=HoldPhase(math.inf, math.inf, math.inf), torsion_coefficients=coefficients,
+                         lost=failure.lost)
+    return GraspHold(normal_forces=normal_forces, reference=reference,
+                     gravity=HoldPhase(displacement, rotation, use, torsion), torsion_coefficients=coefficients)
 
 
-def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest) -> HoldTest:
+def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: GraspHold) -> GraspHold:
     """The perturbations after the hold: each wrench of
     :data:`~drake_grasp.hand.grasp_parameters.PERTURBATIONS` for
     ``grasp.perturbation_duration`` and as long a rest; ``test`` completed
@@ -663,27 +372,27 @@ def perturb(simulation: GraspSimulation, grasp: GraspParameters, test: HoldTest)
     schedule.start(schedule.GetMyMutableContextFromRoot(simulation.root), start)
     end = start + 2 * grasp.perturbation_duration * len(schedule.perturbations)
     record = [] if simulation.in_space else None
+    gravity = test.gravity
     try:
         (displacement, rotation), use, torsion = _watch(simulation, test.reference, end,
-                                                        (test.hold_displacement, test.hold_rotation), 0.0,
+                                                        (gravity.displacement, gravity.rotation), 0.0,
                                                         0.0 if simulation.in_space else None, record)
     except _PlantFailed as failure:
-        return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=math.inf,
-                                   perturbation_rotation=math.inf, friction_use_perturbations=math.inf,
-                                   held=False, lost=failure.lost)
-    held = bool(max(test.hold_displacement, displacement) <= grasp.displacement_limit
-                and max(test.hold_rotation, rotation) <= grasp.rotation_limit)
+        return dataclasses.replace(test, perturbation_start_time=start,
+                                   perturbations=HoldPhase(math.inf, math.inf, math.inf), held=False,
+                                   lost=failure.lost)
+    held = bool(max(gravity.displacement, displacement) <= grasp.displacement_limit
+                and max(gravity.rotation, rotation) <= grasp.rotation_limit)
     lost = ""
     if record is not None and not held:
-        within = test.hold_displacement <= grasp.displacement_limit and test.hold_rotation <= grasp.rotation_limit
+        within = gravity.displacement <= grasp.displacement_limit and gravity.rotation <= grasp.rotation_limit
         lost = "gravity"
         if within:  # the first sample past a limit, and the perturbation active then (or the rest after it)
             t = next(t for t, d, r in record if d > grasp.displacement_limit or r > grasp.rotation_limit)
             index = min(int((t - start - 1e-9) // (2 * grasp.perturbation_duration)), len(schedule.perturbations) - 1)
             lost = perturbation_label(schedule.perturbations[index])
-    return dataclasses.replace(test, perturbation_start_time=start, perturbation_displacement=displacement,
-                               perturbation_rotation=rotation, friction_use_perturbations=use, held=held,
-                               torsion_use_perturbations=math.nan if torsion is None else torsion, lost=lost)
+    return dataclasses.replace(test, perturbation_start_time=start,
+                               perturbations=HoldPhase(displacement, rotation, use, torsion), held=held, lost=lost)
 
 
 def _stop_recording(simulation: GraspSimulation, meshcat) -> Optional[str]:
@@ -721,22 +430,23 @@ def run_grasp(object_name: str, num_contacts: int, parameters: Optional[HandArmP
     cpu_start = time.process_time()
     formation = form_grasp(simulation, grasp, progress)
     squeeze(simulation, grasp, formation.formation_time)
-    test = HoldTest(normal_forces=np.full(num_contacts, math.nan))
+    test = None
     if test_hold:
         release(simulation)
         test = perturb(simulation, grasp, hold(simulation, grasp))
     wall_time = time.perf_counter() - wall_start
     cpu_time = time.process_time() - cpu_start
     html = _stop_recording(simulation, meshcat) if record_html else None
-    return _grasp_result(simulation, grasp, estimator or EstimatorParameters(), formation, test, test_hold,
-                         wall_time, cpu_time, html)
+    return _grasp_result(simulation, grasp, estimator or EstimatorParameters(), formation, test,
+                         GraspTiming(simulation.time, wall_time, cpu_time), html)
 
 
 def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator: EstimatorParameters,
-                  formation: Formation, test: HoldTest, tested: bool, wall_time: float, cpu_time: float,
+                  formation: Formation, test: Optional[GraspHold], timing: GraspTiming,
                   html: Optional[str]) -> GraspResult:
-    """The :class:`GraspResult` of the phases: the logs, the exact epsilon_S
-    of the final configurations, the force-closure quality and M_sys."""
+    """The :class:`~drake_grasp.hand.grasp_result.GraspResult` of the phases: the logs, the exact
+    epsilon_S of the final configurations, the force-closure quality and M_sys (``test``: the hold
+    test, None when it did not run)."""
     handles, root = simulation.handles, simulation.root
     obj = handles.object
     n, d = handles.num_contacts, obj.coordinate_dim
@@ -750,42 +460,28 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
     measured = contact_coordinates(obj, psi_measured, n)
     points, normals = obj.contact_point(measured), obj.inward_normal(measured)
     quality = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, simulation.friction).quality
-    spatial = {}
+    solid = None
     if d == 2:
         faces = obj.face_index(measured)
-        coefficients = test.torsion_coefficients if len(test.torsion_coefficients) else np.zeros(n)
-        spatial = dict(faces=faces, facet_residual=facet_set_residual(obj, faces, task),
-                       torsion_coefficients=test.torsion_coefficients,
-                       soft_finger_quality=soft_finger_quality(points, normals, obj.centroid, obj.moment_arm,
-                                                               simulation.friction, coefficients),
-                       torsion_use_hold=test.torsion_use_hold,
-                       torsion_use_perturbations=test.torsion_use_perturbations, lost=test.lost)
+        tested = test.torsion_coefficients if test is not None else np.zeros(0)
+        coefficients = tested if len(tested) else np.zeros(n)
+        solid = GraspSolid(faces=faces, facet_residual=facet_set_residual(obj, faces, task),
+                           soft_finger_quality=soft_finger_quality(points, normals, obj.centroid, obj.moment_arm,
+                                                                   simulation.friction, coefficients))
     manipulability_times, manipulability = logs["manipulability"]
     # M_sys when the grasp is formed (before the squeeze moves the targets).
     formed = max(0, int(np.searchsorted(manipulability_times, formation.formation_time, side="right")) - 1)
-    nan = math.nan
-    return GraspResult(
-        object_name=obj.name, num_contacts=n, digits=handles.digits,
-        converged=formation.converged, steps=formation.steps, convergence_time=formation.convergence_time,
-        formation_time=formation.formation_time, reflex_steps=formation.reflex_steps,
-        reflex_settled=formation.reflex_settled, psi_initial=handles.psi0, psi_final=formation.psi_final,
-        psi_measured_final=psi_measured, epsilon=exact_epsilon(formation.psi_final),
-        epsilon_measured=exact_epsilon(psi_measured), epsilon_fc=formation.epsilon_fc,
-        epsilon_mc=formation.epsilon_mc, fingertip_drift=_fingertip_drift(handles, logs, formation.formation_time),
+    measures = GraspMeasures(
+        epsilon=exact_epsilon(formation.psi_final), epsilon_measured=exact_epsilon(psi_measured),
+        fingertip_drift=_fingertip_drift(handles, logs, formation.formation_time),
         m_sys_before=float(manipulability[0, 0]), m_sys_after=float(manipulability[0, formed]),
-        m_sys_without_reflex=formation.m_sys_without_reflex,
-        held=test.held, hold_displacement=test.hold_displacement, hold_rotation=test.hold_rotation,
-        perturbation_displacement=test.perturbation_displacement, perturbation_rotation=test.perturbation_rotation,
-        max_displacement=max(test.hold_displacement, test.perturbation_displacement) if tested else nan,
-        max_rotation=max(test.hold_rotation, test.perturbation_rotation) if tested else nan,
-        simulated_time=simulation.time, wall_time=wall_time, cpu_time=cpu_time,
-        squeeze_direction=grasp.squeeze_direction, coordinate_dim=d, estimator_loop=grasp.estimator_loop,
+        grasp_line_angles=grasp_line_angles(obj, measured), force_closure_quality=quality)
+    return GraspResult(
+        object_name=obj.name, num_contacts=n, digits=handles.digits, coordinate_dim=d, psi_initial=handles.psi0,
+        squeeze_direction=grasp.squeeze_direction, estimator_loop=grasp.estimator_loop,
         reflex_max_step=grasp.reflex_max_step, friction=simulation.friction,
-        grasp_line_angles=grasp_line_angles(obj, measured), force_closure_quality=quality,
-        normal_forces=test.normal_forces, friction_use_hold=test.friction_use_hold,
-        friction_use_perturbations=test.friction_use_perturbations,
-        perturbation_start_time=test.perturbation_start_time, perturbations=handles.perturbations.perturbations,
-        regrasp=formation.regrasp, logs=logs, handles=handles, html=html, **spatial)
+        perturbations=handles.perturbations.perturbations, formation=formation, measures=measures, timing=timing,
+        hold=test, solid=solid, logs=logs, handles=handles, html=html)
 
 
 def _fingertip_drift(handles, logs, until: float) -> float:

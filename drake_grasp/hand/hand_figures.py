@@ -214,12 +214,12 @@ def figure_grasp(result):
     from pydrake.common.eigen_geometry import Quaternion
     from pydrake.math import RigidTransform
 
-    handles = result.handles
+    handles, formation = result.handles, result.formation
     times, states = result.logs["plant_state"]
     hand_arm = handles.hand_arm
     plant = handles.plant
     object_start = plant.GetBodyByName(handles.object.name).floating_positions_start()
-    until = np.searchsorted(times, result.formation_time, side="right") - 1
+    until = np.searchsorted(times, formation.formation_time, side="right") - 1
     until = max(0, min(until, len(times) - 1))
 
     def X_WO_at(k):
@@ -258,8 +258,9 @@ def figure_grasp(result):
     # The grasp as it holds the object (the end of the gravity hold, before
     # the perturbations), or as formed when the hold was not run.
     held = until
-    if np.isfinite(result.perturbation_start_time):
-        held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
+    started = _perturbation_start(result)
+    if started is not None:
+        held = max(until, int(np.searchsorted(times, started, side="left")) - 1)
     X_WO = X_WO_at(held)
     outline = _object_outline_world(handles.object, X_WO)
     axes_b.fill(MM * outline[:, 0], MM * outline[:, 1], color="tab:green", alpha=0.4, label="object (top view)")
@@ -284,7 +285,7 @@ def figure_grasp(result):
     axes_b.set_aspect("equal", adjustable="datalim")
     axes_b.set_xlabel("x (mm)")
     axes_b.set_ylabel("y (mm)")
-    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}, $\\epsilon_S$ = {result.epsilon:.3g}")
+    axes_b.set_title(f"(B) detail{' (held)' if held > until else ''}, $\\epsilon_S$ = {result.measures.epsilon:.3g}")
     tip_handles = [Line2D([], [], color="k", marker=r"$\rightarrow$", markersize=14, linestyle="none",
                           label="inward normals (contact forces)"),
                    Line2D([], [], color=THUMB_COLOR, marker="o", fillstyle="none", markersize=10, linestyle="none",
@@ -297,12 +298,12 @@ def figure_grasp(result):
     axes_c = figure.add_subplot(1, 3, 3)
     names = ("waist", "shoulder", "elbow", "wrist")
     # Grasp formation and a little of what follows.
-    shown = times <= result.formation_time + 0.5
+    shown = times <= formation.formation_time + 0.5
     for j, name in enumerate(names):
         axes_c.plot(times[shown], np.degrees(states[hand_arm.arm_position_indices[j]][shown]), label=name)
-    axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
-    if result.formation_time > result.convergence_time:
-        axes_c.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
+    axes_c.axvline(formation.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
+    if formation.formation_time > formation.convergence_time:
+        axes_c.axvline(formation.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
     axes_c.set_xlabel("t (s)")
     axes_c.set_ylabel("arm joint angle (deg)")
     axes_c.set_title("(C) arm angles during grasp formation")
@@ -310,14 +311,21 @@ def figure_grasp(result):
     return figure
 
 
+def _perturbation_start(result):
+    """s, when the perturbations of ``result``'s hold test began; None when they did not (no
+    hold test)."""
+    return None if result.hold is None else result.hold.perturbation_start_time
+
+
 def _held_sample(result, times) -> tuple:
     """(index of the formed grasp, index of the held grasp) in the plant-state log: the held
     grasp is the end of the gravity hold (before the perturbations), or the formed one when the
     hold was not run."""
-    until = max(0, min(int(np.searchsorted(times, result.formation_time, side="right")) - 1, len(times) - 1))
+    until = max(0, min(int(np.searchsorted(times, result.formation.formation_time, side="right")) - 1, len(times) - 1))
     held = until
-    if np.isfinite(result.perturbation_start_time):
-        held = max(until, int(np.searchsorted(times, result.perturbation_start_time, side="left")) - 1)
+    started = _perturbation_start(result)
+    if started is not None:
+        held = max(until, int(np.searchsorted(times, started, side="left")) - 1)
     return until, held
 
 
@@ -382,7 +390,7 @@ def figure_spatial_grasp(result):
     from pydrake.common.eigen_geometry import Quaternion
     from pydrake.math import RigidTransform
 
-    handles = result.handles
+    handles, formation = result.handles, result.formation
     obj = handles.object
     times, states = result.logs["plant_state"]
     hand_arm, plant = handles.hand_arm, handles.plant
@@ -398,9 +406,9 @@ def figure_spatial_grasp(result):
     figure = Figure(figsize=(16.0, 9.0), layout="constrained")
     figure.suptitle(f"{obj.display_name}, {result.num_contacts} fingers "
                     f"({', '.join(digit_label(d) for d in result.digits)}): "
-                    f"{'converged' if result.converged else 'not converged'} in {result.steps} steps, "
-                    f"exact $\\epsilon_S$ {result.epsilon_measured:.3g}"
-                    + (f", held: {'yes' if result.held else 'no'}" if np.isfinite(result.perturbation_start_time)
+                    f"{'converged' if formation.converged else 'not converged'} in {formation.steps} steps, "
+                    f"exact $\\epsilon_S$ {result.measures.epsilon_measured:.3g}"
+                    + (f", held: {'yes' if result.hold.held else 'no'}" if _perturbation_start(result) is not None
                        else ""), fontsize=13)
     # (A) hand, arm and object.
     axes_a = figure.add_subplot(2, 2, 1, projection="3d")
@@ -462,20 +470,20 @@ def figure_spatial_grasp(result):
     axes_c = figure.add_subplot(2, 2, 3)
     axes_d = figure.add_subplot(2, 2, 4)
     activation_times, activations = result.logs["activations"]
-    shown = activation_times <= result.formation_time + 1e-9
+    shown = activation_times <= formation.formation_time + 1e-9
     for row, label in enumerate((r"$A_{FC}$ (force closure)", r"$A_{MC}$ (moment closure)")):
         axes_c.plot(activation_times[shown], activations[row][shown], label=label)
     error_times, error_fc = result.logs["error_fc"]
     _, error_mc = result.logs["error_mc"]
-    shown = error_times <= result.formation_time + 1e-9
+    shown = error_times <= formation.formation_time + 1e-9
     floor = 1e-12
     axes_d.semilogy(error_times[shown], np.maximum(error_fc[0][shown], floor), label=r"$\epsilon_{FC}$ (Eq 17)")
     axes_d.semilogy(error_times[shown], np.maximum(error_mc[0][shown], floor), "--",
                     label=r"$\epsilon_{MC}$ (Eq 26)")
     for axes in (axes_c, axes_d):
-        axes.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
-        if result.formation_time > result.convergence_time:
-            axes.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
+        axes.axvline(formation.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
+        if formation.formation_time > formation.convergence_time:
+            axes.axvline(formation.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
         axes.set_xlabel("t (s)")
         axes.legend(loc="best", fontsize=8)
     axes_c.set_ylabel("activation")
