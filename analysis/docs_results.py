@@ -925,7 +925,9 @@ API_RECORDS = (("api-records-estimator", "drake_grasp.model.estimation_types",
                ("api-records-luce", "drake_grasp.model.composition", ("LuceParameters",)),
                ("api-records-diagram", "drake_grasp.systems.diagrams", ("EstimatorDiagram",)),
                ("api-records-grasp", "drake_grasp.hand.grasp_parameters", ("GraspParameters",)),
-               ("api-records-grasp-result", "drake_grasp.hand.grasp", ("GraspResult",)))
+               ("api-records-grasp-result", "drake_grasp.hand.grasp_result",
+                ("GraspResult", "Formation", "RegraspTally", "GraspMeasures", "GraspHold", "HoldPhase", "GraspSolid",
+                 "GraspTiming")))
 _ROLE = re.compile(r":(?:class|func|data|attr|meth|mod):`~?(?:[\w.]*\.)?([\w]+)`")
 
 

@@ -36,6 +36,9 @@ Modules, from the bottom up:
   in the loop (with the plant's ``MultibodyPlantConfig``).
 - :mod:`~drake_grasp.hand.grasp_diagram` -- the Diagram of the grasp in the
   loop (Fig 14).
+- :mod:`~drake_grasp.hand.grasp_result` -- what a grasp in the loop measured,
+  as named records (the formation, the measures, the hold test, a solid's
+  measures, the timing).
 - :mod:`~drake_grasp.hand.grasp` -- the grasp in the loop run phase by
   phase (form, squeeze, release, hold, perturb) and its result (Fig 14-15).
 - :mod:`~drake_grasp.hand.scenarios` -- the inclined-plane scenario of

@@ -40,11 +40,16 @@ __all__ = [
 
 @dataclass(frozen=True)
 class RegraspTally:
-    """What the regrasp supervisor did during grasp formation.
+    """What the regrasp supervisor did during grasp formation (the counts of
+    :class:`~drake_grasp.model.estimation_types.RegraspRecord`, in the order of its ``FIELDS``).
 
     Attributes:
-        relocations, moved_contacts, lifts, slides, candidates: the counts of
-            :class:`~drake_grasp.model.estimation_types.RegraspRecord` (its ``FIELDS``).
+        relocations: relocations made (each moves one or two contacts).
+        moved_contacts: contacts moved, over all relocations (finger motions).
+        lifts: moved contacts lifted and placed on a face not adjacent to theirs.
+        slides: moved contacts slid over an edge to an adjacent face (or along a curved face).
+        candidates: candidate face assignments scored (one bounded least-squares problem of
+            the facet model each).
         declined: decisions with no relocation because every improving one was out of the
             fingers' reach; None when the supervisor did not check the reach.
         refused: improving relocations refused as out of reach; None likewise.
