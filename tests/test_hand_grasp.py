@@ -247,6 +247,33 @@ def test_the_planar_loop_is_the_restriction_of_the_spatial_one(pentagon_two_fing
     assert spatial.solid.facet_residual == pytest.approx(spatial.measures.epsilon_measured, abs=1e-3)
 
 
+def test_the_result_holds_only_the_records_that_apply(pentagon_two_fingers):
+    # A planar grasp without the supervisor: no solid record, no regrasp tally; the report is
+    # flat, and a run without the hold test reports the same keys with nothing held.
+    import dataclasses
+
+    from drake_grasp.hand.grasp_result import RegraspTally
+
+    result = pentagon_two_fingers
+    assert result.solid is None and result.formation.regrasp is None and result.hold is not None
+    assert result.hold.perturbations is not None and result.hold.torsion_coefficients is None
+    report = result.to_dict()
+    assert all(not isinstance(value, dict) for value in report.values())
+    assert report["displacement_mm"] == 1000 * result.hold.max_displacement
+    assert report["cpu_real_time_factor"] == result.timing.cpu_real_time_factor
+    untested = dataclasses.replace(result, hold=None).to_dict()
+    assert list(untested) == list(report)
+    assert untested["held"] is False and untested["perturbation_start_time"] == math.inf
+    assert all(math.isnan(untested[key]) for key in ("displacement_mm", "hold_rotation_deg", "friction_use_hold"))
+    assert len(untested["normal_forces_N"]) == 2 and all(math.isnan(f) for f in untested["normal_forces_N"])
+    tally = RegraspTally(relocations=1, moved_contacts=1, lifts=0, slides=1, candidates=7)
+    supervised = dataclasses.replace(result, formation=dataclasses.replace(result.formation, regrasp=tally))
+    assert list(supervised.to_dict())[-1] == "regrasp"
+    assert supervised.to_dict()["regrasp"] == {"relocations": 1, "moved_contacts": 1, "lifts": 0, "slides": 1,
+                                               "candidates": 7}
+    assert list(dataclasses.replace(tally, declined=0, refused=2).to_dict())[-2:] == ["declined", "refused"]
+
+
 def test_grasp_figure(pentagon_two_fingers, tmp_path):
     from drake_grasp.hand.hand_figures import figure_grasp, save
 

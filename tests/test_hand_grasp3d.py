@@ -165,7 +165,7 @@ def test_facet_set_residual_is_the_least_epsilon_on_those_facets():
     for name in ("octahedron", "prism_irregular_hexagon"):
         solid = get_solid(name)
         result = estimate(solid, solid.random_coordinates(rng, (3, 3)))
-        for psi, epsilon in zip(result.formation.psi_final, np.ravel(result.measures.epsilon)):
+        for psi, epsilon in zip(result.psi_final, np.ravel(result.epsilon)):
             faces = solid.face_index(psi)
             best = facet_set_residual(solid, faces)
             force_bound = float(np.sum(np.mean(-solid.facet_normals()[faces], axis=0) ** 2))
