@@ -267,6 +267,22 @@ class ConvexObject(abc.ABC):
         """Elements of a contact wrench: 3 (``f_x, f_y, m_z``) or 6 (``f, m``)."""
 
     @property
+    @abc.abstractmethod
+    def coordinate_names(self) -> tuple:
+        """The names of a contact's coordinates, as configurations are printed and parsed:
+        ``("theta",)`` in the plane, ``("theta", "phi")`` in space (the paper's contact angles,
+        §3.1)."""
+
+    @property
+    @abc.abstractmethod
+    def plane_normal(self) -> np.ndarray | None:
+        """The unit normal (3,) of the plane a planar object and its contacts lie in (its
+        outline's plane, the mid-plane of its extrusion: the z axis of its frame); None for a
+        solid, whose contacts span space. The hand stands a planar object on its extrusion's
+        cap, its plane horizontal, and holds it against forces in that plane and torques about
+        this normal."""
+
+    @property
     def is_planar(self) -> bool:
         """Whether the contacts have one coordinate (``coordinate_dim == 1``), for reports."""
         return self.coordinate_dim == 1
@@ -287,6 +303,24 @@ class ConvexObject(abc.ABC):
     def random_coordinates(self, rng, shape) -> np.ndarray:
         """Uniformly random contact coordinates, a configuration of shape ``shape + (d,)``:
         ``theta`` uniform in [0, 2 pi) (and, in space, directions uniform on the sphere)."""
+
+    @abc.abstractmethod
+    def direction_distance(self, a, b) -> float:
+        """The angle between the contact directions of the float coordinates ``a`` and ``b``
+        (d,), rad: the wrapped ``|theta_a - theta_b|`` in the plane, the arc between the
+        directions (Eq 17) in space."""
+
+    @abc.abstractmethod
+    def reported_coordinates(self, psi) -> np.ndarray:
+        """The per-contact coordinates a result reports for a float configuration ``psi``
+        (n, d): the angles reduced to [0, 2 pi) in the plane, ``(n,)``; the configuration as it
+        is in space, ``(n, 2)``."""
+
+    @abc.abstractmethod
+    def in_space(self, vectors, height: float = 0.0) -> np.ndarray:
+        """Object-frame points or vectors ``(..., d + 1)`` as 3-D ``(..., 3)``: a planar
+        object's plane is the plane ``z = height`` of its extrusion (points at the contact
+        height, vectors with ``height = 0``); a solid's are already 3-D."""
 
     # -- facets (the discrete choice, made on float values) -------------------
 
@@ -406,6 +440,27 @@ class ConvexObject(abc.ABC):
         extent = facet_surface_coordinates(rays, theta0 * size, phi0 * size, r0 * size)[0]
         return FacePlacement(int(face), theta0, phi0, r0, np.asarray(extent, dtype=float))
 
+    @abc.abstractmethod
+    def placement_wrench(self, placements):
+        """The facet model (Eq 25) of one contact on each of ``placements``
+        (:class:`FacePlacement` s) at the foot of its facet's perpendicular (``r = 0``):
+        ``(c, J)``, the constant wrench (k, m) and its Jacobian (k, m, d) in the surface
+        coordinates ``(r_theta[, r_phi])`` (:func:`~drake_grasp.base.wrench.facet_wrench`; in the
+        plane ``phi0 = 0`` and the wrench is ``(f_x, f_y, m_z)``)."""
+
+    @abc.abstractmethod
+    def facet_point_coordinates(self, placement: FacePlacement, r) -> np.ndarray:
+        """The contact coordinates (d,) of the point with surface coordinates ``r`` (d,) on the
+        plane of ``placement``: ``theta0 + atan2(r_theta, r0)`` in the plane (Eq 27), the
+        direction of ``r0 n + r_theta theta_hat + r_phi phi_hat`` (the facet frame of Eq 25) in
+        space."""
+
+    @abc.abstractmethod
+    def ray_surface_coordinates(self, coordinates, placement: FacePlacement) -> np.ndarray:
+        """The surface coordinates (d,) (Fig 5) on the plane of ``placement`` of the point the
+        ray from the centroid along the float ``coordinates`` (d,) meets it; a ray that misses
+        the plane gives a point far out along it, on the ray's side."""
+
     def adjacent_faces(self, face: int) -> tuple:
         """The faces that share an edge (in the plane: a vertex) with ``face``, by their
         :meth:`face_outline` s: a contact slides over to them without leaving the surface."""
@@ -421,6 +476,12 @@ class ConvexObject(abc.ABC):
     def plant_geometry(self, height: float | None = None) -> PlantGeometry:
         """The shape of the object as a plant body; a planar object is extruded along z by
         ``height`` (m), a solid takes no height."""
+
+    @abc.abstractmethod
+    def body_geometry(self, extrusion_height: float) -> PlantGeometry:
+        """The shape of the object's plant body where planar objects are extruded by
+        ``extrusion_height`` (m): :meth:`plant_geometry` of that height for a planar object,
+        :meth:`plant_geometry` for a solid (the height unused)."""
 
     @abc.abstractmethod
     def to_dict(self) -> dict:

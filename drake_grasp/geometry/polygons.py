@@ -40,7 +40,7 @@ from drake_grasp.geometry.convex_object import (
     positive_size,
 )
 from drake_grasp.base.scalar import TWO_PI, float_values
-from drake_grasp.base.wrench import WrenchModel, facet_model_wrench
+from drake_grasp.base.wrench import WrenchModel, facet_model_wrench, facet_wrench
 
 #: Relative tolerance of the geometric validation and symmetry tests.
 GEOMETRY_TOLERANCE = 1e-9
@@ -88,6 +88,48 @@ class PlanarObject(ConvexObject):
 
     def random_coordinates(self, rng, shape) -> np.ndarray:
         return rng.uniform(0.0, TWO_PI, size=shape)[..., None]
+
+    coordinate_names = ("theta",)
+
+    @property
+    def plane_normal(self) -> np.ndarray:
+        """The z axis of the object frame: the outline lies in the plane z = 0."""
+        return np.array([0.0, 0.0, 1.0])
+
+    def direction_distance(self, a, b) -> float:
+        """The wrapped ``|theta_a - theta_b|``, rad."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        return float(abs(np.angle(np.exp(1j * (a[0] - b[0])))))
+
+    def reported_coordinates(self, psi) -> np.ndarray:
+        """The angles ``theta mod 2 pi``, (n,)."""
+        return np.mod(np.asarray(psi)[:, 0], 2.0 * math.pi)
+
+    def in_space(self, vectors, height: float = 0.0) -> np.ndarray:
+        """``(x, y, height)``."""
+        vectors = np.asarray(vectors, float)
+        return np.concatenate([vectors, np.full(vectors.shape[:-1] + (1,), float(height))], axis=-1)
+
+    def placement_wrench(self, placements):
+        """Eq 25 with ``phi0 = 0``: the planar wrench (k, 3) and its Jacobian (k, 3, 1)."""
+        theta0 = np.array([p.theta0 for p in placements])
+        return facet_wrench(theta0, np.zeros(len(placements)), self.moment_arm)
+
+    def facet_point_coordinates(self, placement, r) -> np.ndarray:
+        """``theta0 + atan2(r_theta, r0)`` (Eq 27)."""
+        return np.array([placement.theta0 + math.atan2(r[0], placement.r0)])
+
+    def ray_surface_coordinates(self, coordinates, placement) -> np.ndarray:
+        """``r_theta = r0 tan(theta - theta0)`` (Fig 5); a ray at a right angle or more from the
+        perpendicular misses the face's line: just short of a right angle, that side."""
+        offset = float(np.angle(np.exp(1j * (np.asarray(coordinates, dtype=float)[0] - placement.theta0))))
+        if abs(offset) >= 0.5 * np.pi:
+            offset = np.copysign(0.5 * np.pi - 1e-6, offset)
+        return np.array([placement.r0 * np.tan(offset)])
+
+    def body_geometry(self, extrusion_height: float) -> PlantGeometry:
+        """The extrusion by ``extrusion_height``."""
+        return self.plant_geometry(extrusion_height)
 
     def _extrusion_height(self, height):
         if height is None:

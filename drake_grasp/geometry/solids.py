@@ -67,7 +67,7 @@ from drake_grasp.geometry.polytope import (
     volume_and_centroid,
 )
 from drake_grasp.base.scalar import TWO_PI, float_values, stack_last
-from drake_grasp.base.wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench
+from drake_grasp.base.wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench, facet_wrench
 
 #: Height of the catalog prisms (m), as the prism models of ``models/objects``.
 PRISM_HEIGHT = 0.04
@@ -131,6 +131,52 @@ class SpatialObject(ConvexObject):
         theta = rng.uniform(0.0, TWO_PI, size=shape)
         phi = np.arcsin(rng.uniform(-1.0, 1.0, size=shape))
         return np.stack([theta, phi], axis=-1)
+
+    coordinate_names = ("theta", "phi")
+    plane_normal = None
+
+    def direction_distance(self, a, b) -> float:
+        """The arc between the directions ``u(theta, phi)`` (Eq 17), rad."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        u, v = (np.array(contact_direction(x[0], x[1])) for x in (a, b))
+        return float(np.arctan2(np.linalg.norm(np.cross(u, v)), u @ v))
+
+    def reported_coordinates(self, psi) -> np.ndarray:
+        """The configuration, (n, 2)."""
+        return psi
+
+    def in_space(self, vectors, height: float = 0.0) -> np.ndarray:
+        """The vectors as they are (``height`` unused)."""
+        return np.asarray(vectors, float)
+
+    def placement_wrench(self, placements):
+        """Eq 25: the spatial wrench (k, 6) and its Jacobian (k, 6, 2)."""
+        theta0 = np.array([p.theta0 for p in placements])
+        zeros = np.zeros(len(placements))
+        return facet_wrench(theta0, zeros, self.moment_arm, np.array([p.phi0 for p in placements]), zeros)
+
+    def facet_point_coordinates(self, placement, r) -> np.ndarray:
+        """The direction of ``r0 n + r_theta theta_hat + r_phi phi_hat`` (Eq 25's facet frame)."""
+        normal, theta_hat, phi_hat = facet_frame(placement.theta0, placement.phi0)
+        point = [placement.r0 * normal[i] + r[0] * theta_hat[i] + r[1] * phi_hat[i] for i in range(3)]
+        return self.direction_coordinates(np.array(point, dtype=float))
+
+    def ray_surface_coordinates(self, coordinates, placement) -> np.ndarray:
+        """``r0 (u . theta_hat, u . phi_hat) / (u . n)`` for the ray's direction ``u``; a ray
+        that misses the plane (``u . n <= 1e-9``) gives the point ``1e3 r0`` out along the plane,
+        that way."""
+        coordinates = np.asarray(coordinates, dtype=float)
+        u = np.array(contact_direction(coordinates[0], coordinates[1]))
+        normal, theta_hat, phi_hat = (np.array(e, dtype=float) for e in facet_frame(placement.theta0, placement.phi0))
+        along = np.array([u @ theta_hat, u @ phi_hat])
+        height = u @ normal
+        if height > 1e-9:
+            return placement.r0 * along / height
+        return 1e3 * placement.r0 * along / max(np.linalg.norm(along), 1e-300)
+
+    def body_geometry(self, extrusion_height: float) -> PlantGeometry:
+        """The solid's own :meth:`plant_geometry`."""
+        return self.plant_geometry(None)
 
     # -- facets -------------------------------------------------------------
 
