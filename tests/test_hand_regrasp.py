@@ -66,8 +66,6 @@ def test_no_contact_is_relocated_onto_the_facet_a_solid_rests_on():
 
 
 def test_fingers_bound_for_one_face_take_its_places_in_the_order_that_moves_them_least():
-    from drake_grasp.model.regrasp import direction_distance
-
     sphere = get_solid("sphere")
     # Three fingers round the sphere's equator as the hand measured them at the estimator's
     # convergence (thumb at -x, eps_MC 8.06e-3): the supervisor moves the thumb and finger_3.
@@ -79,7 +77,7 @@ def test_fingers_bound_for_one_face_take_its_places_in_the_order_that_moves_them
     assert plain.contacts == least.contacts and len(least.contacts) == 2 and least.predicted == plain.predicted
 
     def motion(relocation):
-        return [direction_distance(psi[k], relocation.psi[k], 2) for k in relocation.contacts]
+        return [sphere.direction_distance(psi[k], relocation.psi[k]) for k in relocation.contacts]
 
     # The same places (the same residual), taken by the nearer contacts: in the candidate's
     # order the thumb and finger_3 would cross the sphere to each other's side.

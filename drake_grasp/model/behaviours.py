@@ -172,10 +172,11 @@ def moment_closure(obj, psi, task_wrench, floor: float = DEFAULT_DENOMINATOR_FLO
         reference: optional float (..., n) angles on which the faces are
             chosen instead (needed for symbolic ``psi``).
 
-    Solids (``obj.coordinate_dim == 2``, ``psi`` (..., n, 2)) are handled by
-    :func:`spatial_moment_closure` (Eq 25–31).
+    Objects of the spatial wrench (``obj.wrench_dim == 6``: the solids, ``psi`` (..., n, 2)) are
+    handled by :func:`spatial_moment_closure` (Eq 25–31): Eq 25–28 are written for the planar
+    wrench ``(f_x, f_y, m_z)``.
     """
-    if obj.coordinate_dim == 2:
+    if obj.wrench_dim == 6:
         return spatial_moment_closure(obj, psi, task_wrench, floor, reference)
     psi = np.asarray(psi)
     if psi.shape[-1] != 1:

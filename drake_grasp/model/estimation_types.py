@@ -131,8 +131,8 @@ def contact_configuration(obj, theta, num_contacts: int | None = None) -> np.nda
     except (TypeError, ValueError):
         raise ValueError("contact angles must be numbers") from None
     d = obj.coordinate_dim
-    if d == 1 and (psi.ndim < 2 or psi.shape[-1] != 1):
-        psi = psi[..., None]
+    if psi.ndim < 2 or psi.shape[-1] != d:  # per-contact coordinates: (..., n) angles in the plane
+        psi = np.asarray(obj.configuration(psi), dtype=float)
     if psi.ndim < 2 or psi.shape[-1] != d:
         raise ValueError(f"contact coordinates for {obj.name} need {d} values per contact")
     n = psi.shape[-2]

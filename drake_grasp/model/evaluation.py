@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_grasp.base.wrench import contact_wrench, facet_frame, facet_surface_coordinate, facet_wrench
+from drake_grasp.base.wrench import contact_wrench, facet_surface_coordinate, facet_wrench
 
 #: Largest element of the net wrench ``sum_i lambda_i w_i`` (weights summing
 #: to one) still counted as zero. With equal weights this net wrench is the
@@ -369,11 +369,7 @@ def placement_coordinates(obj, placement, r) -> np.ndarray:
     extent = np.asarray(placement.extent, dtype=float)
     r = np.asarray(r, dtype=float)
     r = r + 1e-6 * (extent.mean(axis=0) - r)
-    if obj.coordinate_dim == 1:
-        return np.array([placement.theta0 + math.atan2(r[0], placement.r0)])  # Eq 27
-    normal, theta_hat, phi_hat = facet_frame(placement.theta0, placement.phi0)
-    point = [placement.r0 * normal[i] + r[0] * theta_hat[i] + r[1] * phi_hat[i] for i in range(3)]
-    return obj.direction_coordinates(np.array(point, dtype=float))
+    return obj.facet_point_coordinates(placement, r)  # Eq 27 in the plane
 
 
 def placement_residual(obj, placements, task_wrench=None) -> FacetAssignment:
@@ -381,12 +377,7 @@ def placement_residual(obj, placements, task_wrench=None) -> FacetAssignment:
     within its extent (:func:`best_facet_residual_in_extents`), and the coordinates reaching it."""
     placements = list(placements)
     n = len(placements)
-    theta0 = np.array([p.theta0 for p in placements])
-    if obj.coordinate_dim == 1:
-        c, J = facet_wrench(theta0, np.zeros(n), obj.moment_arm)
-    else:
-        c, J = facet_wrench(theta0, np.zeros(n), obj.moment_arm, np.array([p.phi0 for p in placements]),
-                            np.zeros(n))
+    c, J = obj.placement_wrench(placements)
     solved = best_facet_residual_in_extents(c, J, [p.extent for p in placements], task_wrench)
     psi = np.stack([placement_coordinates(obj, p, r) for p, r in zip(placements, solved.coordinates)])
     return FacetAssignment(solved.residual, psi.reshape(n, obj.coordinate_dim))
@@ -395,14 +386,15 @@ def placement_residual(obj, placements, task_wrench=None) -> FacetAssignment:
 def face_assignment_residual(obj, faces, task_wrench=None) -> FacetAssignment:
     """The best residual of contacts on the flat ``faces`` (one per contact) and where it is reached.
 
-    A polygon: :func:`best_facet_residual` over the faces' segments (the problem
+    A polygon (the planar wrench, ``wrench_dim == 3``: each face a segment, one surface
+    coordinate): :func:`best_facet_residual` over the faces' segments (the problem
     :func:`best_residual` solves for every multiset of faces; angles kept just inside
-    each face, whose end vertex belongs to the next face). A polyhedron:
+    each face, whose end vertex belongs to the next face). A polyhedron (the spatial wrench):
     :func:`placement_residual` over the faces' polygons.
     """
     faces = tuple(int(f) for f in faces)
     t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
-    if obj.coordinate_dim != 1:
+    if obj.wrench_dim != 3:
         return placement_residual(obj, [obj.face_placement(f) for f in faces], t)
     n = len(faces)
     index = np.asarray(faces)
@@ -488,7 +480,7 @@ def best_residual(obj, num_contacts: int, task_wrench=None,
     if n < 1:
         raise ValueError(f"the number of contacts must be at least 1, got {num_contacts}")
     t = np.zeros(obj.wrench_dim) if task_wrench is None else np.asarray(task_wrench, dtype=float)
-    if obj.coordinate_dim != 1:
+    if obj.wrench_dim != 3:  # its bounds are of the planar wrench (f_x, f_y, m_z)
         raise ValueError(f"best_residual applies to planar objects (polygons, the circle), not the solid {obj.name}; "
                          "on a solid the bound is experiments.spatial.force_residual_bound (and, on flat "
                          "facets, best_face_assignment)")
@@ -525,5 +517,4 @@ def best_face_assignment(obj, num_contacts: int, task_wrench=None,
     value = min(by_assignment.values())
     best = tuple(sorted(f for f, v in by_assignment.items() if v <= value + tolerance))
     first = best_psi[min(best, key=lambda f: by_assignment[f])]
-    return BestResidual(value, best, by_assignment,
-                        np.mod(first[:, 0], 2.0 * math.pi) if obj.coordinate_dim == 1 else first)
+    return BestResidual(value, best, by_assignment, obj.reported_coordinates(first))

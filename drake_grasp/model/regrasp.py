@@ -52,7 +52,6 @@ import numpy as np
 
 from drake_grasp.model.composition import control_step
 from drake_grasp.model.evaluation import RESIDUAL_TOLERANCE, face_assignment_residual, placement_coordinates, placement_residual
-from drake_grasp.base.wrench import contact_direction, facet_frame, facet_wrench
 
 #: Offset of force closure's strength while a face choice is held: ``e^HOLD_BIAS`` is 0 in
 #: floating point, so ``A_FC = 0`` and ``A_MC = 1``.
@@ -164,13 +163,8 @@ class RegraspSupervisor:
 
     def _forces(self, placements):
         """The facet model's constant contact forces (Eq 25, force rows) of ``placements``, (k, d + 1)."""
-        theta0 = np.array([p.theta0 for p in placements])
-        zeros = np.zeros(len(placements))
-        if self.object.coordinate_dim == 1:
-            c, _ = facet_wrench(theta0, zeros, self.object.moment_arm)
-            return c[:, :2]
-        c, _ = facet_wrench(theta0, zeros, self.object.moment_arm, np.array([p.phi0 for p in placements]), zeros)
-        return c[:, :3]
+        c, _ = self.object.placement_wrench(placements)
+        return c[:, :self.object.coordinate_dim + 1]
 
     def force_bound(self, placements) -> float:
         """``|t_f - (1/n) sum_i f_i|^2``: the force rows of ``epsilon_S`` (Eq 10), which on fixed
@@ -231,7 +225,7 @@ class RegraspSupervisor:
                 slots = [i for i, f in enumerate(key) if f == face]
                 contacts = [k for k, f in enumerate(faces) if f == face]
                 staying = [k for k in contacts if k not in moved]
-                order = nearest_matching(psi[staying], solved.psi[slots], self.object.coordinate_dim)
+                order = nearest_matching(self.object, psi[staying], solved.psi[slots])
                 taken = [slots[i] for i in order]
                 rest = [slot for slot in slots if slot not in taken]
                 for k, slot in zip(staying + [k for k in contacts if k in moved], taken + rest):
@@ -355,7 +349,7 @@ class RegraspSupervisor:
                 curved_scores += 1
             # Among ties: the fewest moved contacts, then the least distance of the contacts
             # that stay from their places in the candidate's optimum.
-            misfit = sum(direction_distance(psi[k], solution[k], obj.coordinate_dim)
+            misfit = sum(obj.direction_distance(psi[k], solution[k])
                          for k in range(len(faces)) if k not in moved)
             if residual < wanted and (best is None or residual < best[0] - TIE
                                       or (residual <= best[0] + TIE and (size, misfit) < (len(best[1]), best[4]))):
@@ -393,7 +387,7 @@ class RegraspSupervisor:
         if self.least_motion:
             for face in set(new):
                 group = [k for k, g in zip(moved, new) if g == face]
-                order = nearest_matching(psi[group], solution[group], self.object.coordinate_dim)
+                order = nearest_matching(self.object, psi[group], solution[group])
                 for k, slot in zip(group, order):
                     relocated[k] = solution[group[slot]]
         kinds = tuple(self.kind(faces[k], g) for k, g in zip(moved, new))
@@ -439,42 +433,20 @@ def project_onto_face(obj, coordinates, placement) -> np.ndarray:
     """The coordinates (d,) of the point of the flat face of ``placement`` nearest (in its surface
     coordinates) the point its plane meets the ray of ``coordinates`` (d,), on their branch."""
     coordinates = np.asarray(coordinates, dtype=float)
-    if obj.coordinate_dim == 1:
-        offset = float(np.angle(np.exp(1j * (coordinates[0] - placement.theta0))))
-        if abs(offset) >= 0.5 * np.pi:  # the ray misses the face's line: its far end, that side
-            offset = np.copysign(0.5 * np.pi - 1e-6, offset)
-        r = np.array([placement.r0 * np.tan(offset)])
-    else:
-        u = np.array(contact_direction(coordinates[0], coordinates[1]))
-        normal, theta_hat, phi_hat = (np.array(e, dtype=float) for e in facet_frame(placement.theta0, placement.phi0))
-        along = np.array([u @ theta_hat, u @ phi_hat])
-        height = u @ normal
-        if height > 1e-9:
-            r = placement.r0 * along / height
-        else:  # the ray misses the face's plane: far out along the plane, that way
-            r = 1e3 * placement.r0 * along / max(np.linalg.norm(along), 1e-300)
+    r = obj.ray_surface_coordinates(coordinates, placement)
     inside = nearest_in_extent(r, placement.extent)
     return _on_branch(placement_coordinates(obj, placement, inside), coordinates)
 
 
-def direction_distance(a, b, coordinate_dim: int) -> float:
-    """The angle between the contact directions of the coordinates ``a`` and ``b`` (d,), rad: the
-    wrapped ``|theta_a - theta_b|`` in the plane, the arc between the directions in space."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if coordinate_dim == 1:
-        return float(abs(np.angle(np.exp(1j * (a[0] - b[0])))))
-    u, v = (np.array(contact_direction(x[0], x[1])) for x in (a, b))
-    return float(np.arctan2(np.linalg.norm(np.cross(u, v)), u @ v))
-
-
-def nearest_matching(points, slots, coordinate_dim: int) -> tuple:
+def nearest_matching(obj, points, slots) -> tuple:
     """The distinct ``slots`` (k, d) nearest the ``points`` (j, d), j <= k: the tuple of slot
-    indices, one per point, of least total :func:`direction_distance` (every assignment is
-    tried; a face holds a few contacts)."""
+    indices, one per point, of least total
+    :meth:`~drake_grasp.geometry.convex_object.ConvexObject.direction_distance` on ``obj`` (every
+    assignment is tried; a face holds a few contacts)."""
     points, slots = np.asarray(points, dtype=float), np.asarray(slots, dtype=float)
     if len(points) == 0:
         return ()
-    cost = np.array([[direction_distance(p, q, coordinate_dim) for q in slots] for p in points])
+    cost = np.array([[obj.direction_distance(p, q) for q in slots] for p in points])
     return min(itertools.permutations(range(len(slots)), len(points)),
                key=lambda order: sum(cost[i, j] for i, j in enumerate(order)))
 
