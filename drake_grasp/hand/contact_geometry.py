@@ -11,7 +11,7 @@ coordinates, contact points and normals, rounded normals, facet normals and
 plant geometry; the contact a fingertip has is the object's
 ``nearest_surface_point``), so the planar loop is the ``d = 1`` case of the
 spatial one: a planar object's plane is the mid-plane of its extrusion
-(:func:`in_space`).
+(:meth:`~drake_grasp.geometry.convex_object.ConvexObject.in_space`).
 
 - :func:`resting_rotation` and :func:`support_distance`: how a solid rests on
   the table (on the facet nearest its centroid);
@@ -55,7 +55,6 @@ __all__ = [
     "flat_configuration",
     "friction_use",
     "grasp_line_angles",
-    "in_space",
     "initial_contact_angles",
     "initial_contact_directions",
     "initial_contacts",
@@ -140,16 +139,6 @@ _RING_POINTS = 24
 # Coordinates and the object's frame.
 
 
-def in_space(obj, vectors, height: float = 0.0) -> np.ndarray:
-    """Object-frame points or vectors ``(..., d + 1)`` as 3-D ``(..., 3)``: a planar object's
-    plane is the plane ``z = height`` of its extrusion (points at the contact height, vectors
-    with ``height = 0``); a solid's are already 3-D."""
-    vectors = np.asarray(vectors, float)
-    if obj.coordinate_dim == 1:
-        return np.concatenate([vectors, np.full(vectors.shape[:-1] + (1,), float(height))], axis=-1)
-    return vectors
-
-
 def contact_coordinates(obj, psi, num_contacts: int) -> np.ndarray:
     """The per-contact coordinates of a flat configuration ``psi`` (n d,), as a Drake port
     carries it: ``(n,)`` angles in the plane, ``(n, 2)`` direction angles in space."""
@@ -208,9 +197,11 @@ def resting_rotation(obj, geometry) -> np.ndarray:
     about the vertical so that a side facet -- the one nearest vertical, among those the one
     facing most up, then the first -- squarely faces the thumb (its outward normal at
     azimuth pi, towards the arm, where the thumb's nominal contact is,
-    :func:`initial_contact_directions`).
+    :func:`initial_contact_directions`). A planar object stands on its extrusion's cap, its
+    plane (:attr:`~drake_grasp.geometry.convex_object.ConvexObject.plane_normal`) horizontal:
+    the identity.
     """
-    if obj.coordinate_dim == 1:
+    if obj.plane_normal is not None:
         return np.eye(3)
     candidates = _sphere_directions(400)
     normals = obj.facet_normals()
@@ -268,7 +259,7 @@ def initial_contacts(obj, num_contacts: int, R_WO=None, nominal=None):
         nominal: optional nominal coordinates (plane: (n,) angles; space: (n, 2) object-frame
             coordinates), moved off the vertices (and edges) as the defaults are.
     """
-    if obj.coordinate_dim == 1:
+    if obj.plane_normal is not None:  # the contacts lie in the object's plane
         return initial_contact_angles(obj, num_contacts, nominal)
     return initial_contact_directions(obj, num_contacts, R_WO, nominal)
 
@@ -512,7 +503,7 @@ def relocation_waypoint(obj, centres, old, new, kinds, progress: float, tip_radi
         return centres
     n = len(centres)
     radii = np.broadcast_to(np.asarray(tip_radius, float), (n,))
-    up = np.asarray(R_OW)[:, 2] if obj.coordinate_dim == 2 else None  # over the top, away from the table
+    up = None if obj.plane_normal is not None else np.asarray(R_OW)[:, 2]  # a solid: over the top, away from the table
     old, new = (np.asarray(x, float).reshape(n, -1) for x in (old, new))
     centres[moved] = relocation_centres(obj, old[moved], new[moved], kinds[moved] > 1.5, progress, radii[moved],
                                         clearance, lift_height, up)
@@ -596,7 +587,7 @@ def resting_facets(obj, R_WO) -> tuple:
     """The flat facet a solid at pose rotation ``R_WO`` rests on (the one the ray straight down
     from its centroid meets; out of a hand's reach from above), as a tuple; () in the plane and
     where that face is curved (a sphere's)."""
-    if obj.coordinate_dim != 2:
+    if obj.plane_normal is not None:  # the contacts stay in the plane, off the cap it stands on
         return ()
     down = np.asarray(R_WO, float).T @ np.array([0.0, 0.0, -1.0])
     face = int(np.ravel(obj.face_index(obj.direction_coordinates(down[None])))[0])

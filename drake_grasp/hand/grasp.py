@@ -39,7 +39,7 @@ from drake_grasp.model.evaluation import force_closure_quality
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import exact_wrench
 
-from drake_grasp.hand.contact_geometry import contact_coordinates, friction_use, grasp_line_angles, in_space
+from drake_grasp.hand.contact_geometry import contact_coordinates, friction_use, grasp_line_angles
 from drake_grasp.hand.grasp_diagram import GraspDiagram, build_grasp_diagram, set_initial_state
 from drake_grasp.hand.grasp_measures import facet_set_residual, pad_patches, soft_finger_quality, torsion_use
 from drake_grasp.hand.grasp_parameters import GraspParameters
@@ -237,7 +237,7 @@ class GraspResult:
         """The per-contact coordinates of a flat configuration of this run: (n,) angles in the
         plane, (n, 2) ``(theta, phi)`` on a solid."""
         psi = np.asarray(psi, float)
-        return psi if self.coordinate_dim == 1 else psi.reshape(self.num_contacts, self.coordinate_dim)
+        return self.handles.object.coordinates(psi.reshape(self.num_contacts, self.coordinate_dim))
 
     @property
     def real_time_factor(self) -> float:
@@ -298,7 +298,7 @@ class GraspResult:
             "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
             "cpu_real_time_factor": self.cpu_real_time_factor,
-        } | (self._spatial_report() if self.coordinate_dim == 2 else {}) | (
+        } | (self._spatial_report() if self.in_space else {}) | (
             {} if self.regrasp is None else {"regrasp": dict(self.regrasp)})
 
     def _spatial_report(self) -> dict:
@@ -354,8 +354,9 @@ class GraspSimulation:
 
     @property
     def in_space(self) -> bool:
-        """Whether the object is a solid (its hold test also watches the pads' torsion)."""
-        return self.handles.object.coordinate_dim == 2
+        """Whether the object is a solid, its contacts in no one plane (its hold test also watches
+        the pads' torsion)."""
+        return self.handles.object.plane_normal is None
 
     def pad_patches(self):
         """The fingertip pads' pressure patches on the object
@@ -374,7 +375,7 @@ class GraspSimulation:
         _, touching = obj.nearest_surface_point(centres[:, :obj.coordinate_dim + 1])
         normals_O = obj.inward_normal(touching)
         R_WO = plant.EvalBodyPoseInWorld(self.plant_context, handles.object_body).rotation().matrix()
-        normals_W = in_space(obj, normals_O) @ R_WO.T
+        normals_W = obj.in_space(normals_O) @ R_WO.T
         forces = fingertip_contact_forces(plant, self.plant_context, handles.object_body, self._tip_bodies)
         normal, _, use = friction_use(forces, normals_W, self.friction)
         return normal, use
@@ -751,7 +752,7 @@ def _grasp_result(simulation: GraspSimulation, grasp: GraspParameters, estimator
     points, normals = obj.contact_point(measured), obj.inward_normal(measured)
     quality = force_closure_quality(points, normals, obj.centroid, obj.moment_arm, simulation.friction).quality
     spatial = {}
-    if d == 2:
+    if obj.plane_normal is None:  # a solid: its facets and the pads' torsion
         faces = obj.face_index(measured)
         coefficients = test.torsion_coefficients if len(test.torsion_coefficients) else np.zeros(n)
         spatial = dict(faces=faces, facet_residual=facet_set_residual(obj, faces, task),

@@ -68,7 +68,7 @@ from drake_grasp.model.estimation_types import EstimatorParameters, contact_conf
 from drake_grasp.geometry.catalog import get_object
 from drake_grasp.systems.behaviour_systems import ContactConfigurationIntegrator
 
-from drake_grasp.hand.contact_geometry import (fingertip_centres, in_space, initial_contacts, resting_facets, resting_rotation,
+from drake_grasp.hand.contact_geometry import (fingertip_centres, initial_contacts, resting_facets, resting_rotation,
                                support_distance, tip_radii)
 from drake_grasp.hand.grasp_parameters import ENGAGED_DIGITS, GraspParameters, grasp_reflex_parameters, perturbations_for
 from drake_grasp.hand.model_files import TABLE_DIRECTIVES_URL, add_object_model, configure_parser, object_plant_geometry
@@ -196,7 +196,7 @@ def initial_object_pose(obj, parameters: HandArmParameters, grasp: GraspParamete
     """
     table_top = parameters.table.top_center[2]
     x_c, y_c = grasp.object_position
-    if obj.coordinate_dim == 1:
+    if obj.plane_normal is not None:  # standing on its extrusion's cap, its plane horizontal
         height = parameters.prism.height
         centroid = np.asarray(obj.centroid, float)
         return RigidTransform(np.array([x_c - centroid[0], y_c - centroid[1], table_top + height / 2 + 1e-4]))
@@ -221,7 +221,7 @@ def _initial_posture(core: ReflexCore, obj, X_WO, targets0):
             q[probe.digit_position_indices[digit]] = idle
     d, p_H, _ = preshape(probe, models, digits)
     R_WH = RotationMatrix(np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]))
-    p_contact = X_WO.multiply(in_space(obj, np.asarray(obj.centroid, float), _CONTACT_HEIGHT))
+    p_contact = X_WO.multiply(obj.in_space(np.asarray(obj.centroid, float), _CONTACT_HEIGHT))
     p_WH = p_contact - R_WH.matrix() @ np.array([d, 0.0, p_H[:, 2].mean()])
     q[probe.arm_position_indices] = (0.0, -0.3, 1.2, 0.7)
     q = solve_arm_for_palm(probe, core.context, p_WH, R_WH.matrix(), q)
@@ -362,7 +362,7 @@ def build_grasp_diagram(object_name, num_contacts: int, parameters: Optional[Han
     # Initial targets with the stand-off.
     tip_radius = tip_radii(parameters, digits)
     coordinates0 = obj.coordinates(psi0.reshape(num_contacts, obj.coordinate_dim))
-    targets0 = X_WO.multiply(in_space(obj, fingertip_centres(obj, coordinates0, tip_radius, grasp.standoff),
+    targets0 = X_WO.multiply(obj.in_space(fingertip_centres(obj, coordinates0, tip_radius, grasp.standoff),
                                       _CONTACT_HEIGHT).T).T
     q_initial = _initial_posture(core, obj, X_WO, targets0)
 

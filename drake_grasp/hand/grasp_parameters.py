@@ -68,7 +68,7 @@ def perturbations_for(obj):
     """The hold test's perturbations for ``obj``: :data:`PERTURBATIONS` for a planar object (its
     grasp lies in the plane: forces in every direction, torques about its normal z),
     :data:`SPATIAL_PERTURBATIONS` for a solid (torques about every axis)."""
-    return PERTURBATIONS if obj.coordinate_dim == 1 else SPATIAL_PERTURBATIONS
+    return PERTURBATIONS if obj.plane_normal is not None else SPATIAL_PERTURBATIONS
 
 #: How the contact configuration read back from the plant enters the
 #: estimator. "gradient_at_measured": the force-closure, moment-closure and

@@ -207,7 +207,7 @@ def figure_grasp(result):
     """Fig 15: (A) the hand-arm-object solution, (B) a detail of the grasp,
     (C) the arm angles during grasp formation; for a solid,
     :func:`figure_spatial_grasp`."""
-    if result.coordinate_dim != 1:
+    if result.in_space:
         return figure_spatial_grasp(result)
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle

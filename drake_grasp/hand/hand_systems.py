@@ -36,7 +36,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_grasp.hand.contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration, in_space,
+from drake_grasp.hand.contact_geometry import (contact_coordinates, fingertip_centres, flat_configuration,
                                relocation_waypoint)
 from drake_grasp.hand.manipulability import MaxManipulabilityModel
 from drake_grasp.hand.reflex import ReflexCore, ReflexParameters
@@ -227,7 +227,7 @@ class FingertipTargets(LeafSystem):
             squeezed by ``squeeze_depth`` along ``direction`` once converged
             -- placed by the object's pose (a planar object's at the height
             ``contact_height`` of its frame,
-            :func:`~drake_grasp.hand.contact_geometry.in_space`).
+            :meth:`~drake_grasp.geometry.convex_object.ConvexObject.in_space`).
 
     State: the object's pose (quaternion, position), sampled from the plant
     every ``period`` while estimating and held once the squeeze starts, so
@@ -375,7 +375,7 @@ class FingertipTargets(LeafSystem):
     def _calc(self, context, output):
         pose = context.get_discrete_state(self._pose).value()
         X_WO = RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
-        p_O = in_space(self._object, self._object_frame_targets(context), self._contact_height)
+        p_O = self._object.in_space(self._object_frame_targets(context), self._contact_height)
         output.SetFromVector(X_WO.multiply(p_O.T).T.reshape(-1))
 
 

@@ -560,7 +560,7 @@ def object_model_files(name: str, geometry, parameters: HandArmParameters) -> Di
 def object_plant_geometry(obj, parameters: HandArmParameters):
     """The :class:`~drake_grasp.geometry.convex_object.PlantGeometry` of ``obj``'s body: a planar object
     extruded by ``parameters.prism.height`` (its mid-plane is the object's plane), a solid as it is."""
-    return obj.plant_geometry(parameters.prism.height if obj.coordinate_dim == 1 else None)
+    return obj.body_geometry(parameters.prism.height)
 
 
 def add_object_model(parser, obj, parameters: Optional[HandArmParameters] = None):

@@ -22,7 +22,7 @@ has moved is one the fingers cannot track on the way.
 from __future__ import annotations
 
 import numpy as np
-from drake_grasp.hand.contact_geometry import contact_coordinates, fingertip_centres, in_space, relocation_waypoint
+from drake_grasp.hand.contact_geometry import contact_coordinates, fingertip_centres, relocation_waypoint
 
 __all__ = ["FingertipReach"]
 
@@ -79,7 +79,7 @@ class FingertipReach:
         for row, share in enumerate(self.waypoints):
             way = relocation_waypoint(obj, centres, start, end, kinds, share, self.tip_radius, self.standoff,
                                       self.lift_height, R_OW)
-            world = X_WO.multiply(in_space(obj, way, self.contact_height).T).T
+            world = X_WO.multiply(obj.in_space(way, self.contact_height).T).T
             _, residuals = self.core.solve_each_finger(q, world)
             out[row] = residuals[moved]
         return out
