@@ -57,7 +57,7 @@ def _initial_angles(args, obj):
     from drake_grasp.model.estimation_types import one_turn_configuration, random_contact_configuration
 
     if args.phi0 is not None:
-        if obj.coordinate_dim == 1:
+        if "phi" not in obj.coordinate_names:
             raise ValueError(f"--phi0 is for solids; {obj.name} is planar (its contacts have theta only)")
         if args.theta0 is None:
             raise ValueError("--phi0 needs --theta0 (one azimuth per elevation)")
@@ -65,30 +65,34 @@ def _initial_angles(args, obj):
         theta0 = number_list(args.theta0, "--theta0")
         if args.contacts is not None and args.contacts != len(theta0):
             raise ValueError(f"--contacts is {args.contacts} but --theta0 gives {len(theta0)} angles")
-        if obj.coordinate_dim == 1:
-            return one_turn_configuration(np.asarray(theta0)[:, None])[:, 0]
-        phi0 = [0.0] * len(theta0) if args.phi0 is None else number_list(args.phi0, "--phi0")
-        if len(phi0) != len(theta0):
-            raise ValueError(f"--theta0 gives {len(theta0)} angles but --phi0 gives {len(phi0)}")
-        return one_turn_configuration(np.stack([np.asarray(theta0), np.asarray(phi0)], axis=-1))
+        given = {"theta": np.asarray(theta0)}
+        if "phi" in obj.coordinate_names:
+            phi0 = [0.0] * len(theta0) if args.phi0 is None else number_list(args.phi0, "--phi0")
+            if len(phi0) != len(theta0):
+                raise ValueError(f"--theta0 gives {len(theta0)} angles but --phi0 gives {len(phi0)}")
+            given["phi"] = np.asarray(phi0)
+        psi = np.stack([given[name] for name in obj.coordinate_names], axis=-1)
+        return obj.coordinates(one_turn_configuration(psi))
     contacts = args.contacts or 2
     psi = random_contact_configuration(obj, contacts, np.random.default_rng(args.seed))
-    return psi[:, 0] if obj.coordinate_dim == 1 else psi
+    return obj.coordinates(psi)
 
 
-def _estimate_figure(coordinate_dim: int):
-    """The figure of a run for contacts with ``coordinate_dim`` coordinates: the planar
-    outline and paths (1), or the solid with its contacts (2)."""
+def _estimate_figure(obj):
+    """The figure of a run on ``obj``: the outline and paths in its plane (a planar object,
+    ``plane_normal``), or the solid with its contacts."""
     from drake_grasp.estimator.estimate_figures import estimate_figure, spatial_estimate_figure
 
-    return {1: estimate_figure, 2: spatial_estimate_figure}[coordinate_dim]
+    return spatial_estimate_figure if obj.plane_normal is None else estimate_figure
 
 
 def _stopping_measure(obj, parameters) -> str:
-    """What the stopping rule compares with the tolerance (the published words in the plane)."""
-    if obj.coordinate_dim == 2 and parameters.composition().step_measure == "sphere":
+    """What the stopping rule compares with the tolerance (the published words in the plane),
+    in the names of the contact coordinates."""
+    names = obj.coordinate_names
+    if "phi" in names and parameters.composition().step_measure == "sphere":
         return "largest step of a contact on the sphere"
-    return "max |delta theta|" if obj.coordinate_dim == 1 else "max |delta psi| over (theta, phi)"
+    return f"max |delta {names[0]}|" if names == ("theta",) else f"max |delta psi| over ({', '.join(names)})"
 
 
 def summary(obj, result, parameters) -> str:
@@ -152,7 +156,7 @@ def run(args) -> int:
 
         result_path = reserve_file(ensure_directory(out_dir), f"estimate_{obj.name}_{record['contacts']}", ".json", ".png")
         try:
-            figure = _estimate_figure(obj.coordinate_dim)(obj, result)
+            figure = _estimate_figure(obj)(obj, result)
             figure_path = result_path.with_suffix(".png")
             atomic_save_figure(figure, figure_path, dpi=110)
             plt.close(figure)

@@ -62,8 +62,9 @@ class ExperimentConfig(BatchExperimentConfig):
     objects: tuple = tuple(catalog_names())
 
     def check(self) -> None:
-        """Planar objects only: a solid's contacts have two coordinates (``ValueError`` naming it)."""
-        solids = [name for name in self.objects if self.get_object(name).coordinate_dim != 1]
+        """Planar objects only, those whose contacts lie in a plane (``plane_normal``): a solid's
+        contacts have two coordinates (``ValueError`` naming it)."""
+        solids = [name for name in self.objects if self.get_object(name).plane_normal is None]
         if solids:
             raise ValueError(f"objects: {', '.join(solids)} not planar; the planar experiment takes polygons and "
                              "the circle (SpatialExperimentConfig / run_spatial_experiment take solids)")
