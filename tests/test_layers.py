@@ -269,11 +269,30 @@ def _branch_tests(tree) -> list:
     return tests
 
 
+def _is_coordinate_dim(node) -> bool:
+    """Whether ``node`` is ``coordinate_dim``: an attribute (``obj.coordinate_dim``) or a name."""
+    return (isinstance(node, ast.Attribute) and node.attr == "coordinate_dim") or (
+        isinstance(node, ast.Name) and node.id == "coordinate_dim")
+
+
+def _is_literal(node) -> bool:
+    """Whether ``node`` is a constant value (``1``, ``-1``; not ``None``, an argument's default)
+    or a tuple, list or set of them."""
+    if isinstance(node, ast.UnaryOp):
+        return _is_literal(node.operand)
+    if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+        return bool(node.elts) and all(_is_literal(item) for item in node.elts)
+    return isinstance(node, ast.Constant) and node.value is not None
+
+
 def object_type_tests(text: str, shown: str) -> list:
     """Every place in the source ``text`` that tells object types apart instead of using the
     interface, as ``"<file>:<line>: <what>"``: ``hasattr``/``getattr`` probing an object attribute,
     ``isinstance``/``issubclass``/``type(...)`` against an object class, ``is_planar`` in a
-    branch and any ``exact_model``."""
+    branch, any ``exact_model``, and ``coordinate_dim`` compared with a number (or a table keyed
+    by its values): planar and spatial code is chosen through the interface (``coordinate_names``,
+    ``plane_normal``, ``wrench_dim`` and the methods that differ), while ``coordinate_dim`` as a
+    number (shapes, ``reshape(n, d)``, a shape check against it) is left alone."""
     tree = ast.parse(text, filename=shown)
     found = []
     for node in ast.walk(tree):
@@ -293,6 +312,13 @@ def object_type_tests(text: str, shown: str) -> list:
                 isinstance(node, ast.Name) and node.id == "exact_model") or (
                 isinstance(node, ast.Constant) and node.value == "exact_model"):
             found.append((node.lineno, "exact_model (use facet_model_is_exact and the object's methods)"))
+        if isinstance(node, ast.Compare):
+            operands = [node.left] + list(node.comparators)
+            if any(_is_coordinate_dim(item) for item in operands) and any(
+                    _is_literal(item) for item in operands if not _is_coordinate_dim(item)):
+                found.append((node.lineno, "coordinate_dim compared with a number (use the object interface)"))
+        elif isinstance(node, ast.Subscript) and isinstance(node.value, ast.Dict) and _is_coordinate_dim(node.slice):
+            found.append((node.lineno, "a table keyed by coordinate_dim (use the object interface)"))
     for test in _branch_tests(tree):
         for node in ast.walk(test):
             if isinstance(node, ast.Attribute) and node.attr == "is_planar":
@@ -328,6 +354,14 @@ def test_the_object_classes_and_attributes_are_read_from_the_objects():
     ("faces = [f for f in faces if not f.obj.is_planar]", "a branch on is_planar"),
     ('if obj.exact_model == "facet":\n    pass', "exact_model"),
     ('model = getattr(obj, "exact_model", "first_harmonic")', "exact_model"),
+    ("if obj.coordinate_dim != 1:\n    raise ValueError('planar only')", "coordinate_dim compared with a number"),
+    ("d = 2 if self.coordinate_dim == 2 else 1", "coordinate_dim compared with a number"),
+    ("if coordinate_dim == 1:\n    pass", "coordinate_dim compared with a number"),
+    ("solids = [o for o in objects if o.coordinate_dim > 1]", "coordinate_dim compared with a number"),
+    ("ok = 1 <= obj.coordinate_dim <= 2", "coordinate_dim compared with a number"),
+    ("spatial = obj.coordinate_dim in (2, 3)", "coordinate_dim compared with a number"),
+    ("flat = obj.coordinate_dim is not 2", "coordinate_dim compared with a number"),
+    ("figure = {1: planar, 2: spatial}[obj.coordinate_dim]", "a table keyed by coordinate_dim"),
 ])
 def test_the_object_type_check_finds_each_kind_and_names_the_line(source, what):
     found = object_type_tests("\n\n" + source + "\n", "drake_grasp/probe.py")
@@ -340,8 +374,13 @@ def test_the_object_type_check_finds_each_kind_and_names_the_line(source, what):
     'evaluate = getattr(item, "Evaluate", None)',
     "ok = isinstance(value, (int, float, np.integer))",
     'record = {"planar": obj.is_planar}',
-    "if obj.coordinate_dim != 1:\n    raise ValueError('planar only')",
     "value = getattr(config, name)",
+    "psi = psi.reshape(n, obj.coordinate_dim)",
+    "dim = obj.coordinate_dim + 1",
+    "if psi.shape[-1] != obj.coordinate_dim:\n    raise ValueError('psi must be (..., n, d)')",
+    "if d != obj.coordinate_dim:\n    raise ValueError('wrong shape')",
+    "if obj.plane_normal is None:\n    pass",
+    "d = obj.coordinate_dim if coordinate_dim is None else coordinate_dim",
 ])
 def test_the_object_type_check_leaves_the_interface_and_other_types_alone(source):
     assert object_type_tests(source, "drake_grasp/probe.py") == []
