@@ -240,6 +240,12 @@ class GraspResult:
         return self.handles.object.coordinates(psi.reshape(self.num_contacts, self.coordinate_dim))
 
     @property
+    def in_space(self) -> bool:
+        """Whether the object is a solid, its contacts in no one plane (its report has the facets
+        and the pads' torsion; its figure is the spatial one)."""
+        return self.handles.object.plane_normal is None
+
+    @property
     def real_time_factor(self) -> float:
         """Simulated time over wall-clock time."""
         return self.simulated_time / self.wall_time if self.wall_time > 0 else math.inf
