@@ -240,12 +240,6 @@ class GraspResult:
         return self.handles.object.coordinates(psi.reshape(self.num_contacts, self.coordinate_dim))
 
     @property
-    def in_space(self) -> bool:
-        """Whether the object is a solid, its contacts in no one plane (its report has the facets
-        and the pads' torsion; its figure is the spatial one)."""
-        return self.handles.object.plane_normal is None
-
-    @property
     def real_time_factor(self) -> float:
         """Simulated time over wall-clock time."""
         return self.simulated_time / self.wall_time if self.wall_time > 0 else math.inf
@@ -304,7 +298,7 @@ class GraspResult:
             "cpu_time": self.cpu_time,
             "real_time_factor": self.real_time_factor,
             "cpu_real_time_factor": self.cpu_real_time_factor,
-        } | (self._spatial_report() if self.in_space else {}) | (
+        } | (self._spatial_report() if self.handles.object.plane_normal is None else {}) | (
             {} if self.regrasp is None else {"regrasp": dict(self.regrasp)})
 
     def _spatial_report(self) -> dict:

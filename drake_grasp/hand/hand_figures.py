@@ -207,7 +207,7 @@ def figure_grasp(result):
     """Fig 15: (A) the hand-arm-object solution, (B) a detail of the grasp,
     (C) the arm angles during grasp formation; for a solid,
     :func:`figure_spatial_grasp`."""
-    if result.in_space:
+    if result.handles.object.plane_normal is None:  # a solid: its contacts in no one plane
         return figure_spatial_grasp(result)
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
