@@ -308,7 +308,7 @@ class ConvexObject(abc.ABC):
     def direction_distance(self, a, b) -> float:
         """The angle between the contact directions of the float coordinates ``a`` and ``b``
         (d,), rad: the wrapped ``|theta_a - theta_b|`` in the plane, the arc between the
-        directions (Eq 17) in space."""
+        directions ``u`` in space (the first-harmonic force is ``-u``, Eq 16)."""
 
     @abc.abstractmethod
     def reported_coordinates(self, psi) -> np.ndarray:

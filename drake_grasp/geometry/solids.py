@@ -136,7 +136,7 @@ class SpatialObject(ConvexObject):
     plane_normal = None
 
     def direction_distance(self, a, b) -> float:
-        """The arc between the directions ``u(theta, phi)`` (Eq 17), rad."""
+        """The arc between the directions ``u(theta, phi)`` (the first-harmonic force is ``-u``, Eq 16), rad."""
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         u, v = (np.array(contact_direction(x[0], x[1])) for x in (a, b))
         return float(np.arctan2(np.linalg.norm(np.cross(u, v)), u @ v))
