@@ -298,7 +298,7 @@ class GraspResult:
         """The per-contact coordinates of a flat configuration of this run: (n,) angles in the
         plane, (n, 2) ``(theta, phi)`` on a solid."""
         psi = np.asarray(psi, float)
-        return psi if self.coordinate_dim == 1 else psi.reshape(self.num_contacts, self.coordinate_dim)
+        return self.handles.object.coordinates(psi.reshape(self.num_contacts, self.coordinate_dim))
 
     def to_dict(self) -> dict:
         """The flat report (JSON-ready but for non-finite floats): the formation, the measures,
