@@ -31,7 +31,11 @@ from drake_grasp.base.wrench import exact_wrench
 #: Gain of gradient descent on the exact metric (see :func:`gradient_descent`).
 GRADIENT_DESCENT_GAIN = 0.5
 
-BASELINE_METHODS = ("gradient_descent", "nelder_mead", "bfgs")
+#: The baselines, in the order the tables list them: ``{method: (name, abbreviation)}``, the one
+#: statement of their names.
+BASELINES = {"gradient_descent": ("gradient descent", "GD"), "nelder_mead": ("Nelder–Mead", "NM"),
+             "bfgs": ("BFGS", "BFGS")}
+BASELINE_METHODS = tuple(BASELINES)
 
 #: The estimator's defaults: the stopping rule the baselines share.
 _DEFAULTS = EstimatorParameters()

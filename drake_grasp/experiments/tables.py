@@ -22,6 +22,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from drake_grasp.experiments.baselines import BASELINE_METHODS, BASELINES
 from drake_grasp.model.evaluation import reaches_best_residual
 from drake_grasp.experiments.published import published_lookup
 
@@ -324,8 +325,7 @@ def measures_rows(results) -> list:
 
 
 def _method_order(method):
-    order = ("gradient_descent", "nelder_mead", "bfgs")
-    return order.index(method) if method in order else len(order)
+    return BASELINE_METHODS.index(method) if method in BASELINE_METHODS else len(BASELINE_METHODS)
 
 
 def measures_csv(results) -> str:
@@ -334,7 +334,9 @@ def measures_csv(results) -> str:
     return _csv(rows, columns)
 
 
-METHOD_NAMES = {"gradient_descent": "GD", "nelder_mead": "NM", "bfgs": "BFGS"}
+def _abbreviation(method):
+    """A baseline's abbreviation (:data:`~drake_grasp.experiments.baselines.BASELINES`), a variant's name."""
+    return BASELINES[method][1] if method in BASELINES else method
 
 
 def measures_markdown(results) -> str:
@@ -359,7 +361,7 @@ def measures_markdown(results) -> str:
     for variant in variants:
         header += [f"{variant}: best", "mean ε_S", "steps"] + (["relocations"] if variant in supervised else [])
     for method in methods:
-        label = METHOD_NAMES.get(method, method)
+        label = _abbreviation(method)
         header += [f"{label}: best", "mean ε_S", "evals", "multistart"]
     cells = []
     for row in rows:
@@ -380,7 +382,7 @@ def measures_markdown(results) -> str:
     cells = []
     for name, entry in overall_rates(results).items():
         cost = entry.get("steps_mean", entry.get("evaluations_mean"))
-        cells.append([METHOD_NAMES.get(name, name), _pct(entry["best_residual"]),
+        cells.append([_abbreviation(name), _pct(entry["best_residual"]),
                       _pct(entry["worst_best_residual"]), _pct(entry.get("equilibrium")),
                       _pct(entry.get("force_closure")), _e(entry["epsilon_mean"]), _f(cost, 0),
                       _f(entry["evaluations_per_best"], 0)])
@@ -493,7 +495,7 @@ def regrasp_markdown(results) -> str:
         if any(f"{variant}_relocations_mean" in row for row in rows):
             header += ["relocations (max)", "candidates/best"]
     for method in methods:
-        label = METHOD_NAMES.get(method, method)
+        label = _abbreviation(method)
         header += [f"{label}: best (1 start)", "same starts", f"{1 + budget} starts", "evals/best", "fingers/best"]
     cells = []
     for row in rows:
