@@ -6,7 +6,8 @@ seeded as ``drake-grasp experiment``) gives: the mean steps for n = 2, 3, 4
 (averaged over the ten objects) beside the paper's, the geometric mean of
 ours / paper over the 30 rows, the mean |log(ours / paper)|, the fraction of
 trials that reach the best residual and the median exact epsilon_S of the
-trials that do. Prints a Markdown table (and, with ``--json``, writes its rows).
+trials that do. Prints a Markdown table (and, with ``--json``, writes its rows); its lines
+are drake_grasp.reports.sensitivity's.
 """
 
 from __future__ import annotations
@@ -91,21 +92,9 @@ def sensitivity_row(cases, gain: float, tolerance: float, variant: str = "publis
     }
 
 
-def table_header(paper_per_n) -> str:
-    paper = " / ".join(f"{value:.1f}" for value in paper_per_n)
-    return (f"| gain | tolerance | mean steps n=2 / 3 / 4 (paper {paper}) | ours/paper (geo. mean) "
-            "| mean abs log ratio | reach best | median eps_S - best, trials at best | converged |\n"
-            "|---|---|---|---|---|---|---|---|")
-
-
-def table_row(row: dict) -> str:
-    per_n = " / ".join(f"{value:.1f}" for value in row["steps_mean_per_n"])
-    return (f"| {row['gain']:g} | {row['tolerance']:g} | {per_n} | {row['ratio_geometric_mean']:.2f} "
-            f"| {row['mean_abs_log_ratio']:.2f} | {row['reach_best']:.3f} | {row['excess_at_best_median']:.1e} "
-            f"| {row['converged']:.3f} |")
-
-
 def main(argv=None):
+    from drake_grasp.reports.sensitivity import table_header, table_row
+
     args = build_parser().parse_args(argv)
     cases = table_cases(args.trials, args.seed)
     paper_per_n = paper_means_per_n(cases)

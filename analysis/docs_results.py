@@ -8,26 +8,18 @@ is made by running the commands of the documentation (``drake-grasp experiment``
 ``sweep``, ``reflex``, ``convexity``, ``analysis/hand_grasp_report.py``,
 ``analysis/convergence_sensitivity.py``) and aggregating what they write.
 
-Sources, the commands each runs and the tables each feeds (``--list`` prints them):
+This script runs the commands, writes the summaries and embeds the tables; the summaries and
+the tables themselves are the package's, :mod:`drake_grasp.reports` (its module ``sources`` lists
+the sources, the tables each feeds and the headline; ``--list`` prints them). The records of
+``docs/api.md`` (the blocks ``api-records-*``) are :mod:`drake_grasp.reports.api_records`'.
 
-* ``experiment`` -- the planar experiment (both compositions, measures, baselines):
-  ``table1.md``, ``measures.md``;
-* ``sensitivity`` -- Table 1 over a grid of gains and tolerances: ``sensitivity.md``;
-* ``sweep`` -- the Luce parameter sweep, 100 trials, both compositions: ``sweep.md``;
-* ``spatial`` -- the experiment on the solids (both compositions): ``spatial.md``;
-* ``reflex`` -- the inclined plane, both ascents, with and without the waist: ``reflex.md``;
-* ``hand`` -- the grasp in the loop on every object, 2-4 fingers, both squeezes: ``hand.md``;
-* ``spatial_grasps`` -- the grasp in the loop on every solid, 2-4 fingers, both squeezes
-  (``analysis/hand_grasp_report.py --solids``; its summary is the script's ``--summary``):
-  ``spatial_grasps.md``;
-* ``claims`` -- the claims analysis (``analysis/claims.json``): ``claims.md``;
-* ``regrasp`` -- the planar experiment and the experiment on the solids with the published,
-  normalized and regrasp variants (as ``analysis/bench_regrasp.py`` runs them):
-  ``regrasp_planar.md``, ``regrasp_solids.md``, ``regrasp_multistart.md``;
-
-and ``headline.md`` (the README's results) from all of them. The records of ``docs/api.md``
-(the blocks ``api-records-*``, :data:`API_RECORDS`) are rendered from the code itself: the
-dataclasses' fields and defaults and the ``Attributes:`` sections of their docstrings.
+Sources and the commands each runs: ``experiment`` (``drake-grasp experiment``), ``sensitivity``
+(``analysis/convergence_sensitivity.py``), ``sweep`` (``drake-grasp sweep``, 100 trials, both
+compositions), ``spatial`` (the experiment on the solids), ``reflex`` (``drake-grasp reflex``),
+``hand`` (``analysis/hand_grasp_report.py``), ``spatial_grasps`` (the same with ``--solids``; its
+summary is the script's ``--summary``), ``claims`` (``drake-grasp convexity --out analysis``),
+``regrasp`` (the experiments with the published, normalized and regrasp variants, as
+``analysis/bench_regrasp.py`` runs them).
 
 Usage (from the repository, after the Quick start)::
 
@@ -46,11 +38,9 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import math
 import os
 import re
 import shutil
-import statistics
 import subprocess
 import sys
 import time
@@ -59,6 +49,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # the package installed, or this source tree
     sys.path.insert(0, str(ROOT))
+
+from drake_grasp.reports.api_records import rendered_api_records  # noqa: E402
+from drake_grasp.reports.claims_verdicts import summarize_claims  # noqa: E402
+from drake_grasp.reports.reflex import REFLEX_RUNS  # noqa: E402
+from drake_grasp.reports.regrasp import REGRASP_VARIANTS  # noqa: E402
+from drake_grasp.reports.sources import SOURCES, rendered_tables, source_text  # noqa: E402
 
 RESULTS = ROOT / "docs" / "results"
 DATA = RESULTS / "data"
@@ -78,13 +74,8 @@ SWEEP_TRIALS = "100"
 SWEEP_VARIANTS = ("published", "improved")
 #: The normalized variant and the regrasp supervisor beside the published variant, planar and on
 #: the solids (the runs of ``analysis/bench_regrasp.py``).
-REGRASP_VARIANTS = ("published", "normalized", "regrasp")
 REGRASP_PLANAR_ARGS = ("experiment", "--variant", *REGRASP_VARIANTS)
 REGRASP_SOLIDS_ARGS = ("experiment", "--objects", "solids", "--contacts", "3", "4", "--variant", *REGRASP_VARIANTS)
-#: The inclined-plane runs: (name, options of ``drake-grasp reflex``).
-REFLEX_RUNS = (("newton", ()), ("newton_all_arm_joints", ("--all-arm-joints",)),
-               ("gradient", ("--ascent", "gradient")),
-               ("gradient_all_arm_joints", ("--ascent", "gradient", "--all-arm-joints")))
 
 
 def analysis_script(name: str):
@@ -196,628 +187,11 @@ def run_claims(work: Path, jobs: int, resume: bool) -> tuple:
     return claims_files()
 
 
-# ----------------------------------------------------------------------------
-# Summaries: what each table needs of a run.
-
-
-def summarize_experiment(results: dict) -> dict:
-    """The settings, the objects' names, the best residuals and the per (variant | method,
-    object, n) statistics of an experiment's ``results.json`` (without grasp types)."""
-    return {
-        "config": results["config"],
-        "objects": [{"name": o["name"], "display_name": o["display_name"]} for o in results["objects"]],
-        "best": {name: {n: {"residual": b["residual"], "types": b["types"]} for n, b in per_n.items()}
-                 for name, per_n in results["best"].items()},
-        "summary": {"estimator": [{k: v for k, v in entry.items() if k != "grasp_types"}
-                                  for entry in results["summary"]["estimator"]],
-                    "baselines": results["summary"]["baselines"]},
-    }
-
-
-def summarize_spatial(results: dict) -> dict:
-    """The settings, the solids' names, every (solid, n, variant) row and the counts of grasps
-    the findings cite, per variant (null space reached, with friction, in equilibrium)."""
-    counts = {}
-    for variant in results["config"]["variants"]:
-        trials = [t for t in results["trials"] if t["variant"] == variant]
-        sufficient = [t for t in trials if t["sufficient"]]
-        balanced = [t for t in trials if t["equilibrium"] and not t["sufficient"]]
-        counts[variant] = {
-            "trials": len(trials),
-            "frictionless_force_closure": sum(t["frictionless_force_closure"] for t in trials),
-            "sufficient": len(sufficient),
-            "sufficient_force_closure": sum(t["force_closure"] for t in sufficient),
-            "sufficient_frictionless_force_closure": sum(t["frictionless_force_closure"] for t in sufficient),
-            "sufficient_ranks": sorted({t["rank"] for t in sufficient}),
-            "equilibrium_not_sufficient": len(balanced),
-            "equilibrium_not_sufficient_sphere": sum(t["object"] == "sphere" for t in balanced),
-        }
-    return {
-        "config": results["config"],
-        "objects": [{"name": o["name"], "display_name": o["display_name"]} for o in results["objects"]],
-        "summary": results["summary"],
-        "counts": counts,
-    }
-
-
-SWEEP_POINT_KEYS = ("r", "theta", "sigma", "average_score", "worst_score", "worst_object", "steps_mean", "converged")
-
-
-def summarize_sweep(sweeps: dict) -> dict:
-    """Per variant: the settings, the best point, the best by worst case, the published point and
-    its rank, and every grid point's scores (without the per-object scores)."""
-    out = {}
-    for variant, sweep in sweeps.items():
-        point = lambda p: {k: p[k] for k in SWEEP_POINT_KEYS if k in p}  # noqa: E731
-        out[variant] = {"config": sweep["config"], "best": sweep["best"],
-                        "best_by_worst_case": sweep["best_by_worst_case"], "published": point(sweep["published"]),
-                        "published_rank": sweep["published_rank"], "points": [point(p) for p in sweep["points"]]}
-    return out
-
-
-def summarize_sensitivity(rows: dict) -> dict:
-    return rows
-
-
-REFLEX_KEYS = ("plane_angle_deg", "ascent", "steps", "settled", "m_sys_before", "m_sys_after",
-               "palm_plane_angle_before_deg", "palm_plane_angle_after_deg", "registration_angle_before_deg",
-               "registration_angle_after_deg", "fingertip_drift_mm")
-
-
-def reflex_row(name: str, report: dict) -> dict:
-    """What the reflex table shows of one ``drake-grasp reflex --json`` report."""
-    return {"run": name, "all_arm_joints": name.endswith("all_arm_joints"), **{k: report[k] for k in REFLEX_KEYS}}
-
-
-def summarize_reflex(runs: dict) -> dict:
-    return {"rows": [reflex_row(name, runs[name]) for name, _ in REFLEX_RUNS]}
-
-
-#: What a grasp's row keeps of the formation (the same whatever the squeeze) and of the hold.
-HAND_FORMATION_KEYS = ("converged", "steps", "epsilon_measured", "m_sys_before", "m_sys_after",
-                       "m_sys_without_reflex", "force_closure_quality", "friction", "fingertip_drift_mm")
-HAND_HOLD_KEYS = ("held", "displacement_mm", "rotation_deg", "friction_use_perturbations", "cpu_real_time_factor")
-
-
-def _finite_or_none(value):
-    return None if isinstance(value, float) and not math.isfinite(value) else value
-
-
-def summarize_hand(rows: list) -> dict:
-    """One row per (object, fingers): the formation (of the first squeeze's run; ``same_formation``
-    says whether every squeeze's run formed the grasp alike, as it should: the squeeze comes after)
-    and, per squeeze direction, the hold."""
-    from drake_grasp.geometry.catalog import catalog_names
-
-    order = {name: i for i, name in enumerate(catalog_names())}
-    grouped = {}
-    for row in rows:
-        formation = {k: _finite_or_none(row[k]) for k in HAND_FORMATION_KEYS}
-        formation["largest_grasp_line_angle_deg"] = max(row["grasp_line_angles_deg"])
-        entry = grouped.setdefault((row["object"], row["fingers"]), {
-            "object": row["object"], "fingers": row["fingers"], "formation": formation, "same_formation": True,
-            "squeeze": {}})
-        entry["same_formation"] &= formation == entry["formation"]
-        entry["squeeze"][row["squeeze_direction"]] = {k: row[k] for k in HAND_HOLD_KEYS}
-    return {"rows": [grouped[key] for key in sorted(grouped, key=lambda k: (order.get(k[0], len(order)), k[1]))]}
-
-
-def facet_best_rate(trials: list, solid, n: int):
-    """The fraction of ``trials`` that reach the facet model's best residual of ``solid`` with ``n``
-    contacts (``experiments.tables.solid_best_residual``; None without one)."""
-    from drake_grasp.model.evaluation import reaches_best_residual
-    from drake_grasp.experiments.tables import solid_best_residual
-
-    best = solid_best_residual(solid, n)
-    if best is None or not trials:
-        return None
-    return float(statistics.fmean(reaches_best_residual([t["epsilon"] for t in trials], best)))
-
-
-def summarize_regrasp(runs: dict) -> dict:
-    """The planar run as :func:`summarize_experiment` with each variant's parameters; of the solids'
-    run every (solid, n, variant) row without grasp types, with the rate of reaching the facet
-    model's best residual, and the exact-metric descent's rate per (solid, n)."""
-    from drake_grasp.experiments.tables import result_solids, solid_best_residual
-
-    planar = {**summarize_experiment(runs["planar"]), "parameters": runs["planar"]["parameters"]}
-    solids = runs["solids"]
-    objects = result_solids(solids)
-    trials, descents = {}, {}
-    for trial in solids["trials"]:
-        trials.setdefault((trial["object"], trial["contacts"], trial["variant"]), []).append(trial)
-    for trial in solids.get("descent", []):
-        descents.setdefault((trial["object"], trial["contacts"]), []).append(trial)
-    rows = []
-    for row in solids["summary"]:
-        name, n = row["object"], row["contacts"]
-        rows.append({**{k: v for k, v in row.items() if k != "grasp_types"},
-                     "descent": {k: v for k, v in row["descent"].items() if k != "grasp_types"},
-                     "facet_best": facet_best_rate(trials.get((name, n, row["variant"]), []), objects[name], n),
-                     "descent_facet_best": facet_best_rate(descents.get((name, n), []), objects[name], n)})
-    best = {f"{name}/{n}": solid_best_residual(objects[name], n) for name in solids["config"]["objects"]
-            for n in solids["config"]["contacts"]}
-    return {"planar": planar,
-            "solids": {"config": solids["config"], "parameters": solids["parameters"],
-                       "objects": [{"name": o["name"], "display_name": o["display_name"]} for o in solids["objects"]],
-                       "summary": rows, "facet_model_best": best}}
-
-
-def summarize_spatial_grasps(rows: list) -> list:
-    """The rows of ``hand_grasp_report.py --summary`` as they are (the runs reduced to the table's columns)."""
-    return rows
-
-
-def summarize_claims(files: tuple) -> dict:
-    """The counts of the verdicts (``analysis/claims.json``) and the summary table of the claims
-    report (``analysis/claims_report.md``, the verdicts by evidence class), as written."""
-    from drake_grasp.claims.findings import VERDICTS
-
-    entries, report = files
-    summary = report.split("## Summary\n", 1)[1].split("\n## ", 1)[0].strip() + "\n"
-    return {"verdicts": {verdict: sum(e["verdict"] == verdict for e in entries) for verdict in VERDICTS},
-            "claims": len(entries), "summary": summary}
-
-
-# ----------------------------------------------------------------------------
-# Rendering: each table from its summary.
-
-
-def _pct(value) -> str:
-    return "–" if value is None else f"{100 * value:.0f} %"
-
-
-def geometric_mean(values) -> float:
-    from scipy.stats import gmean
-
-    return float(gmean(values))
-
-
-def table1_ratios(data: dict, variant: str) -> list:
-    """ours / paper of every row of Table 1 for ``variant``."""
-    from drake_grasp.experiments.tables import table1_rows
-
-    return [row[f"{variant}_ratio"] for row in table1_rows(data) if row.get(f"{variant}_ratio") is not None]
-
-
-def render_table1(data: dict) -> str:
-    from drake_grasp.experiments.tables import table1_markdown
-
-    means = "; ".join(f"{variant} {geometric_mean(table1_ratios(data, variant)):.2f}×"
-                      for variant in data["config"]["variants"])
-    config = data["config"]
-    return (f"Mean steps over {config['trials']} trials per row (sample standard deviation), seed "
-            f"{config['seed']}, `K_WC = {config['gain']:g}`, stop at `max |Δθ| < {config['tolerance']:g}` "
-            f"(cap {config['max_steps']}). Geometric mean of ours / paper over the "
-            f"{len(table1_ratios(data, config['variants'][0]))} rows: {means}.\n\n" + table1_markdown(data))
-
-
-def render_measures(data: dict) -> str:
-    from drake_grasp.experiments.tables import measures_markdown
-
-    return ("The standard measures of the estimator's final grasps; the estimator against the baselines from "
-            "the same starts; the averages over every (object, n).\n\n" + measures_markdown(data))
-
-
-def render_sensitivity(data: dict) -> str:
-    sensitivity = analysis_script("convergence_sensitivity")
-    lines = [sensitivity.table_header(data["paper_per_n"])] + [sensitivity.table_row(row) for row in data["rows"]]
-    return (f"Published composition, the {data['trials']} trials per row of Table 1 (seed {data['seed']}); "
-            "steps averaged over the ten objects per n.\n\n" + "\n".join(lines) + "\n")
-
-
-def _angle(theta: float) -> str:
-    for k, label in ((-2, "−π/4"), (-1, "−π/8"), (0, "0"), (1, "π/8"), (2, "π/4")):
-        if abs(theta - k * math.pi / 8) < 1e-12:
-            return label
-    return f"{theta:.4g}"
-
-
-def _name(object_name: str) -> str:
-    return object_name.replace("_", " ")
-
-
-def _point(p: dict) -> str:
-    return f"({p['r']:g}, {_angle(p['theta'])}, {p['sigma']:g})"
-
-
-def render_sweep(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    rows = []
-    for variant, sweep in data.items():
-        best, worst, published = sweep["best"], sweep["best_by_worst_case"], sweep["published"]
-        rows.append([variant, _point(best), f"{best['average_score']:.2f}",
-                     f"{best['worst_score']:.2f} ({_name(best['worst_object'])})", f"{best['steps_mean']:.0f}",
-                     f"{published['average_score']:.2f}, worst {published['worst_score']:.3f} "
-                     f"({_name(published['worst_object'])})", f"{sweep['published_rank']} / {len(sweep['points'])}",
-                     f"{_point(worst)}: {worst['average_score']:.2f} / {worst['worst_score']:.2f}, "
-                     f"{worst['steps_mean']:.0f} steps"])
-    first = next(iter(data.values()))["config"]
-    text = (f"Every (r, θ, σ) of the grid, {first['trials']} trials per object and n = "
-            f"{', '.join(str(n) for n in first['contacts'])}; the score of an object is the fraction of its trials "
-            "that reach the best residual. Ranked by average score, then worst case, then fewer steps.\n\n")
-    text += markdown_table(["variant", "best (r, θ, σ)", "average", "worst", "steps",
-                            "published (0.01, 0, 500)", "rank", "best by worst case: average / worst, steps"], rows)
-    for variant, sweep in data.items():
-        points = sweep["points"]
-        r_values = sorted({p["r"] for p in points})
-        cells = {(p["sigma"], p["theta"], p["r"]): p for p in points}
-        grid = [[f"{sigma:g}", _angle(theta)] + [
-            f"{cells[(sigma, theta, r)]['average_score']:.2f} ({cells[(sigma, theta, r)]['steps_mean']:.0f})"
-            for r in r_values]
-            for sigma in sorted({p["sigma"] for p in points}) for theta in sorted({p["theta"] for p in points})]
-        text += (f"\n{variant}: average score (mean steps) at every grid point.\n\n"
-                 + markdown_table(["σ", "θ"] + [f"r = {r:g}" for r in r_values], grid))
-    return text
-
-
-def _spatial_results(data: dict) -> dict:
-    return {"summary": data["summary"], "objects": data["objects"], "config": data["config"]}
-
-
-def render_spatial(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table, spatial_compact_table_markdown
-
-    config = data["config"]
-    text = (f"{config['trials']} seeded random starts per solid and n, `K_WC = {config['gain']:g}`, stop at "
-            f"`max |Δψ| < {config['tolerance']:g}` or {config['max_steps']} steps; measures on the exact 6-D "
-            f"wrenches, Coulomb friction μ = {config['friction']:g}.\n")
-    for variant in config["variants"]:
-        text += f"\n{variant}:\n\n" + spatial_compact_table_markdown(_spatial_results(data), variant)
-    header = ["variant", "trials", "FC μ = 0", "ε_S ≤ 1e-4", "of which FC μ = "
-              f"{config['friction']:g}", "of which FC μ = 0", "their grasp-matrix ranks",
-              "in equilibrium with ε_S > 1e-4", "of which on the sphere"]
-    rows = [[variant, c["trials"], c["frictionless_force_closure"], c["sufficient"], c["sufficient_force_closure"],
-             c["sufficient_frictionless_force_closure"], ", ".join(str(r) for r in c["sufficient_ranks"]),
-             c["equilibrium_not_sufficient"], c["equilibrium_not_sufficient_sphere"]]
-            for variant, c in data["counts"].items()]
-    return text + "\nGrasps counted over every solid and n:\n\n" + markdown_table(header, rows)
-
-
-def _power(value: float) -> str:
-    return f"{value * 1e4:.3f}·10⁻⁴"
-
-
-def render_reflex(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    rows = []
-    for row in data["rows"]:
-        ascent = "curvature-normalized" if row["ascent"] == "newton" else "scalar normalized gradient"
-        rows.append([ascent, "waist too" if row["all_arm_joints"] else "shoulder, elbow, wrist",
-                     f"{row['steps']}, {'settled' if row['settled'] else 'not settled'}",
-                     f"{_power(row['m_sys_before'])} → {_power(row['m_sys_after'])}",
-                     f"{row['palm_plane_angle_before_deg']:.1f}° → {row['palm_plane_angle_after_deg']:.1f}°",
-                     f"{row['registration_angle_before_deg']:+.1f}° → {row['registration_angle_after_deg']:+.1f}°",
-                     f"{row['fingertip_drift_mm']:.0e} mm"])
-    angle = data["rows"][0]["plane_angle_deg"]
-    return (f"The plane inclined at {angle:g}°; `.venv/bin/drake-grasp reflex --json` with the options of each row.\n\n"
-            + markdown_table(["ascent", "arm joints", "steps", "M_sys", "palm–plane angle",
-                              "registration (model plane)", "fingertip drift"], rows))
-
-
-def _hand_hold(hold: dict) -> str:
-    verdict = "yes" if hold["held"] else "**no**"
-    return f"{verdict}, {hold['displacement_mm']:.1f}, {hold['rotation_deg']:.1f}"
-
-
-def _short_number(value: float) -> str:
-    return f"{value:.2g}" if value >= 1e-3 else f"{value:.2g}".replace("e-0", "e-")
-
-
-def render_hand(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    squeezes = ("normal", "internal")
-    rows = []
-    for entry in data["rows"]:
-        formation, hold = entry["formation"], entry["squeeze"]
-        without = formation["m_sys_without_reflex"]
-        m_sys = (f"{formation['m_sys_before'] * 1e4:.2f} → {formation['m_sys_after'] * 1e4:.2f} "
-                 f"({'—' if without is None else f'{without * 1e4:.2f}'})")
-        rows.append([_name(entry["object"]) + ("" if entry["same_formation"] else " ‡"), entry["fingers"],
-                     f"{formation['steps']}{'' if formation['converged'] else ' (not converged)'}",
-                     _short_number(formation["epsilon_measured"]), m_sys,
-                     f"{formation['largest_grasp_line_angle_deg']:.1f}°",
-                     f"{formation['force_closure_quality']:.2f}"]
-                    + [_hand_hold(hold[s]) if s in hold else "–" for s in squeezes]
-                    + [" / ".join(f"{hold[s]['cpu_real_time_factor']:.2f}" for s in squeezes if s in hold)])
-    grasps = len(data["rows"])
-    runs = [hold for entry in data["rows"] for hold in entry["squeeze"].values()]
-    held = {s: sum(e["squeeze"][s]["held"] for e in data["rows"] if s in e["squeeze"]) for s in squeezes}
-    factors = [run["cpu_real_time_factor"] for run in runs]
-    converged = sum(e["formation"]["converged"] for e in data["rows"])
-    summary = (f"{grasps} grasps, each run with both squeezes ({len(runs)} runs): the estimator converged in the "
-               f"loop for {converged} of the {grasps} grasps; held with the normal squeeze {held['normal']} / "
-               f"{grasps}, with the internal squeeze {held['internal']} / {grasps}; real-time factor on CPU "
-               f"time {min(factors):.1f}–{max(factors):.1f}×, median {statistics.median(factors):.1f}× "
-               "(`.venv/bin/python analysis/hand_grasp_report.py`, one run each).")
-    if not all(e["same_formation"] for e in data["rows"]):
-        summary += " ‡: the two runs formed different grasps; the columns up to FC quality are the first's."
-    header = ["object", "n", "steps", "ε_S", "M_sys ×10⁴", "angle", "FC quality", "normal squeeze",
-              "internal squeeze", "RTF normal / internal"]
-    return summary + "\n\n" + markdown_table(header, rows)
-
-
-def _pct1(value) -> str:
-    return "–" if value is None else f"{100 * value:.1f} %"
-
-
-def _span(values) -> str:
-    """``low–high`` of percentages (one number when they agree)."""
-    low, high = _pct(min(values)), _pct(max(values))
-    return low if low == high else f"{low}–{high}"
-
-
-def _fraction(value, digits: int = 2) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
-
-
-def _by_key(entries: list, *keys) -> dict:
-    return {tuple(e[k] for k in keys): e for e in entries}
-
-
-def _pooled(entries: list, key: str) -> float:
-    """The mean of ``key`` over every trial of ``entries`` (per-row means weighted by trials)."""
-    return sum(e[key] * e["trials"] for e in entries) / sum(e["trials"] for e in entries)
-
-
-def _planar_steps_per_n(planar: dict) -> dict:
-    """The published variant's mean steps per n, averaged over the objects (the planar reference)."""
-    rows = [e for e in planar["summary"]["estimator"] if e["variant"] == "published"]
-    return {n: statistics.fmean(e["steps_mean"] for e in rows if e["contacts"] == n)
-            for n in sorted({e["contacts"] for e in rows})}
-
-
-#: The baselines by name, in the order the tables list them.
-BASELINE_NAMES = {"bfgs": "BFGS", "nelder_mead": "Nelder–Mead", "gradient_descent": "gradient descent"}
-
-
-def render_regrasp_planar(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    planar = data["planar"]
-    entries = _by_key(planar["summary"]["estimator"], "variant", "object", "contacts")
-    keys = [(o, n) for o in planar["config"]["objects"] for n in planar["config"]["contacts"]]
-    rows = []
-    for name, n in keys:
-        p, q, r = (entries[(v, name, n)] for v in REGRASP_VARIANTS)
-        rows.append([_name(name), n, f"{_fraction(p['best_residual'])}, {p['steps_mean']:.0f}",
-                     f"{_fraction(q['best_residual'])}, {q['steps_mean']:.0f}",
-                     f"{_fraction(r['best_residual'])}, {r['steps_mean']:.0f}, {r['relocations_mean']:.2f} "
-                     f"({r['relocations_max']})"])
-    per = {v: [entries[(v, name, n)] for name, n in keys] for v in REGRASP_VARIANTS}
-    steps = {v: sum(e["steps_mean"] * e["trials"] for e in per[v]) for v in REGRASP_VARIANTS}
-    ratios = {key: entries[("normalized",) + key]["steps_mean"] / entries[("published",) + key]["steps_mean"]
-              for key in keys}
-    low, high = min(ratios, key=ratios.get), max(ratios, key=ratios.get)
-    config = planar["config"]
-    text = (f"{config['trials']} seeded trials per row (seed {config['seed']}), `K_WC = {config['gain']:g}`, stop at "
-            f"`max |Δθ| < {config['tolerance']:g}` (cap {config['max_steps']}); regrasp budget "
-            f"K = {planar['parameters']['regrasp']['relocation_budget']}. Each cell: the rate of reaching the best "
-            "residual (the exhaustive search, within 1e-4), mean steps; for regrasp also the mean relocations per "
-            "trial (the largest).\n\n")
-    text += markdown_table(["object", "n", "published: best, steps", "normalized: best, steps",
-                            "regrasp: best, steps, relocations (max)"], rows)
-    worst = min(per["regrasp"], key=lambda e: e["best_residual"])
-    worst_row = ("every row 100 %" if worst["best_residual"] == 1.0 else
-                 f"the worst row {_pct1(worst['best_residual'])} ({_name(worst['object'])}, n = {worst['contacts']})")
-    text += (f"\nRegrasp: {_pct1(_pooled(per['regrasp'], 'best_residual'))} of all trials reach the best residual, "
-             f"{worst_row}; "
-             f"{_pooled(per['regrasp'], 'relocations_mean'):.2f} relocations per trial "
-             f"(largest {max(e['relocations_max'] for e in per['regrasp'])}); total steps "
-             f"{steps['regrasp'] / steps['published']:.2f} × the published variant's. Normalized: "
-             f"{_pct1(_pooled(per['normalized'], 'best_residual'))} reach the best (published "
-             f"{_pct1(_pooled(per['published'], 'best_residual'))}); total steps "
-             f"{steps['normalized'] / steps['published']:.2f} × the published ones, per row "
-             f"{ratios[low]:.2f} ({_name(low[0])}, n = {low[1]}) to {ratios[high]:.2f} ({_name(high[0])}, "
-             f"n = {high[1]}).\n")
-    return text
-
-
-def render_regrasp_solids(data: dict) -> str:
-    from drake_grasp.experiments.tables import markdown_table
-
-    solids = data["solids"]
-    entries = _by_key(solids["summary"], "variant", "object", "contacts")
-    keys = [(o, n) for o in solids["config"]["objects"] for n in solids["config"]["contacts"]]
-    planar_steps = _planar_steps_per_n(data["planar"])
-    rows = []
-    for name, n in keys:
-        p, q, r = (entries[(v, name, n)] for v in REGRASP_VARIANTS)
-        rows.append([_name(name), n, f"{_fraction(p['sufficient'])}, {p['steps_mean']:.0f}, {_fraction(p['converged'])}",
-                     f"{_fraction(q['sufficient'])}, {q['steps_mean']:.0f}, {_fraction(q['converged'])}, "
-                     f"{_fraction(q['steps_mean'] / planar_steps[n])}",
-                     f"{_fraction(r['sufficient'])}, {r['steps_mean']:.0f}, {r['relocations_mean']:.2f} "
-                     f"({r['relocations_max']})",
-                     f"{_fraction(q['facet_best'])}, {_fraction(r['facet_best'])}"])
-    config = solids["config"]
-    text = (f"{config['trials']} seeded trials per row (the experiment's seeds), stop at `max |Δψ| < "
-            f"{config['tolerance']:g}` or {config['max_steps']} steps. null: the rate of `ε_S ≤ 1e-4`; conv.: "
-            "converged within the cap; steps / planar mean: the normalized mean over the published planar mean for "
-            "the same n (" + ", ".join(f"{planar_steps[n]:.0f} for n = {n}" for n in planar_steps if n in
-                                        config["contacts"]) + "); facet-model best: the rate of reaching the smallest "
-            "ε_S of the facet model over every assignment of contacts to faces (exhaustive on the polyhedra, 0 on "
-            "the sphere and the cylinder).\n\n")
-    text += markdown_table(["solid", "n", "published: null, steps, conv.",
-                            "normalized: null, steps, conv., steps / planar mean",
-                            "regrasp: null, steps, relocations (max)", "facet-model best: normalized, regrasp"], rows)
-    per = {v: [entries[(v, name, n)] for name, n in keys] for v in REGRASP_VARIANTS}
-    ratio = {key: entries[("normalized",) + key]["steps_mean"] / planar_steps[key[1]] for key in keys}
-    largest = max(ratio, key=ratio.get)
-    at_least = sum(entries[("normalized",) + k]["sufficient"] >= entries[("published",) + k]["sufficient"]
-                   for k in keys)
-    four = [entries[("regrasp", name, n)] for name, n in keys if n == 4]
-    weakest = min(four, key=lambda e: e["sufficient"])
-    steps = {v: sum(e["steps_mean"] * e["trials"] for e in per[v]) for v in REGRASP_VARIANTS}
-    mean = lambda values: statistics.fmean(values)  # noqa: E731
-    text += (f"\nNormalized: mean steps at most {ratio[largest]:.2f} × the planar mean ({_name(largest[0])}, "
-             f"n = {largest[1]}); {_span([e['converged'] for e in per['normalized']])} of a row's trials converge "
-             f"within the cap (published {_span([e['converged'] for e in per['published']])}); "
-             f"null-space rate at least the published one's on {at_least} of {len(keys)} rows. Regrasp: with four "
-             f"contacts a null space in at least {_pct(weakest['sufficient'])} of a row's trials "
-             f"({_name(weakest['object'])}); relocations per trial {_pooled(per['regrasp'], 'relocations_mean'):.2f}; "
-             f"total steps {steps['regrasp'] / steps['published']:.2f} × the published variant's. The facet model's "
-             "best reached from one start, averaged over the rows: "
-             + ", ".join(f"{v} {_pct1(mean(e['facet_best'] for e in per[v]))}" for v in REGRASP_VARIANTS)
-             + f", the exact-metric descent {_pct1(mean(entries[('published',) + k]['descent_facet_best'] for k in keys))}.\n")
-    return text
-
-
-def render_regrasp_multistart(data: dict) -> str:
-    """Over every planar row: each variant and each baseline from one start, the baselines' multistart
-    rates with as many starts as the supervisor makes placements and with ``1 + K``, the evaluations
-    and finger motions per success."""
-    from drake_grasp.experiments.tables import markdown_table, overall_rates, regrasp_rows
-
-    planar = data["planar"]
-    rates = overall_rates(planar)
-    rows = regrasp_rows(planar)
-    budget = planar["parameters"]["regrasp"]["relocation_budget"]
-    estimator = planar["summary"]["estimator"]
-    supervised = [e for e in estimator if e["variant"] == "regrasp"]
-    placements = 1 + _pooled(supervised, "relocations_mean")
-    successes = lambda entries: sum(e["best_residual"] * e["trials"] for e in entries)  # noqa: E731
-    table = []
-    for variant in reversed(REGRASP_VARIANTS):
-        entries = [e for e in estimator if e["variant"] == variant]
-        motions = sum(e.get("finger_motions_mean", e["contacts"]) * e["trials"] for e in entries) / successes(entries)
-        evaluations = f"{rates[variant]['evaluations_per_best']:.3g} steps"
-        if variant == "regrasp":
-            evaluations += (f" + {sum(e['candidates_mean'] * e['trials'] for e in entries) / successes(entries):.2g}"
-                            " facet problems")
-        table.append([variant, _pct1(rates[variant]["best_residual"]), "—", "—", evaluations, f"{motions:.1f}"])
-    for method, label in BASELINE_NAMES.items():
-        entries = [b for b in planar["summary"]["baselines"] if b["method"] == method]
-        if not entries:
-            continue
-        budget_rates = [row[f"{method}_multistart_budget"] for row in rows]
-        table.append([f"{label} (exact ε_S)", _pct1(rates[method]["best_residual"]),
-                      _pct1(statistics.fmean(row[f"{method}_multistart_mean_starts"] for row in rows)),
-                      f"{_pct1(statistics.fmean(budget_rates))} (worst row {_pct(min(budget_rates))})",
-                      f"{rates[method]['evaluations_per_best']:.3g}",
-                      f"{sum(e['contacts'] * e['trials'] for e in entries) / successes(entries):.1f}"])
-    trials = sum(e["trials"] for e in supervised)
-    return (f"Over all {len(rows)} planar rows ({trials} starts per method); a multistart rate is "
-            "`1 - (1 - p)^S` per row, averaged, with S as many starts as the supervisor made placements per "
-            f"row (1 + its mean relocations; {placements:.2f} over all rows) or 1 + K = {1 + budget}.\n\n"
-            + markdown_table(["method", "best from one start", "with the supervisor's placements",
-                              f"with {1 + budget} starts (1 + K)", "evaluations per best",
-                              "finger motions per best"], table))
-
-
-def render_spatial_grasps(rows: list) -> str:
-    return analysis_script("hand_grasp_report").markdown_table(rows)
-
-
-def render_claims(data: dict) -> str:
-    return (f"{data['claims']} claims: the verdicts by evidence class, the summary of "
-            "`analysis/claims_report.md` (written with `analysis/claims.json` by "
-            "`.venv/bin/drake-grasp convexity --out analysis`).\n\n" + data["summary"])
-
-
-def render_headline(everything: dict) -> str:
-    """The README's results, from the other summaries."""
-    from drake_grasp.experiments.tables import markdown_table, overall_rates
-
-    rows = []
-    experiment = everything.get("experiment")
-    if experiment:
-        variants = experiment["config"]["variants"]
-        rates = overall_rates(experiment)
-        ratio = ", ".join(f"{v} {geometric_mean(table1_ratios(experiment, v)):.2f}×" for v in variants)
-        rows.append(["Table 1: our steps / the paper's (geometric mean of 30 rows)", ratio,
-                     "[experiments](docs/experiments.md#table-1-side-by-side)"])
-        methods = {"gradient_descent": "gradient descent", "nelder_mead": "Nelder–Mead", "bfgs": "BFGS"}
-        rows.append(["trials that reach the best residual (3000 starts)",
-                     ", ".join(f"{v} {_pct(rates[v]['best_residual'])}" for v in variants) + "; "
-                     + ", ".join(f"{label} {_pct(rates[m]['best_residual'])}" for m, label in methods.items()
-                                 if m in rates),
-                     "[experiments](docs/experiments.md#measures-baselines-and-the-two-compositions)"])
-        rows.append([f"final grasps in force closure with friction μ = {experiment['config']['friction']:g}",
-                     ", ".join(f"{v} {_pct(rates[v]['force_closure'])}" for v in variants),
-                     "[experiments](docs/experiments.md#measures-baselines-and-the-two-compositions)"])
-    claims = everything.get("claims")
-    if claims:
-        counts = claims["verdicts"]
-        rows.append([f"the paper's claims (error surfaces, composition, reflex), checked one by one ({claims['claims']})",
-                     f"{counts['holds']} hold, {counts['holds_with_correction']} with a correction, "
-                     f"{counts['holds_on_region']} on a region, {counts['fails']} fail",
-                     "[claims](docs/claims.md)"])
-    reflex = everything.get("reflex")
-    if reflex:
-        row = reflex["rows"][0]
-        registered = abs(row["registration_angle_after_deg"]) < 1.0
-        rows.append([f"manipulability reflex, plane at {row['plane_angle_deg']:g}° (Fig 12–13): does it bring the "
-                     "plane into registration with the hand's model plane?",
-                     f"{'yes' if registered else '**no**'}: {row['registration_angle_before_deg']:+.1f}° → "
-                     f"{row['registration_angle_after_deg']:+.1f}° from it in {row['steps']} steps, M_sys "
-                     f"{_power(row['m_sys_before'])} → {_power(row['m_sys_after'])}; palm–plane angle "
-                     f"{row['palm_plane_angle_before_deg']:.1f}° → {row['palm_plane_angle_after_deg']:.1f}°",
-                     "[reflex](docs/reflex.md#verdict)"])
-    hand = everything.get("hand")
-    if hand:
-        grasps = len(hand["rows"])
-        held = {s: sum(e["squeeze"][s]["held"] for e in hand["rows"] if s in e["squeeze"])
-                for s in ("normal", "internal")}
-        rows.append(["grasp in the loop, 10 objects × 2–4 fingers (Fig 14–15)",
-                     f"held {held['normal']} / {grasps} (normal squeeze), {held['internal']} / {grasps} (internal)",
-                     "[hand and arm](docs/hand.md#fig-1415-the-grasp-in-the-loop)"])
-    grasps = everything.get("spatial_grasps")
-    if grasps:
-        runs = {squeeze: [r for r in grasps if r["squeeze_direction"] == squeeze] for squeeze in ("normal", "internal")}
-        many = [r for r in grasps if r["fingers"] >= 3]
-        rows.append([f"grasp in the loop in 3-D, {len({r['object'] for r in grasps})} solids × "
-                     f"{min(r['fingers'] for r in grasps)}–{max(r['fingers'] for r in grasps)} fingers",
-                     f"held {sum(r['held'] for r in runs['normal'])} / {len(runs['normal'])} (normal squeeze), "
-                     f"{sum(r['held'] for r in runs['internal'])} / {len(runs['internal'])} (internal); with 3 and 4 "
-                     f"fingers {sum(r['held'] for r in many)} / {len(many)}",
-                     "[spatial grasps in the loop](docs/spatial-grasps.md#results)"])
-    regrasp = everything.get("regrasp")
-    if regrasp:
-        planar = [e for e in regrasp["planar"]["summary"]["estimator"]]
-        rate = {v: _pooled([e for e in planar if e["variant"] == v], "best_residual") for v in REGRASP_VARIANTS}
-        solids = regrasp["solids"]["summary"]
-        facet = {v: statistics.fmean(e["facet_best"] for e in solids if e["variant"] == v) for v in REGRASP_VARIANTS}
-        rows.append(["regrasp supervisor (beyond the paper): trials that reach the best residual, planar / the "
-                     "solids' facet-model best",
-                     ", ".join(f"{v} {_pct1(rate[v])} / {_pct1(facet[v])}" for v in reversed(REGRASP_VARIANTS)),
-                     "[regrasp](docs/regrasp.md#results)"])
-    spatial = everything.get("spatial")
-    if spatial:
-        rows_3d = [row for row in spatial["summary"] if row["variant"] == "published"]
-        mean = lambda values: statistics.fmean(values)  # noqa: E731
-        counts = spatial["counts"]["published"]
-        rows.append([f"3-D, {len({r['object'] for r in rows_3d})} solids × n = 3, 4: trials that reach the "
-                     "force bound, the estimator (published) / descent on the exact metric",
-                     f"{_pct(mean(r['at_force_bound'] for r in rows_3d))} / "
-                     f"{_pct(mean(r['descent']['at_force_bound'] for r in rows_3d))}",
-                     "[spatial grasps](docs/spatial.md#the-3-d-experiment)"])
-        rows.append(["3-D: grasps with ε_S ≤ 1e-4 in force closure with friction / without",
-                     f"{counts['sufficient_force_closure']} / {counts['sufficient_frictionless_force_closure']} "
-                     f"of {counts['sufficient']}", "[spatial grasps](docs/spatial.md#findings)"])
-    return markdown_table(["result", "measured", "details"], rows)
-
-
-# ----------------------------------------------------------------------------
-# The sources.
-
-
-SOURCES = {
-    # name: (run, summarize, {table: render})
-    "experiment": (run_experiment, summarize_experiment, {"table1": render_table1, "measures": render_measures}),
-    "sensitivity": (run_sensitivity, summarize_sensitivity, {"sensitivity": render_sensitivity}),
-    "sweep": (run_sweep, summarize_sweep, {"sweep": render_sweep}),
-    "spatial": (run_spatial, summarize_spatial, {"spatial": render_spatial}),
-    "reflex": (run_reflex, summarize_reflex, {"reflex": render_reflex}),
-    "hand": (run_hand, summarize_hand, {"hand": render_hand}),
-    "spatial_grasps": (run_spatial_grasps, summarize_spatial_grasps, {"spatial_grasps": render_spatial_grasps}),
-    "claims": (run_claims, summarize_claims, {"claims": render_claims}),
-    "regrasp": (run_regrasp, summarize_regrasp, {"regrasp_planar": render_regrasp_planar,
-                                                 "regrasp_solids": render_regrasp_solids,
-                                                 "regrasp_multistart": render_regrasp_multistart}),
-}
+#: ``{source: run}``: the commands of each source of :data:`~drake_grasp.reports.sources.SOURCES`,
+#: run in ``work`` (with ``jobs`` workers, resuming when asked), and what they wrote.
+RUNS = {"experiment": run_experiment, "sensitivity": run_sensitivity, "sweep": run_sweep, "spatial": run_spatial,
+        "reflex": run_reflex, "hand": run_hand, "spatial_grasps": run_spatial_grasps, "claims": run_claims,
+        "regrasp": run_regrasp}
 
 
 def data_path(source: str) -> Path:
@@ -826,13 +200,6 @@ def data_path(source: str) -> Path:
 
 def dump(data) -> str:
     return json.dumps(data, indent=1, ensure_ascii=False) + "\n"
-
-
-def dump_source(source: str, summary) -> str:
-    """The text of ``docs/results/data/<source>.json`` (the hand report's summary in its own format)."""
-    if source == "spatial_grasps":
-        return analysis_script("hand_grasp_report").summary_text(summary)
-    return dump(summary)
 
 
 ENVIRONMENTS = DATA / "environment.json"
@@ -882,16 +249,9 @@ def load_data(source: str):
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def rendered_tables() -> dict:
-    """``{table: text}`` of every table whose summary exists, and the headline."""
-    everything = {source: load_data(source) for source in SOURCES}
-    tables = {}
-    for source, (_, _, renders) in SOURCES.items():
-        if everything[source] is not None:
-            for table, render in renders.items():
-                tables[table] = (source, render(everything[source]))
-    tables["headline"] = ("all", render_headline(everything))
-    return tables
+def committed_tables() -> dict:
+    """``{table: (source, text)}`` of every table whose summary is committed, and the headline."""
+    return rendered_tables({source: load_data(source) for source in SOURCES})
 
 
 def origin(source: str) -> str:
@@ -918,102 +278,9 @@ def embed(text: str, bodies: dict) -> str:
     return BLOCK.sub(replace, text)
 
 
-#: The public records whose fields docs/api.md lists, generated from their dataclass fields and the
-#: ``Attributes:`` sections of their docstrings: ``(block name, module, classes)``.
-API_RECORDS = (("api-records-estimator", "drake_grasp.model.estimation_types",
-                ("EstimatorParameters", "EstimateResult", "Trajectory", "RegraspRecord")),
-               ("api-records-luce", "drake_grasp.model.composition", ("LuceParameters",)),
-               ("api-records-diagram", "drake_grasp.systems.diagrams", ("EstimatorDiagram",)),
-               ("api-records-grasp", "drake_grasp.hand.grasp_parameters", ("GraspParameters",)),
-               ("api-records-grasp-result", "drake_grasp.hand.grasp", ("GraspResult",)))
-_ROLE = re.compile(r":(?:class|func|data|attr|meth|mod):`~?(?:[\w.]*\.)?([\w]+)`")
-
-
-def _inline(text: str) -> str:
-    """A docstring's reStructuredText as Markdown: ``x`` and :role:`a.b.x` as `x`."""
-    text = re.sub(r"``([^`]+)``", r"`\1`", " ".join(text.split()))
-    return _ROLE.sub(r"`\1`", text).replace("|", "\\|")
-
-
-def docstring_attributes(cls) -> dict:
-    """``{field: meaning}`` of the ``Attributes:`` section of ``cls``'s docstring (an entry
-    ``a, b: text`` gives both names the text)."""
-    import inspect
-
-    lines = inspect.getdoc(cls).splitlines()
-    if "Attributes:" not in lines:
-        return {}
-    entries, names = {}, None
-    for line in lines[lines.index("Attributes:") + 1:]:
-        if line and not line.startswith(" "):
-            break
-        match = re.match(r"^ {4}(\w+(?:, \w+)*): ?(.*)$", line)
-        if match:
-            names = match.group(1).split(", ")
-            for name in names:
-                entries[name] = match.group(2)
-        elif names and line.strip():
-            for name in names:
-                entries[name] += " " + line.strip()
-    return {name: _inline(text) for name, text in entries.items()}
-
-
-def _default(field) -> str:
-    import dataclasses
-
-    import numpy as np
-
-    if field.default is not dataclasses.MISSING:
-        value = field.default
-    elif field.default_factory is not dataclasses.MISSING:
-        factory = field.default_factory
-        if factory.__name__ != "<lambda>":
-            return f"`{factory.__name__}()`"
-        value = factory()
-    else:
-        return "required"
-    if isinstance(value, np.ndarray):
-        return "empty" if value.size == 0 else f"`{value.tolist()}`"
-    if isinstance(value, float):
-        return f"`{value:g}`"
-    return f"`{value!r}`"
-
-
-def render_api_record(cls) -> str:
-    """The Markdown of one record: its summary line, then a table of its fields (default and
-    meaning) and of its documented properties."""
-    import dataclasses
-    import inspect
-
-    meanings = docstring_attributes(cls)
-    rows = [[f"`{field.name}`", _default(field), meanings.get(field.name, "")]
-            for field in dataclasses.fields(cls) if field.repr or field.name in meanings]
-    for name, member in inspect.getmembers(cls, lambda m: isinstance(m, property)):
-        if not name.startswith("_") and member.__doc__:
-            rows.append([f"`{name}`", "property", _inline(member.__doc__)])
-    summary = _inline(inspect.getdoc(cls).split("\n\n", 1)[0])
-    return f"**`{cls.__name__}`** — {summary}\n\n" + markdown_rows(["field", "default", "meaning"], rows)
-
-
-def markdown_rows(header: list, rows: list) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in rows]) + "\n"
-
-
-def rendered_api_records() -> dict:
-    """``{block name: text}`` of the API page's records, rendered from the code."""
-    import importlib
-
-    bodies = {}
-    for block, module, names in API_RECORDS:
-        loaded = importlib.import_module(module)
-        bodies[block] = "\n".join(render_api_record(getattr(loaded, name)) for name in names)
-    return bodies
-
-
 def expected_files() -> dict:
     """``{path: text}`` of every generated file and every page that embeds a table."""
-    tables = rendered_tables()
+    tables = committed_tables()
     files = {RESULTS / f"{table}.md": table_file(table, source, body) for table, (source, body) in tables.items()}
     bodies = {table: body for table, (_, body) in tables.items()} | rendered_api_records()
     for page in PAGES:
@@ -1056,7 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.list:
-        for source, (_, _, renders) in SOURCES.items():
+        for source, (_, renders) in SOURCES.items():
             print(f"{source}: {', '.join(f'docs/results/{t}.md' for t in renders)}")
         return 0
     if args.check:
@@ -1074,13 +341,13 @@ def main(argv=None) -> int:
     if sources and args.work.exists() and not args.resume:
         shutil.rmtree(args.work)
     for source in sources:
-        run, summarize, _ = SOURCES[source]
+        summarize, _ = SOURCES[source]
         print(f"{source}:", flush=True)
         started = time.perf_counter()
-        summary = summarize(run(args.work, args.jobs, args.resume))
+        summary = summarize(RUNS[source](args.work, args.jobs, args.resume))
         if source != "claims":
             DATA.mkdir(parents=True, exist_ok=True)
-            data_path(source).write_text(dump_source(source, summary))
+            data_path(source).write_text(source_text(source, summary))
         record_environment(source)
         print(f"{source}: {time.perf_counter() - started:.0f} s wall (load average {os.getloadavg()[0]:.1f})",
               flush=True)

@@ -23,7 +23,8 @@ friction used during the perturbations; held, displacement, rotation and the
 real-time factor (CPU). --figures DIR writes each run's figure
 (fig15_<object>_<n>_<squeeze>.png), --markdown FILE the table of the runs
 (the one docs/spatial-grasps.md shows), --summary FILE the runs reduced to
-its columns (docs/results/data/spatial_grasps.json).
+its columns (docs/results/data/spatial_grasps.json); the summary and the table
+are drake_grasp.reports.hand_grasps'.
 
     python analysis/hand_grasp_report.py [--out results/hand_grasp.json]
         [--objects square ...] [--solids] [--fingers 2 3 4] [--squeeze normal internal] [--time-step S]
@@ -86,74 +87,6 @@ def _spatial_line(row: dict) -> str:
             + (f"  relocations {row['regrasp']['relocations']}" if "regrasp" in row else ""))
 
 
-#: The columns of a run on a solid that its table needs (:func:`summary_rows`, :func:`markdown_table`).
-SUMMARY_KEYS = ("object", "fingers", "squeeze_direction", "converged", "steps", "epsilon_measured", "faces",
-                "facet_residual", "force_closure_quality", "soft_finger_quality", "torsion_coefficients_mm",
-                "held", "lost", "displacement_mm", "rotation_deg", "hold_displacement_mm", "hold_rotation_deg",
-                "friction_use_hold", "torsion_use_hold", "friction_use_perturbations", "torsion_use_perturbations",
-                "grasp_line_angles_deg", "normal_forces_N", "cpu_real_time_factor")
-
-
-def summary_rows(rows) -> list:
-    """The runs on solids reduced to :data:`SUMMARY_KEYS`, non-finite numbers as None (strict JSON)."""
-    def strict(value):
-        if isinstance(value, float) and not math.isfinite(value):
-            return None
-        if isinstance(value, list):
-            return [strict(item) for item in value]
-        return value
-
-    return [{key: strict(row[key]) for key in SUMMARY_KEYS} for row in rows if "facet_residual" in row]
-
-
-def summary_text(rows) -> str:
-    """Summary rows as a JSON list, one run a line."""
-    return "[\n" + ",\n".join(json.dumps(row) for row in rows) + "\n]\n"
-
-
-def markdown_table(rows) -> str:
-    """The runs on solids as a Markdown table, one line per solid and number of fingers, both
-    squeezes side by side: held, displacement (mm), rotation (deg), and the largest share of the
-    Coulomb cones / of the pads' torsional friction used under the perturbations; for a grasp
-    that did not hold, what lost it and the same numbers in the gravity hold before."""
-    from drake_grasp.geometry.catalog import get_object, solid_names
-
-    order = {name: k for k, name in enumerate(solid_names())}
-    by_key = {(r["object"], r["fingers"], r["squeeze_direction"]): r for r in rows}
-    keys = sorted({(r["object"], r["fingers"]) for r in rows},
-                  key=lambda key: (order.get(key[0], len(order)), key[0], key[1]))
-
-    def number(value, fmt):
-        return "—" if value is None or not math.isfinite(value) else format(value, fmt)
-
-    def squeezed(row):
-        if row is None:
-            return "—"
-        if row["held"]:
-            return (f"yes, {number(row['displacement_mm'], '.2g')} mm, {number(row['rotation_deg'], '.2g')}°; use "
-                    f"{number(row['friction_use_perturbations'], '.2f')} / {number(row['torsion_use_perturbations'], '.2f')}")
-        lost = row.get("lost") or "?"
-        lost = "knocked away, the solver stopped" if lost.startswith("the simulation failed") else f"lost under {lost}"
-        return (f"**no**, {lost}; in the gravity hold {number(row['hold_displacement_mm'], '.2g')} mm, "
-                f"{number(row['hold_rotation_deg'], '.2g')}°, use {number(row['friction_use_hold'], '.2f')} / "
-                f"{number(row['torsion_use_hold'], '.2f')}")
-
-    lines = ["| solid | n | steps | ε_S | facets' min | FC q. point / soft | γ mm | normal squeeze | internal squeeze "
-             "| RTF |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for name, n in keys:
-        normal, internal = by_key.get((name, n, "normal")), by_key.get((name, n, "internal"))
-        row = normal or internal
-        gamma = row["torsion_coefficients_mm"]
-        steps = f"{row['steps']}" + ("" if row["converged"] else " (not conv.)")
-        rtf = min(r["cpu_real_time_factor"] for r in (normal, internal) if r is not None)
-        lines.append(
-            f"| {get_object(name).display_name} | {n} | {steps} | {number(row['epsilon_measured'], '.2g')} "
-            f"| {number(row['facet_residual'], '.2g')} | {row['force_closure_quality']:.3f} / "
-            f"{number(row['soft_finger_quality'], '.3f')} | {number(sum(gamma) / len(gamma) if gamma else None, '.1f')} "
-            f"| {squeezed(normal)} | {squeezed(internal)} | {rtf:.2f} |")
-    return "\n".join(lines) + "\n"
-
-
 def grasp_row(name: str, fingers: int, squeeze: str, time_step, contact_model=None, figures=None,
               regrasp=None) -> dict:
     """One run of the hand (a task: pure, of module scope): its report, with the figure written
@@ -209,6 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> None:
     from drake_grasp.geometry.catalog import catalog_names, get_object, solid_names
     from drake_grasp.experiments.execution import run_tasks
+    from drake_grasp.reports.hand_grasps import spatial_grasps_table, summary_rows, summary_text
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -253,7 +187,7 @@ def main(argv=None) -> None:
               if mine else f"squeeze {squeeze}: no runs")
     if args.markdown is not None:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(markdown_table(summary_rows(rows)))
+        args.markdown.write_text(spatial_grasps_table(summary_rows(rows)))
         print(f"wrote {args.markdown}")
     if args.summary is not None:
         args.summary.parent.mkdir(parents=True, exist_ok=True)

@@ -42,6 +42,9 @@ for _path in (ROOT, ROOT / "analysis"):
 
 import docs_results  # noqa: E402
 from docs_results import analysis_script  # noqa: E402  (the one loader of the analysis scripts)
+from drake_grasp.reports.experiment_tables import summarize_experiment  # noqa: E402
+from drake_grasp.reports.hand_grasps import SUMMARY_KEYS, summary_rows  # noqa: E402
+from drake_grasp.reports.reflex import reflex_row  # noqa: E402
 
 SPREAD = ROOT / "docs" / "results" / "data" / "spread.json"
 #: A continuous quantity agrees within this many times its measured relative spread.
@@ -82,7 +85,7 @@ def compute_experiment_square_2(data) -> dict:
 
     config = ExperimentConfig.from_dict({**data["config"], "objects": ["square"], "contacts": [2]})
     return select_experiment_square_2(
-        docs_results.summarize_experiment(assemble_results(config, [run_chunk(config, "square", 2)])))
+        summarize_experiment(assemble_results(config, [run_chunk(config, "square", 2)])))
 
 
 SPATIAL_COLUMNS = ("trials", "steps_mean", "steps_std", "converged", "epsilon_median", "sufficient", "force_bound",
@@ -117,7 +120,7 @@ def compute_reflex_inclined_plane(data) -> dict:
 
     report = run_inclined_plane(math.radians(select_reflex_inclined_plane(data)["plane_angle_deg"])).to_dict()
     report["ascent"] = "newton"  # what `drake-grasp reflex --json` adds
-    return docs_results.reflex_row("newton", report)
+    return reflex_row("newton", report)
 
 
 REGRASP_COLUMNS = ("trials", "steps_mean", "steps_std", "converged", "best_residual", "relocations_mean",
@@ -140,12 +143,12 @@ def compute_regrasp_trapezoid_2(data) -> dict:
 
     config = ExperimentConfig.from_dict({**data["planar"]["config"], "objects": ["trapezoid"], "contacts": [2],
                                          "variants": ["regrasp"], "measures": True})
-    return _trapezoid_2(docs_results.summarize_experiment(
+    return _trapezoid_2(summarize_experiment(
         assemble_results(config, [run_chunk(config, "trapezoid", 2)])))
 
 
 def _grasp_keys() -> list:
-    return [k for k in analysis_script("hand_grasp_report").SUMMARY_KEYS if k != "cpu_real_time_factor"]
+    return [k for k in SUMMARY_KEYS if k != "cpu_real_time_factor"]
 
 
 def select_spatial_grasp_cube_3(rows) -> dict:
@@ -156,7 +159,7 @@ def select_spatial_grasp_cube_3(rows) -> dict:
 def compute_spatial_grasp_cube_3(rows) -> dict:
     """The cube with three fingers and the normal squeeze in the 3-D loop (all but the real-time factor)."""
     report = analysis_script("hand_grasp_report")
-    return select_spatial_grasp_cube_3(report.summary_rows([report.grasp_row("cube", 3, "normal", None)]))
+    return select_spatial_grasp_cube_3(summary_rows([report.grasp_row("cube", 3, "normal", None)]))
 
 
 def select_claims(data) -> list:

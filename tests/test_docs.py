@@ -14,7 +14,6 @@ import types
 from pathlib import Path
 
 import pytest
-from analysis_scripts import analysis_script
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -213,17 +212,18 @@ def test_the_api_page_lists_every_field_of_the_public_records_as_the_code_define
     import dataclasses
     import importlib
 
-    docs_results = analysis_script("docs_results")
+    from drake_grasp.reports.api_records import API_RECORDS, docstring_attributes, rendered_api_records
+
     text = (DOCS / "api.md").read_text()
-    bodies = docs_results.rendered_api_records()
-    classes = {name for _, _, names in docs_results.API_RECORDS for name in names}
+    bodies = rendered_api_records()
+    classes = {name for _, _, names in API_RECORDS for name in names}
     assert {"EstimateResult", "EstimatorDiagram", "GraspResult", "GraspParameters", "EstimatorParameters"} <= classes
-    for block, module, names in docs_results.API_RECORDS:
+    for block, module, names in API_RECORDS:
         assert f"<!-- BEGIN generated {block} -->\n\n{bodies[block]}\n<!-- END generated {block} -->" in text, (
             f"{block} is stale; re-render with: .venv/bin/python analysis/docs_results.py")
         for name in names:
             cls = getattr(importlib.import_module(module), name)
-            meanings = docs_results.docstring_attributes(cls)
+            meanings = docstring_attributes(cls)
             fields = [field.name for field in dataclasses.fields(cls) if field.repr or field.name in meanings]
             assert fields and set(fields) <= set(meanings), (name, sorted(set(fields) - set(meanings)))
             assert set(meanings) <= {field.name for field in dataclasses.fields(cls)}, name  # no stale entries
@@ -232,7 +232,7 @@ def test_the_api_page_lists_every_field_of_the_public_records_as_the_code_define
 
 
 def test_the_attributes_of_a_docstring_are_read_with_their_continuations():
-    docs_results = analysis_script("docs_results")
+    from drake_grasp.reports.api_records import docstring_attributes
 
     class Record:
         """A record.
@@ -245,7 +245,7 @@ def test_the_attributes_of_a_docstring_are_read_with_their_continuations():
         Not an attribute: text.
         """
 
-    assert docs_results.docstring_attributes(Record) == {"a": "the first `two` (continued, `Z`).",
+    assert docstring_attributes(Record) == {"a": "the first `two` (continued, `Z`).",
                                                          "b": "the first `two` (continued, `Z`).",
                                                          "c": "a \\| b."}
 

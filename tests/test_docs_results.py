@@ -12,6 +12,10 @@ from pathlib import Path
 import pytest
 from analysis_scripts import analysis_script
 
+from drake_grasp.reports.cells import geometric_mean
+from drake_grasp.reports.experiment_tables import table1_ratios
+from drake_grasp.reports.sources import SOURCES
+
 ROOT = Path(__file__).resolve().parents[1]
 REGENERATE = "regenerate with: .venv/bin/python analysis/docs_results.py --run {} --jobs 2"
 
@@ -53,8 +57,8 @@ def test_every_table_and_every_embedded_copy_renders_from_its_summary():
 
 
 def test_every_source_has_its_summary_and_every_table_is_shown():
-    tables = docs_results.rendered_tables()
-    assert set(tables) == {table for _, _, renders in docs_results.SOURCES.values() for table in renders} | {
+    tables = docs_results.committed_tables()
+    assert set(tables) == {table for _, renders in SOURCES.values() for table in renders} | {
         "headline"}
     pages = " ".join((ROOT / page).read_text() for page in docs_results.PAGES)
     for table in tables:
@@ -129,7 +133,7 @@ def test_the_summaries_agree_with_each_other():
     for n, mean in zip((2, 3, 4), default["steps_mean_per_n"]):
         assert mean == pytest.approx(sum(r["published_mean"] for r in rows if r["contacts"] == n) / 10, rel=1e-12)
     assert default["ratio_geometric_mean"] == pytest.approx(
-        docs_results.geometric_mean(docs_results.table1_ratios(experiment, "published")), rel=1e-12)
+        geometric_mean(table1_ratios(experiment, "published")), rel=1e-12)
     rates = overall_rates(experiment)
     for variant, run in sweep.items():
         assert run["published"]["average_score"] == pytest.approx(rates[variant]["best_residual"], rel=1e-12)

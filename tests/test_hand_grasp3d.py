@@ -25,6 +25,7 @@ from drake_grasp.hand.grasp_measures import facet_set_residual, soft_finger_qual
 from drake_grasp.hand.grasp_parameters import PERTURBATIONS, SPATIAL_PERTURBATIONS, GraspParameters
 from drake_grasp.hand.parameters import default_parameters
 from drake_grasp.model.sufficiency import sufficiency
+from drake_grasp.reports.hand_grasps import SUMMARY_KEYS, spatial_grasps_table, summary_rows
 from drake_grasp.base.wrench import exact_wrench
 
 
@@ -289,15 +290,14 @@ def _report_script():
 
 
 def test_the_docs_table_is_the_committed_summary_rendered():
-    report = _report_script()
     rows = json.loads((ROOT / "docs" / "results" / "data" / "spatial_grasps.json").read_text())
     page = (ROOT / "docs" / "spatial-grasps.md").read_text()
     block = page.split("<!-- BEGIN generated spatial_grasps -->\n")[1].split("<!-- END generated spatial_grasps -->")[0]
-    assert block == "\n" + report.markdown_table(rows) + "\n"  # blank lines about a generated block (docs_results)
+    assert block == "\n" + spatial_grasps_table(rows) + "\n"  # blank lines about a generated block (docs_results)
     # Every solid, 2-4 fingers, both squeezes; the summary keeps the table's columns only.
     assert {(r["object"], r["fingers"], r["squeeze_direction"]) for r in rows} == {
         (name, n, squeeze) for name in solid_names() for n in (2, 3, 4) for squeeze in ("normal", "internal")}
-    assert all(set(r) == set(report.SUMMARY_KEYS) for r in rows)
+    assert all(set(r) == set(SUMMARY_KEYS) for r in rows)
 
 
 def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
@@ -305,7 +305,7 @@ def test_the_report_tables_the_runs_on_solids(cube_three_fingers):
     result, _ = cube_three_fingers
     row = result.to_dict()
     internal = dict(row, squeeze_direction="internal", held=False, lost="torque +x")
-    table = report.markdown_table(report.summary_rows([row, internal])).splitlines()
+    table = spatial_grasps_table(summary_rows([row, internal])).splitlines()
     assert len(table) == 3 and table[2].startswith("| Cube | 3 | ")
     cells = [cell.strip() for cell in table[2].split("|")[1:-1]]
     assert cells[2] == str(result.steps) and cells[4] == f"{result.facet_residual:.2g}"

@@ -27,13 +27,16 @@ LAYERS = (
     ("geometry", ("geometry.*",)),
     ("model", ("model.*",)),
     ("systems", ("systems.*",)),
-    ("applications", ("estimator.*", "experiments.*", "claims.*", "hand.*")),
+    ("applications", ("estimator.*", "experiments.*", "claims.*", "hand.*", "reports.*")),
     ("public API", ("__init__",)),
     ("commands", ("commands.*", "cli")),
 )
 
 #: The layer the library (everything below it) never imports.
 COMMAND_LAYER = "commands"
+#: The reports of the documentation: of the applications they may import the others (experiments,
+#: hand, claims), which never import them.
+REPORTS = "reports.*"
 
 
 @dataclass(frozen=True)
@@ -141,6 +144,17 @@ def test_no_private_name_is_imported_from_another_module():
                if item.name.split(".")[-1].startswith("_") and not item.name.startswith("__")
                and item.target != item.module]
     assert not private, "private names imported across modules:\n" + "\n".join(private)
+
+
+def _is_report(module: str) -> bool:
+    return fnmatch.fnmatch(module[len(PACKAGE) + 1:], REPORTS) or module == f"{PACKAGE}.{REPORTS[:-2]}"
+
+
+def test_the_reports_are_imported_only_above_the_other_applications():
+    below = [_describe(item, "reports imported below them") for item in ALL_IMPORTS
+             if item.target and _is_report(item.target) and not _is_report(item.module)
+             and RANK[layer_of(item.module)] <= RANK[layer_of(item.target)]]
+    assert not below, "modules the reports stand on importing them:\n" + "\n".join(below)
 
 
 def _circles(edges: dict) -> list:

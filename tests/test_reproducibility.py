@@ -13,6 +13,8 @@ import pytest
 from analysis_scripts import analysis_script
 from packaging.requirements import Requirement
 
+from drake_grasp.reports.sources import SOURCES
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -76,7 +78,7 @@ def test_the_numerical_environment_names_versions_and_the_blas_kernel():
 
 def test_every_committed_summary_records_its_environment():
     recorded = docs_results.load_environments()
-    assert set(recorded) == set(docs_results.SOURCES)
+    assert set(recorded) == set(SOURCES)
     for source, environment in recorded.items():
         assert {"drake", "numpy", "scipy", "trimesh", "blas_kernel"} <= set(environment), source
 
@@ -85,7 +87,7 @@ def test_the_check_names_the_results_made_in_another_environment(monkeypatch, ca
     from drake_grasp.base.environment import numerical_environment
 
     here = numerical_environment()
-    elsewhere = {source: dict(here) for source in docs_results.SOURCES}
+    elsewhere = {source: dict(here) for source in SOURCES}
     elsewhere["reflex"] = {**here, "blas_kernel": "Prescott", "numpy": "2.3.0"}
     del elsewhere["sweep"]
     monkeypatch.setattr(docs_results, "load_environments", lambda: elsewhere)
