@@ -5,15 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from drake_grasp.experiments.experiment_figures import (
+from drake_grasp.experiments.batch_figures import figure_grasp_types, figure_step_histograms
+from drake_grasp.experiments.error_surface_figures import (
     figure_decision_surface,
-    figure_grasp_types,
-    figure_luce_parameter,
-    figure_step_histograms,
     second_contact_attractors,
     second_contact_scan,
     zonotope,
 )
+from drake_grasp.experiments.luce_parameter_figures import figure_luce_parameter
 from drake_grasp.experiments.runner import ExperimentConfig, run_experiment
 from drake_grasp.geometry.catalog import get_object
 from drake_grasp.base.wrench import exact_wrench, first_harmonic_wrench

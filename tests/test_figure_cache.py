@@ -4,7 +4,7 @@ from functools import partial
 
 import matplotlib
 
-from drake_grasp.experiments.experiment_figures import figure_cache_directory, write_figures
+from drake_grasp.experiments.figure_drawing import figure_cache_directory, write_figures
 
 DRAWN = []
 

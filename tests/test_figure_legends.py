@@ -106,7 +106,7 @@ def small_results():
 def test_fig_10_counts_trials_in_whole_numbers(small_results):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.experiment_figures import figure_step_histograms
+    from drake_grasp.experiments.batch_figures import figure_step_histograms
 
     figure = figure_step_histograms(small_results)
     figure.canvas.draw()
@@ -122,7 +122,7 @@ def test_fig_10_counts_trials_in_whole_numbers(small_results):
 def test_fig_9_reads_at_a_page_width(small_results):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.experiment_figures import figure_grasp_types
+    from drake_grasp.experiments.batch_figures import figure_grasp_types
 
     figure = figure_grasp_types(small_results, "published")
     page = 6.5 / figure.get_size_inches()[0]  # the figure shrunk to a 6.5 in column
@@ -138,7 +138,7 @@ def test_fig_9_reads_at_a_page_width(small_results):
 def test_the_model_figures_name_every_mark(name):
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.experiment_figures import model_figures
+    from drake_grasp.experiments.figure_makers import model_figures
 
     figure = model_figures()[name]()
     legends = [legend_texts(ax) for ax in figure.axes]
@@ -166,7 +166,7 @@ def test_the_model_figures_name_every_mark(name):
 def test_the_sweep_figure_says_what_its_markers_mean():
     import matplotlib.pyplot as plt
 
-    from drake_grasp.experiments.experiment_figures import figure_sweep
+    from drake_grasp.experiments.batch_figures import figure_sweep
 
     points = [{"r": r, "theta": theta, "sigma": 500.0, "average_score": 0.5, "worst_score": 0.2}
               for r in (0.0, 0.01) for theta in (-math.pi / 4, 0.0)]

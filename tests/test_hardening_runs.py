@@ -379,7 +379,7 @@ def test_staged_files_replace_an_earlier_runs_files_of_their_kind_only(tmp_path)
 def test_a_run_replaces_the_files_of_its_kind_and_no_other_commands():
     from fnmatch import fnmatch
 
-    from drake_grasp.experiments import experiment_figures as figures
+    from drake_grasp.experiments import figure_makers as figures
     from drake_grasp.experiments.runner import ExperimentConfig
     from drake_grasp.experiments.spatial import SpatialExperimentConfig
 

@@ -93,7 +93,7 @@ def run_batch(args, config, run_experiment, write_outputs, description: str):
             # running) run the chunks; the figures' workers are then forked with them.
             import threading
 
-            from drake_grasp.experiments.experiment_figures import prepare_drawing
+            from drake_grasp.experiments.figure_drawing import prepare_drawing
 
             execution.start_workers(total)
             drawing = threading.Thread(target=prepare_drawing, name="prepare-drawing", daemon=True)

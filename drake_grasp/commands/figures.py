@@ -73,7 +73,8 @@ def _load(path: Path, kind: str):
 
 
 def run(args) -> int:
-    from drake_grasp.experiments.experiment_figures import model_figures, result_figures, sweep_figures, write_figures
+    from drake_grasp.experiments.figure_drawing import write_figures
+    from drake_grasp.experiments.figure_makers import model_figures, result_figures, sweep_figures
     from drake_grasp.experiments.output_folder import folder_lock
     from drake_grasp.experiments.progress import progress_bar
 
@@ -85,7 +86,7 @@ def run(args) -> int:
     results = _load(results_path, "results") if args.results or results_path.exists() else None
     execution = open_execution(args)
     if execution.forks_workers:  # the workers are forked with the drawing libraries loaded
-        from drake_grasp.experiments.experiment_figures import prepare_drawing
+        from drake_grasp.experiments.figure_drawing import prepare_drawing
 
         prepare_drawing()
     with execution, folder_lock(args.out) as lock:

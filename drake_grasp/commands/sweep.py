@@ -58,7 +58,7 @@ def planar_objects(names) -> list:
 def run(args) -> int:
     from drake_grasp.geometry.catalog import catalog_names
     from drake_grasp.experiments.batch import write_files
-    from drake_grasp.experiments.experiment_figures import SWEEP_FIGURE, figure_files, sweep_figures
+    from drake_grasp.experiments.figure_makers import SWEEP_FIGURE, figure_files, sweep_figures
     from drake_grasp.experiments.output_folder import folder_lock
     from drake_grasp.experiments.progress import progress_bar
     from drake_grasp.experiments.sweep import DEFAULT_THETA, SweepConfig, run_sweep, sweep_csv

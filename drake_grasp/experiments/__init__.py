@@ -20,7 +20,17 @@ the same grasp types, summaries, tables and figures, the results file written la
 * :mod:`~drake_grasp.experiments.sweep` -- the Luce parameter sweep;
 * :mod:`~drake_grasp.experiments.tables` -- summaries and tables (Table 1 side by
   side, measures, grasp types; the table of the solids);
-* :mod:`~drake_grasp.experiments.experiment_figures` -- the figures;
+* :mod:`~drake_grasp.experiments.error_surface_figures` -- Fig 2-4 and 6: the metric
+  and the activation over their spaces;
+* :mod:`~drake_grasp.experiments.square_run_figure` -- Fig 7: a run on the square;
+* :mod:`~drake_grasp.experiments.luce_parameter_figures` -- Figs 18-20: the Luce
+  parameters;
+* :mod:`~drake_grasp.experiments.batch_figures` -- the figures of the results: Fig 9,
+  Fig 10, the solids' grasp types, the sweep;
+* :mod:`~drake_grasp.experiments.figure_makers` -- the figures by name, what each run
+  draws;
+* :mod:`~drake_grasp.experiments.figure_drawing` -- the figures drawn into PNG files
+  (in parallel, kept between runs);
 * :mod:`~drake_grasp.experiments.published` -- the paper's Table 1 as data;
 * :mod:`~drake_grasp.experiments.progress` -- progress bars.
 """

@@ -375,7 +375,7 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
                 dpi: int = 110, float_errors=None, execution=None, reusable=(), run_files=()) -> dict:
     """Write an experiment's files into ``out_dir``: the ``tables`` (``{file name: text}``),
     the ``figures`` (``{name: maker}``, drawn into ``<name>.png``, see
-    :func:`~drake_grasp.experiments.experiment_figures.write_figures`; with ``execution``, by its
+    :func:`~drake_grasp.experiments.figure_drawing.write_figures`; with ``execution``, by its
     workers; those named in ``reusable`` depend on the code alone and may come from earlier
     runs) and last ``results`` as ``results_file``.
 
@@ -397,7 +397,7 @@ def write_files(out_dir, tables: dict, figures: dict, results_file: str, results
     with StagedFiles(out_dir) as staged:
         drawing = None
         if figures:  # drawn by the workers while the tables and the results are written
-            from drake_grasp.experiments.experiment_figures import FigureDrawing
+            from drake_grasp.experiments.figure_drawing import FigureDrawing
 
             drawing = FigureDrawing(figures, dpi, float_errors, execution, reusable).start()
         for name, text in tables.items():

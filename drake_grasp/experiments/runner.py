@@ -234,8 +234,8 @@ def assemble_results(config: ExperimentConfig, chunks) -> dict:
 
 def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, execution=None) -> dict:
     """Write the tables (Table 1, grasp types and, when measured, the measures), the figures
-    (with ``figures``: :func:`~drake_grasp.experiments.experiment_figures.model_figures` and
-    :func:`~drake_grasp.experiments.experiment_figures.result_figures`; drawn by the workers of
+    (with ``figures``: :func:`~drake_grasp.experiments.figure_makers.model_figures` and
+    :func:`~drake_grasp.experiments.figure_makers.result_figures`; drawn by the workers of
     ``execution`` when given) and last ``results.json``; returns ``{file name: path}``."""
     from drake_grasp.experiments.batch import write_files
     from drake_grasp.experiments.tables import (
@@ -255,7 +255,7 @@ def write_outputs(results, out_dir, figures: bool = True, quiet: bool = True, ex
             from drake_grasp.experiments.tables import regrasp_markdown
 
             tables["regrasp.md"] = regrasp_markdown(results)
-    from drake_grasp.experiments.experiment_figures import GRASP_TYPES_FIGURE, STEP_HISTOGRAMS_FIGURE, figure_files, model_figures, result_figures
+    from drake_grasp.experiments.figure_makers import GRASP_TYPES_FIGURE, STEP_HISTOGRAMS_FIGURE, figure_files, model_figures, result_figures
 
     makers, reusable = {}, ()
     if figures:

@@ -4,7 +4,7 @@ It shares the settings, the seeding, the chunk files and the resumable run
 (:mod:`~drake_grasp.experiments.batch`), the grasp types
 (:mod:`~drake_grasp.experiments.grasp_types`), the summaries and tables
 (:mod:`~drake_grasp.experiments.tables`) and the figures
-(:mod:`~drake_grasp.experiments.experiment_figures`) with the planar experiment
+(:mod:`~drake_grasp.experiments.figure_makers`) with the planar experiment
 (:mod:`~drake_grasp.experiments.runner`).
 
 Per (solid, n) *chunk*, from the same initial configurations (uniform on the sphere of
@@ -378,7 +378,7 @@ def run_spatial_experiment(config: SpatialExperimentConfig, out_dir=None, progre
 
 def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool = True, execution=None) -> dict:
     """Write the tables (and, with ``figures``, ``spatial_grasp_types_<variant>_n<n>.png``:
-    :func:`~drake_grasp.experiments.experiment_figures.spatial_result_figures`, drawn by the workers of
+    :func:`~drake_grasp.experiments.figure_makers.spatial_result_figures`, drawn by the workers of
     ``execution`` when given), then ``spatial_results.json`` (last); returns ``{file name: path}``."""
     from drake_grasp.experiments.batch import write_files
     from drake_grasp.experiments.tables import spatial_grasp_types_markdown, spatial_table_csv, spatial_table_markdown
@@ -389,7 +389,7 @@ def write_spatial_outputs(results, out_dir, figures: bool = False, quiet: bool =
         from drake_grasp.experiments.tables import spatial_regrasp_markdown
 
         tables["spatial_regrasp.md"] = spatial_regrasp_markdown(results)
-    from drake_grasp.experiments.experiment_figures import SPATIAL_GRASP_TYPES_FIGURE, figure_files, spatial_result_figures
+    from drake_grasp.experiments.figure_makers import SPATIAL_GRASP_TYPES_FIGURE, figure_files, spatial_result_figures
 
     makers = spatial_result_figures(results) if figures else {}
     # mplot3d's projection of far points overflows while a figure is saved.
