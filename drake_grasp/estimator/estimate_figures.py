@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from drake_grasp.estimator.figure_panels import (plot_activation_profile, plot_closure_errors, plot_contact_forces,
+                                                 plot_contact_paths, plot_spatial_contact_forces)
 from drake_grasp.geometry.solids import canonical_coordinates
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import exact_wrench
@@ -29,11 +31,8 @@ def plot_grasp(ax, obj, theta, arrow_scale: float | None = None, color="C3", lab
         ax.fill(outline[:, 0], outline[:, 1], color="0.92", edgecolor="0.3", linewidth=1.2, zorder=1)
     points = obj.contact_point(theta)
     normals = obj.inward_normal(theta)
-    ax.plot(points[:, 0], points[:, 1], marker, color=color, markersize=7, zorder=4, label=label,
-            markeredgecolor="k")
-    for p, f in zip(points, normals):
-        ax.annotate("", xy=p + arrow_scale * f, xytext=p,
-                    arrowprops=dict(arrowstyle="->", color=color, linewidth=1.5), zorder=3)
+    plot_contact_forces(ax, points, normals, color=color, marker=marker, label=label, arrow_length=arrow_scale,
+                        markersize=7, zorder=4, markeredgecolor="k")
     ax.plot(*obj.centroid, "+", color="0.3", markersize=8)
     ax.set_aspect("equal")
     margin = 0.15 * size
@@ -95,9 +94,7 @@ def estimate_figure(obj, result, title: str | None = None):
     ax = axes[0, 0]
     plot_grasp(ax, obj, theta_path[0], color="0.55", label="initial", marker="o")
     plot_grasp(ax, obj, theta_path[-1], color="C3", label="final", show_outline=False)
-    for k in range(theta_path.shape[1]):
-        path = obj.contact_point(theta_path[:, k])
-        ax.plot(path[:, 0], path[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.7, zorder=2)
+    plot_contact_paths(ax, [obj.contact_point(theta_path[:, k]) for k in range(theta_path.shape[1])], zorder=2)
     add_scale_bar(ax, float(np.ptp(obj.outline(), axis=0).max()))
     ax.legend(handles=grasp_legend_handles(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=7,
               frameon=False)
@@ -109,35 +106,13 @@ def estimate_figure(obj, result, title: str | None = None):
     ax.set_ylabel(r"$\theta_k$ (deg)")
     ax.legend(fontsize=8)
     ax.set_title("(b) contact coordinates")
-    plot_activation_profile(axes[1, 0], steps, trajectory.activation_fc)
+    plot_activation_profile(axes[1, 0], steps, trajectory.activation_fc, 1 - trajectory.activation_fc)
     task = result.parameters.task_wrench_for(obj)
-    plot_closure_errors(axes[1, 1], steps, trajectory, sufficiency(exact_wrench(obj, trajectory.psi).w, task))
+    plot_closure_errors(axes[1, 1], steps, trajectory.error_fc, trajectory.error_mc,
+                        sufficiency(exact_wrench(obj, trajectory.psi).w, task))
     figure.suptitle(title or estimate_title(obj, theta_path.shape[1], result))
     figure.tight_layout()
     return figure
-
-
-def plot_activation_profile(ax, steps, activation_fc):
-    """Panel (c) of an estimate: the activations A_FC (Eq 34) and A_MC = 1 - A_FC (Eq 35) over the steps."""
-    ax.plot(steps, activation_fc, color="C0", label=r"$A_{FC}$")
-    ax.plot(steps, 1 - activation_fc, color="C1", label=r"$A_{MC}$")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("control step")
-    ax.set_ylabel("activation")
-    ax.legend(fontsize=8)
-    ax.set_title("(c) activation profile (Luce's rule)")
-
-
-def plot_closure_errors(ax, steps, trajectory, epsilon_exact, floor: float = 1e-18):
-    """Panel (d) of an estimate: epsilon_FC, epsilon_MC (Eq 17, 26) of the trajectory and the
-    exact epsilon_S (Eq 10) over the steps (log scale, values below ``floor`` drawn at it)."""
-    ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), color="C0", label=r"$\epsilon_{FC}$")
-    ax.semilogy(steps, np.maximum(trajectory.error_mc, floor), color="C1", label=r"$\epsilon_{MC}$")
-    ax.semilogy(steps, np.maximum(epsilon_exact, floor), "k--", linewidth=1, label=r"$\epsilon_S$ (exact)")
-    ax.set_xlabel("control step")
-    ax.set_ylabel("sufficiency error")
-    ax.legend(fontsize=8)
-    ax.set_title("(d) force- and moment-closure errors")
 
 
 def estimate_title(obj, num_contacts: int, result) -> str:
@@ -181,10 +156,8 @@ def plot_spatial_grasp(ax, obj, psi, color="C3", label=None, arrow_scale=None, m
     points = obj.contact_point(psi)
     normals = obj.inward_normal(psi)
     scale = arrow_scale or 0.4 * obj.moment_arm
-    ax.scatter(points[:, 0], points[:, 1], points[:, 2], color=color, s=30, depthshade=False,
-               edgecolor="k", label=label, marker=marker)
-    ax.quiver(points[:, 0], points[:, 1], points[:, 2], normals[:, 0], normals[:, 1], normals[:, 2],
-              length=scale, color=color, linewidth=1.5)
+    plot_spatial_contact_forces(ax, points, normals, scale, color=color, label=label, size=30, depthshade=False,
+                                edgecolor="k", marker=marker)
     return points
 
 
@@ -206,9 +179,7 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
     plot_solid(ax, obj)
     plot_spatial_grasp(ax, obj, psi_path[0], color="0.55", label="initial")
     plot_spatial_grasp(ax, obj, psi_path[-1], color="C3", label="final")
-    for k in range(n):
-        path = obj.contact_point(psi_path[:, k])
-        ax.plot(path[:, 0], path[:, 1], path[:, 2], "-", color=f"C{k}", linewidth=1.8, alpha=0.8)
+    plot_contact_paths(ax, [obj.contact_point(psi_path[:, k]) for k in range(n)], linewidth=1.8, alpha=0.8)
     ax.set_axis_off()
     size = float(np.ptp(_surface_grid(obj).reshape(-1, 3), axis=0).max())
     ax.legend(handles=grasp_legend_handles(centroid=False), loc="upper center", bbox_to_anchor=(0.5, 0.06),
@@ -223,9 +194,9 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
     ax.set_ylabel("contact coordinate (deg)")
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(r"(b) contact coordinates ($\theta$ solid, $\phi$ dashed)")
-    plot_activation_profile(figure.add_subplot(2, 2, 3), steps, trajectory.activation_fc)
+    plot_activation_profile(figure.add_subplot(2, 2, 3), steps, trajectory.activation_fc, 1 - trajectory.activation_fc)
     task = result.parameters.task_wrench_for(obj)
-    plot_closure_errors(figure.add_subplot(2, 2, 4), steps, trajectory,
+    plot_closure_errors(figure.add_subplot(2, 2, 4), steps, trajectory.error_fc, trajectory.error_mc,
                         sufficiency(exact_wrench(obj, psi_path).w, task))
     figure.suptitle(title or estimate_title(obj, n, result))
     figure.tight_layout()

@@ -22,6 +22,7 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     from matplotlib.lines import Line2D
 
     from drake_grasp.estimator.estimate_figures import add_scale_bar, grasp_legend_handles, plot_grasp
+    from drake_grasp.estimator.figure_panels import plot_activation_profile, plot_contact_paths
 
     obj = get_object("square")
     parameters = EstimatorParameters(variant=variant)
@@ -33,22 +34,15 @@ def figure_square_dynamics(theta0=(0.3, 2.0), variant: str = "published"):
     ax = axes[0]
     plot_grasp(ax, obj, trajectory.psi[0, :, 0], color="0.6")
     plot_grasp(ax, obj, trajectory.psi[-1, :, 0], color="C3", show_outline=False)
-    for k in range(trajectory.psi.shape[1]):
-        trace = obj.contact_point(trajectory.psi[:, k, 0])
-        ax.plot(trace[:, 0], trace[:, 1], "-", color=f"C{k}", linewidth=2, alpha=0.6)
+    plot_contact_paths(ax, [obj.contact_point(trajectory.psi[:, k, 0]) for k in range(trajectory.psi.shape[1])],
+                       alpha=0.6)
     add_scale_bar(ax, float(np.ptp(obj.outline(), axis=0).max()))
     ax.legend(handles=grasp_legend_handles(initial_color="0.6", paths="contact paths (one colour each)"),
               loc="upper center", bbox_to_anchor=(0.5, 0.0),
               ncol=2, fontsize=7, frameon=False)
     ax.set_title("initial (grey), final (red) contacts", fontsize=9)
-    ax = axes[1]
-    ax.plot(steps, trajectory.activation_fc, label=r"$A_{FC}$")
-    ax.plot(steps, 1 - trajectory.activation_fc, label=r"$A_{MC}$")
-    ax.set_xlabel("control step")
-    ax.set_ylabel("activation")
-    ax.set_ylim(-0.05, 1.05)
-    ax.legend(fontsize=8)
-    ax.set_title("(a) activation profile", fontsize=9)
+    plot_activation_profile(axes[1], steps, trajectory.activation_fc, 1 - trajectory.activation_fc,
+                            title="(a) activation profile", title_options={"fontsize": 9})
     ax = axes[2]
     floor = 1e-16
     ax.semilogy(steps, np.maximum(trajectory.error_fc, floor), label=r"$\epsilon_{FC}$ (Eq 17)")

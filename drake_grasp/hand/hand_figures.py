@@ -14,6 +14,9 @@ from typing import Dict, Sequence
 
 import numpy as np
 
+from drake_grasp.estimator.figure_panels import (plot_activation_profile, plot_closure_errors, plot_contact_forces,
+                                                 plot_events, plot_spatial_contact_forces)
+
 __all__ = [
     "figure_max_manipulability",
     "figure_fingertip_trajectories",
@@ -149,6 +152,39 @@ def hand_arm_skeleton(hand_arm, context, digits: Sequence[str]):
     return np.array(arm), chains
 
 
+def _plot_postures(axes, hand_arm, postures, digits: Sequence[str], styles, coordinates=(0, 2),
+                   tips: bool = False) -> list:
+    """Draw the hand/arm at each of ``postures`` (q (20,)) in its line style of ``styles``: the
+    arm (thick, its joints marked), the thumb and the fingers (``tips``: their tips marked),
+    lengths in mm, the world coordinates ``coordinates`` (two: a projection; three: on 3-D
+    Axes). Returns the drawn chains, (k, 3) world points in mm each."""
+    context = hand_arm.plant.CreateDefaultContext()
+    drawn = []
+    for q, style in zip(postures, styles):
+        hand_arm.plant.SetPositions(context, q)
+        arm, chains = hand_arm_skeleton(hand_arm, context, digits)
+        arm = MM * arm
+        axes.plot(*(arm[:, c] for c in coordinates), style, color=ARM_COLOR, linewidth=3, marker="o")
+        drawn.append(arm)
+        for digit, chain in chains.items():
+            chain = MM * chain
+            color = THUMB_COLOR if digit == "thumb" else FINGER_COLOR
+            axes.plot(*(chain[:, c] for c in coordinates), style, color=color, linewidth=1.5)
+            if tips:
+                axes.plot(*(chain[-1, c] for c in coordinates), ".", color=color)
+            drawn.append(chain)
+    return drawn
+
+
+def _formation_events(result) -> list:
+    """The events of grasp formation as :func:`~drake_grasp.estimator.figure_panels.plot_events`
+    draws them: the estimator's convergence and, when later, the reflex's settling."""
+    events = [(result.convergence_time, "--", "estimator converged")]
+    if result.formation_time > result.convergence_time:
+        events.append((result.formation_time, ":", "reflex settled"))
+    return events
+
+
 def figure_postures(hand_arm, postures, digits: Sequence[str], plane=None, labels=("initial", "final"),
                     title="Reflexive adjustment of the arm posture", projection=(0, 2), extra=None):
     """Fig 13 (and Fig 15 A): hand/arm postures, the first dotted, the last
@@ -165,19 +201,10 @@ def figure_postures(hand_arm, postures, digits: Sequence[str], plane=None, label
 
     figure = Figure(figsize=(7.0, 5.5))
     axes = figure.add_subplot(1, 1, 1)
-    context = hand_arm.plant.CreateDefaultContext()
     a, b = projection
     from matplotlib.lines import Line2D
 
-    styles = [":"] * (len(postures) - 1) + ["-"]
-    for index, q in enumerate(postures):
-        hand_arm.plant.SetPositions(context, q)
-        arm, chains = hand_arm_skeleton(hand_arm, context, digits)
-        axes.plot(MM * arm[:, a], MM * arm[:, b], styles[index], color=ARM_COLOR, linewidth=3, marker="o")
-        for digit, chain in chains.items():
-            color = THUMB_COLOR if digit == "thumb" else FINGER_COLOR
-            axes.plot(MM * chain[:, a], MM * chain[:, b], styles[index], color=color, linewidth=1.5)
-            axes.plot(MM * chain[-1, a], MM * chain[-1, b], ".", color=color)
+    _plot_postures(axes, hand_arm, postures, digits, [":"] * (len(postures) - 1) + ["-"], projection, tips=True)
     more = []
     if plane is not None:
         point, normal = plane
@@ -231,15 +258,7 @@ def figure_grasp(result):
     figure = Figure(figsize=(15.0, 5.0), layout="constrained")
     # (A) hand/arm/object, side view (x-z) at the start and at convergence.
     axes_a = figure.add_subplot(1, 3, 1)
-    context = hand_arm.plant.CreateDefaultContext()
-    for k, style in ((0, ":"), (until, "-")):
-        q = states[:20, k]
-        hand_arm.plant.SetPositions(context, q)
-        arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
-        axes_a.plot(MM * arm[:, 0], MM * arm[:, 2], style, color=ARM_COLOR, linewidth=3, marker="o")
-        for digit, chain in chains.items():
-            axes_a.plot(MM * chain[:, 0], MM * chain[:, 2], style,
-                        color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR)
+    _plot_postures(axes_a, hand_arm, [states[:20, 0], states[:20, until]], handles.digits, (":", "-"))
     outline = _object_outline_world(handles.object, X_WO_at(until))
     height = hand_arm.parameters.prism.height
     z = outline[:, 2].mean()
@@ -269,9 +288,8 @@ def figure_grasp(result):
     normals = handles.object.inward_normal(psi_final)
     contacts_W = X_WO.multiply(np.column_stack([contacts, np.zeros(len(contacts))]).T).T
     normals_W = X_WO.rotation().multiply(np.column_stack([normals, np.zeros(len(normals))]).T).T
-    axes_b.plot(MM * contacts_W[:, 0], MM * contacts_W[:, 1], "ko", label="contacts (estimator)")
-    axes_b.quiver(MM * contacts_W[:, 0], MM * contacts_W[:, 1], normals_W[:, 0], normals_W[:, 1], scale=15,
-                  width=0.006)
+    plot_contact_forces(axes_b, MM * contacts_W[:, :2], normals_W[:, :2], label="contacts (estimator)",
+                        quiver_options=dict(scale=15, width=0.006))
     plant_context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_context, states[:, held])
     tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
@@ -300,9 +318,7 @@ def figure_grasp(result):
     shown = times <= result.formation_time + 0.5
     for j, name in enumerate(names):
         axes_c.plot(times[shown], np.degrees(states[hand_arm.arm_position_indices[j]][shown]), label=name)
-    axes_c.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
-    if result.formation_time > result.convergence_time:
-        axes_c.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
+    plot_events(axes_c, _formation_events(result))
     axes_c.set_xlabel("t (s)")
     axes_c.set_ylabel("arm joint angle (deg)")
     axes_c.set_title("(C) arm angles during grasp formation")
@@ -404,19 +420,8 @@ def figure_spatial_grasp(result):
                        else ""), fontsize=13)
     # (A) hand, arm and object.
     axes_a = figure.add_subplot(2, 2, 1, projection="3d")
-    context = hand_arm.plant.CreateDefaultContext()
-    drawn = []
-    for k, style in ((0, ":"), (until, "-")):
-        hand_arm.plant.SetPositions(context, states[:20, k])
-        arm, chains = hand_arm_skeleton(hand_arm, context, handles.digits)
-        arm = MM * arm
-        axes_a.plot(arm[:, 0], arm[:, 1], arm[:, 2], style, color=ARM_COLOR, linewidth=3, marker="o")
-        for digit, chain in chains.items():
-            chain = MM * chain
-            axes_a.plot(chain[:, 0], chain[:, 1], chain[:, 2], style,
-                        color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR)
-            drawn.append(chain)
-        drawn.append(arm)
+    drawn = _plot_postures(axes_a, hand_arm, [states[:20, 0], states[:20, until]], handles.digits, (":", "-"),
+                           (0, 1, 2))
     _draw_solid(axes_a, obj, X_WO_at(until), scale=MM)
     _equal_3d(axes_a, np.vstack(drawn), margin=10.0)
     axes_a.set_xlabel("x (mm)")
@@ -434,10 +439,7 @@ def figure_spatial_grasp(result):
     normals_W = X_WO.rotation().multiply(obj.inward_normal(psi).T).T
     surface = MM * _object_surface(obj, X_WO).reshape(-1, 3)
     length = 0.5 * float(np.ptp(surface, axis=0).max())
-    axes_b.scatter(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], color="k", s=25,
-                   label="contacts (estimator)")
-    axes_b.quiver(contacts_W[:, 0], contacts_W[:, 1], contacts_W[:, 2], normals_W[:, 0], normals_W[:, 1],
-                  normals_W[:, 2], length=length, color="k", linewidth=1.5)
+    plot_spatial_contact_forces(axes_b, contacts_W, normals_W, length, label="contacts (estimator)", size=25)
     plant_context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_context, states[:, held])
     tips = MM * np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
@@ -459,28 +461,17 @@ def figure_spatial_grasp(result):
         Line2D([], [], color=FINGER_COLOR, marker="o", linestyle="none", label="finger tips"),
         Line2D([], [], color="tab:green", alpha=0.5, linewidth=6, label="object")], loc="upper left", fontsize=8)
     # (C) activations and (D) errors over grasp formation.
-    axes_c = figure.add_subplot(2, 2, 3)
-    axes_d = figure.add_subplot(2, 2, 4)
+    events = _formation_events(result)
     activation_times, activations = result.logs["activations"]
     shown = activation_times <= result.formation_time + 1e-9
-    for row, label in enumerate((r"$A_{FC}$ (force closure)", r"$A_{MC}$ (moment closure)")):
-        axes_c.plot(activation_times[shown], activations[row][shown], label=label)
+    plot_activation_profile(figure.add_subplot(2, 2, 3), activation_times[shown], activations[0][shown],
+                            activations[1][shown], labels=(r"$A_{FC}$ (force closure)", r"$A_{MC}$ (moment closure)"),
+                            events=events, xlabel="t (s)", title="(C) behaviour activations (Luce's rule)")
     error_times, error_fc = result.logs["error_fc"]
     _, error_mc = result.logs["error_mc"]
     shown = error_times <= result.formation_time + 1e-9
-    floor = 1e-12
-    axes_d.semilogy(error_times[shown], np.maximum(error_fc[0][shown], floor), label=r"$\epsilon_{FC}$ (Eq 17)")
-    axes_d.semilogy(error_times[shown], np.maximum(error_mc[0][shown], floor), "--",
-                    label=r"$\epsilon_{MC}$ (Eq 26)")
-    for axes in (axes_c, axes_d):
-        axes.axvline(result.convergence_time, color="k", linestyle="--", linewidth=0.8, label="estimator converged")
-        if result.formation_time > result.convergence_time:
-            axes.axvline(result.formation_time, color="k", linestyle=":", linewidth=0.8, label="reflex settled")
-        axes.set_xlabel("t (s)")
-        axes.legend(loc="best", fontsize=8)
-    axes_c.set_ylabel("activation")
-    axes_c.set_ylim(-0.05, 1.05)
-    axes_c.set_title("(C) behaviour activations (Luce's rule)")
-    axes_d.set_ylabel("error")
-    axes_d.set_title("(D) force- and moment-closure errors")
+    plot_closure_errors(figure.add_subplot(2, 2, 4), error_times[shown], error_fc[0][shown], error_mc[0][shown],
+                        floor=1e-12, labels=(r"$\epsilon_{FC}$ (Eq 17)", r"$\epsilon_{MC}$ (Eq 26)"),
+                        moment_linestyle="--", events=events, xlabel="t (s)", ylabel="error",
+                        title="(D) force- and moment-closure errors")
     return figure
