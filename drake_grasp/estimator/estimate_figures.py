@@ -75,6 +75,13 @@ def grasp_legend_handles(initial_color="0.55", final_color="C3", centroid: bool 
     return handles
 
 
+def _recorded_trajectory(result):
+    """The trajectory an estimate recorded (``result.trajectory``); a ValueError if it has none."""
+    if result.trajectory is None:
+        raise ValueError("the estimate has no recorded trajectory")
+    return result.trajectory
+
+
 def estimate_figure(obj, result, title: str | None = None):
     """A figure of one estimate with a recorded trajectory (``result.trajectory``).
 
@@ -85,9 +92,7 @@ def estimate_figure(obj, result, title: str | None = None):
     """
     import matplotlib.pyplot as plt
 
-    trajectory = result.trajectory
-    if trajectory is None:
-        raise ValueError("the estimate has no recorded trajectory")
+    trajectory = _recorded_trajectory(result)
     theta_path = trajectory.psi[..., 0]  # (steps + 1, n)
     steps = np.arange(len(theta_path))
     figure, axes = plt.subplots(2, 2, figsize=(10, 8))
@@ -168,9 +173,7 @@ def spatial_estimate_figure(obj, result, title: str | None = None):
     errors epsilon_FC, epsilon_MC (Eq 17, 26) and the exact epsilon_S (Eq 10)."""
     import matplotlib.pyplot as plt
 
-    trajectory = result.trajectory
-    if trajectory is None:
-        raise ValueError("the estimate has no recorded trajectory")
+    trajectory = _recorded_trajectory(result)
     psi_path = trajectory.psi  # (steps + 1, n, 2)
     steps = np.arange(len(psi_path))
     n = psi_path.shape[1]
