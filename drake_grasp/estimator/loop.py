@@ -136,7 +136,7 @@ class _Supervised:
         return again
 
     def record(self) -> RegraspRecord:
-        return RegraspRecord(*(self.counts[:, i] for i in range(len(RegraspRecord.FIELDS))))
+        return RegraspRecord(**{name: self.counts[:, i] for i, name in enumerate(RegraspRecord.FIELDS)})
 
 
 def _evaluate_final(obj, psi, parameters, task, composition, bias=None):

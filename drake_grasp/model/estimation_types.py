@@ -241,7 +241,7 @@ class RegraspRecord:
         return {name: int(pick(getattr(self, name))) for name in self.FIELDS}
 
     def reshaped(self, shape) -> "RegraspRecord":
-        return RegraspRecord(*(np.asarray(getattr(self, name)).reshape(shape) for name in self.FIELDS))
+        return RegraspRecord(**{name: np.asarray(getattr(self, name)).reshape(shape) for name in self.FIELDS})
 
 
 #: The keys of the behaviours a result reports, in order (force closure, moment closure).
