@@ -452,3 +452,13 @@ def test_a_name_passed_on_by_a_module_is_a_second_home():
     assert second_homes(source, "probe.py") == [
         "probe.py:1: LuceParameters is not defined in drake_grasp.model.behaviours"]
     assert second_homes("from drake_grasp import LuceParameters\n", "probe.py") == []
+
+
+def test_every_folder_of_the_package_is_installed():
+    """pyproject.toml lists the packages setuptools installs: every folder of the package is one
+    of them (a folder left out would be missing from an installed copy, not from the tree)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    folders = {PACKAGE} | {f"{PACKAGE}.{path.parent.name}" for path in ROOT.glob("*/__init__.py")}
+    assert folders <= listed, sorted(folders - listed)
