@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import fnmatch
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -409,17 +410,23 @@ def test_the_top_of_the_package_holds_only_the_entry_points():
     assert layered == set(MODULES), sorted(set(MODULES) - layered)
 
 
-def _defined_names(module: str) -> set:
-    """The names ``module`` defines at its top level (functions, classes, assignments)."""
-    tree = ast.parse(MODULES[module].read_text())
+@functools.cache
+def _defined_names(module: str) -> frozenset:
+    """The names ``module`` defines at its top level (functions, classes, assignments, also
+    under a top-level ``if`` or ``try``; not the names inside its functions and classes)."""
     names = set()
-    for node in ast.walk(tree):
+    pending = list(ast.parse(MODULES[module].read_text()).body)
+    while pending:
+        node = pending.pop()
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
             names.add(node.name)
         elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
             for target in (node.targets if isinstance(node, ast.Assign) else [node.target]):
                 names.update(item.id for item in ast.walk(target) if isinstance(item, ast.Name))
-    return names
+        elif isinstance(node, (ast.If, ast.Try, ast.With, ast.For)):
+            pending.extend(child for child in ast.iter_child_nodes(node) if isinstance(child, ast.stmt))
+            pending.extend(statement for handler in getattr(node, "handlers", ()) for statement in handler.body)
+    return frozenset(names)
 
 
 def second_homes(text: str, shown: str) -> list:
