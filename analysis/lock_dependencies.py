@@ -92,10 +92,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.check:
-        differ = mismatches(read_lock())
+        lock = read_lock()
+        differ = mismatches(lock)
         for name, locked, installed in differ:
             print(f"{name}: locked {locked}, installed {installed or 'not installed'}")
-        print(f"{len(read_lock()) - len(differ)} of {len(read_lock())} locked packages installed at their version")
+        print(f"{len(lock) - len(differ)} of {len(lock)} locked packages installed at their version")
         return 1 if differ else 0
     pins = resolve(args.python)
     temporary = LOCK.with_suffix(".txt.tmp")
