@@ -167,3 +167,8 @@ def norm_floor(delta, floor: float):
     mask = np.broadcast_to(small, array.shape)
     out[mask] = floored[mask]
     return out
+
+
+def wrapped_angle(angle):
+    """``angle`` wrapped to (-pi, pi], rad (float arrays: the argument of ``exp(i angle)``)."""
+    return np.angle(np.exp(1j * angle))

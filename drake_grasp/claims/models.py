@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from drake_grasp.base.scalar import wrapped_angle
 from drake_grasp.model.sufficiency import sufficiency
 from drake_grasp.base.wrench import WrenchModel, exact_wrench, facet_wrench, first_harmonic_wrench
 from drake_grasp.claims.symbolic import Symbols, evaluate, expression_array, jacobian
@@ -272,7 +273,7 @@ def interior_angles(obj, rng, count: int, margin: float = 0.05) -> np.ndarray:
     while len(out) < count:
         theta = rng.uniform(0.0, 2.0 * math.pi)
         if len(vertex_angles):
-            gaps = np.angle(np.exp(1j * (theta - vertex_angles)))
+            gaps = wrapped_angle(theta - vertex_angles)
             if np.min(np.abs(gaps)) < margin:
                 continue
         out.append(theta)

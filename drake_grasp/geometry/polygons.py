@@ -39,7 +39,7 @@ from drake_grasp.geometry.convex_object import (
     extruded_polygon_geometry,
     positive_size,
 )
-from drake_grasp.base.scalar import TWO_PI, float_values
+from drake_grasp.base.scalar import TWO_PI, float_values, wrapped_angle
 from drake_grasp.base.wrench import WrenchModel, facet_model_wrench, facet_wrench
 
 #: Relative tolerance of the geometric validation and symmetry tests.
@@ -99,7 +99,7 @@ class PlanarObject(ConvexObject):
     def direction_distance(self, a, b) -> float:
         """The wrapped ``|theta_a - theta_b|``, rad."""
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        return float(abs(np.angle(np.exp(1j * (a[0] - b[0])))))
+        return float(abs(wrapped_angle(a[0] - b[0])))
 
     def reported_coordinates(self, psi) -> np.ndarray:
         """The angles ``theta mod 2 pi``, (n,)."""
@@ -122,7 +122,7 @@ class PlanarObject(ConvexObject):
     def ray_surface_coordinates(self, coordinates, placement) -> np.ndarray:
         """``r_theta = r0 tan(theta - theta0)`` (Fig 5); a ray at a right angle or more from the
         perpendicular misses the face's line: just short of a right angle, that side."""
-        offset = float(np.angle(np.exp(1j * (np.asarray(coordinates, dtype=float)[0] - placement.theta0))))
+        offset = float(wrapped_angle(np.asarray(coordinates, dtype=float)[0] - placement.theta0))
         if abs(offset) >= 0.5 * np.pi:
             offset = np.copysign(0.5 * np.pi - 1e-6, offset)
         return np.array([placement.r0 * np.tan(offset)])
@@ -318,7 +318,7 @@ class ConvexPolygon(PlanarObject):
         u = np.clip(signed / width, -1.0, 1.0)
         blend = 0.5 + 0.25 * u * (3.0 - u * u)
         angle_before = self.face_normal_angles[before]
-        turn = np.angle(np.exp(1j * (self.face_normal_angles[after] - angle_before)))
+        turn = wrapped_angle(self.face_normal_angles[after] - angle_before)
         angle = angle_before + blend * turn  # outward normal angle
         rounded = -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
         return np.where((np.abs(signed) < width)[..., None], rounded, normals)
@@ -467,7 +467,7 @@ def _validated_vertices(vertices) -> np.ndarray:
         bad = int(np.argmin(turns * np.sign(np.sum(turns)))) + 1
         raise ValueError(f"polygon is not convex (it turns the other way at vertex {bad % m})")
     headings = np.arctan2(edges[:, 1], edges[:, 0])
-    exterior = np.angle(np.exp(1j * (np.roll(headings, -1) - headings)))
+    exterior = wrapped_angle(np.roll(headings, -1) - headings)
     winding = abs(np.sum(exterior)) / TWO_PI
     if abs(winding - 1.0) > 1e-6:
         raise ValueError(f"polygon is not simple (its boundary winds {winding:.0f} times)")

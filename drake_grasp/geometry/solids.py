@@ -66,7 +66,7 @@ from drake_grasp.geometry.polytope import (
     validated_polytope,
     volume_and_centroid,
 )
-from drake_grasp.base.scalar import TWO_PI, float_values, stack_last
+from drake_grasp.base.scalar import TWO_PI, float_values, stack_last, wrapped_angle
 from drake_grasp.base.wrench import WrenchModel, contact_direction, facet_frame, facet_model_wrench, facet_wrench
 
 #: Height of the catalog prisms (m), as the prism models of ``models/objects``.
@@ -629,7 +629,7 @@ class Prism(ConvexPolyhedron):
         side = np.abs(self.face_normal_angles[:, 1]) < 1e-9
         order = []
         for j in range(m):
-            gaps = np.abs(np.angle(np.exp(1j * (self.face_normal_angles[:, 0] - polygon.face_normal_angles[j]))))
+            gaps = np.abs(wrapped_angle(self.face_normal_angles[:, 0] - polygon.face_normal_angles[j]))
             order.append(int(np.argmin(np.where(side, gaps, np.inf))))
         order += [int(np.argmin(self.face_normal_angles[:, 1])), int(np.argmax(self.face_normal_angles[:, 1]))]
         if sorted(order) != list(range(self.num_faces)):  # pragma: no cover - defensive

@@ -34,6 +34,7 @@ from typing import Sequence
 
 import numpy as np
 
+from drake_grasp.base.scalar import wrapped_angle
 from drake_grasp.base.wrench import contact_direction
 
 from drake_grasp.hand.parameters import HandArmParameters
@@ -391,7 +392,7 @@ def initial_contact_angles(planar_object, num_contacts: int, theta=None, clearan
     if len(vertices) == 0:  # no vertex (a circle)
         return theta
     for k in range(len(theta)):
-        gap = np.angle(np.exp(1j * (theta[k] - vertices)))
+        gap = wrapped_angle(theta[k] - vertices)
         nearest = int(np.argmin(np.abs(gap)))
         if abs(gap[nearest]) < clearance:
             theta[k] = theta[k] - gap[nearest] + clearance

@@ -52,6 +52,7 @@ from typing import Optional
 
 import numpy as np
 
+from drake_grasp.base.scalar import wrapped_angle
 from drake_grasp.model.composition import control_step
 from drake_grasp.model.evaluation import RESIDUAL_TOLERANCE, face_assignment_residual, placement_coordinates, placement_residual
 
@@ -482,7 +483,7 @@ def _on_branch(coordinates, reference) -> np.ndarray:
     coordinates, reference = np.asarray(coordinates, dtype=float).copy(), np.asarray(reference, dtype=float)
     if len(reference) == 2 and np.cos(reference[1]) < 0.0:
         coordinates = np.array([coordinates[0] + np.pi, np.pi - coordinates[1]])
-    return reference + np.angle(np.exp(1j * (coordinates - reference)))
+    return reference + wrapped_angle(coordinates - reference)
 
 
 def project_onto_face(obj, coordinates, placement) -> np.ndarray:
