@@ -176,6 +176,27 @@ def _plot_postures(axes, hand_arm, postures, digits: Sequence[str], styles, coor
     return drawn
 
 
+
+def _object_pose_at(handles, states):
+    """``k -> X_WO`` at sample ``k`` of the logged plant state ``states`` (the object's free-body
+    positions, :func:`~drake_grasp.hand.hand_systems.free_body_transform`)."""
+    from drake_grasp.hand.hand_systems import free_body_transform
+
+    start = handles.object_body.floating_positions_start()
+    return lambda k: free_body_transform(states[start:start + 7, k])
+
+
+
+def _fingertips_at(handles, state) -> np.ndarray:
+    """(n, 3) m, the engaged digits' fingertip centres in the world at the plant state ``state``
+    (one sample of the logged plant state)."""
+    plant = handles.plant
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_context, state)
+    return np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
+                                               plant.world_frame()).ravel() for d in handles.digits])
+
+
 def _formation_events(result) -> list:
     """The events of grasp formation as :func:`~drake_grasp.estimator.figure_panels.plot_events`
     draws them: the estimator's convergence and, when later, the reflex's settling."""
@@ -238,20 +259,14 @@ def figure_grasp(result):
         return figure_spatial_grasp(result)
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
-    from pydrake.common.eigen_geometry import Quaternion
-    from pydrake.math import RigidTransform
 
     handles, formation = result.handles, result.formation
     times, states = result.logs["plant_state"]
     hand_arm = handles.hand_arm
-    plant = handles.plant
-    object_start = plant.GetBodyByName(handles.object.name).floating_positions_start()
     until = np.searchsorted(times, formation.formation_time, side="right") - 1
     until = max(0, min(until, len(times) - 1))
 
-    def X_WO_at(k):
-        pose = states[object_start:object_start + 7, k]
-        return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+    X_WO_at = _object_pose_at(handles, states)
 
     from matplotlib.lines import Line2D
 
@@ -291,10 +306,7 @@ def figure_grasp(result):
     normals_W = X_WO.rotation().multiply(np.column_stack([normals, np.zeros(len(normals))]).T).T
     plot_contact_forces(axes_b, MM * contacts_W[:, :2], normals_W[:, :2], label="contacts (estimator)",
                         quiver_options=dict(scale=15, width=0.006))
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositionsAndVelocities(plant_context, states[:, held])
-    tips = np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
-                                               plant.world_frame()).ravel() for d in handles.digits])
+    tips = _fingertips_at(handles, states[:, held])
     radius = hand_arm.parameters.hand.finger.link_radius
     for tip, digit in zip(tips, handles.digits):
         axes_b.add_patch(Circle(MM * tip[:2], MM * radius, fill=False,
@@ -403,19 +415,14 @@ def figure_spatial_grasp(result):
     the Luce composition (Eq 34-35) and (D) the behaviours' errors epsilon_FC (Eq 17) and
     epsilon_MC (Eq 26) during grasp formation."""
     from matplotlib.figure import Figure
-    from pydrake.common.eigen_geometry import Quaternion
-    from pydrake.math import RigidTransform
 
     handles, formation = result.handles, result.formation
     obj = handles.object
     times, states = result.logs["plant_state"]
-    hand_arm, plant = handles.hand_arm, handles.plant
-    object_start = handles.object_body.floating_positions_start()
+    hand_arm = handles.hand_arm
     until, held = _held_sample(result, times)
 
-    def X_WO_at(k):
-        pose = states[object_start:object_start + 7, k]
-        return RigidTransform(Quaternion(pose[:4] / np.linalg.norm(pose[:4])), pose[4:])
+    X_WO_at = _object_pose_at(handles, states)
 
     from matplotlib.lines import Line2D
 
@@ -448,10 +455,7 @@ def figure_spatial_grasp(result):
     surface = MM * _object_surface(obj, X_WO).reshape(-1, 3)
     length = 0.5 * float(np.ptp(surface, axis=0).max())
     plot_spatial_contact_forces(axes_b, contacts_W, normals_W, length, label="contacts (estimator)", size=25)
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositionsAndVelocities(plant_context, states[:, held])
-    tips = MM * np.array([plant.CalcPointsPositions(plant_context, plant.GetFrameByName(f"{d}_tip"), np.zeros(3),
-                                                    plant.world_frame()).ravel() for d in handles.digits])
+    tips = MM * _fingertips_at(handles, states[:, held])
     for tip, digit in zip(tips, handles.digits):
         axes_b.scatter(*tip, color=THUMB_COLOR if digit == "thumb" else FINGER_COLOR, s=60)
         axes_b.text(*tip, f" {digit_label(digit)}", fontsize=9)
