@@ -263,8 +263,7 @@ def figure_grasp(result):
     handles, formation = result.handles, result.formation
     times, states = result.logs["plant_state"]
     hand_arm = handles.hand_arm
-    until = np.searchsorted(times, formation.formation_time, side="right") - 1
-    until = max(0, min(until, len(times) - 1))
+    until, held = _held_sample(result, times)  # formed; held (before the perturbations)
 
     X_WO_at = _object_pose_at(handles, states)
 
@@ -289,12 +288,6 @@ def figure_grasp(result):
     # (B) detail: the object (top view) with the contacts of the estimator
     # and the measured fingertips.
     axes_b = figure.add_subplot(1, 3, 2)
-    # The grasp as it holds the object (the end of the gravity hold, before
-    # the perturbations), or as formed when the hold was not run.
-    held = until
-    started = _perturbation_start(result)
-    if started is not None:
-        held = max(until, int(np.searchsorted(times, started, side="left")) - 1)
     X_WO = X_WO_at(held)
     outline = _object_outline_world(handles.object, X_WO)
     axes_b.fill(MM * outline[:, 0], MM * outline[:, 1], color="tab:green", alpha=0.4, label="object (top view)")
